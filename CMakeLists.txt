@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.20)
+project(ttfit VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TTFIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TTFIT_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(TTFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(TTFIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(SUNDIALS REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(Threads REQUIRED)
+
+set(TTFIT_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared reference folder beside the project")
+
+# models: physics only (network, elements, linearisation, time integration)
+file(GLOB_RECURSE TTFIT_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.cpp)
+add_library(ttfit_models ${TTFIT_MODELS_SOURCES})
+add_library(ttfit::models ALIAS ttfit_models)
+target_include_directories(ttfit_models PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ttfit_models PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunlinsolband_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixband_shared)
+
+# estimation/signal: pure signal processing, depends on nothing in models
+file(GLOB_RECURSE TTFIT_SIGNAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/signal/*.cpp)
+add_library(ttfit_signal ${TTFIT_SIGNAL_SOURCES})
+add_library(ttfit::signal ALIAS ttfit_signal)
+target_include_directories(ttfit_signal PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ttfit_signal PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
+
+# estimation/data: the ttfit-dataset format (HDF5, CSV, MAT import), validation; uses signal
+file(GLOB_RECURSE TTFIT_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/data/*.cpp)
+add_library(ttfit_data ${TTFIT_DATA_SOURCES})
+add_library(ttfit::data ALIAS ttfit_data)
+target_include_directories(ttfit_data PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(ttfit_data PUBLIC ttfit_signal ${HDF5_C_LIBRARIES})
+
+# estimation/modal: fn, zeta, anti-resonance and cut-off metrics of FRFs; knows no models
+file(GLOB_RECURSE TTFIT_MODAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/modal/*.cpp)
+add_library(ttfit_modal ${TTFIT_MODAL_SOURCES})
+add_library(ttfit::modal ALIAS ttfit_modal)
+target_include_directories(ttfit_modal PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ttfit_modal PUBLIC Eigen3::Eigen fmt::fmt)
+
+# estimation: everything that compares models with measurements (virtual test, calibration,
+# diagnosis, report) on top of the pieces above
+file(GLOB_RECURSE TTFIT_ESTIMATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/*.cpp)
+list(FILTER TTFIT_ESTIMATION_SOURCES EXCLUDE REGEX "/estimation/(signal|data|modal)/")
+add_library(ttfit_estimation ${TTFIT_ESTIMATION_SOURCES})
+add_library(ttfit::estimation ALIAS ttfit_estimation)
+target_include_directories(ttfit_estimation PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ttfit_estimation PUBLIC ttfit_models ttfit_signal ttfit_data ttfit_modal
+  nlohmann_json::nlohmann_json Ceres::ceres NLopt::nlopt Threads::Threads)
+
+# the ttfit executable: argument parsing and printing only
+file(GLOB TTFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
+add_executable(ttfit ${TTFIT_CLI_SOURCES})
+target_link_libraries(ttfit PRIVATE ttfit_estimation CLI11::CLI11)
+
+if(TTFIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TTFIT_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,40 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder of tests/ that holds *_test.cpp files, so a new test file
+# needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
+# honest (signal, data and modal tests cannot reach models). Tests find the project, shared/
+# and the ttfit binary through compile definitions.
+file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+set(TTFIT_TEST_DIRS "")
+foreach(f ${TTFIT_TEST_FILES})
+  get_filename_component(d ${f} DIRECTORY)
+  list(APPEND TTFIT_TEST_DIRS ${d})
+endforeach()
+list(REMOVE_DUPLICATES TTFIT_TEST_DIRS)
+foreach(d ${TTFIT_TEST_DIRS})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${d})
+  string(REPLACE "/" "_" name "${rel}")
+  file(GLOB srcs CONFIGURE_DEPENDS ${d}/*_test.cpp ${d}/*_helpers.cpp)
+  add_executable(test_${name} ${srcs})
+  if(rel MATCHES "^estimation/signal")
+    set(lib ttfit_signal)
+  elseif(rel MATCHES "^estimation/data")
+    set(lib ttfit_data)
+  elseif(rel MATCHES "^estimation/modal")
+    set(lib ttfit_modal)
+  elseif(rel MATCHES "^models")
+    set(lib ttfit_models)
+  else()
+    set(lib ttfit_estimation)
+  endif()
+  target_link_libraries(test_${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE
+    TTFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    TTFIT_SHARED_DIR="${TTFIT_SHARED_DIR}"
+    TTFIT_BINARY="${CMAKE_BINARY_DIR}/ttfit")
+  if(rel MATCHES "^(cli|scenarios)")
+    add_dependencies(test_${name} ttfit)
+  endif()
+  gtest_discover_tests(test_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 120)
+endforeach()
