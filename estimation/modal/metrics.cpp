@@ -1,0 +1,153 @@
+// Half-power bandwidth, anti-resonance metrics and low-pass cut-off.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "estimation/modal/extremum.hpp"
+#include "estimation/modal/input.hpp"
+#include "estimation/modal/modal.hpp"
+#include "estimation/modal/spline.hpp"
+
+namespace ttfit::modal {
+
+std::string_view ToString(ModalStatus status) {
+  switch (status) {
+    case ModalStatus::Ok: return "ok";
+    case ModalStatus::LowerPointOutsideData: return "lower_point_outside_data";
+    case ModalStatus::UpperPointOutsideData: return "upper_point_outside_data";
+    case ModalStatus::BothPointsOutsideData: return "both_points_outside_data";
+    case ModalStatus::NotSeparated: return "not_separated";
+    case ModalStatus::ExtremumAtBandEdge: return "extremum_at_band_edge";
+    case ModalStatus::CutoffNotReached: return "cutoff_not_reached";
+  }
+  return "unknown";
+}
+
+namespace {
+
+FrequencyBand WholeData(const detail::Tones& t) { return {t.f.front(), t.f.back()}; }
+
+}  // namespace
+
+HalfPowerResult ComputeHalfPower(const FrfView& frf, const HalfPowerOptions& options) {
+  constexpr std::string_view ctx = "ComputeHalfPower";
+  const auto tones = detail::PrepareTones(ctx, frf, options.min_coherence, 3);
+  const FrequencyBand band = options.band.value_or(WholeData(tones));
+  detail::CheckBand(ctx, band, tones, 3);
+  const NaturalCubicSpline s(tones.f, tones.mag);
+  const auto e = detail::SearchExtremum(ctx, s, tones, band, true, 1.0 / std::sqrt(2.0));
+  HalfPowerResult r;
+  r.status = e.status;
+  r.message = e.message;
+  r.fn_Hz = e.x;
+  r.peak_magnitude = e.value;
+  if (e.status == ModalStatus::ExtremumAtBandEdge) return r;
+  if (e.lower.kind == CrossingKind::Found) r.f1_Hz = e.lower.x;
+  if (e.upper.kind == CrossingKind::Found) r.f2_Hz = e.upper.x;
+  if (e.status == ModalStatus::Ok) r.zeta = (*r.f2_Hz - *r.f1_Hz) / (2 * r.fn_Hz);
+  return r;
+}
+
+AntiResonanceResult ComputeAntiResonance(const FrfView& frf, double speed_rpm,
+                                         const AntiResonanceOptions& options) {
+  constexpr std::string_view ctx = "ComputeAntiResonance";
+  if (!std::isfinite(speed_rpm) || speed_rpm <= 0)
+    throw std::invalid_argument(
+        fmt::format("{}: speed_rpm = {} must be a finite positive number", ctx, speed_rpm));
+  if (options.band && options.order_band)
+    throw std::invalid_argument(
+        fmt::format("{}: give band (Hz) or order_band (orders), not both", ctx));
+  const auto tones = detail::PrepareTones(ctx, frf, options.min_coherence, 3);
+  const double rev_Hz = speed_rpm / 60.0;
+  FrequencyBand band = WholeData(tones);
+  if (options.band) band = *options.band;
+  if (options.order_band) {
+    const auto& ob = *options.order_band;
+    if (!std::isfinite(ob.lo_Hz) || !std::isfinite(ob.hi_Hz) || !(ob.lo_Hz < ob.hi_Hz))
+      throw std::invalid_argument(fmt::format(
+          "{}: empty order_band [{}, {}] (lo must be below hi)", ctx, ob.lo_Hz, ob.hi_Hz));
+    band = {ob.lo_Hz * rev_Hz, ob.hi_Hz * rev_Hz};
+  }
+  detail::CheckBand(ctx, band, tones, 3);
+  const NaturalCubicSpline s(tones.f, tones.mag);
+  const auto e = detail::SearchExtremum(ctx, s, tones, band, false, std::sqrt(2.0));
+  AntiResonanceResult r;
+  r.status = e.status;
+  r.message = e.message;
+  r.valley_Hz = e.x;
+  r.valley_magnitude = e.value;
+  r.tuning_order = e.x / rev_Hz;
+  if (e.status == ModalStatus::ExtremumAtBandEdge) return r;
+  if (e.lower.kind == CrossingKind::Found) r.f1_Hz = e.lower.x;
+  if (e.upper.kind == CrossingKind::Found) r.f2_Hz = e.upper.x;
+  if (e.status == ModalStatus::Ok) {
+    r.bandwidth_Hz = *r.f2_Hz - *r.f1_Hz;
+    r.q_factor = r.valley_Hz / *r.bandwidth_Hz;
+    r.zeta = 1.0 / (2.0 * *r.q_factor);
+    r.order_bandwidth = *r.bandwidth_Hz / rev_Hz;
+  }
+  return r;
+}
+
+CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
+  constexpr std::string_view ctx = "ComputeCutoff";
+  const auto tones = detail::PrepareTones(ctx, frf, options.min_coherence, 3);
+  if (!std::isfinite(options.gain_band_max_Hz) || options.gain_band_max_Hz <= 0)
+    throw std::invalid_argument(fmt::format(
+        "{}: gain_band_max_Hz = {} must be a finite positive number", ctx, options.gain_band_max_Hz));
+  CutoffResult r;
+  std::size_t n_gain = 1;  // tones in the gain band
+  if (options.gain_mode == LowFrequencyGainMode::LowestTone) {
+    r.low_frequency_gain = tones.mag.front();
+  } else {
+    n_gain = 0;
+    while (n_gain < tones.size() && tones.f[n_gain] <= options.gain_band_max_Hz) ++n_gain;
+    const std::size_t need = options.gain_mode == LowFrequencyGainMode::BandMean ? 1 : 2;
+    if (n_gain < need)
+      throw std::invalid_argument(fmt::format(
+          "{}: {} tones at or below gain_band_max_Hz = {} Hz, need at least {}", ctx, n_gain,
+          options.gain_band_max_Hz, need));
+    if (options.gain_mode == LowFrequencyGainMode::BandMean) {
+      double sum = 0;
+      for (std::size_t i = 0; i < n_gain; ++i) sum += tones.mag[i];
+      r.low_frequency_gain = sum / static_cast<double>(n_gain);
+    } else {
+      // |H|^2 = g0 + g1 f^2 by least squares; gain = sqrt(g0)
+      double sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (std::size_t i = 0; i < n_gain; ++i) {
+        const double x = tones.f[i] * tones.f[i], y = tones.mag[i] * tones.mag[i];
+        sx += x; sy += y; sxx += x * x; sxy += x * y;
+      }
+      const double n = static_cast<double>(n_gain);
+      const double den = n * sxx - sx * sx;
+      const double g1 = den != 0 ? (n * sxy - sx * sy) / den : 0.0;
+      const double g0 = (sy - g1 * sx) / n;
+      if (!(g0 > 0))
+        throw std::runtime_error(fmt::format(
+            "{}: the zero-Hz extrapolation of |H|^2 is {} (not positive)", ctx, g0));
+      r.low_frequency_gain = std::sqrt(g0);
+    }
+  }
+  const NaturalCubicSpline s(tones.f, tones.mag);
+  const double level = r.low_frequency_gain / std::sqrt(2.0);
+  // first downward crossing of the level after the gain band, walking up in frequency; a
+  // low-frequency bump above the gain is allowed (hardware B, section 4.5)
+  const double start = tones.f[n_gain - 1];
+  const double huge = r.low_frequency_gain * 1e300;
+  const auto c = FindCrossing(s, start, +1, level, huge, true);
+  if (c.kind == CrossingKind::Found && s(start) > level) {
+    r.cutoff_Hz = c.x;
+  } else {
+    r.status = ModalStatus::CutoffNotReached;
+    r.message = s(start) <= level
+                    ? fmt::format("{}: |H| at {} Hz is already below gain/sqrt(2) = {}", ctx,
+                                  start, level)
+                    : fmt::format("{}: |H| stays above gain/sqrt(2) = {} up to the last tone "
+                                  "{} Hz",
+                                  ctx, level, tones.f.back());
+  }
+  return r;
+}
+
+}  // namespace ttfit::modal
