@@ -45,7 +45,10 @@ HalfPowerResult ComputeHalfPower(const FrfView& frf, const HalfPowerOptions& opt
   if (e.status == ModalStatus::ExtremumAtBandEdge) return r;
   if (e.lower.kind == CrossingKind::Found) r.f1_Hz = e.lower.x;
   if (e.upper.kind == CrossingKind::Found) r.f2_Hz = e.upper.x;
-  if (e.status == ModalStatus::Ok) r.zeta = (*r.f2_Hz - *r.f1_Hz) / (2 * r.fn_Hz);
+  if (e.status == ModalStatus::Ok) {
+    r.zeta = (*r.f2_Hz - *r.f1_Hz) / (2 * r.fn_Hz);
+    for (double f : tones.f) r.tones_in_bandwidth += (f > *r.f1_Hz && f < *r.f2_Hz) ? 1 : 0;
+  }
   return r;
 }
 

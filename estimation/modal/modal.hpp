@@ -60,6 +60,8 @@ struct HalfPowerResult {
   std::optional<double> f1_Hz;  // |H| = peak/sqrt(2) below fn
   std::optional<double> f2_Hz;  // ... above fn
   std::optional<double> zeta;   // (f2 - f1) / (2 fn), only when both points were found
+  std::size_t tones_in_bandwidth = 0;  // tones with f1 < f < f2: below 3 the spline cannot
+                                       // resolve the peak and zeta is biased (docs/modal.md)
 };
 
 // Natural cubic spline through the tones; fn from the exact maximum of the spline (roots of
