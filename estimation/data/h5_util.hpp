@@ -1,0 +1,109 @@
+// Internal: thin RAII wrappers and checked helpers over the HDF5 C API, used by the HDF5 writer,
+// reader and the MATLAB v7.3 importer. Every failure throws with a one-line message naming the
+// file and object; HDF5's own error stack printing is switched off.
+#pragma once
+
+#include <hdf5.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ttfit::data::h5 {
+
+// Switches off HDF5's automatic error printing (once per process).
+void SilenceErrors();
+
+// Owns an hid_t and closes it with the matching H5*close function.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = H5I_INVALID_HID; }
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      Reset();
+      id_ = o.id_;
+      closer_ = o.closer_;
+      o.id_ = H5I_INVALID_HID;
+    }
+    return *this;
+  }
+  ~Handle() { Reset(); }
+  hid_t get() const { return id_; }
+  operator hid_t() const { return id_; }
+  // Closes now and reports whether closing succeeded (a file close flushes data).
+  bool Close() {
+    bool ok = true;
+    if (id_ >= 0 && closer_) ok = closer_(id_) >= 0;
+    id_ = H5I_INVALID_HID;
+    return ok;
+  }
+
+ private:
+  void Reset() {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+// Context for messages: "<file>: <object>: <what>".
+struct Ctx {
+  std::string file;
+};
+
+// I/O-level failures (cannot create/open/write) throw std::runtime_error; content problems
+// (missing object, wrong type or shape) throw DataError.
+[[noreturn]] void IoFail(const Ctx& c, const std::string& object, const std::string& what);
+[[noreturn]] void ContentFail(const Ctx& c, const std::string& object, const std::string& what);
+
+Handle Check(const Ctx& c, hid_t id, Handle::Closer closer, const std::string& object,
+             const char* action);
+void CheckErr(const Ctx& c, herr_t err, const std::string& object, const char* action);
+
+// ---- writing --------------------------------------------------------------------------
+Handle CreateGroup(const Ctx& c, hid_t parent, const std::string& name, const std::string& path,
+                   bool track_order);
+void WriteStringAttr(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name,
+                     const std::string& value);
+void WriteDoubleAttr(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name,
+                     double value);
+void WriteIntAttr(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name,
+                  long long value);
+void WriteDoubleArrayAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
+                          const std::string& name, const std::vector<double>& values);
+void WriteDoubleDataset(const Ctx& c, hid_t parent, const std::string& parent_path,
+                        const std::string& name, const std::vector<double>& values);
+
+// ---- reading --------------------------------------------------------------------------
+bool LinkExists(const Ctx& c, hid_t parent, const std::string& parent_path,
+                const std::string& name);
+bool AttrExists(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name);
+Handle OpenGroup(const Ctx& c, hid_t parent, const std::string& parent_path,
+                 const std::string& name);
+// Child names of a group: in creation order if the group tracks it, else in natural order
+// (numeric runs compared by value, so "2" < "10").
+std::vector<std::string> ChildNames(const Ctx& c, hid_t group, const std::string& path);
+std::vector<std::string> AttrNames(const Ctx& c, hid_t obj, const std::string& path);
+
+// Attribute readers: a missing attribute or a wrong type/shape is a DataError naming the
+// object path and attribute.
+std::string ReadStringAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
+                           const std::string& name);
+double ReadDoubleAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
+                      const std::string& name);
+std::vector<double> ReadDoubleArrayAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
+                                        const std::string& name);
+bool IsStringAttr(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name);
+
+// Reads a float dataset as doubles. allow_matrix_vector accepts shapes (n,1) and (1,n) besides
+// (n) (MATLAB saves vectors as 2-D). Integer or other types are a DataError.
+std::vector<double> ReadDoubleDataset(const Ctx& c, hid_t parent, const std::string& parent_path,
+                                      const std::string& name, bool allow_matrix_vector);
+
+}  // namespace ttfit::data::h5

@@ -1,0 +1,95 @@
+// Rebuilds a point's processed FRF from its raw records (dissertation appendix A.1 steps 1-6).
+#include "estimation/data/dataset.hpp"
+#include "estimation/data/validate.hpp"
+#include "estimation/signal/frf.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace ttfit::data {
+
+void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings) {
+  ProcessRecords(point, settings, ProcessOptions{});
+}
+
+void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings,
+                    const ProcessOptions& options) {
+  const std::string where = "/points/" + point.id + "/records";
+  if (point.records.empty()) {
+    throw DataError(fmt::format("point {}: {}: no raw records to process", point.id, where));
+  }
+  const bool speeds = !point.records.front().s_in_rpm.empty();
+  struct Tone {
+    double f, ratio, phase, coherence, speed;
+    std::string record;
+  };
+  std::vector<Tone> tones;
+  for (const RawRecord& r : point.records) {
+    if (r.s_in_rpm.empty() == speeds) {
+      throw DataError(fmt::format(
+          "point {}: {}/{}: speed channels {} but {} in record {} (all records of a point carry "
+          "speeds or none)",
+          point.id, where, r.name, speeds ? "absent" : "present", speeds ? "present" : "absent",
+          point.records.front().name));
+    }
+    ttfit::signal::RecordSignals sig;
+    sig.fs_Hz = r.fs_Hz;
+    sig.tones_Hz = r.tones_Hz;
+    sig.t_in_Nm = r.t_in_Nm;
+    sig.t_out_Nm = r.t_out_Nm;
+    sig.s_in_rpm = r.s_in_rpm;
+    sig.s_out_rpm = r.s_out_rpm;
+    ttfit::signal::RecordResponse resp;
+    try {
+      resp = ttfit::signal::ComputeRecordResponse(sig, settings);
+    } catch (const std::invalid_argument& e) {
+      throw DataError(fmt::format("point {}: {}/{}: {}", point.id, where, r.name, e.what()));
+    }
+    if (resp.t_out_t_in.size() != r.tones_Hz.size() ||
+        (speeds && resp.s_out_t_in.size() != r.tones_Hz.size())) {
+      throw std::runtime_error(fmt::format(
+          "point {}: {}/{}: signal processing returned {} tones for {} requested", point.id, where,
+          r.name, resp.t_out_t_in.size(), r.tones_Hz.size()));
+    }
+    for (std::size_t i = 0; i < resp.t_out_t_in.size(); ++i) {
+      const auto& t = resp.t_out_t_in[i];
+      tones.push_back({t.frequency_Hz, t.ratio, t.phase_deg, t.coherence,
+                       speeds ? resp.s_out_t_in[i].ratio : 0.0, r.name});
+    }
+  }
+  std::stable_sort(tones.begin(), tones.end(),
+                   [](const Tone& a, const Tone& b) { return a.f < b.f; });
+  for (std::size_t i = 1; i < tones.size(); ++i) {
+    if (!(tones[i].f > tones[i - 1].f)) {
+      throw DataError(fmt::format(
+          "point {}: {}: tone {} Hz occurs in records {} and {} (each tone once per point)",
+          point.id, where, detail::Num(tones[i].f), tones[i - 1].record, tones[i].record));
+    }
+  }
+  point.frequency_Hz.clear();
+  point.ttfrf.clear();
+  point.phase_deg.clear();
+  point.coherence.clear();
+  point.speed_frf.clear();
+  for (const Tone& t : tones) {
+    point.frequency_Hz.push_back(t.f);
+    point.ttfrf.push_back(t.ratio);
+    point.phase_deg.push_back(t.phase);
+    point.coherence.push_back(t.coherence);
+    if (speeds) point.speed_frf.push_back(t.speed);
+  }
+  if (options.unwrap_phase) {
+    // MATLAB unwrap: add multiples of 360 deg so that successive steps are within 180 deg.
+    double offset = 0;
+    for (std::size_t i = 1; i < point.phase_deg.size(); ++i) {
+      const double raw_step = (point.phase_deg[i] + offset) - point.phase_deg[i - 1];
+      if (std::abs(raw_step) > 180) offset -= 360 * std::round(raw_step / 360);
+      point.phase_deg[i] += offset;
+    }
+  }
+}
+
+}  // namespace ttfit::data
