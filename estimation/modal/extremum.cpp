@@ -10,16 +10,11 @@ namespace ttfit::modal::detail {
 ExtremumSearch SearchExtremum(std::string_view ctx, const NaturalCubicSpline& s,
                               const Tones& tones, const FrequencyBand& band, bool is_peak,
                               double level_factor) {
-  const auto [first, last] = TonesInBand(band, tones);
-  std::size_t k = first;
-  for (std::size_t i = first; i <= last; ++i)
-    if (is_peak ? tones.mag[i] > tones.mag[k] : tones.mag[i] < tones.mag[k]) k = i;
   const double lo_eff = std::max(band.lo_Hz, tones.f.front());
   const double hi_eff = std::min(band.hi_Hz, tones.f.back());
-  const double a = std::max(lo_eff, k > 0 ? tones.f[k - 1] : tones.f[k]);
-  const double b = std::min(hi_eff, k + 1 < tones.size() ? tones.f[k + 1] : tones.f[k]);
   ExtremumSearch r;
-  r.x = s.Extremum(a, b, is_peak);
+  r.x = s.Extremum(lo_eff, hi_eff, is_peak);  // over the whole band: noise can make the
+                                              // spline overshoot away from the top tone
   r.value = s(r.x);
   const char* what = is_peak ? "maximum" : "minimum";
   const double eps = 1e-9 * (1 + std::abs(r.x));

@@ -110,12 +110,15 @@ RationalFitResult ComputeRationalFit(const FrfView& frf, const RationalFitOption
     throw std::invalid_argument(
         fmt::format("{}: window_zetas = {} must be positive", ctx, options.window_zetas));
 
+  if (options.band) {
+    detail::CheckBand(ctx, *options.band, tones, use_phase ? 4 : n_params + 1);
+  }
   // Start and window from the half-power estimate.
   HalfPowerOptions hp_opt;
   hp_opt.band = options.band;
   hp_opt.min_coherence = options.min_coherence;
   const HalfPowerResult hp = ComputeHalfPower(frf, hp_opt);
-  if (hp.status == ModalStatus::ExtremumAtBandEdge || hp.status == ModalStatus::NotSeparated)
+  if (hp.status == ModalStatus::ExtremumAtBandEdge)
     throw std::runtime_error(fmt::format("{}: no start for the fit: {}", ctx, hp.message));
   double zeta0 = 0.05;
   if (hp.zeta) {
