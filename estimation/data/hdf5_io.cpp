@@ -170,7 +170,8 @@ Dataset ReadHdf5(const std::string& path) {
   if (h5::AttrExists(c, file, "/", "description")) {
     d.description = h5::ReadStringAttr(c, file, "/", "description");
   }
-  CheckKnownChildren(c, h5::ChildNames(c, file, "/"), "/", {"points"});
+  Handle root = h5::Check(c, H5Gopen2(file, "/", H5P_DEFAULT), H5Gclose, "/", "open root group");
+  CheckKnownChildren(c, h5::ChildNames(c, root, "/"), "/", {"points"});
   Handle points = h5::OpenGroup(c, file, "/", "points");
   for (const std::string& id : h5::ChildNames(c, points, "/points")) {
     d.points.push_back(ReadPoint(c, points, id));
