@@ -116,10 +116,11 @@ CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
       for (std::size_t i = 0; i < n_gain; ++i) sum += tones.mag[i];
       r.low_frequency_gain = sum / static_cast<double>(n_gain);
     } else {
-      // |H|^2 = g0 + g1 f^2 by least squares; gain = sqrt(g0)
+      // 1/|H|^2 = g0 + g1 f^2 by least squares (exact for a first-order low-pass);
+      // gain = 1/sqrt(g0)
       double sx = 0, sy = 0, sxx = 0, sxy = 0;
       for (std::size_t i = 0; i < n_gain; ++i) {
-        const double x = tones.f[i] * tones.f[i], y = tones.mag[i] * tones.mag[i];
+        const double x = tones.f[i] * tones.f[i], y = 1.0 / (tones.mag[i] * tones.mag[i]);
         sx += x; sy += y; sxx += x * x; sxy += x * y;
       }
       const double n = static_cast<double>(n_gain);
@@ -128,8 +129,8 @@ CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
       const double g0 = (sy - g1 * sx) / n;
       if (!(g0 > 0))
         throw std::runtime_error(fmt::format(
-            "{}: the zero-Hz extrapolation of |H|^2 is {} (not positive)", ctx, g0));
-      r.low_frequency_gain = std::sqrt(g0);
+            "{}: the zero-Hz extrapolation of 1/|H|^2 is {} (not positive)", ctx, g0));
+      r.low_frequency_gain = 1.0 / std::sqrt(g0);
     }
   }
   const NaturalCubicSpline s(tones.f, tones.mag);

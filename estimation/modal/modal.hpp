@@ -135,7 +135,8 @@ AntiResonanceResult ComputeAntiResonance(const FrfView& frf, double speed_rpm,
 enum class LowFrequencyGainMode {
   LowestTone,           // |H| at the lowest tone (a cursor reading)
   BandMean,             // mean |H| of the tones at or below gain_band_max_Hz
-  ZeroHzExtrapolation,  // least-squares line of |H|^2 against f^2 over those tones, at f = 0
+  ZeroHzExtrapolation,  // least-squares line of 1/|H|^2 against f^2 over those tones, at
+                        // f = 0 (exact for a first-order low-pass)
 };
 
 struct CutoffOptions {

@@ -1,0 +1,126 @@
+// Anti-resonance (CPA notch, Table 3.7) and low-pass cut-off (open converter, section 4.5)
+// against closed forms.
+//
+// Notch: N(f) = g * (1 - r^2 + 2j z r), r = f/f0 -- the reciprocal of an SDOF resonance, so
+// its valley and 3 dB-up points are exactly the SDOF peak and half-power points:
+//   valley at r = sqrt(1 - 2 z^2),  |N| = valley*sqrt(2) at r^2 = 1 - 2z^2 -+ 2z sqrt(1 - z^2).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+
+#include "estimation/modal/modal.hpp"
+#include "frf_fixtures.hpp"
+
+namespace ttfit::modal {
+namespace {
+
+using cd = std::complex<double>;
+using testing::SdofHalfPowerZeta;
+using testing::Tones;
+
+double Notch(double f, double f0, double z, double g) {
+  const double r = f / f0;
+  return g * std::abs(cd(1 - r * r, 2 * z * r));
+}
+
+// Table 3.7 rows: speed, tuning order, Q. The notch is built with z = 1/(2Q) at
+// f0 = order * rpm/60 and sampled with 0.1 Hz single tones over orders 1.5..2.5.
+TEST(AntiResonance, ReproducesTable37MetricsOnClosedFormNotch) {
+  struct Row { double rpm, order, q; };
+  for (const Row row : {Row{1200, 1.960, 16.3}, Row{1500, 1.928, 15.1}, Row{1800, 1.930, 48.3},
+                        Row{2000, 1.932, 107.3}}) {
+    const double rev = row.rpm / 60, f0 = row.order * rev, z = 1 / (2 * row.q);
+    const auto f = Tones(1.5 * rev, 2.5 * rev, 0.1);
+    std::vector<double> m;
+    for (double x : f) m.push_back(Notch(x, f0, z, 0.4));
+    AntiResonanceOptions o;
+    o.order_band = FrequencyBand{1.7, 2.3};
+    const auto r = ComputeAntiResonance({f, m}, row.rpm, o);
+    ASSERT_EQ(r.status, ModalStatus::Ok) << r.message;
+    const double valley = f0 * std::sqrt(1 - 2 * z * z);
+    const double zeta_exact = SdofHalfPowerZeta(z);  // (f2 - f1)/(2 f_valley) of the notch
+    EXPECT_NEAR(r.valley_Hz / valley, 1.0, 1e-4) << row.rpm;
+    // the valley of |N| sits at f0 sqrt(1 - 2z^2): 0.1 % below f0 at Q = 15
+    EXPECT_NEAR(r.tuning_order / (row.order * std::sqrt(1 - 2 * z * z)), 1.0, 1e-4) << row.rpm;
+    EXPECT_NEAR(r.tuning_order, row.order, 2.5e-3) << row.rpm;
+    // 3 dB-up points from the spline: at Q = 107 only 6 tones lie in the 0.6 Hz bandwidth;
+    // measured error <= 0.3 % (Q 107) and < 0.01 % (Q 15)
+    EXPECT_NEAR(*r.zeta / zeta_exact, 1.0, 0.01) << row.rpm;
+    EXPECT_NEAR(*r.q_factor, row.q, 0.01 * row.q) << row.rpm;
+    EXPECT_NEAR(*r.order_bandwidth, *r.bandwidth_Hz / rev, 1e-12);
+    EXPECT_NEAR(*r.zeta, 1 / (2 * *r.q_factor), 1e-12);
+    EXPECT_NEAR(*r.bandwidth_Hz, *r.f2_Hz - *r.f1_Hz, 1e-12);
+  }
+}
+
+TEST(AntiResonance, NotchOnAResonanceBackgroundAndMissingUpperPoint) {
+  // 2nd-order CPA notch at 40 Hz on the tail of a 12 Hz damper mode; data stop 0.3 Hz above
+  // the valley, so the upper 3 dB-up point is missing
+  const double z = 0.03;
+  const auto f = Tones(20, 40.3, 0.1);
+  std::vector<double> m;
+  for (double x : f) m.push_back(Notch(x, 40, z, 1.0) * std::abs(testing::Sdof(x, 12, 0.1)));
+  const auto r = ComputeAntiResonance({f, m}, 1200, {FrequencyBand{30, 40.3}, std::nullopt});
+  EXPECT_EQ(r.status, ModalStatus::UpperPointOutsideData) << r.message;
+  EXPECT_FALSE(r.zeta);
+  EXPECT_FALSE(r.q_factor);
+  EXPECT_TRUE(r.f1_Hz);
+  EXPECT_NEAR(r.tuning_order, 2.0, 0.01);
+}
+
+// First-order low-pass H = G / (1 + j f/fc): |H| = G/sqrt(2) exactly at fc.
+double LowPass(double f, double g, double fc) { return g / std::sqrt(1 + (f / fc) * (f / fc)); }
+
+TEST(Cutoff, FirstOrderLowPassForEachGainMode) {
+  const double g = 1.8, fc = 1.6;  // torque multiplication, hardware A/C/D low-SR cut-off
+  const auto f = Tones(0.2, 20, 0.2);
+  std::vector<double> m;
+  for (double x : f) m.push_back(LowPass(x, g, fc));
+  // zero-Hz extrapolation: 1/|H|^2 is linear in f^2, so the gain is exact and so is fc
+  CutoffOptions o;
+  o.gain_mode = LowFrequencyGainMode::ZeroHzExtrapolation;
+  auto r = ComputeCutoff({f, m}, o);
+  ASSERT_EQ(r.status, ModalStatus::Ok) << r.message;
+  EXPECT_NEAR(r.low_frequency_gain, g, 1e-12);
+  EXPECT_NEAR(*r.cutoff_Hz / fc, 1.0, 1e-3);  // spline on 0.2 Hz tones: measured < 0.05 %
+  // lowest tone (a cursor reading at 0.2 Hz): the reference is 0.8 % low, so the -3 dB point
+  // moves to fc*sqrt(2(1+(f0/fc)^2) - 1) -- 1.55 % above fc
+  o.gain_mode = LowFrequencyGainMode::LowestTone;
+  r = ComputeCutoff({f, m}, o);
+  EXPECT_NEAR(r.low_frequency_gain, LowPass(0.2, g, fc), 1e-12);
+  const double x0 = 0.2 / fc;
+  EXPECT_NEAR(*r.cutoff_Hz / (fc * std::sqrt(2 * (1 + x0 * x0) - 1)), 1.0, 1e-3);
+  // band mean over 0.2..1 Hz
+  o.gain_mode = LowFrequencyGainMode::BandMean;
+  o.gain_band_max_Hz = 1.0;
+  r = ComputeCutoff({f, m}, o);
+  double mean = 0;
+  for (double x : {0.2, 0.4, 0.6, 0.8, 1.0}) mean += LowPass(x, g, fc) / 5;
+  EXPECT_NEAR(r.low_frequency_gain, mean, 1e-12);
+  EXPECT_NEAR(*r.cutoff_Hz / (fc * std::sqrt(2 * g * g / (mean * mean) - 1)), 1.0, 1e-3);
+}
+
+TEST(Cutoff, LowFrequencyBumpAndNotReached) {
+  // hardware B at high SR: a small peak before the cut-off is stepped over
+  const auto f = Tones(0.2, 30, 0.2);
+  std::vector<double> m;
+  for (double x : f) m.push_back(std::abs(testing::Transmissibility(x, 3.0, 0.4)) * LowPass(x, 1, 7));
+  const auto r = ComputeCutoff({f, m});
+  ASSERT_EQ(r.status, ModalStatus::Ok);
+  EXPECT_GT(*r.cutoff_Hz, 3.0);
+  // data stop before the cut-off
+  const auto f2 = Tones(0.2, 1.0, 0.2);
+  std::vector<double> m2;
+  for (double x : f2) m2.push_back(LowPass(x, 1.8, 4.6));
+  const auto n = ComputeCutoff({f2, m2});
+  EXPECT_EQ(n.status, ModalStatus::CutoffNotReached);
+  EXPECT_FALSE(n.cutoff_Hz);
+  EXPECT_EQ(n.message,
+            fmt::format("ComputeCutoff: |H| stays above gain/sqrt(2) = {} up to the last tone 1 Hz",
+                        LowPass(0.2, 1.8, 4.6) / std::sqrt(2.0)));
+}
+
+}  // namespace
+}  // namespace ttfit::modal
