@@ -1,0 +1,47 @@
+// ttfit modes MODEL.yaml: natural frequencies and damping ratios of the linearised model (JSON).
+#include "cli/command.hpp"
+#include "cli/output.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+#include "models/units.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace ttfit::cli {
+namespace {
+
+struct ModesOptions {
+  std::string model;
+  double speed_rpm = 0, mean_torque = 0;
+  std::string out;
+};
+
+int RunModes(const ModesOptions& o) {
+  const models::Model m = models::LoadModel(o.model);
+  const models::Assembly a(*m.network, m.parameters.values(), {o.speed_rpm * models::kRpmToRadPerS, o.mean_torque, 1.0});
+  const auto modes = models::ComputeModes(models::ComputeStateSpace(a));
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& md : modes) {
+    j.push_back({{"fn_Hz", md.fn_Hz},
+                 {"zeta", md.zeta},
+                 {"kind", md.kind},
+                 {"rigid", md.kind == "rigid"},
+                 {"dominant", md.dominant},
+                 {"eigenvalue", {md.eigenvalue.real(), md.eigenvalue.imag()}}});
+  }
+  WriteTextAtomic(o.out, j.dump(2) + "\n");
+  return kExitOk;
+}
+
+const RegisterCommand reg("modes", "Natural frequencies and damping ratios of a model (JSON)", [](CLI::App& sub) {
+  auto o = std::make_shared<ModesOptions>();
+  sub.add_option("model", o->model, "Model YAML file")->required()->check(CLI::ExistingFile);
+  sub.add_option("--speed", o->speed_rpm, "Operating (output) speed in rpm")->capture_default_str();
+  sub.add_option("--mean-torque", o->mean_torque, "Mean torque at the excitation (Nm)")->capture_default_str();
+  sub.add_option("--out", o->out, "Output JSON file (default: stdout)");
+  return [o] { return RunModes(*o); };
+});
+
+}  // namespace
+}  // namespace ttfit::cli

@@ -1,0 +1,390 @@
+#include "models/assembly.hpp"
+
+#include "models/error.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+
+namespace ttfit::models {
+
+Assembly::Assembly(const Network& net, std::vector<double> params, const OperatingPoint& op)
+    : net_(&net), params_(std::move(params)), op_(op) {
+  for (const auto& n : net.nodes) {
+    if (!(params_[static_cast<size_t>(n.inertia)] > 0)) {
+      throw ModelError(fmt::format("{}: parameter '{}.inertia' must be > 0 (got {})", n.source, n.name,
+                                   params_[static_cast<size_t>(n.inertia)]));
+    }
+  }
+  for (const auto& e : net.elements) has_config_mass_ = has_config_mass_ || e->HasMass();
+  ComputeTransform();
+  ComputeMeanMotion();
+  // Mass at rest (configuration-dependent masses are evaluated at zero extra angles).
+  Eigen::VectorXd zero = Eigen::VectorXd::Zero(nq());
+  ComputeMass(zero.data(), M0_);
+  ComputeSteadyState();
+  if (has_config_mass_) ComputeMass(q0_.data(), M0_);
+}
+
+void Assembly::ComputeTransform() {
+  const int nn = net_->num_nodes();
+  const int nc = net_->num_coords();
+  std::vector<std::vector<double>> rows;
+  for (const auto& c : net_->constraints) {
+    for (const auto& eq : c->Equations(params_.data())) {
+      std::vector<double> row(static_cast<size_t>(nn), 0.0);
+      for (size_t i = 0; i < eq.size(); ++i) {
+        const int port = c->ports()[i];
+        if (port != kGround) row[static_cast<size_t>(port)] += eq[i];
+      }
+      rows.push_back(row);
+    }
+  }
+  const int m = static_cast<int>(rows.size());
+  Eigen::MatrixXd A(m, nn);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < nn; ++j) A(i, j) = rows[static_cast<size_t>(i)][static_cast<size_t>(j)];
+  // Reduced row echelon form with full pivoting; pivot columns become dependent coordinates.
+  std::vector<int> pivot_of_row;
+  std::vector<bool> is_pivot(static_cast<size_t>(nn), false);
+  const double scale = A.size() ? A.cwiseAbs().maxCoeff() : 1.0;
+  for (int r = 0; r < m; ++r) {
+    int bi = -1, bj = -1;
+    double best = 1e-12 * scale;
+    for (int i = r; i < m; ++i)
+      for (int j = 0; j < nn; ++j)
+        if (!is_pivot[static_cast<size_t>(j)] && std::abs(A(i, j)) > best) {
+          best = std::abs(A(i, j));
+          bi = i;
+          bj = j;
+        }
+    if (bi < 0) break;
+    A.row(r).swap(A.row(bi));
+    A.row(r) /= A(r, bj);
+    for (int i = 0; i < m; ++i)
+      if (i != r && A(i, bj) != 0.0) A.row(i) -= A(i, bj) * A.row(r);
+    pivot_of_row.push_back(bj);
+    is_pivot[static_cast<size_t>(bj)] = true;
+  }
+  std::vector<int> col_of(static_cast<size_t>(nc), -1);
+  int nq = 0;
+  for (int j = 0; j < nc; ++j) {
+    if (j >= nn || !is_pivot[static_cast<size_t>(j)]) col_of[static_cast<size_t>(j)] = nq++;
+  }
+  if (nq == 0) throw ModelError(fmt::format("{}: every coordinate is fixed by constraints; nothing can move", net_->source_file));
+  T_.setZero(nc, nq);
+  for (int j = 0; j < nc; ++j) {
+    if (col_of[static_cast<size_t>(j)] >= 0) T_(j, col_of[static_cast<size_t>(j)]) = 1.0;
+  }
+  for (size_t r = 0; r < pivot_of_row.size(); ++r) {
+    const int p = pivot_of_row[r];
+    for (int j = 0; j < nn; ++j) {
+      if (j != p && col_of[static_cast<size_t>(j)] >= 0) T_(p, col_of[static_cast<size_t>(j)]) = -A(static_cast<int>(r), j);
+    }
+  }
+}
+
+void Assembly::ComputeMeanMotion() {
+  const int nc = net_->num_coords();
+  mean_w_.setZero(nc);
+  if (op_.speed_rad_s == 0.0) return;
+  // Rows that a steady spin must satisfy: linked nodes share their speed, compliant links to
+  // ground and extra dofs (pendulum angles) do not turn on average.
+  std::vector<Eigen::VectorXd> rows;
+  for (const auto& e : net_->elements) {
+    const auto& p = e->ports();
+    for (size_t i = 1; i < p.size(); ++i) {
+      Eigen::VectorXd r = Eigen::VectorXd::Zero(nc);
+      if (p[0] != kGround && p[i] != kGround) {
+        r[p[0]] = 1;
+        r[p[i]] = -1;
+      } else if (e->IsCompliant()) {
+        r[p[0] != kGround ? p[0] : p[i]] = 1;
+      } else {
+        continue;
+      }
+      rows.push_back(r);
+    }
+  }
+  for (int c = net_->num_nodes(); c < nc; ++c) {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(nc);
+    r[c] = 1;
+    rows.push_back(r);
+  }
+  Eigen::MatrixXd R(static_cast<int>(rows.size()), nc);
+  for (size_t i = 0; i < rows.size(); ++i) R.row(static_cast<int>(i)) = rows[i].transpose();
+  const Eigen::MatrixXd RT = R * T_;
+  Eigen::MatrixXd N;  // orthonormal kernel basis of RT
+  if (RT.rows() == 0) {
+    N = Eigen::MatrixXd::Identity(nq(), nq());
+  } else {
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(RT, Eigen::ComputeFullV);
+    const auto& sv = svd.singularValues();
+    const double tol = 1e-10 * std::max(1.0, sv.size() ? sv[0] : 1.0);
+    int rank = 0;
+    for (int i = 0; i < sv.size(); ++i) rank += sv[i] > tol;
+    N = svd.matrixV().rightCols(nq() - rank);
+  }
+  const int sn = net_->speed_node;
+  const Eigen::VectorXd r = T_.row(sn).transpose();
+  const Eigen::VectorXd proj = N * (N.transpose() * r);
+  const double denom = r.dot(proj);
+  if (N.cols() == 0 || std::abs(denom) < 1e-12) {
+    throw ModelError(fmt::format("{}: node '{}' cannot turn at a mean speed: it is held to ground by a compliant link",
+                                 net_->source_file, net_->nodes[static_cast<size_t>(sn)].name));
+  }
+  mean_w_ = T_ * proj * (op_.speed_rad_s / denom);
+}
+
+void Assembly::Gather(int e, double t, const double* q, const double* qd, const double* z, ElementState& s) const {
+  const Element& el = *net_->elements[static_cast<size_t>(e)];
+  const int n = el.num_local();
+  s.t = t;
+  s.p = params_.data();
+  s.phi.resize(n);
+  s.w.resize(n);
+  s.mean_w.resize(n);
+  Eigen::Map<const Eigen::VectorXd> qv(q, nq()), qdv(qd, nq());
+  for (int i = 0; i < n; ++i) {
+    const int c = net_->LocalCoord(e, i);
+    if (c == kGround) {
+      s.phi[i] = s.w[i] = s.mean_w[i] = 0;
+    } else {
+      s.phi[i] = T_.row(c).dot(qv);
+      s.mean_w[i] = mean_w_[c];
+      s.w[i] = mean_w_[c] + T_.row(c).dot(qdv);
+    }
+  }
+  const int ns = el.NumStates();
+  s.z.resize(ns);
+  for (int i = 0; i < ns; ++i) s.z[i] = z[net_->first_state(e) + i];
+}
+
+void Assembly::ComputeForces(double t, const double* q, const double* qd, const double* z, double u, Eigen::VectorXd& fq,
+                             Eigen::VectorXd& zdot, bool mean_only) const {
+  const int nc = net_->num_coords();
+  Eigen::Map<const Eigen::VectorXd> qv(q, nq()), qdv(qd, nq());
+  const Eigen::VectorXd phi = T_ * qv;
+  const Eigen::VectorXd w = mean_w_ + T_ * qdv;
+  Eigen::VectorXd fc = Eigen::VectorXd::Zero(nc);
+  zdot.setZero(nz());
+  ElementState s;
+  s.t = t;
+  s.p = params_.data();
+  s.mean_only = mean_only;
+  LocalVector f, zd;
+  for (size_t e = 0; e < net_->elements.size(); ++e) {
+    const Element& el = *net_->elements[e];
+    const int n = el.num_local();
+    const int ns = el.NumStates();
+    s.phi.resize(n);
+    s.w.resize(n);
+    s.mean_w.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const int c = net_->LocalCoord(static_cast<int>(e), i);
+      if (c == kGround) {
+        s.phi[i] = s.w[i] = s.mean_w[i] = 0;
+      } else {
+        s.phi[i] = phi[c];
+        s.w[i] = w[c];
+        s.mean_w[i] = mean_w_[c];
+      }
+    }
+    const int fs = net_->first_state(static_cast<int>(e));
+    s.z.resize(ns);
+    for (int i = 0; i < ns; ++i) s.z[i] = z[fs + i];
+    f.setZero(n);
+    zd.setZero(ns);
+    el.AddForces(s, f, zd);
+    for (int i = 0; i < n; ++i) {
+      const int c = net_->LocalCoord(static_cast<int>(e), i);
+      if (c != kGround) fc[c] += f[i];
+    }
+    for (int i = 0; i < ns; ++i) zdot[fs + i] = zd[i];
+  }
+  if (net_->excitation_node >= 0) fc[net_->excitation_node] += u;
+  fq.noalias() = T_.transpose() * fc;
+}
+
+void Assembly::ComputeMass(const double* q, Eigen::MatrixXd& Mq) const {
+  const int nc = net_->num_coords();
+  Eigen::MatrixXd Mc = Eigen::MatrixXd::Zero(nc, nc);
+  for (int i = 0; i < net_->num_nodes(); ++i) Mc(i, i) = params_[static_cast<size_t>(net_->nodes[static_cast<size_t>(i)].inertia)];
+  if (has_config_mass_) {
+    Eigen::VectorXd zero = Eigen::VectorXd::Zero(nq());
+    Eigen::VectorXd zz = Eigen::VectorXd::Zero(nz());
+    for (size_t e = 0; e < net_->elements.size(); ++e) {
+      const Element& el = *net_->elements[e];
+      if (!el.HasMass()) continue;
+      ElementState s;
+      Gather(static_cast<int>(e), 0.0, q, zero.data(), zz.data(), s);
+      LocalMatrix M = LocalMatrix::Zero(el.num_local(), el.num_local());
+      el.AddMass(s, M);
+      for (int i = 0; i < el.num_local(); ++i) {
+        const int ci = net_->LocalCoord(static_cast<int>(e), i);
+        if (ci == kGround) continue;
+        for (int j = 0; j < el.num_local(); ++j) {
+          const int cj = net_->LocalCoord(static_cast<int>(e), j);
+          if (cj != kGround) Mc(ci, cj) += M(i, j);
+        }
+      }
+    }
+  }
+  Mq.noalias() = T_.transpose() * Mc * T_;
+}
+
+Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,
+                                           const std::vector<LinearizationContext>* ctx) const {
+  const int nc = net_->num_coords();
+  const int ns = nz();
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nc, nc), C = K, M = K;
+  Eigen::MatrixXd Kz = Eigen::MatrixXd::Zero(nc, ns), Zp = Eigen::MatrixXd::Zero(ns, nc), Zv = Zp;
+  Eigen::MatrixXd Zz = Eigen::MatrixXd::Zero(ns, ns);
+  for (int i = 0; i < net_->num_nodes(); ++i) M(i, i) = params_[static_cast<size_t>(net_->nodes[static_cast<size_t>(i)].inertia)];
+  ElementState s;
+  ElementTangent et;
+  LinearizationContext none;
+  for (size_t e = 0; e < net_->elements.size(); ++e) {
+    const Element& el = *net_->elements[e];
+    Gather(static_cast<int>(e), t, q, qd, z, s);
+    if (linearize) {
+      el.Linearize(s, ctx ? (*ctx)[e] : none, et);
+    } else {
+      el.ComputeTangent(s, et);
+      if (el.HasMass()) el.AddMass(s, et.M);
+    }
+    const int n = el.num_local();
+    const int fs = net_->first_state(static_cast<int>(e));
+    for (int i = 0; i < n; ++i) {
+      const int ci = net_->LocalCoord(static_cast<int>(e), i);
+      if (ci == kGround) continue;
+      for (int j = 0; j < n; ++j) {
+        const int cj = net_->LocalCoord(static_cast<int>(e), j);
+        if (cj == kGround) continue;
+        K(ci, cj) += et.K(i, j);
+        C(ci, cj) += et.C(i, j);
+        M(ci, cj) += et.M(i, j);
+      }
+      for (int k = 0; k < el.NumStates(); ++k) {
+        Kz(ci, fs + k) += et.Kz(i, k);
+        Zp(fs + k, ci) += et.Zp(k, i);
+        Zv(fs + k, ci) += et.Zv(k, i);
+      }
+    }
+    for (int k = 0; k < el.NumStates(); ++k)
+      for (int l = 0; l < el.NumStates(); ++l) Zz(fs + k, fs + l) += et.Zz(k, l);
+  }
+  Tangent out;
+  out.M = T_.transpose() * M * T_;
+  out.K = T_.transpose() * K * T_;
+  out.C = T_.transpose() * C * T_;
+  out.Kz = T_.transpose() * Kz;
+  out.Zp = Zp * T_;
+  out.Zv = Zv * T_;
+  out.Zz = Zz;
+  return out;
+}
+
+void Assembly::ComputeSteadyState() {
+  const int n = nq(), ns = nz();
+  q0_.setZero(n);
+  z0_.setZero(ns);
+  Eigen::VectorXd zeroqd = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd fq(n), zd(ns);
+  auto residual = [&](Eigen::VectorXd& r) {
+    ComputeForces(0.0, q0_.data(), zeroqd.data(), z0_.data(), op_.mean_torque_Nm, fq, zd, /*mean_only=*/true);
+    r = fq;
+  };
+  // Force scale for the convergence test: the mean torque and the largest steady element
+  // torque (e.g. bearing losses at speed).
+  Eigen::VectorXd r;
+  residual(r);
+  const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), r.cwiseAbs().maxCoeff()});
+  if (r.cwiseAbs().maxCoeff() <= 1e-12 * scale) return;
+  for (int it = 0; it < 60; ++it) {
+    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false);
+    Eigen::MatrixXd J(n, n + ns);
+    J << -tan.K, -tan.Kz;
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
+    cod.setThreshold(1e-12);
+    const Eigen::VectorXd dx = cod.solve(-r);
+    // Damped step: halve until the residual decreases (piecewise-linear elements).
+    const Eigen::VectorXd q_old = q0_, z_old = z0_;
+    const double r_old = r.norm();
+    double step = 1.0;
+    for (int h = 0; h < 20; ++h) {
+      q0_ = q_old + step * dx.head(n);
+      z0_ = z_old + step * dx.tail(ns);
+      residual(r);
+      if (r.norm() < r_old) break;
+      step *= 0.5;
+    }
+    if (r.cwiseAbs().maxCoeff() <= 1e-10 * scale) return;
+  }
+  throw ComputationError(fmt::format(
+      "{}: no steady state at {:.6g} rpm with {:.6g} Nm mean torque: the torques do not balance (residual {:.3g} Nm); "
+      "a speed controller or a ground element must absorb the mean torque",
+      net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm, r.cwiseAbs().maxCoeff()));
+}
+
+double Assembly::SensorValue(int sensor, double t, const double* q, const double* qd, const double* z) const {
+  const Sensor& sn = net_->sensors[static_cast<size_t>(sensor)];
+  if (sn.kind == Sensor::Kind::Speed) {
+    Eigen::Map<const Eigen::VectorXd> qdv(qd, nq());
+    return mean_w_[sn.node] + T_.row(sn.node).dot(qdv);
+  }
+  double tau = 0;
+  ElementState s;
+  for (int e : sn.elements) {
+    Gather(e, t, q, qd, z, s);
+    tau += net_->elements[static_cast<size_t>(e)]->CarriedTorque(s);
+  }
+  return tau;
+}
+
+Eigen::RowVectorXd Assembly::SensorRow(int sensor, const Tangent&) const {
+  const Sensor& sn = net_->sensors[static_cast<size_t>(sensor)];
+  const int n = nq(), ns = nz();
+  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(2 * n + ns);
+  if (sn.kind == Sensor::Kind::Speed) {
+    row.segment(n, n) = T_.row(sn.node);
+    return row;
+  }
+  Eigen::VectorXd zeroqd = Eigen::VectorXd::Zero(n);
+  ElementState s;
+  ElementTangent et;
+  LinearizationContext none;
+  for (int e : sn.elements) {
+    const Element& el = *net_->elements[static_cast<size_t>(e)];
+    Gather(e, 0.0, q0_.data(), zeroqd.data(), z0_.data(), s);
+    el.Linearize(s, none, et);
+    // Carried torque: force on port 1 (or minus the force on port 0 for one-port elements).
+    const int k = el.num_ports() >= 2 ? 1 : 0;
+    const double sign = el.num_ports() >= 2 ? 1.0 : -1.0;
+    for (int i = 0; i < el.num_local(); ++i) {
+      const int c = net_->LocalCoord(e, i);
+      if (c == kGround) continue;
+      row.segment(0, n) += -sign * et.K(k, i) * T_.row(c);
+      row.segment(n, n) += -sign * et.C(k, i) * T_.row(c);
+    }
+    for (int j = 0; j < el.NumStates(); ++j) row[2 * n + net_->first_state(e) + j] += -sign * et.Kz(k, j);
+  }
+  return row;
+}
+
+Eigen::VectorXd Assembly::InputVector() const {
+  if (net_->excitation_node < 0) return Eigen::VectorXd::Zero(nq());
+  return T_.row(net_->excitation_node).transpose();
+}
+
+Eigen::RowVectorXd Assembly::RelativeSpeedRow(int e) const {
+  const Element& el = *net_->elements[static_cast<size_t>(e)];
+  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(nq());
+  if (el.num_ports() < 2) return row;
+  const int a = el.ports()[0], b = el.ports()[1];
+  if (a != kGround) row += T_.row(a);
+  if (b != kGround) row -= T_.row(b);
+  return row;
+}
+
+}  // namespace ttfit::models

@@ -1,0 +1,85 @@
+// A network with parameter values at an operating point: the constraint elimination
+// theta = T q, the mean motion, the steady state, and the assembled equations of motion
+//   M(q) q'' = T^T f(t, T q, w_mean + T q', z) + T^T e_exc u(t),   z' = g(...)
+// in perturbation coordinates q (angles relative to the mean motion). Both the linear
+// analysis and the time simulation evaluate the network through this one class.
+#pragma once
+
+#include "models/element.hpp"
+#include "models/network.hpp"
+
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace ttfit::models {
+
+struct OperatingPoint {
+  double speed_rad_s = 0;      // mean speed of the network's speed node
+  double mean_torque_Nm = 0;   // mean torque applied at the excitation node
+  double amplitude_Nm = 0;     // dynamic torque amplitude per tone (for describing functions)
+};
+
+class Assembly {
+ public:
+  // Throws ModelError for invalid parameter values and ComputationError when the operating
+  // point has no steady state.
+  Assembly(const Network& net, std::vector<double> params, const OperatingPoint& op);
+
+  const Network& network() const { return *net_; }
+  const std::vector<double>& params() const { return params_; }
+  const OperatingPoint& operating_point() const { return op_; }
+  int nq() const { return static_cast<int>(T_.cols()); }
+  int nz() const { return net_->num_states(); }
+  int num_coords() const { return net_->num_coords(); }
+
+  const Eigen::MatrixXd& T() const { return T_; }                 // coords x nq
+  const Eigen::VectorXd& mean_speed() const { return mean_w_; }    // per coordinate (rad/s)
+  const Eigen::VectorXd& q0() const { return q0_; }                // steady-state perturbation
+  const Eigen::VectorXd& z0() const { return z0_; }
+  bool has_configuration_mass() const { return has_config_mass_; }
+
+  // Element e's local state from q, q', z (perturbation coordinates).
+  void Gather(int e, double t, const double* q, const double* qd, const double* z, ElementState& s) const;
+
+  // Generalised forces T^T f (plus the excitation torque u) and the state derivatives.
+  void ComputeForces(double t, const double* q, const double* qd, const double* z, double u, Eigen::VectorXd& fq,
+                     Eigen::VectorXd& zdot, bool mean_only = false) const;
+  // Mass matrix in q (constant unless an element has configuration-dependent mass).
+  void ComputeMass(const double* q, Eigen::MatrixXd& Mq) const;
+  const Eigen::MatrixXd& constant_mass() const { return M0_; }
+
+  // Tangent matrices in q about (q, q', z): Kq = -d fq/dq, Cq = -d fq/dq', Kzq = -d fq/dz,
+  // Zq = d z'/dq, Zvq = d z'/dq', Zz = d z'/dz. Uses each element's Linearize() with ctx.
+  struct Tangent {
+    Eigen::MatrixXd M, K, C, Kz, Zp, Zv, Zz;
+  };
+  Tangent ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,
+                         const std::vector<LinearizationContext>* ctx = nullptr) const;
+
+  // Sensor value (SI: N m, rad/s) and its linear row over x = [q; q'; z] at the steady state.
+  double SensorValue(int sensor, double t, const double* q, const double* qd, const double* z) const;
+  Eigen::RowVectorXd SensorRow(int sensor, const Tangent& tan_at_op) const;
+
+  // Input vector of the excitation in q (T^T e_exc); zero vector if there is no excitation.
+  Eigen::VectorXd InputVector() const;
+
+  // Relative speed (port 0 - port 1) of element e in terms of q' (a row over q').
+  Eigen::RowVectorXd RelativeSpeedRow(int e) const;
+
+ private:
+  void ComputeTransform();
+  void ComputeMeanMotion();
+  void ComputeSteadyState();
+
+  const Network* net_;
+  std::vector<double> params_;
+  OperatingPoint op_;
+  Eigen::MatrixXd T_;
+  Eigen::VectorXd mean_w_;
+  Eigen::VectorXd q0_, z0_;
+  Eigen::MatrixXd M0_;
+  bool has_config_mass_ = false;
+};
+
+}  // namespace ttfit::models

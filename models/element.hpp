@@ -1,0 +1,137 @@
+// A network element: one torque law between its ports (nodes), optionally with its own extra
+// coordinates (a pendulum angle) and first-order states (a controller integrator).
+// Elements are const after construction; parameter values live in a ParameterSet and are
+// read through the indices an element stores, so an estimator changes values freely.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace ttfit::models {
+
+inline constexpr int kGround = -1;
+inline constexpr int kMaxLocal = 6;  // ports + extra dofs (or states) of one element
+
+using LocalVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxLocal, 1>;
+using LocalMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxLocal, kMaxLocal>;
+
+// What an element sees, for its local dofs (ports first, then its extra dofs).
+struct ElementState {
+  double t = 0;
+  LocalVector phi;         // angle relative to the mean motion (rad); absolute when not spinning
+  LocalVector w;           // absolute speed (rad/s)
+  LocalVector mean_w;      // mean speed at the operating point (rad/s)
+  LocalVector z;           // the element's first-order states
+  const double* p = nullptr;   // all parameter values (SI)
+  bool mean_only = false;  // steady-state evaluation: time-varying sources give their mean
+};
+
+// Local tangent matrices (all zero-initialised by Resize).
+struct ElementTangent {
+  LocalMatrix K;   // -d f / d phi     (ndof x ndof)
+  LocalMatrix C;   // -d f / d w       (ndof x ndof)
+  LocalMatrix M;   // mass matrix contribution (ndof x ndof)
+  LocalMatrix Kz;  // -d f / d z       (ndof x nz)
+  LocalMatrix Zp;  // d zdot / d phi   (nz x ndof)
+  LocalMatrix Zv;  // d zdot / d w     (nz x ndof)
+  LocalMatrix Zz;  // d zdot / d z     (nz x nz)
+  void Resize(int ndof, int nz);
+};
+
+// Extra information for linearisation about an operating point.
+struct LinearizationContext {
+  double frequency_rad_s = std::numeric_limits<double>::quiet_NaN();
+  // Amplitude of the element's relative speed (port 0 minus port 1) at this frequency, for
+  // amplitude-dependent elements (describing functions). NaN when unknown.
+  double rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
+};
+
+class Element {
+ public:
+  Element(std::string name, std::vector<int> ports) : name_(std::move(name)), ports_(std::move(ports)) {}
+  virtual ~Element() = default;
+  Element(const Element&) = delete;
+  Element& operator=(const Element&) = delete;
+
+  const std::string& name() const { return name_; }
+  virtual std::string type() const = 0;
+  const std::vector<int>& ports() const { return ports_; }
+  int num_ports() const { return static_cast<int>(ports_.size()); }
+
+  virtual int NumExtraDofs() const { return 0; }
+  virtual std::vector<std::string> ExtraDofNames() const { return {}; }
+  virtual int NumStates() const { return 0; }
+  virtual std::vector<std::string> StateNames() const { return {}; }
+  int num_local() const { return num_ports() + NumExtraDofs(); }
+
+  // Adds the generalised forces on the local dofs to f (size num_local) and writes zdot.
+  virtual void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const = 0;
+
+  // Elements whose inertia depends on their configuration (a pendulum) add it here.
+  virtual bool HasMass() const { return false; }
+  virtual void AddMass(const ElementState& s, LocalMatrix& M) const {}
+
+  // Exact tangent at s (used for Jacobians and, by default, for linearisation). The default
+  // is a central finite difference of AddForces; linear elements override it exactly.
+  virtual void ComputeTangent(const ElementState& s, ElementTangent& t) const;
+
+  // The linearisation used by the linear FRF about the operating point s. Default: the
+  // tangent plus the mass at s. Amplitude-dependent elements (friction) override.
+  virtual void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const;
+  virtual bool IsAmplitudeDependent() const { return false; }
+
+  // A compliant link (spring-like) to ground pins its node's mean speed to zero; any two-port
+  // element between nodes makes them share a mean speed.
+  virtual bool IsCompliant() const { return false; }
+
+  // Torque carried from port 0 to port 1, read by torque sensors: the force on port 1.
+  virtual double CarriedTorque(const ElementState& s) const;
+
+  // Named signals an element offers to free simulations besides phi_rel/w_rel/tau
+  // (e.g. the pendulum angle). Default none.
+  virtual std::vector<std::string> SignalNames() const { return {}; }
+  virtual double Signal(const std::string& name, const ElementState& s) const { return 0.0; }
+
+  const std::vector<int>& parameter_indices() const { return params_; }
+
+ protected:
+  int UseParameter(int index) {
+    params_.push_back(index);
+    return index;
+  }
+
+ private:
+  std::string name_;
+  std::vector<int> ports_;
+  std::vector<int> params_;
+};
+
+// A linear holonomic constraint among node angles: sum_i a_i theta_i = 0 (gears, planetary,
+// pinned hardware). Ground ports carry no coordinate and drop out.
+class Constraint {
+ public:
+  Constraint(std::string name, std::vector<int> ports) : name_(std::move(name)), ports_(std::move(ports)) {}
+  virtual ~Constraint() = default;
+  const std::string& name() const { return name_; }
+  virtual std::string type() const = 0;
+  const std::vector<int>& ports() const { return ports_; }
+  // Coefficients a_i for each port (same order as ports()); one row per equation.
+  virtual std::vector<std::vector<double>> Equations(const double* p) const = 0;
+  const std::vector<int>& parameter_indices() const { return params_; }
+
+ protected:
+  int UseParameter(int index) {
+    params_.push_back(index);
+    return index;
+  }
+
+ private:
+  std::string name_;
+  std::vector<int> ports_;
+  std::vector<int> params_;
+};
+
+}  // namespace ttfit::models

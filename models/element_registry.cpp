@@ -1,0 +1,35 @@
+// The element registry: one line per element type (name, summary, accepted keys, factory).
+#include "models/element_builder.hpp"
+#include "models/elements/gear.hpp"
+#include "models/elements/linear_link.hpp"
+#include "models/elements/pi_speed_controller.hpp"
+#include "models/elements/pinned.hpp"
+#include "models/elements/planetary.hpp"
+#include "models/elements/structural_damper.hpp"
+#include "models/elements/torque_source.hpp"
+
+namespace ttfit::models {
+
+const std::vector<ElementType>& ElementTypes() {
+  static const std::vector<ElementType> types = {
+      {"spring", "linear torsional spring", {"between", "stiffness"}, BuildSpring},
+      {"damper", "linear viscous damper", {"between", "damping"}, BuildDamper},
+      {"spring_damper", "spring and damper in parallel", {"between", "stiffness", "damping"}, BuildSpringDamper},
+      {"structural_damper", "c = eta k / w_ref across a stiffness", {"across", "loss_factor", "reference"}, BuildStructuralDamper, true},
+      {"gear", "ideal gear constraint theta_a = ratio theta_b", {"between", "ratio"}, BuildGear},
+      {"planetary", "planetary gear set constraint", {"sun", "ring", "carrier", "sun_teeth", "ring_teeth"}, BuildPlanetary},
+      {"pinned", "nodes turning as one", {"nodes"}, BuildPinned},
+      {"torque_source", "mean torque plus tones on a node", {"node", "mean", "tones"}, BuildTorqueSource},
+      {"pi_speed_controller", "PI speed controller on a node", {"node", "kp", "ki", "reference"}, BuildPiSpeedController},
+  };
+  return types;
+}
+
+const ElementType* FindElementType(const std::string& name) {
+  for (const auto& t : ElementTypes()) {
+    if (t.name == name) return &t;
+  }
+  return nullptr;
+}
+
+}  // namespace ttfit::models

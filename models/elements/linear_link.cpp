@@ -1,0 +1,46 @@
+#include "models/elements/linear_link.hpp"
+
+namespace ttfit::models {
+
+LinearLink::LinearLink(std::string name, std::vector<int> ports, std::string type, int k_index, int c_index)
+    : Element(std::move(name), std::move(ports)), type_(std::move(type)), k_(k_index), c_(c_index) {
+  if (k_ >= 0) UseParameter(k_);
+  if (c_ >= 0) UseParameter(c_);
+}
+
+void LinearLink::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
+  double tau = 0;
+  if (k_ >= 0) tau += s.p[k_] * (s.phi[0] - s.phi[1]);
+  if (c_ >= 0) tau += s.p[c_] * (s.w[0] - s.w[1]);
+  f[0] -= tau;
+  f[1] += tau;
+}
+
+void LinearLink::ComputeTangent(const ElementState& s, ElementTangent& t) const {
+  t.Resize(2, 0);
+  const double k = k_ >= 0 ? s.p[k_] : 0.0;
+  const double c = c_ >= 0 ? s.p[c_] : 0.0;
+  t.K << k, -k, -k, k;
+  t.C << c, -c, -c, c;
+}
+
+void BuildSpring(ElementBuilder& b) {
+  auto ports = b.Nodes("between", 2);
+  const int k = b.Parameter("stiffness", Quantity::Stiffness, Sign::Positive);
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring", k, -1));
+}
+
+void BuildDamper(ElementBuilder& b) {
+  auto ports = b.Nodes("between", 2);
+  const int c = b.Parameter("damping", Quantity::Damping, Sign::NonNegative);
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "damper", -1, c));
+}
+
+void BuildSpringDamper(ElementBuilder& b) {
+  auto ports = b.Nodes("between", 2);
+  const int k = b.Parameter("stiffness", Quantity::Stiffness, Sign::Positive);
+  const int c = b.Parameter("damping", Quantity::Damping, Sign::NonNegative);
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring_damper", k, c));
+}
+
+}  // namespace ttfit::models

@@ -1,0 +1,53 @@
+#include "models/elements/torque_source.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+
+namespace ttfit::models {
+
+TorqueSource::TorqueSource(std::string name, int node, int mean_index, std::vector<Tone> tones)
+    : Element(std::move(name), {node}), mean_(mean_index), tones_(std::move(tones)) {
+  UseParameter(mean_);
+  for (const auto& t : tones_) {
+    UseParameter(t.frequency);
+    UseParameter(t.amplitude);
+    UseParameter(t.phase);
+  }
+}
+
+double TorqueSource::Torque(const ElementState& s) const {
+  double tau = s.p[mean_];
+  if (s.mean_only) return tau;
+  for (const auto& t : tones_) tau += s.p[t.amplitude] * std::sin(2.0 * kPi * s.p[t.frequency] * s.t + s.p[t.phase]);
+  return tau;
+}
+
+void TorqueSource::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const { f[0] += Torque(s); }
+
+double TorqueSource::CarriedTorque(const ElementState& s) const { return Torque(s); }
+
+void BuildTorqueSource(ElementBuilder& b) {
+  const int node = b.Node("node");
+  const int mean = b.Parameter("mean", Quantity::Torque, Sign::Any, 0.0);
+  std::vector<TorqueSource::Tone> tones;
+  if (auto list = b.spec().Optional("tones")) {
+    int k = 0;
+    for (const auto& item : list->Items()) {
+      item.CheckKeys({"frequency", "amplitude", "phase"});
+      const std::string base = fmt::format("tones[{}]", k++);
+      TorqueSource::Tone t{};
+      t.frequency = b.DerivedParameter(base + ".frequency", Quantity::Frequency, Sign::Positive,
+                                       item.Quantity("frequency", Quantity::Frequency), item.UnitWritten("frequency"), item);
+      t.amplitude = b.DerivedParameter(base + ".amplitude", Quantity::Torque, Sign::Any,
+                                       item.Quantity("amplitude", Quantity::Torque), item.UnitWritten("amplitude"), item);
+      t.phase = b.DerivedParameter(base + ".phase", Quantity::Angle, Sign::Any, item.Quantity("phase", Quantity::Angle, 0.0),
+                                   item.UnitWritten("phase"), item);
+      if (!(b.parameters()[t.frequency] > 0)) item.Child("frequency").Fail("must be > 0");
+      tones.push_back(t);
+    }
+  }
+  b.Emit(std::make_unique<TorqueSource>(b.name(), node, mean, std::move(tones)));
+}
+
+}  // namespace ttfit::models

@@ -1,0 +1,30 @@
+// Torque source on a node (eq. 5.1): T_m + sum_k T_k sin(2 pi f_k t + phi_k), reacting on
+// ground. Used by free simulations; the virtual test drives the model's excitation node from
+// the test plan instead.
+#pragma once
+
+#include "models/element.hpp"
+#include "models/element_builder.hpp"
+
+namespace ttfit::models {
+
+class TorqueSource : public Element {
+ public:
+  struct Tone {
+    int frequency, amplitude, phase;  // parameter indices (Hz, Nm, rad)
+  };
+  TorqueSource(std::string name, int node, int mean_index, std::vector<Tone> tones);
+  std::string type() const override { return "torque_source"; }
+  void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
+  void ComputeTangent(const ElementState& s, ElementTangent& t) const override { t.Resize(1, 0); }
+  double CarriedTorque(const ElementState& s) const override;
+
+ private:
+  double Torque(const ElementState& s) const;
+  int mean_;
+  std::vector<Tone> tones_;
+};
+
+void BuildTorqueSource(ElementBuilder& b);
+
+}  // namespace ttfit::models

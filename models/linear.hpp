@@ -1,0 +1,58 @@
+// Linear analysis about an operating point: state space (A, B, C, D), frequency response,
+// TTFRF between two sensors, and modes (fn, zeta from the eigenvalues of A).
+#pragma once
+
+#include "models/assembly.hpp"
+
+#include <Eigen/Dense>
+
+#include <complex>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace ttfit::models {
+
+// x = [q; q'; z], u = excitation torque (N m), y = all sensors (SI) in network order.
+struct StateSpace {
+  Eigen::MatrixXd A, B, C, D;
+  std::vector<std::string> state_names;
+  std::vector<std::string> output_names;
+};
+
+// Linearises the assembly about its steady state. `ctx` (one per element, may be null) feeds
+// amplitude-dependent elements (describing functions).
+StateSpace ComputeStateSpace(const Assembly& a, const std::vector<LinearizationContext>* ctx = nullptr);
+
+// Frequency response of every output, H(jw) = C (jw I - A)^-1 B + D: rows = frequencies,
+// columns = outputs. Fast path: one Hessenberg reduction of A, then O(n^2) per frequency.
+Eigen::MatrixXcd ComputeFrequencyResponse(const StateSpace& ss, std::span<const double> frequency_Hz);
+// Baseline: a dense complex LU solve per frequency (for benchmarks and cross-checks).
+Eigen::MatrixXcd ComputeFrequencyResponseDirect(const StateSpace& ss, std::span<const double> frequency_Hz);
+
+struct Ttfrf {
+  std::vector<double> frequency_Hz;
+  std::vector<std::complex<double>> value;  // output / input
+  std::vector<double> magnitude;
+  std::vector<double> phase_deg;
+};
+
+// TTFRF of the network's output sensor over its input sensor (or over the excitation torque
+// when the input sensor is absent). Amplitude-dependent elements are linearised per frequency
+// by a fixed-point iteration on their relative-speed amplitude at op.amplitude_Nm.
+Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz);
+
+struct Mode {
+  double fn_Hz = 0;
+  double zeta = 0;
+  std::string kind;               // "oscillatory", "real" (overdamped/first-order) or "rigid"
+  std::complex<double> eigenvalue;
+  std::string dominant;           // coordinate with the largest modal displacement
+};
+
+std::vector<Mode> ComputeModes(const StateSpace& ss);
+
+// Evenly spaced frequencies fmin..fmax (inclusive), `points` values.
+std::vector<double> LinearFrequencies(double fmin_Hz, double fmax_Hz, int points);
+
+}  // namespace ttfit::models

@@ -1,0 +1,224 @@
+#include "models/model_loader.hpp"
+
+#include "models/config_node.hpp"
+#include "models/element_builder.hpp"
+#include "models/error.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <functional>
+#include <numeric>
+#include <set>
+
+namespace ttfit::models {
+namespace {
+
+class UnionFind {
+ public:
+  explicit UnionFind(int n) : parent_(static_cast<size_t>(n)) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int Find(int a) {
+    while (parent_[static_cast<size_t>(a)] != a) a = parent_[static_cast<size_t>(a)] = parent_[static_cast<size_t>(parent_[static_cast<size_t>(a)])];
+    return a;
+  }
+  void Join(int a, int b) { parent_[static_cast<size_t>(Find(a))] = Find(b); }
+
+ private:
+  std::vector<int> parent_;
+};
+
+std::string KnownTypes() {
+  std::vector<std::string> names;
+  for (const auto& t : ElementTypes()) names.push_back(t.name);
+  return fmt::format("{}", fmt::join(names, ", "));
+}
+
+void LoadNodes(const ConfigNode& root, Network& net, ParameterSet& params) {
+  const ConfigNode nodes = root.Child("nodes");
+  for (const auto& [name, spec] : nodes.Entries()) {
+    if (name == "ground") spec.Fail("'ground' is reserved for the fixed reference and cannot be a node");
+    Node n;
+    n.name = name;
+    n.source = fmt::format("{}:{}", spec.file(), spec.line());
+    ConfigNode inertia_node = spec;
+    if (spec.IsMap()) {
+      spec.CheckKeys({"inertia", "angle", "speed"});
+      inertia_node = spec.Child("inertia");
+      n.initial_angle = spec.Quantity("angle", Quantity::Angle, 0.0);
+      n.initial_speed = spec.Quantity("speed", Quantity::AngularSpeed, 0.0);
+    }
+    const double J = inertia_node.AsQuantity(Quantity::Inertia);
+    if (!(J > 0)) inertia_node.Fail(fmt::format("inertia must be > 0 (got {})", inertia_node.Scalar()));
+    ParameterInfo info;
+    info.path = name + ".inertia";
+    info.quantity = Quantity::Inertia;
+    info.user_unit = UnitOf(inertia_node.Scalar());
+    info.source = fmt::format("{}:{}", inertia_node.file(), inertia_node.line());
+    info.positive = true;
+    n.inertia = params.Add(std::move(info), J);
+    net.nodes.push_back(std::move(n));
+  }
+  if (net.nodes.empty()) nodes.Fail("a model needs at least one node");
+}
+
+void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params) {
+  const auto lookup = [&net](const ConfigNode& where, const std::string& n) -> int {
+    if (n == "ground") return kGround;
+    if (auto i = net.FindNode(n)) return *i;
+    where.Fail(fmt::format("undefined node '{}'", n));
+  };
+  const auto find_element = [&net](const std::string& n) -> const Element* {
+    auto i = net.FindElement(n);
+    return i ? net.elements[static_cast<size_t>(*i)].get() : nullptr;
+  };
+  auto entries = root.Child("elements").Entries();
+  std::set<std::string> names;
+  for (const auto& n : net.nodes) names.insert(n.name);
+  // Two passes: elements that refer to other elements (built_late) come second.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& [name, spec] : entries) {
+      if (!spec.IsMap()) spec.Fail("an element must be a mapping with a 'type'");
+      const ConfigNode type_node = spec.Child("type");
+      const std::string type = type_node.Scalar();
+      const ElementType* et = FindElementType(type);
+      if (!et) type_node.Fail(fmt::format("unknown element type '{}' (known: {})", type, KnownTypes()));
+      if (et->built_late != (pass == 1)) continue;
+      if (name.find('.') != std::string::npos || name.find('[') != std::string::npos) {
+        spec.Fail(fmt::format("name '{}' may not contain '.' or '['", name));
+      }
+      if (!names.insert(name).second) spec.Fail(fmt::format("duplicate name '{}' (already a node or element)", name));
+      std::set<std::string> allowed = et->keys;
+      allowed.insert("type");
+      spec.CheckKeys(allowed);
+      ElementBuilder b(name, spec, params, lookup, find_element);
+      et->build(b);
+      for (auto& e : b.emitted_elements()) net.elements.push_back(std::move(e));
+      for (auto& c : b.emitted_constraints()) net.constraints.push_back(std::move(c));
+    }
+  }
+}
+
+void LoadSensors(const ConfigNode& root, Network& net) {
+  auto sensors = root.Optional("sensors");
+  if (!sensors) return;
+  for (const auto& [name, spec] : sensors->Entries()) {
+    spec.CheckKeys({"torque_of", "speed_of"});
+    Sensor s;
+    s.name = name;
+    if (auto t = spec.Optional("torque_of")) {
+      s.kind = Sensor::Kind::Torque;
+      std::vector<ConfigNode> items = t->IsSequence() ? t->Items() : std::vector<ConfigNode>{*t};
+      for (const auto& it : items) {
+        auto e = net.FindElement(it.Scalar());
+        if (!e) it.Fail(fmt::format("undefined element '{}'", it.Scalar()));
+        s.elements.push_back(*e);
+      }
+    } else if (auto sp = spec.Optional("speed_of")) {
+      s.kind = Sensor::Kind::Speed;
+      auto n = net.FindNode(sp->Scalar());
+      if (!n) sp->Fail(fmt::format("undefined node '{}'", sp->Scalar()));
+      s.node = *n;
+    } else {
+      spec.Fail("a sensor needs 'torque_of' (element names) or 'speed_of' (a node)");
+    }
+    net.sensors.push_back(std::move(s));
+  }
+}
+
+void CheckConnected(const ConfigNode& root, const Network& net) {
+  // Nodes 0..n-1 and ground = n. Every node must reach ground, the excitation node or a
+  // source through elements and constraints, or it floats.
+  const int n = net.num_nodes();
+  UnionFind uf(n + 1);
+  auto id = [n](int port) { return port == kGround ? n : port; };
+  std::vector<bool> anchored(static_cast<size_t>(n + 1), false);
+  anchored[static_cast<size_t>(n)] = true;
+  if (net.excitation_node >= 0) anchored[static_cast<size_t>(net.excitation_node)] = true;
+  for (const auto& e : net.elements) {
+    const auto& p = e->ports();
+    if (p.size() == 1) anchored[static_cast<size_t>(id(p[0]))] = true;  // sources, controllers
+    for (size_t i = 1; i < p.size(); ++i) uf.Join(id(p[0]), id(p[i]));
+  }
+  for (const auto& c : net.constraints) {
+    const auto& p = c->ports();
+    for (size_t i = 1; i < p.size(); ++i) uf.Join(id(p[0]), id(p[i]));
+  }
+  std::vector<bool> root_anchored(static_cast<size_t>(n + 1), false);
+  for (int i = 0; i <= n; ++i) {
+    if (anchored[static_cast<size_t>(i)]) root_anchored[static_cast<size_t>(uf.Find(i))] = true;
+  }
+  std::vector<std::string> floating;
+  for (int i = 0; i < n; ++i) {
+    if (!root_anchored[static_cast<size_t>(uf.Find(i))]) floating.push_back(net.nodes[static_cast<size_t>(i)].name);
+  }
+  if (!floating.empty()) {
+    const auto node = root.Child("nodes").Child(floating.front());
+    node.Fail(fmt::format("floating sub-network {{{}}}: not connected to ground, the excitation or a source",
+                          fmt::join(floating, ", ")));
+  }
+}
+
+Model Load(const ConfigNode& root) {
+  root.CheckKeys({"model", "description", "nodes", "elements", "excitation", "sensors", "ttfrf", "operating"});
+  auto net = std::make_shared<Network>();
+  Model model;
+  net->source_file = root.file();
+  net->name = root.String("model", "");
+  net->description = root.String("description", "");
+  LoadNodes(root, *net, model.parameters);
+  LoadElements(root, *net, model.parameters);
+  if (auto ex = root.Optional("excitation")) {
+    ex->CheckKeys({"node", "kind"});
+    const ConfigNode node = ex->Child("node");
+    auto i = net->FindNode(node.Scalar());
+    if (!i) node.Fail(fmt::format("undefined node '{}'", node.Scalar()));
+    net->excitation_node = *i;
+    const std::string kind = ex->String("kind", "torque");
+    if (kind == "torque") {
+      net->excitation_kind = ExcitationKind::Torque;
+    } else if (kind == "speed") {
+      net->excitation_kind = ExcitationKind::Speed;
+    } else {
+      ex->Child("kind").Fail(fmt::format("unknown excitation kind '{}' (torque or speed)", kind));
+    }
+  }
+  LoadSensors(root, *net);
+  if (auto tt = root.Optional("ttfrf")) {
+    tt->CheckKeys({"output", "input"});
+    net->ttfrf_output = tt->String("output");
+    net->ttfrf_input = tt->String("input", "");
+    if (!net->FindSensor(net->ttfrf_output)) tt->Child("output").Fail(fmt::format("undefined sensor '{}'", net->ttfrf_output));
+    if (!net->ttfrf_input.empty() && !net->FindSensor(net->ttfrf_input)) {
+      tt->Child("input").Fail(fmt::format("undefined sensor '{}'", net->ttfrf_input));
+    }
+  }
+  // The operating speed is that of the speed-controlled node unless stated.
+  if (auto op = root.Optional("operating")) {
+    op->CheckKeys({"speed_node"});
+    const ConfigNode sn = op->Child("speed_node");
+    auto i = net->FindNode(sn.Scalar());
+    if (!i) sn.Fail(fmt::format("undefined node '{}'", sn.Scalar()));
+    net->speed_node = *i;
+  }
+  if (net->speed_node < 0) {
+    for (const auto& e : net->elements) {
+      if (e->type() == "pi_speed_controller") net->speed_node = e->ports()[0];
+    }
+  }
+  if (net->speed_node < 0) net->speed_node = net->nodes.size() > 1 ? net->num_nodes() - 1 : 0;
+  net->Finalize();
+  CheckConnected(root, *net);
+  model.network = std::move(net);
+  return model;
+}
+
+}  // namespace
+
+Model LoadModel(const std::string& path) { return Load(ConfigNode::LoadFile(path)); }
+
+Model LoadModelFromString(const std::string& yaml_text, const std::string& source_name) {
+  return Load(ConfigNode::LoadString(yaml_text, source_name));
+}
+
+}  // namespace ttfit::models

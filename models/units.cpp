@@ -1,0 +1,162 @@
+#include "models/units.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+namespace ttfit::models {
+namespace {
+
+struct UnitEntry {
+  const char* spelling;  // normalised: no spaces, '*' removed, "N.m" -> "Nm"
+  Quantity quantity;
+  double factor;         // SI = value * factor
+};
+
+// Spellings are normalised by Normalise() below before lookup.
+const UnitEntry kUnits[] = {
+    {"", Quantity::Dimensionless, 1.0},
+    {"-", Quantity::Dimensionless, 1.0},
+    {"%", Quantity::Dimensionless, 0.01},
+    {"rad", Quantity::Angle, 1.0},
+    {"deg", Quantity::Angle, kDegToRad},
+    {"rad/s", Quantity::AngularSpeed, 1.0},
+    {"rpm", Quantity::AngularSpeed, kRpmToRadPerS},
+    {"Hz", Quantity::AngularSpeed, 2.0 * kPi},
+    {"deg/s", Quantity::AngularSpeed, kDegToRad},
+    {"Hz", Quantity::Frequency, 1.0},
+    {"kHz", Quantity::Frequency, 1000.0},
+    {"Nm", Quantity::Torque, 1.0},
+    {"kNm", Quantity::Torque, 1000.0},
+    {"kgm^2", Quantity::Inertia, 1.0},
+    {"kgm2", Quantity::Inertia, 1.0},
+    {"gcm^2", Quantity::Inertia, 1e-7},
+    {"Nm/rad", Quantity::Stiffness, 1.0},
+    {"Nm/deg", Quantity::Stiffness, 1.0 / kDegToRad},
+    {"kNm/rad", Quantity::Stiffness, 1000.0},
+    {"Nms/rad", Quantity::Damping, 1.0},
+    {"Nm/(rad/s)", Quantity::Damping, 1.0},
+    {"Nm/rpm", Quantity::Damping, 1.0 / kRpmToRadPerS},
+    {"Nms/deg", Quantity::Damping, 1.0 / kDegToRad},
+    {"s", Quantity::Time, 1.0},
+    {"ms", Quantity::Time, 1e-3},
+    {"kg", Quantity::Mass, 1.0},
+    {"g", Quantity::Mass, 1e-3},
+    {"m", Quantity::Length, 1.0},
+    {"mm", Quantity::Length, 1e-3},
+    {"cm", Quantity::Length, 1e-2},
+    {"Nm/rad", Quantity::ControllerIntegral, 1.0},
+    {"Nm/(rad)", Quantity::ControllerIntegral, 1.0},
+};
+
+std::string Normalise(std::string_view unit) {
+  std::string out;
+  for (char c : unit) {
+    if (c == ' ' || c == '*' || c == '\t' || c == '.' || c == '\xc2' || c == '\xb7') continue;
+    out.push_back(c);
+  }
+  // "N m" variants all collapse to "Nm" by the removal of spaces and dots above.
+  if (out == "Nms/rad" || out == "Nsm/rad") return "Nms/rad";
+  return out;
+}
+
+bool SplitNumber(std::string_view text, double& value, std::string_view& unit) {
+  size_t b = 0;
+  while (b < text.size() && std::isspace(static_cast<unsigned char>(text[b]))) ++b;
+  size_t e = text.size();
+  while (e > b && std::isspace(static_cast<unsigned char>(text[e - 1]))) --e;
+  text = text.substr(b, e - b);
+  if (text.empty()) return false;
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (*first == '+') ++first;
+  auto res = std::from_chars(first, last, value);
+  if (res.ec != std::errc()) return false;
+  unit = std::string_view(res.ptr, static_cast<size_t>(last - res.ptr));
+  while (!unit.empty() && std::isspace(static_cast<unsigned char>(unit.front()))) unit.remove_prefix(1);
+  return true;
+}
+
+}  // namespace
+
+const char* QuantityName(Quantity q) {
+  switch (q) {
+    case Quantity::Dimensionless: return "dimensionless";
+    case Quantity::Angle: return "angle";
+    case Quantity::AngularSpeed: return "speed";
+    case Quantity::Frequency: return "frequency";
+    case Quantity::Torque: return "torque";
+    case Quantity::Inertia: return "inertia";
+    case Quantity::Stiffness: return "stiffness";
+    case Quantity::Damping: return "damping";
+    case Quantity::Time: return "time";
+    case Quantity::Mass: return "mass";
+    case Quantity::Length: return "length";
+    case Quantity::ControllerIntegral: return "integral gain";
+  }
+  return "?";
+}
+
+const char* SiUnit(Quantity q) {
+  switch (q) {
+    case Quantity::Dimensionless: return "";
+    case Quantity::Angle: return "rad";
+    case Quantity::AngularSpeed: return "rad/s";
+    case Quantity::Frequency: return "Hz";
+    case Quantity::Torque: return "Nm";
+    case Quantity::Inertia: return "kg m^2";
+    case Quantity::Stiffness: return "Nm/rad";
+    case Quantity::Damping: return "Nm s/rad";
+    case Quantity::Time: return "s";
+    case Quantity::Mass: return "kg";
+    case Quantity::Length: return "m";
+    case Quantity::ControllerIntegral: return "Nm/rad";
+  }
+  return "";
+}
+
+std::vector<std::string> AcceptedUnits(Quantity q) {
+  std::vector<std::string> out;
+  for (const auto& u : kUnits) {
+    if (u.quantity == q && u.spelling[0] != '\0') out.emplace_back(u.spelling);
+  }
+  return out;
+}
+
+double UnitFactor(std::string_view unit, Quantity q) {
+  const std::string n = Normalise(unit);
+  for (const auto& u : kUnits) {
+    if (u.quantity == q && n == u.spelling) return u.factor;
+  }
+  if (n.empty()) return 1.0;
+  throw std::invalid_argument(fmt::format("unknown unit '{}' for a {} (accepted: {})", unit,
+                                          QuantityName(q), fmt::join(AcceptedUnits(q), ", ")));
+}
+
+double ParseQuantity(std::string_view text, Quantity q) {
+  double value = 0;
+  std::string_view unit;
+  if (!SplitNumber(text, value, unit)) {
+    throw std::invalid_argument(fmt::format("'{}' is not a number with a unit", text));
+  }
+  if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("'{}' is not finite", text));
+  return value * UnitFactor(unit, q);
+}
+
+std::string UnitOf(std::string_view text) {
+  double value = 0;
+  std::string_view unit;
+  if (!SplitNumber(text, value, unit)) return "";
+  return std::string(unit);
+}
+
+double FromSi(double si_value, std::string_view unit, Quantity q) {
+  return si_value / UnitFactor(unit, q);
+}
+
+}  // namespace ttfit::models
