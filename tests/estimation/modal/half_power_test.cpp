@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Against the TRUE zeta the half-power method is within 2 % only while its own bias is:
 // z <= 0.09 for either form (bias 2.06 % / 1.94 % at z = 0.1). Sampled at the dissertation
-// grid, measured: +1.59 % (z 0.03), +0.59 % (0.05), +1.6 % (0.09).
+// grid, measured: +1.59 % (z 0.03), +0.59 % (0.05), +1.66 % (0.09).
 TEST(HalfPower, MatchesTrueZetaWithin2PercentForLightDamping) {
   const auto f = DissertationTones();
   for (bool tr : {false, true}) {
