@@ -105,7 +105,7 @@ struct MatSidecar {
 MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_path);
 
 // Imports one .mat file into a one-point dataset (hardware defaults to the sidecar's or the
-// file stem). Validated.
+// file stem; an empty id too). Validated.
 Dataset ImportMat(const std::string& mat_path, const MatSidecar& sidecar);
 
 // ---- Raw records ------------------------------------------------------------------------

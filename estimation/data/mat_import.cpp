@@ -177,6 +177,7 @@ Dataset ImportMat(const std::string& mat_path, const MatSidecar& sidecar) {
   d.hardware = sidecar.hardware.value_or(std::filesystem::path(mat_path).stem().string());
   d.description = sidecar.description.value_or("");
   d.points.push_back(ImportMatPoint(mat_path, sidecar.attributes));
+  if (d.points[0].id.empty()) d.points[0].id = std::filesystem::path(mat_path).stem().string();
   detail::Validate(d, mat_path, MatLocator(mat_path + ".yaml"));
   return d;
 }
