@@ -1,0 +1,111 @@
+// Bad model files give one-line errors naming file:line and the key path. The messages are
+// pinned: users and scripts read them.
+#include "models/error.hpp"
+#include "models/model_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <regex>
+
+namespace ttfit::models {
+namespace {
+
+std::string Base(const std::string& nodes_extra = "", const std::string& elements_extra = "",
+                 const std::string& shaft = "{type: spring, between: [J1, J2], stiffness: 1000 Nm/rad}",
+                 const std::string& j1 = "0.07 kg m^2") {
+  return "model: t\n"
+         "nodes:\n"
+         "  J1: {inertia: " + j1 + "}\n"
+         "  J2: {inertia: 1.37 kg m^2}\n" + nodes_extra +
+         "elements:\n"
+         "  shaft: " + shaft + "\n" + elements_extra +
+         "excitation: {node: J1}\n";
+}
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    LoadModelFromString(yaml, "bad.yaml");
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "error must be one line: " << msg;
+    return msg;
+  }
+  ADD_FAILURE() << "no error for:\n" << yaml;
+  return "";
+}
+
+TEST(ModelErrors, ValidBaseLoads) { EXPECT_NO_THROW(LoadModelFromString(Base(), "ok.yaml")); }
+
+TEST(ModelErrors, UnknownElementType) {
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: sprung, between: [J1, J2], stiffness: 1000 Nm/rad}")),
+            "bad.yaml:6: elements.shaft.type: unknown element type 'sprung' (known: spring, damper, spring_damper, "
+            "structural_damper, gear, planetary, pinned, torque_source, pi_speed_controller)")
+      ;
+}
+
+TEST(ModelErrors, UndefinedNode) {
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J9], stiffness: 1000 Nm/rad}")),
+            "bad.yaml:6: elements.shaft.between[1]: undefined node 'J9'");
+}
+
+TEST(ModelErrors, ZeroAndNegativeInertia) {
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: 1000 Nm/rad}", "0 kg m^2")),
+            "bad.yaml:3: nodes.J1.inertia: inertia must be > 0 (got 0 kg m^2)");
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: 1000 Nm/rad}", "-0.07 kg m^2")),
+            "bad.yaml:3: nodes.J1.inertia: inertia must be > 0 (got -0.07 kg m^2)");
+}
+
+TEST(ModelErrors, UnknownUnit) {
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: 1000 lbf in/rad}")),
+            "bad.yaml:6: elements.shaft.stiffness: unknown unit 'lbf in/rad' for a stiffness (accepted: Nm/rad, "
+            "Nm/deg, kNm/rad)");
+  // A unit of the wrong kind is refused the same way.
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: 1000 Nm/rpm}")),
+            "bad.yaml:6: elements.shaft.stiffness: unknown unit 'Nm/rpm' for a stiffness (accepted: Nm/rad, Nm/deg, "
+            "kNm/rad)");
+}
+
+TEST(ModelErrors, MissingRequiredKey) {
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2]}")),
+            "bad.yaml:6: elements.shaft: missing required key 'stiffness'");
+  EXPECT_EQ(ErrorOf("model: t\nelements: {}\n"), "bad.yaml:1: (top level): missing required key 'nodes'");
+}
+
+TEST(ModelErrors, DuplicateName) {
+  EXPECT_EQ(ErrorOf("model: t\nnodes:\n  J1: {inertia: 1}\n  J1: {inertia: 2}\nelements: {}\n"),
+            "bad.yaml:4: nodes.J1: duplicate name 'J1'");
+  EXPECT_EQ(ErrorOf(Base("", "  J2: {type: damper, between: [J1, J2], damping: 1 Nm s/rad}\n")),
+            "bad.yaml:7: elements.J2: duplicate name 'J2' (already a node or element)");
+}
+
+TEST(ModelErrors, FloatingSubNetwork) {
+  EXPECT_EQ(ErrorOf(Base("  A: {inertia: 1}\n  B: {inertia: 1}\n", "  ab: {type: spring, between: [A, B], stiffness: 10}\n")),
+            "bad.yaml:5: nodes.A: floating sub-network {A, B}: not connected to ground, the excitation or a source");
+}
+
+TEST(ModelErrors, InvertedToothCounts) {
+  EXPECT_EQ(ErrorOf(Base("  J3: {inertia: 0.002}\n",
+                         "  g: {type: planetary, sun: J3, ring: ground, carrier: J1, sun_teeth: 81, ring_teeth: 39}\n")),
+            "bad.yaml:8: elements.g.ring_teeth: ring_teeth (39) must exceed sun_teeth (81): tooth counts inverted?");
+}
+
+TEST(ModelErrors, UnknownKeyAndSyntax) {
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: 1000 Nm/rad, stifness: 3}")),
+            "bad.yaml:6: elements.shaft.stifness: unknown key 'stifness' (allowed: between, stiffness, type)");
+  const std::string msg = ErrorOf("model: t\nnodes: {J1: {inertia: 1}\n");
+  EXPECT_EQ(msg.rfind("bad.yaml:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+}
+
+TEST(ModelErrors, UnknownParameterPathNamesTheKnownOnes) {
+  const Model m = LoadModelFromString(Base(), "ok.yaml");
+  try {
+    (void)m.parameters.Index("shaft.stifness");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "unknown parameter path 'shaft.stifness' (known: shaft.stiffness)");
+  }
+}
+
+}  // namespace
+}  // namespace ttfit::models
