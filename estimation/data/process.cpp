@@ -82,13 +82,8 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
     if (speeds) point.speed_frf.push_back(t.speed);
   }
   if (options.unwrap_phase) {
-    // MATLAB unwrap: add multiples of 360 deg so that successive steps are within 180 deg.
-    double offset = 0;
-    for (std::size_t i = 1; i < point.phase_deg.size(); ++i) {
-      const double raw_step = (point.phase_deg[i] + offset) - point.phase_deg[i - 1];
-      if (std::abs(raw_step) > 180) offset -= 360 * std::round(raw_step / 360);
-      point.phase_deg[i] += offset;
-    }
+    // MATLAB unwrap over the sorted tones, as the lab script does (phz_toti)
+    point.phase_deg = ttfit::signal::UnwrapPhaseDeg(point.phase_deg);
   }
 }
 

@@ -1,0 +1,140 @@
+// ProcessRecords: raw records -> TTFRF, phase, coherence, speed FRF, checked against the
+// closed-form answer for noise-free on-bin sines (uniform window: no leakage, exact ratios).
+#include "data_test_util.hpp"
+#include "estimation/signal/frf.hpp"
+
+#include <numbers>
+
+namespace ttfit::data::test {
+namespace {
+
+struct Tone {
+  double f, amp, phase0_deg, gain, theta_deg, speed_gain, speed_theta_deg;
+};
+
+RawRecord MakeRecord(const std::string& name, const std::vector<Tone>& tones, bool speeds) {
+  RawRecord r;
+  r.name = name;
+  r.fs_Hz = 256;
+  const std::size_t m = 4096;  // 16 s
+  r.t_in_Nm.assign(m, 0);
+  r.t_out_Nm.assign(m, 0);
+  if (speeds) {
+    r.s_in_rpm.assign(m, 750);
+    r.s_out_rpm.assign(m, 750);
+  }
+  constexpr double d2r = std::numbers::pi / 180;
+  for (const Tone& t : tones) {
+    r.tones_Hz.push_back(t.f);
+    r.phases_deg.push_back(t.phase0_deg);
+    for (std::size_t n = 0; n < m; ++n) {
+      const double wt = 2 * std::numbers::pi * t.f * static_cast<double>(n) / r.fs_Hz + t.phase0_deg * d2r;
+      r.t_in_Nm[n] += t.amp * std::sin(wt);
+      r.t_out_Nm[n] += t.gain * t.amp * std::sin(wt + t.theta_deg * d2r);
+      if (speeds) {
+        r.s_in_rpm[n] += 0.1 * t.amp * std::sin(wt + 0.3);
+        r.s_out_rpm[n] += t.speed_gain * t.amp * std::sin(wt + t.speed_theta_deg * d2r);
+      }
+    }
+  }
+  return r;
+}
+
+signal::SpectralSettings Uniform() {
+  signal::SpectralSettings s;
+  s.df_Hz = 0.5;
+  s.overlap = 0.5;
+  s.window = signal::Window::Uniform;
+  return s;
+}
+
+TEST(ProcessRecords, ClosedFormSinesAcrossTwoRecordsSortedAndUnwrapped) {
+  MeasuredPoint p;
+  p.id = "750rpm";
+  // record A holds 2, 5.5, 10 Hz; record B holds 1 and 7.5 Hz (stepped multi-sine)
+  p.records.push_back(MakeRecord("A", {{2.0, 10, 30, 1.5, -60, 3.0, -20},
+                                        {5.5, 8, -70, 0.8, -120, 2.0, -90},
+                                        {10.0, 5, 110, 0.25, 150, 0.5, -170}}, true));
+  p.records.push_back(MakeRecord("B", {{1.0, 12, 0, 1.1, -10, 4.0, -5},
+                                        {7.5, 6, 45, 0.5, -170, 1.0, -100}}, true));
+  ProcessRecords(p, Uniform());
+  const std::vector<double> f = {1.0, 2.0, 5.5, 7.5, 10.0};
+  const std::vector<double> gain = {1.1, 1.5, 0.8, 0.5, 0.25};
+  // theta sorted by f: -10, -60, -120, -170, 150; unwrap turns the last jump (+320) into -40
+  const std::vector<double> phase = {-10, -60, -120, -170, -210};
+  const std::vector<double> speed = {4.0, 3.0, 2.0, 1.0, 0.5};
+  ASSERT_TRUE(SameVector(p.frequency_Hz, f));
+  ASSERT_EQ(p.ttfrf.size(), 5u);
+  ASSERT_EQ(p.speed_frf.size(), 5u);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    SCOPED_TRACE(f[i]);
+    // on-bin, integer cycles per block, uniform window: exact up to rounding of ~4096 sums
+    EXPECT_NEAR(p.ttfrf[i], gain[i], 1e-9 * gain[i]);
+    EXPECT_NEAR(p.phase_deg[i], phase[i], 1e-7);
+    EXPECT_NEAR(p.coherence[i], 1.0, 1e-9);
+    EXPECT_NEAR(p.speed_frf[i], speed[i], 1e-9 * speed[i]);
+  }
+  // the result is a valid point (and stays so through a file)
+  Dataset d;
+  d.hardware = "hw";
+  d.points.push_back(p);
+  EXPECT_NO_THROW(ValidateDataset(d, "mem"));
+
+  ProcessOptions wrapped;
+  wrapped.unwrap_phase = false;
+  ProcessRecords(p, Uniform(), wrapped);
+  EXPECT_NEAR(p.phase_deg[4], 150, 1e-7);
+}
+
+TEST(ProcessRecords, WithoutSpeedsLeavesSpeedFrfEmpty) {
+  MeasuredPoint p;
+  p.id = "x";
+  p.records.push_back(MakeRecord("0", {{3.0, 10, 0, 2.0, -45, 0, 0}}, false));
+  p.speed_frf = {99};  // stale values are replaced, not kept
+  ProcessRecords(p, Uniform());
+  EXPECT_TRUE(p.speed_frf.empty());
+  ASSERT_EQ(p.ttfrf.size(), 1u);
+  EXPECT_NEAR(p.ttfrf[0], 2.0, 1e-9);
+  EXPECT_NEAR(p.phase_deg[0], -45, 1e-7);
+}
+
+TEST(ProcessRecords, RecordsReadFromHdf5ProcessLikeInMemory) {
+  TempDir dir;
+  Dataset d;
+  d.hardware = "hw";
+  MeasuredPoint p;
+  p.id = "raw";
+  p.records.push_back(MakeRecord("0", {{2.0, 10, 30, 1.5, -60, 3.0, -20}}, true));
+  d.points.push_back(p);
+  WriteDataset(d, dir.File("r.h5"));
+  Dataset r = ReadDataset(dir.File("r.h5"));
+  ProcessRecords(r.points[0], Uniform());
+  ProcessRecords(p, Uniform());
+  EXPECT_TRUE(SameVector(r.points[0].ttfrf, p.ttfrf));
+  EXPECT_TRUE(SameVector(r.points[0].phase_deg, p.phase_deg));
+}
+
+TEST(ProcessRecords, Errors) {
+  signal::SpectralSettings s = Uniform();
+  MeasuredPoint p;
+  p.id = "pt";
+  EXPECT_EQ(DataErrorOf([&] { ProcessRecords(p, s); }),
+            "point pt: /points/pt/records: no raw records to process");
+  p.records.push_back(MakeRecord("A", {{2.0, 10, 0, 1, 0, 1, 0}}, true));
+  p.records.push_back(MakeRecord("B", {{2.0, 10, 0, 1, 0, 1, 0}}, true));
+  EXPECT_EQ(DataErrorOf([&] { ProcessRecords(p, s); }),
+            "point pt: /points/pt/records: tone 2 Hz occurs in records A and B (each tone once "
+            "per point)");
+  p.records[1] = MakeRecord("B", {{3.0, 10, 0, 1, 0, 1, 0}}, false);
+  EXPECT_EQ(DataErrorOf([&] { ProcessRecords(p, s); }),
+            "point pt: /points/pt/records/B: speed channels absent but present in record A (all "
+            "records of a point carry speeds or none)");
+  // errors of the signal chain name the point and record
+  p.records.pop_back();
+  p.records[0].tones_Hz = {2.2};  // not on the 0.5 Hz grid
+  const std::string msg = DataErrorOf([&] { ProcessRecords(p, s); });
+  EXPECT_EQ(msg.rfind("point pt: /points/pt/records/A: ", 0), 0u) << msg;
+}
+
+}  // namespace
+}  // namespace ttfit::data::test
