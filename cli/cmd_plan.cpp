@@ -30,7 +30,7 @@ CommandAction SetupPlan(CLI::App& sub) {
       std::fflush(stdout);
     } else {
       signal::WritePlanCsv(plan, opts->out_path);
-      std::fprintf(stderr, "ttfit plan: %zu points x %zu records (%zu tones, %d per record) -> %s\n",
+      std::fprintf(stderr, "ttfit plan: %zu points x %zu records (%zu frequencies, %d tones per record) -> %s\n",
                    plan.points.size(), plan.records.size(), plan.frequencies_Hz.size(),
                    plan.tones_per_record, opts->out_path.c_str());
     }
