@@ -1,6 +1,7 @@
 // The element registry: one line per element type (name, summary, accepted keys, factory).
 #include "models/element_builder.hpp"
 #include "models/elements/gear.hpp"
+#include "models/elements/lash.hpp"
 #include "models/elements/linear_link.hpp"
 #include "models/elements/pi_speed_controller.hpp"
 #include "models/elements/pinned.hpp"
@@ -20,6 +21,7 @@ const std::vector<ElementType>& ElementTypes() {
       {"planetary", "planetary gear set constraint", {"sun", "ring", "carrier", "sun_teeth", "ring_teeth"}, BuildPlanetary},
       {"pinned", "nodes turning as one", {"nodes"}, BuildPinned},
       {"torque_source", "mean torque plus tones on a node", {"node", "mean", "tones"}, BuildTorqueSource},
+      {"lash", "elasto-backlash: dead zone +-b/2, then a spring-damper that never pulls", {"between", "stiffness", "damping", "backlash"}, BuildLash},
       {"pi_speed_controller", "PI speed controller on a node", {"node", "kp", "ki", "reference"}, BuildPiSpeedController},
   };
   return types;
