@@ -150,7 +150,6 @@ Dataset ReadHdf5(const std::string& path) {
   }
   Handle file = h5::Check(c, H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "/",
                           "open file");
-  CheckKnownAttrs(c, file, "/", kRootAttrs);
   if (!h5::AttrExists(c, file, "/", "format")) {
     h5::ContentFail(c, "/", "missing attribute format (not a ttfit-dataset file)");
   }
@@ -165,6 +164,7 @@ Dataset ReadHdf5(const std::string& path) {
                     fmt::format("unsupported version {} (this build reads version {})",
                                 Num(version), kFormatVersion));
   }
+  CheckKnownAttrs(c, file, "/", kRootAttrs);
   Dataset d;
   d.hardware = h5::ReadStringAttr(c, file, "/", "hardware");
   if (h5::AttrExists(c, file, "/", "description")) {

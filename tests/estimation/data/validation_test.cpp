@@ -65,6 +65,16 @@ TEST_F(Hdf5Validation, WrongFormat) {
   EXPECT_EQ(Error(), P("/ attribute format: value \"other-format\" must be \"ttfit-dataset\""));
 }
 
+TEST_F(Hdf5Validation, NotATtfitDataset) {
+  DeleteAttr(path_, "/", "format");
+  EXPECT_EQ(Error(), P("/: missing attribute format (not a ttfit-dataset file)"));
+}
+
+TEST_F(Hdf5Validation, MissingVersion) {
+  DeleteAttr(path_, "/", "version");
+  EXPECT_EQ(Error(), P("/: missing attribute version"));
+}
+
 TEST_F(Hdf5Validation, WrongVersion) {
   SetDoubleAttr(path_, "/", "version", 2);
   EXPECT_EQ(Error(), P("/ attribute version: unsupported version 2 (this build reads version 1)"));
