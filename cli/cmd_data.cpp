@@ -2,6 +2,7 @@
 // inspect and convert ttfit-dataset files (.h5/.hdf5, .csv, .mat import with sidecar).
 #include "cli/command.hpp"
 #include "estimation/data/dataset.hpp"
+#include "estimation/signal/frf.hpp"
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -20,6 +21,10 @@ struct DataOptions {
   bool json = false;
   std::vector<std::string> convert_files;  // IN... OUT
   bool drop_records = false;
+  bool process = false;
+  double df_Hz = 0.1;
+  double overlap = 0.5;
+  std::string window = "hann";
 };
 
 nlohmann::json SummaryJson(const data::DatasetSummary& s) {
@@ -91,6 +96,15 @@ int RunConvert(const DataOptions& o) {
       merged.points.push_back(std::move(p));
     }
   }
+  if (o.process) {
+    signal::SpectralSettings settings;
+    settings.df_Hz = o.df_Hz;
+    settings.overlap = o.overlap;
+    settings.window = signal::ParseWindow(o.window);
+    for (auto& p : merged.points) {
+      if (!p.records.empty()) data::ProcessRecords(p, settings);
+    }
+  }
   if (o.drop_records) data::DropRecords(merged);
   data::WriteDataset(merged, out);
   std::size_t n = merged.points.size();
@@ -113,6 +127,15 @@ CommandAction Setup(CLI::App& sub) {
   convert->add_option("FILES", o->convert_files, "IN... OUT")->required();
   convert->add_flag("--drop-records", o->drop_records,
                     "discard raw time records (required to write CSV from a dataset with records)");
+  convert->add_flag("--process", o->process,
+                    "rebuild each point's FRF from its raw records (the lab's processing chain) "
+                    "before writing");
+  convert->add_option("--df", o->df_Hz, "frequency resolution for --process, Hz")
+      ->capture_default_str();
+  convert->add_option("--overlap", o->overlap, "block overlap for --process, 0..1")
+      ->capture_default_str();
+  convert->add_option("--window", o->window, "window for --process: uniform|hann|flattop")
+      ->capture_default_str();
   return [o, info, convert]() -> int {
     if (info->parsed()) return RunInfo(*o);
     if (convert->parsed()) return RunConvert(*o);

@@ -31,7 +31,7 @@ TEST(DataCli, InfoConvertAndExitCodes) {
   if (!fs::exists(TTFIT_BINARY)) GTEST_SKIP() << "ttfit binary not built: " << TTFIT_BINARY;
   TempDir dir;
   Dataset d = SampleDataset();
-  d.points[1].records.push_back(SampleRecord("0", 64, true, 3));
+  d.points[1].records.push_back(SampleRecord("0", 2560, true, 3));
   WriteDataset(d, dir.File("a.h5"));
 
   CliRun info = RunTtfit("data info '" + dir.File("a.h5") + "'");
@@ -50,6 +50,15 @@ TEST(DataCli, InfoConvertAndExitCodes) {
   ASSERT_EQ(ok.code, 0) << ok.out;
   DropRecords(d);
   ExpectSameDataset(d, ReadDataset(dir.File("b.csv")));
+
+  // --process rebuilds the FRF from the raw records (here random noise records: any valid
+  // result will do, the chain itself is tested in process_test.cpp)
+  CliRun proc = RunTtfit("data convert --process --df 0.2 --window uniform '" + dir.File("a.h5") +
+                      "' '" + dir.File("p.h5") + "'");
+  ASSERT_EQ(proc.code, 0) << proc.out;
+  const Dataset p = ReadDataset(dir.File("p.h5"));
+  EXPECT_EQ(p.points[1].frequency_Hz, (std::vector<double>{1.2, 7.0, 33.4}));
+  EXPECT_EQ(p.points[1].speed_frf.size(), 3u);
 
   CliRun missing = RunTtfit("data info '" + dir.File("none.h5") + "'");
   EXPECT_EQ(missing.code, 2);
