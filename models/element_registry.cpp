@@ -1,11 +1,15 @@
 // The element registry: one line per element type (name, summary, accepted keys, factory).
 #include "models/element_builder.hpp"
+#include "models/elements/cpa.hpp"
+#include "models/elements/friction.hpp"
 #include "models/elements/gear.hpp"
 #include "models/elements/lash.hpp"
 #include "models/elements/linear_link.hpp"
 #include "models/elements/pi_speed_controller.hpp"
 #include "models/elements/pinned.hpp"
 #include "models/elements/planetary.hpp"
+#include "models/elements/speed_source.hpp"
+#include "models/elements/staged_spring.hpp"
 #include "models/elements/structural_damper.hpp"
 #include "models/elements/torque_source.hpp"
 
@@ -23,6 +27,10 @@ const std::vector<ElementType>& ElementTypes() {
       {"torque_source", "mean torque plus tones on a node", {"node", "mean", "tones"}, BuildTorqueSource},
       {"lash", "elasto-backlash: dead zone +-b/2, then a spring-damper that never pulls", {"between", "stiffness", "damping", "backlash"}, BuildLash},
       {"pi_speed_controller", "PI speed controller on a node", {"node", "kp", "ki", "reference"}, BuildPiSpeedController},
+      {"friction", "tanh Coulomb friction F(mean speed) tanh(dw / w_s)", {"between", "torque", "slip_speed"}, BuildFriction},
+      {"staged_spring", "piecewise-linear multi-stage spring with end stop", {"between", "stiffness", "knees", "stop"}, BuildStagedSpring},
+      {"cpa", "centrifugal pendulum absorber on a host node", {"host", "mass", "pivot_radius", "arm", "order", "damping", "count", "friction", "slip_speed"}, BuildCpa},
+      {"speed_source", "prescribed speed (mean + tones) by a stiff servo", {"node", "tones", "bandwidth"}, BuildSpeedSource},
   };
   return types;
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ttfit::models {
 
@@ -166,32 +167,138 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
     FillTtfrf(t);
     return t;
   }
-  // Describing-function linearisation: at each frequency iterate the relative-speed amplitude
-  // of every amplitude-dependent element to a fixed point.
+  // Describing-function linearisation. At each frequency the amplitudes V_e of the
+  // amplitude-dependent elements (relative speed port 0 - port 1; for one-port elements with
+  // extra dofs, the speed of the first extra dof, e.g. a pendulum's psi') must reproduce
+  // themselves: V = G(V), G = amplitudes of the linear response with the elements
+  // linearised at V. Solved in u = log V for h(u) = log G(e^u) - u = 0: with one element by a
+  // bracketed regula falsi (Illinois), which converges even where friction dominates the
+  // damping and G(V) ~ V (plain or geometric-mean iteration stalls there); with several by
+  // Newton with a finite-difference Jacobian and a backtracking line search. The start is the
+  // amplitude produced by the elements' own starting guesses (ctx amplitude NaN).
   const int n = a.nq();
+  const int m = static_cast<int>(amp_dependent.size());
+  std::vector<Eigen::RowVectorXcd> rows;
+  for (int e : amp_dependent) {
+    const Element& el = *net.elements[static_cast<size_t>(e)];
+    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(n);
+    if (el.num_ports() >= 2) {
+      r = a.RelativeSpeedRow(e);
+    } else if (el.NumExtraDofs() > 0) {
+      r = a.T().row(net.LocalCoord(e, el.num_ports()));
+    }
+    rows.push_back(r.cast<std::complex<double>>());
+  }
+  constexpr double kVFloor = 1e-12;  // rad/s: below this every element is fully stuck
+  const double u_floor = std::log(kVFloor);
   std::vector<LinearizationContext> ctx(net.elements.size());
   for (double f : frequency_Hz) {
     const double w = 2 * kPi * f;
     for (auto& c : ctx) {
       c.frequency_rad_s = w;
+      c.rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
     }
     std::complex<double> value;
-    bool converged = false;
-    for (int it = 0; it < 200 && !converged; ++it) {
+    // Linear response with the amplitudes in ctx; returns log of the new amplitudes.
+    auto evaluate = [&](Eigen::VectorXd& logG) {
       const StateSpace ss = ComputeStateSpace(a, &ctx);
       Eigen::MatrixXcd M = -ss.A.cast<std::complex<double>>();
       M.diagonal().array() += std::complex<double>(0.0, w);
-      const Eigen::VectorXcd x = M.partialPivLu().solve(ss.B.col(0).cast<std::complex<double>>()) * a.operating_point().amplitude_Nm;
+      const Eigen::VectorXcd x =
+          M.partialPivLu().solve(ss.B.col(0).cast<std::complex<double>>()) * a.operating_point().amplitude_Nm;
       const Eigen::VectorXcd y = ss.C.cast<std::complex<double>>() * x;
       value = y[*out] / (in >= 0 ? y[in] : std::complex<double>(a.operating_point().amplitude_Nm, 0.0));
-      converged = it > 0;
-      for (int e : amp_dependent) {
-        const double v = std::abs((a.RelativeSpeedRow(e).cast<std::complex<double>>() * x.segment(n, n))(0));
-        double& old = ctx[static_cast<size_t>(e)].rel_speed_amplitude;
-        const double next = std::isnan(old) ? v : std::sqrt(std::max(old, 1e-300) * std::max(v, 1e-300));
-        if (std::isnan(old) || std::abs(next - old) > 1e-8 * std::max(std::abs(old), 1e-12)) converged = false;
-        old = next;
+      logG.resize(m);
+      for (int i = 0; i < m; ++i) logG[i] = std::log(std::max(std::abs((rows[static_cast<size_t>(i)] * x.segment(n, n))(0)), kVFloor));
+    };
+    auto set_u = [&](const Eigen::VectorXd& u) {
+      for (int i = 0; i < m; ++i) ctx[static_cast<size_t>(amp_dependent[static_cast<size_t>(i)])].rel_speed_amplitude = std::exp(u[i]);
+    };
+    auto residual = [&](const Eigen::VectorXd& u, Eigen::VectorXd& h) {
+      set_u(u);
+      evaluate(h);
+      h -= u;
+    };
+    Eigen::VectorXd u, h;
+    evaluate(u);  // amplitudes from the starting guesses
+    bool converged = false;
+    constexpr double kTol = 1e-10;  // |log V_new - log V| (relative amplitude change)
+    if (m == 1) {
+      Eigen::VectorXd uu(1), hh(1);
+      auto H = [&](double x) {
+        uu[0] = x;
+        residual(uu, hh);
+        return hh[0];
+      };
+      double x0 = u[0], h0 = H(x0);
+      if (std::abs(h0) <= kTol) {
+        converged = true;
+      } else {
+        // Bracket: step by e^1 in V in the direction of h until the sign changes.
+        double x1 = x0, h1 = h0;
+        const double dir = h0 > 0 ? 1.0 : -1.0;
+        for (int k = 0; k < 80 && h1 * h0 > 0; ++k) {
+          x0 = x1;
+          h0 = h1;
+          x1 = x0 + dir * 1.0;
+          if (x1 <= u_floor) {
+            x1 = u_floor;
+            h1 = H(x1);
+            break;
+          }
+          h1 = H(x1);
+        }
+        if (h1 * h0 > 0 && x1 == u_floor) {
+          converged = true;  // stuck: the amplitude stays below the floor
+        } else if (h1 * h0 <= 0) {
+          // Illinois regula falsi on [x0, x1].
+          double xa = x0, ha = h0, xb = x1, hb = h1;
+          for (int it = 0; it < 200; ++it) {
+            const double xc = (xa * hb - xb * ha) / (hb - ha);
+            const double hc = H(xc);
+            if (std::abs(hc) <= kTol || std::abs(xb - xa) <= 1e-13) {
+              converged = true;
+              break;
+            }
+            if (hc * hb < 0) {
+              xa = xb;
+              ha = hb;
+            } else {
+              ha *= 0.5;
+            }
+            xb = xc;
+            hb = hc;
+          }
+        }
       }
+    } else {
+      u = u.cwiseMax(u_floor);
+      residual(u, h);
+      for (int it = 0; it < 60 && !converged; ++it) {
+        if (h.cwiseAbs().maxCoeff() <= kTol) {
+          converged = true;
+          break;
+        }
+        Eigen::MatrixXd J(m, m);
+        for (int j = 0; j < m; ++j) {
+          Eigen::VectorXd up = u, hp;
+          up[j] += 1e-6;
+          residual(up, hp);
+          J.col(j) = (hp - h) / 1e-6;
+        }
+        const Eigen::VectorXd du = J.colPivHouseholderQr().solve(-h);
+        double lambda = 1.0;
+        Eigen::VectorXd un, hn;
+        for (int k = 0; k < 30; ++k) {
+          un = (u + lambda * du).cwiseMax(u_floor);
+          residual(un, hn);
+          if (hn.norm() < (1.0 - 1e-4 * lambda) * h.norm()) break;
+          lambda *= 0.5;
+        }
+        u = un;
+        h = hn;
+      }
+      if (!converged && h.cwiseAbs().maxCoeff() <= kTol) converged = true;
     }
     if (!converged) {
       throw ComputationError(fmt::format("{}: describing-function linearisation did not converge at {:.6g} Hz",

@@ -1,0 +1,55 @@
+// Centrifugal pendulum absorber (chapter 5, physics.md) on a host node: a point mass m
+// (count pendulums in unison, m = count * mass) on an arm r hinged at pivot radius R, with
+// one extra coordinate psi (pendulum angle relative to the host). Exact equations
+// (w = absolute host speed):
+//   M(psi) = [ m(R^2 + r^2 + 2 R r cos psi)   m(r^2 + R r cos psi) ]
+//            [ m(r^2 + R r cos psi)           m r^2                ]
+//   host force     + m R r sin psi (2 w psi' + psi'^2)
+//   pendulum force - m R r w^2 sin psi - c(Omega) psi' - F_p tanh(psi' / w_s)
+// with Omega the host's mean speed. With `order` n given instead of `arm`, r = R / n^2 (eq. 5.6).
+// Linearised about w = Omega, psi = 0:  m r^2 psi'' + c psi' + m R r Omega^2 psi = -m(r^2 + R r) theta''
+// and host inertia + m (R + r)^2; the pendulum friction enters through its describing function
+// at the amplitude of psi' (LinearizationContext::rel_speed_amplitude for this element).
+#pragma once
+
+#include "models/element.hpp"
+#include "models/element_builder.hpp"
+
+namespace ttfit::models {
+
+class Cpa : public Element {
+ public:
+  struct Indices {
+    int mass = -1, pivot_radius = -1, arm = -1, order = -1;  // exactly one of arm / order
+    ScalarOrTable damping;
+    int friction = -1, slip_speed = -1;                      // -1: no friction key
+    double count = 1;
+  };
+  Cpa(std::string name, int host, Indices idx);
+  std::string type() const override { return "cpa"; }
+  int NumExtraDofs() const override { return 1; }
+  std::vector<std::string> ExtraDofNames() const override { return {"psi"}; }
+  void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
+  bool HasMass() const override { return true; }
+  void AddMass(const ElementState& s, LocalMatrix& M) const override;
+  void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
+  void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;
+  bool IsAmplitudeDependent() const override { return idx_.friction >= 0; }
+  std::vector<std::string> SignalNames() const override { return {"psi", "psi_rate"}; }
+  double Signal(const std::string& name, const ElementState& s) const override;
+
+  double TotalMass(const double* p) const { return idx_.count * p[idx_.mass]; }
+  double PivotRadius(const double* p) const { return p[idx_.pivot_radius]; }
+  double Arm(const double* p) const;
+  // Tuning order sqrt(R / r).
+  double Order(const double* p) const;
+  double Damping(const double* p, double host_mean_speed) const { return idx_.damping.Evaluate(p, host_mean_speed); }
+
+ private:
+  double FrictionTorque(const double* p) const { return idx_.friction >= 0 ? p[idx_.friction] : 0.0; }
+  Indices idx_;
+};
+
+void BuildCpa(ElementBuilder& b);
+
+}  // namespace ttfit::models

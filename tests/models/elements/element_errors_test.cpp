@@ -1,0 +1,93 @@
+// Bad input for the friction, staged_spring, cpa and speed_source elements: one-line
+// messages naming file:line and the key (pinned).
+#include "models/error.hpp"
+#include "models/model_loader.hpp"
+
+#include <gtest/gtest.h>
+
+namespace ttfit::models {
+namespace {
+
+std::string WithElement(const std::string& element) {
+  return "model: t\n"
+         "nodes:\n"
+         "  A: {inertia: 0.05 kg m^2}\n"
+         "  B: {inertia: 0.08 kg m^2}\n"
+         "elements:\n"
+         "  k: {type: spring, between: [A, B], stiffness: 1000 Nm/rad}\n"
+         "  x: " + element + "\n"
+         "excitation: {node: A}\n";
+}
+
+std::string ErrorOf(const std::string& element) {
+  try {
+    LoadModelFromString(WithElement(element), "bad.yaml");
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    return msg;
+  }
+  ADD_FAILURE() << "no error for " << element;
+  return "";
+}
+
+TEST(ElementErrors, ValidElementsLoad) {
+  EXPECT_NO_THROW(LoadModelFromString(WithElement("{type: friction, between: [A, B], torque: 2 Nm, slip_speed: 0.3 rad/s}"), "ok.yaml"));
+  EXPECT_NO_THROW(LoadModelFromString(
+      WithElement("{type: staged_spring, between: [A, B], stiffness: [17 Nm/deg, 40 Nm/deg], knees: [6 deg], "
+                  "stop: {angle: 12 deg, stiffness: 2000 Nm/deg}}"),
+      "ok.yaml"));
+  EXPECT_NO_THROW(LoadModelFromString(
+      WithElement("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm, order: 1.95, "
+                  "damping: {table: {speed: [1000 rpm, 2000 rpm], damping: [0.003 Nm s/rad, 0.002 Nm s/rad]}}, count: 4}"),
+      "ok.yaml"));
+  EXPECT_NO_THROW(LoadModelFromString(WithElement("{type: speed_source, node: B}"), "ok.yaml"));
+}
+
+TEST(ElementErrors, Friction) {
+  EXPECT_EQ(ErrorOf("{type: friction, between: [A, B], torque: -2 Nm, slip_speed: 0.3 rad/s}"),
+            "bad.yaml:7: elements.x.torque: must be >= 0 (got -2 Nm)");
+  EXPECT_EQ(ErrorOf("{type: friction, between: [A, B], torque: {table: {speed: [0 rpm, 1000 rpm], torque: [2 Nm, -1 Nm]}}, "
+                    "slip_speed: 0.3 rad/s}"),
+            "bad.yaml:7: elements.x.torque.table.torque: table value -1 (item 1) must be >= 0");
+  EXPECT_EQ(ErrorOf("{type: friction, between: [A, B], torque: 2 Nm, slip_speed: 0 rad/s}"),
+            "bad.yaml:7: elements.x.slip_speed: must be > 0 (got 0 rad/s)");
+  EXPECT_EQ(ErrorOf("{type: friction, between: [A, B], torque: 2 Nm}"), "bad.yaml:7: elements.x: missing required key 'slip_speed'");
+}
+
+TEST(ElementErrors, StagedSpring) {
+  EXPECT_EQ(ErrorOf("{type: staged_spring, between: [A, B], stiffness: [17 Nm/deg, 40 Nm/deg, 60 Nm/deg], knees: [6 deg, 5 deg]}"),
+            "bad.yaml:7: elements.x.knees[1]: knees must increase strictly (5 deg is not above knee 0, 6 deg)");
+  EXPECT_EQ(ErrorOf("{type: staged_spring, between: [A, B], stiffness: [17 Nm/deg, 40 Nm/deg], knees: [6 deg, 8 deg]}"),
+            "bad.yaml:7: elements.x.knees: 2 stiffness stages need 1 knees, got 2");
+  EXPECT_EQ(ErrorOf("{type: staged_spring, between: [A, B], stiffness: [17 Nm/deg, 0 Nm/deg], knees: [6 deg]}"),
+            "bad.yaml:7: elements.x.stiffness[1]: must be > 0 (got 0 Nm/deg)");
+  EXPECT_EQ(ErrorOf("{type: staged_spring, between: [A, B], stiffness: [17 Nm/deg, 40 Nm/deg], knees: [6 deg], "
+                    "stop: {angle: 5 deg, stiffness: 2000 Nm/deg}}"),
+            "bad.yaml:7: elements.x.stop.angle: the stop angle (5 deg) must lie beyond the last knee (6 deg)");
+}
+
+TEST(ElementErrors, Cpa) {
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm, order: 0}"), "bad.yaml:7: elements.x.order: must be > 0 (got 0)");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm, order: -2}"), "bad.yaml:7: elements.x.order: must be > 0 (got -2)");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm}"),
+            "bad.yaml:7: elements.x: needs 'arm' (pendulum length) or 'order' (tuning order)");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm, arm: 20 mm, order: 2}"),
+            "bad.yaml:7: elements.x: give either 'arm' or 'order', not both");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 0 kg, pivot_radius: 80 mm, arm: 20 mm}"),
+            "bad.yaml:7: elements.x.mass: must be > 0 (got 0 kg)");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm, arm: 20 mm, count: 0}"),
+            "bad.yaml:7: elements.x.count: count must be a whole number >= 1 (got 0)");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: ground, mass: 1.2 kg, pivot_radius: 80 mm, arm: 20 mm}"),
+            "bad.yaml:7: elements.x.host: a pendulum absorber needs a host node, not ground");
+  EXPECT_EQ(ErrorOf("{type: cpa, host: B, mass: 1.2 kg, pivot_radius: 80 mm, arm: 20 mm, damping: -1 Nm s/rad}"),
+            "bad.yaml:7: elements.x.damping: must be >= 0 (got -1 Nm s/rad)");
+}
+
+TEST(ElementErrors, SpeedSource) {
+  EXPECT_EQ(ErrorOf("{type: speed_source, node: ground}"), "bad.yaml:7: elements.x.node: a speed source needs a node, not ground");
+  EXPECT_EQ(ErrorOf("{type: speed_source, node: B, bandwidth: 0 Hz}"), "bad.yaml:7: elements.x.bandwidth: must be > 0 (got 0 Hz)");
+}
+
+}  // namespace
+}  // namespace ttfit::models
