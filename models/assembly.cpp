@@ -164,9 +164,15 @@ void Assembly::ComputeForces(double t, const double* q, const double* qd, const 
                              Eigen::VectorXd& zdot, bool mean_only) const {
   const int nc = net_->num_coords();
   Eigen::Map<const Eigen::VectorXd> qv(q, nq()), qdv(qd, nq());
-  const Eigen::VectorXd phi = T_ * qv;
-  const Eigen::VectorXd w = mean_w_ + T_ * qdv;
-  Eigen::VectorXd fc = Eigen::VectorXd::Zero(nc);
+  // Per-thread scratch: no heap allocation once the sizes are reached (time-integration RHS).
+  thread_local Eigen::VectorXd phi, w, fc;
+  phi.resize(nc);
+  w.resize(nc);
+  phi.noalias() = T_ * qv;
+  w = mean_w_;
+  w.noalias() += T_ * qdv;
+  fc.setZero(nc);
+  fq.resize(nq());
   zdot.setZero(nz());
   ElementState s;
   s.t = t;

@@ -41,10 +41,11 @@ void LoadNodes(const ConfigNode& root, Network& net, ParameterSet& params) {
     Node n;
     n.name = name;
     n.source = fmt::format("{}:{}", spec.file(), spec.line());
-    ConfigNode inertia_node = spec;
+    // Constructed, not assigned: assigning a YAML::Node writes through into the tree (it
+    // replaced this node's map by its inertia scalar, so angle/speed were silently lost).
+    if (spec.IsMap()) spec.CheckKeys({"inertia", "angle", "speed"});
+    const ConfigNode inertia_node = spec.IsMap() ? spec.Child("inertia") : spec;
     if (spec.IsMap()) {
-      spec.CheckKeys({"inertia", "angle", "speed"});
-      inertia_node = spec.Child("inertia");
       n.initial_angle = spec.Quantity("angle", Quantity::Angle, 0.0);
       n.initial_speed = spec.Quantity("speed", Quantity::AngularSpeed, 0.0);
     }

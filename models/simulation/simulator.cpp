@@ -1,0 +1,544 @@
+// CVODE (BDF, Newton, dense direct solver, element-assembled Jacobian) time simulation of an
+// Assembly. State x = [q; q'; z]:
+//   dq/dt = q',   M(q) q'' = fq(t, q, q', z) + T^T e_exc u(t),   dz/dt = zdot(t, q, q', z)
+// Jacobian (from Assembly::ComputeTangent, linearize = false; dM/dq ignored):
+//   [[0, I, 0], [-M^-1 K, -M^-1 C, -M^-1 Kz], [Zp, Zv, Zz]].
+#include "models/simulation/simulator.hpp"
+
+#include "models/error.hpp"
+#include "models/units.hpp"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <memory>
+#include <stdexcept>
+#include <type_traits>
+
+namespace ttfit::models {
+namespace {
+
+// ---- RAII for the SUNDIALS handles ----------------------------------------------------
+struct ContextDeleter {
+  void operator()(std::remove_pointer_t<SUNContext>* c) const {
+    SUNContext ctx = c;
+    SUNContext_Free(&ctx);
+  }
+};
+struct VectorDeleter {
+  void operator()(std::remove_pointer_t<N_Vector>* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(std::remove_pointer_t<SUNMatrix>* m) const { SUNMatDestroy(m); }
+};
+struct SolverDeleter {
+  void operator()(std::remove_pointer_t<SUNLinearSolver>* s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
+using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+
+std::string FlagName(long flag) {
+  char* s = CVodeGetReturnFlagName(flag);
+  std::string out = s ? s : fmt::format("flag {}", flag);
+  std::free(s);
+  return out;
+}
+
+void Check(int flag, const char* call) {
+  if (flag < 0) throw ComputationError(fmt::format("CVODE: {} failed with {} ({})", call, FlagName(flag), flag));
+}
+
+template <class T>
+T Checked(T p, const char* call) {
+  if (!p) throw ComputationError(fmt::format("SUNDIALS: {} returned null (out of memory?)", call));
+  return p;
+}
+
+// One sampled signal, resolved once per Run.
+struct Probe {
+  enum class Kind { Sensor, NodePhi, NodeW, CoordPhi, CoordW, RelPhi, RelW, Tau, ElementSignal, State };
+  Kind kind;
+  int index = -1;     // sensor, coordinate, element or state
+  double scale = 1;   // rad/s -> rpm for *_rpm
+  std::string field;  // element-specific signal name
+};
+
+}  // namespace
+
+struct Simulator::Impl {
+  const Assembly* a;
+  SimulationOptions opt;
+  int n = 0, nz = 0, N = 0;
+  // Declaration order = reverse destruction order: the context outlives everything.
+  ContextPtr ctx;
+  VectorPtr y, atol, ele, ewt;
+  MatrixPtr J;
+  SolverPtr ls;
+  CvodePtr mem;
+  bool initialized = false;  // CVodeInit done
+  double t = 0;
+
+  // Scratch (no allocation in the callbacks for constant mass).
+  Eigen::VectorXd fq, zdot;
+  Eigen::MatrixXd Minv, Mq;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  const std::function<double(double)>* u = nullptr;
+  std::exception_ptr error;
+  std::string last_message;
+  std::vector<int> q_coord;  // representative coordinate of each q (its independent coordinate)
+
+  explicit Impl(const Assembly& as, const SimulationOptions& o) : a(&as), opt(o) {
+    n = a->nq();
+    nz = a->nz();
+    N = 2 * n + nz;
+    if (!(opt.rtol > 0) || !(opt.atol_angle > 0) || !(opt.atol_speed > 0) || !(opt.atol_state > 0)) {
+      throw std::invalid_argument(fmt::format("simulation: tolerances must be > 0 (rtol {}, atol angle {}, speed {}, state {})",
+                                              opt.rtol, opt.atol_angle, opt.atol_speed, opt.atol_state));
+    }
+    if (opt.max_steps <= 0) throw std::invalid_argument(fmt::format("simulation: max_steps must be > 0 (got {})", opt.max_steps));
+    SUNContext c = nullptr;
+    Check(SUNContext_Create(nullptr, &c), "SUNContext_Create");
+    ctx.reset(c);
+    y.reset(Checked(N_VNew_Serial(N, ctx.get()), "N_VNew_Serial"));
+    atol.reset(Checked(N_VNew_Serial(N, ctx.get()), "N_VNew_Serial"));
+    ele.reset(Checked(N_VNew_Serial(N, ctx.get()), "N_VNew_Serial"));
+    ewt.reset(Checked(N_VNew_Serial(N, ctx.get()), "N_VNew_Serial"));
+    double* at = N_VGetArrayPointer(atol.get());
+    for (int i = 0; i < N; ++i) at[i] = i < n ? opt.atol_angle : i < 2 * n ? opt.atol_speed : opt.atol_state;
+    N_VConst(0.0, y.get());
+    J.reset(Checked(SUNDenseMatrix(N, N, ctx.get()), "SUNDenseMatrix"));
+    ls.reset(Checked(SUNLinSol_Dense(y.get(), J.get(), ctx.get()), "SUNLinSol_Dense"));
+    mem.reset(Checked(CVodeCreate(CV_BDF, ctx.get()), "CVodeCreate"));
+    Check(CVodeSetErrHandlerFn(mem.get(), &Impl::ErrHandler, this), "CVodeSetErrHandlerFn");
+
+    fq.setZero(n);
+    zdot.setZero(nz);
+    llt = Eigen::LLT<Eigen::MatrixXd>(n);
+    if (!a->has_configuration_mass()) {
+      llt.compute(a->constant_mass());
+      if (llt.info() != Eigen::Success) throw ComputationError(fmt::format("{}: the mass matrix is not positive definite", a->network().source_file));
+      Minv = llt.solve(Eigen::MatrixXd::Identity(n, n));
+    }
+    // Representative coordinate of q_j: a coordinate whose row of T is the unit vector e_j.
+    const Eigen::MatrixXd& T = a->T();
+    q_coord.assign(static_cast<size_t>(n), -1);
+    for (int c = 0; c < T.rows(); ++c) {
+      for (int j = 0; j < n; ++j) {
+        if (q_coord[static_cast<size_t>(j)] < 0 && T(c, j) == 1.0 && T.row(c).cwiseAbs().sum() == 1.0) q_coord[static_cast<size_t>(j)] = c;
+      }
+    }
+  }
+
+  static void ErrHandler(int, const char* module, const char* function, char* msg, void* data) {
+    static_cast<Impl*>(data)->last_message = fmt::format("{}: {}", function ? function : "", msg ? msg : "");
+  }
+
+  // x' = f(t, x); returns false when the state or its derivative is not finite.
+  bool Evaluate(double tt, const double* x, double* xd) {
+    for (int i = 0; i < N; ++i)
+      if (!std::isfinite(x[i])) return false;
+    const double* q = x;
+    const double* v = x + n;
+    const double* z = x + 2 * n;
+    const double uu = u ? (*u)(tt) : 0.0;
+    a->ComputeForces(tt, q, v, z, uu, fq, zdot);
+    Eigen::Map<Eigen::VectorXd> qd(xd, n), acc(xd + n, n), zd(xd + 2 * n, nz);
+    qd = Eigen::Map<const Eigen::VectorXd>(v, n);
+    if (a->has_configuration_mass()) {
+      a->ComputeMass(q, Mq);
+      llt.compute(Mq);
+      if (llt.info() != Eigen::Success) return false;
+      acc = fq;
+      llt.solveInPlace(acc);
+    } else {
+      acc.noalias() = Minv * fq;
+    }
+    zd = zdot;
+    for (int i = 0; i < N; ++i) {
+      // NaN from a finite state is the model's doing (a source or law returned NaN): retrying
+      // with smaller steps cannot help, so it is an error. Inf may be overflow from a too-large
+      // trial step: recoverable.
+      if (std::isnan(xd[i])) {
+        throw ComputationError(fmt::format("{}: the equations of motion gave NaN at t = {:.9g} s in the derivative of {} (x[{}]) "
+                                           "from a finite state (an element, source or excitation torque returned NaN)",
+                                           a->network().source_file, tt, StateName(i), i));
+      }
+      if (!std::isfinite(xd[i])) return false;
+    }
+    return true;
+  }
+
+  static int Rhs(sunrealtype tt, N_Vector yv, N_Vector ydot, void* data) {
+    auto* im = static_cast<Impl*>(data);
+    try {
+      return im->Evaluate(tt, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot)) ? 0 : 1;  // +1: recoverable
+    } catch (...) {
+      im->error = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int Jac(sunrealtype tt, N_Vector yv, N_Vector, SUNMatrix Jm, void* data, N_Vector, N_Vector, N_Vector) {
+    auto* im = static_cast<Impl*>(data);
+    try {
+      const int n = im->n, nz = im->nz, N = im->N;
+      const double* x = N_VGetArrayPointer(yv);
+      const Assembly::Tangent tan = im->a->ComputeTangent(tt, x, x + n, x + 2 * n, /*linearize=*/false);
+      Eigen::Map<Eigen::MatrixXd> Jd(SUNDenseMatrix_Data(Jm), N, N);
+      Jd.setZero();
+      Jd.block(0, n, n, n).setIdentity();
+      if (im->a->has_configuration_mass()) {
+        im->llt.compute(tan.M);
+        if (im->llt.info() != Eigen::Success) return 1;
+        Jd.block(n, 0, n, n) = -im->llt.solve(tan.K);
+        Jd.block(n, n, n, n) = -im->llt.solve(tan.C);
+        if (nz) Jd.block(n, 2 * n, n, nz) = -im->llt.solve(tan.Kz);
+      } else {
+        Jd.block(n, 0, n, n).noalias() = -im->Minv * tan.K;
+        Jd.block(n, n, n, n).noalias() = -im->Minv * tan.C;
+        if (nz) Jd.block(n, 2 * n, n, nz).noalias() = -im->Minv * tan.Kz;
+      }
+      if (nz) {
+        Jd.block(2 * n, 0, nz, n) = tan.Zp;
+        Jd.block(2 * n, n, nz, n) = tan.Zv;
+        Jd.block(2 * n, 2 * n, nz, nz) = tan.Zz;
+      }
+      return Jd.allFinite() ? 0 : 1;
+    } catch (...) {
+      im->error = std::current_exception();
+      return -1;
+    }
+  }
+
+  // Human-readable name and owner of state component i.
+  std::string StateName(int i) const {
+    const Network& net = a->network();
+    if (i < 2 * n) {
+      const int j = i < n ? i : i - n;
+      const int c = q_coord[static_cast<size_t>(j)];
+      const std::string what = i < n ? "angle" : "speed";
+      if (c < 0) return fmt::format("{} of generalised coordinate q{}", what, j);
+      const std::string owner = c < net.num_nodes() ? fmt::format("node '{}'", net.CoordName(c))
+                                                    : fmt::format("extra dof '{}'", net.CoordName(c));
+      return fmt::format("{} of {}", what, owner);
+    }
+    const int k = i - 2 * n;
+    for (size_t e = 0; e < net.elements.size(); ++e) {
+      const int f = net.first_state(static_cast<int>(e));
+      const int ns = net.elements[e]->NumStates();
+      if (k >= f && k < f + ns) {
+        const auto names = net.elements[e]->StateNames();
+        return fmt::format("state '{}' of element '{}'",
+                           static_cast<size_t>(k - f) < names.size() ? names[static_cast<size_t>(k - f)] : std::string("z"),
+                           net.elements[e]->name());
+      }
+    }
+    return fmt::format("state z{}", k);
+  }
+
+  [[noreturn]] void Fail(int flag, double tout) {
+    double tcur = t;
+    CVodeGetCurrentTime(mem.get(), &tcur);
+    int worst = -1;
+    double worst_val = -1;
+    const bool have_err = CVodeGetEstLocalErrors(mem.get(), ele.get()) == CV_SUCCESS &&
+                          CVodeGetErrWeights(mem.get(), ewt.get()) == CV_SUCCESS;
+    if (have_err) {
+      const double* e = N_VGetArrayPointer(ele.get());
+      const double* w = N_VGetArrayPointer(ewt.get());
+      for (int i = 0; i < N; ++i) {
+        const double v = std::isfinite(e[i] * w[i]) ? std::abs(e[i] * w[i]) : INFINITY;
+        if (v > worst_val) {
+          worst_val = v;
+          worst = i;
+        }
+      }
+    }
+    std::string where;
+    if (worst_val <= 0 || worst < 0) {
+      // No error estimate (e.g. failure in the first step): name the largest weighted state.
+      const double* x = N_VGetArrayPointer(y.get());
+      const double* at = N_VGetArrayPointer(atol.get());
+      worst = 0;
+      worst_val = -1;
+      for (int i = 0; i < N; ++i) {
+        const double v = std::isfinite(x[i]) ? std::abs(x[i]) / at[i] : INFINITY;
+        if (v > worst_val) {
+          worst_val = v;
+          worst = i;
+        }
+      }
+      where = fmt::format("largest weighted state: {} (x[{}])", StateName(worst), worst);
+    } else {
+      where = fmt::format("largest weighted local error {:.3g} in {} (x[{}])", worst_val, StateName(worst), worst);
+    }
+    throw ComputationError(fmt::format("{}: simulation failed at t = {:.9g} s (integrating to {:.9g} s): CVODE {} ({}){}; {}",
+                                       a->network().source_file, tcur, tout, FlagName(flag), flag,
+                                       last_message.empty() ? "" : ": " + last_message, where));
+  }
+
+  void Start() {
+    if (!initialized) {
+      Check(CVodeInit(mem.get(), &Impl::Rhs, t, y.get()), "CVodeInit");
+      Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
+      Check(CVodeSetLinearSolver(mem.get(), ls.get(), J.get()), "CVodeSetLinearSolver");
+      Check(CVodeSetJacFn(mem.get(), &Impl::Jac), "CVodeSetJacFn");
+      Check(CVodeSVtolerances(mem.get(), opt.rtol, atol.get()), "CVodeSVtolerances");
+      if (opt.max_step_s > 0) Check(CVodeSetMaxStep(mem.get(), opt.max_step_s), "CVodeSetMaxStep");
+      initialized = true;
+    } else {
+      Check(CVodeReInit(mem.get(), t, y.get()), "CVodeReInit");
+    }
+  }
+
+  std::vector<Probe> Resolve(const std::vector<std::string>& signals) const;
+  double Sample(const Probe& p, const double* x) const;
+};
+
+std::vector<Probe> Simulator::Impl::Resolve(const std::vector<std::string>& signals) const {
+  const Network& net = a->network();
+  std::vector<Probe> out;
+  for (const auto& name : signals) {
+    Probe p{Probe::Kind::Sensor};
+    if (auto s = net.FindSensor(name)) {
+      p.index = *s;
+      out.push_back(p);
+      continue;
+    }
+    const auto dot = name.find('.');
+    bool ok = false;
+    if (dot != std::string::npos) {
+      const std::string head = name.substr(0, dot);
+      std::string field = name.substr(dot + 1);
+      if (field.size() > 4 && field.ends_with("_rpm")) {
+        const std::string base = field.substr(0, field.size() - 4);
+        if (base == "w" || base == "w_rel") {
+          field = base;
+          p.scale = 60.0 / (2.0 * kPi);
+        }
+      }
+      if (auto nd = net.FindNode(head)) {
+        p.index = *nd;
+        if (field == "phi" && p.scale == 1.0) p.kind = Probe::Kind::NodePhi, ok = true;
+        if (field == "w") p.kind = Probe::Kind::NodeW, ok = true;
+      } else if (auto e = net.FindElement(head)) {
+        const Element& el = *net.elements[static_cast<size_t>(*e)];
+        p.index = *e;
+        if (el.num_ports() >= 2 && field == "phi_rel" && p.scale == 1.0) p.kind = Probe::Kind::RelPhi, ok = true;
+        if (el.num_ports() >= 2 && field == "w_rel") p.kind = Probe::Kind::RelW, ok = true;
+        if (field == "tau" && p.scale == 1.0) p.kind = Probe::Kind::Tau, ok = true;
+        if (!ok && p.scale == 1.0) {
+          const auto extra = el.ExtraDofNames();
+          for (int k = 0; k < el.NumExtraDofs() && !ok; ++k) {
+            const std::string dn = static_cast<size_t>(k) < extra.size() ? extra[static_cast<size_t>(k)] : "dof";
+            if (field == dn) p.kind = Probe::Kind::CoordPhi, p.index = net.first_extra(*e) + k, ok = true;
+            if (field == dn + "_w") p.kind = Probe::Kind::CoordW, p.index = net.first_extra(*e) + k, ok = true;
+          }
+          const auto states = el.StateNames();
+          for (int k = 0; k < el.NumStates() && !ok; ++k) {
+            if (static_cast<size_t>(k) < states.size() && field == states[static_cast<size_t>(k)]) {
+              p.kind = Probe::Kind::State, p.index = net.first_state(*e) + k, ok = true;
+            }
+          }
+          for (const auto& sn : el.SignalNames()) {
+            if (!ok && field == sn) p.kind = Probe::Kind::ElementSignal, p.field = sn, ok = true;
+          }
+        }
+      }
+    }
+    if (!ok) {
+      const auto avail = AvailableSignals(net);
+      throw std::invalid_argument(fmt::format("{}: unknown signal '{}' (available: {})", net.source_file, name, fmt::join(avail, ", ")));
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+double Simulator::Impl::Sample(const Probe& p, const double* x) const {
+  const Network& net = a->network();
+  const Eigen::MatrixXd& T = a->T();
+  const Eigen::VectorXd& mw = a->mean_speed();
+  Eigen::Map<const Eigen::VectorXd> q(x, n), v(x + n, n);
+  auto abs_phi = [&](int c) { return c == kGround ? 0.0 : mw[c] * t + T.row(c).dot(q); };
+  auto abs_w = [&](int c) { return c == kGround ? 0.0 : mw[c] + T.row(c).dot(v); };
+  switch (p.kind) {
+    case Probe::Kind::Sensor:
+      return a->SensorValue(p.index, t, x, x + n, x + 2 * n);
+    case Probe::Kind::NodePhi:
+    case Probe::Kind::CoordPhi:
+      return abs_phi(p.index);
+    case Probe::Kind::NodeW:
+    case Probe::Kind::CoordW:
+      return p.scale * abs_w(p.index);
+    case Probe::Kind::RelPhi: {
+      const auto& ports = net.elements[static_cast<size_t>(p.index)]->ports();
+      return abs_phi(ports[0]) - abs_phi(ports[1]);
+    }
+    case Probe::Kind::RelW: {
+      const auto& ports = net.elements[static_cast<size_t>(p.index)]->ports();
+      return p.scale * (abs_w(ports[0]) - abs_w(ports[1]));
+    }
+    case Probe::Kind::Tau:
+    case Probe::Kind::ElementSignal: {
+      ElementState s;
+      a->Gather(p.index, t, x, x + n, x + 2 * n, s);
+      const Element& el = *net.elements[static_cast<size_t>(p.index)];
+      return p.kind == Probe::Kind::Tau ? el.CarriedTorque(s) : el.Signal(p.field, s);
+    }
+    case Probe::Kind::State:
+      return x[2 * n + p.index];
+  }
+  return 0.0;
+}
+
+Simulator::Simulator(const Assembly& assembly, const SimulationOptions& options) : impl_(new Impl(assembly, options)) {
+  ResetToSteadyState();
+}
+
+Simulator::~Simulator() { delete impl_; }
+
+double Simulator::time() const { return impl_->t; }
+
+void Simulator::ResetToSteadyState() {
+  Impl& im = *impl_;
+  double* x = N_VGetArrayPointer(im.y.get());
+  for (int i = 0; i < im.n; ++i) x[i] = im.a->q0()[i], x[im.n + i] = 0.0;
+  for (int i = 0; i < im.nz; ++i) x[2 * im.n + i] = im.a->z0()[i];
+  im.t = 0;
+}
+
+void Simulator::ResetToInitialConditions() {
+  Impl& im = *impl_;
+  const Network& net = im.a->network();
+  const Eigen::MatrixXd& T = im.a->T();
+  const int nc = net.num_coords();
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(nc), w = Eigen::VectorXd::Zero(nc);
+  for (int i = 0; i < net.num_nodes(); ++i) {
+    theta[i] = net.nodes[static_cast<size_t>(i)].initial_angle;
+    w[i] = net.nodes[static_cast<size_t>(i)].initial_speed;
+  }
+  w -= im.a->mean_speed();
+  const auto qr = T.colPivHouseholderQr();
+  const Eigen::VectorXd q = qr.solve(theta), v = qr.solve(w);
+  const auto check = [&](const Eigen::VectorXd& target, const Eigen::VectorXd& sol, const char* what) {
+    const Eigen::VectorXd r = T * sol - target;
+    int worst = 0;
+    const double err = r.cwiseAbs().maxCoeff(&worst);
+    if (err > 1e-9 * (1.0 + target.cwiseAbs().maxCoeff())) {
+      throw ModelError(fmt::format("{}: initial {} of node '{}' ({}) contradicts the constraints (gears, pinned): off by {:.6g}",
+                                   net.source_file, what, net.CoordName(worst),
+                                   worst < net.num_nodes() ? net.nodes[static_cast<size_t>(worst)].source : std::string("extra dof"), err));
+    }
+  };
+  check(theta, q, "angle");
+  check(w, v, "speed");
+  double* x = N_VGetArrayPointer(im.y.get());
+  for (int i = 0; i < im.n; ++i) x[i] = q[i], x[im.n + i] = v[i];
+  for (int i = 0; i < im.nz; ++i) x[2 * im.n + i] = 0.0;
+  im.t = 0;
+}
+
+SimulationResult Simulator::Run(std::span<const double> output_times, const std::vector<std::string>& signals,
+                                const std::function<double(double)>& u) {
+  Impl& im = *impl_;
+  SimulationResult res;
+  res.names = signals;
+  const std::vector<Probe> probes = im.Resolve(signals);
+  res.values.assign(signals.size(), {});
+  for (auto& v : res.values) v.reserve(output_times.size());
+  res.time_s.reserve(output_times.size());
+  if (output_times.empty()) return res;
+  const double eps = 1e-12 * std::max(1.0, std::abs(im.t));
+  for (size_t i = 0; i < output_times.size(); ++i) {
+    const double ti = output_times[i];
+    if (!std::isfinite(ti) || ti < im.t - eps || (i > 0 && !(ti > output_times[i - 1]))) {
+      throw std::invalid_argument(fmt::format("simulation: output time [{}] = {} must be finite, increasing and >= the current time {}",
+                                              i, ti, im.t));
+    }
+  }
+  im.u = u ? &u : nullptr;
+  im.error = nullptr;
+  im.last_message.clear();
+  struct ClearU {
+    Impl& im;
+    ~ClearU() { im.u = nullptr; }
+  } clear_u{im};
+
+  const auto sample = [&](double tt) {
+    res.time_s.push_back(tt);
+    const double* x = N_VGetArrayPointer(im.y.get());
+    for (size_t k = 0; k < probes.size(); ++k) res.values[k].push_back(im.Sample(probes[k], x));
+  };
+  const double t_end = output_times.back();
+  const bool integrate = t_end > im.t + eps;
+  if (integrate) {
+    im.Start();
+    Check(CVodeSetStopTime(im.mem.get(), t_end), "CVodeSetStopTime");
+  }
+  long steps = 0;
+  for (const double tout : output_times) {
+    if (tout > im.t + eps) {
+      const long remaining = im.opt.max_steps - steps;
+      Check(CVodeSetMaxNumSteps(im.mem.get(), std::max(1L, remaining)), "CVodeSetMaxNumSteps");
+      double tret = im.t;
+      const int flag = CVode(im.mem.get(), tout, im.y.get(), &tret, CV_NORMAL);
+      if (im.error) std::rethrow_exception(im.error);
+      if (flag < 0) im.Fail(flag, tout);
+      CVodeGetNumSteps(im.mem.get(), &steps);
+      im.t = tout;
+    }
+    sample(tout);
+  }
+  if (integrate) {
+    CVodeGetNumSteps(im.mem.get(), &res.steps);
+    CVodeGetNumRhsEvals(im.mem.get(), &res.rhs_evaluations);
+    CVodeGetNumJacEvals(im.mem.get(), &res.jacobian_evaluations);
+  }
+  return res;
+}
+
+std::vector<std::string> AvailableSignals(const Network& net) {
+  std::vector<std::string> out;
+  for (const auto& s : net.sensors) out.push_back(s.name);
+  for (const auto& nd : net.nodes) {
+    out.push_back(nd.name + ".phi");
+    out.push_back(nd.name + ".w");
+    out.push_back(nd.name + ".w_rpm");
+  }
+  for (const auto& e : net.elements) {
+    if (e->num_ports() >= 2) {
+      out.push_back(e->name() + ".phi_rel");
+      out.push_back(e->name() + ".w_rel");
+      out.push_back(e->name() + ".w_rel_rpm");
+    }
+    out.push_back(e->name() + ".tau");
+    const auto extra = e->ExtraDofNames();
+    for (int k = 0; k < e->NumExtraDofs(); ++k) {
+      const std::string dn = static_cast<size_t>(k) < extra.size() ? extra[static_cast<size_t>(k)] : "dof";
+      out.push_back(e->name() + "." + dn);
+      out.push_back(e->name() + "." + dn + "_w");
+    }
+    for (const auto& s : e->StateNames()) out.push_back(e->name() + "." + s);
+    for (const auto& s : e->SignalNames()) out.push_back(e->name() + "." + s);
+  }
+  return out;
+}
+
+}  // namespace ttfit::models
