@@ -1,0 +1,47 @@
+// ttfit fit CALIB.yaml --out DIR: calibrate a model against a dataset (docs/calibration_format.md).
+#include "cli/command.hpp"
+#include "estimation/calibration/calibration.hpp"
+#include "estimation/data/dataset.hpp"
+#include "models/model_loader.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+
+namespace ttfit::cli {
+namespace {
+
+struct FitOptions {
+  std::string calib;
+  std::string out = "fit_out";
+  bool quiet = false;
+};
+
+int RunFit(const FitOptions& o) {
+  calibration::CalibConfig cfg = calibration::LoadCalibConfig(o.calib);
+  if (o.quiet) cfg.solver.progress = false;
+  models::Model model = models::LoadModel(cfg.model_path);
+  data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  const calibration::Problem problem(cfg, std::move(model), std::move(ds));  // all input checks
+  const calibration::FitResult r = calibration::RunFit(problem);
+  calibration::WriteFitOutputs(o.out, problem, r);
+  std::fputs(calibration::FormatSummary(problem, r).c_str(), stdout);
+  std::fputs(fmt::format("results in {}/ (fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml)\n", o.out).c_str(),
+             stdout);
+  return r.converged ? kExitOk : kExitFailure;
+}
+
+const RegisterCommand reg("fit", "Calibrate a model against measured TTFRFs: DIR/fit.json, parameters.csv, "
+                                 "modal_errors.csv, fitted_model.yaml",
+                          [](CLI::App& sub) {
+                            auto o = std::make_shared<FitOptions>();
+                            sub.add_option("calib", o->calib, "Calibration setup (CALIB.yaml)")
+                                ->required()
+                                ->check(CLI::ExistingFile);
+                            sub.add_option("--out", o->out, "Output folder")->capture_default_str();
+                            sub.add_flag("--quiet", o->quiet, "No progress lines on stderr");
+                            return [o] { return RunFit(*o); };
+                          });
+
+}  // namespace
+}  // namespace ttfit::cli

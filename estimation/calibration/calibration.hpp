@@ -1,0 +1,242 @@
+// Calibration of a model against measured TTFRFs (docs/calibration_format.md):
+//   CalibConfig  - the CALIB.yaml setup (model, dataset, points, bands, free parameters,
+//                  fitted tables, objective weights, evaluation mode, solver, targets),
+//   Problem      - the validated problem: free parameters in scaled coordinates, per-point
+//                  data cached once, residuals (thread-safe, evaluated through one
+//                  PointEvaluator interface: linear or time domain),
+//   RunFit       - multistart (seeded Latin hypercube) / NLopt global search, Ceres LM polish
+//                  with bounds, covariance from the Jacobian's SVD, AIC/BIC, modal errors,
+//   WriteFitOutputs - fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml.
+// Every bad-input rule throws std::invalid_argument with one line naming the CALIB file and key
+// before any solving starts. No calibration code ever opens a "*.truth.yaml" file.
+#pragma once
+
+#include "estimation/data/dataset.hpp"
+#include "estimation/modal/modal.hpp"
+#include "models/linear.hpp"
+#include "models/network.hpp"
+
+#include <Eigen/Dense>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace ttfit::calibration {
+
+enum class Scale { Linear, Log };
+enum class EvalMode { Linear, Time };
+
+struct ParameterConfig {
+  std::string path;                   // model parameter path, e.g. "shaft.stiffness"
+  std::string initial;                // quantity text ("17 Nm/deg"); "" = the model's value
+  std::string lower, upper;           // quantity texts; required
+  Scale scale = Scale::Linear;
+  std::optional<std::string> prior_mean, prior_sigma;  // Gaussian penalty, quantity texts
+  std::string where;                  // "calib.yaml:12: parameters[0]" for messages
+};
+
+struct TableConfig {
+  std::string prefix;                 // "damper_fric.torque": every knot "<prefix>[i]" is fitted
+  std::optional<std::string> lower, upper;  // bounds of every knot (default 0 .. 10 x max knot)
+  Scale scale = Scale::Linear;
+  double smoothness = 0;              // weight of first-difference penalty between knots
+  bool monotone = false;              // penalise decreasing knots
+  std::string where;
+};
+
+struct ObjectiveConfig {
+  double magnitude_db = 1;            // TTFRF log-magnitude residuals (dB), x sqrt(coherence)
+  double phase_deg = 0;               // phase residuals (deg), wrapped to +-180
+  double fn = 0;                      // relative fn residual (fn_model/fn_test - 1), per point
+  double zeta = 0;                    // relative zeta residual, per point
+  double antiresonance_order = 0;     // relative tuning-order residual, per point
+  double antiresonance_depth = 0;     // valley depth residual (dB), per point
+  std::optional<modal::FrequencyBand> mode_band;          // where the tracked mode lies
+  std::optional<modal::FrequencyBand> antiresonance_band; // where the valley lies
+};
+
+struct SolverConfig {
+  std::string method = "lm";          // Ceres Levenberg-Marquardt with bounds
+  std::string global = "none";        // none | crs2 | isres | mlsl | direct (NLopt, then LM)
+  int multistart = 1;                 // number of LM starts
+  std::uint64_t seed = 1;             // Latin-hypercube seed
+  bool include_initial = true;        // start 1 is the initial values (rest: hypercube)
+  int max_iterations = 100;
+  int global_max_evaluations = 2000;
+  int threads = 2;                    // finite differences in parallel
+  std::string jacobian = "parallel";  // parallel (reuse + threads) | plain (serial central FD)
+  bool progress = true;               // progress lines on stderr
+};
+
+struct Targets {
+  double fn_pct = 10;
+  double zeta_pct = 20;
+};
+
+struct CalibConfig {
+  std::string source;                 // the CALIB file (messages)
+  std::string model_path, dataset_path;   // resolved against the CALIB file's folder
+  std::vector<std::string> points;    // ids; empty = all
+  std::vector<modal::FrequencyBand> bands;  // empty = all tones
+  std::vector<ParameterConfig> parameters;
+  std::vector<TableConfig> tables;
+  ObjectiveConfig objective;
+  EvalMode mode = EvalMode::Linear;
+  SolverConfig solver;
+  Targets targets;
+};
+
+CalibConfig LoadCalibConfig(const std::string& path);
+// base_dir resolves relative model/dataset paths.
+CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& source, const std::string& base_dir);
+
+// Throws std::invalid_argument when `path` names a truth sidecar (fitting never reads truth).
+void RejectTruthFile(const std::string& path, const std::string& where);
+
+struct FreeParameter {
+  std::string name;                   // model path
+  int index = 0;                      // in the model's ParameterSet
+  Scale scale = Scale::Linear;
+  double initial_si = 0, lower_si = 0, upper_si = 0;
+  double ref_si = 1;                  // linear scale: u = value / ref
+  std::string user_unit;
+  models::Quantity quantity = models::Quantity::Dimensionless;
+  std::optional<double> prior_mean_si, prior_sigma_si;
+  std::optional<double> table_x;
+  std::vector<int> points;            // points whose residuals depend on it
+};
+
+struct PointData {
+  std::string id;
+  double speed_rpm = 0;
+  models::OperatingPoint op;
+  std::vector<double> frequency_Hz;   // tones in band(s)
+  std::vector<double> measured_db, measured_mag, phase_deg, sqrt_coherence;
+  bool has_phase = false;
+  // Tracked mode (data): half-power estimate in modal_band
+  std::optional<modal::FrequencyBand> modal_band;
+  std::optional<double> fn_test_Hz, zeta_test;
+  std::optional<double> ar_order_test, ar_depth_db_test;
+  int offset = 0, count = 0;          // residual block
+};
+
+// Evaluation of one operating point for a parameter vector (SI, the model's full vector).
+class PointEvaluator {
+ public:
+  virtual ~PointEvaluator() = default;
+  virtual models::Ttfrf Evaluate(const models::Network& net, const std::vector<double>& params_si,
+                                 const PointData& point) const = 0;
+};
+// Linear: Assembly + ComputeTtfrf. Time: not available in this build (throws invalid_argument).
+std::unique_ptr<PointEvaluator> MakeEvaluator(EvalMode mode, const std::string& where);
+
+struct PointModal {
+  std::optional<double> fn_Hz, zeta, ar_order, ar_depth_db;
+};
+
+class Problem {
+ public:
+  // Validates everything against the model and the dataset; throws std::invalid_argument.
+  Problem(const CalibConfig& config, models::Model model, data::Dataset dataset);
+
+  const CalibConfig& config() const { return config_; }
+  const models::Model& model() const { return model_; }
+  const std::vector<FreeParameter>& parameters() const { return params_; }
+  const std::vector<PointData>& points() const { return points_; }
+  int num_parameters() const { return static_cast<int>(params_.size()); }
+  int num_residuals() const { return n_residuals_; }
+  int num_data_residuals() const { return n_data_residuals_; }
+
+  double ToScaled(int j, double si) const;
+  double ToSi(int j, double u) const;
+  double DsiDu(int j, double u) const;
+  std::vector<double> InitialScaled() const;
+  std::vector<double> LowerScaled() const;
+  std::vector<double> UpperScaled() const;
+  std::vector<double> FullParams(const double* u) const;   // the model's vector (SI)
+
+  // All residuals at scaled u. False when the model cannot be evaluated there.
+  bool Residuals(const double* u, double* r) const;
+  // The block of point p (r points at the start of the whole residual vector).
+  bool PointResiduals(const std::vector<double>& full_si, int p, double* r) const;
+  // Prior, smoothness and monotonicity residuals.
+  void RegularizationResiduals(const double* u, double* r) const;
+  int regularization_offset() const { return n_data_residuals_; }
+
+  // Model TTFRF and modal metrics at one point.
+  models::Ttfrf ModelTtfrf(const std::vector<double>& full_si, int p) const;
+  PointModal ModalOf(const PointData& pt, std::span<const double> magnitude) const;
+
+  long evaluations() const { return evaluations_.load(); }
+  void reset_evaluations() const { evaluations_ = 0; }
+
+ private:
+  CalibConfig config_;
+  models::Model model_;
+  std::vector<FreeParameter> params_;
+  std::vector<PointData> points_;
+  std::vector<std::vector<int>> table_groups_;  // indices into params_ of each fitted table
+  std::vector<double> table_scale_;
+  std::unique_ptr<PointEvaluator> evaluator_;
+  int n_residuals_ = 0, n_data_residuals_ = 0;
+  mutable std::atomic<long> evaluations_{0};
+};
+
+struct StartResult {
+  std::vector<double> start_si, value_si;
+  double cost = 0;
+  bool converged = false;
+  int iterations = 0;
+  std::string message;
+};
+
+struct ModalRow {
+  std::string id;
+  double speed_rpm = 0;
+  std::optional<double> fn_test_Hz, fn_model_Hz, zeta_test, zeta_model, fn_error_pct, zeta_error_pct;
+  bool fn_pass = false, zeta_pass = false;
+};
+
+struct FitResult {
+  std::vector<double> value_si, std_error_si;
+  Eigen::MatrixXd correlation;
+  std::vector<double> singular_values;      // of the scaled Jacobian, descending
+  std::vector<std::string> warnings;        // identifiability
+  double cost = 0;                          // 0.5 * sum r^2
+  double rss = 0;                           // data residuals only
+  bool converged = false;
+  std::string termination;
+  std::vector<StartResult> starts;
+  int best_start = 0;
+  int n = 0, k = 0;
+  double aic = 0, bic = 0;
+  double rms_error_db = 0;
+  std::vector<double> rms_error_db_per_point;
+  std::vector<ModalRow> modal;
+  long evaluations = 0;
+  double wall_s = 0;
+  std::vector<double> full_params_si;       // the model vector at the optimum
+};
+
+FitResult RunFit(const Problem& problem);
+
+// Deterministic Latin hypercube in [lo, hi]^d (n samples) from std::mt19937_64(seed).
+std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,
+                                                std::uint64_t seed);
+
+// The original model file re-emitted with the fitted values in the user's units.
+std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si);
+std::string FitJson(const Problem& problem, const FitResult& result);
+std::string ParametersCsv(const Problem& problem, const FitResult& result);
+std::string ModalErrorsCsv(const Problem& problem, const FitResult& result);
+std::string FormatSummary(const Problem& problem, const FitResult& result);
+// Writes DIR/fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml atomically.
+void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result);
+
+}  // namespace ttfit::calibration

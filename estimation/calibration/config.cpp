@@ -1,0 +1,245 @@
+// CALIB.yaml parsing (docs/calibration_format.md).
+#include "estimation/calibration/calibration.hpp"
+#include "models/config_node.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ttfit::calibration {
+namespace {
+
+using models::ConfigNode;
+
+std::string Resolve(const std::string& base_dir, const std::string& p) {
+  std::filesystem::path path(p);
+  if (path.is_absolute() || base_dir.empty()) return path.lexically_normal().string();
+  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
+}
+
+Scale ParseScale(const ConfigNode& n) {
+  const std::string s = n.Scalar();
+  if (s == "linear") return Scale::Linear;
+  if (s == "log") return Scale::Log;
+  n.Fail(fmt::format("scale must be 'linear' or 'log' (got '{}')", s));
+}
+
+modal::FrequencyBand ParseBand(const ConfigNode& n) {
+  std::vector<double> v;
+  for (const auto& it : n.Items()) v.push_back(it.AsQuantity(models::Quantity::Frequency));
+  if (v.size() != 2) n.Fail("a band is [lo, hi] in Hz");
+  if (!(v[0] < v[1])) n.Fail(fmt::format("band lower edge {} Hz must be below the upper edge {} Hz", v[0], v[1]));
+  return {v[0], v[1]};
+}
+
+bool ParseBool(const ConfigNode& n) {
+  const std::string s = n.Scalar();
+  if (s == "true" || s == "yes") return true;
+  if (s == "false" || s == "no") return false;
+  n.Fail(fmt::format("expected true or false (got '{}')", s));
+}
+
+double ParseNumber(const ConfigNode& n) {
+  try {
+    size_t pos = 0;
+    const std::string s = n.Scalar();
+    const double v = std::stod(s, &pos);
+    if (pos != s.size()) throw std::invalid_argument("x");
+    return v;
+  } catch (const std::exception&) {
+    n.Fail(fmt::format("expected a number (got '{}')", n.Scalar()));
+  }
+}
+
+// "17 ± 2 Nm/deg" or "17 +- 2 Nm/deg" -> ("17 Nm/deg", "2 Nm/deg")
+std::pair<std::string, std::string> SplitPlusMinus(const ConfigNode& n) {
+  const std::string s = n.Scalar();
+  size_t pos = s.find("±");
+  size_t len = 2;
+  if (pos == std::string::npos) {
+    pos = s.find("+-");
+    len = 2;
+  }
+  if (pos == std::string::npos) n.Fail(fmt::format("prior must be 'MEAN ± SIGMA UNIT' or {{mean, sigma}} (got '{}')", s));
+  const std::string mean = s.substr(0, pos);
+  std::string rest = s.substr(pos + len);
+  std::istringstream is(rest);
+  std::string sigma_num;
+  is >> sigma_num;
+  std::string unit;
+  std::getline(is, unit);
+  auto trim = [](std::string t) {
+    const auto a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+  };
+  unit = trim(unit);
+  return {trim(mean) + (unit.empty() ? "" : " " + unit), sigma_num + (unit.empty() ? "" : " " + unit)};
+}
+
+}  // namespace
+
+void RejectTruthFile(const std::string& path, const std::string& where) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  const std::string suffix = ".truth.yaml";
+  if (name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    throw std::invalid_argument(fmt::format("{}: '{}' is a truth sidecar; fitting never reads truth files", where, path));
+  }
+}
+
+CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
+  const ConfigNode root = ConfigNode::LoadString(yaml_text, source);
+  if (!root.IsMap()) root.Fail("a CALIB file is a mapping (model:, dataset:, parameters:, ...)");
+  root.CheckKeys({"model", "dataset", "points", "bands", "parameters", "tables", "objective", "mode", "solver",
+                  "targets", "description"});
+  CalibConfig c;
+  c.source = source;
+  const ConfigNode model = root.Child("model");
+  c.model_path = Resolve(base_dir, model.Scalar());
+  RejectTruthFile(c.model_path, model.Where());
+  const ConfigNode dataset = root.Child("dataset");
+  c.dataset_path = Resolve(base_dir, dataset.Scalar());
+  RejectTruthFile(c.dataset_path, dataset.Where());
+  if (auto p = root.Optional("points")) {
+    if (p->IsScalar()) {
+      if (p->Scalar() != "all") p->Fail(fmt::format("points must be 'all' or a list of point ids (got '{}')", p->Scalar()));
+    } else {
+      for (const auto& it : p->Items()) c.points.push_back(it.Scalar());
+    }
+  }
+  if (auto b = root.Optional("bands")) {
+    const auto items = b->Items();
+    if (!items.empty() && items[0].IsScalar()) {
+      c.bands.push_back(ParseBand(*b));
+    } else {
+      for (const auto& it : items) c.bands.push_back(ParseBand(it));
+    }
+  }
+  if (auto ps = root.Optional("parameters")) {
+    for (const auto& it : ps->Items()) {
+      it.CheckKeys({"path", "initial", "lower", "upper", "scale", "prior"});
+      ParameterConfig pc;
+      pc.where = it.Where();
+      pc.path = it.String("path");
+      pc.initial = it.String("initial", "");
+      pc.lower = it.Child("lower").Scalar();
+      pc.upper = it.Child("upper").Scalar();
+      if (auto s = it.Optional("scale")) pc.scale = ParseScale(*s);
+      if (auto pr = it.Optional("prior")) {
+        if (pr->IsScalar()) {
+          auto [m, s] = SplitPlusMinus(*pr);
+          pc.prior_mean = m;
+          pc.prior_sigma = s;
+        } else {
+          pr->CheckKeys({"mean", "sigma"});
+          pc.prior_mean = pr->String("mean");
+          pc.prior_sigma = pr->String("sigma");
+        }
+      }
+      c.parameters.push_back(std::move(pc));
+    }
+  }
+  if (auto ts = root.Optional("tables")) {
+    for (const auto& it : ts->Items()) {
+      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone"});
+      TableConfig tc;
+      tc.where = it.Where();
+      tc.prefix = it.String("path");
+      if (it.Has("lower")) tc.lower = it.String("lower");
+      if (it.Has("upper")) tc.upper = it.String("upper");
+      if (auto s = it.Optional("scale")) tc.scale = ParseScale(*s);
+      if (auto s = it.Optional("smoothness")) tc.smoothness = ParseNumber(*s);
+      if (auto s = it.Optional("monotone")) tc.monotone = ParseBool(*s);
+      c.tables.push_back(std::move(tc));
+    }
+  }
+  if (c.parameters.empty() && c.tables.empty()) root.Fail("nothing to fit: give 'parameters:' and/or 'tables:'");
+  if (auto o = root.Optional("objective")) {
+    o->CheckKeys({"magnitude_db", "phase_deg", "fn", "zeta", "antiresonance_order", "antiresonance_depth", "mode_band",
+                  "antiresonance_band"});
+    auto w = [&](const char* key, double& dst) {
+      if (auto n = o->Optional(key)) {
+        dst = ParseNumber(*n);
+        if (dst < 0) n->Fail(fmt::format("weight must be >= 0 (got {})", dst));
+      }
+    };
+    c.objective.magnitude_db = 0;  // only the terms written count
+    w("magnitude_db", c.objective.magnitude_db);
+    w("phase_deg", c.objective.phase_deg);
+    w("fn", c.objective.fn);
+    w("zeta", c.objective.zeta);
+    w("antiresonance_order", c.objective.antiresonance_order);
+    w("antiresonance_depth", c.objective.antiresonance_depth);
+    if (auto n = o->Optional("mode_band")) c.objective.mode_band = ParseBand(*n);
+    if (auto n = o->Optional("antiresonance_band")) c.objective.antiresonance_band = ParseBand(*n);
+    const auto& ob = c.objective;
+    if (ob.magnitude_db + ob.phase_deg + ob.fn + ob.zeta + ob.antiresonance_order + ob.antiresonance_depth <= 0) {
+      o->Fail("all objective weights are zero");
+    }
+    if ((ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) && !ob.antiresonance_band) {
+      o->Fail("antiresonance terms need 'antiresonance_band: [lo, hi]' (Hz)");
+    }
+  }
+  if (auto m = root.Optional("mode")) {
+    const std::string s = m->Scalar();
+    if (s == "linear") {
+      c.mode = EvalMode::Linear;
+    } else if (s == "time") {
+      c.mode = EvalMode::Time;
+    } else {
+      m->Fail(fmt::format("mode must be 'linear' or 'time' (got '{}')", s));
+    }
+  }
+  if (auto s = root.Optional("solver")) {
+    s->CheckKeys({"method", "global", "multistart", "seed", "include_initial", "max_iterations",
+                  "global_max_evaluations", "threads", "jacobian", "progress"});
+    auto& sc = c.solver;
+    if (auto n = s->Optional("method")) {
+      sc.method = n->Scalar();
+      if (sc.method != "lm") n->Fail(fmt::format("method must be 'lm' (got '{}')", sc.method));
+    }
+    if (auto n = s->Optional("global")) {
+      sc.global = n->Scalar();
+      if (sc.global != "none" && sc.global != "crs2" && sc.global != "isres" && sc.global != "mlsl" &&
+          sc.global != "direct") {
+        n->Fail(fmt::format("global must be none, crs2, isres, mlsl or direct (got '{}')", sc.global));
+      }
+    }
+    auto integer = [&](const char* key, int& dst, int min) {
+      if (auto n = s->Optional(key)) {
+        const double v = ParseNumber(*n);
+        if (v != static_cast<int>(v) || v < min) n->Fail(fmt::format("must be an integer >= {} (got {})", min, n->Scalar()));
+        dst = static_cast<int>(v);
+      }
+    };
+    integer("multistart", sc.multistart, 1);
+    integer("max_iterations", sc.max_iterations, 1);
+    integer("global_max_evaluations", sc.global_max_evaluations, 1);
+    integer("threads", sc.threads, 1);
+    if (auto n = s->Optional("seed")) sc.seed = static_cast<std::uint64_t>(ParseNumber(*n));
+    if (auto n = s->Optional("include_initial")) sc.include_initial = ParseBool(*n);
+    if (auto n = s->Optional("progress")) sc.progress = ParseBool(*n);
+    if (auto n = s->Optional("jacobian")) {
+      sc.jacobian = n->Scalar();
+      if (sc.jacobian != "parallel" && sc.jacobian != "plain") n->Fail("jacobian must be 'parallel' or 'plain'");
+    }
+  }
+  if (auto t = root.Optional("targets")) {
+    t->CheckKeys({"fn_pct", "zeta_pct"});
+    if (auto n = t->Optional("fn_pct")) c.targets.fn_pct = ParseNumber(*n);
+    if (auto n = t->Optional("zeta_pct")) c.targets.zeta_pct = ParseNumber(*n);
+  }
+  return c;
+}
+
+CalibConfig LoadCalibConfig(const std::string& path) {
+  RejectTruthFile(path, path);
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(fmt::format("{}: cannot open the CALIB file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseCalibConfig(ss.str(), path, std::filesystem::path(path).parent_path().string());
+}
+
+}  // namespace ttfit::calibration

@@ -1,0 +1,446 @@
+// The validated calibration problem: free parameters, cached point data, residuals.
+#include "estimation/calibration/calibration.hpp"
+#include "models/assembly.hpp"
+#include "models/units.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <set>
+
+namespace ttfit::calibration {
+namespace {
+
+[[noreturn]] void Bad(const std::string& msg) { throw std::invalid_argument(msg); }
+
+double Quantity(const std::string& text, models::Quantity q, const std::string& where, const char* key) {
+  try {
+    return models::ParseQuantity(text, q);
+  } catch (const std::invalid_argument& e) {
+    Bad(fmt::format("{}: {}: {}", where, key, e.what()));
+  }
+}
+
+std::string UserText(double si, const std::string& unit, models::Quantity q) {
+  return unit.empty() ? fmt::format("{:.6g}", si) : fmt::format("{:.6g} {}", models::FromSi(si, unit, q), unit);
+}
+
+double WrapDeg(double d) {
+  d = std::fmod(d + 180.0, 360.0);
+  if (d < 0) d += 360.0;
+  return d - 180.0;
+}
+
+std::string BandsText(const std::vector<modal::FrequencyBand>& bands) {
+  std::string s;
+  for (const auto& b : bands) s += fmt::format("{}[{:g}, {:g}] Hz", s.empty() ? "" : ", ", b.lo_Hz, b.hi_Hz);
+  return s;
+}
+
+class LinearEvaluator final : public PointEvaluator {
+ public:
+  models::Ttfrf Evaluate(const models::Network& net, const std::vector<double>& params_si,
+                         const PointData& point) const override {
+    const models::Assembly a(net, params_si, point.op);
+    return models::ComputeTtfrf(a, point.frequency_Hz);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<PointEvaluator> MakeEvaluator(EvalMode mode, const std::string& where) {
+  if (mode == EvalMode::Linear) return std::make_unique<LinearEvaluator>();
+  // The time-domain evaluation will call ttfit::estimation::SimulateDatasetPoint (estimation/
+  // virtual_test) here; it is not part of this build yet.
+  Bad(fmt::format("{}: mode 'time' is not available in this build (needs ttfit::estimation::SimulateDatasetPoint "
+                  "from estimation/virtual_test); use mode: linear",
+                  where));
+}
+
+Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset dataset)
+    : config_(config), model_(std::move(model)) {
+  const std::string& src = config_.source;
+  evaluator_ = MakeEvaluator(config_.mode, src + ": mode");
+  const models::ParameterSet& ps = model_.parameters;
+  std::set<int> used;
+  auto all_paths = [&] {
+    std::vector<std::string> v;
+    for (int i = 0; i < ps.size(); ++i) v.push_back(ps.info(i).path);
+    return fmt::format("{}", fmt::join(v, ", "));
+  };
+  // ---- scalar parameters
+  for (const auto& pc : config_.parameters) {
+    const auto idx = ps.Find(pc.path);
+    if (!idx) Bad(fmt::format("{}: path: unknown parameter '{}' (the model has: {})", pc.where, pc.path, all_paths()));
+    if (!used.insert(*idx).second) Bad(fmt::format("{}: path: parameter '{}' is listed twice", pc.where, pc.path));
+    const auto& info = ps.info(*idx);
+    FreeParameter fp;
+    fp.name = pc.path;
+    fp.index = *idx;
+    fp.scale = pc.scale;
+    fp.quantity = info.quantity;
+    fp.table_x = info.table_x;
+    fp.user_unit = pc.initial.empty() ? info.user_unit : models::UnitOf(pc.initial);
+    if (fp.user_unit.empty()) fp.user_unit = info.user_unit;
+    fp.initial_si = pc.initial.empty() ? ps[*idx] : Quantity(pc.initial, info.quantity, pc.where, "initial");
+    fp.lower_si = Quantity(pc.lower, info.quantity, pc.where, "lower");
+    fp.upper_si = Quantity(pc.upper, info.quantity, pc.where, "upper");
+    if (!(fp.lower_si < fp.upper_si)) {
+      Bad(fmt::format("{}: lower: bounds of '{}' are inverted or empty (lower {} >= upper {})", pc.where, pc.path,
+                      pc.lower, pc.upper));
+    }
+    if (!(fp.initial_si >= fp.lower_si && fp.initial_si <= fp.upper_si)) {
+      Bad(fmt::format("{}: initial: initial value {} of '{}' is outside the bounds [{}, {}]", pc.where,
+                      UserText(fp.initial_si, fp.user_unit, fp.quantity), pc.path, pc.lower, pc.upper));
+    }
+    if (fp.scale == Scale::Log && !(fp.lower_si > 0)) {
+      Bad(fmt::format("{}: scale: log scale of '{}' needs lower > 0 (got {})", pc.where, pc.path, pc.lower));
+    }
+    if ((info.positive && fp.lower_si <= 0) || (info.non_negative && fp.lower_si < 0)) {
+      Bad(fmt::format("{}: lower: '{}' must be {} (lower bound {})", pc.where, pc.path, info.positive ? "> 0" : ">= 0",
+                      pc.lower));
+    }
+    if (pc.prior_mean) {
+      fp.prior_mean_si = Quantity(*pc.prior_mean, info.quantity, pc.where, "prior.mean");
+      fp.prior_sigma_si = Quantity(*pc.prior_sigma, info.quantity, pc.where, "prior.sigma");
+      if (!(*fp.prior_sigma_si > 0)) Bad(fmt::format("{}: prior: sigma of '{}' must be > 0", pc.where, pc.path));
+    }
+    params_.push_back(std::move(fp));
+  }
+  // ---- tables
+  for (const auto& tc : config_.tables) {
+    const std::vector<int> knots = ps.TableKnots(tc.prefix);
+    if (knots.empty()) {
+      std::vector<std::string> tables;
+      for (int i = 0; i < ps.size(); ++i) {
+        const auto& p = ps.info(i).path;
+        if (p.size() > 3 && p.substr(p.size() - 3) == "[0]") tables.push_back(p.substr(0, p.size() - 3));
+      }
+      Bad(fmt::format("{}: path: '{}' is not a table of the model (tables: {})", tc.where, tc.prefix,
+                      tables.empty() ? "none" : fmt::format("{}", fmt::join(tables, ", "))));
+    }
+    double vmax = 0;
+    for (int k : knots) vmax = std::max(vmax, std::abs(ps[k]));
+    std::vector<int> group;
+    for (size_t ki = 0; ki < knots.size(); ++ki) {
+      const int k = knots[ki];
+      const auto& info = ps.info(k);
+      if (!used.insert(k).second) Bad(fmt::format("{}: path: knot '{}' is also listed under parameters", tc.where, info.path));
+      FreeParameter fp;
+      fp.name = info.path;
+      fp.index = k;
+      fp.scale = tc.scale;
+      fp.quantity = info.quantity;
+      fp.table_x = info.table_x;
+      fp.user_unit = info.user_unit;
+      fp.initial_si = ps[k];
+      fp.lower_si = tc.lower ? Quantity(*tc.lower, info.quantity, tc.where, "lower")
+                             : (tc.scale == Scale::Log ? std::max(fp.initial_si, 1e-12) / 100 : 0.0);
+      fp.upper_si = tc.upper ? Quantity(*tc.upper, info.quantity, tc.where, "upper") : 10 * std::max(vmax, 1e-9);
+      if (!(fp.lower_si < fp.upper_si)) {
+        Bad(fmt::format("{}: lower: bounds of '{}' are inverted or empty", tc.where, fp.name));
+      }
+      if (fp.scale == Scale::Log && !(fp.lower_si > 0)) Bad(fmt::format("{}: scale: log scale needs lower > 0", tc.where));
+      if (!(fp.initial_si >= fp.lower_si && fp.initial_si <= fp.upper_si)) {
+        Bad(fmt::format("{}: knot '{}' = {} of the model is outside the table bounds", tc.where, fp.name,
+                        UserText(fp.initial_si, fp.user_unit, fp.quantity)));
+      }
+      group.push_back(static_cast<int>(params_.size()));
+      params_.push_back(std::move(fp));
+    }
+    table_groups_.push_back(group);
+    table_scale_.push_back(vmax > 0 ? vmax : 1.0);
+  }
+  for (auto& fp : params_) {
+    fp.ref_si = std::abs(fp.initial_si) > 0 ? std::abs(fp.initial_si) : std::max(std::abs(fp.lower_si), std::abs(fp.upper_si));
+    if (!(fp.ref_si > 0)) fp.ref_si = 1;
+  }
+  // ---- points
+  std::vector<const data::MeasuredPoint*> chosen;
+  if (config_.points.empty()) {
+    for (const auto& p : dataset.points) chosen.push_back(&p);
+  } else {
+    for (const auto& id : config_.points) {
+      const auto* p = dataset.FindPoint(id);
+      if (!p) {
+        std::vector<std::string> ids;
+        for (const auto& q : dataset.points) ids.push_back(q.id);
+        Bad(fmt::format("{}: points: no point '{}' in {} (points: {})", src, id, config_.dataset_path, fmt::join(ids, ", ")));
+      }
+      chosen.push_back(p);
+    }
+  }
+  if (chosen.empty()) Bad(fmt::format("{}: points: the dataset {} has no points", src, config_.dataset_path));
+  std::sort(chosen.begin(), chosen.end(),
+            [](const auto* a, const auto* b) { return a->output_speed_rpm < b->output_speed_rpm; });
+  const auto& ob = config_.objective;
+  for (const auto* mp : chosen) {
+    PointData pd;
+    pd.id = mp->id;
+    pd.speed_rpm = mp->output_speed_rpm;
+    pd.op = models::OperatingPoint{mp->output_speed_rpm * models::kRpmToRadPerS, mp->mean_torque_Nm, mp->dynamic_torque_Nm};
+    pd.has_phase = !mp->phase_deg.empty();
+    double coh_sum = 0;
+    for (size_t i = 0; i < mp->frequency_Hz.size(); ++i) {
+      const double f = mp->frequency_Hz[i];
+      bool in = config_.bands.empty();
+      for (const auto& b : config_.bands) in = in || (f >= b.lo_Hz && f <= b.hi_Hz);
+      if (!in) continue;
+      pd.frequency_Hz.push_back(f);
+      pd.measured_mag.push_back(mp->ttfrf[i]);
+      pd.measured_db.push_back(20 * std::log10(mp->ttfrf[i]));
+      if (pd.has_phase) pd.phase_deg.push_back(mp->phase_deg[i]);
+      const double coh = mp->coherence.empty() ? 1.0 : std::clamp(mp->coherence[i], 0.0, 1.0);
+      coh_sum += coh;
+      pd.sqrt_coherence.push_back(std::sqrt(coh));
+    }
+    if (pd.frequency_Hz.empty()) {
+      Bad(fmt::format("{}: bands: point '{}' has no tones in {} (its tones span {:g}..{:g} Hz)", src, pd.id,
+                      BandsText(config_.bands), mp->frequency_Hz.empty() ? 0.0 : mp->frequency_Hz.front(),
+                      mp->frequency_Hz.empty() ? 0.0 : mp->frequency_Hz.back()));
+    }
+    if (!(coh_sum > 0)) {
+      Bad(fmt::format("{}: point '{}': coherence is zero at every tone in the band(s), nothing to fit", src, pd.id));
+    }
+    if (ob.phase_deg > 0 && !pd.has_phase) {
+      Bad(fmt::format("{}: objective.phase_deg: point '{}' has no phase_deg", src, pd.id));
+    }
+    points_.push_back(std::move(pd));
+  }
+  // ---- table knots need data near them; affected points per parameter
+  for (const auto& group : table_groups_) {
+    for (size_t gi = 0; gi < group.size(); ++gi) {
+      auto& fp = params_[static_cast<size_t>(group[gi])];
+      if (!fp.table_x) continue;
+      const double lo = gi == 0 ? -std::numeric_limits<double>::infinity() : *params_[static_cast<size_t>(group[gi - 1])].table_x;
+      const double hi = gi + 1 == group.size() ? std::numeric_limits<double>::infinity()
+                                               : *params_[static_cast<size_t>(group[gi + 1])].table_x;
+      for (size_t p = 0; p < points_.size(); ++p) {
+        const double s = points_[p].op.speed_rad_s;
+        if (s > lo && s < hi) fp.points.push_back(static_cast<int>(p));
+      }
+      if (fp.points.empty()) {
+        Bad(fmt::format("{}: tables: knot '{}' at {:g} rpm has no operating point between its neighbours ({:g}..{:g} rpm); "
+                        "remove the knot or add data",
+                        config_.tables[&group - table_groups_.data()].where, fp.name, *fp.table_x / models::kRpmToRadPerS,
+                        std::isfinite(lo) ? lo / models::kRpmToRadPerS : -INFINITY,
+                        std::isfinite(hi) ? hi / models::kRpmToRadPerS : INFINITY));
+      }
+    }
+  }
+  for (auto& fp : params_) {
+    if (fp.points.empty()) {
+      fp.points.resize(points_.size());
+      std::iota(fp.points.begin(), fp.points.end(), 0);
+    }
+  }
+  // ---- tracked mode of the data
+  {
+    std::vector<modal::PointPeaks> pk;
+    for (const auto& p : points_) {
+      modal::PointPeaks pp;
+      pp.speed_rpm = p.speed_rpm;
+      try {
+        pp.peaks = modal::FindPeaks(modal::FrfView{p.frequency_Hz, p.measured_mag});
+      } catch (const std::exception&) {
+      }
+      pk.push_back(std::move(pp));
+    }
+    std::vector<std::optional<modal::TrackedPeak>> tracked(points_.size());
+    try {
+      modal::ModeTarget target;
+      target.band = ob.mode_band;
+      if (!ob.mode_band && !pk[0].peaks.empty()) {
+        const auto it = std::max_element(pk[0].peaks.begin(), pk[0].peaks.end(), [](const auto& a, const auto& b) {
+          return a.prominence_dB < b.prominence_dB;
+        });
+        target.frequency_Hz = it->frequency_Hz;
+      }
+      tracked = modal::TrackMode(pk, target);
+    } catch (const std::exception&) {
+    }
+    for (size_t p = 0; p < points_.size(); ++p) {
+      auto& pt = points_[p];
+      if (tracked[p]) {
+        const double fp = tracked[p]->peak.frequency_Hz;
+        modal::FrequencyBand b{fp / 1.3, fp * 1.3};
+        if (ob.mode_band) b = {std::max(b.lo_Hz, ob.mode_band->lo_Hz), std::min(b.hi_Hz, ob.mode_band->hi_Hz)};
+        if (b.lo_Hz < b.hi_Hz) pt.modal_band = b;
+      }
+      const PointModal m = ModalOf(pt, pt.measured_mag);
+      pt.fn_test_Hz = m.fn_Hz;
+      pt.zeta_test = m.zeta;
+      pt.ar_order_test = m.ar_order;
+      pt.ar_depth_db_test = m.ar_depth_db;
+      if (ob.fn > 0 && !pt.fn_test_Hz) Bad(fmt::format("{}: objective.fn: no resonance found in point '{}'", src, pt.id));
+      if (ob.zeta > 0 && !pt.zeta_test) {
+        Bad(fmt::format("{}: objective.zeta: no half-power zeta in point '{}' (peak not resolved)", src, pt.id));
+      }
+      if ((ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) && !pt.ar_order_test) {
+        Bad(fmt::format("{}: objective.antiresonance_band: no anti-resonance found in point '{}'", src, pt.id));
+      }
+    }
+  }
+  // ---- residual layout
+  int off = 0;
+  for (auto& pt : points_) {
+    pt.offset = off;
+    const int n = static_cast<int>(pt.frequency_Hz.size());
+    pt.count = (ob.magnitude_db > 0 ? n : 0) + (ob.phase_deg > 0 ? n : 0) + (ob.fn > 0 ? 1 : 0) + (ob.zeta > 0 ? 1 : 0) +
+               (ob.antiresonance_order > 0 ? 1 : 0) + (ob.antiresonance_depth > 0 ? 1 : 0);
+    off += pt.count;
+  }
+  n_data_residuals_ = off;
+  for (const auto& fp : params_) off += fp.prior_mean_si ? 1 : 0;
+  for (size_t t = 0; t < table_groups_.size(); ++t) {
+    const int m = static_cast<int>(table_groups_[t].size()) - 1;
+    off += (config_.tables[t].smoothness > 0 ? m : 0) + (config_.tables[t].monotone ? m : 0);
+  }
+  n_residuals_ = off;
+  if (n_data_residuals_ < num_parameters()) {
+    Bad(fmt::format("{}: {} residuals cannot determine {} parameters; widen the bands or add points", src,
+                    n_data_residuals_, num_parameters()));
+  }
+  // the model must evaluate at the initial values
+  const std::vector<double> u0 = InitialScaled();
+  const std::vector<double> full = FullParams(u0.data());
+  for (size_t p = 0; p < points_.size(); ++p) (void)ModelTtfrf(full, static_cast<int>(p));
+}
+
+double Problem::ToScaled(int j, double si) const {
+  const auto& fp = params_[static_cast<size_t>(j)];
+  return fp.scale == Scale::Log ? std::log(si) : si / fp.ref_si;
+}
+double Problem::ToSi(int j, double u) const {
+  const auto& fp = params_[static_cast<size_t>(j)];
+  return fp.scale == Scale::Log ? std::exp(u) : u * fp.ref_si;
+}
+double Problem::DsiDu(int j, double u) const {
+  const auto& fp = params_[static_cast<size_t>(j)];
+  return fp.scale == Scale::Log ? std::exp(u) : fp.ref_si;
+}
+std::vector<double> Problem::InitialScaled() const {
+  std::vector<double> u;
+  for (int j = 0; j < num_parameters(); ++j) u.push_back(ToScaled(j, params_[static_cast<size_t>(j)].initial_si));
+  return u;
+}
+std::vector<double> Problem::LowerScaled() const {
+  std::vector<double> u;
+  for (int j = 0; j < num_parameters(); ++j) u.push_back(ToScaled(j, params_[static_cast<size_t>(j)].lower_si));
+  return u;
+}
+std::vector<double> Problem::UpperScaled() const {
+  std::vector<double> u;
+  for (int j = 0; j < num_parameters(); ++j) u.push_back(ToScaled(j, params_[static_cast<size_t>(j)].upper_si));
+  return u;
+}
+std::vector<double> Problem::FullParams(const double* u) const {
+  std::vector<double> full = model_.parameters.values();
+  for (int j = 0; j < num_parameters(); ++j) full[static_cast<size_t>(params_[static_cast<size_t>(j)].index)] = ToSi(j, u[j]);
+  return full;
+}
+
+models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p) const {
+  ++evaluations_;
+  return evaluator_->Evaluate(*model_.network, full_si, points_[static_cast<size_t>(p)]);
+}
+
+PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitude) const {
+  PointModal m;
+  const modal::FrfView frf{pt.frequency_Hz, magnitude};
+  if (pt.modal_band) {
+    try {
+      modal::HalfPowerOptions o;
+      o.band = pt.modal_band;
+      const auto hp = modal::ComputeHalfPower(frf, o);
+      m.fn_Hz = hp.fn_Hz;
+      if (hp.status == modal::ModalStatus::Ok && hp.zeta) m.zeta = hp.zeta;
+    } catch (const std::exception&) {
+    }
+  }
+  if (config_.objective.antiresonance_band) {
+    try {
+      modal::AntiResonanceOptions o;
+      o.band = config_.objective.antiresonance_band;
+      const auto ar = modal::ComputeAntiResonance(frf, pt.speed_rpm, o);
+      m.ar_order = pt.speed_rpm > 0 ? ar.tuning_order : ar.valley_Hz;
+      m.ar_depth_db = 20 * std::log10(ar.valley_magnitude);
+    } catch (const std::exception&) {
+    }
+  }
+  return m;
+}
+
+bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* r) const {
+  const auto& pt = points_[static_cast<size_t>(p)];
+  const auto& ob = config_.objective;
+  models::Ttfrf t;
+  try {
+    t = ModelTtfrf(full_si, p);
+  } catch (const std::exception&) {
+    return false;
+  }
+  double* out = r + pt.offset;
+  const size_t n = pt.frequency_Hz.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (!(t.magnitude[i] > 0) || !std::isfinite(t.magnitude[i])) return false;
+  }
+  if (ob.magnitude_db > 0) {
+    const double w = std::sqrt(ob.magnitude_db);
+    for (size_t i = 0; i < n; ++i) *out++ = w * pt.sqrt_coherence[i] * (20 * std::log10(t.magnitude[i]) - pt.measured_db[i]);
+  }
+  if (ob.phase_deg > 0) {
+    const double w = std::sqrt(ob.phase_deg);
+    for (size_t i = 0; i < n; ++i) *out++ = w * pt.sqrt_coherence[i] * WrapDeg(t.phase_deg[i] - pt.phase_deg[i]);
+  }
+  if (ob.fn > 0 || ob.zeta > 0 || ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) {
+    const PointModal m = ModalOf(pt, t.magnitude);
+    auto rel = [](const std::optional<double>& model, const std::optional<double>& test) {
+      return model && test && *test != 0 ? *model / *test - 1.0 : 1.0;
+    };
+    if (ob.fn > 0) *out++ = std::sqrt(ob.fn) * rel(m.fn_Hz, pt.fn_test_Hz);
+    if (ob.zeta > 0) *out++ = std::sqrt(ob.zeta) * rel(m.zeta, pt.zeta_test);
+    if (ob.antiresonance_order > 0) *out++ = std::sqrt(ob.antiresonance_order) * rel(m.ar_order, pt.ar_order_test);
+    if (ob.antiresonance_depth > 0) {
+      *out++ = std::sqrt(ob.antiresonance_depth) *
+               (m.ar_depth_db && pt.ar_depth_db_test ? *m.ar_depth_db - *pt.ar_depth_db_test : 20.0);
+    }
+  }
+  return true;
+}
+
+void Problem::RegularizationResiduals(const double* u, double* r) const {
+  double* out = r + n_data_residuals_;
+  for (int j = 0; j < num_parameters(); ++j) {
+    const auto& fp = params_[static_cast<size_t>(j)];
+    if (fp.prior_mean_si) *out++ = (ToSi(j, u[j]) - *fp.prior_mean_si) / *fp.prior_sigma_si;
+  }
+  for (size_t t = 0; t < table_groups_.size(); ++t) {
+    const auto& g = table_groups_[t];
+    const double s = table_scale_[t];
+    if (config_.tables[t].smoothness > 0) {
+      const double w = std::sqrt(config_.tables[t].smoothness);
+      for (size_t i = 0; i + 1 < g.size(); ++i) *out++ = w * (ToSi(g[i + 1], u[g[i + 1]]) - ToSi(g[i], u[g[i]])) / s;
+    }
+    if (config_.tables[t].monotone) {
+      for (size_t i = 0; i + 1 < g.size(); ++i) {
+        *out++ = 30.0 * std::max(0.0, ToSi(g[i], u[g[i]]) - ToSi(g[i + 1], u[g[i + 1]])) / s;
+      }
+    }
+  }
+}
+
+bool Problem::Residuals(const double* u, double* r) const {
+  const std::vector<double> full = FullParams(u);
+  for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
+    if (!PointResiduals(full, p, r)) return false;
+  }
+  RegularizationResiduals(u, r);
+  return true;
+}
+
+}  // namespace ttfit::calibration

@@ -1,0 +1,236 @@
+// Fit outputs: fit.json, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
+#include "estimation/calibration/calibration.hpp"
+#include "models/units.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ttfit::calibration {
+namespace {
+
+double User(double si, const FreeParameter& fp) {
+  return fp.user_unit.empty() ? si : models::FromSi(si, fp.user_unit, fp.quantity);
+}
+
+nlohmann::json Opt(const std::optional<double>& v) { return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(); }
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+std::string Csv(const std::optional<double>& v, const char* f = "{:.6g}") {
+  return v && std::isfinite(*v) ? fmt::format(fmt::runtime(f), *v) : std::string();
+}
+
+std::string QuantityText(double si, const std::string& unit, models::Quantity q) {
+  return unit.empty() ? fmt::format("{:.12g}", si) : fmt::format("{:.12g} {}", models::FromSi(si, unit, q), unit);
+}
+
+void WriteAtomic(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", path.string()));
+    out << text;
+    out.close();
+    if (!out) {
+      std::filesystem::remove(tmp);
+      throw std::runtime_error(fmt::format("{}: write failed", path.string()));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(fmt::format("{}: cannot rename the temporary file: {}", path.string(), ec.message()));
+  }
+}
+
+}  // namespace
+
+std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si) {
+  YAML::Node root = YAML::LoadFile(problem.config().model_path);
+  const auto& ps = problem.model().parameters;
+  std::vector<std::string> skipped;
+  for (const auto& fp : problem.parameters()) {
+    const auto& info = ps.info(fp.index);
+    const std::string unit = info.user_unit;
+    const std::string text = QuantityText(full_si[static_cast<size_t>(fp.index)], unit, info.quantity);
+    const auto dot = fp.name.find('.');
+    const std::string owner = fp.name.substr(0, dot), rest = fp.name.substr(dot + 1);
+    const auto br = rest.find('[');
+    const std::string key = rest.substr(0, br);
+    bool done = false;
+    if (br == std::string::npos) {
+      if (root["nodes"] && root["nodes"][owner] && key == "inertia") {
+        YAML::Node n = root["nodes"][owner];
+        if (n.IsScalar()) {
+          root["nodes"][owner] = text;
+        } else {
+          n["inertia"] = text;
+        }
+        done = true;
+      } else if (root["elements"] && root["elements"][owner] && root["elements"][owner][key] &&
+                 root["elements"][owner][key].IsScalar()) {
+        root["elements"][owner][key] = text;
+        done = true;
+      }
+    } else if (root["elements"] && root["elements"][owner] && root["elements"][owner][key] &&
+               root["elements"][owner][key]["table"]) {
+      YAML::Node t = root["elements"][owner][key]["table"];
+      const std::string ykey = t[key] ? key : "values";
+      // re-emit the whole knot list, one quantity per item
+      YAML::Node list(YAML::NodeType::Sequence);
+      list.SetStyle(YAML::EmitterStyle::Flow);
+      for (int k : ps.TableKnots(owner + "." + key)) {
+        list.push_back(QuantityText(full_si[static_cast<size_t>(k)], unit, info.quantity));
+      }
+      t[ykey] = list;
+      done = true;
+    }
+    if (!done) skipped.push_back(fp.name);
+  }
+  YAML::Emitter e;
+  e << root;
+  std::string head = fmt::format("# Fitted by ttfit fit from {} (calibration {})\n", problem.config().model_path,
+                                 problem.config().source);
+  for (const auto& s : skipped) head += fmt::format("# note: fitted parameter {} could not be written back\n", s);
+  return head + e.c_str() + "\n";
+}
+
+std::string FitJson(const Problem& problem, const FitResult& r) {
+  using nlohmann::json;
+  json j;
+  json params = json::object();
+  const auto& ps = problem.parameters();
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const auto& fp = ps[i];
+    params[fp.name] = {
+        {"value", User(r.value_si[i], fp)},
+        {"unit", fp.user_unit.empty() ? models::SiUnit(fp.quantity) : fp.user_unit},
+        {"std_error", Num(User(r.std_error_si[i], fp))},
+        {"lower", User(fp.lower_si, fp)},
+        {"upper", User(fp.upper_si, fp)},
+        {"initial", User(fp.initial_si, fp)},
+        {"scale", fp.scale == Scale::Log ? "log" : "linear"},
+        {"si", {{"value", r.value_si[i]}, {"unit", models::SiUnit(fp.quantity)}, {"std_error", Num(r.std_error_si[i])},
+                {"lower", fp.lower_si}, {"upper", fp.upper_si}}},
+    };
+  }
+  j["parameters"] = params;
+  json modal = json::array();
+  for (const auto& m : r.modal) {
+    modal.push_back({{"point", m.id}, {"speed_rpm", m.speed_rpm}, {"fn_test_Hz", Opt(m.fn_test_Hz)},
+                     {"fn_model_Hz", Opt(m.fn_model_Hz)}, {"zeta_test", Opt(m.zeta_test)},
+                     {"zeta_model", Opt(m.zeta_model)}, {"fn_error_pct", Opt(m.fn_error_pct)},
+                     {"zeta_error_pct", Opt(m.zeta_error_pct)}, {"fn_pass", m.fn_pass}, {"zeta_pass", m.zeta_pass}});
+  }
+  j["modal"] = modal;
+  json per_point = json::object();
+  for (size_t i = 0; i < problem.points().size(); ++i) per_point[problem.points()[i].id] = Num(r.rms_error_db_per_point[i]);
+  j["rms_error_db"] = {{"overall", Num(r.rms_error_db)}, {"per_point", per_point}};
+  j["cost"] = r.cost;
+  j["converged"] = r.converged;
+  j["termination"] = r.termination;
+  j["aic"] = Num(r.aic);
+  j["bic"] = Num(r.bic);
+  j["n_residuals"] = r.n;
+  j["n_parameters"] = r.k;
+  j["rss"] = r.rss;
+  j["warnings"] = r.warnings;
+  json corr = json::array();
+  for (int a = 0; a < r.correlation.rows(); ++a) {
+    json row = json::array();
+    for (int c = 0; c < r.correlation.cols(); ++c) row.push_back(Num(r.correlation(a, c)));
+    corr.push_back(row);
+  }
+  json names = json::array();
+  for (const auto& fp : ps) names.push_back(fp.name);
+  j["correlation"] = {{"parameters", names}, {"matrix", corr}};
+  j["singular_values"] = r.singular_values;
+  json starts = json::array();
+  for (const auto& s : r.starts) {
+    json st = json::object(), fin = json::object();
+    for (size_t i = 0; i < ps.size(); ++i) {
+      st[ps[i].name] = User(s.start_si[i], ps[i]);
+      fin[ps[i].name] = User(s.value_si[i], ps[i]);
+    }
+    starts.push_back({{"start", st}, {"result", fin}, {"cost", s.cost}, {"converged", s.converged},
+                      {"iterations", s.iterations}, {"termination", s.message}});
+  }
+  j["starts"] = starts;
+  j["best_start"] = r.best_start + 1;
+  j["model_evaluations"] = r.evaluations;
+  j["wall_time_s"] = r.wall_s;
+  j["mode"] = problem.config().mode == EvalMode::Linear ? "linear" : "time";
+  j["targets"] = {{"fn_pct", problem.config().targets.fn_pct}, {"zeta_pct", problem.config().targets.zeta_pct}};
+  return j.dump(2) + "\n";
+}
+
+std::string ParametersCsv(const Problem& problem, const FitResult& r) {
+  std::string s = "parameter,unit,initial,fitted,std_error,lower,upper,si_unit,fitted_si,std_error_si,lower_si,upper_si\n";
+  const auto& ps = problem.parameters();
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const auto& fp = ps[i];
+    const std::string unit = fp.user_unit.empty() ? models::SiUnit(fp.quantity) : fp.user_unit;
+    s += fmt::format("{},{},{:.6g},{:.6g},{},{:.6g},{:.6g},{},{:.6g},{},{:.6g},{:.6g}\n", fp.name, unit,
+                     User(fp.initial_si, fp), User(r.value_si[i], fp), Csv(User(r.std_error_si[i], fp)),
+                     User(fp.lower_si, fp), User(fp.upper_si, fp), models::SiUnit(fp.quantity), r.value_si[i],
+                     Csv(r.std_error_si[i]), fp.lower_si, fp.upper_si);
+  }
+  return s;
+}
+
+std::string ModalErrorsCsv(const Problem& problem, const FitResult& r) {
+  const auto& t = problem.config().targets;
+  std::string s = fmt::format(
+      "point,speed_rpm,fn_test_Hz,fn_model_Hz,zeta_test,zeta_model,zeta_error_pct,fn_error_pct,"
+      "fn_pass_{:g}pct,zeta_pass_{:g}pct\n",
+      t.fn_pct, t.zeta_pct);
+  for (const auto& m : r.modal) {
+    s += fmt::format("{},{:g},{},{},{},{},{},{},{},{}\n", m.id, m.speed_rpm, Csv(m.fn_test_Hz), Csv(m.fn_model_Hz),
+                     Csv(m.zeta_test, "{:.4g}"), Csv(m.zeta_model, "{:.4g}"), Csv(m.zeta_error_pct, "{:.3g}"),
+                     Csv(m.fn_error_pct, "{:.3g}"), m.fn_pass ? "pass" : "fail", m.zeta_pass ? "pass" : "fail");
+  }
+  return s;
+}
+
+std::string FormatSummary(const Problem& problem, const FitResult& r) {
+  std::string s = fmt::format("{:<32} {:>14} {:>12} {:>14}  {}\n", "parameter", "fitted", "std_error", "initial", "unit");
+  const auto& ps = problem.parameters();
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const auto& fp = ps[i];
+    s += fmt::format("{:<32} {:>14.6g} {:>12.3g} {:>14.6g}  {}\n", fp.name, User(r.value_si[i], fp),
+                     User(r.std_error_si[i], fp), User(fp.initial_si, fp),
+                     fp.user_unit.empty() ? models::SiUnit(fp.quantity) : fp.user_unit);
+  }
+  s += fmt::format("\n{:<12} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>9}\n", "point", "speed_rpm", "fn_test",
+                   "fn_model", "zeta_test", "zeta_model", "fn_err%", "zeta_err%", "rms_dB");
+  for (size_t i = 0; i < r.modal.size(); ++i) {
+    const auto& m = r.modal[i];
+    s += fmt::format("{:<12} {:>10g} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>9.3g}\n", m.id, m.speed_rpm,
+                     Csv(m.fn_test_Hz, "{:.4g}"), Csv(m.fn_model_Hz, "{:.4g}"), Csv(m.zeta_test, "{:.4g}"),
+                     Csv(m.zeta_model, "{:.4g}"), Csv(m.fn_error_pct, "{:.2f}"), Csv(m.zeta_error_pct, "{:.2f}"),
+                     r.rms_error_db_per_point[i]);
+  }
+  s += fmt::format("\ncost {:.6e}  rms {:.4g} dB  AIC {:.2f}  BIC {:.2f}  starts {}  evaluations {}  {:.3f} s\n", r.cost,
+                   r.rms_error_db, r.aic, r.bic, r.starts.size(), r.evaluations, r.wall_s);
+  for (const auto& w : r.warnings) s += "warning: " + w + "\n";
+  s += r.converged ? fmt::format("converged ({})\n", r.termination)
+                   : fmt::format("NOT CONVERGED: {}\n", r.termination);
+  return s;
+}
+
+void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result) {
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path d(dir);
+  WriteAtomic(d / "parameters.csv", ParametersCsv(problem, result));
+  WriteAtomic(d / "modal_errors.csv", ModalErrorsCsv(problem, result));
+  WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si));
+  WriteAtomic(d / "fit.json", FitJson(problem, result));
+}
+
+}  // namespace ttfit::calibration

@@ -1,0 +1,367 @@
+// Solvers: seeded Latin-hypercube multistart, NLopt global search, Ceres LM polish with bounds,
+// parallel central differences with reuse, covariance from the SVD of the Jacobian.
+#include "estimation/calibration/calibration.hpp"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+#include <nlopt.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <thread>
+
+namespace ttfit::calibration {
+namespace {
+
+double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
+
+// Central-difference Jacobian; columns in parallel over std::threads; a column only
+// re-evaluates the points its parameter affects (table knots touch their neighbours only).
+class ParallelFdCost final : public ceres::CostFunction {
+ public:
+  ParallelFdCost(const Problem& p, int threads) : p_(p), threads_(std::max(1, threads)) {
+    set_num_residuals(p.num_residuals());
+    mutable_parameter_block_sizes()->push_back(p.num_parameters());
+    lo_ = p.LowerScaled();
+    hi_ = p.UpperScaled();
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* u = parameters[0];
+    if (!p_.Residuals(u, residuals)) return false;
+    if (jacobians && jacobians[0]) return Jacobian(u, residuals, jacobians[0]);
+    return true;
+  }
+
+  // J row-major (num_residuals x num_parameters)
+  bool Jacobian(const double* u, const double* r0, double* J) const {
+    const int k = p_.num_parameters(), n = p_.num_residuals();
+    std::fill(J, J + static_cast<size_t>(n) * k, 0.0);
+    std::vector<char> ok(static_cast<size_t>(k), 1);
+    auto column = [&](int j) {
+      std::vector<double> up(u, u + k), um(u, u + k);
+      const double h = 1e-6 * std::max(1.0, std::abs(u[j]));
+      double hp = h, hm = h;
+      if (u[j] + hp > hi_[static_cast<size_t>(j)]) hp = 0;
+      if (u[j] - hm < lo_[static_cast<size_t>(j)]) hm = 0;
+      if (hp == 0 && hm == 0) hp = h;
+      up[static_cast<size_t>(j)] += hp;
+      um[static_cast<size_t>(j)] -= hm;
+      std::vector<double> rp(r0, r0 + n), rm(r0, r0 + n);
+      const auto fp = p_.FullParams(up.data()), fm = p_.FullParams(um.data());
+      for (int pt : p_.parameters()[static_cast<size_t>(j)].points) {
+        if (hp > 0 && !p_.PointResiduals(fp, pt, rp.data())) ok[static_cast<size_t>(j)] = 0;
+        if (hm > 0 && !p_.PointResiduals(fm, pt, rm.data())) ok[static_cast<size_t>(j)] = 0;
+      }
+      p_.RegularizationResiduals(up.data(), rp.data());
+      p_.RegularizationResiduals(um.data(), rm.data());
+      const double inv = 1.0 / (hp + hm);
+      for (int i = 0; i < n; ++i) J[static_cast<size_t>(i) * k + j] = (rp[static_cast<size_t>(i)] - rm[static_cast<size_t>(i)]) * inv;
+    };
+    const int nt = std::min(threads_, k);
+    if (nt <= 1) {
+      for (int j = 0; j < k; ++j) column(j);
+    } else {
+      std::vector<std::thread> pool;
+      for (int t = 0; t < nt; ++t) {
+        pool.emplace_back([&, t] {
+          for (int j = t; j < k; j += nt) column(j);
+        });
+      }
+      for (auto& th : pool) th.join();
+    }
+    return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+  }
+
+ private:
+  const Problem& p_;
+  int threads_;
+  std::vector<double> lo_, hi_;
+};
+
+// The plain alternative: every residual, every time, serial central differences (Ceres).
+struct PlainFunctor {
+  const Problem* p;
+  bool operator()(double const* const* parameters, double* residuals) const { return p->Residuals(parameters[0], residuals); }
+};
+
+class Progress final : public ceres::IterationCallback {
+ public:
+  Progress(int start, int n, bool on) : start_(start), n_(n), on_(on) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (on_) std::fprintf(stderr, "fit: start %d/%d  iteration %3d  cost %.6e\n", start_, n_, s.iteration, s.cost);
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  int start_, n_;
+  bool on_;
+};
+
+StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nstarts) {
+  const auto& sc = p.config().solver;
+  StartResult r;
+  for (int j = 0; j < p.num_parameters(); ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::CostFunction* cost = nullptr;
+  if (sc.jacobian == "plain") {
+    auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p});
+    c->AddParameterBlock(p.num_parameters());
+    c->SetNumResiduals(p.num_residuals());
+    cost = c;
+  } else {
+    cost = new ParallelFdCost(p, sc.threads);
+  }
+  problem.AddResidualBlock(cost, nullptr, u.data());
+  const auto lo = p.LowerScaled(), hi = p.UpperScaled();
+  for (int j = 0; j < p.num_parameters(); ++j) {
+    problem.SetParameterLowerBound(u.data(), j, lo[static_cast<size_t>(j)]);
+    problem.SetParameterUpperBound(u.data(), j, hi[static_cast<size_t>(j)]);
+  }
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = sc.max_iterations;
+  o.function_tolerance = 1e-12;
+  o.gradient_tolerance = 1e-14;
+  o.parameter_tolerance = 1e-10;
+  o.num_threads = 1;
+  o.logging_type = ceres::SILENT;
+  Progress cb(start, nstarts, sc.progress);
+  o.callbacks.push_back(&cb);
+  ceres::Solver::Summary s;
+  ceres::Solve(o, &problem, &s);
+  r.cost = s.final_cost;
+  r.converged = s.termination_type == ceres::CONVERGENCE || s.termination_type == ceres::USER_SUCCESS;
+  r.iterations = static_cast<int>(s.iterations.size()) - 1;
+  r.message = std::string(ceres::TerminationTypeToString(s.termination_type)) + ": " + s.message;
+  for (int j = 0; j < p.num_parameters(); ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
+  return r;
+}
+
+struct NloptData {
+  const Problem* p;
+  std::vector<double> r;
+};
+
+double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
+  auto* d = static_cast<NloptData*>(data);
+  (void)grad;  // derivative-free algorithms only
+  if (!d->p->Residuals(x, d->r.data())) return 1e30;
+  double c = 0;
+  for (double v : d->r) c += v * v;
+  return 0.5 * c;
+}
+
+std::vector<double> GlobalSearch(const Problem& p) {
+  const auto& sc = p.config().solver;
+  nlopt_algorithm alg = NLOPT_GN_CRS2_LM;
+  if (sc.global == "isres") alg = NLOPT_GN_ISRES;
+  if (sc.global == "mlsl") alg = NLOPT_G_MLSL_LDS;
+  if (sc.global == "direct") alg = NLOPT_GN_DIRECT_L;
+  const unsigned k = static_cast<unsigned>(p.num_parameters());
+  nlopt_srand(sc.seed);
+  nlopt_opt opt = nlopt_create(alg, k);
+  nlopt_opt local = nullptr;
+  if (!opt) throw std::runtime_error("fit: nlopt_create failed");
+  std::vector<double> lo = p.LowerScaled(), hi = p.UpperScaled(), x = p.InitialScaled();
+  nlopt_set_lower_bounds(opt, lo.data());
+  nlopt_set_upper_bounds(opt, hi.data());
+  NloptData d{&p, std::vector<double>(static_cast<size_t>(p.num_residuals()))};
+  nlopt_set_min_objective(opt, NloptObjective, &d);
+  nlopt_set_maxeval(opt, sc.global_max_evaluations);
+  if (alg == NLOPT_G_MLSL_LDS) {
+    local = nlopt_create(NLOPT_LN_BOBYQA, k);
+    nlopt_set_xtol_rel(local, 1e-6);
+    nlopt_set_maxeval(local, std::max(50, sc.global_max_evaluations / 20));
+    nlopt_set_local_optimizer(opt, local);
+  }
+  double f = 0;
+  const nlopt_result res = nlopt_optimize(opt, x.data(), &f);
+  if (sc.progress) std::fprintf(stderr, "fit: global %s: %d, cost %.6e\n", sc.global.c_str(), static_cast<int>(res), f);
+  if (local) nlopt_destroy(local);
+  nlopt_destroy(opt);
+  if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED) x = p.InitialScaled();
+  return x;
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,
+                                                std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  const size_t d = lo.size();
+  std::vector<std::vector<double>> out(static_cast<size_t>(n), std::vector<double>(d));
+  for (size_t j = 0; j < d; ++j) {
+    std::vector<int> perm(static_cast<size_t>(n));
+    std::iota(perm.begin(), perm.end(), 0);
+    for (int i = n - 1; i > 0; --i) {  // Fisher-Yates with our own uniform mapping
+      const int r = static_cast<int>(Uniform01(g) * (i + 1));
+      std::swap(perm[static_cast<size_t>(i)], perm[static_cast<size_t>(std::min(r, i))]);
+    }
+    for (int i = 0; i < n; ++i) {
+      const double t = (perm[static_cast<size_t>(i)] + Uniform01(g)) / n;
+      out[static_cast<size_t>(i)][j] = lo[j] + t * (hi[j] - lo[j]);
+    }
+  }
+  return out;
+}
+
+FitResult RunFit(const Problem& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& sc = p.config().solver;
+  p.reset_evaluations();
+  const int k = p.num_parameters();
+  FitResult fr;
+  std::vector<std::vector<double>> starts;
+  if (sc.global != "none") {
+    starts.push_back(GlobalSearch(p));
+  } else if (sc.include_initial) {
+    starts.push_back(p.InitialScaled());
+  }
+  const int n_lhs = sc.multistart - static_cast<int>(starts.size());
+  if (n_lhs > 0) {
+    for (auto& s : LatinHypercube(n_lhs, p.LowerScaled(), p.UpperScaled(), sc.seed)) starts.push_back(std::move(s));
+  }
+  if (starts.empty()) starts.push_back(p.InitialScaled());
+  for (size_t s = 0; s < starts.size(); ++s) {
+    fr.starts.push_back(SolveLm(p, starts[s], static_cast<int>(s + 1), static_cast<int>(starts.size())));
+  }
+  // best: lowest cost among converged starts, else lowest cost
+  int best = 0;
+  for (size_t s = 1; s < fr.starts.size(); ++s) {
+    const auto& a = fr.starts[s];
+    const auto& b = fr.starts[static_cast<size_t>(best)];
+    if ((a.converged && !b.converged) || (a.converged == b.converged && a.cost < b.cost)) best = static_cast<int>(s);
+  }
+  fr.best_start = best;
+  const StartResult& b = fr.starts[static_cast<size_t>(best)];
+  fr.value_si = b.value_si;
+  fr.cost = b.cost;
+  fr.converged = b.converged;
+  fr.termination = b.message;
+  std::vector<double> u(static_cast<size_t>(k));
+  for (int j = 0; j < k; ++j) u[static_cast<size_t>(j)] = p.ToScaled(j, fr.value_si[static_cast<size_t>(j)]);
+  fr.full_params_si = p.FullParams(u.data());
+  // ---- residual statistics
+  const int n_all = p.num_residuals();
+  std::vector<double> r(static_cast<size_t>(n_all)), J(static_cast<size_t>(n_all) * k);
+  ParallelFdCost cost(p, sc.threads);
+  const bool ok = p.Residuals(u.data(), r.data()) && cost.Jacobian(u.data(), r.data(), J.data());
+  fr.n = p.num_data_residuals();
+  fr.k = k;
+  for (int i = 0; i < fr.n; ++i) fr.rss += r[static_cast<size_t>(i)] * r[static_cast<size_t>(i)];
+  const double msr = std::max(fr.rss / std::max(fr.n, 1), 1e-300);
+  fr.aic = fr.n * std::log(msr) + 2.0 * k;
+  fr.bic = fr.n * std::log(msr) + k * std::log(static_cast<double>(std::max(fr.n, 1)));
+  // ---- rms dB error and modal rows
+  double sum_all = 0;
+  size_t cnt_all = 0;
+  for (int pi = 0; pi < static_cast<int>(p.points().size()); ++pi) {
+    const auto& pt = p.points()[static_cast<size_t>(pi)];
+    ModalRow row;
+    row.id = pt.id;
+    row.speed_rpm = pt.speed_rpm;
+    row.fn_test_Hz = pt.fn_test_Hz;
+    row.zeta_test = pt.zeta_test;
+    try {
+      const models::Ttfrf t = p.ModelTtfrf(fr.full_params_si, pi);
+      double s = 0;
+      for (size_t i = 0; i < t.magnitude.size(); ++i) {
+        const double e = 20 * std::log10(t.magnitude[i]) - pt.measured_db[i];
+        s += e * e;
+      }
+      sum_all += s;
+      cnt_all += t.magnitude.size();
+      fr.rms_error_db_per_point.push_back(std::sqrt(s / static_cast<double>(t.magnitude.size())));
+      const PointModal m = p.ModalOf(pt, t.magnitude);
+      row.fn_model_Hz = m.fn_Hz;
+      row.zeta_model = m.zeta;
+    } catch (const std::exception&) {
+      fr.rms_error_db_per_point.push_back(std::numeric_limits<double>::quiet_NaN());
+    }
+    if (row.fn_test_Hz && row.fn_model_Hz) row.fn_error_pct = 100 * (*row.fn_model_Hz / *row.fn_test_Hz - 1);
+    if (row.zeta_test && row.zeta_model) row.zeta_error_pct = 100 * (*row.zeta_model / *row.zeta_test - 1);
+    const auto& tg = p.config().targets;
+    row.fn_pass = row.fn_error_pct && std::abs(*row.fn_error_pct) <= tg.fn_pct;
+    row.zeta_pass = row.zeta_error_pct && std::abs(*row.zeta_error_pct) <= tg.zeta_pct;
+    fr.modal.push_back(row);
+  }
+  fr.rms_error_db = cnt_all ? std::sqrt(sum_all / static_cast<double>(cnt_all)) : 0;
+  // ---- covariance from the SVD of J (scaled coordinates), rank deficiency kept explicit
+  fr.std_error_si.assign(static_cast<size_t>(k), std::numeric_limits<double>::quiet_NaN());
+  fr.correlation = Eigen::MatrixXd::Identity(k, k);
+  const auto& ps = p.parameters();
+  const auto lo = p.LowerScaled(), hi = p.UpperScaled();
+  for (int j = 0; j < k; ++j) {
+    const double span = hi[static_cast<size_t>(j)] - lo[static_cast<size_t>(j)];
+    if (u[static_cast<size_t>(j)] - lo[static_cast<size_t>(j)] < 1e-6 * span) {
+      fr.warnings.push_back(fmt::format("{} is at its lower bound", ps[static_cast<size_t>(j)].name));
+    } else if (hi[static_cast<size_t>(j)] - u[static_cast<size_t>(j)] < 1e-6 * span) {
+      fr.warnings.push_back(fmt::format("{} is at its upper bound", ps[static_cast<size_t>(j)].name));
+    }
+  }
+  if (ok) {
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jm(J.data(), n_all, k);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jm, Eigen::ComputeThinV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    const Eigen::MatrixXd V = svd.matrixV();
+    for (int i = 0; i < sv.size(); ++i) fr.singular_values.push_back(sv[i]);
+    const double smax = sv.size() ? sv[0] : 0;
+    const double s2 = n_all > k ? 2 * fr.cost / (n_all - k) : 0.0;
+    Eigen::MatrixXd Cu = Eigen::MatrixXd::Zero(k, k);
+    std::vector<char> unidentified(static_cast<size_t>(k), 0);
+    for (int i = 0; i < sv.size(); ++i) {
+      const double rel = smax > 0 ? sv[i] / smax : 0;
+      if (rel > 1e-10) {
+        Cu += V.col(i) * V.col(i).transpose() * (s2 / (sv[i] * sv[i]));
+      } else {
+        for (int j = 0; j < k; ++j) {
+          if (std::abs(V(j, i)) > 0.1) unidentified[static_cast<size_t>(j)] = 1;
+        }
+      }
+      if (rel < 1e-3 || i == sv.size() - 1) {
+        std::string dir;
+        for (int j = 0; j < k; ++j) {
+          if (std::abs(V(j, i)) > 0.2) dir += fmt::format(" {:+.2f} {}", V(j, i), ps[static_cast<size_t>(j)].name);
+        }
+        if (rel < 1e-3) {
+          fr.warnings.push_back(fmt::format("weakly identified direction (singular value {:.2e} of the largest):{}", rel, dir));
+        }
+      }
+    }
+    for (int j = 0; j < k; ++j) {
+      const double d = p.DsiDu(j, u[static_cast<size_t>(j)]);
+      if (!unidentified[static_cast<size_t>(j)]) fr.std_error_si[static_cast<size_t>(j)] = std::sqrt(std::max(Cu(j, j), 0.0)) * d;
+    }
+    for (int a = 0; a < k; ++a) {
+      for (int c = 0; c < k; ++c) {
+        const double den = std::sqrt(Cu(a, a) * Cu(c, c));
+        fr.correlation(a, c) = a == c ? 1.0 : (den > 0 ? Cu(a, c) / den : 0.0);
+      }
+    }
+    for (int a = 0; a < k; ++a) {
+      for (int c = a + 1; c < k; ++c) {
+        if (std::abs(fr.correlation(a, c)) > 0.95) {
+          fr.warnings.push_back(fmt::format("{} and {} are correlated (r = {:+.3f})", ps[static_cast<size_t>(a)].name,
+                                            ps[static_cast<size_t>(c)].name, fr.correlation(a, c)));
+        }
+      }
+    }
+  } else {
+    fr.warnings.push_back("the Jacobian could not be evaluated at the optimum; no uncertainty");
+  }
+  fr.evaluations = p.evaluations();
+  fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return fr;
+}
+
+}  // namespace ttfit::calibration

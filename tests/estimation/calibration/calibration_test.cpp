@@ -1,0 +1,357 @@
+// Calibration: recovery on synthetic data inside the model class, the chapter-2 equivalent TVA
+// of the pTVAs (eq. 2.9), bad-input rules with pinned messages, non-convergence, outputs.
+#include "estimation/calibration/calibration.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+#include "models/units.hpp"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ttfit::calibration {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ModelPath(const std::string& name) { return std::string(TTFIT_SOURCE_DIR) + "/configs/models/" + name + ".yaml"; }
+
+// Linear TTFRF of a model (its own parameter values) at the given speeds: a perfect measurement.
+data::Dataset Synthesize(const models::Model& m, const std::vector<double>& speeds_rpm, double f0, double f1, double df) {
+  data::Dataset ds;
+  ds.hardware = "synthetic";
+  std::vector<double> f;
+  for (double x = f0; x <= f1 + 1e-9; x += df) f.push_back(x);
+  for (double s : speeds_rpm) {
+    data::MeasuredPoint p;
+    p.id = fmt::format("{:g}rpm", s);
+    p.output_speed_rpm = s;
+    p.mean_torque_Nm = 0;
+    p.dynamic_torque_Nm = 10;
+    const models::Assembly a(*m.network, m.parameters.values(), {s * models::kRpmToRadPerS, 0, 10});
+    const models::Ttfrf t = models::ComputeTtfrf(a, f);
+    p.frequency_Hz = f;
+    p.ttfrf = t.magnitude;
+    p.phase_deg = t.phase_deg;
+    p.coherence.assign(f.size(), 1.0);
+    ds.points.push_back(std::move(p));
+  }
+  return ds;
+}
+
+ParameterConfig Param(std::string path, std::string initial, std::string lower, std::string upper,
+                      Scale scale = Scale::Linear) {
+  ParameterConfig p;
+  p.path = std::move(path);
+  p.initial = std::move(initial);
+  p.lower = std::move(lower);
+  p.upper = std::move(upper);
+  p.scale = scale;
+  p.where = "calib.yaml: parameters[" + p.path + "]";
+  return p;
+}
+
+CalibConfig Base(const std::string& model) {
+  CalibConfig c;
+  c.source = "calib.yaml";
+  c.model_path = ModelPath(model);
+  c.dataset_path = "synthetic.h5";
+  c.solver.progress = false;
+  return c;
+}
+
+// Five seeded random (Latin-hypercube) starts; all must land on the truth.
+void ExpectRecovery(const Problem& p, const FitResult& r, const std::vector<double>& truth,
+                    const std::vector<double>& tol_rel) {
+  ASSERT_EQ(r.starts.size(), 5u);
+  for (const auto& s : r.starts) {
+    EXPECT_TRUE(s.converged) << s.message;
+    for (size_t j = 0; j < truth.size(); ++j) {
+      EXPECT_NEAR(s.value_si[j] / truth[j], 1.0, tol_rel[j]) << p.parameters()[j].name << " from start " << s.start_si[j];
+      EXPECT_NEAR(s.value_si[j] / r.value_si[j], 1.0, 1e-4) << "starts disagree on " << p.parameters()[j].name;
+    }
+  }
+}
+
+TEST(CalibrationRecovery, Dyno2DofShaftStiffnessAndDampingFromFiveStarts) {
+  const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
+  const data::Dataset ds = Synthesize(truth, {0}, 5, 60, 0.1);
+  CalibConfig c = Base("dyno_2dof");
+  c.parameters = {Param("shaft.stiffness", "1100 Nm/rad", "900 Nm/rad", "1700 Nm/rad"),
+                  Param("shaft.damping", "0.5 Nm s/rad", "0.05 Nm s/rad", "1 Nm s/rad", Scale::Log)};
+  c.solver.multistart = 5;
+  c.solver.include_initial = false;
+  c.solver.seed = 11;
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  EXPECT_TRUE(r.converged) << r.termination;
+  ExpectRecovery(p, r, {1295.7, 0.18}, {0.01, 0.05});
+  EXPECT_LT(r.rms_error_db, 1e-3);
+  std::printf("dyno_2dof: K = %.4f Nm/rad (truth 1295.7), C = %.5f Nm s/rad (truth 0.18), %ld evaluations, %.3f s\n",
+              r.value_si[0], r.value_si[1], r.evaluations, r.wall_s);
+}
+
+TEST(CalibrationRecovery, TraditionalTvaFourParametersFromFiveStarts) {
+  const models::Model truth = models::LoadModel(ModelPath("tva_traditional"));
+  const data::Dataset ds = Synthesize(truth, {0}, 2, 60, 0.2);
+  CalibConfig c = Base("tva_traditional");
+  c.parameters = {Param("J3.inertia", "", "0.06 kg m^2", "0.1 kg m^2"),
+                  Param("tva.stiffness", "", "350 Nm/rad", "550 Nm/rad"),
+                  Param("tva.damping", "", "0.5 Nm s/rad", "5 Nm s/rad", Scale::Log),
+                  Param("shaft.damping", "", "0.1 Nm s/rad", "2 Nm s/rad", Scale::Log)};
+  c.solver.multistart = 5;
+  c.solver.include_initial = false;
+  c.solver.seed = 3;
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  EXPECT_TRUE(r.converged) << r.termination;
+  ExpectRecovery(p, r, {0.0802, 456, 2, 0.48}, {0.01, 0.01, 0.05, 0.05});
+}
+
+// Fitting a traditional TVA (appendix A.1) to a pTVA's TTFRF: the absorber comes out as the
+// pTVA's own reflected through 1/G^2 (eq. 2.9), and J1 absorbs J3/G^2.
+struct Equivalent {
+  double J1, Jt, Kt, Ct, Cs;
+};
+Equivalent FitEquivalentTva(const std::string& ptva) {
+  const models::Model truth = models::LoadModel(ModelPath(ptva));
+  const data::Dataset ds = Synthesize(truth, {0}, 2, 60, 0.2);
+  CalibConfig c = Base("tva_traditional");
+  c.parameters = {Param("J1.inertia", "0.1 kg m^2", "0.05 kg m^2", "0.2 kg m^2"),
+                  Param("J3.inertia", "0.05 kg m^2", "0.005 kg m^2", "0.2 kg m^2", Scale::Log),
+                  Param("tva.stiffness", "300 Nm/rad", "50 Nm/rad", "1000 Nm/rad", Scale::Log),
+                  Param("tva.damping", "1 Nm s/rad", "0.05 Nm s/rad", "10 Nm s/rad", Scale::Log),
+                  Param("shaft.damping", "1 Nm s/rad", "0.05 Nm s/rad", "5 Nm s/rad", Scale::Log)};
+  c.objective.phase_deg = 0.01;
+  c.solver.global = "none";
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  EXPECT_TRUE(r.converged) << r.termination;
+  EXPECT_LT(r.rms_error_db, 0.01);
+  return {r.value_si[0], r.value_si[1], r.value_si[2], r.value_si[3], r.value_si[4]};
+}
+
+TEST(CalibrationChapter2, EquivalentTvaOfSunPtva) {
+  const double G = 39.0 / 120.0, G2 = G * G;
+  const Equivalent e = FitEquivalentTva("ptva_sun");
+  std::printf("sun pTVA  -> TVA: J1 %.5f (0.07 + J3/G^2 = %.5f), Jtva %.5f (J4/G^2 = %.5f, Table 2.3: 0.0802), "
+              "Ktva %.2f (K34/G^2 = %.2f, Table 2.3: 456), Ctva %.3f (C34/G^2 = %.3f, Table 2.3: 2), shaft C %.3f (0.480)\n",
+              e.J1, 0.07 + 0.002073 / G2, e.Jt, 0.008476 / G2, e.Kt, 47.39 / G2, e.Ct, 0.2 / G2, e.Cs);
+  EXPECT_NEAR(e.J1 / (0.07 + 0.002073 / G2), 1, 0.01);
+  EXPECT_NEAR(e.Jt / (0.008476 / G2), 1, 0.01);
+  EXPECT_NEAR(e.Kt / (47.39 / G2), 1, 0.01);
+  EXPECT_NEAR(e.Ct / (0.2 / G2), 1, 0.05);
+  EXPECT_NEAR(e.Cs / 0.48, 1, 0.05);
+}
+
+TEST(CalibrationChapter2, EquivalentTvaOfRingPtva) {
+  const double G = 81.0 / 120.0, G2 = G * G;
+  const Equivalent e = FitEquivalentTva("ptva_ring");
+  std::printf("ring pTVA -> TVA: J1 %.5f (0.07 + J3/G^2 = %.5f), Jtva %.5f (J4/G^2 = %.5f, Table 2.3: 0.0186), "
+              "Ktva %.2f (K34/G^2 = %.2f, Table 2.3: 238), Ctva %.3f (C34/G^2 = %.3f, Table 2.3: 0.7), shaft C %.3f (1.58)\n",
+              e.J1, 0.07 + 0.004735 / G2, e.Jt, 0.008476 / G2, e.Kt, 99 / G2, e.Ct, 0.3 / G2, e.Cs);
+  EXPECT_NEAR(e.J1 / (0.07 + 0.004735 / G2), 1, 0.01);
+  EXPECT_NEAR(e.Jt / (0.008476 / G2), 1, 0.01);
+  EXPECT_NEAR(e.Kt / (99 / G2), 1, 0.01);
+  EXPECT_NEAR(e.Ct / (0.3 / G2), 1, 0.05);
+}
+
+// ---------------------------------------------------------------- bad input, before solving
+class CalibrationBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    model_ = models::LoadModel(ModelPath("dyno_2dof"));
+    ds_ = Synthesize(model_, {0}, 5, 60, 0.5);
+    cfg_ = Base("dyno_2dof");
+    cfg_.parameters = {Param("shaft.stiffness", "1200 Nm/rad", "900 Nm/rad", "1700 Nm/rad")};
+  }
+  std::string Error() {
+    try {
+      Problem p(cfg_, model_, ds_);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  models::Model model_;
+  data::Dataset ds_;
+  CalibConfig cfg_;
+};
+
+TEST_F(CalibrationBadInput, UnknownParameterPathListsTheModelsPaths) {
+  cfg_.parameters[0] = Param("shaft.stiff", "1200 Nm/rad", "900 Nm/rad", "1700 Nm/rad");
+  EXPECT_EQ(Error(),
+            "calib.yaml: parameters[shaft.stiff]: path: unknown parameter 'shaft.stiff' (the model has: J1.inertia, "
+            "J2.inertia, shaft.stiffness, shaft.damping)");
+}
+
+TEST_F(CalibrationBadInput, InitialOutsideBounds) {
+  cfg_.parameters[0].initial = "2000 Nm/rad";
+  EXPECT_EQ(Error(), "calib.yaml: parameters[shaft.stiffness]: initial: initial value 2000 Nm/rad of 'shaft.stiffness' is "
+                     "outside the bounds [900 Nm/rad, 1700 Nm/rad]");
+}
+
+TEST_F(CalibrationBadInput, InvertedBounds) {
+  cfg_.parameters[0].lower = "1800 Nm/rad";
+  EXPECT_EQ(Error(), "calib.yaml: parameters[shaft.stiffness]: lower: bounds of 'shaft.stiffness' are inverted or empty "
+                     "(lower 1800 Nm/rad >= upper 1700 Nm/rad)");
+}
+
+TEST_F(CalibrationBadInput, EmptyBand) {
+  cfg_.bands = {{70, 80}};
+  EXPECT_EQ(Error(), "calib.yaml: bands: point '0rpm' has no tones in [70, 80] Hz (its tones span 5..60 Hz)");
+}
+
+TEST_F(CalibrationBadInput, AllCoherenceZero) {
+  for (auto& c : ds_.points[0].coherence) c = 0;
+  EXPECT_EQ(Error(), "calib.yaml: point '0rpm': coherence is zero at every tone in the band(s), nothing to fit");
+}
+
+TEST_F(CalibrationBadInput, TimeModeIsNotAvailableInThisBuild) {
+  cfg_.mode = EvalMode::Time;
+  EXPECT_THAT(Error(), HasSubstr("calib.yaml: mode: mode 'time' is not available in this build"));
+}
+
+TEST_F(CalibrationBadInput, TableKnotWithoutDataNearIt) {
+  const std::string yaml = R"(model: fric
+nodes: {J1: {inertia: 0.07 kg m^2}, J2: {inertia: 1.37 kg m^2}}
+elements:
+  shaft: {type: spring_damper, between: [J1, J2], stiffness: 1295.7 Nm/rad, damping: 0.18 Nm s/rad}
+  fric: {type: friction, between: [J1, J2], slip_speed: 0.3 rad/s, torque: {table: {speed: [0 rpm, 1000 rpm, 2000 rpm, 3000 rpm], torque: [2 Nm, 2 Nm, 3 Nm, 7 Nm]}}}
+excitation: {node: J1}
+sensors: {T_shaft: {torque_of: shaft}}
+ttfrf: {output: T_shaft}
+)";
+  model_ = models::LoadModelFromString(yaml, "fric.yaml");
+  for (double s : {500.0, 900.0, 3500.0}) {
+    data::MeasuredPoint p = ds_.points[0];
+    p.id = fmt::format("{:g}rpm", s);
+    p.output_speed_rpm = s;
+    ds_.points.push_back(p);
+  }
+  ds_.points.erase(ds_.points.begin());
+  cfg_.parameters.clear();
+  TableConfig t;
+  t.prefix = "fric.torque";
+  t.where = "calib.yaml: tables[0]";
+  cfg_.tables = {t};
+  EXPECT_EQ(Error(), "calib.yaml: tables[0]: tables: knot 'fric.torque[2]' at 2000 rpm has no operating point between its "
+                     "neighbours (1000..3000 rpm); remove the knot or add data");
+  t.prefix = "fric.torq";
+  cfg_.tables = {t};
+  EXPECT_EQ(Error(), "calib.yaml: tables[0]: path: 'fric.torq' is not a table of the model (tables: fric.torque)");
+}
+
+TEST(CalibrationConfig, ParsesEveryKeyAndRejectsTruthFiles) {
+  const std::string yaml = R"(model: ../models/dyno_2dof.yaml
+dataset: dyno.h5
+points: all
+bands: [[5, 40], [45, 60]]
+parameters:
+  - {path: shaft.stiffness, initial: 1200 Nm/rad, lower: 900 Nm/rad, upper: 1700 Nm/rad, scale: log, prior: "1300 ± 50 Nm/rad"}
+  - {path: shaft.damping, initial: 0.2 Nm s/rad, lower: 0.01 Nm s/rad, upper: 1 Nm s/rad, prior: {mean: 0.2 Nm s/rad, sigma: 0.1 Nm s/rad}}
+objective: {magnitude_db: 1, phase_deg: 0.1, fn: 10, zeta: 1}
+mode: linear
+solver: {method: lm, global: crs2, multistart: 4, seed: 42}
+targets: {fn_pct: 5, zeta_pct: 15}
+)";
+  const CalibConfig c = ParseCalibConfig(yaml, "c.yaml", "/x/calib");
+  EXPECT_EQ(c.model_path, "/x/models/dyno_2dof.yaml");
+  EXPECT_EQ(c.dataset_path, "/x/calib/dyno.h5");
+  ASSERT_EQ(c.bands.size(), 2u);
+  EXPECT_EQ(c.bands[1].lo_Hz, 45);
+  ASSERT_EQ(c.parameters.size(), 2u);
+  EXPECT_EQ(c.parameters[0].scale, Scale::Log);
+  EXPECT_EQ(*c.parameters[0].prior_mean, "1300 Nm/rad");
+  EXPECT_EQ(*c.parameters[0].prior_sigma, "50 Nm/rad");
+  EXPECT_EQ(c.objective.fn, 10);
+  EXPECT_EQ(c.solver.global, "crs2");
+  EXPECT_EQ(c.solver.multistart, 4);
+  EXPECT_EQ(c.solver.seed, 42u);
+  EXPECT_EQ(c.targets.fn_pct, 5);
+  try {
+    ParseCalibConfig("model: m.yaml\ndataset: d.truth.yaml\nparameters: [{path: a, lower: 1, upper: 2}]\n", "c.yaml", "");
+    FAIL() << "truth file accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("'d.truth.yaml' is a truth sidecar; fitting never reads truth files"));
+  }
+  try {
+    ParseCalibConfig("model: m.yaml\ndataset: d.h5\nparameters: [{path: a, lower: 1, upper: 2}]\nsolver: {global: pso}\n",
+                     "c.yaml", "");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("global must be none, crs2, isres, mlsl or direct (got 'pso')"));
+  }
+}
+
+TEST(CalibrationSolver, LatinHypercubeIsDeterministicAndStratified) {
+  const auto a = LatinHypercube(5, {0, 10}, {1, 20}, 9), b = LatinHypercube(5, {0, 10}, {1, 20}, 9);
+  EXPECT_EQ(a, b);
+  std::vector<int> hits(5, 0);
+  for (const auto& x : a) hits[static_cast<size_t>(x[0] * 5)]++;
+  EXPECT_EQ(hits, std::vector<int>(5, 1));
+  EXPECT_NE(LatinHypercube(5, {0, 10}, {1, 20}, 10), a);
+}
+
+TEST(CalibrationSolver, NonConvergenceIsReported) {
+  const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
+  const data::Dataset ds = Synthesize(truth, {0}, 5, 60, 0.5);
+  CalibConfig c = Base("dyno_2dof");
+  c.parameters = {Param("shaft.stiffness", "950 Nm/rad", "900 Nm/rad", "1700 Nm/rad"),
+                  Param("shaft.damping", "0.9 Nm s/rad", "0.05 Nm s/rad", "1 Nm s/rad")};
+  c.solver.max_iterations = 1;
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  EXPECT_FALSE(r.converged);
+  EXPECT_THAT(r.termination, HasSubstr("NO_CONVERGENCE"));
+  const auto j = nlohmann::json::parse(FitJson(p, r));
+  EXPECT_FALSE(j["converged"].get<bool>());
+  EXPECT_THAT(FormatSummary(p, r), HasSubstr("NOT CONVERGED"));
+}
+
+TEST(CalibrationOutputs, FittedModelReloadsWithTheFittedValuesAndFilesAreComplete) {
+  const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
+  const data::Dataset ds = Synthesize(truth, {0, 1000}, 5, 60, 0.25);
+  CalibConfig c = Base("dyno_2dof");
+  c.parameters = {Param("shaft.stiffness", "1200 Nm/rad", "900 Nm/rad", "1700 Nm/rad"),
+                  Param("shaft.damping", "0.3 Nm s/rad", "0.05 Nm s/rad", "1 Nm s/rad"),
+                  Param("J1.inertia", "0.07 kg m^2", "0.03 kg m^2", "0.15 kg m^2"),
+                  Param("J2.inertia", "1.37 kg m^2", "0.5 kg m^2", "3 kg m^2")};
+  c.objective.fn = 1;
+  c.objective.zeta = 1;
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  const auto dir = std::filesystem::temp_directory_path() / "ttfit_calib_test_out";
+  std::filesystem::remove_all(dir);
+  WriteFitOutputs(dir.string(), p, r);
+  const models::Model fitted = models::LoadModel((dir / "fitted_model.yaml").string());
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    EXPECT_NEAR(fitted.parameters.Get(p.parameters()[j].name) / r.value_si[j], 1, 1e-9);
+  }
+  std::ifstream in(dir / "fit.json");
+  const auto js = nlohmann::json::parse(in);
+  for (const char* key : {"parameters", "modal", "rms_error_db", "cost", "converged", "aic", "bic", "warnings"}) {
+    EXPECT_TRUE(js.contains(key)) << key;
+  }
+  EXPECT_EQ(js["modal"].size(), 2u);
+  EXPECT_NEAR(js["modal"][0]["fn_error_pct"].get<double>(), 0, 0.5);
+  EXPECT_TRUE(std::filesystem::exists(dir / "parameters.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "modal_errors.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "fit.json.tmp"));
+  // J1, J2, K are only identifiable up to a common scale with a TTFRF of torque ratio: the
+  // covariance must say so instead of failing.
+  bool direction = false;
+  for (const auto& w : r.warnings) direction = direction || w.find("weakly identified direction") != std::string::npos;
+  EXPECT_TRUE(direction) << FormatSummary(p, r);
+}
+
+}  // namespace
+}  // namespace ttfit::calibration
