@@ -1,0 +1,31 @@
+// The production back end of the virtual test: models::Simulator (CVODE). Kept in its own
+// object file; CvodeSimulatorFactory() is what the CLI passes to the virtual test.
+#include "estimation/virtual_test/virtual_test.hpp"
+
+#include "models/simulation/simulator.hpp"
+
+namespace ttfit::estimation {
+namespace {
+
+class CvodeRecordSimulator final : public RecordSimulator {
+ public:
+  CvodeRecordSimulator(const models::Assembly& a, const models::SimulationOptions& o) : sim_(a, o) {}
+  void ResetToSteadyState() override { sim_.ResetToSteadyState(); }
+  models::SimulationResult Run(std::span<const double> t, const std::vector<std::string>& s,
+                               const std::function<double(double)>& u) override {
+    return sim_.Run(t, s, u);
+  }
+
+ private:
+  models::Simulator sim_;
+};
+
+}  // namespace
+
+SimulatorFactory CvodeSimulatorFactory() {
+  return [](const models::Assembly& a, const models::SimulationOptions& o) -> std::unique_ptr<RecordSimulator> {
+    return std::make_unique<CvodeRecordSimulator>(a, o);
+  };
+}
+
+}  // namespace ttfit::estimation

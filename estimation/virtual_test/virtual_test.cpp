@@ -1,0 +1,331 @@
+// Virtual test: plan -> time simulation per record -> lab processing -> MeasuredPoint.
+#include "estimation/virtual_test/virtual_test.hpp"
+
+#include "estimation/signal/frf.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace ttfit::estimation {
+namespace detail {
+// Set by cvode_backend.cpp's static initialiser when that object is linked.
+SimulatorFactory& RegisteredDefaultFactory() {
+  static SimulatorFactory f;
+  return f;
+}
+}  // namespace detail
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadPerSToRpm = 60.0 / (2.0 * kPi);
+
+models::OperatingPoint ToModelPoint(const signal::OperatingPoint& p) {
+  models::OperatingPoint op;
+  op.speed_rad_s = p.speed_rpm / kRadPerSToRpm;
+  op.mean_torque_Nm = p.mean_torque_Nm;
+  op.amplitude_Nm = p.amplitude_Nm;
+  return op;
+}
+
+// Which model signals feed the four rig channels.
+struct ChannelMap {
+  std::string t_in;    // sensor name, or "" = the excitation torque itself
+  std::string t_out;
+  std::string s_in, s_out;  // "" = absent (both or none)
+};
+
+ChannelMap MapChannels(const models::Network& net) {
+  ChannelMap m;
+  m.t_out = net.ttfrf_output;
+  if (!net.ttfrf_input.empty() && net.FindSensor(net.ttfrf_input)) m.t_in = net.ttfrf_input;
+  auto speed = [&](const char* n) {
+    auto s = net.FindSensor(n);
+    return s && net.sensors[static_cast<size_t>(*s)].kind == models::Sensor::Kind::Speed;
+  };
+  if (speed("S_in") && speed("S_out")) {
+    m.s_in = "S_in";
+    m.s_out = "S_out";
+  }
+  return m;
+}
+
+SimulatorFactory ResolveFactory(const VirtualTestOptions& o) {
+  if (o.simulator) return o.simulator;
+  if (detail::RegisteredDefaultFactory()) return detail::RegisteredDefaultFactory();
+  throw std::runtime_error(
+      "virtual test: no time-simulation back end linked (pass VirtualTestOptions::simulator = "
+      "CvodeSimulatorFactory())");
+}
+
+struct PointJob {
+  const signal::OperatingPoint* plan_point = nullptr;
+  std::unique_ptr<models::Assembly> assembly;
+  std::vector<signal::PlanRecord> records;
+  double settle_s = 0;
+};
+
+struct RecordOut {
+  data::RawRecord raw;
+  long rhs = 0;
+};
+
+RecordOut SimulateRecord(RecordSimulator& sim, const signal::TestPlan& plan, const PointJob& job,
+                         std::size_t point, std::size_t record, const ChannelMap& ch,
+                         const VirtualTestOptions& options) {
+  const signal::MultiSine exc = signal::RecordExcitation(plan, point, record);
+  const double settle = job.settle_s;
+  const std::size_t n = plan.RecordSamples();
+  std::vector<double> times(n);
+  for (std::size_t k = 0; k < n; ++k) times[k] = settle + static_cast<double>(k) / plan.fs_Hz;
+  std::vector<std::string> names;
+  if (!ch.t_in.empty()) names.push_back(ch.t_in);
+  names.push_back(ch.t_out);
+  if (!ch.s_in.empty()) {
+    names.push_back(ch.s_in);
+    names.push_back(ch.s_out);
+  }
+  sim.ResetToSteadyState();
+  auto u = [&exc, settle](double t) { return exc.Evaluate(t - settle); };
+  models::SimulationResult r = sim.Run(times, names, u);
+  if (r.values.size() != names.size()) {
+    throw std::runtime_error(fmt::format("virtual test: simulator returned {} signals for {} requested",
+                                         r.values.size(), names.size()));
+  }
+  for (const auto& v : r.values) {
+    if (v.size() != n) throw std::runtime_error("virtual test: simulator returned a wrong number of samples");
+  }
+  signal::RecordSignals sig;
+  sig.fs_Hz = plan.fs_Hz;
+  sig.tones_Hz = job.records[record].tones_Hz;
+  std::size_t i = 0;
+  if (ch.t_in.empty()) {
+    sig.t_in_Nm = exc.Sample(plan.fs_Hz, n, 0.0);  // the excitation torque is the input signal
+  } else {
+    sig.t_in_Nm = std::move(r.values[i++]);
+  }
+  sig.t_out_Nm = std::move(r.values[i++]);
+  if (!ch.s_in.empty()) {
+    sig.s_in_rpm = std::move(r.values[i++]);
+    sig.s_out_rpm = std::move(r.values[i++]);
+    for (double& x : sig.s_in_rpm) x *= kRadPerSToRpm;
+    for (double& x : sig.s_out_rpm) x *= kRadPerSToRpm;
+  }
+  if (options.record_hook) options.record_hook(point, record, *job.plan_point, sig);
+  RecordOut out;
+  out.rhs = r.rhs_evaluations;
+  out.raw.name = std::to_string(job.records[record].index);
+  out.raw.fs_Hz = sig.fs_Hz;
+  out.raw.tones_Hz = sig.tones_Hz;
+  out.raw.phases_deg = job.records[record].phases_deg;
+  out.raw.t_in_Nm = std::move(sig.t_in_Nm);
+  out.raw.t_out_Nm = std::move(sig.t_out_Nm);
+  out.raw.s_in_rpm = std::move(sig.s_in_rpm);
+  out.raw.s_out_rpm = std::move(sig.s_out_rpm);
+  return out;
+}
+
+data::MeasuredPoint MakePoint(const signal::OperatingPoint& p) {
+  data::MeasuredPoint m;
+  m.id = p.label;
+  m.output_speed_rpm = p.speed_rpm;
+  m.mean_torque_Nm = p.mean_torque_Nm;
+  m.dynamic_torque_Nm = p.amplitude_Nm;
+  m.clutch = p.clutch;
+  m.speed_ratio = p.speed_ratio;
+  if (p.speed_ratio && *p.speed_ratio > 0) m.input_speed_rpm = p.speed_rpm / *p.speed_ratio;
+  m.excitation = "virtual test (multi-sine)";
+  return m;
+}
+
+// Runs the given points (indices into plan.points) with one work queue over all records.
+std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std::vector<double>& params,
+                                           const signal::TestPlan& plan, const std::vector<std::size_t>& which,
+                                           const VirtualTestOptions& options, std::vector<PointInfo>* infos,
+                                           long* rhs_total) {
+  ValidatePlanForModel(net, plan);
+  const SimulatorFactory factory = ResolveFactory(options);
+  const ChannelMap ch = MapChannels(net);
+
+  std::vector<PointJob> jobs(which.size());
+  std::vector<std::pair<std::size_t, std::size_t>> items;  // (job, record)
+  for (std::size_t j = 0; j < which.size(); ++j) {
+    const std::size_t p = which[j];
+    PointJob& job = jobs[j];
+    job.plan_point = &plan.points[p];
+    job.assembly = std::make_unique<models::Assembly>(net, params, ToModelPoint(plan.points[p]));
+    job.records = plan.RecordsAt(p);
+    PointInfo info;
+    job.settle_s = RequiredSettle_s(*job.assembly, plan, options, &info);
+    if (infos) infos->push_back(info);
+    for (std::size_t r = 0; r < job.records.size(); ++r) items.emplace_back(j, r);
+  }
+
+  std::vector<RecordOut> outs(items.size());
+  unsigned n_threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  n_threads = static_cast<unsigned>(std::min<std::size_t>(n_threads, std::max<std::size_t>(1, items.size())));
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex mu;
+  std::size_t done = 0;
+
+  auto worker = [&]() {
+    std::size_t sim_job = static_cast<std::size_t>(-1);
+    std::unique_ptr<RecordSimulator> sim;
+    while (!failed.load()) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= items.size()) break;
+      const auto [j, r] = items[i];
+      try {
+        if (!sim || sim_job != j) {
+          sim = factory(*jobs[j].assembly, options.simulation);
+          sim_job = j;
+        }
+        outs[i] = SimulateRecord(*sim, plan, jobs[j], which[j], r, ch, options);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        failed = true;
+        break;
+      }
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(mu);
+        ++done;
+        std::fprintf(stderr, "\rpoint %zu/%zu record %zu/%zu (%zu/%zu done)   ", which[j] + 1,
+                     plan.points.size(), r + 1, jobs[j].records.size(), done, items.size());
+        std::fflush(stderr);
+      }
+    }
+  };
+  if (n_threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < n_threads; ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+  if (options.progress && !items.empty()) std::fprintf(stderr, "\n");
+  if (error) std::rethrow_exception(error);
+
+  std::vector<data::MeasuredPoint> points;
+  std::size_t i = 0;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    data::MeasuredPoint m = MakePoint(*jobs[j].plan_point);
+    for (std::size_t r = 0; r < jobs[j].records.size(); ++r, ++i) {
+      if (rhs_total) *rhs_total += outs[i].rhs;
+      m.records.push_back(std::move(outs[i].raw));
+    }
+    data::ProcessRecords(m, plan.spectral);
+    if (!options.keep_raw) m.records.clear();
+    points.push_back(std::move(m));
+  }
+  return points;
+}
+
+}  // namespace
+
+void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& plan) {
+  const std::string src = plan.source.empty() ? "plan" : plan.source;
+  if (net.excitation_node < 0) {
+    throw std::invalid_argument(fmt::format("{}: model '{}' has no excitation node for the test plan", src, net.name));
+  }
+  if (net.excitation_kind != models::ExcitationKind::Torque) {
+    throw std::invalid_argument(
+        fmt::format("{}: model '{}': the virtual test needs a torque excitation", src, net.name));
+  }
+  if (!net.FindSensor(net.ttfrf_output)) {
+    throw std::invalid_argument(
+        fmt::format("{}: model '{}' has no TTFRF output sensor '{}'", src, net.name, net.ttfrf_output));
+  }
+  if (!(plan.fs_Hz > 0)) throw std::invalid_argument(fmt::format("{}: sampling.fs: must be > 0", src));
+  if (plan.points.empty()) throw std::invalid_argument(fmt::format("{}: points: the plan has no operating points", src));
+  const std::size_t n = plan.RecordSamples();
+  signal::Segmentation seg;
+  try {
+    seg = signal::ComputeSegmentation(n, plan.fs_Hz, plan.spectral);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("{}: sampling.record: {} s ({} samples) is too short for df = {} Hz: {}",
+                                            src, plan.record_s, n, plan.spectral.df_Hz, e.what()));
+  }
+  for (const auto& rec : plan.records) {
+    for (double f : rec.tones_Hz) {
+      if (f >= plan.fs_Hz / 2) {
+        throw std::invalid_argument(fmt::format("{}: record {}: tone {} Hz is at or above Nyquist ({} Hz at fs = {} Hz)",
+                                                src, rec.index, f, plan.fs_Hz / 2, plan.fs_Hz));
+      }
+      try {
+        signal::ToneBin(f, plan.fs_Hz, seg, plan.spectral);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(fmt::format("{}: record {}: {}", src, rec.index, e.what()));
+      }
+    }
+  }
+}
+
+double RequiredSettle_s(const models::Assembly& assembly, const signal::TestPlan& plan,
+                        const VirtualTestOptions& options, PointInfo* info) {
+  double settle = plan.settle_s;
+  double tau = 0;
+  if (options.auto_settle) {
+    try {
+      const auto modes = models::ComputeModes(models::ComputeStateSpace(assembly));
+      for (const auto& m : modes) {
+        if (m.kind == "rigid") continue;
+        const double re = std::abs(m.eigenvalue.real());
+        if (re > 0) tau = std::max(tau, 1.0 / re);
+      }
+    } catch (const std::exception&) {
+      tau = 0;  // no linearisation: the plan's settle time is used as given
+    }
+    settle = std::max(settle, std::min(options.max_settle_s, std::log(1.0 / options.settle_tolerance) * tau));
+  }
+  if (info) {
+    info->settle_s = settle;
+    info->slowest_tau_s = tau;
+  }
+  return settle;
+}
+
+VirtualTestResult RunVirtualTest(const models::Model& model, const signal::TestPlan& plan,
+                                 const VirtualTestOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  VirtualTestResult res;
+  res.dataset.hardware = model.network->name;
+  res.dataset.description = fmt::format("virtual test of {} with plan {}", model.network->name,
+                                        plan.name.empty() ? plan.source : plan.name);
+  std::vector<std::size_t> which(plan.points.size());
+  for (std::size_t p = 0; p < which.size(); ++p) which[p] = p;
+  res.dataset.points = RunPoints(*model.network, model.parameters.values(), plan, which, options, &res.points,
+                                 &res.rhs_evaluations);
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+data::MeasuredPoint SimulateDatasetPoint(const models::Model& model, const std::vector<double>& params,
+                                         const signal::TestPlan& plan, std::size_t point,
+                                         const VirtualTestOptions& options) {
+  if (point >= plan.points.size()) {
+    throw std::out_of_range(fmt::format("SimulateDatasetPoint: point {} of a plan with {} points", point,
+                                        plan.points.size()));
+  }
+  if (params.size() != model.parameters.values().size()) {
+    throw std::invalid_argument(fmt::format("SimulateDatasetPoint: {} parameter values for a model with {}",
+                                            params.size(), model.parameters.values().size()));
+  }
+  auto pts = RunPoints(*model.network, params, plan, {point}, options, nullptr, nullptr);
+  return std::move(pts.front());
+}
+
+}  // namespace ttfit::estimation
