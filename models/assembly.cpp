@@ -348,7 +348,7 @@ double Assembly::SensorValue(int sensor, double t, const double* q, const double
   return tau;
 }
 
-Eigen::RowVectorXd Assembly::SensorRow(int sensor, const Tangent&) const {
+Eigen::RowVectorXd Assembly::SensorRow(int sensor, const std::vector<LinearizationContext>* ctx) const {
   const Sensor& sn = net_->sensors[static_cast<size_t>(sensor)];
   const int n = nq(), ns = nz();
   Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(2 * n + ns);
@@ -363,7 +363,7 @@ Eigen::RowVectorXd Assembly::SensorRow(int sensor, const Tangent&) const {
   for (int e : sn.elements) {
     const Element& el = *net_->elements[static_cast<size_t>(e)];
     Gather(e, 0.0, q0_.data(), zeroqd.data(), z0_.data(), s);
-    el.Linearize(s, none, et);
+    el.Linearize(s, ctx ? (*ctx)[static_cast<size_t>(e)] : none, et);
     // Carried torque: force on port 1 (or minus the force on port 0 for one-port elements).
     const int k = el.num_ports() >= 2 ? 1 : 0;
     const double sign = el.num_ports() >= 2 ? 1.0 : -1.0;

@@ -59,7 +59,8 @@ class Assembly {
 
   // Sensor value (SI: N m, rad/s) and its linear row over x = [q; q'; z] at the steady state.
   double SensorValue(int sensor, double t, const double* q, const double* qd, const double* z) const;
-  Eigen::RowVectorXd SensorRow(int sensor, const Tangent& tan_at_op) const;
+  // `ctx` (one per element, may be null) feeds amplitude-dependent sensor elements.
+  Eigen::RowVectorXd SensorRow(int sensor, const std::vector<LinearizationContext>* ctx = nullptr) const;
 
   // Input vector of the excitation in q (T^T e_exc); zero vector if there is no excitation.
   Eigen::VectorXd InputVector() const;

@@ -38,7 +38,7 @@ StateSpace ComputeStateSpace(const Assembly& a, const std::vector<LinearizationC
   ss.C.setZero(ny, nx);
   ss.D.setZero(ny, 1);
   for (int i = 0; i < ny; ++i) {
-    ss.C.row(i) = a.SensorRow(i, tan);
+    ss.C.row(i) = a.SensorRow(i, ctx);
     ss.output_names.push_back(net.sensors[static_cast<size_t>(i)].name);
   }
   // Name the states after the independent coordinates (columns of T with a unit entry).

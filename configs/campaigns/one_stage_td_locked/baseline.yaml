@@ -18,7 +18,7 @@ elements:
   damper:       {type: spring, between: [pump_turbine, hub], stiffness: 15 Nm/deg}
   damper_loss:  {type: structural_damper, across: damper, loss_factor: 0.02, reference: 70 Hz}
   damper_fric:  {type: friction, between: [pump_turbine, hub], slip_speed: 0.3 rad/s,
-                 torque: {table: {speed: [0, 1000, 2000, 3000] rpm, torque: [2, 2, 3, 7] Nm}}}
+                 torque: {table: {speed: [0 rpm, 1000 rpm, 2000 rpm, 3000 rpm], torque: [2 Nm, 2 Nm, 3 Nm, 7 Nm]}}}
   out_shaft:    {type: spring, between: [hub, out_spindle], stiffness: 40000 Nm/rad}        # (e)
   out_ujoint:   {type: spring, between: [out_spindle, dyno], stiffness: 9500 Nm/rad}        # (g)
   dyno_control: {type: pi_speed_controller, node: dyno, kp: 8 Nm s/rad, ki: 80 Nm/rad}

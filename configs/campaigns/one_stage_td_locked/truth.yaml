@@ -19,7 +19,7 @@ elements:
   damper_loss:  {type: structural_damper, across: damper, loss_factor: 0.02, reference: 70 Hz}
   atf_damping:  {type: damper, between: [pump_turbine, hub], damping: 0.05 Nm/rpm}
   damper_fric:  {type: friction, between: [pump_turbine, hub], slip_speed: 0.3 rad/s,
-                 torque: {table: {speed: [0, 750, 1250, 1500, 2000, 3000] rpm, torque: [0, 0, 0.5, 1, 3, 5] Nm}}}
+                 torque: {table: {speed: [0 rpm, 750 rpm, 1250 rpm, 1500 rpm, 2000 rpm, 3000 rpm], torque: [0 Nm, 0 Nm, 0.5 Nm, 1 Nm, 3 Nm, 5 Nm]}}}
   out_shaft:    {type: spring, between: [hub, out_spindle], stiffness: 40000 Nm/rad}
   out_ujoint:   {type: spring, between: [out_spindle, dyno], stiffness: 9500 Nm/rad}
   dyno_control: {type: pi_speed_controller, node: dyno, kp: 8 Nm s/rad, ki: 80 Nm/rad}

@@ -1,0 +1,92 @@
+// The CLI contract for `ttfit frf` and `ttfit modes`: outputs, exit codes, one-line errors,
+// no partial files.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct Run {
+  int code;
+  std::string out;
+};
+
+Run Exec(const std::string& args) {
+  const std::string cmd = std::string(TTFIT_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WEXITSTATUS(status), out};
+}
+
+const std::string kModels = std::string(TTFIT_SOURCE_DIR) + "/configs/models/";
+
+std::filesystem::path TempDir() {
+  auto d = std::filesystem::temp_directory_path() / ("ttfit_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+TEST(CliFrf, WritesCsvWithHeaderAndExpectedPeak) {
+  const auto out = TempDir() / "frf.csv";
+  const Run r = Exec("frf " + kModels + "dyno_2dof.yaml --fmin 1 --fmax 50 --points 491 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "frequency_Hz,ttfrf,phase_deg");
+  double f, m, ph, fpk = 0, mpk = 0;
+  char c1, c2;
+  int rows = 0;
+  while (in >> f >> c1 >> m >> c2 >> ph) {
+    ++rows;
+    if (m > mpk) mpk = m, fpk = f;
+  }
+  EXPECT_EQ(rows, 491);
+  EXPECT_NEAR(fpk, 22.2, 0.1);          // the 2-DOF shaft mode (Table 2.1, text: ~22 Hz)
+  EXPECT_GT(mpk, 30.0);                 // lightly damped: the text measured a peak of ~37
+  EXPECT_FALSE(std::filesystem::exists(out.string() + ".tmp"));
+}
+
+TEST(CliModes, PrintsJsonWithRigidModeMarked) {
+  const Run r = Exec("modes " + kModels + "ptva_sun.yaml");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(j.size(), 3u);  // rigid + two coupled shaft/absorber modes
+  EXPECT_TRUE(j[0]["rigid"].get<bool>());
+  for (size_t i = 1; i < j.size(); ++i) {
+    EXPECT_EQ(j[i]["kind"], "oscillatory");
+    EXPECT_GT(j[i]["zeta"].get<double>(), 0.0);
+  }
+}
+
+TEST(CliErrors, BadModelIsExitTwoWithOneLineNamingTheFile) {
+  const auto bad = TempDir() / "bad.yaml";
+  std::ofstream(bad) << "model: x\nnodes:\n  a: {inertia: -1}\nelements: {}\n";
+  const auto out = TempDir() / "never.csv";
+  const Run r = Exec("frf " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find("bad.yaml:3: nodes.a.inertia: inertia must be > 0"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out.string() + ".tmp"));
+}
+
+TEST(CliErrors, HelpAndUsage) {
+  EXPECT_EQ(Exec("frf --help").code, 0);
+  EXPECT_EQ(Exec("modes --help").code, 0);
+  EXPECT_EQ(Exec("frf").code, 2);                 // missing model
+  EXPECT_EQ(Exec("frf /nonexistent.yaml").code, 2);
+}
+
+}  // namespace
