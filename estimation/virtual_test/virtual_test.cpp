@@ -18,14 +18,6 @@
 #include <thread>
 
 namespace ttfit::estimation {
-namespace detail {
-// Set by cvode_backend.cpp's static initialiser when that object is linked.
-SimulatorFactory& RegisteredDefaultFactory() {
-  static SimulatorFactory f;
-  return f;
-}
-}  // namespace detail
-
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -62,11 +54,7 @@ ChannelMap MapChannels(const models::Network& net) {
 }
 
 SimulatorFactory ResolveFactory(const VirtualTestOptions& o) {
-  if (o.simulator) return o.simulator;
-  if (detail::RegisteredDefaultFactory()) return detail::RegisteredDefaultFactory();
-  throw std::runtime_error(
-      "virtual test: no time-simulation back end linked (pass VirtualTestOptions::simulator = "
-      "CvodeSimulatorFactory())");
+  return o.simulator ? o.simulator : CvodeSimulatorFactory();
 }
 
 struct PointJob {

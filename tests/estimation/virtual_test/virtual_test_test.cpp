@@ -105,10 +105,10 @@ VirtualTestOptions Rk4Options() {
   return o;
 }
 
-void ExpectMatchesLinearFrf(const char* model_file) {
+void ExpectMatchesLinearFrf(const char* model_file, const VirtualTestOptions& options, const char* backend) {
   const models::Model model = models::LoadModel(ModelPath(model_file));
   const signal::TestPlan plan = signal::ParseTestPlan(kPlan, "inline_plan.yaml");
-  const VirtualTestResult res = RunVirtualTest(model, plan, Rk4Options());
+  const VirtualTestResult res = RunVirtualTest(model, plan, options);
   ASSERT_EQ(res.dataset.points.size(), 1u);
   const data::MeasuredPoint& p = res.dataset.points[0];
   ASSERT_EQ(p.frequency_Hz.size(), plan.frequencies_Hz.size());
@@ -130,12 +130,15 @@ void ExpectMatchesLinearFrf(const char* model_file) {
     EXPECT_LT(std::abs(dphi), 1.0) << model_file << " at " << p.frequency_Hz[i] << " Hz";
     EXPECT_GT(p.coherence[i], 0.999999);
   }
-  std::printf("[ %s ] worst |TTFRF| error %.3g %%, worst phase error %.3g deg, settle %.2f s\n", model_file,
-              100 * worst_mag, worst_phase, res.points[0].settle_s);
+  std::printf("[ %s, %s ] worst |TTFRF| error %.3g %%, worst phase error %.3g deg, settle %.2f s, %.2f s wall\n",
+              model_file, backend, 100 * worst_mag, worst_phase, res.points[0].settle_s, res.wall_time_s);
 }
 
-TEST(VirtualTest, Dyno2DofMatchesLinearFrf) { ExpectMatchesLinearFrf("dyno_2dof.yaml"); }
-TEST(VirtualTest, PtvaSunMatchesLinearFrf) { ExpectMatchesLinearFrf("ptva_sun.yaml"); }
+TEST(VirtualTest, Dyno2DofMatchesLinearFrf) { ExpectMatchesLinearFrf("dyno_2dof.yaml", Rk4Options(), "rk4"); }
+TEST(VirtualTest, PtvaSunMatchesLinearFrf) { ExpectMatchesLinearFrf("ptva_sun.yaml", Rk4Options(), "rk4"); }
+// The production path: models::Simulator (CVODE) at its default tolerances.
+TEST(VirtualTest, Dyno2DofCvodeMatchesLinearFrf) { ExpectMatchesLinearFrf("dyno_2dof.yaml", {}, "cvode"); }
+TEST(VirtualTest, PtvaSunCvodeMatchesLinearFrf) { ExpectMatchesLinearFrf("ptva_sun.yaml", {}, "cvode"); }
 
 TEST(VirtualTest, OutputIndependentOfThreadCount) {
   const models::Model model = models::LoadModel(ModelPath("dyno_2dof.yaml"));
