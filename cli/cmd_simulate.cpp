@@ -1,0 +1,126 @@
+// ttfit simulate MODEL.yaml --duration T [--interval DT] [--signals a,b] --out F.csv [--rtol R]
+// Free time simulation of a model (CVODE): starts from the node angles and speeds in the model
+// file, the model's torque sources act, and the result is a CSV of `time` plus one column per
+// signal (default: every sensor; with no sensors, every node's .phi and .w), doubles written
+// to round-trip.
+//
+// `--plan PLAN.yaml` (a virtual test driven by a test plan) is a separate mode implemented in
+// estimation/virtual_test by RunVirtualTest(); see RunPlanMode below, the one hook to fill in.
+#include "cli/command.hpp"
+#include "cli/output.hpp"
+#include "models/assembly.hpp"
+#include "models/model_loader.hpp"
+#include "models/simulation/simulator.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+#include <iterator>
+#include <stdexcept>
+
+namespace ttfit::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string model;
+  double duration_s = 0;
+  double interval_s = 1e-3;
+  std::vector<std::string> signals;
+  std::string out;
+  double rtol = 1e-7;
+  std::string plan;  // --plan: virtual-test mode
+  bool raw = false;  // --plan: keep raw time records
+};
+
+// ---- HOOK: --plan mode ----------------------------------------------------------------
+// Virtual test (estimation/virtual_test, docs/virtual_test.md): writes the dataset to --out.
+int RunPlanMode(const SimulateOptions& o) {
+  if (o.out.empty()) throw std::invalid_argument("--plan: --out D.h5 is required");
+  if (!(o.rtol > 0) || !(o.rtol < 1)) throw std::invalid_argument(fmt::format("--rtol: must be in (0, 1) (got {})", o.rtol));
+  const models::Model m = models::LoadModel(o.model);
+  const signal::TestPlan plan = signal::LoadTestPlan(o.plan);
+  estimation::VirtualTestOptions vo;
+  vo.simulation.rtol = o.rtol;
+  vo.keep_raw = o.raw;
+  vo.progress = true;
+  const estimation::VirtualTestResult r = estimation::RunVirtualTest(m, plan, vo);
+  data::WriteDataset(r.dataset, o.out);
+  std::cerr << fmt::format("ttfit simulate: {} points -> {} ({:.2f} s)\n", r.dataset.points.size(), o.out, r.wall_time_s);
+  return kExitOk;
+}
+// -----------------------------------------------------------------------------------------
+
+int RunFreeSimulation(const SimulateOptions& o) {
+  if (!(o.duration_s > 0) || !std::isfinite(o.duration_s)) {
+    throw std::invalid_argument(fmt::format("--duration: must be a finite time > 0 s (got {})", o.duration_s));
+  }
+  if (!(o.interval_s > 0) || !std::isfinite(o.interval_s)) {
+    throw std::invalid_argument(fmt::format("--interval: must be a finite time > 0 s (got {})", o.interval_s));
+  }
+  if (!(o.rtol > 0) || !(o.rtol < 1)) throw std::invalid_argument(fmt::format("--rtol: must be in (0, 1) (got {})", o.rtol));
+  const double count = std::floor(o.duration_s / o.interval_s * (1 + 1e-12));
+  if (count > 5e7) {
+    throw std::invalid_argument(fmt::format("--interval: {} s over {} s gives {:.3g} samples; at most 5e7", o.interval_s, o.duration_s, count));
+  }
+  const models::Model m = models::LoadModel(o.model);
+  const models::Assembly a(*m.network, m.parameters.values(), models::OperatingPoint{});
+  std::vector<std::string> signals = o.signals;
+  if (signals.empty()) {
+    for (const auto& s : m.network->sensors) signals.push_back(s.name);
+  }
+  if (signals.empty()) {
+    for (const auto& n : m.network->nodes) {
+      signals.push_back(n.name + ".phi");
+      signals.push_back(n.name + ".w");
+    }
+  }
+  std::vector<double> times;
+  const long nt = static_cast<long>(count);
+  times.reserve(static_cast<size_t>(nt) + 2);
+  for (long k = 0; k <= nt; ++k) times.push_back(static_cast<double>(k) * o.interval_s);
+  if (o.duration_s - times.back() > 1e-9 * o.interval_s) times.push_back(o.duration_s);
+
+  models::SimulationOptions so;
+  so.rtol = o.rtol;
+  so.atol_angle = std::min(1e-9, o.rtol * 1e-2);
+  so.atol_speed = std::min(1e-7, o.rtol);
+  models::Simulator sim(a, so);
+  sim.ResetToInitialConditions();
+  const models::SimulationResult r = sim.Run(times, signals, nullptr);
+
+  fmt::memory_buffer buf;
+  fmt::format_to(std::back_inserter(buf), "time");
+  for (const auto& n : r.names) fmt::format_to(std::back_inserter(buf), ",{}", n);
+  buf.push_back('\n');
+  for (size_t i = 0; i < r.time_s.size(); ++i) {
+    fmt::format_to(std::back_inserter(buf), "{}", r.time_s[i]);
+    for (const auto& col : r.values) fmt::format_to(std::back_inserter(buf), ",{}", col[i]);
+    buf.push_back('\n');
+  }
+  WriteTextAtomic(o.out, fmt::to_string(buf));
+  return kExitOk;
+}
+
+const RegisterCommand reg("simulate", "Free time simulation of a model (CVODE): CSV of time and signals", [](CLI::App& sub) {
+  auto o = std::make_shared<SimulateOptions>();
+  sub.add_option("model", o->model, "Model YAML file")->required()->check(CLI::ExistingFile);
+  sub.add_option("--duration", o->duration_s, "Simulated time (s)");
+  sub.add_option("--interval", o->interval_s, "Output interval (s)")->capture_default_str();
+  sub.add_option("--signals", o->signals,
+                 "Signals: sensor names, node.phi, node.w, node.w_rpm, element.phi_rel, element.w_rel, element.tau, ... "
+                 "(default: all sensors)")
+      ->delimiter(',');
+  sub.add_option("--out", o->out, "Output CSV file (default: stdout)");
+  sub.add_option("--rtol", o->rtol, "CVODE relative tolerance")->capture_default_str();
+  sub.add_option("--plan", o->plan, "Test plan YAML: run a virtual test instead of a free simulation");
+  sub.add_flag("--raw", o->raw, "--plan: keep the raw time records in the dataset");
+  return [o] {
+    if (!o->plan.empty()) return RunPlanMode(*o);
+    return RunFreeSimulation(*o);
+  };
+});
+
+}  // namespace
+}  // namespace ttfit::cli
