@@ -355,3 +355,41 @@ TEST(CalibrationOutputs, FittedModelReloadsWithTheFittedValuesAndFilesAreComplet
 
 }  // namespace
 }  // namespace ttfit::calibration
+
+namespace ttfit::calibration {
+namespace {
+
+// Friction vs speed (describing function) in parallel with the dyno shaft; a 4-knot table fitted
+// from five seeded starts recovers every knot within 10 %.
+TEST(CalibrationRecovery, FrictionTableKnotsFromFiveStarts) {
+  const std::string yaml = R"(model: fric
+nodes: {J1: {inertia: 0.07 kg m^2}, J2: {inertia: 1.37 kg m^2}}
+elements:
+  shaft: {type: spring_damper, between: [J1, J2], stiffness: 1295.7 Nm/rad, damping: 0.18 Nm s/rad}
+  fric: {type: friction, between: [J1, J2], slip_speed: 0.3 rad/s, torque: {table: {speed: [500 rpm, 1000 rpm, 1500 rpm, 2000 rpm], torque: [1 Nm, 1.5 Nm, 2 Nm, 3 Nm]}}}
+excitation: {node: J1}
+sensors: {T_shaft: {torque_of: shaft}}
+ttfrf: {output: T_shaft}
+)";
+  const models::Model truth = models::LoadModelFromString(yaml, "fric.yaml");
+  const data::Dataset ds = Synthesize(truth, {750, 1250, 1500, 2000}, 14, 32, 1.0);
+  CalibConfig c = Base("dyno_2dof");
+  TableConfig t;
+  t.prefix = "fric.torque";
+  t.lower = "0.2 Nm";
+  t.upper = "6 Nm";
+  t.where = "calib.yaml: tables[0]";
+  c.tables = {t};
+  c.solver.multistart = 5;
+  c.solver.include_initial = false;
+  c.solver.seed = 21;
+  const Problem p(c, models::LoadModelFromString(yaml, "fric.yaml"), ds);
+  const FitResult r = RunFit(p);
+  EXPECT_TRUE(r.converged) << r.termination;
+  ExpectRecovery(p, r, {1, 1.5, 2, 3}, {0.1, 0.1, 0.1, 0.1});
+  std::printf("friction knots: %.4f %.4f %.4f %.4f Nm (truth 1 1.5 2 3), %ld evaluations, %.3f s\n", r.value_si[0],
+              r.value_si[1], r.value_si[2], r.value_si[3], r.evaluations, r.wall_s);
+}
+
+}  // namespace
+}  // namespace ttfit::calibration
