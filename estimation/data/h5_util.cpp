@@ -69,6 +69,8 @@ Handle CreateGroup(const Ctx& c, hid_t parent, const std::string& name, const st
     CheckErr(c, H5Pset_link_creation_order(gcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
              path, "set link creation order");
   }
+  // No modification times in the file: the same data gives the same bytes (synth determinism).
+  CheckErr(c, H5Pset_obj_track_times(gcpl, 0), path, "switch off time tracking");
   return Check(c, H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), H5Gclose, path,
                "create group");
 }
@@ -129,8 +131,10 @@ void WriteDoubleDataset(const Ctx& c, hid_t parent, const std::string& parent_pa
   const std::string where = Join(parent_path, name);
   hsize_t dims[1] = {values.size()};
   Handle space = Check(c, H5Screate_simple(1, dims, nullptr), H5Sclose, where, "create dataspace");
+  Handle dcpl = Check(c, H5Pcreate(H5P_DATASET_CREATE), H5Pclose, where, "create dataset property list");
+  CheckErr(c, H5Pset_obj_track_times(dcpl, 0), where, "switch off time tracking");
   Handle dset = Check(c, H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT,
-                                    H5P_DEFAULT, H5P_DEFAULT),
+                                    dcpl, H5P_DEFAULT),
                       H5Dclose, where, "create dataset");
   if (!values.empty()) {
     CheckErr(c, H5Dwrite(dset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),

@@ -183,7 +183,9 @@ Dataset ReadHdf5(const std::string& path) {
 void WriteHdf5(const Dataset& d, const std::string& file_path, const std::string& name) {
   h5::SilenceErrors();
   Ctx c{name};
-  Handle file = h5::Check(c, H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+  Handle fcpl = h5::Check(c, H5Pcreate(H5P_FILE_CREATE), H5Pclose, "/", "create file property list");
+  h5::CheckErr(c, H5Pset_obj_track_times(fcpl, 0), "/", "switch off time tracking");
+  Handle file = h5::Check(c, H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT),
                           H5Fclose, "/", "create file");
   h5::WriteStringAttr(c, file, "/", "format", kFormatName);
   h5::WriteIntAttr(c, file, "/", "version", kFormatVersion);
