@@ -1,4 +1,5 @@
-// The production back end of the virtual test: models::Simulator (CVODE). Kept in its own
+// The production back end of the virtual test: models::Simulator (CVODE BDF, or fixed-step RK4
+// for non-stiff rigs under Integrator::Auto, the record default). Kept in its own
 // object file; CvodeSimulatorFactory() is what the CLI passes to the virtual test.
 #include "estimation/virtual_test/virtual_test.hpp"
 
@@ -7,9 +8,17 @@
 namespace ttfit::estimation {
 namespace {
 
+// Records of a virtual test are forced responses sampled at fs: unless the caller chose an
+// integrator, use Auto (fixed-step RK4 when the rig is non-stiff at the sampling rate, CVODE
+// BDF otherwise). See docs/virtual_test.md ("Integrator").
+models::SimulationOptions RecordOptions(models::SimulationOptions o) {
+  if (o.integrator == models::Integrator::Default) o.integrator = models::Integrator::Auto;
+  return o;
+}
+
 class CvodeRecordSimulator final : public RecordSimulator {
  public:
-  CvodeRecordSimulator(const models::Assembly& a, const models::SimulationOptions& o) : sim_(a, o) {}
+  CvodeRecordSimulator(const models::Assembly& a, const models::SimulationOptions& o) : sim_(a, RecordOptions(o)) {}
   void ResetToSteadyState() override { sim_.ResetToSteadyState(); }
   models::SimulationResult Run(std::span<const double> t, const std::vector<std::string>& s,
                                const std::function<double(double)>& u) override {

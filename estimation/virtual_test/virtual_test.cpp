@@ -145,6 +145,16 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
   ValidatePlanForModel(net, plan);
   const SimulatorFactory factory = ResolveFactory(options);
   const ChannelMap ch = MapChannels(net);
+  // Accuracy bound of the fixed-step path: omega_max h <= 0.2 at the plan's highest tone
+  // (RK4 forced-response error ~ (omega h)^4 / 120 = 1.3e-5).
+  models::SimulationOptions sim_options = options.simulation;
+  if (sim_options.fixed_step_max_s <= 0) {
+    double f_max = 0;
+    for (const std::size_t p : which)
+      for (const auto& rec : plan.RecordsAt(p))
+        for (double f : rec.tones_Hz) f_max = std::max(f_max, f);
+    if (f_max > 0) sim_options.fixed_step_max_s = 0.2 / (2.0 * kPi * f_max);
+  }
 
   std::vector<PointJob> jobs(which.size());
   std::vector<std::pair<std::size_t, std::size_t>> items;  // (job, record)
@@ -178,7 +188,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       const auto [j, r] = items[i];
       try {
         if (!sim || sim_job != j) {
-          sim = factory(*jobs[j].assembly, options.simulation);
+          sim = factory(*jobs[j].assembly, sim_options);
           sim_job = j;
         }
         outs[i] = SimulateRecord(*sim, plan, jobs[j], which[j], r, ch, options);

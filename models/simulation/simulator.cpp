@@ -1,5 +1,5 @@
-// CVODE (BDF, Newton, dense direct solver, element-assembled Jacobian) time simulation of an
-// Assembly. State x = [q; q'; z]:
+// CVODE (BDF, Newton, dense direct solver, element-assembled Jacobian) or fixed-step RK4 time
+// simulation of an Assembly. State x = [q; q'; z]:
 //   dq/dt = q',   M(q) q'' = fq(t, q, q', z) + T^T e_exc u(t),   dz/dt = zdot(t, q, q', z)
 // Jacobian (from Assembly::ComputeTangent, linearize = false; dM/dq ignored):
 //   [[0, I, 0], [-M^-1 K, -M^-1 C, -M^-1 Kz], [Zp, Zv, Zz]].
@@ -18,6 +18,9 @@
 #include <fmt/core.h>
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -103,6 +106,24 @@ struct Simulator::Impl {
   std::string last_message;
   std::vector<int> q_coord;  // representative coordinate of each q (its independent coordinate)
 
+  // Hot-path tables (the RHS is Assembly::ComputeForces unrolled over these: no virtual
+  // num_local()/NumStates() calls, no LocalCoord look-ups, no products with an identity T).
+  struct ElementRec {
+    const Element* el = nullptr;
+    int n = 0, ns = 0, fs = 0;
+    int coord[kMaxLocal] = {};
+  };
+  std::vector<ElementRec> recs;
+  bool t_identity = false;
+  int exc = -1;
+  Eigen::VectorXd phi_c, w_c, f_c;
+  ElementState es;
+  LocalVector lf, lzd;
+  // Fixed-step path.
+  double rho = -1;  // spectral radius of the Jacobian at the steady state (< 0: not computed)
+  Eigen::VectorXd k1, k2, k3, k4, xtmp;
+  long fixed_rhs = 0;
+
   explicit Impl(const Assembly& as, const SimulationOptions& o) : a(&as), opt(o) {
     n = a->nq();
     nz = a->nz();
@@ -135,6 +156,23 @@ struct Simulator::Impl {
       if (llt.info() != Eigen::Success) throw ComputationError(fmt::format("{}: the mass matrix is not positive definite", a->network().source_file));
       Minv = llt.solve(Eigen::MatrixXd::Identity(n, n));
     }
+    const Network& net = a->network();
+    for (size_t e = 0; e < net.elements.size(); ++e) {
+      ElementRec r;
+      r.el = net.elements[e].get();
+      r.n = r.el->num_local();
+      r.ns = r.el->NumStates();
+      r.fs = net.first_state(static_cast<int>(e));
+      for (int i = 0; i < r.n; ++i) r.coord[i] = net.LocalCoord(static_cast<int>(e), i);
+      recs.push_back(r);
+    }
+    t_identity = a->T().rows() == n && a->T().isIdentity(0.0);
+    exc = net.excitation_node;
+    phi_c.setZero(a->num_coords());
+    w_c.setZero(a->num_coords());
+    f_c.setZero(a->num_coords());
+    es.p = a->params().data();
+    k1.setZero(N), k2.setZero(N), k3.setZero(N), k4.setZero(N), xtmp.setZero(N);
     // Representative coordinate of q_j: a coordinate whose row of T is the unit vector e_j.
     const Eigen::MatrixXd& T = a->T();
     q_coord.assign(static_cast<size_t>(n), -1);
@@ -157,7 +195,7 @@ struct Simulator::Impl {
     const double* v = x + n;
     const double* z = x + 2 * n;
     const double uu = u ? (*u)(tt) : 0.0;
-    a->ComputeForces(tt, q, v, z, uu, fq, zdot);
+    ComputeForcesFast(tt, q, v, z, uu);
     Eigen::Map<Eigen::VectorXd> qd(xd, n), acc(xd + n, n), zd(xd + 2 * n, nz);
     qd = Eigen::Map<const Eigen::VectorXd>(v, n);
     if (a->has_configuration_mass()) {
@@ -184,6 +222,95 @@ struct Simulator::Impl {
     return true;
   }
 
+  // Same result as Assembly::ComputeForces(t, q, v, z, u, fq, zdot) (mean_only = false).
+  void ComputeForcesFast(double tt, const double* q, const double* v, const double* z, double uu) {
+    const Eigen::VectorXd& mw = a->mean_speed();
+    if (t_identity) {
+      phi_c = Eigen::Map<const Eigen::VectorXd>(q, n);
+      w_c = mw + Eigen::Map<const Eigen::VectorXd>(v, n);
+    } else {
+      phi_c.noalias() = a->T() * Eigen::Map<const Eigen::VectorXd>(q, n);
+      w_c = mw;
+      w_c.noalias() += a->T() * Eigen::Map<const Eigen::VectorXd>(v, n);
+    }
+    f_c.setZero();
+    zdot.setZero(nz);
+    es.t = tt;
+    es.mean_only = false;
+    for (const ElementRec& r : recs) {
+      es.phi.resize(r.n);
+      es.w.resize(r.n);
+      es.mean_w.resize(r.n);
+      for (int i = 0; i < r.n; ++i) {
+        const int c = r.coord[i];
+        if (c == kGround) {
+          es.phi[i] = es.w[i] = es.mean_w[i] = 0;
+        } else {
+          es.phi[i] = phi_c[c];
+          es.w[i] = w_c[c];
+          es.mean_w[i] = mw[c];
+        }
+      }
+      es.z.resize(r.ns);
+      for (int i = 0; i < r.ns; ++i) es.z[i] = z[r.fs + i];
+      lf.setZero(r.n);
+      lzd.setZero(r.ns);
+      r.el->AddForces(es, lf, lzd);
+      for (int i = 0; i < r.n; ++i)
+        if (r.coord[i] != kGround) f_c[r.coord[i]] += lf[i];
+      for (int i = 0; i < r.ns; ++i) zdot[r.fs + i] = lzd[i];
+    }
+    if (exc >= 0) f_c[exc] += uu;
+    if (t_identity) {
+      fq = f_c;
+    } else {
+      fq.noalias() = a->T().transpose() * f_c;
+    }
+  }
+
+  // Dense Jacobian of x' = f(t, x) into Jd (N x N); false if not finite / singular mass.
+  bool FillJacobian(double tt, const double* x, Eigen::Ref<Eigen::MatrixXd> Jd) {
+    const Assembly::Tangent tan = a->ComputeTangent(tt, x, x + n, x + 2 * n, /*linearize=*/false);
+    Jd.setZero();
+    Jd.block(0, n, n, n).setIdentity();
+    if (a->has_configuration_mass()) {
+      llt.compute(tan.M);
+      if (llt.info() != Eigen::Success) return false;
+      Jd.block(n, 0, n, n) = -llt.solve(tan.K);
+      Jd.block(n, n, n, n) = -llt.solve(tan.C);
+      if (nz) Jd.block(n, 2 * n, n, nz) = -llt.solve(tan.Kz);
+    } else {
+      Jd.block(n, 0, n, n).noalias() = -Minv * tan.K;
+      Jd.block(n, n, n, n).noalias() = -Minv * tan.C;
+      if (nz) Jd.block(n, 2 * n, n, nz).noalias() = -Minv * tan.Kz;
+    }
+    if (nz) {
+      Jd.block(2 * n, 0, nz, n) = tan.Zp;
+      Jd.block(2 * n, n, nz, n) = tan.Zv;
+      Jd.block(2 * n, 2 * n, nz, nz) = tan.Zz;
+    }
+    return Jd.allFinite();
+  }
+
+  // Spectral radius of the Jacobian at the operating point's steady state (tanh friction stuck:
+  // its stiffest). +inf when it cannot be computed.
+  double SpectralRadius() {
+    if (rho >= 0) return rho;
+    Eigen::VectorXd x0(N);
+    x0 << a->q0(), Eigen::VectorXd::Zero(n), a->z0();
+    Eigen::MatrixXd Jd(N, N);
+    rho = INFINITY;
+    try {
+      if (FillJacobian(0.0, x0.data(), Jd)) {
+        Eigen::EigenSolver<Eigen::MatrixXd> es_(Jd, false);
+        if (es_.info() == Eigen::Success) rho = es_.eigenvalues().cwiseAbs().maxCoeff();
+      }
+    } catch (const std::exception&) {
+      rho = INFINITY;
+    }
+    return rho;
+  }
+
   static int Rhs(sunrealtype tt, N_Vector yv, N_Vector ydot, void* data) {
     auto* im = static_cast<Impl*>(data);
     try {
@@ -197,29 +324,8 @@ struct Simulator::Impl {
   static int Jac(sunrealtype tt, N_Vector yv, N_Vector, SUNMatrix Jm, void* data, N_Vector, N_Vector, N_Vector) {
     auto* im = static_cast<Impl*>(data);
     try {
-      const int n = im->n, nz = im->nz, N = im->N;
-      const double* x = N_VGetArrayPointer(yv);
-      const Assembly::Tangent tan = im->a->ComputeTangent(tt, x, x + n, x + 2 * n, /*linearize=*/false);
-      Eigen::Map<Eigen::MatrixXd> Jd(SUNDenseMatrix_Data(Jm), N, N);
-      Jd.setZero();
-      Jd.block(0, n, n, n).setIdentity();
-      if (im->a->has_configuration_mass()) {
-        im->llt.compute(tan.M);
-        if (im->llt.info() != Eigen::Success) return 1;
-        Jd.block(n, 0, n, n) = -im->llt.solve(tan.K);
-        Jd.block(n, n, n, n) = -im->llt.solve(tan.C);
-        if (nz) Jd.block(n, 2 * n, n, nz) = -im->llt.solve(tan.Kz);
-      } else {
-        Jd.block(n, 0, n, n).noalias() = -im->Minv * tan.K;
-        Jd.block(n, n, n, n).noalias() = -im->Minv * tan.C;
-        if (nz) Jd.block(n, 2 * n, n, nz).noalias() = -im->Minv * tan.Kz;
-      }
-      if (nz) {
-        Jd.block(2 * n, 0, nz, n) = tan.Zp;
-        Jd.block(2 * n, n, nz, n) = tan.Zv;
-        Jd.block(2 * n, 2 * n, nz, nz) = tan.Zz;
-      }
-      return Jd.allFinite() ? 0 : 1;
+      Eigen::Map<Eigen::MatrixXd> Jd(SUNDenseMatrix_Data(Jm), im->N, im->N);
+      return im->FillJacobian(tt, N_VGetArrayPointer(yv), Jd) ? 0 : 1;
     } catch (...) {
       im->error = std::current_exception();
       return -1;
@@ -305,6 +411,81 @@ struct Simulator::Impl {
     } else {
       Check(CVodeReInit(mem.get(), t, y.get()), "CVodeReInit");
     }
+  }
+
+  // Fixed-step classical RK4 through the output times (each interval cut into equal steps
+  // <= hmax). False when the state went non-finite (left in y, at time t).
+  bool RunFixed(std::span<const double> times, double hmax, const std::vector<Probe>& probes, SimulationResult& res) {
+    double* xp = N_VGetArrayPointer(y.get());
+    Eigen::Map<Eigen::VectorXd> x(xp, N);
+    long rhs = 0, steps = 0;
+    const auto f = [&](double tt, const Eigen::VectorXd& xin, Eigen::VectorXd& out) {
+      ++rhs;
+      return Evaluate(tt, xin.data(), out.data());
+    };
+    Eigen::VectorXd& xv = xtmp;  // working copy of the state
+    xv = x;
+    Eigen::VectorXd xs(N);
+    for (size_t i = 0; i < times.size(); ++i) {
+      const double t0 = t, t1 = times[i];
+      if (t1 > t0) {
+        const long m = std::max(1L, static_cast<long>(std::ceil((t1 - t0) / hmax * (1 - 1e-12))));
+        const double h = (t1 - t0) / static_cast<double>(m);
+        for (long s = 0; s < m; ++s) {
+          const double ts = t0 + static_cast<double>(s) * h;
+          if (!f(ts, xv, k1)) return x = xv, t = ts, false;
+          xs = xv + (0.5 * h) * k1;
+          if (!f(ts + 0.5 * h, xs, k2)) return x = xv, t = ts, false;
+          xs = xv + (0.5 * h) * k2;
+          if (!f(ts + 0.5 * h, xs, k3)) return x = xv, t = ts, false;
+          xs = xv + h * k3;
+          if (!f(ts + h, xs, k4)) return x = xv, t = ts, false;
+          xv += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+          ++steps;
+          if (steps > opt.max_steps) {
+            x = xv;
+            t = ts + h;
+            throw ComputationError(fmt::format("{}: fixed-step simulation exceeded max_steps = {} at t = {:.9g} s",
+                                               a->network().source_file, opt.max_steps, t));
+          }
+        }
+        t = t1;
+      }
+      x = xv;
+      res.time_s.push_back(t1);
+      for (size_t k = 0; k < probes.size(); ++k) res.values[k].push_back(Sample(probes[k], xp));
+    }
+    res.steps = steps;
+    res.rhs_evaluations = rhs;
+    res.jacobian_evaluations = 0;
+    return true;
+  }
+
+  // Auto takes the fixed step only where the steady-state spectral radius bounds the whole run:
+  // no element that stiffens away from the steady state (lash contact, staged-spring knees and
+  // stops) and no configuration-dependent mass (pendulums). Speed sources prescribe motion
+  // (left to BDF as well).
+  bool SmoothForFixedStep() const {
+    if (a->has_configuration_mass()) return false;
+    for (const ElementRec& r : recs) {
+      const std::string ty = r.el->type();
+      if (ty == "lash" || ty == "staged_spring" || ty == "cpa" || ty == "speed_source") return false;
+    }
+    return true;
+  }
+
+  [[noreturn]] void FailFixed() const {
+    const double* x = N_VGetArrayPointer(y.get());
+    int worst = 0;
+    double big = -1;
+    const double* at = N_VGetArrayPointer(atol.get());
+    for (int i = 0; i < N; ++i) {
+      const double v = std::isfinite(x[i]) ? std::abs(x[i]) / at[i] : INFINITY;
+      if (v > big) big = v, worst = i;
+    }
+    throw ComputationError(fmt::format("{}: fixed-step RK4 simulation went non-finite after t = {:.9g} s (largest weighted state: {}, x[{}]); "
+                                       "the step is too long for the model (use the BDF integrator)",
+                                       a->network().source_file, t, StateName(worst), worst));
   }
 
   std::vector<Probe> Resolve(const std::vector<std::string>& signals) const;
@@ -488,6 +669,37 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
   };
   const double t_end = output_times.back();
   const bool integrate = t_end > im.t + eps;
+  if (integrate && im.opt.integrator != Integrator::Default && im.opt.integrator != Integrator::Bdf) {
+    const Integrator how = im.opt.integrator;
+    const double rho = im.SpectralRadius();
+    double hmax = std::isfinite(rho) && rho > 0 ? im.opt.fixed_step_stability / rho : INFINITY;
+    if (im.opt.max_step_s > 0) hmax = std::min(hmax, im.opt.max_step_s);
+    if (im.opt.fixed_step_max_s > 0) hmax = std::min(hmax, im.opt.fixed_step_max_s);
+    // Sub-steps per output interval (the stretch before the first output excluded).
+    long worst = 0;
+    for (size_t i = 1; i < output_times.size(); ++i) {
+      worst = std::max(worst, static_cast<long>(std::ceil((output_times[i] - output_times[i - 1]) / hmax * (1 - 1e-12))));
+    }
+    const bool fixed = how == Integrator::FixedRk4 ? std::isfinite(hmax)
+                                                    : std::isfinite(hmax) && output_times.size() > 1 &&
+                                                          worst <= im.opt.fixed_step_max_substeps && im.SmoothForFixedStep();
+    if (how == Integrator::FixedRk4 && !fixed) {
+      throw ComputationError(fmt::format("{}: fixed-step RK4 needs a finite step bound (spectral radius {}, max_step_s {})",
+                                         im.a->network().source_file, rho, im.opt.max_step_s));
+    }
+    if (fixed) {
+      const double t_start = im.t;
+      double* xs = N_VGetArrayPointer(im.y.get());
+      const Eigen::VectorXd x_start = Eigen::Map<const Eigen::VectorXd>(xs, im.N);
+      if (im.RunFixed(output_times, hmax, probes, res)) return res;
+      if (how == Integrator::FixedRk4) im.FailFixed();
+      // Auto: the fixed step went unstable (a stiffening element); redo the run with BDF.
+      Eigen::Map<Eigen::VectorXd>(xs, im.N) = x_start;
+      im.t = t_start;
+      res.time_s.clear();
+      for (auto& v : res.values) v.clear();
+    }
+  }
   if (integrate) {
     im.Start();
     Check(CVodeSetStopTime(im.mem.get(), t_end), "CVodeSetStopTime");

@@ -13,7 +13,27 @@
 
 namespace ttfit::models {
 
+// Integrator of Run():
+//  Bdf      CVODE BDF with Newton and a dense direct solver (the reference path; tolerances
+//           below).
+//  FixedRk4 classical RK4 at a fixed step: every output interval is cut into equal sub-steps
+//           no longer than min(fixed_step_stability / rho, max_step_s, fixed_step_max_s), rho = spectral radius
+//           of the Jacobian at the steady state (where tanh friction is stuck, i.e. at its
+//           stiffest). For forced responses at tones f the TTFRF error scales as
+//           (2 pi f h)^4 / 120 (2e-6 at 40 Hz with h = 1/2048 s); see docs/virtual_test.md.
+//  Auto     FixedRk4 when it needs at most fixed_step_max_substeps sub-steps per output
+//           interval and the network has no stiffening or configuration-mass element (lash,
+//           staged spring, pendulum absorber, speed source), else Bdf; and Bdf again if the
+//           fixed-step run goes non-finite.
+//  Default  Bdf for models::Simulator; the virtual test's record back end reads it as Auto.
+enum class Integrator { Default, Bdf, FixedRk4, Auto };
+
 struct SimulationOptions {
+  Integrator integrator = Integrator::Default;
+  double fixed_step_stability = 1.5;  // rho h bound of the fixed-step path (RK4 limit ~2.8)
+  int fixed_step_max_substeps = 4;    // Auto: fixed step only up to this many per interval
+  double fixed_step_max_s = 0;        // fixed-step path: step bound for accuracy (0 = none);
+                                      // the virtual test sets 0.2 / (2 pi f_max of the plan)
   double rtol = 1e-7;          // CVODE relative tolerance
   double atol_angle = 1e-9;    // absolute tolerance on angles (rad)
   double atol_speed = 1e-7;    // absolute tolerance on speeds (rad/s)
