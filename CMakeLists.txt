@@ -32,12 +32,17 @@ find_package(Threads REQUIRED)
 
 set(TTFIT_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared reference folder beside the project")
 
+# common: layer-neutral utilities (atomic file output)
+file(GLOB TTFIT_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/common/*.cpp)
+add_library(ttfit_common ${TTFIT_COMMON_SOURCES})
+target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
+
 # models: physics only (network, elements, linearisation, time integration)
 file(GLOB_RECURSE TTFIT_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.cpp)
 add_library(ttfit_models ${TTFIT_MODELS_SOURCES})
 add_library(ttfit::models ALIAS ttfit_models)
 target_include_directories(ttfit_models PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(ttfit_models PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt
+target_link_libraries(ttfit_models PUBLIC ttfit_common Eigen3::Eigen yaml-cpp fmt::fmt
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunlinsolband_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixband_shared)
 
@@ -46,7 +51,7 @@ file(GLOB_RECURSE TTFIT_SIGNAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/est
 add_library(ttfit_signal ${TTFIT_SIGNAL_SOURCES})
 add_library(ttfit::signal ALIAS ttfit_signal)
 target_include_directories(ttfit_signal PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(ttfit_signal PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
+target_link_libraries(ttfit_signal PUBLIC ttfit_common Eigen3::Eigen yaml-cpp fmt::fmt)
 
 # estimation/data: the ttfit-dataset format (HDF5, CSV, MAT import), validation; uses signal
 file(GLOB_RECURSE TTFIT_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/data/*.cpp)

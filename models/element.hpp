@@ -49,17 +49,36 @@ struct LinearizationContext {
   double rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
 };
 
-class Element {
+// What elements and constraints share: a name, ports (node indices, kGround for ground) and
+// the parameter indices they read.
+class NetworkPart {
  public:
-  Element(std::string name, std::vector<int> ports) : name_(std::move(name)), ports_(std::move(ports)) {}
-  virtual ~Element() = default;
-  Element(const Element&) = delete;
-  Element& operator=(const Element&) = delete;
+  NetworkPart(std::string name, std::vector<int> ports) : name_(std::move(name)), ports_(std::move(ports)) {}
+  virtual ~NetworkPart() = default;
+  NetworkPart(const NetworkPart&) = delete;
+  NetworkPart& operator=(const NetworkPart&) = delete;
 
   const std::string& name() const { return name_; }
   virtual std::string type() const = 0;
   const std::vector<int>& ports() const { return ports_; }
   int num_ports() const { return static_cast<int>(ports_.size()); }
+  const std::vector<int>& parameter_indices() const { return params_; }
+
+ protected:
+  int UseParameter(int index) {
+    params_.push_back(index);
+    return index;
+  }
+
+ private:
+  std::string name_;
+  std::vector<int> ports_;
+  std::vector<int> params_;
+};
+
+class Element : public NetworkPart {
+ public:
+  using NetworkPart::NetworkPart;
 
   virtual int NumExtraDofs() const { return 0; }
   virtual std::vector<std::string> ExtraDofNames() const { return {}; }
@@ -94,44 +113,15 @@ class Element {
   // (e.g. the pendulum angle). Default none.
   virtual std::vector<std::string> SignalNames() const { return {}; }
   virtual double Signal(const std::string& name, const ElementState& s) const { return 0.0; }
-
-  const std::vector<int>& parameter_indices() const { return params_; }
-
- protected:
-  int UseParameter(int index) {
-    params_.push_back(index);
-    return index;
-  }
-
- private:
-  std::string name_;
-  std::vector<int> ports_;
-  std::vector<int> params_;
 };
 
 // A linear holonomic constraint among node angles: sum_i a_i theta_i = 0 (gears, planetary,
 // pinned hardware). Ground ports carry no coordinate and drop out.
-class Constraint {
+class Constraint : public NetworkPart {
  public:
-  Constraint(std::string name, std::vector<int> ports) : name_(std::move(name)), ports_(std::move(ports)) {}
-  virtual ~Constraint() = default;
-  const std::string& name() const { return name_; }
-  virtual std::string type() const = 0;
-  const std::vector<int>& ports() const { return ports_; }
+  using NetworkPart::NetworkPart;
   // Coefficients a_i for each port (same order as ports()); one row per equation.
   virtual std::vector<std::vector<double>> Equations(const double* p) const = 0;
-  const std::vector<int>& parameter_indices() const { return params_; }
-
- protected:
-  int UseParameter(int index) {
-    params_.push_back(index);
-    return index;
-  }
-
- private:
-  std::string name_;
-  std::vector<int> ports_;
-  std::vector<int> params_;
 };
 
 }  // namespace ttfit::models

@@ -1,6 +1,8 @@
 // PLAN.yaml parsing and validation, tone grouping, phases, excitation and CSV output.
 #include "estimation/signal/test_plan.hpp"
 
+#include "common/atomic_file.hpp"
+
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
@@ -462,25 +464,6 @@ std::string FormatPlanCsv(const TestPlan& plan) {
   return out;
 }
 
-void WritePlanCsv(const TestPlan& plan, const std::string& path) {
-  const std::string text = FormatPlanCsv(plan);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(fmt::format("{}: write failed", tmp));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
-  }
-}
+void WritePlanCsv(const TestPlan& plan, const std::string& path) { WriteFileAtomically(path, FormatPlanCsv(plan)); }
 
 }  // namespace ttfit::signal

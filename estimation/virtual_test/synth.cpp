@@ -1,6 +1,8 @@
 // ttfit synth: virtual test + sensor noise + imbalance tone + truth sidecar.
 #include "estimation/virtual_test/synth.hpp"
 
+#include "common/atomic_file.hpp"
+
 #include "estimation/signal/multisine.hpp"
 #include "models/units.hpp"
 
@@ -38,25 +40,7 @@ void AddNoise(std::vector<double>& x, double snr_dB, std::uint64_t seed) {
   for (std::size_t k = 0; k < x.size(); ++k) x[k] += e[k];
 }
 
-void WriteTextAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
-    f << text;
-    f.flush();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(fmt::format("{}: write failed", tmp));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
-  }
-}
+void WriteTextAtomically(const std::string& path, const std::string& text) { WriteFileAtomically(path, text); }
 
 std::string Shortest(double v) { return fmt::format("{}", v); }
 
