@@ -153,6 +153,7 @@ double Load1() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/";
   const models::Model model = models::LoadModel(dir + "truth.yaml");
@@ -184,7 +185,7 @@ int main(int argc, char** argv) {
       {"default: Auto -> fixed-step RK4, h <= 1.5/rho, 0.2/(2 pi f_max)", autoo},
   };
   data::Dataset ref;
-  double fast_wall = 0, fast_err = 0;
+  double fast_wall = 0, fast_err = 0, fast_int = 0;
   for (size_t c = 0; c < configs.size(); ++c) {
     double best = 1e30;
     estimation::VirtualTestResult r;
@@ -209,7 +210,7 @@ int main(int argc, char** argv) {
                 "Jacobians %5ld; TTFRF |H| err %.1e, phase err %.1e deg\n",
                 configs[c].name, 1e3 * best, 1e3 * best / sim_s, 1e3 * sim_wall, sr.steps, sr.rhs_evaluations,
                 sr.jacobian_evaluations, e.mag, e.phase_deg);
-    if (c + 1 == configs.size()) fast_wall = best, fast_err = e.mag;
+    if (c + 1 == configs.size()) fast_wall = best, fast_err = e.mag, fast_int = sim_wall;
   }
 
   // ---- 2. plain explicit RK4 of equal accuracy ---------------------------------------------
@@ -238,8 +239,9 @@ int main(int argc, char** argv) {
       std::printf("  plain RK4 on Assembly::ComputeForces, h = 1/(%d fs): integration %.1f ms, RHS %ld, TTFRF err %.1e%s\n", sub,
                   1e3 * best, pr.rhs, err, ok ? "  <- equal accuracy" : "");
       if (ok) {
-        std::printf("  plain explicit / default wall-time ratio at equal accuracy: %.2f (integration-only plain vs full record default)\n",
-                    best / fast_wall);
+        std::printf("  plain explicit / default integration wall-time ratio at equal accuracy: %.2f (default record incl. "
+                    "settle analysis and processing: %.1f ms)\n",
+                    best / fast_int, 1e3 * fast_wall);
         break;
       }
     }
