@@ -13,6 +13,7 @@
 
 #include "estimation/data/dataset.hpp"
 #include "estimation/modal/modal.hpp"
+#include "estimation/signal/test_plan.hpp"
 #include "models/linear.hpp"
 #include "models/network.hpp"
 
@@ -47,6 +48,7 @@ struct TableConfig {
   Scale scale = Scale::Linear;
   double smoothness = 0;              // weight of first-difference penalty between knots
   bool monotone = false;              // penalise decreasing knots
+  std::vector<std::string> fixed_knots;  // knot speeds (quantity texts) held at the model's value
   std::string where;
 };
 
@@ -69,7 +71,8 @@ struct SolverConfig {
   bool include_initial = true;        // start 1 is the initial values (rest: hypercube)
   int max_iterations = 100;
   int global_max_evaluations = 2000;
-  int threads = 2;                    // finite differences in parallel
+  int threads = 2;                    // finite differences (and, in time mode, points) in parallel
+  double fd_step = 0;                 // relative central-difference step; 0 = 1e-6 linear, 1e-4 time
   std::string jacobian = "parallel";  // parallel (reuse + threads) | plain (serial central FD)
   bool progress = true;               // progress lines on stderr
 };
@@ -82,6 +85,8 @@ struct Targets {
 struct CalibConfig {
   std::string source;                 // the CALIB file (messages)
   std::string model_path, dataset_path;   // resolved against the CALIB file's folder
+  std::string plan_path;              // the dataset's own test plan (required by mode: time)
+  std::string initial_from;           // a previous fit.json: its fitted values are the initial ones
   std::vector<std::string> points;    // ids; empty = all
   std::vector<modal::FrequencyBand> bands;  // empty = all tones
   std::vector<ParameterConfig> parameters;
@@ -109,6 +114,7 @@ struct FreeParameter {
   models::Quantity quantity = models::Quantity::Dimensionless;
   std::optional<double> prior_mean_si, prior_sigma_si;
   std::optional<double> table_x;
+  std::optional<double> table_lo, table_hi;  // abscissae of the knot's neighbours in the table
   std::vector<int> points;            // points whose residuals depend on it
 };
 
@@ -124,17 +130,29 @@ struct PointData {
   std::optional<double> fn_test_Hz, zeta_test;
   std::optional<double> ar_order_test, ar_depth_db_test;
   int offset = 0, count = 0;          // residual block
+  int plan_point = -1;                // time mode: index of the matching plan point
 };
 
-// Evaluation of one operating point for a parameter vector (SI, the model's full vector).
+// Evaluation of one operating point for a parameter vector (SI, the model's full vector): the
+// model's TTFRF (magnitude, phase) at exactly point.frequency_Hz. Thread-safe.
 class PointEvaluator {
  public:
   virtual ~PointEvaluator() = default;
-  virtual models::Ttfrf Evaluate(const models::Network& net, const std::vector<double>& params_si,
+  virtual models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
                                  const PointData& point) const = 0;
 };
-// Linear: Assembly + ComputeTtfrf. Time: not available in this build (throws invalid_argument).
-std::unique_ptr<PointEvaluator> MakeEvaluator(EvalMode mode, const std::string& where);
+// Linear: Assembly + ComputeTtfrf (describing-function friction).
+std::unique_ptr<PointEvaluator> MakeLinearEvaluator();
+// Time: the CVODE virtual test (estimation::SimulateDatasetPoint) of the plan point mapped to
+// each data point, reduced to the records that play a tone of the point's fitted tones (records
+// are independent simulations, so this is exact); the dataset's tones are picked from the
+// simulated point. One thread per call (the Problem runs points in parallel).
+std::unique_ptr<PointEvaluator> MakeTimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points,
+                                                  const std::string& where);
+// The plan point of a data point: label == id, else the same speed, mean torque and amplitude
+// (within 1e-6 relative). Throws std::invalid_argument naming the point when none matches.
+int MatchPlanPoint(const signal::TestPlan& plan, const std::string& id, double speed_rpm, double mean_torque_Nm,
+                   double amplitude_Nm, const std::string& where);
 
 struct PointModal {
   std::optional<double> fn_Hz, zeta, ar_order, ar_depth_db;
@@ -143,7 +161,9 @@ struct PointModal {
 class Problem {
  public:
   // Validates everything against the model and the dataset; throws std::invalid_argument.
-  Problem(const CalibConfig& config, models::Model model, data::Dataset dataset);
+  // Time mode loads config.plan_path unless `plan` is given (tests pass an inline plan).
+  Problem(const CalibConfig& config, models::Model model, data::Dataset dataset,
+          std::optional<signal::TestPlan> plan = std::nullopt);
 
   const CalibConfig& config() const { return config_; }
   const models::Model& model() const { return model_; }
@@ -161,8 +181,10 @@ class Problem {
   std::vector<double> UpperScaled() const;
   std::vector<double> FullParams(const double* u) const;   // the model's vector (SI)
 
-  // All residuals at scaled u. False when the model cannot be evaluated there.
-  bool Residuals(const double* u, double* r) const;
+  // All residuals at scaled u. False when the model cannot be evaluated there. `parallel`:
+  // points on up to solver.threads threads (time mode; the plain path stays serial).
+  bool Residuals(const double* u, double* r, bool parallel = false) const;
+  double fd_step() const;
   // The block of point p (r points at the start of the whole residual vector).
   bool PointResiduals(const std::vector<double>& full_si, int p, double* r) const;
   // Prior, smoothness and monotonicity residuals.

@@ -91,8 +91,8 @@ void RejectTruthFile(const std::string& path, const std::string& where) {
 CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
   const ConfigNode root = ConfigNode::LoadString(yaml_text, source);
   if (!root.IsMap()) root.Fail("a CALIB file is a mapping (model:, dataset:, parameters:, ...)");
-  root.CheckKeys({"model", "dataset", "points", "bands", "parameters", "tables", "objective", "mode", "solver",
-                  "targets", "description"});
+  root.CheckKeys({"model", "dataset", "plan", "initial_from", "points", "bands", "parameters", "tables", "objective",
+                  "mode", "solver", "targets", "description"});
   CalibConfig c;
   c.source = source;
   const ConfigNode model = root.Child("model");
@@ -101,6 +101,14 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   const ConfigNode dataset = root.Child("dataset");
   c.dataset_path = Resolve(base_dir, dataset.Scalar());
   RejectTruthFile(c.dataset_path, dataset.Where());
+  if (auto pl = root.Optional("plan")) {
+    c.plan_path = Resolve(base_dir, pl->Scalar());
+    RejectTruthFile(c.plan_path, pl->Where());
+  }
+  if (auto init = root.Optional("initial_from")) {
+    c.initial_from = Resolve(base_dir, init->Scalar());
+    RejectTruthFile(c.initial_from, init->Where());
+  }
   if (auto p = root.Optional("points")) {
     if (p->IsScalar()) {
       if (p->Scalar() != "all") p->Fail(fmt::format("points must be 'all' or a list of point ids (got '{}')", p->Scalar()));
@@ -142,7 +150,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   }
   if (auto ts = root.Optional("tables")) {
     for (const auto& it : ts->Items()) {
-      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone"});
+      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone", "fixed_knots"});
       TableConfig tc;
       tc.where = it.Where();
       tc.prefix = it.String("path");
@@ -151,6 +159,9 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       if (auto s = it.Optional("scale")) tc.scale = ParseScale(*s);
       if (auto s = it.Optional("smoothness")) tc.smoothness = ParseNumber(*s);
       if (auto s = it.Optional("monotone")) tc.monotone = ParseBool(*s);
+      if (auto s = it.Optional("fixed_knots")) {
+        for (const auto& k : s->Items()) tc.fixed_knots.push_back(k.Scalar());
+      }
       c.tables.push_back(std::move(tc));
     }
   }
@@ -190,10 +201,13 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     } else {
       m->Fail(fmt::format("mode must be 'linear' or 'time' (got '{}')", s));
     }
+    if (c.mode == EvalMode::Time && c.plan_path.empty()) {
+      m->Fail("mode 'time' needs 'plan:' (the dataset's own test plan, relative to this file)");
+    }
   }
   if (auto s = root.Optional("solver")) {
     s->CheckKeys({"method", "global", "multistart", "seed", "include_initial", "max_iterations",
-                  "global_max_evaluations", "threads", "jacobian", "progress"});
+                  "global_max_evaluations", "threads", "jacobian", "progress", "fd_step"});
     auto& sc = c.solver;
     if (auto n = s->Optional("method")) {
       sc.method = n->Scalar();
@@ -220,6 +234,10 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     if (auto n = s->Optional("seed")) sc.seed = static_cast<std::uint64_t>(ParseNumber(*n));
     if (auto n = s->Optional("include_initial")) sc.include_initial = ParseBool(*n);
     if (auto n = s->Optional("progress")) sc.progress = ParseBool(*n);
+    if (auto n = s->Optional("fd_step")) {
+      sc.fd_step = ParseNumber(*n);
+      if (!(sc.fd_step > 0 && sc.fd_step < 0.1)) n->Fail(fmt::format("fd_step must be in (0, 0.1) (got {})", n->Scalar()));
+    }
     if (auto n = s->Optional("jacobian")) {
       sc.jacobian = n->Scalar();
       if (sc.jacobian != "parallel" && sc.jacobian != "plain") n->Fail("jacobian must be 'parallel' or 'plain'");

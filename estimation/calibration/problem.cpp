@@ -1,16 +1,22 @@
 // The validated calibration problem: free parameters, cached point data, residuals.
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/units.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <fstream>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <set>
+#include <thread>
 
 namespace ttfit::calibration {
 namespace {
@@ -43,28 +49,119 @@ std::string BandsText(const std::vector<modal::FrequencyBand>& bands) {
 
 class LinearEvaluator final : public PointEvaluator {
  public:
-  models::Ttfrf Evaluate(const models::Network& net, const std::vector<double>& params_si,
+  models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
                          const PointData& point) const override {
-    const models::Assembly a(net, params_si, point.op);
+    const models::Assembly a(*model.network, params_si, point.op);
     return models::ComputeTtfrf(a, point.frequency_Hz);
   }
 };
 
+bool Near(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max({1.0, std::abs(a), std::abs(b)}); }
+
+class TimeEvaluator final : public PointEvaluator {
+ public:
+  TimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points, const std::string& where) {
+    tol_Hz_ = std::max(plan.spectral.tone_tolerance_Hz, 1e-9);
+    for (const auto& pt : points) {
+      if (pt.plan_point < 0 || pt.plan_point >= static_cast<int>(plan.points.size())) {
+        Bad(fmt::format("{}: point '{}' has no plan point", where, pt.id));
+      }
+      signal::TestPlan rp = plan;
+      rp.points = {plan.points[static_cast<size_t>(pt.plan_point)]};
+      rp.per_point_phases = false;
+      rp.records.clear();
+      std::set<double> tones;
+      for (const auto& rec : plan.RecordsAt(static_cast<size_t>(pt.plan_point))) {
+        bool keep = false;
+        for (double f : rec.tones_Hz) {
+          for (double g : pt.frequency_Hz) keep = keep || std::abs(f - g) <= tol_Hz_;
+        }
+        if (!keep) continue;
+        rp.records.push_back(rec);
+        tones.insert(rec.tones_Hz.begin(), rec.tones_Hz.end());
+      }
+      rp.frequencies_Hz.assign(tones.begin(), tones.end());
+      for (double g : pt.frequency_Hz) {
+        bool played = false;
+        for (double f : tones) played = played || std::abs(f - g) <= tol_Hz_;
+        if (!played) {
+          Bad(fmt::format("{}: point '{}': tone {:g} Hz of the dataset is not played at plan point '{}' of {}", where,
+                          pt.id, g, rp.points[0].label, plan.source));
+        }
+      }
+      plans_.emplace(pt.id, std::move(rp));
+    }
+  }
+
+  models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
+                         const PointData& point) const override {
+    estimation::VirtualTestOptions o;
+    o.threads = 1;  // the Problem runs points (and finite-difference columns) in parallel
+    const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.id), 0, o);
+    models::Ttfrf t;
+    t.frequency_Hz = point.frequency_Hz;
+    size_t k = 0;
+    for (double f : point.frequency_Hz) {
+      while (k < m.frequency_Hz.size() && m.frequency_Hz[k] < f - tol_Hz_) ++k;
+      if (k >= m.frequency_Hz.size() || std::abs(m.frequency_Hz[k] - f) > tol_Hz_) {
+        throw std::runtime_error(fmt::format("time mode: point '{}': no simulated tone at {:g} Hz", point.id, f));
+      }
+      const double mag = m.ttfrf[k];
+      const double ph = m.phase_deg.empty() ? 0.0 : m.phase_deg[k];
+      t.magnitude.push_back(mag);
+      t.phase_deg.push_back(ph);
+      t.value.push_back(std::polar(mag, ph * M_PI / 180.0));
+    }
+    return t;
+  }
+
+  const signal::TestPlan& PlanOf(const std::string& id) const { return plans_.at(id); }
+
+ private:
+  double tol_Hz_ = 0.01;
+  std::map<std::string, signal::TestPlan> plans_;
+};
+
 }  // namespace
 
-std::unique_ptr<PointEvaluator> MakeEvaluator(EvalMode mode, const std::string& where) {
-  if (mode == EvalMode::Linear) return std::make_unique<LinearEvaluator>();
-  // The time-domain evaluation will call ttfit::estimation::SimulateDatasetPoint (estimation/
-  // virtual_test) here; it is not part of this build yet.
-  Bad(fmt::format("{}: mode 'time' is not available in this build (needs ttfit::estimation::SimulateDatasetPoint "
-                  "from estimation/virtual_test); use mode: linear",
-                  where));
+std::unique_ptr<PointEvaluator> MakeLinearEvaluator() { return std::make_unique<LinearEvaluator>(); }
+
+std::unique_ptr<PointEvaluator> MakeTimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points,
+                                                  const std::string& where) {
+  return std::make_unique<TimeEvaluator>(plan, points, where);
 }
 
-Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset dataset)
+int MatchPlanPoint(const signal::TestPlan& plan, const std::string& id, double speed_rpm, double mean_torque_Nm,
+                   double amplitude_Nm, const std::string& where) {
+  for (size_t i = 0; i < plan.points.size(); ++i) {
+    if (plan.points[i].label == id) return static_cast<int>(i);
+  }
+  for (size_t i = 0; i < plan.points.size(); ++i) {
+    const auto& q = plan.points[i];
+    if (Near(q.speed_rpm, speed_rpm) && Near(q.mean_torque_Nm, mean_torque_Nm) && Near(q.amplitude_Nm, amplitude_Nm)) {
+      return static_cast<int>(i);
+    }
+  }
+  std::vector<std::string> labels;
+  for (const auto& q : plan.points) {
+    labels.push_back(fmt::format("{} ({:g} rpm, {:g} Nm, {:g} Nm)", q.label, q.speed_rpm, q.mean_torque_Nm, q.amplitude_Nm));
+  }
+  Bad(fmt::format("{}: plan: dataset point '{}' ({:g} rpm, mean {:g} Nm, amplitude {:g} Nm) matches no point of {} "
+                  "by label or by speed/mean torque/amplitude (plan points: {})",
+                  where, id, speed_rpm, mean_torque_Nm, amplitude_Nm, plan.source, fmt::join(labels, ", ")));
+}
+
+Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset dataset,
+                 std::optional<signal::TestPlan> plan)
     : config_(config), model_(std::move(model)) {
   const std::string& src = config_.source;
-  evaluator_ = MakeEvaluator(config_.mode, src + ": mode");
+  if (config_.mode == EvalMode::Time && !plan) {
+    if (config_.plan_path.empty()) {
+      Bad(fmt::format("{}: mode: mode 'time' needs 'plan:' (the dataset's own test plan, relative to the CALIB file)", src));
+    }
+    RejectTruthFile(config_.plan_path, src + ": plan");
+    plan = signal::LoadTestPlan(config_.plan_path);
+  }
   const models::ParameterSet& ps = model_.parameters;
   std::set<int> used;
   auto all_paths = [&] {
@@ -125,8 +222,27 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     }
     double vmax = 0;
     for (int k : knots) vmax = std::max(vmax, std::abs(ps[k]));
+    std::vector<char> fixed(knots.size(), 0);
+    for (const auto& text : tc.fixed_knots) {
+      const double x = Quantity(text, models::Quantity::AngularSpeed, tc.where, "fixed_knots");
+      bool found = false;
+      for (size_t ki = 0; ki < knots.size(); ++ki) {
+        const auto& tx = ps.info(knots[ki]).table_x;
+        if (tx && std::abs(*tx - x) <= 1e-9 * std::max(1.0, std::abs(x))) fixed[ki] = found = true;
+      }
+      if (!found) {
+        std::vector<std::string> xs;
+        for (int k : knots) {
+          const auto& tx = ps.info(k).table_x;
+          xs.push_back(tx ? fmt::format("{:g} rpm", *tx / models::kRpmToRadPerS) : "?");
+        }
+        Bad(fmt::format("{}: fixed_knots: '{}' is not a knot of '{}' (knots: {})", tc.where, text, tc.prefix,
+                        fmt::join(xs, ", ")));
+      }
+    }
     std::vector<int> group;
     for (size_t ki = 0; ki < knots.size(); ++ki) {
+      if (fixed[ki]) continue;
       const int k = knots[ki];
       const auto& info = ps.info(k);
       if (!used.insert(k).second) Bad(fmt::format("{}: path: knot '{}' is also listed under parameters", tc.where, info.path));
@@ -136,6 +252,9 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       fp.scale = tc.scale;
       fp.quantity = info.quantity;
       fp.table_x = info.table_x;
+      // the knot's neighbours in the whole table (fixed knots included) bound its influence
+      if (ki > 0) fp.table_lo = ps.info(knots[ki - 1]).table_x;
+      if (ki + 1 < knots.size()) fp.table_hi = ps.info(knots[ki + 1]).table_x;
       fp.user_unit = info.user_unit;
       fp.initial_si = ps[k];
       fp.lower_si = tc.lower ? Quantity(*tc.lower, info.quantity, tc.where, "lower")
@@ -152,8 +271,33 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       group.push_back(static_cast<int>(params_.size()));
       params_.push_back(std::move(fp));
     }
+    if (group.empty()) Bad(fmt::format("{}: fixed_knots: every knot of '{}' is fixed; nothing to fit", tc.where, tc.prefix));
     table_groups_.push_back(group);
     table_scale_.push_back(vmax > 0 ? vmax : 1.0);
+  }
+  if (!config_.initial_from.empty()) {
+    std::ifstream in(config_.initial_from);
+    if (!in) Bad(fmt::format("{}: initial_from: cannot open '{}'", src, config_.initial_from));
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      Bad(fmt::format("{}: initial_from: '{}' is not a fit.json ({})", src, config_.initial_from, e.what()));
+    }
+    if (!j.contains("parameters") || !j["parameters"].is_object()) {
+      Bad(fmt::format("{}: initial_from: '{}' has no 'parameters' object (not a fit.json)", src, config_.initial_from));
+    }
+    for (auto& fp : params_) {
+      const auto& jp = j["parameters"];
+      if (!jp.contains(fp.name) || !jp[fp.name].contains("si") || !jp[fp.name]["si"]["value"].is_number()) continue;
+      const double v = jp[fp.name]["si"]["value"].get<double>();
+      if (!(v >= fp.lower_si && v <= fp.upper_si)) {
+        Bad(fmt::format("{}: initial_from: value {} of '{}' in '{}' is outside its bounds [{}, {}]", src,
+                        UserText(v, fp.user_unit, fp.quantity), fp.name, config_.initial_from,
+                        UserText(fp.lower_si, fp.user_unit, fp.quantity), UserText(fp.upper_si, fp.user_unit, fp.quantity)));
+      }
+      fp.initial_si = v;
+    }
   }
   for (auto& fp : params_) {
     fp.ref_si = std::abs(fp.initial_si) > 0 ? std::abs(fp.initial_si) : std::max(std::abs(fp.lower_si), std::abs(fp.upper_si));
@@ -211,22 +355,32 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     }
     points_.push_back(std::move(pd));
   }
+  // ---- evaluator (time mode: each data point mapped to its plan point)
+  if (config_.mode == EvalMode::Time) {
+    for (auto& pt : points_) {
+      const auto* mp = dataset.FindPoint(pt.id);
+      pt.plan_point = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
+    }
+    evaluator_ = MakeTimeEvaluator(*plan, points_, src + ": plan");
+    estimation::ValidatePlanForModel(*model_.network, *plan);
+  } else {
+    evaluator_ = MakeLinearEvaluator();
+  }
   // ---- table knots need data near them; affected points per parameter
-  for (const auto& group : table_groups_) {
-    for (size_t gi = 0; gi < group.size(); ++gi) {
-      auto& fp = params_[static_cast<size_t>(group[gi])];
+  for (size_t t = 0; t < table_groups_.size(); ++t) {
+    for (int gi : table_groups_[t]) {
+      auto& fp = params_[static_cast<size_t>(gi)];
       if (!fp.table_x) continue;
-      const double lo = gi == 0 ? -std::numeric_limits<double>::infinity() : *params_[static_cast<size_t>(group[gi - 1])].table_x;
-      const double hi = gi + 1 == group.size() ? std::numeric_limits<double>::infinity()
-                                               : *params_[static_cast<size_t>(group[gi + 1])].table_x;
+      const double lo = fp.table_lo ? *fp.table_lo : -std::numeric_limits<double>::infinity();
+      const double hi = fp.table_hi ? *fp.table_hi : std::numeric_limits<double>::infinity();
       for (size_t p = 0; p < points_.size(); ++p) {
-        const double s = points_[p].op.speed_rad_s;
-        if (s > lo && s < hi) fp.points.push_back(static_cast<int>(p));
+        const double sp = points_[p].op.speed_rad_s;
+        if (sp > lo && sp < hi) fp.points.push_back(static_cast<int>(p));
       }
       if (fp.points.empty()) {
         Bad(fmt::format("{}: tables: knot '{}' at {:g} rpm has no operating point between its neighbours ({:g}..{:g} rpm); "
-                        "remove the knot or add data",
-                        config_.tables[&group - table_groups_.data()].where, fp.name, *fp.table_x / models::kRpmToRadPerS,
+                        "remove the knot, hold it with fixed_knots, or add data",
+                        config_.tables[t].where, fp.name, *fp.table_x / models::kRpmToRadPerS,
                         std::isfinite(lo) ? lo / models::kRpmToRadPerS : -INFINITY,
                         std::isfinite(hi) ? hi / models::kRpmToRadPerS : INFINITY));
       }
@@ -305,10 +459,13 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     Bad(fmt::format("{}: {} residuals cannot determine {} parameters; widen the bands or add points", src,
                     n_data_residuals_, num_parameters()));
   }
-  // the model must evaluate at the initial values
-  const std::vector<double> u0 = InitialScaled();
-  const std::vector<double> full = FullParams(u0.data());
-  for (size_t p = 0; p < points_.size(); ++p) (void)ModelTtfrf(full, static_cast<int>(p));
+  // the model must evaluate at the initial values (linear mode; a time-mode evaluation costs a
+  // whole virtual test, so there only the plan is validated against the model)
+  if (config_.mode == EvalMode::Linear) {
+    const std::vector<double> u0 = InitialScaled();
+    const std::vector<double> full = FullParams(u0.data());
+    for (size_t p = 0; p < points_.size(); ++p) (void)ModelTtfrf(full, static_cast<int>(p));
+  }
 }
 
 double Problem::ToScaled(int j, double si) const {
@@ -346,7 +503,7 @@ std::vector<double> Problem::FullParams(const double* u) const {
 
 models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p) const {
   ++evaluations_;
-  return evaluator_->Evaluate(*model_.network, full_si, points_[static_cast<size_t>(p)]);
+  return evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)]);
 }
 
 PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitude) const {
@@ -434,10 +591,32 @@ void Problem::RegularizationResiduals(const double* u, double* r) const {
   }
 }
 
-bool Problem::Residuals(const double* u, double* r) const {
+double Problem::fd_step() const {
+  if (config_.solver.fd_step > 0) return config_.solver.fd_step;
+  return config_.mode == EvalMode::Time ? 1e-4 : 1e-6;
+}
+
+bool Problem::Residuals(const double* u, double* r, bool parallel) const {
   const std::vector<double> full = FullParams(u);
-  for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
-    if (!PointResiduals(full, p, r)) return false;
+  const int np = static_cast<int>(points_.size());
+  const int nt = parallel ? std::min(config_.solver.threads, np) : 1;
+  if (nt <= 1) {
+    for (int p = 0; p < np; ++p) {
+      if (!PointResiduals(full, p, r)) return false;
+    }
+  } else {
+    std::atomic<int> next{0};
+    std::atomic<bool> ok{true};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nt; ++t) {
+      pool.emplace_back([&] {
+        for (int p = next++; p < np && ok.load(); p = next++) {
+          if (!PointResiduals(full, p, r)) ok = false;  // each point writes only its own block
+        }
+      });
+    }
+    for (auto& th : pool) th.join();
+    if (!ok) return false;
   }
   RegularizationResiduals(u, r);
   return true;

@@ -7,6 +7,7 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,8 +21,9 @@ namespace {
 
 double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
 
-// Central-difference Jacobian; columns in parallel over std::threads; a column only
-// re-evaluates the points its parameter affects (table knots touch their neighbours only).
+// Central-difference Jacobian with reuse: a column only re-evaluates the points its parameter
+// affects (table knots touch their neighbours only). All (column, point, +/-) evaluations form
+// one work queue over std::threads, so a few expensive time-mode points keep both cores busy.
 class ParallelFdCost final : public ceres::CostFunction {
  public:
   ParallelFdCost(const Problem& p, int threads) : p_(p), threads_(std::max(1, threads)) {
@@ -33,7 +35,7 @@ class ParallelFdCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* u = parameters[0];
-    if (!p_.Residuals(u, residuals)) return false;
+    if (!p_.Residuals(u, residuals, threads_ > 1)) return false;
     if (jacobians && jacobians[0]) return Jacobian(u, residuals, jacobians[0]);
     return true;
   }
@@ -42,40 +44,61 @@ class ParallelFdCost final : public ceres::CostFunction {
   bool Jacobian(const double* u, const double* r0, double* J) const {
     const int k = p_.num_parameters(), n = p_.num_residuals();
     std::fill(J, J + static_cast<size_t>(n) * k, 0.0);
-    std::vector<char> ok(static_cast<size_t>(k), 1);
-    auto column = [&](int j) {
-      std::vector<double> up(u, u + k), um(u, u + k);
-      const double h = 1e-6 * std::max(1.0, std::abs(u[j]));
-      double hp = h, hm = h;
-      if (u[j] + hp > hi_[static_cast<size_t>(j)]) hp = 0;
-      if (u[j] - hm < lo_[static_cast<size_t>(j)]) hm = 0;
-      if (hp == 0 && hm == 0) hp = h;
-      up[static_cast<size_t>(j)] += hp;
-      um[static_cast<size_t>(j)] -= hm;
-      std::vector<double> rp(r0, r0 + n), rm(r0, r0 + n);
-      const auto fp = p_.FullParams(up.data()), fm = p_.FullParams(um.data());
-      for (int pt : p_.parameters()[static_cast<size_t>(j)].points) {
-        if (hp > 0 && !p_.PointResiduals(fp, pt, rp.data())) ok[static_cast<size_t>(j)] = 0;
-        if (hm > 0 && !p_.PointResiduals(fm, pt, rm.data())) ok[static_cast<size_t>(j)] = 0;
-      }
-      p_.RegularizationResiduals(up.data(), rp.data());
-      p_.RegularizationResiduals(um.data(), rm.data());
-      const double inv = 1.0 / (hp + hm);
-      for (int i = 0; i < n; ++i) J[static_cast<size_t>(i) * k + j] = (rp[static_cast<size_t>(i)] - rm[static_cast<size_t>(i)]) * inv;
+    const double rel = p_.fd_step();
+    std::vector<double> hp(static_cast<size_t>(k)), hm(static_cast<size_t>(k));
+    std::vector<std::vector<double>> up(static_cast<size_t>(k)), um(static_cast<size_t>(k)), fp(static_cast<size_t>(k)),
+        fm(static_cast<size_t>(k)), rp(static_cast<size_t>(k)), rm(static_cast<size_t>(k));
+    struct Task {
+      int j, pt;
+      bool plus;
     };
-    const int nt = std::min(threads_, k);
+    std::vector<Task> tasks;
+    for (int j = 0; j < k; ++j) {
+      const size_t js = static_cast<size_t>(j);
+      const double h = rel * std::max(1.0, std::abs(u[j]));
+      hp[js] = hm[js] = h;
+      if (u[j] + hp[js] > hi_[js]) hp[js] = 0;
+      if (u[j] - hm[js] < lo_[js]) hm[js] = 0;
+      if (hp[js] == 0 && hm[js] == 0) hp[js] = h;
+      up[js].assign(u, u + k);
+      um[js].assign(u, u + k);
+      up[js][js] += hp[js];
+      um[js][js] -= hm[js];
+      fp[js] = p_.FullParams(up[js].data());
+      fm[js] = p_.FullParams(um[js].data());
+      rp[js].assign(r0, r0 + n);
+      rm[js].assign(r0, r0 + n);
+      for (int pt : p_.parameters()[js].points) {
+        if (hp[js] > 0) tasks.push_back({j, pt, true});
+        if (hm[js] > 0) tasks.push_back({j, pt, false});
+      }
+    }
+    std::atomic<size_t> next{0};
+    std::atomic<bool> ok{true};
+    auto work = [&] {
+      for (size_t i = next++; i < tasks.size(); i = next++) {
+        const Task& t = tasks[i];
+        const size_t js = static_cast<size_t>(t.j);
+        // each task writes only its point's block of its own column vector
+        if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data())) ok = false;
+      }
+    };
+    const int nt = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads_), tasks.size()));
     if (nt <= 1) {
-      for (int j = 0; j < k; ++j) column(j);
+      work();
     } else {
       std::vector<std::thread> pool;
-      for (int t = 0; t < nt; ++t) {
-        pool.emplace_back([&, t] {
-          for (int j = t; j < k; j += nt) column(j);
-        });
-      }
+      for (int t = 0; t < nt; ++t) pool.emplace_back(work);
       for (auto& th : pool) th.join();
     }
-    return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+    for (int j = 0; j < k; ++j) {
+      const size_t js = static_cast<size_t>(j);
+      p_.RegularizationResiduals(up[js].data(), rp[js].data());
+      p_.RegularizationResiduals(um[js].data(), rm[js].data());
+      const double inv = 1.0 / (hp[js] + hm[js]);
+      for (int i = 0; i < n; ++i) J[static_cast<size_t>(i) * k + j] = (rp[js][static_cast<size_t>(i)] - rm[js][static_cast<size_t>(i)]) * inv;
+    }
+    return ok.load();
   }
 
  private:
@@ -112,7 +135,10 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   ceres::Problem problem(po);
   ceres::CostFunction* cost = nullptr;
   if (sc.jacobian == "plain") {
-    auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p});
+    ceres::NumericDiffOptions nd;
+    nd.relative_step_size = p.fd_step();
+    auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p},
+                                                                                      ceres::TAKE_OWNERSHIP, nd);
     c->AddParameterBlock(p.num_parameters());
     c->SetNumResiduals(p.num_residuals());
     cost = c;
@@ -255,7 +281,7 @@ FitResult RunFit(const Problem& p) {
   const int n_all = p.num_residuals();
   std::vector<double> r(static_cast<size_t>(n_all)), J(static_cast<size_t>(n_all) * k);
   ParallelFdCost cost(p, sc.threads);
-  const bool ok = p.Residuals(u.data(), r.data()) && cost.Jacobian(u.data(), r.data(), J.data());
+  const bool ok = p.Residuals(u.data(), r.data(), sc.threads > 1) && cost.Jacobian(u.data(), r.data(), J.data());
   fr.n = p.num_data_residuals();
   fr.k = k;
   for (int i = 0; i < fr.n; ++i) fr.rss += r[static_cast<size_t>(i)] * r[static_cast<size_t>(i)];
