@@ -279,8 +279,15 @@ double RequiredSettle_s(const models::Assembly& assembly, const signal::TestPlan
   if (options.auto_settle) {
     try {
       const auto modes = models::ComputeModes(models::ComputeStateSpace(assembly));
+      // Only modes that can leak into a tone matter: a start-up transient of a mode more than
+      // five bins from every tone (an undamped rig mode far above the band) is invisible to
+      // the windowed tone extraction, and waiting for it to decay would be wasted time.
+      const double reach_Hz = 5.0 * plan.spectral.df_Hz;
       for (const auto& m : modes) {
         if (m.kind == "rigid") continue;
+        bool near_tone = m.kind == "real";
+        for (double f : plan.frequencies_Hz) near_tone = near_tone || std::abs(f - m.fn_Hz) <= reach_Hz;
+        if (!near_tone) continue;
         const double re = std::abs(m.eigenvalue.real());
         if (re > 0) tau = std::max(tau, 1.0 / re);
       }

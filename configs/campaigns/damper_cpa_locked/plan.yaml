@@ -1,4 +1,4 @@
-# Locked two-stage damper with CPA: stepped tri-tone test (dissertation Tables 3.3, 3.6, 3.7):
+# Locked two-stage damper with CPA: stepped stepped-sine test (dissertation Tables 3.3, 3.6, 3.7):
 # 150 Nm mean torque, 30 Nm dynamic torque, output speeds 1200/1500/1800/2000 rpm; band to
 # 100 Hz so the CPA anti-resonance at order ~1.935 (38.7 / 48.4 / 58.1 / 64.5 Hz) and the
 # ~98 Hz output shaft mode show. 87 tones -> 29 tri-tone records per point; 0.2 Hz steps across
@@ -8,7 +8,7 @@ name: damper_cpa_locked
 description: locked damper with CPA, tri-tone 1-100 Hz, fine steps across the damper resonance
 sampling:
   fs: 2048 Hz
-  settle: 5 s         # > 9 time constants of the slowest excited modes (1 Hz controller, 12.5 Hz damper)
+  settle: 3 s         # the virtual test lengthens it to ln(1e4) time constants of the slowest mode when needed
   record: 10 s        # 3 blocks of 5 s at 50 % overlap
 spectral:
   df: 0.2 Hz
@@ -24,7 +24,7 @@ frequencies:
   - 58.2 Hz
   - 64.4 Hz
 excitation:
-  tones_per_record: 3
+  tones_per_record: 1   # stepped sine: with this much friction tri-tone records interact (see one_stage_td_locked/plan.yaml)
   grouping: spaced
   phases: random
   seed: 3106

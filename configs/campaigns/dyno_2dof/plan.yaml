@@ -5,7 +5,7 @@
 name: dyno_2dof
 description: dyno_2dof sine dwell 1-50 Hz at 1 Hz steps
 sampling:
-  fs: 2048 Hz
+  fs: 512 Hz          # ten times the highest tone; small enough to ship the raw records
   settle: 8 s
   record: 4 s
 spectral:
