@@ -1,6 +1,7 @@
 // Calibration: recovery on synthetic data inside the model class, the chapter-2 equivalent TVA
 // of the pTVAs (eq. 2.9), bad-input rules with pinned messages, non-convergence, outputs.
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/signal/test_plan.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
@@ -215,9 +216,29 @@ TEST_F(CalibrationBadInput, AllCoherenceZero) {
   EXPECT_EQ(Error(), "calib.yaml: point '0rpm': coherence is zero at every tone in the band(s), nothing to fit");
 }
 
-TEST_F(CalibrationBadInput, TimeModeIsNotAvailableInThisBuild) {
+TEST_F(CalibrationBadInput, TimeModeNeedsThePlan) {
   cfg_.mode = EvalMode::Time;
-  EXPECT_THAT(Error(), HasSubstr("calib.yaml: mode: mode 'time' is not available in this build"));
+  EXPECT_EQ(Error(), "calib.yaml: mode: mode 'time' needs 'plan:' (the dataset's own test plan, relative to the CALIB file)");
+}
+
+TEST_F(CalibrationBadInput, TimeModeDataPointWithoutAPlanPoint) {
+  cfg_.mode = EvalMode::Time;
+  const signal::TestPlan plan = signal::ParseTestPlan(R"(name: p
+sampling: {fs: 256 Hz, settle: 1 s, record: 2 s}
+spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
+frequencies: [10 Hz, 20 Hz]
+excitation: {tones_per_record: 2, phases: zero}
+points: [{speed: 500 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: a}]
+)",
+                                                      "p.yaml");
+  try {
+    Problem p(cfg_, model_, ds_, plan);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "calib.yaml: plan: dataset point '0rpm' (0 rpm, mean 0 Nm, amplitude 10 Nm) matches no point of p.yaml by "
+              "label or by speed/mean torque/amplitude (plan points: a (500 rpm, 0 Nm, 10 Nm))");
+  }
 }
 
 TEST_F(CalibrationBadInput, TableKnotWithoutDataNearIt) {
@@ -244,7 +265,15 @@ ttfrf: {output: T_shaft}
   t.where = "calib.yaml: tables[0]";
   cfg_.tables = {t};
   EXPECT_EQ(Error(), "calib.yaml: tables[0]: tables: knot 'fric.torque[2]' at 2000 rpm has no operating point between its "
-                     "neighbours (1000..3000 rpm); remove the knot or add data");
+                     "neighbours (1000..3000 rpm); remove the knot, hold it with fixed_knots, or add data");
+  // holding the knot (and the 3000 rpm one, which only 3500 rpm would reach) leaves a valid problem
+  t.fixed_knots = {"2000 rpm"};
+  cfg_.tables = {t};
+  EXPECT_EQ(Error(), "no error");
+  t.fixed_knots = {"2500 rpm"};
+  cfg_.tables = {t};
+  EXPECT_EQ(Error(), "calib.yaml: tables[0]: fixed_knots: '2500 rpm' is not a knot of 'fric.torque' (knots: 0 rpm, "
+                     "1000 rpm, 2000 rpm, 3000 rpm)");
   t.prefix = "fric.torq";
   cfg_.tables = {t};
   EXPECT_EQ(Error(), "calib.yaml: tables[0]: path: 'fric.torq' is not a table of the model (tables: fric.torque)");
