@@ -72,8 +72,17 @@ TEST(ShippedDatasets, LockedCampaignsResembleTheLabsTestValues) {
       ttfit::modal::HalfPowerOptions o;
       o.band = ttfit::modal::FrequencyBand{c.band_lo_Hz, c.band_hi_Hz};
       const auto hp = ttfit::modal::ComputeHalfPower(v, o);
-      ASSERT_TRUE(hp.zeta.has_value()) << p.id << ": " << hp.message;
       const Reference r = ref.at(speed);
+      // The one-stage CD at 1500 rpm is damped so heavily (test zeta 0.48, beyond what a
+      // half-power bandwidth can show, docs/modal.md) that its TTFRF keeps only a shallow bump
+      // without a lower half-power point (configs/campaigns/README.md). fn is still checked.
+      if (std::string(c.name) == "one_stage_cd_locked" && speed == 1500 && !hp.zeta) {
+        EXPECT_NE(hp.status, ttfit::modal::ModalStatus::Ok);
+        EXPECT_NEAR(hp.fn_Hz / r.fn_Hz, 1.0, 0.05) << p.id;
+        ++checked;
+        continue;
+      }
+      ASSERT_TRUE(hp.zeta.has_value()) << p.id << ": " << hp.message;
       std::printf("%s %d rpm: fn %.3f Hz (test %.2f), zeta %.4f (test %.3f)\n", c.name, speed, hp.fn_Hz, r.fn_Hz,
                   *hp.zeta, r.zeta);
       EXPECT_NEAR(hp.fn_Hz / r.fn_Hz, 1.0, 0.05) << p.id << " fn " << hp.fn_Hz << " vs " << r.fn_Hz;
