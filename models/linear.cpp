@@ -319,9 +319,20 @@ std::vector<Mode> ComputeModes(const StateSpace& ss) {
   for (int i = 0; i < lam.size(); ++i) scale = std::max(scale, std::abs(lam[i]));
   const int n = static_cast<int>((ss.A.rows() - 0) / 2);
   std::vector<Mode> modes;
+  // A rigid-body motion is a (defective) double zero eigenvalue, angle and speed, which
+  // rounding splits into two tiny ones: count near-zero eigenvalues and report one rigid mode
+  // per pair (a lone zero, e.g. the absolute angle under a speed controller, is one too).
+  int zeros = 0;
+  for (int i = 0; i < lam.size(); ++i) zeros += std::abs(lam[i]) <= 1e-6 * std::max(1.0, scale);
+  int rigid_reported = 0;
   for (int i = 0; i < lam.size(); ++i) {
     const auto l = lam[i];
-    if (l.imag() < 0) continue;  // report each complex pair once
+    if (std::abs(l) <= 1e-6 * std::max(1.0, scale)) {
+      if (rigid_reported >= (zeros + 1) / 2) continue;
+      ++rigid_reported;
+    } else if (l.imag() < 0) {
+      continue;  // report each complex pair once
+    }
     Mode m;
     m.eigenvalue = l;
     const double mag = std::abs(l);

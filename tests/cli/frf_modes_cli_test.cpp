@@ -13,12 +13,12 @@
 
 namespace {
 
-struct Run {
+struct CmdResult {
   int code;
   std::string out;
 };
 
-Run Exec(const std::string& args) {
+CmdResult Exec(const std::string& args) {
   const std::string cmd = std::string(TTFIT_BINARY) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
@@ -38,7 +38,7 @@ std::filesystem::path TempDir() {
 
 TEST(CliFrf, WritesCsvWithHeaderAndExpectedPeak) {
   const auto out = TempDir() / "frf.csv";
-  const Run r = Exec("frf " + kModels + "dyno_2dof.yaml --fmin 1 --fmax 50 --points 491 --out " + out.string());
+  const CmdResult r = Exec("frf " + kModels + "dyno_2dof.yaml --fmin 1 --fmax 50 --points 491 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(out);
   std::string header;
@@ -58,7 +58,7 @@ TEST(CliFrf, WritesCsvWithHeaderAndExpectedPeak) {
 }
 
 TEST(CliModes, PrintsJsonWithRigidModeMarked) {
-  const Run r = Exec("modes " + kModels + "ptva_sun.yaml");
+  const CmdResult r = Exec("modes " + kModels + "ptva_sun.yaml");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.is_array());
@@ -74,7 +74,7 @@ TEST(CliErrors, BadModelIsExitTwoWithOneLineNamingTheFile) {
   const auto bad = TempDir() / "bad.yaml";
   std::ofstream(bad) << "model: x\nnodes:\n  a: {inertia: -1}\nelements: {}\n";
   const auto out = TempDir() / "never.csv";
-  const Run r = Exec("frf " + bad.string() + " --out " + out.string());
+  const CmdResult r = Exec("frf " + bad.string() + " --out " + out.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   EXPECT_NE(r.out.find("bad.yaml:3: nodes.a.inertia: inertia must be > 0"), std::string::npos) << r.out;
