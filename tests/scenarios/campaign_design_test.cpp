@@ -3,7 +3,11 @@
 //     TTFRF at every plan point and evaluated by half-power on the plan's tones, gives the
 //     dissertation's test-side fn within 5 % and zeta within 25 % (issue 4;
 //     shared/reference/tables/table_3_4_to_3_8_modal_errors.csv), except where the README
-//     documents that the test value is not physical for the half-power method;
+//     documents a looser design check: the shipped data (time-domain `ttfit synth`, checked in
+//     shipped_datasets_test.cpp at 5 % / 25 %) is what the issue requires, and for the campaigns
+//     whose stick-slip friction was tuned on the time-domain virtual test the describing
+//     function no longer meets 25 % on zeta at every speed (damper_cpa_locked: zeta within 50 %;
+//     one_stage_cd_locked at 2000 rpm: no lower half-power point in the DF TTFRF);
 //  2. each baseline differs from its truth only by the documented parameters (tuned values the
 //     fit must move) and the documented hidden effects (elements/nodes only in the truth).
 #include "estimation/modal/modal.hpp"
@@ -54,7 +58,8 @@ struct LockedCase {
   std::string campaign;
   std::string hardware;            // row key of the dissertation table
   modal::FrequencyBand band;       // where the damper peak is (excludes the 1 Hz controller mode)
-  std::set<int> zeta_not_physical; // speeds where the README documents that no half-power zeta exists
+  std::set<int> zeta_not_physical; // speeds where the README documents that the DF TTFRF has no half-power zeta
+  double zeta_tolerance = 0.25;    // relative; looser (documented in the README) where tuned in the time domain
 };
 
 class LockedCampaign : public ::testing::TestWithParam<LockedCase> {};
@@ -81,14 +86,14 @@ TEST_P(LockedCampaign, TruthMatchesDissertationTestModalValues) {
     EXPECT_NEAR(hp.fn_Hz / test.fn_Hz, 1.0, 0.05)
         << c.campaign << " " << rpm << " rpm: fn " << hp.fn_Hz << " Hz vs test " << test.fn_Hz;
     if (c.zeta_not_physical.count(rpm)) {
-      // Documented: the test's zeta is beyond what the half-power method can show on this
-      // model's broad, shallow bump; the metric must say so rather than return a number.
+      // Documented: the DF TTFRF's broad, shallow bump has no half-power point there (the
+      // time-domain dataset has one); the metric must say so rather than return a number.
       EXPECT_NE(hp.status, modal::ModalStatus::Ok) << c.campaign << " " << rpm << " rpm";
       EXPECT_FALSE(hp.zeta.has_value());
       continue;
     }
     ASSERT_TRUE(hp.zeta.has_value()) << c.campaign << " " << rpm << " rpm: " << hp.message;
-    EXPECT_NEAR(*hp.zeta / test.zeta, 1.0, 0.25)
+    EXPECT_NEAR(*hp.zeta / test.zeta, 1.0, c.zeta_tolerance)
         << c.campaign << " " << rpm << " rpm: zeta " << *hp.zeta << " vs test " << test.zeta;
     EXPECT_GE(hp.tones_in_bandwidth, 3u) << c.campaign << " " << rpm << " rpm: peak not resolved by the plan";
   }
@@ -98,8 +103,12 @@ INSTANTIATE_TEST_SUITE_P(
     Campaigns, LockedCampaign,
     ::testing::Values(LockedCase{"one_stage_td_locked", "one_stage_td", {5, 20}, {}},
                       LockedCase{"two_stage_td_locked", "two_stage_td", {5, 20}, {}},
-                      LockedCase{"damper_cpa_locked", "damper_with_cpa", {5, 25}, {}},
-                      LockedCase{"one_stage_cd_locked", "one_stage_cd", {2.5, 15}, {1500}}),
+                      // arc guide friction at 1800/2000 rpm tuned on the time-domain data, where
+                      // stick-slip damps less than the DF predicts (DF zeta +41 %/+29 %, data +7 %/-9 %)
+                      LockedCase{"damper_cpa_locked", "damper_with_cpa", {5, 25}, {}, 0.5},
+                      // two sticking segments tuned on the time-domain data; at 2000 rpm the DF
+                      // TTFRF's bump has no lower half-power point (data: zeta 0.566 vs 0.557)
+                      LockedCase{"one_stage_cd_locked", "one_stage_cd", {2.5, 15}, {2000}}),
     [](const auto& info) { return info.param.campaign; });
 
 // ------------------------------------------------------------------ baseline vs truth
@@ -175,7 +184,7 @@ INSTANTIATE_TEST_SUITE_P(
                   "straight_fric.torque"},
                  {"arc_mid", "arc_stick", "arc_stick_loss", "arc_stick_fric", "arc_guide_fric"}},
         DiffCase{"one_stage_cd_locked", {"damper.stiffness", "damper_damping.damping", "damper_fric.torque"},
-                 {"spring_mid", "damper_stick", "stick_fric"}},
+                 {"spring_mid", "stick_mid", "damper_stick", "stick_fric", "damper_stick2", "stick_fric2"}},
         DiffCase{"dyno_2dof", {"J1.inertia", "J2.inertia", "shaft.stiffness", "shaft.damping"}, {}},
         DiffCase{"ptva_sun", {"J1.inertia", "J2.inertia", "shaft.stiffness"}, {}},
         DiffCase{"ptva_ring", {"J1.inertia", "J2.inertia", "shaft.stiffness"}, {}}),

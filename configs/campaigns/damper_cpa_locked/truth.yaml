@@ -9,7 +9,11 @@
 #     is split into a free part (arc_spring, 63 Nm/deg) and a part that sticks (arc_stick,
 #     135.5 Nm/deg; in series 43.0 Nm/deg) under a friction that grows with the centrifugal
 #     load ~ speed^2 (arc_stick_fric, 50 Nm at 1000 rpm); the guide friction of the whole arc
-#     (arc_guide_fric) gives its hysteresis damping. At 1200 rpm the stickable part still slips
+#     (arc_guide_fric) gives its hysteresis damping. Its 1800/2000 rpm knots (38/37 Nm; the
+#     describing-function design had 30/33 Nm) are tuned on the time-domain virtual test: the
+#     stick-slip there damps less than the describing function predicts (ttfit synth gave
+#     zeta 0.068/0.090 at 30/33 Nm vs test 0.111/0.119; the damping rises steeply with this
+#     friction, 0.055 at 22 Nm, 0.143 at 40 Nm at 1800 rpm). At 1200 rpm the stickable part still slips
 #     partly; from 1500 rpm on it is stuck and the arc acts as ~63 Nm/deg, so the damper mode
 #     sits at 12.4-12.5 Hz instead of the nominal model's 11.9 Hz.
 #  2. CPA viscous damping vs speed: Tables 5.2-5.4 final column.
@@ -35,7 +39,7 @@ elements:
   arc_stick_fric: {type: friction, between: [arc_mid, turbine], slip_speed: 0.3 rad/s,   # hidden: sticking, ~ speed^2
                  torque: {table: {speed: [0 rpm, 1000 rpm, 1200 rpm, 1500 rpm, 1800 rpm, 2000 rpm, 3000 rpm], torque: [0 Nm, 50 Nm, 72 Nm, 112 Nm, 162 Nm, 200 Nm, 450 Nm]}}}
   arc_guide_fric: {type: friction, between: [pump, turbine], slip_speed: 0.3 rad/s,     # hidden: arc guide hysteresis
-                 torque: {table: {speed: [0 rpm, 1000 rpm, 1200 rpm, 1500 rpm, 1800 rpm, 2000 rpm, 3000 rpm], torque: [0 Nm, 10 Nm, 14 Nm, 23 Nm, 30 Nm, 33 Nm, 50 Nm]}}}
+                 torque: {table: {speed: [0 rpm, 1000 rpm, 1200 rpm, 1500 rpm, 1800 rpm, 2000 rpm, 3000 rpm], torque: [0 Nm, 10 Nm, 14 Nm, 23 Nm, 38 Nm, 37 Nm, 50 Nm]}}}
   cpa:          {type: cpa,   # hidden: damping table of Tables 5.2-5.4 (final column)
                 host: turbine, mass: 0.3 kg, count: 4, pivot_radius: 80 mm, order: 1.935,
                  damping: {table: {speed: [600 rpm, 900 rpm, 1200 rpm, 1500 rpm, 1800 rpm, 2100 rpm], damping: [0.001 Nm s/rad, 0.002 Nm s/rad, 0.003 Nm s/rad, 0.003 Nm s/rad, 0.002 Nm s/rad, 0.003 Nm s/rad]}}}
