@@ -11,7 +11,7 @@
 # both inertias from the shafting and couplings before fitting the stiffness (section 2.3), and
 # with J2 held at the design value K12 comes out low by J2_design/J2_as-built (about 2 %).
 # No dissertation tolerance exists for these values, so no priors.
-description: dyno_2dof, design model, linear fit 2-50 Hz (J2 fixed: sets the scale)
+description: dyno_2dof, design model, linear fit 2-50 Hz (J2 held at design to set the scale)
 model: baseline.yaml
 dataset: ../../../datasets/dyno_2dof.h5
 plan: plan.yaml

@@ -4,7 +4,7 @@
 # at every speed: fn error < 1 %, zeta error < 5 %, friction knots within 10 %
 # (tests/estimation/calibration/shipped_campaigns_test.cpp).
 #   ttfit fit configs/campaigns/two_stage_td_locked/calibrate_effects.yaml --out out/two_stage_td_effects
-# Stiffness priors and the series-stiffness identifiability as in calibrate.yaml. The stage
+# Stiffness (no priors) and objective as in calibrate.yaml. The stage
 # losses (stage1_loss structural = viscous eta K/(2 pi 70 Hz), stage2_loss viscous) are held at
 # the baseline: with the plate mode out of band they act on the damper mode as one viscous
 # damper in parallel with atf_damping, so only the sum is identifiable.
@@ -15,8 +15,8 @@ plan: plan.yaml
 points: all
 bands: [3, 18]
 parameters:
-  - {path: stage1.stiffness, initial: 85 Nm/deg, lower: 50 Nm/deg, upper: 120 Nm/deg, prior: "85 ± 2 Nm/deg"}
-  - {path: stage2.stiffness, initial: 28 Nm/deg, lower: 10 Nm/deg, upper: 60 Nm/deg, prior: "28 ± 9 Nm/deg"}
+  - {path: stage1.stiffness, initial: 85 Nm/deg, lower: 50 Nm/deg, upper: 120 Nm/deg}
+  - {path: "stage2.stiffness[0]", initial: 28 Nm/deg, lower: 15 Nm/deg, upper: 60 Nm/deg}
   - {path: stage1_fric.torque, lower: 0 Nm, upper: 40 Nm}
   - {path: atf_damping.damping, lower: 0 Nm/rpm, upper: 2 Nm/rpm}
 tables:
@@ -25,6 +25,7 @@ objective:
   magnitude_db: 1
   fn: 1000
   zeta: 100
+  phase_deg: 0.03
   mode_band: [5, 18]
 mode: linear
 solver: {multistart: 3, seed: 1, threads: 2}
