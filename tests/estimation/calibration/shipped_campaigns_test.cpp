@@ -1,0 +1,197 @@
+// Shipped campaigns fitted through the library API with their own CALIB files
+// (configs/campaigns/<name>/calibrate*.yaml), scored against the truth:
+//   dyno_2dof            Table 2.1 experimental values (what one TTFRF can identify, and the
+//                        dissertation's procedure: as-built inertias, then K12 and C12)
+//   two_stage_td_locked  with the true effect classes: fn < 1 %, zeta < 5 % at every speed,
+//                        stage-2 friction knots within 10 % of the truth
+//   ptva_sun, ptva_ring  converged, rubber stiffness and damping within 5 % of the truth
+// Only these tests (not the fits) read configs/campaigns/<name>/truth.yaml and the Table 2.1
+// reference CSV, to score results.
+#include "estimation/calibration/calibration.hpp"
+#include "estimation/data/dataset.hpp"
+#include "models/model_loader.hpp"
+#include "models/units.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+
+namespace ttfit::calibration {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string CampaignDir(const std::string& name) {
+  return std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/" + name;
+}
+
+struct Fit {
+  std::unique_ptr<Problem> problem;
+  FitResult result;
+  double Value(const std::string& name) const {
+    for (size_t j = 0; j < problem->parameters().size(); ++j) {
+      if (problem->parameters()[j].name == name) return result.value_si[j];
+    }
+    ADD_FAILURE() << "not a free parameter: " << name;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+};
+
+// Loads the CALIB, lets the test edit config and model, fits. Empty problem when the dataset is
+// not built (the caller skips).
+Fit RunCalib(const std::string& calib, const std::function<void(CalibConfig&, models::Model&)>& edit = {}) {
+  CalibConfig c = LoadCalibConfig(calib);
+  Fit f;
+  if (!fs::exists(c.dataset_path)) return f;
+  c.solver.progress = false;
+  models::Model m = models::LoadModel(c.model_path);
+  if (edit) edit(c, m);
+  f.problem = std::make_unique<Problem>(c, m, data::ReadDataset(c.dataset_path));
+  f.result = RunFit(*f.problem);
+  std::printf("%s", FormatSummary(*f.problem, f.result).c_str());
+  std::printf("%s: %.2f s wall, %ld evaluations\n", calib.c_str(), f.result.wall_s, f.result.evaluations);
+  return f;
+}
+
+// Table 2.1 (dissertation) row -> experimental_estimate column.
+std::map<std::string, double> Table21Experimental() {
+  std::ifstream in(std::string(TTFIT_SHARED_DIR) + "/reference/tables/table_2_1_dyno_2dof.csv");
+  std::map<std::string, double> out;
+  std::string line;
+  std::getline(in, line);  // header: parameter,symbol,unit,design,experimental_estimate
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (cells.size() == 5 && !cells[4].empty()) out[cells[1]] = std::stod(cells[4]);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- (1) dyno_2dof
+// One shaft-torque TTFRF of the free-free 2-DOF dyno, H = r (K + jwC) / (K + jwC - w^2 Jr),
+// identifies K/Jr, C/Jr and r = J2/(J1+J2) only; the CALIB holds J2 at its design value to fix
+// the scale. The test checks those combinations against Table 2.1, then follows the
+// dissertation (section 2.3: inertias updated from shafting and couplings first, then the shaft
+// fitted to the TTFRF) and checks K12 within 1 % and C12 within 5 %.
+TEST(ShippedCampaigns, Dyno2DofRecoversTable21) {
+  const std::string calib = CampaignDir("dyno_2dof") + "/calibrate.yaml";
+  const auto t21 = Table21Experimental();
+  ASSERT_EQ(t21.size(), 4u);
+  const double K = t21.at("K12"), C = t21.at("C12"), J1 = t21.at("J1"), J2 = t21.at("J2");
+  const double Jr = J1 * J2 / (J1 + J2);
+  {
+    const Fit f = RunCalib(calib);
+    if (!f.problem) GTEST_SKIP() << "dataset not built";
+    ASSERT_TRUE(f.result.converged) << f.result.termination;
+    for (const auto& m : f.result.modal) {
+      ASSERT_TRUE(m.fn_error_pct && m.zeta_error_pct) << m.id;
+      EXPECT_LT(std::abs(*m.fn_error_pct), 1.0) << m.id;
+      EXPECT_LT(std::abs(*m.zeta_error_pct), 5.0) << m.id;
+    }
+    const double j1 = f.Value("J1.inertia"), j2 = f.problem->model().parameters.Get("J2.inertia");
+    const double k = f.Value("shaft.stiffness"), c = f.Value("shaft.damping");
+    const double jr = j1 * j2 / (j1 + j2);
+    std::printf("dyno_2dof calibrate.yaml: K12 %.2f (Table 2.1 %.1f, %+.2f %%), C12 %.4f (%.2f, %+.2f %%), J1 %.5f (%.3f),"
+                " J2 fixed %.3f (%.3f); K/Jr %+.3f %%, C/Jr %+.3f %%, r %+.3f %%\n",
+                k, K, 100 * (k / K - 1), c, C, 100 * (c / C - 1), j1, J1, j2, J2, 100 * ((k / jr) / (K / Jr) - 1),
+                100 * ((c / jr) / (C / Jr) - 1), 100 * ((j2 / (j1 + j2)) / (J2 / (J1 + J2)) - 1));
+    EXPECT_NEAR((k / jr) / (K / Jr), 1, 0.005);   // the shaft mode: fn to 0.25 %
+    EXPECT_NEAR((c / jr) / (C / Jr), 1, 0.05);
+    EXPECT_NEAR((j2 / (j1 + j2)) / (J2 / (J1 + J2)), 1, 0.005);
+  }
+  {
+    // The dissertation's procedure: as-built inertias (Table 2.1 experimental) held, K12, C12 fitted.
+    const Fit f = RunCalib(calib, [&](CalibConfig& c, models::Model& m) {
+      m.parameters.Set("J1.inertia", J1);
+      m.parameters.Set("J2.inertia", J2);
+      std::erase_if(c.parameters, [](const ParameterConfig& p) { return p.path == "J1.inertia"; });
+    });
+    ASSERT_TRUE(f.result.converged) << f.result.termination;
+    const double k = f.Value("shaft.stiffness"), c = f.Value("shaft.damping");
+    std::printf("dyno_2dof with as-built inertias: K12 %.2f (%+.3f %%), C12 %.4f (%+.2f %%)\n", k, 100 * (k / K - 1), c,
+                100 * (c / C - 1));
+    EXPECT_NEAR(k / K, 1, 0.01);
+    EXPECT_NEAR(c / C, 1, 0.05);
+  }
+}
+
+// ---------------------------------------------------------------- (2) two_stage_td_locked
+TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) {
+  const std::string dir = CampaignDir("two_stage_td_locked");
+  // One LM start (the CALIB's three starts all end at the same cost; the first is the initial
+  // values, so this is deterministic and the same optimum).
+  const Fit f = RunCalib(dir + "/calibrate_effects.yaml", [](CalibConfig& c, models::Model&) { c.solver.multistart = 1; });
+  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(f.result.converged) << f.result.termination;
+  ASSERT_EQ(f.result.modal.size(), 4u);
+  for (const auto& m : f.result.modal) {
+    ASSERT_TRUE(m.fn_error_pct && m.zeta_error_pct) << m.id;
+    EXPECT_LT(std::abs(*m.fn_error_pct), 1.0) << m.id;
+    EXPECT_LT(std::abs(*m.zeta_error_pct), 5.0) << m.id;
+  }
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  const auto& tps = truth.parameters;
+  int knots = 0;
+  for (size_t j = 0; j < f.problem->parameters().size(); ++j) {
+    const auto& fp = f.problem->parameters()[j];
+    const double v = f.result.value_si[j];
+    if (fp.table_x) {
+      double t = std::numeric_limits<double>::quiet_NaN();
+      for (int k : tps.TableKnots("stage2_fric.torque")) {
+        if (std::abs(*tps.info(k).table_x - *fp.table_x) < 1e-6) t = tps[k];
+      }
+      ASSERT_FALSE(std::isnan(t)) << "no truth knot at " << *fp.table_x / models::kRpmToRadPerS << " rpm";
+      std::printf("%s at %.0f rpm: fitted %.4f Nm, truth %.4f Nm (%+.1f %%)\n", fp.name.c_str(),
+                  *fp.table_x / models::kRpmToRadPerS, v, t, 100 * (v / t - 1));
+      EXPECT_NEAR(v, t, 0.1 * t) << fp.name << " at " << *fp.table_x / models::kRpmToRadPerS << " rpm";
+      ++knots;
+    } else {
+      std::printf("%s: fitted %.6g, truth %.6g (SI)\n", fp.name.c_str(), v, tps.Get(fp.name));
+    }
+  }
+  EXPECT_EQ(knots, 4);
+}
+
+// ---------------------------------------------------------------- (3) pTVAs
+// The baseline's rubber values are Table 2.2's, which the truth shares (the campaigns hide the
+// as-built dyno), so the shipped CALIB starts the rubber at the answer; the second fit starts it
+// displaced (stiffness x 0.7, damping x 2.5) to show that the data, not the start, fix it.
+void CheckPtva(const std::string& name) {
+  const std::string dir = CampaignDir(name);
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  for (const bool displaced : {false, true}) {
+    const Fit f = RunCalib(dir + "/calibrate.yaml", [&](CalibConfig& c, models::Model& m) {
+      if (!displaced) return;
+      for (auto& p : c.parameters) {
+        if (p.path == "rubber.stiffness") p.initial = std::to_string(0.7 * m.parameters.Get(p.path)) + " Nm/rad";
+        if (p.path == "rubber.damping") p.initial = std::to_string(2.5 * m.parameters.Get(p.path)) + " Nm s/rad";
+      }
+    });
+    if (!f.problem) GTEST_SKIP() << "dataset not built";
+    ASSERT_TRUE(f.result.converged) << f.result.termination;
+    for (size_t j = 0; j < f.problem->parameters().size(); ++j) {
+      const auto& fp = f.problem->parameters()[j];
+      const double v = f.result.value_si[j], t = truth.parameters.Get(fp.name);
+      std::printf("%s%s %s: start %.6g, fitted %.6g, truth %.6g (%+.2f %%)\n", name.c_str(), displaced ? " (displaced)" : "",
+                  fp.name.c_str(), fp.initial_si, v, t, 100 * (v / t - 1));
+      if (fp.name == "rubber.stiffness" || fp.name == "rubber.damping") EXPECT_NEAR(v / t, 1, 0.05) << fp.name;
+    }
+  }
+}
+
+TEST(ShippedCampaigns, PtvaSunRubberWithin5Percent) { CheckPtva("ptva_sun"); }
+TEST(ShippedCampaigns, PtvaRingRubberWithin5Percent) { CheckPtva("ptva_ring"); }
+
+}  // namespace
+}  // namespace ttfit::calibration
