@@ -9,6 +9,8 @@
 // reference CSV, to score results.
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/data/dataset.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
 #include "models/model_loader.hpp"
 #include "models/units.hpp"
 
@@ -161,6 +163,47 @@ TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) 
     }
   }
   EXPECT_EQ(knots, 4);
+}
+
+// Why the shipped-data knots are not exact: the same CALIB fitted to describing-function data
+// of the truth model (the shipped dataset's tones, coherence and operating points, TTFRF
+// replaced by the truth's linear DF TTFRF) recovers every parameter, so the CALIB is
+// identifiable and what remains on the shipped data (500 rpm knot -9 %, K1 -2.5 %, f1 -8 %,
+// along the K1 - K2 - f1 correlation of r = -0.995 / +0.95) is the difference between the
+// time-domain virtual test (two tanh frictions stepping through one steady-state response) and
+// the first-harmonic describing function, not noise (s.e. of the 500 rpm knot 0.010 Nm).
+TEST(ShippedCampaigns, TwoStageTdLockedRecoversTheTruthFromDescribingFunctionData) {
+  const std::string dir = CampaignDir("two_stage_td_locked");
+  CalibConfig c = LoadCalibConfig(dir + "/calibrate_effects.yaml");
+  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  c.solver.progress = false;
+  c.solver.multistart = 1;
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  data::Dataset ds = data::ReadDataset(c.dataset_path);
+  for (auto& pt : ds.points) {
+    const models::Assembly a(*truth.network, truth.parameters.values(),
+                             {pt.output_speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm, pt.dynamic_torque_Nm});
+    const models::Ttfrf t = models::ComputeTtfrf(a, pt.frequency_Hz);
+    pt.ttfrf = t.magnitude;
+    pt.phase_deg = t.phase_deg;
+  }
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  ASSERT_TRUE(r.converged) << r.termination;
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    const auto& fp = p.parameters()[j];
+    double t = std::numeric_limits<double>::quiet_NaN();
+    if (fp.table_x) {
+      for (int k : truth.parameters.TableKnots("stage2_fric.torque")) {
+        if (std::abs(*truth.parameters.info(k).table_x - *fp.table_x) < 1e-6) t = truth.parameters[k];
+      }
+    } else {
+      t = truth.parameters.Get(fp.name);
+    }
+    std::printf("DF data: %s fitted %.6g, truth %.6g (%+.3f %%)\n", fp.name.c_str(), r.value_si[j], t,
+                100 * (r.value_si[j] / t - 1));
+    EXPECT_NEAR(r.value_si[j] / t, 1, 0.005) << fp.name;
+  }
 }
 
 // ---------------------------------------------------------------- (3) pTVAs
