@@ -131,8 +131,9 @@ TEST(ShippedCampaigns, Dyno2DofRecoversTable21) {
 // ---------------------------------------------------------------- (2) two_stage_td_locked
 TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) {
   const std::string dir = CampaignDir("two_stage_td_locked");
-  // One LM start (the CALIB's three starts all end at the same cost; the first is the initial
-  // values, so this is deterministic and the same optimum).
+  // One LM start: the CALIB's best start is its first (the initial values); of its two
+  // Latin-hypercube starts one ends at the same cost, the other in a worse local minimum (3.80
+  // vs 0.0344), so one start from the initial values is the same, deterministic optimum.
   const Fit f = RunCalib(dir + "/calibrate_effects.yaml", [](CalibConfig& c, models::Model&) { c.solver.multistart = 1; });
   if (!f.problem) GTEST_SKIP() << "dataset not built";
   ASSERT_TRUE(f.result.converged) << f.result.termination;
