@@ -16,8 +16,8 @@
 # stage's friction describing function depends on that stage's own deflection (s.e. without
 # priors ~0.3 / 0.06 Nm/deg); the bounds are wide (K1 50-120, K2 15-60 Nm/deg).
 # Objective: magnitude dB + phase (weight 0.03 = (0.09 dB / 0.57 deg)^2, the inverse noise
-# variances per tone at 40 dB SNR; friction and viscous damping differ more in phase than in
-# magnitude) + fn (1000) + zeta (100) as in one_stage_td_locked.
+# variances per tone at 40 dB SNR; in the effects fit it moves the 500 rpm friction knot from
+# -14.5 % to -8.9 % of the truth) + fn (1000) + zeta (100) as in one_stage_td_locked.
 description: two_stage_td_locked, baseline model, linear (describing-function) fit 3-18 Hz
 model: baseline.yaml
 dataset: ../../../datasets/two_stage_td_locked.h5
