@@ -240,17 +240,21 @@ void Assembly::ComputeMass(const double* q, Eigen::MatrixXd& Mq) const {
 }
 
 Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,
-                                           const std::vector<LinearizationContext>* ctx) const {
+                                           const std::vector<LinearizationContext>* ctx,
+                                           const std::vector<char>* include, bool node_inertia) const {
   const int nc = net_->num_coords();
   const int ns = nz();
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nc, nc), C = K, M = K;
   Eigen::MatrixXd Kz = Eigen::MatrixXd::Zero(nc, ns), Zp = Eigen::MatrixXd::Zero(ns, nc), Zv = Zp;
   Eigen::MatrixXd Zz = Eigen::MatrixXd::Zero(ns, ns);
-  for (int i = 0; i < net_->num_nodes(); ++i) M(i, i) = params_[static_cast<size_t>(net_->nodes[static_cast<size_t>(i)].inertia)];
+  if (node_inertia) {
+    for (int i = 0; i < net_->num_nodes(); ++i) M(i, i) = params_[static_cast<size_t>(net_->nodes[static_cast<size_t>(i)].inertia)];
+  }
   ElementState s;
   ElementTangent et;
   LinearizationContext none;
   for (size_t e = 0; e < net_->elements.size(); ++e) {
+    if (include && !(*include)[e]) continue;
     const Element& el = *net_->elements[e];
     Gather(static_cast<int>(e), t, q, qd, z, s);
     if (linearize) {

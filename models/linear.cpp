@@ -192,6 +192,29 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
   constexpr double kVFloor = 1e-12;  // rad/s: below this every element is fully stuck
   const double u_floor = std::log(kVFloor);
   std::vector<LinearizationContext> ctx(net.elements.size());
+  // The frequency-independent part of the linearisation (all elements but the amplitude-
+  // dependent ones, and the node inertias) is assembled once; the sensor rows once too, unless
+  // a sensor reads an amplitude-dependent element (then per evaluation, via the full path).
+  const int nz = a.nz();
+  std::vector<char> amp_mask(net.elements.size(), 0), fixed_mask(net.elements.size(), 1);
+  for (int e : amp_dependent) amp_mask[static_cast<size_t>(e)] = 1, fixed_mask[static_cast<size_t>(e)] = 0;
+  const Eigen::VectorXd zero_qd = Eigen::VectorXd::Zero(n);
+  const Assembly::Tangent fixed =
+      a.ComputeTangent(0.0, a.q0().data(), zero_qd.data(), a.z0().data(), true, nullptr, &fixed_mask, true);
+  const Eigen::VectorXcd bq = a.InputVector().cast<std::complex<double>>();
+  for (int k : {*out, in}) {
+    if (k < 0) continue;
+    for (int e : net.sensors[static_cast<size_t>(k)].elements) {
+      if (amp_mask[static_cast<size_t>(e)]) {
+        throw ModelError(fmt::format("{}: sensor '{}' reads the amplitude-dependent element '{}': the linear TTFRF "
+                                     "cannot linearise a sensor on it; measure the torque of a spring instead",
+                                     net.source_file, net.sensors[static_cast<size_t>(k)].name,
+                                     net.elements[static_cast<size_t>(e)]->name()));
+      }
+    }
+  }
+  std::vector<Eigen::RowVectorXd> out_rows = {a.SensorRow(*out)};
+  if (in >= 0) out_rows.push_back(a.SensorRow(in));
   for (double f : frequency_Hz) {
     const double w = 2 * kPi * f;
     for (auto& c : ctx) {
@@ -199,17 +222,35 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
       c.rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
     }
     std::complex<double> value;
-    // Linear response with the amplitudes in ctx; returns log of the new amplitudes.
+    // Linear response with the amplitudes in ctx; returns log of the new amplitudes. Solved in
+    // second-order form with the frequency-independent part assembled once (see `fixed`):
+    //   [-w^2 M + jw C + K + Kz (jw - Zz)^-1 (Zp + jw Zv)] q = b u,   z = (jw - Zz)^-1 (Zp + jw Zv) q
     auto evaluate = [&](Eigen::VectorXd& logG) {
-      const StateSpace ss = ComputeStateSpace(a, &ctx);
-      Eigen::MatrixXcd M = -ss.A.cast<std::complex<double>>();
-      M.diagonal().array() += std::complex<double>(0.0, w);
-      const Eigen::VectorXcd x =
-          M.partialPivLu().solve(ss.B.col(0).cast<std::complex<double>>()) * a.operating_point().amplitude_Nm;
-      const Eigen::VectorXcd y = ss.C.cast<std::complex<double>>() * x;
-      value = y[*out] / (in >= 0 ? y[in] : std::complex<double>(a.operating_point().amplitude_Nm, 0.0));
+      const std::complex<double> jw(0.0, w);
+      const Assembly::Tangent dyn = a.ComputeTangent(0.0, a.q0().data(), zero_qd.data(), a.z0().data(), true, &ctx,
+                                                     &amp_mask, /*node_inertia=*/false);
+      const Eigen::MatrixXd Mq = fixed.M + dyn.M, Kq = fixed.K + dyn.K, Cq = fixed.C + dyn.C;
+      Eigen::MatrixXcd D = (-w * w) * Mq.cast<std::complex<double>>() + jw * Cq.cast<std::complex<double>>() +
+                           Kq.cast<std::complex<double>>();
+      Eigen::MatrixXcd Zq;  // z = Zq q
+      if (nz > 0) {
+        Eigen::MatrixXcd S = -(fixed.Zz + dyn.Zz).cast<std::complex<double>>();
+        S.diagonal().array() += jw;
+        Zq = S.partialPivLu().solve(((fixed.Zp + dyn.Zp).cast<std::complex<double>>() +
+                                     jw * (fixed.Zv + dyn.Zv).cast<std::complex<double>>()));
+        D += (fixed.Kz + dyn.Kz).cast<std::complex<double>>() * Zq;
+      }
+      const Eigen::VectorXcd q = D.partialPivLu().solve(bq) * a.operating_point().amplitude_Nm;
+      const Eigen::VectorXcd v = jw * q;
+      auto sensor = [&](int k) {
+        std::complex<double> y = (out_rows[static_cast<size_t>(k)].segment(0, n).cast<std::complex<double>>() * q)(0) +
+                                 (out_rows[static_cast<size_t>(k)].segment(n, n).cast<std::complex<double>>() * v)(0);
+        if (nz > 0) y += (out_rows[static_cast<size_t>(k)].segment(2 * n, nz).cast<std::complex<double>>() * (Zq * q))(0);
+        return y;
+      };
+      value = sensor(0) / (in >= 0 ? sensor(1) : std::complex<double>(a.operating_point().amplitude_Nm, 0.0));
       logG.resize(m);
-      for (int i = 0; i < m; ++i) logG[i] = std::log(std::max(std::abs((rows[static_cast<size_t>(i)] * x.segment(n, n))(0)), kVFloor));
+      for (int i = 0; i < m; ++i) logG[i] = std::log(std::max(std::abs((rows[static_cast<size_t>(i)] * v)(0)), kVFloor));
     };
     auto set_u = [&](const Eigen::VectorXd& u) {
       for (int i = 0; i < m; ++i) ctx[static_cast<size_t>(amp_dependent[static_cast<size_t>(i)])].rel_speed_amplitude = std::exp(u[i]);
