@@ -114,7 +114,6 @@ Eigen::MatrixXcd ComputeFrequencyResponse(const StateSpace& ss, std::span<const 
 }
 
 Eigen::MatrixXcd ComputeFrequencyResponseDirect(const StateSpace& ss, std::span<const double> frequency_Hz) {
-  const int nx = static_cast<int>(ss.A.rows());
   const int ny = static_cast<int>(ss.C.rows());
   Eigen::MatrixXcd out(static_cast<int>(frequency_Hz.size()), ny);
   const Eigen::MatrixXcd A = ss.A.cast<std::complex<double>>();
