@@ -1,0 +1,72 @@
+// The CLI contract for `ttfit fit`: the result files of architecture.md, a fitted model that
+// loads again, and bad input refused with exit 2 before anything is written.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int Sh(const std::string& cmd, std::string* out = nullptr) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::string text;
+  std::array<char, 4096> buf{};
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
+  if (out) *out = text;
+  return WEXITSTATUS(pclose(p));
+}
+
+fs::path Temp(const std::string& name) {
+  return fs::temp_directory_path() / ("ttfit_fitcli_" + std::to_string(::getpid()) + "_" + name);
+}
+
+TEST(CliFit, WritesTheResultFilesAndAReloadableModel) {
+  const fs::path root = TTFIT_SOURCE_DIR;
+  const fs::path out = Temp("dyno");
+  std::string log;
+  ASSERT_EQ(Sh(std::string(TTFIT_BINARY) + " fit " + (root / "configs/campaigns/dyno_2dof/calibrate.yaml").string() +
+                   " --out " + out.string() + " --quiet",
+               &log),
+            0)
+      << log;
+  for (const char* f : {"fit.json", "parameters.csv", "modal_errors.csv", "fitted_model.yaml"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  std::ifstream in(out / "fit.json");
+  const auto j = nlohmann::json::parse(in);
+  for (const char* k : {"parameters", "modal", "rms_error_db", "cost", "converged", "aic", "bic"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_TRUE(j["converged"].get<bool>());
+  const auto& k12 = j["parameters"]["shaft.stiffness"];
+  for (const char* k : {"value", "unit", "std_error", "lower", "upper"}) EXPECT_TRUE(k12.contains(k)) << k;
+  // The test-side and model natural frequencies agree at the optimum (the shaft mode ~22 Hz).
+  const auto& m0 = j["modal"][0];
+  EXPECT_NEAR(m0["fn_test_Hz"].get<double>(), 22.0, 0.5);
+  EXPECT_LT(std::abs(m0["fn_error_pct"].get<double>()), 0.1);
+  // The fitted model is a model file again.
+  EXPECT_EQ(Sh(std::string(TTFIT_BINARY) + " modes " + (out / "fitted_model.yaml").string(), &log), 0) << log;
+  fs::remove_all(out);
+}
+
+TEST(CliFit, BadSetupIsExitTwoAndWritesNothing) {
+  const fs::path root = TTFIT_SOURCE_DIR;
+  const fs::path calib = Temp("bad.yaml");
+  std::ofstream(calib) << "model: " << (root / "configs/campaigns/dyno_2dof/baseline.yaml").string() << "\n"
+                       << "dataset: " << (root / "datasets/dyno_2dof.h5").string() << "\n"
+                       << "parameters:\n  - {path: shaft.stifness, lower: 500 Nm/rad, upper: 3000 Nm/rad}\n";
+  const fs::path out = Temp("never");
+  std::string log;
+  EXPECT_EQ(Sh(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string(), &log), 2) << log;
+  EXPECT_NE(log.find("shaft.stifness"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove(calib);
+}
+
+}  // namespace
