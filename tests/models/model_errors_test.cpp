@@ -109,5 +109,22 @@ TEST(ModelErrors, UnknownParameterPathNamesTheKnownOnes) {
   }
 }
 
+
+// Parameters that would make the network active (unstable) are refused where they are
+// written: every element of the catalogue is passive or a stabilising controller when its
+// gains, stiffnesses, dampings and frictions are non-negative, so the sign rules are the
+// stability guard.
+TEST(ModelErrors, UnstableParametersAreRefused) {
+  EXPECT_EQ(ErrorOf(Base("", "  pi: {type: pi_speed_controller, node: J2, kp: -8 Nm s/rad, ki: 80 Nm/rad}\n")),
+            "bad.yaml:7: elements.pi.kp: must be >= 0 (got -8 Nm s/rad)");
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring_damper, between: [J1, J2], stiffness: 1000 Nm/rad, damping: -0.1 Nm s/rad}")),
+            "bad.yaml:6: elements.shaft.damping: must be >= 0 (got -0.1 Nm s/rad)");
+  EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: -1000 Nm/rad}")),
+            "bad.yaml:6: elements.shaft.stiffness: must be > 0 (got -1000 Nm/rad)");
+  // ... and by the parameter set when an estimator tries such a value.
+  Model m = LoadModelFromString(Base(), "ok.yaml");
+  EXPECT_THROW(m.parameters.Set("shaft.stiffness", -5.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace ttfit::models
