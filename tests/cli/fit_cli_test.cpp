@@ -1,5 +1,7 @@
 // The CLI contract for `ttfit fit`: the result files of architecture.md, a fitted model that
 // loads again, and bad input refused with exit 2 before anything is written.
+#include "tests/cli/run_command.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -13,14 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int Sh(const std::string& cmd, std::string* out = nullptr) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  if (out) *out = text;
-  return WEXITSTATUS(pclose(p));
-}
+using ttfit::testing::RunCommand;
 
 fs::path Temp(const std::string& name) {
   return fs::temp_directory_path() / ("ttfit_fitcli_" + std::to_string(::getpid()) + "_" + name);
@@ -30,7 +25,7 @@ TEST(CliFit, WritesTheResultFilesAndAReloadableModel) {
   const fs::path root = TTFIT_SOURCE_DIR;
   const fs::path out = Temp("dyno");
   std::string log;
-  ASSERT_EQ(Sh(std::string(TTFIT_BINARY) + " fit " + (root / "configs/campaigns/dyno_2dof/calibrate.yaml").string() +
+  ASSERT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + (root / "configs/campaigns/dyno_2dof/calibrate.yaml").string() +
                    " --out " + out.string() + " --quiet",
                &log),
             0)
@@ -51,7 +46,7 @@ TEST(CliFit, WritesTheResultFilesAndAReloadableModel) {
   EXPECT_NEAR(m0["fn_test_Hz"].get<double>(), 22.0, 0.5);
   EXPECT_LT(std::abs(m0["fn_error_pct"].get<double>()), 0.1);
   // The fitted model is a model file again.
-  EXPECT_EQ(Sh(std::string(TTFIT_BINARY) + " modes " + (out / "fitted_model.yaml").string(), &log), 0) << log;
+  EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " modes " + (out / "fitted_model.yaml").string(), &log), 0) << log;
   fs::remove_all(out);
 }
 
@@ -63,7 +58,7 @@ TEST(CliFit, BadSetupIsExitTwoAndWritesNothing) {
                        << "parameters:\n  - {path: shaft.stifness, lower: 500 Nm/rad, upper: 3000 Nm/rad}\n";
   const fs::path out = Temp("never");
   std::string log;
-  EXPECT_EQ(Sh(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string(), &log), 2) << log;
+  EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string(), &log), 2) << log;
   EXPECT_NE(log.find("shaft.stifness"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
   fs::remove(calib);

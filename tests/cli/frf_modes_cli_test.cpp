@@ -1,5 +1,7 @@
 // The CLI contract for `ttfit frf` and `ttfit modes`: outputs, exit codes, one-line errors,
 // no partial files.
+#include "tests/cli/run_command.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -19,13 +21,9 @@ struct CmdResult {
 };
 
 CmdResult Exec(const std::string& args) {
-  const std::string cmd = std::string(TTFIT_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
+  CmdResult r;
+  r.code = ttfit::testing::RunCommand(std::string(TTFIT_BINARY) + " " + args, &r.out);
+  return r;
 }
 
 const std::string kModels = std::string(TTFIT_SOURCE_DIR) + "/configs/models/";

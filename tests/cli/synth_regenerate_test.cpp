@@ -1,6 +1,8 @@
 // `ttfit synth` regenerates the shipped datasets bit for bit from their truth model, plan and
 // seed (scripts/make-datasets), including the raw time records of dyno_2dof; and the truth
 // sidecar beside each is reproduced exactly.
+#include "tests/cli/run_command.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -21,14 +23,7 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-int Sh(const std::string& cmd, std::string* out = nullptr) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  if (out) *out = text;
-  return WEXITSTATUS(pclose(p));
-}
+using ttfit::testing::RunCommand;
 
 void ExpectRegenerates(const std::string& campaign, const std::string& extra) {
   const fs::path root = TTFIT_SOURCE_DIR;
@@ -36,7 +31,7 @@ void ExpectRegenerates(const std::string& campaign, const std::string& extra) {
   fs::create_directories(dir);
   const fs::path out = dir / (campaign + ".h5");
   std::string log;
-  const int rc = Sh("cd " + root.string() + " && " + TTFIT_BINARY + " synth configs/campaigns/" + campaign +
+  const int rc = RunCommand("cd " + root.string() + " && " + TTFIT_BINARY + " synth configs/campaigns/" + campaign +
                         "/truth.yaml --plan configs/campaigns/" + campaign + "/plan.yaml --out " + out.string() +
                         " --seed 1 " + extra,
                     &log);
@@ -54,7 +49,7 @@ TEST(SynthRegenerates, DifferentSeedGivesDifferentNoise) {
   const fs::path dir = fs::temp_directory_path() / ("ttfit_seed_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path out = dir / "dyno_2dof.h5";
-  ASSERT_EQ(Sh("cd " + root.string() + " && " + TTFIT_BINARY +
+  ASSERT_EQ(RunCommand("cd " + root.string() + " && " + TTFIT_BINARY +
                " synth configs/campaigns/dyno_2dof/truth.yaml --plan configs/campaigns/dyno_2dof/plan.yaml --out " +
                out.string() + " --seed 2 --raw"),
             0);
