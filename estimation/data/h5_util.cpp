@@ -332,41 +332,50 @@ std::string ReadStringAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
   return buf;
 }
 
+namespace {
+
+// Opens a numeric attribute (float or integer class) and its dataspace; `what` words the
+// class error ("a number", "numeric").
+struct NumericAttr {
+  Handle attr, space;
+};
+NumericAttr OpenNumericAttr(const Ctx& c, hid_t obj, const std::string& obj_path, const std::string& name,
+                            const char* what) {
+  const std::string where = obj_path + " attribute " + name;
+  NumericAttr a;
+  a.attr = OpenAttr(c, obj, obj_path, name);
+  Handle type = Check(c, H5Aget_type(a.attr), H5Tclose, where, "get attribute type");
+  H5T_class_t cls = H5Tget_class(type);
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER) {
+    ContentFail(c, obj_path, fmt::format("attribute {} must be {}, not {}", name, what, ClassName(cls)));
+  }
+  a.space = Check(c, H5Aget_space(a.attr), H5Sclose, where, "get attribute dataspace");
+  return a;
+}
+
+}  // namespace
+
 double ReadDoubleAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
                       const std::string& name) {
   const std::string where = obj_path + " attribute " + name;
-  Handle attr = OpenAttr(c, obj, obj_path, name);
-  Handle type = Check(c, H5Aget_type(attr), H5Tclose, where, "get attribute type");
-  H5T_class_t cls = H5Tget_class(type);
-  if (cls != H5T_FLOAT && cls != H5T_INTEGER) {
-    ContentFail(c, obj_path, fmt::format("attribute {} must be a number, not {}", name,
-                                         ClassName(cls)));
-  }
-  Handle space = Check(c, H5Aget_space(attr), H5Sclose, where, "get attribute dataspace");
-  if (NumPoints(c, space, where, nullptr, nullptr) != 1) {
+  NumericAttr a = OpenNumericAttr(c, obj, obj_path, name, "a number");
+  if (NumPoints(c, a.space, where, nullptr, nullptr) != 1) {
     ContentFail(c, obj_path, fmt::format("attribute {} must be a single number", name));
   }
   double v = 0;
-  CheckErr(c, H5Aread(attr, H5T_NATIVE_DOUBLE, &v), where, "read attribute");
+  CheckErr(c, H5Aread(a.attr, H5T_NATIVE_DOUBLE, &v), where, "read attribute");
   return v;
 }
 
 std::vector<double> ReadDoubleArrayAttr(const Ctx& c, hid_t obj, const std::string& obj_path,
                                         const std::string& name) {
   const std::string where = obj_path + " attribute " + name;
-  Handle attr = OpenAttr(c, obj, obj_path, name);
-  Handle type = Check(c, H5Aget_type(attr), H5Tclose, where, "get attribute type");
-  H5T_class_t cls = H5Tget_class(type);
-  if (cls != H5T_FLOAT && cls != H5T_INTEGER) {
-    ContentFail(c, obj_path, fmt::format("attribute {} must be numeric, not {}", name,
-                                         ClassName(cls)));
-  }
-  Handle space = Check(c, H5Aget_space(attr), H5Sclose, where, "get attribute dataspace");
+  NumericAttr a = OpenNumericAttr(c, obj, obj_path, name, "numeric");
   int rank = 0;
-  hssize_t n = NumPoints(c, space, where, &rank, nullptr);
+  hssize_t n = NumPoints(c, a.space, where, &rank, nullptr);
   if (rank > 1) ContentFail(c, obj_path, fmt::format("attribute {} must be 1-D", name));
   std::vector<double> v(static_cast<size_t>(n));
-  if (n > 0) CheckErr(c, H5Aread(attr, H5T_NATIVE_DOUBLE, v.data()), where, "read attribute");
+  if (n > 0) CheckErr(c, H5Aread(a.attr, H5T_NATIVE_DOUBLE, v.data()), where, "read attribute");
   return v;
 }
 
