@@ -130,6 +130,60 @@ Eigen::MatrixXcd ComputeFrequencyResponseDirect(const StateSpace& ss, std::span<
 
 namespace {
 
+// In-place LU with partial pivoting for the small dense complex systems of the describing-
+// function fixed point (a few unknowns, solved thousands of times per fit): the pivot is chosen
+// by |re| + |im| (no hypot), and factor and solves reuse the caller's storage.
+class SmallLu {
+ public:
+  // Factors A in place; false when A is singular.
+  bool Factor(Eigen::MatrixXcd& A) {
+    a_ = &A;
+    const int n = static_cast<int>(A.rows());
+    perm_.resize(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      int p = k;
+      double best = -1;
+      for (int i = k; i < n; ++i) {
+        const double v = std::abs(A(i, k).real()) + std::abs(A(i, k).imag());
+        if (v > best) best = v, p = i;
+      }
+      perm_[static_cast<size_t>(k)] = p;
+      if (!(best > 0)) return false;
+      if (p != k) A.row(p).swap(A.row(k));
+      const std::complex<double> inv = 1.0 / A(k, k);
+      for (int i = k + 1; i < n; ++i) {
+        const std::complex<double> l = A(i, k) * inv;
+        A(i, k) = l;
+        for (int j = k + 1; j < n; ++j) A(i, j) -= l * A(k, j);
+      }
+    }
+    return true;
+  }
+  // B <- A^-1 B (column by column), A as factored last.
+  template <class Mat>
+  void Solve(Mat& B) const {
+    const Eigen::MatrixXcd& A = *a_;
+    const int n = static_cast<int>(A.rows());
+    for (int c = 0; c < B.cols(); ++c) {
+      for (int k = 0; k < n; ++k) {
+        const int p = perm_[static_cast<size_t>(k)];
+        if (p != k) std::swap(B(k, c), B(p, c));
+      }
+      for (int i = 1; i < n; ++i) {
+        for (int j = 0; j < i; ++j) B(i, c) -= A(i, j) * B(j, c);
+      }
+      for (int i = n - 1; i >= 0; --i) {
+        for (int j = i + 1; j < n; ++j) B(i, c) -= A(i, j) * B(j, c);
+        B(i, c) /= A(i, i);
+      }
+    }
+  }
+
+ private:
+  const Eigen::MatrixXcd* a_ = nullptr;
+  std::vector<int> perm_;
+};
+
 std::complex<double> Ratio(const Eigen::MatrixXcd& H, int row, int out, int in) {
   const std::complex<double> den = in >= 0 ? H(row, in) : std::complex<double>(1.0, 0.0);
   return H(row, out) / den;
@@ -214,6 +268,43 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
   }
   std::vector<Eigen::RowVectorXd> out_rows = {a.SensorRow(*out)};
   if (in >= 0) out_rows.push_back(a.SensorRow(in));
+  // Low-rank form (every amplitude-dependent element without internal states, the usual
+  // case): the elements enter the dynamic stiffness as D = D0 + U L(V) U^T, with U (nq x s) the
+  // rows of T of their local coordinates and L block-diagonal (K + jw C - w^2 M of each element,
+  // s = sum of their local sizes). With D0 factored once per frequency, the push-through
+  // identity gives the local motions U^T q = (I + G L)^-1 U^T x0 (G = U^T D0^-1 U,
+  // x0 = D0^-1 b) and the sensor y = s x0 - (s D0^-1 U) L U^T q, so a fixed-point step costs one
+  // s x s solve plus the elements' describing functions, not an nq x nq factorisation.
+  bool low_rank = true;
+  for (int e : amp_dependent) low_rank = low_rank && net.elements[static_cast<size_t>(e)]->NumStates() == 0;
+  std::vector<int> local_offset;
+  std::vector<ElementState> local_state(static_cast<size_t>(m));
+  int s_dim = 0;
+  Eigen::MatrixXcd U;
+  if (low_rank) {
+    for (int e : amp_dependent) {
+      local_offset.push_back(s_dim);
+      s_dim += net.elements[static_cast<size_t>(e)]->num_local();
+    }
+    U = Eigen::MatrixXcd::Zero(n, s_dim);
+    for (int i = 0; i < m; ++i) {
+      const int e = amp_dependent[static_cast<size_t>(i)];
+      for (int l = 0; l < net.elements[static_cast<size_t>(e)]->num_local(); ++l) {
+        const int c = net.LocalCoord(e, l);
+        if (c != kGround) U.col(local_offset[static_cast<size_t>(i)] + l) = a.T().row(c).transpose().cast<std::complex<double>>();
+      }
+      a.Gather(e, 0.0, a.q0().data(), zero_qd.data(), a.z0().data(), local_state[static_cast<size_t>(i)]);
+    }
+  }
+  ElementTangent et;
+  // work space of the low-rank form, reused at every frequency
+  Eigen::MatrixXcd D0(n, n), Zq, XY(n, 1 + s_dim), G(s_dim, s_dim), L(s_dim, s_dim), L_ref(s_dim, s_dim),
+      IGL(s_dim, s_dim);
+  Eigen::MatrixXcd sXY(static_cast<int>(out_rows.size()), 1 + s_dim);
+  Eigen::RowVectorXcd sr(n);
+  Eigen::VectorXcd wx(s_dim), wl(s_dim), Lw(s_dim);
+  SmallLu lu, small_lu;
+  Eigen::VectorXd u_warm;  // log amplitudes of the last converged tone
   for (double f : frequency_Hz) {
     const double w = 2 * kPi * f;
     for (auto& c : ctx) {
@@ -224,8 +315,81 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
     // Linear response with the amplitudes in ctx; returns log of the new amplitudes. Solved in
     // second-order form with the frequency-independent part assembled once (see `fixed`):
     //   [-w^2 M + jw C + K + Kz (jw - Zz)^-1 (Zp + jw Zv)] q = b u,   z = (jw - Zz)^-1 (Zp + jw Zv) q
+    // Low-rank form: the amplitude-independent part at this frequency, factored once.
+    const std::complex<double> jw(0.0, w);
+    // Block-diagonal K + jw C - w^2 M of the amplitude-dependent elements at the amplitudes in ctx.
+    auto FillLocal = [&](Eigen::MatrixXcd& out) {
+      out.setZero(s_dim, s_dim);
+      for (int i = 0; i < m; ++i) {
+        const int e = amp_dependent[static_cast<size_t>(i)];
+        const Element& el = *net.elements[static_cast<size_t>(e)];
+        el.Linearize(local_state[static_cast<size_t>(i)], ctx[static_cast<size_t>(e)], et);
+        const int nl = el.num_local(), o = local_offset[static_cast<size_t>(i)];
+        for (int r = 0; r < nl; ++r) {
+          for (int c = 0; c < nl; ++c) out(o + r, o + c) = std::complex<double>(et.K(r, c) - w * w * et.M(r, c), w * et.C(r, c));
+        }
+      }
+    };
+    if (low_rank) {
+      D0.noalias() = (-w * w) * fixed.M.cast<std::complex<double>>() + jw * fixed.C.cast<std::complex<double>>() +
+                     fixed.K.cast<std::complex<double>>();
+      if (nz > 0) {  // z = Zq q (the states belong to amplitude-independent elements)
+        Eigen::MatrixXcd S = -fixed.Zz.cast<std::complex<double>>();
+        S.diagonal().array() += jw;
+        Zq = S.partialPivLu().solve(fixed.Zp.cast<std::complex<double>>() + jw * fixed.Zv.cast<std::complex<double>>());
+        D0.noalias() += fixed.Kz.cast<std::complex<double>>() * Zq;
+      }
+      // D0 also holds the elements linearised at their starting amplitudes (L_ref), so that it
+      // is regular when an element carries a coordinate of its own (a pendulum's psi); the
+      // fixed point then works with L(V) - L_ref.
+      FillLocal(L_ref);
+      D0.noalias() += U * L_ref * U.transpose();
+      if (!lu.Factor(D0)) {
+        throw ComputationError(fmt::format("{}: the dynamic stiffness is singular at {:.6g} Hz", net.source_file, f));
+      }
+      XY.col(0) = bq * a.operating_point().amplitude_Nm;
+      XY.rightCols(s_dim) = U;
+      lu.Solve(XY);  // [x0, Y] = D0^-1 [b A, U]
+      G.noalias() = U.transpose() * XY.rightCols(s_dim);
+      wx.noalias() = U.transpose() * XY.col(0);
+      for (size_t k = 0; k < out_rows.size(); ++k) {
+        const auto& row = out_rows[k];
+        sr = row.segment(0, n).cast<std::complex<double>>() + jw * row.segment(n, n).cast<std::complex<double>>();
+        if (nz > 0) sr.noalias() += row.segment(2 * n, nz).cast<std::complex<double>>() * Zq;
+        sXY.row(static_cast<int>(k)).noalias() = sr * XY;  // [s x0, s Y]
+      }
+    }
+    auto evaluate_low_rank = [&](Eigen::VectorXd& logG) {
+      FillLocal(L);
+      L -= L_ref;
+      IGL.noalias() = G * L;
+      IGL.diagonal().array() += 1.0;
+      wl = wx;
+      if (!small_lu.Factor(IGL)) {
+        throw ComputationError(fmt::format("{}: describing-function linearisation: singular system at {:.6g} Hz",
+                                           net.source_file, f));
+      }
+      small_lu.Solve(wl);
+      Lw.noalias() = L * wl;
+      auto sensor = [&](int k) {
+        return sXY(k, 0) - (sXY.row(k).tail(s_dim) * Lw)(0);
+      };
+      value = sensor(0) / (in >= 0 ? sensor(1) : std::complex<double>(a.operating_point().amplitude_Nm, 0.0));
+      logG.resize(m);
+      for (int i = 0; i < m; ++i) {
+        const Element& el = *net.elements[static_cast<size_t>(amp_dependent[static_cast<size_t>(i)])];
+        const int o = local_offset[static_cast<size_t>(i)];
+        std::complex<double> v = 0;
+        if (el.num_ports() >= 2) {
+          v = jw * (wl[o] - wl[o + 1]);
+        } else if (el.NumExtraDofs() > 0) {
+          v = jw * wl[o + el.num_ports()];
+        }
+        logG[i] = std::log(std::max(std::abs(v), kVFloor));
+      }
+    };
     auto evaluate = [&](Eigen::VectorXd& logG) {
-      const std::complex<double> jw(0.0, w);
+      if (low_rank) return evaluate_low_rank(logG);
       const Assembly::Tangent dyn = a.ComputeTangent(0.0, a.q0().data(), zero_qd.data(), a.z0().data(), true, &ctx,
                                                      &amp_mask, /*node_inertia=*/false);
       const Eigen::MatrixXd Mq = fixed.M + dyn.M, Kq = fixed.K + dyn.K, Cq = fixed.C + dyn.C;
@@ -260,7 +424,11 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
       h -= u;
     };
     Eigen::VectorXd u, h;
-    evaluate(u);  // amplitudes from the starting guesses
+    if (u_warm.size() == m) {
+      u = u_warm;  // the previous tone's amplitudes (tones are usually close together)
+    } else {
+      evaluate(u);  // amplitudes from the starting guesses
+    }
     bool converged = false;
     constexpr double kTol = 1e-10;  // |log V_new - log V| (relative amplitude change)
     if (m == 1) {
@@ -270,17 +438,21 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
         residual(uu, hh);
         return hh[0];
       };
-      double x0 = u[0], h0 = H(x0);
+      double x0 = u[0], h0 = H(x0), root = x0;
       if (std::abs(h0) <= kTol) {
         converged = true;
       } else {
-        // Bracket: step by e^1 in V in the direction of h until the sign changes.
+        // Bracket: step in the direction of h until the sign changes. Near the root
+        // h ~ -(1 - s)(x - x*) with s = dlogG/dlogV in [0, 1), so the root lies at least |h0|
+        // away: the first step is 2 |h0|, then the step doubles, at most e^1 in V per step.
         double x1 = x0, h1 = h0;
         const double dir = h0 > 0 ? 1.0 : -1.0;
-        for (int k = 0; k < 80 && h1 * h0 > 0; ++k) {
+        double step = std::clamp(2.0 * std::abs(h0), 1e-9, 1.0);
+        for (int k = 0; k < 120 && h1 * h0 > 0; ++k) {
           x0 = x1;
           h0 = h1;
-          x1 = x0 + dir * 1.0;
+          x1 = x0 + dir * step;
+          step = std::min(1.0, 2.0 * step);
           if (x1 <= u_floor) {
             x1 = u_floor;
             h1 = H(x1);
@@ -290,6 +462,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
         }
         if (h1 * h0 > 0 && x1 == u_floor) {
           converged = true;  // stuck: the amplitude stays below the floor
+          root = x1;
         } else if (h1 * h0 <= 0) {
           // Illinois regula falsi on [x0, x1].
           double xa = x0, ha = h0, xb = x1, hb = h1;
@@ -298,6 +471,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
             const double hc = H(xc);
             if (std::abs(hc) <= kTol || std::abs(xb - xa) <= 1e-13) {
               converged = true;
+              root = xc;
               break;
             }
             if (hc * hb < 0) {
@@ -311,6 +485,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
           }
         }
       }
+      if (converged) u_warm = Eigen::VectorXd::Constant(1, root);
     } else {
       u = u.cwiseMax(u_floor);
       residual(u, h);
@@ -339,6 +514,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
         h = hn;
       }
       if (!converged && h.cwiseAbs().maxCoeff() <= kTol) converged = true;
+      if (converged) u_warm = u;
     }
     if (!converged) {
       throw ComputationError(fmt::format("{}: describing-function linearisation did not converge at {:.6g} Hz",

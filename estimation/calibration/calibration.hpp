@@ -74,6 +74,7 @@ struct SolverConfig {
   int threads = 2;                    // finite differences (and, in time mode, points) in parallel
   double fd_step = 0;                 // relative central-difference step; 0 = 1e-6 linear, 1e-4 time
   std::string jacobian = "parallel";  // parallel (reuse + threads) | plain (serial central FD)
+  std::string differences;            // forward | central; "" = forward (linear), central (time)
   bool progress = true;               // progress lines on stderr
 };
 

@@ -207,7 +207,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   }
   if (auto s = root.Optional("solver")) {
     s->CheckKeys({"method", "global", "multistart", "seed", "include_initial", "max_iterations",
-                  "global_max_evaluations", "threads", "jacobian", "progress", "fd_step"});
+                  "global_max_evaluations", "threads", "jacobian", "differences", "progress", "fd_step"});
     auto& sc = c.solver;
     if (auto n = s->Optional("method")) {
       sc.method = n->Scalar();
@@ -237,6 +237,12 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     if (auto n = s->Optional("fd_step")) {
       sc.fd_step = ParseNumber(*n);
       if (!(sc.fd_step > 0 && sc.fd_step < 0.1)) n->Fail(fmt::format("fd_step must be in (0, 0.1) (got {})", n->Scalar()));
+    }
+    if (auto n = s->Optional("differences")) {
+      sc.differences = n->Scalar();
+      if (sc.differences != "forward" && sc.differences != "central") {
+        n->Fail(fmt::format("differences must be 'forward' or 'central' (got '{}')", sc.differences));
+      }
     }
     if (auto n = s->Optional("jacobian")) {
       sc.jacobian = n->Scalar();

@@ -26,7 +26,10 @@ double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (
 // one work queue over std::threads, so a few expensive time-mode points keep both cores busy.
 class ParallelFdCost final : public ceres::CostFunction {
  public:
-  ParallelFdCost(const Problem& p, int threads) : p_(p), threads_(std::max(1, threads)) {
+  // `central` false: forward differences (one evaluation per affected point and column; the
+  // linear evaluator's describing-function fixed point is solved to 1e-10, far below the 1e-6
+  // step, so the O(h) truncation error is what remains).
+  ParallelFdCost(const Problem& p, int threads, bool central) : p_(p), threads_(std::max(1, threads)), central_(central) {
     set_num_residuals(p.num_residuals());
     mutable_parameter_block_sizes()->push_back(p.num_parameters());
     lo_ = p.LowerScaled();
@@ -60,6 +63,13 @@ class ParallelFdCost final : public ceres::CostFunction {
       if (u[j] + hp[js] > hi_[js]) hp[js] = 0;
       if (u[j] - hm[js] < lo_[js]) hm[js] = 0;
       if (hp[js] == 0 && hm[js] == 0) hp[js] = h;
+      if (!central_) {  // one side only: forward, or backward at the upper bound
+        if (hp[js] > 0) {
+          hm[js] = 0;
+        } else {
+          hm[js] = h;
+        }
+      }
       up[js].assign(u, u + k);
       um[js].assign(u, u + k);
       up[js][js] += hp[js];
@@ -104,8 +114,14 @@ class ParallelFdCost final : public ceres::CostFunction {
  private:
   const Problem& p_;
   int threads_;
+  bool central_;
   std::vector<double> lo_, hi_;
 };
+
+bool CentralDifferences(const Problem& p) {
+  const auto& d = p.config().solver.differences;
+  return d.empty() ? p.config().mode == EvalMode::Time : d == "central";
+}
 
 // The plain alternative: every residual, every time, serial central differences (Ceres).
 struct PlainFunctor {
@@ -115,25 +131,49 @@ struct PlainFunctor {
 
 class Progress final : public ceres::IterationCallback {
  public:
-  Progress(int start, int n, bool on) : start_(start), n_(n), on_(on) {}
+  Progress(int start, int n, bool on, int first_iteration) : start_(start), n_(n), on_(on), first_(first_iteration) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    if (on_) std::fprintf(stderr, "fit: start %d/%d  iteration %3d  cost %.6e\n", start_, n_, s.iteration, s.cost);
+    if (on_) std::fprintf(stderr, "fit: start %d/%d  iteration %3d  cost %.6e\n", start_, n_, first_ + s.iteration, s.cost);
     return ceres::SOLVER_CONTINUE;
   }
 
  private:
   int start_, n_;
   bool on_;
+  int first_;
 };
 
-StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nstarts) {
+// Ends a solve when a free parameter has sat on a bound for two accepted steps in a row, so the
+// active-set loop in SolveLm can hold it there. Ceres projects each LM step onto the box, and
+// with a parameter pressed against its bound the projected steps shrink and the solve crawls
+// along the bound for tens of iterations; held, the rest converges in a few Gauss-Newton steps.
+class BoundWatch final : public ceres::IterationCallback {
+ public:
+  BoundWatch(const double* u, const std::vector<double>& lo, const std::vector<double>& hi, const std::vector<char>& held)
+      : u_(u), lo_(lo), hi_(hi), held_(held), count_(lo.size(), 0) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (!s.step_is_successful || s.iteration == 0) return ceres::SOLVER_CONTINUE;
+    bool stop = false;
+    for (size_t j = 0; j < lo_.size(); ++j) {
+      count_[j] = !held_[j] && AtBound(j) ? count_[j] + 1 : 0;
+      if (count_[j] >= 2) stop = true;
+    }
+    return stop ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+  bool AtBound(size_t j) const { return AtLower(j) || AtUpper(j); }
+  bool AtLower(size_t j) const { return u_[j] - lo_[j] <= 1e-9 * (hi_[j] - lo_[j]); }
+  bool AtUpper(size_t j) const { return hi_[j] - u_[j] <= 1e-9 * (hi_[j] - lo_[j]); }
+
+ private:
+  const double* u_;
+  const std::vector<double>& lo_;
+  const std::vector<double>& hi_;
+  const std::vector<char>& held_;
+  std::vector<int> count_;
+};
+
+ceres::CostFunction* MakeCost(const Problem& p) {
   const auto& sc = p.config().solver;
-  StartResult r;
-  for (int j = 0; j < p.num_parameters(); ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
-  ceres::Problem::Options po;
-  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  ceres::CostFunction* cost = nullptr;
   if (sc.jacobian == "plain") {
     ceres::NumericDiffOptions nd;
     nd.relative_step_size = p.fd_step();
@@ -141,35 +181,79 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
                                                                                       ceres::TAKE_OWNERSHIP, nd);
     c->AddParameterBlock(p.num_parameters());
     c->SetNumResiduals(p.num_residuals());
-    cost = c;
-  } else {
-    cost = new ParallelFdCost(p, sc.threads);
+    return c;
   }
-  problem.AddResidualBlock(cost, nullptr, u.data());
+  return new ParallelFdCost(p, sc.threads, CentralDifferences(p));
+}
+
+// Ceres LM with bounds inside an active-set loop: a solve that ends with parameters on their
+// bounds is followed by one with those parameters held (a SubsetManifold), and a held
+// parameter whose gradient points back into the box is released again. The loop ends when the
+// held set no longer changes (first-order optimality on the box).
+StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nstarts) {
+  const auto& sc = p.config().solver;
+  const int k = p.num_parameters();
+  StartResult r;
+  for (int j = 0; j < k; ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   const auto lo = p.LowerScaled(), hi = p.UpperScaled();
-  for (int j = 0; j < p.num_parameters(); ++j) {
-    problem.SetParameterLowerBound(u.data(), j, lo[static_cast<size_t>(j)]);
-    problem.SetParameterUpperBound(u.data(), j, hi[static_cast<size_t>(j)]);
-  }
-  ceres::Solver::Options o;
-  o.minimizer_type = ceres::TRUST_REGION;
-  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  o.linear_solver_type = ceres::DENSE_QR;
-  o.max_num_iterations = sc.max_iterations;
-  o.function_tolerance = 1e-12;
-  o.gradient_tolerance = 1e-14;
-  o.parameter_tolerance = 1e-10;
-  o.num_threads = 1;
-  o.logging_type = ceres::SILENT;
-  Progress cb(start, nstarts, sc.progress);
-  o.callbacks.push_back(&cb);
+  std::vector<char> held(static_cast<size_t>(k), 0);
+  int iterations = 0;
   ceres::Solver::Summary s;
-  ceres::Solve(o, &problem, &s);
+  for (int round = 0; round < 2 * k + 2; ++round) {
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    problem.AddResidualBlock(MakeCost(p), nullptr, u.data());
+    std::vector<int> constant;
+    for (int j = 0; j < k; ++j) {
+      if (held[static_cast<size_t>(j)]) constant.push_back(j);
+    }
+    if (static_cast<int>(constant.size()) == k) break;  // everything on a bound: nothing left to move
+    if (!constant.empty()) problem.SetManifold(u.data(), new ceres::SubsetManifold(k, constant));
+    for (int j = 0; j < k; ++j) {
+      problem.SetParameterLowerBound(u.data(), j, lo[static_cast<size_t>(j)]);
+      problem.SetParameterUpperBound(u.data(), j, hi[static_cast<size_t>(j)]);
+    }
+    ceres::Solver::Options o;
+    o.minimizer_type = ceres::TRUST_REGION;
+    o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    o.linear_solver_type = ceres::DENSE_QR;
+    o.max_num_iterations = std::max(1, sc.max_iterations - iterations);
+    o.function_tolerance = 1e-12;
+    o.gradient_tolerance = 1e-14;
+    o.parameter_tolerance = 1e-10;
+    o.num_threads = 1;
+    o.logging_type = ceres::SILENT;
+    o.update_state_every_iteration = true;  // BoundWatch reads u
+    Progress cb(start, nstarts, sc.progress, iterations);
+    BoundWatch watch(u.data(), lo, hi, held);
+    o.callbacks.push_back(&cb);
+    o.callbacks.push_back(&watch);
+    ceres::Solve(o, &problem, &s);
+    iterations += std::max(0, static_cast<int>(s.iterations.size()) - 1);
+    if (s.termination_type == ceres::FAILURE) break;
+    // KKT on the box from the gradient J^T r at u
+    std::vector<double> res(static_cast<size_t>(p.num_residuals())), J(res.size() * static_cast<size_t>(k));
+    ParallelFdCost grad_cost(p, sc.threads, CentralDifferences(p));
+    if (!p.Residuals(u.data(), res.data(), sc.threads > 1) || !grad_cost.Jacobian(u.data(), res.data(), J.data())) break;
+    bool changed = false;
+    for (int j = 0; j < k; ++j) {
+      double g = 0;
+      for (size_t i = 0; i < res.size(); ++i) g += J[i * static_cast<size_t>(k) + static_cast<size_t>(j)] * res[i];
+      const size_t js = static_cast<size_t>(j);
+      const bool outward = (watch.AtLower(js) && g > 0) || (watch.AtUpper(js) && g < 0);
+      if (outward != static_cast<bool>(held[js])) {
+        held[js] = outward;
+        changed = true;
+      }
+    }
+    if (!changed || iterations >= sc.max_iterations) break;
+  }
   r.cost = s.final_cost;
   r.converged = s.termination_type == ceres::CONVERGENCE || s.termination_type == ceres::USER_SUCCESS;
-  r.iterations = static_cast<int>(s.iterations.size()) - 1;
+  r.iterations = iterations;
   r.message = std::string(ceres::TerminationTypeToString(s.termination_type)) + ": " + s.message;
-  for (int j = 0; j < p.num_parameters(); ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
+  for (int j = 0; j < k; ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   return r;
 }
 
@@ -280,7 +364,7 @@ FitResult RunFit(const Problem& p) {
   // ---- residual statistics
   const int n_all = p.num_residuals();
   std::vector<double> r(static_cast<size_t>(n_all)), J(static_cast<size_t>(n_all) * k);
-  ParallelFdCost cost(p, sc.threads);
+  ParallelFdCost cost(p, sc.threads, /*central=*/true);  // standard errors from the more accurate Jacobian
   const bool ok = p.Residuals(u.data(), r.data(), sc.threads > 1) && cost.Jacobian(u.data(), r.data(), J.data());
   fr.n = p.num_data_residuals();
   fr.k = k;

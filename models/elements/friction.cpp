@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <vector>
 
 namespace ttfit::models {
 
@@ -46,12 +47,83 @@ double TanhDescribingIntegral(double a) {
   return acc;
 }
 
+namespace {
+
+// g(a) and its first two derivatives in x = ln a, by the quadrature of TanhDescribingIntegral
+// (one pass: the integrands share tanh(a sin x)):
+//   g_a = int sech^2(a s) s^2,  g_aa = -2 int tanh(a s) sech^2(a s) s^3,  s = sin x.
+struct GDerivatives {
+  double g, gx, gxx;
+};
+
+GDerivatives TanhDescribingDerivatives(double a) {
+  const double half_pi = 0.5 * kPi;
+  double g = 0, ga = 0, gaa = 0;
+  double lo = 0, hi = std::min(half_pi, 0.5 / a);
+  while (true) {
+    const double c = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
+    for (int i = 0; i < 8; ++i) {
+      for (double x : {c - h * kGlX[i], c + h * kGlX[i]}) {
+        const double sn = std::sin(x), th = std::tanh(a * sn), sech2 = 1.0 - th * th, wgt = kGlW[i] * h;
+        g += wgt * th * sn;
+        ga += wgt * sech2 * sn * sn;
+        gaa += wgt * (-2.0) * th * sech2 * sn * sn * sn;
+      }
+    }
+    if (hi >= half_pi) break;
+    lo = hi;
+    hi = std::min(half_pi, 2.0 * hi);
+  }
+  return {g, a * ga, a * ga + a * a * gaa};
+}
+
+// g tabulated in x = ln a on [ln 1e-3, ln 1e6] (step 0.02) with g, g_x, g_xx at every node and
+// quintic Hermite interpolation between them (error ~ h^6 / 46080 |g^(6)|, below 1e-13
+// relative); outside, the series pi a / 4 (1 - a^2 / 4 + a^4 / 12) and the asymptote
+// 1 - pi^2 / (24 a^2), both exact to < 1e-20 there. Built once per process (~1000 nodes).
+class DescribingTable {
+ public:
+  static constexpr double kLo = -6.907755278982137;  // ln 1e-3
+  static constexpr double kHi = 13.815510557964274;  // ln 1e6
+  static constexpr double kStep = 0.02;
+  DescribingTable() {
+    const int n = static_cast<int>(std::ceil((kHi - kLo) / kStep)) + 1;
+    nodes_.reserve(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) nodes_.push_back(TanhDescribingDerivatives(std::exp(kLo + i * kStep)));
+  }
+  double operator()(double a) const {
+    const double x = std::log(a);
+    const double pos = (x - kLo) / kStep;
+    const size_t i = std::min(static_cast<size_t>(pos), nodes_.size() - 2);
+    const double t = pos - static_cast<double>(i), t2 = t * t, t3 = t2 * t, t4 = t3 * t, t5 = t4 * t;
+    const GDerivatives& p = nodes_[i];
+    const GDerivatives& q = nodes_[i + 1];
+    const double h0 = 1 - 10 * t3 + 15 * t4 - 6 * t5, h1 = 10 * t3 - 15 * t4 + 6 * t5;
+    const double h2 = t - 6 * t3 + 8 * t4 - 3 * t5, h3 = -4 * t3 + 7 * t4 - 3 * t5;
+    const double h4 = 0.5 * (t2 - 3 * t3 + 3 * t4 - t5), h5 = 0.5 * (t3 - 2 * t4 + t5);
+    return p.g * h0 + q.g * h1 + kStep * (p.gx * h2 + q.gx * h3) + kStep * kStep * (p.gxx * h4 + q.gxx * h5);
+  }
+
+ private:
+  std::vector<GDerivatives> nodes_;
+};
+
+}  // namespace
+
+double TanhDescribingIntegralFast(double a) {
+  a = std::abs(a);
+  if (a < 1e-3) return 0.25 * kPi * a * (1.0 - 0.25 * a * a + a * a * a * a / 12.0);
+  if (a > 1e6) return 1.0 - kPi * kPi / (24.0 * a * a);
+  static const DescribingTable table;
+  return table(a);
+}
+
 double TanhFrictionDescribingDamping(double F, double w_s, double V) {
   if (std::isnan(V)) V = kStartSlipMultiple * w_s;
   V = std::abs(V);
   const double a = V / w_s;
   if (a < 1e-6) return F / w_s;  // g(a) = pi a / 4 (1 - a^2 / 4.5 ...) -> c = F / w_s
-  return 4.0 * F / (kPi * V) * TanhDescribingIntegral(a);
+  return 4.0 * F / (kPi * V) * TanhDescribingIntegralFast(a);
 }
 
 Friction::Friction(std::string name, std::vector<int> ports, ScalarOrTable torque, int slip_speed_index)

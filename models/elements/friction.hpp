@@ -37,6 +37,10 @@ class Friction : public Element {
 // g(a) = int_0^{pi/2} tanh(a sin x) sin x dx (composite Gauss-Legendre on panels graded
 // towards x = 0, where tanh(a sin x) turns over within ~1/a; relative error < 1e-13).
 double TanhDescribingIntegral(double a);
+// The same g(a) from a table built once per process (quintic Hermite in ln a; series and
+// asymptote outside 1e-3 <= a <= 1e6): relative error < 1e-12, a few ns per call. Used by the
+// describing function, which the fixed point of every linear TTFRF evaluates many times.
+double TanhDescribingIntegralFast(double a);
 // Describing-function damping of F tanh(v / w_s) at relative-speed amplitude V.
 double TanhFrictionDescribingDamping(double F, double w_s, double V);
 

@@ -36,6 +36,22 @@ TEST(Friction, DescribingFunctionMatchesDirectFourierIntegral) {
   }
 }
 
+// The tabulated g(a) against the graded quadrature on a sweep that lands between table nodes,
+// on them, at the ends of the table and in the series / asymptote ranges beyond it.
+TEST(Friction, TabulatedDescribingIntegralMatchesTheQuadrature) {
+  double worst = 0;
+  for (double la = -5.0; la <= 7.0; la += 0.00731) {
+    const double a = std::pow(10.0, la);
+    worst = std::max(worst, std::abs(TanhDescribingIntegralFast(a) / TanhDescribingIntegral(a) - 1.0));
+  }
+  for (double a : {1e-3, 1e-3 * (1 + 1e-12), 1e6 * (1 - 1e-12), 1e6}) {
+    worst = std::max(worst, std::abs(TanhDescribingIntegralFast(a) / TanhDescribingIntegral(a) - 1.0));
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(TanhDescribingIntegralFast(0.0), 0.0);
+  EXPECT_EQ(TanhDescribingIntegralFast(-2.0), TanhDescribingIntegralFast(2.0));
+}
+
 TEST(Friction, DescribingFunctionLimits) {
   const double F = 5.0, ws = 0.3;
   // V -> 0: the tangent F / ws.
