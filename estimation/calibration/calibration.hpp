@@ -60,6 +60,8 @@ struct ObjectiveConfig {
   double antiresonance_order = 0;     // relative tuning-order residual, per point
   double antiresonance_depth = 0;     // valley depth residual (dB), per point
   std::optional<modal::FrequencyBand> mode_band;          // where the tracked mode lies
+  double mode_gate = 0.15;            // largest relative fn change between neighbouring speeds
+                                      // when the mode is tracked across points (TrackOptions)
   std::optional<modal::FrequencyBand> antiresonance_band; // where the valley lies
 };
 

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -168,7 +169,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   if (c.parameters.empty() && c.tables.empty()) root.Fail("nothing to fit: give 'parameters:' and/or 'tables:'");
   if (auto o = root.Optional("objective")) {
     o->CheckKeys({"magnitude_db", "phase_deg", "fn", "zeta", "antiresonance_order", "antiresonance_depth", "mode_band",
-                  "antiresonance_band"});
+                  "mode_gate", "antiresonance_band"});
     auto w = [&](const char* key, double& dst) {
       if (auto n = o->Optional(key)) {
         dst = ParseNumber(*n);
@@ -184,6 +185,12 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     w("antiresonance_depth", c.objective.antiresonance_depth);
     if (auto n = o->Optional("mode_band")) c.objective.mode_band = ParseBand(*n);
     if (auto n = o->Optional("antiresonance_band")) c.objective.antiresonance_band = ParseBand(*n);
+    if (auto n = o->Optional("mode_gate")) {
+      c.objective.mode_gate = ParseNumber(*n);
+      if (!(c.objective.mode_gate > 0) || !std::isfinite(c.objective.mode_gate)) {
+        n->Fail(fmt::format("mode_gate must be a positive relative frequency change (got {})", c.objective.mode_gate));
+      }
+    }
     const auto& ob = c.objective;
     if (ob.magnitude_db + ob.phase_deg + ob.fn + ob.zeta + ob.antiresonance_order + ob.antiresonance_depth <= 0) {
       o->Fail("all objective weights are zero");

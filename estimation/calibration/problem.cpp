@@ -414,7 +414,9 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
         });
         target.frequency_Hz = it->frequency_Hz;
       }
-      tracked = modal::TrackMode(pk, target);
+      modal::TrackOptions topt;
+      topt.max_relative_frequency_change = ob.mode_gate;
+      tracked = modal::TrackMode(pk, target, topt);
     } catch (const std::exception&) {
     }
     for (size_t p = 0; p < points_.size(); ++p) {

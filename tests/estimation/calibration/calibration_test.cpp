@@ -321,6 +321,20 @@ targets: {fn_pct: 5, zeta_pct: 15}
   }
 }
 
+// objective.mode_gate: the relative fn change allowed between neighbouring speeds when the mode is
+// tracked (default 0.15, TrackOptions); one_stage_cd_locked's mode moves 17 % and 23 %.
+TEST(CalibrationConfig, ModeGateDefaultsToTrackOptionsAndMustBePositive) {
+  const std::string head = "model: m.yaml\ndataset: d.h5\nparameters: [{path: a, lower: 1, upper: 2}]\n";
+  EXPECT_EQ(ParseCalibConfig(head, "c.yaml", "").objective.mode_gate, modal::TrackOptions{}.max_relative_frequency_change);
+  EXPECT_EQ(ParseCalibConfig(head + "objective: {magnitude_db: 1, mode_gate: 0.3}\n", "c.yaml", "").objective.mode_gate, 0.3);
+  try {
+    ParseCalibConfig(head + "objective: {magnitude_db: 1, mode_gate: 0}\n", "c.yaml", "");
+    FAIL() << "mode_gate 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("mode_gate must be a positive relative frequency change (got 0)"));
+  }
+}
+
 TEST(CalibrationSolver, LatinHypercubeIsDeterministicAndStratified) {
   const auto a = LatinHypercube(5, {0, 10}, {1, 20}, 9), b = LatinHypercube(5, {0, 10}, {1, 20}, 9);
   EXPECT_EQ(a, b);
