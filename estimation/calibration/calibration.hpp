@@ -75,7 +75,9 @@ struct SolverConfig {
   int global_max_evaluations = 2000;
   int threads = 2;                    // finite differences (and, in time mode, points) in parallel
   double fd_step = 0;                 // relative central-difference step; 0 = 1e-6 linear, 1e-4 time
-  std::string jacobian = "parallel";  // parallel (reuse + threads) | plain (serial central FD)
+  std::string jacobian = "parallel";  // parallel (reuse + threads) | plain (serial central FD) |
+                                      // linear (time mode: residuals from the virtual test,
+                                      // Jacobian from the describing-function linear model)
   std::string differences;            // forward | central; "" = forward (linear), central (time)
   bool progress = true;               // progress lines on stderr
 };
@@ -188,18 +190,22 @@ class Problem {
   // points on up to solver.threads threads (time mode; the plain path stays serial).
   bool Residuals(const double* u, double* r, bool parallel = false) const;
   double fd_step() const;
-  // The block of point p (r points at the start of the whole residual vector).
-  bool PointResiduals(const std::vector<double>& full_si, int p, double* r) const;
+  // The block of point p (r points at the start of the whole residual vector). `linear`: from
+  // the describing-function linear model whatever the mode (the time mode's Jacobian model).
+  bool PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear = false) const;
+  // The same block from a model TTFRF of point p already computed (at exactly its tones).
+  bool PointResidualsFrom(const models::Ttfrf& t, int p, double* r) const;
   // Prior, smoothness and monotonicity residuals.
   void RegularizationResiduals(const double* u, double* r) const;
   int regularization_offset() const { return n_data_residuals_; }
 
   // Model TTFRF and modal metrics at one point.
-  models::Ttfrf ModelTtfrf(const std::vector<double>& full_si, int p) const;
+  models::Ttfrf ModelTtfrf(const std::vector<double>& full_si, int p, bool linear = false) const;
   PointModal ModalOf(const PointData& pt, std::span<const double> magnitude) const;
 
-  long evaluations() const { return evaluations_.load(); }
-  void reset_evaluations() const { evaluations_ = 0; }
+  long evaluations() const { return evaluations_.load(); }                // of the mode's evaluator
+  long linear_evaluations() const { return linear_evaluations_.load(); }  // time mode: Jacobian model
+  void reset_evaluations() const { evaluations_ = 0, linear_evaluations_ = 0; }
 
  private:
   CalibConfig config_;
@@ -208,9 +214,9 @@ class Problem {
   std::vector<PointData> points_;
   std::vector<std::vector<int>> table_groups_;  // indices into params_ of each fitted table
   std::vector<double> table_scale_;
-  std::unique_ptr<PointEvaluator> evaluator_;
+  std::unique_ptr<PointEvaluator> evaluator_, linear_evaluator_;
   int n_residuals_ = 0, n_data_residuals_ = 0;
-  mutable std::atomic<long> evaluations_{0};
+  mutable std::atomic<long> evaluations_{0}, linear_evaluations_{0};
 };
 
 struct StartResult {
@@ -245,6 +251,7 @@ struct FitResult {
   std::vector<double> rms_error_db_per_point;
   std::vector<ModalRow> modal;
   long evaluations = 0;
+  long linear_evaluations = 0;              // time mode with jacobian: linear
   double wall_s = 0;
   std::vector<double> full_params_si;       // the model vector at the optimum
 };

@@ -253,7 +253,9 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     }
     if (auto n = s->Optional("jacobian")) {
       sc.jacobian = n->Scalar();
-      if (sc.jacobian != "parallel" && sc.jacobian != "plain") n->Fail("jacobian must be 'parallel' or 'plain'");
+      if (sc.jacobian != "parallel" && sc.jacobian != "plain" && sc.jacobian != "linear") {
+        n->Fail(fmt::format("jacobian must be 'parallel', 'plain' or 'linear' (got '{}')", sc.jacobian));
+      }
     }
   }
   if (auto t = root.Optional("targets")) {

@@ -366,6 +366,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   } else {
     evaluator_ = MakeLinearEvaluator();
   }
+  linear_evaluator_ = MakeLinearEvaluator();
   // ---- table knots need data near them; affected points per parameter
   for (size_t t = 0; t < table_groups_.size(); ++t) {
     for (int gi : table_groups_[t]) {
@@ -467,6 +468,18 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     const std::vector<double> u0 = InitialScaled();
     const std::vector<double> full = FullParams(u0.data());
     for (size_t p = 0; p < points_.size(); ++p) (void)ModelTtfrf(full, static_cast<int>(p));
+  } else if (config_.solver.jacobian == "linear") {
+    const std::vector<double> u0 = InitialScaled();
+    const std::vector<double> full = FullParams(u0.data());
+    for (size_t p = 0; p < points_.size(); ++p) {
+      try {
+        (void)ModelTtfrf(full, static_cast<int>(p), /*linear=*/true);
+      } catch (const std::exception& e) {
+        Bad(fmt::format("{}: solver.jacobian: 'linear' takes the Jacobian from the describing-function model, which "
+                        "cannot be evaluated at the initial values ({}); use jacobian: parallel",
+                        src, e.what()));
+      }
+    }
   }
 }
 
@@ -503,7 +516,11 @@ std::vector<double> Problem::FullParams(const double* u) const {
   return full;
 }
 
-models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p) const {
+models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p, bool linear) const {
+  if (linear && config_.mode != EvalMode::Linear) {
+    ++linear_evaluations_;
+    return linear_evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)]);
+  }
   ++evaluations_;
   return evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)]);
 }
@@ -534,15 +551,19 @@ PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitu
   return m;
 }
 
-bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* r) const {
-  const auto& pt = points_[static_cast<size_t>(p)];
-  const auto& ob = config_.objective;
+bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear) const {
   models::Ttfrf t;
   try {
-    t = ModelTtfrf(full_si, p);
+    t = ModelTtfrf(full_si, p, linear);
   } catch (const std::exception&) {
     return false;
   }
+  return PointResidualsFrom(t, p, r);
+}
+
+bool Problem::PointResidualsFrom(const models::Ttfrf& t, int p, double* r) const {
+  const auto& pt = points_[static_cast<size_t>(p)];
+  const auto& ob = config_.objective;
   double* out = r + pt.offset;
   const size_t n = pt.frequency_Hz.size();
   for (size_t i = 0; i < n; ++i) {

@@ -164,8 +164,12 @@ std::string FitJson(const Problem& problem, const FitResult& r) {
   j["starts"] = starts;
   j["best_start"] = r.best_start + 1;
   j["model_evaluations"] = r.evaluations;
+  if (r.linear_evaluations > 0) j["linear_model_evaluations"] = r.linear_evaluations;  // time mode, jacobian: linear
   j["wall_time_s"] = r.wall_s;
   j["mode"] = problem.config().mode == EvalMode::Linear ? "linear" : "time";
+  // which model's Jacobian the solve and the standard errors used
+  j["jacobian_model"] =
+      problem.config().mode == EvalMode::Time && problem.config().solver.jacobian != "linear" ? "time" : "linear";
   j["targets"] = {{"fn_pct", problem.config().targets.fn_pct}, {"zeta_pct", problem.config().targets.zeta_pct}};
   return j.dump(2) + "\n";
 }
@@ -216,8 +220,10 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
                      Csv(m.zeta_model, "{:.4g}"), Csv(m.fn_error_pct, "{:.2f}"), Csv(m.zeta_error_pct, "{:.2f}"),
                      r.rms_error_db_per_point[i]);
   }
-  s += fmt::format("\ncost {:.6e}  rms {:.4g} dB  AIC {:.2f}  BIC {:.2f}  starts {}  evaluations {}  {:.3f} s\n", r.cost,
-                   r.rms_error_db, r.aic, r.bic, r.starts.size(), r.evaluations, r.wall_s);
+  s += fmt::format("\ncost {:.6e}  rms {:.4g} dB  AIC {:.2f}  BIC {:.2f}  starts {}  evaluations {}{}  {:.3f} s\n", r.cost,
+                   r.rms_error_db, r.aic, r.bic, r.starts.size(), r.evaluations,
+                   r.linear_evaluations > 0 ? fmt::format(" (+ {} linear, Jacobian)", r.linear_evaluations) : std::string(),
+                   r.wall_s);
   for (const auto& w : r.warnings) s += "warning: " + w + "\n";
   s += r.converged ? fmt::format("converged ({})\n", r.termination)
                    : fmt::format("NOT CONVERGED: {}\n", r.termination);

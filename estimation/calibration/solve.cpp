@@ -12,7 +12,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -20,6 +22,22 @@ namespace ttfit::calibration {
 namespace {
 
 double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
+
+// The residual vector at the last point evaluated: Ceres evaluates an accepted candidate twice
+// (residuals to test it, then residuals and Jacobian), and each active-set round starts where
+// the last ended. A time-mode residual vector is a whole virtual test, so it is computed once.
+struct ResidualCache {
+  std::vector<double> u, r;
+  bool Get(const double* x, double* out) const {
+    if (u.empty() || !std::equal(u.begin(), u.end(), x)) return false;
+    std::copy(r.begin(), r.end(), out);
+    return true;
+  }
+  void Put(const double* x, const double* res, size_t k, size_t n) {
+    u.assign(x, x + k);
+    r.assign(res, res + n);
+  }
+};
 
 // Central-difference Jacobian with reuse: a column only re-evaluates the points its parameter
 // affects (table knots touch their neighbours only). All (column, point, +/-) evaluations form
@@ -29,7 +47,11 @@ class ParallelFdCost final : public ceres::CostFunction {
   // `central` false: forward differences (one evaluation per affected point and column; the
   // linear evaluator's describing-function fixed point is solved to 1e-10, far below the 1e-6
   // step, so the O(h) truncation error is what remains).
-  ParallelFdCost(const Problem& p, int threads, bool central) : p_(p), threads_(std::max(1, threads)), central_(central) {
+  // `linear`: differences of the describing-function linear model's residuals (time mode's
+  // jacobian: linear), about the linear residuals at u.
+  ParallelFdCost(const Problem& p, int threads, bool central, bool linear = false,
+                 std::shared_ptr<ResidualCache> cache = nullptr)
+      : p_(p), threads_(std::max(1, threads)), central_(central), linear_(linear), cache_(std::move(cache)) {
     set_num_residuals(p.num_residuals());
     mutable_parameter_block_sizes()->push_back(p.num_parameters());
     lo_ = p.LowerScaled();
@@ -38,14 +60,28 @@ class ParallelFdCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* u = parameters[0];
-    if (!p_.Residuals(u, residuals, threads_ > 1)) return false;
+    if (!cache_ || !cache_->Get(u, residuals)) {
+      if (!p_.Residuals(u, residuals, threads_ > 1)) return false;
+      if (cache_) cache_->Put(u, residuals, static_cast<size_t>(p_.num_parameters()), static_cast<size_t>(p_.num_residuals()));
+    }
     if (jacobians && jacobians[0]) return Jacobian(u, residuals, jacobians[0]);
     return true;
   }
 
   // J row-major (num_residuals x num_parameters)
-  bool Jacobian(const double* u, const double* r0, double* J) const {
+  bool Jacobian(const double* u, const double* r_mode, double* J) const {
     const int k = p_.num_parameters(), n = p_.num_residuals();
+    const double* r0 = r_mode;
+    std::vector<double> r_lin;
+    if (linear_) {
+      r_lin.assign(static_cast<size_t>(n), 0.0);
+      const std::vector<double> full = p_.FullParams(u);
+      for (int pt = 0; pt < static_cast<int>(p_.points().size()); ++pt) {
+        if (!p_.PointResiduals(full, pt, r_lin.data(), /*linear=*/true)) return false;
+      }
+      p_.RegularizationResiduals(u, r_lin.data());
+      r0 = r_lin.data();
+    }
     std::fill(J, J + static_cast<size_t>(n) * k, 0.0);
     const double rel = p_.fd_step();
     std::vector<double> hp(static_cast<size_t>(k)), hm(static_cast<size_t>(k));
@@ -90,7 +126,7 @@ class ParallelFdCost final : public ceres::CostFunction {
         const Task& t = tasks[i];
         const size_t js = static_cast<size_t>(t.j);
         // each task writes only its point's block of its own column vector
-        if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data())) ok = false;
+        if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data(), linear_)) ok = false;
       }
     };
     const int nt = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads_), tasks.size()));
@@ -114,13 +150,19 @@ class ParallelFdCost final : public ceres::CostFunction {
  private:
   const Problem& p_;
   int threads_;
-  bool central_;
+  bool central_, linear_;
+  std::shared_ptr<ResidualCache> cache_;
   std::vector<double> lo_, hi_;
 };
 
-bool CentralDifferences(const Problem& p) {
-  const auto& d = p.config().solver.differences;
-  return d.empty() ? p.config().mode == EvalMode::Time : d == "central";
+// The Jacobian the LM solve uses: time mode with jacobian: linear differences the linear model
+// (forward unless `differences: central`); otherwise the mode's own model, forward in linear
+// mode and central in time mode unless `differences:` says otherwise.
+std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, std::shared_ptr<ResidualCache> cache) {
+  const auto& sc = p.config().solver;
+  const bool linear = sc.jacobian == "linear" && p.config().mode == EvalMode::Time;
+  const bool central = sc.differences.empty() ? (p.config().mode == EvalMode::Time && !linear) : sc.differences == "central";
+  return std::make_unique<ParallelFdCost>(p, sc.threads, central, linear, std::move(cache));
 }
 
 // The plain alternative: every residual, every time, serial central differences (Ceres).
@@ -150,7 +192,9 @@ class Progress final : public ceres::IterationCallback {
 class BoundWatch final : public ceres::IterationCallback {
  public:
   BoundWatch(const double* u, const std::vector<double>& lo, const std::vector<double>& hi, const std::vector<char>& held)
-      : u_(u), lo_(lo), hi_(hi), held_(held), count_(lo.size(), 0) {}
+      : u_(u), lo_(lo), hi_(hi), held_(held), count_(lo.size(), 0) {
+    for (size_t j = 0; j < lo.size(); ++j) count_[j] = AtBound(j) ? 1 : 0;  // a start on a bound counts
+  }
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (!s.step_is_successful || s.iteration == 0) return ceres::SOLVER_CONTINUE;
     bool stop = false;
@@ -172,7 +216,7 @@ class BoundWatch final : public ceres::IterationCallback {
   std::vector<int> count_;
 };
 
-ceres::CostFunction* MakeCost(const Problem& p) {
+ceres::CostFunction* MakeCost(const Problem& p, const std::shared_ptr<ResidualCache>& cache) {
   const auto& sc = p.config().solver;
   if (sc.jacobian == "plain") {
     ceres::NumericDiffOptions nd;
@@ -183,7 +227,7 @@ ceres::CostFunction* MakeCost(const Problem& p) {
     c->SetNumResiduals(p.num_residuals());
     return c;
   }
-  return new ParallelFdCost(p, sc.threads, CentralDifferences(p));
+  return MakeSolveJacobian(p, cache).release();
 }
 
 // Ceres LM with bounds inside an active-set loop: a solve that ends with parameters on their
@@ -198,12 +242,13 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   const auto lo = p.LowerScaled(), hi = p.UpperScaled();
   std::vector<char> held(static_cast<size_t>(k), 0);
   int iterations = 0;
+  const auto cache = std::make_shared<ResidualCache>();
   ceres::Solver::Summary s;
   for (int round = 0; round < 2 * k + 2; ++round) {
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
-    problem.AddResidualBlock(MakeCost(p), nullptr, u.data());
+    problem.AddResidualBlock(MakeCost(p, cache), nullptr, u.data());
     std::vector<int> constant;
     for (int j = 0; j < k; ++j) {
       if (held[static_cast<size_t>(j)]) constant.push_back(j);
@@ -219,9 +264,11 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     o.linear_solver_type = ceres::DENSE_QR;
     o.max_num_iterations = std::max(1, sc.max_iterations - iterations);
-    o.function_tolerance = 1e-12;
+    // relative cost change: the linear model is smooth to ~1e-10; the virtual test's cost is
+    // reproducible but integrates at ~1e-7, so time mode stops at 1e-7
+    o.function_tolerance = p.config().mode == EvalMode::Time ? 1e-7 : 1e-10;
     o.gradient_tolerance = 1e-14;
-    o.parameter_tolerance = 1e-10;
+    o.parameter_tolerance = 1e-8;
     o.num_threads = 1;
     o.logging_type = ceres::SILENT;
     o.update_state_every_iteration = true;  // BoundWatch reads u
@@ -234,8 +281,9 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     if (s.termination_type == ceres::FAILURE) break;
     // KKT on the box from the gradient J^T r at u
     std::vector<double> res(static_cast<size_t>(p.num_residuals())), J(res.size() * static_cast<size_t>(k));
-    ParallelFdCost grad_cost(p, sc.threads, CentralDifferences(p));
-    if (!p.Residuals(u.data(), res.data(), sc.threads > 1) || !grad_cost.Jacobian(u.data(), res.data(), J.data())) break;
+    const auto jac = MakeSolveJacobian(p, cache);
+    const double* uu = u.data();
+    if (!jac->Evaluate(&uu, res.data(), nullptr) || !jac->Jacobian(u.data(), res.data(), J.data())) break;
     bool changed = false;
     for (int j = 0; j < k; ++j) {
       double g = 0;
@@ -246,6 +294,14 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
         held[js] = outward;
         changed = true;
       }
+    }
+    if (sc.progress && changed) {
+      std::string names;
+      for (int j = 0; j < k; ++j) {
+        if (held[static_cast<size_t>(j)]) names += (names.empty() ? "" : ", ") + p.parameters()[static_cast<size_t>(j)].name;
+      }
+      std::fprintf(stderr, "fit: start %d/%d  %s; held on a bound: %s\n", start, nstarts,
+                   ceres::TerminationTypeToString(s.termination_type), names.empty() ? "none" : names.c_str());
     }
     if (!changed || iterations >= sc.max_iterations) break;
   }
@@ -364,8 +420,36 @@ FitResult RunFit(const Problem& p) {
   // ---- residual statistics
   const int n_all = p.num_residuals();
   std::vector<double> r(static_cast<size_t>(n_all)), J(static_cast<size_t>(n_all) * k);
-  ParallelFdCost cost(p, sc.threads, /*central=*/true);  // standard errors from the more accurate Jacobian
-  const bool ok = p.Residuals(u.data(), r.data(), sc.threads > 1) && cost.Jacobian(u.data(), r.data(), J.data());
+  // Standard errors from central differences of the mode's model; with jacobian: linear (time
+  // mode) from the linear model's Jacobian, as in the solve (a time-domain Jacobian would cost
+  // 2k more virtual tests per point).
+  const bool linear_jacobian = sc.jacobian == "linear" && p.config().mode == EvalMode::Time;
+  ParallelFdCost cost(p, sc.threads, /*central=*/true, linear_jacobian);
+  // The model TTFRF of every point at the optimum, once (in time mode a whole virtual test per
+  // point), for the residuals, the rms errors and the modal rows.
+  const int np = static_cast<int>(p.points().size());
+  std::vector<std::optional<models::Ttfrf>> tt(static_cast<size_t>(np));
+  {
+    std::atomic<int> next{0};
+    auto work = [&] {
+      for (int pi = next++; pi < np; pi = next++) {
+        try {
+          tt[static_cast<size_t>(pi)] = p.ModelTtfrf(fr.full_params_si, pi);
+        } catch (const std::exception&) {
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min(sc.threads, np); ++t) pool.emplace_back(work);
+    work();
+    for (auto& th : pool) th.join();
+  }
+  bool ok = true;
+  for (int pi = 0; pi < np; ++pi) {
+    ok = ok && tt[static_cast<size_t>(pi)] && p.PointResidualsFrom(*tt[static_cast<size_t>(pi)], pi, r.data());
+  }
+  if (ok) p.RegularizationResiduals(u.data(), r.data());
+  ok = ok && cost.Jacobian(u.data(), r.data(), J.data());
   fr.n = p.num_data_residuals();
   fr.k = k;
   for (int i = 0; i < fr.n; ++i) fr.rss += r[static_cast<size_t>(i)] * r[static_cast<size_t>(i)];
@@ -382,8 +466,8 @@ FitResult RunFit(const Problem& p) {
     row.speed_rpm = pt.speed_rpm;
     row.fn_test_Hz = pt.fn_test_Hz;
     row.zeta_test = pt.zeta_test;
-    try {
-      const models::Ttfrf t = p.ModelTtfrf(fr.full_params_si, pi);
+    if (tt[static_cast<size_t>(pi)]) {
+      const models::Ttfrf& t = *tt[static_cast<size_t>(pi)];
       double s = 0;
       for (size_t i = 0; i < t.magnitude.size(); ++i) {
         const double e = 20 * std::log10(t.magnitude[i]) - pt.measured_db[i];
@@ -395,7 +479,7 @@ FitResult RunFit(const Problem& p) {
       const PointModal m = p.ModalOf(pt, t.magnitude);
       row.fn_model_Hz = m.fn_Hz;
       row.zeta_model = m.zeta;
-    } catch (const std::exception&) {
+    } else {
       fr.rms_error_db_per_point.push_back(std::numeric_limits<double>::quiet_NaN());
     }
     if (row.fn_test_Hz && row.fn_model_Hz) row.fn_error_pct = 100 * (*row.fn_model_Hz / *row.fn_test_Hz - 1);
@@ -470,6 +554,7 @@ FitResult RunFit(const Problem& p) {
     fr.warnings.push_back("the Jacobian could not be evaluated at the optimum; no uncertainty");
   }
   fr.evaluations = p.evaluations();
+  fr.linear_evaluations = p.linear_evaluations();
   fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return fr;
 }
