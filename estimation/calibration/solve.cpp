@@ -193,7 +193,7 @@ class BoundWatch final : public ceres::IterationCallback {
  public:
   BoundWatch(const double* u, const std::vector<double>& lo, const std::vector<double>& hi, const std::vector<char>& held)
       : u_(u), lo_(lo), hi_(hi), held_(held), count_(lo.size(), 0) {
-    for (size_t j = 0; j < lo.size(); ++j) count_[j] = AtBound(j) ? 1 : 0;  // a start on a bound counts
+    for (size_t j = 0; j < lo.size(); ++j) count_[j] = !held_[j] && AtBound(j) ? 1 : 0;  // a start on a bound counts
   }
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (!s.step_is_successful || s.iteration == 0) return ceres::SOLVER_CONTINUE;
@@ -240,20 +240,64 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   StartResult r;
   for (int j = 0; j < k; ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   const auto lo = p.LowerScaled(), hi = p.UpperScaled();
-  std::vector<char> held(static_cast<size_t>(k), 0);
+  auto at_lower = [&](int j) { return u[j] - lo[j] <= 1e-9 * (hi[j] - lo[j]); };
+  auto at_upper = [&](int j) { return hi[j] - u[j] <= 1e-9 * (hi[j] - lo[j]); };
+  // held: on a bound with the gradient pointing out of the box; skip: on a bound with the
+  // gradient pointing in (BoundWatch leaves it alone until the next check)
+  std::vector<char> held(static_cast<size_t>(k), 0), skip(static_cast<size_t>(k), 0);
   int iterations = 0;
   const auto cache = std::make_shared<ResidualCache>();
+  // KKT on the box from the gradient J^T r at u; false when the model cannot be evaluated.
+  auto check_bounds = [&](bool& changed) {
+    changed = false;
+    std::vector<double> res(static_cast<size_t>(p.num_residuals())), J(res.size() * static_cast<size_t>(k));
+    const auto jac = MakeSolveJacobian(p, cache);
+    const double* uu = u.data();
+    if (!jac->Evaluate(&uu, res.data(), nullptr) || !jac->Jacobian(u.data(), res.data(), J.data())) return false;
+    for (int j = 0; j < k; ++j) {
+      double g = 0;
+      for (size_t i = 0; i < res.size(); ++i) g += J[i * static_cast<size_t>(k) + static_cast<size_t>(j)] * res[i];
+      const size_t js = static_cast<size_t>(j);
+      const bool outward = (at_lower(j) && g > 0) || (at_upper(j) && g < 0);
+      skip[js] = (at_lower(j) || at_upper(j)) && !outward;
+      if (outward != static_cast<bool>(held[js])) {
+        held[js] = outward;
+        changed = true;
+      }
+    }
+    if (sc.progress && changed) {
+      std::string names;
+      for (int j = 0; j < k; ++j) {
+        if (held[static_cast<size_t>(j)]) names += (names.empty() ? "" : ", ") + p.parameters()[static_cast<size_t>(j)].name;
+      }
+      std::fprintf(stderr, "fit: start %d/%d  held on a bound: %s\n", start, nstarts, names.empty() ? "none" : names.c_str());
+    }
+    return true;
+  };
+  bool any_at_bound = false;
+  for (int j = 0; j < k; ++j) any_at_bound = any_at_bound || at_lower(j) || at_upper(j);
+  bool changed = false;
+  if (any_at_bound && !check_bounds(changed)) {
+    r.message = "the model cannot be evaluated at the start";
+    r.cost = std::numeric_limits<double>::infinity();
+    r.value_si = r.start_si;
+    return r;
+  }
   ceres::Solver::Summary s;
+  bool all_held = false;
   for (int round = 0; round < 2 * k + 2; ++round) {
-    ceres::Problem::Options po;
-    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    problem.AddResidualBlock(MakeCost(p, cache), nullptr, u.data());
     std::vector<int> constant;
     for (int j = 0; j < k; ++j) {
       if (held[static_cast<size_t>(j)]) constant.push_back(j);
     }
-    if (static_cast<int>(constant.size()) == k) break;  // everything on a bound: nothing left to move
+    if (static_cast<int>(constant.size()) == k) {  // a vertex of the box: nothing left to move
+      all_held = true;
+      break;
+    }
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    problem.AddResidualBlock(MakeCost(p, cache), nullptr, u.data());
     if (!constant.empty()) problem.SetManifold(u.data(), new ceres::SubsetManifold(k, constant));
     for (int j = 0; j < k; ++j) {
       problem.SetParameterLowerBound(u.data(), j, lo[static_cast<size_t>(j)]);
@@ -273,42 +317,23 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     o.logging_type = ceres::SILENT;
     o.update_state_every_iteration = true;  // BoundWatch reads u
     Progress cb(start, nstarts, sc.progress, iterations);
-    BoundWatch watch(u.data(), lo, hi, held);
+    std::vector<char> unwatched(static_cast<size_t>(k));
+    for (size_t j = 0; j < unwatched.size(); ++j) unwatched[j] = held[j] || skip[j];
+    BoundWatch watch(u.data(), lo, hi, unwatched);
     o.callbacks.push_back(&cb);
     o.callbacks.push_back(&watch);
     ceres::Solve(o, &problem, &s);
     iterations += std::max(0, static_cast<int>(s.iterations.size()) - 1);
     if (s.termination_type == ceres::FAILURE) break;
-    // KKT on the box from the gradient J^T r at u
-    std::vector<double> res(static_cast<size_t>(p.num_residuals())), J(res.size() * static_cast<size_t>(k));
-    const auto jac = MakeSolveJacobian(p, cache);
-    const double* uu = u.data();
-    if (!jac->Evaluate(&uu, res.data(), nullptr) || !jac->Jacobian(u.data(), res.data(), J.data())) break;
-    bool changed = false;
-    for (int j = 0; j < k; ++j) {
-      double g = 0;
-      for (size_t i = 0; i < res.size(); ++i) g += J[i * static_cast<size_t>(k) + static_cast<size_t>(j)] * res[i];
-      const size_t js = static_cast<size_t>(j);
-      const bool outward = (watch.AtLower(js) && g > 0) || (watch.AtUpper(js) && g < 0);
-      if (outward != static_cast<bool>(held[js])) {
-        held[js] = outward;
-        changed = true;
-      }
-    }
-    if (sc.progress && changed) {
-      std::string names;
-      for (int j = 0; j < k; ++j) {
-        if (held[static_cast<size_t>(j)]) names += (names.empty() ? "" : ", ") + p.parameters()[static_cast<size_t>(j)].name;
-      }
-      std::fprintf(stderr, "fit: start %d/%d  %s; held on a bound: %s\n", start, nstarts,
-                   ceres::TerminationTypeToString(s.termination_type), names.empty() ? "none" : names.c_str());
-    }
-    if (!changed || iterations >= sc.max_iterations) break;
+    if (!check_bounds(changed)) break;
+    // done when the solve ended on its own (not stopped by BoundWatch) with the held set final
+    if ((!changed && s.termination_type != ceres::USER_SUCCESS) || iterations >= sc.max_iterations) break;
   }
   r.cost = s.final_cost;
-  r.converged = s.termination_type == ceres::CONVERGENCE || s.termination_type == ceres::USER_SUCCESS;
+  r.converged = s.termination_type == ceres::CONVERGENCE || all_held;
   r.iterations = iterations;
-  r.message = std::string(ceres::TerminationTypeToString(s.termination_type)) + ": " + s.message;
+  r.message = all_held ? "CONVERGENCE: every parameter on a bound with the gradient pointing out of the box"
+                       : std::string(ceres::TerminationTypeToString(s.termination_type)) + ": " + s.message;
   for (int j = 0; j < k; ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   return r;
 }

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -78,6 +79,14 @@ TEST(CalibrationScenario, OneStageTdLockedWithTrueEffectClassesMeetsTheIssueGoal
     }
   }
   EXPECT_EQ(knots, 4);
+  // The 750 rpm knot's optimum is its 0 Nm bound: the active-set loop holds it there, so every
+  // start converges in a few Gauss-Newton steps to the same cost (Ceres' projected steps alone
+  // crawled along the bound for 60-70 iterations and stopped 1.2 % above this cost).
+  for (const auto& st : r.starts) {
+    EXPECT_TRUE(st.converged) << st.message;
+    EXPECT_LE(st.iterations, 30);
+    EXPECT_NEAR(st.cost / r.cost, 1.0, 1e-6);
+  }
   std::printf("%s", FormatSummary(p, r).c_str());
 }
 
@@ -218,6 +227,77 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
               rl.value_si[0], rl.value_si[1], rl.evaluations, rl.wall_s, rt.value_si[0], rt.value_si[1], rt.evaluations,
               rt.wall_s);
   EXPECT_LT(wall, 10.0);
+  // jacobian: linear takes the LM Jacobian from the linear model; for a linear model that is
+  // the time-domain Jacobian itself, so the same optimum, at one virtual test per iteration.
+  c.solver.jacobian = "linear";
+  const Problem tl(c, models::LoadModel(model_path), ds, plan);
+  const FitResult rtl = RunFit(tl);
+  ASSERT_TRUE(rtl.converged) << rtl.termination;
+  EXPECT_NEAR(rtl.value_si[0] / rt.value_si[0], 1, 1e-4);
+  EXPECT_NEAR(rtl.value_si[1] / rt.value_si[1], 1, 1e-3);
+  EXPECT_GT(rtl.linear_evaluations, 0);
+  EXPECT_LT(rtl.evaluations, rt.evaluations / 2) << "the time-domain evaluations are the residuals only";
+  std::printf("dyno_2dof time, linear Jacobian: K %.3f C %.5f (%ld time + %ld linear evaluations, %.3f s)\n",
+              rtl.value_si[0], rtl.value_si[1], rtl.evaluations, rtl.linear_evaluations, rtl.wall_s);
+}
+
+// ---------------------------------------------------------------- (d) time-domain polish
+// The linear (describing-function) fit of one_stage_td_locked with its true effect classes is
+// biased where friction dominates: at 2000 rpm (4 Nm) the first-harmonic describing function
+// and the tanh friction of the virtual test differ, and the fitted 2000 rpm knot is ~2 % low. A
+// time-mode polish from the linear optimum with the linear model's Jacobian (4 tones at the
+// resonance per point, 9.4-10 Hz: one 13 s record per tone) must lower the time-domain cost
+// and remove most of that bias, in a handful of virtual tests per point.
+TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias) {
+  CalibConfig c = LoadCalibConfig(kCampaign + "/calibrate_effects.yaml");
+  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built: " << c.dataset_path;
+  c.solver.progress = false;
+  c.solver.multistart = 1;
+  const data::Dataset ds = data::ReadDataset(c.dataset_path);
+  const Problem lp(c, models::LoadModel(c.model_path), ds);
+  const FitResult lr = RunFit(lp);
+  ASSERT_TRUE(lr.converged) << lr.termination;
+  const fs::path init = fs::temp_directory_path() / "ttfit_polish_test_fit.json";
+  {
+    nlohmann::json j;
+    for (size_t k = 0; k < lp.parameters().size(); ++k) j["parameters"][lp.parameters()[k].name]["si"]["value"] = lr.value_si[k];
+    std::ofstream(init) << j.dump();
+  }
+  CalibConfig t = c;
+  t.mode = EvalMode::Time;
+  t.initial_from = init.string();
+  t.bands = {{9.4, 10.0}};
+  t.objective = {};
+  t.objective.magnitude_db = 1;
+  t.solver.jacobian = "linear";
+  const Problem tp(t, models::LoadModel(t.model_path), ds);
+  // the time-domain cost at the linear optimum
+  std::vector<double> u0 = tp.InitialScaled(), r0(static_cast<size_t>(tp.num_residuals()));
+  ASSERT_TRUE(tp.Residuals(u0.data(), r0.data(), true));
+  double cost0 = 0;
+  for (double v : r0) cost0 += 0.5 * v * v;
+  tp.reset_evaluations();
+  const FitResult tr = RunFit(tp);
+  fs::remove(init);
+  ASSERT_TRUE(tr.converged) << tr.termination;
+  EXPECT_LT(tr.cost, 0.95 * cost0);
+  EXPECT_LE(tr.evaluations, 12 * 4) << "virtual tests (point evaluations)";
+  const models::Model truth = models::LoadModel(kCampaign + "/truth.yaml");
+  const double x2000 = 2000 * models::kRpmToRadPerS;
+  double truth2000 = 0;
+  for (int k : truth.parameters.TableKnots("damper_fric.torque")) {
+    if (std::abs(*truth.parameters.info(k).table_x - x2000) < 1e-6) truth2000 = truth.parameters[k];
+  }
+  ASSERT_GT(truth2000, 0);
+  for (size_t j = 0; j < tp.parameters().size(); ++j) {
+    if (!tp.parameters()[j].table_x || std::abs(*tp.parameters()[j].table_x - x2000) > 1e-6) continue;
+    const double e_lin = lr.value_si[j] / truth2000 - 1, e_time = tr.value_si[j] / truth2000 - 1;
+    std::printf("2000 rpm knot: linear %.4f Nm (%+.2f %%), time polish %.4f Nm (%+.2f %%), truth %.4f Nm; "
+                "time cost %.5f -> %.5f in %ld virtual tests + %ld linear evaluations\n",
+                lr.value_si[j], 100 * e_lin, tr.value_si[j], 100 * e_time, truth2000, cost0, tr.cost, tr.evaluations,
+                tr.linear_evaluations);
+    EXPECT_LT(std::abs(e_time), 0.5 * std::abs(e_lin));
+  }
 }
 
 }  // namespace
