@@ -335,6 +335,27 @@ TEST(CalibrationConfig, ModeGateDefaultsToTrackOptionsAndMustBePositive) {
   }
 }
 
+// solver.jacobian (parallel | plain | linear) and solver.differences (forward | central).
+TEST(CalibrationConfig, JacobianAndDifferencesAreCheckedByName) {
+  const std::string head = "model: m.yaml\ndataset: d.h5\nparameters: [{path: a, lower: 1, upper: 2}]\n";
+  const CalibConfig d = ParseCalibConfig(head, "c.yaml", "");
+  EXPECT_EQ(d.solver.jacobian, "parallel");
+  EXPECT_EQ(d.solver.differences, "");  // forward in linear mode, central in time mode
+  const CalibConfig c = ParseCalibConfig(head + "solver: {jacobian: linear, differences: central}\n", "c.yaml", "");
+  EXPECT_EQ(c.solver.jacobian, "linear");
+  EXPECT_EQ(c.solver.differences, "central");
+  for (const auto& [text, msg] : std::vector<std::pair<std::string, std::string>>{
+           {"solver: {jacobian: analytic}\n", "c.yaml:4: solver.jacobian: jacobian must be 'parallel', 'plain' or 'linear' (got 'analytic')"},
+           {"solver: {differences: backward}\n", "c.yaml:4: solver.differences: differences must be 'forward' or 'central' (got 'backward')"}}) {
+    try {
+      ParseCalibConfig(head + text, "c.yaml", "");
+      ADD_FAILURE() << text << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr(msg));
+    }
+  }
+}
+
 TEST(CalibrationSolver, LatinHypercubeIsDeterministicAndStratified) {
   const auto a = LatinHypercube(5, {0, 10}, {1, 20}, 9), b = LatinHypercube(5, {0, 10}, {1, 20}, 9);
   EXPECT_EQ(a, b);
