@@ -1,0 +1,58 @@
+# Calibration of the locked one-stage conventional damper with a model that contains the
+# hardware's effect classes (model_effects.yaml: two sticking spring segments with friction
+# tables, damper friction knots at the test speeds, started from the baseline / nominal guesses)
+# against the shipped virtual-test campaign. Issue goal at every speed: fn error < 1 %, zeta
+# error < 5 %, friction knots within 10 % (tests/estimation/calibration/shipped_campaigns_test.cpp).
+#   ttfit fit configs/campaigns/one_stage_cd_locked/calibrate_effects.yaml --out out/one_stage_cd_effects
+# No stiffness prior: Table 3.9 gives no tolerance for this damper (Table 3.1: 3 Nm/deg), and the
+# three series parts have no nominal values of their own. Objective as calibrate.yaml plus the
+# modal terms; mode_gate 0.3 because the test's mode moves 17 % (1200 -> 1500 rpm) and 23 %
+# (1500 -> 2000 rpm), beyond the default tracking gate of 15 %.
+#
+# RESULT (linear describing-function fit, 2.8-5 s; start 1 is the best of 4: 54.4 vs 144-280):
+# the issue goals are NOT met.
+#   speed rpm        750     1200     1500     2000
+#   fn err %       -0.06    -2.12    +0.35    +1.45
+#   zeta err %     +0.51    +1.36    -1.14    none (the model TTFRF has no half-power zeta)
+#   stick_fric     0-0.7 / 24.8 / 9.6 / 300 (bound) Nm     truth 0 / 20 / 60 / 100
+#   stick_fric2    0-0.7 / 8.9 / 51.1 / 300 (bound) Nm     truth 0 / 3 / 9.5 / 55
+#   damper_fric    3.8 / 7.8 / 14.6 / 22.4 Nm           truth 4 / 10 / 15 / 20
+#   stiffness free / seg 1 / seg 2: 10.6 / 18.7 / 13.4 Nm/deg (truth 11 / 13.75 / 17): the two
+#   segments come out swapped at 1500 rpm, 0.20 Nm/rpm damping (truth 0.2)
+# Why: (1) the describing function of the truth itself misses the time-domain data by fn -2.5 %
+# at 1200 rpm and has no lower half-power point at 2000 rpm (configs/campaigns/README.md), where
+# both segments slip partly / the second sticks intermittently; the zeta term there is a
+# constant penalty without gradient; with both segments stuck (knots at the 300 Nm bound) the
+# model's fn is 7.11 Hz vs 7.01 Hz, and stuck knots are not identified (correlation -1.000).
+# (2) Even on describing-function data of the truth (the shipped tones and coherence, TTFRF
+# replaced by the truth's DF TTFRF, magnitude only because that TTFRF has no resonance at
+# 2000 rpm) the fit from these starts does not find the truth: it ends after 52 iterations at
+# cost 0.26 with the free part at its 60 Nm/deg bound (segments 13.3 / 7.8 Nm/deg), stick_fric
+# at 2000 rpm 0 vs 100 Nm, damper_fric at 1500 rpm 6.6 vs 15 Nm: three springs in series with
+# two sticking frictions admit other explanations of four speeds. A time-mode polish was not
+# tried here: each CD evaluation is a whole stepped-sine virtual test of ~38 records per point
+# in 1.5-12 Hz (see damper_cpa_locked/calibrate_effects.yaml for the measured cost).
+description: one_stage_cd_locked, model with two sticking spring segments and per-speed friction, linear fit 1.5-12 Hz
+model: model_effects.yaml
+dataset: ../../../datasets/one_stage_cd_locked.h5
+plan: plan.yaml
+points: all
+bands: [1.5, 12]
+parameters:
+  - {path: damper.stiffness, lower: 2 Nm/deg, upper: 60 Nm/deg}
+  - {path: damper_stick.stiffness, lower: 2 Nm/deg, upper: 60 Nm/deg}
+  - {path: damper_stick2.stiffness, lower: 2 Nm/deg, upper: 60 Nm/deg}
+  - {path: damper_damping.damping, lower: 0 Nm/rpm, upper: 2 Nm/rpm}
+tables:
+  - {path: stick_fric.torque, lower: 0 Nm, upper: 300 Nm}
+  - {path: stick_fric2.torque, lower: 0 Nm, upper: 300 Nm}
+  - {path: damper_fric.torque, lower: 0 Nm, upper: 80 Nm}
+objective:
+  magnitude_db: 1
+  fn: 1000
+  zeta: 100
+  mode_band: [3, 10]
+  mode_gate: 0.3
+mode: linear
+solver: {multistart: 4, seed: 1, threads: 2}
+targets: {fn_pct: 1, zeta_pct: 5}
