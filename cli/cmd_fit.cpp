@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <optional>
 
 namespace ttfit::cli {
 namespace {
@@ -22,10 +23,29 @@ int RunFit(const FitOptions& o) {
   if (o.quiet) cfg.solver.progress = false;
   models::Model model = models::LoadModel(cfg.model_path);
   data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  const data::Dataset ds_polish = cfg.polish.enabled ? ds : data::Dataset{};
   const calibration::Problem problem(cfg, std::move(model), std::move(ds));  // all input checks
+  // the polish's problem is checked before the linear fit runs, too
+  std::optional<calibration::Problem> polish;
+  if (cfg.polish.enabled) {
+    calibration::FitResult at_initial;
+    for (const auto& fp : problem.parameters()) at_initial.value_si.push_back(fp.initial_si);
+    polish.emplace(calibration::PolishCalibConfig(cfg, problem, at_initial), models::LoadModel(cfg.model_path), ds_polish);
+  }
   const calibration::FitResult r = calibration::RunFit(problem);
-  calibration::WriteFitOutputs(o.out, problem, r);
   std::fputs(calibration::FormatSummary(problem, r).c_str(), stdout);
+  if (polish) {
+    std::fputs("\ntime-domain polish from the linear fit:\n", stdout);
+    const calibration::Problem tp(calibration::PolishCalibConfig(cfg, problem, r), models::LoadModel(cfg.model_path),
+                                  ds_polish);
+    const calibration::FitResult rt = calibration::RunFit(tp);
+    calibration::WriteFitOutputs(o.out, tp, rt, {&problem, &r});
+    std::fputs(calibration::FormatSummary(tp, rt).c_str(), stdout);
+    std::fputs(fmt::format("results in {}/ (fit.json with the linear fit under linear_fit, parameters.csv, "
+                           "modal_errors.csv, fitted_model.yaml)\n", o.out).c_str(), stdout);
+    return rt.converged ? kExitOk : kExitFailure;
+  }
+  calibration::WriteFitOutputs(o.out, problem, r);
   std::fputs(fmt::format("results in {}/ (fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml)\n", o.out).c_str(),
              stdout);
   return r.converged ? kExitOk : kExitFailure;

@@ -82,6 +82,15 @@ struct SolverConfig {
   bool progress = true;               // progress lines on stderr
 };
 
+// An optional time-domain polish after a linear fit (CALIB `polish:`): the same problem in
+// mode time, started at the linear optimum, with the linear model's Jacobian by default.
+struct PolishConfig {
+  bool enabled = false;
+  std::vector<modal::FrequencyBand> bands;  // empty = the fit's bands
+  std::string jacobian = "linear";          // linear | parallel
+  int max_iterations = 10;
+};
+
 struct Targets {
   double fn_pct = 10;
   double zeta_pct = 20;
@@ -92,6 +101,8 @@ struct CalibConfig {
   std::string model_path, dataset_path;   // resolved against the CALIB file's folder
   std::string plan_path;              // the dataset's own test plan (required by mode: time)
   std::string initial_from;           // a previous fit.json: its fitted values are the initial ones
+  // Initial values (SI) by parameter name, applied after initial_from (a polish starts here).
+  std::vector<std::pair<std::string, double>> initial_si;
   std::vector<std::string> points;    // ids; empty = all
   std::vector<modal::FrequencyBand> bands;  // empty = all tones
   std::vector<ParameterConfig> parameters;
@@ -100,7 +111,9 @@ struct CalibConfig {
   EvalMode mode = EvalMode::Linear;
   SolverConfig solver;
   Targets targets;
+  PolishConfig polish;
 };
+
 
 CalibConfig LoadCalibConfig(const std::string& path);
 // base_dir resolves relative model/dataset paths.
@@ -257,6 +270,9 @@ struct FitResult {
 };
 
 FitResult RunFit(const Problem& problem);
+// The polish's configuration: `config` in mode time from `result`'s fitted values, with the
+// polish's bands, Jacobian and iterations, one LM start.
+CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, const FitResult& result);
 
 // Deterministic Latin hypercube in [lo, hi]^d (n samples) from std::mt19937_64(seed).
 std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,
@@ -264,11 +280,14 @@ std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>
 
 // The original model file re-emitted with the fitted values in the user's units.
 std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si);
-std::string FitJson(const Problem& problem, const FitResult& result);
+std::string FitJson(const Problem& problem, const FitResult& result,
+                    const std::pair<const Problem*, const FitResult*>& linear_stage = {nullptr, nullptr});
 std::string ParametersCsv(const Problem& problem, const FitResult& result);
 std::string ModalErrorsCsv(const Problem& problem, const FitResult& result);
 std::string FormatSummary(const Problem& problem, const FitResult& result);
-// Writes DIR/fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml atomically.
-void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result);
+// Writes DIR/fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml atomically. With a
+// polish, `linear_stage` is the linear fit it started from (fit.json "linear_fit").
+void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result,
+                     const std::pair<const Problem*, const FitResult*>& linear_stage = {nullptr, nullptr});
 
 }  // namespace ttfit::calibration

@@ -93,7 +93,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   const ConfigNode root = ConfigNode::LoadString(yaml_text, source);
   if (!root.IsMap()) root.Fail("a CALIB file is a mapping (model:, dataset:, parameters:, ...)");
   root.CheckKeys({"model", "dataset", "plan", "initial_from", "points", "bands", "parameters", "tables", "objective",
-                  "mode", "solver", "targets", "description"});
+                  "mode", "solver", "targets", "polish", "description"});
   CalibConfig c;
   c.source = source;
   const ConfigNode model = root.Child("model");
@@ -256,6 +256,35 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       if (sc.jacobian != "parallel" && sc.jacobian != "plain" && sc.jacobian != "linear") {
         n->Fail(fmt::format("jacobian must be 'parallel', 'plain' or 'linear' (got '{}')", sc.jacobian));
       }
+    }
+  }
+  if (auto pn = root.Optional("polish")) {
+    pn->CheckKeys({"mode", "bands", "jacobian", "max_iterations"});
+    auto& po = c.polish;
+    po.enabled = true;
+    if (c.mode != EvalMode::Linear) pn->Fail("a polish follows a linear fit (mode: linear)");
+    if (c.plan_path.empty()) pn->Fail("a time-domain polish needs 'plan:' (the dataset's own test plan)");
+    if (auto m = pn->Optional("mode")) {
+      if (m->Scalar() != "time") m->Fail(fmt::format("polish mode must be 'time' (got '{}')", m->Scalar()));
+    }
+    if (auto b = pn->Optional("bands")) {
+      const auto items = b->Items();
+      if (!items.empty() && items[0].IsScalar()) {
+        po.bands.push_back(ParseBand(*b));
+      } else {
+        for (const auto& it : items) po.bands.push_back(ParseBand(it));
+      }
+    }
+    if (auto n = pn->Optional("jacobian")) {
+      po.jacobian = n->Scalar();
+      if (po.jacobian != "linear" && po.jacobian != "parallel") {
+        n->Fail(fmt::format("polish jacobian must be 'linear' or 'parallel' (got '{}')", po.jacobian));
+      }
+    }
+    if (auto n = pn->Optional("max_iterations")) {
+      const double v = ParseNumber(*n);
+      if (v != static_cast<int>(v) || v < 1) n->Fail(fmt::format("must be an integer >= 1 (got {})", n->Scalar()));
+      po.max_iterations = static_cast<int>(v);
     }
   }
   if (auto t = root.Optional("targets")) {

@@ -299,6 +299,16 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       fp.initial_si = v;
     }
   }
+  for (const auto& [name, v] : config_.initial_si) {
+    auto it = std::find_if(params_.begin(), params_.end(), [&](const FreeParameter& fp) { return fp.name == name; });
+    if (it == params_.end()) Bad(fmt::format("{}: initial value for '{}', which is not a free parameter", src, name));
+    if (!(v >= it->lower_si && v <= it->upper_si)) {
+      Bad(fmt::format("{}: initial value {} of '{}' is outside its bounds [{}, {}]", src,
+                      UserText(v, it->user_unit, it->quantity), name, UserText(it->lower_si, it->user_unit, it->quantity),
+                      UserText(it->upper_si, it->user_unit, it->quantity)));
+    }
+    it->initial_si = v;
+  }
   for (auto& fp : params_) {
     fp.ref_si = std::abs(fp.initial_si) > 0 ? std::abs(fp.initial_si) : std::max(std::abs(fp.lower_si), std::abs(fp.upper_si));
     if (!(fp.ref_si > 0)) fp.ref_si = 1;

@@ -101,7 +101,7 @@ std::string FittedModelYaml(const Problem& problem, const std::vector<double>& f
   return head + e.c_str() + "\n";
 }
 
-std::string FitJson(const Problem& problem, const FitResult& r) {
+std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<const Problem*, const FitResult*>& linear_stage) {
   using nlohmann::json;
   json j;
   json params = json::object();
@@ -171,6 +171,10 @@ std::string FitJson(const Problem& problem, const FitResult& r) {
   j["jacobian_model"] =
       problem.config().mode == EvalMode::Time && problem.config().solver.jacobian != "linear" ? "time" : "linear";
   j["targets"] = {{"fn_pct", problem.config().targets.fn_pct}, {"zeta_pct", problem.config().targets.zeta_pct}};
+  if (linear_stage.first && linear_stage.second) {
+    j["polish"] = "time";  // this file is the time-domain polish of the linear fit below
+    j["linear_fit"] = json::parse(FitJson(*linear_stage.first, *linear_stage.second));
+  }
   return j.dump(2) + "\n";
 }
 
@@ -230,13 +234,14 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
   return s;
 }
 
-void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result) {
+void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result,
+                     const std::pair<const Problem*, const FitResult*>& linear_stage) {
   std::filesystem::create_directories(dir);
   const std::filesystem::path d(dir);
   WriteAtomic(d / "parameters.csv", ParametersCsv(problem, result));
   WriteAtomic(d / "modal_errors.csv", ModalErrorsCsv(problem, result));
   WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si));
-  WriteAtomic(d / "fit.json", FitJson(problem, result));
+  WriteAtomic(d / "fit.json", FitJson(problem, result, linear_stage));
 }
 
 }  // namespace ttfit::calibration

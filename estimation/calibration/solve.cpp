@@ -406,6 +406,24 @@ std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>
   return out;
 }
 
+CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, const FitResult& result) {
+  CalibConfig c = config;
+  c.mode = EvalMode::Time;
+  c.polish = {};
+  if (!config.polish.bands.empty()) c.bands = config.polish.bands;
+  c.initial_from.clear();
+  c.initial_si.clear();
+  for (size_t j = 0; j < fitted.parameters().size(); ++j) c.initial_si.emplace_back(fitted.parameters()[j].name, result.value_si[j]);
+  c.solver.jacobian = config.polish.jacobian;
+  c.solver.max_iterations = config.polish.max_iterations;
+  c.solver.multistart = 1;
+  c.solver.global = "none";
+  c.solver.include_initial = true;
+  c.solver.differences.clear();
+  c.solver.fd_step = 0;
+  return c;
+}
+
 FitResult RunFit(const Problem& p) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& sc = p.config().solver;

@@ -50,6 +50,44 @@ TEST(CliFit, WritesTheResultFilesAndAReloadableModel) {
   fs::remove_all(out);
 }
 
+// polish: a time-domain polish after the linear fit, in the same command. dyno_2dof is linear,
+// so the virtual test of its plan reproduces the linear model and the polish stays at the
+// linear optimum; fit.json is the polish's, with the linear fit under linear_fit.
+TEST(CliFit, PolishRunsTheTimeDomainFitFromTheLinearOptimum) {
+  const fs::path root = TTFIT_SOURCE_DIR;
+  const fs::path dir = root / "configs/campaigns/dyno_2dof";
+  const fs::path calib = Temp("polish.yaml");
+  std::ofstream(calib) << "model: " << (dir / "baseline.yaml").string() << "\n"
+                       << "dataset: " << (root / "datasets/dyno_2dof.h5").string() << "\n"
+                       << "plan: " << (dir / "plan.yaml").string() << "\n"
+                       << "bands: [2, 50]\n"
+                       << "parameters:\n"
+                       << "  - {path: shaft.stiffness, lower: 600 Nm/rad, upper: 2500 Nm/rad}\n"
+                       << "  - {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 2 Nm s/rad, scale: log}\n"
+                       << "polish: {mode: time, bands: [18, 26], jacobian: linear, max_iterations: 5}\n";
+  const fs::path out = Temp("polish");
+  std::string log;
+  ASSERT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string() + " --quiet", &log), 0)
+      << log;
+  EXPECT_NE(log.find("time-domain polish from the linear fit"), std::string::npos) << log;
+  std::ifstream in(out / "fit.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["mode"], "time");
+  EXPECT_EQ(j["polish"], "time");
+  EXPECT_EQ(j["jacobian_model"], "linear");
+  ASSERT_TRUE(j.contains("linear_fit"));
+  EXPECT_EQ(j["linear_fit"]["mode"], "linear");
+  const double k_lin = j["linear_fit"]["parameters"]["shaft.stiffness"]["value"].get<double>();
+  // the polish starts at the linear optimum ...
+  EXPECT_DOUBLE_EQ(j["parameters"]["shaft.stiffness"]["initial"].get<double>(), k_lin);
+  // ... and, the model being linear, ends there (virtual test: < 1e-4 transient, rtol 1e-7)
+  EXPECT_NEAR(j["parameters"]["shaft.stiffness"]["value"].get<double>() / k_lin, 1.0, 1e-3);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_GT(j["linear_model_evaluations"].get<long>(), 0);
+  fs::remove_all(out);
+  fs::remove(calib);
+}
+
 TEST(CliFit, BadSetupIsExitTwoAndWritesNothing) {
   const fs::path root = TTFIT_SOURCE_DIR;
   const fs::path calib = Temp("bad.yaml");
@@ -60,6 +98,14 @@ TEST(CliFit, BadSetupIsExitTwoAndWritesNothing) {
   std::string log;
   EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string(), &log), 2) << log;
   EXPECT_NE(log.find("shaft.stifness"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  // a polish needs the dataset's plan
+  std::ofstream(calib) << "model: " << (root / "configs/campaigns/dyno_2dof/baseline.yaml").string() << "\n"
+                       << "dataset: " << (root / "datasets/dyno_2dof.h5").string() << "\n"
+                       << "parameters:\n  - {path: shaft.stiffness, lower: 500 Nm/rad, upper: 3000 Nm/rad}\n"
+                       << "polish: {mode: time}\n";
+  EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string(), &log), 2) << log;
+  EXPECT_NE(log.find("polish: a time-domain polish needs 'plan:'"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
   fs::remove(calib);
 }

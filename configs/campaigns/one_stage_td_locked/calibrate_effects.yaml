@@ -6,6 +6,7 @@
 # damping eta K / (2 pi f_ref) (f_ref = 70 Hz), the same class as atf_damping, so the two are
 # exactly correlated (r = -1.000 when both are free) and only their sum is identifiable.
 #   ttfit fit configs/campaigns/one_stage_td_locked/calibrate_effects.yaml --out out/one_stage_td_effects
+# (linear fit in ~0.3 s, then the time-domain polish below in ~15-30 s)
 description: one_stage_td_locked, model with ATF damping and per-speed friction, linear fit 3-16 Hz
 model: model_effects.yaml
 dataset: ../../../datasets/one_stage_td_locked.h5
@@ -24,4 +25,8 @@ objective:
   mode_band: [5, 16]
 mode: linear
 solver: {multistart: 3, seed: 1, threads: 2}
+# Then the virtual test of the dataset's own plan (36 single-tone records of 13 s per point),
+# from the linear optimum, with the describing-function Jacobian: removes the describing
+# function's bias where friction dominates (2000 rpm knot -1.9 % -> -0.02 %).
+polish: {mode: time, jacobian: linear}
 targets: {fn_pct: 1, zeta_pct: 5}
