@@ -308,9 +308,10 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     o.linear_solver_type = ceres::DENSE_QR;
     o.max_num_iterations = std::max(1, sc.max_iterations - iterations);
-    // relative cost change: the linear model is smooth to ~1e-10; the virtual test's cost is
-    // reproducible but integrates at ~1e-7, so time mode stops at 1e-7
-    o.function_tolerance = p.config().mode == EvalMode::Time ? 1e-7 : 1e-10;
+    // relative cost change: the linear model is smooth to ~1e-10; the virtual test's cost
+    // carries its integration error (rtol 1e-7 BDF for staged springs, lash and CPAs: cost
+    // changes of a few 1e-6 relative are noise there), so time mode stops at 1e-5
+    o.function_tolerance = p.config().mode == EvalMode::Time ? 1e-5 : 1e-10;
     o.gradient_tolerance = 1e-14;
     o.parameter_tolerance = 1e-8;
     o.num_threads = 1;

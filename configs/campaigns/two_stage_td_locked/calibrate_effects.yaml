@@ -4,6 +4,10 @@
 # at every speed: fn error < 1 %, zeta error < 5 %, friction knots within 10 %
 # (tests/estimation/calibration/shipped_campaigns_test.cpp).
 #   ttfit fit configs/campaigns/two_stage_td_locked/calibrate_effects.yaml --out out/two_stage_td_effects
+# The linear fit takes ~0.2 s per start; the time-domain polish (polish: below) runs the
+# virtual test of the plan (the stage-2 knee needs CVODE BDF: ~3 s of CPU per point
+# evaluation), 80 virtual tests, ~4-8 minutes on 2 cores. It removes the describing function's
+# bias: 500 rpm knot -8.9 % -> +0.01 %, K1 -2.5 % -> -0.01 % (docs/calibration_format.md).
 # Stiffness (no priors) and objective as in calibrate.yaml. The stage
 # losses (stage1_loss structural = viscous eta K/(2 pi 70 Hz), stage2_loss viscous) are held at
 # the baseline: with the plate mode out of band they act on the damper mode as one viscous
@@ -29,4 +33,5 @@ objective:
   mode_band: [5, 18]
 mode: linear
 solver: {multistart: 3, seed: 1, threads: 2}
+polish: {mode: time, jacobian: linear}
 targets: {fn_pct: 1, zeta_pct: 5}
