@@ -10,9 +10,9 @@
 # parameter cannot express. Modal weights fn 10000, zeta 3000: with calibrate.yaml's 1000 / 100
 # the fit trades zeta for magnitude (zeta -7.4 / +5.4 / +12.6 / +10.1 %); 1000 / 300 still
 # misses at 1200/1800 rpm (-5.1 / +5.6 %). Start 1 is the best of 3 (cost 15.42; the
-# Latin-hypercube starts end at 15.42 and 163), so the test runs one start (3-6 s).
+# Latin-hypercube starts end at 15.42 and 163), so the test runs one start (1.6-6 s, machine load).
 #
-# RESULT (linear describing-function fit, 3 starts 27 s, 1 start 3-6 s, rms 0.31 dB):
+# RESULT (linear describing-function fit, 3 starts 27 s, 1 start 1.6-6 s, rms 0.31 dB):
 #   speed rpm                 1200     1500     1800     2000
 #   fn err %                 +0.29    +0.99    -0.74    -0.03    goal < 1 %: met (1500 rpm barely)
 #   zeta err %               -1.00    +0.31    +0.74    +0.55    goal < 5 %: met

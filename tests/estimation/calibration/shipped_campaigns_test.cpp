@@ -5,6 +5,10 @@
 //   two_stage_td_locked  with the true effect classes: fn < 1 %, zeta < 5 % at every speed,
 //                        stage-2 friction knots within 10 % of the truth
 //   ptva_sun, ptva_ring  converged, rubber stiffness and damping within 5 % of the truth
+//   damper_cpa_locked    with the true effect classes: fn < 1 %, zeta < 5 % at every speed (the
+//                        knot goal is not met: disabled test, reason there); recovers the truth
+//                        from describing-function data
+//   one_stage_cd_locked  with the true effect classes: goals not met (disabled test, reason there)
 // Only these tests (not the fits) read configs/campaigns/<name>/truth.yaml and the Table 2.1
 // reference CSV, to score results.
 #include "estimation/calibration/calibration.hpp"
@@ -204,6 +208,146 @@ TEST(ShippedCampaigns, TwoStageTdLockedRecoversTheTruthFromDescribingFunctionDat
     std::printf("DF data: %s fitted %.6g, truth %.6g (%+.3f %%)\n", fp.name.c_str(), r.value_si[j], t,
                 100 * (r.value_si[j] / t - 1));
     EXPECT_NEAR(r.value_si[j] / t, 1, 0.005) << fp.name;
+  }
+}
+
+// ---------------------------------------------------------------- (2b) damper_cpa_locked, one_stage_cd_locked
+// Knots of the fitted tables against the truth's knot at the same speed.
+struct KnotScore {
+  std::string name;
+  double speed_rpm = 0, fitted = 0, truth = 0;
+};
+
+std::vector<KnotScore> ScoreKnots(const Problem& p, const std::vector<double>& value_si, const models::Model& truth) {
+  std::vector<KnotScore> out;
+  const auto& tps = truth.parameters;
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    const auto& fp = p.parameters()[j];
+    if (!fp.table_x) {
+      std::printf("%s: fitted %.6g, truth %.6g (SI)\n", fp.name.c_str(), value_si[j], tps.Get(fp.name));
+      continue;
+    }
+    const std::string table = fp.name.substr(0, fp.name.find('['));
+    double t = std::numeric_limits<double>::quiet_NaN();
+    for (int k : tps.TableKnots(table)) {
+      if (std::abs(*tps.info(k).table_x - *fp.table_x) < 1e-6) t = tps[k];
+    }
+    KnotScore ks{table, *fp.table_x / models::kRpmToRadPerS, value_si[j], t};
+    std::printf("%s at %.0f rpm: fitted %.5g, truth %.5g (%+.1f %%)\n", table.c_str(), ks.speed_rpm, ks.fitted, ks.truth,
+                100 * (ks.fitted / ks.truth - 1));
+    out.push_back(ks);
+  }
+  return out;
+}
+
+// The shipped dataset with every TTFRF replaced by the truth model's describing-function TTFRF
+// at the same tones and operating points (coherence kept): separates what the CALIB can identify
+// from the difference between the time-domain virtual test and the describing function.
+data::Dataset DescribingFunctionData(const data::Dataset& shipped, const models::Model& truth) {
+  data::Dataset ds = shipped;
+  for (auto& pt : ds.points) {
+    const models::Assembly a(*truth.network, truth.parameters.values(),
+                             {pt.output_speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm, pt.dynamic_torque_Nm});
+    const models::Ttfrf t = models::ComputeTtfrf(a, pt.frequency_Hz);
+    pt.ttfrf = t.magnitude;
+    pt.phase_deg = t.phase_deg;
+  }
+  return ds;
+}
+
+void PrintModal(const FitResult& r) {
+  for (const auto& m : r.modal) {
+    std::printf("%s: fn err %s %%, zeta err %s %%\n", m.id.c_str(),
+                m.fn_error_pct ? std::to_string(*m.fn_error_pct).c_str() : "none",
+                m.zeta_error_pct ? std::to_string(*m.zeta_error_pct).c_str() : "none");
+  }
+}
+
+// Fits <name>/calibrate_effects.yaml with one LM start (both CALIBs' best start is their first:
+// see their headers), checks fn < 1 % and zeta < 5 % at every speed and, with `knots`, every
+// fitted friction knot against the truth's knot at the same speed (10 %; 0.05 Nm absolute where
+// the truth is 0 Nm). The CPA damping table is printed, not scored (not a friction table).
+void CheckEffects(const std::string& name, bool knots) {
+  const std::string dir = CampaignDir(name);
+  const Fit f = RunCalib(dir + "/calibrate_effects.yaml", [](CalibConfig& c, models::Model&) { c.solver.multistart = 1; });
+  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  EXPECT_TRUE(f.result.converged) << f.result.termination;
+  ASSERT_EQ(f.result.modal.size(), 4u);
+  PrintModal(f.result);
+  for (const auto& m : f.result.modal) {
+    ASSERT_TRUE(m.fn_error_pct) << m.id;
+    EXPECT_LT(std::abs(*m.fn_error_pct), 1.0) << m.id;
+    EXPECT_TRUE(m.zeta_error_pct) << m.id << ": no model half-power zeta";
+    if (m.zeta_error_pct) {
+      EXPECT_LT(std::abs(*m.zeta_error_pct), 5.0) << m.id;
+    }
+  }
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  int n = 0;
+  for (const auto& k : ScoreKnots(*f.problem, f.result.value_si, truth)) {
+    if (k.name.find("fric") == std::string::npos) continue;
+    ASSERT_FALSE(std::isnan(k.truth)) << "no truth knot of " << k.name << " at " << k.speed_rpm << " rpm";
+    if (knots) {
+      EXPECT_NEAR(k.fitted, k.truth, k.truth > 0 ? 0.1 * k.truth : 0.05) << k.name << " at " << k.speed_rpm << " rpm";
+    }
+    ++n;
+  }
+  EXPECT_GT(n, 0);
+}
+
+// damper_cpa_locked, linear (describing-function) fit on the shipped time-domain data: fn and zeta
+// meet the issue goals at every speed (fn +0.29 / +0.99 / -0.74 / -0.03 %, zeta -1.0 / +0.3 /
+// +0.7 / +0.6 % at 1200 / 1500 / 1800 / 2000 rpm).
+TEST(ShippedCampaigns, DamperCpaLockedWithTrueEffectClassesMeetsTheFnZetaGoals) { CheckEffects("damper_cpa_locked", false); }
+
+// The whole issue goal, friction knots included. NOT MET by the describing-function fit (run with
+// --gtest_also_run_disabled_tests): arc guide friction -5.9 / -12.0 / -16.3 / -11.1 %, sticking
+// friction -19 / +4 / +35 / +134 % at 1200 / 1500 / 1800 / 2000 rpm. The CALIB identifies every
+// knot from describing-function data of the truth (DamperCpaLockedRecoversTheTruthFromDescribingFunctionData),
+// so this is the time-domain stick-slip vs the describing function (the truth's DF TTFRF has zeta
+// +32 % / +40 % above the shipped data at 1800 / 2000 rpm), not identifiability; see the header of
+// configs/campaigns/damper_cpa_locked/calibrate_effects.yaml.
+TEST(ShippedCampaigns, DISABLED_DamperCpaLockedWithTrueEffectClassesMeetsTheIssueGoals) { CheckEffects("damper_cpa_locked", true); }
+
+// NOT MET by the describing-function fit (see the header of
+// configs/campaigns/one_stage_cd_locked/calibrate_effects.yaml): fn -2.1 % at 1200 rpm and +1.5 %
+// at 2000 rpm, no model half-power zeta at 2000 rpm, and most knots far from the truth.
+TEST(ShippedCampaigns, DISABLED_OneStageCdLockedWithTrueEffectClassesMeetsTheIssueGoals) { CheckEffects("one_stage_cd_locked", true); }
+
+// The CPA CALIB fitted to describing-function data of the truth (DescribingFunctionData): every
+// parameter is identified (stiffnesses, straight friction and CPA order within 1.5 %, straight
+// damping -4.9 %), the friction knots within 0.6 % and the stuck segment's 1800/2000 rpm knots
+// within 3.1 % (the tanh friction's stuck regime still acts as a viscous F/v_slip), so what the
+// shipped-data fit misses is the time-domain vs describing-function difference.
+TEST(ShippedCampaigns, DamperCpaLockedRecoversTheTruthFromDescribingFunctionData) {
+  const std::string dir = CampaignDir("damper_cpa_locked");
+  CalibConfig c = LoadCalibConfig(dir + "/calibrate_effects.yaml");
+  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  c.solver.progress = false;
+  c.solver.multistart = 1;
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  const Problem p(c, models::LoadModel(c.model_path), DescribingFunctionData(data::ReadDataset(c.dataset_path), truth));
+  const FitResult r = RunFit(p);
+  ASSERT_TRUE(r.converged) << r.termination;
+  PrintModal(r);
+  for (const auto& m : r.modal) {
+    ASSERT_TRUE(m.fn_error_pct && m.zeta_error_pct) << m.id;
+    EXPECT_LT(std::abs(*m.fn_error_pct), 0.1) << m.id;
+    EXPECT_LT(std::abs(*m.zeta_error_pct), 1.0) << m.id;
+  }
+  int n = 0;
+  for (const auto& k : ScoreKnots(p, r.value_si, truth)) {
+    if (k.name.find("fric") == std::string::npos) continue;
+    // the stuck segment's knots lie along weakly identified directions (singular values ~2e-4
+    // of the largest): -3.1 / -2.5 %; every other knot within 0.6 %
+    const bool stuck = k.name == "arc_stick_fric.torque" && k.speed_rpm > 1600;
+    EXPECT_NEAR(k.fitted / k.truth, 1, stuck ? 0.05 : 0.01) << k.name << " at " << k.speed_rpm << " rpm";
+    ++n;
+  }
+  EXPECT_EQ(n, 8);
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    const auto& fp = p.parameters()[j];
+    if (!fp.table_x) EXPECT_NEAR(r.value_si[j] / truth.parameters.Get(fp.name), 1, 0.06) << fp.name;
   }
 }
 
