@@ -1,6 +1,7 @@
 // Calibration: recovery on synthetic data inside the model class, the chapter-2 equivalent TVA
 // of the pTVAs (eq. 2.9), bad-input rules with pinned messages, non-convergence, outputs.
 #include "estimation/calibration/calibration.hpp"
+#include "tests/estimation/calibration/synthetic_helpers.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
@@ -27,25 +28,7 @@ std::string ModelPath(const std::string& name) { return std::string(TTFIT_SOURCE
 
 // Linear TTFRF of a model (its own parameter values) at the given speeds: a perfect measurement.
 data::Dataset Synthesize(const models::Model& m, const std::vector<double>& speeds_rpm, double f0, double f1, double df) {
-  data::Dataset ds;
-  ds.hardware = "synthetic";
-  std::vector<double> f;
-  for (double x = f0; x <= f1 + 1e-9; x += df) f.push_back(x);
-  for (double s : speeds_rpm) {
-    data::MeasuredPoint p;
-    p.id = fmt::format("{:g}rpm", s);
-    p.output_speed_rpm = s;
-    p.mean_torque_Nm = 0;
-    p.dynamic_torque_Nm = 10;
-    const models::Assembly a(*m.network, m.parameters.values(), {s * models::kRpmToRadPerS, 0, 10});
-    const models::Ttfrf t = models::ComputeTtfrf(a, f);
-    p.frequency_Hz = f;
-    p.ttfrf = t.magnitude;
-    p.phase_deg = t.phase_deg;
-    p.coherence.assign(f.size(), 1.0);
-    ds.points.push_back(std::move(p));
-  }
-  return ds;
+  return testing::PerfectDataset(m, speeds_rpm, testing::Tones(f0, f1, df));
 }
 
 ParameterConfig Param(std::string path, std::string initial, std::string lower, std::string upper,

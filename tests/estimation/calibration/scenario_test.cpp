@@ -4,6 +4,7 @@
 // parameters as linear mode on a small linear case (dyno_2dof, a 3-record inline plan).
 // Only these tests read configs/campaigns/one_stage_td_locked/truth.yaml, to score results.
 #include "estimation/calibration/calibration.hpp"
+#include "tests/estimation/calibration/synthetic_helpers.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "models/assembly.hpp"
@@ -163,24 +164,6 @@ TEST(CalibrationTruth, FittingSourcesOpenNoTruthFile) {
 }
 
 // ---------------------------------------------------------------- (c) time mode == linear mode
-data::Dataset SynthesizeAt(const models::Model& m, const std::vector<double>& f) {
-  data::Dataset ds;
-  ds.hardware = "synthetic";
-  data::MeasuredPoint p;
-  p.id = "0rpm";
-  p.output_speed_rpm = 0;
-  p.mean_torque_Nm = 0;
-  p.dynamic_torque_Nm = 10;
-  const models::Assembly a(*m.network, m.parameters.values(), {0, 0, 10});
-  const models::Ttfrf t = models::ComputeTtfrf(a, f);
-  p.frequency_Hz = f;
-  p.ttfrf = t.magnitude;
-  p.phase_deg = t.phase_deg;
-  p.coherence.assign(f.size(), 1.0);
-  ds.points.push_back(std::move(p));
-  return ds;
-}
-
 TEST(CalibrationTimeMode, Dyno2DofTimeFitRecoversTheLinearFit) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string model_path = std::string(TTFIT_SOURCE_DIR) + "/configs/models/dyno_2dof.yaml";
@@ -196,7 +179,7 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
                                                       "dyno_short.yaml");
   ASSERT_EQ(plan.records.size(), 3u);
   const models::Model truth = models::LoadModel(model_path);
-  const data::Dataset ds = SynthesizeAt(truth, plan.frequencies_Hz);
+  const data::Dataset ds = testing::PerfectDataset(truth, {0}, plan.frequencies_Hz);
   CalibConfig c;
   c.source = "calib.yaml";
   c.model_path = model_path;
