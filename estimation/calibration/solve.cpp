@@ -1,5 +1,6 @@
-// Solvers: seeded Latin-hypercube multistart, NLopt global search, Ceres LM polish with bounds,
-// parallel central differences with reuse, covariance from the SVD of the Jacobian.
+// Solvers: seeded Latin-hypercube multistart, NLopt global search, Ceres LM with bounds inside an
+// active-set loop, parallel finite differences with reuse (of the mode's model, or in time mode
+// of the linear model), covariance from the SVD of the Jacobian.
 #include "estimation/calibration/calibration.hpp"
 
 #include <ceres/ceres.h>
@@ -39,9 +40,10 @@ struct ResidualCache {
   }
 };
 
-// Central-difference Jacobian with reuse: a column only re-evaluates the points its parameter
-// affects (table knots touch their neighbours only). All (column, point, +/-) evaluations form
-// one work queue over std::threads, so a few expensive time-mode points keep both cores busy.
+// Finite-difference Jacobian (central or forward) with reuse: a column only re-evaluates the
+// points its parameter affects (table knots touch their neighbours only). All (column, point,
+// +/-) evaluations form one work queue over std::threads, so a few expensive time-mode points
+// keep both cores busy.
 class ParallelFdCost final : public ceres::CostFunction {
  public:
   // `central` false: forward differences (one evaluation per affected point and column; the
