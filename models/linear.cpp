@@ -312,10 +312,6 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
       c.rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
     }
     std::complex<double> value;
-    // Linear response with the amplitudes in ctx; returns log of the new amplitudes. Solved in
-    // second-order form with the frequency-independent part assembled once (see `fixed`):
-    //   [-w^2 M + jw C + K + Kz (jw - Zz)^-1 (Zp + jw Zv)] q = b u,   z = (jw - Zz)^-1 (Zp + jw Zv) q
-    // Low-rank form: the amplitude-independent part at this frequency, factored once.
     const std::complex<double> jw(0.0, w);
     // Block-diagonal K + jw C - w^2 M of the amplitude-dependent elements at the amplitudes in ctx.
     auto FillLocal = [&](Eigen::MatrixXcd& out) {
@@ -330,6 +326,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
         }
       }
     };
+    // Low-rank form: the amplitude-independent part at this frequency, factored once.
     if (low_rank) {
       D0.noalias() = (-w * w) * fixed.M.cast<std::complex<double>>() + jw * fixed.C.cast<std::complex<double>>() +
                      fixed.K.cast<std::complex<double>>();
@@ -388,6 +385,10 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
         logG[i] = std::log(std::max(std::abs(v), kVFloor));
       }
     };
+    // Linear response with the amplitudes in ctx; returns log of the new amplitudes. The
+    // general form (amplitude-dependent elements with states of their own) solves the whole
+    // second-order system with the frequency-independent part assembled once (see `fixed`):
+    //   [-w^2 M + jw C + K + Kz (jw - Zz)^-1 (Zp + jw Zv)] q = b u,   z = (jw - Zz)^-1 (Zp + jw Zv) q
     auto evaluate = [&](Eigen::VectorXd& logG) {
       if (low_rank) return evaluate_low_rank(logG);
       const Assembly::Tangent dyn = a.ComputeTangent(0.0, a.q0().data(), zero_qd.data(), a.z0().data(), true, &ctx,
