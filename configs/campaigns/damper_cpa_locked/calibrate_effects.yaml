@@ -41,6 +41,11 @@
 # segment slip and supply that hysteresis). A time polish of all 18 parameters (all tones of the
 # band: ~4.5x the Jacobian columns per iteration, more iterations) would take hours here; the
 # first full attempt (13 parameters, 11.4-13.4 Hz) needed 8 min for its first Jacobian alone.
+# With `polish: {mode: time, jacobian: linear, bands: [[10, 15], [36, 68]]}` (all 18
+# parameters, this objective, describing-function Jacobian, one virtual test per point and
+# iteration) the time-domain cost went 405 -> 154 -> 143 -> 134 -> 126 in 4 iterations (~4 min
+# each, 19 min in all, stopped there): the DF Jacobian of the sticking friction mispredicts the
+# time-domain sensitivities, so the steps stay short; not run to the end, not in this CALIB.
 description: damper_cpa_locked, model with sticking arc segment, guide friction and CPA damping table, linear fit 3-80 Hz
 model: model_effects.yaml
 dataset: ../../../datasets/damper_cpa_locked.h5
