@@ -30,13 +30,14 @@ int RunFit(const FitOptions& o) {
   if (cfg.polish.enabled) {
     calibration::FitResult at_initial;
     for (const auto& fp : problem.parameters()) at_initial.value_si.push_back(fp.initial_si);
-    polish.emplace(calibration::PolishCalibConfig(cfg, problem, at_initial), models::LoadModel(cfg.model_path), ds_polish);
+    polish.emplace(calibration::PolishCalibConfig(cfg, problem, at_initial), calibration::FittedModel(problem, at_initial),
+                   ds_polish);
   }
   const calibration::FitResult r = calibration::RunFit(problem);
   std::fputs(calibration::FormatSummary(problem, r).c_str(), stdout);
   if (polish) {
     std::fputs("\ntime-domain polish from the linear fit:\n", stdout);
-    const calibration::Problem tp(calibration::PolishCalibConfig(cfg, problem, r), models::LoadModel(cfg.model_path),
+    const calibration::Problem tp(calibration::PolishCalibConfig(cfg, problem, r), calibration::FittedModel(problem, r),
                                   ds_polish);
     const calibration::FitResult rt = calibration::RunFit(tp);
     calibration::WriteFitOutputs(o.out, tp, rt, {&problem, &r});

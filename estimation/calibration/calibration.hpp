@@ -89,6 +89,8 @@ struct PolishConfig {
   std::vector<modal::FrequencyBand> bands;  // empty = the fit's bands
   std::string jacobian = "linear";          // linear | parallel
   int max_iterations = 10;
+  std::vector<std::string> hold;            // parameters / tables held at the linear fit's values
+  std::optional<ObjectiveConfig> objective; // default: the fit's objective
 };
 
 struct Targets {
@@ -273,6 +275,9 @@ FitResult RunFit(const Problem& problem);
 // The polish's configuration: `config` in mode time from `result`'s fitted values, with the
 // polish's bands, Jacobian and iterations, one LM start.
 CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, const FitResult& result);
+// The fitted problem's model with every parameter at `result`'s optimum (held parameters of a
+// polish keep the linear fit's values).
+models::Model FittedModel(const Problem& fitted, const FitResult& result);
 
 // Deterministic Latin hypercube in [lo, hi]^d (n samples) from std::mt19937_64(seed).
 std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -89,6 +90,45 @@ void RejectTruthFile(const std::string& path, const std::string& where) {
   }
 }
 
+namespace {
+
+// objective: weights (only the terms written count), bands and the mode-tracking gate.
+ObjectiveConfig ParseObjective(const ConfigNode& node) {
+  ObjectiveConfig ob;
+  node.CheckKeys({"magnitude_db", "phase_deg", "fn", "zeta", "antiresonance_order", "antiresonance_depth", "mode_band",
+                "mode_gate", "antiresonance_band"});
+  auto w = [&](const char* key, double& dst) {
+    if (auto n = node.Optional(key)) {
+      dst = ParseNumber(*n);
+      if (dst < 0) n->Fail(fmt::format("weight must be >= 0 (got {})", dst));
+    }
+  };
+  ob.magnitude_db = 0;  // only the terms written count
+  w("magnitude_db", ob.magnitude_db);
+  w("phase_deg", ob.phase_deg);
+  w("fn", ob.fn);
+  w("zeta", ob.zeta);
+  w("antiresonance_order", ob.antiresonance_order);
+  w("antiresonance_depth", ob.antiresonance_depth);
+  if (auto n = node.Optional("mode_band")) ob.mode_band = ParseBand(*n);
+  if (auto n = node.Optional("antiresonance_band")) ob.antiresonance_band = ParseBand(*n);
+  if (auto n = node.Optional("mode_gate")) {
+    ob.mode_gate = ParseNumber(*n);
+    if (!(ob.mode_gate > 0) || !std::isfinite(ob.mode_gate)) {
+      n->Fail(fmt::format("mode_gate must be a positive relative frequency change (got {})", ob.mode_gate));
+    }
+  }
+  if (ob.magnitude_db + ob.phase_deg + ob.fn + ob.zeta + ob.antiresonance_order + ob.antiresonance_depth <= 0) {
+    node.Fail("all objective weights are zero");
+  }
+  if ((ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) && !ob.antiresonance_band) {
+    node.Fail("antiresonance terms need 'antiresonance_band: [lo, hi]' (Hz)");
+  }
+  return ob;
+}
+
+}  // namespace
+
 CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
   const ConfigNode root = ConfigNode::LoadString(yaml_text, source);
   if (!root.IsMap()) root.Fail("a CALIB file is a mapping (model:, dataset:, parameters:, ...)");
@@ -167,38 +207,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     }
   }
   if (c.parameters.empty() && c.tables.empty()) root.Fail("nothing to fit: give 'parameters:' and/or 'tables:'");
-  if (auto o = root.Optional("objective")) {
-    o->CheckKeys({"magnitude_db", "phase_deg", "fn", "zeta", "antiresonance_order", "antiresonance_depth", "mode_band",
-                  "mode_gate", "antiresonance_band"});
-    auto w = [&](const char* key, double& dst) {
-      if (auto n = o->Optional(key)) {
-        dst = ParseNumber(*n);
-        if (dst < 0) n->Fail(fmt::format("weight must be >= 0 (got {})", dst));
-      }
-    };
-    c.objective.magnitude_db = 0;  // only the terms written count
-    w("magnitude_db", c.objective.magnitude_db);
-    w("phase_deg", c.objective.phase_deg);
-    w("fn", c.objective.fn);
-    w("zeta", c.objective.zeta);
-    w("antiresonance_order", c.objective.antiresonance_order);
-    w("antiresonance_depth", c.objective.antiresonance_depth);
-    if (auto n = o->Optional("mode_band")) c.objective.mode_band = ParseBand(*n);
-    if (auto n = o->Optional("antiresonance_band")) c.objective.antiresonance_band = ParseBand(*n);
-    if (auto n = o->Optional("mode_gate")) {
-      c.objective.mode_gate = ParseNumber(*n);
-      if (!(c.objective.mode_gate > 0) || !std::isfinite(c.objective.mode_gate)) {
-        n->Fail(fmt::format("mode_gate must be a positive relative frequency change (got {})", c.objective.mode_gate));
-      }
-    }
-    const auto& ob = c.objective;
-    if (ob.magnitude_db + ob.phase_deg + ob.fn + ob.zeta + ob.antiresonance_order + ob.antiresonance_depth <= 0) {
-      o->Fail("all objective weights are zero");
-    }
-    if ((ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) && !ob.antiresonance_band) {
-      o->Fail("antiresonance terms need 'antiresonance_band: [lo, hi]' (Hz)");
-    }
-  }
+  if (auto o = root.Optional("objective")) c.objective = ParseObjective(*o);
   if (auto m = root.Optional("mode")) {
     const std::string s = m->Scalar();
     if (s == "linear") {
@@ -259,7 +268,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     }
   }
   if (auto pn = root.Optional("polish")) {
-    pn->CheckKeys({"mode", "bands", "jacobian", "max_iterations"});
+    pn->CheckKeys({"mode", "bands", "jacobian", "max_iterations", "hold", "objective"});
     auto& po = c.polish;
     po.enabled = true;
     if (c.mode != EvalMode::Linear) pn->Fail("a polish follows a linear fit (mode: linear)");
@@ -286,6 +295,16 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       if (v != static_cast<int>(v) || v < 1) n->Fail(fmt::format("must be an integer >= 1 (got {})", n->Scalar()));
       po.max_iterations = static_cast<int>(v);
     }
+    if (auto h = pn->Optional("hold")) {
+      for (const auto& it : h->Items()) {
+        const std::string path = it.Scalar();
+        const bool known = std::any_of(c.parameters.begin(), c.parameters.end(), [&](const auto& p) { return p.path == path; }) ||
+                           std::any_of(c.tables.begin(), c.tables.end(), [&](const auto& t) { return t.prefix == path; });
+        if (!known) it.Fail(fmt::format("'{}' is not a free parameter or table of this CALIB", path));
+        po.hold.push_back(path);
+      }
+    }
+    if (auto o = pn->Optional("objective")) po.objective = ParseObjective(*o);
   }
   if (auto t = root.Optional("targets")) {
     t->CheckKeys({"fn_pct", "zeta_pct"});

@@ -424,7 +424,29 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   c.solver.include_initial = true;
   c.solver.differences.clear();
   c.solver.fd_step = 0;
+  if (config.polish.objective) c.objective = *config.polish.objective;
+  // held parameters and tables leave the free set; the polish's model carries their fitted
+  // values (FittedModel)
+  auto held = [&](const std::string& path) {
+    return std::find(config.polish.hold.begin(), config.polish.hold.end(), path) != config.polish.hold.end();
+  };
+  std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return held(pc.path); });
+  std::erase_if(c.tables, [&](const TableConfig& tc) { return held(tc.prefix); });
+  std::erase_if(c.initial_si, [&](const auto& nv) {
+    return std::none_of(c.parameters.begin(), c.parameters.end(), [&](const ParameterConfig& pc) { return pc.path == nv.first; }) &&
+           std::none_of(c.tables.begin(), c.tables.end(), [&](const TableConfig& tc) { return nv.first.rfind(tc.prefix + "[", 0) == 0; });
+  });
+  if (c.parameters.empty() && c.tables.empty()) {
+    throw std::invalid_argument(config.source + ": polish: hold: every free parameter is held; nothing to polish");
+  }
   return c;
+}
+
+models::Model FittedModel(const Problem& fitted, const FitResult& result) {
+  models::Model m = fitted.model();
+  const std::vector<double>& v = result.full_params_si.empty() ? fitted.model().parameters.values() : result.full_params_si;
+  for (int i = 0; i < m.parameters.size(); ++i) m.parameters.SetByIndex(i, v[static_cast<size_t>(i)]);
+  return m;
 }
 
 FitResult RunFit(const Problem& p) {

@@ -339,6 +339,55 @@ TEST(CalibrationConfig, JacobianAndDifferencesAreCheckedByName) {
   }
 }
 
+// polish: keys, the errors, and the polish's problem: held parameters leave the free set and keep
+// the linear fit's values in the polish's model; the objective may be replaced.
+TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObjective) {
+  const std::string head = "model: " + ModelPath("dyno_2dof") + "\ndataset: d.h5\nplan: p.yaml\n" +
+                           "parameters: [{path: shaft.stiffness, lower: 900 Nm/rad, upper: 1700 Nm/rad},\n"
+                           "             {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 1 Nm s/rad}]\n";
+  const CalibConfig c = ParseCalibConfig(
+      head + "polish: {mode: time, bands: [20, 25], hold: [shaft.damping], objective: {magnitude_db: 2}, max_iterations: 4}\n",
+      "c.yaml", "");
+  ASSERT_TRUE(c.polish.enabled);
+  EXPECT_EQ(c.polish.hold, std::vector<std::string>{"shaft.damping"});
+  ASSERT_TRUE(c.polish.objective);
+  EXPECT_EQ(c.polish.objective->magnitude_db, 2);
+  for (const auto& [text, msg] : std::vector<std::pair<std::string, std::string>>{
+           {"polish: {mode: time, hold: [shaft.stifness]}\n", "'shaft.stifness' is not a free parameter or table of this CALIB"},
+           {"polish: {mode: frequency}\n", "polish mode must be 'time' (got 'frequency')"},
+           {"polish: {mode: time, jacobian: plain}\n", "polish jacobian must be 'linear' or 'parallel' (got 'plain')"},
+           {"mode: time\npolish: {mode: time}\n", "a polish follows a linear fit (mode: linear)"}}) {
+    try {
+      ParseCalibConfig(head + text, "c.yaml", "");
+      ADD_FAILURE() << text << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr(msg)) << text;
+    }
+  }
+  // the polish's problem from a "fit" whose damping is 0.25 Nm s/rad
+  const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
+  CalibConfig lc = c;
+  lc.source = "c.yaml";
+  lc.polish.enabled = false;
+  const Problem lp(lc, models::LoadModel(ModelPath("dyno_2dof")), testing::PerfectDataset(truth, {0}, testing::Tones(5, 40, 0.5)));
+  FitResult fit;
+  fit.value_si = {1290.0, 0.25};
+  const std::vector<double> u = {lp.ToScaled(0, 1290.0), lp.ToScaled(1, 0.25)};
+  fit.full_params_si = lp.FullParams(u.data());
+  const CalibConfig pc = PolishCalibConfig(c, lp, fit);
+  EXPECT_EQ(pc.mode, EvalMode::Time);
+  ASSERT_EQ(pc.parameters.size(), 1u);
+  EXPECT_EQ(pc.parameters[0].path, "shaft.stiffness");
+  ASSERT_EQ(pc.initial_si.size(), 1u);
+  EXPECT_EQ(pc.initial_si[0].second, 1290.0);
+  EXPECT_EQ(pc.objective.magnitude_db, 2);
+  EXPECT_EQ(pc.bands.size(), 1u);
+  EXPECT_EQ(pc.solver.max_iterations, 4);
+  const models::Model pm = FittedModel(lp, fit);
+  EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.damping"), 0.25);
+  EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.stiffness"), 1290.0);
+}
+
 TEST(CalibrationSolver, LatinHypercubeIsDeterministicAndStratified) {
   const auto a = LatinHypercube(5, {0, 10}, {1, 20}, 9), b = LatinHypercube(5, {0, 10}, {1, 20}, 9);
   EXPECT_EQ(a, b);
