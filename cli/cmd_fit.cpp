@@ -36,7 +36,10 @@ int RunFit(const FitOptions& o) {
   const calibration::FitResult r = calibration::RunFit(problem);
   std::fputs(calibration::FormatSummary(problem, r).c_str(), stdout);
   if (polish) {
-    std::fputs("\ntime-domain polish from the linear fit:\n", stdout);
+    // the linear stage's results are kept whatever happens to the (long) polish
+    calibration::WriteFitOutputs(o.out + "/linear_fit", problem, r);
+    std::fputs(fmt::format("linear fit results in {}/linear_fit/\n\ntime-domain polish from the linear fit:\n", o.out).c_str(),
+               stdout);
     const calibration::Problem tp(calibration::PolishCalibConfig(cfg, problem, r), calibration::FittedModel(problem, r),
                                   ds_polish);
     const calibration::FitResult rt = calibration::RunFit(tp);

@@ -70,6 +70,9 @@ TEST(CliFit, PolishRunsTheTimeDomainFitFromTheLinearOptimum) {
   ASSERT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + out.string() + " --quiet", &log), 0)
       << log;
   EXPECT_NE(log.find("time-domain polish from the linear fit"), std::string::npos) << log;
+  for (const char* f : {"fit.json", "parameters.csv", "modal_errors.csv", "fitted_model.yaml"}) {
+    EXPECT_TRUE(fs::exists(out / "linear_fit" / f)) << "linear_fit/" << f;
+  }
   std::ifstream in(out / "fit.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["mode"], "time");
