@@ -31,21 +31,24 @@
 # rpm against 0.119 / 0.109 in the data, configs/campaigns/README.md), so a DF model matching the
 # data's zeta needs less guide friction (-11 to -16 %), and the stuck-segment knots, which act
 # only through their small residual slip, absorb the rest.
-# Time-mode polish (measured): mode: time from the fitted_model.yaml of this fit run with fn /
-# zeta weights 3000 / 3000 (same basin: guide 13.03 / 20.13 / 32.21 / 32.97 Nm, stick 58.8 /
-# 116 / 249 / 500 Nm, fn within 1.03 %, zeta within 1.0 %), only the four guide knots free, band 11.8-13.0 Hz (7 single-tone records per point), magnitude term,
-# 6 LM iterations: cost 8.27 -> 0.583, 220 point evaluations, 1005 s wall on the shared 2-core
-# machine. Guide knots 11.27 / 21.63 / 39.22 / 39.55 Nm (-19.5 / -6.0 / +3.2 / +6.9 %): the time
-# domain moves the 1500-2000 rpm knots within 10 %, but with the other parameters held at their
-# DF values the 1200 rpm knot goes to -19.5 % (the stick friction there, 58 vs 72 Nm, lets the
-# segment slip and supply that hysteresis). A time polish of all 18 parameters (all tones of the
-# band: ~4.5x the Jacobian columns per iteration, more iterations) would take hours here; the
-# first full attempt (13 parameters, 11.4-13.4 Hz) needed 8 min for its first Jacobian alone.
-# With `polish: {mode: time, jacobian: linear, bands: [[10, 15], [36, 68]]}` (all 18
-# parameters, this objective, describing-function Jacobian, one virtual test per point and
-# iteration) the time-domain cost went 405 -> 154 -> 143 -> 134 -> 126 in 4 iterations (~4 min
-# each, 19 min in all, stopped there): the DF Jacobian of the sticking friction mispredicts the
-# time-domain sensitivities, so the steps stay short; not run to the end, not in this CALIB.
+# RESULT (time-domain polish, the polish: block below; measured with this file, 8 min on 2 cores:
+# linear 27 s, then 48 virtual tests of 26 records per point, 469 s, converged; the virtual test
+# of the linear optimum itself misses the data by fn -2.8 % at 1200 rpm and zeta -43 / -25 % at
+# 1800 / 2000 rpm):
+#   speed rpm                 1200     1500     1800     2000
+#   fn err %                 -0.07    -0.13    -0.09    -0.06    goal < 1 %: met
+#   zeta err %               +0.47    +2.59    +1.89    +0.84    goal < 5 %: met
+#   arc_guide_fric Nm        14.66    23.36    38.04    36.99    truth 14 / 23 / 38 / 37
+#     error                  +4.7 %   +1.5 %   +0.1 %   -0.0 %   goal 10 %: met
+#   arc_stick_fric Nm        73.2     108.4    150.6    182.8    truth 72 / 112 / 162 / 200
+#     error                  +1.7 %   -3.2 %   -7.0 %   -8.6 %   goal 10 %: met
+#   arc 62.62 + 137.2 Nm/deg (truth 63 + 135.5), straight 54.84 Nm/deg (55), straight friction
+#   2.29 Nm (2, +14 %) and damping 0.015 Nm/rpm (0.04; s.e. 0.016, r = -0.96 with the straight
+#   friction: in 10-15 Hz only their combination is seen). Two earlier runs (magnitude only in
+#   10.4-14.4 Hz, then this objective in 10-15 Hz, 30 min) reached a lower cost (0.164 vs 0.334)
+#   with the 1800 / 2000 rpm sticking knots at -3.6 / -4.1 %: the describing-function Jacobian
+#   of the sticking segment predicts the time-domain steps only roughly, so the polish stops
+#   once its steps no longer lower the cost by 1e-5.
 description: damper_cpa_locked, model with sticking arc segment, guide friction and CPA damping table, linear fit 3-80 Hz
 model: model_effects.yaml
 dataset: ../../../datasets/damper_cpa_locked.h5
@@ -72,4 +75,13 @@ objective:
   antiresonance_band: [30, 75]
 mode: linear
 solver: {multistart: 3, seed: 1, threads: 2}
+# Then the virtual test of the plan around the damper mode (10-15 Hz: 26 records per point, CVODE
+# BDF for the CPA), from the linear optimum, CPA order and damping held at the linear fit (the
+# anti-resonance that fixes them lies outside 10-15 Hz). See RESULT (time-domain polish) above.
+polish:
+  mode: time
+  bands: [10, 15]
+  hold: [cpa.order, cpa.damping]
+  objective: {magnitude_db: 1, fn: 1000, zeta: 300, mode_band: [10, 15]}
+  max_iterations: 15
 targets: {fn_pct: 1, zeta_pct: 5}
