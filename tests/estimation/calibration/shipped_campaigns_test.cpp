@@ -8,8 +8,9 @@
 //   damper_cpa_locked    with the true effect classes: fn < 1 %, zeta < 5 % at every speed;
 //                        recovers the truth from describing-function data. The linear fit's
 //                        friction knots miss the 10 % goal (describing function vs the
-//                        time-domain data); the time-domain polish that meets it takes ~20 min,
-//                        so it is measured and documented (calibrate_effects.yaml), not run here.
+//                        time-domain data); the CALIB's time-domain polish meets it but takes
+//                        ~8 min, so it is measured and documented (calibrate_effects.yaml), not
+//                        run here.
 //   one_stage_cd_locked  not tested against the goals: its effects fit does not meet them
 //                        (configs/campaigns/one_stage_cd_locked/calibrate_effects.yaml says why)
 // Only these tests (not the fits) read configs/campaigns/<name>/truth.yaml and the Table 2.1
