@@ -4,8 +4,9 @@
 //   Problem      - the validated problem: free parameters in scaled coordinates, per-point
 //                  data cached once, residuals (thread-safe, evaluated through one
 //                  PointEvaluator interface: linear or time domain),
-//   RunFit       - multistart (seeded Latin hypercube) / NLopt global search, Ceres LM polish
-//                  with bounds, covariance from the Jacobian's SVD, AIC/BIC, modal errors,
+//   RunFit       - multistart (seeded Latin hypercube) / NLopt global search, Ceres LM with
+//                  bounds in an active-set loop, covariance from the Jacobian's SVD, AIC/BIC,
+//                  modal errors; PolishCalibConfig / FittedModel set up a time-domain polish,
 //   WriteFitOutputs - fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml.
 // Every bad-input rule throws std::invalid_argument with one line naming the CALIB file and key
 // before any solving starts. No calibration code ever opens a "*.truth.yaml" file.
@@ -115,7 +116,6 @@ struct CalibConfig {
   Targets targets;
   PolishConfig polish;
 };
-
 
 CalibConfig LoadCalibConfig(const std::string& path);
 // base_dir resolves relative model/dataset paths.
