@@ -9,7 +9,7 @@
 # modal terms; mode_gate 0.3 because the test's mode moves 17 % (1200 -> 1500 rpm) and 23 %
 # (1500 -> 2000 rpm), beyond the default tracking gate of 15 %.
 #
-# RESULT (linear describing-function fit, 2.8-5 s; start 1 is the best of 4: 54.4 vs 144-280):
+# RESULT (linear describing-function fit from the initial values, 2.8-5 s, cost 54.4):
 # the issue goals are NOT met.
 #   speed rpm        750     1200     1500     2000
 #   fn err %       -0.06    -2.12    +0.35    +1.45
@@ -66,7 +66,10 @@ objective:
   mode_band: [3, 10]
   mode_gate: 0.3
 mode: linear
-solver: {multistart: 4, seed: 1, threads: 2}
+# One start (the initial values): of 4 starts, start 3 ends at a lower linear cost (46.8 vs
+# 54.4) in another basin whose virtual test misses the data far more (time-domain cost 64 vs
+# 2.76 from start 1), and the polish needs start 1's basin.
+solver: {multistart: 1, seed: 1, threads: 2}
 # Then the virtual test of the plan (stepped sine, 1.5-12 Hz) from the linear optimum.
 polish: {mode: time, max_iterations: 24}
 targets: {fn_pct: 1, zeta_pct: 5}
