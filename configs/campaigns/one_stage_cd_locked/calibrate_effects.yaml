@@ -30,20 +30,20 @@
 # cost 0.26 with the free part at its 60 Nm/deg bound (segments 13.3 / 7.8 Nm/deg), stick_fric
 # at 2000 rpm 0 vs 100 Nm, damper_fric at 1500 rpm 6.6 vs 15 Nm: three springs in series with
 # two sticking frictions admit other explanations of four speeds.
-# RESULT (time-domain polish, the polish: block below; measured as two consecutive runs of 12
-# iterations, the second started from the first's fit.json, 10 + 7 min on 2 cores, 176 virtual
-# tests of ~38 single-tone records per point; the block runs them as one polish of up to 24
-# iterations):
+# RESULT (time-domain polish, the polish: block below; measured with this file: 20 min on 2
+# cores with a build running alongside, 156 virtual tests of ~38 single-tone records per point,
+# time-domain cost 2.76 at the linear optimum -> 0.0877):
 #   speed rpm        750     1200     1500     2000
 #   fn err %        0.00    -0.35    -0.16    -0.08     goal < 1 %: met
-#   zeta err %     +0.18    -0.02    +0.16    +1.08     goal < 5 %: met
-#   damper_fric     3.96 / 9.12 / 14.82 / 20.18 Nm  truth 4 / 10 / 15 / 20: -1.0 / -8.8 / -1.2 / +0.9 %, met
-#   stiffness free 11.06 Nm/deg (11), segments 16.60 / 13.95 (truth 13.75 / 17: the labels swap,
+#   zeta err %     +0.18    -0.03    +0.17    +0.89     goal < 5 %: met
+#   damper_fric     3.96 / 9.11 / 14.83 / 20.23 Nm  truth 4 / 10 / 15 / 20: -1.0 / -8.9 / -1.2 / +1.2 %, met
+#   stiffness free 11.05 Nm/deg (11), segments 16.62 / 13.95 (truth 13.75 / 17: the labels swap,
 #   each within 2.4 % of the other's truth), damping 0.2001 Nm/rpm (0.2)
 #   sticking tables, read with the labels swapped (segment 16.6 Nm/deg <-> truth stick_fric2,
-#   13.95 <-> truth stick_fric): 1500 rpm +2.1 / +0.5 %, 2000 rpm -10.0 % / not identified
-#   (165.9 Nm, s.e. 78: fully stuck, any friction above the transmitted torque fits), 1200 rpm
-#   23.0 / 6.4 Nm against 3 / 20: the fit sticks the other segment there. NOT met for these knots.
+#   13.95 <-> truth stick_fric): 1500 rpm +2.3 / +0.5 %, 2000 rpm -8.7 % / not identified
+#   (168.6 Nm, s.e. 80: fully stuck, any friction above the transmitted torque fits), 1200 rpm
+#   23.0 / 6.5 Nm against 3 / 20: the fit sticks the other segment there. NOT met for these knots.
+#   (Two consecutive 12-iteration runs by hand reached the same point, cost 0.0903.)
 description: one_stage_cd_locked, model with two sticking spring segments and per-speed friction, linear fit 1.5-12 Hz
 model: model_effects.yaml
 dataset: ../../../datasets/one_stage_cd_locked.h5
