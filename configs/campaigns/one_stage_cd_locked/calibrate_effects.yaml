@@ -32,6 +32,7 @@
 # two sticking frictions admit other explanations of four speeds.
 # RESULT (time-domain polish, the polish: block below; measured with this file: 20 min on 2
 # cores with a build running alongside, 156 virtual tests of ~38 single-tone records per point,
+# stopped at its 24-iteration limit (NOT CONVERGED, exit 1; cost still falling slowly),
 # time-domain cost 2.76 at the linear optimum -> 0.0877):
 #   speed rpm        750     1200     1500     2000
 #   fn err %        0.00    -0.35    -0.16    -0.08     goal < 1 %: met
