@@ -318,6 +318,18 @@ TEST(CalibrationConfig, ModeGateDefaultsToTrackOptionsAndMustBePositive) {
   }
 }
 
+// Each CALIB text is refused with an error containing its message.
+void ExpectRejected(const std::string& head, const std::vector<std::pair<std::string, std::string>>& cases) {
+  for (const auto& [text, msg] : cases) {
+    try {
+      ParseCalibConfig(head + text, "c.yaml", "");
+      ADD_FAILURE() << text << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr(msg)) << text;
+    }
+  }
+}
+
 // solver.jacobian (parallel | plain | linear) and solver.differences (forward | central).
 TEST(CalibrationConfig, JacobianAndDifferencesAreCheckedByName) {
   const std::string head = "model: m.yaml\ndataset: d.h5\nparameters: [{path: a, lower: 1, upper: 2}]\n";
@@ -327,16 +339,9 @@ TEST(CalibrationConfig, JacobianAndDifferencesAreCheckedByName) {
   const CalibConfig c = ParseCalibConfig(head + "solver: {jacobian: linear, differences: central}\n", "c.yaml", "");
   EXPECT_EQ(c.solver.jacobian, "linear");
   EXPECT_EQ(c.solver.differences, "central");
-  for (const auto& [text, msg] : std::vector<std::pair<std::string, std::string>>{
-           {"solver: {jacobian: analytic}\n", "c.yaml:4: solver.jacobian: jacobian must be 'parallel', 'plain' or 'linear' (got 'analytic')"},
-           {"solver: {differences: backward}\n", "c.yaml:4: solver.differences: differences must be 'forward' or 'central' (got 'backward')"}}) {
-    try {
-      ParseCalibConfig(head + text, "c.yaml", "");
-      ADD_FAILURE() << text << " accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_THAT(std::string(e.what()), HasSubstr(msg));
-    }
-  }
+  ExpectRejected(head, {
+      {"solver: {jacobian: analytic}\n", "c.yaml:4: solver.jacobian: jacobian must be 'parallel', 'plain' or 'linear' (got 'analytic')"},
+      {"solver: {differences: backward}\n", "c.yaml:4: solver.differences: differences must be 'forward' or 'central' (got 'backward')"}});
 }
 
 // polish: keys, the errors, and the polish's problem: held parameters leave the free set and keep
@@ -352,18 +357,11 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
   EXPECT_EQ(c.polish.hold, std::vector<std::string>{"shaft.damping"});
   ASSERT_TRUE(c.polish.objective);
   EXPECT_EQ(c.polish.objective->magnitude_db, 2);
-  for (const auto& [text, msg] : std::vector<std::pair<std::string, std::string>>{
-           {"polish: {mode: time, hold: [shaft.stifness]}\n", "'shaft.stifness' is not a free parameter or table of this CALIB"},
-           {"polish: {mode: frequency}\n", "polish mode must be 'time' (got 'frequency')"},
-           {"polish: {mode: time, jacobian: plain}\n", "polish jacobian must be 'linear' or 'parallel' (got 'plain')"},
-           {"mode: time\npolish: {mode: time}\n", "a polish follows a linear fit (mode: linear)"}}) {
-    try {
-      ParseCalibConfig(head + text, "c.yaml", "");
-      ADD_FAILURE() << text << " accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_THAT(std::string(e.what()), HasSubstr(msg)) << text;
-    }
-  }
+  ExpectRejected(head, {
+      {"polish: {mode: time, hold: [shaft.stifness]}\n", "'shaft.stifness' is not a free parameter or table of this CALIB"},
+      {"polish: {mode: frequency}\n", "polish mode must be 'time' (got 'frequency')"},
+      {"polish: {mode: time, jacobian: plain}\n", "polish jacobian must be 'linear' or 'parallel' (got 'plain')"},
+      {"mode: time\npolish: {mode: time}\n", "a polish follows a linear fit (mode: linear)"}});
   // the polish's problem from a "fit" whose damping is 0.25 Nm s/rad
   const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
   CalibConfig lc = c;

@@ -137,6 +137,30 @@ TEST(ShippedCampaigns, Dyno2DofRecoversTable21) {
   }
 }
 
+// <name>/calibrate_effects.yaml (one LM start) fitted to the shipped dataset with every TTFRF
+// replaced by the truth's describing-function TTFRF at the same tones and operating points:
+// separates what the CALIB identifies from the time-domain vs describing-function difference.
+// Empty problem when the dataset is not built.
+struct DfFit {
+  std::unique_ptr<Problem> problem;
+  FitResult result;
+  models::Model truth;
+};
+
+DfFit FitDescribingFunctionData(const std::string& name) {
+  const std::string dir = CampaignDir(name);
+  CalibConfig c = LoadCalibConfig(dir + "/calibrate_effects.yaml");
+  DfFit f;
+  if (!fs::exists(c.dataset_path)) return f;
+  c.solver.progress = false;
+  c.solver.multistart = 1;
+  f.truth = models::LoadModel(dir + "/truth.yaml");
+  f.problem = std::make_unique<Problem>(c, models::LoadModel(c.model_path),
+                                        testing::WithModelTtfrf(data::ReadDataset(c.dataset_path), f.truth));
+  f.result = RunFit(*f.problem);
+  return f;
+}
+
 // ---------------------------------------------------------------- (2) two_stage_td_locked
 TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) {
   const std::string dir = CampaignDir("two_stage_td_locked");
@@ -183,16 +207,11 @@ TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) 
 // time-domain virtual test (two tanh frictions stepping through one steady-state response) and
 // the first-harmonic describing function, not noise (s.e. of the 500 rpm knot 0.010 Nm).
 TEST(ShippedCampaigns, TwoStageTdLockedRecoversTheTruthFromDescribingFunctionData) {
-  const std::string dir = CampaignDir("two_stage_td_locked");
-  CalibConfig c = LoadCalibConfig(dir + "/calibrate_effects.yaml");
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
-  c.solver.progress = false;
-  c.solver.multistart = 1;
-  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
-  // the shipped tones, coherence and operating points; TTFRF the truth's describing function
-  const data::Dataset ds = testing::WithModelTtfrf(data::ReadDataset(c.dataset_path), truth);
-  const Problem p(c, models::LoadModel(c.model_path), ds);
-  const FitResult r = RunFit(p);
+  const DfFit f = FitDescribingFunctionData("two_stage_td_locked");
+  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  const Problem& p = *f.problem;
+  const FitResult& r = f.result;
+  const models::Model& truth = f.truth;
   ASSERT_TRUE(r.converged) << r.termination;
   for (size_t j = 0; j < p.parameters().size(); ++j) {
     const auto& fp = p.parameters()[j];
@@ -280,20 +299,17 @@ void CheckFnZetaGoals(const std::string& name) {
 // +0.7 / +0.6 % at 1200 / 1500 / 1800 / 2000 rpm).
 TEST(ShippedCampaigns, DamperCpaLockedWithTrueEffectClassesMeetsTheFnZetaGoals) { CheckFnZetaGoals("damper_cpa_locked"); }
 
-// The CPA CALIB fitted to describing-function data of the truth (DescribingFunctionData): every
+// The CPA CALIB fitted to describing-function data of the truth (FitDescribingFunctionData): every
 // parameter is identified (stiffnesses, straight friction and CPA order within 1.5 %, straight
 // damping -4.9 %), the friction knots within 0.6 % and the stuck segment's 1800/2000 rpm knots
 // within 3.1 % (the tanh friction's stuck regime still acts as a viscous F/v_slip), so what the
 // shipped-data fit misses is the time-domain vs describing-function difference.
 TEST(ShippedCampaigns, DamperCpaLockedRecoversTheTruthFromDescribingFunctionData) {
-  const std::string dir = CampaignDir("damper_cpa_locked");
-  CalibConfig c = LoadCalibConfig(dir + "/calibrate_effects.yaml");
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
-  c.solver.progress = false;
-  c.solver.multistart = 1;
-  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
-  const Problem p(c, models::LoadModel(c.model_path), testing::WithModelTtfrf(data::ReadDataset(c.dataset_path), truth));
-  const FitResult r = RunFit(p);
+  const DfFit f = FitDescribingFunctionData("damper_cpa_locked");
+  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  const Problem& p = *f.problem;
+  const FitResult& r = f.result;
+  const models::Model& truth = f.truth;
   ASSERT_TRUE(r.converged) << r.termination;
   PrintModal(r);
   for (const auto& m : r.modal) {
