@@ -49,6 +49,8 @@ struct TableConfig {
   Scale scale = Scale::Linear;
   double smoothness = 0;              // weight of first-difference penalty between knots
   bool monotone = false;              // penalise decreasing knots
+  std::string at_most;                // prefix of another fitted table: penalise a knot above that
+                                      // table's knot at the same speed ("" = no ordering)
   std::vector<std::string> fixed_knots;  // knot speeds (quantity texts) held at the model's value
   std::string where;
 };
@@ -229,6 +231,11 @@ class Problem {
   std::vector<PointData> points_;
   std::vector<std::vector<int>> table_groups_;  // indices into params_ of each fitted table
   std::vector<double> table_scale_;
+  struct KnotOrder {                  // params_[above] <= params_[below] (at_most), penalised
+    int lower_knot = 0, upper_knot = 0;
+    double scale = 1;
+  };
+  std::vector<KnotOrder> knot_orders_;
   std::unique_ptr<PointEvaluator> evaluator_, linear_evaluator_;
   int n_residuals_ = 0, n_data_residuals_ = 0;
   mutable std::atomic<long> evaluations_{0}, linear_evaluations_{0};

@@ -191,7 +191,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   }
   if (auto ts = root.Optional("tables")) {
     for (const auto& it : ts->Items()) {
-      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone", "fixed_knots"});
+      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone", "at_most", "fixed_knots"});
       TableConfig tc;
       tc.where = it.Where();
       tc.prefix = it.String("path");
@@ -200,6 +200,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       if (auto s = it.Optional("scale")) tc.scale = ParseScale(*s);
       if (auto s = it.Optional("smoothness")) tc.smoothness = ParseNumber(*s);
       if (auto s = it.Optional("monotone")) tc.monotone = ParseBool(*s);
+      if (auto s = it.Optional("at_most")) tc.at_most = s->Scalar();
       if (auto s = it.Optional("fixed_knots")) {
         for (const auto& k : s->Items()) tc.fixed_knots.push_back(k.Scalar());
       }

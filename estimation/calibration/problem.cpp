@@ -23,6 +23,10 @@ namespace {
 
 [[noreturn]] void Bad(const std::string& msg) { throw std::invalid_argument(msg); }
 
+// Weight of the ordering penalties (monotone, at_most) per table scale: a violation of 1 % of the
+// table's largest knot costs as much as a 0.3 dB residual.
+constexpr double kOrderWeight = 30.0;
+
 double Quantity(const std::string& text, models::Quantity q, const std::string& where, const char* key) {
   try {
     return models::ParseQuantity(text, q);
@@ -275,6 +279,33 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     table_groups_.push_back(group);
     table_scale_.push_back(vmax > 0 ? vmax : 1.0);
   }
+  // knot ordering between tables (at_most): pairs of fitted knots at the same speed
+  for (size_t t = 0; t < config_.tables.size(); ++t) {
+    const auto& tc = config_.tables[t];
+    if (tc.at_most.empty()) continue;
+    size_t u = 0;
+    while (u < config_.tables.size() && config_.tables[u].prefix != tc.at_most) ++u;
+    if (u == config_.tables.size() || u == t) {
+      Bad(fmt::format("{}: at_most: '{}' is not another table under 'tables:'", tc.where, tc.at_most));
+    }
+    if (params_[static_cast<size_t>(table_groups_[t].front())].quantity !=
+        params_[static_cast<size_t>(table_groups_[u].front())].quantity) {
+      Bad(fmt::format("{}: at_most: '{}' and '{}' hold different quantities", tc.where, tc.prefix, tc.at_most));
+    }
+    const size_t before = knot_orders_.size();
+    for (int a : table_groups_[t]) {
+      for (int b : table_groups_[u]) {
+        const auto& xa = params_[static_cast<size_t>(a)].table_x;
+        const auto& xb = params_[static_cast<size_t>(b)].table_x;
+        if (xa && xb && std::abs(*xa - *xb) <= 1e-9 * std::max(1.0, std::abs(*xa))) {
+          knot_orders_.push_back({a, b, std::max(table_scale_[t], table_scale_[u])});
+        }
+      }
+    }
+    if (knot_orders_.size() == before) {
+      Bad(fmt::format("{}: at_most: '{}' and '{}' have no fitted knot at a common speed", tc.where, tc.prefix, tc.at_most));
+    }
+  }
   if (!config_.initial_from.empty()) {
     std::ifstream in(config_.initial_from);
     if (!in) Bad(fmt::format("{}: initial_from: cannot open '{}'", src, config_.initial_from));
@@ -467,6 +498,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     const int m = static_cast<int>(table_groups_[t].size()) - 1;
     off += (config_.tables[t].smoothness > 0 ? m : 0) + (config_.tables[t].monotone ? m : 0);
   }
+  off += static_cast<int>(knot_orders_.size());
   n_residuals_ = off;
   if (n_data_residuals_ < num_parameters()) {
     Bad(fmt::format("{}: {} residuals cannot determine {} parameters; widen the bands or add points", src,
@@ -618,9 +650,12 @@ void Problem::RegularizationResiduals(const double* u, double* r) const {
     }
     if (config_.tables[t].monotone) {
       for (size_t i = 0; i + 1 < g.size(); ++i) {
-        *out++ = 30.0 * std::max(0.0, ToSi(g[i], u[g[i]]) - ToSi(g[i + 1], u[g[i + 1]])) / s;
+        *out++ = kOrderWeight * std::max(0.0, ToSi(g[i], u[g[i]]) - ToSi(g[i + 1], u[g[i + 1]])) / s;
       }
     }
+  }
+  for (const auto& o : knot_orders_) {
+    *out++ = kOrderWeight * std::max(0.0, ToSi(o.lower_knot, u[o.lower_knot]) - ToSi(o.upper_knot, u[o.upper_knot])) / o.scale;
   }
 }
 

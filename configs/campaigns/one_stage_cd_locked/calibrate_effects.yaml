@@ -9,27 +9,30 @@
 # modal terms; mode_gate 0.3 because the test's mode moves 17 % (1200 -> 1500 rpm) and 23 %
 # (1500 -> 2000 rpm), beyond the default tracking gate of 15 %.
 #
-# RESULT (linear describing-function fit from the initial values, 2.8-5 s, cost 54.4):
-# the issue goals are NOT met.
+# The two sticking tables are monotone (the centrifugal normal load rises with speed) and the
+# segment that sticks last has the lower friction at every speed (stick_fric2 at_most stick_fric):
+# without these the fit swapped the two segments (their stiffnesses and tables) and let a table
+# fall with speed (stick_fric 0 / 24.8 / 9.6 Nm at 750 / 1200 / 1500 rpm).
+#
+# RESULT (linear describing-function fit from the initial values, 5.5 s, cost 55.1):
+# the issue goals are NOT met by the linear fit alone.
 #   speed rpm        750     1200     1500     2000
-#   fn err %       -0.06    -2.12    +0.35    +1.45
-#   zeta err %     +0.51    +1.36    -1.14    none (the model TTFRF has no half-power zeta)
-#   stick_fric     0-0.7 / 24.8 / 9.6 / 300 (bound) Nm     truth 0 / 20 / 60 / 100
-#   stick_fric2    0-0.7 / 8.9 / 51.1 / 300 (bound) Nm     truth 0 / 3 / 9.5 / 55
-#   damper_fric    3.8 / 7.8 / 14.6 / 22.4 Nm           truth 4 / 10 / 15 / 20
-#   stiffness free / seg 1 / seg 2: 10.6 / 18.7 / 13.4 Nm/deg (truth 11 / 13.75 / 17): the two
-#   segments come out swapped at 1500 rpm, 0.20 Nm/rpm damping (truth 0.2)
-# Why: (1) the describing function of the truth itself misses the time-domain data by fn -2.5 %
-# at 1200 rpm and has no lower half-power point at 2000 rpm (configs/campaigns/README.md), where
+#   fn err %       +0.10    -2.84    -0.86    +1.65
+#   zeta err %     +0.52    -0.17    +0.04    none (the model TTFRF has no half-power zeta)
+#   stick_fric     0.4 / 20.1 / 53.5 / 300 (bound) Nm     truth 0 / 20 / 60 / 100
+#   stick_fric2    0.4 / 6.1 / 10.7 / 300 (bound) Nm      truth 0 / 3 / 9.5 / 55
+#   damper_fric    3.6 / 8.5 / 14.1 / 22.4 Nm             truth 4 / 10 / 15 / 20
+#   stiffness free / seg 1 / seg 2: 10.6 / 14.3 / 17.3 Nm/deg (truth 11 / 13.75 / 17), damping
+#   0.201 Nm/rpm (truth 0.2)
+# Why: the describing function of the truth itself misses the time-domain data by fn -2.5 % at
+# 1200 rpm and has no lower half-power point at 2000 rpm (configs/campaigns/README.md), where
 # both segments slip partly / the second sticks intermittently; the zeta term there is a
 # constant penalty without gradient; with both segments stuck (knots at the 300 Nm bound) the
-# model's fn is 7.11 Hz vs 7.01 Hz, and stuck knots are not identified (correlation -1.000).
-# (2) Even on describing-function data of the truth (the shipped tones and coherence, TTFRF
-# replaced by the truth's DF TTFRF, magnitude only because that TTFRF has no resonance at
-# 2000 rpm) the fit from these starts does not find the truth: it ends after 52 iterations at
-# cost 0.26 with the free part at its 60 Nm/deg bound (segments 13.3 / 7.8 Nm/deg), stick_fric
-# at 2000 rpm 0 vs 100 Nm, damper_fric at 1500 rpm 6.6 vs 15 Nm: three springs in series with
-# two sticking frictions admit other explanations of four speeds.
+# 2000 rpm knots are not identified. On describing-function data of the truth (the shipped
+# tones and coherence, TTFRF replaced by the truth's DF TTFRF, magnitude only) the same CALIB
+# recovers every stiffness within 0.2 % and every knot within 1 % except the (nearly) stuck
+# 2000 rpm ones (+14 / -4.7 %, where the held coil-inertia estimate's error goes); with the
+# truth's coil inertia every knot is within 2.5 % (shipped_campaigns_test.cpp).
 # RESULT (time-domain polish, the polish: block below; measured with this file: 20 min on 2
 # cores with a build running alongside, 156 virtual tests of ~38 single-tone records per point,
 # stopped at its 24-iteration limit (NOT CONVERGED, exit 1; cost still falling slowly),
@@ -57,8 +60,8 @@ parameters:
   - {path: damper_stick2.stiffness, lower: 2 Nm/deg, upper: 60 Nm/deg}
   - {path: damper_damping.damping, lower: 0 Nm/rpm, upper: 2 Nm/rpm}
 tables:
-  - {path: stick_fric.torque, lower: 0 Nm, upper: 300 Nm}
-  - {path: stick_fric2.torque, lower: 0 Nm, upper: 300 Nm}
+  - {path: stick_fric.torque, lower: 0 Nm, upper: 300 Nm, monotone: true}
+  - {path: stick_fric2.torque, lower: 0 Nm, upper: 300 Nm, monotone: true, at_most: stick_fric.torque}
   - {path: damper_fric.torque, lower: 0 Nm, upper: 80 Nm}
 objective:
   magnitude_db: 1

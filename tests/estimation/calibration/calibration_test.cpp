@@ -262,6 +262,56 @@ ttfrf: {output: T_shaft}
   EXPECT_EQ(Error(), "calib.yaml: tables[0]: path: 'fric.torq' is not a table of the model (tables: fric.torque)");
 }
 
+// tables[].at_most: a knot above the other table's knot at the same speed is penalised (only
+// there: knots at other speeds are not paired), one residual per common knot; the key names
+// another fitted table of the same quantity.
+TEST_F(CalibrationBadInput, KnotOrderingBetweenTables) {
+  const std::string yaml = R"(model: two_fric
+nodes: {J1: {inertia: 0.07 kg m^2}, J2: {inertia: 1.37 kg m^2}}
+elements:
+  shaft: {type: spring_damper, between: [J1, J2], stiffness: 1295.7 Nm/rad, damping: 0.18 Nm s/rad}
+  fa: {type: friction, between: [J1, J2], slip_speed: 0.3 rad/s, torque: {table: {speed: [500 rpm, 1000 rpm, 1500 rpm], torque: [2 Nm, 3 Nm, 4 Nm]}}}
+  fb: {type: friction, between: [J1, J2], slip_speed: 0.3 rad/s, torque: {table: {speed: [500 rpm, 1000 rpm, 2000 rpm], torque: [1 Nm, 1 Nm, 1 Nm]}}}
+excitation: {node: J1}
+sensors: {T_shaft: {torque_of: shaft}}
+ttfrf: {output: T_shaft}
+)";
+  model_ = models::LoadModelFromString(yaml, "two_fric.yaml");
+  ds_ = Synthesize(model_, {500, 1000, 1500, 2000}, 14, 32, 1.0);
+  cfg_.parameters.clear();
+  TableConfig a, b;
+  a.prefix = "fa.torque";
+  a.upper = "10 Nm";
+  a.where = "calib.yaml: tables[0]";
+  b.prefix = "fb.torque";
+  b.upper = "10 Nm";
+  b.where = "calib.yaml: tables[1]";
+  b.at_most = "fa.torque";
+  cfg_.tables = {a, b};
+  const Problem p(cfg_, model_, ds_);
+  cfg_.tables[1].at_most = "";
+  const Problem unordered(cfg_, model_, ds_);
+  ASSERT_EQ(p.num_residuals(), unordered.num_residuals() + 2);  // 500 and 1000 rpm are common
+  // knots: fa[0..2] = params 0..2, fb[0..2] = params 3..5; fb[1] 1.5 Nm above fa[1]
+  std::vector<double> u = p.InitialScaled();
+  u[4] = p.ToScaled(4, 4.5);
+  std::vector<double> r(static_cast<size_t>(p.num_residuals()));
+  ASSERT_TRUE(p.Residuals(u.data(), r.data()));
+  const double scale = 4;  // the larger table's largest knot
+  EXPECT_EQ(r[r.size() - 2], 0.0);                       // 500 rpm: fb 1 <= fa 2
+  EXPECT_NEAR(r[r.size() - 1], 30 * 1.5 / scale, 1e-12);  // 1000 rpm: fb 4.5 > fa 3
+  std::vector<double> ru(static_cast<size_t>(unordered.num_residuals()));
+  ASSERT_TRUE(unordered.Residuals(u.data(), ru.data()));
+  for (size_t i = 0; i < ru.size(); ++i) EXPECT_EQ(r[i], ru[i]) << i;  // data residuals unchanged
+  cfg_.tables[1].at_most = "fc.torque";
+  EXPECT_EQ(Error(), "calib.yaml: tables[1]: at_most: 'fc.torque' is not another table under 'tables:'");
+  cfg_.tables[1].at_most = "fb.torque";
+  EXPECT_EQ(Error(), "calib.yaml: tables[1]: at_most: 'fb.torque' is not another table under 'tables:'");
+  cfg_.tables[1].at_most = "fa.torque";
+  cfg_.tables[1].fixed_knots = {"500 rpm", "1000 rpm"};
+  EXPECT_EQ(Error(), "calib.yaml: tables[1]: at_most: 'fb.torque' and 'fa.torque' have no fitted knot at a common speed");
+}
+
 TEST(CalibrationConfig, ParsesEveryKeyAndRejectsTruthFiles) {
   const std::string yaml = R"(model: ../models/dyno_2dof.yaml
 dataset: dyno.h5
@@ -270,6 +320,8 @@ bands: [[5, 40], [45, 60]]
 parameters:
   - {path: shaft.stiffness, initial: 1200 Nm/rad, lower: 900 Nm/rad, upper: 1700 Nm/rad, scale: log, prior: "1300 ± 50 Nm/rad"}
   - {path: shaft.damping, initial: 0.2 Nm s/rad, lower: 0.01 Nm s/rad, upper: 1 Nm s/rad, prior: {mean: 0.2 Nm s/rad, sigma: 0.1 Nm s/rad}}
+tables:
+  - {path: fb.torque, lower: 0 Nm, upper: 9 Nm, scale: log, smoothness: 0.1, monotone: true, at_most: fa.torque, fixed_knots: [0 rpm]}
 objective: {magnitude_db: 1, phase_deg: 0.1, fn: 10, zeta: 1}
 mode: linear
 solver: {method: lm, global: crs2, multistart: 4, seed: 42}
@@ -284,6 +336,14 @@ targets: {fn_pct: 5, zeta_pct: 15}
   EXPECT_EQ(c.parameters[0].scale, Scale::Log);
   EXPECT_EQ(*c.parameters[0].prior_mean, "1300 Nm/rad");
   EXPECT_EQ(*c.parameters[0].prior_sigma, "50 Nm/rad");
+  ASSERT_EQ(c.tables.size(), 1u);
+  EXPECT_EQ(c.tables[0].prefix, "fb.torque");
+  EXPECT_EQ(*c.tables[0].upper, "9 Nm");
+  EXPECT_EQ(c.tables[0].scale, Scale::Log);
+  EXPECT_EQ(c.tables[0].smoothness, 0.1);
+  EXPECT_TRUE(c.tables[0].monotone);
+  EXPECT_EQ(c.tables[0].at_most, "fa.torque");
+  EXPECT_EQ(c.tables[0].fixed_knots, std::vector<std::string>{"0 rpm"});
   EXPECT_EQ(c.objective.fn, 10);
   EXPECT_EQ(c.solver.global, "crs2");
   EXPECT_EQ(c.solver.multistart, 4);

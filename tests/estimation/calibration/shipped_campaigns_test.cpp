@@ -11,8 +11,10 @@
 //                        time-domain data); the CALIB's time-domain polish meets it but takes
 //                        ~8 min, so it is measured and documented (calibrate_effects.yaml), not
 //                        run here.
-//   one_stage_cd_locked  not tested against the goals: its effects fit does not meet them
-//                        (configs/campaigns/one_stage_cd_locked/calibrate_effects.yaml says why)
+//   one_stage_cd_locked  recovers the truth from describing-function data (monotone, ordered
+//                        sticking tables). The goals on the shipped time-domain data need the
+//                        CALIB's time-domain polish (~20 min), so they are measured and
+//                        documented (calibrate_effects.yaml), not run here.
 // Only these tests (not the fits) read configs/campaigns/<name>/truth.yaml and the Table 2.1
 // reference CSV, to score results.
 #include "estimation/calibration/calibration.hpp"
@@ -147,16 +149,18 @@ struct DfFit {
   models::Model truth;
 };
 
-DfFit FitDescribingFunctionData(const std::string& name) {
+DfFit FitDescribingFunctionData(const std::string& name,
+                                const std::function<void(CalibConfig&, models::Model&)>& edit = {}) {
   const std::string dir = CampaignDir(name);
   CalibConfig c = LoadCalibConfig(dir + "/calibrate_effects.yaml");
   DfFit f;
   if (!fs::exists(c.dataset_path)) return f;
   c.solver.progress = false;
   c.solver.multistart = 1;
+  models::Model m = models::LoadModel(c.model_path);
+  if (edit) edit(c, m);
   f.truth = models::LoadModel(dir + "/truth.yaml");
-  f.problem = std::make_unique<Problem>(c, models::LoadModel(c.model_path),
-                                        testing::WithModelTtfrf(data::ReadDataset(c.dataset_path), f.truth));
+  f.problem = std::make_unique<Problem>(c, m, testing::WithModelTtfrf(data::ReadDataset(c.dataset_path), f.truth));
   f.result = RunFit(*f.problem);
   return f;
 }
@@ -258,6 +262,8 @@ std::vector<KnotScore> ScoreKnots(const Problem& p, const std::vector<double>& v
   return out;
 }
 
+constexpr double kTruthCoilInertia = 0.002;  // kg m^2, one_stage_cd_locked/truth.yaml
+
 void PrintModal(const FitResult& r) {
   for (const auto& m : r.modal) {
     std::printf("%s: fn err %s %%, zeta err %s %%\n", m.id.c_str(),
@@ -333,6 +339,58 @@ TEST(ShippedCampaigns, DamperCpaLockedRecoversTheTruthFromDescribingFunctionData
       EXPECT_NEAR(r.value_si[j] / truth.parameters.Get(fp.name), 1, 0.06) << fp.name;
     }
   }
+}
+
+// The CD CALIB fitted to describing-function data of the truth (FitDescribingFunctionData; TTFRF
+// magnitude only, since the truth's DF TTFRF has no half-power zeta at 2000 rpm). Its tables are
+// monotone and the segment that sticks last has the lower friction at every speed (at_most),
+// which fixes which series segment is which.
+//  - With the coil inertias at the truth's 0.002 kg m^2 (the CALIB holds an estimate, 0.0025)
+//    every parameter is within 0.4 % and every knot within 2.5 % (the 1200 rpm knot of the
+//    segment that barely slips, 2.9 vs 3 Nm, -2.1 %; the fully stuck 2000 rpm knots +2.1 / -1.1 %).
+//  - With the CALIB's estimate the coil-inertia error goes into the 2000 rpm knots, where both
+//    segments are (nearly) stuck and the friction acts only through the tanh law's stuck slope:
+//    +14 % / -4.7 %. Every other knot within 1 %, every stiffness within 0.2 %.
+// Without the ordering (monotone only) the fit ends with stick_fric2 above stick_fric at 2000 rpm
+// (80.5 vs 60.3 Nm, the latter pinned by the monotone penalty at the 1500 rpm knot).
+void CheckCdRecovery(bool true_coil_inertia) {
+  const DfFit f = FitDescribingFunctionData("one_stage_cd_locked", [&](CalibConfig& c, models::Model& m) {
+    c.objective.fn = 0;
+    c.objective.zeta = 0;
+    if (true_coil_inertia) {
+      m.parameters.Set("spring_mid.inertia", kTruthCoilInertia);
+      m.parameters.Set("stick_mid.inertia", kTruthCoilInertia);
+    }
+  });
+  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  const Problem& p = *f.problem;
+  const FitResult& r = f.result;
+  ASSERT_TRUE(r.converged) << r.termination;
+  EXPECT_DOUBLE_EQ(f.truth.parameters.Get("spring_mid.inertia"), kTruthCoilInertia);
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    const auto& fp = p.parameters()[j];
+    if (!fp.table_x) {
+      EXPECT_NEAR(r.value_si[j] / f.truth.parameters.Get(fp.name), 1, 0.004) << fp.name;
+    }
+  }
+  int n = 0;
+  for (const auto& k : ScoreKnots(p, r.value_si, f.truth)) {
+    ASSERT_FALSE(std::isnan(k.truth)) << k.name << " at " << k.speed_rpm << " rpm";
+    if (k.truth == 0) {
+      EXPECT_LT(k.fitted, 0.05) << k.name << " at 750 rpm";  // free at 750 rpm: no friction
+    } else if (k.speed_rpm > 1900 && k.name != "damper_fric.torque") {
+      EXPECT_NEAR(k.fitted / k.truth, 1, true_coil_inertia ? 0.025 : 0.16) << k.name << " at 2000 rpm (stuck)";
+    } else {
+      EXPECT_NEAR(k.fitted / k.truth, 1, true_coil_inertia ? 0.025 : 0.01) << k.name << " at " << k.speed_rpm << " rpm";
+    }
+    ++n;
+  }
+  EXPECT_EQ(n, 12);
+}
+
+TEST(ShippedCampaigns, OneStageCdLockedRecoversTheTruthFromDescribingFunctionData) { CheckCdRecovery(true); }
+TEST(ShippedCampaigns, OneStageCdLockedWithTheEstimatedCoilInertiaFromDescribingFunctionData) {
+  CheckCdRecovery(false);
 }
 
 // ---------------------------------------------------------------- (3) pTVAs
