@@ -69,7 +69,9 @@ struct ObjectiveConfig {
 };
 
 struct SolverConfig {
-  std::string method = "lm";          // Ceres Levenberg-Marquardt with bounds
+  std::string method = "lm";          // lm: Ceres Levenberg-Marquardt with bounds;
+                                      // surrogate (time mode): repeated LM fits of the linear
+                                      // model corrected by the virtual test's residuals
   std::string global = "none";        // none | crs2 | isres | mlsl | direct (NLopt, then LM)
   int multistart = 1;                 // number of LM starts
   std::uint64_t seed = 1;             // Latin-hypercube seed
@@ -91,6 +93,7 @@ struct PolishConfig {
   bool enabled = false;
   std::vector<modal::FrequencyBand> bands;  // empty = the fit's bands
   std::string jacobian = "linear";          // linear | parallel
+  std::string method = "lm";                // lm | surrogate (SolverConfig::method)
   int max_iterations = 10;
   std::vector<std::string> hold;            // parameters / tables held at the linear fit's values
   std::optional<ObjectiveConfig> objective; // default: the fit's objective
@@ -212,7 +215,9 @@ class Problem {
   bool PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear = false) const;
   // The same block from a model TTFRF of point p already computed (at exactly its tones).
   bool PointResidualsFrom(const models::Ttfrf& t, int p, double* r) const;
-  // Prior, smoothness and monotonicity residuals.
+  // Every residual from the describing-function linear model, whatever the mode.
+  bool LinearResiduals(const double* u, double* r) const;
+  // Prior, smoothness and ordering (monotone, at_most) residuals.
   void RegularizationResiduals(const double* u, double* r) const;
   int regularization_offset() const { return n_data_residuals_; }
 
@@ -231,7 +236,7 @@ class Problem {
   std::vector<PointData> points_;
   std::vector<std::vector<int>> table_groups_;  // indices into params_ of each fitted table
   std::vector<double> table_scale_;
-  struct KnotOrder {                  // params_[above] <= params_[below] (at_most), penalised
+  struct KnotOrder {                  // params_[lower_knot] <= params_[upper_knot] (at_most), penalised
     int lower_knot = 0, upper_knot = 0;
     double scale = 1;
   };

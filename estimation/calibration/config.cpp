@@ -228,7 +228,12 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     auto& sc = c.solver;
     if (auto n = s->Optional("method")) {
       sc.method = n->Scalar();
-      if (sc.method != "lm") n->Fail(fmt::format("method must be 'lm' (got '{}')", sc.method));
+      if (sc.method != "lm" && sc.method != "surrogate") {
+        n->Fail(fmt::format("method must be 'lm' or 'surrogate' (got '{}')", sc.method));
+      }
+      if (sc.method == "surrogate" && c.mode != EvalMode::Time) {
+        n->Fail("method 'surrogate' corrects the linear model by the virtual test: it needs mode: time");
+      }
     }
     if (auto n = s->Optional("global")) {
       sc.global = n->Scalar();
@@ -269,7 +274,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     }
   }
   if (auto pn = root.Optional("polish")) {
-    pn->CheckKeys({"mode", "bands", "jacobian", "max_iterations", "hold", "objective"});
+    pn->CheckKeys({"mode", "bands", "jacobian", "method", "max_iterations", "hold", "objective"});
     auto& po = c.polish;
     po.enabled = true;
     if (c.mode != EvalMode::Linear) pn->Fail("a polish follows a linear fit (mode: linear)");
@@ -289,6 +294,12 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       po.jacobian = n->Scalar();
       if (po.jacobian != "linear" && po.jacobian != "parallel") {
         n->Fail(fmt::format("polish jacobian must be 'linear' or 'parallel' (got '{}')", po.jacobian));
+      }
+    }
+    if (auto n = pn->Optional("method")) {
+      po.method = n->Scalar();
+      if (po.method != "lm" && po.method != "surrogate") {
+        n->Fail(fmt::format("polish method must be 'lm' or 'surrogate' (got '{}')", po.method));
       }
     }
     if (auto n = pn->Optional("max_iterations")) {

@@ -635,6 +635,15 @@ bool Problem::PointResidualsFrom(const models::Ttfrf& t, int p, double* r) const
   return true;
 }
 
+bool Problem::LinearResiduals(const double* u, double* r) const {
+  const std::vector<double> full = FullParams(u);
+  for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
+    if (!PointResiduals(full, p, r, /*linear=*/true)) return false;
+  }
+  RegularizationResiduals(u, r);
+  return true;
+}
+
 void Problem::RegularizationResiduals(const double* u, double* r) const {
   double* out = r + n_data_residuals_;
   for (int j = 0; j < num_parameters(); ++j) {

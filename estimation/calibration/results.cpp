@@ -168,8 +168,10 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
   j["wall_time_s"] = r.wall_s;
   j["mode"] = problem.config().mode == EvalMode::Linear ? "linear" : "time";
   // which model's Jacobian the solve and the standard errors used
+  const auto& sc = problem.config().solver;
   j["jacobian_model"] =
-      problem.config().mode == EvalMode::Time && problem.config().solver.jacobian != "linear" ? "time" : "linear";
+      problem.config().mode == EvalMode::Time && sc.jacobian != "linear" && sc.method != "surrogate" ? "time" : "linear";
+  j["method"] = sc.method;
   j["targets"] = {{"fn_pct", problem.config().targets.fn_pct}, {"zeta_pct", problem.config().targets.zeta_pct}};
   if (linear_stage.first && linear_stage.second) {
     j["polish"] = "time";  // this file is the time-domain polish of the linear fit below

@@ -22,6 +22,10 @@
 namespace ttfit::calibration {
 namespace {
 
+// Time mode's stopping rule: relative cost changes below this are the virtual test's
+// integration noise.
+constexpr double kTimeCostTolerance = 1e-5;
+
 double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
 
 // The residual vector at the last point evaluated: Ceres evaluates an accepted candidate twice
@@ -51,9 +55,12 @@ class ParallelFdCost final : public ceres::CostFunction {
   // step, so the O(h) truncation error is what remains).
   // `linear`: differences of the describing-function linear model's residuals (time mode's
   // jacobian: linear), about the linear residuals at u.
+  // `offset` (the surrogate): residuals are the linear model's plus this vector, and the
+  // Jacobian is the linear model's (`linear` is implied).
   ParallelFdCost(const Problem& p, int threads, bool central, bool linear = false,
-                 std::shared_ptr<ResidualCache> cache = nullptr)
-      : p_(p), threads_(std::max(1, threads)), central_(central), linear_(linear), cache_(std::move(cache)) {
+                 std::shared_ptr<ResidualCache> cache = nullptr, const std::vector<double>* offset = nullptr)
+      : p_(p), threads_(std::max(1, threads)), central_(central), linear_(linear || offset), cache_(std::move(cache)),
+        offset_(offset) {
     set_num_residuals(p.num_residuals());
     mutable_parameter_block_sizes()->push_back(p.num_parameters());
     lo_ = p.LowerScaled();
@@ -62,7 +69,10 @@ class ParallelFdCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* u = parameters[0];
-    if (!cache_ || !cache_->Get(u, residuals)) {
+    if (offset_) {
+      if (!p_.LinearResiduals(u, residuals)) return false;
+      for (size_t i = 0; i < offset_->size(); ++i) residuals[i] += (*offset_)[i];
+    } else if (!cache_ || !cache_->Get(u, residuals)) {
       if (!p_.Residuals(u, residuals, threads_ > 1)) return false;
       if (cache_) cache_->Put(u, residuals, static_cast<size_t>(p_.num_parameters()), static_cast<size_t>(p_.num_residuals()));
     }
@@ -154,17 +164,20 @@ class ParallelFdCost final : public ceres::CostFunction {
   int threads_;
   bool central_, linear_;
   std::shared_ptr<ResidualCache> cache_;
+  const std::vector<double>* offset_;
   std::vector<double> lo_, hi_;
 };
 
 // The Jacobian the LM solve uses: time mode with jacobian: linear differences the linear model
 // (forward unless `differences: central`); otherwise the mode's own model, forward in linear
 // mode and central in time mode unless `differences:` says otherwise.
-std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, std::shared_ptr<ResidualCache> cache) {
+// The surrogate (`offset`) is the linear model: forward differences unless `differences: central`.
+std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, std::shared_ptr<ResidualCache> cache,
+                                                  const std::vector<double>* offset = nullptr) {
   const auto& sc = p.config().solver;
-  const bool linear = sc.jacobian == "linear" && p.config().mode == EvalMode::Time;
+  const bool linear = (sc.jacobian == "linear" && p.config().mode == EvalMode::Time) || offset;
   const bool central = sc.differences.empty() ? (p.config().mode == EvalMode::Time && !linear) : sc.differences == "central";
-  return std::make_unique<ParallelFdCost>(p, sc.threads, central, linear, std::move(cache));
+  return std::make_unique<ParallelFdCost>(p, sc.threads, central, linear, std::move(cache), offset);
 }
 
 // The plain alternative: every residual, every time, serial central differences (Ceres).
@@ -218,9 +231,10 @@ class BoundWatch final : public ceres::IterationCallback {
   std::vector<int> count_;
 };
 
-ceres::CostFunction* MakeCost(const Problem& p, const std::shared_ptr<ResidualCache>& cache) {
+ceres::CostFunction* MakeCost(const Problem& p, const std::shared_ptr<ResidualCache>& cache,
+                              const std::vector<double>* offset) {
   const auto& sc = p.config().solver;
-  if (sc.jacobian == "plain") {
+  if (sc.jacobian == "plain" && !offset) {
     ceres::NumericDiffOptions nd;
     nd.relative_step_size = p.fd_step();
     auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p},
@@ -229,15 +243,31 @@ ceres::CostFunction* MakeCost(const Problem& p, const std::shared_ptr<ResidualCa
     c->SetNumResiduals(p.num_residuals());
     return c;
   }
-  return MakeSolveJacobian(p, cache).release();
+  return MakeSolveJacobian(p, cache, offset).release();
+}
+
+// What one LM solve minimises and how long it may run: the mode's residuals (SolverConfig's
+// limits), or the surrogate's (the linear model plus `offset`) as one step of SolveSurrogate.
+struct LmRun {
+  const std::vector<double>* offset = nullptr;
+  int max_iterations = 100;
+  bool progress = true;
+  double function_tolerance = 1e-10;
+};
+
+LmRun ModeRun(const Problem& p) {
+  const auto& sc = p.config().solver;
+  // relative cost change: the linear model is smooth to ~1e-10; the virtual test's cost
+  // carries its integration error (rtol 1e-7 BDF for staged springs, lash and CPAs: cost
+  // changes of a few 1e-6 relative are noise there), so time mode stops at 1e-5
+  return {nullptr, sc.max_iterations, sc.progress, p.config().mode == EvalMode::Time ? kTimeCostTolerance : 1e-10};
 }
 
 // Ceres LM with bounds inside an active-set loop: a solve that ends with parameters on their
 // bounds is followed by one with those parameters held (a SubsetManifold), and a held
 // parameter whose gradient points back into the box is released again. The loop ends when the
 // held set no longer changes (first-order optimality on the box).
-StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nstarts) {
-  const auto& sc = p.config().solver;
+StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nstarts, const LmRun& run) {
   const int k = p.num_parameters();
   StartResult r;
   for (int j = 0; j < k; ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
@@ -253,7 +283,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   auto check_bounds = [&](bool& changed) {
     changed = false;
     std::vector<double> res(static_cast<size_t>(p.num_residuals())), J(res.size() * static_cast<size_t>(k));
-    const auto jac = MakeSolveJacobian(p, cache);
+    const auto jac = MakeSolveJacobian(p, cache, run.offset);
     const double* uu = u.data();
     if (!jac->Evaluate(&uu, res.data(), nullptr) || !jac->Jacobian(u.data(), res.data(), J.data())) return false;
     for (int j = 0; j < k; ++j) {
@@ -267,7 +297,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
         changed = true;
       }
     }
-    if (sc.progress && changed) {
+    if (run.progress && changed) {
       std::string names;
       for (int j = 0; j < k; ++j) {
         if (held[static_cast<size_t>(j)]) names += (names.empty() ? "" : ", ") + p.parameters()[static_cast<size_t>(j)].name;
@@ -299,7 +329,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
-    problem.AddResidualBlock(MakeCost(p, cache), nullptr, u.data());
+    problem.AddResidualBlock(MakeCost(p, cache, run.offset), nullptr, u.data());
     if (!constant.empty()) problem.SetManifold(u.data(), new ceres::SubsetManifold(k, constant));
     for (int j = 0; j < k; ++j) {
       problem.SetParameterLowerBound(u.data(), j, lo[static_cast<size_t>(j)]);
@@ -309,17 +339,14 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     o.minimizer_type = ceres::TRUST_REGION;
     o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     o.linear_solver_type = ceres::DENSE_QR;
-    o.max_num_iterations = std::max(1, sc.max_iterations - iterations);
-    // relative cost change: the linear model is smooth to ~1e-10; the virtual test's cost
-    // carries its integration error (rtol 1e-7 BDF for staged springs, lash and CPAs: cost
-    // changes of a few 1e-6 relative are noise there), so time mode stops at 1e-5
-    o.function_tolerance = p.config().mode == EvalMode::Time ? 1e-5 : 1e-10;
+    o.max_num_iterations = std::max(1, run.max_iterations - iterations);
+    o.function_tolerance = run.function_tolerance;
     o.gradient_tolerance = 1e-14;
     o.parameter_tolerance = 1e-8;
     o.num_threads = 1;
     o.logging_type = ceres::SILENT;
     o.update_state_every_iteration = true;  // BoundWatch reads u
-    Progress cb(start, nstarts, sc.progress, iterations);
+    Progress cb(start, nstarts, run.progress, iterations);
     std::vector<char> unwatched(static_cast<size_t>(k));
     for (size_t j = 0; j < unwatched.size(); ++j) unwatched[j] = held[j] || skip[j];
     BoundWatch watch(u.data(), lo, hi, unwatched);
@@ -330,13 +357,89 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     if (s.termination_type == ceres::FAILURE) break;
     if (!check_bounds(changed)) break;
     // done when the solve ended on its own (not stopped by BoundWatch) with the held set final
-    if ((!changed && s.termination_type != ceres::USER_SUCCESS) || iterations >= sc.max_iterations) break;
+    if ((!changed && s.termination_type != ceres::USER_SUCCESS) || iterations >= run.max_iterations) break;
   }
   r.cost = s.final_cost;
   r.converged = s.termination_type == ceres::CONVERGENCE || all_held;
   r.iterations = iterations;
   r.message = all_held ? "CONVERGENCE: every parameter on a bound with the gradient pointing out of the box"
                        : std::string(ceres::TerminationTypeToString(s.termination_type)) + ": " + s.message;
+  for (int j = 0; j < k; ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
+  return r;
+}
+
+// Time mode, method surrogate (output space mapping): the linear describing-function model,
+// corrected by the virtual test's residuals at the current point, is fitted in full with LM
+// (milliseconds per evaluation); the virtual test at its optimum is the next point. A step that
+// does not lower the time-domain cost is halved (at most three times). The fixed point is where
+// the linear model's Jacobian is orthogonal to the time-domain residuals, as for LM with
+// jacobian: linear, but each step costs one virtual test per point instead of an LM iteration's
+// trial steps. Stops at a relative time-domain cost change below kTimeCostTolerance.
+StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, int nstarts) {
+  const auto& sc = p.config().solver;
+  const int k = p.num_parameters();
+  const size_t n = static_cast<size_t>(p.num_residuals()), nd = static_cast<size_t>(p.num_data_residuals());
+  StartResult r;
+  for (int j = 0; j < k; ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
+  auto cost_at = [&](const std::vector<double>& x, std::vector<double>& res) -> std::optional<double> {
+    if (!p.Residuals(x.data(), res.data(), sc.threads > 1)) return std::nullopt;
+    double c = 0;
+    for (double v : res) c += v * v;
+    return 0.5 * c;
+  };
+  std::vector<double> rt(n), rl(n), offset(n, 0.0), rc(n);
+  const std::optional<double> c0 = cost_at(u, rt);
+  if (!c0) {
+    r.message = "the model cannot be evaluated at the start";
+    r.cost = std::numeric_limits<double>::infinity();
+    r.value_si = r.start_si;
+    return r;
+  }
+  double cost = *c0;
+  if (sc.progress) std::fprintf(stderr, "fit: start %d/%d  surrogate step %3d  cost %.6e\n", start, nstarts, 0, cost);
+  r.message = fmt::format("NO_CONVERGENCE: maximum number of surrogate steps reached ({})", sc.max_iterations);
+  int steps = 0;
+  for (; steps < sc.max_iterations; ++steps) {
+    if (!p.LinearResiduals(u.data(), rl.data())) {
+      r.message = "the linear model cannot be evaluated at the current point";
+      break;
+    }
+    for (size_t i = 0; i < nd; ++i) offset[i] = rt[i] - rl[i];  // regularization residuals agree
+    const StartResult inner = SolveLm(p, u, start, nstarts, LmRun{&offset, 200, false, 1e-10});
+    std::vector<double> target(static_cast<size_t>(k)), cand(static_cast<size_t>(k));
+    double step = 0;
+    for (int j = 0; j < k; ++j) {
+      target[static_cast<size_t>(j)] = p.ToScaled(j, inner.value_si[static_cast<size_t>(j)]);
+      step = std::max(step, std::abs(target[static_cast<size_t>(j)] - u[static_cast<size_t>(j)]));
+    }
+    std::optional<double> c;
+    for (double t = 1; t > 0.1; t *= 0.5) {
+      for (size_t j = 0; j < cand.size(); ++j) cand[j] = u[j] + t * (target[j] - u[j]);
+      c = cost_at(cand, rc);
+      if (c && *c < cost) break;
+      c.reset();
+    }
+    if (!c) {
+      // the surrogate's optimum is (nearly) the current point: stationary; otherwise stalled
+      r.message = step < 1e-4 ? fmt::format("CONVERGENCE: the corrected linear model's optimum is the current point (step {:.2e})", step)
+                              : fmt::format("NO_CONVERGENCE: the surrogate's step ({:.2e}) does not lower the time-domain cost", step);
+      r.converged = step < 1e-4;
+      break;
+    }
+    const double rel = (cost - *c) / cost;
+    u = cand;
+    rt.swap(rc);
+    cost = *c;
+    if (sc.progress) std::fprintf(stderr, "fit: start %d/%d  surrogate step %3d  cost %.6e\n", start, nstarts, steps + 1, cost);
+    if (rel < kTimeCostTolerance) {
+      r.message = fmt::format("CONVERGENCE: relative time-domain cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance);
+      r.converged = true;
+      ++steps;
+      break;
+    }
+  }
+  r.cost = cost;
+  r.iterations = steps;
   for (int j = 0; j < k; ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   return r;
 }
@@ -418,6 +521,7 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   c.initial_si.clear();
   for (size_t j = 0; j < fitted.parameters().size(); ++j) c.initial_si.emplace_back(fitted.parameters()[j].name, result.value_si[j]);
   c.solver.jacobian = config.polish.jacobian;
+  c.solver.method = config.polish.method;
   c.solver.max_iterations = config.polish.max_iterations;
   c.solver.multistart = 1;
   c.solver.global = "none";
@@ -467,7 +571,8 @@ FitResult RunFit(const Problem& p) {
   }
   if (starts.empty()) starts.push_back(p.InitialScaled());
   for (size_t s = 0; s < starts.size(); ++s) {
-    fr.starts.push_back(SolveLm(p, starts[s], static_cast<int>(s + 1), static_cast<int>(starts.size())));
+    const int si = static_cast<int>(s + 1), ns = static_cast<int>(starts.size());
+    fr.starts.push_back(sc.method == "surrogate" ? SolveSurrogate(p, starts[s], si, ns) : SolveLm(p, starts[s], si, ns, ModeRun(p)));
   }
   // best: lowest cost among converged starts, else lowest cost
   int best = 0;
@@ -491,7 +596,7 @@ FitResult RunFit(const Problem& p) {
   // Standard errors from central differences of the mode's model; with jacobian: linear (time
   // mode) from the linear model's Jacobian, as in the solve (a time-domain Jacobian would cost
   // 2k more virtual tests per point).
-  const bool linear_jacobian = sc.jacobian == "linear" && p.config().mode == EvalMode::Time;
+  const bool linear_jacobian = (sc.jacobian == "linear" || sc.method == "surrogate") && p.config().mode == EvalMode::Time;
   ParallelFdCost cost(p, sc.threads, /*central=*/true, linear_jacobian);
   // The model TTFRF of every point at the optimum, once (in time mode a whole virtual test per
   // point), for the residuals, the rms errors and the modal rows.

@@ -401,7 +401,12 @@ TEST(CalibrationConfig, JacobianAndDifferencesAreCheckedByName) {
   EXPECT_EQ(c.solver.differences, "central");
   ExpectRejected(head, {
       {"solver: {jacobian: analytic}\n", "c.yaml:4: solver.jacobian: jacobian must be 'parallel', 'plain' or 'linear' (got 'analytic')"},
-      {"solver: {differences: backward}\n", "c.yaml:4: solver.differences: differences must be 'forward' or 'central' (got 'backward')"}});
+      {"solver: {differences: backward}\n", "c.yaml:4: solver.differences: differences must be 'forward' or 'central' (got 'backward')"},
+      {"solver: {method: surrogate}\n", "c.yaml:4: solver.method: method 'surrogate' corrects the linear model by the virtual test: it needs mode: time"},
+      {"solver: {method: dogleg}\n", "c.yaml:4: solver.method: method must be 'lm' or 'surrogate' (got 'dogleg')"}});
+  EXPECT_EQ(d.solver.method, "lm");
+  const CalibConfig t = ParseCalibConfig(head + "plan: p.yaml\nmode: time\nsolver: {method: surrogate}\n", "c.yaml", "");
+  EXPECT_EQ(t.solver.method, "surrogate");
 }
 
 // polish: keys, the errors, and the polish's problem: held parameters leave the free set and keep
@@ -411,7 +416,8 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
                            "parameters: [{path: shaft.stiffness, lower: 900 Nm/rad, upper: 1700 Nm/rad},\n"
                            "             {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 1 Nm s/rad}]\n";
   const CalibConfig c = ParseCalibConfig(
-      head + "polish: {mode: time, bands: [20, 25], hold: [shaft.damping], objective: {magnitude_db: 2}, max_iterations: 4}\n",
+      head + "polish: {mode: time, bands: [20, 25], hold: [shaft.damping], objective: {magnitude_db: 2}, max_iterations: 4,\n"
+             "         method: surrogate}\n",
       "c.yaml", "");
   ASSERT_TRUE(c.polish.enabled);
   EXPECT_EQ(c.polish.hold, std::vector<std::string>{"shaft.damping"});
@@ -421,6 +427,7 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
       {"polish: {mode: time, hold: [shaft.stifness]}\n", "'shaft.stifness' is not a free parameter or table of this CALIB"},
       {"polish: {mode: frequency}\n", "polish mode must be 'time' (got 'frequency')"},
       {"polish: {mode: time, jacobian: plain}\n", "polish jacobian must be 'linear' or 'parallel' (got 'plain')"},
+      {"polish: {mode: time, method: newton}\n", "polish method must be 'lm' or 'surrogate' (got 'newton')"},
       {"mode: time\npolish: {mode: time}\n", "a polish follows a linear fit (mode: linear)"}});
   // the polish's problem from a "fit" whose damping is 0.25 Nm s/rad
   const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
@@ -441,6 +448,7 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
   EXPECT_EQ(pc.objective.magnitude_db, 2);
   EXPECT_EQ(pc.bands.size(), 1u);
   EXPECT_EQ(pc.solver.max_iterations, 4);
+  EXPECT_EQ(pc.solver.method, "surrogate");
   const models::Model pm = FittedModel(lp, fit);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.damping"), 0.25);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.stiffness"), 1290.0);

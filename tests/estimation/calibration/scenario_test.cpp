@@ -222,6 +222,20 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
   EXPECT_LT(rtl.evaluations, rt.evaluations / 2) << "the time-domain evaluations are the residuals only";
   std::printf("dyno_2dof time, linear Jacobian: K %.3f C %.5f (%ld time + %ld linear evaluations, %.3f s)\n",
               rtl.value_si[0], rtl.value_si[1], rtl.evaluations, rtl.linear_evaluations, rtl.wall_s);
+  // method surrogate: the linear model corrected by the virtual test's residuals is fitted in
+  // full; for a linear model the correction is the integration error only, so the first step
+  // lands on the optimum up to how that error changes with the parameters, a second refines it
+  // and a third changes the cost by less than the 1e-5 stopping rule.
+  c.solver.method = "surrogate";
+  const Problem ts(c, models::LoadModel(model_path), ds, plan);
+  const FitResult rs = RunFit(ts);
+  ASSERT_TRUE(rs.converged) << rs.termination;
+  EXPECT_NEAR(rs.value_si[0] / rt.value_si[0], 1, 1e-4);
+  EXPECT_NEAR(rs.value_si[1] / rt.value_si[1], 1, 1e-3);
+  EXPECT_LE(rs.starts[0].iterations, 3) << rs.termination;
+  EXPECT_LE(rs.evaluations, rtl.evaluations);
+  std::printf("dyno_2dof time, surrogate: K %.3f C %.5f (%d steps, %ld time + %ld linear evaluations, %.3f s)\n",
+              rs.value_si[0], rs.value_si[1], rs.starts[0].iterations, rs.evaluations, rs.linear_evaluations, rs.wall_s);
 }
 
 // ---------------------------------------------------------------- (d) time-domain polish
@@ -230,7 +244,9 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
 // and the tanh friction of the virtual test differ, and the fitted 2000 rpm knot is ~2 % low. A
 // time-mode polish from the linear optimum with the linear model's Jacobian (4 tones at the
 // resonance per point, 9.4-10 Hz: one 13 s record per tone) must lower the time-domain cost
-// and remove most of that bias, in a handful of virtual tests per point.
+// and remove most of that bias, in a handful of virtual tests per point, with either time-mode
+// method (lm: Levenberg-Marquardt on the virtual test's residuals; surrogate: repeated fits of
+// the linear model corrected by them).
 TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias) {
   CalibConfig c = LoadCalibConfig(kCampaign + "/calibrate_effects.yaml");
   if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built: " << c.dataset_path;
@@ -253,34 +269,37 @@ TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias
   t.objective = {};
   t.objective.magnitude_db = 1;
   t.solver.jacobian = "linear";
-  const Problem tp(t, models::LoadModel(t.model_path), ds);
-  // the time-domain cost at the linear optimum
-  std::vector<double> u0 = tp.InitialScaled(), r0(static_cast<size_t>(tp.num_residuals()));
-  ASSERT_TRUE(tp.Residuals(u0.data(), r0.data(), true));
-  double cost0 = 0;
-  for (double v : r0) cost0 += 0.5 * v * v;
-  tp.reset_evaluations();
-  const FitResult tr = RunFit(tp);
+  for (const std::string method : {"lm", "surrogate"}) {
+    t.solver.method = method;
+    const Problem tp(t, models::LoadModel(t.model_path), ds);
+    // the time-domain cost at the linear optimum
+    std::vector<double> u0 = tp.InitialScaled(), r0(static_cast<size_t>(tp.num_residuals()));
+    ASSERT_TRUE(tp.Residuals(u0.data(), r0.data(), true));
+    double cost0 = 0;
+    for (double v : r0) cost0 += 0.5 * v * v;
+    tp.reset_evaluations();
+    const FitResult tr = RunFit(tp);
+    ASSERT_TRUE(tr.converged) << method << ": " << tr.termination;
+    EXPECT_LT(tr.cost, 0.95 * cost0) << method;
+    EXPECT_LE(tr.evaluations, 12 * 4) << method << ": virtual tests (point evaluations)";
+    const models::Model truth = models::LoadModel(kCampaign + "/truth.yaml");
+    const double x2000 = 2000 * models::kRpmToRadPerS;
+    double truth2000 = 0;
+    for (int k : truth.parameters.TableKnots("damper_fric.torque")) {
+      if (std::abs(*truth.parameters.info(k).table_x - x2000) < 1e-6) truth2000 = truth.parameters[k];
+    }
+    ASSERT_GT(truth2000, 0);
+    for (size_t j = 0; j < tp.parameters().size(); ++j) {
+      if (!tp.parameters()[j].table_x || std::abs(*tp.parameters()[j].table_x - x2000) > 1e-6) continue;
+      const double e_lin = lr.value_si[j] / truth2000 - 1, e_time = tr.value_si[j] / truth2000 - 1;
+      std::printf("2000 rpm knot: linear %.4f Nm (%+.2f %%), time polish (%s) %.4f Nm (%+.2f %%), truth %.4f Nm; "
+                  "time cost %.5f -> %.5f in %ld virtual tests + %ld linear evaluations\n",
+                  lr.value_si[j], 100 * e_lin, method.c_str(), tr.value_si[j], 100 * e_time, truth2000, cost0, tr.cost,
+                  tr.evaluations, tr.linear_evaluations);
+      EXPECT_LT(std::abs(e_time), 0.5 * std::abs(e_lin)) << method;
+    }
+  }
   fs::remove(init);
-  ASSERT_TRUE(tr.converged) << tr.termination;
-  EXPECT_LT(tr.cost, 0.95 * cost0);
-  EXPECT_LE(tr.evaluations, 12 * 4) << "virtual tests (point evaluations)";
-  const models::Model truth = models::LoadModel(kCampaign + "/truth.yaml");
-  const double x2000 = 2000 * models::kRpmToRadPerS;
-  double truth2000 = 0;
-  for (int k : truth.parameters.TableKnots("damper_fric.torque")) {
-    if (std::abs(*truth.parameters.info(k).table_x - x2000) < 1e-6) truth2000 = truth.parameters[k];
-  }
-  ASSERT_GT(truth2000, 0);
-  for (size_t j = 0; j < tp.parameters().size(); ++j) {
-    if (!tp.parameters()[j].table_x || std::abs(*tp.parameters()[j].table_x - x2000) > 1e-6) continue;
-    const double e_lin = lr.value_si[j] / truth2000 - 1, e_time = tr.value_si[j] / truth2000 - 1;
-    std::printf("2000 rpm knot: linear %.4f Nm (%+.2f %%), time polish %.4f Nm (%+.2f %%), truth %.4f Nm; "
-                "time cost %.5f -> %.5f in %ld virtual tests + %ld linear evaluations\n",
-                lr.value_si[j], 100 * e_lin, tr.value_si[j], 100 * e_time, truth2000, cost0, tr.cost, tr.evaluations,
-                tr.linear_evaluations);
-    EXPECT_LT(std::abs(e_time), 0.5 * std::abs(e_lin));
-  }
 }
 
 }  // namespace
