@@ -106,6 +106,12 @@ int main() {
   std::printf("  wall time per point evaluation (2 threads): linear %.3f ms, time %.0f ms\n",
               1e3 * lin.r.wall_s / static_cast<double>(lin.r.evaluations),
               1e3 * t.r.wall_s / static_cast<double>(t.r.evaluations));
+  calibration::CalibConfig ts = tm;
+  ts.solver.method = "surrogate";
+  const Run s = Fit(ts);
+  Print("time, from the linear fit (surrogate steps)", s);
+  std::printf("  ratio LM / surrogate: %.2fx wall time, %.2fx virtual tests\n", t.r.wall_s / s.r.wall_s,
+              static_cast<double>(t.r.evaluations) / static_cast<double>(s.r.evaluations));
 
   // plain alternative in time mode: one serial forward-difference Jacobian at the start
   {

@@ -25,6 +25,9 @@ namespace {
 // Time mode's stopping rule: relative cost changes below this are the virtual test's
 // integration noise.
 constexpr double kTimeCostTolerance = 1e-5;
+// Surrogate steps: a step the virtual test does not confirm ends the fit as converged when the
+// corrected linear model predicted less than this relative cost decrease.
+constexpr double kSurrogateStall = 1e-3;
 
 double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
 
@@ -253,6 +256,32 @@ struct LmRun {
   int max_iterations = 100;
   bool progress = true;
   double function_tolerance = 1e-10;
+  // A surrogate step's trust region: residuals weight * (u - anchor), so the step shrinks
+  // towards the corrected linear model's steepest descent as the weight grows.
+  const std::vector<double>* anchor = nullptr;
+  double anchor_weight = 0;
+};
+
+// weight * (u - anchor), one residual per parameter (LmRun::anchor).
+class ProximityCost final : public ceres::CostFunction {
+ public:
+  ProximityCost(const std::vector<double>& anchor, double weight) : anchor_(anchor), w_(weight) {
+    set_num_residuals(static_cast<int>(anchor.size()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(anchor.size()));
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const size_t k = anchor_.size();
+    for (size_t j = 0; j < k; ++j) residuals[j] = w_ * (parameters[0][j] - anchor_[j]);
+    if (jacobians && jacobians[0]) {
+      std::fill(jacobians[0], jacobians[0] + k * k, 0.0);
+      for (size_t j = 0; j < k; ++j) jacobians[0][j * k + j] = w_;
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<double>& anchor_;
+  double w_;
 };
 
 LmRun ModeRun(const Problem& p) {
@@ -330,6 +359,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
     problem.AddResidualBlock(MakeCost(p, cache, run.offset), nullptr, u.data());
+    if (run.anchor) problem.AddResidualBlock(new ProximityCost(*run.anchor, run.anchor_weight), nullptr, u.data());
     if (!constant.empty()) problem.SetManifold(u.data(), new ceres::SubsetManifold(k, constant));
     for (int j = 0; j < k; ++j) {
       problem.SetParameterLowerBound(u.data(), j, lo[static_cast<size_t>(j)]);
@@ -419,11 +449,25 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
       if (c && *c < cost) break;
       c.reset();
     }
+    // Not along the step: a trust region. The corrected model is fitted again with a growing
+    // pull towards the current point (ProximityCost), which turns the step towards its steepest
+    // descent, the direction LM with jacobian: linear takes.
+    const double w0 = step > 0 ? std::sqrt(2 * cost) / step : 0;
+    for (double f = 1; !c && w0 > 0 && f <= 64; f *= 4) {
+      const StartResult tr = SolveLm(p, u, start, nstarts, LmRun{&offset, 200, false, 1e-10, &u, f * w0});
+      for (int j = 0; j < k; ++j) cand[static_cast<size_t>(j)] = p.ToScaled(j, tr.value_si[static_cast<size_t>(j)]);
+      c = cost_at(cand, rc);
+      if (!(c && *c < cost)) c.reset();
+    }
     if (!c) {
-      // the surrogate's optimum is (nearly) the current point: stationary; otherwise stalled
-      r.message = step < 1e-4 ? fmt::format("CONVERGENCE: the corrected linear model's optimum is the current point (step {:.2e})", step)
-                              : fmt::format("NO_CONVERGENCE: the surrogate's step ({:.2e}) does not lower the time-domain cost", step);
-      r.converged = step < 1e-4;
+      // No descent along the step. At the fixed point the corrected linear model predicts no
+      // decrease; a predicted decrease below kSurrogateStall of the cost is within what that
+      // model resolves of the stick-slip, anything larger is a stall.
+      const double predicted = (cost - inner.cost) / cost;
+      r.converged = step < 1e-4 || predicted < kSurrogateStall;
+      r.message = fmt::format("{}: the surrogate's step ({:.2e}, predicted cost decrease {:.2e} relative) does not lower "
+                              "the time-domain cost",
+                              r.converged ? "CONVERGENCE" : "NO_CONVERGENCE", step, predicted);
       break;
     }
     const double rel = (cost - *c) / cost;

@@ -33,21 +33,26 @@
 # recovers every stiffness within 0.2 % and every knot within 1 % except the (nearly) stuck
 # 2000 rpm ones (+14 / -4.7 %, where the held coil-inertia estimate's error goes); with the
 # truth's coil inertia every knot is within 2.5 % (shipped_campaigns_test.cpp).
-# RESULT (time-domain polish, the polish: block below; measured with this file: 20 min on 2
-# cores with a build running alongside, 156 virtual tests of ~38 single-tone records per point,
-# stopped at its 24-iteration limit (NOT CONVERGED, exit 1; cost still falling slowly),
-# time-domain cost 2.76 at the linear optimum -> 0.0877):
+# RESULT (time-domain polish, the polish: block below, method surrogate; measured with this file:
+# 15.6 min in all with other work running alongside, 152 virtual tests of ~38 single-tone
+# records per point, converged after 12 steps). Time-domain cost 2.764 at the linear optimum
+# -> 0.370 / 0.114 / 0.0329 / 0.0115 / 0.00571 / 0.00468 / 0.00465 after steps 1-7 (5.8 min),
+# then trust-region steps to 0.00450; the virtual test at the truth's values (coil inertia
+# 0.0025, damping refitted) gives 0.00571.
 #   speed rpm        750     1200     1500     2000
-#   fn err %        0.00    -0.35    -0.16    -0.08     goal < 1 %: met
-#   zeta err %     +0.18    -0.03    +0.17    +0.89     goal < 5 %: met
-#   damper_fric     3.96 / 9.11 / 14.83 / 20.23 Nm  truth 4 / 10 / 15 / 20: -1.0 / -8.9 / -1.2 / +1.2 %, met
-#   stiffness free 11.05 Nm/deg (11), segments 16.62 / 13.95 (truth 13.75 / 17: the labels swap,
-#   each within 2.4 % of the other's truth), damping 0.2001 Nm/rpm (0.2)
-#   sticking tables, read with the labels swapped (segment 16.6 Nm/deg <-> truth stick_fric2,
-#   13.95 <-> truth stick_fric): 1500 rpm +2.3 / +0.5 %, 2000 rpm -8.7 % / not identified
-#   (168.6 Nm, s.e. 80: fully stuck, any friction above the transmitted torque fits), 1200 rpm
-#   23.0 / 6.5 Nm against 3 / 20: the fit sticks the other segment there. NOT met for these knots.
-#   (Two consecutive 12-iteration runs by hand reached the same point, cost 0.0903.)
+#   fn err %       -0.00    -0.12    +0.03    -0.10     goal < 1 %: met
+#   zeta err %     -0.01    +0.10    -0.01    +0.17     goal < 5 %: met
+#   stick_fric     0 / 20.04 / 60.16 / 127.5 Nm     truth 0 / 20 / 60 / 100: +0.2 / +0.3 / +27 %
+#   stick_fric2    0 / 3.09 / 9.59 / 53.61 Nm       truth 0 / 3 / 9.5 / 55:  +3.1 / +0.9 / -2.5 %
+#   damper_fric    3.98 / 9.96 / 14.95 / 20.20 Nm  truth 4 / 10 / 15 / 20:  -0.4 / -0.4 / -0.3 / +1.0 %
+#   stiffness free / seg 1 / seg 2: 11.01 / 13.79 / 16.92 Nm/deg (truth 11 / 13.75 / 17: +0.1 /
+#   +0.3 / -0.5 %), damping 0.1995 Nm/rpm (0.2, -0.3 %)
+# Every knot within 10 % but the 2000 rpm knot of the segment that sticks first (+27 %, s.e.
+# 12.1 Nm, ten times any other knot's): there that segment is (nearly) stuck through the test
+# (truth.yaml: at 2000 rpm ~11 Nm/deg, the free part alone), so the response barely depends on
+# a friction above the torque it carries, and the data bound it mainly from below. The LM polish (method lm,
+# jacobian linear) from the same linear fit needed 40 iterations and 456 virtual tests (42 min
+# with a second fit running) to reach cost 0.00769, still falling, both 2000 rpm knots ~70.6 Nm.
 description: one_stage_cd_locked, model with two sticking spring segments and per-speed friction, linear fit 1.5-12 Hz
 model: model_effects.yaml
 dataset: ../../../datasets/one_stage_cd_locked.h5
@@ -74,6 +79,7 @@ mode: linear
 # 54.4) in another basin whose virtual test misses the data far more (time-domain cost 64 vs
 # 2.76 from start 1), and the polish needs start 1's basin.
 solver: {multistart: 1, seed: 1, threads: 2}
-# Then the virtual test of the plan (stepped sine, 1.5-12 Hz) from the linear optimum.
-polish: {mode: time, max_iterations: 24}
+# Then the virtual test of the plan (stepped sine, 1.5-12 Hz) from the linear optimum, by
+# surrogate steps (docs/calibration_format.md, "Time mode").
+polish: {mode: time, method: surrogate, max_iterations: 12}
 targets: {fn_pct: 1, zeta_pct: 5}
