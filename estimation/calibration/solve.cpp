@@ -401,7 +401,8 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
 // Time mode, method surrogate (output space mapping): the linear describing-function model,
 // corrected by the virtual test's residuals at the current point, is fitted in full with LM
 // (milliseconds per evaluation); the virtual test at its optimum is the next point. A step that
-// does not lower the time-domain cost is halved (at most three times). The fixed point is where
+// does not lower the time-domain cost is halved (at most three times), then taken from fits
+// pulled towards the current point (a trust region). The fixed point is where
 // the linear model's Jacobian is orthogonal to the time-domain residuals, as for LM with
 // jacobian: linear, but each step costs one virtual test per point instead of an LM iteration's
 // trial steps. Stops at a relative time-domain cost change below kTimeCostTolerance.
@@ -436,6 +437,10 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
     }
     for (size_t i = 0; i < nd; ++i) offset[i] = rt[i] - rl[i];  // regularization residuals agree
     const StartResult inner = SolveLm(p, u, start, nstarts, LmRun{&offset, 200, false, 1e-10});
+    if (!std::isfinite(inner.cost)) {
+      r.message = "the corrected linear model cannot be evaluated at the current point";
+      break;
+    }
     std::vector<double> target(static_cast<size_t>(k)), cand(static_cast<size_t>(k));
     double step = 0;
     for (int j = 0; j < k; ++j) {
@@ -454,15 +459,19 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
     // descent, the direction LM with jacobian: linear takes.
     const double w0 = step > 0 ? std::sqrt(2 * cost) / step : 0;
     for (double f = 1; !c && w0 > 0 && f <= 64; f *= 4) {
+      if (sc.progress) {
+        std::fprintf(stderr, "fit: start %d/%d  surrogate step %3d  no descent along the step: trust region, weight x%g\n",
+                     start, nstarts, steps + 1, f);
+      }
       const StartResult tr = SolveLm(p, u, start, nstarts, LmRun{&offset, 200, false, 1e-10, &u, f * w0});
       for (int j = 0; j < k; ++j) cand[static_cast<size_t>(j)] = p.ToScaled(j, tr.value_si[static_cast<size_t>(j)]);
       c = cost_at(cand, rc);
       if (!(c && *c < cost)) c.reset();
     }
     if (!c) {
-      // No descent along the step. At the fixed point the corrected linear model predicts no
-      // decrease; a predicted decrease below kSurrogateStall of the cost is within what that
-      // model resolves of the stick-slip, anything larger is a stall.
+      // No descent along the step nor in the trust region. At the fixed point the corrected
+      // linear model predicts no decrease; a predicted decrease below kSurrogateStall of the
+      // cost is within what that model resolves of the stick-slip, anything larger is a stall.
       const double predicted = (cost - inner.cost) / cost;
       r.converged = step < 1e-4 || predicted < kSurrogateStall;
       r.message = fmt::format("{}: the surrogate's step ({:.2e}, predicted cost decrease {:.2e} relative) does not lower "
