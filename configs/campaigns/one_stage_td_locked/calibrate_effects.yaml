@@ -26,7 +26,9 @@ objective:
 mode: linear
 solver: {multistart: 3, seed: 1, threads: 2}
 # Then the virtual test of the dataset's own plan (36 single-tone records of 13 s per point),
-# from the linear optimum, with the describing-function Jacobian: removes the describing
-# function's bias where friction dominates (2000 rpm knot -1.9 % -> -0.02 %).
-polish: {mode: time, jacobian: linear}
+# from the linear optimum, by surrogate steps (the describing-function model corrected by the
+# virtual test): removes the describing function's bias where friction dominates (2000 rpm
+# knot -1.9 % -> -0.02 %); 3 steps, 20 virtual tests (LM with jacobian: linear: the same
+# optimum in 24; bench_fit_benchmark times both).
+polish: {mode: time, jacobian: linear, method: surrogate}
 targets: {fn_pct: 1, zeta_pct: 5}

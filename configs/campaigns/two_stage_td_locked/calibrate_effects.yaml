@@ -6,8 +6,10 @@
 #   ttfit fit configs/campaigns/two_stage_td_locked/calibrate_effects.yaml --out out/two_stage_td_effects
 # The linear fit takes ~0.2 s per start; the time-domain polish (polish: below) runs the
 # virtual test of the plan (the stage-2 knee needs CVODE BDF: ~3 s of CPU per point
-# evaluation), 80 virtual tests, ~4-8 minutes on 2 cores. It removes the describing function's
-# bias: 500 rpm knot -8.9 % -> +0.01 %, K1 -2.5 % -> -0.01 % (docs/calibration_format.md).
+# evaluation) by surrogate steps: 5 steps, 36 virtual tests, 1.9 min in all on the idle
+# machine, time-domain cost 0.50297 -> 0.0043397 (LM with jacobian: linear reached the same
+# cost in 80 virtual tests, 4-8 min). It removes the describing function's bias: 500 rpm knot
+# -8.9 % -> +0.01 %, K1 -2.5 % -> -0.01 % (docs/calibration_format.md).
 # Stiffness (no priors) and objective as in calibrate.yaml. The stage
 # losses (stage1_loss structural = viscous eta K/(2 pi 70 Hz), stage2_loss viscous) are held at
 # the baseline: with the plate mode out of band they act on the damper mode as one viscous
@@ -33,5 +35,5 @@ objective:
   mode_band: [5, 18]
 mode: linear
 solver: {multistart: 3, seed: 1, threads: 2}
-polish: {mode: time, jacobian: linear}
+polish: {mode: time, jacobian: linear, method: surrogate}
 targets: {fn_pct: 1, zeta_pct: 5}
