@@ -13,8 +13,8 @@
 //                        run here.
 //   one_stage_cd_locked  recovers the truth from describing-function data (monotone, ordered
 //                        sticking tables). The goals on the shipped time-domain data need the
-//                        CALIB's time-domain polish (~20 min), so they are measured and
-//                        documented (calibrate_effects.yaml), not run here.
+//                        CALIB's time-domain polish (12 surrogate steps, ~16 min), so they are
+//                        measured and documented (calibrate_effects.yaml), not run here.
 // Only these tests (not the fits) read configs/campaigns/<name>/truth.yaml and the Table 2.1
 // reference CSV, to score results.
 #include "estimation/calibration/calibration.hpp"
