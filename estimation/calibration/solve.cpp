@@ -25,9 +25,6 @@ namespace {
 // Time mode's stopping rule: relative cost changes below this are the virtual test's
 // integration noise.
 constexpr double kTimeCostTolerance = 1e-5;
-// Surrogate steps: a step the virtual test does not confirm ends the fit as converged when the
-// corrected linear model predicted less than this relative cost decrease.
-constexpr double kSurrogateStall = 1e-3;
 
 double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
 
@@ -402,7 +399,8 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
 // corrected by the virtual test's residuals at the current point, is fitted in full with LM
 // (milliseconds per evaluation); the virtual test at its optimum is the next point. A step that
 // does not lower the time-domain cost is halved (at most three times), then taken from fits
-// pulled towards the current point (a trust region). The fixed point is where
+// pulled towards the current point (a trust region); when neither lowers it, LM on the
+// time-domain residuals finishes the fit. The fixed point is where
 // the linear model's Jacobian is orthogonal to the time-domain residuals, as for LM with
 // jacobian: linear, but each step costs one virtual test per point instead of an LM iteration's
 // trial steps. Stops at a relative time-domain cost change below kTimeCostTolerance.
@@ -469,15 +467,25 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
       if (!(c && *c < cost)) c.reset();
     }
     if (!c) {
-      // No descent along the step nor in the trust region. At the fixed point the corrected
-      // linear model predicts no decrease; a predicted decrease below kSurrogateStall of the
-      // cost is within what that model resolves of the stick-slip, anything larger is a stall.
+      // No descent along the step nor in the trust region: the corrected linear model no
+      // longer points downhill on the time-domain cost (or cannot move, e.g. where its modal
+      // terms jump). LM on the time-domain residuals takes over for the remaining iterations
+      // and decides convergence.
       const double predicted = (cost - inner.cost) / cost;
-      r.converged = step < 1e-4 || predicted < kSurrogateStall;
-      r.message = fmt::format("{}: the surrogate's step ({:.2e}, predicted cost decrease {:.2e} relative) does not lower "
-                              "the time-domain cost",
-                              r.converged ? "CONVERGENCE" : "NO_CONVERGENCE", step, predicted);
-      break;
+      const int left = sc.max_iterations - steps;
+      if (sc.progress) {
+        std::fprintf(stderr,
+                     "fit: start %d/%d  surrogate step %3d  stalled (step %.2e, predicted decrease %.2e): LM for the "
+                     "remaining %d iterations\n",
+                     start, nstarts, steps + 1, step, predicted, left);
+      }
+      LmRun run = ModeRun(p);
+      run.max_iterations = left;
+      StartResult lm = SolveLm(p, u, start, nstarts, run);
+      lm.start_si = r.start_si;
+      lm.iterations += steps;
+      lm.message = fmt::format("{} surrogate steps, then LM: {}", steps, lm.message);
+      return lm;
     }
     const double rel = (cost - *c) / cost;
     u = cand;
