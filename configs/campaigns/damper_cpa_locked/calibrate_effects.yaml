@@ -31,24 +31,24 @@
 # rpm against 0.119 / 0.109 in the data, configs/campaigns/README.md), so a DF model matching the
 # data's zeta needs less guide friction (-11 to -16 %), and the stuck-segment knots, which act
 # only through their small residual slip, absorb the rest.
-# RESULT (time-domain polish, the polish: block below; measured with this file, 8 min on 2 cores:
-# linear 27 s, then 48 virtual tests of 26 records per point, 469 s, converged; the virtual test
-# of the linear optimum itself misses the data by fn -2.8 % at 1200 rpm and zeta -43 / -25 % at
-# 1800 / 2000 rpm):
+# RESULT (time-domain polish, the polish: block below, method surrogate; measured with this file:
+# 17 min on 2 cores, 108 virtual tests of 26 records per point; the virtual test of the linear
+# optimum itself misses the data by fn -2.8 % at 1200 rpm and zeta -43 / -25 % at 1800 / 2000
+# rpm). Time-domain cost 56.0 -> 20.5 -> 16.7 in two surrogate steps; the third cannot move, so
+# LM (jacobian: linear) takes over: 16.7 -> 0.327 -> 0.0064 -> 0.00164 -> 0.00162 at the
+# 15-iteration limit (NOT CONVERGED, exit 1; the cost still falls ~0.1-0.5 % per iteration):
 #   speed rpm                 1200     1500     1800     2000
-#   fn err %                 -0.07    -0.13    -0.09    -0.06    goal < 1 %: met
-#   zeta err %               +0.47    +2.59    +1.89    +0.84    goal < 5 %: met
-#   arc_guide_fric Nm        14.66    23.36    38.04    36.99    truth 14 / 23 / 38 / 37
-#     error                  +4.7 %   +1.5 %   +0.1 %   -0.0 %   goal 10 %: met
-#   arc_stick_fric Nm        73.2     108.4    150.6    182.8    truth 72 / 112 / 162 / 200
-#     error                  +1.7 %   -3.2 %   -7.0 %   -8.6 %   goal 10 %: met
-#   arc 62.62 + 137.2 Nm/deg (truth 63 + 135.5), straight 54.84 Nm/deg (55), straight friction
-#   2.29 Nm (2, +14 %) and damping 0.015 Nm/rpm (0.04; s.e. 0.016, r = -0.96 with the straight
-#   friction: in 10-15 Hz only their combination is seen). Two earlier runs (magnitude only in
-#   10.4-14.4 Hz, then this objective in 10-15 Hz, 30 min) reached a lower cost (0.164 vs 0.334)
-#   with the 1800 / 2000 rpm sticking knots at -3.6 / -4.1 %: the describing-function Jacobian
-#   of the sticking segment predicts the time-domain steps only roughly, so the polish stops
-#   once its steps no longer lower the cost by 1e-5.
+#   fn err %                 -0.01    -0.01    -0.01    +0.00    goal < 1 %: met
+#   zeta err %               -0.01    -0.07    -0.05    +0.13    goal < 5 %: met
+#   arc_guide_fric Nm        14.07    23.10    38.11    37.10    truth 14 / 23 / 38 / 37
+#     error                  +0.5 %   +0.4 %   +0.3 %   +0.3 %   goal 10 %: met
+#   arc_stick_fric Nm        71.88    111.69   161.90   200.34   truth 72 / 112 / 162 / 200
+#     error                  -0.2 %   -0.3 %   -0.1 %   +0.2 %   goal 10 %: met
+#   arc 62.99 + 135.84 Nm/deg (truth 63 + 135.5), straight 54.84 Nm/deg (55), straight friction
+#   1.968 Nm (2, -1.6 %), straight damping 0.0411 Nm/rpm (0.04, +2.7 %; r = -0.96 with the
+#   straight friction). LM alone from the linear optimum (method lm: 48 virtual tests, 8 min)
+#   converged at cost 0.334 with the straight friction +14 %, the straight damping -63 % and
+#   the sticking knots -8.6...+1.7 %: the two surrogate steps move the fit into a better basin.
 description: damper_cpa_locked, model with sticking arc segment, guide friction and CPA damping table, linear fit 3-80 Hz
 model: model_effects.yaml
 dataset: ../../../datasets/damper_cpa_locked.h5
@@ -83,5 +83,6 @@ polish:
   bands: [10, 15]
   hold: [cpa.order, cpa.damping]
   objective: {magnitude_db: 1, fn: 1000, zeta: 300, mode_band: [10, 15]}
+  method: surrogate
   max_iterations: 15
 targets: {fn_pct: 1, zeta_pct: 5}

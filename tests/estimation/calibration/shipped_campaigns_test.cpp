@@ -9,7 +9,7 @@
 //                        recovers the truth from describing-function data. The linear fit's
 //                        friction knots miss the 10 % goal (describing function vs the
 //                        time-domain data); the CALIB's time-domain polish meets it but takes
-//                        ~8 min, so it is measured and documented (calibrate_effects.yaml), not
+//                        ~17 min, so it is measured and documented (calibrate_effects.yaml), not
 //                        run here.
 //   one_stage_cd_locked  recovers the truth from describing-function data (monotone, ordered
 //                        sticking tables). The goals on the shipped time-domain data need the
