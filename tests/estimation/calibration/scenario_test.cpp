@@ -212,12 +212,19 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
   EXPECT_LT(wall, 10.0);
   // jacobian: linear takes the LM Jacobian from the linear model; for a linear model that is
   // the time-domain Jacobian itself, so the same optimum, at one virtual test per iteration.
+  // the time fit of c as it stands, and its agreement with the finite-difference time fit
+  auto time_fit = [&] {
+    const Problem p(c, models::LoadModel(model_path), ds, plan);
+    return RunFit(p);
+  };
+  auto expect_time_optimum = [&](const FitResult& r) {
+    EXPECT_NEAR(r.value_si[0] / rt.value_si[0], 1, 1e-4);
+    EXPECT_NEAR(r.value_si[1] / rt.value_si[1], 1, 1e-3);
+  };
   c.solver.jacobian = "linear";
-  const Problem tl(c, models::LoadModel(model_path), ds, plan);
-  const FitResult rtl = RunFit(tl);
+  const FitResult rtl = time_fit();
   ASSERT_TRUE(rtl.converged) << rtl.termination;
-  EXPECT_NEAR(rtl.value_si[0] / rt.value_si[0], 1, 1e-4);
-  EXPECT_NEAR(rtl.value_si[1] / rt.value_si[1], 1, 1e-3);
+  expect_time_optimum(rtl);
   EXPECT_GT(rtl.linear_evaluations, 0);
   EXPECT_LT(rtl.evaluations, rt.evaluations / 2) << "the time-domain evaluations are the residuals only";
   std::printf("dyno_2dof time, linear Jacobian: K %.3f C %.5f (%ld time + %ld linear evaluations, %.3f s)\n",
@@ -227,11 +234,9 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
   // lands on the optimum up to how that error changes with the parameters, a second refines it
   // and a third changes the cost by less than the 1e-5 stopping rule.
   c.solver.method = "surrogate";
-  const Problem ts(c, models::LoadModel(model_path), ds, plan);
-  const FitResult rs = RunFit(ts);
+  const FitResult rs = time_fit();
   ASSERT_TRUE(rs.converged) << rs.termination;
-  EXPECT_NEAR(rs.value_si[0] / rt.value_si[0], 1, 1e-4);
-  EXPECT_NEAR(rs.value_si[1] / rt.value_si[1], 1, 1e-3);
+  expect_time_optimum(rs);
   EXPECT_LE(rs.starts[0].iterations, 3) << rs.termination;
   EXPECT_LE(rs.evaluations, rtl.evaluations);
   std::printf("dyno_2dof time, surrogate: K %.3f C %.5f (%d steps, %ld time + %ld linear evaluations, %.3f s)\n",
