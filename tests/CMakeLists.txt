@@ -3,8 +3,8 @@ include(GoogleTest)
 
 # One test executable per folder of tests/ that holds *_test.cpp files, so a new test file
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
-# honest (signal, data and modal tests cannot reach models). Tests find the project, shared/
-# and the ttfit binary through compile definitions.
+# honest (signal, data and modal tests cannot reach models). Tests find the project (and its
+# reference results in tests/reference/) and the ttfit binary through compile definitions.
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
 foreach(f ${TTFIT_TEST_FILES})
@@ -31,9 +31,8 @@ foreach(d ${TTFIT_TEST_DIRS})
   target_link_libraries(test_${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE
     TTFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    TTFIT_SHARED_DIR="${TTFIT_SHARED_DIR}"
     TTFIT_BINARY="${CMAKE_BINARY_DIR}/ttfit")
-  if(rel MATCHES "^(cli|scenarios)")
+  if(rel MATCHES "^(cli|scenarios|robustness)")
     add_dependencies(test_${name} ttfit)
   endif()
   gtest_discover_tests(test_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 120)

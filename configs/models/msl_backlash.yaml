@@ -1,4 +1,4 @@
-# Modelica.Mechanics.Rotational.Examples.Backlash (MSL 4.0), the reference ../shared/reference/msl/Backlash.csv.
+# Modelica.Mechanics.Rotational.Examples.Backlash (MSL 4.0), the reference tests/reference/msl/Backlash.csv.
 # Two free oscillators released from pi/2 rad: inertia1 on a spring-damper to ground, inertia2
 # on an elasto-backlash to ground. `between: [flange_b, flange_a]` as in msl_first.yaml: the
 # Modelica elements have flange_a on the fixed housing and flange_b on the inertia, so

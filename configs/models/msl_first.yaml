@@ -1,4 +1,4 @@
-# Modelica.Mechanics.Rotational.Examples.First (MSL 4.0), the reference ../shared/reference/msl/First.csv.
+# Modelica.Mechanics.Rotational.Examples.First (MSL 4.0), the reference tests/reference/msl/First.csv.
 # Sign convention: our links act with tau = k (phi_port0 - phi_port1), Modelica's with
 # tau = c (flange_b.phi - flange_a.phi), so `between: [flange_b, flange_a]` reproduces the
 # Modelica element exactly, and its phi_rel / w_rel / tau signals carry Modelica's sign.

@@ -1,4 +1,4 @@
-// The ttfit-dataset, version 1 (../shared/design/data.md, docs/dataset_format.md): one file per
+// The ttfit-dataset, version 1 (docs/design/data.md, docs/dataset_format.md): one file per
 // hardware campaign, a set of operating points each with a measured TTFRF and optional raw time
 // records. Formats: HDF5 (.h5/.hdf5, primary), CSV (.csv, no raw records) and a read-only import
 // of the lab's MATLAB v7.3 .mat files (one point per file, attributes from a YAML sidecar).

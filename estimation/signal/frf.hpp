@@ -1,5 +1,5 @@
 // Tone-by-tone frequency response of one record, processed as the lab does (dissertation
-// appendix A.1, ../shared/design/data.md): blocks of N = fs/df samples with overlap, window
+// appendix A.1, docs/design/data.md): blocks of N = fs/df samples with overlap, window
 // with amplitude correction, one-sided linear spectra, averaged autopower and crosspower, and
 // at each tone: TTFRF = sqrt(Gyy/Gxx), H1 = Gxy/Gxx, H2 = Gyy/Gyx, phase from H2, coherence.
 // Pure signal processing: knows nothing of models.

@@ -2,7 +2,7 @@
 //  1. the truth model of each locked campaign, run through the linear describing-function
 //     TTFRF at every plan point and evaluated by half-power on the plan's tones, gives the
 //     dissertation's test-side fn within 5 % and zeta within 25 % (issue 4;
-//     shared/reference/tables/table_3_4_to_3_8_modal_errors.csv), except where the README
+//     tests/reference/tables/table_3_4_to_3_8_modal_errors.csv), except where the README
 //     documents a looser design check: the shipped data (time-domain `ttfit synth`, checked in
 //     shipped_datasets_test.cpp at 5 % / 25 %) is what the issue requires, and for the campaigns
 //     whose stick-slip friction was tuned on the time-domain virtual test the describing
@@ -39,7 +39,7 @@ struct TestValue {
 
 // hardware -> speed_rpm -> test fn, zeta (Tables 3.4-3.8).
 std::map<std::string, std::map<int, TestValue>> LoadDissertationTestValues() {
-  std::ifstream in(std::string(TTFIT_SHARED_DIR) + "/reference/tables/table_3_4_to_3_8_modal_errors.csv");
+  std::ifstream in(std::string(TTFIT_SOURCE_DIR) + "/tests/reference/tables/table_3_4_to_3_8_modal_errors.csv");
   EXPECT_TRUE(in.good());
   std::map<std::string, std::map<int, TestValue>> out;
   std::string line;

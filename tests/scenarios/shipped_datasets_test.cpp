@@ -25,7 +25,7 @@ struct Reference {
 
 // hardware name in the tables -> speed -> test values
 std::map<std::string, std::map<int, Reference>> LoadTable() {
-  std::ifstream in(fs::path(TTFIT_SHARED_DIR) / "reference/tables/table_3_4_to_3_8_modal_errors.csv");
+  std::ifstream in(fs::path(TTFIT_SOURCE_DIR) / "tests/reference/tables/table_3_4_to_3_8_modal_errors.csv");
   EXPECT_TRUE(in.good());
   std::map<std::string, std::map<int, Reference>> out;
   std::string line;

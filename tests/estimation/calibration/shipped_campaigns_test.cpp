@@ -77,7 +77,7 @@ Fit RunCalib(const std::string& calib, const std::function<void(CalibConfig&, mo
 
 // Table 2.1 (dissertation) row -> experimental_estimate column.
 std::map<std::string, double> Table21Experimental() {
-  std::ifstream in(std::string(TTFIT_SHARED_DIR) + "/reference/tables/table_2_1_dyno_2dof.csv");
+  std::ifstream in(std::string(TTFIT_SOURCE_DIR) + "/tests/reference/tables/table_2_1_dyno_2dof.csv");
   std::map<std::string, double> out;
   std::string line;
   std::getline(in, line);  // header: parameter,symbol,unit,design,experimental_estimate

@@ -100,7 +100,7 @@ TubeResult CompareTube(const std::vector<double>& t, const std::vector<double>& 
 
 void CheckAgainstReference(const std::string& model_file, const std::string& ref_file) {
   const Model m = LoadModel(std::string(TTFIT_SOURCE_DIR) + "/configs/models/" + model_file);
-  const Csv ref = ReadCsv(std::string(TTFIT_SHARED_DIR) + "/reference/msl/" + ref_file);
+  const Csv ref = ReadCsv(std::string(TTFIT_SOURCE_DIR) + "/tests/reference/msl/" + ref_file);
   ASSERT_GE(ref.names.size(), 2u);
   std::vector<double> ut = ref.cols[0];
   ut.erase(std::unique(ut.begin(), ut.end()), ut.end());
