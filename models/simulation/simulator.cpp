@@ -150,7 +150,6 @@ struct Simulator::Impl {
 
     fq.setZero(n);
     zdot.setZero(nz);
-    llt = Eigen::LLT<Eigen::MatrixXd>(n);
     if (!a->has_configuration_mass()) {
       llt.compute(a->constant_mass());
       if (llt.info() != Eigen::Success) throw ComputationError(fmt::format("{}: the mass matrix is not positive definite", a->network().source_file));
