@@ -188,10 +188,27 @@ Model Load(const ConfigNode& root) {
   if (auto tt = root.Optional("ttfrf")) {
     tt->CheckKeys({"output", "input"});
     net->ttfrf_output = tt->String("output");
-    net->ttfrf_input = tt->String("input", "");
     if (!net->FindSensor(net->ttfrf_output)) tt->Child("output").Fail(fmt::format("undefined sensor '{}'", net->ttfrf_output));
-    if (!net->ttfrf_input.empty() && !net->FindSensor(net->ttfrf_input)) {
-      tt->Child("input").Fail(fmt::format("undefined sensor '{}'", net->ttfrf_input));
+    // input: a sensor, or `excitation` (the excitation torque itself). Left out, it is the
+    // excitation torque, unless a torque sensor T_in exists: a TTFRF that ignores the input
+    // sensor differs from the lab's (T_in is measured behind the actuator), so the model must
+    // say which it means.
+    if (auto in = tt->Optional("input")) {
+      const std::string name = in->Scalar();
+      if (name == "excitation") {
+        net->ttfrf_input.clear();
+      } else if (!net->FindSensor(name)) {
+        in->Fail(fmt::format("undefined sensor '{}' (a sensor name, or 'excitation' for the excitation torque)", name));
+      } else {
+        net->ttfrf_input = name;
+      }
+    } else {
+      const auto t_in = net->FindSensor("T_in");
+      if (t_in && net->sensors[static_cast<size_t>(*t_in)].kind == Sensor::Kind::Torque) {
+        tt->Fail("no 'input' although the torque sensor 'T_in' exists: write 'input: T_in' (the sensor) or "
+                 "'input: excitation' (the excitation torque)");
+      }
+      net->ttfrf_input.clear();
     }
   }
   // The operating speed is that of the speed-controlled node unless stated.

@@ -126,5 +126,25 @@ TEST(ModelErrors, UnstableParametersAreRefused) {
   EXPECT_THROW(m.parameters.Set("shaft.stiffness", -5.0), std::invalid_argument);
 }
 
+// A ttfrf block that leaves out `input` while the torque sensor T_in exists would divide by the
+// excitation torque behind the user's back (a rig's TTFRF came out 0.79 instead of 0.85 at
+// 2.2 Hz that way): refused; `input: T_in` or `input: excitation` says which is meant.
+TEST(ModelErrors, TtfrfInputMustBeNamedWhenTInExists) {
+  const std::string sensors = "sensors:\n  T_in: {torque_of: shaft}\n  T_out: {torque_of: shaft}\n";
+  EXPECT_EQ(ErrorOf(Base() + sensors + "ttfrf: {output: T_out}\n"),
+            "bad.yaml:11: ttfrf: no 'input' although the torque sensor 'T_in' exists: write 'input: T_in' (the "
+            "sensor) or 'input: excitation' (the excitation torque)");
+  EXPECT_EQ(LoadModelFromString(Base() + sensors + "ttfrf: {output: T_out, input: T_in}\n", "ok.yaml").network->ttfrf_input,
+            "T_in");
+  EXPECT_EQ(LoadModelFromString(Base() + sensors + "ttfrf: {output: T_out, input: excitation}\n", "ok.yaml").network->ttfrf_input,
+            "");
+  EXPECT_EQ(ErrorOf(Base() + sensors + "ttfrf: {output: T_out, input: T_x}\n"),
+            "bad.yaml:11: ttfrf.input: undefined sensor 'T_x' (a sensor name, or 'excitation' for the excitation torque)");
+  // no T_in sensor: the excitation torque, as documented
+  EXPECT_EQ(LoadModelFromString(Base() + "sensors:\n  T_out: {torque_of: shaft}\nttfrf: {output: T_out}\n", "ok.yaml")
+                .network->ttfrf_input,
+            "");
+}
+
 }  // namespace
 }  // namespace ttfit::models
