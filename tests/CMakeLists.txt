@@ -5,6 +5,7 @@ include(GoogleTest)
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
 # honest (signal, data and modal tests cannot reach models). Tests find the project (and its
 # reference results in tests/reference/) and the ttfit binary through compile definitions.
+set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration)$")
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
 foreach(f ${TTFIT_TEST_FILES})
@@ -35,5 +36,12 @@ foreach(d ${TTFIT_TEST_DIRS})
   if(rel MATCHES "^(cli|scenarios|robustness)")
     add_dependencies(test_${name} ttfit)
   endif()
-  gtest_discover_tests(test_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 120)
+  # Suites that take minutes under the sanitizers are labelled `slow`: scripts/check runs them in
+  # the Release build only (ctest -LE slow in build-asan/).
+  set(labels fast)
+  if(rel MATCHES "${TTFIT_SLOW_TEST_DIRS}")
+    set(labels slow)
+  endif()
+  gtest_discover_tests(test_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS ${labels})
 endforeach()

@@ -1,0 +1,21 @@
+# ptva_sun baseline: the Table 2.2 sun pTVA (ring grounded) model on the design dyno of Table 2.1
+# (K12 1195 Nm/rad, J1 = 0.067 + 0.003191 carrier and planets = 0.0702 kg m^2, J2 1.34 kg m^2);
+# gear, absorber and shaft damping values as Table 2.2.
+# Sun pTVA (dissertation section 2.4, Table 2.2): the planetary carrier (with planets, lumped
+# into J1 = 0.07 kg m^2) on the drive side of the shaft, ring gear grounded, absorber J4 on a
+# rubber spring-damper from the free sun gear J3. G = S/(S+R) = 39/120 = 0.325.
+model: ptva_sun
+description: 2-DOF dyno with the sun pTVA (ring grounded), Table 2.2 on the design dyno (Table 2.1)
+nodes:
+  J1: {inertia: 0.0702 kg m^2}        # drive motor + carrier and planets
+  J2: {inertia: 1.34 kg m^2}        # absorbing motor
+  J3: {inertia: 0.002073 kg m^2}    # sun gear
+  J4: {inertia: 0.008476 kg m^2}    # absorber (shaft collar)
+elements:
+  shaft:  {type: spring_damper, between: [J1, J2], stiffness: 1195 Nm/rad, damping: 0.480 Nm s/rad}
+  gears:  {type: planetary, sun: J3, ring: ground, carrier: J1, sun_teeth: 39, ring_teeth: 81}
+  rubber: {type: spring_damper, between: [J3, J4], stiffness: 47.39 Nm/rad, damping: 0.2 Nm s/rad}
+excitation: {node: J1}
+sensors:
+  T_shaft: {torque_of: shaft}
+ttfrf: {output: T_shaft}

@@ -1,0 +1,21 @@
+# ptva_ring: chapter-2 sine dwell as the text tested (section 2.6): 1-50 Hz at 1 Hz steps, one
+# tone per record, no speed (these models have no speed controller), no mean torque, 10 Nm.
+# 50 records of 4 s (df 0.5 Hz: 3 blocks of 2 s at 50 % overlap) after 8 s settle each
+# (> 9 time constants of the lightest mode: zeta ~0.01 at 22 Hz gives tau ~0.7 s).
+name: ptva_ring
+description: ptva_ring sine dwell 1-50 Hz at 1 Hz steps
+sampling:
+  fs: 2048 Hz
+  settle: 8 s
+  record: 4 s
+spectral:
+  df: 0.5 Hz
+  overlap: 0.5
+  window: hann
+  tone_tolerance: 0.01 Hz
+frequencies: {start: 1 Hz, stop: 50 Hz, step: 1 Hz}
+excitation:
+  tones_per_record: 1
+  phases: zero
+points:
+  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, clutch: locked, label: 0rpm}
