@@ -1,6 +1,11 @@
 // ttfit fit CALIB.yaml --out DIR: calibrate a model against a dataset (docs/calibration_format.md).
+// Parses the arguments, runs calibration::Fit and writes DIR through an OutputFolder (staged,
+// locked, never mixed with another run's files).
 #include "cli/command.hpp"
+#include "common/interrupt.hpp"
+#include "common/output_folder.hpp"
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/calibration/fit.hpp"
 #include "estimation/data/dataset.hpp"
 #include "models/model_loader.hpp"
 
@@ -12,57 +17,84 @@
 namespace ttfit::cli {
 namespace {
 
-struct FitOptions {
+struct FitArgs {
   std::string calib;
   std::string out = "fit_out";
   bool quiet = false;
+  bool force = false;
 };
 
-int RunFit(const FitOptions& o) {
-  calibration::CalibConfig cfg = calibration::LoadCalibConfig(o.calib);
-  if (o.quiet) cfg.solver.progress = false;
+// Progress lines on stderr, the linear stage's files published as DIR/linear_fit/ before the
+// polish starts, SIGINT/SIGTERM as a stop request.
+class CliObserver final : public calibration::FitObserver {
+ public:
+  CliObserver(OutputFolder& folder, std::string out) : folder_(folder), out_(std::move(out)) {}
+  void OnProgress(const std::string& line) override { std::fprintf(stderr, "%s\n", line.c_str()); }
+  void OnLinearStageDone(const calibration::Problem& problem, const calibration::FitResult& r) override {
+    std::fputs(calibration::FormatSummary(problem, r).c_str(), stdout);
+    // the linear stage's results are kept whatever happens to the (long) polish
+    calibration::WriteFitOutputs((folder_.Staging() / "linear_fit").string(), problem, r);
+    folder_.Publish("linear stage only");
+    linear_published_ = true;
+    std::fputs(fmt::format("linear fit results in {}/linear_fit/\n\ntime-domain polish from the linear fit:\n", out_).c_str(),
+               stdout);
+    std::fflush(stdout);
+  }
+  bool ShouldStop() override { return InterruptGuard::Requested(); }
+  bool linear_published() const { return linear_published_; }
+
+ private:
+  OutputFolder& folder_;
+  std::string out_;
+  bool linear_published_ = false;
+};
+
+int RunFit(const FitArgs& a) {
+  calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
+  if (a.quiet) cfg.solver.progress = false;
   models::Model model = models::LoadModel(cfg.model_path);
   data::Dataset ds = data::ReadDataset(cfg.dataset_path);
-  const data::Dataset ds_polish = cfg.polish.enabled ? ds : data::Dataset{};
-  const calibration::Problem problem(cfg, std::move(model), std::move(ds));  // all input checks
-  // the polish's problem is checked before the linear fit runs, too
-  std::optional<calibration::Problem> polish;
-  if (cfg.polish.enabled) {
-    calibration::FitResult at_initial;
-    for (const auto& fp : problem.parameters()) at_initial.value_si.push_back(fp.initial_si);
-    polish.emplace(calibration::PolishCalibConfig(cfg, problem, at_initial), calibration::FittedModel(problem, at_initial),
-                   ds_polish);
+  const InterruptGuard interrupt;
+  std::optional<OutputFolder> folder;
+  try {
+    folder.emplace(a.out, "fit", a.force);  // refuses a busy or used DIR before anything is solved
+  } catch (const OutputFolderBusy& e) {
+    std::fprintf(stderr, "ttfit fit: refused: %s\n", e.what());
+    return kExitFailure;
   }
-  const calibration::FitResult r = calibration::RunFit(problem);
-  std::fputs(calibration::FormatSummary(problem, r).c_str(), stdout);
-  if (polish) {
-    // the linear stage's results are kept whatever happens to the (long) polish
-    calibration::WriteFitOutputs(o.out + "/linear_fit", problem, r);
-    std::fputs(fmt::format("linear fit results in {}/linear_fit/\n\ntime-domain polish from the linear fit:\n", o.out).c_str(),
-               stdout);
-    const calibration::Problem tp(calibration::PolishCalibConfig(cfg, problem, r), calibration::FittedModel(problem, r),
-                                  ds_polish);
-    const calibration::FitResult rt = calibration::RunFit(tp);
-    calibration::WriteFitOutputs(o.out, tp, rt, {&problem, &r});
-    std::fputs(calibration::FormatSummary(tp, rt).c_str(), stdout);
-    std::fputs(fmt::format("results in {}/ (fit.json with the linear fit under linear_fit, parameters.csv, "
-                           "modal_errors.csv, fitted_model.yaml)\n", o.out).c_str(), stdout);
-    return rt.converged ? kExitOk : kExitFailure;
+  CliObserver observer(*folder, a.out);
+  const calibration::FitOutcome out = calibration::Fit(cfg, std::move(model), std::move(ds), {}, &observer);
+  if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
+    folder->Discard();
+    std::fprintf(stderr, "ttfit fit: interrupted by %s; %s\n", InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request",
+                 observer.linear_published()
+                     ? fmt::format("{} holds the linear stage only (manifest.json status \"linear stage only\")", a.out).c_str()
+                     : fmt::format("nothing written to {}", a.out).c_str());
+    return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
   }
-  calibration::WriteFitOutputs(o.out, problem, r);
-  std::fputs(fmt::format("results in {}/ (fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml)\n", o.out).c_str(),
+  std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
+  calibration::WriteFitOutputs(folder->Staging().string(), out);
+  folder->Publish("complete");
+  std::fputs((out.polished() ? fmt::format("results in {}/ (fit.json with the linear fit under linear_fit, parameters.csv, "
+                                           "modal_errors.csv, fitted_model.yaml)\n",
+                                           a.out)
+                             : fmt::format("results in {}/ (fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml)\n",
+                                           a.out))
+                 .c_str(),
              stdout);
-  return r.converged ? kExitOk : kExitFailure;
+  return out.result.converged ? kExitOk : kExitFailure;
 }
 
 const RegisterCommand reg("fit", "Calibrate a model against measured TTFRFs: DIR/fit.json, parameters.csv, "
                                  "modal_errors.csv, fitted_model.yaml",
                           [](CLI::App& sub) {
-                            auto o = std::make_shared<FitOptions>();
+                            auto o = std::make_shared<FitArgs>();
                             sub.add_option("calib", o->calib, "Calibration setup (CALIB.yaml)")
                                 ->required()
                                 ->check(CLI::ExistingFile);
-                            sub.add_option("--out", o->out, "Output folder")->capture_default_str();
+                            sub.add_option("--out", o->out, "Output folder (refused when it holds results, see --force)")
+                                ->capture_default_str();
+                            sub.add_flag("--force", o->force, "Replace an output folder that holds results, as a whole");
                             sub.add_flag("--quiet", o->quiet, "No progress lines on stderr");
                             return [o] { return RunFit(*o); };
                           });

@@ -24,12 +24,15 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace ttfit::calibration {
+
+struct FitResult;
 
 enum class Scale { Linear, Log };
 enum class EvalMode { Linear, Time };
@@ -183,6 +186,19 @@ struct PointModal {
   std::optional<double> fn_Hz, zeta, ar_order, ar_depth_db;
 };
 
+// The first model evaluation that failed (Problem::first_failure): where and why, so a fit that
+// stops on it says "point '750rpm' (750 rpm, ...): ... did not converge at 12.4 Hz at K = ..."
+// instead of only "cannot be evaluated".
+struct EvaluationFailure {
+  std::string point_id;
+  double speed_rpm = 0;
+  std::optional<double> frequency_Hz;  // the tone, when the failure names one
+  std::string what;                    // the model's (or the check's) own message
+  std::string parameters;              // the free parameters' values, user units ("a = 1 Nm, b = 2")
+  bool linear_model = false;           // time mode: the describing-function (Jacobian) model failed
+  std::string ToString() const;        // one line
+};
+
 class Problem {
  public:
   // Validates everything against the model and the dataset; throws std::invalid_argument.
@@ -229,6 +245,15 @@ class Problem {
   long linear_evaluations() const { return linear_evaluations_.load(); }  // time mode: Jacobian model
   void reset_evaluations() const { evaluations_ = 0, linear_evaluations_ = 0; }
 
+  // Failed point evaluations (a model exception, or a non-positive / non-finite TTFRF magnitude)
+  // since clear_failures(), and the first of them. Thread-safe; RunFit clears them per start.
+  long failed_evaluations() const { return failed_evaluations_.load(); }
+  std::optional<EvaluationFailure> first_failure() const;
+  void clear_failures() const;
+  // Records a failure at point p with the model vector full_si (kept if it is the first).
+  void RecordFailure(int p, const std::vector<double>& full_si, const std::string& what,
+                     std::optional<double> frequency_Hz = std::nullopt, bool linear = false) const;
+
  private:
   CalibConfig config_;
   models::Model model_;
@@ -244,14 +269,64 @@ class Problem {
   std::unique_ptr<PointEvaluator> evaluator_, linear_evaluator_;
   int n_residuals_ = 0, n_data_residuals_ = 0;
   mutable std::atomic<long> evaluations_{0}, linear_evaluations_{0};
+  mutable std::atomic<long> failed_evaluations_{0};
+  mutable std::mutex failure_mutex_;
+  mutable std::optional<EvaluationFailure> first_failure_;
+};
+
+// Why a fit (or one start of it) ended, in the spirit of ceres::TerminationType. Its name
+// (TerminationName) is fit.json's "termination".
+enum class Termination {
+  kConverged,           // CONVERGED: the solver's convergence test passed
+  kIterationLimit,      // ITERATION_LIMIT: max_iterations (LM) or surrogate steps reached
+  kCostFunctionFailed,  // COST_FUNCTION_FAILED: the model could not be evaluated where the solver needed it
+  kNoProgress,          // NO_PROGRESS: the solver stopped short of convergence without a step that lowers the cost
+  kUserInterrupt,       // USER_INTERRUPT: FitObserver::ShouldStop() asked to stop (e.g. SIGINT)
+  kBadStart,            // BAD_START: the model cannot be evaluated at the start values
+  kSolverFailure,       // SOLVER_FAILURE: any other failure of the solver (the message says which)
+};
+const char* TerminationName(Termination t);
+
+// What ended a fit, like ceres::Solver::Summary: the termination, one line saying why (with the
+// first failed model evaluation and its place when one matters), the global search's NLopt result.
+struct FitSummary {
+  Termination termination = Termination::kSolverFailure;
+  std::string message;                  // one line
+  long failed_evaluations = 0;          // point evaluations that failed during the fit (all starts)
+  std::optional<std::string> first_failure;  // EvaluationFailure::ToString() of the first of them
+  std::string nlopt_result;             // global search: NLopt's result ("NLOPT_MAXEVAL_REACHED"); "" = none
+  std::optional<double> nlopt_cost;     // the global search's best cost
+  bool converged() const { return termination == Termination::kConverged; }
+  std::string BriefReport() const;      // "CONVERGED: ..." (one line)
+};
+
+// Receives what a fit reports while it runs (Fit, RunFit). Every method has a default that does
+// nothing. OnProgress and OnLinearStageDone are called on the thread that called Fit/RunFit;
+// ShouldStop may be called from any thread the fit uses (solver.threads), so it must be
+// thread-safe and cheap (an atomic flag). An exception thrown by OnLinearStageDone ends Fit and
+// propagates to its caller; OnProgress and ShouldStop must not throw.
+class FitObserver {
+ public:
+  virtual ~FitObserver() = default;
+  // One progress line without the newline ("fit: start 1/3  iteration   4  cost 1.234e-02"),
+  // only when the CALIB's solver.progress is true.
+  virtual void OnProgress(const std::string& line) { (void)line; }
+  // The linear stage of a polished fit is done; the time-domain polish starts when this returns.
+  virtual void OnLinearStageDone(const Problem& problem, const FitResult& result) {
+    (void)problem, (void)result;
+  }
+  // True asks the fit to stop at the next iteration (or evaluation); the result then holds the
+  // best point so far and Termination::kUserInterrupt.
+  virtual bool ShouldStop() { return false; }
 };
 
 struct StartResult {
   std::vector<double> start_si, value_si;
   double cost = 0;
   bool converged = false;
+  Termination termination = Termination::kSolverFailure;
   int iterations = 0;
-  std::string message;
+  std::string message;                      // the solver's message (with the first failure's place)
 };
 
 struct ModalRow {
@@ -269,7 +344,8 @@ struct FitResult {
   double cost = 0;                          // 0.5 * sum r^2
   double rss = 0;                           // data residuals only
   bool converged = false;
-  std::string termination;
+  std::string termination;                  // the best start's solver message (summary.message: the fit's)
+  FitSummary summary;                       // termination, one-line message, NLopt result
   std::vector<StartResult> starts;
   int best_start = 0;
   int n = 0, k = 0;
@@ -283,7 +359,11 @@ struct FitResult {
   std::vector<double> full_params_si;       // the model vector at the optimum
 };
 
-FitResult RunFit(const Problem& problem);
+// Runs the starts of one problem (NLopt global search and/or Latin-hypercube multistart, LM or
+// surrogate steps per start), then the statistics at the best start. Never throws for a solver
+// failure: it is in result.summary. `observer` (optional) receives progress lines and may stop
+// the fit. Prefer Fit() (fit.hpp), which also checks and runs a configured polish.
+FitResult RunFit(const Problem& problem, FitObserver* observer = nullptr);
 // The polish's configuration: `config` in mode time from `result`'s fitted values, with the
 // polish's bands, Jacobian and iterations, one LM start.
 CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, const FitResult& result);

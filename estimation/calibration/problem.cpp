@@ -2,6 +2,7 @@
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
+#include "models/error.hpp"
 #include "models/units.hpp"
 
 #include <fmt/format.h>
@@ -509,7 +510,18 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   if (config_.mode == EvalMode::Linear) {
     const std::vector<double> u0 = InitialScaled();
     const std::vector<double> full = FullParams(u0.data());
-    for (size_t p = 0; p < points_.size(); ++p) (void)ModelTtfrf(full, static_cast<int>(p));
+    for (size_t p = 0; p < points_.size(); ++p) {
+      try {
+        (void)ModelTtfrf(full, static_cast<int>(p));
+      } catch (const std::invalid_argument&) {
+        throw;  // bad parameter values: the model's own one-line message
+      } catch (const std::exception& e) {
+        RecordFailure(static_cast<int>(p), full, e.what());
+        throw models::ComputationError(
+            fmt::format("{}: the model cannot be evaluated at the initial values: {}", src, first_failure()->ToString()));
+      }
+    }
+    clear_failures();
   } else if (config_.solver.jacobian == "linear") {
     const std::vector<double> u0 = InitialScaled();
     const std::vector<double> full = FullParams(u0.data());
@@ -593,12 +605,62 @@ PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitu
   return m;
 }
 
+std::string EvaluationFailure::ToString() const {
+  std::string s = fmt::format("point '{}' ({:g} rpm){}: ", point_id, speed_rpm,
+                              linear_model ? " in the describing-function model" : "");
+  s += what;
+  if (frequency_Hz) s += fmt::format(" at {:g} Hz", *frequency_Hz);
+  if (!parameters.empty()) s += " (at " + parameters + ")";
+  // one line
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+
+std::optional<EvaluationFailure> Problem::first_failure() const {
+  const std::lock_guard<std::mutex> lock(failure_mutex_);
+  return first_failure_;
+}
+
+void Problem::clear_failures() const {
+  const std::lock_guard<std::mutex> lock(failure_mutex_);
+  first_failure_.reset();
+  failed_evaluations_ = 0;
+}
+
+void Problem::RecordFailure(int p, const std::vector<double>& full_si, const std::string& what,
+                            std::optional<double> frequency_Hz, bool linear) const {
+  ++failed_evaluations_;
+  const std::lock_guard<std::mutex> lock(failure_mutex_);
+  if (first_failure_) return;
+  EvaluationFailure f;
+  const auto& pt = points_[static_cast<size_t>(p)];
+  f.point_id = pt.id;
+  f.speed_rpm = pt.speed_rpm;
+  f.frequency_Hz = frequency_Hz;
+  f.what = what;
+  f.linear_model = linear && config_.mode != EvalMode::Linear;
+  for (const auto& fp : params_) {
+    if (static_cast<size_t>(fp.index) >= full_si.size()) continue;
+    f.parameters += fmt::format("{}{} = {}", f.parameters.empty() ? "" : ", ", fp.name,
+                                UserText(full_si[static_cast<size_t>(fp.index)], fp.user_unit, fp.quantity));
+  }
+  first_failure_ = std::move(f);
+}
+
 bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear) const {
   models::Ttfrf t;
   try {
     t = ModelTtfrf(full_si, p, linear);
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
+    RecordFailure(p, full_si, e.what(), std::nullopt, linear);
     return false;
+  }
+  const auto& pt = points_[static_cast<size_t>(p)];
+  for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
+    if (!(t.magnitude[i] > 0) || !std::isfinite(t.magnitude[i])) {
+      RecordFailure(p, full_si, fmt::format("TTFRF magnitude {:g}", t.magnitude[i]), pt.frequency_Hz[i], linear);
+      return false;
+    }
   }
   return PointResidualsFrom(t, p, r);
 }

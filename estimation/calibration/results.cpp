@@ -134,7 +134,16 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
   j["rms_error_db"] = {{"overall", Num(r.rms_error_db)}, {"per_point", per_point}};
   j["cost"] = r.cost;
   j["converged"] = r.converged;
-  j["termination"] = r.termination;
+  // FitSummary: the termination's name and one line saying why (r.termination, the best start's
+  // solver text, when the summary is empty)
+  j["termination"] = TerminationName(r.summary.termination);
+  j["message"] = r.summary.message.empty() ? r.termination : r.summary.message;
+  if (r.summary.failed_evaluations > 0) j["failed_evaluations"] = r.summary.failed_evaluations;
+  if (r.summary.first_failure) j["first_failure"] = *r.summary.first_failure;
+  if (!r.summary.nlopt_result.empty()) {
+    j["global_search"] = {{"algorithm", problem.config().solver.global}, {"nlopt_result", r.summary.nlopt_result},
+                          {"cost", Opt(r.summary.nlopt_cost)}};
+  }
   j["aic"] = Num(r.aic);
   j["bic"] = Num(r.bic);
   j["n_residuals"] = r.n;
@@ -159,7 +168,8 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
       fin[ps[i].name] = User(s.value_si[i], ps[i]);
     }
     starts.push_back({{"start", st}, {"result", fin}, {"cost", s.cost}, {"converged", s.converged},
-                      {"iterations", s.iterations}, {"termination", s.message}});
+                      {"iterations", s.iterations}, {"termination", TerminationName(s.termination)},
+                      {"message", s.message}});
   }
   j["starts"] = starts;
   j["best_start"] = r.best_start + 1;
@@ -231,8 +241,13 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
                    r.linear_evaluations > 0 ? fmt::format(" (+ {} linear, Jacobian)", r.linear_evaluations) : std::string(),
                    r.wall_s);
   for (const auto& w : r.warnings) s += "warning: " + w + "\n";
+  if (r.summary.first_failure) {
+    s += fmt::format("{} model evaluation{} failed; the first: {}\n", r.summary.failed_evaluations,
+                     r.summary.failed_evaluations == 1 ? "" : "s", *r.summary.first_failure);
+  }
   s += r.converged ? fmt::format("converged ({})\n", r.termination)
-                   : fmt::format("NOT CONVERGED: {}\n", r.termination);
+                   : fmt::format("NOT CONVERGED ({}): {}\n", TerminationName(r.summary.termination),
+                                 r.summary.message.empty() ? r.termination : r.summary.message);
   return s;
 }
 

@@ -26,6 +26,24 @@ namespace {
 // integration noise.
 constexpr double kTimeCostTolerance = 1e-5;
 
+// What one RunFit shares with its solvers: the observer (progress lines, stop requests) and
+// whether a stop was requested.
+struct RunContext {
+  FitObserver* observer = nullptr;
+  bool progress = false;  // solver.progress and an observer to tell
+  std::atomic<bool> stopped{false};
+  // Polls the observer (thread-safe by FitObserver's contract); once true, stays true.
+  bool Stop() {
+    if (stopped.load()) return true;
+    if (observer && observer->ShouldStop()) stopped = true;
+    return stopped.load();
+  }
+  template <typename... A>
+  void Line(fmt::format_string<A...> f, A&&... a) {
+    if (progress) observer->OnProgress(fmt::format(f, std::forward<A>(a)...));
+  }
+};
+
 double Uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
 
 // The residual vector at the last point evaluated: Ceres evaluates an accepted candidate twice
@@ -57,10 +75,12 @@ class ParallelFdCost final : public ceres::CostFunction {
   // jacobian: linear), about the linear residuals at u.
   // `offset` (the surrogate): residuals are the linear model's plus this vector, and the
   // Jacobian is the linear model's (`linear` is implied).
+  // `ctx` (optional): a stop request makes every evaluation fail at once.
   ParallelFdCost(const Problem& p, int threads, bool central, bool linear = false,
-                 std::shared_ptr<ResidualCache> cache = nullptr, const std::vector<double>* offset = nullptr)
+                 std::shared_ptr<ResidualCache> cache = nullptr, const std::vector<double>* offset = nullptr,
+                 RunContext* ctx = nullptr)
       : p_(p), threads_(std::max(1, threads)), central_(central), linear_(linear || offset), cache_(std::move(cache)),
-        offset_(offset) {
+        offset_(offset), ctx_(ctx) {
     set_num_residuals(p.num_residuals());
     mutable_parameter_block_sizes()->push_back(p.num_parameters());
     lo_ = p.LowerScaled();
@@ -69,6 +89,7 @@ class ParallelFdCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* u = parameters[0];
+    if (ctx_ && ctx_->Stop()) return false;
     if (offset_) {
       if (!p_.LinearResiduals(u, residuals)) return false;
       for (size_t i = 0; i < offset_->size(); ++i) residuals[i] += (*offset_)[i];
@@ -137,6 +158,10 @@ class ParallelFdCost final : public ceres::CostFunction {
       for (size_t i = next++; i < tasks.size(); i = next++) {
         const Task& t = tasks[i];
         const size_t js = static_cast<size_t>(t.j);
+        if (ctx_ && ctx_->Stop()) {
+          ok = false;
+          return;
+        }
         // each task writes only its point's block of its own column vector
         if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data(), linear_)) ok = false;
       }
@@ -165,6 +190,7 @@ class ParallelFdCost final : public ceres::CostFunction {
   bool central_, linear_;
   std::shared_ptr<ResidualCache> cache_;
   const std::vector<double>* offset_;
+  RunContext* ctx_;
   std::vector<double> lo_, hi_;
 };
 
@@ -172,29 +198,35 @@ class ParallelFdCost final : public ceres::CostFunction {
 // (forward unless `differences: central`); otherwise the mode's own model, forward in linear
 // mode and central in time mode unless `differences:` says otherwise.
 // The surrogate (`offset`) is the linear model: forward differences unless `differences: central`.
-std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, std::shared_ptr<ResidualCache> cache,
+std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, RunContext& ctx, std::shared_ptr<ResidualCache> cache,
                                                   const std::vector<double>* offset = nullptr) {
   const auto& sc = p.config().solver;
   const bool linear = (sc.jacobian == "linear" && p.config().mode == EvalMode::Time) || offset;
   const bool central = sc.differences.empty() ? (p.config().mode == EvalMode::Time && !linear) : sc.differences == "central";
-  return std::make_unique<ParallelFdCost>(p, sc.threads, central, linear, std::move(cache), offset);
+  return std::make_unique<ParallelFdCost>(p, sc.threads, central, linear, std::move(cache), offset, &ctx);
 }
 
 // The plain alternative: every residual, every time, serial central differences (Ceres).
 struct PlainFunctor {
   const Problem* p;
-  bool operator()(double const* const* parameters, double* residuals) const { return p->Residuals(parameters[0], residuals); }
+  RunContext* ctx;
+  bool operator()(double const* const* parameters, double* residuals) const {
+    return !ctx->Stop() && p->Residuals(parameters[0], residuals);
+  }
 };
 
+// Progress lines to the observer; aborts the solve when the observer asks to stop.
 class Progress final : public ceres::IterationCallback {
  public:
-  Progress(int start, int n, bool on, int first_iteration) : start_(start), n_(n), on_(on), first_(first_iteration) {}
+  Progress(RunContext& ctx, int start, int n, bool on, int first_iteration)
+      : ctx_(ctx), start_(start), n_(n), on_(on), first_(first_iteration) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    if (on_) std::fprintf(stderr, "fit: start %d/%d  iteration %3d  cost %.6e\n", start_, n_, first_ + s.iteration, s.cost);
-    return ceres::SOLVER_CONTINUE;
+    if (on_) ctx_.Line("fit: start {}/{}  iteration {:3d}  cost {:.6e}", start_, n_, first_ + s.iteration, s.cost);
+    return ctx_.Stop() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
   }
 
  private:
+  RunContext& ctx_;
   int start_, n_;
   bool on_;
   int first_;
@@ -231,19 +263,19 @@ class BoundWatch final : public ceres::IterationCallback {
   std::vector<int> count_;
 };
 
-ceres::CostFunction* MakeCost(const Problem& p, const std::shared_ptr<ResidualCache>& cache,
+ceres::CostFunction* MakeCost(const Problem& p, RunContext& ctx, const std::shared_ptr<ResidualCache>& cache,
                               const std::vector<double>* offset) {
   const auto& sc = p.config().solver;
   if (sc.jacobian == "plain" && !offset) {
     ceres::NumericDiffOptions nd;
     nd.relative_step_size = p.fd_step();
-    auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p},
+    auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p, &ctx},
                                                                                       ceres::TAKE_OWNERSHIP, nd);
     c->AddParameterBlock(p.num_parameters());
     c->SetNumResiduals(p.num_residuals());
     return c;
   }
-  return MakeSolveJacobian(p, cache, offset).release();
+  return MakeSolveJacobian(p, ctx, cache, offset).release();
 }
 
 // What one LM solve minimises and how long it may run: the mode's residuals (SolverConfig's
@@ -293,7 +325,13 @@ LmRun ModeRun(const Problem& p) {
 // bounds is followed by one with those parameters held (a SubsetManifold), and a held
 // parameter whose gradient points back into the box is released again. The loop ends when the
 // held set no longer changes (first-order optimality on the box).
-StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nstarts, const LmRun& run) {
+// The message of a failed evaluation, for a start's termination message ("" when none).
+std::string FailureText(const Problem& p) {
+  const auto f = p.first_failure();
+  return f ? ": " + f->ToString() : std::string();
+}
+
+StartResult SolveLm(const Problem& p, RunContext& ctx, std::vector<double> u, int start, int nstarts, const LmRun& run) {
   const int k = p.num_parameters();
   StartResult r;
   for (int j = 0; j < k; ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
@@ -309,7 +347,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   auto check_bounds = [&](bool& changed) {
     changed = false;
     std::vector<double> res(static_cast<size_t>(p.num_residuals())), J(res.size() * static_cast<size_t>(k));
-    const auto jac = MakeSolveJacobian(p, cache, run.offset);
+    const auto jac = MakeSolveJacobian(p, ctx, cache, run.offset);
     const double* uu = u.data();
     if (!jac->Evaluate(&uu, res.data(), nullptr) || !jac->Jacobian(u.data(), res.data(), J.data())) return false;
     for (int j = 0; j < k; ++j) {
@@ -328,7 +366,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
       for (int j = 0; j < k; ++j) {
         if (held[static_cast<size_t>(j)]) names += (names.empty() ? "" : ", ") + p.parameters()[static_cast<size_t>(j)].name;
       }
-      std::fprintf(stderr, "fit: start %d/%d  held on a bound: %s\n", start, nstarts, names.empty() ? "none" : names.c_str());
+      ctx.Line("fit: start {}/{}  held on a bound: {}", start, nstarts, names.empty() ? "none" : names);
     }
     return true;
   };
@@ -336,13 +374,15 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   for (int j = 0; j < k; ++j) any_at_bound = any_at_bound || at_lower(j) || at_upper(j);
   bool changed = false;
   if (any_at_bound && !check_bounds(changed)) {
-    r.message = "the model cannot be evaluated at the start";
+    r.termination = ctx.stopped ? Termination::kUserInterrupt : Termination::kBadStart;
+    r.message = ctx.stopped ? std::string("USER_INTERRUPT: stopped before the first iteration")
+                            : "the model cannot be evaluated at the start" + FailureText(p);
     r.cost = std::numeric_limits<double>::infinity();
     r.value_si = r.start_si;
     return r;
   }
   ceres::Solver::Summary s;
-  bool all_held = false;
+  bool all_held = false, bounds_failed = false;
   for (int round = 0; round < 2 * k + 2; ++round) {
     std::vector<int> constant;
     for (int j = 0; j < k; ++j) {
@@ -355,7 +395,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
-    problem.AddResidualBlock(MakeCost(p, cache, run.offset), nullptr, u.data());
+    problem.AddResidualBlock(MakeCost(p, ctx, cache, run.offset), nullptr, u.data());
     if (run.anchor) problem.AddResidualBlock(new ProximityCost(*run.anchor, run.anchor_weight), nullptr, u.data());
     if (!constant.empty()) problem.SetManifold(u.data(), new ceres::SubsetManifold(k, constant));
     for (int j = 0; j < k; ++j) {
@@ -373,7 +413,7 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     o.num_threads = 1;
     o.logging_type = ceres::SILENT;
     o.update_state_every_iteration = true;  // BoundWatch reads u
-    Progress cb(start, nstarts, run.progress, iterations);
+    Progress cb(ctx, start, nstarts, run.progress, iterations);
     std::vector<char> unwatched(static_cast<size_t>(k));
     for (size_t j = 0; j < unwatched.size(); ++j) unwatched[j] = held[j] || skip[j];
     BoundWatch watch(u.data(), lo, hi, unwatched);
@@ -381,8 +421,11 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
     o.callbacks.push_back(&watch);
     ceres::Solve(o, &problem, &s);
     iterations += std::max(0, static_cast<int>(s.iterations.size()) - 1);
-    if (s.termination_type == ceres::FAILURE) break;
-    if (!check_bounds(changed)) break;
+    if (s.termination_type == ceres::FAILURE || s.termination_type == ceres::USER_FAILURE || ctx.stopped) break;
+    if (!check_bounds(changed)) {
+      bounds_failed = true;
+      break;
+    }
     // done when the solve ended on its own (not stopped by BoundWatch) with the held set final
     if ((!changed && s.termination_type != ceres::USER_SUCCESS) || iterations >= run.max_iterations) break;
   }
@@ -391,6 +434,28 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
   r.iterations = iterations;
   r.message = all_held ? "CONVERGENCE: every parameter on a bound with the gradient pointing out of the box"
                        : std::string(ceres::TerminationTypeToString(s.termination_type)) + ": " + s.message;
+  if (all_held || s.termination_type == ceres::CONVERGENCE) {
+    r.termination = Termination::kConverged;
+  } else if (ctx.stopped || s.termination_type == ceres::USER_FAILURE) {
+    r.termination = Termination::kUserInterrupt;
+    r.message = fmt::format("USER_INTERRUPT: stopped after {} iterations", iterations);
+  } else if (s.termination_type == ceres::FAILURE) {
+    // Ceres fails when the residuals cannot be evaluated at its current point (the start, when
+    // no iteration was made)
+    const bool at_start = iterations == 0 && p.failed_evaluations() > 0;
+    r.termination = at_start ? Termination::kBadStart
+                             : (p.failed_evaluations() > 0 ? Termination::kCostFunctionFailed : Termination::kSolverFailure);
+    if (at_start) r.message = "the model cannot be evaluated at the start (" + r.message + ")";
+    r.message += FailureText(p);
+  } else if (bounds_failed) {
+    r.termination = Termination::kCostFunctionFailed;
+    r.message = "the Jacobian cannot be evaluated for the bound check (" + r.message + ")" + FailureText(p);
+  } else if (iterations >= run.max_iterations || s.termination_type == ceres::NO_CONVERGENCE) {
+    r.termination = Termination::kIterationLimit;
+  } else {
+    r.termination = Termination::kNoProgress;  // the active-set loop ran out of rounds
+  }
+  if (!std::isfinite(r.cost)) r.cost = std::numeric_limits<double>::infinity();
   for (int j = 0; j < k; ++j) r.value_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   return r;
 }
@@ -404,14 +469,14 @@ StartResult SolveLm(const Problem& p, std::vector<double> u, int start, int nsta
 // the linear model's Jacobian is orthogonal to the time-domain residuals, as for LM with
 // jacobian: linear, but each step costs one virtual test per point instead of an LM iteration's
 // trial steps. Stops at a relative time-domain cost change below kTimeCostTolerance.
-StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, int nstarts) {
+StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double> u, int start, int nstarts) {
   const auto& sc = p.config().solver;
   const int k = p.num_parameters();
   const size_t n = static_cast<size_t>(p.num_residuals()), nd = static_cast<size_t>(p.num_data_residuals());
   StartResult r;
   for (int j = 0; j < k; ++j) r.start_si.push_back(p.ToSi(j, u[static_cast<size_t>(j)]));
   auto cost_at = [&](const std::vector<double>& x, std::vector<double>& res) -> std::optional<double> {
-    if (!p.Residuals(x.data(), res.data(), sc.threads > 1)) return std::nullopt;
+    if (ctx.Stop() || !p.Residuals(x.data(), res.data(), sc.threads > 1)) return std::nullopt;
     double c = 0;
     for (double v : res) c += v * v;
     return 0.5 * c;
@@ -419,24 +484,31 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
   std::vector<double> rt(n), rl(n), offset(n, 0.0), rc(n);
   const std::optional<double> c0 = cost_at(u, rt);
   if (!c0) {
-    r.message = "the model cannot be evaluated at the start";
+    r.termination = ctx.stopped ? Termination::kUserInterrupt : Termination::kBadStart;
+    r.message = ctx.stopped ? std::string("USER_INTERRUPT: stopped before the first step")
+                            : "the model cannot be evaluated at the start" + FailureText(p);
     r.cost = std::numeric_limits<double>::infinity();
     r.value_si = r.start_si;
     return r;
   }
   double cost = *c0;
-  if (sc.progress) std::fprintf(stderr, "fit: start %d/%d  surrogate step %3d  cost %.6e\n", start, nstarts, 0, cost);
+  if (sc.progress) ctx.Line("fit: start {}/{}  surrogate step {:3d}  cost {:.6e}", start, nstarts, 0, cost);
   r.message = fmt::format("NO_CONVERGENCE: maximum number of surrogate steps reached ({})", sc.max_iterations);
+  r.termination = Termination::kIterationLimit;
   int steps = 0;
   for (; steps < sc.max_iterations; ++steps) {
+    if (ctx.Stop()) break;
     if (!p.LinearResiduals(u.data(), rl.data())) {
-      r.message = "the linear model cannot be evaluated at the current point";
+      r.termination = Termination::kCostFunctionFailed;
+      r.message = "the linear model cannot be evaluated at the current point" + FailureText(p);
       break;
     }
     for (size_t i = 0; i < nd; ++i) offset[i] = rt[i] - rl[i];  // regularization residuals agree
-    const StartResult inner = SolveLm(p, u, start, nstarts, LmRun{&offset, 200, false, 1e-10});
+    const StartResult inner = SolveLm(p, ctx, u, start, nstarts, LmRun{&offset, 200, false, 1e-10});
+    if (ctx.stopped) break;
     if (!std::isfinite(inner.cost)) {
-      r.message = "the corrected linear model cannot be evaluated at the current point";
+      r.termination = Termination::kCostFunctionFailed;
+      r.message = "the corrected linear model cannot be evaluated at the current point" + FailureText(p);
       break;
     }
     std::vector<double> target(static_cast<size_t>(k)), cand(static_cast<size_t>(k));
@@ -458,14 +530,15 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
     const double w0 = step > 0 ? std::sqrt(2 * cost) / step : 0;
     for (double f = 1; !c && w0 > 0 && f <= 64; f *= 4) {
       if (sc.progress) {
-        std::fprintf(stderr, "fit: start %d/%d  surrogate step %3d  no descent along the step: trust region, weight x%g\n",
-                     start, nstarts, steps + 1, f);
+        ctx.Line("fit: start {}/{}  surrogate step {:3d}  no descent along the step: trust region, weight x{:g}", start,
+                 nstarts, steps + 1, f);
       }
-      const StartResult tr = SolveLm(p, u, start, nstarts, LmRun{&offset, 200, false, 1e-10, &u, f * w0});
+      const StartResult tr = SolveLm(p, ctx, u, start, nstarts, LmRun{&offset, 200, false, 1e-10, &u, f * w0});
       for (int j = 0; j < k; ++j) cand[static_cast<size_t>(j)] = p.ToScaled(j, tr.value_si[static_cast<size_t>(j)]);
       c = cost_at(cand, rc);
       if (!(c && *c < cost)) c.reset();
     }
+    if (ctx.stopped) break;
     if (!c) {
       // No descent along the step nor in the trust region: the corrected linear model no
       // longer points downhill on the time-domain cost (or cannot move, e.g. where its modal
@@ -474,14 +547,13 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
       const double predicted = (cost - inner.cost) / cost;
       const int left = sc.max_iterations - steps;
       if (sc.progress) {
-        std::fprintf(stderr,
-                     "fit: start %d/%d  surrogate step %3d  stalled (step %.2e, predicted decrease %.2e): LM for the "
-                     "remaining %d iterations\n",
-                     start, nstarts, steps + 1, step, predicted, left);
+        ctx.Line("fit: start {}/{}  surrogate step {:3d}  stalled (step {:.2e}, predicted decrease {:.2e}): LM for the "
+                 "remaining {} iterations",
+                 start, nstarts, steps + 1, step, predicted, left);
       }
       LmRun run = ModeRun(p);
       run.max_iterations = left;
-      StartResult lm = SolveLm(p, u, start, nstarts, run);
+      StartResult lm = SolveLm(p, ctx, u, start, nstarts, run);
       lm.start_si = r.start_si;
       lm.iterations += steps;
       lm.message = fmt::format("{} surrogate steps, then LM: {}", steps, lm.message);
@@ -491,13 +563,18 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
     u = cand;
     rt.swap(rc);
     cost = *c;
-    if (sc.progress) std::fprintf(stderr, "fit: start %d/%d  surrogate step %3d  cost %.6e\n", start, nstarts, steps + 1, cost);
+    if (sc.progress) ctx.Line("fit: start {}/{}  surrogate step {:3d}  cost {:.6e}", start, nstarts, steps + 1, cost);
     if (rel < kTimeCostTolerance) {
       r.message = fmt::format("CONVERGENCE: relative time-domain cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance);
       r.converged = true;
+      r.termination = Termination::kConverged;
       ++steps;
       break;
     }
+  }
+  if (ctx.stopped && !r.converged) {
+    r.termination = Termination::kUserInterrupt;
+    r.message = fmt::format("USER_INTERRUPT: stopped after {} surrogate steps", steps);
   }
   r.cost = cost;
   r.iterations = steps;
@@ -505,21 +582,69 @@ StartResult SolveSurrogate(const Problem& p, std::vector<double> u, int start, i
   return r;
 }
 
+// "NLOPT_MAXEVAL_REACHED" for NLOPT_MAXEVAL_REACHED.
+std::string NloptResultName(nlopt_result r) {
+  const char* s = nlopt_result_to_string(r);
+  return s ? std::string("NLOPT_") + s : fmt::format("NLOPT_RESULT_{}", static_cast<int>(r));
+}
+
+// An nlopt_opt handle, destroyed with its owner; every set-up call is checked (a negative
+// result throws std::runtime_error naming the call and the result).
+class NloptHandle {
+ public:
+  NloptHandle(nlopt_algorithm alg, unsigned n) : opt_(nlopt_create(alg, n)) {
+    if (!opt_) {
+      throw std::runtime_error(fmt::format("fit: global search: nlopt_create({}, {}) failed", nlopt_algorithm_name(alg), n));
+    }
+  }
+  ~NloptHandle() { nlopt_destroy(opt_); }
+  NloptHandle(const NloptHandle&) = delete;
+  NloptHandle& operator=(const NloptHandle&) = delete;
+  nlopt_opt get() const { return opt_; }
+  static void Check(nlopt_result r, const char* call) {
+    if (r < 0) throw std::runtime_error(fmt::format("fit: global search: {} failed: {}", call, NloptResultName(r)));
+  }
+
+ private:
+  nlopt_opt opt_;
+};
+
 struct NloptData {
   const Problem* p;
+  RunContext* ctx;
+  nlopt_opt opt;
   std::vector<double> r;
 };
 
+// Never throws across the C boundary: a failed evaluation costs 1e30 (and is recorded by the
+// Problem), a stop request ends the search with NLOPT_FORCED_STOP.
 double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
+  (void)n;
   auto* d = static_cast<NloptData*>(data);
   (void)grad;  // derivative-free algorithms only
-  if (!d->p->Residuals(x, d->r.data())) return 1e30;
+  if (d->ctx->Stop()) {
+    nlopt_force_stop(d->opt);
+    return 1e30;
+  }
+  bool ok = false;
+  try {
+    ok = d->p->Residuals(x, d->r.data());
+  } catch (...) {
+    ok = false;
+  }
+  if (!ok) return 1e30;
   double c = 0;
   for (double v : d->r) c += v * v;
   return 0.5 * c;
 }
 
-std::vector<double> GlobalSearch(const Problem& p) {
+struct GlobalResult {
+  std::vector<double> x;
+  nlopt_result result = NLOPT_FAILURE;
+  double cost = 0;
+};
+
+GlobalResult GlobalSearch(const Problem& p, RunContext& ctx) {
   const auto& sc = p.config().solver;
   nlopt_algorithm alg = NLOPT_GN_CRS2_LM;
   if (sc.global == "isres") alg = NLOPT_GN_ISRES;
@@ -527,28 +652,29 @@ std::vector<double> GlobalSearch(const Problem& p) {
   if (sc.global == "direct") alg = NLOPT_GN_DIRECT_L;
   const unsigned k = static_cast<unsigned>(p.num_parameters());
   nlopt_srand(sc.seed);
-  nlopt_opt opt = nlopt_create(alg, k);
-  nlopt_opt local = nullptr;
-  if (!opt) throw std::runtime_error("fit: nlopt_create failed");
+  NloptHandle opt(alg, k);
   std::vector<double> lo = p.LowerScaled(), hi = p.UpperScaled(), x = p.InitialScaled();
-  nlopt_set_lower_bounds(opt, lo.data());
-  nlopt_set_upper_bounds(opt, hi.data());
-  NloptData d{&p, std::vector<double>(static_cast<size_t>(p.num_residuals()))};
-  nlopt_set_min_objective(opt, NloptObjective, &d);
-  nlopt_set_maxeval(opt, sc.global_max_evaluations);
+  NloptHandle::Check(nlopt_set_lower_bounds(opt.get(), lo.data()), "nlopt_set_lower_bounds");
+  NloptHandle::Check(nlopt_set_upper_bounds(opt.get(), hi.data()), "nlopt_set_upper_bounds");
+  NloptData d{&p, &ctx, opt.get(), std::vector<double>(static_cast<size_t>(p.num_residuals()))};
+  NloptHandle::Check(nlopt_set_min_objective(opt.get(), NloptObjective, &d), "nlopt_set_min_objective");
+  NloptHandle::Check(nlopt_set_maxeval(opt.get(), sc.global_max_evaluations), "nlopt_set_maxeval");
+  std::optional<NloptHandle> local;  // nlopt_set_local_optimizer copies it
   if (alg == NLOPT_G_MLSL_LDS) {
-    local = nlopt_create(NLOPT_LN_BOBYQA, k);
-    nlopt_set_xtol_rel(local, 1e-6);
-    nlopt_set_maxeval(local, std::max(50, sc.global_max_evaluations / 20));
-    nlopt_set_local_optimizer(opt, local);
+    local.emplace(NLOPT_LN_BOBYQA, k);
+    NloptHandle::Check(nlopt_set_xtol_rel(local->get(), 1e-6), "nlopt_set_xtol_rel (local)");
+    NloptHandle::Check(nlopt_set_maxeval(local->get(), std::max(50, sc.global_max_evaluations / 20)), "nlopt_set_maxeval (local)");
+    NloptHandle::Check(nlopt_set_local_optimizer(opt.get(), local->get()), "nlopt_set_local_optimizer");
   }
+  GlobalResult g;
   double f = 0;
-  const nlopt_result res = nlopt_optimize(opt, x.data(), &f);
-  if (sc.progress) std::fprintf(stderr, "fit: global %s: %d, cost %.6e\n", sc.global.c_str(), static_cast<int>(res), f);
-  if (local) nlopt_destroy(local);
-  nlopt_destroy(opt);
-  if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED) x = p.InitialScaled();
-  return x;
+  g.result = nlopt_optimize(opt.get(), x.data(), &f);
+  g.cost = f;
+  if (sc.progress) ctx.Line("fit: global {}: {} ({}), cost {:.6e}", sc.global, static_cast<int>(g.result), NloptResultName(g.result), f);
+  // a failed search (but not a merely roundoff-limited one) leaves the initial values as start 1
+  if (g.result < 0 && g.result != NLOPT_ROUNDOFF_LIMITED) x = p.InitialScaled();
+  g.x = std::move(x);
+  return g;
 }
 
 }  // namespace
@@ -614,15 +740,46 @@ models::Model FittedModel(const Problem& fitted, const FitResult& result) {
   return m;
 }
 
-FitResult RunFit(const Problem& p) {
+const char* TerminationName(Termination t) {
+  switch (t) {
+    case Termination::kConverged: return "CONVERGED";
+    case Termination::kIterationLimit: return "ITERATION_LIMIT";
+    case Termination::kCostFunctionFailed: return "COST_FUNCTION_FAILED";
+    case Termination::kNoProgress: return "NO_PROGRESS";
+    case Termination::kUserInterrupt: return "USER_INTERRUPT";
+    case Termination::kBadStart: return "BAD_START";
+    case Termination::kSolverFailure: return "SOLVER_FAILURE";
+  }
+  return "SOLVER_FAILURE";
+}
+
+std::string FitSummary::BriefReport() const { return fmt::format("{}: {}", TerminationName(termination), message); }
+
+FitResult RunFit(const Problem& p, FitObserver* observer) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& sc = p.config().solver;
   p.reset_evaluations();
+  p.clear_failures();
+  RunContext ctx;
+  ctx.observer = observer;
+  ctx.progress = sc.progress && observer != nullptr;
   const int k = p.num_parameters();
   FitResult fr;
+  // failures of every phase (global search, each start) add up; the first one is kept
+  auto collect_failures = [&] {
+    fr.summary.failed_evaluations += p.failed_evaluations();
+    if (!fr.summary.first_failure) {
+      if (const auto f = p.first_failure()) fr.summary.first_failure = f->ToString();
+    }
+    p.clear_failures();
+  };
   std::vector<std::vector<double>> starts;
   if (sc.global != "none") {
-    starts.push_back(GlobalSearch(p));
+    GlobalResult g = GlobalSearch(p, ctx);
+    fr.summary.nlopt_result = NloptResultName(g.result);
+    fr.summary.nlopt_cost = g.cost;
+    collect_failures();
+    starts.push_back(std::move(g.x));
   } else if (sc.include_initial) {
     starts.push_back(p.InitialScaled());
   }
@@ -631,9 +788,20 @@ FitResult RunFit(const Problem& p) {
     for (auto& s : LatinHypercube(n_lhs, p.LowerScaled(), p.UpperScaled(), sc.seed)) starts.push_back(std::move(s));
   }
   if (starts.empty()) starts.push_back(p.InitialScaled());
-  for (size_t s = 0; s < starts.size(); ++s) {
+  for (size_t s = 0; s < starts.size() && !ctx.Stop(); ++s) {
     const int si = static_cast<int>(s + 1), ns = static_cast<int>(starts.size());
-    fr.starts.push_back(sc.method == "surrogate" ? SolveSurrogate(p, starts[s], si, ns) : SolveLm(p, starts[s], si, ns, ModeRun(p)));
+    fr.starts.push_back(sc.method == "surrogate" ? SolveSurrogate(p, ctx, starts[s], si, ns)
+                                                 : SolveLm(p, ctx, starts[s], si, ns, ModeRun(p)));
+    collect_failures();
+  }
+  if (fr.starts.empty()) {  // stopped before the first start
+    StartResult st;
+    for (int j = 0; j < k; ++j) st.start_si.push_back(p.ToSi(j, starts[0][static_cast<size_t>(j)]));
+    st.value_si = st.start_si;
+    st.cost = std::numeric_limits<double>::infinity();
+    st.termination = Termination::kUserInterrupt;
+    st.message = "USER_INTERRUPT: stopped before the first start";
+    fr.starts.push_back(st);
   }
   // best: lowest cost among converged starts, else lowest cost
   int best = 0;
@@ -648,9 +816,33 @@ FitResult RunFit(const Problem& p) {
   fr.cost = b.cost;
   fr.converged = b.converged;
   fr.termination = b.message;
+  fr.summary.termination = b.termination;
+  fr.summary.message = b.message;
+  if (fr.starts.size() > 1) {
+    fr.summary.message = fmt::format("start {}/{}: {}", best + 1, fr.starts.size(), b.message);
+  }
   std::vector<double> u(static_cast<size_t>(k));
   for (int j = 0; j < k; ++j) u[static_cast<size_t>(j)] = p.ToScaled(j, fr.value_si[static_cast<size_t>(j)]);
   fr.full_params_si = p.FullParams(u.data());
+  fr.n = p.num_data_residuals();
+  fr.k = k;
+  if (ctx.stopped) {
+    // stopped: the best point so far, without the statistics (in time mode they cost another
+    // virtual test per point)
+    fr.converged = false;
+    fr.summary.termination = Termination::kUserInterrupt;
+    fr.summary.message = fmt::format("USER_INTERRUPT: stopped by the caller during start {}/{} (best so far: start {}, cost {:.6e})",
+                                     fr.starts.size(), starts.size(), best + 1, fr.cost);
+    fr.std_error_si.assign(static_cast<size_t>(k), std::numeric_limits<double>::quiet_NaN());
+    fr.correlation = Eigen::MatrixXd::Identity(k, k);
+    fr.rms_error_db = std::numeric_limits<double>::quiet_NaN();
+    fr.rms_error_db_per_point.assign(p.points().size(), std::numeric_limits<double>::quiet_NaN());
+    fr.aic = fr.bic = std::numeric_limits<double>::quiet_NaN();
+    fr.evaluations = p.evaluations();
+    fr.linear_evaluations = p.linear_evaluations();
+    fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return fr;
+  }
   // ---- residual statistics
   const int n_all = p.num_residuals();
   std::vector<double> r(static_cast<size_t>(n_all)), J(static_cast<size_t>(n_all) * k);
@@ -669,7 +861,8 @@ FitResult RunFit(const Problem& p) {
       for (int pi = next++; pi < np; pi = next++) {
         try {
           tt[static_cast<size_t>(pi)] = p.ModelTtfrf(fr.full_params_si, pi);
-        } catch (const std::exception&) {
+        } catch (const std::exception& e) {
+          p.RecordFailure(pi, fr.full_params_si, e.what());
         }
       }
     };
@@ -787,6 +980,10 @@ FitResult RunFit(const Problem& p) {
   } else {
     fr.warnings.push_back("the Jacobian could not be evaluated at the optimum; no uncertainty");
   }
+  if (const auto f = p.first_failure(); f && !ok) {
+    fr.warnings.push_back("the statistics at the optimum could not be evaluated: " + f->ToString());
+  }
+  collect_failures();
   fr.evaluations = p.evaluations();
   fr.linear_evaluations = p.linear_evaluations();
   fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,0 +1,121 @@
+// The calibration workflow (fit.hpp): warm start and held parameters, both problems checked
+// before solving, the linear fit, the time-domain polish, one summary.
+#include "estimation/calibration/fit.hpp"
+
+#include "models/units.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace ttfit::calibration {
+namespace {
+
+// The configuration and model of `config` with `hold` removed from the free set: every free
+// parameter keeps its start value from `full` (the problem with everything free), held ones in
+// the model, the others as initial_si (so initial_from is resolved already).
+std::pair<CalibConfig, models::Model> HoldAtStart(const CalibConfig& config, const Problem& full,
+                                                  const std::vector<std::string>& hold) {
+  CalibConfig c = config;
+  FitResult at_start;
+  for (const auto& fp : full.parameters()) at_start.value_si.push_back(fp.initial_si);
+  std::vector<std::string> free_names;
+  for (const auto& fp : full.parameters()) free_names.push_back(fp.name);
+  for (const auto& h : hold) {
+    const bool is_param = std::any_of(c.parameters.begin(), c.parameters.end(), [&](const auto& pc) { return pc.path == h; });
+    const bool is_table = std::any_of(c.tables.begin(), c.tables.end(), [&](const auto& tc) { return tc.prefix == h; });
+    const auto knot = std::find_if(full.parameters().begin(), full.parameters().end(),
+                                   [&](const FreeParameter& fp) { return fp.name == h && fp.table_x; });
+    if (is_param) {
+      std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return pc.path == h; });
+    } else if (is_table) {
+      std::erase_if(c.tables, [&](const TableConfig& tc) { return tc.prefix == h; });
+    } else if (knot != full.parameters().end()) {
+      // a single knot: held like a fixed_knots entry (by its speed, in rad/s)
+      const std::string prefix = h.substr(0, h.rfind('['));
+      for (auto& tc : c.tables) {
+        if (tc.prefix == prefix) tc.fixed_knots.push_back(fmt::format("{:.17g} rad/s", *knot->table_x));
+      }
+    } else {
+      throw std::invalid_argument(fmt::format("{}: fit options: hold: '{}' is not a free parameter, knot or fitted table "
+                                              "(free: {})",
+                                              config.source, h, fmt::join(free_names, ", ")));
+    }
+  }
+  if (c.parameters.empty() && c.tables.empty()) {
+    throw std::invalid_argument(fmt::format("{}: fit options: hold: every free parameter is held; nothing to fit", config.source));
+  }
+  c.initial_from.clear();
+  c.initial_si.clear();
+  for (const auto& fp : full.parameters()) {
+    if (std::find(hold.begin(), hold.end(), fp.name) == hold.end()) c.initial_si.emplace_back(fp.name, fp.initial_si);
+  }
+  // initial_si of a knot of a wholly held table, or of a held knot, is not free any more
+  std::erase_if(c.initial_si, [&](const auto& nv) {
+    const auto& n = nv.first;
+    const bool param = std::any_of(c.parameters.begin(), c.parameters.end(), [&](const auto& pc) { return pc.path == n; });
+    bool knot = false;
+    for (const auto& tc : c.tables) knot = knot || n.rfind(tc.prefix + "[", 0) == 0;
+    return !param && !knot;
+  });
+  return {std::move(c), FittedModel(full, at_start)};
+}
+
+}  // namespace
+
+FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options,
+               FitObserver* observer) {
+  CalibConfig cfg = config;
+  // warm start: after initial_from and the CALIB's initial values (Problem applies initial_si last)
+  for (const auto& nv : options.initial_si) cfg.initial_si.push_back(nv);
+  FitOutcome out;
+  if (!options.hold.empty()) {
+    const Problem full(cfg, model, dataset);  // every input rule, with everything free
+    auto [held_cfg, held_model] = HoldAtStart(cfg, full, options.hold);
+    cfg = std::move(held_cfg);
+    model = std::move(held_model);
+  }
+  const bool polish = cfg.polish.enabled;
+  auto problem = std::make_unique<const Problem>(cfg, polish ? model : std::move(model), polish ? dataset : std::move(dataset));
+  // the polish's problem is checked before the linear fit runs, too (from the start values)
+  if (polish) {
+    FitResult at_initial;
+    for (const auto& fp : problem->parameters()) at_initial.value_si.push_back(fp.initial_si);
+    const Problem check(PolishCalibConfig(cfg, *problem, at_initial), FittedModel(*problem, at_initial), dataset);
+  }
+  FitResult r = RunFit(*problem, observer);
+  if (!polish || r.summary.termination == Termination::kUserInterrupt) {
+    out.summary = r.summary;
+    out.problem = std::move(problem);
+    out.result = std::move(r);
+    return out;
+  }
+  if (observer) observer->OnLinearStageDone(*problem, r);
+  auto tp = std::make_unique<const Problem>(PolishCalibConfig(cfg, *problem, r), FittedModel(*problem, r), std::move(dataset));
+  FitResult rt = RunFit(*tp, observer);
+  out.summary = rt.summary;
+  out.summary.message = "time-domain polish: " + rt.summary.message;
+  out.summary.failed_evaluations += r.summary.failed_evaluations;
+  if (!out.summary.first_failure) out.summary.first_failure = r.summary.first_failure;
+  if (out.summary.nlopt_result.empty()) {
+    out.summary.nlopt_result = r.summary.nlopt_result;
+    out.summary.nlopt_cost = r.summary.nlopt_cost;
+  }
+  out.linear_problem = std::move(problem);
+  out.linear_result = std::move(r);
+  out.problem = std::move(tp);
+  out.result = std::move(rt);
+  return out;
+}
+
+void WriteFitOutputs(const std::string& dir, const FitOutcome& outcome) {
+  if (outcome.polished()) {
+    WriteFitOutputs(dir, *outcome.problem, outcome.result, {outcome.linear_problem.get(), &*outcome.linear_result});
+  } else {
+    WriteFitOutputs(dir, *outcome.problem, outcome.result);
+  }
+}
+
+}  // namespace ttfit::calibration
