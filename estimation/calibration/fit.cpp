@@ -21,6 +21,8 @@ std::pair<CalibConfig, models::Model> HoldAtStart(const CalibConfig& config, con
   CalibConfig c = config;
   FitResult at_start;
   for (const auto& fp : full.parameters()) at_start.value_si.push_back(fp.initial_si);
+  const std::vector<double> u0 = full.InitialScaled();
+  at_start.full_params_si = full.FullParams(u0.data());
   std::vector<std::string> free_names;
   for (const auto& fp : full.parameters()) free_names.push_back(fp.name);
   for (const auto& h : hold) {
@@ -83,6 +85,8 @@ FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dat
   if (polish) {
     FitResult at_initial;
     for (const auto& fp : problem->parameters()) at_initial.value_si.push_back(fp.initial_si);
+    const std::vector<double> u0 = problem->InitialScaled();
+    at_initial.full_params_si = problem->FullParams(u0.data());
     const Problem check(PolishCalibConfig(cfg, *problem, at_initial), FittedModel(*problem, at_initial), dataset);
   }
   FitResult r = RunFit(*problem, observer);
