@@ -69,7 +69,7 @@ int RunFit(const FitArgs& a) {
     std::fprintf(stderr, "ttfit fit: interrupted by %s; %s\n", InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request",
                  observer.linear_published()
                      ? fmt::format("{} holds the linear stage only (manifest.json status \"linear stage only\")", a.out).c_str()
-                     : fmt::format("nothing written to {}", a.out).c_str());
+                     : fmt::format("nothing written ({} left as it was)", a.out).c_str());
     return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
   }
   std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
