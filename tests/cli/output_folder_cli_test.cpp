@@ -114,12 +114,10 @@ TEST(CliOutputFolder, StagingFoldersOfKilledRunsAreRemoved) {
   fs::remove_all(out);
 }
 
-// SIGINT during the time-domain polish: "interrupted" on stderr, exit 128 + 2, DIR holds the
-// linear stage only (its manifest says so), no staging folder.
-TEST(CliOutputFolder, AnInterruptedPolishLeavesTheLinearStageOnlyAndNoStaging) {
+// The dyno_2dof CALIB with a time-domain polish (about 2 s of virtual tests) at `calib`.
+void WritePolishCalib(const fs::path& calib) {
   const fs::path root = TTFIT_SOURCE_DIR;
   const fs::path dir = root / "configs/campaigns/dyno_2dof";
-  const fs::path calib = Temp("polish.yaml");
   std::ofstream(calib) << "model: " << (dir / "baseline.yaml").string() << "\n"
                        << "dataset: " << (root / "datasets/dyno_2dof.h5").string() << "\n"
                        << "plan: " << (dir / "plan.yaml").string() << "\n"
@@ -128,31 +126,79 @@ TEST(CliOutputFolder, AnInterruptedPolishLeavesTheLinearStageOnlyAndNoStaging) {
                        << "  - {path: shaft.stiffness, lower: 600 Nm/rad, upper: 2500 Nm/rad}\n"
                        << "  - {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 2 Nm s/rad, scale: log}\n"
                        << "polish: {mode: time, bands: [18, 26], jacobian: parallel, max_iterations: 20}\n";
-  const fs::path out = Temp("interrupted");
-  const fs::path log_path = Temp("intr_log");
-  fs::remove_all(out);
+}
+
+// Starts `ttfit fit calib --out out` with stdout and stderr to `log`; returns its pid.
+pid_t StartFit(const fs::path& calib, const fs::path& out, const fs::path& log) {
   const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, 1);
     ::dup2(fd, 2);
     ::execl(TTFIT_BINARY, TTFIT_BINARY, "fit", calib.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // wait for the linear stage to be published, then interrupt the polish
+  return pid;
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+bool WaitFor(const fs::path& p, int seconds) {
   const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(out / "linear_fit" / "fit.json") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!fs::exists(p) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(seconds)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  ASSERT_TRUE(fs::exists(out / "linear_fit" / "fit.json"));
+  return fs::exists(p);
+}
+
+// Two real runs on one DIR: the second is refused while the first writes, the first completes.
+TEST(CliOutputFolder, AConcurrentRunOnTheSameFolderIsRefused) {
+  const fs::path calib = Temp("conc_calib.yaml"), out = Temp("concurrent"), log_path = Temp("conc_log");
+  WritePolishCalib(calib);
+  fs::remove_all(out);
+  const pid_t pid = StartFit(calib, out, log_path);
+  ASSERT_GT(pid, 0);
+  // the first run holds the lock once its pid is in the lock file
+  const fs::path lock = out.string() + ".lock";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (ReadText(lock).empty() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(ReadText(lock), std::to_string(pid) + "\n");
+  std::string log;
+  EXPECT_EQ(RunCommand(DynoFit(out, " --force"), &log), 1) << log;
+  EXPECT_NE(log.find("is being written by another run (pid " + std::to_string(pid)), std::string::npos) << log;
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << ReadText(log_path);
+  EXPECT_EQ(Manifest(out)["status"], "complete");
+  EXPECT_TRUE(fs::exists(out / "linear_fit" / "fit.json"));
+  ExpectNothingBeside(out);
+  fs::remove_all(out);
+  fs::remove(calib);
+  fs::remove(log_path);
+}
+
+// SIGINT during the time-domain polish: "interrupted" on stderr, exit 128 + 2, DIR holds the
+// linear stage only (its manifest says so), no staging folder.
+TEST(CliOutputFolder, AnInterruptedPolishLeavesTheLinearStageOnlyAndNoStaging) {
+  const fs::path calib = Temp("polish.yaml"), out = Temp("interrupted"), log_path = Temp("intr_log");
+  WritePolishCalib(calib);
+  fs::remove_all(out);
+  const pid_t pid = StartFit(calib, out, log_path);
+  ASSERT_GT(pid, 0);
+  // wait for the linear stage to be published, then interrupt the polish
+  ASSERT_TRUE(WaitFor(out / "linear_fit" / "fit.json", 60));
   EXPECT_EQ(Manifest(out)["status"], "linear stage only");
   EXPECT_FALSE(fs::exists(out / "fit.json"));
   ::kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  std::ifstream in(log_path);
-  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string log = ReadText(log_path);
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << log;
   EXPECT_NE(log.find("ttfit fit: interrupted by SIGINT"), std::string::npos) << log;
