@@ -163,6 +163,34 @@ ttfrf: {output: T_loss}
   EXPECT_FALSE(j["converged"].get<bool>());
 }
 
+// polish: the linear stage, OnLinearStageDone once, then the time-domain polish from its optimum
+// (dyno_2dof is linear, so the virtual test stays there).
+TEST(CalibrationFit, PolishRunsAfterTheLinearStageAndKeepsIt) {
+  CalibConfig c = LoadCalibConfig(DynoCalib());
+  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  c.solver.multistart = 1;
+  c.polish.enabled = true;
+  c.polish.bands = {{18, 26}};
+  c.polish.max_iterations = 5;
+  c.polish.hold = {"J1.inertia"};
+  Recorder rec;
+  const FitOutcome out = Fit(c, models::LoadModel(c.model_path), data::ReadDataset(c.dataset_path), {}, &rec);
+  ASSERT_TRUE(out.polished());
+  EXPECT_EQ(rec.linear_done, 1);
+  ASSERT_TRUE(out.linear_result->converged) << out.linear_result->summary.BriefReport();
+  EXPECT_NEAR(out.linear_result->cost / kDynoCost, 1, 1e-7);
+  EXPECT_EQ(out.problem->config().mode, EvalMode::Time);
+  EXPECT_EQ(out.problem->parameters().size(), 2u);  // J1 held at the linear fit's value
+  EXPECT_DOUBLE_EQ(out.problem->model().parameters.Get("J1.inertia"),
+                   ValueOf(*out.linear_problem, *out.linear_result, "J1.inertia"));
+  ASSERT_TRUE(out.summary.converged()) << out.summary.BriefReport();
+  EXPECT_THAT(out.summary.message, HasSubstr("time-domain polish: "));
+  EXPECT_NEAR(ValueOf(*out.problem, out.result, "shaft.stiffness") / kDynoK, 1, 1e-3);
+  const auto j = nlohmann::json::parse(FitJson(*out.problem, out.result, {out.linear_problem.get(), &*out.linear_result}));
+  EXPECT_EQ(j["linear_fit"]["termination"], "CONVERGED");
+  EXPECT_EQ(j["mode"], "time");
+}
+
 TEST(CalibrationFit, TheGlobalSearchRecordsItsNloptResult) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
   if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
