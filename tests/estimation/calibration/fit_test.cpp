@@ -191,6 +191,39 @@ TEST(CalibrationFit, PolishRunsAfterTheLinearStageAndKeepsIt) {
   EXPECT_EQ(j["mode"], "time");
 }
 
+// A model that cannot be evaluated at the initial values at all (a mean torque on the free-free
+// dyno has no steady state) is refused before solving, with the point, the model's own reason
+// and the parameter values.
+TEST(CalibrationFit, AModelThatFailsAtTheInitialValuesIsRefusedNamingThePoint) {
+  const std::string model = std::string(TTFIT_SOURCE_DIR) + "/configs/models/dyno_2dof.yaml";
+  const models::Model truth = models::LoadModel(model);
+  data::Dataset ds = testing::PerfectDataset(truth, {0}, testing::Tones(5, 40, 1));
+  ds.points[0].mean_torque_Nm = 50;
+  CalibConfig c;
+  c.source = "calib.yaml";
+  c.model_path = model;
+  c.dataset_path = "synthetic.h5";
+  c.solver.progress = false;
+  ParameterConfig p;
+  p.path = "shaft.stiffness";
+  p.lower = "900 Nm/rad";
+  p.upper = "1700 Nm/rad";
+  p.where = "calib.yaml: parameters[0]";
+  c.parameters = {p};
+  try {
+    (void)Fit(c, models::LoadModel(model), ds);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    ADD_FAILURE() << "bad input? " << e.what();
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_THAT(m, HasSubstr("calib.yaml: the model cannot be evaluated at the initial values: point '0rpm' (0 rpm): "));
+    EXPECT_THAT(m, HasSubstr("no steady state"));
+    EXPECT_THAT(m, HasSubstr("(at shaft.stiffness = 1295.7 Nm/rad)"));
+    EXPECT_EQ(m.find('\n'), std::string::npos);
+  }
+}
+
 TEST(CalibrationFit, TheGlobalSearchRecordsItsNloptResult) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
   if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
