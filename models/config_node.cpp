@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 #include <fmt/format.h>
 
+#include <cctype>
 #include <fstream>
 #include <sstream>
 
@@ -47,14 +48,14 @@ ConfigNode ConfigNode::Child(const std::string& key) const {
   if (!node_.IsMap()) Fail("expected a mapping");
   YAML::Node c = node_[key];
   if (!c.IsDefined() || c.IsNull()) Fail(fmt::format("missing required key '{}'", key));
-  return ConfigNode(c, file_, JoinPath(path_, key));
+  return ConfigNode(c, file_, JoinPath(path_, key), ChildrenInFlow());
 }
 
 std::optional<ConfigNode> ConfigNode::Optional(const std::string& key) const {
   if (!node_.IsMap()) return std::nullopt;
   YAML::Node c = node_[key];
   if (!c.IsDefined() || c.IsNull()) return std::nullopt;
-  return ConfigNode(c, file_, JoinPath(path_, key));
+  return ConfigNode(c, file_, JoinPath(path_, key), ChildrenInFlow());
 }
 
 std::vector<std::pair<std::string, ConfigNode>> ConfigNode::Entries() const {
@@ -67,7 +68,7 @@ std::vector<std::pair<std::string, ConfigNode>> ConfigNode::Entries() const {
         ConfigNode(it->first, file_, JoinPath(path_, k)).Fail(fmt::format("duplicate name '{}'", k));
       }
     }
-    out.emplace_back(k, ConfigNode(it->second, file_, JoinPath(path_, k)));
+    out.emplace_back(k, ConfigNode(it->second, file_, JoinPath(path_, k), ChildrenInFlow()));
   }
   return out;
 }
@@ -76,7 +77,7 @@ std::vector<ConfigNode> ConfigNode::Items() const {
   if (!node_.IsSequence()) Fail("expected a list");
   std::vector<ConfigNode> out;
   for (size_t i = 0; i < node_.size(); ++i) {
-    out.emplace_back(node_[i], file_, fmt::format("{}[{}]", path_, i));
+    out.emplace_back(node_[i], file_, fmt::format("{}[{}]", path_, i), ChildrenInFlow());
   }
   return out;
 }
@@ -166,6 +167,64 @@ std::string ConfigNode::UnitWritten(const std::string& key) const {
   auto c = Optional(key);
   if (!c || !c->IsScalar()) return "";
   return UnitOf(c->Scalar());
+}
+
+static ValueLocation LocationOf(const YAML::Node& n, ValueLocation::Form form, bool flow) {
+  ValueLocation loc;
+  loc.form = form;
+  const YAML::Mark m = n.Mark();
+  loc.pos = m.pos;
+  loc.line = m.line;
+  loc.column = m.column;
+  loc.flow = flow;
+  return loc;
+}
+
+ValueLocation ConfigNode::ScalarLocation() const {
+  ValueLocation loc = LocationOf(node_, ValueLocation::Form::Scalar, in_flow_);
+  loc.scalar = Scalar();
+  loc.unit = UnitOf(loc.scalar);
+  return loc;
+}
+
+ValueLocation ConfigNode::ListItemLocation(size_t i) const {
+  if (node_.IsSequence()) {
+    const auto items = Items();
+    if (i >= items.size()) Fail(fmt::format("no item {} in a list of {}", i, items.size()));
+    ValueLocation loc = items[i].ScalarLocation();
+    loc.form = ValueLocation::Form::ListItem;
+    return loc;
+  }
+  if (node_.IsMap()) {
+    const auto items = Child("values").Items();
+    if (i >= items.size()) Fail(fmt::format("no item {} in a list of {}", i, items.size()));
+    ValueLocation loc = LocationOf(items[i].yaml(), ValueLocation::Form::ValuesUnitMap, items[i].in_flow());
+    loc.scalar = items[i].Scalar();
+    loc.unit = String("unit", "");
+    return loc;
+  }
+  const std::string s = Scalar();
+  const auto close = s.find(']');
+  if (close == std::string::npos) Fail("expected a list written as '[...] unit'");
+  ValueLocation loc = LocationOf(node_, ValueLocation::Form::StringTable, in_flow_);
+  loc.scalar = s;
+  loc.item = static_cast<int>(i);
+  std::string unit = s.substr(close + 1);
+  while (!unit.empty() && std::isspace(static_cast<unsigned char>(unit.front()))) unit.erase(unit.begin());
+  while (!unit.empty() && std::isspace(static_cast<unsigned char>(unit.back()))) unit.pop_back();
+  loc.unit = unit;
+  return loc;
+}
+
+ValueLocation ConfigNode::DefaultLocation(const std::string& key) const {
+  if (!node_.IsMap()) Fail("expected a mapping");
+  const bool flow = node_.Style() == YAML::EmitterStyle::Flow;
+  // A block map's own mark may sit on an anchor or tag on the parent's line; its first key is
+  // where a new line can go.
+  ValueLocation loc = LocationOf(!flow && node_.begin() != node_.end() ? node_.begin()->first : node_,
+                                 ValueLocation::Form::Default, flow);
+  loc.key = key;
+  return loc;
 }
 
 void ConfigNode::CheckKeys(const std::set<std::string>& allowed) const {

@@ -1,6 +1,7 @@
 // A YAML node that knows where it came from, so every error names file:line and key path.
 #pragma once
 
+#include "models/parameters.hpp"
 #include "models/units.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -14,8 +15,9 @@ namespace ttfit::models {
 
 class ConfigNode {
  public:
-  ConfigNode(YAML::Node node, std::string file, std::string path)
-      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+  // in_flow: the node is an entry or item of a flow collection ([...] or {...}).
+  ConfigNode(YAML::Node node, std::string file, std::string path, bool in_flow = false)
+      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)), in_flow_(in_flow) {}
 
   // Loads a YAML file; parse errors name file:line.
   static ConfigNode LoadFile(const std::string& file);
@@ -49,6 +51,15 @@ class ConfigNode {
   // The unit written (for reports), "" for a bare number.
   std::string UnitWritten(const std::string& key) const;
 
+  // Where a value sits in the text (models::ValueLocation), read-only:
+  //   ScalarLocation      this scalar, a quantity with its own unit;
+  //   ListItemLocation    item i of this list of quantities, whichever QuantityList form;
+  //   DefaultLocation     this map, as the place where `key` (absent) would be written.
+  ValueLocation ScalarLocation() const;
+  ValueLocation ListItemLocation(size_t i) const;
+  ValueLocation DefaultLocation(const std::string& key) const;
+  bool in_flow() const { return in_flow_; }
+
   // Throws if the map has keys outside `allowed`.
   void CheckKeys(const std::set<std::string>& allowed) const;
 
@@ -60,6 +71,8 @@ class ConfigNode {
   YAML::Node node_;
   std::string file_;
   std::string path_;
+  bool in_flow_ = false;
+  bool ChildrenInFlow() const { return in_flow_ || node_.Style() == YAML::EmitterStyle::Flow; }
 };
 
 }  // namespace ttfit::models

@@ -41,8 +41,9 @@ std::vector<int> ElementBuilder::Nodes(const std::string& key, size_t count) con
 }
 
 ParameterInfo ElementBuilder::Info(const std::string& sub_path, Quantity q, Sign sign, const ConfigNode& where,
-                                   const std::string& unit) const {
+                                   const std::string& unit, ValueLocation location) const {
   ParameterInfo info;
+  info.location = std::move(location);
   info.path = name_ + "." + sub_path;
   info.quantity = q;
   info.user_unit = unit;
@@ -61,17 +62,22 @@ int ElementBuilder::Parameter(const std::string& key, Quantity q, Sign sign) {
   const ConfigNode c = spec_.Child(key);
   const double v = c.AsQuantity(q);
   CheckSign(c, v, sign);
-  return params_.Add(Info(key, q, sign, c, UnitOf(c.Scalar())), v);
+  return params_.Add(Info(key, q, sign, c, UnitOf(c.Scalar()), c.ScalarLocation()), v);
 }
 
 int ElementBuilder::Parameter(const std::string& key, Quantity q, Sign sign, double default_si) {
   if (spec_.Has(key)) return Parameter(key, q, sign);
-  return params_.Add(Info(key, q, sign, spec_, ""), default_si);
+  return params_.Add(Info(key, q, sign, spec_, "", spec_.DefaultLocation(key)), default_si);
 }
 
 int ElementBuilder::DerivedParameter(const std::string& sub_path, Quantity q, Sign sign, double value_si,
                                      const std::string& user_unit, const ConfigNode& where) {
-  return params_.Add(Info(sub_path, q, sign, where, user_unit), value_si);
+  return params_.Add(Info(sub_path, q, sign, where, user_unit, ValueLocation{}), value_si);
+}
+
+int ElementBuilder::ParameterAt(const std::string& sub_path, Quantity q, Sign sign, double value_si,
+                                const ValueLocation& location, const ConfigNode& where) {
+  return params_.Add(Info(sub_path, q, sign, where, location.unit, location), value_si);
 }
 
 ScalarOrTable ElementBuilder::ParameterOrTable(const std::string& key, Quantity q, Sign sign, const std::string& x_key,
@@ -111,7 +117,7 @@ ScalarOrTable ElementBuilder::ParameterOrTable(const std::string& key, Quantity 
     if ((sign == Sign::Positive && !(y[i] > 0)) || (sign == Sign::NonNegative && y[i] < 0)) {
       ys.Fail(fmt::format("table value {} (item {}) must be {}", y[i], i, sign == Sign::Positive ? "> 0" : ">= 0"));
     }
-    ParameterInfo info = Info(fmt::format("{}[{}]", key, i), q, sign, ys, unit);
+    ParameterInfo info = Info(fmt::format("{}[{}]", key, i), q, sign, ys, unit, ys.ListItemLocation(i));
     info.table_x = out.x[i];
     out.y_indices.push_back(params_.Add(std::move(info), y[i]));
   }

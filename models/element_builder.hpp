@@ -54,9 +54,15 @@ class ElementBuilder {
   int Parameter(const std::string& key, Quantity q, Sign sign);
   // Optional parameter with a default in SI.
   int Parameter(const std::string& key, Quantity q, Sign sign, double default_si);
-  // Registers a parameter under "<name>.<sub_path>" with a value computed by the factory.
+  // Registers a parameter under "<name>.<sub_path>" with a value computed by the factory (not
+  // written in the file: ValueLocation::Form::Derived).
   int DerivedParameter(const std::string& sub_path, Quantity q, Sign sign, double value_si,
                        const std::string& user_unit, const ConfigNode& where);
+  // Registers a parameter under "<name>.<sub_path>" whose value the factory read itself from
+  // the file at `location` (a list item, a key of a nested map: ConfigNode::ScalarLocation,
+  // ListItemLocation, DefaultLocation); the user unit is the location's.
+  int ParameterAt(const std::string& sub_path, Quantity q, Sign sign, double value_si, const ValueLocation& location,
+                  const ConfigNode& where);
   // spec[key] is a value ("2 Nm") or {table: {speed: [...] rpm, <key>: [...] Nm}}.
   ScalarOrTable ParameterOrTable(const std::string& key, Quantity q, Sign sign,
                                  const std::string& x_key = "speed", Quantity xq = Quantity::AngularSpeed);
@@ -70,7 +76,7 @@ class ElementBuilder {
 
  private:
   ParameterInfo Info(const std::string& sub_path, Quantity q, Sign sign, const ConfigNode& where,
-                     const std::string& unit) const;
+                     const std::string& unit, ValueLocation location) const;
 
   std::string name_;
   ConfigNode spec_;

@@ -56,6 +56,7 @@ void LoadNodes(const ConfigNode& root, Network& net, ParameterSet& params) {
     info.quantity = Quantity::Inertia;
     info.user_unit = UnitOf(inertia_node.Scalar());
     info.source = fmt::format("{}:{}", inertia_node.file(), inertia_node.line());
+    info.location = inertia_node.ScalarLocation();  // `hub: 0.015 kg m^2` or {inertia: ...}
     info.positive = true;
     n.inertia = params.Add(std::move(info), J);
     net.nodes.push_back(std::move(n));

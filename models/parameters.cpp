@@ -7,6 +7,18 @@
 
 namespace ttfit::models {
 
+const char* FormName(ValueLocation::Form form) {
+  switch (form) {
+    case ValueLocation::Form::Derived: return "derived";
+    case ValueLocation::Form::Default: return "default";
+    case ValueLocation::Form::Scalar: return "scalar";
+    case ValueLocation::Form::ListItem: return "list item";
+    case ValueLocation::Form::StringTable: return "string table";
+    case ValueLocation::Form::ValuesUnitMap: return "values/unit map";
+  }
+  return "?";
+}
+
 int ParameterSet::Add(ParameterInfo info, double value_si) {
   if (Find(info.path)) {
     throw std::invalid_argument(fmt::format("{}: parameter '{}' defined twice", info.source, info.path));

@@ -10,6 +10,37 @@
 
 namespace ttfit::models {
 
+// Where a parameter's value is written in the model file's text, recorded while the model loads
+// so that a fitted model can be written by splicing new values into the original text
+// (models/model_writer.hpp). pos/line/column are yaml-cpp's Mark() of the YAML node named below:
+// 0-based, pos in bytes from the start of the YAML stream (after a UTF-8 byte-order mark, which
+// yaml-cpp skips).
+struct ValueLocation {
+  enum class Form {
+    Derived,        // computed by the element's factory from other values; not in the file
+    Default,        // not in the file: the element's default; the node is the map that would
+                    // hold `key` (the element's spec, a tone's map): a flow map's '{' (or its
+                    // anchor/tag), a block map's first key
+    Scalar,         // one scalar with its own unit ("17 Nm/deg", a bare number = SI); node: it
+    ListItem,       // one item of a list of quantities ([2 Nm, 3 Nm]); node: the item scalar
+    StringTable,    // item `item` of a whole list written as one string ("[0, 1000, 2000] rpm");
+                    // node: that string; the items are bare numbers in `unit`
+    ValuesUnitMap,  // item of {values: [...], unit: Nm}; node: the item, a bare number in `unit`
+  };
+  Form form = Form::Derived;
+  long pos = -1;
+  int line = -1, column = -1;
+  int item = -1;          // StringTable: index of the item inside the string
+  std::string unit;       // the unit the written number is in ("" = SI)
+  std::string key;        // Default: the key that would hold the value
+  std::string scalar;     // the node's scalar as loaded (the whole string of a StringTable), to
+                          // check the text at pos before writing
+  bool flow = false;      // the node sits in a flow collection ([...] or {...}); Default: the map
+                          // itself is a flow map
+};
+
+const char* FormName(ValueLocation::Form form);
+
 struct ParameterInfo {
   std::string path;          // "damper.stiffness", "damper_fric.torque[2]", "hub.inertia"
   Quantity quantity = Quantity::Dimensionless;
@@ -18,6 +49,7 @@ struct ParameterInfo {
   bool positive = false;     // must be > 0 (inertia, stiffness, ...)
   bool non_negative = false; // must be >= 0 (damping, friction, ...)
   std::optional<double> table_x;   // for a table knot: its abscissa (SI), e.g. speed
+  ValueLocation location;    // where the value is written in the model file's text
 };
 
 // Flat vector of SI values plus their descriptions. Indices are stable for the life of the

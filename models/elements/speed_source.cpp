@@ -74,12 +74,12 @@ void BuildSpeedSource(ElementBuilder& b) {
       SpeedSource::Tone t{};
       const double f = item.Quantity("frequency", Quantity::Frequency);
       if (!(f > 0)) item.Child("frequency").Fail(fmt::format("must be > 0 (got {})", item.Child("frequency").Scalar()));
-      t.frequency = b.DerivedParameter(base + ".frequency", Quantity::Frequency, Sign::Positive, f,
-                                       item.UnitWritten("frequency"), item);
-      t.amplitude = b.DerivedParameter(base + ".amplitude", Quantity::AngularSpeed, Sign::Any,
-                                       item.Quantity("amplitude", Quantity::AngularSpeed), item.UnitWritten("amplitude"), item);
-      t.phase = b.DerivedParameter(base + ".phase", Quantity::Angle, Sign::Any, item.Quantity("phase", Quantity::Angle, 0.0),
-                                   item.UnitWritten("phase"), item);
+      t.frequency = b.ParameterAt(base + ".frequency", Quantity::Frequency, Sign::Positive, f,
+                                  item.Child("frequency").ScalarLocation(), item);
+      t.amplitude = b.ParameterAt(base + ".amplitude", Quantity::AngularSpeed, Sign::Any, item.Quantity("amplitude", Quantity::AngularSpeed),
+                                  item.Child("amplitude").ScalarLocation(), item);
+      t.phase = b.ParameterAt(base + ".phase", Quantity::Angle, Sign::Any, item.Quantity("phase", Quantity::Angle, 0.0),
+                              item.Has("phase") ? item.Child("phase").ScalarLocation() : item.DefaultLocation("phase"), item);
       tones.push_back(t);
     }
   }

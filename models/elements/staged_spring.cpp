@@ -76,8 +76,6 @@ ListItems Items(const ConfigNode& c, Quantity q) {
   return out;
 }
 
-std::string ItemUnit(const ConfigNode& n) { return n.IsScalar() ? UnitOf(n.Scalar()) : ""; }
-
 }  // namespace
 
 void BuildStagedSpring(ElementBuilder& b) {
@@ -88,8 +86,8 @@ void BuildStagedSpring(ElementBuilder& b) {
   std::vector<int> k_idx, knee_idx;
   for (size_t i = 0; i < k.values.size(); ++i) {
     if (!(k.values[i] > 0)) k.nodes[i].Fail(fmt::format("must be > 0 (got {})", k.nodes[i].Scalar()));
-    k_idx.push_back(b.DerivedParameter(fmt::format("stiffness[{}]", i), Quantity::Stiffness, Sign::Positive, k.values[i],
-                                       ItemUnit(k.nodes[i]), k.nodes[i]));
+    k_idx.push_back(b.ParameterAt(fmt::format("stiffness[{}]", i), Quantity::Stiffness, Sign::Positive, k.values[i],
+                                  ks.ListItemLocation(i), k.nodes[i]));
   }
   std::vector<double> knees;
   if (k.values.size() > 1) {
@@ -106,8 +104,8 @@ void BuildStagedSpring(ElementBuilder& b) {
                                      i - 1, kv.nodes[i - 1].Scalar()));
       }
       knees.push_back(kv.values[i]);
-      knee_idx.push_back(b.DerivedParameter(fmt::format("knees[{}]", i), Quantity::Angle, Sign::Positive, kv.values[i],
-                                            ItemUnit(kv.nodes[i]), kv.nodes[i]));
+      knee_idx.push_back(b.ParameterAt(fmt::format("knees[{}]", i), Quantity::Angle, Sign::Positive, kv.values[i],
+                                       kn.ListItemLocation(i), kv.nodes[i]));
     }
   } else if (b.spec().Has("knees") && !b.spec().Child("knees").Items().empty()) {
     b.spec().Child("knees").Fail("a single-stage spring has no knees");
@@ -124,8 +122,8 @@ void BuildStagedSpring(ElementBuilder& b) {
     const ConfigNode ksn = stop->Child("stiffness");
     const double kstop = ksn.AsQuantity(Quantity::Stiffness);
     if (!(kstop > 0)) ksn.Fail(fmt::format("must be > 0 (got {})", ksn.Scalar()));
-    stop_angle = b.DerivedParameter("stop.angle", Quantity::Angle, Sign::Positive, angle, UnitOf(a.Scalar()), a);
-    stop_k = b.DerivedParameter("stop.stiffness", Quantity::Stiffness, Sign::Positive, kstop, UnitOf(ksn.Scalar()), ksn);
+    stop_angle = b.ParameterAt("stop.angle", Quantity::Angle, Sign::Positive, angle, a.ScalarLocation(), a);
+    stop_k = b.ParameterAt("stop.stiffness", Quantity::Stiffness, Sign::Positive, kstop, ksn.ScalarLocation(), ksn);
   }
   b.Emit(std::make_unique<StagedSpring>(b.name(), ports, std::move(k_idx), std::move(knee_idx), stop_angle, stop_k));
 }

@@ -37,12 +37,12 @@ void BuildTorqueSource(ElementBuilder& b) {
       item.CheckKeys({"frequency", "amplitude", "phase"});
       const std::string base = fmt::format("tones[{}]", k++);
       TorqueSource::Tone t{};
-      t.frequency = b.DerivedParameter(base + ".frequency", Quantity::Frequency, Sign::Positive,
-                                       item.Quantity("frequency", Quantity::Frequency), item.UnitWritten("frequency"), item);
-      t.amplitude = b.DerivedParameter(base + ".amplitude", Quantity::Torque, Sign::Any,
-                                       item.Quantity("amplitude", Quantity::Torque), item.UnitWritten("amplitude"), item);
-      t.phase = b.DerivedParameter(base + ".phase", Quantity::Angle, Sign::Any, item.Quantity("phase", Quantity::Angle, 0.0),
-                                   item.UnitWritten("phase"), item);
+      t.frequency = b.ParameterAt(base + ".frequency", Quantity::Frequency, Sign::Positive, item.Quantity("frequency", Quantity::Frequency),
+                                  item.Child("frequency").ScalarLocation(), item);
+      t.amplitude = b.ParameterAt(base + ".amplitude", Quantity::Torque, Sign::Any, item.Quantity("amplitude", Quantity::Torque),
+                                  item.Child("amplitude").ScalarLocation(), item);
+      t.phase = b.ParameterAt(base + ".phase", Quantity::Angle, Sign::Any, item.Quantity("phase", Quantity::Angle, 0.0),
+                              item.Has("phase") ? item.Child("phase").ScalarLocation() : item.DefaultLocation("phase"), item);
       if (!(b.parameters()[t.frequency] > 0)) item.Child("frequency").Fail("must be > 0");
       tones.push_back(t);
     }
