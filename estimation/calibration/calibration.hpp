@@ -295,7 +295,11 @@ models::Model FittedModel(const Problem& fitted, const FitResult& result);
 std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,
                                                 std::uint64_t seed);
 
-// The original model file re-emitted with the fitted values in the user's units.
+// The model file's own text with every value that differs from it (the fitted ones, and a
+// polish's held ones) spliced in, in the units written there, under a "# Fitted by" line
+// (models::WriteParameterValues: comments and layout kept, reload checked). Throws
+// std::runtime_error naming a parameter the file has no place for (derived), or when the file
+// no longer matches the problem's model.
 std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si);
 std::string FitJson(const Problem& problem, const FitResult& result,
                     const std::pair<const Problem*, const FitResult*>& linear_stage = {nullptr, nullptr});

@@ -1,10 +1,11 @@
 // Fit outputs: fit.json, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
 #include "estimation/calibration/calibration.hpp"
+#include "models/model_loader.hpp"
+#include "models/model_writer.hpp"
 #include "models/units.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
@@ -23,10 +24,6 @@ nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 
 std::string Csv(const std::optional<double>& v, const char* f = "{:.6g}") {
   return v && std::isfinite(*v) ? fmt::format(fmt::runtime(f), *v) : std::string();
-}
-
-std::string QuantityText(double si, const std::string& unit, models::Quantity q) {
-  return unit.empty() ? fmt::format("{:.12g}", si) : fmt::format("{:.12g} {}", models::FromSi(si, unit, q), unit);
 }
 
 void WriteAtomic(const std::filesystem::path& path, const std::string& text) {
@@ -52,53 +49,28 @@ void WriteAtomic(const std::filesystem::path& path, const std::string& text) {
 }  // namespace
 
 std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si) {
-  YAML::Node root = YAML::LoadFile(problem.config().model_path);
+  // The fitted values are spliced into the model file's own text at the places the loader
+  // recorded (models::WriteParameterValues): comments and layout stay, nothing is guessed from
+  // the YAML tree, and the result is reloaded and checked value by value.
+  const std::string& path = problem.config().model_path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot read the model file to write the fitted model", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
   const auto& ps = problem.model().parameters;
-  std::vector<std::string> skipped;
-  for (const auto& fp : problem.parameters()) {
-    const auto& info = ps.info(fp.index);
-    const std::string unit = info.user_unit;
-    const std::string text = QuantityText(full_si[static_cast<size_t>(fp.index)], unit, info.quantity);
-    const auto dot = fp.name.find('.');
-    const std::string owner = fp.name.substr(0, dot), rest = fp.name.substr(dot + 1);
-    const auto br = rest.find('[');
-    const std::string key = rest.substr(0, br);
-    bool done = false;
-    if (br == std::string::npos) {
-      if (root["nodes"] && root["nodes"][owner] && key == "inertia") {
-        YAML::Node n = root["nodes"][owner];
-        if (n.IsScalar()) {
-          root["nodes"][owner] = text;
-        } else {
-          n["inertia"] = text;
-        }
-        done = true;
-      } else if (root["elements"] && root["elements"][owner] && root["elements"][owner][key] &&
-                 root["elements"][owner][key].IsScalar()) {
-        root["elements"][owner][key] = text;
-        done = true;
-      }
-    } else if (root["elements"] && root["elements"][owner] && root["elements"][owner][key] &&
-               root["elements"][owner][key]["table"]) {
-      YAML::Node t = root["elements"][owner][key]["table"];
-      const std::string ykey = t[key] ? key : "values";
-      // re-emit the whole knot list, one quantity per item
-      YAML::Node list(YAML::NodeType::Sequence);
-      list.SetStyle(YAML::EmitterStyle::Flow);
-      for (int k : ps.TableKnots(owner + "." + key)) {
-        list.push_back(QuantityText(full_si[static_cast<size_t>(k)], unit, info.quantity));
-      }
-      t[ykey] = list;
-      done = true;
-    }
-    if (!done) skipped.push_back(fp.name);
+  const std::vector<double>& values = full_si.empty() ? ps.values() : full_si;
+  // The file must still describe the problem's model (same parameters in the same order).
+  const models::Model file_model = models::LoadModelFromString(text, path);
+  bool same = file_model.parameters.size() == ps.size() && values.size() == static_cast<size_t>(ps.size());
+  for (int i = 0; same && i < ps.size(); ++i) same = file_model.parameters.info(i).path == ps.info(i).path;
+  if (!same) {
+    throw std::runtime_error(fmt::format("{}: the model file no longer matches the fitted model (its parameters differ); "
+                                         "the fitted model cannot be written",
+                                         path));
   }
-  YAML::Emitter e;
-  e << root;
-  std::string head = fmt::format("# Fitted by ttfit fit from {} (calibration {})\n", problem.config().model_path,
-                                 problem.config().source);
-  for (const auto& s : skipped) head += fmt::format("# note: fitted parameter {} could not be written back\n", s);
-  return head + e.c_str() + "\n";
+  const std::string header = fmt::format("# Fitted by ttfit fit from {} (calibration {})", path, problem.config().source);
+  return models::WriteParameterValues(text, path, values, header);
 }
 
 std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<const Problem*, const FitResult*>& linear_stage) {
@@ -242,8 +214,10 @@ void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitRe
   const std::filesystem::path d(dir);
   WriteAtomic(d / "parameters.csv", ParametersCsv(problem, result));
   WriteAtomic(d / "modal_errors.csv", ModalErrorsCsv(problem, result));
-  WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si));
   WriteAtomic(d / "fit.json", FitJson(problem, result, linear_stage));
+  // last: a fitted value the model file has no place for throws (naming it) after the fit's
+  // numbers are safe in fit.json
+  WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si));
 }
 
 }  // namespace ttfit::calibration
