@@ -1,0 +1,154 @@
+// The fitted model file of every shipped campaign (configs/campaigns/*/calibrate*.yaml): a short
+// linear fit (one start, a few LM iterations, no time-domain polish: the file is what is under
+// test, not the optimum), WriteFitOutputs, and then fitted_model.yaml must
+//   - load, and give every fitted parameter exactly fit.json's value (1e-12 relative) and every
+//     other parameter the fitted model's,
+//   - give the same TTFRF as the fitted model in memory at a few tones and speeds (1e-9),
+//   - keep the model file's comment lines, in order, under the "# Fitted by" line.
+// A CALIB with a polish also writes the polish's file: its held parameters carry the linear
+// fit's values although the polish does not fit them.
+#include "estimation/calibration/calibration.hpp"
+#include "estimation/data/dataset.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ttfit::calibration {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> ShippedCalibs() {
+  std::vector<std::string> out;
+  for (const auto& d : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns")) {
+    if (!d.is_directory()) continue;
+    for (const auto& f : fs::directory_iterator(d.path())) {
+      const std::string name = f.path().filename().string();
+      if (name.rfind("calibrate", 0) == 0 && f.path().extension() == ".yaml") out.push_back(f.path().string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> CommentLines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto h = line.find(" #");
+    if (line.rfind('#', 0) == 0) out.push_back(line);
+    else if (h != std::string::npos) out.push_back(line.substr(h));
+  }
+  return out;
+}
+
+bool Near(double a, double b, double rel) { return a == b || std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)); }
+
+class ShippedFittedModel : public ::testing::TestWithParam<std::string> {};
+
+TEST(ShippedFittedModelList, EveryCampaignCalibIsCovered) {
+  const auto calibs = ShippedCalibs();
+  EXPECT_GE(calibs.size(), 11u);  // 7 campaigns, 4 of them with an effects CALIB
+}
+
+TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
+  CalibConfig c = LoadCalibConfig(GetParam());
+  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built: " << c.dataset_path;
+  ASSERT_EQ(c.mode, EvalMode::Linear) << "a shipped CALIB fits linearly first";
+  const bool polish = c.polish.enabled;
+  c.polish.enabled = false;  // only the linear stage runs here
+  c.solver.multistart = 1;
+  c.solver.global = "none";
+  c.solver.include_initial = true;
+  c.solver.max_iterations = 3;
+  c.solver.progress = false;
+  const data::Dataset ds = data::ReadDataset(c.dataset_path);
+  const Problem p(c, models::LoadModel(c.model_path), ds);
+  const FitResult r = RunFit(p);
+  ASSERT_EQ(r.full_params_si.size(), static_cast<size_t>(p.model().parameters.size()));
+  // the fit moved something, so the file has values to write
+  bool moved = false;
+  for (const auto& fp : p.parameters()) moved = moved || r.full_params_si[static_cast<size_t>(fp.index)] != fp.initial_si;
+  EXPECT_TRUE(moved);
+
+  const fs::path dir = fs::temp_directory_path() / ("ttfit_fitted_model_" + fs::path(GetParam()).parent_path().filename().string() +
+                                                    "_" + fs::path(GetParam()).stem().string());
+  fs::remove_all(dir);
+  WriteFitOutputs(dir.string(), p, r);
+  const std::string text = ReadText(dir / "fitted_model.yaml");
+  ASSERT_EQ(text.rfind("# Fitted by ttfit fit from " + c.model_path + " (calibration " + c.source + ")\n", 0), 0u)
+      << text.substr(0, 200);
+  // comments of the model file, all of them, in order
+  EXPECT_EQ(CommentLines(text.substr(text.find('\n') + 1)), CommentLines(ReadText(c.model_path)));
+
+  const models::Model back = models::LoadModel((dir / "fitted_model.yaml").string());
+  const models::Model fitted = FittedModel(p, r);
+  ASSERT_EQ(back.parameters.size(), fitted.parameters.size());
+  for (int i = 0; i < back.parameters.size(); ++i) {
+    EXPECT_EQ(back.parameters.info(i).path, fitted.parameters.info(i).path);
+    EXPECT_TRUE(Near(back.parameters[i], fitted.parameters[i], 1e-12))
+        << fitted.parameters.info(i).path << ": " << back.parameters[i] << " vs " << fitted.parameters[i];
+  }
+  std::ifstream js_in(dir / "fit.json");
+  const auto js = nlohmann::json::parse(js_in);
+  ASSERT_EQ(js["parameters"].size(), p.parameters().size());
+  for (const auto& fp : p.parameters()) {
+    const double want = js["parameters"][fp.name]["si"]["value"].get<double>();
+    EXPECT_TRUE(Near(back.parameters.Get(fp.name), want, 1e-12)) << fp.name << ": " << back.parameters.Get(fp.name) << " vs " << want;
+  }
+
+  // TTFRF of the file against the fitted model in memory: first and last point, three tones each
+  for (const size_t k : {size_t{0}, p.points().size() - 1}) {
+    const PointData& pt = p.points()[k];
+    const std::vector<double> f = {pt.frequency_Hz.front(), pt.frequency_Hz[pt.frequency_Hz.size() / 2], pt.frequency_Hz.back()};
+    const models::Ttfrf a = models::ComputeTtfrf(models::Assembly(*fitted.network, fitted.parameters.values(), pt.op), f);
+    const models::Ttfrf b = models::ComputeTtfrf(models::Assembly(*back.network, back.parameters.values(), pt.op), f);
+    ASSERT_EQ(a.value.size(), b.value.size());
+    for (size_t j = 0; j < a.value.size(); ++j) {
+      EXPECT_LE(std::abs(a.value[j] - b.value[j]), 1e-9 * std::abs(a.value[j]))
+          << pt.id << " at " << f[j] << " Hz: " << a.value[j] << " vs " << b.value[j];
+    }
+  }
+
+  if (polish) {
+    // the polish's problem starts at this fit; its file must carry the held parameters too
+    const CalibConfig full = LoadCalibConfig(GetParam());
+    const Problem tp(PolishCalibConfig(full, p, r), FittedModel(p, r), ds);
+    const std::string polished = FittedModelYaml(tp, r.full_params_si);
+    const models::Model pm = models::LoadModelFromString(polished, "polish.yaml");
+    for (int i = 0; i < pm.parameters.size(); ++i) {
+      EXPECT_TRUE(Near(pm.parameters[i], fitted.parameters[i], 1e-12)) << "polish file: " << pm.parameters.info(i).path;
+    }
+  }
+}
+
+std::string TestName(const ::testing::TestParamInfo<std::string>& info) {
+  std::string n = fs::path(info.param).parent_path().filename().string() + "_" + fs::path(info.param).stem().string();
+  std::replace_if(n.begin(), n.end(), [](char ch) { return !std::isalnum(static_cast<unsigned char>(ch)); }, '_');
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(Campaigns, ShippedFittedModel, ::testing::ValuesIn(ShippedCalibs()), TestName);
+
+}  // namespace
+}  // namespace ttfit::calibration
