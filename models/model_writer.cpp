@@ -78,7 +78,6 @@ class Writer {
     const size_t p = Content(i);
     if (p >= t_.size()) Fail(i, "no value after the node's anchor or tag");
     Token tok;
-    tok.begin = p;
     const char c = t_[p];
     std::string decoded;  // what the raw content means, when it can be read without YAML rules
     if (c == '\'') {
@@ -221,7 +220,9 @@ class Writer {
       int depth = 0;
       for (size_t q = p; q < t_.size(); ++q) {
         const char c = t_[q];
-        if (c == '\'' || c == '"') {
+        // a quote opens a quoted scalar only where a token starts (not the one in "it's")
+        const char prev = q > p ? t_[q - 1] : ' ';
+        if ((c == '\'' || c == '"') && (IsSpace(prev) || prev == '{' || prev == '[' || prev == ',' || prev == ':')) {
           size_t e = q + 1;
           while (e < t_.size()) {
             if (c == '"' && t_[e] == '\\') {

@@ -281,6 +281,19 @@ TEST(ModelWriter, DefaultsGoIntoMapsBehindAnAnchor) {
                           "  loss2: &m\n    type", "  loss2: &m\n    reference: 410 rad/s\n    type"));
 }
 
+TEST(ModelWriter, InsertionSkipsQuotedScalarsButNotApostrophesInPlainOnes) {
+  const std::string text = "nodes: {a: {inertia: 0.3 kg m^2}, b: {inertia: 0.1 kg m^2}}\n"
+                           "elements:\n"
+                           "  's}': {type: spring, between: [a, b], stiffness: 100 Nm/rad}\n"
+                           "  j's: {type: spring, between: [a, b], stiffness: 200 Nm/rad}\n"
+                           "  loss1: {type: structural_damper, across: 's}', loss_factor: 0.02}  # a '}' in quotes\n"
+                           "  loss2: {type: structural_damper, across: j's, loss_factor: 0.02}\n"
+                           "excitation: {node: b}\n";
+  const std::string out = WriteAndCheck(text, {{"loss1.reference", 400}, {"loss2.reference", 410}});
+  EXPECT_EQ(out, Replaced(Replaced(text, "across: 's}', loss_factor: 0.02}", "across: 's}', loss_factor: 0.02, reference: 400 rad/s}"),
+                          "across: j's, loss_factor: 0.02}", "across: j's, loss_factor: 0.02, reference: 410 rad/s}"));
+}
+
 TEST(ModelWriter, TwoDefaultsIntoOneFlowMapAreSeparated) {
   const std::string text = "nodes: {a: {inertia: 0.3 kg m^2}}\n"
                            "elements:\n"
