@@ -9,6 +9,7 @@
 // fit's values although the polish does not fit them.
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/data/dataset.hpp"
+#include "tests/estimation/calibration/synthetic_helpers.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
@@ -139,6 +140,33 @@ TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
     for (int i = 0; i < pm.parameters.size(); ++i) {
       EXPECT_TRUE(Near(pm.parameters[i], fitted.parameters[i], 1e-12)) << "polish file: " << pm.parameters.info(i).path;
     }
+  }
+}
+
+// The fitted model is written into the model file's text; a file that no longer describes the
+// problem's model (edited during the fit, or a problem built from another model) is refused
+// instead of receiving values at the wrong places.
+TEST(FittedModelFile, AModelFileThatNoLongerMatchesTheFitIsAnError) {
+  const std::string models_dir = std::string(TTFIT_SOURCE_DIR) + "/configs/models/";
+  const models::Model ptva = models::LoadModel(models_dir + "ptva_sun.yaml");
+  CalibConfig c;
+  c.source = "calib.yaml";
+  c.model_path = models_dir + "dyno_2dof.yaml";  // not the model the problem holds
+  c.dataset_path = "synthetic.h5";
+  c.solver.progress = false;
+  ParameterConfig pc;
+  pc.path = "shaft.stiffness";
+  pc.lower = "900 Nm/rad";
+  pc.upper = "1700 Nm/rad";
+  pc.where = "calib.yaml: parameters[0]";
+  c.parameters = {pc};
+  const Problem p(c, ptva, testing::PerfectDataset(ptva, {0}, testing::Tones(5, 40, 1)));
+  try {
+    FittedModelYaml(p, ptva.parameters.values());
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("dyno_2dof.yaml: the model file no longer matches the fitted model"), std::string::npos)
+        << e.what();
   }
 }
 
