@@ -10,6 +10,10 @@ namespace ttfit::models {
 
 Assembly::Assembly(const Network& net, std::vector<double> params, const OperatingPoint& op)
     : net_(&net), params_(std::move(params)), op_(op) {
+  if (!std::isfinite(op.speed_rad_s) || !std::isfinite(op.mean_torque_Nm) || !std::isfinite(op.amplitude_Nm)) {
+    throw ModelError(fmt::format("{}: operating point (speed {} rad/s, mean torque {} Nm, amplitude {} Nm) is not finite",
+                                 net.source_file, op.speed_rad_s, op.mean_torque_Nm, op.amplitude_Nm));
+  }
   for (const auto& n : net.nodes) {
     if (!(params_[static_cast<size_t>(n.inertia)] > 0)) {
       throw ModelError(fmt::format("{}: parameter '{}.inertia' must be > 0 (got {})", n.source, n.name,

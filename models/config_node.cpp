@@ -1,10 +1,14 @@
 #include "models/config_node.hpp"
 
 #include "models/error.hpp"
+#include "common/yaml_text.hpp"
+
+#include <yaml-cpp/depthguard.h>
 
 #include <fmt/core.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -18,13 +22,19 @@ ConfigNode ConfigNode::LoadFile(const std::string& file) {
   return LoadString(ss.str(), file);
 }
 
-ConfigNode ConfigNode::LoadString(const std::string& text, const std::string& source_name) {
+ConfigNode ConfigNode::LoadString(const std::string& text_in, const std::string& source_name) {
+  std::string text = text_in;
+  if (auto problem = PrepareYamlText(text)) {
+    throw ModelError(fmt::format("{}:{}: {}", source_name, problem->line, problem->message));
+  }
   try {
     YAML::Node n = YAML::Load(text);
     if (!n.IsMap()) throw ModelError(fmt::format("{}:1: the file must be a YAML mapping", source_name));
     return ConfigNode(n, source_name, "");
+  } catch (const YAML::DeepRecursion& e) {
+    throw ModelError(fmt::format("{}:{}: YAML nesting too deep", source_name, e.mark.line + 1));
   } catch (const YAML::Exception& e) {
-    throw ModelError(fmt::format("{}:{}: YAML syntax error: {}", source_name, e.mark.line + 1, e.msg));
+    throw ModelError(fmt::format("{}:{}: YAML syntax error: {}", source_name, std::max(e.mark.line + 1, 1), e.msg));
   }
 }
 
@@ -37,7 +47,23 @@ std::string ConfigNode::Where() const {
   return fmt::format("{}:{}: {}", file_, line(), path_.empty() ? "(top level)" : path_);
 }
 
-void ConfigNode::Fail(const std::string& message) const { throw ModelError(fmt::format("{}: {}", Where(), message)); }
+// Control characters of names and values (a NUL written as "\0" in YAML included) are escaped,
+// so the message stays one line and is not cut at a NUL.
+static std::string EscapeControl(const std::string& s) {
+  std::string out;
+  for (const unsigned char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (c < 0x20 || c == 0x7f) out += fmt::format("\\x{:02x}", c);
+    else out.push_back(static_cast<char>(c));
+  }
+  return out;
+}
+
+void ConfigNode::Fail(const std::string& message) const {
+  throw ModelError(EscapeControl(fmt::format("{}: {}", Where(), message)));
+}
 
 bool ConfigNode::Has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 

@@ -87,7 +87,7 @@ void SolveShiftedHessenberg(const Eigen::MatrixXcd& H, std::complex<double> s, E
   for (int k = n - 1; k >= 0; --k) {
     std::complex<double> acc = y[k];
     for (int j = k + 1; j < n; ++j) acc -= W(k, j) * y[j];
-    if (W(k, k) == 0.0) throw ComputationError("frequency response: (jw I - A) is singular at a requested frequency");
+    if (W(k, k) == 0.0) throw ComputationError(fmt::format("frequency response: (jw I - A) is singular at {} Hz (a frequency on an undamped pole)", s.imag() / (2 * kPi)));
     y[k] = acc / W(k, k);
   }
 }
@@ -198,6 +198,20 @@ void FillTtfrf(Ttfrf& t) {
 
 }  // namespace
 
+namespace {
+
+// A TTFRF value that is not finite (a frequency on an undamped pole) is a failed computation.
+void CheckFinite(const Ttfrf& t) {
+  for (size_t i = 0; i < t.magnitude.size(); ++i) {
+    if (!std::isfinite(t.magnitude[i]) || !std::isfinite(t.phase_deg[i])) {
+      throw ComputationError(fmt::format("TTFRF at {} Hz is not finite ({}): the frequency is on an undamped pole?",
+                                         t.frequency_Hz[i], t.magnitude[i]));
+    }
+  }
+}
+
+}  // namespace
+
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
   const auto& net = a.network();
   auto out = net.FindSensor(net.ttfrf_output);
@@ -218,6 +232,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
     const Eigen::MatrixXcd H = ComputeFrequencyResponse(ss, frequency_Hz);
     for (int i = 0; i < H.rows(); ++i) t.value.push_back(Ratio(H, i, *out, in));
     FillTtfrf(t);
+    CheckFinite(t);
     return t;
   }
   // Describing-function linearisation. At each frequency the amplitudes V_e of the
@@ -524,10 +539,18 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
     t.value.push_back(value);
   }
   FillTtfrf(t);
+  CheckFinite(t);
   return t;
 }
 
 std::vector<Mode> ComputeModes(const StateSpace& ss) {
+  for (int c = 0; c < ss.A.cols(); ++c) {
+    for (int r = 0; r < ss.A.rows(); ++r) {
+      if (!std::isfinite(ss.A(r, c))) {
+        throw ComputationError(fmt::format("modes: the linearised state matrix A({}, {}) is {}", r, c, ss.A(r, c)));
+      }
+    }
+  }
   Eigen::EigenSolver<Eigen::MatrixXd> es(ss.A, true);
   if (es.info() != Eigen::Success) throw ComputationError("modes: the eigenvalue computation failed");
   const Eigen::VectorXcd lam = es.eigenvalues();

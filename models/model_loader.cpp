@@ -34,10 +34,23 @@ std::string KnownTypes() {
   return fmt::format("{}", fmt::join(names, ", "));
 }
 
+// Names become parameter paths ("<name>.stiffness", "<name>.torque[2]") and CSV columns: no
+// '.', '[', control characters (NUL included), and not empty.
+void CheckName(const ConfigNode& where, const std::string& name) {
+  if (name.empty()) where.Fail("empty name");
+  if (name.find('.') != std::string::npos || name.find('[') != std::string::npos) {
+    where.Fail(fmt::format("name '{}' may not contain '.' or '['", name));
+  }
+  for (const unsigned char ch : name) {
+    if (ch < 0x20 || ch == 0x7f) where.Fail(fmt::format("name '{}' may not contain control characters", name));
+  }
+}
+
 void LoadNodes(const ConfigNode& root, Network& net, ParameterSet& params) {
   const ConfigNode nodes = root.Child("nodes");
   for (const auto& [name, spec] : nodes.Entries()) {
     if (name == "ground") spec.Fail("'ground' is reserved for the fixed reference and cannot be a node");
+    CheckName(spec, name);
     Node n;
     n.name = name;
     n.source = fmt::format("{}:{}", spec.file(), spec.line());
@@ -85,9 +98,7 @@ void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params) {
       const ElementType* et = FindElementType(type);
       if (!et) type_node.Fail(fmt::format("unknown element type '{}' (known: {})", type, KnownTypes()));
       if (et->built_late != (pass == 1)) continue;
-      if (name.find('.') != std::string::npos || name.find('[') != std::string::npos) {
-        spec.Fail(fmt::format("name '{}' may not contain '.' or '['", name));
-      }
+      CheckName(spec, name);
       if (!names.insert(name).second) spec.Fail(fmt::format("duplicate name '{}' (already a node or element)", name));
       std::set<std::string> allowed = et->keys;
       allowed.insert("type");
@@ -104,6 +115,7 @@ void LoadSensors(const ConfigNode& root, Network& net) {
   auto sensors = root.Optional("sensors");
   if (!sensors) return;
   for (const auto& [name, spec] : sensors->Entries()) {
+    CheckName(spec, name);
     spec.CheckKeys({"torque_of", "speed_of"});
     Sensor s;
     s.name = name;

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace ttfit::models {
@@ -76,6 +77,9 @@ bool SplitNumber(std::string_view text, double& value, std::string_view& unit) {
   const char* last = text.data() + text.size();
   if (*first == '+') ++first;
   auto res = std::from_chars(first, last, value);
+  if (res.ec == std::errc::result_out_of_range) {
+    throw std::invalid_argument(fmt::format("'{}' is out of the range of a number", text));
+  }
   if (res.ec != std::errc()) return false;
   unit = std::string_view(res.ptr, static_cast<size_t>(last - res.ptr));
   while (!unit.empty() && std::isspace(static_cast<unsigned char>(unit.front()))) unit.remove_prefix(1);
@@ -138,14 +142,51 @@ double UnitFactor(std::string_view unit, Quantity q) {
                                           QuantityName(q), fmt::join(AcceptedUnits(q), ", ")));
 }
 
+QuantityRange AcceptedRange(Quantity q) {
+  const double tiny = std::numeric_limits<double>::min();  // below: subnormal, an underflow
+  switch (q) {
+    case Quantity::Dimensionless: return {tiny, 1e12};
+    case Quantity::Angle: return {tiny, 1e6};             // rad
+    case Quantity::AngularSpeed: return {tiny, 1e5};      // rad/s (~955 000 rpm)
+    case Quantity::Frequency: return {tiny, 1e6};         // Hz
+    case Quantity::Torque: return {tiny, 1e7};            // Nm
+    case Quantity::Inertia: return {1e-9, 1e4};           // kg m^2
+    case Quantity::Stiffness: return {tiny, 1e9};         // Nm/rad
+    case Quantity::Damping: return {tiny, 1e7};           // Nm s/rad
+    case Quantity::Time: return {tiny, 1e7};              // s
+    case Quantity::Mass: return {1e-9, 1e6};              // kg
+    case Quantity::Length: return {1e-9, 1e3};            // m
+    case Quantity::ControllerIntegral: return {tiny, 1e12};  // Nm/rad
+  }
+  return {tiny, 1e12};
+}
+
 double ParseQuantity(std::string_view text, Quantity q) {
   double value = 0;
   std::string_view unit;
+  {
+    std::string_view t = text;
+    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.remove_prefix(1);
+    if (!t.empty() && (t.front() == '+' || t.front() == '-')) t.remove_prefix(1);
+    if (t.size() > 1 && t[0] == '0' && (t[1] == 'x' || t[1] == 'X')) {
+      throw std::invalid_argument(fmt::format("'{}' is a hexadecimal number (write it in decimal)", text));
+    }
+  }
   if (!SplitNumber(text, value, unit)) {
     throw std::invalid_argument(fmt::format("'{}' is not a number with a unit", text));
   }
   if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("'{}' is not finite", text));
-  return value * UnitFactor(unit, q);
+  const double si = value * UnitFactor(unit, q);
+  const QuantityRange r = AcceptedRange(q);
+  const double mag = std::abs(si);
+  if (!std::isfinite(si) || (mag != 0 && (mag < r.min_abs || mag > r.max_abs))) {
+    const std::string si_unit = SiUnit(q)[0] ? std::string(" ") + SiUnit(q) : std::string();
+    const std::string range = r.min_abs == std::numeric_limits<double>::min()
+                                  ? fmt::format("magnitude at most {:g}{}", r.max_abs, si_unit)
+                                  : fmt::format("magnitude {:g} to {:g}{}", r.min_abs, r.max_abs, si_unit);
+    throw std::invalid_argument(fmt::format("'{}' is outside the accepted range of a {} ({})", text, QuantityName(q), range));
+  }
+  return si;
 }
 
 std::string UnitOf(std::string_view text) {

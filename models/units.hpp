@@ -28,8 +28,18 @@ const char* QuantityName(Quantity q);
 const char* SiUnit(Quantity q);
 
 // Parses "<number> [unit]" into SI. A bare number is SI. Throws std::invalid_argument with a
-// message naming the text and the accepted units when the unit is unknown or of the wrong kind.
+// message naming the text and the accepted units when the unit is unknown or of the wrong kind,
+// and when the number is not a finite decimal (nan, inf, hex, overflow) or its SI value lies
+// outside the quantity's AcceptedRange.
 double ParseQuantity(std::string_view text, Quantity q);
+
+// The physically sane magnitudes of a quantity in SI (docs/model_format.md, "Ranges"): a value
+// is accepted when it is 0 or min_abs <= |v| <= max_abs. Signs are checked by the loaders.
+struct QuantityRange {
+  double min_abs;
+  double max_abs;
+};
+QuantityRange AcceptedRange(Quantity q);
 
 // The unit written in `text` (normalised spelling), or "" for a bare number.
 std::string UnitOf(std::string_view text);

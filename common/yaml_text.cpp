@@ -1,0 +1,84 @@
+#include "common/yaml_text.hpp"
+
+#include <string>
+
+namespace ttfit {
+
+std::optional<YamlTextProblem> PrepareYamlText(std::string& text) {
+  // Line ends: CRLF -> LF, a lone CR -> LF.
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\r') {
+      out.push_back('\n');
+      if (i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    } else {
+      out.push_back(text[i]);
+    }
+  }
+  text.swap(out);
+  int line = 1, depth = 0;
+  char quote = 0;
+  bool comment = false, line_start = true;
+  int dashes = 0;  // "- - - x" nests one block sequence per dash at the start of a line
+  const auto too_deep = [&line] {
+    return YamlTextProblem{line, "nesting deeper than " + std::to_string(kMaxYamlNesting) + " levels"};
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\0') return YamlTextProblem{line, "NUL byte in the file (a YAML file is text)"};
+    if ((static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') || c == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      const auto u = static_cast<unsigned char>(c);
+      return YamlTextProblem{line, std::string("control character \\x") + hex[u >> 4] + hex[u & 15] +
+                                       " in the file (write it as an escape in a double-quoted string)"};
+    }
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      line_start = true;
+      dashes = 0;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (quote == '"' && c == '\\') {
+        ++i;
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    if (line_start) {
+      if (c == ' ' || c == '\t') continue;
+      if (c == '-' && (i + 1 == text.size() || text[i + 1] == ' ' || text[i + 1] == '\n')) {
+        if (++dashes > kMaxYamlNesting) return too_deep();
+        continue;
+      }
+      line_start = false;
+    }
+    switch (c) {
+      case '#':
+        if (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t') comment = true;
+        break;
+      case '"':
+      case '\'':
+        if (i == 0 || text[i - 1] == ' ' || text[i - 1] == '[' || text[i - 1] == '{' || text[i - 1] == ',' ||
+            text[i - 1] == ':' || text[i - 1] == '\t')
+          quote = c;
+        break;
+      case '[':
+      case '{':
+        if (++depth > kMaxYamlNesting) return too_deep();
+        break;
+      case ']':
+      case '}':
+        if (depth > 0) --depth;
+        break;
+      default: break;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace ttfit
