@@ -2,6 +2,9 @@
 #include "estimation/signal/test_plan.hpp"
 
 #include "common/atomic_file.hpp"
+#include "common/yaml_text.hpp"
+
+#include <yaml-cpp/depthguard.h>
 
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
@@ -41,7 +44,7 @@ const char* KindName(Quantity q) {
 struct Ctx {
   std::string source;
 
-  int Line(const YAML::Node& n) const { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+  int Line(const YAML::Node& n) const { return n.Mark().line >= 0 ? n.Mark().line + 1 : 1; }
 
   [[noreturn]] void Fail(const YAML::Node& at, const std::string& key, const std::string& msg) const {
     throw PlanError(fmt::format("{}:{}: {}: {}", source, Line(at), key, msg));
@@ -157,7 +160,14 @@ double ParseQuantity(const std::string& text_in, Quantity kind) {
   double v = 0;
   const char* b = text.data();
   const char* e = text.data() + text.size();
+  {
+    const std::size_t s = (!text.empty() && (text[0] == '-' || text[0] == '+')) ? 1 : 0;
+    if (text.size() > s + 1 && text[s] == '0' && (text[s + 1] == 'x' || text[s + 1] == 'X'))
+      throw std::invalid_argument(fmt::format("'{}' is a hexadecimal number (write it in decimal)", text));
+  }
   const auto r = std::from_chars(b, e, v);
+  if (r.ec == std::errc::result_out_of_range)
+    throw std::invalid_argument(fmt::format("'{}' is out of the range of a number", text));
   if (r.ec != std::errc() || !std::isfinite(v))
     throw std::invalid_argument(
         fmt::format("'{}' is not a number with a unit (expected {})", text, KindName(kind)));
@@ -235,12 +245,22 @@ std::vector<PlanRecord> TestPlan::RecordsAt(std::size_t point) const {
 TestPlan ParseTestPlan(const std::string& yaml_text, const std::string& source_name) {
   Ctx c{source_name};
   YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw PlanError(fmt::format("{}:{}: YAML syntax error: {}", source_name, e.mark.line + 1, e.msg));
+  std::string text = yaml_text;
+  if (auto problem = PrepareYamlText(text)) {
+    throw PlanError(fmt::format("{}:{}: {}", source_name, problem->line, problem->message));
   }
-  if (!root.IsMap()) c.Fail(root, "(top level)", "a plan must be a YAML map");
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw PlanError(fmt::format("{}:{}: YAML nesting too deep", source_name, e.mark.line + 1));
+  } catch (const YAML::Exception& e) {
+    throw PlanError(fmt::format("{}:{}: YAML syntax error: {}", source_name, std::max(e.mark.line + 1, 1), e.msg));
+  }
+  if (!root.IsMap()) {
+    c.FailLine(std::max(c.Line(root), 1), "(top level)",
+               root.IsNull() ? "the plan is empty (expected a YAML map with sampling, spectral, ...)"
+                             : "a plan must be a YAML map");
+  }
   c.CheckKeys(root, "", {"name", "description", "sampling", "spectral", "frequencies", "excitation", "points"});
 
   TestPlan p;
@@ -264,6 +284,14 @@ TestPlan ParseTestPlan(const std::string& yaml_text, const std::string& source_n
       c.Fail(sm["settle"], "sampling.settle", fmt::format("must be >= 0 (got {} s)", p.settle_s));
   }
   const double rec_samples = p.record_s * p.fs_Hz;
+  if (!(rec_samples <= kMaxRecordSamples))
+    c.Fail(n_rec, "sampling.record",
+           fmt::format("{:g} s at {:g} Hz is {:.3g} samples per record; at most {:g}", p.record_s, p.fs_Hz, rec_samples,
+                       kMaxRecordSamples));
+  if (!(p.settle_s * p.fs_Hz <= kMaxRecordSamples))
+    c.Fail(sm["settle"], "sampling.settle",
+           fmt::format("{:g} s at {:g} Hz is {:.3g} samples; at most {:g}", p.settle_s, p.fs_Hz, p.settle_s * p.fs_Hz,
+                       kMaxRecordSamples));
   if (std::abs(rec_samples - std::round(rec_samples)) > 1e-6)
     c.Fail(n_rec, "sampling.record",
            fmt::format("{} s is not a whole number of samples at {} Hz", p.record_s, p.fs_Hz));

@@ -33,6 +33,10 @@ class PlanError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// Ceiling of samples per record and per settle time (fs * record, fs * settle): 1e8 (800 MB a
+// channel), so a typo in fs or record is refused instead of exhausting memory.
+inline constexpr double kMaxRecordSamples = 1e8;
+
 // Quantities with units as strings: "750 rpm", "78.5 rad/s", "150 Nm", "0.5 Hz", "20 s".
 enum class Quantity { Speed, Torque, Frequency, Time };
 // Returns the value in rpm, Nm, Hz or s. Throws std::invalid_argument (no location) for a bare
