@@ -372,6 +372,9 @@ Dataset ReadCsv(const std::string& path) {
     pl.push_back(ln);
   }
 
+  if (d.points.empty()) {
+    LineFail(path, header_line + 1, "no data rows after the header (a dataset needs at least one point)");
+  }
   Validate(d, path, CsvLocator(point_lines));
   return d;
 }

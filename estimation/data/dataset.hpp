@@ -121,6 +121,12 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
 void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings,
                     const ProcessOptions& options);
 
+// The resolution ProcessRecords is given unless the user chooses one: 2 / (record length), so
+// that every record holds three half-overlapping blocks, as the lab's records do (a 4 s record:
+// 0.5 Hz). Throws DataError when the dataset has no records, or when its records differ in
+// length or sampling rate (naming the first two that differ).
+double DefaultProcessResolution(const Dataset& dataset, const std::string& source);
+
 // ---- Summary for `ttfit data info` ------------------------------------------------------
 struct PointSummary {
   std::string id;

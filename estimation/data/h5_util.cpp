@@ -19,17 +19,25 @@ void SilenceErrors() {
 
 namespace {
 
-// The innermost HDF5 error description (e.g. "unable to open file"), then clears the stack.
-std::string LastHdf5Error() {
-  std::string desc;
-  auto walker = [](unsigned n, const H5E_error2_t* err, void* data) -> herr_t {
-    auto* out = static_cast<std::string*>(data);
-    if (n == 0 && err && err->desc) *out = err->desc;
+// The HDF5 error descriptions of the current stack, API level first, then clears the stack.
+std::vector<std::string> Hdf5ErrorStack() {
+  std::vector<std::string> descs;
+  auto walker = [](unsigned, const H5E_error2_t* err, void* data) -> herr_t {
+    auto* out = static_cast<std::vector<std::string>*>(data);
+    if (err && err->desc && err->desc[0]) out->emplace_back(err->desc);
     return 0;
   };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walker, &desc);
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walker, &descs);
   H5Eclear2(H5E_DEFAULT);
-  return desc;
+  return descs;
+}
+
+// One line: control characters of HDF5's text replaced by blanks.
+std::string Clean(std::string s) {
+  for (char& ch : s) {
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = ' ';
+  }
+  return s;
 }
 
 std::string Join(const std::string& parent, const std::string& name) {
@@ -40,10 +48,50 @@ std::string Join(const std::string& parent, const std::string& name) {
 }  // namespace
 
 void IoFail(const Ctx& c, const std::string& object, const std::string& what) {
-  std::string detail = LastHdf5Error();
-  if (!detail.empty()) detail = " (HDF5: " + detail + ")";
+  const std::vector<std::string> stack = Hdf5ErrorStack();
+  if (c.reading) {
+    for (const std::string& d : stack) {
+      if (d.find("truncated") != std::string::npos) {
+        throw DataError(fmt::format("{}: {}: {}: truncated HDF5 file (shorter than its superblock says; "
+                                    "an incomplete copy or download?)", c.file, object, what));
+      }
+    }
+    const std::string inner = stack.empty() ? std::string("no detail") : Clean(stack.back());
+    throw DataError(fmt::format("{}: {}: {}: corrupt or unreadable HDF5 file (HDF5: {})", c.file, object, what, inner));
+  }
+  const std::string detail = stack.empty() ? std::string() : " (HDF5: " + Clean(stack.front()) + ")";
   throw std::runtime_error(fmt::format("{}: {}: {}{}", c.file, object, what, detail));
 }
+
+namespace {
+
+// Why an existing link cannot be opened: a dangling soft or external link, or a corrupt object.
+[[noreturn]] void ObjectFail(const Ctx& c, hid_t parent, const std::string& name, const std::string& path) {
+  H5Eclear2(H5E_DEFAULT);
+  H5L_info_t li;
+  if (H5Lget_info(parent, name.c_str(), &li, H5P_DEFAULT) >= 0 && li.type != H5L_TYPE_HARD) {
+    std::string target;
+    std::vector<char> buf(li.u.val_size + 1, '\0');
+    if (H5Lget_val(parent, name.c_str(), buf.data(), buf.size(), H5P_DEFAULT) >= 0) {
+      if (li.type == H5L_TYPE_EXTERNAL) {
+        const char* file = nullptr;
+        const char* obj = nullptr;
+        if (H5Lunpack_elink_val(buf.data(), buf.size(), nullptr, &file, &obj) >= 0 && file && obj) {
+          target = std::string(file) + ":" + obj;
+        }
+      } else {
+        target = buf.data();
+      }
+    }
+    H5Eclear2(H5E_DEFAULT);
+    ContentFail(c, path, fmt::format("dangling {} link to '{}' (its target cannot be opened; a dataset "
+                                     "must be one self-contained file)",
+                                     li.type == H5L_TYPE_EXTERNAL ? "external" : "soft", Clean(target)));
+  }
+  IoFail(c, path, "cannot open object");
+}
+
+}  // namespace
 
 void ContentFail(const Ctx& c, const std::string& object, const std::string& what) {
   H5Eclear2(H5E_DEFAULT);
@@ -165,7 +213,7 @@ Handle OpenGroup(const Ctx& c, hid_t parent, const std::string& parent_path,
   }
   H5O_info_t info;
   if (H5Oget_info_by_name2(parent, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
-    IoFail(c, path, "cannot query object");
+    ObjectFail(c, parent, name, path);
   }
   if (info.type != H5O_TYPE_GROUP) ContentFail(c, path, "must be a group");
   return Check(c, H5Gopen2(parent, name.c_str(), H5P_DEFAULT), H5Gclose, path, "open group");
@@ -385,7 +433,7 @@ std::vector<double> ReadDoubleDataset(const Ctx& c, hid_t parent, const std::str
   if (!LinkExists(c, parent, parent_path, name)) ContentFail(c, where, "missing dataset");
   H5O_info_t info;
   if (H5Oget_info_by_name2(parent, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
-    IoFail(c, where, "cannot query object");
+    ObjectFail(c, parent, name, where);
   }
   if (info.type != H5O_TYPE_DATASET) ContentFail(c, where, "must be a dataset");
   Handle dset = Check(c, H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, where,

@@ -52,13 +52,16 @@ class Handle {
   Closer closer_ = nullptr;
 };
 
-// Context for messages: "<file>: <object>: <what>".
+// Context for messages: "<file>: <object>: <what>". `reading` marks a user's input file: then
+// every HDF5 failure is bad input (DataError), worded as truncated / corrupt.
 struct Ctx {
   std::string file;
+  bool reading = false;
 };
 
-// I/O-level failures (cannot create/open/write) throw std::runtime_error; content problems
-// (missing object, wrong type or shape) throw DataError.
+// I/O-level failures while writing (cannot create/write/close) throw std::runtime_error; while
+// reading (Ctx::reading) they throw DataError naming what is wrong (truncated file, corrupt
+// object). Content problems (missing object, wrong type or shape) throw DataError.
 [[noreturn]] void IoFail(const Ctx& c, const std::string& object, const std::string& what);
 [[noreturn]] void ContentFail(const Ctx& c, const std::string& object, const std::string& what);
 

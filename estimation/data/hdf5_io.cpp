@@ -142,7 +142,7 @@ MeasuredPoint ReadPoint(const Ctx& c, hid_t points, const std::string& id) {
 Dataset ReadHdf5(const std::string& path) {
   RequireInputFile(path);
   h5::SilenceErrors();
-  Ctx c{path};
+  Ctx c{path, true};
   htri_t is = H5Fis_hdf5(path.c_str());
   if (is <= 0) {
     H5Eclear2(H5E_DEFAULT);
@@ -176,6 +176,7 @@ Dataset ReadHdf5(const std::string& path) {
   for (const std::string& id : h5::ChildNames(c, points, "/points")) {
     d.points.push_back(ReadPoint(c, points, id));
   }
+  if (d.points.empty()) h5::ContentFail(c, "/points", "holds no points (a dataset needs at least one point)");
   Validate(d, path, Locator{});
   return d;
 }

@@ -9,6 +9,11 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
+#include "common/yaml_text.hpp"
+
+#include <fstream>
+#include <sstream>
+
 #include <filesystem>
 #include <map>
 #include <set>
@@ -99,7 +104,15 @@ MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_p
   }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_path);
+    std::ifstream in(yaml_path, std::ios::binary);
+    if (!in) throw DataError(fmt::format("{}: cannot open for reading", yaml_path));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    if (auto problem = PrepareYamlText(text)) {
+      throw DataError(fmt::format("{}: line {}: {}", yaml_path, problem->line, problem->message));
+    }
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw DataError(fmt::format("{}: line {}: YAML syntax error: {}", yaml_path, e.mark.line + 1,
                                 e.msg));
@@ -154,7 +167,7 @@ MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_p
 MeasuredPoint ImportMatPoint(const std::string& mat_path, const MeasuredPoint& attributes) {
   detail::RequireInputFile(mat_path);
   h5::SilenceErrors();
-  Ctx c{mat_path};
+  Ctx c{mat_path, true};
   if (H5Fis_hdf5(mat_path.c_str()) <= 0) {
     H5Eclear2(H5E_DEFAULT);
     throw DataError(fmt::format(

@@ -15,6 +15,33 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
   ProcessRecords(point, settings, ProcessOptions{});
 }
 
+double DefaultProcessResolution(const Dataset& dataset, const std::string& source) {
+  const RawRecord* first = nullptr;
+  std::string first_where;
+  for (const MeasuredPoint& p : dataset.points) {
+    for (const RawRecord& r : p.records) {
+      const std::string where = "/points/" + p.id + "/records/" + r.name;
+      if (!first) {
+        first = &r;
+        first_where = where;
+        continue;
+      }
+      if (r.t_in_Nm.size() != first->t_in_Nm.size() || r.fs_Hz != first->fs_Hz) {
+        throw DataError(fmt::format(
+            "{}: {}: {} samples at {} Hz differ from {} samples at {} Hz in {} (no common default "
+            "resolution: give --df)",
+            source, where, r.t_in_Nm.size(), detail::Num(r.fs_Hz), first->t_in_Nm.size(),
+            detail::Num(first->fs_Hz), first_where));
+      }
+    }
+  }
+  if (!first) throw DataError(fmt::format("{}: no raw records to process", source));
+  if (first->t_in_Nm.empty() || !(first->fs_Hz > 0)) {
+    throw DataError(fmt::format("{}: {}: empty record or fs_Hz <= 0", source, first_where));
+  }
+  return 2.0 * first->fs_Hz / static_cast<double>(first->t_in_Nm.size());
+}
+
 void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings,
                     const ProcessOptions& options) {
   const std::string where = "/points/" + point.id + "/records";
