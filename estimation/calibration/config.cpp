@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -43,16 +44,19 @@ bool ParseBool(const ConfigNode& n) {
   n.Fail(fmt::format("expected true or false (got '{}')", s));
 }
 
+// A plain finite decimal number: no hex, nan, inf or overflow (std::stod took them all).
 double ParseNumber(const ConfigNode& n) {
-  try {
-    size_t pos = 0;
-    const std::string s = n.Scalar();
-    const double v = std::stod(s, &pos);
-    if (pos != s.size()) throw std::invalid_argument("x");
-    return v;
-  } catch (const std::exception&) {
-    n.Fail(fmt::format("expected a number (got '{}')", n.Scalar()));
+  const std::string s = n.Scalar();
+  const auto b = s.find_first_not_of(" \t");
+  const auto e = s.find_last_not_of(" \t");
+  const std::string t = b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  double v = 0;
+  const char* first = t.data() + (!t.empty() && t[0] == '+' ? 1 : 0);
+  const auto r = std::from_chars(first, t.data() + t.size(), v, std::chars_format::general);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v)) {
+    n.Fail(fmt::format("expected a finite decimal number (got '{}')", s));
   }
+  return v;
 }
 
 // "17 ± 2 Nm/deg" or "17 +- 2 Nm/deg" -> ("17 Nm/deg", "2 Nm/deg")
