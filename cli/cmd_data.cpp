@@ -1,5 +1,6 @@
 // `ttfit data info FILE [--json]` and `ttfit data convert IN... OUT [--drop-records]`:
 // inspect and convert ttfit-dataset files (.h5/.hdf5, .csv, .mat import with sidecar).
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/signal/frf.hpp"
@@ -22,7 +23,7 @@ struct DataOptions {
   std::vector<std::string> convert_files;  // IN... OUT
   bool drop_records = false;
   bool process = false;
-  double df_Hz = 0.1;
+  double df_Hz = 0;  // 0: DefaultProcessResolution of the records
   double overlap = 0.5;
   std::string window = "hann";
 };
@@ -74,6 +75,7 @@ int RunConvert(const DataOptions& o) {
   const std::vector<std::string>& f = o.convert_files;
   if (f.size() < 2) throw std::invalid_argument("data convert: give IN... OUT (at least two files)");
   const std::string& out = f.back();
+  CheckOutputFile("OUT", out, {".h5", ".hdf5", ".csv"}, false);
   data::Dataset merged;
   std::string first;
   for (std::size_t k = 0; k + 1 < f.size(); ++k) {
@@ -98,11 +100,17 @@ int RunConvert(const DataOptions& o) {
   }
   if (o.process) {
     signal::SpectralSettings settings;
-    settings.df_Hz = o.df_Hz;
+    settings.df_Hz = o.df_Hz > 0 ? o.df_Hz : data::DefaultProcessResolution(merged, f.front());
     settings.overlap = o.overlap;
     settings.window = signal::ParseWindow(o.window);
     for (auto& p : merged.points) {
-      if (!p.records.empty()) data::ProcessRecords(p, settings);
+      if (p.records.empty()) continue;
+      try {
+        data::ProcessRecords(p, settings);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(fmt::format("{}: {} (--process with --df {} Hz, --overlap {}; change --df)", f.front(),
+                                                e.what(), settings.df_Hz, settings.overlap));
+      }
     }
   }
   if (o.drop_records) data::DropRecords(merged);
@@ -130,10 +138,13 @@ CommandAction Setup(CLI::App& sub) {
   convert->add_flag("--process", o->process,
                     "rebuild each point's FRF from its raw records (the lab's processing chain) "
                     "before writing");
-  convert->add_option("--df", o->df_Hz, "frequency resolution for --process, Hz")
-      ->capture_default_str();
-  convert->add_option("--overlap", o->overlap, "block overlap for --process, 0..1")
-      ->capture_default_str();
+  convert->add_option("--df", o->df_Hz,
+                      "frequency resolution for --process, Hz, in (0, 1e6] (default: 2 / record length, "
+                      "three half-overlapping blocks per record)")
+      ->check(Real(0, 1e6, "Hz", true));
+  convert->add_option("--overlap", o->overlap, "block overlap for --process, in [0, 0.95]")
+      ->capture_default_str()
+      ->check(Real(0, 0.95));
   convert->add_option("--window", o->window, "window for --process: uniform|hann|flattop")
       ->capture_default_str();
   return [o, info, convert]() -> int {

@@ -1,11 +1,14 @@
 // ttfit modes MODEL.yaml: natural frequencies and damping ratios of the linearised model (JSON).
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "cli/output.hpp"
 #include "models/assembly.hpp"
+#include "models/error.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 #include "models/units.hpp"
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 namespace ttfit::cli {
@@ -18,9 +21,16 @@ struct ModesOptions {
 };
 
 int RunModes(const ModesOptions& o) {
+  CheckOutputFile("--out", o.out, {".json"});
   const models::Model m = models::LoadModel(o.model);
-  const models::Assembly a(*m.network, m.parameters.values(), {o.speed_rpm * models::kRpmToRadPerS, o.mean_torque, 1.0});
-  const auto modes = models::ComputeModes(models::ComputeStateSpace(a));
+  std::vector<models::Mode> modes;
+  try {
+    const models::Assembly a(*m.network, m.parameters.values(), {o.speed_rpm * models::kRpmToRadPerS, o.mean_torque, 1.0});
+    modes = models::ComputeModes(models::ComputeStateSpace(a));
+  } catch (const models::ComputationError& e) {
+    throw models::ComputationError(fmt::format("{}: {} (speed {} rpm, mean torque {} Nm)", o.model, e.what(), o.speed_rpm,
+                                               o.mean_torque));
+  }
   nlohmann::json j = nlohmann::json::array();
   for (const auto& md : modes) {
     j.push_back({{"fn_Hz", md.fn_Hz},
@@ -37,8 +47,12 @@ int RunModes(const ModesOptions& o) {
 const RegisterCommand reg("modes", "Natural frequencies and damping ratios of a model (JSON)", [](CLI::App& sub) {
   auto o = std::make_shared<ModesOptions>();
   sub.add_option("model", o->model, "Model YAML file")->required()->check(CLI::ExistingFile);
-  sub.add_option("--speed", o->speed_rpm, "Operating (output) speed in rpm")->capture_default_str();
-  sub.add_option("--mean-torque", o->mean_torque, "Mean torque at the excitation (Nm)")->capture_default_str();
+  sub.add_option("--speed", o->speed_rpm, "Operating (output) speed in rpm, |speed| <= 100000")
+      ->capture_default_str()
+      ->check(Real(-1e5, 1e5, "rpm"));
+  sub.add_option("--mean-torque", o->mean_torque, "Mean torque at the excitation (Nm), |torque| <= 1e7")
+      ->capture_default_str()
+      ->check(Real(-1e7, 1e7, "Nm"));
   sub.add_option("--out", o->out, "Output JSON file (default: stdout)");
   return [o] { return RunModes(*o); };
 });

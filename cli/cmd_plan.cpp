@@ -1,6 +1,7 @@
 // `ttfit plan PLAN.yaml [--out F.csv]`: expands a stepped multi-sine test plan into its table
 // of records (one CSV row per operating point and record: tones and phases), to stdout or to a
 // file written atomically. Bad plans exit 2 with a one-line "file:line: key: problem".
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "estimation/signal/test_plan.hpp"
 
@@ -23,6 +24,7 @@ CommandAction SetupPlan(CLI::App& sub) {
   sub.add_option("plan", opts->plan_path, "test plan (PLAN.yaml, see docs/plan_format.md)")->required();
   sub.add_option("--out,-o", opts->out_path, "write the CSV here (atomically) instead of stdout");
   return [opts]() -> int {
+    CheckOutputFile("--out", opts->out_path, {".csv"});
     const signal::TestPlan plan = signal::LoadTestPlan(opts->plan_path);
     if (opts->out_path.empty()) {
       const std::string csv = signal::FormatPlanCsv(plan);

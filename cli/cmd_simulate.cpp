@@ -6,6 +6,7 @@
 //
 // `--plan PLAN.yaml` (a virtual test driven by a test plan) is a separate mode implemented in
 // estimation/virtual_test by RunVirtualTest(); see RunPlanMode below, the one hook to fill in.
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "cli/output.hpp"
 #include "models/assembly.hpp"
@@ -38,6 +39,7 @@ struct SimulateOptions {
 // Virtual test (estimation/virtual_test, docs/virtual_test.md): writes the dataset to --out.
 int RunPlanMode(const SimulateOptions& o) {
   if (o.out.empty()) throw std::invalid_argument("--plan: --out D.h5 is required");
+  CheckOutputFile("--out", o.out, o.raw ? std::vector<std::string>{".h5", ".hdf5"} : std::vector<std::string>{".h5", ".hdf5", ".csv"});
   if (!(o.rtol > 0) || !(o.rtol < 1)) throw std::invalid_argument(fmt::format("--rtol: must be in (0, 1) (got {})", o.rtol));
   const models::Model m = models::LoadModel(o.model);
   const signal::TestPlan plan = signal::LoadTestPlan(o.plan);
@@ -53,6 +55,8 @@ int RunPlanMode(const SimulateOptions& o) {
 // -----------------------------------------------------------------------------------------
 
 int RunFreeSimulation(const SimulateOptions& o) {
+  CheckOutputFile("--out", o.out, {".csv"});
+  if (o.raw) throw std::invalid_argument("--raw: only with --plan");
   if (!(o.duration_s > 0) || !std::isfinite(o.duration_s)) {
     throw std::invalid_argument(fmt::format("--duration: must be a finite time > 0 s (got {})", o.duration_s));
   }
@@ -61,8 +65,9 @@ int RunFreeSimulation(const SimulateOptions& o) {
   }
   if (!(o.rtol > 0) || !(o.rtol < 1)) throw std::invalid_argument(fmt::format("--rtol: must be in (0, 1) (got {})", o.rtol));
   const double count = std::floor(o.duration_s / o.interval_s * (1 + 1e-12));
-  if (count > 5e7) {
-    throw std::invalid_argument(fmt::format("--interval: {} s over {} s gives {:.3g} samples; at most 5e7", o.interval_s, o.duration_s, count));
+  if (count > kMaxSimulationSamples) {
+    throw std::invalid_argument(fmt::format("--interval: {} s over {} s gives {:.3g} samples; at most {:g}", o.interval_s,
+                                            o.duration_s, count, kMaxSimulationSamples));
   }
   const models::Model m = models::LoadModel(o.model);
   const models::Assembly a(*m.network, m.parameters.values(), models::OperatingPoint{});
@@ -106,14 +111,19 @@ int RunFreeSimulation(const SimulateOptions& o) {
 const RegisterCommand reg("simulate", "Free time simulation of a model (CVODE): CSV of time and signals", [](CLI::App& sub) {
   auto o = std::make_shared<SimulateOptions>();
   sub.add_option("model", o->model, "Model YAML file")->required()->check(CLI::ExistingFile);
-  sub.add_option("--duration", o->duration_s, "Simulated time (s)");
-  sub.add_option("--interval", o->interval_s, "Output interval (s)")->capture_default_str();
+  sub.add_option("--duration", o->duration_s, "Simulated time (s), in (0, 1e6]; at most 1e7 output samples")
+      ->check(Real(0, 1e6, "s", true));
+  sub.add_option("--interval", o->interval_s, "Output interval (s), in (0, 1000]")
+      ->capture_default_str()
+      ->check(Real(0, 1e3, "s", true));
   sub.add_option("--signals", o->signals,
                  "Signals: sensor names, node.phi, node.w, node.w_rpm, element.phi_rel, element.w_rel, element.tau, ... "
                  "(default: all sensors)")
       ->delimiter(',');
   sub.add_option("--out", o->out, "Output CSV file (default: stdout)");
-  sub.add_option("--rtol", o->rtol, "CVODE relative tolerance")->capture_default_str();
+  sub.add_option("--rtol", o->rtol, "CVODE relative tolerance, in [1e-12, 0.1]")
+      ->capture_default_str()
+      ->check(Real(1e-12, 0.1));
   sub.add_option("--plan", o->plan, "Test plan YAML: run a virtual test instead of a free simulation");
   sub.add_flag("--raw", o->raw, "--plan: keep the raw time records in the dataset");
   return [o] {

@@ -1,6 +1,7 @@
 // `ttfit synth TRUTH.yaml --plan PLAN.yaml --out D.h5 [--seed N] [--snr-db 40] [--imbalance-Nm 0.5]
 //  [--hidden TEXT]... [--raw] [--threads N]`: a virtual test of the truth model plus sensor noise
 // and a first-order imbalance tone; writes D.h5 and D.truth.yaml (docs/virtual_test.md).
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/synth.hpp"
@@ -43,14 +44,20 @@ CommandAction SetupSynth(CLI::App& sub) {
   sub.add_option("truth", o->truth_path, "truth model (TRUTH.yaml, with the rig)")->required();
   sub.add_option("--plan", o->plan_path, "test plan (PLAN.yaml)")->required();
   sub.add_option("--out,-o", o->out_path, "dataset to write (.h5, or .csv without --raw)")->required();
-  sub.add_option("--seed", o->seed, "noise seed (the output is bit-for-bit reproducible for a seed)");
-  sub.add_option("--snr-db", o->snr_dB, "sensor SNR in dB on every channel (dynamic RMS / noise RMS)");
+  sub.add_option("--seed", o->seed, "noise seed, 0..2^64-1 (the output is bit-for-bit reproducible for a seed)")
+      ->check(Unsigned64());
+  sub.add_option("--snr-db", o->snr_dB, "sensor SNR in dB on every channel (dynamic RMS / noise RMS), in [-40, 300]")
+      ->check(Real(-40, 300, "dB"));
   sub.add_flag("--no-noise", o->no_noise, "no sensor noise");
-  sub.add_option("--imbalance-Nm", o->imbalance_Nm, "peak amplitude of the 1st-order imbalance tone on T_out (Nm)");
+  sub.add_option("--imbalance-Nm", o->imbalance_Nm, "peak amplitude of the 1st-order imbalance tone on T_out (Nm), in [0, 1e7]")
+      ->check(Real(0, 1e7, "Nm"));
   sub.add_option("--hidden", o->hidden, "a hidden effect to record in the truth sidecar (repeatable)");
   sub.add_flag("--raw", o->raw, "keep the raw time records in the dataset");
-  sub.add_option("--threads", o->threads, "worker threads (default: all cores)");
+  sub.add_option("--threads", o->threads, "worker threads, 0..1024 (default 0: all cores)")->check(Integer(0, kMaxThreads));
   return [o]() -> int {
+    CheckOutputFile("--out", o->out_path,
+                    o->raw ? std::vector<std::string>{".h5", ".hdf5"} : std::vector<std::string>{".h5", ".hdf5", ".csv"},
+                    false);
     const std::string text = ReadText(o->truth_path);
     const models::Model truth = models::LoadModelFromString(text, o->truth_path);
     const signal::TestPlan plan = signal::LoadTestPlan(o->plan_path);

@@ -1,5 +1,6 @@
 // The ttfit executable: parses arguments, dispatches to a registered command, maps errors to
 // exit codes and prints one-line reasons. It holds no physics.
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 
 #include <fmt/core.h>
@@ -27,20 +28,33 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(info.name, info.description);
     actions[sub] = info.setup(*sub);
   }
+  // Every error is one line "ttfit <cmd>: error: <reason>" with control characters escaped.
+  const auto report = [&app](const std::string& reason) {
+    std::string cmd = "ttfit";
+    for (const CLI::App* sub : app.get_subcommands()) cmd += " " + sub->get_name();
+    std::fprintf(stderr, "%s: error: %s\n", EscapeControl(cmd).c_str(), EscapeControl(reason).c_str());
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::string reason = e.what();
+    while (!reason.empty() && (reason.back() == '\n' || reason.back() == ' ')) reason.pop_back();
+    report(reason);
+    return kExitBadInput;
   }
   for (auto& [sub, action] : actions) {
     if (sub->parsed()) {
       try {
         return action();
       } catch (const std::invalid_argument& e) {
-        std::fprintf(stderr, "ttfit %s: error: %s\n", sub->get_name().c_str(), e.what());
+        report(e.what());
         return kExitBadInput;
+      } catch (const std::bad_alloc&) {
+        report("out of memory");
+        return kExitFailure;
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "ttfit %s: failed: %s\n", sub->get_name().c_str(), e.what());
+        report(e.what());
         return kExitFailure;
       }
     }
