@@ -1,0 +1,6 @@
+name: ok
+sampling: {fs: 512 Hz, settle: 1 s, record: 4 s}
+spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
+frequencies: {start: 1 Hz, stop: 20 Hz, step: 1 Hz}
+excitation: {tones_per_record: 1, phases: random, seed: 7}
+points: []

@@ -1,0 +1,7 @@
+name: ok
+sampling: {fs: 512 Hz, settle: 1 s, record: 4 s}
+spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
+frequencies: {start: 0.5 Hz, stop: 250 Hz, step: 0.0001 Hz}
+excitation: {tones_per_record: 1, phases: random, seed: 7}
+points:
+  - {speed: 750 rpm, mean_torque: 10 Nm, amplitude: 5 Nm}
