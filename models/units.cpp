@@ -184,7 +184,7 @@ double ParseQuantity(std::string_view text, Quantity q) {
     const std::string range = r.min_abs == std::numeric_limits<double>::min()
                                   ? fmt::format("magnitude at most {:g}{}", r.max_abs, si_unit)
                                   : fmt::format("magnitude {:g} to {:g}{}", r.min_abs, r.max_abs, si_unit);
-    throw std::invalid_argument(fmt::format("'{}' is outside the accepted range of a {} ({})", text, QuantityName(q), range));
+    throw std::invalid_argument(fmt::format("'{}' is outside the accepted {} range ({})", text, QuantityName(q), range));
   }
   return si;
 }

@@ -30,5 +30,29 @@ TEST(Units, RejectsUnknownAndWrongKind) {
   EXPECT_THROW(ParseQuantity("", Quantity::Torque), std::invalid_argument);
 }
 
+// Only finite decimals within the quantity's sane SI range (docs/model_format.md, "Numbers and
+// ranges"): the bounds themselves and 0 are accepted, the next value past them is not.
+TEST(Units, RefusesNonFiniteHexOverflowAndOutOfRange) {
+  for (const char* text : {"nan Nm/rad", "inf Nm/rad", "-infinity Nm/rad", "0x1p10 Nm/rad", "1e999 Nm/rad",
+                           "1e307 kNm/rad", "1.000001e9 Nm/rad", "1e-310 Nm/rad"}) {
+    EXPECT_THROW(ParseQuantity(text, Quantity::Stiffness), std::invalid_argument) << text;
+  }
+  EXPECT_EQ(ParseQuantity("1e9 Nm/rad", Quantity::Stiffness), 1e9);
+  EXPECT_EQ(ParseQuantity("-1e9 Nm/rad", Quantity::Stiffness), -1e9);  // signs are the loaders' business
+  EXPECT_EQ(ParseQuantity("0 Nm/rad", Quantity::Stiffness), 0.0);
+  EXPECT_EQ(ParseQuantity("1e-9 kg m^2", Quantity::Inertia), 1e-9);
+  EXPECT_EQ(ParseQuantity("1e4 kg m^2", Quantity::Inertia), 1e4);
+  EXPECT_THROW(ParseQuantity("0.9e-9 kg m^2", Quantity::Inertia), std::invalid_argument);
+  EXPECT_THROW(ParseQuantity("1e-308 kg m^2", Quantity::Inertia), std::invalid_argument);
+  EXPECT_THROW(ParseQuantity("10001 kg m^2", Quantity::Inertia), std::invalid_argument);
+  EXPECT_THROW(ParseQuantity("1e8 Nm s/rad", Quantity::Damping), std::invalid_argument);
+  try {
+    ParseQuantity("1e308 Nm/rad", Quantity::Stiffness);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "'1e308 Nm/rad' is outside the accepted stiffness range (magnitude at most 1e+09 Nm/rad)");
+  }
+}
+
 }  // namespace
 }  // namespace ttfit::models
