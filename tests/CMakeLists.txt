@@ -20,7 +20,7 @@ foreach(d ${TTFIT_TEST_DIRS})
   add_executable(test_${name} ${srcs})
   if(rel MATCHES "^estimation/signal")
     set(lib ttfit_signal)
-  elseif(rel MATCHES "^estimation/data")
+  elseif(rel MATCHES "^(estimation/data|bad_inputs)")
     set(lib ttfit_data)
   elseif(rel MATCHES "^estimation/modal")
     set(lib ttfit_modal)
@@ -33,7 +33,7 @@ foreach(d ${TTFIT_TEST_DIRS})
   target_compile_definitions(test_${name} PRIVATE
     TTFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     TTFIT_BINARY="${CMAKE_BINARY_DIR}/ttfit")
-  if(rel MATCHES "^(cli|scenarios|robustness)")
+  if(rel MATCHES "^(cli|scenarios|robustness|bad_inputs)")
     add_dependencies(test_${name} ttfit)
   endif()
   # Suites that take minutes under the sanitizers are labelled `slow`: scripts/check runs them in
