@@ -22,6 +22,7 @@ struct FitArgs {
   std::string out = "fit_out";
   bool quiet = false;
   bool force = false;
+  bool check = false;
 };
 
 // Progress lines on stderr, the linear stage's files published as DIR/linear_fit/ before the
@@ -54,6 +55,16 @@ int RunFit(const FitArgs& a) {
   if (a.quiet) cfg.solver.progress = false;
   models::Model model = models::LoadModel(cfg.model_path);
   data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  if (a.check) {
+    const calibration::FitCheck c = calibration::CheckFit(cfg, std::move(model), std::move(ds));
+    std::fputs(fmt::format("{}: valid: {} free parameter{}, {} point{}, {} residuals{}\n", a.calib, c.parameters,
+                           c.parameters == 1 ? "" : "s", c.points, c.points == 1 ? "" : "s", c.residuals,
+                           c.polish ? fmt::format("; a time-domain polish of {} parameters follows", c.polish_parameters)
+                                    : std::string())
+                   .c_str(),
+               stdout);
+    return kExitOk;
+  }
   const InterruptGuard interrupt;
   std::optional<OutputFolder> folder;
   try {
@@ -96,6 +107,9 @@ const RegisterCommand reg("fit", "Calibrate a model against measured TTFRFs: DIR
                                 ->capture_default_str();
                             sub.add_flag("--force", o->force, "Replace an output folder that holds results, as a whole");
                             sub.add_flag("--quiet", o->quiet, "No progress lines on stderr");
+                            sub.add_flag("--check", o->check,
+                                         "Check the CALIB, its model and dataset (every rule of both stages), "
+                                         "solve nothing, write nothing");
                             return [o] { return RunFit(*o); };
                           });
 

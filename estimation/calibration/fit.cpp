@@ -65,14 +65,21 @@ std::pair<CalibConfig, models::Model> HoldAtStart(const CalibConfig& config, con
   return {std::move(c), FittedModel(full, at_start)};
 }
 
-}  // namespace
+// The linear stage's problem, checked together with the polish's (from the start values), and
+// what the polish needs later: every input rule is applied before anything is solved.
+struct Prepared {
+  CalibConfig cfg;
+  std::unique_ptr<const Problem> problem;
+  data::Dataset polish_dataset;  // kept for the polish's problem
+  int polish_parameters = 0;
+};
 
-FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options,
-               FitObserver* observer) {
-  CalibConfig cfg = config;
+Prepared Prepare(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options) {
+  Prepared p;
+  CalibConfig& cfg = p.cfg;
+  cfg = config;
   // warm start: after initial_from and the CALIB's initial values (Problem applies initial_si last)
   for (const auto& nv : options.initial_si) cfg.initial_si.push_back(nv);
-  FitOutcome out;
   if (!options.hold.empty()) {
     const Problem full(cfg, model, dataset);  // every input rule, with everything free
     auto [held_cfg, held_model] = HoldAtStart(cfg, full, options.hold);
@@ -80,15 +87,41 @@ FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dat
     model = std::move(held_model);
   }
   const bool polish = cfg.polish.enabled;
-  auto problem = std::make_unique<const Problem>(cfg, polish ? model : std::move(model), polish ? dataset : std::move(dataset));
+  p.problem = std::make_unique<const Problem>(cfg, polish ? model : std::move(model), polish ? dataset : std::move(dataset));
   // the polish's problem is checked before the linear fit runs, too (from the start values)
   if (polish) {
     FitResult at_initial;
-    for (const auto& fp : problem->parameters()) at_initial.value_si.push_back(fp.initial_si);
-    const std::vector<double> u0 = problem->InitialScaled();
-    at_initial.full_params_si = problem->FullParams(u0.data());
-    const Problem check(PolishCalibConfig(cfg, *problem, at_initial), FittedModel(*problem, at_initial), dataset);
+    for (const auto& fp : p.problem->parameters()) at_initial.value_si.push_back(fp.initial_si);
+    const std::vector<double> u0 = p.problem->InitialScaled();
+    at_initial.full_params_si = p.problem->FullParams(u0.data());
+    const Problem check(PolishCalibConfig(cfg, *p.problem, at_initial), FittedModel(*p.problem, at_initial), dataset);
+    p.polish_parameters = static_cast<int>(check.parameters().size());
+    p.polish_dataset = std::move(dataset);
   }
+  return p;
+}
+
+}  // namespace
+
+FitCheck CheckFit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options) {
+  const Prepared p = Prepare(config, std::move(model), std::move(dataset), options);
+  FitCheck c;
+  c.parameters = static_cast<int>(p.problem->parameters().size());
+  c.points = static_cast<int>(p.problem->points().size());
+  c.residuals = p.problem->num_residuals();
+  c.polish = p.cfg.polish.enabled;
+  c.polish_parameters = p.polish_parameters;
+  return c;
+}
+
+FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options,
+               FitObserver* observer) {
+  Prepared prepared = Prepare(config, std::move(model), std::move(dataset), options);
+  const CalibConfig& cfg = prepared.cfg;
+  const bool polish = cfg.polish.enabled;
+  std::unique_ptr<const Problem> problem = std::move(prepared.problem);
+  data::Dataset dataset_polish = std::move(prepared.polish_dataset);
+  FitOutcome out;
   FitResult r = RunFit(*problem, observer);
   if (!polish || r.summary.termination == Termination::kUserInterrupt) {
     out.summary = r.summary;
@@ -97,7 +130,7 @@ FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dat
     return out;
   }
   if (observer) observer->OnLinearStageDone(*problem, r);
-  auto tp = std::make_unique<const Problem>(PolishCalibConfig(cfg, *problem, r), FittedModel(*problem, r), std::move(dataset));
+  auto tp = std::make_unique<const Problem>(PolishCalibConfig(cfg, *problem, r), FittedModel(*problem, r), std::move(dataset_polish));
   FitResult rt = RunFit(*tp, observer);
   out.summary = rt.summary;
   out.summary.message = "time-domain polish: " + rt.summary.message;

@@ -65,6 +65,20 @@ struct FitOutcome {
 FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options = {},
                FitObserver* observer = nullptr);
 
+// What CheckFit found valid: the sizes of the problems Fit would solve.
+struct FitCheck {
+  int parameters = 0;          // free parameters of the linear stage
+  int points = 0;              // operating points fitted
+  int residuals = 0;           // residuals of the linear stage
+  bool polish = false;         // a time-domain polish follows
+  int polish_parameters = 0;   // its free parameters
+};
+
+// Applies every input rule Fit applies (both problems), solves nothing, and throws as Fit does
+// before solving (std::invalid_argument for bad input). For `ttfit fit --check`: a CALIB is
+// checked in a second, before a fit of minutes starts.
+FitCheck CheckFit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options = {});
+
 // Writes outcome's files to `dir` (WriteFitOutputs of the final stage, with the linear stage
 // under fit.json "linear_fit" when polished). The linear stage's own files are the caller's
 // (they are written before the polish starts: FitObserver::OnLinearStageDone).

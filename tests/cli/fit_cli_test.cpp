@@ -113,4 +113,24 @@ TEST(CliFit, BadSetupIsExitTwoAndWritesNothing) {
   fs::remove(calib);
 }
 
+// --check applies every rule of both stages and solves nothing: the sizes of the problems on
+// stdout, exit 0, no output folder; the same bad CALIB as above is exit 2 with its message.
+TEST(CliFit, CheckValidatesWithoutSolvingOrWriting) {
+  const fs::path root = TTFIT_SOURCE_DIR;
+  const fs::path out = Temp("check_never");
+  std::string log;
+  const std::string calib = (root / "configs/campaigns/one_stage_td_locked/calibrate_effects.yaml").string();
+  ASSERT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib + " --check --out " + out.string(), &log), 0) << log;
+  EXPECT_EQ(log, calib + ": valid: 6 free parameters, 4 points, 153 residuals; a time-domain polish of 6 parameters follows\n");
+  EXPECT_FALSE(fs::exists(out));
+  const fs::path bad = Temp("check_bad.yaml");
+  std::ofstream(bad) << "model: " << (root / "configs/campaigns/dyno_2dof/baseline.yaml").string() << "\n"
+                     << "dataset: " << (root / "datasets/dyno_2dof.h5").string() << "\n"
+                     << "parameters:\n  - {path: shaft.stiffness, lower: 500 Nm/rad, upper: 3000 Nm/rad}\n"
+                     << "polish: {mode: time}\n";
+  EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + bad.string() + " --check", &log), 2) << log;
+  EXPECT_NE(log.find("polish: a time-domain polish needs 'plan:'"), std::string::npos) << log;
+  fs::remove(bad);
+}
+
 }  // namespace
