@@ -47,6 +47,7 @@ nlohmann::json SummaryJson(const data::DatasetSummary& s) {
     q["speed_ratio"] = p.speed_ratio ? nlohmann::json(*p.speed_ratio) : nullptr;
     q["excitation"] = p.excitation ? nlohmann::json(*p.excitation) : nullptr;
     q["label"] = p.label ? nlohmann::json(*p.label) : nullptr;
+    q["processing"] = p.processing ? nlohmann::json(*p.processing) : nullptr;
     q["n_frequencies"] = p.n_frequencies;
     q["f_min_Hz"] = p.n_frequencies ? nlohmann::json(p.f_min_Hz) : nullptr;
     q["f_max_Hz"] = p.n_frequencies ? nlohmann::json(p.f_max_Hz) : nullptr;

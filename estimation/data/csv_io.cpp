@@ -22,12 +22,12 @@ namespace {
 // Column order used when writing; reading accepts any order.
 enum Col {
   kPoint, kOutputSpeed, kMeanTorque, kDynTorque, kClutch, kFreq, kTtfrf, kPhase, kCoherence,
-  kSpeedFrf, kInputSpeed, kSpeedRatio, kExcitation, kLabel, kNumCols
+  kSpeedFrf, kInputSpeed, kSpeedRatio, kExcitation, kLabel, kProcessing, kNumCols
 };
 const char* const kColNames[kNumCols] = {
     "point",     "output_speed_rpm", "mean_torque_Nm",  "dynamic_torque_Nm", "clutch",
     "frequency_Hz", "ttfrf",         "phase_deg",       "coherence",         "speed_frf",
-    "input_speed_rpm", "speed_ratio", "excitation",     "label"};
+    "input_speed_rpm", "speed_ratio", "excitation",     "label",             "processing"};
 constexpr bool IsRequired(int c) { return c <= kTtfrf; }
 
 struct Cell {
@@ -320,6 +320,7 @@ Dataset ReadCsv(const std::string& path) {
       p.speed_ratio = number(kSpeedRatio);
       if (cell(kExcitation) && !cell(kExcitation)->Empty()) p.excitation = cell(kExcitation)->text;
       if (cell(kLabel) && !cell(kLabel)->Empty()) p.label = cell(kLabel)->text;
+      if (cell(kProcessing) && !cell(kProcessing)->Empty()) p.processing = cell(kProcessing)->text;
       d.points.push_back(std::move(p));
       point_lines.emplace_back();
       first_row.push_back(cells);
@@ -396,6 +397,7 @@ void WriteCsv(const Dataset& d, const std::string& file, const std::string& name
     use[kSpeedRatio] |= p.speed_ratio.has_value();
     use[kExcitation] |= p.excitation.has_value();
     use[kLabel] |= p.label.has_value();
+    use[kProcessing] |= p.processing.has_value();
   }
   std::string out = fmt::format("# {} {}, hardware={}\n", kFormatName, kFormatVersion, d.hardware);
   if (!d.description.empty()) out += "# description: " + EscapeText(d.description) + "\n";
@@ -435,6 +437,7 @@ void WriteCsv(const Dataset& d, const std::string& file, const std::string& name
       add(kSpeedRatio, opt_num(p.speed_ratio));
       add(kExcitation, opt_str(p.excitation));
       add(kLabel, opt_str(p.label));
+      add(kProcessing, opt_str(p.processing));
       out += row + "\n";
     }
   }

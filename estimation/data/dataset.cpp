@@ -95,6 +95,7 @@ DatasetSummary Summarize(const Dataset& d) {
     ps.speed_ratio = p.speed_ratio;
     ps.excitation = p.excitation;
     ps.label = p.label;
+    ps.processing = p.processing;
     ps.n_frequencies = p.frequency_Hz.size();
     if (!p.frequency_Hz.empty()) {
       ps.f_min_Hz = p.frequency_Hz.front();
@@ -141,6 +142,7 @@ std::string FormatSummary(const DatasetSummary& s) {
     if (p.speed_ratio) extra += fmt::format(" speed_ratio={:g}", *p.speed_ratio);
     if (p.excitation) extra += fmt::format(" excitation={}", *p.excitation);
     if (p.label) extra += fmt::format(" label={}", *p.label);
+    if (p.processing) extra += fmt::format(" processing: {}", *p.processing);
     if (!extra.empty()) out += fmt::format("{:<{}} {}\n", "", w, extra);
   }
   return out;

@@ -48,6 +48,9 @@ struct MeasuredPoint {
   std::optional<double> speed_ratio;
   std::optional<std::string> excitation;
   std::optional<std::string> label;
+  // How ProcessRecords built this FRF from the raw records ("window=hann df_Hz=0.5 overlap=0.5");
+  // absent for an FRF that came processed.
+  std::optional<std::string> processing;
 
   std::vector<double> frequency_Hz;  // > 0, strictly increasing
   std::vector<double> ttfrf;         // |T_out/T_in|, linear, > 0
@@ -133,7 +136,7 @@ struct PointSummary {
   double output_speed_rpm = 0, mean_torque_Nm = 0, dynamic_torque_Nm = 0;
   std::string clutch;
   std::optional<double> input_speed_rpm, speed_ratio;
-  std::optional<std::string> excitation, label;
+  std::optional<std::string> excitation, label, processing;
   std::size_t n_frequencies = 0;
   double f_min_Hz = 0, f_max_Hz = 0;   // 0 when n_frequencies == 0
   bool has_phase = false, has_coherence = false, has_speed_frf = false;

@@ -19,7 +19,7 @@ using h5::Handle;
 const std::set<std::string> kRootAttrs = {"format", "version", "hardware", "description"};
 const std::set<std::string> kPointAttrs = {"output_speed_rpm", "mean_torque_Nm",
                                            "dynamic_torque_Nm", "clutch", "input_speed_rpm",
-                                           "speed_ratio", "excitation", "label"};
+                                           "speed_ratio", "excitation", "label", "processing"};
 const std::set<std::string> kPointChildren = {"frequency_Hz", "ttfrf",     "phase_deg",
                                               "coherence",    "speed_frf", "records"};
 const std::set<std::string> kRecordAttrs = {"fs_Hz", "tones_Hz", "phases_deg"};
@@ -113,6 +113,7 @@ MeasuredPoint ReadPoint(const Ctx& c, hid_t points, const std::string& id) {
   p.speed_ratio = OptDouble(c, g, path, "speed_ratio");
   p.excitation = OptString(c, g, path, "excitation");
   p.label = OptString(c, g, path, "label");
+  p.processing = OptString(c, g, path, "processing");
   p.frequency_Hz = h5::ReadDoubleDataset(c, g, path, "frequency_Hz", false);
   p.ttfrf = h5::ReadDoubleDataset(c, g, path, "ttfrf", false);
   // An optional array that is present must not be empty, else "absent" and "empty" collide.
@@ -205,6 +206,7 @@ void WriteHdf5(const Dataset& d, const std::string& file_path, const std::string
       if (p.speed_ratio) h5::WriteDoubleAttr(c, g, path, "speed_ratio", *p.speed_ratio);
       if (p.excitation) h5::WriteStringAttr(c, g, path, "excitation", *p.excitation);
       if (p.label) h5::WriteStringAttr(c, g, path, "label", *p.label);
+      if (p.processing) h5::WriteStringAttr(c, g, path, "processing", *p.processing);
       h5::WriteDoubleDataset(c, g, path, "frequency_Hz", p.frequency_Hz);
       h5::WriteDoubleDataset(c, g, path, "ttfrf", p.ttfrf);
       if (!p.phase_deg.empty()) h5::WriteDoubleDataset(c, g, path, "phase_deg", p.phase_deg);

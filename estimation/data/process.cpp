@@ -112,6 +112,9 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
     // MATLAB unwrap over the sorted tones, as the lab script does (phz_toti)
     point.phase_deg = ttfit::signal::UnwrapPhaseDeg(point.phase_deg);
   }
+  // the settings travel with the FRF they made (attribute `processing` in HDF5 and CSV)
+  point.processing = fmt::format("window={} df_Hz={} overlap={}", ttfit::signal::WindowName(settings.window),
+                                 detail::Num(settings.df_Hz), detail::Num(settings.overlap));
 }
 
 }  // namespace ttfit::data

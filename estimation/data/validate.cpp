@@ -179,6 +179,7 @@ void Validate(const Dataset& dataset, const std::string& source, const Locator& 
     if (pt.speed_ratio) CheckFiniteAttr(source, loc.Attr(p, pt, "speed_ratio"), *pt.speed_ratio);
     if (pt.excitation) CheckText(source, loc.Attr(p, pt, "excitation"), *pt.excitation);
     if (pt.label) CheckText(source, loc.Attr(p, pt, "label"), *pt.label);
+    if (pt.processing) CheckText(source, loc.Attr(p, pt, "processing"), *pt.processing);
 
     const std::size_t n = pt.frequency_Hz.size();
     if (n == 0 && pt.records.empty()) {

@@ -100,6 +100,7 @@ inline void ExpectSameDataset(const Dataset& a, const Dataset& b, bool with_reco
     EXPECT_TRUE(SameOpt(x.speed_ratio, y.speed_ratio));
     EXPECT_EQ(x.excitation, y.excitation);
     EXPECT_EQ(x.label, y.label);
+    EXPECT_EQ(x.processing, y.processing);
     EXPECT_TRUE(SameVector(x.frequency_Hz, y.frequency_Hz));
     EXPECT_TRUE(SameVector(x.ttfrf, y.ttfrf));
     EXPECT_TRUE(SameVector(x.phase_deg, y.phase_deg));
@@ -181,6 +182,7 @@ inline Dataset SampleDataset() {
   b.ttfrf = Awkward(7, 0.01, 3, 5);
   b.speed_frf = Awkward(7, 0, 50, 6);
   b.excitation = "multisine";
+  b.processing = "window=hann df_Hz=0.25 overlap=0.5";
   d.points.push_back(b);
 
   MeasuredPoint c;

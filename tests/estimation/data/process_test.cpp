@@ -98,6 +98,25 @@ TEST(ProcessRecords, WithoutSpeedsLeavesSpeedFrfEmpty) {
   EXPECT_NEAR(p.phase_deg[0], -45, 1e-7);
 }
 
+// The settings that made the FRF travel with it, and survive the HDF5 and CSV writers.
+TEST(ProcessRecords, RecordsItsSettingsOnThePoint) {
+  MeasuredPoint p;
+  p.id = "x";
+  p.records.push_back(MakeRecord("0", {{3.0, 10, 0, 2.0, -45, 0, 0}}, false));
+  EXPECT_FALSE(p.processing.has_value());
+  ProcessRecords(p, Uniform());
+  EXPECT_EQ(p.processing, "window=uniform df_Hz=0.5 overlap=0.5");
+  TempDir dir;
+  Dataset d;
+  d.hardware = "hw";
+  d.points.push_back(p);
+  WriteDataset(d, dir.File("p.h5"));
+  EXPECT_EQ(ReadDataset(dir.File("p.h5")).points[0].processing, p.processing);
+  DropRecords(d);
+  WriteDataset(d, dir.File("p.csv"));
+  EXPECT_EQ(ReadDataset(dir.File("p.csv")).points[0].processing, p.processing);
+}
+
 TEST(ProcessRecords, RecordsReadFromHdf5ProcessLikeInMemory) {
   TempDir dir;
   Dataset d;

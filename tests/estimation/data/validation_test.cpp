@@ -235,7 +235,7 @@ TEST_F(CsvValidation, UnknownColumn) {
                   "ttfrf,tfrf_db\n"),
             P("line 2: unknown column \"tfrf_db\" (allowed: point, output_speed_rpm, "
               "mean_torque_Nm, dynamic_torque_Nm, clutch, frequency_Hz, ttfrf, phase_deg, "
-              "coherence, speed_frf, input_speed_rpm, speed_ratio, excitation, label)"));
+              "coherence, speed_frf, input_speed_rpm, speed_ratio, excitation, label, processing)"));
 }
 
 TEST_F(CsvValidation, MissingAttributeValue) {
