@@ -2,12 +2,16 @@
 // before solving, the linear fit, the time-domain polish, one summary.
 #include "estimation/calibration/fit.hpp"
 
+#include "models/model_writer.hpp"
 #include "models/units.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace ttfit::calibration {
@@ -74,6 +78,31 @@ struct Prepared {
   int polish_parameters = 0;
 };
 
+// Every free parameter must have a place in the model file for fitted_model.yaml: a derived
+// value, or a default the writer cannot insert, is refused now (bad input) instead of after a
+// fit of minutes. The writer is run on the start values with every free value moved slightly
+// inside its bounds, so each of them must be written.
+void CheckFittedValuesCanBeWritten(const Problem& problem) {
+  const std::string& path = problem.config().model_path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // the model came from elsewhere (a test's text); nothing to write back into
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::vector<double> u0 = problem.InitialScaled();
+  std::vector<double> values = problem.FullParams(u0.data());
+  for (const auto& fp : problem.parameters()) {
+    double& v = values[static_cast<size_t>(fp.index)];
+    const double step = std::max(std::abs(v), std::abs(fp.upper_si - fp.lower_si)) * 1e-6;
+    v = v + step <= fp.upper_si ? v + step : v - step;
+  }
+  try {
+    (void)models::WriteParameterValues(ss.str(), path, values);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(fmt::format("{}: a fitted value could not be written into fitted_model.yaml: {}",
+                                            problem.config().source, e.what()));
+  }
+}
+
 Prepared Prepare(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options) {
   Prepared p;
   CalibConfig& cfg = p.cfg;
@@ -88,6 +117,7 @@ Prepared Prepare(const CalibConfig& config, models::Model model, data::Dataset d
   }
   const bool polish = cfg.polish.enabled;
   p.problem = std::make_unique<const Problem>(cfg, polish ? model : std::move(model), polish ? dataset : std::move(dataset));
+  CheckFittedValuesCanBeWritten(*p.problem);
   // the polish's problem is checked before the linear fit runs, too (from the start values)
   if (polish) {
     FitResult at_initial;
