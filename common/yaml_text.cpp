@@ -39,7 +39,11 @@ std::optional<YamlTextProblem> PrepareYamlText(std::string& text) {
     }
     if (comment) continue;
     if (quote) {
-      if (quote == '"' && c == '\\') {
+      // an escaped character is skipped unless it is a line end (still counted) or a control
+      // character (still refused by the check above on the next pass)
+      const bool escapes_next = quote == '"' && c == '\\' && i + 1 < text.size() && text[i + 1] != '\n' &&
+                                !(static_cast<unsigned char>(text[i + 1]) < 0x20 && text[i + 1] != '\t');
+      if (escapes_next) {
         ++i;
       } else if (c == quote) {
         quote = 0;
