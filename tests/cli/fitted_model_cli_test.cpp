@@ -30,7 +30,7 @@ std::string ReadText(const fs::path& p) {
 
 TEST(CliFittedModel, TwoStageTdLockedFittedModelLoadsWithTheStage2Stiffness) {
   const fs::path dir = fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns/two_stage_td_locked";
-  if (!fs::exists(fs::path(TTFIT_SOURCE_DIR) / "datasets/two_stage_td_locked.h5")) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(fs::exists(fs::path(TTFIT_SOURCE_DIR) / "datasets/two_stage_td_locked.h5")) << "shipped dataset missing";
   const fs::path tmp = fs::temp_directory_path() / ("ttfit_fitted_cli_" + std::to_string(::getpid()));
   fs::remove_all(tmp);
   fs::create_directories(tmp);

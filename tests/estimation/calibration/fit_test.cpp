@@ -49,7 +49,7 @@ constexpr double kDynoCost = 2.1083346296253724e-04, kDynoK = 1267.438438479764,
 
 TEST(CalibrationFit, Dyno2DofCampaignReachesTheOptimumOfTheCliBeforeIt) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing";
   Recorder rec;
   const FitOutcome out = Fit(c, models::LoadModel(c.model_path), data::ReadDataset(c.dataset_path), {}, &rec);
   ASSERT_TRUE(out.summary.converged()) << out.summary.BriefReport();
@@ -74,7 +74,7 @@ TEST(CalibrationFit, Dyno2DofCampaignReachesTheOptimumOfTheCliBeforeIt) {
 
 TEST(CalibrationFit, WarmStartAndHeldParameters) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing";
   c.solver.progress = false;
   c.solver.multistart = 1;
   const data::Dataset ds = data::ReadDataset(c.dataset_path);
@@ -167,7 +167,7 @@ ttfrf: {output: T_loss}
 // (dyno_2dof is linear, so the virtual test stays there).
 TEST(CalibrationFit, PolishRunsAfterTheLinearStageAndKeepsIt) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing";
   c.solver.multistart = 1;
   c.polish.enabled = true;
   c.polish.bands = {{18, 26}};
@@ -226,7 +226,7 @@ TEST(CalibrationFit, AModelThatFailsAtTheInitialValuesIsRefusedNamingThePoint) {
 
 TEST(CalibrationFit, TheGlobalSearchRecordsItsNloptResult) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing";
   c.solver.progress = false;
   c.solver.multistart = 1;
   c.solver.global = "crs2";
@@ -243,7 +243,7 @@ TEST(CalibrationFit, TheGlobalSearchRecordsItsNloptResult) {
 
 TEST(CalibrationFit, AStopRequestEndsTheFitWithUserInterrupt) {
   CalibConfig c = LoadCalibConfig(DynoCalib());
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing";
   Recorder rec;
   rec.stop_after_polls = 3;
   const FitOutcome out = Fit(c, models::LoadModel(c.model_path), data::ReadDataset(c.dataset_path), {}, &rec);

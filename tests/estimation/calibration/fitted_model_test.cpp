@@ -74,7 +74,7 @@ TEST(ShippedFittedModelList, EveryCampaignCalibIsCovered) {
 
 TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
   CalibConfig c = LoadCalibConfig(GetParam());
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built: " << c.dataset_path;
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing: " << c.dataset_path;
   ASSERT_EQ(c.mode, EvalMode::Linear) << "a shipped CALIB fits linearly first";
   const bool polish = c.polish.enabled;
   c.polish.enabled = false;  // only the linear stage runs here

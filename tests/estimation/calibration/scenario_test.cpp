@@ -39,7 +39,7 @@ const std::string kCampaign = std::string(TTFIT_SOURCE_DIR) + "/configs/campaign
 // ---------------------------------------------------------------- (a) shipped campaign
 TEST(CalibrationScenario, OneStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) {
   const CalibConfig cfg = LoadCalibConfig(kCampaign + "/calibrate_effects.yaml");
-  if (!fs::exists(cfg.dataset_path)) GTEST_SKIP() << "dataset not built: " << cfg.dataset_path;
+  ASSERT_TRUE(fs::exists(cfg.dataset_path)) << "shipped dataset missing: " << cfg.dataset_path;
   CalibConfig c = cfg;
   c.solver.progress = false;
   const Problem p(c, models::LoadModel(c.model_path), data::ReadDataset(c.dataset_path));
@@ -254,7 +254,7 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
 // the linear model corrected by them).
 TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias) {
   CalibConfig c = LoadCalibConfig(kCampaign + "/calibrate_effects.yaml");
-  if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built: " << c.dataset_path;
+  ASSERT_TRUE(fs::exists(c.dataset_path)) << "shipped dataset missing: " << c.dataset_path;
   c.solver.progress = false;
   c.solver.multistart = 1;
   const data::Dataset ds = data::ReadDataset(c.dataset_path);

@@ -105,7 +105,7 @@ TEST(ShippedCampaigns, Dyno2DofRecoversTable21) {
   const double Jr = J1 * J2 / (J1 + J2);
   {
     const Fit f = RunCalib(calib);
-    if (!f.problem) GTEST_SKIP() << "dataset not built";
+    ASSERT_TRUE(f.problem) << "shipped dataset missing";
     ASSERT_TRUE(f.result.converged) << f.result.termination;
     for (const auto& m : f.result.modal) {
       ASSERT_TRUE(m.fn_error_pct && m.zeta_error_pct) << m.id;
@@ -172,7 +172,7 @@ TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) 
   // Latin-hypercube starts one ends at the same cost, the other in a worse local minimum (3.80
   // vs 0.0344), so one start from the initial values is the same, deterministic optimum.
   const Fit f = RunCalib(dir + "/calibrate_effects.yaml", [](CalibConfig& c, models::Model&) { c.solver.multistart = 1; });
-  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
   ASSERT_TRUE(f.result.converged) << f.result.termination;
   ASSERT_EQ(f.result.modal.size(), 4u);
   for (const auto& m : f.result.modal) {
@@ -212,7 +212,7 @@ TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) 
 // the first-harmonic describing function, not noise (s.e. of the 500 rpm knot 0.010 Nm).
 TEST(ShippedCampaigns, TwoStageTdLockedRecoversTheTruthFromDescribingFunctionData) {
   const DfFit f = FitDescribingFunctionData("two_stage_td_locked");
-  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
   const Problem& p = *f.problem;
   const FitResult& r = f.result;
   const models::Model& truth = f.truth;
@@ -278,7 +278,7 @@ void PrintModal(const FitResult& r) {
 void CheckFnZetaGoals(const std::string& name) {
   const std::string dir = CampaignDir(name);
   const Fit f = RunCalib(dir + "/calibrate_effects.yaml", [](CalibConfig& c, models::Model&) { c.solver.multistart = 1; });
-  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
   EXPECT_TRUE(f.result.converged) << f.result.termination;
   ASSERT_EQ(f.result.modal.size(), 4u);
   PrintModal(f.result);
@@ -312,7 +312,7 @@ TEST(ShippedCampaigns, DamperCpaLockedWithTrueEffectClassesMeetsTheFnZetaGoals) 
 // shipped-data fit misses is the time-domain vs describing-function difference.
 TEST(ShippedCampaigns, DamperCpaLockedRecoversTheTruthFromDescribingFunctionData) {
   const DfFit f = FitDescribingFunctionData("damper_cpa_locked");
-  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
   const Problem& p = *f.problem;
   const FitResult& r = f.result;
   const models::Model& truth = f.truth;
@@ -362,7 +362,7 @@ void CheckCdRecovery(bool true_coil_inertia) {
       m.parameters.Set("stick_mid.inertia", kTruthCoilInertia);
     }
   });
-  if (!f.problem) GTEST_SKIP() << "dataset not built";
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
   const Problem& p = *f.problem;
   const FitResult& r = f.result;
   ASSERT_TRUE(r.converged) << r.termination;
@@ -408,7 +408,7 @@ void CheckPtva(const std::string& name) {
         if (p.path == "rubber.damping") p.initial = std::to_string(2.5 * m.parameters.Get(p.path)) + " Nm s/rad";
       }
     });
-    if (!f.problem) GTEST_SKIP() << "dataset not built";
+    ASSERT_TRUE(f.problem) << "shipped dataset missing";
     ASSERT_TRUE(f.result.converged) << f.result.termination;
     for (size_t j = 0; j < f.problem->parameters().size(); ++j) {
       const auto& fp = f.problem->parameters()[j];

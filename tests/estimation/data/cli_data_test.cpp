@@ -28,7 +28,7 @@ CliRun RunTtfit(const std::string& args) {
 }
 
 TEST(DataCli, InfoConvertAndExitCodes) {
-  if (!fs::exists(TTFIT_BINARY)) GTEST_SKIP() << "ttfit binary not built: " << TTFIT_BINARY;
+  ASSERT_TRUE(fs::exists(TTFIT_BINARY)) << "ttfit binary not built: " << TTFIT_BINARY;
   TempDir dir;
   Dataset d = SampleDataset();
   d.points[1].records.push_back(SampleRecord("0", 2560, true, 3));
