@@ -40,19 +40,6 @@ std::string ParseReal(const std::string& text, double& v) {
 
 }  // namespace
 
-std::string EscapeControl(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (unsigned char c : text) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
-    else if (c < 0x20 || c == 0x7f) out += fmt::format("\\x{:02x}", c);
-    else out.push_back(static_cast<char>(c));
-  }
-  return out;
-}
-
 CLI::Validator Real(double lo, double hi, const std::string& unit, bool lo_open) {
   const std::string u = unit.empty() ? "" : " " + unit;
   const std::string range = fmt::format("{}{:g}, {:g}]{}", lo_open ? "(" : "[", lo, hi, u);

@@ -2,6 +2,8 @@
 // and output paths. Every failure is one line naming the option.
 #pragma once
 
+#include "common/yaml_text.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -27,8 +29,5 @@ CLI::Validator Unsigned64();
 // ".csv") and its folder exists and is writable. "" and "-" (stdout) pass when allow_stdout.
 void CheckOutputFile(const std::string& option, const std::string& path,
                      const std::vector<std::string>& extensions, bool allow_stdout = true);
-
-// `text` with every control character escaped (\n, \r, \t, \xHH), so a message stays one line.
-std::string EscapeControl(const std::string& text);
 
 }  // namespace ttfit::cli

@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   const auto report = [&app](const std::string& reason) {
     std::string cmd = "ttfit";
     for (const CLI::App* sub : app.get_subcommands()) cmd += " " + sub->get_name();
-    std::fprintf(stderr, "%s: error: %s\n", EscapeControl(cmd).c_str(), EscapeControl(reason).c_str());
+    std::fprintf(stderr, "%s: error: %s\n", ttfit::EscapeControl(cmd).c_str(), ttfit::EscapeControl(reason).c_str());
   };
   try {
     app.parse(argc, argv);

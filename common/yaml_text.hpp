@@ -20,4 +20,8 @@ struct YamlTextProblem {
 // kMaxYamlNesting deep. Returns the first problem, if any. Quoted text and comments are skipped.
 std::optional<YamlTextProblem> PrepareYamlText(std::string& text);
 
+// `text` with its control characters written as escapes (\n, \r, \t, \xNN), so a message that
+// quotes user input stays one line and a NUL cannot cut it short.
+std::string EscapeControl(const std::string& text);
+
 }  // namespace ttfit

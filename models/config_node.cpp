@@ -48,20 +48,6 @@ std::string ConfigNode::Where() const {
   return fmt::format("{}:{}: {}", file_, line(), path_.empty() ? "(top level)" : path_);
 }
 
-// Control characters of names and values (a NUL written as "\0" in YAML included) are escaped,
-// so the message stays one line and is not cut at a NUL.
-static std::string EscapeControl(const std::string& s) {
-  std::string out;
-  for (const unsigned char c : s) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
-    else if (c < 0x20 || c == 0x7f) out += fmt::format("\\x{:02x}", c);
-    else out.push_back(static_cast<char>(c));
-  }
-  return out;
-}
-
 void ConfigNode::Fail(const std::string& message) const {
   throw ModelError(EscapeControl(fmt::format("{}: {}", Where(), message)));
 }
