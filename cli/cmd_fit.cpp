@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 
 #include <cstdio>
-#include <optional>
 
 namespace ttfit::cli {
 namespace {
@@ -66,17 +65,15 @@ int RunFit(const FitArgs& a) {
     return kExitOk;
   }
   const InterruptGuard interrupt;
-  std::optional<OutputFolder> folder;
-  try {
-    folder.emplace(a.out, "fit", a.force);  // refuses a busy or used DIR before anything is solved
-  } catch (const OutputFolderBusy& e) {
-    std::fprintf(stderr, "ttfit fit: refused: %s\n", e.what());
-    return kExitFailure;
-  }
-  CliObserver observer(*folder, a.out);
+  // Refuses a busy or used DIR before anything is solved (OutputFolderBusy: exit 1,
+  // OutputFolderExists: exit 2, reported by main as one escaped line); creates nothing yet: a
+  // missing parent of DIR is made when the first version is staged, after Fit has checked the
+  // CALIB, so a refused fit leaves no folder behind.
+  OutputFolder folder(a.out, "fit", a.force);
+  CliObserver observer(folder, a.out);
   const calibration::FitOutcome out = calibration::Fit(cfg, std::move(model), std::move(ds), {}, &observer);
   if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
-    folder->Discard();
+    folder.Discard();
     std::fprintf(stderr, "ttfit fit: interrupted by %s; %s\n", InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request",
                  observer.linear_published()
                      ? fmt::format("{} holds the linear stage only (manifest.json status \"linear stage only\")", a.out).c_str()
@@ -84,8 +81,8 @@ int RunFit(const FitArgs& a) {
     return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
   }
   std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
-  calibration::WriteFitOutputs(folder->Staging().string(), out);
-  folder->Publish("complete");
+  calibration::WriteFitOutputs(folder.Staging().string(), out);
+  folder.Publish("complete");
   std::fputs((out.polished() ? fmt::format("results in {}/ (fit.json with the linear fit under linear_fit, parameters.csv, "
                                            "modal_errors.csv, fitted_model.yaml)\n",
                                            a.out)

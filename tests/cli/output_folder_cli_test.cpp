@@ -1,7 +1,10 @@
 // `ttfit fit --out DIR` never mixes runs: a DIR holding results is refused unless --force, which
-// replaces it as a whole; a second writer (DIR.lock held) is refused; staging folders of killed
-// runs are removed; an interrupted polish says so and leaves DIR with the linear stage only
-// (manifest.json says which), no staging folder.
+// replaces it as a whole; a second writer (.NAME.ttfit-lock held) is refused with main's one-line
+// "ttfit fit: error:"; staging folders of killed runs are removed, files beside DIR that ttfit did
+// not make are not; a refused fit creates no folder; an interrupted polish says so and leaves DIR
+// with the linear stage only (manifest.json says which), no staging folder. The tests with two
+// processes wait for what they need (a published linear stage of a polish that runs for tens of
+// seconds) instead of assuming how long anything takes.
 #include "tests/cli/run_command.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -39,12 +43,37 @@ nlohmann::json Manifest(const fs::path& dir) {
   return nlohmann::json::parse(in);
 }
 
-// Nothing of the writer is left beside DIR: no staging or replaced folder, no lock file.
+// Nothing of the writer is left beside DIR: no staging or replaced folder (DIR.*), no lock
+// file (.DIR.*).
 void ExpectNothingBeside(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir.parent_path())) {
-    const std::string n = e.path().filename().string();
-    EXPECT_NE(n.rfind(dir.filename().string() + ".", 0), 0u) << "left beside " << dir << ": " << n;
+    const std::string n = e.path().filename().string(), d = dir.filename().string();
+    EXPECT_NE(n.rfind(d + ".", 0), 0u) << "left beside " << dir << ": " << n;
+    EXPECT_NE(n.rfind("." + d + ".", 0), 0u) << "left beside " << dir << ": " << n;
   }
+}
+
+fs::path LockOf(const fs::path& dir) {
+  std::string name = ".";
+  name += dir.filename().string();
+  name += ".ttfit-lock";
+  return dir.parent_path() / name;
+}
+
+// A pid no process has: a child that has exited and been reaped.
+pid_t GonePid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
+}
+
+// One line, main's error prefix, no control character but the final newline.
+void ExpectOneErrorLine(const std::string& log) {
+  EXPECT_EQ(log.rfind("ttfit fit: error: ", 0), 0u) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_TRUE(std::none_of(log.begin(), log.end() - 1, [](char c) { return static_cast<unsigned char>(c) < 0x20; })) << log;
 }
 
 TEST(CliOutputFolder, RefusesResultsUnlessForceWhichReplacesTheFolderWhole) {
@@ -81,19 +110,21 @@ TEST(CliOutputFolder, RefusesResultsUnlessForceWhichReplacesTheFolderWhole) {
 TEST(CliOutputFolder, ASecondWriterIsRefusedWhileTheLockIsHeld) {
   const fs::path out = Temp("busy");
   fs::remove_all(out);
-  // another run holds DIR.lock (as `ttfit fit` does while it writes DIR)
-  const fs::path lock = out.string() + ".lock";
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  // another run holds the lock (as `ttfit fit` does while it writes DIR)
+  const fs::path lock = LockOf(out);
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_TRUNC, 0644);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
-  ASSERT_EQ(::write(fd, "4242\n", 5), 5);
+  ASSERT_EQ(::write(fd, "ttfit-lock pid 4242\n", 20), 20);
   std::string log;
   EXPECT_EQ(RunCommand(DynoFit(out, " --force"), &log), 1) << log;
-  EXPECT_NE(log.find("is being written by another run (pid 4242"), std::string::npos) << log;
-  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;  // one line
+  EXPECT_EQ(log.rfind("ttfit fit: error: " + out.string() + ": is being written by another run (pid 4242, lock " +
+                          lock.string() + ")", 0),
+            0u)
+      << log;
+  ExpectOneErrorLine(log);
   EXPECT_FALSE(fs::exists(out));
-  ::close(fd);  // the other run ends
-  fs::remove(lock);
+  ::close(fd);  // the other run is killed: its lock file stays, nobody holds it
   ASSERT_EQ(RunCommand(DynoFit(out), &log), 0) << log;
   EXPECT_TRUE(fs::exists(out / "fit.json"));
   ExpectNothingBeside(out);
@@ -103,7 +134,7 @@ TEST(CliOutputFolder, ASecondWriterIsRefusedWhileTheLockIsHeld) {
 TEST(CliOutputFolder, StagingFoldersOfKilledRunsAreRemoved) {
   const fs::path out = Temp("stale");
   fs::remove_all(out);
-  const fs::path stale = out.string() + ".staging-999999";
+  const fs::path stale = out.string() + ".staging-" + std::to_string(GonePid());
   fs::create_directories(stale / "linear_fit");
   std::ofstream(stale / "fit.json") << "{}\n";
   std::string log;
@@ -114,8 +145,56 @@ TEST(CliOutputFolder, StagingFoldersOfKilledRunsAreRemoved) {
   fs::remove_all(out);
 }
 
-// The dyno_2dof CALIB with a time-domain polish (about 2 s of virtual tests) at `calib`.
-void WritePolishCalib(const fs::path& calib) {
+// `--out PARENT/Cargo` beside a user's Cargo.lock and Cargo.staging-notes/: both untouched.
+TEST(CliOutputFolder, FilesBesideTheFolderThatTtfitDidNotMakeAreUntouched) {
+  const fs::path parent = Temp("beside");
+  fs::remove_all(parent);
+  fs::create_directories(parent / "Cargo.staging-notes");
+  std::ofstream(parent / "Cargo.lock") << "# the user's lock file\n";
+  std::ofstream(parent / "Cargo.staging-notes" / "notes.txt") << "the user's notes\n";
+  std::string log;
+  ASSERT_EQ(RunCommand(DynoFit(parent / "Cargo"), &log), 0) << log;
+  EXPECT_EQ(Manifest(parent / "Cargo")["status"], "complete");
+  std::ifstream lock(parent / "Cargo.lock"), notes(parent / "Cargo.staging-notes" / "notes.txt");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(lock), {}), "# the user's lock file\n");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(notes), {}), "the user's notes\n");
+  EXPECT_FALSE(fs::exists(LockOf(parent / "Cargo")));
+  fs::remove_all(parent);
+}
+
+// A fit refused for its CALIB creates none of DIR's missing parents; a parent that cannot be
+// created is bad input naming it.
+TEST(CliOutputFolder, ARefusedFitCreatesNoFolder) {
+  const fs::path root = Temp("parents"), calib = Temp("parents_calib.yaml");
+  fs::remove_all(root);
+  fs::create_directories(root);
+  {
+    const fs::path dir = fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns/dyno_2dof";
+    std::ofstream(calib) << "model: " << (dir / "baseline.yaml").string() << "\n"
+                         << "dataset: " << (fs::path(TTFIT_SOURCE_DIR) / "datasets/dyno_2dof.h5").string() << "\n"
+                         << "bands: [70, 80]\n"  // no tones there: refused by Fit's checks
+                         << "parameters:\n"
+                         << "  - {path: shaft.stiffness, lower: 600 Nm/rad, upper: 2500 Nm/rad}\n";
+  }
+  std::string log;
+  EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + calib.string() + " --out " + (root / "a/b/out").string(), &log), 2)
+      << log;
+  EXPECT_NE(log.find("has no tones in [70, 80] Hz"), std::string::npos) << log;
+  ExpectOneErrorLine(log);
+  EXPECT_FALSE(fs::exists(root / "a"));
+  std::ofstream(root / "file") << "x\n";
+  EXPECT_EQ(RunCommand(DynoFit(root / "file/sub/out"), &log), 2) << log;
+  EXPECT_NE(log.find((root / "file").string() + " is not a folder"), std::string::npos) << log;
+  ExpectOneErrorLine(log);
+  fs::remove_all(root);
+  fs::remove(calib);
+}
+
+// The dyno_2dof CALIB with a time-domain polish that runs for tens of seconds (three correlated
+// parameters over 2-50 Hz, jacobian: parallel, no iteration limit: about 22 s on an idle machine,
+// far longer under load, while a stop request is honoured within one virtual test, about 0.6 s):
+// a test that waits for the published linear stage finds the polish running.
+void WriteSlowPolishCalib(const fs::path& calib) {
   const fs::path root = TTFIT_SOURCE_DIR;
   const fs::path dir = root / "configs/campaigns/dyno_2dof";
   std::ofstream(calib) << "model: " << (dir / "baseline.yaml").string() << "\n"
@@ -125,7 +204,8 @@ void WritePolishCalib(const fs::path& calib) {
                        << "parameters:\n"
                        << "  - {path: shaft.stiffness, lower: 600 Nm/rad, upper: 2500 Nm/rad}\n"
                        << "  - {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 2 Nm s/rad, scale: log}\n"
-                       << "polish: {mode: time, bands: [18, 26], jacobian: parallel, max_iterations: 20}\n";
+                       << "  - {path: J1.inertia, lower: 0.03 kg m^2, upper: 0.15 kg m^2}\n"
+                       << "polish: {mode: time, bands: [2, 50], jacobian: parallel, max_iterations: 1000000}\n";
 }
 
 // Starts `ttfit fit calib --out out` with stdout and stderr to `log`; returns its pid.
@@ -146,36 +226,39 @@ std::string ReadText(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-bool WaitFor(const fs::path& p, int seconds) {
+// DIR/manifest.json's status once DIR is published (by rename: whole), "" after `seconds`.
+std::string WaitForStatus(const fs::path& dir, int seconds) {
   const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(p) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(seconds)) {
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(seconds)) {
+    if (fs::exists(dir / "manifest.json")) return Manifest(dir).value("status", "");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return fs::exists(p);
+  return "";
 }
 
-// Two real runs on one DIR: the second is refused while the first writes, the first completes.
+// Two real runs on one DIR: while the first is in its polish (its linear stage published, so it
+// holds the lock), the second is refused with the first's pid; the first then stops on SIGINT
+// with its linear stage intact.
 TEST(CliOutputFolder, AConcurrentRunOnTheSameFolderIsRefused) {
   const fs::path calib = Temp("conc_calib.yaml"), out = Temp("concurrent"), log_path = Temp("conc_log");
-  WritePolishCalib(calib);
+  WriteSlowPolishCalib(calib);
   fs::remove_all(out);
   const pid_t pid = StartFit(calib, out, log_path);
   ASSERT_GT(pid, 0);
-  // the first run holds the lock once its pid is in the lock file
-  const fs::path lock = out.string() + ".lock";
-  const auto t0 = std::chrono::steady_clock::now();
-  while (ReadText(lock).empty() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ASSERT_EQ(ReadText(lock), std::to_string(pid) + "\n");
+  const std::string status = WaitForStatus(out, 60);
+  if (status != "linear stage only") ::kill(pid, SIGKILL);
+  ASSERT_EQ(status, "linear stage only") << ReadText(log_path);
+  EXPECT_EQ(ReadText(LockOf(out)), "ttfit-lock pid " + std::to_string(pid) + "\n");
   std::string log;
   EXPECT_EQ(RunCommand(DynoFit(out, " --force"), &log), 1) << log;
-  EXPECT_NE(log.find("is being written by another run (pid " + std::to_string(pid)), std::string::npos) << log;
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << ReadText(log_path);
-  EXPECT_EQ(Manifest(out)["status"], "complete");
+  EXPECT_NE(log.find(": is being written by another run (pid " + std::to_string(pid) + ","), std::string::npos) << log;
+  ExpectOneErrorLine(log);
+  ::kill(pid, SIGINT);
+  int wstatus = 0;
+  ASSERT_EQ(::waitpid(pid, &wstatus, 0), pid);
+  ASSERT_TRUE(WIFEXITED(wstatus)) << ReadText(log_path);
+  EXPECT_EQ(WEXITSTATUS(wstatus), 128 + SIGINT) << ReadText(log_path);
+  EXPECT_EQ(Manifest(out)["status"], "linear stage only");  // the refused run touched nothing
   EXPECT_TRUE(fs::exists(out / "linear_fit" / "fit.json"));
   ExpectNothingBeside(out);
   fs::remove_all(out);
@@ -187,13 +270,16 @@ TEST(CliOutputFolder, AConcurrentRunOnTheSameFolderIsRefused) {
 // linear stage only (its manifest says so), no staging folder.
 TEST(CliOutputFolder, AnInterruptedPolishLeavesTheLinearStageOnlyAndNoStaging) {
   const fs::path calib = Temp("polish.yaml"), out = Temp("interrupted"), log_path = Temp("intr_log");
-  WritePolishCalib(calib);
+  WriteSlowPolishCalib(calib);
   fs::remove_all(out);
   const pid_t pid = StartFit(calib, out, log_path);
   ASSERT_GT(pid, 0);
-  // wait for the linear stage to be published, then interrupt the polish
-  ASSERT_TRUE(WaitFor(out / "linear_fit" / "fit.json", 60));
-  EXPECT_EQ(Manifest(out)["status"], "linear stage only");
+  // wait for the linear stage to be published, then interrupt the polish (which runs for tens
+  // of seconds, see WriteSlowPolishCalib)
+  const std::string published = WaitForStatus(out, 60);
+  if (published != "linear stage only") ::kill(pid, SIGKILL);
+  ASSERT_EQ(published, "linear stage only") << ReadText(log_path);
+  EXPECT_TRUE(fs::exists(out / "linear_fit" / "fit.json"));
   EXPECT_FALSE(fs::exists(out / "fit.json"));
   ::kill(pid, SIGINT);
   int status = 0;
