@@ -201,10 +201,12 @@ void OutputFolder::TakeLock() {
     // the lock name exists: open it as it is (no create, no truncate, no write)
     const int fd = ::open(lock_path_.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) {
-      if (errno == ENOENT) continue;  // its holder has just finished
-      fail(errno == ELOOP ? lock_path_.string() + ": is a symbolic link, not a lock file; remove it or choose another output folder"
-                          : Errno("cannot open the lock file", lock_path_),
-           errno == ELOOP);
+      const int err = errno;
+      if (err == ENOENT) continue;  // its holder has just finished
+      if (err == ELOOP) {
+        fail(lock_path_.string() + ": is a symbolic link, not a lock file; remove it or choose another output folder", true);
+      }
+      fail(Errno("cannot open the lock file", lock_path_, err));
     }
     struct stat st {};
     if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -281,7 +283,11 @@ void OutputFolder::RemoveStale() const {
 void OutputFolder::CheckDir() const {
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(dir_, ec);
-  if (!fs::exists(st)) return;
+  if (!fs::exists(st) && !fs::is_symlink(st)) return;
+  if (fs::is_symlink(st)) {
+    throw OutputFolderExists(dir_.string() + ": is a symbolic link; name the folder itself (results are renamed into "
+                             "place, which would replace the link)");
+  }
   if (!fs::is_directory(st)) throw OutputFolderExists(dir_.string() + ": exists and is not a folder");
   if (!force_ && !fs::is_empty(dir_, ec)) throw UsedFolder(dir_);
 }
@@ -326,17 +332,19 @@ void OutputFolder::Publish(const std::string& status) {
   if (!force_ && !ours(dir_)) {
     // never replaces a folder with files: NOREPLACE, or rename(2), which replaces only an empty folder
     int rc = ::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, dir_.c_str(), RENAME_NOREPLACE);
+    if (rc != 0 && published_ && errno == EEXIST) {
+      throw OutputFolderExists(dir_.string() + ": was replaced by another folder during the run; "
+                               "its files are kept, choose another output folder");
+    }
     if (rc != 0 && (errno == EEXIST || errno == EINVAL || errno == ENOSYS || errno == ENOTSUP)) {
-      if (published_) throw OutputFolderExists(dir_.string() + ": was replaced by another folder during the run; "
-                                               "its files are kept, choose another output folder");
-      rc = ::rename(staging.c_str(), dir_.c_str());
+      rc = ::rename(staging.c_str(), dir_.c_str());  // replaces DIR only while it is an empty folder
     }
     if (rc != 0) {
       if (errno == ENOTEMPTY || errno == EEXIST) throw UsedFolder(dir_);
       if (errno == ENOTDIR || errno == EISDIR) throw OutputFolderExists(dir_.string() + ": exists and is not a folder");
       throw std::runtime_error(Errno("cannot rename the staging folder into place", dir_));
     }
-  } else if (!fs::exists(st)) {
+  } else if (!fs::exists(st) && !fs::is_symlink(st)) {
     if (::rename(staging.c_str(), dir_.c_str()) != 0) throw std::runtime_error(Errno("cannot rename the staging folder into place", dir_));
   } else {
     if (!fs::is_directory(st)) throw OutputFolderExists(dir_.string() + ": exists and is not a folder");

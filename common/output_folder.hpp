@@ -16,7 +16,8 @@
 //     `force` the first version is published by a rename that never replaces DIR (renameat2
 //     RENAME_NOREPLACE, or rename(2) onto DIR only while DIR is an empty folder): a DIR that
 //     appears or fills during the run is refused with OutputFolderExists, never deleted; later
-//     versions replace only the folder this object published (checked by inode);
+//     versions replace only the folder this object published (checked by inode). A DIR that is
+//     not a folder (a file, a symbolic link, even to a folder) is refused, `force` or not;
 //   - builds each version of DIR in a staging folder next to it (DIR.staging-PID, same
 //     filesystem) and publishes it by rename (an atomic exchange with the previous version), with
 //     DIR/manifest.json written last: {"format": "ttfit-output", "command", "status", "files"};

@@ -276,6 +276,24 @@ TEST(OutputFolder, WithoutForceAFolderThatAppearsDuringTheRunIsRefusedAndKept) {
   fs::remove_all(dir);
 }
 
+// A DIR that is a symbolic link is refused (a rename into place would replace the link), even
+// with --force; the folder it points to is untouched.
+TEST(OutputFolder, ASymbolicLinkIsRefused) {
+  const fs::path dir = Temp("symlink"), target = Temp("symlink_target");
+  fs::remove_all(dir);
+  fs::remove_all(target);
+  fs::create_directories(target);
+  Write(target / "notes.txt", "theirs\n");
+  fs::create_directory_symlink(target, dir);
+  EXPECT_THROW(OutputFolder(dir.string(), "fit", false), OutputFolderExists);
+  EXPECT_THROW(OutputFolder(dir.string(), "fit", true), OutputFolderExists);
+  EXPECT_TRUE(fs::is_symlink(dir));
+  EXPECT_EQ(Read(target / "notes.txt"), "theirs\n");
+  EXPECT_EQ(EntriesBeside(dir), 0u);
+  fs::remove(dir);
+  fs::remove_all(target);
+}
+
 // DIR's missing parent folders are created only when the first version is staged; a parent that
 // cannot be created is bad input naming it.
 TEST(OutputFolder, ParentFoldersAreCreatedOnlyWhenStaging) {
