@@ -1,5 +1,5 @@
 // Sub-command registry of the ttfit executable. Each cli/cmd_*.cpp registers its command with
-// a static TTFIT_COMMAND object, so adding a command touches only its own file.
+// a static RegisterCommand object (below), so adding a command touches only its own file.
 #pragma once
 
 #include <CLI/CLI.hpp>

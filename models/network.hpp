@@ -1,5 +1,5 @@
 // The torsional network: nodes with inertia, force elements, constraints, sensors and the
-// excitation point. Structure only; values live in a ParameterSet (see model.hpp).
+// excitation point. Structure only; values live in a ParameterSet (models/parameters.hpp).
 #pragma once
 
 #include "models/element.hpp"

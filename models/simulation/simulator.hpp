@@ -1,6 +1,6 @@
-// Time simulation of an Assembly with SUNDIALS CVODE (BDF, Newton with a dense or banded
-// direct linear solver and an element-assembled Jacobian). The state is x = [q; q'; z] in
-// the assembly's perturbation coordinates. Contract agreed before implementation; the
+// Time simulation of an Assembly: SUNDIALS CVODE (BDF, Newton with a dense direct linear
+// solver and an element-assembled Jacobian) or fixed-step RK4 (SimulationOptions::integrator
+// below). The state is x = [q; q'; z] in the assembly's perturbation coordinates. The
 // implementation lives in simulator.cpp.
 #pragma once
 
