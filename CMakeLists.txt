@@ -38,10 +38,11 @@ find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
 
 
-# common: layer-neutral utilities (atomic file output)
+# common: layer-neutral utilities (atomic file output, output folders, ParallelFor)
 file(GLOB TTFIT_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/common/*.cpp)
 add_library(ttfit_common ${TTFIT_COMMON_SOURCES})
 target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ttfit_common PUBLIC Threads::Threads)  # common/parallel_for.cpp
 
 # models: physics only (network, elements, linearisation, time integration)
 file(GLOB_RECURSE TTFIT_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.cpp)

@@ -1,5 +1,7 @@
 // The validated calibration problem: free parameters, cached point data, residuals.
 #include "estimation/calibration/calibration.hpp"
+
+#include "common/parallel_for.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/error.hpp"
@@ -17,7 +19,6 @@
 #include <map>
 #include <numeric>
 #include <set>
-#include <thread>
 
 namespace ttfit::calibration {
 namespace {
@@ -738,25 +739,10 @@ double Problem::fd_step() const {
 bool Problem::Residuals(const double* u, double* r, bool parallel) const {
   const std::vector<double> full = FullParams(u);
   const int np = static_cast<int>(points_.size());
-  const int nt = parallel ? std::min(config_.solver.threads, np) : 1;
-  if (nt <= 1) {
-    for (int p = 0; p < np; ++p) {
-      if (!PointResiduals(full, p, r)) return false;
-    }
-  } else {
-    std::atomic<int> next{0};
-    std::atomic<bool> ok{true};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < nt; ++t) {
-      pool.emplace_back([&] {
-        for (int p = next++; p < np && ok.load(); p = next++) {
-          if (!PointResiduals(full, p, r)) ok = false;  // each point writes only its own block
-        }
-      });
-    }
-    for (auto& th : pool) th.join();
-    if (!ok) return false;
-  }
+  // a failed point cancels the points not yet started; each point writes only its own block
+  const bool ok = ParallelFor(static_cast<size_t>(np), parallel ? config_.solver.threads : 1,
+                              [&](size_t p) { return PointResiduals(full, static_cast<int>(p), r); });
+  if (!ok) return false;
   RegularizationResiduals(u, r);
   return true;
 }

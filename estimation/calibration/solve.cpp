@@ -3,6 +3,8 @@
 // of the linear model), covariance from the SVD of the Jacobian.
 #include "estimation/calibration/calibration.hpp"
 
+#include "common/parallel_for.hpp"
+
 #include <ceres/ceres.h>
 #include <fmt/format.h>
 #include <nlopt.h>
@@ -17,7 +19,6 @@
 #include <numeric>
 #include <optional>
 #include <random>
-#include <thread>
 
 namespace ttfit::calibration {
 namespace {
@@ -64,8 +65,8 @@ struct ResidualCache {
 
 // Finite-difference Jacobian (central or forward) with reuse: a column only re-evaluates the
 // points its parameter affects (table knots touch their neighbours only). All (column, point,
-// +/-) evaluations form one work queue over std::threads, so a few expensive time-mode points
-// keep both cores busy.
+// +/-) evaluations form one work queue (ParallelFor, common/parallel_for.hpp), so a few
+// expensive time-mode points keep both cores busy.
 class ParallelFdCost final : public ceres::CostFunction {
  public:
   // `central` false: forward differences (one evaluation per affected point and column; the
@@ -152,28 +153,18 @@ class ParallelFdCost final : public ceres::CostFunction {
         if (hm[js] > 0) tasks.push_back({j, pt, false});
       }
     }
-    std::atomic<size_t> next{0};
+    // a failed evaluation marks the Jacobian failed and the other tasks still run (every
+    // failure is counted); a stop request cancels the tasks not yet started
     std::atomic<bool> ok{true};
-    auto work = [&] {
-      for (size_t i = next++; i < tasks.size(); i = next++) {
-        const Task& t = tasks[i];
-        const size_t js = static_cast<size_t>(t.j);
-        if (ctx_ && ctx_->Stop()) {
-          ok = false;
-          return;
-        }
-        // each task writes only its point's block of its own column vector
-        if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data(), linear_)) ok = false;
-      }
-    };
-    const int nt = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads_), tasks.size()));
-    if (nt <= 1) {
-      work();
-    } else {
-      std::vector<std::thread> pool;
-      for (int t = 0; t < nt; ++t) pool.emplace_back(work);
-      for (auto& th : pool) th.join();
-    }
+    const bool all_ran = ParallelFor(tasks.size(), threads_, [&](size_t i) {
+      const Task& t = tasks[i];
+      const size_t js = static_cast<size_t>(t.j);
+      if (ctx_ && ctx_->Stop()) return false;
+      // each task writes only its point's block of its own column vector
+      if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data(), linear_)) ok = false;
+      return true;
+    });
+    if (!all_ran) ok = false;
     for (int j = 0; j < k; ++j) {
       const size_t js = static_cast<size_t>(j);
       p_.RegularizationResiduals(up[js].data(), rp[js].data());
@@ -855,22 +846,14 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
   // point), for the residuals, the rms errors and the modal rows.
   const int np = static_cast<int>(p.points().size());
   std::vector<std::optional<models::Ttfrf>> tt(static_cast<size_t>(np));
-  {
-    std::atomic<int> next{0};
-    auto work = [&] {
-      for (int pi = next++; pi < np; pi = next++) {
-        try {
-          tt[static_cast<size_t>(pi)] = p.ModelTtfrf(fr.full_params_si, pi);
-        } catch (const std::exception& e) {
-          p.RecordFailure(pi, fr.full_params_si, e.what());
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min(sc.threads, np); ++t) pool.emplace_back(work);
-    work();
-    for (auto& th : pool) th.join();
-  }
+  // a point that fails is recorded and left out; the others still run
+  ParallelFor(static_cast<size_t>(np), sc.threads, [&](size_t pi) {
+    try {
+      tt[pi] = p.ModelTtfrf(fr.full_params_si, static_cast<int>(pi));
+    } catch (const std::exception& e) {
+      p.RecordFailure(static_cast<int>(pi), fr.full_params_si, e.what());
+    }
+  });
   bool ok = true;
   for (int pi = 0; pi < np; ++pi) {
     ok = ok && tt[static_cast<size_t>(pi)] && p.PointResidualsFrom(*tt[static_cast<size_t>(pi)], pi, r.data());

@@ -1,6 +1,7 @@
 // Virtual test: plan -> time simulation per record -> lab processing -> MeasuredPoint.
 #include "estimation/virtual_test/virtual_test.hpp"
 
+#include "common/parallel_for.hpp"
 #include "estimation/signal/frf.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
@@ -8,7 +9,6 @@
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -173,31 +173,27 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
   std::vector<RecordOut> outs(items.size());
   unsigned n_threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   n_threads = static_cast<unsigned>(std::min<std::size_t>(n_threads, std::max<std::size_t>(1, items.size())));
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
+  // one simulator per worker, reused across consecutive records of the same point; the first
+  // failure cancels the records not yet started and is rethrown here (common/parallel_for.hpp)
+  struct WorkerSim {
+    std::size_t job = static_cast<std::size_t>(-1);
+    std::unique_ptr<RecordSimulator> sim;
+  };
+  std::vector<WorkerSim> sims(n_threads);
   std::mutex mu;
   std::size_t done = 0;
-
-  auto worker = [&]() {
-    std::size_t sim_job = static_cast<std::size_t>(-1);
-    std::unique_ptr<RecordSimulator> sim;
-    while (!failed.load()) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= items.size()) break;
+  auto progress_done = [&] {  // the progress line is ended even when a record fails
+    if (options.progress && !items.empty()) std::fprintf(stderr, "\n");
+  };
+  try {
+    ParallelFor(items.size(), static_cast<int>(n_threads), [&](std::size_t i, int worker) {
       const auto [j, r] = items[i];
-      try {
-        if (!sim || sim_job != j) {
-          sim = factory(*jobs[j].assembly, sim_options);
-          sim_job = j;
-        }
-        outs[i] = SimulateRecord(*sim, plan, jobs[j], which[j], r, ch, options);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!error) error = std::current_exception();
-        failed = true;
-        break;
+      WorkerSim& ws = sims[static_cast<std::size_t>(worker)];
+      if (!ws.sim || ws.job != j) {
+        ws.sim = factory(*jobs[j].assembly, sim_options);
+        ws.job = j;
       }
+      outs[i] = SimulateRecord(*ws.sim, plan, jobs[j], which[j], r, ch, options);
       if (options.progress) {
         std::lock_guard<std::mutex> lock(mu);
         ++done;
@@ -205,17 +201,12 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
                      plan.points.size(), r + 1, jobs[j].records.size(), done, items.size());
         std::fflush(stderr);
       }
-    }
-  };
-  if (n_threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < n_threads; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
+    });
+  } catch (...) {
+    progress_done();
+    throw;
   }
-  if (options.progress && !items.empty()) std::fprintf(stderr, "\n");
-  if (error) std::rethrow_exception(error);
+  progress_done();
 
   std::vector<data::MeasuredPoint> points;
   std::size_t i = 0;
