@@ -80,7 +80,7 @@ int main() {
   const Run lin = Fit(one);
   Print("linear, 1 start (engine: reuse, threads)", lin);
   calibration::CalibConfig plain = one;
-  plain.solver.jacobian = "plain";
+  plain.solver.jacobian = calibration::JacobianKind::Plain;
   plain.solver.threads = 1;
   const Run pl = Fit(plain);
   Print("linear, 1 start, plain (serial central FD)", pl);
@@ -100,14 +100,14 @@ int main() {
   tm.mode = calibration::EvalMode::Time;
   tm.initial_from = tmp.string();
   tm.solver.multistart = 1;
-  tm.solver.jacobian = "linear";
+  tm.solver.jacobian = calibration::JacobianKind::Linear;
   const Run t = Fit(tm);
   Print("time, from the linear fit (linear Jacobian)", t);
   std::printf("  wall time per point evaluation (2 threads): linear %.3f ms, time %.0f ms\n",
               1e3 * lin.r.wall_s / static_cast<double>(lin.r.evaluations),
               1e3 * t.r.wall_s / static_cast<double>(t.r.evaluations));
   calibration::CalibConfig ts = tm;
-  ts.solver.method = "surrogate";
+  ts.solver.method = calibration::SolverMethod::Surrogate;
   const Run s = Fit(ts);
   Print("time, from the linear fit (surrogate steps)", s);
   std::printf("  ratio LM / surrogate: %.2fx wall time, %.2fx virtual tests\n", t.r.wall_s / s.r.wall_s,

@@ -71,11 +71,29 @@ struct ObjectiveConfig {
   std::optional<modal::FrequencyBand> antiresonance_band; // where the valley lies
 };
 
+// The solver's string options, parsed once (config.cpp); ToString gives the CALIB's spelling
+// back (fit.json "method", "global_search.algorithm", progress lines).
+enum class SolverMethod {
+  Lm,         // lm: Ceres Levenberg-Marquardt with bounds
+  Surrogate,  // surrogate (time mode): repeated LM fits of the linear model corrected by the
+              // virtual test's residuals
+};
+enum class GlobalAlgorithm { None, Crs2, Isres, Mlsl, Direct };  // NLopt, then LM
+enum class JacobianKind {
+  Parallel,  // parallel: finite differences with reuse, on solver.threads threads
+  Plain,     // plain: Ceres' serial central differences of every residual
+  Linear,    // linear (time mode): residuals from the virtual test, Jacobian from the
+             // describing-function linear model
+};
+enum class Differences { Default, Forward, Central };  // Default: forward (linear), central (time)
+const char* ToString(SolverMethod m);     // "lm" | "surrogate"
+const char* ToString(GlobalAlgorithm g);  // "none" | "crs2" | "isres" | "mlsl" | "direct"
+const char* ToString(JacobianKind j);     // "parallel" | "plain" | "linear"
+const char* ToString(Differences d);      // "" (default) | "forward" | "central"
+
 struct SolverConfig {
-  std::string method = "lm";          // lm: Ceres Levenberg-Marquardt with bounds;
-                                      // surrogate (time mode): repeated LM fits of the linear
-                                      // model corrected by the virtual test's residuals
-  std::string global = "none";        // none | crs2 | isres | mlsl | direct (NLopt, then LM)
+  SolverMethod method = SolverMethod::Lm;
+  GlobalAlgorithm global = GlobalAlgorithm::None;
   int multistart = 1;                 // number of LM starts
   std::uint64_t seed = 1;             // Latin-hypercube seed
   bool include_initial = true;        // start 1 is the initial values (rest: hypercube)
@@ -83,10 +101,8 @@ struct SolverConfig {
   int global_max_evaluations = 2000;
   int threads = 2;                    // finite differences (and, in time mode, points) in parallel
   double fd_step = 0;                 // relative central-difference step; 0 = 1e-6 linear, 1e-4 time
-  std::string jacobian = "parallel";  // parallel (reuse + threads) | plain (serial central FD) |
-                                      // linear (time mode: residuals from the virtual test,
-                                      // Jacobian from the describing-function linear model)
-  std::string differences;            // forward | central; "" = forward (linear), central (time)
+  JacobianKind jacobian = JacobianKind::Parallel;
+  Differences differences = Differences::Default;
   bool progress = true;               // progress lines on stderr
 };
 
@@ -95,8 +111,8 @@ struct SolverConfig {
 struct PolishConfig {
   bool enabled = false;
   std::vector<modal::FrequencyBand> bands;  // empty = the fit's bands
-  std::string jacobian = "linear";          // linear | parallel
-  std::string method = "lm";                // lm | surrogate (SolverConfig::method)
+  JacobianKind jacobian = JacobianKind::Linear;  // Linear | Parallel
+  SolverMethod method = SolverMethod::Lm;
   int max_iterations = 10;
   std::vector<std::string> hold;            // parameters / tables held at the linear fit's values
   std::optional<ObjectiveConfig> objective; // default: the fit's objective

@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
@@ -84,7 +85,45 @@ std::pair<std::string, std::string> SplitPlusMinus(const ConfigNode& n) {
   return {trim(mean) + (unit.empty() ? "" : " " + unit), sigma_num + (unit.empty() ? "" : " " + unit)};
 }
 
+// The spellings of the solver's enum options: parsed here once, written back by ToString.
+template <class E>
+struct Spelling {
+  const char* text;
+  E value;
+};
+constexpr Spelling<SolverMethod> kMethods[] = {{"lm", SolverMethod::Lm}, {"surrogate", SolverMethod::Surrogate}};
+constexpr Spelling<GlobalAlgorithm> kGlobals[] = {{"none", GlobalAlgorithm::None},
+                                                  {"crs2", GlobalAlgorithm::Crs2},
+                                                  {"isres", GlobalAlgorithm::Isres},
+                                                  {"mlsl", GlobalAlgorithm::Mlsl},
+                                                  {"direct", GlobalAlgorithm::Direct}};
+constexpr Spelling<JacobianKind> kJacobians[] = {
+    {"parallel", JacobianKind::Parallel}, {"plain", JacobianKind::Plain}, {"linear", JacobianKind::Linear}};
+constexpr Spelling<Differences> kDifferences[] = {
+    {"", Differences::Default}, {"forward", Differences::Forward}, {"central", Differences::Central}};
+
+template <class E, size_t N>
+std::optional<E> FromText(const Spelling<E> (&table)[N], const std::string& s) {
+  for (const auto& e : table) {
+    if (s == e.text) return e.value;
+  }
+  return std::nullopt;
+}
+
+template <class E, size_t N>
+const char* TextOf(const Spelling<E> (&table)[N], E v) {
+  for (const auto& e : table) {
+    if (e.value == v) return e.text;
+  }
+  return "";
+}
+
 }  // namespace
+
+const char* ToString(SolverMethod m) { return TextOf(kMethods, m); }
+const char* ToString(GlobalAlgorithm g) { return TextOf(kGlobals, g); }
+const char* ToString(JacobianKind j) { return TextOf(kJacobians, j); }
+const char* ToString(Differences d) { return TextOf(kDifferences, d); }
 
 void RejectTruthFile(const std::string& path, const std::string& where) {
   const std::string name = std::filesystem::path(path).filename().string();
@@ -231,20 +270,17 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
                   "global_max_evaluations", "threads", "jacobian", "differences", "progress", "fd_step"});
     auto& sc = c.solver;
     if (auto n = s->Optional("method")) {
-      sc.method = n->Scalar();
-      if (sc.method != "lm" && sc.method != "surrogate") {
-        n->Fail(fmt::format("method must be 'lm' or 'surrogate' (got '{}')", sc.method));
-      }
-      if (sc.method == "surrogate" && c.mode != EvalMode::Time) {
+      const auto m = FromText(kMethods, n->Scalar());
+      if (!m) n->Fail(fmt::format("method must be 'lm' or 'surrogate' (got '{}')", n->Scalar()));
+      sc.method = *m;
+      if (sc.method == SolverMethod::Surrogate && c.mode != EvalMode::Time) {
         n->Fail("method 'surrogate' corrects the linear model by the virtual test: it needs mode: time");
       }
     }
     if (auto n = s->Optional("global")) {
-      sc.global = n->Scalar();
-      if (sc.global != "none" && sc.global != "crs2" && sc.global != "isres" && sc.global != "mlsl" &&
-          sc.global != "direct") {
-        n->Fail(fmt::format("global must be none, crs2, isres, mlsl or direct (got '{}')", sc.global));
-      }
+      const auto g = FromText(kGlobals, n->Scalar());
+      if (!g) n->Fail(fmt::format("global must be none, crs2, isres, mlsl or direct (got '{}')", n->Scalar()));
+      sc.global = *g;
     }
     auto integer = [&](const char* key, int& dst, int min) {
       if (auto n = s->Optional(key)) {
@@ -265,16 +301,14 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       if (!(sc.fd_step > 0 && sc.fd_step < 0.1)) n->Fail(fmt::format("fd_step must be in (0, 0.1) (got {})", n->Scalar()));
     }
     if (auto n = s->Optional("differences")) {
-      sc.differences = n->Scalar();
-      if (sc.differences != "forward" && sc.differences != "central") {
-        n->Fail(fmt::format("differences must be 'forward' or 'central' (got '{}')", sc.differences));
-      }
+      const auto d = n->Scalar().empty() ? std::nullopt : FromText(kDifferences, n->Scalar());
+      if (!d) n->Fail(fmt::format("differences must be 'forward' or 'central' (got '{}')", n->Scalar()));
+      sc.differences = *d;
     }
     if (auto n = s->Optional("jacobian")) {
-      sc.jacobian = n->Scalar();
-      if (sc.jacobian != "parallel" && sc.jacobian != "plain" && sc.jacobian != "linear") {
-        n->Fail(fmt::format("jacobian must be 'parallel', 'plain' or 'linear' (got '{}')", sc.jacobian));
-      }
+      const auto j = FromText(kJacobians, n->Scalar());
+      if (!j) n->Fail(fmt::format("jacobian must be 'parallel', 'plain' or 'linear' (got '{}')", n->Scalar()));
+      sc.jacobian = *j;
     }
   }
   if (auto pn = root.Optional("polish")) {
@@ -295,16 +329,16 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       }
     }
     if (auto n = pn->Optional("jacobian")) {
-      po.jacobian = n->Scalar();
-      if (po.jacobian != "linear" && po.jacobian != "parallel") {
-        n->Fail(fmt::format("polish jacobian must be 'linear' or 'parallel' (got '{}')", po.jacobian));
+      const auto j = FromText(kJacobians, n->Scalar());
+      if (!j || *j == JacobianKind::Plain) {
+        n->Fail(fmt::format("polish jacobian must be 'linear' or 'parallel' (got '{}')", n->Scalar()));
       }
+      po.jacobian = *j;
     }
     if (auto n = pn->Optional("method")) {
-      po.method = n->Scalar();
-      if (po.method != "lm" && po.method != "surrogate") {
-        n->Fail(fmt::format("polish method must be 'lm' or 'surrogate' (got '{}')", po.method));
-      }
+      const auto m = FromText(kMethods, n->Scalar());
+      if (!m) n->Fail(fmt::format("polish method must be 'lm' or 'surrogate' (got '{}')", n->Scalar()));
+      po.method = *m;
     }
     if (auto n = pn->Optional("max_iterations")) {
       const double v = ParseNumber(*n);

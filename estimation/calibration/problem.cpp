@@ -523,7 +523,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       }
     }
     clear_failures();
-  } else if (config_.solver.jacobian == "linear") {
+  } else if (config_.solver.jacobian == JacobianKind::Linear) {
     const std::vector<double> u0 = InitialScaled();
     const std::vector<double> full = FullParams(u0.data());
     for (size_t p = 0; p < points_.size(); ++p) {

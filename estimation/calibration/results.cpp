@@ -1,5 +1,6 @@
 // Fit outputs: fit.json, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/calibration/internal/jacobian.hpp"
 #include "models/model_loader.hpp"
 #include "models/model_writer.hpp"
 #include "models/units.hpp"
@@ -113,7 +114,7 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
   if (r.summary.failed_evaluations > 0) j["failed_evaluations"] = r.summary.failed_evaluations;
   if (r.summary.first_failure) j["first_failure"] = *r.summary.first_failure;
   if (!r.summary.nlopt_result.empty()) {
-    j["global_search"] = {{"algorithm", problem.config().solver.global}, {"nlopt_result", r.summary.nlopt_result},
+    j["global_search"] = {{"algorithm", ToString(problem.config().solver.global)}, {"nlopt_result", r.summary.nlopt_result},
                           {"cost", Opt(r.summary.nlopt_cost)}};
   }
   j["aic"] = Num(r.aic);
@@ -151,9 +152,8 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
   j["mode"] = problem.config().mode == EvalMode::Linear ? "linear" : "time";
   // which model's Jacobian the solve and the standard errors used
   const auto& sc = problem.config().solver;
-  j["jacobian_model"] =
-      problem.config().mode == EvalMode::Time && sc.jacobian != "linear" && sc.method != "surrogate" ? "time" : "linear";
-  j["method"] = sc.method;
+  j["jacobian_model"] = internal::JacobianModelName(problem.config());
+  j["method"] = ToString(sc.method);
   j["targets"] = {{"fn_pct", problem.config().targets.fn_pct}, {"zeta_pct", problem.config().targets.zeta_pct}};
   if (linear_stage.first && linear_stage.second) {
     j["polish"] = "time";  // this file is the time-domain polish of the linear fit below

@@ -4,6 +4,7 @@
 #include "estimation/calibration/calibration.hpp"
 
 #include "common/parallel_for.hpp"
+#include "estimation/calibration/internal/jacobian.hpp"
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
@@ -185,16 +186,14 @@ class ParallelFdCost final : public ceres::CostFunction {
   std::vector<double> lo_, hi_;
 };
 
-// The Jacobian the LM solve uses: time mode with jacobian: linear differences the linear model
-// (forward unless `differences: central`); otherwise the mode's own model, forward in linear
-// mode and central in time mode unless `differences:` says otherwise.
-// The surrogate (`offset`) is the linear model: forward differences unless `differences: central`.
+// The LM solve's finite-difference Jacobian (internal::ChooseJacobian): of the surrogate when
+// `offset` is given, else of the mode's residuals.
 std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, RunContext& ctx, std::shared_ptr<ResidualCache> cache,
                                                   const std::vector<double>* offset = nullptr) {
-  const auto& sc = p.config().solver;
-  const bool linear = (sc.jacobian == "linear" && p.config().mode == EvalMode::Time) || offset;
-  const bool central = sc.differences.empty() ? (p.config().mode == EvalMode::Time && !linear) : sc.differences == "central";
-  return std::make_unique<ParallelFdCost>(p, sc.threads, central, linear, std::move(cache), offset, &ctx);
+  const internal::JacobianChoice j =
+      internal::ChooseJacobian(p.config(), offset ? internal::JacobianUse::kSurrogate : internal::JacobianUse::kSolve);
+  return std::make_unique<ParallelFdCost>(p, p.config().solver.threads, j.central, j.linear_model, std::move(cache), offset,
+                                          &ctx);
 }
 
 // The plain alternative: every residual, every time, serial central differences (Ceres).
@@ -256,8 +255,7 @@ class BoundWatch final : public ceres::IterationCallback {
 
 ceres::CostFunction* MakeCost(const Problem& p, RunContext& ctx, const std::shared_ptr<ResidualCache>& cache,
                               const std::vector<double>* offset) {
-  const auto& sc = p.config().solver;
-  if (sc.jacobian == "plain" && !offset) {
+  if (!offset && internal::ChooseJacobian(p.config(), internal::JacobianUse::kSolve).plain) {
     ceres::NumericDiffOptions nd;
     nd.relative_step_size = p.fd_step();
     auto* c = new ceres::DynamicNumericDiffCostFunction<PlainFunctor, ceres::CENTRAL>(new PlainFunctor{&p, &ctx},
@@ -638,9 +636,9 @@ struct GlobalResult {
 GlobalResult GlobalSearch(const Problem& p, RunContext& ctx) {
   const auto& sc = p.config().solver;
   nlopt_algorithm alg = NLOPT_GN_CRS2_LM;
-  if (sc.global == "isres") alg = NLOPT_GN_ISRES;
-  if (sc.global == "mlsl") alg = NLOPT_G_MLSL_LDS;
-  if (sc.global == "direct") alg = NLOPT_GN_DIRECT_L;
+  if (sc.global == GlobalAlgorithm::Isres) alg = NLOPT_GN_ISRES;
+  if (sc.global == GlobalAlgorithm::Mlsl) alg = NLOPT_G_MLSL_LDS;
+  if (sc.global == GlobalAlgorithm::Direct) alg = NLOPT_GN_DIRECT_L;
   const unsigned k = static_cast<unsigned>(p.num_parameters());
   nlopt_srand(sc.seed);
   NloptHandle opt(alg, k);
@@ -661,7 +659,7 @@ GlobalResult GlobalSearch(const Problem& p, RunContext& ctx) {
   double f = 0;
   g.result = nlopt_optimize(opt.get(), x.data(), &f);
   g.cost = f;
-  if (sc.progress) ctx.Line("fit: global {}: {} ({}), cost {:.6e}", sc.global, static_cast<int>(g.result), NloptResultName(g.result), f);
+  if (sc.progress) ctx.Line("fit: global {}: {} ({}), cost {:.6e}", ToString(sc.global), static_cast<int>(g.result), NloptResultName(g.result), f);
   // a failed search (but not a merely roundoff-limited one) leaves the initial values as start 1
   if (g.result < 0 && g.result != NLOPT_ROUNDOFF_LIMITED) x = p.InitialScaled();
   g.x = std::move(x);
@@ -669,6 +667,35 @@ GlobalResult GlobalSearch(const Problem& p, RunContext& ctx) {
 }
 
 }  // namespace
+
+namespace internal {
+
+JacobianChoice ChooseJacobian(const CalibConfig& config, JacobianUse use) {
+  const SolverConfig& sc = config.solver;
+  const bool time = config.mode == EvalMode::Time;
+  JacobianChoice j;
+  switch (use) {
+    case JacobianUse::kSolve:
+      j.plain = sc.jacobian == JacobianKind::Plain;
+      j.linear_model = time && sc.jacobian == JacobianKind::Linear;
+      break;
+    case JacobianUse::kSurrogate:
+      j.linear_model = true;
+      break;
+    case JacobianUse::kStatistics:
+      j.linear_model = time && (sc.jacobian == JacobianKind::Linear || sc.method == SolverMethod::Surrogate);
+      j.central = true;
+      return j;
+  }
+  j.central = sc.differences == Differences::Default ? time && !j.linear_model : sc.differences == Differences::Central;
+  return j;
+}
+
+const char* JacobianModelName(const CalibConfig& config) {
+  return config.mode == EvalMode::Time && !ChooseJacobian(config, JacobianUse::kStatistics).linear_model ? "time" : "linear";
+}
+
+}  // namespace internal
 
 std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,
                                                 std::uint64_t seed) {
@@ -702,9 +729,9 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   c.solver.method = config.polish.method;
   c.solver.max_iterations = config.polish.max_iterations;
   c.solver.multistart = 1;
-  c.solver.global = "none";
+  c.solver.global = GlobalAlgorithm::None;
   c.solver.include_initial = true;
-  c.solver.differences.clear();
+  c.solver.differences = Differences::Default;
   c.solver.fd_step = 0;
   if (config.polish.objective) c.objective = *config.polish.objective;
   // held parameters and tables leave the free set; the polish's model carries their fitted
@@ -765,7 +792,7 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
     p.clear_failures();
   };
   std::vector<std::vector<double>> starts;
-  if (sc.global != "none") {
+  if (sc.global != GlobalAlgorithm::None) {
     GlobalResult g = GlobalSearch(p, ctx);
     fr.summary.nlopt_result = NloptResultName(g.result);
     fr.summary.nlopt_cost = g.cost;
@@ -781,7 +808,7 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
   if (starts.empty()) starts.push_back(p.InitialScaled());
   for (size_t s = 0; s < starts.size() && !ctx.Stop(); ++s) {
     const int si = static_cast<int>(s + 1), ns = static_cast<int>(starts.size());
-    fr.starts.push_back(sc.method == "surrogate" ? SolveSurrogate(p, ctx, starts[s], si, ns)
+    fr.starts.push_back(sc.method == SolverMethod::Surrogate ? SolveSurrogate(p, ctx, starts[s], si, ns)
                                                  : SolveLm(p, ctx, starts[s], si, ns, ModeRun(p)));
     collect_failures();
   }
@@ -837,11 +864,9 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
   // ---- residual statistics
   const int n_all = p.num_residuals();
   std::vector<double> r(static_cast<size_t>(n_all)), J(static_cast<size_t>(n_all) * k);
-  // Standard errors from central differences of the mode's model; with jacobian: linear (time
-  // mode) from the linear model's Jacobian, as in the solve (a time-domain Jacobian would cost
-  // 2k more virtual tests per point).
-  const bool linear_jacobian = (sc.jacobian == "linear" || sc.method == "surrogate") && p.config().mode == EvalMode::Time;
-  ParallelFdCost cost(p, sc.threads, /*central=*/true, linear_jacobian);
+  // the standard errors' Jacobian (internal::ChooseJacobian)
+  const internal::JacobianChoice jc = internal::ChooseJacobian(p.config(), internal::JacobianUse::kStatistics);
+  ParallelFdCost cost(p, sc.threads, jc.central, jc.linear_model);
   // The model TTFRF of every point at the optimum, once (in time mode a whole virtual test per
   // point), for the residuals, the rms errors and the modal rows.
   const int np = static_cast<int>(p.points().size());

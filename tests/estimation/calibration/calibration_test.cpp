@@ -115,7 +115,7 @@ Equivalent FitEquivalentTva(const std::string& ptva) {
                   Param("tva.damping", "1 Nm s/rad", "0.05 Nm s/rad", "10 Nm s/rad", Scale::Log),
                   Param("shaft.damping", "1 Nm s/rad", "0.05 Nm s/rad", "5 Nm s/rad", Scale::Log)};
   c.objective.phase_deg = 0.01;
-  c.solver.global = "none";
+  c.solver.global = GlobalAlgorithm::None;
   const Problem p(c, models::LoadModel(c.model_path), ds);
   const FitResult r = RunFit(p);
   EXPECT_TRUE(r.converged) << r.termination;
@@ -345,7 +345,7 @@ targets: {fn_pct: 5, zeta_pct: 15}
   EXPECT_EQ(c.tables[0].at_most, "fa.torque");
   EXPECT_EQ(c.tables[0].fixed_knots, std::vector<std::string>{"0 rpm"});
   EXPECT_EQ(c.objective.fn, 10);
-  EXPECT_EQ(c.solver.global, "crs2");
+  EXPECT_EQ(c.solver.global, GlobalAlgorithm::Crs2);
   EXPECT_EQ(c.solver.multistart, 4);
   EXPECT_EQ(c.solver.seed, 42u);
   EXPECT_EQ(c.targets.fn_pct, 5);
@@ -394,19 +394,19 @@ void ExpectRejected(const std::string& head, const std::vector<std::pair<std::st
 TEST(CalibrationConfig, JacobianAndDifferencesAreCheckedByName) {
   const std::string head = "model: m.yaml\ndataset: d.h5\nparameters: [{path: a, lower: 1, upper: 2}]\n";
   const CalibConfig d = ParseCalibConfig(head, "c.yaml", "");
-  EXPECT_EQ(d.solver.jacobian, "parallel");
-  EXPECT_EQ(d.solver.differences, "");  // forward in linear mode, central in time mode
+  EXPECT_EQ(d.solver.jacobian, JacobianKind::Parallel);
+  EXPECT_EQ(d.solver.differences, Differences::Default);  // forward in linear mode, central in time mode
   const CalibConfig c = ParseCalibConfig(head + "solver: {jacobian: linear, differences: central}\n", "c.yaml", "");
-  EXPECT_EQ(c.solver.jacobian, "linear");
-  EXPECT_EQ(c.solver.differences, "central");
+  EXPECT_EQ(c.solver.jacobian, JacobianKind::Linear);
+  EXPECT_EQ(c.solver.differences, Differences::Central);
   ExpectRejected(head, {
       {"solver: {jacobian: analytic}\n", "c.yaml:4: solver.jacobian: jacobian must be 'parallel', 'plain' or 'linear' (got 'analytic')"},
       {"solver: {differences: backward}\n", "c.yaml:4: solver.differences: differences must be 'forward' or 'central' (got 'backward')"},
       {"solver: {method: surrogate}\n", "c.yaml:4: solver.method: method 'surrogate' corrects the linear model by the virtual test: it needs mode: time"},
       {"solver: {method: dogleg}\n", "c.yaml:4: solver.method: method must be 'lm' or 'surrogate' (got 'dogleg')"}});
-  EXPECT_EQ(d.solver.method, "lm");
+  EXPECT_EQ(d.solver.method, SolverMethod::Lm);
   const CalibConfig t = ParseCalibConfig(head + "plan: p.yaml\nmode: time\nsolver: {method: surrogate}\n", "c.yaml", "");
-  EXPECT_EQ(t.solver.method, "surrogate");
+  EXPECT_EQ(t.solver.method, SolverMethod::Surrogate);
 }
 
 // polish: keys, the errors, and the polish's problem: held parameters leave the free set and keep
@@ -448,7 +448,7 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
   EXPECT_EQ(pc.objective.magnitude_db, 2);
   EXPECT_EQ(pc.bands.size(), 1u);
   EXPECT_EQ(pc.solver.max_iterations, 4);
-  EXPECT_EQ(pc.solver.method, "surrogate");
+  EXPECT_EQ(pc.solver.method, SolverMethod::Surrogate);
   const models::Model pm = FittedModel(lp, fit);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.damping"), 0.25);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.stiffness"), 1290.0);

@@ -229,7 +229,7 @@ TEST(CalibrationFit, TheGlobalSearchRecordsItsNloptResult) {
   if (!fs::exists(c.dataset_path)) GTEST_SKIP() << "dataset not built";
   c.solver.progress = false;
   c.solver.multistart = 1;
-  c.solver.global = "crs2";
+  c.solver.global = GlobalAlgorithm::Crs2;
   c.solver.global_max_evaluations = 150;
   const FitOutcome out = Fit(c, models::LoadModel(c.model_path), data::ReadDataset(c.dataset_path));
   EXPECT_EQ(out.summary.nlopt_result, "NLOPT_MAXEVAL_REACHED");

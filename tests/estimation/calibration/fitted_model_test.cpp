@@ -79,7 +79,7 @@ TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
   const bool polish = c.polish.enabled;
   c.polish.enabled = false;  // only the linear stage runs here
   c.solver.multistart = 1;
-  c.solver.global = "none";
+  c.solver.global = GlobalAlgorithm::None;
   c.solver.include_initial = true;
   c.solver.max_iterations = 3;
   c.solver.progress = false;

@@ -221,7 +221,7 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
     EXPECT_NEAR(r.value_si[0] / rt.value_si[0], 1, 1e-4);
     EXPECT_NEAR(r.value_si[1] / rt.value_si[1], 1, 1e-3);
   };
-  c.solver.jacobian = "linear";
+  c.solver.jacobian = JacobianKind::Linear;
   const FitResult rtl = time_fit();
   ASSERT_TRUE(rtl.converged) << rtl.termination;
   expect_time_optimum(rtl);
@@ -233,7 +233,7 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
   // full; for a linear model the correction is the integration error only, so the first step
   // lands on the optimum up to how that error changes with the parameters, a second refines it
   // and a third changes the cost by less than the 1e-5 stopping rule.
-  c.solver.method = "surrogate";
+  c.solver.method = SolverMethod::Surrogate;
   const FitResult rs = time_fit();
   ASSERT_TRUE(rs.converged) << rs.termination;
   expect_time_optimum(rs);
@@ -273,8 +273,8 @@ TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias
   t.bands = {{9.4, 10.0}};
   t.objective = {};
   t.objective.magnitude_db = 1;
-  t.solver.jacobian = "linear";
-  for (const std::string method : {"lm", "surrogate"}) {
+  t.solver.jacobian = JacobianKind::Linear;
+  for (const SolverMethod method : {SolverMethod::Lm, SolverMethod::Surrogate}) {
     t.solver.method = method;
     const Problem tp(t, models::LoadModel(t.model_path), ds);
     // the time-domain cost at the linear optimum
@@ -284,9 +284,9 @@ TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias
     for (double v : r0) cost0 += 0.5 * v * v;
     tp.reset_evaluations();
     const FitResult tr = RunFit(tp);
-    ASSERT_TRUE(tr.converged) << method << ": " << tr.termination;
-    EXPECT_LT(tr.cost, 0.95 * cost0) << method;
-    EXPECT_LE(tr.evaluations, 12 * 4) << method << ": virtual tests (point evaluations)";
+    ASSERT_TRUE(tr.converged) << ToString(method) << ": " << tr.termination;
+    EXPECT_LT(tr.cost, 0.95 * cost0) << ToString(method);
+    EXPECT_LE(tr.evaluations, 12 * 4) << ToString(method) << ": virtual tests (point evaluations)";
     const models::Model truth = models::LoadModel(kCampaign + "/truth.yaml");
     const double x2000 = 2000 * models::kRpmToRadPerS;
     double truth2000 = 0;
@@ -299,9 +299,9 @@ TEST(CalibrationTimeMode, PolishFromTheLinearFitRemovesTheDescribingFunctionBias
       const double e_lin = lr.value_si[j] / truth2000 - 1, e_time = tr.value_si[j] / truth2000 - 1;
       std::printf("2000 rpm knot: linear %.4f Nm (%+.2f %%), time polish (%s) %.4f Nm (%+.2f %%), truth %.4f Nm; "
                   "time cost %.5f -> %.5f in %ld virtual tests + %ld linear evaluations\n",
-                  lr.value_si[j], 100 * e_lin, method.c_str(), tr.value_si[j], 100 * e_time, truth2000, cost0, tr.cost,
+                  lr.value_si[j], 100 * e_lin, ToString(method), tr.value_si[j], 100 * e_time, truth2000, cost0, tr.cost,
                   tr.evaluations, tr.linear_evaluations);
-      EXPECT_LT(std::abs(e_time), 0.5 * std::abs(e_lin)) << method;
+      EXPECT_LT(std::abs(e_time), 0.5 * std::abs(e_lin)) << ToString(method);
     }
   }
   fs::remove(init);
