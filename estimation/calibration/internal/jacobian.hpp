@@ -1,8 +1,16 @@
-// Internal to estimation/calibration: which finite-difference Jacobian a stage of a fit uses,
-// the one rule (docs/calibration_format.md, "Jacobian" and "method: surrogate").
+// Internal to estimation/calibration: the finite-difference Jacobian of a fit (jacobian.cpp):
+// which one a stage uses, the one rule (docs/calibration_format.md, "Jacobian" and "method:
+// surrogate"), and the parallel finite differences with reuse that compute it.
 #pragma once
 
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/calibration/internal/run_context.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <memory>
+#include <vector>
 
 namespace ttfit::calibration::internal {
 
@@ -32,5 +40,67 @@ JacobianChoice ChooseJacobian(const CalibConfig& config, JacobianUse use);
 // fit.json "jacobian_model": "time" when the statistics difference the virtual test, else
 // "linear" (always in linear mode).
 const char* JacobianModelName(const CalibConfig& config);
+
+// The residual vector at the last point evaluated: Ceres evaluates an accepted candidate twice
+// (residuals to test it, then residuals and Jacobian), and each active-set round starts where
+// the last ended. A time-mode residual vector is a whole virtual test, so it is computed once.
+struct ResidualCache {
+  std::vector<double> u, r;
+  bool Get(const double* x, double* out) const {
+    if (u.empty() || !std::equal(u.begin(), u.end(), x)) return false;
+    std::copy(r.begin(), r.end(), out);
+    return true;
+  }
+  void Put(const double* x, const double* res, size_t k, size_t n) {
+    u.assign(x, x + k);
+    r.assign(res, res + n);
+  }
+};
+
+// Finite-difference Jacobian (central or forward) with reuse: a column only re-evaluates the
+// points its parameter affects (table knots touch their neighbours only). All (column, point,
+// +/-) evaluations form one work queue (ParallelFor, common/parallel_for.hpp), so a few
+// expensive time-mode points keep both cores busy.
+class ParallelFdCost final : public ceres::CostFunction {
+ public:
+  // `central` false: forward differences (one evaluation per affected point and column; the
+  // linear evaluator's describing-function fixed point is solved to 1e-10, far below the 1e-6
+  // step, so the O(h) truncation error is what remains).
+  // `linear`: differences of the describing-function linear model's residuals (time mode's
+  // jacobian: linear), about the linear residuals at u.
+  // `offset` (the surrogate): residuals are the linear model's plus this vector, and the
+  // Jacobian is the linear model's (`linear` is implied).
+  // `ctx` (optional): a stop request makes every evaluation fail at once.
+  ParallelFdCost(const Problem& p, int threads, bool central, bool linear = false,
+                 std::shared_ptr<ResidualCache> cache = nullptr, const std::vector<double>* offset = nullptr,
+                 RunContext* ctx = nullptr)
+      : p_(p), threads_(std::max(1, threads)), central_(central), linear_(linear || offset), cache_(std::move(cache)),
+        offset_(offset), ctx_(ctx) {
+    set_num_residuals(p.num_residuals());
+    mutable_parameter_block_sizes()->push_back(p.num_parameters());
+    lo_ = p.LowerScaled();
+    hi_ = p.UpperScaled();
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+  // J row-major (num_residuals x num_parameters) about the residuals r_mode at u (the linear
+  // model's own residuals are computed here when it is the model differenced).
+  bool Jacobian(const double* u, const double* r_mode, double* J) const;
+
+ private:
+  const Problem& p_;
+  int threads_;
+  bool central_, linear_;
+  std::shared_ptr<ResidualCache> cache_;
+  const std::vector<double>* offset_;
+  RunContext* ctx_;
+  std::vector<double> lo_, hi_;
+};
+
+// The LM solve's finite-difference Jacobian (ChooseJacobian): of the surrogate when
+// `offset` is given, else of the mode's residuals.
+std::unique_ptr<ParallelFdCost> MakeSolveJacobian(const Problem& p, RunContext& ctx, std::shared_ptr<ResidualCache> cache,
+                                                  const std::vector<double>* offset = nullptr);
 
 }  // namespace ttfit::calibration::internal

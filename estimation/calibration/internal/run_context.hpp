@@ -1,0 +1,43 @@
+// Internal to estimation/calibration: what one RunFit shares with its solvers (solve.cpp,
+// lm_bounded.cpp, surrogate.cpp, global_search.cpp, jacobian.cpp).
+#pragma once
+
+#include "estimation/calibration/calibration.hpp"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <string>
+#include <utility>
+
+namespace ttfit::calibration::internal {
+
+// Time mode's stopping rule: relative cost changes below this are the virtual test's
+// integration noise.
+constexpr double kTimeCostTolerance = 1e-5;
+
+// What one RunFit shares with its solvers: the observer (progress lines, stop requests) and
+// whether a stop was requested.
+struct RunContext {
+  FitObserver* observer = nullptr;
+  bool progress = false;  // solver.progress and an observer to tell
+  std::atomic<bool> stopped{false};
+  // Polls the observer (thread-safe by FitObserver's contract); once true, stays true.
+  bool Stop() {
+    if (stopped.load()) return true;
+    if (observer && observer->ShouldStop()) stopped = true;
+    return stopped.load();
+  }
+  template <typename... A>
+  void Line(fmt::format_string<A...> f, A&&... a) {
+    if (progress) observer->OnProgress(fmt::format(f, std::forward<A>(a)...));
+  }
+};
+
+// The message of a failed evaluation, for a start's termination message ("" when none).
+inline std::string FailureText(const Problem& p) {
+  const auto f = p.first_failure();
+  return f ? ": " + f->ToString() : std::string();
+}
+
+}  // namespace ttfit::calibration::internal
