@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace ttfit::calibration::internal {
 namespace {
@@ -161,12 +162,7 @@ StartResult SolveLm(const Problem& p, RunContext& ctx, std::vector<double> u, in
   for (int j = 0; j < k; ++j) any_at_bound = any_at_bound || at_lower(j) || at_upper(j);
   bool changed = false;
   if (any_at_bound && !check_bounds(changed)) {
-    r.termination = ctx.stopped ? Termination::kUserInterrupt : Termination::kBadStart;
-    r.message = ctx.stopped ? std::string("USER_INTERRUPT: stopped before the first iteration")
-                            : "the model cannot be evaluated at the start" + FailureText(p);
-    r.cost = std::numeric_limits<double>::infinity();
-    r.value_si = r.start_si;
-    return r;
+    return FailedStart(p, ctx, std::move(r), "USER_INTERRUPT: stopped before the first iteration");
   }
   ceres::Solver::Summary s;
   bool all_held = false, bounds_failed = false;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace ttfit::calibration::internal {
 
@@ -28,12 +29,7 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
   std::vector<double> rt(n), rl(n), offset(n, 0.0), rc(n);
   const std::optional<double> c0 = cost_at(u, rt);
   if (!c0) {
-    r.termination = ctx.stopped ? Termination::kUserInterrupt : Termination::kBadStart;
-    r.message = ctx.stopped ? std::string("USER_INTERRUPT: stopped before the first step")
-                            : "the model cannot be evaluated at the start" + FailureText(p);
-    r.cost = std::numeric_limits<double>::infinity();
-    r.value_si = r.start_si;
-    return r;
+    return FailedStart(p, ctx, std::move(r), "USER_INTERRUPT: stopped before the first step");
   }
   double cost = *c0;
   if (sc.progress) ctx.Line("fit: start {}/{}  surrogate step {:3d}  cost {:.6e}", start, nstarts, 0, cost);

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -38,6 +39,16 @@ struct RunContext {
 inline std::string FailureText(const Problem& p) {
   const auto f = p.first_failure();
   return f ? ": " + f->ToString() : std::string();
+}
+
+// A start that cannot begin (LM, surrogate): stopped before it began (`stopped_message`), or the
+// model cannot be evaluated at the start; infinite cost, the start values as the result.
+inline StartResult FailedStart(const Problem& p, const RunContext& ctx, StartResult r, const char* stopped_message) {
+  r.termination = ctx.stopped ? Termination::kUserInterrupt : Termination::kBadStart;
+  r.message = ctx.stopped ? std::string(stopped_message) : "the model cannot be evaluated at the start" + FailureText(p);
+  r.cost = std::numeric_limits<double>::infinity();
+  r.value_si = r.start_si;
+  return r;
 }
 
 }  // namespace ttfit::calibration::internal
