@@ -24,9 +24,17 @@ struct RunContext {
   bool progress = false;  // solver.progress and an observer to tell
   std::atomic<bool> stopped{false};
   // Polls the observer (thread-safe by FitObserver's contract); once true, stays true.
-  bool Stop() {
+  // Polled inside NLopt's and Ceres' callbacks and on worker threads, so it never throws: an
+  // observer whose ShouldStop throws is taken as asking to stop.
+  bool Stop() noexcept {
     if (stopped.load()) return true;
-    if (observer && observer->ShouldStop()) stopped = true;
+    bool stop = false;
+    try {
+      stop = observer && observer->ShouldStop();
+    } catch (...) {
+      stop = true;
+    }
+    if (stop) stopped = true;
     return stopped.load();
   }
   template <typename... A>
