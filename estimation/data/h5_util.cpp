@@ -4,13 +4,44 @@
 
 #include <fmt/core.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 
 namespace ttfit::data::h5 {
+
+void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) return;  // no child to spare: read in this process, as without the check
+  if (pid == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      dup2(null, 1);
+      dup2(null, 2);
+    }
+    try {
+      read(path);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  throw DataError(fmt::format("{}: corrupt HDF5 file: the HDF5 library fails on its metadata ({})", path,
+                              WIFSIGNALED(status) ? fmt::format("signal {}", WTERMSIG(status))
+                                                  : fmt::format("exit {}", WEXITSTATUS(status))));
+}
 
 void SilenceErrors() {
   static std::once_flag once;

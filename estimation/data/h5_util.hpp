@@ -14,6 +14,14 @@ namespace ttfit::data::h5 {
 // Switches off HDF5's automatic error printing (once per process).
 void SilenceErrors();
 
+// Debian's HDF5 (1.10) can crash on a corrupted file's metadata (a segmentation fault in its
+// metadata cache, seen with bytes zeroed or overwritten in a B-tree header), which no return
+// code reports. So a user file is read by `read` once in a child process first, with its output
+// discarded; a child that does not exit cleanly means the library cannot read the file safely,
+// and it is refused (DataError naming the file, exit 2) without this process touching it.
+// `read` may throw: that is the ordinary refusal, reported when the parent reads.
+void PreflightRead(const std::string& path, void (*read)(const std::string&));
+
 // Owns an hid_t and closes it with the matching H5*close function.
 class Handle {
  public:

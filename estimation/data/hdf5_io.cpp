@@ -138,10 +138,7 @@ MeasuredPoint ReadPoint(const Ctx& c, hid_t points, const std::string& id) {
   return p;
 }
 
-}  // namespace
-
-Dataset ReadHdf5(const std::string& path) {
-  RequireInputFile(path);
+Dataset ReadHdf5InProcess(const std::string& path) {
   h5::SilenceErrors();
   Ctx c{path, true};
   htri_t is = H5Fis_hdf5(path.c_str());
@@ -180,6 +177,16 @@ Dataset ReadHdf5(const std::string& path) {
   if (d.points.empty()) h5::ContentFail(c, "/points", "holds no points (a dataset needs at least one point)");
   Validate(d, path, Locator{});
   return d;
+}
+
+void ReadHdf5Discarded(const std::string& path) { (void)ReadHdf5InProcess(path); }
+
+}  // namespace
+
+Dataset ReadHdf5(const std::string& path) {
+  RequireInputFile(path);
+  h5::PreflightRead(path, &ReadHdf5Discarded);
+  return ReadHdf5InProcess(path);
 }
 
 void WriteHdf5(const Dataset& d, const std::string& file_path, const std::string& name) {

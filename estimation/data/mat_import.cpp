@@ -164,8 +164,9 @@ MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_p
   return s;
 }
 
-MeasuredPoint ImportMatPoint(const std::string& mat_path, const MeasuredPoint& attributes) {
-  detail::RequireInputFile(mat_path);
+namespace {
+
+MeasuredPoint ImportMatPointInProcess(const std::string& mat_path, const MeasuredPoint& attributes) {
   h5::SilenceErrors();
   Ctx c{mat_path, true};
   if (H5Fis_hdf5(mat_path.c_str()) <= 0) {
@@ -183,6 +184,16 @@ MeasuredPoint ImportMatPoint(const std::string& mat_path, const MeasuredPoint& a
   p.coherence = ReadMatVector(c, file, "CohT", false);
   p.speed_frf = ReadMatVector(c, file, "soti", false);
   return p;
+}
+
+void ImportMatDiscarded(const std::string& mat_path) { (void)ImportMatPointInProcess(mat_path, MeasuredPoint{}); }
+
+}  // namespace
+
+MeasuredPoint ImportMatPoint(const std::string& mat_path, const MeasuredPoint& attributes) {
+  detail::RequireInputFile(mat_path);
+  h5::PreflightRead(mat_path, &ImportMatDiscarded);
+  return ImportMatPointInProcess(mat_path, attributes);
 }
 
 Dataset ImportMat(const std::string& mat_path, const MatSidecar& sidecar) {
