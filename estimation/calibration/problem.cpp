@@ -332,7 +332,9 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       fp.initial_si = v;
     }
   }
-  for (const auto& [name, v] : config_.initial_si) {
+  for (const auto& initial : config_.initial_si) {
+    const std::string& name = initial.first;  // a plain reference: clang 14 cannot capture a structured binding
+    const double v = initial.second;
     auto it = std::find_if(params_.begin(), params_.end(), [&](const FreeParameter& fp) { return fp.name == name; });
     if (it == params_.end()) Bad(fmt::format("{}: initial value for '{}', which is not a free parameter", src, name));
     if (!(v >= it->lower_si && v <= it->upper_si)) {
