@@ -25,6 +25,10 @@ CLI::Validator Integer(long long lo, long long hi);
 // A decimal unsigned 64-bit integer.
 CLI::Validator Unsigned64();
 
+// --speed (rpm, |n| <= 1e5) and --mean-torque (Nm, |T| <= 1e7): the operating point of the
+// linear commands (frf, modes).
+void AddOperatingPointOptions(CLI::App& sub, double& speed_rpm, double& mean_torque_Nm);
+
 // Throws std::invalid_argument unless `path` ends in one of `extensions` (case-insensitive,
 // ".csv") and its folder exists and is writable. "" and "-" (stdout) pass when allow_stdout.
 void CheckOutputFile(const std::string& option, const std::string& path,

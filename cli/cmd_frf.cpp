@@ -62,12 +62,7 @@ const RegisterCommand reg("frf", "Linear TTFRF of a model: CSV frequency_Hz,ttfr
   sub.add_option("--freqs", o->freqs, "Explicit frequency list (Hz, each in (0, 1e6], at most 1000000), instead of --fmin/--fmax/--points")
       ->delimiter(',')
       ->check(Real(0, 1e6, "Hz", true));
-  sub.add_option("--speed", o->speed_rpm, "Operating (output) speed in rpm, |speed| <= 100000")
-      ->capture_default_str()
-      ->check(Real(-1e5, 1e5, "rpm"));
-  sub.add_option("--mean-torque", o->mean_torque, "Mean torque at the excitation (Nm), |torque| <= 1e7")
-      ->capture_default_str()
-      ->check(Real(-1e7, 1e7, "Nm"));
+  AddOperatingPointOptions(sub, o->speed_rpm, o->mean_torque);
   sub.add_option("--amplitude", o->amplitude, "Dynamic torque amplitude (Nm), for amplitude-dependent elements, in (0, 1e7]")
       ->capture_default_str()
       ->check(Real(0, 1e7, "Nm", true));

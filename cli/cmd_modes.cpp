@@ -47,12 +47,7 @@ int RunModes(const ModesOptions& o) {
 const RegisterCommand reg("modes", "Natural frequencies and damping ratios of a model (JSON)", [](CLI::App& sub) {
   auto o = std::make_shared<ModesOptions>();
   sub.add_option("model", o->model, "Model YAML file")->required()->check(CLI::ExistingFile);
-  sub.add_option("--speed", o->speed_rpm, "Operating (output) speed in rpm, |speed| <= 100000")
-      ->capture_default_str()
-      ->check(Real(-1e5, 1e5, "rpm"));
-  sub.add_option("--mean-torque", o->mean_torque, "Mean torque at the excitation (Nm), |torque| <= 1e7")
-      ->capture_default_str()
-      ->check(Real(-1e7, 1e7, "Nm"));
+  AddOperatingPointOptions(sub, o->speed_rpm, o->mean_torque);
   sub.add_option("--out", o->out, "Output JSON file (default: stdout)");
   return [o] { return RunModes(*o); };
 });
