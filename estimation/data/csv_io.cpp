@@ -1,6 +1,7 @@
 // CSV back end of the ttfit-dataset (layout in docs/dataset_format.md). Numbers are written in
 // shortest round-trip form and parsed with std::from_chars, so HDF5 -> CSV -> HDF5 is exact.
 #include "estimation/data/io.hpp"
+#include "common/yaml_text.hpp"
 #include "estimation/data/validate.hpp"
 
 #include <fmt/core.h>
@@ -37,7 +38,7 @@ struct Cell {
 };
 
 [[noreturn]] void LineFail(const std::string& file, std::size_t line, const std::string& what) {
-  throw DataError(fmt::format("{}: line {}: {}", file, line, what));
+  throw DataError(EscapeControl(fmt::format("{}: line {}: {}", file, line, what)));
 }
 
 std::vector<Cell> SplitCsv(const std::string& file, std::size_t line_no, const std::string& line) {

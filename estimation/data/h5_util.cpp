@@ -1,5 +1,6 @@
 #include "estimation/data/h5_util.hpp"
 
+#include "common/yaml_text.hpp"
 #include "estimation/data/dataset.hpp"
 
 #include <fmt/core.h>
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
@@ -23,6 +25,9 @@ void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
   const pid_t pid = fork();
   if (pid < 0) return;  // no child to spare: read in this process, as without the check
   if (pid == 0) {
+    // the default action for a crash: the child dies by the signal, and no handler inherited
+    // from the parent (a sanitizer's, a fuzzer's) reports or saves anything
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
     const int null = open("/dev/null", O_WRONLY);
     if (null >= 0) {
       dup2(null, 1);
@@ -126,7 +131,7 @@ namespace {
 
 void ContentFail(const Ctx& c, const std::string& object, const std::string& what) {
   H5Eclear2(H5E_DEFAULT);
-  throw DataError(fmt::format("{}: {}: {}", c.file, object, what));
+  throw DataError(EscapeControl(fmt::format("{}: {}: {}", c.file, object, what)));
 }
 
 Handle Check(const Ctx& c, hid_t id, Handle::Closer closer, const std::string& object,

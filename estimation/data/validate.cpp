@@ -1,5 +1,6 @@
 #include "estimation/data/validate.hpp"
 
+#include "common/yaml_text.hpp"
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -25,7 +26,7 @@ std::string Locator::Element(std::size_t p, const MeasuredPoint& point, std::str
 }
 
 void Fail(const std::string& source, const std::string& where, const std::string& what) {
-  throw DataError(fmt::format("{}: {}: {}", source, where, what));
+  throw DataError(EscapeControl(fmt::format("{}: {}: {}", source, where, what)));
 }
 
 std::string Num(double v) { return fmt::format("{}", v); }

@@ -47,10 +47,10 @@ struct Ctx {
   int Line(const YAML::Node& n) const { return n.Mark().line >= 0 ? n.Mark().line + 1 : 1; }
 
   [[noreturn]] void Fail(const YAML::Node& at, const std::string& key, const std::string& msg) const {
-    throw PlanError(fmt::format("{}:{}: {}: {}", source, Line(at), key, msg));
+    throw PlanError(EscapeControl(fmt::format("{}:{}: {}: {}", source, Line(at), key, msg)));
   }
   [[noreturn]] void FailLine(int line, const std::string& key, const std::string& msg) const {
-    throw PlanError(fmt::format("{}:{}: {}: {}", source, line, key, msg));
+    throw PlanError(EscapeControl(fmt::format("{}:{}: {}: {}", source, line, key, msg)));
   }
 
   // Rejects keys of map `m` (named `path`) that are not in `allowed`.
