@@ -42,7 +42,7 @@ find_package(Threads REQUIRED)
 file(GLOB TTFIT_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/common/*.cpp)
 add_library(ttfit_common ${TTFIT_COMMON_SOURCES})
 target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(ttfit_common PUBLIC Threads::Threads)  # common/parallel_for.cpp
+target_link_libraries(ttfit_common PUBLIC Threads::Threads yaml-cpp fmt::fmt)  # parallel_for; yaml_patch
 
 # models: physics only (network, elements, linearisation, time integration)
 file(GLOB_RECURSE TTFIT_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.cpp)

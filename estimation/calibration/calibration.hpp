@@ -127,6 +127,9 @@ struct CalibConfig {
   std::string source;                 // the CALIB file (messages)
   std::string model_path, dataset_path;   // resolved against the CALIB file's folder
   std::string plan_path;              // the dataset's own test plan (required by mode: time)
+  // The model file's text when the model did not come from model_path (a diagnosis candidate,
+  // a model patched in memory): fitted_model.yaml is written from it. Empty = read model_path.
+  std::optional<std::string> model_text;
   std::string initial_from;           // a previous fit.json: its fitted values are the initial ones
   // Initial values (SI) by parameter name, applied after initial_from (a polish starts here).
   std::vector<std::pair<std::string, double>> initial_si;
@@ -397,6 +400,9 @@ std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>
 // std::runtime_error naming a parameter the file has no place for (derived), or when the file
 // no longer matches the problem's model.
 std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si);
+// The text fitted_model.yaml is made from: config.model_text, else the file model_path (nullopt
+// when it cannot be read).
+std::optional<std::string> ModelFileText(const CalibConfig& config);
 std::string FitJson(const Problem& problem, const FitResult& result,
                     const std::pair<const Problem*, const FitResult*>& linear_stage = {nullptr, nullptr});
 std::string ParametersCsv(const Problem& problem, const FitResult& result);

@@ -84,10 +84,8 @@ struct Prepared {
 // inside its bounds, so each of them must be written.
 void CheckFittedValuesCanBeWritten(const Problem& problem) {
   const std::string& path = problem.config().model_path;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return;  // the model came from elsewhere (a test's text); nothing to write back into
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::optional<std::string> text = ModelFileText(problem.config());
+  if (!text) return;  // the model came from elsewhere (a test's text); nothing to write back into
   const std::vector<double> u0 = problem.InitialScaled();
   std::vector<double> values = problem.FullParams(u0.data());
   for (const auto& fp : problem.parameters()) {
@@ -96,7 +94,7 @@ void CheckFittedValuesCanBeWritten(const Problem& problem) {
     v = v + step <= fp.upper_si ? v + step : v - step;
   }
   try {
-    (void)models::WriteParameterValues(ss.str(), path, values);
+    (void)models::WriteParameterValues(*text, path, values);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(fmt::format("{}: a fitted value could not be written into fitted_model.yaml: {}",
                                             problem.config().source, e.what()));

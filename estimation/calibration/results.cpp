@@ -49,16 +49,23 @@ void WriteAtomic(const std::filesystem::path& path, const std::string& text) {
 
 }  // namespace
 
+std::optional<std::string> ModelFileText(const CalibConfig& config) {
+  if (config.model_text) return config.model_text;
+  std::ifstream in(config.model_path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si) {
   // The fitted values are spliced into the model file's own text at the places the loader
   // recorded (models::WriteParameterValues): comments and layout stay, nothing is guessed from
   // the YAML tree, and the result is reloaded and checked value by value.
   const std::string& path = problem.config().model_path;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot read the model file to write the fitted model", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::optional<std::string> file_text = ModelFileText(problem.config());
+  if (!file_text) throw std::runtime_error(fmt::format("{}: cannot read the model file to write the fitted model", path));
+  const std::string& text = *file_text;
   const auto& ps = problem.model().parameters;
   const std::vector<double>& values = full_si.empty() ? ps.values() : full_si;
   // The file must still describe the problem's model (same parameters in the same order).

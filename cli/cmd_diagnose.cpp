@@ -1,0 +1,153 @@
+// ttfit diagnose CALIB.yaml [--out DIR] [--apply N] [--rounds auto|K]: which physical effect the
+// calibrated model is missing (docs/diagnosis.md). Parses the arguments, runs the diagnosis
+// library round by round and writes DIR through an OutputFolder.
+#include "cli/checks.hpp"
+#include "cli/command.hpp"
+#include "common/atomic_file.hpp"
+#include "common/interrupt.hpp"
+#include "common/output_folder.hpp"
+#include "estimation/calibration/calibration.hpp"
+#include "estimation/data/dataset.hpp"
+#include "estimation/diagnosis/diagnose.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <sstream>
+
+namespace ttfit::cli {
+namespace {
+
+struct DiagnoseArgs {
+  std::string calib;
+  std::string out = "diagnose_out";
+  bool force = false;
+  bool quiet = false;
+  int apply = 0;               // 1-based rank of round 1 to apply; 0 = none
+  std::string rounds = "1";    // "auto" or K
+  int jobs = 2;
+  double threshold = 10;
+  std::vector<std::string> effects;
+};
+
+int ParseRounds(const std::string& r) {
+  if (r == "auto") return 5;
+  int k = 0;
+  for (char c : r) {
+    if (c < '0' || c > '9' || k > 100) throw std::invalid_argument(fmt::format("--rounds: '{}' is not 'auto' or a whole number 1..100", r));
+    k = 10 * k + (c - '0');
+  }
+  if (k < 1 || k > 100) throw std::invalid_argument(fmt::format("--rounds: '{}' is not 'auto' or a whole number 1..100", r));
+  return k;
+}
+
+int RunDiagnose(const DiagnoseArgs& a) {
+  const int max_rounds = ParseRounds(a.rounds);
+  const bool applying = a.apply > 0 || a.rounds != "1";
+  for (const auto& e : a.effects) {
+    bool known = false;
+    std::string names;
+    for (const auto& eff : diagnosis::EffectCatalog()) {
+      known = known || eff->name() == e;
+      names += (names.empty() ? "" : ", ") + eff->name();
+    }
+    if (!known) throw std::invalid_argument(fmt::format("--effects: unknown effect '{}' (known: {})", e, names));
+  }
+  const calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
+  const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  const InterruptGuard interrupt;
+  OutputFolder folder(a.out, "diagnose", a.force);
+  diagnosis::DiagnoseOptions opt;
+  opt.jobs = a.jobs;
+  opt.threshold = a.threshold;
+  opt.effects = a.effects;
+  opt.should_stop = [] { return InterruptGuard::Requested(); };
+  if (!a.quiet) opt.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+
+  std::vector<diagnosis::Stage> stages;
+  std::vector<diagnosis::Round> rounds;
+  stages.push_back(diagnosis::LoadStage(a.calib, ds, opt));
+  std::string summary = "calibrated model:\n" + diagnosis::FormatStage(stages.back());
+  std::fputs(summary.c_str(), stdout);
+  for (int r = 1; r <= max_rounds; ++r) {
+    rounds.push_back(diagnosis::DiagnoseStage(stages.back(), ds, opt));
+    if (InterruptGuard::Requested()) break;
+    const auto& round = rounds.back();
+    std::string text = "\n" + diagnosis::FormatRound(stages.back(), round, r);
+    int pick = round.winner;
+    if (r == 1 && a.apply > 0) {
+      if (a.apply > static_cast<int>(round.candidates.size()) || !round.candidates[static_cast<size_t>(a.apply - 1)].evaluated) {
+        throw std::invalid_argument(fmt::format("--apply {}: round 1 has {} fitted candidates", a.apply, round.evaluated));
+      }
+      pick = a.apply - 1;
+    }
+    if (!applying || pick < 0) {
+      std::fputs(text.c_str(), stdout);
+      summary += text;
+      break;
+    }
+    const auto& c = round.candidates[static_cast<size_t>(pick)];
+    stages.push_back(diagnosis::ApplyCandidate(stages.back(), c, ds, a.out, r, opt));
+    const auto& before = stages[stages.size() - 2].figures;
+    const auto& after = stages.back().figures;
+    text += fmt::format("  applied {}. {} on {}: refitted, rms {:.3f} -> {:.3f} dB, cost {:.4g} -> {:.4g}\n", pick + 1,
+                        c.candidate.effect, c.candidate.target, before.rms_db, after.rms_db, before.cost, after.cost);
+    text += diagnosis::FormatStage(stages.back());
+    std::fputs(text.c_str(), stdout);
+    std::fflush(stdout);
+    summary += text;
+  }
+  if (InterruptGuard::Requested()) {
+    folder.Discard();
+    std::fprintf(stderr, "ttfit diagnose: interrupted by %s; nothing written (%s left as it was)\n",
+                 InterruptGuard::SignalName(), a.out.c_str());
+    return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
+  }
+  const auto& dir = folder.Staging();
+  for (size_t i = 1; i < stages.size(); ++i) {
+    WriteFileAtomically((dir / fmt::format("model_r{}.yaml", i)).string(), stages[i].model_text);
+    WriteFileAtomically((dir / fmt::format("calibrate_r{}.yaml", i)).string(), stages[i].calib_text);
+  }
+  WriteFileAtomically((dir / "diagnosis.json").string(), diagnosis::DiagnosisJson(stages, rounds));
+  WriteFileAtomically((dir / "history.json").string(), diagnosis::HistoryJson(stages));
+  if (stages.size() > 1) {
+    summary += fmt::format("\nhistory: rms {:.3f} dB", stages.front().figures.rms_db);
+    for (size_t i = 1; i < stages.size(); ++i) summary += fmt::format(" -> {:.3f} dB", stages[i].figures.rms_db);
+    summary += fmt::format(" ({} effect{} added)\nnext: ttfit fit {}/calibrate_r{}.yaml --out {}/fit_r{}\n",
+                           stages.size() - 1, stages.size() == 2 ? "" : "s", a.out, stages.size() - 1, a.out,
+                           stages.size() - 1);
+    std::fputs(summary.substr(summary.rfind("\nhistory:")).c_str(), stdout);
+  }
+  WriteFileAtomically((dir / "summary.txt").string(), summary);
+  folder.Publish("complete");
+  std::fputs(fmt::format("results in {}/ (diagnosis.json, history.json, summary.txt{})\n", a.out,
+                         stages.size() > 1 ? ", model_rK.yaml and calibrate_rK.yaml per applied effect" : "")
+                 .c_str(),
+             stdout);
+  return kExitOk;
+}
+
+const RegisterCommand reg(
+    "diagnose", "Name the physical effect a calibrated model is missing: fit every candidate of the effect catalog, rank by BIC",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<DiagnoseArgs>();
+      sub.add_option("calib", o->calib, "Calibration setup (CALIB.yaml)")->required()->check(CLI::ExistingFile);
+      sub.add_option("--out", o->out, "Output folder (refused when it holds results, see --force)")->capture_default_str();
+      sub.add_flag("--force", o->force, "Replace an output folder that holds results, as a whole");
+      sub.add_flag("--quiet", o->quiet, "No progress lines on stderr");
+      sub.add_option("--apply", o->apply,
+                     "Apply round 1's candidate of this rank: write DIR/model_r1.yaml and DIR/calibrate_r1.yaml, refit")
+          ->check(Integer(1, 1000));
+      sub.add_option("--rounds", o->rounds,
+                     "Rounds of diagnose -> apply the winner -> refit: 'auto' (until no candidate passes, at most 5) or K")
+          ->capture_default_str();
+      sub.add_option("--jobs", o->jobs, "Candidate fits at a time")->check(Integer(1, kMaxThreads))->capture_default_str();
+      sub.add_option("--threshold", o->threshold, "A finding must lower the BIC by more than this")
+          ->check(Real(0, 1e9))
+          ->capture_default_str();
+      sub.add_option("--effects", o->effects, "Only these effects of the catalog (names, comma separated)")->delimiter(',');
+      return [o] { return RunDiagnose(*o); };
+    });
+
+}  // namespace
+}  // namespace ttfit::cli

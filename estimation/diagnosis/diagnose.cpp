@@ -1,0 +1,643 @@
+#include "estimation/diagnosis/diagnose.hpp"
+
+#include "common/parallel_for.hpp"
+#include "common/yaml_patch.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+#include "models/model_writer.hpp"
+#include "models/units.hpp"
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace ttfit::diagnosis {
+namespace {
+
+namespace fs = std::filesystem;
+using calibration::CalibConfig;
+using calibration::Termination;
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string ReadText(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(fmt::format("{}: cannot read the {}", path, what));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A fit that could not even start or evaluate its model: nothing to score.
+bool FitFailed(const calibration::FitSummary& s) {
+  return s.termination == Termination::kBadStart || s.termination == Termination::kCostFunctionFailed ||
+         s.termination == Termination::kSolverFailure || s.termination == Termination::kUserInterrupt;
+}
+
+Figures FiguresOf(const calibration::FitResult& r) {
+  Figures f;
+  f.cost = r.cost;
+  f.rss = r.rss;
+  f.bic = r.bic;
+  f.rms_db = r.rms_error_db;
+  f.n = r.n;
+  f.k = r.k;
+  f.rms_db_per_point = r.rms_error_db_per_point;
+  f.modal = r.modal;
+  f.summary = r.summary;
+  return f;
+}
+
+// Diagnosis fits in the linear mode only, quietly.
+void ForDiagnosis(CalibConfig& c, int threads) {
+  c.mode = calibration::EvalMode::Linear;
+  c.polish.enabled = false;
+  c.solver.progress = false;
+  c.solver.threads = std::max(1, threads);
+}
+
+std::string FormatValue(double si, const std::string& unit, models::Quantity q) {
+  const double v = unit.empty() ? si : models::FromSi(si, unit, q);
+  return fmt::format("{:.4g}", v);
+}
+
+// Sentences about fitted values far from what the CALIB expects of them.
+std::vector<std::string> Suspicious(const calibration::Problem& p, const calibration::FitResult& r) {
+  std::vector<std::string> out;
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    const auto& fp = p.parameters()[j];
+    const double v = r.value_si[j];
+    const std::string unit = fp.user_unit;
+    if (fp.prior_mean_si && fp.prior_sigma_si && *fp.prior_sigma_si > 0) {
+      const double z = (v - *fp.prior_mean_si) / *fp.prior_sigma_si;
+      if (std::abs(z) > 3) {
+        out.push_back(fmt::format("{} = {} {} lies {:.1f} prior sigmas from its prior {} {}", fp.name,
+                                  FormatValue(v, unit, fp.quantity), unit, z,
+                                  FormatValue(*fp.prior_mean_si, unit, fp.quantity), unit));
+      }
+    } else if (!fp.table_x && fp.initial_si > 0 && v > 0) {
+      const double ratio = v / fp.initial_si;
+      if (ratio > 5 || ratio < 0.2) {
+        out.push_back(fmt::format("{} = {} {} is {:.3g} times its start value {} {}", fp.name,
+                                  FormatValue(v, unit, fp.quantity), unit, ratio,
+                                  FormatValue(fp.initial_si, unit, fp.quantity), unit));
+      }
+    }
+  }
+  return out;
+}
+
+void AddEffectParameters(CalibConfig& cfg, const Candidate& c) {
+  const std::string where = fmt::format("diagnosis: {} on {}", c.effect, c.target);
+  for (const auto& p : c.parameters) {
+    if (p.table) {
+      if (c.replaces_table && cfg.tables[static_cast<size_t>(*c.replaces_table)].prefix == p.path) {
+        cfg.tables[static_cast<size_t>(*c.replaces_table)].fixed_knots.clear();
+        continue;
+      }
+      calibration::TableConfig t;
+      t.prefix = p.path;
+      t.lower = p.lower;
+      t.upper = p.upper;
+      t.scale = p.scale;
+      t.where = where;
+      cfg.tables.push_back(t);
+    } else {
+      calibration::ParameterConfig pc;
+      pc.path = p.path;
+      pc.lower = p.lower;
+      pc.upper = p.upper;
+      pc.scale = p.scale;
+      pc.where = where;
+      cfg.parameters.push_back(pc);
+    }
+  }
+}
+
+// The stage's optimum as the candidate's start, for every parameter both fit (a re-knotted
+// table's knots are new: they start from the model text's values).
+calibration::FitOptions WarmStart(const Stage& st, const Candidate& c) {
+  calibration::FitOptions o;
+  std::string replaced;
+  if (c.replaces_table) replaced = st.config.tables[static_cast<size_t>(*c.replaces_table)].prefix + "[";
+  for (const auto& [name, v] : st.fitted_si) {
+    if (!replaced.empty() && name.rfind(replaced, 0) == 0) continue;
+    o.initial_si.emplace_back(name, v);
+  }
+  return o;
+}
+
+bool Near(double a, double b, double span) { return std::abs(a - b) <= 1e-4 * std::max(span, 1e-300); }
+
+// Where the candidate's improvement lands: the point and feature whose error falls most.
+std::string WhereItLands(const Figures& before, const Figures& after) {
+  std::string best;
+  double gain = 0;
+  for (size_t i = 0; i < before.modal.size() && i < after.modal.size(); ++i) {
+    const auto& b = before.modal[i];
+    const auto& a = after.modal[i];
+    const auto consider = [&](const std::optional<double>& eb, const std::optional<double>& ea, const char* what) {
+      if (!eb || !ea) return;
+      const double g = std::abs(*eb) - std::abs(*ea);
+      if (g > gain) {
+        gain = g;
+        best = fmt::format("{} error at {:.0f} rpm {:+.1f} % -> {:+.1f} %", what, b.speed_rpm, *eb, *ea);
+      }
+    };
+    consider(b.fn_error_pct, a.fn_error_pct, "fn");
+    consider(b.zeta_error_pct, a.zeta_error_pct, "zeta");
+  }
+  size_t worst = 0;
+  double drop = 0;
+  for (size_t i = 0; i < before.rms_db_per_point.size() && i < after.rms_db_per_point.size(); ++i) {
+    const double d = before.rms_db_per_point[i] - after.rms_db_per_point[i];
+    if (d > drop) drop = d, worst = i;
+  }
+  std::string rms;
+  if (drop > 0 && worst < before.modal.size()) {
+    rms = fmt::format("rms falls most at {:.0f} rpm ({:.2f} -> {:.2f} dB)", before.modal[worst].speed_rpm,
+                      before.rms_db_per_point[worst], after.rms_db_per_point[worst]);
+  }
+  if (best.empty()) return rms;
+  return rms.empty() ? best : best + "; " + rms;
+}
+
+Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& dataset) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Scored s;
+  s.candidate = c;
+  try {
+    CalibConfig cfg = st.config;
+    ForDiagnosis(cfg, 1);
+    AddEffectParameters(cfg, c);
+    cfg.model_text = c.model_text;
+    models::Model m = models::LoadModelFromString(c.model_text, st.model_source);
+    calibration::FitOutcome out = calibration::Fit(cfg, std::move(m), dataset, WarmStart(st, c));
+    if (FitFailed(out.summary)) {
+      s.failure = out.summary.BriefReport();
+      s.seconds = Seconds(t0);
+      return s;
+    }
+    const auto& r = out.result;
+    const auto& p = *out.problem;
+    s.evaluated = true;
+    s.figures = FiguresOf(r);
+    s.delta_bic = r.bic - st.figures.bic;
+    s.cost_reduction = st.figures.cost > 0 ? 1 - r.cost / st.figures.cost : 0;
+    s.full_params_si = r.full_params_si;
+    for (size_t j = 0; j < p.parameters().size(); ++j) s.fitted_si.emplace_back(p.parameters()[j].name, r.value_si[j]);
+    int scalar_on_bound = 0, knots = 0, knots_on_bound = 0, knots_at_upper = 0;
+    for (const auto& ep : c.parameters) {
+      for (size_t j = 0; j < p.parameters().size(); ++j) {
+        const auto& fp = p.parameters()[j];
+        if (!(fp.name == ep.path || (ep.table && fp.name.rfind(ep.path + "[", 0) == 0))) continue;
+        EffectValue v;
+        v.path = fp.name;
+        v.value_si = r.value_si[j];
+        v.std_error_si = r.std_error_si[j];
+        v.baseline_si = ep.table ? 0 : ep.baseline_si;
+        if (fp.table_x) v.knot_rpm = *fp.table_x / models::kRpmToRadPerS;
+        v.unit = ep.unit;
+        v.quantity = ep.quantity;
+        const double span = fp.upper_si - fp.lower_si;
+        const bool at_lower = Near(v.value_si, fp.lower_si, span), at_upper = Near(v.value_si, fp.upper_si, span);
+        v.on_bound = at_lower || at_upper;
+        if (ep.table) {
+          ++knots;
+          knots_on_bound += v.on_bound ? 1 : 0;
+          knots_at_upper += at_upper ? 1 : 0;
+        } else {
+          scalar_on_bound += v.on_bound ? 1 : 0;
+        }
+        s.values.push_back(v);
+      }
+    }
+    if (scalar_on_bound > 0) {
+      s.implausible = "fitted onto a bound of its range";
+    } else if (knots > 0 && (knots_on_bound == knots || knots_at_upper > 0)) {
+      s.implausible = knots_at_upper > 0 ? "a knot is fitted onto the range's upper bound" : "every knot is on a bound";
+    } else if (s.cost_reduction <= 0) {
+      s.implausible = "does not lower the cost";
+    }
+    s.plausible = s.implausible.empty();
+    s.problem = std::shared_ptr<const calibration::Problem>(std::move(out.problem));
+  } catch (const std::exception& e) {
+    s.failure = e.what();
+  }
+  s.seconds = Seconds(t0);
+  return s;
+}
+
+std::string ValuesText(const Scored& s) {
+  std::string out;
+  for (const auto& v : s.values) out += (out.empty() ? "" : ", ") + v.path + " = " + v.Text();
+  return out;
+}
+
+// The measurement that tells two fitted candidates apart: their predicted TTFRFs at other
+// amplitudes and speeds than the campaign's, where they differ most (rms dB over the tones).
+std::string Separation(const Scored& a, const Scored& b) {
+  if (!a.problem || !b.problem) return "";
+  const auto& pa = *a.problem;
+  const auto& pb = *b.problem;
+  struct Trial {
+    double rpm, amplitude, rms, peak, peak_Hz;
+    std::string kind;
+  };
+  std::optional<Trial> best;
+  double tested = 0;
+  const auto rms_diff = [&](const calibration::PointData& pt, const models::OperatingPoint& op, double* peak,
+                            double* peak_Hz) {
+    const models::Assembly aa(*pa.model().network, a.full_params_si, op);
+    const models::Assembly ab(*pb.model().network, b.full_params_si, op);
+    const auto ta = models::ComputeTtfrf(aa, pt.frequency_Hz);
+    const auto tb = models::ComputeTtfrf(ab, pt.frequency_Hz);
+    double sum = 0;
+    *peak = 0;
+    for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
+      const double d = 20 * std::log10(ta.magnitude[i] / tb.magnitude[i]);
+      sum += d * d;
+      if (std::abs(d) > std::abs(*peak)) *peak = d, *peak_Hz = pt.frequency_Hz[i];
+    }
+    return std::sqrt(sum / std::max<size_t>(1, pt.frequency_Hz.size()));
+  };
+  const auto& points = pa.points();
+  for (const auto& pt : points) {
+    double peak = 0, peak_Hz = 0;
+    try {
+      tested = std::max(tested, rms_diff(pt, pt.op, &peak, &peak_Hz));
+      for (double factor : {0.25, 0.5, 2.0, 4.0}) {
+        models::OperatingPoint op = pt.op;
+        op.amplitude_Nm *= factor;
+        const double d = rms_diff(pt, op, &peak, &peak_Hz);
+        if (!best || d > best->rms) {
+          best = Trial{pt.speed_rpm, op.amplitude_Nm, d, peak, peak_Hz, fmt::format("{:g}x the dynamic torque", factor)};
+        }
+      }
+      // a speed beyond the tested ones
+      models::OperatingPoint op = pt.op;
+      op.speed_rad_s *= 1.25;
+      const double d = rms_diff(pt, op, &peak, &peak_Hz);
+      if (!best || d > best->rms) {
+        best = Trial{pt.speed_rpm * 1.25, op.amplitude_Nm, d, peak, peak_Hz, "a speed beyond the campaign's"};
+      }
+    } catch (const std::exception&) {
+      continue;  // an operating point the models cannot be evaluated at is no test to propose
+    }
+  }
+  if (!best || best->rms < 2 * tested) {
+    return fmt::format("no test at other amplitudes (x0.25 ... x4) or speeds (x1.25) separates them: their "
+                       "predictions differ by at most {:.2f} dB rms there",
+                       best ? best->rms : 0.0);
+  }
+  return fmt::format("a test with {} ({:.3g} Nm at {:.0f} rpm) separates them: their predictions differ by {:.2f} dB "
+                     "rms over the band ({:+.2f} dB at {:.2f} Hz), against {:.2f} dB at the tested conditions",
+                     best->kind, best->amplitude, best->rpm, best->rms, best->peak, best->peak_Hz, tested);
+}
+
+nlohmann::json FiguresJson(const Figures& f, const std::vector<std::string>& ids) {
+  using nlohmann::json;
+  json j = {{"cost", f.cost}, {"rss", f.rss}, {"bic", f.bic}, {"rms_error_db", f.rms_db}, {"n", f.n}, {"k", f.k},
+            {"termination", calibration::TerminationName(f.summary.termination)}, {"message", f.summary.message}};
+  json pts = json::array();
+  for (size_t i = 0; i < f.modal.size(); ++i) {
+    const auto& m = f.modal[i];
+    const auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+    pts.push_back({{"id", i < ids.size() ? ids[i] : m.id},
+                   {"speed_rpm", m.speed_rpm},
+                   {"rms_error_db", i < f.rms_db_per_point.size() ? json(f.rms_db_per_point[i]) : json(nullptr)},
+                   {"fn_test_Hz", opt(m.fn_test_Hz)},
+                   {"fn_model_Hz", opt(m.fn_model_Hz)},
+                   {"fn_error_pct", opt(m.fn_error_pct)},
+                   {"zeta_test", opt(m.zeta_test)},
+                   {"zeta_model", opt(m.zeta_model)},
+                   {"zeta_error_pct", opt(m.zeta_error_pct)}});
+  }
+  j["points"] = pts;
+  return j;
+}
+
+std::string RelativeTo(const std::string& path, const std::string& dir) {
+  const fs::path a = fs::absolute(path).lexically_normal();
+  const fs::path d = fs::absolute(dir).lexically_normal();
+  const fs::path r = a.lexically_relative(d);
+  return r.empty() ? a.string() : r.generic_string();
+}
+
+// A YAML scalar for a path: quoted when it holds anything a plain scalar may not.
+std::string YamlPath(const std::string& p) {
+  if (p.find_first_of(":#{}[],&*!|>'\"%@`") == std::string::npos && !p.empty() && p.front() != ' ' && p.back() != ' ') {
+    return p;
+  }
+  std::string q = "\"";
+  for (char c : p) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+std::string EffectValue::Text() const {
+  const double v = unit.empty() ? value_si : models::FromSi(value_si, unit, quantity);
+  std::string out = fmt::format("{:.4g}", v);
+  if (std::isfinite(std_error_si)) {
+    out += fmt::format(" ± {:.2g}", unit.empty() ? std_error_si : models::FromSi(std_error_si, unit, quantity));
+  }
+  if (!unit.empty()) out += " " + unit;
+  if (baseline_si != 0) {
+    const double added = unit.empty() ? value_si - baseline_si : models::FromSi(value_si - baseline_si, unit, quantity);
+    out += fmt::format(" ({:+.4g} {} added)", added, unit);
+  }
+  if (knot_rpm) out = fmt::format("{} at {:.0f} rpm", out, *knot_rpm);
+  if (on_bound) out += " [on a bound]";
+  return out;
+}
+
+Stage FitStage(const std::string& calib_text, const std::string& calib_source, const std::string& model_text,
+               const std::string& model_source, const data::Dataset& dataset, const DiagnoseOptions& options) {
+  Stage st;
+  st.calib_text = calib_text;
+  st.calib_source = calib_source;
+  st.config = calibration::ParseCalibConfig(calib_text, calib_source, fs::path(calib_source).parent_path().string());
+  ForDiagnosis(st.config, options.jobs);
+  st.config.model_text = model_text;
+  st.model_source = model_source;
+  calibration::FitOutcome out =
+      calibration::Fit(st.config, models::LoadModelFromString(model_text, model_source), dataset);
+  if (FitFailed(out.summary)) {
+    throw std::runtime_error(fmt::format("{}: the fit to diagnose failed: {}", calib_source, out.summary.BriefReport()));
+  }
+  const auto& p = *out.problem;
+  const auto& r = out.result;
+  st.figures = FiguresOf(r);
+  for (size_t j = 0; j < p.parameters().size(); ++j) st.fitted_si.emplace_back(p.parameters()[j].name, r.value_si[j]);
+  st.std_error_si = r.std_error_si;
+  for (const auto& pt : p.points()) {
+    st.point_ids.push_back(pt.id);
+    st.speeds_rpm.push_back(pt.speed_rpm);
+  }
+  st.suspicious = Suspicious(p, r);
+  st.model_text = models::WriteParameterValues(model_text, model_source, r.full_params_si);
+  st.model = models::LoadModelFromString(st.model_text, model_source);
+  return st;
+}
+
+Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, const DiagnoseOptions& options) {
+  const std::string calib_text = ReadText(calib_path, "calibration setup");
+  const CalibConfig cfg =
+      calibration::ParseCalibConfig(calib_text, calib_path, fs::path(calib_path).parent_path().string());
+  return FitStage(calib_text, calib_path, ReadText(cfg.model_path, "model file"), cfg.model_path, dataset, options);
+}
+
+std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOptions& options) {
+  std::set<double> speeds(st.speeds_rpm.begin(), st.speeds_rpm.end());
+  const EffectContext ctx{st.model, st.model_text, st.config, std::vector<double>(speeds.begin(), speeds.end())};
+  std::vector<Candidate> all;
+  for (const auto& e : EffectCatalog()) {
+    if (!options.effects.empty() &&
+        std::find(options.effects.begin(), options.effects.end(), e->name()) == options.effects.end()) {
+      continue;
+    }
+    for (auto& c : e->Enumerate(ctx)) all.push_back(std::move(c));
+  }
+  return all;
+}
+
+Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const DiagnoseOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Round round;
+  const std::vector<Candidate> candidates = EnumerateCandidates(st, options);
+  std::vector<Scored> scored(candidates.size());
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  ParallelFor(candidates.size(), options.jobs, [&](size_t i) -> bool {
+    if (options.should_stop && options.should_stop()) return false;
+    scored[i] = Evaluate(st, candidates[i], dataset);
+    const int d = ++done;
+    if (options.progress) {
+      const auto& s = scored[i];
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      options.progress(fmt::format("diagnose: {}/{} candidates  {} on {}: {}  {:.1f} s", d, candidates.size(),
+                                   s.candidate.effect, s.candidate.target,
+                                   s.evaluated ? fmt::format("dBIC {:+.1f}", s.delta_bic) : "failed", Seconds(t0)));
+    }
+    return true;
+  });
+  for (auto& s : scored) {
+    if (s.candidate.effect.empty()) continue;  // not run (stopped)
+    round.evaluated += s.evaluated ? 1 : 0;
+    round.candidates.push_back(std::move(s));
+  }
+  std::stable_sort(round.candidates.begin(), round.candidates.end(), [](const Scored& a, const Scored& b) {
+    const int ra = a.evaluated ? (a.plausible ? 0 : 1) : 2, rb = b.evaluated ? (b.plausible ? 0 : 1) : 2;
+    if (ra != rb) return ra < rb;
+    return a.evaluated && b.evaluated && a.delta_bic < b.delta_bic;
+  });
+  for (auto& s : round.candidates) {
+    if (!s.evaluated) continue;
+    s.sentence = fmt::format("{} on {} ({}) lowers the cost by {:.0f} % (rms {:.3f} -> {:.3f} dB, dBIC {:+.1f})",
+                             s.candidate.effect, s.candidate.target, ValuesText(s), 100 * s.cost_reduction,
+                             st.figures.rms_db, s.figures.rms_db, s.delta_bic);
+    const std::string lands = WhereItLands(st.figures, s.figures);
+    if (!lands.empty()) s.sentence += ": " + lands;
+    if (!s.plausible) s.sentence += "; not plausible: " + s.implausible;
+  }
+  if (!round.candidates.empty() && round.candidates[0].plausible && round.candidates[0].delta_bic < -options.threshold) {
+    round.winner = 0;
+    round.verdict = round.candidates[0].sentence;
+    // a runner-up that explains the residual about as well
+    for (size_t i = 1; i < round.candidates.size(); ++i) {
+      const auto& r = round.candidates[i];
+      if (!r.plausible) break;
+      const double gap = r.delta_bic - round.candidates[0].delta_bic;
+      if (gap < std::max(6.0, 0.1 * std::abs(round.candidates[0].delta_bic))) {
+        round.ambiguity = fmt::format("{} on {} explains the residual about as well (dBIC {:+.1f} against {:+.1f}); {}",
+                                      r.candidate.effect, r.candidate.target, r.delta_bic,
+                                      round.candidates[0].delta_bic, Separation(round.candidates[0], r));
+      }
+      break;
+    }
+  } else {
+    round.verdict = fmt::format(
+        "no missing effect found: no plausible candidate lowers the BIC by more than {:g} ({} candidates fitted)",
+        options.threshold, round.evaluated);
+  }
+  round.seconds = Seconds(t0);
+  return round;
+}
+
+Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& dataset, const std::string& dir, int round,
+                     const DiagnoseOptions& options) {
+  if (!c.evaluated) throw std::invalid_argument(fmt::format("candidate {} on {} was not fitted", c.candidate.effect, c.candidate.target));
+  const std::string model_name = fmt::format("model_r{}.yaml", round);
+  const std::string calib_name = fmt::format("calibrate_r{}.yaml", round);
+  const std::string model_source = (fs::path(dir) / model_name).string();
+  const std::string calib_source = (fs::path(dir) / calib_name).string();
+  const std::string header = fmt::format("# Written by ttfit diagnose (round {}) from {}: {}; values fitted (linear mode)",
+                                         round, st.model_source, c.candidate.change);
+  const std::string model_text =
+      models::WriteParameterValues(c.candidate.model_text, model_source, c.full_params_si, header);
+  // the CALIB: the original text, pointing at the new model, with the effect's parameters
+  std::string t = st.calib_text;
+  const std::string& src = st.calib_source;
+  t = yaml_patch::ReplaceValue(t, src, {"model"}, YamlPath(model_name));
+  t = yaml_patch::ReplaceValue(t, src, {"dataset"}, YamlPath(RelativeTo(st.config.dataset_path, dir)));
+  if (yaml_patch::Has(t, {"plan"}) && !st.config.plan_path.empty()) {
+    t = yaml_patch::ReplaceValue(t, src, {"plan"}, YamlPath(RelativeTo(st.config.plan_path, dir)));
+  }
+  if (yaml_patch::Has(t, {"initial_from"})) t = yaml_patch::RemoveMapEntry(t, src, {}, "initial_from");
+  const std::string note = fmt::format("added by ttfit diagnose round {}: {} on {}", round, c.candidate.effect,
+                                       c.candidate.target);
+  for (const auto& p : c.candidate.parameters) {
+    if (p.table && c.candidate.replaces_table) {
+      const std::vector<std::string> item = {"tables", std::to_string(*c.candidate.replaces_table)};
+      auto with_key = item;
+      with_key.push_back("fixed_knots");
+      if (yaml_patch::Has(t, with_key)) t = yaml_patch::RemoveMapEntry(t, src, item, "fixed_knots");
+      continue;
+    }
+    std::string item = fmt::format("{{path: {}, lower: {}, upper: {}", p.path, p.lower, p.upper);
+    if (p.scale == calibration::Scale::Log) item += ", scale: log";
+    item += "}";
+    t = yaml_patch::AppendSequenceItem(t, src, {p.table ? "tables" : "parameters"}, item, note);
+  }
+  t = fmt::format("# Written by ttfit diagnose (round {}) from {}: {}\n", round, st.calib_source, c.candidate.change) + t;
+  Stage next = FitStage(t, calib_source, model_text, model_source, dataset, options);
+  next.effect = fmt::format("{} on {}: {}", c.candidate.effect, c.candidate.target, c.candidate.change);
+  return next;
+}
+
+std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Round>& rounds) {
+  using nlohmann::json;
+  json j;
+  j["format"] = "ttfit-diagnosis";
+  json js = json::array();
+  for (const auto& st : stages) {
+    json s = {{"calib", st.calib_source}, {"model", st.model_source}, {"effect", st.effect}};
+    s["fit"] = FiguresJson(st.figures, st.point_ids);
+    s["suspicious"] = st.suspicious;
+    js.push_back(s);
+  }
+  j["stages"] = js;
+  json jr = json::array();
+  for (size_t ri = 0; ri < rounds.size(); ++ri) {
+    const auto& r = rounds[ri];
+    json round = {{"round", ri + 1},
+                  {"verdict", r.verdict},
+                  {"winner", r.winner >= 0 ? json(r.winner + 1) : json(nullptr)},
+                  {"ambiguity", r.ambiguity ? json(*r.ambiguity) : json(nullptr)},
+                  {"evaluated", r.evaluated},
+                  {"seconds", r.seconds}};
+    json cs = json::array();
+    for (size_t i = 0; i < r.candidates.size(); ++i) {
+      const auto& c = r.candidates[i];
+      json cj = {{"rank", i + 1},
+                 {"effect", c.candidate.effect},
+                 {"target", c.candidate.target},
+                 {"change", c.candidate.change},
+                 {"physics", c.candidate.physics},
+                 {"signature", c.candidate.signature},
+                 {"evaluated", c.evaluated},
+                 {"plausible", c.plausible},
+                 {"seconds", c.seconds}};
+      if (!c.evaluated) {
+        cj["failure"] = c.failure;
+      } else {
+        cj["delta_bic"] = c.delta_bic;
+        cj["cost_reduction"] = c.cost_reduction;
+        cj["implausible"] = c.implausible.empty() ? json(nullptr) : json(c.implausible);
+        cj["sentence"] = c.sentence;
+        cj["fit"] = FiguresJson(c.figures, ri < stages.size() ? stages[ri].point_ids : std::vector<std::string>{});
+        json vals = json::array();
+        for (const auto& v : c.values) {
+          vals.push_back({{"path", v.path},
+                          {"value", v.unit.empty() ? v.value_si : models::FromSi(v.value_si, v.unit, v.quantity)},
+                          {"std_error", std::isfinite(v.std_error_si)
+                                            ? json(v.unit.empty() ? v.std_error_si
+                                                                  : models::FromSi(v.std_error_si, v.unit, v.quantity))
+                                            : json(nullptr)},
+                          {"unit", v.unit},
+                          {"value_si", v.value_si},
+                          {"baseline_si", v.baseline_si},
+                          {"knot_rpm", v.knot_rpm ? json(*v.knot_rpm) : json(nullptr)},
+                          {"on_bound", v.on_bound},
+                          {"text", v.Text()}});
+        }
+        cj["values"] = vals;
+      }
+      cs.push_back(cj);
+    }
+    round["candidates"] = cs;
+    jr.push_back(round);
+  }
+  j["rounds"] = jr;
+  return j.dump(2) + "\n";
+}
+
+std::string HistoryJson(const std::vector<Stage>& stages) {
+  using nlohmann::json;
+  json revs = json::array();
+  for (size_t i = 0; i < stages.size(); ++i) {
+    const auto& st = stages[i];
+    json r = FiguresJson(st.figures, st.point_ids);
+    r["revision"] = i;
+    r["calib"] = st.calib_source;
+    r["model"] = st.model_source;
+    r["effect"] = st.effect.empty() ? json(nullptr) : json(st.effect);
+    revs.push_back(r);
+  }
+  return json{{"format", "ttfit-history"}, {"revisions", revs}}.dump(2) + "\n";
+}
+
+std::string FormatStage(const Stage& st) {
+  std::string out = fmt::format("{}: {} points, {} free parameters: cost {:.4g}, rms {:.3f} dB, BIC {:.1f}\n",
+                                st.calib_source, st.point_ids.size(), st.fitted_si.size(), st.figures.cost,
+                                st.figures.rms_db, st.figures.bic);
+  for (size_t i = 0; i < st.figures.modal.size(); ++i) {
+    const auto& m = st.figures.modal[i];
+    const auto pct = [](const std::optional<double>& v) { return v ? fmt::format("{:+.1f} %", *v) : std::string("-"); };
+    out += fmt::format("  {:>6.0f} rpm  rms {:.3f} dB  fn {:>8}  zeta {:>8}\n", m.speed_rpm,
+                       i < st.figures.rms_db_per_point.size() ? st.figures.rms_db_per_point[i] : 0.0,
+                       pct(m.fn_error_pct), pct(m.zeta_error_pct));
+  }
+  for (const auto& s : st.suspicious) out += "  suspicious: " + s + "\n";
+  return out;
+}
+
+std::string FormatRound(const Stage& st, const Round& r, int round_number, int show) {
+  std::string out = fmt::format("round {}: {} candidates fitted in {:.1f} s\n", round_number, r.evaluated, r.seconds);
+  for (int i = 0; i < static_cast<int>(r.candidates.size()) && i < show; ++i) {
+    const auto& c = r.candidates[static_cast<size_t>(i)];
+    if (!c.evaluated) {
+      out += fmt::format("  {:>2}. {:<17} {:<24} not fitted: {}\n", i + 1, c.candidate.effect, c.candidate.target,
+                         c.failure);
+      continue;
+    }
+    out += fmt::format("  {:>2}. {:<17} {:<24} dBIC {:>9.1f}  cost {:>+5.0f} %  rms {:.3f} dB{}\n", i + 1,
+                       c.candidate.effect, c.candidate.target, c.delta_bic, -100 * c.cost_reduction, c.figures.rms_db,
+                       c.plausible ? "" : "  (" + c.implausible + ")");
+    if (i < 3) out += "      " + ValuesText(c) + "\n";
+  }
+  if (static_cast<int>(r.candidates.size()) > show) {
+    out += fmt::format("  ... {} more in diagnosis.json\n", r.candidates.size() - static_cast<size_t>(show));
+  }
+  out += (r.winner >= 0 ? "  finding: " : "  ") + r.verdict + "\n";
+  if (r.ambiguity) out += "  ambiguous: " + *r.ambiguity + "\n";
+  (void)st;
+  return out;
+}
+
+}  // namespace ttfit::diagnosis

@@ -1,0 +1,136 @@
+// Diagnosis (docs/diagnosis.md): which physical effect a calibrated model is missing.
+//
+//   data::Dataset d = data::ReadDataset(...);
+//   Stage s = LoadStage("calibrate.yaml", d, options);        // the CALIB, fitted
+//   Round r = DiagnoseStage(s, d, options);                    // every candidate, fitted, ranked
+//   if (r.winner >= 0) {
+//     Stage next = ApplyCandidate(s, r.candidates[r.winner], d, "out", 1, options);
+//     // next.calib_text / next.model_text: the files to write into "out"; next is fitted
+//   }
+//
+// A Stage is a CALIB with its model, fitted in the linear (describing-function) mode: the
+// CALIB's `polish:` is kept in its text but not run here (diagnosis compares hundreds of fits;
+// `ttfit fit` of an applied CALIB runs the polish). For every candidate of the effect catalog
+// (estimation/diagnosis/effect.hpp) DiagnoseStage augments the model, frees the effect's
+// parameters next to the CALIB's own, refits warm-started from the stage's optimum and scores:
+// the cost reduction, ΔBIC = BIC(candidate) - BIC(stage) (BIC = n ln(RSS/n) + k ln n over the
+// data residuals: the added parameters are penalised), the fitted effect against its declared
+// range (a value on a bound, e.g. a damping fitted to zero, is not plausible), and where the
+// improvement lands (rms dB, fn and ζ errors per point). Candidates are ranked by ΔBIC,
+// plausible ones first; the winner is the first plausible one with ΔBIC < -threshold, else
+// "no missing effect found". When the runner-up explains the residual about as well, the round
+// says so and which measurement separates the two, from the two fitted models' predictions.
+//
+// Thread safety: the functions may run concurrently on different stages; each candidate fit is
+// independent (DiagnoseOptions::jobs of them at a time, one solver thread each).
+#pragma once
+
+#include "estimation/calibration/fit.hpp"
+#include "estimation/diagnosis/effect.hpp"
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ttfit::diagnosis {
+
+struct DiagnoseOptions {
+  int jobs = 2;                  // candidate fits at a time
+  double threshold = 10;         // a winner must lower the BIC by more than this
+  std::vector<std::string> effects;  // restrict the catalog to these names (empty = all)
+  std::function<void(const std::string&)> progress;  // progress lines (may be empty)
+  std::function<bool()> should_stop;                  // polled between candidates (may be empty)
+};
+
+// How well one fitted model matches the data.
+struct Figures {
+  double cost = 0, rss = 0, bic = 0, rms_db = 0;
+  int n = 0, k = 0;
+  std::vector<double> rms_db_per_point;
+  std::vector<calibration::ModalRow> modal;  // per point: fn, ζ test vs model
+  calibration::FitSummary summary;
+};
+
+struct Stage {
+  std::string calib_text, calib_source;   // the CALIB's text and where it is (or will be written)
+  calibration::CalibConfig config;        // parsed from calib_text
+  std::string model_text, model_source;   // the model, the fitted values spliced in
+  models::Model model;                    // loaded from model_text
+  std::vector<std::string> point_ids;
+  std::vector<double> speeds_rpm;         // per point
+  Figures figures;
+  std::vector<std::pair<std::string, double>> fitted_si;  // free parameters at the optimum
+  std::vector<double> std_error_si;       // of fitted_si
+  // Suspicious fitted values: far from their prior or from their CALIB initial value.
+  std::vector<std::string> suspicious;    // one sentence each
+  std::string effect;                     // what was added to reach this stage ("" = the CALIB)
+};
+
+// One value of a fitted effect, in the user's unit.
+struct EffectValue {
+  std::string path;                       // "damping_damper.damping", "damper_fric.torque[2]"
+  double value_si = 0, std_error_si = 0;  // std_error NaN when unidentified
+  double baseline_si = 0;                 // the value that means "no effect"
+  std::optional<double> knot_rpm;         // a table knot's speed
+  std::string unit;
+  models::Quantity quantity = models::Quantity::Dimensionless;
+  bool on_bound = false;
+  std::string Text() const;               // "0.049 ± 0.002 Nm/rpm", "+0.014 kg m^2 (0.274)"
+};
+
+struct Scored {
+  Candidate candidate;
+  bool evaluated = false;                 // the fit ran (else `failure` says why)
+  std::string failure;
+  Figures figures;
+  double delta_bic = 0;                   // BIC(candidate) - BIC(stage)
+  double cost_reduction = 0;              // 1 - cost/cost(stage)
+  std::vector<EffectValue> values;
+  bool plausible = false;
+  std::string implausible;                // why not, when not
+  std::string sentence;                   // the finding in one sentence
+  std::vector<std::pair<std::string, double>> fitted_si;  // every free parameter at the optimum
+  std::vector<double> full_params_si;     // the augmented model's vector at the optimum
+  std::shared_ptr<const calibration::Problem> problem;     // the candidate's fitted problem
+  double seconds = 0;
+};
+
+struct Round {
+  std::vector<Scored> candidates;         // ranked: plausible by ΔBIC, then the rest
+  int winner = -1;                        // index into candidates; -1 = no missing effect found
+  std::string verdict;                    // one sentence
+  std::optional<std::string> ambiguity;   // "viscous_damping and coulomb_friction ... a test at ..."
+  int evaluated = 0;
+  double seconds = 0;
+};
+
+// Reads the CALIB and its model, fits them (linear, no polish). Throws as calibration::Fit
+// (std::invalid_argument for bad input) and std::runtime_error when the fit does not converge
+// at all (BAD_START, COST_FUNCTION_FAILED): a diagnosis needs a calibrated model.
+Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, const DiagnoseOptions& options);
+// The same from texts (calib_source names the CALIB, its folder resolves relative paths).
+Stage FitStage(const std::string& calib_text, const std::string& calib_source, const std::string& model_text,
+               const std::string& model_source, const data::Dataset& dataset, const DiagnoseOptions& options);
+
+// Every candidate of the catalog for this stage (before fitting).
+std::vector<Candidate> EnumerateCandidates(const Stage& stage, const DiagnoseOptions& options);
+// Fits and ranks every candidate.
+Round DiagnoseStage(const Stage& stage, const data::Dataset& dataset, const DiagnoseOptions& options);
+
+// The stage with candidate `c` applied: the model text with the effect and every fitted value
+// (c's optimum), the CALIB text with the effect's parameters added and its paths rewritten for
+// folder `dir` ("calibrate_r<round>.yaml" naming "model_r<round>.yaml"), parsed and fitted anew.
+Stage ApplyCandidate(const Stage& stage, const Scored& c, const data::Dataset& dataset, const std::string& dir,
+                     int round, const DiagnoseOptions& options);
+
+// Output files: diagnosis.json (every round, every candidate), history.json (one revision per
+// stage: model file, effect added, cost, rms dB, fn/ζ errors per point), the terminal summary.
+std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Round>& rounds);
+std::string HistoryJson(const std::vector<Stage>& stages);
+std::string FormatRound(const Stage& stage, const Round& round, int round_number, int show = 8);
+std::string FormatStage(const Stage& stage);
+
+}  // namespace ttfit::diagnosis

@@ -1,0 +1,81 @@
+#include "estimation/diagnosis/effect.hpp"
+
+#include "common/yaml_patch.hpp"
+#include "models/model_writer.hpp"
+#include "models/units.hpp"
+
+#include <algorithm>
+
+namespace ttfit::diagnosis {
+
+bool EffectContext::IsFree(const std::string& path) const {
+  for (const auto& p : calib.parameters) {
+    if (p.path == path) return true;
+  }
+  for (const auto& t : calib.tables) {
+    if (path == t.prefix || path.rfind(t.prefix + "[", 0) == 0) return true;
+  }
+  return false;
+}
+
+std::optional<int> EffectContext::FittedTable(const std::string& prefix) const {
+  for (size_t i = 0; i < calib.tables.size(); ++i) {
+    if (calib.tables[i].prefix == prefix) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
+std::string EffectContext::NewElementName(const std::string& base) const {
+  const auto& net = *model.network;
+  const auto taken = [&](const std::string& n) { return net.FindElement(n) || net.FindNode(n) || net.FindSensor(n); };
+  if (!taken(base)) return base;
+  for (int i = 2;; ++i) {
+    const std::string n = base + "_" + std::to_string(i);
+    if (!taken(n)) return n;
+  }
+}
+
+std::vector<std::string> EffectContext::PortNames(int element) const {
+  const auto& net = *model.network;
+  const auto& ports = net.elements[static_cast<size_t>(element)]->ports();
+  if (ports.size() != 2) return {};
+  std::vector<std::string> names;
+  for (int p : ports) names.push_back(p >= 0 && p < net.num_nodes() ? net.nodes[static_cast<size_t>(p)].name : "");
+  return names;
+}
+
+std::vector<EffectContext::NodePair> EffectContext::NodePairs() const {
+  std::vector<NodePair> out;
+  const auto& net = *model.network;
+  for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
+    const auto ports = PortNames(e);
+    if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || ports[0] == ports[1]) continue;
+    const bool seen = std::any_of(out.begin(), out.end(), [&](const NodePair& p) {
+      return (p.a == ports[0] && p.b == ports[1]) || (p.a == ports[1] && p.b == ports[0]);
+    });
+    if (!seen) out.push_back({ports[0], ports[1], net.elements[static_cast<size_t>(e)]->name()});
+  }
+  return out;
+}
+
+bool EffectContext::Joined(const std::string& a, const std::string& b, const std::string& type) const {
+  const auto& net = *model.network;
+  for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
+    if (net.elements[static_cast<size_t>(e)]->type() != type) continue;
+    const auto ports = PortNames(e);
+    if (ports.size() == 2 && ((ports[0] == a && ports[1] == b) || (ports[0] == b && ports[1] == a))) return true;
+  }
+  return false;
+}
+
+std::string EffectContext::WithElement(const std::string& name, const std::string& spec,
+                                       const std::string& comment) const {
+  return yaml_patch::InsertMapEntry(model_text, model.network->source_file, {"elements"}, name, spec, comment);
+}
+
+std::string QuantityText(double si, const std::string& unit, models::Quantity q) {
+  const double v = unit.empty() ? si : models::FromSi(si, unit, q);
+  return models::RoundTripNumber(v) + (unit.empty() ? "" : " " + unit);
+}
+
+}  // namespace ttfit::diagnosis

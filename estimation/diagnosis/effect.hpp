@@ -1,0 +1,96 @@
+// The effect catalog of `ttfit diagnose` (docs/diagnosis.md): physical effects a calibrated
+// model may be missing. An Effect looks at the calibrated model (its network and its YAML text)
+// and the campaign (the CALIB, the operating points' speeds) and proposes Candidates: the model
+// text patched with the effect at one place (a node, a pair of nodes, a friction element, a
+// CPA, ...) and the few parameters the fit must free for it. Diagnosis fits each candidate and
+// ranks them (estimation/diagnosis/diagnose.hpp).
+//
+// Adding an effect: one source file in estimation/diagnosis/effects/ defining a class derived
+// from Effect and a factory, and one line in effects/registry.cpp. Effects know no measurements
+// and no solver: they only patch text and declare parameters.
+#pragma once
+
+#include "estimation/calibration/calibration.hpp"
+#include "models/network.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ttfit::diagnosis {
+
+// What an effect may look at. All references outlive the Enumerate call.
+struct EffectContext {
+  const models::Model& model;             // the calibrated model (values: the last fit's)
+  const std::string& model_text;          // its YAML text, the values spliced in
+  const calibration::CalibConfig& calib;  // the CALIB being diagnosed
+  std::vector<double> speeds_rpm;         // operating points' speeds, ascending, distinct
+
+  // True when `path` is a free parameter of the CALIB, or a knot of one of its fitted tables.
+  bool IsFree(const std::string& path) const;
+  // Index of the CALIB table fitting the knots of `prefix`, if any.
+  std::optional<int> FittedTable(const std::string& prefix) const;
+  // `base` if no element or node has that name, else base_2, base_3, ...
+  std::string NewElementName(const std::string& base) const;
+  // The value of a parameter (SI) and its path's existence.
+  double Value(const std::string& path) const { return model.parameters.Get(path); }
+  bool Has(const std::string& path) const { return model.parameters.Find(path).has_value(); }
+  // Node names of element e's two ports ("" for ground); empty when it has not two ports.
+  std::vector<std::string> PortNames(int element) const;
+
+  // Every pair of nodes (neither the ground) joined by at least one two-port element, in
+  // element order: the nodes and the first element between them.
+  struct NodePair {
+    std::string a, b, element;
+  };
+  std::vector<NodePair> NodePairs() const;
+  // True when an element of `type` joins nodes a and b (either order).
+  bool Joined(const std::string& a, const std::string& b, const std::string& type) const;
+  // model_text with the element `name: spec` added to `elements` (a comment on its line).
+  std::string WithElement(const std::string& name, const std::string& spec, const std::string& comment) const;
+};
+
+// One parameter a candidate frees. Quantity texts are in the user's units ("0.01 Nm/rpm").
+struct EffectParameter {
+  std::string path;                 // parameter path, or a table prefix when `table`
+  bool table = false;               // every knot of the table is fitted
+  std::string lower, upper;         // bounds of the fit (the plausible range)
+  calibration::Scale scale = calibration::Scale::Linear;
+  std::string unit;                 // the user unit the value is reported in
+  models::Quantity quantity = models::Quantity::Dimensionless;
+  double baseline_si = 0;           // the value that means "no effect" (0, or the node's own
+                                    // inertia): the effect's size is value - baseline
+};
+
+struct Candidate {
+  std::string effect;               // registry name, e.g. "viscous_damping"
+  std::string target;               // where it attaches, e.g. "pump_turbine-hub"
+  std::string change;               // one line: what the patch does to the model
+  std::string physics;              // one sentence of physics
+  std::vector<std::string> signature;  // features it can move: fn, zeta, level, antiresonance
+  std::string model_text;           // the calibrated model's text with the effect added
+  std::vector<EffectParameter> parameters;
+  // A CALIB table the patch re-knots (index into calib.tables): replaced by the effect's table
+  // parameter of the same prefix (its fixed_knots dropped).
+  std::optional<int> replaces_table;
+};
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  virtual std::string name() const = 0;
+  // One sentence: what physics the effect stands for.
+  virtual std::string physics() const = 0;
+  // Every place the effect may attach in this model, as candidates. None where it makes no
+  // sense (the effect is there already, its parameters are free already).
+  virtual std::vector<Candidate> Enumerate(const EffectContext& context) const = 0;
+};
+
+// Every effect of the catalog, in registry order (effects/registry.cpp).
+const std::vector<std::unique_ptr<Effect>>& EffectCatalog();
+
+// Text helpers for effects: "0.01 Nm/rpm" from SI in `unit`, shortest round-trip digits.
+std::string QuantityText(double si, const std::string& unit, models::Quantity q);
+
+}  // namespace ttfit::diagnosis

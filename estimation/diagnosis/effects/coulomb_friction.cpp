@@ -1,0 +1,50 @@
+// Effect: Coulomb friction between two nodes that have none (spring coils rubbing in their
+// guides, a seal): a constant `friction` element. Its describing function makes the damping
+// depend on the excitation amplitude, which viscous damping does not.
+#include "estimation/diagnosis/effect.hpp"
+
+#include "models/units.hpp"
+
+namespace ttfit::diagnosis {
+namespace {
+
+class CoulombFriction final : public Effect {
+ public:
+  std::string name() const override { return "coulomb_friction"; }
+  std::string physics() const override {
+    return "dry friction between two nodes (coils rubbing in their guides, a seal) dissipates per cycle in "
+           "proportion to the slip, so its damping falls as the amplitude rises";
+  }
+  std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
+    std::vector<Candidate> out;
+    for (const auto& pair : ctx.NodePairs()) {
+      if (ctx.Joined(pair.a, pair.b, "friction")) continue;
+      const std::string el = ctx.NewElementName("friction_" + pair.element);
+      Candidate c;
+      c.effect = name();
+      c.target = pair.a + "-" + pair.b;
+      c.change = "adds " + el + ": a constant Coulomb friction between " + pair.a + " and " + pair.b + " (across " +
+                 pair.element + ")";
+      c.physics = physics();
+      c.signature = {"zeta", "level", "amplitude"};
+      c.model_text = ctx.WithElement(
+          el, "{type: friction, between: [" + pair.a + ", " + pair.b + "], torque: 0.2 Nm, slip_speed: 0.3 rad/s}",
+          "added by ttfit diagnose: Coulomb friction across " + pair.element);
+      EffectParameter p;
+      p.path = el + ".torque";
+      p.lower = "0 Nm";
+      p.upper = "50 Nm";
+      p.unit = "Nm";
+      p.quantity = models::Quantity::Torque;
+      c.parameters.push_back(p);
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeCoulombFriction() { return std::make_unique<CoulombFriction>(); }
+
+}  // namespace ttfit::diagnosis

@@ -1,0 +1,73 @@
+// Effect: CPA viscous damping that changes with speed (dissertation Tables 5.2-5.4): the
+// absorber's damping becomes a table with one knot per test speed, started from its present
+// value there, and every knot is fitted. Moves the depth and width of the anti-resonance at the
+// tuning order.
+#include "estimation/diagnosis/effect.hpp"
+
+#include "common/yaml_patch.hpp"
+#include "models/model_writer.hpp"
+#include "models/units.hpp"
+
+#include <algorithm>
+
+namespace ttfit::diagnosis {
+namespace {
+
+class CpaDamping final : public Effect {
+ public:
+  std::string name() const override { return "cpa_damping"; }
+  std::string physics() const override {
+    return "the pendulums' viscous damping (rollers on their tracks, ATF) sets the depth and width of the "
+           "anti-resonance at the tuning order and changes with speed";
+  }
+  std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
+    std::vector<Candidate> out;
+    if (ctx.speeds_rpm.size() < 2) return out;
+    const auto& net = *ctx.model.network;
+    const auto& ps = ctx.model.parameters;
+    for (const auto& e : net.elements) {
+      if (e->type() != "cpa") continue;
+      const std::string prefix = e->name() + ".damping";
+      if (ctx.IsFree(prefix) || ctx.IsFree(prefix + "[0]")) continue;
+      double value = 0;
+      if (ps.Find(prefix)) {
+        value = ps.Get(prefix);
+      } else if (!ps.TableKnots(prefix).empty()) {
+        for (int i : ps.TableKnots(prefix)) value = std::max(value, ps[i]);
+      }
+      const double start = std::max(value, 1e-4);
+      std::string speeds, values;
+      for (double s : ctx.speeds_rpm) {
+        speeds += (speeds.empty() ? "" : ", ") + models::RoundTripNumber(s) + " rpm";
+        values += (values.empty() ? "" : ", ") + QuantityText(start, "Nm s/rad", models::Quantity::Damping);
+      }
+      const std::string table = "{table: {speed: [" + speeds + "], damping: [" + values + "]}}";
+      Candidate c;
+      c.effect = name();
+      c.target = e->name();
+      c.change = "makes the damping of " + e->name() + " a table over the test speeds (" + speeds + ") and fits it";
+      c.physics = physics();
+      c.signature = {"antiresonance depth", "antiresonance width"};
+      c.model_text = yaml_patch::Has(ctx.model_text, {"elements", e->name(), "damping"})
+                         ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "damping"}, table)
+                         : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "damping",
+                                                      table);
+      EffectParameter p;
+      p.path = prefix;
+      p.table = true;
+      p.lower = "0 Nm s/rad";
+      p.upper = QuantityText(std::max(0.05, 20 * start), "Nm s/rad", models::Quantity::Damping);
+      p.unit = "Nm s/rad";
+      p.quantity = models::Quantity::Damping;
+      c.parameters.push_back(p);
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeCpaDamping() { return std::make_unique<CpaDamping>(); }
+
+}  // namespace ttfit::diagnosis

@@ -1,0 +1,54 @@
+// Effect: Coulomb friction of the CPA's pendulums (rollers that stick at low excitation:
+// dissertation chapter 5, the anti-resonance that moves in order and narrows at low dynamic
+// torque). Adds (or frees) the absorber's `friction`.
+#include "estimation/diagnosis/effect.hpp"
+
+#include "common/yaml_patch.hpp"
+#include "models/units.hpp"
+
+namespace ttfit::diagnosis {
+namespace {
+
+class CpaFriction final : public Effect {
+ public:
+  std::string name() const override { return "cpa_friction"; }
+  std::string physics() const override {
+    return "dry friction of the pendulums' rollers holds them at low excitation, so the anti-resonance moves and "
+           "narrows as the dynamic torque falls";
+  }
+  std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
+    std::vector<Candidate> out;
+    const auto& net = *ctx.model.network;
+    for (const auto& e : net.elements) {
+      if (e->type() != "cpa") continue;
+      const std::string path = e->name() + ".friction";
+      if (ctx.IsFree(path) || (ctx.Has(path) && ctx.Value(path) > 0)) continue;
+      Candidate c;
+      c.effect = name();
+      c.target = e->name();
+      c.change = "adds Coulomb friction to the pendulums of " + e->name();
+      c.physics = physics();
+      c.signature = {"antiresonance order", "antiresonance depth", "amplitude"};
+      c.model_text = yaml_patch::Has(ctx.model_text, {"elements", e->name(), "friction"})
+                         ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "friction"},
+                                                    "0.01 Nm")
+                         : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()},
+                                                      "friction", "0.01 Nm");
+      EffectParameter p;
+      p.path = path;
+      p.lower = "0 Nm";
+      p.upper = "5 Nm";
+      p.unit = "Nm";
+      p.quantity = models::Quantity::Torque;
+      c.parameters.push_back(p);
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeCpaFriction() { return std::make_unique<CpaFriction>(); }
+
+}  // namespace ttfit::diagnosis

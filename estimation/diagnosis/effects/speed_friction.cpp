@@ -1,0 +1,101 @@
+// Effect: friction that depends on speed with a knot at every test speed (spring coils pressed
+// into their cages by centrifugal force: dissertation Table 3.10). For each friction element
+// whose torque is a constant, or a table whose knots are not the campaign's test speeds, the
+// torque becomes a table with one knot per test speed, started from the present law there, and
+// every knot is fitted.
+#include "estimation/diagnosis/effect.hpp"
+
+#include "common/yaml_patch.hpp"
+#include "models/model_writer.hpp"
+#include "models/units.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ttfit::diagnosis {
+namespace {
+
+// The friction law F(speed) of the model at `rpm`: linear between knots, clamped at the ends.
+double Interpolate(const std::vector<std::pair<double, double>>& knots, double rpm) {
+  if (rpm <= knots.front().first) return knots.front().second;
+  if (rpm >= knots.back().first) return knots.back().second;
+  for (size_t i = 1; i < knots.size(); ++i) {
+    if (rpm <= knots[i].first) {
+      const double t = (rpm - knots[i - 1].first) / (knots[i].first - knots[i - 1].first);
+      return knots[i - 1].second + t * (knots[i].second - knots[i - 1].second);
+    }
+  }
+  return knots.back().second;
+}
+
+class SpeedFriction final : public Effect {
+ public:
+  std::string name() const override { return "speed_friction"; }
+  std::string physics() const override {
+    return "friction that changes with speed (coils pressed into their guides by centrifugal force) damps the "
+           "mode differently at each speed, which no constant friction or viscous damping reproduces";
+  }
+  std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
+    std::vector<Candidate> out;
+    if (ctx.speeds_rpm.size() < 2) return out;
+    const auto& net = *ctx.model.network;
+    const auto& ps = ctx.model.parameters;
+    for (const auto& e : net.elements) {
+      if (e->type() != "friction") continue;
+      const std::string prefix = e->name() + ".torque";
+      std::vector<std::pair<double, double>> knots;  // rpm, Nm
+      std::string unit = "Nm";
+      if (ps.Find(prefix)) {
+        knots.push_back({0.0, ps.Get(prefix)});
+        if (!ps.info(ps.Index(prefix)).user_unit.empty()) unit = ps.info(ps.Index(prefix)).user_unit;
+      } else {
+        for (int i : ps.TableKnots(prefix)) {
+          if (!ps.info(i).table_x) continue;
+          knots.push_back({*ps.info(i).table_x / models::kRpmToRadPerS, ps[i]});
+          if (!ps.info(i).user_unit.empty()) unit = ps.info(i).user_unit;
+        }
+      }
+      if (knots.empty()) continue;
+      // already a fitted table at exactly the test speeds: nothing to add
+      const bool at_speeds =
+          knots.size() == ctx.speeds_rpm.size() &&
+          std::equal(knots.begin(), knots.end(), ctx.speeds_rpm.begin(), [](const auto& k, double s) {
+            return std::abs(k.first - s) <= 1e-6 * std::max(1.0, s);
+          });
+      if (at_speeds && ctx.IsFree(prefix + "[0]")) continue;
+      std::string speeds, torques;
+      double largest = 0;
+      for (double s : ctx.speeds_rpm) {
+        const double f = Interpolate(knots, s);
+        largest = std::max(largest, f);
+        speeds += (speeds.empty() ? "" : ", ") + models::RoundTripNumber(s) + " rpm";
+        torques += (torques.empty() ? "" : ", ") + QuantityText(f, unit, models::Quantity::Torque);
+      }
+      Candidate c;
+      c.effect = name();
+      c.target = e->name();
+      c.change = "re-knots " + prefix + " to the test speeds (" + speeds + ") and fits every knot";
+      c.physics = physics();
+      c.signature = {"zeta", "level", "speed trend"};
+      c.model_text = yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "torque"},
+                                              "{table: {speed: [" + speeds + "], torque: [" + torques + "]}}");
+      c.replaces_table = ctx.FittedTable(prefix);
+      EffectParameter p;
+      p.path = prefix;
+      p.table = true;
+      p.lower = "0 Nm";
+      p.upper = QuantityText(std::max(20.0, 5 * largest), "Nm", models::Quantity::Torque);
+      p.unit = unit;
+      p.quantity = models::Quantity::Torque;
+      c.parameters.push_back(p);
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeSpeedFriction() { return std::make_unique<SpeedFriction>(); }
+
+}  // namespace ttfit::diagnosis
