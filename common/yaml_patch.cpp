@@ -202,6 +202,9 @@ std::vector<Step> WalkOrThrow(const Parsed& p, const KeyPath& path, const std::s
   return steps;
 }
 
+// The file's own line end for new lines.
+std::string Eol(const std::string& text) { return text.find("\r\n") != std::string::npos ? "\r\n" : "\n"; }
+
 std::string Splice(const std::string& text, long begin, long end, const std::string& with) {
   std::string out = text;
   out.replace(static_cast<size_t>(begin), static_cast<size_t>(end - begin), with);
@@ -226,7 +229,7 @@ std::string ReplaceValue(const std::string& text, const std::string& source, con
   const auto [begin, end] = ValueSpan(p, steps, fmt::format("{}: {}", source, PathText(path)));
   std::string with = value;
   // a block value ended at a line start: keep the line break
-  if (end > 0 && end <= static_cast<long>(p.text.size()) && p.text[end - 1] == '\n') with += "\n";
+  if (end > 0 && end <= static_cast<long>(p.text.size()) && p.text[end - 1] == '\n') with += Eol(text);
   return Splice(text, begin, end, with);
 }
 
@@ -248,7 +251,7 @@ std::string InsertMapEntry(const std::string& text, const std::string& source, c
   const int column = static_cast<int>(first_key.Mark().column);
   std::string entry = key + ": " + value;
   if (!comment.empty()) entry += "  # " + comment;
-  entry += '\n';
+  entry += Eol(text);
   entry.append(static_cast<size_t>(std::max(column, 0)), ' ');
   return Splice(text, pos, pos, entry);
 }
@@ -263,8 +266,9 @@ std::string AppendSequenceItem(const std::string& text, const std::string& sourc
     if (seq_path.size() != 1) throw std::runtime_error(where + ": no such key");
     std::string out = text;
     if (!steps.empty()) out = RemoveMapEntry(out, source, {}, seq_path[0]);
-    if (!out.empty() && out.back() != '\n') out += "\n";
-    return out + seq_path[0] + ":\n  - " + item + note + "\n";
+    const std::string eol = Eol(text);
+    if (!out.empty() && out.back() != '\n') out += eol;
+    return out + seq_path[0] + ":" + eol + "  - " + item + note + eol;
   }
   const Step& s = steps.back();
   if (!s.node.IsSequence()) throw std::runtime_error(where + ": not a list");
@@ -288,9 +292,49 @@ std::string AppendSequenceItem(const std::string& text, const std::string& sourc
     // a flow or scalar item ends inside its line: the new item goes after that line
     while (end < static_cast<long>(p.text.size()) && p.text[end - 1] != '\n') ++end;
   }
-  std::string line = std::string(dash - static_cast<size_t>(ls), ' ') + "- " + item + note + "\n";
-  if (end > 0 && text[static_cast<size_t>(end - 1)] != '\n') line = "\n" + line;
+  std::string line = std::string(dash - static_cast<size_t>(ls), ' ') + "- " + item + note + Eol(text);
+  if (end > 0 && text[static_cast<size_t>(end - 1)] != '\n') line = Eol(text) + line;
   return Splice(text, end, end, line);
+}
+
+std::string RemoveSequenceItem(const std::string& text, const std::string& source, const KeyPath& seq_path,
+                               std::size_t index) {
+  const Parsed p = Parse(text, source);
+  const auto steps = WalkOrThrow(p, seq_path, source);
+  const Step& s = steps.back();
+  const std::string where = fmt::format("{}: {}", source, PathText(seq_path));
+  if (!s.node.IsSequence() || index >= s.node.size()) {
+    throw std::runtime_error(fmt::format("{}: has no item {}", where, index));
+  }
+  KeyPath item_path = seq_path;
+  item_path.push_back(std::to_string(index));
+  const auto item_steps = WalkOrThrow(p, item_path, source);
+  const auto [begin, end] = ValueSpan(p, item_steps, where);
+  const std::string& t = p.text;
+  if (IsFlowCollection(p, s.pos)) {
+    long b = begin, e = end;
+    long k = e;
+    while (k < static_cast<long>(t.size()) && (t[k] == ' ' || t[k] == '\n')) ++k;
+    if (k < static_cast<long>(t.size()) && t[k] == ',') {
+      e = k + 1;
+      while (e < static_cast<long>(t.size()) && t[e] == ' ') ++e;
+    } else {
+      long j = b;
+      while (j > 0 && (t[j - 1] == ' ' || t[j - 1] == '\n')) --j;
+      if (j > 0 && t[j - 1] == ',') b = j - 1;
+    }
+    return Splice(text, b, e, "");
+  }
+  // block: from the line of its dash to the end of its last line
+  const long ls = LineStart(t, begin);
+  const auto dash = t.find('-', static_cast<size_t>(ls));
+  if (dash == std::string::npos || static_cast<long>(dash) >= begin ||
+      t.find_first_not_of(' ', static_cast<size_t>(ls)) != dash) {
+    throw std::runtime_error(fmt::format("{}: item {} shares its line with another node", where, index));
+  }
+  long e = end;
+  while (e < static_cast<long>(t.size()) && (e == 0 || t[e - 1] != '\n')) ++e;
+  return Splice(text, ls, e, "");
 }
 
 std::string RemoveMapEntry(const std::string& text, const std::string& source, const KeyPath& map_path,

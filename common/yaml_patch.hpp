@@ -17,6 +17,7 @@
 // result: the caller reloads it.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,11 @@ std::string InsertMapEntry(const std::string& text, const std::string& source, c
 // map that does not exist, "key:\n  - item\n" is appended to the text.
 std::string AppendSequenceItem(const std::string& text, const std::string& source, const KeyPath& seq_path,
                                const std::string& item, const std::string& comment = "");
+
+// Removes item `index` of the sequence at `seq_path` (its whole lines in a block sequence; the
+// item and its comma in a flow sequence).
+std::string RemoveSequenceItem(const std::string& text, const std::string& source, const KeyPath& seq_path,
+                               std::size_t index);
 
 // Removes the map entry `key` of the map at `map_path` (its whole lines in a block map; the entry
 // and its comma in a flow map).

@@ -75,26 +75,29 @@ std::string FormatValue(double si, const std::string& unit, models::Quantity q) 
   return fmt::format("{:.4g}", v);
 }
 
-// Sentences about fitted values far from what the CALIB expects of them.
-std::vector<std::string> Suspicious(const calibration::Problem& p, const calibration::FitResult& r) {
+std::string WithUnit(double si, const std::string& unit, models::Quantity q) {
+  return FormatValue(si, unit, q) + (unit.empty() ? "" : " " + unit);
+}
+
+// Sentences about fitted values far from what the CALIB expects of them: more than 3 prior
+// sigmas from a prior, or (no prior) more than 5 times or less than a fifth of the start value.
+std::vector<std::string> Suspicious(const Stage& st) {
   std::vector<std::string> out;
-  for (size_t j = 0; j < p.parameters().size(); ++j) {
-    const auto& fp = p.parameters()[j];
-    const double v = r.value_si[j];
-    const std::string unit = fp.user_unit;
-    if (fp.prior_mean_si && fp.prior_sigma_si && *fp.prior_sigma_si > 0) {
-      const double z = (v - *fp.prior_mean_si) / *fp.prior_sigma_si;
+  for (size_t j = 0; j < st.fitted_si.size(); ++j) {
+    const auto& [name, v] = st.fitted_si[j];
+    const std::string& unit = st.units[j];
+    const auto q = st.quantities[j];
+    if (st.prior_mean_si[j] && st.prior_sigma_si[j] && *st.prior_sigma_si[j] > 0) {
+      const double z = (v - *st.prior_mean_si[j]) / *st.prior_sigma_si[j];
       if (std::abs(z) > 3) {
-        out.push_back(fmt::format("{} = {} {} lies {:.1f} prior sigmas from its prior {} {}", fp.name,
-                                  FormatValue(v, unit, fp.quantity), unit, z,
-                                  FormatValue(*fp.prior_mean_si, unit, fp.quantity), unit));
+        out.push_back(fmt::format("{} = {} lies {:+.1f} prior sigmas from its prior {}", name, WithUnit(v, unit, q), z,
+                                  WithUnit(*st.prior_mean_si[j], unit, q)));
       }
-    } else if (!fp.table_x && fp.initial_si > 0 && v > 0) {
-      const double ratio = v / fp.initial_si;
+    } else if (!st.knot[j] && st.initial_si[j] > 0 && v > 0) {
+      const double ratio = v / st.initial_si[j];
       if (ratio > 5 || ratio < 0.2) {
-        out.push_back(fmt::format("{} = {} {} is {:.3g} times its start value {} {}", fp.name,
-                                  FormatValue(v, unit, fp.quantity), unit, ratio,
-                                  FormatValue(fp.initial_si, unit, fp.quantity), unit));
+        out.push_back(fmt::format("{} = {} is {:.3g} times its start value {}", name, WithUnit(v, unit, q), ratio,
+                                  WithUnit(st.initial_si[j], unit, q)));
       }
     }
   }
@@ -103,6 +106,7 @@ std::vector<std::string> Suspicious(const calibration::Problem& p, const calibra
 
 void AddEffectParameters(CalibConfig& cfg, const Candidate& c) {
   const std::string where = fmt::format("diagnosis: {} on {}", c.effect, c.target);
+  if (c.replaces_parameter) cfg.parameters.erase(cfg.parameters.begin() + *c.replaces_parameter);
   for (const auto& p : c.parameters) {
     if (p.table) {
       if (c.replaces_table && cfg.tables[static_cast<size_t>(*c.replaces_table)].prefix == p.path) {
@@ -132,10 +136,12 @@ void AddEffectParameters(CalibConfig& cfg, const Candidate& c) {
 // table's knots are new: they start from the model text's values).
 calibration::FitOptions WarmStart(const Stage& st, const Candidate& c) {
   calibration::FitOptions o;
-  std::string replaced;
+  std::string replaced, replaced_parameter;
   if (c.replaces_table) replaced = st.config.tables[static_cast<size_t>(*c.replaces_table)].prefix + "[";
+  if (c.replaces_parameter) replaced_parameter = st.config.parameters[static_cast<size_t>(*c.replaces_parameter)].path;
   for (const auto& [name, v] : st.fitted_si) {
     if (!replaced.empty() && name.rfind(replaced, 0) == 0) continue;
+    if (name == replaced_parameter) continue;
     o.initial_si.emplace_back(name, v);
   }
   return o;
@@ -176,7 +182,110 @@ std::string WhereItLands(const Figures& before, const Figures& after) {
   return rms.empty() ? best : best + "; " + rms;
 }
 
-Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& dataset) {
+struct Extracted {
+  std::vector<EffectValue> values;
+  std::vector<int> indices;  // into the problem's parameters
+  int scalar_on_bound = 0, knots = 0, knots_on_bound = 0, knots_at_upper = 0;
+};
+
+// The candidate's own parameters in a fitted problem.
+Extracted ExtractValues(const Candidate& c, const calibration::Problem& p, const calibration::FitResult& r) {
+  Extracted ex;
+  for (const auto& ep : c.parameters) {
+    for (size_t j = 0; j < p.parameters().size(); ++j) {
+      const auto& fp = p.parameters()[j];
+      if (!(fp.name == ep.path || (ep.table && fp.name.rfind(ep.path + "[", 0) == 0))) continue;
+      EffectValue v;
+      v.path = fp.name;
+      v.value_si = r.value_si[j];
+      v.std_error_si = r.std_error_si[j];
+      v.baseline_si = ep.table ? 0 : ep.baseline_si;
+      if (fp.table_x) v.knot_rpm = *fp.table_x / models::kRpmToRadPerS;
+      v.unit = ep.unit;
+      v.quantity = ep.quantity;
+      const double span = fp.upper_si - fp.lower_si;
+      const bool at_lower = Near(v.value_si, fp.lower_si, span), at_upper = Near(v.value_si, fp.upper_si, span);
+      v.on_bound = at_lower || at_upper;
+      if (ep.table) {
+        ++ex.knots;
+        ex.knots_on_bound += v.on_bound ? 1 : 0;
+        ex.knots_at_upper += at_upper ? 1 : 0;
+      } else {
+        ex.scalar_on_bound += v.on_bound ? 1 : 0;
+      }
+      ex.values.push_back(v);
+      ex.indices.push_back(static_cast<int>(j));
+    }
+  }
+  return ex;
+}
+
+std::string ValuesText(const std::vector<EffectValue>& values) {
+  std::string out;
+  for (const auto& v : values) out += (out.empty() ? "" : ", ") + v.path + " = " + v.Text();
+  return out;
+}
+
+// Did a CALIB parameter absorb the effect? The CALIB parameter most correlated with the
+// effect's parameters, and the candidate refitted with it held at its start value.
+void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibConfig& cfg, const calibration::Problem& p,
+                   const calibration::FitResult& r, const Extracted& ex, const DiagnoseOptions& options, Scored& s) {
+  const int k = static_cast<int>(p.parameters().size());
+  if (r.correlation.rows() != k) return;
+  int best = -1;
+  double best_r = 0;
+  for (int e : ex.indices) {
+    for (int q = 0; q < k; ++q) {
+      if (std::find(ex.indices.begin(), ex.indices.end(), q) != ex.indices.end()) continue;
+      if (p.parameters()[static_cast<size_t>(q)].table_x) continue;  // a knot: tables are the speed_friction effect's
+      const double rq = r.correlation(e, q);
+      if (std::isfinite(rq) && std::abs(rq) > std::abs(best_r)) best_r = rq, best = q;
+    }
+  }
+  if (best < 0 || std::abs(best_r) < options.absorbed_r) return;
+  const std::string q = p.parameters()[static_cast<size_t>(best)].name;
+  s.correlated_with = q;
+  s.correlation = best_r;
+  // q's start value in the CALIB (the nominal the fit moved it from)
+  std::optional<double> nominal;
+  for (size_t i = 0; i < st.fitted_si.size(); ++i) {
+    if (st.fitted_si[i].first == q && i < st.initial_si.size()) nominal = st.initial_si[i];
+  }
+  if (!nominal) return;
+  calibration::FitOptions o = WarmStart(st, s.candidate);
+  for (auto& [name, v] : o.initial_si) {
+    if (name == q) v = *nominal;
+  }
+  o.hold = {q};
+  try {
+    calibration::FitOutcome held =
+        calibration::Fit(cfg, models::LoadModelFromString(s.candidate.model_text, st.model_source), dataset, o);
+    if (FitFailed(held.summary)) return;
+    s.held_cost = held.result.cost;
+    s.held_values = ExtractValues(s.candidate, *held.problem, held.result).values;
+    const auto& fq = p.parameters()[static_cast<size_t>(best)];
+    double fitted_q = 0;
+    for (const auto& [name, v] : st.fitted_si) {
+      if (name == q) fitted_q = v;
+    }
+    // as good, with the effect's size resolved (each value at least twice its standard error)
+    const bool resolved = std::all_of(s.held_values.begin(), s.held_values.end(), [](const EffectValue& v) {
+      return std::isfinite(v.std_error_si) && std::abs(v.value_si - v.baseline_si) > 2 * v.std_error_si;
+    });
+    if (resolved && !s.held_values.empty() && held.result.cost <= 1.02 * std::min(r.cost, st.figures.cost)) {
+      s.absorbed = fmt::format(
+          "{} (fitted {}, start {}) may have absorbed {} on {}: with it held at its start value and {} the fit "
+          "is as good (cost {:.4g}, against {:.4g} with {} free); the data cannot tell the two apart (r = {:+.2f})",
+          q, WithUnit(fitted_q, fq.user_unit, fq.quantity), WithUnit(*nominal, fq.user_unit, fq.quantity),
+          s.candidate.effect, s.candidate.target,
+          ValuesText(s.held_values), held.result.cost, st.figures.cost, q, best_r);
+    }
+  } catch (const std::exception&) {
+    // the held variant cannot be fitted: nothing to say about absorption
+  }
+}
+
+Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& dataset, const DiagnoseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   Scored s;
   s.candidate = c;
@@ -200,38 +309,20 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     s.cost_reduction = st.figures.cost > 0 ? 1 - r.cost / st.figures.cost : 0;
     s.full_params_si = r.full_params_si;
     for (size_t j = 0; j < p.parameters().size(); ++j) s.fitted_si.emplace_back(p.parameters()[j].name, r.value_si[j]);
-    int scalar_on_bound = 0, knots = 0, knots_on_bound = 0, knots_at_upper = 0;
-    for (const auto& ep : c.parameters) {
-      for (size_t j = 0; j < p.parameters().size(); ++j) {
-        const auto& fp = p.parameters()[j];
-        if (!(fp.name == ep.path || (ep.table && fp.name.rfind(ep.path + "[", 0) == 0))) continue;
-        EffectValue v;
-        v.path = fp.name;
-        v.value_si = r.value_si[j];
-        v.std_error_si = r.std_error_si[j];
-        v.baseline_si = ep.table ? 0 : ep.baseline_si;
-        if (fp.table_x) v.knot_rpm = *fp.table_x / models::kRpmToRadPerS;
-        v.unit = ep.unit;
-        v.quantity = ep.quantity;
-        const double span = fp.upper_si - fp.lower_si;
-        const bool at_lower = Near(v.value_si, fp.lower_si, span), at_upper = Near(v.value_si, fp.upper_si, span);
-        v.on_bound = at_lower || at_upper;
-        if (ep.table) {
-          ++knots;
-          knots_on_bound += v.on_bound ? 1 : 0;
-          knots_at_upper += at_upper ? 1 : 0;
-        } else {
-          scalar_on_bound += v.on_bound ? 1 : 0;
-        }
-        s.values.push_back(v);
-      }
-    }
+    const Extracted ex = ExtractValues(c, p, r);
+    s.values = ex.values;
+    const int scalar_on_bound = ex.scalar_on_bound, knots = ex.knots, knots_on_bound = ex.knots_on_bound,
+              knots_at_upper = ex.knots_at_upper;
     if (scalar_on_bound > 0) {
       s.implausible = "fitted onto a bound of its range";
     } else if (knots > 0 && (knots_on_bound == knots || knots_at_upper > 0)) {
       s.implausible = knots_at_upper > 0 ? "a knot is fitted onto the range's upper bound" : "every knot is on a bound";
     } else if (s.cost_reduction <= 0) {
       s.implausible = "does not lower the cost";
+    }
+    CheckAbsorbed(st, dataset, cfg, p, r, ex, options, s);
+    if (!s.correlated_with.empty() && s.implausible.empty()) {
+      s.implausible = fmt::format("not identifiable next to {} (r = {:+.2f})", s.correlated_with, s.correlation);
     }
     s.plausible = s.implausible.empty();
     s.problem = std::shared_ptr<const calibration::Problem>(std::move(out.problem));
@@ -242,11 +333,7 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
   return s;
 }
 
-std::string ValuesText(const Scored& s) {
-  std::string out;
-  for (const auto& v : s.values) out += (out.empty() ? "" : ", ") + v.path + " = " + v.Text();
-  return out;
-}
+std::string ValuesText(const Scored& s) { return ValuesText(s.values); }
 
 // The measurement that tells two fitted candidates apart: their predicted TTFRFs at other
 // amplitudes and speeds than the campaign's, where they differ most (rms dB over the tones).
@@ -383,13 +470,22 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
   const auto& p = *out.problem;
   const auto& r = out.result;
   st.figures = FiguresOf(r);
-  for (size_t j = 0; j < p.parameters().size(); ++j) st.fitted_si.emplace_back(p.parameters()[j].name, r.value_si[j]);
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    const auto& fp = p.parameters()[j];
+    st.fitted_si.emplace_back(fp.name, r.value_si[j]);
+    st.initial_si.push_back(fp.initial_si);
+    st.units.push_back(fp.user_unit);
+    st.quantities.push_back(fp.quantity);
+    st.prior_mean_si.push_back(fp.prior_mean_si);
+    st.prior_sigma_si.push_back(fp.prior_sigma_si);
+    st.knot.push_back(fp.table_x.has_value());
+  }
   st.std_error_si = r.std_error_si;
   for (const auto& pt : p.points()) {
     st.point_ids.push_back(pt.id);
     st.speeds_rpm.push_back(pt.speed_rpm);
   }
-  st.suspicious = Suspicious(p, r);
+  st.suspicious = Suspicious(st);
   st.model_text = models::WriteParameterValues(model_text, model_source, r.full_params_si);
   st.model = models::LoadModelFromString(st.model_text, model_source);
   return st;
@@ -425,7 +521,7 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
   std::mutex progress_mutex;
   ParallelFor(candidates.size(), options.jobs, [&](size_t i) -> bool {
     if (options.should_stop && options.should_stop()) return false;
-    scored[i] = Evaluate(st, candidates[i], dataset);
+    scored[i] = Evaluate(st, candidates[i], dataset, options);
     const int d = ++done;
     if (options.progress) {
       const auto& s = scored[i];
@@ -455,7 +551,8 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
     if (!lands.empty()) s.sentence += ": " + lands;
     if (!s.plausible) s.sentence += "; not plausible: " + s.implausible;
   }
-  if (!round.candidates.empty() && round.candidates[0].plausible && round.candidates[0].delta_bic < -options.threshold) {
+  if (!round.candidates.empty() && round.candidates[0].plausible && round.candidates[0].delta_bic < -options.threshold &&
+      round.candidates[0].cost_reduction >= options.min_gain) {
     round.winner = 0;
     round.verdict = round.candidates[0].sentence;
     // a runner-up that explains the residual about as well
@@ -472,8 +569,9 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
     }
   } else {
     round.verdict = fmt::format(
-        "no missing effect found: no plausible candidate lowers the BIC by more than {:g} ({} candidates fitted)",
-        options.threshold, round.evaluated);
+        "no missing effect found: no plausible candidate lowers the BIC by more than {:g} and the cost by {:.0f} % or "
+        "more ({} candidates fitted)",
+        options.threshold, 100 * options.min_gain, round.evaluated);
   }
   round.seconds = Seconds(t0);
   return round;
@@ -501,6 +599,9 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
   if (yaml_patch::Has(t, {"initial_from"})) t = yaml_patch::RemoveMapEntry(t, src, {}, "initial_from");
   const std::string note = fmt::format("added by ttfit diagnose round {}: {} on {}", round, c.candidate.effect,
                                        c.candidate.target);
+  if (c.candidate.replaces_parameter) {
+    t = yaml_patch::RemoveSequenceItem(t, src, {"parameters"}, static_cast<size_t>(*c.candidate.replaces_parameter));
+  }
   for (const auto& p : c.candidate.parameters) {
     if (p.table && c.candidate.replaces_table) {
       const std::vector<std::string> item = {"tables", std::to_string(*c.candidate.replaces_table)};
@@ -516,6 +617,13 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
   }
   t = fmt::format("# Written by ttfit diagnose (round {}) from {}: {}\n", round, st.calib_source, c.candidate.change) + t;
   Stage next = FitStage(t, calib_source, model_text, model_source, dataset, options);
+  // the start values stay the first CALIB's (the applied model holds fitted values)
+  for (size_t i = 0; i < next.fitted_si.size(); ++i) {
+    for (size_t j = 0; j < st.fitted_si.size(); ++j) {
+      if (st.fitted_si[j].first == next.fitted_si[i].first) next.initial_si[i] = st.initial_si[j];
+    }
+  }
+  next.suspicious = Suspicious(next);
   next.effect = fmt::format("{} on {}: {}", c.candidate.effect, c.candidate.target, c.candidate.change);
   return next;
 }
@@ -529,6 +637,17 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
     json s = {{"calib", st.calib_source}, {"model", st.model_source}, {"effect", st.effect}};
     s["fit"] = FiguresJson(st.figures, st.point_ids);
     s["suspicious"] = st.suspicious;
+    json params = json::array();
+    for (size_t i = 0; i < st.fitted_si.size(); ++i) {
+      const auto conv = [&](double v) { return st.units[i].empty() ? v : models::FromSi(v, st.units[i], st.quantities[i]); };
+      params.push_back({{"path", st.fitted_si[i].first},
+                        {"value", conv(st.fitted_si[i].second)},
+                        {"std_error", std::isfinite(st.std_error_si[i]) ? json(conv(st.std_error_si[i])) : json(nullptr)},
+                        {"initial", conv(st.initial_si[i])},
+                        {"unit", st.units[i]},
+                        {"value_si", st.fitted_si[i].second}});
+    }
+    s["parameters"] = params;
     js.push_back(s);
   }
   j["stages"] = js;
@@ -577,6 +696,13 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
                           {"text", v.Text()}});
         }
         cj["values"] = vals;
+        cj["correlated_with"] = c.correlated_with.empty() ? json(nullptr) : json(c.correlated_with);
+        cj["correlation"] = c.correlated_with.empty() ? json(nullptr) : json(c.correlation);
+        cj["held_cost"] = c.held_cost ? json(*c.held_cost) : json(nullptr);
+        json held = json::array();
+        for (const auto& v : c.held_values) held.push_back({{"path", v.path}, {"text", v.Text()}, {"value_si", v.value_si}});
+        cj["held_values"] = held;
+        cj["absorbed"] = c.absorbed.empty() ? json(nullptr) : json(c.absorbed);
       }
       cs.push_back(cj);
     }
@@ -613,6 +739,13 @@ std::string FormatStage(const Stage& st) {
                        i < st.figures.rms_db_per_point.size() ? st.figures.rms_db_per_point[i] : 0.0,
                        pct(m.fn_error_pct), pct(m.zeta_error_pct));
   }
+  std::string fitted;
+  for (size_t i = 0; i < st.fitted_si.size(); ++i) {
+    fitted += fmt::format("{}{} = {} {}", fitted.empty() ? "" : ", ", st.fitted_si[i].first,
+                          FormatValue(st.fitted_si[i].second, st.units[i], st.quantities[i]), st.units[i]);
+    while (!fitted.empty() && fitted.back() == ' ') fitted.pop_back();
+  }
+  out += "  fitted: " + fitted + "\n";
   for (const auto& s : st.suspicious) out += "  suspicious: " + s + "\n";
   return out;
 }
@@ -636,6 +769,9 @@ std::string FormatRound(const Stage& st, const Round& r, int round_number, int s
   }
   out += (r.winner >= 0 ? "  finding: " : "  ") + r.verdict + "\n";
   if (r.ambiguity) out += "  ambiguous: " + *r.ambiguity + "\n";
+  for (const auto& c : r.candidates) {
+    if (!c.absorbed.empty()) out += "  note: " + c.absorbed + "\n";
+  }
   (void)st;
   return out;
 }

@@ -40,6 +40,12 @@ namespace ttfit::diagnosis {
 struct DiagnoseOptions {
   int jobs = 2;                  // candidate fits at a time
   double threshold = 10;         // a winner must lower the BIC by more than this
+  double min_gain = 0.10;        // ... and the cost by at least this fraction: below it, a gain
+                                 // is within what the describing function's own bias and
+                                 // correlated residuals give any extra parameter
+  double absorbed_r = 0.95;      // |correlation| of an effect parameter with a CALIB one above
+                                 // which the effect is also fitted with that one held at its
+                                 // start value (did the CALIB parameter absorb the effect?)
   std::vector<std::string> effects;  // restrict the catalog to these names (empty = all)
   std::function<void(const std::string&)> progress;  // progress lines (may be empty)
   std::function<bool()> should_stop;                  // polled between candidates (may be empty)
@@ -64,6 +70,11 @@ struct Stage {
   Figures figures;
   std::vector<std::pair<std::string, double>> fitted_si;  // free parameters at the optimum
   std::vector<double> std_error_si;       // of fitted_si
+  std::vector<double> initial_si;         // of fitted_si: the CALIB's start (nominal) values
+  std::vector<std::string> units;         // of fitted_si: the user units
+  std::vector<models::Quantity> quantities;
+  std::vector<std::optional<double>> prior_mean_si, prior_sigma_si;  // of fitted_si
+  std::vector<bool> knot;                 // of fitted_si: a table knot
   // Suspicious fitted values: far from their prior or from their CALIB initial value.
   std::vector<std::string> suspicious;    // one sentence each
   std::string effect;                     // what was added to reach this stage ("" = the CALIB)
@@ -92,6 +103,14 @@ struct Scored {
   bool plausible = false;
   std::string implausible;                // why not, when not
   std::string sentence;                   // the finding in one sentence
+  // The CALIB parameter most correlated with the effect (|r| > absorbed_r), and what the fit
+  // gives with it held at its start value: "damper_loss.loss_factor (fitted 0.44, start 0.22)
+  // absorbed ...: with it held ... the fit is as good".
+  std::string correlated_with;
+  double correlation = 0;
+  std::optional<double> held_cost;        // cost of that fit
+  std::vector<EffectValue> held_values;   // the effect's values in it
+  std::string absorbed;                   // one sentence when the held fit is as good
   std::vector<std::pair<std::string, double>> fitted_si;  // every free parameter at the optimum
   std::vector<double> full_params_si;     // the augmented model's vector at the optimum
   std::shared_ptr<const calibration::Problem> problem;     // the candidate's fitted problem

@@ -25,6 +25,13 @@ std::optional<int> EffectContext::FittedTable(const std::string& prefix) const {
   return std::nullopt;
 }
 
+std::optional<int> EffectContext::FittedParameter(const std::string& path) const {
+  for (size_t i = 0; i < calib.parameters.size(); ++i) {
+    if (calib.parameters[i].path == path) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
 std::string EffectContext::NewElementName(const std::string& base) const {
   const auto& net = *model.network;
   const auto taken = [&](const std::string& n) { return net.FindElement(n) || net.FindNode(n) || net.FindSensor(n); };

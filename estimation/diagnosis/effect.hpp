@@ -31,6 +31,8 @@ struct EffectContext {
   bool IsFree(const std::string& path) const;
   // Index of the CALIB table fitting the knots of `prefix`, if any.
   std::optional<int> FittedTable(const std::string& prefix) const;
+  // Index of the CALIB parameter `path`, if any.
+  std::optional<int> FittedParameter(const std::string& path) const;
   // `base` if no element or node has that name, else base_2, base_3, ...
   std::string NewElementName(const std::string& base) const;
   // The value of a parameter (SI) and its path's existence.
@@ -74,6 +76,9 @@ struct Candidate {
   // A CALIB table the patch re-knots (index into calib.tables): replaced by the effect's table
   // parameter of the same prefix (its fixed_knots dropped).
   std::optional<int> replaces_table;
+  // A CALIB parameter the patch turns into a table (index into calib.parameters): removed from
+  // the fit, its table fitted instead.
+  std::optional<int> replaces_parameter;
 };
 
 class Effect {

@@ -28,7 +28,7 @@ class CpaDamping final : public Effect {
     for (const auto& e : net.elements) {
       if (e->type() != "cpa") continue;
       const std::string prefix = e->name() + ".damping";
-      if (ctx.IsFree(prefix) || ctx.IsFree(prefix + "[0]")) continue;
+      if (ctx.IsFree(prefix + "[0]")) continue;  // a fitted table already
       double value = 0;
       if (ps.Find(prefix)) {
         value = ps.Get(prefix);
@@ -52,6 +52,7 @@ class CpaDamping final : public Effect {
                          ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "damping"}, table)
                          : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "damping",
                                                       table);
+      c.replaces_parameter = ctx.FittedParameter(prefix);
       EffectParameter p;
       p.path = prefix;
       p.table = true;

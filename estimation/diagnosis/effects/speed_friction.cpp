@@ -80,6 +80,7 @@ class SpeedFriction final : public Effect {
       c.model_text = yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "torque"},
                                               "{table: {speed: [" + speeds + "], torque: [" + torques + "]}}");
       c.replaces_table = ctx.FittedTable(prefix);
+      c.replaces_parameter = ctx.FittedParameter(prefix);
       EffectParameter p;
       p.path = prefix;
       p.table = true;
