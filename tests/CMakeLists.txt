@@ -5,7 +5,7 @@ include(GoogleTest)
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
 # honest (signal, data and modal tests cannot reach models). Tests find the project (and its
 # reference results in tests/reference/) and the ttfit binary through compile definitions.
-set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration)$")
+set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis)$")
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
 foreach(f ${TTFIT_TEST_FILES})
@@ -17,6 +17,9 @@ foreach(d ${TTFIT_TEST_DIRS})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${d})
   string(REPLACE "/" "_" name "${rel}")
   file(GLOB srcs CONFIGURE_DEPENDS ${d}/*_test.cpp ${d}/*_helpers.cpp)
+  if(rel MATCHES "^(scenarios/diagnosis|estimation/diagnosis)$")  # measurements made from models
+    list(APPEND srcs ${CMAKE_CURRENT_SOURCE_DIR}/estimation/calibration/synthetic_helpers.cpp)
+  endif()
   add_executable(test_${name} ${srcs})
   if(rel MATCHES "^estimation/signal")
     set(lib ttfit_signal)

@@ -292,6 +292,8 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
   try {
     CalibConfig cfg = st.config;
     ForDiagnosis(cfg, 1);
+    cfg.solver.multistart = std::max(1, options.multistart);
+    cfg.solver.global = calibration::GlobalAlgorithm::None;
     AddEffectParameters(cfg, c);
     cfg.model_text = c.model_text;
     models::Model m = models::LoadModelFromString(c.model_text, st.model_source);

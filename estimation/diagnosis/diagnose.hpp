@@ -39,6 +39,9 @@ namespace ttfit::diagnosis {
 
 struct DiagnoseOptions {
   int jobs = 2;                  // candidate fits at a time
+  int multistart = 1;            // starts per candidate fit: the first is the calibrated optimum
+                                 // with the effect at its start value (the CALIB's own count
+                                 // is kept for the stage fits)
   double threshold = 10;         // a winner must lower the BIC by more than this
   double min_gain = 0.10;        // ... and the cost by at least this fraction: below it, a gain
                                  // is within what the describing function's own bias and

@@ -51,16 +51,42 @@ std::vector<std::string> EffectContext::PortNames(int element) const {
   return names;
 }
 
-std::vector<EffectContext::NodePair> EffectContext::NodePairs() const {
+std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) const {
   std::vector<NodePair> out;
   const auto& net = *model.network;
+  const auto seen = [&out](const std::string& a, const std::string& b) {
+    return std::any_of(out.begin(), out.end(),
+                       [&](const NodePair& p) { return (p.a == a && p.b == b) || (p.a == b && p.b == a); });
+  };
   for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
     const auto ports = PortNames(e);
     if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || ports[0] == ports[1]) continue;
-    const bool seen = std::any_of(out.begin(), out.end(), [&](const NodePair& p) {
-      return (p.a == ports[0] && p.b == ports[1]) || (p.a == ports[1] && p.b == ports[0]);
-    });
-    if (!seen) out.push_back({ports[0], ports[1], net.elements[static_cast<size_t>(e)]->name()});
+    const std::string& name = net.elements[static_cast<size_t>(e)]->name();
+    if (!seen(ports[0], ports[1])) out.push_back({ports[0], ports[1], name, name});
+  }
+  if (!across_two) return out;
+  const std::vector<NodePair> direct = out;
+  for (const auto& p : direct) {
+    for (const auto& q : direct) {
+      // p and q share exactly one node: the pair of their other ends
+      std::string a, c;
+      if (p.b == q.a && p.a != q.b) a = p.a, c = q.b;
+      else if (p.b == q.b && p.a != q.a) a = p.a, c = q.a;
+      else if (p.a == q.a && p.b != q.b) a = p.b, c = q.b;
+      else if (p.a == q.b && p.b != q.a) a = p.b, c = q.a;
+      else continue;
+      if (&p >= &q || seen(a, c)) continue;
+      // only around a light intermediate part (a damper's plate between its stages): its inertia
+      // below a tenth of the lighter end's; across a heavy body (the converter between a shaft
+      // and the hub) a damper would bypass a mass no fluid film spans
+      const std::string middle = (p.a == a || p.b == a) ? (p.a == a ? p.b : p.a) : "";
+      const auto inertia = [this](const std::string& n) {
+        const auto i = model.parameters.Find(n + ".inertia");
+        return i ? model.parameters[*i] : 0.0;
+      };
+      if (middle.empty() || !(inertia(middle) < 0.1 * std::min(inertia(a), inertia(c)))) continue;
+      out.push_back({a, c, p.element + "+" + q.element, a + "_" + c});
+    }
   }
   return out;
 }

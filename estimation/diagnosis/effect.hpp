@@ -42,11 +42,14 @@ struct EffectContext {
   std::vector<std::string> PortNames(int element) const;
 
   // Every pair of nodes (neither the ground) joined by at least one two-port element, in
-  // element order: the nodes and the first element between them.
+  // element order: the nodes and the first element between them ("name" for naming a new
+  // element). With `across_two`, also the pairs two such elements in series join (a-b-c gives
+  // a-c: across both stages of a damper) around a light middle node (inertia below a tenth of
+  // the lighter end's), element "e1+e2", name "a_c".
   struct NodePair {
-    std::string a, b, element;
+    std::string a, b, element, name;
   };
-  std::vector<NodePair> NodePairs() const;
+  std::vector<NodePair> NodePairs(bool across_two = false) const;
   // True when an element of `type` joins nodes a and b (either order).
   bool Joined(const std::string& a, const std::string& b, const std::string& type) const;
   // model_text with the element `name: spec` added to `elements` (a comment on its line).

@@ -19,7 +19,7 @@ class CoulombFriction final : public Effect {
     std::vector<Candidate> out;
     for (const auto& pair : ctx.NodePairs()) {
       if (ctx.Joined(pair.a, pair.b, "friction")) continue;
-      const std::string el = ctx.NewElementName("friction_" + pair.element);
+      const std::string el = ctx.NewElementName("friction_" + pair.name);
       Candidate c;
       c.effect = name();
       c.target = pair.a + "-" + pair.b;

@@ -1,6 +1,6 @@
 // Effect: viscous damping between two nodes the model lacks (ATF shear across a locked damper,
-// bearing and seal drag): a `damper` element across a pair of nodes that an element joins and no
-// damper does yet.
+// bearing and seal drag): a `damper` element across a pair of nodes that an element joins, or
+// two elements in series do (across both stages of a damper), and no damper does yet.
 #include "estimation/diagnosis/effect.hpp"
 
 #include "models/units.hpp"
@@ -17,9 +17,9 @@ class ViscousDamping final : public Effect {
   }
   std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
     std::vector<Candidate> out;
-    for (const auto& pair : ctx.NodePairs()) {
+    for (const auto& pair : ctx.NodePairs(/*across_two=*/true)) {
       if (ctx.Joined(pair.a, pair.b, "damper")) continue;
-      const std::string el = ctx.NewElementName("damping_" + pair.element);
+      const std::string el = ctx.NewElementName("damping_" + pair.name);
       Candidate c;
       c.effect = name();
       c.target = pair.a + "-" + pair.b;

@@ -1,0 +1,256 @@
+// Diagnosis proven on data with hidden effects (docs/diagnosis.md, "Proof"). For each case: a
+// truth, a campaign, a baseline without the effect. Checked: (1) the baseline fails visibly where
+// the effect acts, (2) diagnosis ranks the true effect on the true target first, (3) after
+// apply and refit the rms error falls at least 5x and the fn / zeta errors meet 1 % / 5 %,
+// (4) the fitted effect lies within 15 % of the truth. The truth values are read from the truth
+// models (the test may; fitting code never does).
+//
+// Two kinds of campaign: the shipped one_stage_td_locked dataset (time-domain virtual test of
+// configs/campaigns/one_stage_td_locked/truth.yaml with noise: speed-dependent friction and ATF
+// damping hidden), and measurements made in the test from a truth model's linear
+// (describing-function) TTFRF with 0.1 % multiplicative noise (seeded; 0.009 dB rms), where the truth is an
+// edit of the shipped baseline (yaml_patch) so that exactly one effect is hidden.
+#include "common/yaml_patch.hpp"
+#include "estimation/data/dataset.hpp"
+#include "estimation/diagnosis/diagnose.hpp"
+#include "models/model_loader.hpp"
+#include "models/units.hpp"
+#include "tests/estimation/calibration/synthetic_helpers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+namespace ttfit::diagnosis {
+namespace {
+
+namespace ct = calibration::testing;
+
+const std::string kTd = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/";
+const std::string kCpa = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/damper_cpa_locked/";
+constexpr double kNmPerRpm = 60.0 / (2 * models::kPi);  // 1 Nm/rpm in Nm s/rad
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in) << path;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+DiagnoseOptions Options() {
+  DiagnoseOptions o;
+  o.jobs = 2;
+  return o;
+}
+
+// The shipped dataset, once for the suite.
+const data::Dataset& ShippedTd() {
+  static const data::Dataset ds = data::ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/one_stage_td_locked.h5");
+  return ds;
+}
+
+// A campaign measured on `truth`'s linear TTFRF with 0.1 % noise on the magnitude (seed 1).
+data::Dataset LinearCampaign(const models::Model& truth, const std::vector<double>& speeds, double f0, double f1,
+                             double df, double amplitude_Nm) {
+  data::Dataset ds = ct::PerfectDataset(truth, speeds, ct::Tones(f0, f1, df), amplitude_Nm);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0, 0.001);
+  for (auto& p : ds.points) {
+    for (double& m : p.ttfrf) m *= 1 + noise(rng);
+  }
+  return ds;
+}
+
+const Scored* Find(const Round& r, const std::string& effect, const std::string& target) {
+  for (const auto& c : r.candidates) {
+    if (c.candidate.effect == effect && c.candidate.target == target) return &c;
+  }
+  return nullptr;
+}
+
+void ExpectModalTargets(const Stage& s, double fn_pct, double zeta_pct) {
+  for (const auto& m : s.figures.modal) {
+    ASSERT_TRUE(m.fn_error_pct && m.zeta_error_pct) << m.id;
+    EXPECT_LE(std::abs(*m.fn_error_pct), fn_pct) << m.id;
+    EXPECT_LE(std::abs(*m.zeta_error_pct), zeta_pct) << m.id;
+  }
+}
+
+// The fitted friction knots against the truth's law at the test speeds (a zero truth knot: below
+// 0.15 Nm, 15 % of the 1 Nm the friction has at 1500 rpm).
+void ExpectTruthFriction(const std::vector<EffectValue>& values) {
+  const models::Model truth = models::LoadModel(kTd + "truth.yaml");
+  const auto& ps = truth.parameters;
+  std::vector<std::pair<double, double>> law;  // rpm, Nm
+  for (int i : ps.TableKnots("damper_fric.torque")) law.push_back({*ps.info(i).table_x / models::kRpmToRadPerS, ps[i]});
+  ASSERT_EQ(values.size(), 4u);
+  for (const auto& v : values) {
+    ASSERT_TRUE(v.knot_rpm);
+    double expected = law.back().second;
+    for (size_t k = 1; k < law.size(); ++k) {
+      if (*v.knot_rpm <= law[k].first) {
+        const double t = (*v.knot_rpm - law[k - 1].first) / (law[k].first - law[k - 1].first);
+        expected = law[k - 1].second + t * (law[k].second - law[k - 1].second);
+        break;
+      }
+    }
+    if (expected == 0) {
+      EXPECT_LT(v.value_si, 0.15) << v.path;
+    } else {
+      EXPECT_NEAR(v.value_si, expected, 0.15 * expected) << v.path;
+    }
+  }
+}
+
+// Scenario 1 (speed-dependent friction, one-stage TD) on the shipped campaign and CALIB, whose
+// free loss factor lumps ATF shear: round 1 finds the friction law; round 2 finds nothing it may
+// add, and says the loss factor absorbed the ATF damping, whose value it gives.
+TEST(DiagnosisScenario, SpeedFrictionOnTheShippedCampaignAndTheAbsorbedAtfDamping) {
+  const auto& ds = ShippedTd();
+  const Stage s0 = LoadStage(kTd + "calibrate.yaml", ds, Options());
+  ASSERT_EQ(s0.figures.modal.size(), 4u);
+  EXPECT_LT(*s0.figures.modal[3].zeta_error_pct, -8);  // (1) 2000 rpm: -10.9 %
+  const Round r1 = DiagnoseStage(s0, ds, Options());
+  ASSERT_EQ(r1.winner, 0) << r1.verdict;
+  const Scored& win = r1.candidates[0];
+  EXPECT_EQ(win.candidate.effect, "speed_friction");  // (2)
+  EXPECT_EQ(win.candidate.target, "damper_fric");
+  EXPECT_LT(win.delta_bic, -100);
+  ExpectTruthFriction(win.values);  // (4)
+  const Stage s1 = ApplyCandidate(s0, win, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5) << s0.figures.rms_db << " -> " << s1.figures.rms_db;  // (3)
+  ExpectModalTargets(s1, 1, 5);
+  const Round r2 = DiagnoseStage(s1, ds, Options());
+  EXPECT_EQ(r2.winner, -1) << r2.verdict;
+  EXPECT_EQ(r2.verdict.rfind("no missing effect found", 0), 0u);
+  const Scored* atf = Find(r2, "viscous_damping", "pump_turbine-hub");
+  ASSERT_NE(atf, nullptr);
+  EXPECT_EQ(atf->correlated_with, "damper_loss.loss_factor");
+  EXPECT_FALSE(atf->absorbed.empty());
+  ASSERT_EQ(atf->held_values.size(), 1u);
+  const double truth = models::LoadModel(kTd + "truth.yaml").parameters.Get("atf_damping.damping");
+  EXPECT_NEAR(atf->held_values[0].value_si, truth, 0.15 * truth);
+}
+
+// Scenarios 2 and 8 (ATF damping, and two effects at once): the shipped campaign with the loss
+// factor held at its nominal 0.22 (so nothing soaks up the ATF damping). --rounds auto finds
+// the friction law, then the damping across the damper, then nothing; the history falls twice.
+TEST(DiagnosisScenario, TwoHiddenEffectsAreFoundInTwoRounds) {
+  const auto& ds = ShippedTd();
+  const std::string calib = yaml_patch::RemoveSequenceItem(Read(kTd + "calibrate.yaml"), "calibrate.yaml",
+                                                           {"parameters"}, 1);  // damper_loss.loss_factor
+  ASSERT_EQ(calib.find("damper_loss"), std::string::npos);
+  std::vector<Stage> stages = {FitStage(calib, kTd + "calibrate_held_loss.yaml", Read(kTd + "baseline.yaml"),
+                                        kTd + "baseline.yaml", ds, Options())};
+  std::vector<std::string> found;
+  for (int round = 1; round <= 4; ++round) {
+    const Round r = DiagnoseStage(stages.back(), ds, Options());
+    if (r.winner < 0) break;
+    const Scored& w = r.candidates[static_cast<size_t>(r.winner)];
+    found.push_back(w.candidate.effect + " on " + w.candidate.target);
+    stages.push_back(ApplyCandidate(stages.back(), w, ds, "/tmp/ttfit-diagnosis-test", round, Options()));
+    EXPECT_LT(stages.back().figures.rms_db, stages[stages.size() - 2].figures.rms_db);
+  }
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0], "speed_friction on damper_fric");
+  EXPECT_EQ(found[1], "viscous_damping on pump_turbine-hub");
+  // (4) on the final model: with the damping in place the friction knots fall to the truth's
+  // (after round 1 alone they are high: the friction stood in for the missing damping)
+  const Stage& last = stages.back();
+  std::vector<EffectValue> knots;
+  std::vector<double> speeds = last.speeds_rpm;  // the knots sit at the test speeds, ascending
+  std::sort(speeds.begin(), speeds.end());
+  double damping = 0;
+  for (size_t i = 0; i < last.fitted_si.size(); ++i) {
+    const auto& [name, v] = last.fitted_si[i];
+    if (name.rfind("damper_fric.torque[", 0) == 0) {
+      EffectValue e;
+      e.path = name;
+      e.value_si = v;
+      e.knot_rpm = speeds.at(knots.size());
+      knots.push_back(e);
+    }
+    if (name == "damping_damper.damping") damping = v;
+  }
+  ExpectTruthFriction(knots);
+  const double truth = models::LoadModel(kTd + "truth.yaml").parameters.Get("atf_damping.damping");
+  EXPECT_NEAR(damping, truth, 0.15 * truth);
+  EXPECT_GE(stages.front().figures.rms_db / stages.back().figures.rms_db, 5);
+  ExpectModalTargets(stages.back(), 1, 5);
+  // what was written can be read back: the last CALIB and model fit again to the same cost
+  const Stage again = FitStage(stages.back().calib_text, stages.back().calib_source, stages.back().model_text,
+                               stages.back().model_source, ds, Options());
+  EXPECT_NEAR(again.figures.cost, stages.back().figures.cost, 1e-6 * stages.back().figures.cost);
+  const std::string history = HistoryJson(stages);
+  EXPECT_NE(history.find("\"revision\": 2"), std::string::npos);
+}
+
+// A stage of a linear campaign: the shipped CALIB's settings on the baseline model.
+Stage LinearStage(const std::string& calib_path, const std::string& model_text, const std::string& model_source,
+                  const data::Dataset& ds, const std::string& calib_text = "") {
+  return FitStage(calib_text.empty() ? Read(calib_path) : calib_text, calib_path, model_text, model_source, ds,
+                  Options());
+}
+
+// Scenario 7 (the control): nothing hidden. Measured on the baseline itself.
+TEST(DiagnosisScenario, NothingHiddenGivesNoMissingEffect) {
+  const std::string base = Read(kTd + "baseline.yaml");
+  const models::Model truth = models::LoadModelFromString(base, "baseline.yaml");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.25, 10);
+  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds);
+  const Round r = DiagnoseStage(s0, ds, Options());
+  EXPECT_EQ(r.winner, -1) << r.verdict;
+  EXPECT_EQ(r.verdict.rfind("no missing effect found", 0), 0u) << r.verdict;
+  EXPECT_GE(r.evaluated, 10);
+}
+
+// Scenario 4 (added inertia): the hub carries 0.008 kg m^2 more than the model counts.
+TEST(DiagnosisScenario, AddedInertiaOnTheHub) {
+  const std::string base = Read(kTd + "baseline.yaml");
+  const std::string truth_text = yaml_patch::ReplaceValue(base, "truth", {"nodes", "hub", "inertia"}, "0.02 kg m^2");
+  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 40, 0.5, 10);
+  // the CALIB's band widened to 40 Hz: the hub takes part in the rig's upper modes
+  const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[3, 40]");
+  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  const Round r = DiagnoseStage(s0, ds, Options());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "added_inertia");
+  EXPECT_EQ(w.candidate.target, "hub");
+  ASSERT_EQ(w.values.size(), 1u);
+  EXPECT_NEAR(w.values[0].value_si - w.values[0].baseline_si, 0.008, 0.15 * 0.008);
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  ExpectModalTargets(s1, 1, 5);
+}
+
+// Scenario 6 (the dyno's PI speed controller): the baseline has none; the campaign's band
+// starts at 0.5 Hz, below the controller's ~1 Hz mode.
+TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
+  const std::string truth_text = Read(kTd + "baseline.yaml");
+  const std::string base = yaml_patch::RemoveMapEntry(truth_text, "baseline.yaml", {"elements"}, "dyno_control");
+  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 0.5, 16, 0.25, 10);
+  const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[0.5, 16]");
+  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  const Round r = DiagnoseStage(s0, ds, Options());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "speed_controller");
+  EXPECT_EQ(w.candidate.target, "dyno");
+  ASSERT_EQ(w.values.size(), 2u);
+  EXPECT_NEAR(w.values[0].value_si, truth.parameters.Get("dyno_control.kp"), 0.15 * truth.parameters.Get("dyno_control.kp"));
+  EXPECT_NEAR(w.values[1].value_si, truth.parameters.Get("dyno_control.ki"), 0.15 * truth.parameters.Get("dyno_control.ki"));
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+}
+
+}  // namespace
+}  // namespace ttfit::diagnosis
