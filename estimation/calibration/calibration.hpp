@@ -169,6 +169,7 @@ struct PointData {
   std::vector<double> frequency_Hz;   // tones in band(s)
   std::vector<double> measured_db, measured_mag, phase_deg, sqrt_coherence;
   bool has_phase = false;
+  bool has_coherence = false;         // the dataset gave coherence (else sqrt_coherence is all 1)
   // Tracked mode (data): half-power estimate in modal_band
   std::optional<modal::FrequencyBand> modal_band;
   std::optional<double> fn_test_Hz, zeta_test;

@@ -373,6 +373,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     pd.speed_rpm = mp->output_speed_rpm;
     pd.op = models::OperatingPoint{mp->output_speed_rpm * models::kRpmToRadPerS, mp->mean_torque_Nm, mp->dynamic_torque_Nm};
     pd.has_phase = !mp->phase_deg.empty();
+    pd.has_coherence = !mp->coherence.empty();
     double coh_sum = 0;
     for (size_t i = 0; i < mp->frequency_Hz.size(); ++i) {
       const double f = mp->frequency_Hz[i];
