@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <random>
 #include <span>
 #include <stdexcept>
 
@@ -60,49 +61,41 @@ Features FeaturesOf(const calibration::Problem& problem, const calibration::Poin
   return f;
 }
 
-// First-order propagation of the tones' relative magnitude sigmas into the test features:
-// var F = sum_i (dF/d ln|H_i|)^2 rel_i^2 (tones independent: each is its own record or bin),
-// dF/d ln|H_i| by central differences (step 1e-4 in ln|H|). A feature whose derivative cannot
-// be formed (it vanishes under the step) or that meets a tone of infinite sigma gets none.
-Features PropagateSigmas(const calibration::Problem& problem, const calibration::PointData& pt,
-                         const std::vector<double>& rel_sigma) {
-  constexpr double h = 1e-4;
+// Standard errors of the test features from the tones' noise, by a parametric bootstrap: kDraws
+// copies of the point whose ln|H_i| each get an independent N(0, rel_i^2) error (tones are
+// independent: each is its own record or bin), the features of each copy, their standard
+// deviation (std::mt19937_64 seeded by the point's index: deterministic). A first-order
+// (linearised) propagation overstates the scatter of a spline maximum badly once the noise is
+// larger than the curvature of |H| between two tones (the maximum jumps between tones instead of
+// moving along a slope); the draws follow that. A feature missing in more than 10 % of the
+// draws, or any tone of infinite sigma (coherence 0), leaves the feature without a std error.
+constexpr int kDraws = 200;
+
+Features BootstrapSigmas(const calibration::Problem& problem, const calibration::PointData& pt,
+                         const std::vector<double>& rel_sigma, std::uint64_t seed) {
   const size_t n = pt.measured_mag.size();
-  double var[5] = {0, 0, 0, 0, 0};
-  bool ok[5] = {true, true, true, true, true};
-  const Features base = FeaturesOf(problem, pt, pt.measured_mag);
   std::optional<double> Features::* const members[5] = {&Features::fn_Hz, &Features::zeta, &Features::peak_db,
                                                        &Features::ar_order, &Features::ar_depth_db};
-  for (int k = 0; k < 5; ++k) ok[k] = (base.*members[k]).has_value();
-  std::vector<double> mag = pt.measured_mag;
-  for (size_t i = 0; i < n; ++i) {
-    const double s = rel_sigma[i];
-    if (s == 0) continue;
-    mag[i] = pt.measured_mag[i] * std::exp(h);
-    const Features up = FeaturesOf(problem, pt, mag);
-    mag[i] = pt.measured_mag[i] * std::exp(-h);
-    const Features dn = FeaturesOf(problem, pt, mag);
-    mag[i] = pt.measured_mag[i];
+  Features out;
+  for (double s : rel_sigma) {
+    if (!std::isfinite(s)) return out;
+  }
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0, 1);
+  double sum[5] = {0, 0, 0, 0, 0}, sum2[5] = {0, 0, 0, 0, 0};
+  int count[5] = {0, 0, 0, 0, 0};
+  std::vector<double> mag(n);
+  for (int d = 0; d < kDraws; ++d) {
+    for (size_t i = 0; i < n; ++i) mag[i] = pt.measured_mag[i] * std::exp(rel_sigma[i] * normal(rng));
+    const Features f = FeaturesOf(problem, pt, mag);
     for (int k = 0; k < 5; ++k) {
-      if (!ok[k]) continue;
-      const auto& a = up.*members[k];
-      const auto& b = dn.*members[k];
-      if (!a || !b) {
-        ok[k] = false;
-        continue;
-      }
-      const double d = (*a - *b) / (2 * h);
-      if (d == 0) continue;
-      if (!std::isfinite(s)) {
-        ok[k] = false;
-        continue;
-      }
-      var[k] += d * d * s * s;
+      if (const auto& v = f.*members[k]) sum[k] += *v, sum2[k] += *v * *v, ++count[k];
     }
   }
-  Features out;
   for (int k = 0; k < 5; ++k) {
-    if (ok[k]) out.*members[k] = std::sqrt(var[k]);
+    if (count[k] < 2 || count[k] < 0.9 * kDraws) continue;
+    const double m = sum[k] / count[k];
+    out.*members[k] = std::sqrt(std::max(0.0, (sum2[k] - count[k] * m * m) / (count[k] - 1)));
   }
   return out;
 }
@@ -331,7 +324,7 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
     const Features model_f = FeaturesOf(problem, pt, t.magnitude);
     const Features test_f = FeaturesOf(problem, pt, pt.measured_mag);
     Features test_se;
-    if (pt.has_coherence) test_se = PropagateSigmas(problem, pt, rel_sigma);
+    if (pt.has_coherence) test_se = BootstrapSigmas(problem, pt, rel_sigma, p + 1);
     pc.fn_Hz = MakeFeature(pt.fn_test_Hz, model_f.fn_Hz, test_se.fn_Hz, true);
     pc.zeta = MakeFeature(pt.zeta_test, model_f.zeta, test_se.zeta, true);
     pc.peak_db = MakeFeature(test_f.peak_db, model_f.peak_db, test_se.peak_db, false);

@@ -71,7 +71,8 @@ struct ToneComparison {
 };
 
 // A feature of test and model: the error is model vs test (relative in % for fn, zeta and
-// tuning order; a difference in dB for levels); std errors from the tones' sigmas.
+// tuning order; a difference in dB for levels); the test's std error from the tones' sigmas
+// (a seeded parametric bootstrap of 200 draws, docs/compare.md), the error's from the test's.
 struct Feature {
   std::optional<double> test, model, error;
   std::optional<double> test_std_error, error_std_error;

@@ -1,0 +1,426 @@
+// ttfit compare (estimation/diagnosis/compare): closed-form checks.
+//
+//     T_in -> [J1] ==K,C== [J2]        shaft torque over input torque:
+//     H = r (K + jwC) / (K + jwC - w^2 Jr),  Jr = J1 J2/(J1+J2),  r = J2/(J1+J2)
+//     fn = sqrt(K/Jr)/(2 pi) = 21.8 Hz, zeta = C / (2 sqrt(K Jr)) = 0.057
+//
+// A model against data made from itself has zero residuals; a stiffness error of +x % moves fn
+// by sqrt(1 + x) - 1 (and zeta by 1/sqrt(1 + x) - 1) at every speed, a constant trend; data
+// whose stiffness falls with speed as K/(1 + b n)^2 give an fn error 100 b n, a rising trend of
+// slope 100 b per 1000 rpm. The H1 sigma is checked against its closed form and a Monte Carlo
+// of block averages; compare.json reads back to the in-memory numbers for every shipped CALIB.
+#include "estimation/diagnosis/compare.hpp"
+
+#include "estimation/calibration/calibration.hpp"
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+#include "models/units.hpp"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <random>
+
+namespace ttfit::diagnosis {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr const char* kModel = R"(model: shaft_2dof
+nodes:
+  J1: {inertia: 0.067 kg m^2}
+  J2: {inertia: 1.34 kg m^2}
+elements:
+  shaft: {type: spring_damper, between: [J1, J2], stiffness: 1195 Nm/rad, damping: 1 Nm s/rad}
+excitation: {node: J1}
+sensors:
+  T_shaft: {torque_of: shaft}
+ttfrf: {output: T_shaft}
+)";
+
+models::Model Model() { return models::LoadModelFromString(kModel, "shaft_2dof.yaml"); }
+
+std::vector<double> Tones(double f0, double f1, double df) {
+  std::vector<double> f;
+  for (int i = 0; f0 + i * df <= f1 + 1e-9; ++i) f.push_back(f0 + i * df);
+  return f;
+}
+
+// The model's own linear TTFRF at each speed, with the stiffness of `stiffness_at(speed)`.
+data::Dataset Dataset(const std::vector<double>& speeds, const std::function<double(double)>& stiffness_at,
+                      double coherence = 0.9999) {
+  data::Dataset ds;
+  ds.hardware = "synthetic";
+  for (double s : speeds) {
+    models::Model m = Model();
+    m.parameters.Set("shaft.stiffness", stiffness_at(s));
+    data::MeasuredPoint p;
+    p.id = fmt::format("{:g}rpm", s);
+    p.output_speed_rpm = s;
+    p.dynamic_torque_Nm = 10;
+    p.frequency_Hz = Tones(10, 35, 0.1);
+    if (coherence >= 0) p.coherence.assign(p.frequency_Hz.size(), coherence);
+    const models::Assembly a(*m.network, m.parameters.values(), {s * models::kRpmToRadPerS, 0, 10});
+    const models::Ttfrf t = models::ComputeTtfrf(a, p.frequency_Hz);
+    p.ttfrf = t.magnitude;
+    p.phase_deg = t.phase_deg;
+    ds.points.push_back(std::move(p));
+  }
+  return ds;
+}
+
+calibration::CalibConfig Config(const std::string& extra = "") {
+  return calibration::ParseCalibConfig(
+      "model: shaft_2dof.yaml\ndataset: synthetic.h5\nbands: [10, 35]\n"
+      "parameters:\n"
+      "  - {path: shaft.stiffness, lower: 500 Nm/rad, upper: 3000 Nm/rad, prior: \"1195 ± 10 Nm/rad\"}\n"
+      "  - {path: shaft.damping, initial: 1 Nm s/rad, lower: 0.01 Nm s/rad, upper: 20 Nm s/rad}\n"
+      "objective: {magnitude_db: 1, mode_band: [15, 30]}\n" +
+          extra,
+      "calib.yaml", "");
+}
+
+const double kK = 1195;
+const std::vector<double> kSpeeds = {500, 1000, 1500, 2000};
+
+std::vector<double> Initial(const calibration::Problem& p) {
+  const auto u = p.InitialScaled();
+  return p.FullParams(u.data());
+}
+
+const Trend& TrendOf(const Comparison& c, const std::string& feature) {
+  for (const auto& t : c.trends) {
+    if (t.feature == feature) return t;
+  }
+  throw std::runtime_error("no trend " + feature);
+}
+
+TEST(CompareSigma, H1SigmaIsTheClosedForm) {
+  // gamma^2 = 0.9, n_d = 3: sqrt(0.1 / 5.4) = 0.136083
+  const ToneSigma s = H1Sigma(0.9, 3);
+  EXPECT_NEAR(s.relative, std::sqrt(0.1 / 5.4), 1e-15);
+  EXPECT_NEAR(s.db, 20 / std::log(10.0) * std::sqrt(0.1 / 5.4), 1e-14);
+  EXPECT_NEAR(s.db, 1.18199, 1e-5);
+  EXPECT_NEAR(s.phase_deg, 7.7970, 1e-4);
+  EXPECT_EQ(H1Sigma(1.0, 3).db, 0.0);
+  EXPECT_TRUE(std::isinf(H1Sigma(0.0, 3).db));
+}
+
+// The formula is the large-n_d approximation for H1 from n_d independent blocks: a Monte Carlo
+// of X ~ CN(0,1), Y = H X + N at gamma^2 = 0.8 and n_d = 32 scatters |H1|/|H| and its phase
+// by the predicted sigma within 10 %.
+TEST(CompareSigma, H1SigmaMatchesAMonteCarloOfBlockAverages) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0, std::sqrt(0.5));
+  const std::complex<double> h(0.6, -0.8);  // |H| = 1
+  const double gamma2 = 0.8, noise = std::sqrt((1 - gamma2) / gamma2);  // |H|^2/(|H|^2 + s^2) = 0.8
+  const int nd = 32, trials = 4000;
+  double s_mag = 0, s_ph = 0;
+  for (int k = 0; k < trials; ++k) {
+    std::complex<double> gxy = 0;
+    double gxx = 0;
+    for (int b = 0; b < nd; ++b) {
+      const std::complex<double> x(g(rng), g(rng));
+      const std::complex<double> y = h * x + noise * std::complex<double>(g(rng), g(rng));
+      gxy += std::conj(x) * y;
+      gxx += std::norm(x);
+    }
+    const std::complex<double> h1 = gxy / gxx;
+    s_mag += std::pow(std::abs(h1) - 1, 2);
+    s_ph += std::pow(std::arg(h1 / h), 2);
+  }
+  const double predicted = H1Sigma(gamma2, nd).relative;
+  EXPECT_NEAR(std::sqrt(s_mag / trials) / predicted, 1.0, 0.1);
+  EXPECT_NEAR(std::sqrt(s_ph / trials) / predicted, 1.0, 0.1);
+}
+
+TEST(Compare, ModelAgainstItsOwnDataHasZeroResiduals) {
+  const calibration::Problem p(Config(), Model(), Dataset(kSpeeds, [](double) { return kK; }));
+  const Comparison c = Compare(p, Initial(p));
+  ASSERT_EQ(c.points.size(), 4u);
+  EXPECT_TRUE(c.has_coherence);
+  EXPECT_EQ(c.averages, 3);
+  const double sigma = H1Sigma(0.9999, 3).db;  // 0.035 dB
+  for (const auto& pt : c.points) {
+    ASSERT_EQ(pt.tones.size(), 251u);
+    for (const auto& t : pt.tones) {
+      EXPECT_NEAR(t.residual_db, 0, 1e-9);
+      ASSERT_TRUE(t.residual_phase_deg);
+      EXPECT_NEAR(*t.residual_phase_deg, 0, 1e-9);
+      ASSERT_TRUE(t.sigma_db);
+      EXPECT_NEAR(*t.sigma_db, sigma, 1e-12);
+      EXPECT_NEAR(*t.residual_sigmas, 0, 1e-8);
+    }
+    EXPECT_NEAR(pt.rms_db, 0, 1e-9);
+    ASSERT_TRUE(pt.fn_Hz.error && pt.zeta.error && pt.peak_db.error);
+    EXPECT_NEAR(*pt.fn_Hz.test, 21.7, 0.2);
+    EXPECT_NEAR(*pt.fn_Hz.error, 0, 1e-9);
+    EXPECT_NEAR(*pt.zeta.error, 0, 1e-9);
+    EXPECT_NEAR(*pt.peak_db.error, 0, 1e-9);
+    EXPECT_TRUE(*pt.fn_pass && *pt.zeta_pass);
+    // standard errors from the tones' sigmas (0.4 % per tone): small but there
+    ASSERT_TRUE(pt.fn_Hz.test_std_error && pt.zeta.test_std_error && pt.peak_db.test_std_error);
+    EXPECT_GT(*pt.fn_Hz.test_std_error, 0);
+    EXPECT_LT(*pt.fn_Hz.test_std_error, 0.1);  // measured 0.058-0.067 Hz
+    EXPECT_LT(*pt.zeta.error_std_error, 2.0);
+    EXPECT_LT(*pt.peak_db.test_std_error, 0.05);
+  }
+  for (const auto& t : c.trends) EXPECT_EQ(t.classification, "constant") << t.sentence;
+  EXPECT_TRUE(c.flags.empty()) << c.flags.front().sentence;
+}
+
+// Where the noise is small against the curvature of |H| between tones the features move
+// linearly with it: tone sigmas 10x smaller (1 - gamma^2 100x smaller) give 10x smaller
+// standard errors (the bootstrap draws the same normals for both).
+TEST(Compare, FeatureStdErrorsScaleWithTheToneSigmas) {
+  const auto se = [](double gamma2) {
+    const calibration::Problem p(Config(), Model(), Dataset({1000}, [](double) { return kK; }, gamma2));
+    return Compare(p, Initial(p)).points[0];
+  };
+  const PointComparison a = se(1 - 1e-6), b = se(1 - 1e-8);
+  EXPECT_NEAR(*a.fn_Hz.test_std_error / *b.fn_Hz.test_std_error, 10, 0.5);
+  EXPECT_NEAR(*a.zeta.test_std_error / *b.zeta.test_std_error, 10, 0.5);
+  EXPECT_NEAR(*a.peak_db.test_std_error / *b.peak_db.test_std_error, 10, 0.5);
+  // and the peak level's is of the order of one tone's sigma (several tones carry the peak)
+  EXPECT_LT(*a.peak_db.test_std_error, H1Sigma(1 - 1e-6, 3).db);
+  EXPECT_GT(*a.peak_db.test_std_error, 0.1 * H1Sigma(1 - 1e-6, 3).db);
+}
+
+TEST(Compare, StiffnessErrorShiftsFnBySquareRootAndTheTrendIsConstant) {
+  const calibration::Problem p(Config(), Model(), Dataset(kSpeeds, [](double) { return kK; }));
+  std::vector<double> full = Initial(p);
+  const double x = 0.04;
+  full[static_cast<size_t>(*p.model().parameters.Find("shaft.stiffness"))] *= 1 + x;
+  const Comparison c = Compare(p, full);
+  for (const auto& pt : c.points) {
+    EXPECT_NEAR(*pt.fn_Hz.error, 100 * (std::sqrt(1 + x) - 1), 0.02) << pt.id;  // +1.98 %
+    EXPECT_NEAR(*pt.zeta.error, 100 * (1 / std::sqrt(1 + x) - 1), 0.2) << pt.id;  // -1.94 %
+    EXPECT_GT(pt.rms_db, 0.1);
+  }
+  const Trend& fn = TrendOf(c, "fn_error_pct");
+  EXPECT_EQ(fn.classification, "constant") << fn.sentence;
+  EXPECT_NEAR(fn.slope_per_1000rpm, 0, 1e-6);
+  EXPECT_NEAR(fn.intercept, 1.98, 0.02);
+  // 1242.8 Nm/rad is 4.8 prior sigmas from 1195 +- 10 Nm/rad
+  ASSERT_FALSE(c.flags.empty());
+  EXPECT_EQ(c.flags[0].kind, "far_from_prior");
+  EXPECT_EQ(c.flags[0].parameter, "shaft.stiffness");
+  EXPECT_THAT(c.flags[0].sentence, HasSubstr("4.8 prior sigmas"));
+  // the worst regions lie around the shifted resonance
+  ASSERT_EQ(c.worst_regions.size(), 3u);
+  EXPECT_LT(c.worst_regions[0].f_lo_Hz, 23);
+  EXPECT_GT(c.worst_regions[0].f_hi_Hz, 20);
+}
+
+TEST(Compare, StiffnessFallingWithSpeedGivesARisingFnTrendOfTheRightSlope) {
+  const double b = 0.02 / 1000;  // fn_model/fn_test = 1 + b n: +2 % per 1000 rpm
+  const calibration::Problem p(Config(), Model(),
+                               Dataset(kSpeeds, [b](double s) { return kK / ((1 + b * s) * (1 + b * s)); }));
+  const Comparison c = Compare(p, Initial(p));
+  // (zeta changes with K too and moves the half-power peak by O(zeta^2): +0.027 % at 2000 rpm)
+  for (const auto& pt : c.points) EXPECT_NEAR(*pt.fn_Hz.error, 100 * b * pt.speed_rpm, 0.05) << pt.id;
+  const Trend& fn = TrendOf(c, "fn_error_pct");
+  EXPECT_EQ(fn.classification, "rising") << fn.sentence;
+  EXPECT_NEAR(fn.slope_per_1000rpm, 2.0, 0.03);
+  EXPECT_GT(*fn.t, 2);
+  EXPECT_THAT(fn.sentence, HasSubstr("fn error +1.0 % at 500 rpm → +4.0 % at 2000 rpm, rising"));
+  // zeta_test = zeta (1 + b n): the model's zeta error falls
+  EXPECT_EQ(TrendOf(c, "zeta_error_pct").classification, "falling");
+}
+
+TEST(CompareTrend, RuleNeedsThreePointsAndATAboveTwo) {
+  Trend t = FitTrend("fn_error_pct", "%", {750, 2000}, {0.5, 7});
+  EXPECT_EQ(t.classification, "constant");
+  EXPECT_FALSE(t.slope_std_error);
+  EXPECT_NEAR(t.slope_per_1000rpm, 5.2, 1e-12);
+  // 0.5 + 4 %/1000 rpm with one value off the line by 0.1
+  t = FitTrend("fn_error_pct", "%", {750, 1250, 1500, 2400}, {0.5, 2.6, 3.5, 7.1});
+  EXPECT_EQ(t.classification, "rising");
+  EXPECT_NEAR(t.slope_per_1000rpm, 4, 0.1);
+  EXPECT_THAT(t.sentence, HasSubstr("fn error +0.5 % at 750 rpm → +7.1 % at 2400 rpm, rising"));
+  // the same line, but the values are known to +-5 %: not significant
+  t = FitTrend("fn_error_pct", "%", {750, 1250, 1500, 2400}, {0.5, 2.6, 3.5, 7.1}, {5.0, 5.0, 5.0, 5.0});
+  EXPECT_EQ(t.classification, "constant");
+  EXPECT_LT(std::abs(*t.t), 2);
+  // scatter: OLS std error s/sqrt(Sxx) with s^2 = RSS/(n-2); y = 1, 3, 2 at x = 1, 2, 3 (1000 rpm)
+  t = FitTrend("rms_db", "dB", {1000, 2000, 3000}, {1, 3, 2});
+  EXPECT_NEAR(t.slope_per_1000rpm, 0.5, 1e-12);
+  EXPECT_NEAR(*t.slope_std_error, std::sqrt(1.5 / 1 / 2), 1e-12);
+  EXPECT_EQ(t.classification, "constant");
+  t = FitTrend("zeta_error_pct", "%", {1000, 2000, 3000}, {-1, -5, -9.1});
+  EXPECT_EQ(t.classification, "falling");
+}
+
+TEST(CompareFlags, ImbalanceLineLowCoherenceAndModeAtBandEdge) {
+  data::Dataset ds = Dataset({1200}, [](double) { return kK; });
+  auto& pt = ds.points[0];
+  for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
+    if (std::abs(pt.frequency_Hz[i] - 20.0) < 1e-6) pt.coherence[i] = 0.5;  // 1st order of 1200 rpm
+    if (std::abs(pt.frequency_Hz[i] - 30.0) < 1e-6) pt.coherence[i] = 0.6;
+  }
+  const calibration::CalibConfig cfg = calibration::ParseCalibConfig(
+      "model: m.yaml\ndataset: d.h5\nbands: [10, 35]\nparameters: [{path: shaft.damping, lower: 0.1 Nm s/rad, upper: 10 Nm s/rad}]\n"
+      "objective: {magnitude_db: 1, mode_band: [15, 22.5]}\n",
+      "calib.yaml", "");
+  const calibration::Problem p(cfg, Model(), ds);
+  CompareOptions o;
+  o.bin_Hz = 0.1;
+  const Comparison c = Compare(p, Initial(p), o);
+  ASSERT_EQ(c.points.size(), 1u);
+  EXPECT_EQ(c.points[0].low_coherence_tones, 2);
+  std::vector<std::string> kinds;
+  for (const auto& f : c.flags) kinds.push_back(f.kind);
+  std::sort(kinds.begin(), kinds.end());
+  EXPECT_EQ(kinds, (std::vector<std::string>{"imbalance_line", "low_coherence", "mode_at_band_edge", "mode_at_band_edge"}));
+  for (const auto& f : c.flags) {
+    if (f.kind == "imbalance_line") {
+      EXPECT_NEAR(*f.frequency_Hz, 20.0, 1e-9);
+      EXPECT_THAT(f.sentence, HasSubstr("1st engine order 20 Hz"));
+    }
+    if (f.kind == "mode_at_band_edge") EXPECT_THAT(f.sentence, HasSubstr("22.5 Hz (mode_band)"));
+  }
+  // 30 Hz is not an engine order of 1200 rpm (20, 40 Hz): low coherence only
+  for (const auto& t : c.points[0].tones) {
+    if (std::abs(t.frequency_Hz - 30.0) < 1e-6) EXPECT_EQ(t.engine_order, 0);
+    if (std::abs(t.frequency_Hz - 20.05) < 0.06) EXPECT_EQ(t.engine_order, 1);
+  }
+}
+
+TEST(CompareFlags, ValueFarFromItsStatedInitialWithoutPrior) {
+  const calibration::Problem p(Config(), Model(), Dataset(kSpeeds, [](double) { return kK; }));
+  std::vector<double> full = Initial(p);
+  full[static_cast<size_t>(*p.model().parameters.Find("shaft.damping"))] = 6;  // 6 x the initial 1 Nm s/rad
+  const Comparison c = Compare(p, full);
+  ASSERT_EQ(c.flags.size(), 1u);
+  EXPECT_EQ(c.flags[0].kind, "far_from_initial");
+  EXPECT_EQ(c.flags[0].sentence,
+            "shaft.damping = 6 Nm s/rad is 6 x its stated initial 1 Nm s/rad (beyond a factor 5): check the value, or another "
+            "effect is absorbed here");
+}
+
+TEST(Compare, WithoutCoherenceThereAreNoSigmas) {
+  const calibration::Problem p(Config(), Model(), Dataset(kSpeeds, [](double) { return kK; }, -1));
+  const Comparison c = Compare(p, Initial(p));
+  EXPECT_FALSE(c.has_coherence);
+  EXPECT_FALSE(c.rms_sigmas);
+  for (const auto& t : c.points[0].tones) EXPECT_FALSE(t.sigma_db || t.residual_sigmas || t.coherence);
+  EXPECT_FALSE(c.points[0].fn_Hz.test_std_error);
+  const auto j = nlohmann::json::parse(CompareJson(c));
+  EXPECT_TRUE(j["points"][0]["tones"][0]["sigma_db"].is_null());
+  EXPECT_THAT(FormatCompareSummary(c), HasSubstr("sigmas: none (the dataset has no coherence)"));
+}
+
+// ---- compare.json reads back to the in-memory numbers, for every shipped CALIB
+
+void ExpectNum(const nlohmann::json& j, const std::optional<double>& v, const std::string& where) {
+  if (v && std::isfinite(*v)) {
+    ASSERT_TRUE(j.is_number()) << where;
+    EXPECT_EQ(j.get<double>(), *v) << where;
+  } else {
+    EXPECT_TRUE(j.is_null()) << where;
+  }
+}
+
+void ExpectFeature(const nlohmann::json& j, const Feature& f, const std::string& where) {
+  ExpectNum(j["test"], f.test, where + ".test");
+  ExpectNum(j["model"], f.model, where + ".model");
+  ExpectNum(j["error"], f.error, where + ".error");
+  ExpectNum(j["test_std_error"], f.test_std_error, where + ".test_std_error");
+  ExpectNum(j["error_std_error"], f.error_std_error, where + ".error_std_error");
+}
+
+TEST(CompareJson, RoundTripsEveryShippedCalib) {
+  namespace fs = std::filesystem;
+  int n = 0;
+  for (const auto& dir : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns")) {
+    for (const char* name : {"calibrate.yaml", "calibrate_effects.yaml"}) {
+      const fs::path path = dir.path() / name;
+      if (!fs::exists(path)) continue;
+      SCOPED_TRACE(path.string());
+      ++n;
+      const calibration::CalibConfig cfg = calibration::LoadCalibConfig(path.string());
+      const calibration::Problem p(cfg, models::LoadModel(cfg.model_path), data::ReadDataset(cfg.dataset_path));
+      const Comparison c = Compare(p, Initial(p), CompareOptionsFor(cfg));
+      EXPECT_EQ(c.averages, 3);  // every shipped plan: records of three half-overlapping blocks
+      const auto j = nlohmann::json::parse(CompareJson(c));
+      EXPECT_EQ(j["format"], "ttfit-compare");
+      EXPECT_EQ(j["sigma"]["n_d"].get<int>(), c.averages);
+      ExpectNum(j["rms_db"], c.rms_db, "rms_db");
+      ExpectNum(j["rms_sigmas"], c.rms_sigmas, "rms_sigmas");
+      ASSERT_EQ(j["points"].size(), c.points.size());
+      size_t rows = 0;
+      for (size_t i = 0; i < c.points.size(); ++i) {
+        const auto& jp = j["points"][i];
+        const auto& pc = c.points[i];
+        EXPECT_EQ(jp["point"].get<std::string>(), pc.id);
+        EXPECT_EQ(jp["speed_rpm"].get<double>(), pc.speed_rpm);
+        ExpectNum(jp["rms_db"], pc.rms_db, pc.id + ".rms_db");
+        ExpectNum(jp["rms_sigmas"], pc.rms_sigmas, pc.id + ".rms_sigmas");
+        EXPECT_EQ(jp["low_coherence_tones"].get<int>(), pc.low_coherence_tones);
+        ExpectFeature(jp["fn"], pc.fn_Hz, pc.id + ".fn");
+        ExpectFeature(jp["zeta"], pc.zeta, pc.id + ".zeta");
+        ExpectFeature(jp["peak"], pc.peak_db, pc.id + ".peak");
+        if (c.antiresonance_band) {
+          ExpectFeature(jp["antiresonance_order"], pc.ar_order, pc.id + ".antiresonance_order");
+          ExpectFeature(jp["antiresonance_depth"], pc.ar_depth_db, pc.id + ".antiresonance_depth");
+        }
+        EXPECT_EQ(jp["fn_pass"].is_null(), !pc.fn_pass);
+        if (pc.fn_pass) EXPECT_EQ(jp["fn_pass"].get<bool>(), *pc.fn_pass);
+        ASSERT_EQ(jp["tones"].size(), pc.tones.size());
+        rows += pc.tones.size();
+        for (size_t k = 0; k < pc.tones.size(); ++k) {
+          const auto& jt = jp["tones"][k];
+          const auto& t = pc.tones[k];
+          const std::string w = fmt::format("{}@{}", pc.id, t.frequency_Hz);
+          EXPECT_EQ(jt["frequency_Hz"].get<double>(), t.frequency_Hz) << w;
+          ExpectNum(jt["measured_db"], t.measured_db, w);
+          ExpectNum(jt["model_db"], t.model_db, w);
+          ExpectNum(jt["residual_db"], t.residual_db, w);
+          ExpectNum(jt["sigma_db"], t.sigma_db, w);
+          ExpectNum(jt["residual_sigmas"], t.residual_sigmas, w);
+          ExpectNum(jt["residual_phase_deg"], t.residual_phase_deg, w);
+          ExpectNum(jt["sigma_phase_deg"], t.sigma_phase_deg, w);
+          ExpectNum(jt["phase_residual_sigmas"], t.phase_residual_sigmas, w);
+          ExpectNum(jt["coherence"], t.coherence, w);
+          EXPECT_EQ(jt["engine_order"].get<int>(), t.engine_order) << w;
+          EXPECT_EQ(jt["low_coherence"].get<bool>(), t.low_coherence) << w;
+        }
+      }
+      ASSERT_EQ(j["trends"].size(), c.trends.size());
+      for (size_t i = 0; i < c.trends.size(); ++i) {
+        const auto& jt = j["trends"][i];
+        EXPECT_EQ(jt["feature"].get<std::string>(), c.trends[i].feature);
+        ExpectNum(jt["slope_per_1000rpm"], c.trends[i].slope_per_1000rpm, c.trends[i].feature);
+        ExpectNum(jt["slope_std_error_per_1000rpm"], c.trends[i].slope_std_error, c.trends[i].feature);
+        ExpectNum(jt["t"], c.trends[i].t, c.trends[i].feature);
+        ExpectNum(jt["intercept"], c.trends[i].intercept, c.trends[i].feature);
+        EXPECT_EQ(jt["classification"].get<std::string>(), c.trends[i].classification);
+      }
+      ASSERT_EQ(j["flags"].size(), c.flags.size());
+      for (size_t i = 0; i < c.flags.size(); ++i) EXPECT_EQ(j["flags"][i]["sentence"].get<std::string>(), c.flags[i].sentence);
+      ASSERT_EQ(j["worst_regions"].size(), c.worst_regions.size());
+      for (size_t i = 0; i < c.worst_regions.size(); ++i) {
+        ExpectNum(j["worst_regions"][i]["score"], c.worst_regions[i].score, "score");
+        ExpectNum(j["worst_regions"][i]["mean_residual_db"], c.worst_regions[i].mean_residual_db, "mean");
+      }
+      ASSERT_EQ(j["parameters"].size(), c.parameters.size());
+      for (size_t i = 0; i < c.parameters.size(); ++i) {
+        ExpectNum(j["parameters"][i]["value_si"], c.parameters[i].value_si, c.parameters[i].name);
+      }
+      // residuals.csv: a header and one row per tone
+      const std::string csv = ResidualsCsv(c);
+      EXPECT_EQ(static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')), rows + 1);
+    }
+  }
+  EXPECT_EQ(n, 11);
+}
+
+}  // namespace
+}  // namespace ttfit::diagnosis
