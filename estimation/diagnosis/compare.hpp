@@ -62,7 +62,7 @@ struct ToneComparison {
   double frequency_Hz = 0;
   double measured_db = 0, model_db = 0, residual_db = 0;       // residual = model - measured
   std::optional<double> measured_phase_deg, model_phase_deg;
-  std::optional<double> residual_phase_deg;                     // wrapped to (-180, 180]
+  std::optional<double> residual_phase_deg;                     // wrapped to [-180, 180)
   std::optional<double> coherence;                              // gamma^2; nullopt: the dataset has none
   std::optional<double> sigma_db, sigma_phase_deg;              // nullopt without coherence (or gamma^2 = 0)
   std::optional<double> residual_sigmas, phase_residual_sigmas; // nullopt when the sigma is 0 or absent
