@@ -85,6 +85,7 @@ int RunCompare(const CompareArgs& a) {
     c = diagnosis::Compare(p, values, options, &calib);
     c.calib = cfg.source;
   }
+  if (!a.dataset.empty()) c.calib.clear();  // MODEL DATA: no CALIB
   if (!a.quiet) std::fputs(diagnosis::FormatCompareSummary(c).c_str(), stdout);
   if (folder) {
     diagnosis::WriteCompareOutputs(folder->Staging().string(), c);

@@ -688,16 +688,19 @@ std::string FormatCompareSummary(const Comparison& c) {
   for (const auto& b : c.bands) bands += fmt::format("{}{:g}-{:g} Hz", bands.empty() ? "" : ", ", b.lo_Hz, b.hi_Hz);
   if (bands.empty()) bands = "all tones";
   std::string s = fmt::format("compare: {} against {} ({}), {} point{}, {}, {} model\n", FileName(c.model), FileName(c.dataset),
-                              FileName(c.calib), c.points.size(), c.points.size() == 1 ? "" : "s", bands, c.mode);
-  s += fmt::format("  {:<10} {:>9} {:>7} {:>8} {:>9} {:>9} {:>8}  targets fn {:g} %, ζ {:g} %\n", "point", "speed", "rms dB",
-                   c.has_coherence ? "rms σ" : "", "fn err %", "ζ err %", "peak dB", c.targets.fn_pct, c.targets.zeta_pct);
+                              c.calib.empty() ? std::string("no CALIB") : FileName(c.calib), c.points.size(),
+                              c.points.size() == 1 ? "" : "s", bands, c.mode);
+  const bool ar = c.antiresonance_band.has_value();
+  s += fmt::format("  {:<10} {:>9} {:>7} {:>8} {:>9} {:>9} {:>8}{}  targets fn {:g} %, ζ {:g} %\n", "point", "speed", "rms dB",
+                   c.has_coherence ? "rms σ" : "", "fn err %", "ζ err %", "peak dB", ar ? fmt::format(" {:>11}", "AR order %") : "",
+                   c.targets.fn_pct, c.targets.zeta_pct);
   for (const auto& p : c.points) {
     const auto pass = [](const std::optional<bool>& b) { return b ? (*b ? "pass" : "FAIL") : "n/a"; };
-    s += fmt::format("  {:<10} {:>5g} rpm {:>7.2f} {:>8} {} {} {}  fn {}, ζ {}\n", p.id, p.speed_rpm, p.rms_db,
+    s += fmt::format("  {:<10} {:>5g} rpm {:>7.2f} {:>8} {} {} {}{}  fn {}, ζ {}\n", p.id, p.speed_rpm, p.rms_db,
                      p.rms_sigmas ? fmt::format("{:.1f}", *p.rms_sigmas) : std::string(), Pct(p.fn_Hz.error, 9),
                      Pct(p.zeta.error, 9),
                      p.peak_db.error ? fmt::format("{:>8}", fmt::format("{:+.2f}", *p.peak_db.error)) : fmt::format("{:>8}", "—"),
-                     pass(p.fn_pass), pass(p.zeta_pass));
+                     ar ? " " + Pct(p.ar_order.error, 11) : std::string(), pass(p.fn_pass), pass(p.zeta_pass));
   }
   s += fmt::format("  overall rms {:.2f} dB{}\n", c.rms_db,
                    c.rms_sigmas ? fmt::format(" ({:.1f} σ)", *c.rms_sigmas) : std::string(" (no coherence: no sigmas)"));

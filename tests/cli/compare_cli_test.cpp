@@ -110,7 +110,7 @@ TEST(CliCompare, ModelAgainstADatasetWithDefaultBands) {
                        &log),
             0)
       << log;
-  EXPECT_THAT(log, HasSubstr("compare: baseline.yaml against dyno_2dof.h5"));
+  EXPECT_THAT(log, HasSubstr("compare: baseline.yaml against dyno_2dof.h5 (no CALIB), 1 point, all tones"));
   EXPECT_THAT(log, HasSubstr("all tones"));
 }
 
