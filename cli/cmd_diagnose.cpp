@@ -27,6 +27,7 @@ struct DiagnoseArgs {
   std::string rounds = "1";    // "auto" or K
   int jobs = 2;
   double threshold = 10;
+  double min_gain = 10;        // %
   std::vector<std::string> effects;
 };
 
@@ -60,6 +61,7 @@ int RunDiagnose(const DiagnoseArgs& a) {
   diagnosis::DiagnoseOptions opt;
   opt.jobs = a.jobs;
   opt.threshold = a.threshold;
+  opt.min_gain = a.min_gain / 100;
   opt.effects = a.effects;
   opt.should_stop = [] { return InterruptGuard::Requested(); };
   if (!a.quiet) opt.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
@@ -144,6 +146,9 @@ const RegisterCommand reg(
       sub.add_option("--jobs", o->jobs, "Candidate fits at a time")->check(Integer(1, kMaxThreads))->capture_default_str();
       sub.add_option("--threshold", o->threshold, "A finding must lower the BIC by more than this")
           ->check(Real(0, 1e9))
+          ->capture_default_str();
+      sub.add_option("--min-gain", o->min_gain, "... and the cost by at least this many percent")
+          ->check(Real(0, 100, "%"))
           ->capture_default_str();
       sub.add_option("--effects", o->effects, "Only these effects of the catalog (names, comma separated)")->delimiter(',');
       return [o] { return RunDiagnose(*o); };

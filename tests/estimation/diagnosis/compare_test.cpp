@@ -284,12 +284,18 @@ TEST(CompareFlags, ImbalanceLineLowCoherenceAndModeAtBandEdge) {
       EXPECT_NEAR(*f.frequency_Hz, 20.0, 1e-9);
       EXPECT_THAT(f.sentence, HasSubstr("1st engine order 20 Hz"));
     }
-    if (f.kind == "mode_at_band_edge") EXPECT_THAT(f.sentence, HasSubstr("22.5 Hz (mode_band)"));
+    if (f.kind == "mode_at_band_edge") {
+      EXPECT_THAT(f.sentence, HasSubstr("22.5 Hz (mode_band)"));
+    }
   }
   // 30 Hz is not an engine order of 1200 rpm (20, 40 Hz): low coherence only
   for (const auto& t : c.points[0].tones) {
-    if (std::abs(t.frequency_Hz - 30.0) < 1e-6) EXPECT_EQ(t.engine_order, 0);
-    if (std::abs(t.frequency_Hz - 20.05) < 0.06) EXPECT_EQ(t.engine_order, 1);
+    if (std::abs(t.frequency_Hz - 30.0) < 1e-6) {
+      EXPECT_EQ(t.engine_order, 0);
+    }
+    if (std::abs(t.frequency_Hz - 20.05) < 0.06) {
+      EXPECT_EQ(t.engine_order, 1);
+    }
   }
 }
 
@@ -372,7 +378,9 @@ TEST(CompareJson, RoundTripsEveryShippedCalib) {
           ExpectFeature(jp["antiresonance_depth"], pc.ar_depth_db, pc.id + ".antiresonance_depth");
         }
         EXPECT_EQ(jp["fn_pass"].is_null(), !pc.fn_pass);
-        if (pc.fn_pass) EXPECT_EQ(jp["fn_pass"].get<bool>(), *pc.fn_pass);
+        if (pc.fn_pass) {
+          EXPECT_EQ(jp["fn_pass"].get<bool>(), *pc.fn_pass);
+        }
         ASSERT_EQ(jp["tones"].size(), pc.tones.size());
         rows += pc.tones.size();
         for (size_t k = 0; k < pc.tones.size(); ++k) {
