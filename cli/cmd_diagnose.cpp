@@ -29,6 +29,7 @@ struct DiagnoseArgs {
   double threshold = 10;
   double min_gain = 10;        // %
   std::vector<std::string> effects;
+  bool no_confirm = false;
 };
 
 int ParseRounds(const std::string& r) {
@@ -63,6 +64,7 @@ int RunDiagnose(const DiagnoseArgs& a) {
   opt.threshold = a.threshold;
   opt.min_gain = a.min_gain / 100;
   opt.effects = a.effects;
+  opt.confirm = !a.no_confirm;
   opt.should_stop = [] { return InterruptGuard::Requested(); };
   if (!a.quiet) opt.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 
@@ -150,6 +152,8 @@ const RegisterCommand reg(
       sub.add_option("--min-gain", o->min_gain, "... and the cost by at least this many percent")
           ->check(Real(0, 100, "%"))
           ->capture_default_str();
+      sub.add_flag("--no-confirm", o->no_confirm,
+                   "Do not confirm a finding in the virtual test of the CALIB's plan (linear mode only)");
       sub.add_option("--effects", o->effects, "Only these effects of the catalog (names, comma separated)")->delimiter(',');
       return [o] { return RunDiagnose(*o); };
     });

@@ -323,8 +323,13 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
       s.implausible = "does not lower the cost";
     }
     CheckAbsorbed(st, dataset, cfg, p, r, ex, options, s);
-    if (!s.correlated_with.empty() && s.implausible.empty()) {
-      s.implausible = fmt::format("not identifiable next to {} (r = {:+.2f})", s.correlated_with, s.correlation);
+    // correlated with a CALIB parameter: not identifiable when the correlation is exact or the
+    // effect's size is not resolved next to it (each value within two standard errors of "none")
+    const bool unresolved = std::any_of(s.values.begin(), s.values.end(), [](const EffectValue& v) {
+      return !std::isfinite(v.std_error_si) || std::abs(v.value_si - v.baseline_si) <= 2 * v.std_error_si;
+    });
+    if (!s.correlated_with.empty() && s.implausible.empty() && (std::abs(s.correlation) >= 0.999 || unresolved)) {
+      s.implausible = fmt::format("not identifiable next to {} (r = {:+.3f})", s.correlated_with, s.correlation);
     }
     s.plausible = s.implausible.empty();
     s.problem = std::shared_ptr<const calibration::Problem>(std::move(out.problem));
@@ -435,6 +440,38 @@ std::string YamlPath(const std::string& p) {
   std::string q = "\"";
   for (char c : p) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
   return q + "\"";
+}
+
+// The data cost (0.5 sum r^2 of the data residuals) of a fitted model in the virtual test of the
+// CALIB's plan: the time-domain check of a finding made with the describing function.
+std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
+                               const std::vector<std::pair<std::string, double>>& fitted, const data::Dataset& dataset,
+                               int threads, std::string* why) {
+  if (c.plan_path.empty()) {
+    *why = "the CALIB has no plan";
+    return std::nullopt;
+  }
+  c.mode = calibration::EvalMode::Time;
+  c.polish.enabled = false;
+  c.solver.threads = std::max(1, threads);
+  c.solver.jacobian = calibration::JacobianKind::Parallel;
+  c.initial_from.clear();
+  c.initial_si = fitted;
+  try {
+    const calibration::Problem p(c, model, dataset);
+    const std::vector<double> u = p.InitialScaled();
+    std::vector<double> r(static_cast<size_t>(p.num_residuals()));
+    if (!p.Residuals(u.data(), r.data(), /*parallel=*/true)) {
+      *why = p.first_failure() ? p.first_failure()->ToString() : "the virtual test failed";
+      return std::nullopt;
+    }
+    double cost = 0;
+    for (int i = 0; i < p.num_data_residuals(); ++i) cost += 0.5 * r[static_cast<size_t>(i)] * r[static_cast<size_t>(i)];
+    return cost;
+  } catch (const std::exception& e) {
+    *why = e.what();
+    return std::nullopt;
+  }
 }
 
 }  // namespace
@@ -553,27 +590,82 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
     if (!lands.empty()) s.sentence += ": " + lands;
     if (!s.plausible) s.sentence += "; not plausible: " + s.implausible;
   }
-  if (!round.candidates.empty() && round.candidates[0].plausible && round.candidates[0].delta_bic < -options.threshold &&
-      round.candidates[0].cost_reduction >= options.min_gain) {
-    round.winner = 0;
-    round.verdict = round.candidates[0].sentence;
+  // the winner: the first plausible candidate that passes both rules and, with a plan, is
+  // confirmed in the virtual test (at most three are tried there)
+  const auto tc = std::chrono::steady_clock::now();
+  int tried = 0;
+  std::string stage_why;
+  bool stage_timed = false;
+  for (size_t i = 0; i < round.candidates.size(); ++i) {
+    auto& c = round.candidates[i];
+    if (!c.plausible) break;
+    if (c.delta_bic >= -options.threshold || c.cost_reduction < options.min_gain) continue;
+    if (!options.confirm) {
+      round.winner = static_cast<int>(i);
+      break;
+    }
+    if (!stage_timed) {
+      stage_timed = true;
+      round.stage_time_cost = TimeCost(st.config, st.model, st.fitted_si, dataset, options.jobs, &stage_why);
+      if (options.progress && round.stage_time_cost) {
+        options.progress(fmt::format("diagnose: virtual test of the calibrated model: cost {:.4g}", *round.stage_time_cost));
+      }
+    }
+    if (!round.stage_time_cost) {
+      c.confirmation = "not confirmed in time mode: " + stage_why;
+      round.winner = static_cast<int>(i);
+      break;
+    }
+    if (tried++ >= 3) break;
+    std::string why;
+    c.time_cost = TimeCost(c.problem->config(), c.problem->model(), c.fitted_si, dataset, options.jobs, &why);
+    if (!c.time_cost) {
+      c.confirmation = "not confirmed: its virtual test failed: " + why;
+      continue;
+    }
+    const double gain = 1 - *c.time_cost / *round.stage_time_cost;
+    if (options.progress) {
+      options.progress(fmt::format("diagnose: virtual test of {} on {}: cost {:.4g} ({:+.0f} %)", c.candidate.effect,
+                                   c.candidate.target, *c.time_cost, -100 * gain));
+    }
+    if (gain >= options.min_gain / 2) {
+      c.confirmation = fmt::format("confirmed in the virtual test of the plan: time-domain cost {:.4g} -> {:.4g} ({:+.0f} %)",
+                                   *round.stage_time_cost, *c.time_cost, -100 * gain);
+      round.winner = static_cast<int>(i);
+      break;
+    }
+    c.confirmation = fmt::format("not confirmed in the virtual test of the plan: time-domain cost {:.4g} -> {:.4g} "
+                                 "({:+.0f} %, below the {:.0f} % a finding needs there)",
+                                 *round.stage_time_cost, *c.time_cost, -100 * gain, 50 * options.min_gain);
+  }
+  round.confirm_seconds = Seconds(tc);
+  if (round.winner >= 0) {
+    const auto& w = round.candidates[static_cast<size_t>(round.winner)];
+    round.verdict = w.sentence + (w.confirmation.empty() ? "" : "; " + w.confirmation);
     // a runner-up that explains the residual about as well
-    for (size_t i = 1; i < round.candidates.size(); ++i) {
+    for (size_t i = static_cast<size_t>(round.winner) + 1; i < round.candidates.size(); ++i) {
       const auto& r = round.candidates[i];
       if (!r.plausible) break;
-      const double gap = r.delta_bic - round.candidates[0].delta_bic;
-      if (gap < std::max(6.0, 0.1 * std::abs(round.candidates[0].delta_bic))) {
+      const double gap = r.delta_bic - w.delta_bic;
+      if (gap < std::max(6.0, 0.1 * std::abs(w.delta_bic))) {
         round.ambiguity = fmt::format("{} on {} explains the residual about as well (dBIC {:+.1f} against {:+.1f}); {}",
-                                      r.candidate.effect, r.candidate.target, r.delta_bic,
-                                      round.candidates[0].delta_bic, Separation(round.candidates[0], r));
+                                      r.candidate.effect, r.candidate.target, r.delta_bic, w.delta_bic,
+                                      Separation(w, r));
       }
       break;
     }
   } else {
+    std::string unconfirmed;
+    for (const auto& c : round.candidates) {
+      if (c.confirmation.rfind("not confirmed", 0) == 0) {
+        unconfirmed += fmt::format("; {} on {} {}", c.candidate.effect, c.candidate.target, c.confirmation);
+      }
+    }
     round.verdict = fmt::format(
         "no missing effect found: no plausible candidate lowers the BIC by more than {:g} and the cost by {:.0f} % or "
-        "more ({} candidates fitted)",
-        options.threshold, 100 * options.min_gain, round.evaluated);
+        "more{} ({} candidates fitted){}",
+        options.threshold, 100 * options.min_gain, options.confirm ? ", confirmed in the virtual test" : "",
+        round.evaluated, unconfirmed);
   }
   round.seconds = Seconds(t0);
   return round;
@@ -661,7 +753,9 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
                   {"winner", r.winner >= 0 ? json(r.winner + 1) : json(nullptr)},
                   {"ambiguity", r.ambiguity ? json(*r.ambiguity) : json(nullptr)},
                   {"evaluated", r.evaluated},
-                  {"seconds", r.seconds}};
+                  {"stage_time_cost", r.stage_time_cost ? json(*r.stage_time_cost) : json(nullptr)},
+                  {"seconds", r.seconds},
+                  {"confirm_seconds", r.confirm_seconds}};
     json cs = json::array();
     for (size_t i = 0; i < r.candidates.size(); ++i) {
       const auto& c = r.candidates[i];
@@ -705,6 +799,8 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
         for (const auto& v : c.held_values) held.push_back({{"path", v.path}, {"text", v.Text()}, {"value_si", v.value_si}});
         cj["held_values"] = held;
         cj["absorbed"] = c.absorbed.empty() ? json(nullptr) : json(c.absorbed);
+        cj["time_cost"] = c.time_cost ? json(*c.time_cost) : json(nullptr);
+        cj["confirmation"] = c.confirmation.empty() ? json(nullptr) : json(c.confirmation);
       }
       cs.push_back(cj);
     }
@@ -753,7 +849,9 @@ std::string FormatStage(const Stage& st) {
 }
 
 std::string FormatRound(const Stage& st, const Round& r, int round_number, int show) {
-  std::string out = fmt::format("round {}: {} candidates fitted in {:.1f} s\n", round_number, r.evaluated, r.seconds);
+  std::string out = fmt::format("round {}: {} candidates fitted in {:.1f} s{}\n", round_number, r.evaluated,
+                                r.seconds - r.confirm_seconds,
+                                r.confirm_seconds > 0.05 ? fmt::format(", virtual tests {:.1f} s", r.confirm_seconds) : "");
   for (int i = 0; i < static_cast<int>(r.candidates.size()) && i < show; ++i) {
     const auto& c = r.candidates[static_cast<size_t>(i)];
     if (!c.evaluated) {

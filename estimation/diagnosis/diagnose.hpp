@@ -50,6 +50,10 @@ struct DiagnoseOptions {
                                  // which the effect is also fitted with that one held at its
                                  // start value (did the CALIB parameter absorb the effect?)
   std::vector<std::string> effects;  // restrict the catalog to these names (empty = all)
+  // Confirm a winner in the virtual test of the CALIB's plan (time mode): its fitted model must
+  // also lower the time-domain data cost by at least min_gain / 2 against the stage's; else the
+  // next candidate that passes is tried (at most 3). Without a plan nothing is confirmed.
+  bool confirm = true;
   std::function<void(const std::string&)> progress;  // progress lines (may be empty)
   std::function<bool()> should_stop;                  // polled between candidates (may be empty)
 };
@@ -114,6 +118,8 @@ struct Scored {
   std::optional<double> held_cost;        // cost of that fit
   std::vector<EffectValue> held_values;   // the effect's values in it
   std::string absorbed;                   // one sentence when the held fit is as good
+  std::optional<double> time_cost;        // data cost in the virtual test (confirmation)
+  std::string confirmation;               // "confirmed in the virtual test ..." / "not confirmed ..."
   std::vector<std::pair<std::string, double>> fitted_si;  // every free parameter at the optimum
   std::vector<double> full_params_si;     // the augmented model's vector at the optimum
   std::shared_ptr<const calibration::Problem> problem;     // the candidate's fitted problem
@@ -126,7 +132,8 @@ struct Round {
   std::string verdict;                    // one sentence
   std::optional<std::string> ambiguity;   // "viscous_damping and coulomb_friction ... a test at ..."
   int evaluated = 0;
-  double seconds = 0;
+  std::optional<double> stage_time_cost;  // the stage's data cost in the virtual test
+  double seconds = 0, confirm_seconds = 0;
 };
 
 // Reads the CALIB and its model, fits them (linear, no polish). Throws as calibration::Fit

@@ -76,15 +76,17 @@ std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) c
       else if (p.a == q.b && p.b != q.a) a = p.b, c = q.a;
       else continue;
       if (&p >= &q || seen(a, c)) continue;
-      // only around a light intermediate part (a damper's plate between its stages): its inertia
-      // below a tenth of the lighter end's; across a heavy body (the converter between a shaft
-      // and the hub) a damper would bypass a mass no fluid film spans
-      const std::string middle = (p.a == a || p.b == a) ? (p.a == a ? p.b : p.a) : "";
-      const auto inertia = [this](const std::string& n) {
-        const auto i = model.parameters.Find(n + ".inertia");
-        return i ? model.parameters[*i] : 0.0;
+      // only across two compliant elements of one device in series (the two stages of a damper:
+      // stiffnesses within a factor of 10); a stiff rig shaft in series with a soft damper spans
+      // a shaft and a device, which no fluid film does
+      const auto stiffness = [this](const std::string& element) {
+        for (const std::string& path : {element + ".stiffness", element + ".stiffness[0]"}) {
+          if (const auto i = model.parameters.Find(path)) return model.parameters[*i];
+        }
+        return 0.0;
       };
-      if (middle.empty() || !(inertia(middle) < 0.1 * std::min(inertia(a), inertia(c)))) continue;
+      const double kp = stiffness(p.element), kq = stiffness(q.element);
+      if (!(kp > 0 && kq > 0 && std::max(kp, kq) <= 10 * std::min(kp, kq))) continue;
       out.push_back({a, c, p.element + "+" + q.element, a + "_" + c});
     }
   }

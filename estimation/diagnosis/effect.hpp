@@ -44,8 +44,8 @@ struct EffectContext {
   // Every pair of nodes (neither the ground) joined by at least one two-port element, in
   // element order: the nodes and the first element between them ("name" for naming a new
   // element). With `across_two`, also the pairs two such elements in series join (a-b-c gives
-  // a-c: across both stages of a damper) around a light middle node (inertia below a tenth of
-  // the lighter end's), element "e1+e2", name "a_c".
+  // a-c: across both stages of a damper) when both have a stiffness and those lie within a
+  // factor of 10 of each other, element "e1+e2", name "a_c".
   struct NodePair {
     std::string a, b, element, name;
   };

@@ -191,6 +191,13 @@ TEST(DiagnosisScenario, TwoHiddenEffectsAreFoundInTwoRounds) {
   EXPECT_NE(history.find("\"revision\": 2"), std::string::npos);
 }
 
+// Measurements made by the linear model: a time-domain confirmation has no meaning there.
+DiagnoseOptions LinearOptions() {
+  DiagnoseOptions o = Options();
+  o.confirm = false;
+  return o;
+}
+
 // A stage of a linear campaign: the shipped CALIB's settings on the baseline model.
 Stage LinearStage(const std::string& calib_path, const std::string& model_text, const std::string& model_source,
                   const data::Dataset& ds, const std::string& calib_text = "") {
@@ -204,7 +211,7 @@ TEST(DiagnosisScenario, NothingHiddenGivesNoMissingEffect) {
   const models::Model truth = models::LoadModelFromString(base, "baseline.yaml");
   const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.25, 10);
   const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds);
-  const Round r = DiagnoseStage(s0, ds, Options());
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
   EXPECT_EQ(r.winner, -1) << r.verdict;
   EXPECT_EQ(r.verdict.rfind("no missing effect found", 0), 0u) << r.verdict;
   EXPECT_GE(r.evaluated, 10);
@@ -219,7 +226,7 @@ TEST(DiagnosisScenario, AddedInertiaOnTheHub) {
   // the CALIB's band widened to 40 Hz: the hub takes part in the rig's upper modes
   const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[3, 40]");
   const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
-  const Round r = DiagnoseStage(s0, ds, Options());
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
   EXPECT_EQ(w.candidate.effect, "added_inertia");
@@ -240,7 +247,7 @@ TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
   const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 0.5, 16, 0.25, 10);
   const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[0.5, 16]");
   const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
-  const Round r = DiagnoseStage(s0, ds, Options());
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
   EXPECT_EQ(w.candidate.effect, "speed_controller");
