@@ -117,8 +117,8 @@ int RunDiagnose(const DiagnoseArgs& a) {
   if (stages.size() > 1) {
     summary += fmt::format("\nhistory: rms {:.3f} dB", stages.front().figures.rms_db);
     for (size_t i = 1; i < stages.size(); ++i) summary += fmt::format(" -> {:.3f} dB", stages[i].figures.rms_db);
-    summary += fmt::format(" ({} effect{} added)\nnext: ttfit fit {}/calibrate_r{}.yaml --out {}/fit_r{}\n",
-                           stages.size() - 1, stages.size() == 2 ? "" : "s", a.out, stages.size() - 1, a.out,
+    summary += fmt::format(" ({} effect{} added)\nnext: ttfit fit {}/calibrate_r{}.yaml --out fit_r{}\n",
+                           stages.size() - 1, stages.size() == 2 ? "" : "s", a.out, stages.size() - 1,
                            stages.size() - 1);
     std::fputs(summary.substr(summary.rfind("\nhistory:")).c_str(), stdout);
   }

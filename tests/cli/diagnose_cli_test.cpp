@@ -51,7 +51,7 @@ TEST(CliDiagnose, RoundsAutoWritesFilesThatFitReadsBackToTheSameFit) {
   EXPECT_THAT(text, HasSubstr("finding: speed_friction on damper_fric"));
   EXPECT_THAT(text, HasSubstr("no missing effect found"));
   EXPECT_THAT(text, HasSubstr("may have absorbed viscous_damping on pump_turbine-hub"));
-  EXPECT_THAT(text, HasSubstr("next: ttfit fit " + out.string() + "/calibrate_r1.yaml"));
+  EXPECT_THAT(text, HasSubstr("next: ttfit fit " + out.string() + "/calibrate_r1.yaml --out fit_r1"));
   EXPECT_EQ(Read(kCampaign / "calibrate.yaml"), calib_before);  // originals never written
   EXPECT_EQ(Read(kCampaign / "baseline.yaml"), model_before);
   for (const char* f : {"model_r1.yaml", "calibrate_r1.yaml", "diagnosis.json", "history.json", "summary.txt",
