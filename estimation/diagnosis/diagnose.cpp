@@ -115,18 +115,12 @@ void AddEffectParameters(CalibConfig& cfg, const Candidate& c) {
       }
       calibration::TableConfig t;
       t.prefix = p.path;
-      t.lower = p.lower;
-      t.upper = p.upper;
-      t.scale = p.scale;
-      t.where = where;
+      t.lower = p.lower, t.upper = p.upper, t.scale = p.scale, t.where = where;
       cfg.tables.push_back(t);
     } else {
       calibration::ParameterConfig pc;
       pc.path = p.path;
-      pc.lower = p.lower;
-      pc.upper = p.upper;
-      pc.scale = p.scale;
-      pc.where = where;
+      pc.lower = p.lower, pc.upper = p.upper, pc.scale = p.scale, pc.where = where;
       cfg.parameters.push_back(pc);
     }
   }

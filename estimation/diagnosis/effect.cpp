@@ -113,4 +113,47 @@ std::string QuantityText(double si, const std::string& unit, models::Quantity q)
   return models::RoundTripNumber(v) + (unit.empty() ? "" : " " + unit);
 }
 
+Candidate MakeCandidate(const Effect& effect, std::string target, std::string change, std::vector<std::string> signature,
+                        std::string model_text) {
+  Candidate c;
+  c.effect = effect.name();
+  c.physics = effect.physics();
+  c.target = std::move(target);
+  c.change = std::move(change);
+  c.signature = std::move(signature);
+  c.model_text = std::move(model_text);
+  return c;
+}
+
+EffectParameter FreeScalar(std::string path, std::string lower, std::string upper, std::string unit, models::Quantity q,
+                           calibration::Scale scale) {
+  EffectParameter p;
+  p.path = std::move(path);
+  p.lower = std::move(lower);
+  p.upper = std::move(upper);
+  p.unit = std::move(unit);
+  p.quantity = q;
+  p.scale = scale;
+  return p;
+}
+
+EffectParameter FreeTable(std::string prefix, std::string lower, std::string upper, std::string unit, models::Quantity q) {
+  EffectParameter p = FreeScalar(std::move(prefix), std::move(lower), std::move(upper), std::move(unit), q);
+  p.table = true;
+  return p;
+}
+
+std::string SpeedList(const std::vector<double>& speeds_rpm) {
+  std::string out;
+  for (double s : speeds_rpm) out += (out.empty() ? "" : ", ") + models::RoundTripNumber(s) + " rpm";
+  return out;
+}
+
+std::string SpeedTable(const std::vector<double>& speeds_rpm, const std::string& key, const std::vector<double>& values_si,
+                       const std::string& unit, models::Quantity q) {
+  std::string values;
+  for (double v : values_si) values += (values.empty() ? "" : ", ") + QuantityText(v, unit, q);
+  return "{table: {speed: [" + SpeedList(speeds_rpm) + "], " + key + ": [" + values + "]}}";
+}
+
 }  // namespace ttfit::diagnosis

@@ -98,7 +98,22 @@ class Effect {
 // Every effect of the catalog, in registry order (effects/registry.cpp).
 const std::vector<std::unique_ptr<Effect>>& EffectCatalog();
 
-// Text helpers for effects: "0.01 Nm/rpm" from SI in `unit`, shortest round-trip digits.
+// Helpers for effects.
+// "0.01 Nm/rpm" from SI in `unit`, shortest round-trip digits.
 std::string QuantityText(double si, const std::string& unit, models::Quantity q);
+// A candidate of `effect` at `target`: its name, physics sentence and these fields.
+Candidate MakeCandidate(const Effect& effect, std::string target, std::string change, std::vector<std::string> signature,
+                        std::string model_text);
+// A scalar parameter the candidate frees, bounds in the user's unit.
+EffectParameter FreeScalar(std::string path, std::string lower, std::string upper, std::string unit, models::Quantity q,
+                           calibration::Scale scale = calibration::Scale::Linear);
+// A table (every knot) the candidate frees.
+EffectParameter FreeTable(std::string prefix, std::string lower, std::string upper, std::string unit, models::Quantity q);
+// A speed table with one knot per speed: "{table: {speed: [750 rpm, ...], <key>: [v unit, ...]}}";
+// `values_si` per speed, written in `unit`.
+std::string SpeedTable(const std::vector<double>& speeds_rpm, const std::string& key, const std::vector<double>& values_si,
+                       const std::string& unit, models::Quantity q);
+// "750 rpm, 1250 rpm, ..." (for change texts).
+std::string SpeedList(const std::vector<double>& speeds_rpm);
 
 }  // namespace ttfit::diagnosis

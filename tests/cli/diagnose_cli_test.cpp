@@ -43,7 +43,7 @@ TEST(CliDiagnose, RoundsAutoWritesFilesThatFitReadsBackToTheSameFit) {
   const std::string calib_before = Read(kCampaign / "calibrate.yaml");
   const std::string model_before = Read(kCampaign / "baseline.yaml");
   std::string text;
-  ASSERT_EQ(RunCommand(kBin + " diagnose " + (kCampaign / "calibrate.yaml").string() + " --rounds auto --quiet --out " +
+  ASSERT_EQ(RunCommand(kBin + " diagnose " + (kCampaign / "calibrate.yaml").string() + " --rounds auto --no-confirm --quiet --out " +
                            out.string(),
                        &text),
             0)

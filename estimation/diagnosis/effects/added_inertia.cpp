@@ -22,20 +22,12 @@ class AddedInertia final : public Effect {
       if (!(j > 0)) continue;
       const auto& info = ctx.model.parameters.info(ctx.model.parameters.Index(path));
       const std::string unit = info.user_unit.empty() ? "kg m^2" : info.user_unit;
-      Candidate c;
-      c.effect = name();
-      c.target = node.name;
-      c.change = "frees the inertia of node " + node.name + " (from its own " +
-                 QuantityText(j, unit, models::Quantity::Inertia) + " up to twice that)";
-      c.physics = physics();
-      c.signature = {"fn", "level"};
-      c.model_text = ctx.model_text;
-      EffectParameter p;
-      p.path = path;
-      p.lower = QuantityText(j, unit, models::Quantity::Inertia);
-      p.upper = QuantityText(2 * j, unit, models::Quantity::Inertia);
-      p.unit = unit;
-      p.quantity = models::Quantity::Inertia;
+      Candidate c = MakeCandidate(*this, node.name,
+                                  "frees the inertia of node " + node.name + " (from its own " +
+                                      QuantityText(j, unit, models::Quantity::Inertia) + " up to twice that)",
+                                  {"fn", "level"}, ctx.model_text);
+      EffectParameter p = FreeScalar(path, QuantityText(j, unit, models::Quantity::Inertia),
+                                     QuantityText(2 * j, unit, models::Quantity::Inertia), unit, models::Quantity::Inertia);
       p.baseline_si = j;
       c.parameters.push_back(p);
       out.push_back(std::move(c));

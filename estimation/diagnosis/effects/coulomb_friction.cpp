@@ -20,23 +20,15 @@ class CoulombFriction final : public Effect {
     for (const auto& pair : ctx.NodePairs()) {
       if (ctx.Joined(pair.a, pair.b, "friction")) continue;
       const std::string el = ctx.NewElementName("friction_" + pair.name);
-      Candidate c;
-      c.effect = name();
-      c.target = pair.a + "-" + pair.b;
-      c.change = "adds " + el + ": a constant Coulomb friction between " + pair.a + " and " + pair.b + " (across " +
-                 pair.element + ")";
-      c.physics = physics();
-      c.signature = {"zeta", "level", "amplitude"};
-      c.model_text = ctx.WithElement(
-          el, "{type: friction, between: [" + pair.a + ", " + pair.b + "], torque: 0.2 Nm, slip_speed: 0.3 rad/s}",
-          "added by ttfit diagnose: Coulomb friction across " + pair.element);
-      EffectParameter p;
-      p.path = el + ".torque";
-      p.lower = "0 Nm";
-      p.upper = "50 Nm";
-      p.unit = "Nm";
-      p.quantity = models::Quantity::Torque;
-      c.parameters.push_back(p);
+      Candidate c = MakeCandidate(
+          *this, pair.a + "-" + pair.b,
+          "adds " + el + ": a constant Coulomb friction between " + pair.a + " and " + pair.b + " (across " +
+              pair.element + ")",
+          {"zeta", "level", "amplitude"},
+          ctx.WithElement(el,
+                          "{type: friction, between: [" + pair.a + ", " + pair.b + "], torque: 0.2 Nm, slip_speed: 0.3 rad/s}",
+                          "added by ttfit diagnose: Coulomb friction across " + pair.element));
+      c.parameters.push_back(FreeScalar(el + ".torque", "0 Nm", "50 Nm", "Nm", models::Quantity::Torque));
       out.push_back(std::move(c));
     }
     return out;

@@ -36,31 +36,21 @@ class CpaDamping final : public Effect {
         for (int i : ps.TableKnots(prefix)) value = std::max(value, ps[i]);
       }
       const double start = std::max(value, 1e-4);
-      std::string speeds, values;
-      for (double s : ctx.speeds_rpm) {
-        speeds += (speeds.empty() ? "" : ", ") + models::RoundTripNumber(s) + " rpm";
-        values += (values.empty() ? "" : ", ") + QuantityText(start, "Nm s/rad", models::Quantity::Damping);
-      }
-      const std::string table = "{table: {speed: [" + speeds + "], damping: [" + values + "]}}";
-      Candidate c;
-      c.effect = name();
-      c.target = e->name();
-      c.change = "makes the damping of " + e->name() + " a table over the test speeds (" + speeds + ") and fits it";
-      c.physics = physics();
-      c.signature = {"antiresonance depth", "antiresonance width"};
-      c.model_text = yaml_patch::Has(ctx.model_text, {"elements", e->name(), "damping"})
-                         ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "damping"}, table)
-                         : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "damping",
-                                                      table);
+      const std::string table = SpeedTable(ctx.speeds_rpm, "damping", std::vector<double>(ctx.speeds_rpm.size(), start),
+                                           "Nm s/rad", models::Quantity::Damping);
+      const std::vector<std::string> key = {"elements", e->name(), "damping"};
+      Candidate c = MakeCandidate(
+          *this, e->name(),
+          "makes the damping of " + e->name() + " a table over the test speeds (" + SpeedList(ctx.speeds_rpm) +
+              ") and fits it",
+          {"antiresonance depth", "antiresonance width"},
+          yaml_patch::Has(ctx.model_text, key)
+              ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, key, table)
+              : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "damping", table));
       c.replaces_parameter = ctx.FittedParameter(prefix);
-      EffectParameter p;
-      p.path = prefix;
-      p.table = true;
-      p.lower = "0 Nm s/rad";
-      p.upper = QuantityText(std::max(0.05, 20 * start), "Nm s/rad", models::Quantity::Damping);
-      p.unit = "Nm s/rad";
-      p.quantity = models::Quantity::Damping;
-      c.parameters.push_back(p);
+      c.parameters.push_back(FreeTable(prefix, "0 Nm s/rad",
+                                       QuantityText(std::max(0.05, 20 * start), "Nm s/rad", models::Quantity::Damping),
+                                       "Nm s/rad", models::Quantity::Damping));
       out.push_back(std::move(c));
     }
     return out;

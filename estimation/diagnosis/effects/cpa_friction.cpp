@@ -23,24 +23,14 @@ class CpaFriction final : public Effect {
       if (e->type() != "cpa") continue;
       const std::string path = e->name() + ".friction";
       if (ctx.IsFree(path) || (ctx.Has(path) && ctx.Value(path) > 0)) continue;
-      Candidate c;
-      c.effect = name();
-      c.target = e->name();
-      c.change = "adds Coulomb friction to the pendulums of " + e->name();
-      c.physics = physics();
-      c.signature = {"antiresonance order", "antiresonance depth", "amplitude"};
-      c.model_text = yaml_patch::Has(ctx.model_text, {"elements", e->name(), "friction"})
-                         ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "friction"},
-                                                    "0.01 Nm")
-                         : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()},
-                                                      "friction", "0.01 Nm");
-      EffectParameter p;
-      p.path = path;
-      p.lower = "0 Nm";
-      p.upper = "5 Nm";
-      p.unit = "Nm";
-      p.quantity = models::Quantity::Torque;
-      c.parameters.push_back(p);
+      const bool has_key = yaml_patch::Has(ctx.model_text, {"elements", e->name(), "friction"});
+      Candidate c = MakeCandidate(
+          *this, e->name(), "adds Coulomb friction to the pendulums of " + e->name(),
+          {"antiresonance order", "antiresonance depth", "amplitude"},
+          has_key ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "friction"}, "0.01 Nm")
+                  : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "friction",
+                                               "0.01 Nm"));
+      c.parameters.push_back(FreeScalar(path, "0 Nm", "5 Nm", "Nm", models::Quantity::Torque));
       out.push_back(std::move(c));
     }
     return out;

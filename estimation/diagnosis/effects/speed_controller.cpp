@@ -29,28 +29,14 @@ class SpeedController final : public Effect {
     if (heaviest < 0) return {};
     const std::string node = net.nodes[static_cast<size_t>(heaviest)].name;
     const std::string el = ctx.NewElementName("speed_control");
-    Candidate c;
-    c.effect = name();
-    c.target = node;
-    c.change = "adds " + el + ": a PI speed controller on " + node;
-    c.physics = physics();
-    c.signature = {"low-frequency level", "fn (low mode)"};
-    c.model_text = ctx.WithElement(el, "{type: pi_speed_controller, node: " + node + ", kp: 5 Nm s/rad, ki: 50 Nm/rad}",
-                                   "added by ttfit diagnose: the dyno's speed controller");
-    EffectParameter kp;
-    kp.path = el + ".kp";
-    kp.lower = "0.1 Nm s/rad";
-    kp.upper = "200 Nm s/rad";
-    kp.scale = calibration::Scale::Log;
-    kp.unit = "Nm s/rad";
-    kp.quantity = models::Quantity::Damping;
-    EffectParameter ki = kp;
-    ki.path = el + ".ki";
-    ki.lower = "1 Nm/rad";
-    ki.upper = "2000 Nm/rad";
-    ki.unit = "Nm/rad";
-    ki.quantity = models::Quantity::ControllerIntegral;
-    c.parameters = {kp, ki};
+    Candidate c = MakeCandidate(
+        *this, node, "adds " + el + ": a PI speed controller on " + node, {"low-frequency level", "fn (low mode)"},
+        ctx.WithElement(el, "{type: pi_speed_controller, node: " + node + ", kp: 5 Nm s/rad, ki: 50 Nm/rad}",
+                        "added by ttfit diagnose: the dyno's speed controller"));
+    c.parameters = {FreeScalar(el + ".kp", "0.1 Nm s/rad", "200 Nm s/rad", "Nm s/rad", models::Quantity::Damping,
+                               calibration::Scale::Log),
+                    FreeScalar(el + ".ki", "1 Nm/rad", "2000 Nm/rad", "Nm/rad", models::Quantity::ControllerIntegral,
+                               calibration::Scale::Log)};
     return {c};
   }
 };

@@ -63,32 +63,19 @@ class SpeedFriction final : public Effect {
             return std::abs(k.first - s) <= 1e-6 * std::max(1.0, s);
           });
       if (at_speeds && ctx.IsFree(prefix + "[0]")) continue;
-      std::string speeds, torques;
-      double largest = 0;
-      for (double s : ctx.speeds_rpm) {
-        const double f = Interpolate(knots, s);
-        largest = std::max(largest, f);
-        speeds += (speeds.empty() ? "" : ", ") + models::RoundTripNumber(s) + " rpm";
-        torques += (torques.empty() ? "" : ", ") + QuantityText(f, unit, models::Quantity::Torque);
-      }
-      Candidate c;
-      c.effect = name();
-      c.target = e->name();
-      c.change = "re-knots " + prefix + " to the test speeds (" + speeds + ") and fits every knot";
-      c.physics = physics();
-      c.signature = {"zeta", "level", "speed trend"};
-      c.model_text = yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "torque"},
-                                              "{table: {speed: [" + speeds + "], torque: [" + torques + "]}}");
+      std::vector<double> torques;
+      for (double sp : ctx.speeds_rpm) torques.push_back(Interpolate(knots, sp));
+      const double largest = *std::max_element(torques.begin(), torques.end());
+      Candidate c = MakeCandidate(
+          *this, e->name(),
+          "re-knots " + prefix + " to the test speeds (" + SpeedList(ctx.speeds_rpm) + ") and fits every knot",
+          {"zeta", "level", "speed trend"},
+          yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "torque"},
+                                   SpeedTable(ctx.speeds_rpm, "torque", torques, unit, models::Quantity::Torque)));
       c.replaces_table = ctx.FittedTable(prefix);
       c.replaces_parameter = ctx.FittedParameter(prefix);
-      EffectParameter p;
-      p.path = prefix;
-      p.table = true;
-      p.lower = "0 Nm";
-      p.upper = QuantityText(std::max(20.0, 5 * largest), "Nm", models::Quantity::Torque);
-      p.unit = unit;
-      p.quantity = models::Quantity::Torque;
-      c.parameters.push_back(p);
+      c.parameters.push_back(FreeTable(prefix, "0 Nm", QuantityText(std::max(20.0, 5 * largest), "Nm", models::Quantity::Torque),
+                                       unit, models::Quantity::Torque));
       out.push_back(std::move(c));
     }
     return out;

@@ -20,23 +20,13 @@ class ViscousDamping final : public Effect {
     for (const auto& pair : ctx.NodePairs(/*across_two=*/true)) {
       if (ctx.Joined(pair.a, pair.b, "damper")) continue;
       const std::string el = ctx.NewElementName("damping_" + pair.name);
-      Candidate c;
-      c.effect = name();
-      c.target = pair.a + "-" + pair.b;
-      c.change = "adds " + el + ": a viscous damper between " + pair.a + " and " + pair.b + " (across " +
-                 pair.element + ")";
-      c.physics = physics();
-      c.signature = {"zeta", "level"};
-      c.model_text = ctx.WithElement(
-          el, "{type: damper, between: [" + pair.a + ", " + pair.b + "], damping: 0.001 Nm/rpm}",
-          "added by ttfit diagnose: viscous damping across " + pair.element);
-      EffectParameter p;
-      p.path = el + ".damping";
-      p.lower = "0 Nm/rpm";
-      p.upper = "2 Nm/rpm";
-      p.unit = "Nm/rpm";
-      p.quantity = models::Quantity::Damping;
-      c.parameters.push_back(p);
+      Candidate c = MakeCandidate(
+          *this, pair.a + "-" + pair.b,
+          "adds " + el + ": a viscous damper between " + pair.a + " and " + pair.b + " (across " + pair.element + ")",
+          {"zeta", "level"},
+          ctx.WithElement(el, "{type: damper, between: [" + pair.a + ", " + pair.b + "], damping: 0.001 Nm/rpm}",
+                          "added by ttfit diagnose: viscous damping across " + pair.element));
+      c.parameters.push_back(FreeScalar(el + ".damping", "0 Nm/rpm", "2 Nm/rpm", "Nm/rpm", models::Quantity::Damping));
       out.push_back(std::move(c));
     }
     return out;
