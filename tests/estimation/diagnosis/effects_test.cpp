@@ -1,0 +1,164 @@
+// The effect catalog on every shipped campaign's baseline: every candidate's patched model loads,
+// declares parameters that exist in it, keeps every other value of the file, and with its CALIB
+// edits passes every rule of the fit (calibration::CheckFit) before anything is solved; and the
+// places each effect attaches to are the ones its rule names.
+#include "common/yaml_patch.hpp"
+#include "estimation/calibration/fit.hpp"
+#include "estimation/data/dataset.hpp"
+#include "estimation/diagnosis/diagnose.hpp"
+#include "models/model_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace ttfit::diagnosis {
+namespace {
+
+const std::string kCampaigns = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/";
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The campaign's CALIB as a stage, without fitting: config and model as written.
+struct Unfitted {
+  calibration::CalibConfig config;
+  std::string model_text;
+  models::Model model;
+  std::vector<double> speeds;
+};
+
+Unfitted Load(const std::string& campaign) {
+  Unfitted u;
+  u.config = calibration::LoadCalibConfig(kCampaigns + campaign + "/calibrate.yaml");
+  u.model_text = Read(u.config.model_path);
+  u.model = models::LoadModelFromString(u.model_text, u.config.model_path);
+  const data::Dataset ds = data::ReadDataset(u.config.dataset_path);
+  std::set<double> s;
+  for (const auto& p : ds.points) s.insert(p.output_speed_rpm);
+  u.speeds.assign(s.begin(), s.end());
+  return u;
+}
+
+std::vector<Candidate> Candidates(const Unfitted& u) {
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds};
+  std::vector<Candidate> all;
+  for (const auto& e : EffectCatalog()) {
+    for (auto& c : e->Enumerate(ctx)) all.push_back(std::move(c));
+  }
+  return all;
+}
+
+class EveryCampaign : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryCampaign, EveryCandidateLoadsKeepsTheFileAndPassesTheFitsRules) {
+  const Unfitted u = Load(GetParam());
+  const data::Dataset ds = data::ReadDataset(u.config.dataset_path);
+  const auto candidates = Candidates(u);
+  ASSERT_FALSE(candidates.empty());
+  for (const auto& c : candidates) {
+    SCOPED_TRACE(c.effect + " on " + c.target);
+    EXPECT_FALSE(c.physics.empty());
+    EXPECT_FALSE(c.change.empty());
+    ASSERT_FALSE(c.parameters.empty());
+    const models::Model m = models::LoadModelFromString(c.model_text, u.config.model_path);
+    for (const auto& p : c.parameters) {
+      EXPECT_TRUE(p.table ? !m.parameters.TableKnots(p.path).empty() : m.parameters.Find(p.path).has_value()) << p.path;
+    }
+    // every parameter of the baseline keeps its value, unless the effect re-knots or frees it
+    for (int i = 0; i < u.model.parameters.size(); ++i) {
+      const std::string& path = u.model.parameters.info(i).path;
+      const bool touched = std::any_of(c.parameters.begin(), c.parameters.end(), [&](const EffectParameter& p) {
+        return path == p.path || path.rfind(p.path + "[", 0) == 0;
+      });
+      if (touched) continue;
+      const auto j = m.parameters.Find(path);
+      ASSERT_TRUE(j.has_value()) << path;
+      EXPECT_EQ(m.parameters[*j], u.model.parameters[i]) << path;
+    }
+    // the CALIB with the effect's parameters: every rule of the fit holds
+    calibration::CalibConfig cfg = u.config;
+    cfg.polish.enabled = false;
+    cfg.model_text = c.model_text;
+    if (c.replaces_parameter) cfg.parameters.erase(cfg.parameters.begin() + *c.replaces_parameter);
+    for (const auto& p : c.parameters) {
+      if (p.table && c.replaces_table && cfg.tables[static_cast<size_t>(*c.replaces_table)].prefix == p.path) {
+        cfg.tables[static_cast<size_t>(*c.replaces_table)].fixed_knots.clear();
+      } else if (p.table) {
+        calibration::TableConfig t;
+        t.prefix = p.path, t.lower = p.lower, t.upper = p.upper, t.where = "test";
+        cfg.tables.push_back(t);
+      } else {
+        calibration::ParameterConfig pc;
+        pc.path = p.path, pc.lower = p.lower, pc.upper = p.upper, pc.scale = p.scale, pc.where = "test";
+        cfg.parameters.push_back(pc);
+      }
+    }
+    EXPECT_NO_THROW((void)calibration::CheckFit(cfg, m, ds));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, EveryCampaign,
+                         ::testing::Values("one_stage_td_locked", "two_stage_td_locked", "damper_cpa_locked",
+                                           "one_stage_cd_locked", "dyno_2dof", "ptva_sun", "ptva_ring"));
+
+// Where the one-stage TD baseline's effects attach: every node (inertia), every joined pair
+// without a damper, plus pairs across two springs of similar stiffness (viscous damping), every
+// pair without friction (Coulomb), its one friction element (re-knotted to the four test
+// speeds); no controller (it has one) and no CPA effect.
+TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
+  const Unfitted u = Load("one_stage_td_locked");
+  std::map<std::string, std::set<std::string>> at;
+  for (const auto& c : Candidates(u)) at[c.effect].insert(c.target);
+  EXPECT_EQ(at["added_inertia"],
+            (std::set<std::string>{"actuator", "in_spindle", "pump_turbine", "hub", "out_spindle", "dyno"}));
+  // in_shaft 40000 and damper 974 Nm/rad differ 41-fold: no pair across both
+  EXPECT_EQ(at["viscous_damping"],
+            (std::set<std::string>{"actuator-in_spindle", "in_spindle-pump_turbine", "pump_turbine-hub", "hub-out_spindle",
+                                   "out_spindle-dyno", "actuator-pump_turbine", "hub-dyno"}));
+  EXPECT_EQ(at["coulomb_friction"], (std::set<std::string>{"actuator-in_spindle", "in_spindle-pump_turbine",
+                                                           "hub-out_spindle", "out_spindle-dyno"}));
+  EXPECT_EQ(at["speed_friction"], (std::set<std::string>{"damper_fric"}));
+  EXPECT_EQ(at.count("speed_controller"), 0u);
+  EXPECT_EQ(at.count("cpa_damping"), 0u);
+  // the re-knotted table starts from the baseline's law at the test speeds and replaces the
+  // CALIB's table (whose 3000 rpm knot was held)
+  for (const auto& c : Candidates(u)) {
+    if (c.effect != "speed_friction") continue;
+    ASSERT_TRUE(c.replaces_table.has_value());
+    const models::Model m = models::LoadModelFromString(c.model_text, "m");
+    const auto knots = m.parameters.TableKnots("damper_fric.torque");
+    ASSERT_EQ(knots.size(), 4u);
+    const double expected[] = {2.0, 2.25, 2.5, 3.0};  // Table 3.2 (2, 2, 3, 7 Nm at 0..3000 rpm) at 750..2000 rpm
+    for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(m.parameters[knots[k]], expected[k], 1e-12);
+  }
+}
+
+// Without a controller the speed controller attaches to the heaviest node; damping across the
+// two stages of the two-stage damper (85 and 28 Nm/deg) is offered.
+TEST(EffectCatalog, ControllerOnTheHeaviestNodeAndDampingAcrossTwoStages) {
+  Unfitted u = Load("one_stage_td_locked");
+  u.model_text = yaml_patch::RemoveMapEntry(u.model_text, "baseline.yaml", {"elements"}, "dyno_control");
+  u.model = models::LoadModelFromString(u.model_text, "baseline.yaml");
+  bool controller = false;
+  for (const auto& c : Candidates(u)) {
+    if (c.effect == "speed_controller") controller = c.target == "dyno";
+  }
+  EXPECT_TRUE(controller);
+  const Unfitted two = Load("two_stage_td_locked");
+  bool across = false;
+  for (const auto& c : Candidates(two)) across = across || (c.effect == "viscous_damping" && c.target == "pump_turbine-hub");
+  EXPECT_TRUE(across);
+}
+
+}  // namespace
+}  // namespace ttfit::diagnosis
