@@ -2,15 +2,19 @@
 
 namespace ttfit::models {
 
-LinearLink::LinearLink(std::string name, std::vector<int> ports, std::string type, int k_index, int c_index)
-    : Element(std::move(name), std::move(ports)), type_(std::move(type)), k_(k_index), c_(c_index) {
-  if (k_ >= 0) UseParameter(k_);
+LinearLink::LinearLink(std::string name, std::vector<int> ports, std::string type, ScalarOrTable k, int c_index)
+    : Element(std::move(name), std::move(ports)), type_(std::move(type)), k_(std::move(k)), c_(c_index) {
+  if (k_.is_table) {
+    for (int i : k_.y_indices) UseParameter(i);
+  } else if (k_.scalar_index >= 0) {
+    UseParameter(k_.scalar_index);
+  }
   if (c_ >= 0) UseParameter(c_);
 }
 
 void LinearLink::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
   double tau = 0;
-  if (k_ >= 0) tau += s.p[k_] * (s.phi[0] - s.phi[1]);
+  if (has_k()) tau += k_.Evaluate(s.p, MeanSpeed(s)) * (s.phi[0] - s.phi[1]);
   if (c_ >= 0) tau += s.p[c_] * (s.w[0] - s.w[1]);
   f[0] -= tau;
   f[1] += tau;
@@ -18,7 +22,8 @@ void LinearLink::AddForces(const ElementState& s, LocalVector& f, LocalVector&) 
 
 void LinearLink::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.Resize(2, 0);
-  const double k = k_ >= 0 ? s.p[k_] : 0.0;
+  // the mean speed is a property of the operating point, not of the state: no extra term
+  const double k = has_k() ? k_.Evaluate(s.p, MeanSpeed(s)) : 0.0;
   const double c = c_ >= 0 ? s.p[c_] : 0.0;
   t.K << k, -k, -k, k;
   t.C << c, -c, -c, c;
@@ -26,21 +31,22 @@ void LinearLink::ComputeTangent(const ElementState& s, ElementTangent& t) const 
 
 void BuildSpring(ElementBuilder& b) {
   auto ports = b.Nodes("between", 2);
-  const int k = b.Parameter("stiffness", Quantity::Stiffness, Sign::Positive);
-  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring", k, -1));
+  ScalarOrTable k = b.ParameterOrTable("stiffness", Quantity::Stiffness, Sign::Positive);
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring", std::move(k), -1));
 }
 
 void BuildDamper(ElementBuilder& b) {
   auto ports = b.Nodes("between", 2);
   const int c = b.Parameter("damping", Quantity::Damping, Sign::NonNegative);
-  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "damper", -1, c));
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "damper", ScalarOrTable{}, c));
 }
 
 void BuildSpringDamper(ElementBuilder& b) {
   auto ports = b.Nodes("between", 2);
-  const int k = b.Parameter("stiffness", Quantity::Stiffness, Sign::Positive);
+  ScalarOrTable k;
+  k.scalar_index = b.Parameter("stiffness", Quantity::Stiffness, Sign::Positive);
   const int c = b.Parameter("damping", Quantity::Damping, Sign::NonNegative);
-  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring_damper", k, c));
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring_damper", std::move(k), c));
 }
 
 }  // namespace ttfit::models

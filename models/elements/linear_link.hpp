@@ -1,5 +1,8 @@
 // Linear spring, damper and spring-damper between two nodes (or a node and ground):
 //   tau = k (phi_a - phi_b) + c (w_a - w_b), applied +tau on b and -tau on a.
+// A spring's stiffness may be a table over the mean speed (arc springs pressed into their
+// guides by centrifugal force stiffen with speed): k = k(Omega), Omega the mean of the ports'
+// mean speeds at the operating point, interpolated linearly and clamped (like friction.torque).
 #pragma once
 
 #include "models/element.hpp"
@@ -9,18 +12,21 @@ namespace ttfit::models {
 
 class LinearLink : public Element {
  public:
-  // k_index / c_index: parameter indices, or -1 when absent.
-  LinearLink(std::string name, std::vector<int> ports, std::string type, int k_index, int c_index);
+  // k: the stiffness (scalar_index -1 and no table: none); c_index: parameter index or -1.
+  LinearLink(std::string name, std::vector<int> ports, std::string type, ScalarOrTable k, int c_index);
   std::string type() const override { return type_; }
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
-  bool IsCompliant() const override { return k_ >= 0; }
-  int stiffness_index() const { return k_; }
+  bool IsCompliant() const override { return has_k(); }
+  // The stiffness law (scalar or table over mean speed); none when !has_k().
+  const ScalarOrTable& stiffness() const { return k_; }
+  bool has_k() const { return k_.is_table || k_.scalar_index >= 0; }
   int damping_index() const { return c_; }
+  static double MeanSpeed(const ElementState& s) { return 0.5 * (s.mean_w[0] + s.mean_w[1]); }
 
  private:
   std::string type_;
-  int k_;
+  ScalarOrTable k_;
   int c_;
 };
 

@@ -6,6 +6,7 @@ namespace ttfit::diagnosis {
 std::unique_ptr<Effect> MakeAddedInertia();
 std::unique_ptr<Effect> MakeViscousDamping();
 std::unique_ptr<Effect> MakeSpeedFriction();
+std::unique_ptr<Effect> MakeSpeedStiffness();
 std::unique_ptr<Effect> MakeCoulombFriction();
 std::unique_ptr<Effect> MakeCpaDamping();
 std::unique_ptr<Effect> MakeCpaFriction();
@@ -17,6 +18,7 @@ const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
     c.push_back(MakeAddedInertia());
     c.push_back(MakeViscousDamping());
     c.push_back(MakeSpeedFriction());
+    c.push_back(MakeSpeedStiffness());
     c.push_back(MakeCoulombFriction());
     c.push_back(MakeCpaDamping());
     c.push_back(MakeCpaFriction());

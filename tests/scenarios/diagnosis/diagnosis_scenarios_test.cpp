@@ -259,5 +259,36 @@ TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
 }
 
+// Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
+// stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
+TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
+  const std::string base = Read(kTd + "baseline.yaml");
+  const std::string truth_text = yaml_patch::ReplaceValue(
+      base, "truth", {"elements", "damper", "stiffness"},
+      "{table: {speed: [750 rpm, 1250 rpm, 1500 rpm, 2000 rpm], stiffness: [15 Nm/deg, 16 Nm/deg, 17 Nm/deg, 19 Nm/deg]}}");
+  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.25, 10);
+  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds);
+  // (1) a constant stiffness cannot follow: the model's fn is high at the lowest speed and low
+  // at the highest (+3.5 % and -4.7 %)
+  ASSERT_TRUE(s0.figures.modal.front().fn_error_pct && s0.figures.modal.back().fn_error_pct);
+  EXPECT_GT(*s0.figures.modal.front().fn_error_pct, 1.0);
+  EXPECT_LT(*s0.figures.modal.back().fn_error_pct, -1.0);
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "speed_stiffness");
+  EXPECT_EQ(w.candidate.target, "damper");
+  const auto knots = truth.parameters.TableKnots("damper.stiffness");
+  ASSERT_EQ(w.values.size(), knots.size());
+  for (size_t k = 0; k < knots.size(); ++k) {
+    const double t = truth.parameters[knots[k]];
+    EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
+  }
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  ExpectModalTargets(s1, 1, 5);
+}
+
 }  // namespace
 }  // namespace ttfit::diagnosis

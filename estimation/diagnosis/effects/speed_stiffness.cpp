@@ -1,0 +1,54 @@
+// Effect: stiffness that rises with speed (arc springs pressed into their guides by centrifugal
+// force, dissertation section 3.5.4: the one-stage CD whose fn rises with speed). The stiffness
+// of a `spring` becomes a table with one knot per test speed, started from its present value,
+// and every knot is fitted (from half to four times that value); a fitted constant stiffness of
+// the CALIB is replaced.
+#include "estimation/diagnosis/effect.hpp"
+
+#include "common/yaml_patch.hpp"
+#include "models/units.hpp"
+
+namespace ttfit::diagnosis {
+namespace {
+
+class SpeedStiffness final : public Effect {
+ public:
+  std::string name() const override { return "speed_stiffness"; }
+  std::string physics() const override {
+    return "springs pressed into their guides by centrifugal force stiffen as speed rises (part of the coils "
+           "stick), so the mode's fn rises with speed where a constant stiffness keeps it";
+  }
+  std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
+    std::vector<Candidate> out;
+    if (ctx.speeds_rpm.size() < 2) return out;
+    const auto& net = *ctx.model.network;
+    const auto& ps = ctx.model.parameters;
+    for (const auto& e : net.elements) {
+      if (e->type() != "spring") continue;
+      const std::string path = e->name() + ".stiffness";
+      const auto idx = ps.Find(path);
+      if (!idx) continue;  // already a table
+      const double k = ps[*idx];
+      const std::string unit = ps.info(*idx).user_unit.empty() ? "Nm/rad" : ps.info(*idx).user_unit;
+      const auto q = models::Quantity::Stiffness;
+      Candidate c = MakeCandidate(
+          *this, e->name(),
+          "makes the stiffness of " + e->name() + " a table over the test speeds (" + SpeedList(ctx.speeds_rpm) +
+              ") and fits every knot",
+          {"fn", "speed trend"},
+          yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "stiffness"},
+                                   SpeedTable(ctx.speeds_rpm, "stiffness", std::vector<double>(ctx.speeds_rpm.size(), k),
+                                              unit, q)));
+      c.replaces_parameter = ctx.FittedParameter(path);
+      c.parameters.push_back(FreeTable(path, QuantityText(0.5 * k, unit, q), QuantityText(4 * k, unit, q), unit, q));
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeSpeedStiffness() { return std::make_unique<SpeedStiffness>(); }
+
+}  // namespace ttfit::diagnosis
