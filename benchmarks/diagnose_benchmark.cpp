@@ -68,9 +68,11 @@ int main() {
               cold.seconds / two.seconds);
   const Timed confirmed = Catalog(s, ds, 2, 1, true);
   Print("catalog + virtual-test confirmation", confirmed);
-  std::printf("  confirmation (virtual tests of the calibrated model and the winner): %.2f s; time-domain cost %.4g -> %.4g\n",
-              confirmed.round.confirm_seconds, confirmed.round.stage_time_cost.value_or(0),
-              confirmed.round.winner >= 0 ? confirmed.round.candidates[static_cast<size_t>(confirmed.round.winner)].time_cost.value_or(0) : 0.0);
+  if (confirmed.round.winner >= 0) {
+    const auto& w = confirmed.round.candidates[static_cast<size_t>(confirmed.round.winner)];
+    std::printf("  confirmation (virtual tests of the calibrated model and the winner): %.2f s; time-domain cost %.4g -> %.4g\n",
+                confirmed.round.confirm_seconds, w.stage_time_cost.value_or(0), w.time_cost.value_or(0));
+  }
   t0 = std::chrono::steady_clock::now();
   if (confirmed.round.winner >= 0) {
     const diagnosis::Stage next = diagnosis::ApplyCandidate(

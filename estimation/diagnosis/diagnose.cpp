@@ -436,11 +436,42 @@ std::string YamlPath(const std::string& p) {
   return q + "\"";
 }
 
+// The tones a confirmation simulates, as narrow bands (their union over the points; a virtual
+// test there simulates only the records that play them): per point, `spread` tones evenly over
+// its band (the time-domain cost as a whole, sampled) and the `sharp` ones where the candidate's
+// fitted linear model and the stage's differ most (where the effect acts).
+std::vector<modal::FrequencyBand> ConfirmationTones(const Stage& st, const Scored& c, int sharp, int spread) {
+  std::vector<modal::FrequencyBand> bands;
+  for (const auto& pt : c.problem->points()) {
+    try {
+      const models::Assembly as(*st.model.network, st.model.parameters.values(), pt.op);
+      const models::Assembly ac(*c.problem->model().network, c.full_params_si, pt.op);
+      const auto ts = models::ComputeTtfrf(as, pt.frequency_Hz);
+      const auto tc = models::ComputeTtfrf(ac, pt.frequency_Hz);
+      std::vector<std::pair<double, double>> d;  // |dB difference|, tone
+      for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
+        d.push_back({std::abs(20 * std::log10(tc.magnitude[i] / ts.magnitude[i])), pt.frequency_Hz[i]});
+      }
+      const auto add = [&bands](double f) { bands.push_back({f * (1 - 1e-9), f * (1 + 1e-9)}); };
+      const size_t n = d.size();
+      for (int k = 0; k < spread && n > 0; ++k) {
+        add(d[spread == 1 ? 0 : static_cast<size_t>(std::lround(k * (n - 1.0) / (spread - 1)))].second);
+      }
+      std::sort(d.begin(), d.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (size_t i = 0; i < n && static_cast<int>(i) < sharp; ++i) add(d[i].second);
+    } catch (const std::exception&) {
+      return {};  // a model that cannot be evaluated there: no selection (all tones)
+    }
+  }
+  return bands;
+}
+
 // The data cost (0.5 sum r^2 of the data residuals) of a fitted model in the virtual test of the
-// CALIB's plan: the time-domain check of a finding made with the describing function.
+// CALIB's plan: the time-domain check of a finding made with the describing function. `bands`
+// (if not empty) replace the CALIB's; only the magnitude (and phase) terms count there.
 std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
                                const std::vector<std::pair<std::string, double>>& fitted, const data::Dataset& dataset,
-                               int threads, std::string* why) {
+                               int threads, const std::vector<modal::FrequencyBand>& bands, std::string* why) {
   if (c.plan_path.empty()) {
     *why = "the CALIB has no plan";
     return std::nullopt;
@@ -451,6 +482,13 @@ std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
   c.solver.jacobian = calibration::JacobianKind::Parallel;
   c.initial_from.clear();
   c.initial_si = fitted;
+  if (!bands.empty()) {
+    c.bands = bands;
+    c.objective.fn = c.objective.zeta = 0;
+    c.objective.antiresonance_order = c.objective.antiresonance_depth = 0;
+    c.objective.mode_band.reset();
+    c.objective.antiresonance_band.reset();
+  }
   try {
     const calibration::Problem p(c, model, dataset);
     const std::vector<double> u = p.InitialScaled();
@@ -588,8 +626,6 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
   // confirmed in the virtual test (at most three are tried there)
   const auto tc = std::chrono::steady_clock::now();
   int tried = 0;
-  std::string stage_why;
-  bool stage_timed = false;
   for (size_t i = 0; i < round.candidates.size(); ++i) {
     auto& c = round.candidates[i];
     if (!c.plausible) break;
@@ -598,39 +634,47 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
       round.winner = static_cast<int>(i);
       break;
     }
-    if (!stage_timed) {
-      stage_timed = true;
-      round.stage_time_cost = TimeCost(st.config, st.model, st.fitted_si, dataset, options.jobs, &stage_why);
-      if (options.progress && round.stage_time_cost) {
-        options.progress(fmt::format("diagnose: virtual test of the calibrated model: cost {:.4g}", *round.stage_time_cost));
-      }
-    }
-    if (!round.stage_time_cost) {
-      c.confirmation = "not confirmed in time mode: " + stage_why;
+    if (c.problem->config().plan_path.empty()) {
+      c.confirmation = "not confirmed in time mode: the CALIB has no plan";
       round.winner = static_cast<int>(i);
       break;
     }
     if (tried++ >= 3) break;
-    std::string why;
-    c.time_cost = TimeCost(c.problem->config(), c.problem->model(), c.fitted_si, dataset, options.jobs, &why);
+    // both models in the virtual test, at the tones where their linear predictions differ most
+    auto bands = ConfirmationTones(st, c, options.confirm_sharp, options.confirm_spread);
+    std::sort(bands.begin(), bands.end(), [](const auto& a, const auto& b) { return a.lo_Hz < b.lo_Hz; });
+    bands.erase(std::unique(bands.begin(), bands.end(),
+                            [](const auto& a, const auto& b) { return std::abs(a.lo_Hz - b.lo_Hz) <= 1e-9 * b.lo_Hz; }),
+                bands.end());
+    std::string why_stage, why;
+    const auto stage_cost = TimeCost(st.config, st.model, st.fitted_si, dataset, options.jobs, bands, &why_stage);
+    if (!stage_cost) {
+      c.confirmation = "not confirmed in time mode: the calibrated model's virtual test failed: " + why_stage;
+      round.winner = static_cast<int>(i);
+      break;
+    }
+    c.stage_time_cost = stage_cost;
+    c.time_cost = TimeCost(c.problem->config(), c.problem->model(), c.fitted_si, dataset, options.jobs, bands, &why);
     if (!c.time_cost) {
       c.confirmation = "not confirmed: its virtual test failed: " + why;
       continue;
     }
-    const double gain = 1 - *c.time_cost / *round.stage_time_cost;
+    const double gain = 1 - *c.time_cost / *stage_cost;
     if (options.progress) {
-      options.progress(fmt::format("diagnose: virtual test of {} on {}: cost {:.4g} ({:+.0f} %)", c.candidate.effect,
-                                   c.candidate.target, *c.time_cost, -100 * gain));
+      options.progress(fmt::format("diagnose: virtual test of {} on {} at {} tones: cost {:.4g} -> {:.4g} ({:+.0f} %)",
+                                   c.candidate.effect, c.candidate.target, bands.size(), *stage_cost, *c.time_cost,
+                                   -100 * gain));
     }
-    if (gain >= options.min_gain / 2) {
-      c.confirmation = fmt::format("confirmed in the virtual test of the plan: time-domain cost {:.4g} -> {:.4g} ({:+.0f} %)",
-                                   *round.stage_time_cost, *c.time_cost, -100 * gain);
+    if (gain >= options.min_gain) {
+      c.confirmation = fmt::format(
+          "confirmed in the virtual test of the plan at {} tones: time-domain cost {:.4g} -> {:.4g} ({:+.0f} %)",
+          bands.size(), *stage_cost, *c.time_cost, -100 * gain);
       round.winner = static_cast<int>(i);
       break;
     }
     c.confirmation = fmt::format("not confirmed in the virtual test of the plan: time-domain cost {:.4g} -> {:.4g} "
                                  "({:+.0f} %, below the {:.0f} % a finding needs there)",
-                                 *round.stage_time_cost, *c.time_cost, -100 * gain, 50 * options.min_gain);
+                                 *stage_cost, *c.time_cost, -100 * gain, 100 * options.min_gain);
   }
   round.confirm_seconds = Seconds(tc);
   if (round.winner >= 0) {
@@ -747,7 +791,6 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
                   {"winner", r.winner >= 0 ? json(r.winner + 1) : json(nullptr)},
                   {"ambiguity", r.ambiguity ? json(*r.ambiguity) : json(nullptr)},
                   {"evaluated", r.evaluated},
-                  {"stage_time_cost", r.stage_time_cost ? json(*r.stage_time_cost) : json(nullptr)},
                   {"seconds", r.seconds},
                   {"confirm_seconds", r.confirm_seconds}};
     json cs = json::array();
@@ -794,6 +837,7 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
         cj["held_values"] = held;
         cj["absorbed"] = c.absorbed.empty() ? json(nullptr) : json(c.absorbed);
         cj["time_cost"] = c.time_cost ? json(*c.time_cost) : json(nullptr);
+        cj["stage_time_cost"] = c.stage_time_cost ? json(*c.stage_time_cost) : json(nullptr);
         cj["confirmation"] = c.confirmation.empty() ? json(nullptr) : json(c.confirmation);
       }
       cs.push_back(cj);

@@ -50,10 +50,14 @@ struct DiagnoseOptions {
                                  // which the effect is also fitted with that one held at its
                                  // start value (did the CALIB parameter absorb the effect?)
   std::vector<std::string> effects;  // restrict the catalog to these names (empty = all)
-  // Confirm a winner in the virtual test of the CALIB's plan (time mode): its fitted model must
-  // also lower the time-domain data cost by at least min_gain / 2 against the stage's; else the
-  // next candidate that passes is tried (at most 3). Without a plan nothing is confirmed.
+  // Confirm a winner in the virtual test of the CALIB's plan (time mode): at confirm_spread
+  // tones of each point spread over its band plus the confirm_sharp where its fitted linear
+  // model and the stage's differ most, its fitted model must also lower the time-domain
+  // magnitude cost by at least min_gain against the stage's; else the next candidate that
+  // passes is tried (at most 3). Without a plan nothing is confirmed.
   bool confirm = true;
+  int confirm_sharp = 3;
+  int confirm_spread = 9;
   std::function<void(const std::string&)> progress;  // progress lines (may be empty)
   std::function<bool()> should_stop;                  // polled between candidates (may be empty)
 };
@@ -118,7 +122,8 @@ struct Scored {
   std::optional<double> held_cost;        // cost of that fit
   std::vector<EffectValue> held_values;   // the effect's values in it
   std::string absorbed;                   // one sentence when the held fit is as good
-  std::optional<double> time_cost;        // data cost in the virtual test (confirmation)
+  std::optional<double> time_cost;        // its data cost in the virtual test (confirmation)
+  std::optional<double> stage_time_cost;  // the stage's at the same tones
   std::string confirmation;               // "confirmed in the virtual test ..." / "not confirmed ..."
   std::vector<std::pair<std::string, double>> fitted_si;  // every free parameter at the optimum
   std::vector<double> full_params_si;     // the augmented model's vector at the optimum
@@ -132,7 +137,6 @@ struct Round {
   std::string verdict;                    // one sentence
   std::optional<std::string> ambiguity;   // "viscous_damping and coulomb_friction ... a test at ..."
   int evaluated = 0;
-  std::optional<double> stage_time_cost;  // the stage's data cost in the virtual test
   double seconds = 0, confirm_seconds = 0;
 };
 
