@@ -699,11 +699,20 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
         unconfirmed += fmt::format("; {} on {} {}", c.candidate.effect, c.candidate.target, c.confirmation);
       }
     }
+    // the best implausible candidate that would pass the rules: where to look by hand
+    std::string closest;
+    for (const auto& c : round.candidates) {
+      if (c.evaluated && !c.plausible && c.delta_bic < -options.threshold && c.cost_reduction >= options.min_gain) {
+        closest = fmt::format("; closest: {} on {} (dBIC {:+.1f}, cost -{:.0f} %), not plausible: {}", c.candidate.effect,
+                              c.candidate.target, c.delta_bic, 100 * c.cost_reduction, c.implausible);
+        break;
+      }
+    }
     round.verdict = fmt::format(
         "no missing effect found: no plausible candidate lowers the BIC by more than {:g} and the cost by {:.0f} % or "
-        "more{} ({} candidates fitted){}",
+        "more{} ({} candidates fitted){}{}",
         options.threshold, 100 * options.min_gain, options.confirm ? ", confirmed in the virtual test" : "",
-        round.evaluated, unconfirmed);
+        round.evaluated, unconfirmed, closest);
   }
   round.seconds = Seconds(t0);
   return round;

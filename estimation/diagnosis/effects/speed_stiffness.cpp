@@ -1,7 +1,8 @@
 // Effect: stiffness that rises with speed (arc springs pressed into their guides by centrifugal
 // force, dissertation section 3.5.4: the one-stage CD whose fn rises with speed). The stiffness
 // of a `spring` becomes a table with one knot per test speed, started from its present value,
-// and every knot is fitted (from half to four times that value); a fitted constant stiffness of
+// and every knot is fitted (from half to ten times that value: coils that stick can stiffen a
+// soft damper several-fold); a fitted constant stiffness of
 // the CALIB is replaced.
 #include "estimation/diagnosis/effect.hpp"
 
@@ -40,7 +41,7 @@ class SpeedStiffness final : public Effect {
                                    SpeedTable(ctx.speeds_rpm, "stiffness", std::vector<double>(ctx.speeds_rpm.size(), k),
                                               unit, q)));
       c.replaces_parameter = ctx.FittedParameter(path);
-      c.parameters.push_back(FreeTable(path, QuantityText(0.5 * k, unit, q), QuantityText(4 * k, unit, q), unit, q));
+      c.parameters.push_back(FreeTable(path, QuantityText(0.5 * k, unit, q), QuantityText(10 * k, unit, q), unit, q));
       out.push_back(std::move(c));
     }
     return out;
