@@ -336,9 +336,9 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
 
 std::string ValuesText(const Scored& s) { return ValuesText(s.values); }
 
-// The measurement that tells two fitted candidates apart: their predicted TTFRFs at other
-// amplitudes and speeds than the campaign's, where they differ most (rms dB over the tones).
-std::string Separation(const Scored& a, const Scored& b) {
+}  // namespace
+
+std::string SeparatingTest(const Scored& a, const Scored& b) {
   if (!a.problem || !b.problem) return "";
   const auto& pa = *a.problem;
   const auto& pb = *b.problem;
@@ -396,6 +396,8 @@ std::string Separation(const Scored& a, const Scored& b) {
                      "rms over the band ({:+.2f} dB at {:.2f} Hz), against {:.2f} dB at the tested conditions",
                      best->kind, best->amplitude, best->rpm, best->rms, best->peak, best->peak_Hz, tested);
 }
+
+namespace {
 
 nlohmann::json FiguresJson(const Figures& f, const std::vector<std::string>& ids) {
   using nlohmann::json;
@@ -688,7 +690,7 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
       if (gap < std::max(6.0, 0.1 * std::abs(w.delta_bic))) {
         round.ambiguity = fmt::format("{} on {} explains the residual about as well (dBIC {:+.1f} against {:+.1f}); {}",
                                       r.candidate.effect, r.candidate.target, r.delta_bic, w.delta_bic,
-                                      Separation(w, r));
+                                      SeparatingTest(w, r));
       }
       break;
     }

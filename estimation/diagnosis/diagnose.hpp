@@ -159,6 +159,13 @@ Round DiagnoseStage(const Stage& stage, const data::Dataset& dataset, const Diag
 Stage ApplyCandidate(const Stage& stage, const Scored& c, const data::Dataset& dataset, const std::string& dir,
                      int round, const DiagnoseOptions& options);
 
+// The test that tells two fitted candidates apart, from their own predictions: their linear
+// TTFRFs at 0.25, 0.5, 2 and 4 times each point's dynamic torque and at 1.25 times its speed;
+// the largest rms dB difference over the point's tones, against the largest at the tested
+// conditions ("a test with 4x the dynamic torque (40 Nm at 2000 rpm) separates them: ...", or
+// that none does when no trial differs twice as much as the tested conditions).
+std::string SeparatingTest(const Scored& a, const Scored& b);
+
 // Output files: diagnosis.json (every round, every candidate), history.json (one revision per
 // stage: model file, effect added, cost, rms dB, fn/ζ errors per point), the terminal summary.
 std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Round>& rounds);

@@ -259,6 +259,28 @@ TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
 }
 
+// Friction and viscous damping across the damper, both fitted to a campaign at one amplitude
+// whose damper has friction only: the test that separates them is another amplitude (friction's
+// equivalent damping falls as the amplitude rises, viscous damping's does not).
+TEST(DiagnosisScenario, AnotherAmplitudeSeparatesFrictionFromViscousDamping) {
+  const std::string truth_text = Read(kTd + "baseline.yaml");
+  const std::string base = yaml_patch::RemoveMapEntry(truth_text, "baseline.yaml", {"elements"}, "damper_fric");
+  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.25, 10);
+  const std::string calib = yaml_patch::RemoveMapEntry(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {}, "tables");
+  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  DiagnoseOptions o = LinearOptions();
+  o.effects = {"viscous_damping", "coulomb_friction"};
+  const Round r = DiagnoseStage(s0, ds, o);
+  const Scored* friction = Find(r, "coulomb_friction", "pump_turbine-hub");
+  const Scored* viscous = Find(r, "viscous_damping", "pump_turbine-hub");
+  ASSERT_TRUE(friction && viscous && friction->evaluated && viscous->evaluated);
+  EXPECT_LT(friction->delta_bic, viscous->delta_bic);  // the truth's class fits better
+  const std::string test = SeparatingTest(*friction, *viscous);
+  EXPECT_NE(test.find("x the dynamic torque"), std::string::npos) << test;
+  EXPECT_NE(test.find("separates them"), std::string::npos) << test;
+}
+
 // Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
 // stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
 TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
