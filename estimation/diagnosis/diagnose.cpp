@@ -302,7 +302,9 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     s.evaluated = true;
     s.figures = FiguresOf(r);
     s.delta_bic = r.bic - st.figures.bic;
-    s.cost_reduction = st.figures.cost > 0 ? 1 - r.cost / st.figures.cost : 0;
+    // on the data residuals only: an effect that replaces a CALIB parameter with a prior must not
+    // gain by dropping that prior's penalty
+    s.cost_reduction = st.figures.rss > 0 ? 1 - r.rss / st.figures.rss : 0;
     s.full_params_si = r.full_params_si;
     for (size_t j = 0; j < p.parameters().size(); ++j) s.fitted_si.emplace_back(p.parameters()[j].name, r.value_si[j]);
     const Extracted ex = ExtractValues(c, p, r);
@@ -314,7 +316,7 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     } else if (knots > 0 && (knots_on_bound == knots || knots_at_upper > 0)) {
       s.implausible = knots_at_upper > 0 ? "a knot is fitted onto the range's upper bound" : "every knot is on a bound";
     } else if (s.cost_reduction <= 0) {
-      s.implausible = "does not lower the cost";
+      s.implausible = "does not lower the misfit";
     }
     CheckAbsorbed(st, dataset, cfg, p, r, ex, options, s);
     // correlated with a CALIB parameter: not identifiable when the correlation is exact or the
@@ -387,7 +389,7 @@ std::string SeparatingTest(const Scored& a, const Scored& b) {
       continue;  // an operating point the models cannot be evaluated at is no test to propose
     }
   }
-  if (!best || best->rms < 2 * tested) {
+  if (!best || best->rms < 2 * tested || best->rms < 0.01) {
     return fmt::format("no test at other amplitudes (x0.25 ... x4) or speeds (x1.25) separates them: their "
                        "predictions differ by at most {:.2f} dB rms there",
                        best ? best->rms : 0.0);
@@ -617,7 +619,7 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
   });
   for (auto& s : round.candidates) {
     if (!s.evaluated) continue;
-    s.sentence = fmt::format("{} on {} ({}) lowers the cost by {:.0f} % (rms {:.3f} -> {:.3f} dB, dBIC {:+.1f})",
+    s.sentence = fmt::format("{} on {} ({}) lowers the data misfit (RSS) by {:.0f} % (rms {:.3f} -> {:.3f} dB, dBIC {:+.1f})",
                              s.candidate.effect, s.candidate.target, ValuesText(s), 100 * s.cost_reduction,
                              st.figures.rms_db, s.figures.rms_db, s.delta_bic);
     const std::string lands = WhereItLands(st.figures, s.figures);
@@ -705,13 +707,13 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
     std::string closest;
     for (const auto& c : round.candidates) {
       if (c.evaluated && !c.plausible && c.delta_bic < -options.threshold && c.cost_reduction >= options.min_gain) {
-        closest = fmt::format("; closest: {} on {} (dBIC {:+.1f}, cost -{:.0f} %), not plausible: {}", c.candidate.effect,
+        closest = fmt::format("; closest: {} on {} (dBIC {:+.1f}, RSS -{:.0f} %), not plausible: {}", c.candidate.effect,
                               c.candidate.target, c.delta_bic, 100 * c.cost_reduction, c.implausible);
         break;
       }
     }
     round.verdict = fmt::format(
-        "no missing effect found: no plausible candidate lowers the BIC by more than {:g} and the cost by {:.0f} % or "
+        "no missing effect found: no plausible candidate lowers the BIC by more than {:g} and the RSS by {:.0f} % or "
         "more{} ({} candidates fitted){}{}",
         options.threshold, 100 * options.min_gain, options.confirm ? ", confirmed in the virtual test" : "",
         round.evaluated, unconfirmed, closest);
@@ -908,7 +910,7 @@ std::string FormatRound(const Stage& st, const Round& r, int round_number, int s
                          c.failure);
       continue;
     }
-    out += fmt::format("  {:>2}. {:<17} {:<24} dBIC {:>9.1f}  cost {:>+5.0f} %  rms {:.3f} dB{}\n", i + 1,
+    out += fmt::format("  {:>2}. {:<17} {:<24} dBIC {:>9.1f}  RSS {:>+5.0f} %  rms {:.3f} dB{}\n", i + 1,
                        c.candidate.effect, c.candidate.target, c.delta_bic, -100 * c.cost_reduction, c.figures.rms_db,
                        c.plausible ? "" : "  (" + c.implausible + ")");
     if (i < 3) out += "      " + ValuesText(c) + "\n";

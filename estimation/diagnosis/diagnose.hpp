@@ -13,7 +13,7 @@
 // `ttfit fit` of an applied CALIB runs the polish). For every candidate of the effect catalog
 // (estimation/diagnosis/effect.hpp) DiagnoseStage augments the model, frees the effect's
 // parameters next to the CALIB's own, refits warm-started from the stage's optimum and scores:
-// the cost reduction, ΔBIC = BIC(candidate) - BIC(stage) (BIC = n ln(RSS/n) + k ln n over the
+// the reduction of the data residuals' sum of squares, ΔBIC = BIC(candidate) - BIC(stage) (BIC = n ln(RSS/n) + k ln n over the
 // data residuals: the added parameters are penalised), the fitted effect against its declared
 // range (a value on a bound, e.g. a damping fitted to zero, is not plausible), and where the
 // improvement lands (rms dB, fn and ζ errors per point). Candidates are ranked by ΔBIC,
@@ -109,7 +109,7 @@ struct Scored {
   std::string failure;
   Figures figures;
   double delta_bic = 0;                   // BIC(candidate) - BIC(stage)
-  double cost_reduction = 0;              // 1 - cost/cost(stage)
+  double cost_reduction = 0;              // 1 - RSS/RSS(stage), the data residuals
   std::vector<EffectValue> values;
   bool plausible = false;
   std::string implausible;                // why not, when not

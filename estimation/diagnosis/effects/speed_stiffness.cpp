@@ -3,7 +3,9 @@
 // of a `spring` becomes a table with one knot per test speed, started from its present value,
 // and every knot is fitted (from half to ten times that value: coils that stick can stiffen a
 // soft damper several-fold); a fitted constant stiffness of
-// the CALIB is replaced.
+// the CALIB is replaced. Only damper springs attach: springs with a friction, damper or
+// structural damper across the same nodes (coils that rub in guides); a bare rig shaft has none
+// and no centrifugal mechanism to stiffen.
 #include "estimation/diagnosis/effect.hpp"
 
 #include "common/yaml_patch.hpp"
@@ -26,6 +28,12 @@ class SpeedStiffness final : public Effect {
     const auto& ps = ctx.model.parameters;
     for (const auto& e : net.elements) {
       if (e->type() != "spring") continue;
+      const auto ports = ctx.PortNames(static_cast<int>(&e - net.elements.data()));
+      if (ports.size() != 2 ||
+          !(ctx.Joined(ports[0], ports[1], "friction") || ctx.Joined(ports[0], ports[1], "damper") ||
+            ctx.Joined(ports[0], ports[1], "structural_damper"))) {
+        continue;
+      }
       const std::string path = e->name() + ".stiffness";
       const auto idx = ps.Find(path);
       if (!idx) continue;  // already a table

@@ -114,7 +114,7 @@ INSTANTIATE_TEST_SUITE_P(Shipped, EveryCampaign,
 // Where the one-stage TD baseline's effects attach: every node (inertia), every joined pair
 // without a damper, plus pairs across two springs of similar stiffness (viscous damping), every
 // pair without friction (Coulomb), its one friction element (re-knotted to the four test
-// speeds); no controller (it has one) and no CPA effect.
+// speeds), its damper spring (stiffness over speed); no controller (it has one) and no CPA effect.
 TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
   const Unfitted u = Load("one_stage_td_locked");
   std::map<std::string, std::set<std::string>> at;
@@ -128,6 +128,7 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
   EXPECT_EQ(at["coulomb_friction"], (std::set<std::string>{"actuator-in_spindle", "in_spindle-pump_turbine",
                                                            "hub-out_spindle", "out_spindle-dyno"}));
   EXPECT_EQ(at["speed_friction"], (std::set<std::string>{"damper_fric"}));
+  EXPECT_EQ(at["speed_stiffness"], (std::set<std::string>{"damper"}));  // the rig shafts are bare springs
   EXPECT_EQ(at.count("speed_controller"), 0u);
   EXPECT_EQ(at.count("cpa_damping"), 0u);
   // the re-knotted table starts from the baseline's law at the test speeds and replaces the
