@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 namespace ttfit::cli {
@@ -24,7 +25,7 @@ struct DiagnoseArgs {
   bool force = false;
   bool quiet = false;
   int apply = 0;               // 1-based rank of round 1 to apply; 0 = none
-  std::string rounds = "1";    // "auto" or K
+  std::string rounds;          // "auto" or K; "" = one round, nothing applied (unless --apply)
   int jobs = 2;
   double threshold = 10;
   double min_gain = 10;        // %
@@ -33,6 +34,7 @@ struct DiagnoseArgs {
 };
 
 int ParseRounds(const std::string& r) {
+  if (r.empty()) return 1;
   if (r == "auto") return 5;
   int k = 0;
   for (char c : r) {
@@ -45,7 +47,7 @@ int ParseRounds(const std::string& r) {
 
 int RunDiagnose(const DiagnoseArgs& a) {
   const int max_rounds = ParseRounds(a.rounds);
-  const bool applying = a.apply > 0 || a.rounds != "1";
+  const bool applying = a.apply > 0 || !a.rounds.empty();
   for (const auto& e : a.effects) {
     bool known = false;
     std::string names;
@@ -56,6 +58,19 @@ int RunDiagnose(const DiagnoseArgs& a) {
     if (!known) throw std::invalid_argument(fmt::format("--effects: unknown effect '{}' (known: {})", e, names));
   }
   const calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
+  // DIR must not hold the inputs: --force replaces DIR as a whole
+  {
+    namespace fs = std::filesystem;
+    const fs::path out = fs::weakly_canonical(fs::absolute(a.out));
+    for (const std::string& input : {a.calib, cfg.model_path, cfg.dataset_path, cfg.plan_path}) {
+      if (input.empty()) continue;
+      const fs::path in = fs::weakly_canonical(fs::absolute(input));
+      const auto rel = in.lexically_relative(out);
+      if (!rel.empty() && *rel.begin() != "..") {
+        throw std::invalid_argument(fmt::format("--out {}: holds the input {}; choose a folder of its own", a.out, input));
+      }
+    }
+  }
   const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   const InterruptGuard interrupt;
   OutputFolder folder(a.out, "diagnose", a.force);
@@ -73,6 +88,13 @@ int RunDiagnose(const DiagnoseArgs& a) {
   stages.push_back(diagnosis::LoadStage(a.calib, ds, opt));
   std::string summary = "calibrated model:\n" + diagnosis::FormatStage(stages.back());
   std::fputs(summary.c_str(), stdout);
+  if (a.apply > 0) {
+    const size_t n = diagnosis::EnumerateCandidates(stages.back(), opt).size();
+    if (static_cast<size_t>(a.apply) > n) {
+      throw std::invalid_argument(fmt::format("--apply {}: round 1 has {} candidates", a.apply, n));
+    }
+  }
+  std::string failure;  // a round that could not be applied: what was done is still written
   for (int r = 1; r <= max_rounds; ++r) {
     rounds.push_back(diagnosis::DiagnoseStage(stages.back(), ds, opt));
     if (InterruptGuard::Requested()) break;
@@ -91,7 +113,16 @@ int RunDiagnose(const DiagnoseArgs& a) {
       break;
     }
     const auto& c = round.candidates[static_cast<size_t>(pick)];
-    stages.push_back(diagnosis::ApplyCandidate(stages.back(), c, ds, a.out, r, opt));
+    try {
+      stages.push_back(diagnosis::ApplyCandidate(stages.back(), c, ds, a.out, r, opt));
+    } catch (const std::exception& e) {
+      failure = fmt::format("round {}: {} on {} could not be applied: {}", r, c.candidate.effect, c.candidate.target,
+                            e.what());
+      text += "  " + failure + "\n";
+      std::fputs(text.c_str(), stdout);
+      summary += text;
+      break;
+    }
     const auto& before = stages[stages.size() - 2].figures;
     const auto& after = stages.back().figures;
     text += fmt::format("  applied {}. {} on {}: refitted, rms {:.3f} -> {:.3f} dB, cost {:.4g} -> {:.4g}\n", pick + 1,
@@ -123,11 +154,15 @@ int RunDiagnose(const DiagnoseArgs& a) {
     std::fputs(summary.substr(summary.rfind("\nhistory:")).c_str(), stdout);
   }
   WriteFileAtomically((dir / "summary.txt").string(), summary);
-  folder.Publish("complete");
+  folder.Publish(failure.empty() ? "complete" : "stopped: " + failure);
   std::fputs(fmt::format("results in {}/ (diagnosis.json, history.json, summary.txt{})\n", a.out,
                          stages.size() > 1 ? ", model_rK.yaml and calibrate_rK.yaml per applied effect" : "")
                  .c_str(),
              stdout);
+  if (!failure.empty()) {
+    std::fprintf(stderr, "ttfit diagnose: error: %s\n", EscapeControl(failure).c_str());
+    return kExitFailure;
+  }
   return kExitOk;
 }
 
@@ -143,8 +178,8 @@ const RegisterCommand reg(
                      "Apply round 1's candidate of this rank: write DIR/model_r1.yaml and DIR/calibrate_r1.yaml, refit")
           ->check(Integer(1, 1000));
       sub.add_option("--rounds", o->rounds,
-                     "Rounds of diagnose -> apply the winner -> refit: 'auto' (until no candidate passes, at most 5) or K")
-          ->capture_default_str();
+                     "Rounds of diagnose -> apply the winner -> refit: 'auto' (until no candidate passes, at most 5) or K; "
+          "without it one round, nothing applied");
       sub.add_option("--jobs", o->jobs, "Candidate fits at a time")->check(Integer(1, kMaxThreads))->capture_default_str();
       sub.add_option("--threshold", o->threshold, "A finding must lower the BIC by more than this")
           ->check(Real(0, 1e9))

@@ -110,7 +110,10 @@ void AddEffectParameters(CalibConfig& cfg, const Candidate& c) {
   for (const auto& p : c.parameters) {
     if (p.table) {
       if (c.replaces_table && cfg.tables[static_cast<size_t>(*c.replaces_table)].prefix == p.path) {
-        cfg.tables[static_cast<size_t>(*c.replaces_table)].fixed_knots.clear();
+        // the re-knotted table: every knot fitted, within the effect's range
+        auto& t = cfg.tables[static_cast<size_t>(*c.replaces_table)];
+        t.fixed_knots.clear();
+        t.lower = p.lower, t.upper = p.upper, t.scale = p.scale;
         continue;
       }
       calibration::TableConfig t;
@@ -193,7 +196,7 @@ Extracted ExtractValues(const Candidate& c, const calibration::Problem& p, const
       v.path = fp.name;
       v.value_si = r.value_si[j];
       v.std_error_si = r.std_error_si[j];
-      v.baseline_si = ep.table ? 0 : ep.baseline_si;
+      v.baseline_si = ep.table ? fp.initial_si : ep.baseline_si;  // a knot: its start (the old law)
       if (fp.table_x) v.knot_rpm = *fp.table_x / models::kRpmToRadPerS;
       v.unit = ep.unit;
       v.quantity = ep.quantity;
@@ -255,7 +258,7 @@ void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibCon
     calibration::FitOutcome held =
         calibration::Fit(cfg, models::LoadModelFromString(s.candidate.model_text, st.model_source), dataset, o);
     if (FitFailed(held.summary)) return;
-    s.held_cost = held.result.cost;
+    s.held_cost = held.result.rss;
     s.held_values = ExtractValues(s.candidate, *held.problem, held.result).values;
     const auto& fq = p.parameters()[static_cast<size_t>(best)];
     double fitted_q = 0;
@@ -266,13 +269,13 @@ void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibCon
     const bool resolved = std::all_of(s.held_values.begin(), s.held_values.end(), [](const EffectValue& v) {
       return std::isfinite(v.std_error_si) && std::abs(v.value_si - v.baseline_si) > 2 * v.std_error_si;
     });
-    if (resolved && !s.held_values.empty() && held.result.cost <= 1.02 * std::min(r.cost, st.figures.cost)) {
+    if (resolved && !s.held_values.empty() && held.result.rss <= 1.02 * std::min(r.rss, st.figures.rss)) {
       s.absorbed = fmt::format(
           "{} (fitted {}, start {}) may have absorbed {} on {}: with it held at its start value and {} the fit "
-          "is as good (cost {:.4g}, against {:.4g} with {} free); the data cannot tell the two apart (r = {:+.2f})",
+          "is as good (RSS {:.4g}, against {:.4g} with {} free); the data cannot tell the two apart (r = {:+.2f})",
           q, WithUnit(fitted_q, fq.user_unit, fq.quantity), WithUnit(*nominal, fq.user_unit, fq.quantity),
           s.candidate.effect, s.candidate.target,
-          ValuesText(s.held_values), held.result.cost, st.figures.cost, q, best_r);
+          ValuesText(s.held_values), held.result.rss, st.figures.rss, q, best_r);
     }
   } catch (const std::exception&) {
     // the held variant cannot be fitted: nothing to say about absorption
@@ -288,6 +291,8 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     ForDiagnosis(cfg, 1);
     cfg.solver.multistart = std::max(1, options.multistart);
     cfg.solver.global = calibration::GlobalAlgorithm::None;
+    cfg.solver.include_initial = true;  // start 1: the calibrated optimum (WarmStart)
+    cfg.initial_from.clear();           // the stage's optimum replaces a previous fit.json
     AddEffectParameters(cfg, c);
     cfg.model_text = c.model_text;
     models::Model m = models::LoadModelFromString(c.model_text, st.model_source);
@@ -324,8 +329,10 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     const bool unresolved = std::any_of(s.values.begin(), s.values.end(), [](const EffectValue& v) {
       return !std::isfinite(v.std_error_si) || std::abs(v.value_si - v.baseline_si) <= 2 * v.std_error_si;
     });
-    if (!s.correlated_with.empty() && s.implausible.empty() && (std::abs(s.correlation) >= 0.999 || unresolved)) {
-      s.implausible = fmt::format("not identifiable next to {} (r = {:+.3f})", s.correlated_with, s.correlation);
+    if (!s.correlated_with.empty() && s.implausible.empty() &&
+        (std::abs(s.correlation) >= 0.999 || unresolved || !s.absorbed.empty())) {
+      s.implausible = fmt::format("not identifiable next to {} (r = {:+.3f}{})", s.correlated_with, s.correlation,
+                                  s.absorbed.empty() ? "" : "; held at its start value, the fit is as good");
     }
     s.plausible = s.implausible.empty();
     s.problem = std::shared_ptr<const calibration::Problem>(std::move(out.problem));
@@ -519,7 +526,7 @@ std::string EffectValue::Text() const {
     out += fmt::format(" ± {:.2g}", unit.empty() ? std_error_si : models::FromSi(std_error_si, unit, quantity));
   }
   if (!unit.empty()) out += " " + unit;
-  if (baseline_si != 0) {
+  if (baseline_si != 0 && !knot_rpm) {
     const double added = unit.empty() ? value_si - baseline_si : models::FromSi(value_si - baseline_si, unit, quantity);
     out += fmt::format(" ({:+.4g} {} added)", added, unit);
   }
@@ -573,7 +580,8 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
   return FitStage(calib_text, calib_path, ReadText(cfg.model_path, "model file"), cfg.model_path, dataset, options);
 }
 
-std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOptions& options) {
+std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOptions& options,
+                                           std::vector<std::string>* skipped) {
   std::set<double> speeds(st.speeds_rpm.begin(), st.speeds_rpm.end());
   const EffectContext ctx{st.model, st.model_text, st.config, std::vector<double>(speeds.begin(), speeds.end())};
   std::vector<Candidate> all;
@@ -582,7 +590,12 @@ std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOption
         std::find(options.effects.begin(), options.effects.end(), e->name()) == options.effects.end()) {
       continue;
     }
-    for (auto& c : e->Enumerate(ctx)) all.push_back(std::move(c));
+    try {
+      for (auto& c : e->Enumerate(ctx)) all.push_back(std::move(c));
+    } catch (const std::exception& ex) {
+      // a place the model file's text cannot be patched at (an alias, a tag, a shared line)
+      if (skipped) skipped->push_back(fmt::format("{}: not enumerated: {}", e->name(), ex.what()));
+    }
   }
   return all;
 }
@@ -590,7 +603,7 @@ std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOption
 Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const DiagnoseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   Round round;
-  const std::vector<Candidate> candidates = EnumerateCandidates(st, options);
+  const std::vector<Candidate> candidates = EnumerateCandidates(st, options, &round.skipped);
   std::vector<Scored> scored(candidates.size());
   std::atomic<int> done{0};
   std::mutex progress_mutex;
@@ -752,7 +765,19 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
       const std::vector<std::string> item = {"tables", std::to_string(*c.candidate.replaces_table)};
       auto with_key = item;
       with_key.push_back("fixed_knots");
-      if (yaml_patch::Has(t, with_key)) t = yaml_patch::RemoveMapEntry(t, src, item, "fixed_knots");
+      if (yaml_patch::Has(t, with_key)) {
+        try {
+          t = yaml_patch::RemoveMapEntry(t, src, item, "fixed_knots");
+        } catch (const std::runtime_error&) {
+          t = yaml_patch::ReplaceValue(t, src, with_key, "[]");  // "- fixed_knots: [...]": the key opens the item
+        }
+      }
+      for (const auto& [key, value] : {std::pair<std::string, std::string>{"lower", p.lower}, {"upper", p.upper}}) {
+        auto k = item;
+        k.push_back(key);
+        t = yaml_patch::Has(t, k) ? yaml_patch::ReplaceValue(t, src, k, value)
+                                  : yaml_patch::InsertMapEntry(t, src, item, key, value);
+      }
       continue;
     }
     std::string item = fmt::format("{{path: {}, lower: {}, upper: {}", p.path, p.lower, p.upper);
@@ -760,7 +785,13 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
     item += "}";
     t = yaml_patch::AppendSequenceItem(t, src, {p.table ? "tables" : "parameters"}, item, note);
   }
-  t = fmt::format("# Written by ttfit diagnose (round {}) from {}: {}\n", round, st.calib_source, c.candidate.change) + t;
+  {
+    const bool bom = t.rfind("\xEF\xBB\xBF", 0) == 0;
+    const std::string eol = t.find("\r\n") != std::string::npos ? "\r\n" : "\n";
+    const std::string header =
+        fmt::format("# Written by ttfit diagnose (round {}) from {}: {}", round, st.calib_source, c.candidate.change) + eol;
+    t.insert(bom ? 3 : 0, header);
+  }
   Stage next = FitStage(t, calib_source, model_text, model_source, dataset, options);
   // the start values stay the first CALIB's (the applied model holds fitted values)
   for (size_t i = 0; i < next.fitted_si.size(); ++i) {
@@ -804,6 +835,7 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
                   {"winner", r.winner >= 0 ? json(r.winner + 1) : json(nullptr)},
                   {"ambiguity", r.ambiguity ? json(*r.ambiguity) : json(nullptr)},
                   {"evaluated", r.evaluated},
+                  {"skipped", r.skipped},
                   {"seconds", r.seconds},
                   {"confirm_seconds", r.confirm_seconds}};
     json cs = json::array();
@@ -923,6 +955,7 @@ std::string FormatRound(const Stage& st, const Round& r, int round_number, int s
   for (const auto& c : r.candidates) {
     if (!c.absorbed.empty()) out += "  note: " + c.absorbed + "\n";
   }
+  for (const auto& sk : r.skipped) out += "  skipped: " + sk + "\n";
   (void)st;
   return out;
 }

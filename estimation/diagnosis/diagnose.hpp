@@ -17,8 +17,9 @@
 // data residuals: the added parameters are penalised), the fitted effect against its declared
 // range (a value on a bound, e.g. a damping fitted to zero, is not plausible), and where the
 // improvement lands (rms dB, fn and ζ errors per point). Candidates are ranked by ΔBIC,
-// plausible ones first; the winner is the first plausible one with ΔBIC < -threshold, else
-// "no missing effect found". When the runner-up explains the residual about as well, the round
+// plausible ones first; the winner is the first plausible one with ΔBIC < -threshold that lowers
+// the data RSS by min_gain and, when the CALIB has a plan, is confirmed in the virtual test
+// (DiagnoseOptions::confirm); else "no missing effect found". When the runner-up explains the residual about as well, the round
 // says so and which measurement separates the two, from the two fitted models' predictions.
 //
 // Thread safety: the functions may run concurrently on different stages; each candidate fit is
@@ -137,6 +138,7 @@ struct Round {
   std::string verdict;                    // one sentence
   std::optional<std::string> ambiguity;   // "viscous_damping and coulomb_friction ... a test at ..."
   int evaluated = 0;
+  std::vector<std::string> skipped;       // effects that could not be enumerated, with why
   double seconds = 0, confirm_seconds = 0;
 };
 
@@ -148,8 +150,10 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
 Stage FitStage(const std::string& calib_text, const std::string& calib_source, const std::string& model_text,
                const std::string& model_source, const data::Dataset& dataset, const DiagnoseOptions& options);
 
-// Every candidate of the catalog for this stage (before fitting).
-std::vector<Candidate> EnumerateCandidates(const Stage& stage, const DiagnoseOptions& options);
+// Every candidate of the catalog for this stage (before fitting). An effect whose patch of the
+// model text fails (an alias, a tag) is left out, with its reason in `skipped` when given.
+std::vector<Candidate> EnumerateCandidates(const Stage& stage, const DiagnoseOptions& options,
+                                           std::vector<std::string>* skipped = nullptr);
 // Fits and ranks every candidate.
 Round DiagnoseStage(const Stage& stage, const data::Dataset& dataset, const DiagnoseOptions& options);
 

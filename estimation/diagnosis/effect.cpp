@@ -79,13 +79,19 @@ std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) c
       // only across two compliant elements of one device in series (the two stages of a damper:
       // stiffnesses within a factor of 10); a stiff rig shaft in series with a soft damper spans
       // a shaft and a device, which no fluid film does
-      const auto stiffness = [this](const std::string& element) {
-        for (const std::string& path : {element + ".stiffness", element + ".stiffness[0]"}) {
-          if (const auto i = model.parameters.Find(path)) return model.parameters[*i];
+      // the stiffness of the springs that join a pair (any element between them with one)
+      const auto stiffness = [this, &net](const std::string& n1, const std::string& n2) {
+        for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
+          const auto ports = PortNames(e);
+          if (ports.size() != 2 || !((ports[0] == n1 && ports[1] == n2) || (ports[0] == n2 && ports[1] == n1))) continue;
+          const std::string& name = net.elements[static_cast<size_t>(e)]->name();
+          for (const std::string& path : {name + ".stiffness", name + ".stiffness[0]"}) {
+            if (const auto i = model.parameters.Find(path)) return model.parameters[*i];
+          }
         }
         return 0.0;
       };
-      const double kp = stiffness(p.element), kq = stiffness(q.element);
+      const double kp = stiffness(p.a, p.b), kq = stiffness(q.a, q.b);
       if (!(kp > 0 && kq > 0 && std::max(kp, kq) <= 10 * std::min(kp, kq))) continue;
       out.push_back({a, c, p.element + "+" + q.element, a + "_" + c});
     }

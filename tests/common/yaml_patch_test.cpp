@@ -125,6 +125,29 @@ TEST(YamlPatch, RemovesMapEntriesAndSequenceItems) {
   EXPECT_THROW(RemoveSequenceItem(flow, "f", {"x"}, 3), std::runtime_error);
 }
 
+TEST(YamlPatch, EditsBlockItemsAndBlockCollections) {
+  const std::string text =
+      "tables:\n"
+      "  - path: f\n"
+      "    upper: 20 Nm\n"
+      "    fixed_knots: [3000 rpm]   # held\n"
+      "  - path: g\n"
+      "speeds:\n"
+      "  - 1\n"
+      "  - 2\n"
+      "mode: linear\n";
+  std::string out = RemoveMapEntry(text, "c.yaml", {"tables", "0"}, "fixed_knots");
+  EXPECT_EQ(out, "tables:\n  - path: f\n    upper: 20 Nm\n  - path: g\nspeeds:\n  - 1\n  - 2\nmode: linear\n");
+  out = ReplaceValue(out, "c.yaml", {"speeds"}, "[750, 1500]");
+  EXPECT_EQ(out, "tables:\n  - path: f\n    upper: 20 Nm\n  - path: g\nspeeds:\n  [750, 1500]\nmode: linear\n");
+  EXPECT_EQ(YAML::Load(out)["speeds"][1].as<int>(), 1500);
+  out = InsertMapEntry(out, "c.yaml", {"tables", "1"}, "lower", "0 Nm");
+  EXPECT_NE(out.find("  - lower: 0 Nm\n    path: g\n"), std::string::npos) << out;
+  EXPECT_EQ(YAML::Load(out)["tables"][1]["lower"].as<std::string>(), "0 Nm");
+  // a key that shares its line with the item's dash cannot be removed by lines
+  EXPECT_THROW(RemoveMapEntry(out, "c.yaml", {"tables", "1"}, "lower"), std::runtime_error);
+}
+
 TEST(YamlPatch, KeepsCrlfAndAByteOrderMark) {
   const std::string text = "\xEF\xBB\xBFmodel: a.yaml\r\nelements:\r\n  k: {stiffness: 1}\r\n";
   std::string out = ReplaceValue(text, "c.yaml", {"model"}, "b.yaml");

@@ -281,6 +281,52 @@ TEST(DiagnosisScenario, AnotherAmplitudeSeparatesFrictionFromViscousDamping) {
   EXPECT_NE(test.find("separates them"), std::string::npos) << test;
 }
 
+// What ApplyCandidate writes from a CALIB in block style with a byte-order mark and CRLF line
+// ends, whose table holds a knot: the header goes after the mark with the file's line end, the
+// re-knotted table loses its fixed_knots and takes the effect's bounds, the paths point back at
+// the campaign from the output folder, and the text parses to the CALIB the refit used.
+TEST(DiagnosisApply, WritesABlockStyleCalibWithBomAndCrlfThatParsesBack) {
+  const std::string base = Read(kTd + "baseline.yaml");
+  const models::Model truth = models::LoadModel(kTd + "truth.yaml");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.5, 10);
+  std::string calib =
+      "\xEF\xBB\xBF# block-style CALIB\r\n"
+      "model: baseline.yaml\r\n"
+      "dataset: ../../../datasets/one_stage_td_locked.h5\r\n"
+      "bands: [3, 16]\r\n"
+      "parameters:\r\n"
+      "  - path: damper.stiffness\r\n"
+      "    lower: 8 Nm/deg\r\n"
+      "    upper: 25 Nm/deg\r\n"
+      "tables:\r\n"
+      "  - path: damper_fric.torque\r\n"
+      "    fixed_knots: [3000 rpm]\r\n"
+      "    upper: 20 Nm\r\n"
+      "objective: {magnitude_db: 1, fn: 1000, zeta: 100, mode_band: [5, 16]}\r\n"
+      "solver: {multistart: 1, seed: 1, threads: 2}\r\n";
+  const Stage s0 = FitStage(calib, kTd + "calibrate_block.yaml", base, kTd + "baseline.yaml", ds, LinearOptions());
+  DiagnoseOptions o = LinearOptions();
+  o.effects = {"speed_friction"};
+  const Round r = DiagnoseStage(s0, ds, o);
+  ASSERT_FALSE(r.candidates.empty());
+  const Scored& c = r.candidates[0];
+  ASSERT_TRUE(c.evaluated) << c.failure;
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/build-nonexistent/out";
+  const Stage s1 = ApplyCandidate(s0, c, ds, dir, 1, LinearOptions());
+  const std::string& t = s1.calib_text;
+  EXPECT_EQ(t.rfind("\xEF\xBB\xBF# Written by ttfit diagnose (round 1)", 0), 0u) << t;
+  EXPECT_NE(t.find("(750 rpm, 1250 rpm, 1500 rpm, 2000 rpm) and fits every knot\r\n"), std::string::npos) << t;
+  EXPECT_EQ(t.find("fixed_knots"), std::string::npos) << t;
+  EXPECT_NE(t.find("model: model_r1.yaml\r\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("dataset: ../../datasets/one_stage_td_locked.h5\r\n"), std::string::npos) << t;
+  const calibration::CalibConfig back = calibration::ParseCalibConfig(t.substr(3), dir + "/calibrate_r1.yaml", dir);
+  ASSERT_EQ(back.tables.size(), 1u);
+  EXPECT_TRUE(back.tables[0].fixed_knots.empty());
+  EXPECT_EQ(back.tables[0].upper.value_or(""), c.candidate.parameters[0].upper);
+  EXPECT_EQ(back.parameters.size(), 1u);
+  EXPECT_EQ(s1.config.tables[0].prefix, "damper_fric.torque");
+}
+
 // Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
 // stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
 TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
@@ -307,6 +353,9 @@ TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
     const double t = truth.parameters[knots[k]];
     EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
   }
+  // and it rises as the truth does: 4 Nm/deg from 750 to 2000 rpm, within 15 %
+  const double rise = truth.parameters[knots.back()] - truth.parameters[knots.front()];
+  EXPECT_NEAR(w.values.back().value_si - w.values.front().value_si, rise, 0.15 * rise);
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
   ExpectModalTargets(s1, 1, 5);
