@@ -45,7 +45,21 @@ int ParseRounds(const std::string& r) {
   return k;
 }
 
+int RunDiagnoseRounds(const DiagnoseArgs& a);
+
 int RunDiagnose(const DiagnoseArgs& a) {
+  try {
+    return RunDiagnoseRounds(a);
+  } catch (const std::exception&) {
+    // a fit stopped by SIGINT / SIGTERM fails: report the interrupt, not the failure
+    if (!InterruptGuard::Requested()) throw;
+    std::fprintf(stderr, "ttfit diagnose: interrupted by %s; nothing written (%s left as it was)\n",
+                 InterruptGuard::SignalName(), a.out.c_str());
+    return 128 + InterruptGuard::Signal();
+  }
+}
+
+int RunDiagnoseRounds(const DiagnoseArgs& a) {
   const int max_rounds = ParseRounds(a.rounds);
   const bool applying = a.apply > 0 || !a.rounds.empty();
   for (const auto& e : a.effects) {

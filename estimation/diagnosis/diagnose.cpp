@@ -517,6 +517,16 @@ std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
   }
 }
 
+// Polls DiagnoseOptions::should_stop for the stage fits.
+class StopObserver final : public calibration::FitObserver {
+ public:
+  explicit StopObserver(const DiagnoseOptions& o) : o_(o) {}
+  bool ShouldStop() override { return o_.should_stop && o_.should_stop(); }
+
+ private:
+  const DiagnoseOptions& o_;
+};
+
 }  // namespace
 
 std::string EffectValue::Text() const {
@@ -544,8 +554,9 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
   ForDiagnosis(st.config, options.jobs);
   st.config.model_text = model_text;
   st.model_source = model_source;
+  StopObserver stop(options);
   calibration::FitOutcome out =
-      calibration::Fit(st.config, models::LoadModelFromString(model_text, model_source), dataset);
+      calibration::Fit(st.config, models::LoadModelFromString(model_text, model_source), dataset, {}, &stop);
   if (FitFailed(out.summary)) {
     throw std::runtime_error(fmt::format("{}: the fit to diagnose failed: {}", calib_source, out.summary.BriefReport()));
   }
@@ -638,6 +649,11 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
     const std::string lands = WhereItLands(st.figures, s.figures);
     if (!lands.empty()) s.sentence += ": " + lands;
     if (!s.plausible) s.sentence += "; not plausible: " + s.implausible;
+  }
+  if (options.should_stop && options.should_stop()) {
+    round.verdict = "interrupted";
+    round.seconds = Seconds(t0);
+    return round;
   }
   // the winner: the first plausible candidate that passes both rules and, with a plan, is
   // confirmed in the virtual test (at most three are tried there)
