@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -136,6 +137,11 @@ TEST(DiagnosisScenario, SpeedFrictionOnTheShippedCampaignAndTheAbsorbedAtfDampin
   ASSERT_EQ(atf->held_values.size(), 1u);
   const double truth = models::LoadModel(kTd + "truth.yaml").parameters.Get("atf_damping.damping");
   EXPECT_NEAR(atf->held_values[0].value_si, truth, 0.15 * truth);
+  std::printf("scenario 1: knots %.3f / %.3f / %.3f / %.3f Nm, rms %.4f -> %.4f dB; absorbed ATF %.4f Nm/rpm (truth %.4f); "
+              "%.1f + %.1f s\n",
+              win.values[0].value_si, win.values[1].value_si, win.values[2].value_si, win.values[3].value_si,
+              s0.figures.rms_db, s1.figures.rms_db, atf->held_values[0].value_si / kNmPerRpm, truth / kNmPerRpm,
+              r1.seconds, r2.seconds);
 }
 
 // Scenarios 2 and 8 (ATF damping, and two effects at once): the shipped campaign with the loss
@@ -181,6 +187,11 @@ TEST(DiagnosisScenario, TwoHiddenEffectsAreFoundInTwoRounds) {
   ExpectTruthFriction(knots);
   const double truth = models::LoadModel(kTd + "truth.yaml").parameters.Get("atf_damping.damping");
   EXPECT_NEAR(damping, truth, 0.15 * truth);
+  std::printf("scenarios 2+8: %s then %s; ATF %.4f Nm/rpm (truth %.4f); knots %.3f / %.3f / %.3f / %.3f Nm; rms",
+              found[0].c_str(), found[1].c_str(), damping / kNmPerRpm, truth / kNmPerRpm, knots[0].value_si,
+              knots[1].value_si, knots[2].value_si, knots[3].value_si);
+  for (const auto& st : stages) std::printf(" %.4f", st.figures.rms_db);
+  std::printf(" dB\n");
   EXPECT_GE(stages.front().figures.rms_db / stages.back().figures.rms_db, 5);
   ExpectModalTargets(stages.back(), 1, 5);
   // what was written can be read back: the last CALIB and model fit again to the same cost
@@ -236,6 +247,8 @@ TEST(DiagnosisScenario, AddedInertiaOnTheHub) {
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
   ExpectModalTargets(s1, 1, 5);
+  std::printf("scenario 4: added inertia on the hub %.5f kg m^2 (truth 0.008), rms %.4f -> %.4f dB, %.1f s\n",
+              w.values[0].value_si - w.values[0].baseline_si, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
 }
 
 // Scenario 6 (the dyno's PI speed controller): the baseline has none; the campaign's band
@@ -257,6 +270,8 @@ TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
   EXPECT_NEAR(w.values[1].value_si, truth.parameters.Get("dyno_control.ki"), 0.15 * truth.parameters.Get("dyno_control.ki"));
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  std::printf("scenario 6: kp %.4g Nm s/rad (truth 8), ki %.4g Nm/rad (truth 80), rms %.4f -> %.4f dB, %.1f s\n",
+              w.values[0].value_si, w.values[1].value_si, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
 }
 
 // Friction and viscous damping across the damper, both fitted to a campaign at one amplitude
@@ -356,9 +371,13 @@ TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
   // and it rises as the truth does: 4 Nm/deg from 750 to 2000 rpm, within 15 %
   const double rise = truth.parameters[knots.back()] - truth.parameters[knots.front()];
   EXPECT_NEAR(w.values.back().value_si - w.values.front().value_si, rise, 0.15 * rise);
+  std::printf("scenario 3: damper stiffness %.3f / %.3f / %.3f / %.3f Nm/deg (truth 15 / 16 / 17 / 19), %.1f s\n",
+              w.values[0].value_si * models::kDegToRad, w.values[1].value_si * models::kDegToRad,
+              w.values[2].value_si * models::kDegToRad, w.values[3].value_si * models::kDegToRad, r.seconds);
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
   ExpectModalTargets(s1, 1, 5);
+  std::printf("scenario 3: rms %.4f -> %.4f dB\n", s0.figures.rms_db, s1.figures.rms_db);
 }
 
 }  // namespace
