@@ -13,13 +13,14 @@
 // `ttfit fit` of an applied CALIB runs the polish). For every candidate of the effect catalog
 // (estimation/diagnosis/effect.hpp) DiagnoseStage augments the model, frees the effect's
 // parameters next to the CALIB's own, refits warm-started from the stage's optimum and scores:
-// the reduction of the data residuals' sum of squares, ΔBIC = BIC(candidate) - BIC(stage) (BIC = n ln(RSS/n) + k ln n over the
-// data residuals: the added parameters are penalised), the fitted effect against its declared
-// range (a value on a bound, e.g. a damping fitted to zero, is not plausible), and where the
-// improvement lands (rms dB, fn and ζ errors per point). Candidates are ranked by ΔBIC,
-// plausible ones first; the winner is the first plausible one with ΔBIC < -threshold that lowers
-// the data RSS by min_gain and, when the CALIB has a plan, is confirmed in the virtual test
-// (DiagnoseOptions::confirm); else "no missing effect found". When the runner-up explains the residual about as well, the round
+// the reduction of the data residuals' sum of squares (RSS), ΔBIC = BIC(candidate) - BIC(stage)
+// (BIC = n ln(RSS/n) + k ln n over the data residuals: the added parameters are penalised), the
+// fitted effect against its declared range (a value on a bound, e.g. a damping fitted to zero,
+// is not plausible), and where the improvement lands (rms dB, fn and ζ errors per point).
+// Candidates are ranked by ΔBIC, plausible ones first; the winner is the first plausible one
+// with ΔBIC < -threshold that lowers the RSS by min_gain and, when the CALIB has a plan, is
+// confirmed in the virtual test (DiagnoseOptions::confirm); else "no missing effect found".
+// When the runner-up explains the residual about as well, the round
 // says so and which measurement separates the two, from the two fitted models' predictions.
 //
 // Thread safety: the functions may run concurrently on different stages; each candidate fit is
