@@ -342,6 +342,36 @@ TEST(DiagnosisApply, WritesABlockStyleCalibWithBomAndCrlfThatParsesBack) {
   EXPECT_EQ(s1.config.tables[0].prefix, "damper_fric.torque");
 }
 
+// Scenario 5 (CPA damping that changes with speed, Tables 5.2-5.4): the absorber's damping
+// is 0.001 / 0.004 / 0.0025 / 0.003 Nm s/rad at the four test speeds; the CALIB fits one constant.
+TEST(DiagnosisScenario, CpaDampingTableOverSpeed) {
+  const std::string base = Read(kCpa + "baseline.yaml");
+  const std::string truth_text = yaml_patch::ReplaceValue(
+      base, "truth", {"elements", "cpa", "damping"},
+      "{table: {speed: [1200 rpm, 1500 rpm, 1800 rpm, 2000 rpm], damping: [0.001 Nm s/rad, 0.004 Nm s/rad, "
+      "0.0025 Nm s/rad, 0.003 Nm s/rad]}}");
+  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
+  const data::Dataset ds = LinearCampaign(truth, {1200, 1500, 1800, 2000}, 3, 80, 0.5, 30);
+  const Stage s0 = LinearStage(kCpa + "calibrate.yaml", base, kCpa + "baseline.yaml", ds);
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "cpa_damping");
+  EXPECT_EQ(w.candidate.target, "cpa");
+  const auto knots = truth.parameters.TableKnots("cpa.damping");
+  ASSERT_EQ(w.values.size(), knots.size());
+  for (size_t k = 0; k < knots.size(); ++k) {
+    const double t = truth.parameters[knots[k]];
+    EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
+  }
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  std::printf("scenario 5: CPA damping %.4g / %.4g / %.4g / %.4g Nm s/rad (truth 0.001 / 0.004 / 0.0025 / 0.003), "
+              "rms %.4f -> %.4f dB, %.1f s\n",
+              w.values[0].value_si, w.values[1].value_si, w.values[2].value_si, w.values[3].value_si, s0.figures.rms_db,
+              s1.figures.rms_db, r.seconds);
+}
+
 // Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
 // stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
 TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
