@@ -125,4 +125,18 @@ void AddOperatingPointOptions(CLI::App& sub, double& speed_rpm, double& mean_tor
       ->check(Real(-1e7, 1e7, "Nm"));
 }
 
+void CheckOutputFolderHoldsNoInput(const std::string& option, const std::string& out,
+                                   const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::weakly_canonical(fs::absolute(out));
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    const fs::path in = fs::weakly_canonical(fs::absolute(input));
+    const fs::path rel = in.lexically_relative(dir);
+    if (!rel.empty() && *rel.begin() != "..") {
+      throw std::invalid_argument(fmt::format("{} {}: holds the input {}; choose a folder of its own", option, out, input));
+    }
+  }
+}
+
 }  // namespace ttfit::cli

@@ -34,4 +34,10 @@ void AddOperatingPointOptions(CLI::App& sub, double& speed_rpm, double& mean_tor
 void CheckOutputFile(const std::string& option, const std::string& path,
                      const std::vector<std::string>& extensions, bool allow_stdout = true);
 
+// Throws std::invalid_argument when the output folder `out` (of `option`) is, or holds, one of
+// `inputs` (files a command reads): `--force` replaces the output folder as a whole, which must
+// never take the user's CALIB, model, dataset or plan with it. Empty inputs are skipped.
+void CheckOutputFolderHoldsNoInput(const std::string& option, const std::string& out,
+                                   const std::vector<std::string>& inputs);
+
 }  // namespace ttfit::cli

@@ -13,7 +13,6 @@
 #include <fmt/format.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 namespace ttfit::cli {
@@ -72,19 +71,7 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
     if (!known) throw std::invalid_argument(fmt::format("--effects: unknown effect '{}' (known: {})", e, names));
   }
   const calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
-  // DIR must not hold the inputs: --force replaces DIR as a whole
-  {
-    namespace fs = std::filesystem;
-    const fs::path out = fs::weakly_canonical(fs::absolute(a.out));
-    for (const std::string& input : {a.calib, cfg.model_path, cfg.dataset_path, cfg.plan_path}) {
-      if (input.empty()) continue;
-      const fs::path in = fs::weakly_canonical(fs::absolute(input));
-      const auto rel = in.lexically_relative(out);
-      if (!rel.empty() && *rel.begin() != "..") {
-        throw std::invalid_argument(fmt::format("--out {}: holds the input {}; choose a folder of its own", a.out, input));
-      }
-    }
-  }
+  CheckOutputFolderHoldsNoInput("--out", a.out, {a.calib, cfg.model_path, cfg.dataset_path, cfg.plan_path});
   const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   const InterruptGuard interrupt;
   OutputFolder folder(a.out, "diagnose", a.force);

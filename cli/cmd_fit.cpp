@@ -1,6 +1,7 @@
 // ttfit fit CALIB.yaml --out DIR: calibrate a model against a dataset (docs/calibration_format.md).
 // Parses the arguments, runs calibration::Fit and writes DIR through an OutputFolder (staged,
 // locked, never mixed with another run's files).
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "common/interrupt.hpp"
 #include "common/output_folder.hpp"
@@ -52,6 +53,10 @@ class CliObserver final : public calibration::FitObserver {
 int RunFit(const FitArgs& a) {
   calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
   if (a.quiet) cfg.solver.progress = false;
+  if (!a.check) {
+    CheckOutputFolderHoldsNoInput("--out", a.out,
+                                  {a.calib, cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from});
+  }
   models::Model model = models::LoadModel(cfg.model_path);
   data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   if (a.check) {
