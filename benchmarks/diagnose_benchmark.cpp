@@ -38,7 +38,7 @@ Timed Catalog(const diagnosis::Stage& s, const data::Dataset& ds, int jobs, int 
 
 void Print(const char* label, const Timed& t) {
   int refits = t.round.evaluated;
-  for (const auto& c : t.round.candidates) refits += c.held_cost ? 1 : 0;  // the held refits
+  for (const auto& c : t.round.candidates) refits += c.held_rss ? 1 : 0;  // the held refits
   const auto& w = t.round.winner >= 0 ? t.round.candidates[static_cast<size_t>(t.round.winner)]
                                       : t.round.candidates.front();
   std::printf("  %-46s %7.2f s  %2zu candidates, %2d fitted, %2d refits (with held variants)  winner %s on %s (dBIC %.1f)\n",

@@ -85,19 +85,20 @@ std::vector<std::string> Suspicious(const Stage& st) {
   std::vector<std::string> out;
   for (size_t j = 0; j < st.fitted_si.size(); ++j) {
     const auto& [name, v] = st.fitted_si[j];
-    const std::string& unit = st.units[j];
-    const auto q = st.quantities[j];
-    if (st.prior_mean_si[j] && st.prior_sigma_si[j] && *st.prior_sigma_si[j] > 0) {
-      const double z = (v - *st.prior_mean_si[j]) / *st.prior_sigma_si[j];
+    const auto& fp = st.parameters[j];
+    const std::string& unit = fp.user_unit;
+    const auto q = fp.quantity;
+    if (fp.prior_mean_si && fp.prior_sigma_si && *fp.prior_sigma_si > 0) {
+      const double z = (v - *fp.prior_mean_si) / *fp.prior_sigma_si;
       if (std::abs(z) > 3) {
         out.push_back(fmt::format("{} = {} lies {:+.1f} prior sigmas from its prior {}", name, WithUnit(v, unit, q), z,
-                                  WithUnit(*st.prior_mean_si[j], unit, q)));
+                                  WithUnit(*fp.prior_mean_si, unit, q)));
       }
-    } else if (!st.knot[j] && st.initial_si[j] > 0 && v > 0) {
-      const double ratio = v / st.initial_si[j];
+    } else if (!fp.table_x && fp.initial_si > 0 && v > 0) {
+      const double ratio = v / fp.initial_si;
       if (ratio > 5 || ratio < 0.2) {
         out.push_back(fmt::format("{} = {} is {:.3g} times its start value {}", name, WithUnit(v, unit, q), ratio,
-                                  WithUnit(st.initial_si[j], unit, q)));
+                                  WithUnit(fp.initial_si, unit, q)));
       }
     }
   }
@@ -225,7 +226,8 @@ std::string ValuesText(const std::vector<EffectValue>& values) {
 
 // Did a CALIB parameter absorb the effect? The CALIB parameter most correlated with the
 // effect's parameters, and the candidate refitted with it held at its start value.
-void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibConfig& cfg, const calibration::Problem& p,
+void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibConfig& cfg, const models::Model& model,
+                   const calibration::Problem& p,
                    const calibration::FitResult& r, const Extracted& ex, const DiagnoseOptions& options, Scored& s) {
   const int k = static_cast<int>(p.parameters().size());
   if (r.correlation.rows() != k) return;
@@ -246,7 +248,7 @@ void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibCon
   // q's start value in the CALIB (the nominal the fit moved it from)
   std::optional<double> nominal;
   for (size_t i = 0; i < st.fitted_si.size(); ++i) {
-    if (st.fitted_si[i].first == q && i < st.initial_si.size()) nominal = st.initial_si[i];
+    if (st.fitted_si[i].first == q) nominal = st.parameters[i].initial_si;
   }
   if (!nominal) return;
   calibration::FitOptions o = WarmStart(st, s.candidate);
@@ -256,9 +258,9 @@ void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibCon
   o.hold = {q};
   try {
     calibration::FitOutcome held =
-        calibration::Fit(cfg, models::LoadModelFromString(s.candidate.model_text, st.model_source), dataset, o);
+        calibration::Fit(cfg, model, dataset, o);
     if (FitFailed(held.summary)) return;
-    s.held_cost = held.result.rss;
+    s.held_rss = held.result.rss;
     s.held_values = ExtractValues(s.candidate, *held.problem, held.result).values;
     const auto& fq = p.parameters()[static_cast<size_t>(best)];
     double fitted_q = 0;
@@ -295,8 +297,8 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     cfg.initial_from.clear();           // the stage's optimum replaces a previous fit.json
     AddEffectParameters(cfg, c);
     cfg.model_text = c.model_text;
-    models::Model m = models::LoadModelFromString(c.model_text, st.model_source);
-    calibration::FitOutcome out = calibration::Fit(cfg, std::move(m), dataset, WarmStart(st, c));
+    const models::Model m = models::LoadModelFromString(c.model_text, st.model_source);
+    calibration::FitOutcome out = calibration::Fit(cfg, m, dataset, WarmStart(st, c));
     if (FitFailed(out.summary)) {
       s.failure = out.summary.BriefReport();
       s.seconds = Seconds(t0);
@@ -323,7 +325,7 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     } else if (s.cost_reduction <= 0) {
       s.implausible = "does not lower the misfit";
     }
-    CheckAbsorbed(st, dataset, cfg, p, r, ex, options, s);
+    CheckAbsorbed(st, dataset, cfg, m, p, r, ex, options, s);
     // correlated with a CALIB parameter: not identifiable when the correlation is exact or the
     // effect's size is not resolved next to it (each value within two standard errors of "none")
     const bool unresolved = std::any_of(s.values.begin(), s.values.end(), [](const EffectValue& v) {
@@ -566,12 +568,7 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
   for (size_t j = 0; j < p.parameters().size(); ++j) {
     const auto& fp = p.parameters()[j];
     st.fitted_si.emplace_back(fp.name, r.value_si[j]);
-    st.initial_si.push_back(fp.initial_si);
-    st.units.push_back(fp.user_unit);
-    st.quantities.push_back(fp.quantity);
-    st.prior_mean_si.push_back(fp.prior_mean_si);
-    st.prior_sigma_si.push_back(fp.prior_sigma_si);
-    st.knot.push_back(fp.table_x.has_value());
+    st.parameters.push_back(fp);
   }
   st.std_error_si = r.std_error_si;
   for (const auto& pt : p.points()) {
@@ -588,7 +585,9 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
   const std::string calib_text = ReadText(calib_path, "calibration setup");
   const CalibConfig cfg =
       calibration::ParseCalibConfig(calib_text, calib_path, fs::path(calib_path).parent_path().string());
-  return FitStage(calib_text, calib_path, ReadText(cfg.model_path, "model file"), cfg.model_path, dataset, options);
+  const std::optional<std::string> model_text = calibration::ModelFileText(cfg);
+  if (!model_text) throw std::invalid_argument(fmt::format("{}: cannot read the model file", cfg.model_path));
+  return FitStage(calib_text, calib_path, *model_text, cfg.model_path, dataset, options);
 }
 
 std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOptions& options,
@@ -812,7 +811,7 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
   // the start values stay the first CALIB's (the applied model holds fitted values)
   for (size_t i = 0; i < next.fitted_si.size(); ++i) {
     for (size_t j = 0; j < st.fitted_si.size(); ++j) {
-      if (st.fitted_si[j].first == next.fitted_si[i].first) next.initial_si[i] = st.initial_si[j];
+      if (st.fitted_si[j].first == next.fitted_si[i].first) next.parameters[i].initial_si = st.parameters[j].initial_si;
     }
   }
   next.suspicious = Suspicious(next);
@@ -831,12 +830,13 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
     s["suspicious"] = st.suspicious;
     json params = json::array();
     for (size_t i = 0; i < st.fitted_si.size(); ++i) {
-      const auto conv = [&](double v) { return st.units[i].empty() ? v : models::FromSi(v, st.units[i], st.quantities[i]); };
+      const auto& fp = st.parameters[i];
+      const auto conv = [&](double v) { return fp.user_unit.empty() ? v : models::FromSi(v, fp.user_unit, fp.quantity); };
       params.push_back({{"path", st.fitted_si[i].first},
                         {"value", conv(st.fitted_si[i].second)},
                         {"std_error", std::isfinite(st.std_error_si[i]) ? json(conv(st.std_error_si[i])) : json(nullptr)},
-                        {"initial", conv(st.initial_si[i])},
-                        {"unit", st.units[i]},
+                        {"initial", conv(fp.initial_si)},
+                        {"unit", fp.user_unit},
                         {"value_si", st.fitted_si[i].second}});
     }
     s["parameters"] = params;
@@ -892,7 +892,7 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
         cj["values"] = vals;
         cj["correlated_with"] = c.correlated_with.empty() ? json(nullptr) : json(c.correlated_with);
         cj["correlation"] = c.correlated_with.empty() ? json(nullptr) : json(c.correlation);
-        cj["held_cost"] = c.held_cost ? json(*c.held_cost) : json(nullptr);
+        cj["held_rss"] = c.held_rss ? json(*c.held_rss) : json(nullptr);
         json held = json::array();
         for (const auto& v : c.held_values) held.push_back({{"path", v.path}, {"text", v.Text()}, {"value_si", v.value_si}});
         cj["held_values"] = held;
@@ -939,7 +939,8 @@ std::string FormatStage(const Stage& st) {
   std::string fitted;
   for (size_t i = 0; i < st.fitted_si.size(); ++i) {
     fitted += fmt::format("{}{} = {} {}", fitted.empty() ? "" : ", ", st.fitted_si[i].first,
-                          FormatValue(st.fitted_si[i].second, st.units[i], st.quantities[i]), st.units[i]);
+                          FormatValue(st.fitted_si[i].second, st.parameters[i].user_unit, st.parameters[i].quantity),
+                          st.parameters[i].user_unit);
     while (!fitted.empty() && fitted.back() == ' ') fitted.pop_back();
   }
   out += "  fitted: " + fitted + "\n";

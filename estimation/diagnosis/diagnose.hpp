@@ -83,11 +83,9 @@ struct Stage {
   Figures figures;
   std::vector<std::pair<std::string, double>> fitted_si;  // free parameters at the optimum
   std::vector<double> std_error_si;       // of fitted_si
-  std::vector<double> initial_si;         // of fitted_si: the CALIB's start (nominal) values
-  std::vector<std::string> units;         // of fitted_si: the user units
-  std::vector<models::Quantity> quantities;
-  std::vector<std::optional<double>> prior_mean_si, prior_sigma_si;  // of fitted_si
-  std::vector<bool> knot;                 // of fitted_si: a table knot
+  // of fitted_si: the free parameters (units, priors, table speeds); their initial_si is the
+  // first CALIB's start (nominal) value, also after --apply (the applied model holds fitted values)
+  std::vector<calibration::FreeParameter> parameters;
   // Suspicious fitted values: far from their prior or from their CALIB initial value.
   std::vector<std::string> suspicious;    // one sentence each
   std::string effect;                     // what was added to reach this stage ("" = the CALIB)
@@ -121,7 +119,7 @@ struct Scored {
   // absorbed ...: with it held ... the fit is as good".
   std::string correlated_with;
   double correlation = 0;
-  std::optional<double> held_cost;        // cost of that fit
+  std::optional<double> held_rss;         // data RSS of that fit
   std::vector<EffectValue> held_values;   // the effect's values in it
   std::string absorbed;                   // one sentence when the held fit is as good
   std::optional<double> time_cost;        // its data cost in the virtual test (confirmation)

@@ -162,4 +162,25 @@ std::string SpeedTable(const std::vector<double>& speeds_rpm, const std::string&
   return "{table: {speed: [" + SpeedList(speeds_rpm) + "], " + key + ": [" + values + "]}}";
 }
 
+Candidate SpeedTableCandidate(const Effect& effect, const EffectContext& ctx, const std::string& element,
+                              const std::string& key, const std::vector<double>& values_si, const std::string& unit,
+                              models::Quantity q, const std::string& lower, const std::string& upper,
+                              std::vector<std::string> signature) {
+  const std::string& source = ctx.model.network->source_file;
+  const std::string table = SpeedTable(ctx.speeds_rpm, key, values_si, unit, q);
+  const yaml_patch::KeyPath at = {"elements", element, key};
+  const std::string path = element + "." + key;
+  Candidate c = MakeCandidate(
+      effect, element,
+      "makes " + path + " a table over the test speeds (" + SpeedList(ctx.speeds_rpm) + ") and fits every knot",
+      std::move(signature),
+      yaml_patch::Has(ctx.model_text, at) ? yaml_patch::ReplaceValue(ctx.model_text, source, at, table)
+                                          : yaml_patch::InsertMapEntry(ctx.model_text, source, {"elements", element}, key,
+                                                                       table));
+  c.replaces_table = ctx.FittedTable(path);
+  c.replaces_parameter = ctx.FittedParameter(path);
+  c.parameters.push_back(FreeTable(path, lower, upper, unit, q));
+  return c;
+}
+
 }  // namespace ttfit::diagnosis

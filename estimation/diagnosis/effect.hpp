@@ -115,5 +115,13 @@ std::string SpeedTable(const std::vector<double>& speeds_rpm, const std::string&
                        const std::string& unit, models::Quantity q);
 // "750 rpm, 1250 rpm, ..." (for change texts).
 std::string SpeedList(const std::vector<double>& speeds_rpm);
+// A candidate that makes `element`.`key` a table over the context's test speeds, starting from
+// `values_si` (one per speed, written in `unit`), and fits every knot within [lower, upper]; a
+// CALIB parameter or table at that path is replaced. The key is inserted when the element's
+// spec does not write it.
+Candidate SpeedTableCandidate(const Effect& effect, const EffectContext& ctx, const std::string& element,
+                              const std::string& key, const std::vector<double>& values_si, const std::string& unit,
+                              models::Quantity q, const std::string& lower, const std::string& upper,
+                              std::vector<std::string> signature);
 
 }  // namespace ttfit::diagnosis

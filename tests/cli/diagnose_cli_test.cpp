@@ -24,9 +24,7 @@ const fs::path kRoot = TTFIT_SOURCE_DIR;
 const std::string kBin = TTFIT_BINARY;
 const fs::path kCampaign = kRoot / "configs/campaigns/one_stage_td_locked";
 
-fs::path Temp(const std::string& name) {
-  return fs::temp_directory_path() / ("ttfit_diagnosecli_" + std::to_string(::getpid()) + "_" + name);
-}
+fs::path Temp(const std::string& name) { return ttfit::testing::TempPath("diagnosecli", name); }
 
 TEST(CliDiagnose, BadArgumentsAreOneLineAndExit2BeforeAnyFit) {
   const std::string calib = (kCampaign / "calibrate.yaml").string();

@@ -4,7 +4,6 @@
 // tuning order.
 #include "estimation/diagnosis/effect.hpp"
 
-#include "common/yaml_patch.hpp"
 #include "models/model_writer.hpp"
 #include "models/units.hpp"
 
@@ -36,22 +35,11 @@ class CpaDamping final : public Effect {
         for (int i : ps.TableKnots(prefix)) value = std::max(value, ps[i]);
       }
       const double start = std::max(value, 1e-4);
-      const std::string table = SpeedTable(ctx.speeds_rpm, "damping", std::vector<double>(ctx.speeds_rpm.size(), start),
-                                           "Nm s/rad", models::Quantity::Damping);
-      const std::vector<std::string> key = {"elements", e->name(), "damping"};
-      Candidate c = MakeCandidate(
-          *this, e->name(),
-          "makes the damping of " + e->name() + " a table over the test speeds (" + SpeedList(ctx.speeds_rpm) +
-              ") and fits it",
-          {"antiresonance depth", "antiresonance width"},
-          yaml_patch::Has(ctx.model_text, key)
-              ? yaml_patch::ReplaceValue(ctx.model_text, net.source_file, key, table)
-              : yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "damping", table));
-      c.replaces_parameter = ctx.FittedParameter(prefix);
-      c.parameters.push_back(FreeTable(prefix, "0 Nm s/rad",
-                                       QuantityText(std::max(0.05, 20 * start), "Nm s/rad", models::Quantity::Damping),
-                                       "Nm s/rad", models::Quantity::Damping));
-      out.push_back(std::move(c));
+      out.push_back(SpeedTableCandidate(
+          *this, ctx, e->name(), "damping", std::vector<double>(ctx.speeds_rpm.size(), start), "Nm s/rad",
+          models::Quantity::Damping, "0 Nm s/rad",
+          QuantityText(std::max(0.05, 20 * start), "Nm s/rad", models::Quantity::Damping),
+          {"antiresonance depth", "antiresonance width"}));
     }
     return out;
   }

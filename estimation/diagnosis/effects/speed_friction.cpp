@@ -5,7 +5,6 @@
 // every knot is fitted.
 #include "estimation/diagnosis/effect.hpp"
 
-#include "common/yaml_patch.hpp"
 #include "models/model_writer.hpp"
 #include "models/units.hpp"
 
@@ -66,17 +65,10 @@ class SpeedFriction final : public Effect {
       std::vector<double> torques;
       for (double sp : ctx.speeds_rpm) torques.push_back(Interpolate(knots, sp));
       const double largest = *std::max_element(torques.begin(), torques.end());
-      Candidate c = MakeCandidate(
-          *this, e->name(),
-          "re-knots " + prefix + " to the test speeds (" + SpeedList(ctx.speeds_rpm) + ") and fits every knot",
-          {"zeta", "level", "speed trend"},
-          yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "torque"},
-                                   SpeedTable(ctx.speeds_rpm, "torque", torques, unit, models::Quantity::Torque)));
-      c.replaces_table = ctx.FittedTable(prefix);
-      c.replaces_parameter = ctx.FittedParameter(prefix);
-      c.parameters.push_back(FreeTable(prefix, "0 Nm", QuantityText(std::max(20.0, 5 * largest), "Nm", models::Quantity::Torque),
-                                       unit, models::Quantity::Torque));
-      out.push_back(std::move(c));
+      out.push_back(SpeedTableCandidate(*this, ctx, e->name(), "torque", torques, unit, models::Quantity::Torque,
+                                        "0 Nm",
+                                        QuantityText(std::max(20.0, 5 * largest), "Nm", models::Quantity::Torque),
+                                        {"zeta", "level", "speed trend"}));
     }
     return out;
   }

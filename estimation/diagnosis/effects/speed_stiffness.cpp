@@ -8,7 +8,6 @@
 // and no centrifugal mechanism to stiffen.
 #include "estimation/diagnosis/effect.hpp"
 
-#include "common/yaml_patch.hpp"
 #include "models/units.hpp"
 
 namespace ttfit::diagnosis {
@@ -40,17 +39,10 @@ class SpeedStiffness final : public Effect {
       const double k = ps[*idx];
       const std::string unit = ps.info(*idx).user_unit.empty() ? "Nm/rad" : ps.info(*idx).user_unit;
       const auto q = models::Quantity::Stiffness;
-      Candidate c = MakeCandidate(
-          *this, e->name(),
-          "makes the stiffness of " + e->name() + " a table over the test speeds (" + SpeedList(ctx.speeds_rpm) +
-              ") and fits every knot",
-          {"fn", "speed trend"},
-          yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", e->name(), "stiffness"},
-                                   SpeedTable(ctx.speeds_rpm, "stiffness", std::vector<double>(ctx.speeds_rpm.size(), k),
-                                              unit, q)));
-      c.replaces_parameter = ctx.FittedParameter(path);
-      c.parameters.push_back(FreeTable(path, QuantityText(0.5 * k, unit, q), QuantityText(10 * k, unit, q), unit, q));
-      out.push_back(std::move(c));
+      out.push_back(SpeedTableCandidate(*this, ctx, e->name(), "stiffness",
+                                        std::vector<double>(ctx.speeds_rpm.size(), k), unit, q,
+                                        QuantityText(0.5 * k, unit, q), QuantityText(10 * k, unit, q),
+                                        {"fn", "speed trend"}));
     }
     return out;
   }

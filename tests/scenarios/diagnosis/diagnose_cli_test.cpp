@@ -25,16 +25,9 @@ const fs::path kRoot = TTFIT_SOURCE_DIR;
 const std::string kBin = TTFIT_BINARY;
 const fs::path kCampaign = kRoot / "configs/campaigns/one_stage_td_locked";
 
-fs::path Temp(const std::string& name) {
-  return fs::temp_directory_path() / ("ttfit_diagnosescn_" + std::to_string(::getpid()) + "_" + name);
-}
+fs::path Temp(const std::string& name) { return ttfit::testing::TempPath("diagnosescn", name); }
 
-std::string Read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string Read(const fs::path& p) { return ttfit::testing::ReadFile(p); }
 
 TEST(CliDiagnose, RoundsAutoWritesFilesThatFitReadsBackToTheSameFit) {
   const fs::path out = Temp("auto");
