@@ -1,0 +1,40 @@
+// Multiple-input describing function of the smoothed Coulomb law f(v) = tanh(v / w_s) (Gelb &
+// Vander Velde, Multiple-Input Describing Functions and Nonlinear System Design, 1968), for the
+// tones of one multi-tone record.
+//
+// The record's tones sit on a common grid: f_k = n_k / T with whole n_k, T the record's common
+// period. In theta = 2 pi t / T the element's describing speed (relative speed of a friction,
+// a pendulum's speed) is the trigonometric polynomial
+//   v(theta) = sum_k Re(Z_k e^{i n_k theta}),
+// Z_k its complex amplitude at tone k. The response of f at its own tones is the exact periodic
+// average over T (no averaging over phases: the phases of the Z_k, set by the excitation phases
+// of the test plan and the linear dynamics, enter as they are)
+//   Phi_k = (1/pi) int_0^{2 pi} tanh(v(theta) / w_s) e^{-i n_k theta} dtheta,
+// and the equivalent (complex) damping of tone k is F Phi_k / Z_k: its real part is a damping,
+// its imaginary part (times -omega_k) a stiffness. Intermodulation products of the tones that
+// land on a tone (f_3 = 2 f_1 + f_2, ...) are part of Phi_k; content off the tones is not.
+// With one tone, Phi_1 / Z_1 = (4 / (pi |Z_1|)) g(|Z_1| / w_s), today's single-tone form.
+#pragma once
+
+#include <complex>
+#include <span>
+
+namespace ttfit::models {
+
+// Phi_k for distinct positive harmonic numbers n (the same length as Z and phi), accurate to
+// ~1e-7 relative to max|Phi| (tested against brute-force sums). tanh(v / w_s) is analytic in a
+// strip about the real theta axis whose half-width d follows from the amplitudes, so the
+// trapezoidal rule on N ~ 24 / d points converges to ~1e-10 (cost O(N): a few us to ~100 us
+// for the amplitudes of a damper, v up to ~10 w_s). For large amplitudes, where tanh turns
+// over within ~w_s / |v'| and N would grow with v, the zero crossings of v are found and their
+// sign steps integrated exactly, the turn-over by the local model tanh(v'(theta - theta_c) /
+// w_s) plus its curvature term (analytic transforms), and only a smooth remainder is sampled.
+void TanhToneCoefficients(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s,
+                          std::span<std::complex<double>> phi);
+
+// The same by the trapezoidal rule on `samples` uniform points (reference for tests and
+// benchmarks; exact only when samples * w_s >> max |v'|).
+void TanhToneCoefficientsSampled(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s,
+                                 int samples, std::span<std::complex<double>> phi);
+
+}  // namespace ttfit::models
