@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
+#include <complex>
 #include <limits>
 #include <string>
 #include <vector>
@@ -47,6 +49,19 @@ struct LinearizationContext {
   // Amplitude of the element's relative speed (port 0 minus port 1) at this frequency, for
   // amplitude-dependent elements (describing functions). NaN when unknown.
   double rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
+  // Multi-tone records (models/describing.hpp): the complex equivalent damping of the element's
+  // tanh law at this tone, G = c + i c'' (N m s/rad): it adds c to the damping and -omega c''
+  // to the stiffness of its describing speed. Overrides rel_speed_amplitude when finite.
+  std::complex<double> gain{std::numeric_limits<double>::quiet_NaN(), 0.0};
+  bool HasGain() const { return std::isfinite(gain.real()); }
+};
+
+// The tanh law an amplitude-dependent element applies to its describing speed v (relative
+// speed of its two ports, or the speed of its first extra dof): torque tanh(v / slip_speed),
+// opposing v.
+struct TanhLaw {
+  double torque = 0;      // N m
+  double slip_speed = 1;  // rad/s
 };
 
 // What elements and constraints share: a name, ports (node indices, kGround for ground) and
@@ -101,6 +116,8 @@ class Element : public NetworkPart {
   // tangent plus the mass at s. Amplitude-dependent elements (friction) override.
   virtual void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const;
   virtual bool IsAmplitudeDependent() const { return false; }
+  // Amplitude-dependent elements: their tanh law at the operating point s.
+  virtual TanhLaw DescribingLaw(const ElementState& s) const { return {}; }
 
   // A compliant link (spring-like) to ground pins its node's mean speed to zero; any two-port
   // element between nodes makes them share a mean speed.

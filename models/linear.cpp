@@ -1,8 +1,10 @@
 #include "models/linear.hpp"
 
+#include "models/describing.hpp"
 #include "models/error.hpp"
 
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -212,7 +214,537 @@ void CheckFinite(const Ttfrf& t) {
 
 }  // namespace
 
+namespace {
+
+// The describing-function linearisation of an assembly. At each frequency the amplitude-
+// dependent elements are linearised (Element::Linearize with the amplitude or the complex gain
+// in ctx) and the network solved for the TTFRF and the describing speed of each of them
+// (relative speed port 0 - port 1; for one-port elements with extra dofs, the speed of the
+// first extra dof, e.g. a pendulum's psi'), per unit of the excitation's phase.
+class DescribingSystem {
+ public:
+  // The per-frequency part of the low-rank form (see Prepare).
+  struct Tone {
+    double f = 0, w = 0;
+    Eigen::MatrixXcd G, L_ref, sXY;
+    Eigen::VectorXcd wx;
+  };
+
+  DescribingSystem(const Assembly& a, int out, int in) : a_(a), net_(a.network()), out_(out), in_(in) {
+    for (size_t e = 0; e < net_.elements.size(); ++e) {
+      if (net_.elements[e]->IsAmplitudeDependent()) amp_.push_back(static_cast<int>(e));
+    }
+    n_ = a.nq();
+    nz_ = a.nz();
+    m_ = static_cast<int>(amp_.size());
+    ctx.resize(net_.elements.size());
+    for (int e : amp_) {
+      const Element& el = *net_.elements[static_cast<size_t>(e)];
+      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(n_);
+      if (el.num_ports() >= 2) {
+        r = a.RelativeSpeedRow(e);
+      } else if (el.NumExtraDofs() > 0) {
+        r = a.T().row(net_.LocalCoord(e, el.num_ports()));
+      }
+      rows_.push_back(r.cast<std::complex<double>>());
+    }
+    // The frequency-independent part of the linearisation (all elements but the amplitude-
+    // dependent ones, and the node inertias) is assembled once, the sensor rows once too.
+    amp_mask_.assign(net_.elements.size(), 0);
+    fixed_mask_.assign(net_.elements.size(), 1);
+    for (int e : amp_) amp_mask_[static_cast<size_t>(e)] = 1, fixed_mask_[static_cast<size_t>(e)] = 0;
+    zero_qd_ = Eigen::VectorXd::Zero(n_);
+    fixed_ = a.ComputeTangent(0.0, a.q0().data(), zero_qd_.data(), a.z0().data(), true, nullptr, &fixed_mask_, true);
+    bq_ = a.InputVector().cast<std::complex<double>>();
+    for (int k : {out, in}) {
+      if (k < 0) continue;
+      for (int e : net_.sensors[static_cast<size_t>(k)].elements) {
+        if (amp_mask_[static_cast<size_t>(e)]) {
+          throw ModelError(fmt::format("{}: sensor '{}' reads the amplitude-dependent element '{}': the linear TTFRF "
+                                       "cannot linearise a sensor on it; measure the torque of a spring instead",
+                                       net_.source_file, net_.sensors[static_cast<size_t>(k)].name,
+                                       net_.elements[static_cast<size_t>(e)]->name()));
+        }
+      }
+    }
+    out_rows_ = {a.SensorRow(out)};
+    if (in >= 0) out_rows_.push_back(a.SensorRow(in));
+    // Low-rank form (every amplitude-dependent element without internal states, the usual
+    // case): the elements enter the dynamic stiffness as D = D0 + U L U^T, with U (nq x s) the
+    // rows of T of their local coordinates and L block-diagonal (K + jw C - w^2 M of each
+    // element, s = sum of their local sizes). With D0 factored once per frequency, the push-
+    // through identity gives the local motions U^T q = (I + G L)^-1 U^T x0 (G = U^T D0^-1 U,
+    // x0 = D0^-1 b) and the sensor y = s x0 - (s D0^-1 U) L U^T q, so a fixed-point step costs
+    // one s x s solve plus the elements' describing functions, not an nq x nq factorisation.
+    low_rank_ = true;
+    for (int e : amp_) low_rank_ = low_rank_ && net_.elements[static_cast<size_t>(e)]->NumStates() == 0;
+    local_state_.resize(static_cast<size_t>(m_));
+    for (int i = 0; i < m_; ++i) {
+      const int e = amp_[static_cast<size_t>(i)];
+      a.Gather(e, 0.0, a.q0().data(), zero_qd_.data(), a.z0().data(), local_state_[static_cast<size_t>(i)]);
+    }
+    if (low_rank_) {
+      for (int e : amp_) {
+        offset_.push_back(s_);
+        s_ += net_.elements[static_cast<size_t>(e)]->num_local();
+      }
+      U_ = Eigen::MatrixXcd::Zero(n_, s_);
+      for (int i = 0; i < m_; ++i) {
+        const int e = amp_[static_cast<size_t>(i)];
+        for (int l = 0; l < net_.elements[static_cast<size_t>(e)]->num_local(); ++l) {
+          const int c = net_.LocalCoord(e, l);
+          if (c != kGround) U_.col(offset_[static_cast<size_t>(i)] + l) = a.T().row(c).transpose().cast<std::complex<double>>();
+        }
+      }
+    }
+  }
+
+  int m() const { return m_; }
+  int element(int i) const { return amp_[static_cast<size_t>(i)]; }
+  double amplitude() const { return a_.operating_point().amplitude_Nm; }
+  TanhLaw Law(int i) const {
+    return net_.elements[static_cast<size_t>(element(i))]->DescribingLaw(local_state_[static_cast<size_t>(i)]);
+  }
+  const std::string& source() const { return net_.source_file; }
+
+  // Sets every element's frequency and clears amplitudes and gains (ctx amplitude NaN: the
+  // elements' own starting guesses).
+  void Reset(double w) {
+    for (auto& c : ctx) {
+      c.frequency_rad_s = w;
+      c.rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
+      c.gain = {std::numeric_limits<double>::quiet_NaN(), 0.0};
+    }
+  }
+  void SetAmplitude(int i, double V) { ctx[static_cast<size_t>(element(i))].rel_speed_amplitude = V; }
+  void SetGain(int i, std::complex<double> g) { ctx[static_cast<size_t>(element(i))].gain = g; }
+
+  // The amplitude-independent part at frequency f, factored once (low-rank form).
+  void Prepare(double f, Tone& t) {
+    t.f = f;
+    t.w = 2 * kPi * f;
+    Reset(t.w);
+    if (!low_rank_) return;
+    const double w = t.w;
+    const std::complex<double> jw(0.0, w);
+    D0_.noalias() = (-w * w) * fixed_.M.cast<std::complex<double>>() + jw * fixed_.C.cast<std::complex<double>>() +
+                    fixed_.K.cast<std::complex<double>>();
+    if (nz_ > 0) {  // z = Zq q (the states belong to amplitude-independent elements)
+      Eigen::MatrixXcd S = -fixed_.Zz.cast<std::complex<double>>();
+      S.diagonal().array() += jw;
+      Zq_ = S.partialPivLu().solve(fixed_.Zp.cast<std::complex<double>>() + jw * fixed_.Zv.cast<std::complex<double>>());
+      D0_.noalias() += fixed_.Kz.cast<std::complex<double>>() * Zq_;
+    }
+    // D0 also holds the elements linearised at their starting amplitudes (L_ref), so that it
+    // is regular when an element carries a coordinate of its own (a pendulum's psi); the
+    // fixed point then works with L - L_ref.
+    FillLocal(w, t.L_ref);
+    D0_.noalias() += U_ * t.L_ref * U_.transpose();
+    if (!lu_.Factor(D0_)) {
+      throw ComputationError(fmt::format("{}: the dynamic stiffness is singular at {:.6g} Hz", net_.source_file, f));
+    }
+    XY_.resize(n_, 1 + s_);
+    XY_.col(0) = bq_ * amplitude();
+    XY_.rightCols(s_) = U_;
+    lu_.Solve(XY_);  // [x0, Y] = D0^-1 [b A, U]
+    t.G.noalias() = U_.transpose() * XY_.rightCols(s_);
+    t.wx.noalias() = U_.transpose() * XY_.col(0);
+    t.sXY.resize(static_cast<int>(out_rows_.size()), 1 + s_);
+    Eigen::RowVectorXcd sr(n_);
+    for (size_t k = 0; k < out_rows_.size(); ++k) {
+      const auto& row = out_rows_[k];
+      sr = row.segment(0, n_).cast<std::complex<double>>() + jw * row.segment(n_, n_).cast<std::complex<double>>();
+      if (nz_ > 0) sr.noalias() += row.segment(2 * n_, nz_).cast<std::complex<double>>() * Zq_;
+      t.sXY.row(static_cast<int>(k)).noalias() = sr * XY_;  // [s x0, s Y]
+    }
+  }
+
+  // The linear response at tone t with the elements linearised as ctx says (its frequency must
+  // be t.w): returns the TTFRF value and writes the describing-speed phasors z (size m) for the
+  // excitation amplitude A with phase 0 (a cosine).
+  std::complex<double> Respond(const Tone& t, Eigen::VectorXcd& z) {
+    z.resize(m_);
+    const double w = t.w;
+    const std::complex<double> jw(0.0, w);
+    if (low_rank_) {
+      FillLocal(w, L_);
+      L_ -= t.L_ref;
+      IGL_.noalias() = t.G * L_;
+      IGL_.diagonal().array() += 1.0;
+      wl_ = t.wx;
+      if (!small_lu_.Factor(IGL_)) {
+        throw ComputationError(fmt::format("{}: describing-function linearisation: singular system at {:.6g} Hz",
+                                           net_.source_file, t.f));
+      }
+      small_lu_.Solve(wl_);
+      Lw_.noalias() = L_ * wl_;
+      auto sensor = [&](int k) { return t.sXY(k, 0) - (t.sXY.row(k).tail(s_) * Lw_)(0); };
+      for (int i = 0; i < m_; ++i) {
+        const Element& el = *net_.elements[static_cast<size_t>(element(i))];
+        const int o = offset_[static_cast<size_t>(i)];
+        z[i] = el.num_ports() >= 2 ? jw * (wl_[o] - wl_[o + 1]) : el.NumExtraDofs() > 0 ? jw * wl_[o + el.num_ports()] : 0.0;
+      }
+      return sensor(0) / (in_ >= 0 ? sensor(1) : std::complex<double>(amplitude(), 0.0));
+    }
+    // The general form (amplitude-dependent elements with states of their own) solves the whole
+    // second-order system with the frequency-independent part assembled once (see fixed_):
+    //   [-w^2 M + jw C + K + Kz (jw - Zz)^-1 (Zp + jw Zv)] q = b u,   z = (jw - Zz)^-1 (Zp + jw Zv) q
+    const Assembly::Tangent dyn = a_.ComputeTangent(0.0, a_.q0().data(), zero_qd_.data(), a_.z0().data(), true, &ctx,
+                                                    &amp_mask_, /*node_inertia=*/false);
+    const Eigen::MatrixXd Mq = fixed_.M + dyn.M, Kq = fixed_.K + dyn.K, Cq = fixed_.C + dyn.C;
+    Eigen::MatrixXcd D = (-w * w) * Mq.cast<std::complex<double>>() + jw * Cq.cast<std::complex<double>>() +
+                         Kq.cast<std::complex<double>>();
+    Eigen::MatrixXcd Zq;  // z = Zq q
+    if (nz_ > 0) {
+      Eigen::MatrixXcd S = -(fixed_.Zz + dyn.Zz).cast<std::complex<double>>();
+      S.diagonal().array() += jw;
+      Zq = S.partialPivLu().solve(((fixed_.Zp + dyn.Zp).cast<std::complex<double>>() +
+                                   jw * (fixed_.Zv + dyn.Zv).cast<std::complex<double>>()));
+      D += (fixed_.Kz + dyn.Kz).cast<std::complex<double>>() * Zq;
+    }
+    const Eigen::VectorXcd q = D.partialPivLu().solve(bq_) * amplitude();
+    const Eigen::VectorXcd v = jw * q;
+    auto sensor = [&](int k) {
+      const auto& row = out_rows_[static_cast<size_t>(k)];
+      std::complex<double> y = (row.segment(0, n_).cast<std::complex<double>>() * q)(0) +
+                               (row.segment(n_, n_).cast<std::complex<double>>() * v)(0);
+      if (nz_ > 0) y += (row.segment(2 * n_, nz_).cast<std::complex<double>>() * (Zq * q))(0);
+      return y;
+    };
+    for (int i = 0; i < m_; ++i) z[i] = (rows_[static_cast<size_t>(i)] * v)(0);
+    return sensor(0) / (in_ >= 0 ? sensor(1) : std::complex<double>(amplitude(), 0.0));
+  }
+
+  std::vector<LinearizationContext> ctx;
+
+ private:
+  // Block-diagonal K + jw C - w^2 M of the amplitude-dependent elements at the state of ctx.
+  void FillLocal(double w, Eigen::MatrixXcd& out) {
+    out.setZero(s_, s_);
+    for (int i = 0; i < m_; ++i) {
+      const int e = element(i);
+      const Element& el = *net_.elements[static_cast<size_t>(e)];
+      el.Linearize(local_state_[static_cast<size_t>(i)], ctx[static_cast<size_t>(e)], et_);
+      const int nl = el.num_local(), o = offset_[static_cast<size_t>(i)];
+      for (int r = 0; r < nl; ++r) {
+        for (int c = 0; c < nl; ++c) out(o + r, o + c) = std::complex<double>(et_.K(r, c) - w * w * et_.M(r, c), w * et_.C(r, c));
+      }
+    }
+  }
+
+  const Assembly& a_;
+  const Network& net_;
+  int out_, in_;
+  int n_ = 0, nz_ = 0, m_ = 0, s_ = 0;
+  std::vector<int> amp_, offset_;
+  std::vector<char> amp_mask_, fixed_mask_;
+  std::vector<Eigen::RowVectorXcd> rows_;
+  std::vector<Eigen::RowVectorXd> out_rows_;
+  std::vector<ElementState> local_state_;
+  Eigen::VectorXd zero_qd_;
+  Assembly::Tangent fixed_;
+  Eigen::VectorXcd bq_;
+  bool low_rank_ = true;
+  Eigen::MatrixXcd U_, D0_, Zq_, XY_, L_, IGL_;
+  Eigen::VectorXcd wl_, Lw_;
+  ElementTangent et_;
+  SmallLu lu_, small_lu_;
+};
+
+constexpr double kVFloor = 1e-12;  // rad/s: below this every element is fully stuck
+
+// Single tone: the amplitudes V_e of the amplitude-dependent elements must reproduce
+// themselves, V = G(V), G = amplitudes of the linear response with the elements linearised at
+// V. Solved in u = log V for h(u) = log G(e^u) - u = 0: with one element by a bracketed regula
+// falsi (Illinois), which converges even where friction dominates the damping and G(V) ~ V
+// (plain or geometric-mean iteration stalls there); with several by Newton with a finite-
+// difference Jacobian and a backtracking line search. The start is u_warm (the previous
+// tone's solution) or the amplitude produced by the elements' own starting guesses. Returns
+// the TTFRF value; z receives the describing-speed phasors of the solution.
+std::complex<double> SolveSingleTone(DescribingSystem& sys, const DescribingSystem::Tone& tone, Eigen::VectorXd& u_warm,
+                                     Eigen::VectorXcd& z) {
+  const int m = sys.m();
+  const double u_floor = std::log(kVFloor);
+  std::complex<double> value;
+  auto evaluate = [&](Eigen::VectorXd& logG) {
+    value = sys.Respond(tone, z);
+    logG.resize(m);
+    for (int i = 0; i < m; ++i) logG[i] = std::log(std::max(std::abs(z[i]), kVFloor));
+  };
+  auto residual = [&](const Eigen::VectorXd& u, Eigen::VectorXd& h) {
+    for (int i = 0; i < m; ++i) sys.SetAmplitude(i, std::exp(u[i]));
+    evaluate(h);
+    h -= u;
+  };
+  sys.Reset(tone.w);
+  Eigen::VectorXd u, h;
+  if (u_warm.size() == m) {
+    u = u_warm;  // the previous tone's amplitudes (tones are usually close together)
+  } else {
+    evaluate(u);  // amplitudes from the starting guesses
+  }
+  bool converged = false;
+  constexpr double kTol = 1e-10;  // |log V_new - log V| (relative amplitude change)
+  double root = 0;
+  if (m == 1) {
+    Eigen::VectorXd uu(1), hh(1);
+    auto H = [&](double x) {
+      uu[0] = x;
+      residual(uu, hh);
+      return hh[0];
+    };
+    double x0 = u[0], h0 = H(x0);
+    root = x0;
+    if (std::abs(h0) <= kTol) {
+      converged = true;
+    } else {
+      // Bracket: step in the direction of h until the sign changes. Near the root
+      // h ~ -(1 - s)(x - x*) with s = dlogG/dlogV in [0, 1), so the root lies at least |h0|
+      // away: the first step is 2 |h0|, then the step doubles, at most e^1 in V per step.
+      double x1 = x0, h1 = h0;
+      const double dir = h0 > 0 ? 1.0 : -1.0;
+      double step = std::clamp(2.0 * std::abs(h0), 1e-9, 1.0);
+      for (int k = 0; k < 120 && h1 * h0 > 0; ++k) {
+        x0 = x1;
+        h0 = h1;
+        x1 = x0 + dir * step;
+        step = std::min(1.0, 2.0 * step);
+        if (x1 <= u_floor) {
+          x1 = u_floor;
+          h1 = H(x1);
+          break;
+        }
+        h1 = H(x1);
+      }
+      if (h1 * h0 > 0 && x1 == u_floor) {
+        converged = true;  // stuck: the amplitude stays below the floor
+        root = x1;
+      } else if (h1 * h0 <= 0) {
+        // Illinois regula falsi on [x0, x1].
+        double xa = x0, ha = h0, xb = x1, hb = h1;
+        for (int it = 0; it < 200; ++it) {
+          const double xc = (xa * hb - xb * ha) / (hb - ha);
+          const double hc = H(xc);
+          if (std::abs(hc) <= kTol || std::abs(xb - xa) <= 1e-13) {
+            converged = true;
+            root = xc;
+            break;
+          }
+          if (hc * hb < 0) {
+            xa = xb;
+            ha = hb;
+          } else {
+            ha *= 0.5;
+          }
+          xb = xc;
+          hb = hc;
+        }
+      }
+    }
+    if (converged) u_warm = Eigen::VectorXd::Constant(1, root);
+  } else {
+    u = u.cwiseMax(u_floor);
+    residual(u, h);
+    for (int it = 0; it < 60 && !converged; ++it) {
+      if (h.cwiseAbs().maxCoeff() <= kTol) {
+        converged = true;
+        break;
+      }
+      Eigen::MatrixXd J(m, m);
+      for (int j = 0; j < m; ++j) {
+        Eigen::VectorXd up = u, hp;
+        up[j] += 1e-6;
+        residual(up, hp);
+        J.col(j) = (hp - h) / 1e-6;
+      }
+      const Eigen::VectorXd du = J.colPivHouseholderQr().solve(-h);
+      double lambda = 1.0;
+      Eigen::VectorXd un, hn;
+      for (int k = 0; k < 30; ++k) {
+        un = (u + lambda * du).cwiseMax(u_floor);
+        residual(un, hn);
+        if (hn.norm() < (1.0 - 1e-4 * lambda) * h.norm()) break;
+        lambda *= 0.5;
+      }
+      u = un;
+      h = hn;
+    }
+    if (!converged && h.cwiseAbs().maxCoeff() <= kTol) converged = true;
+    if (converged) u_warm = u;
+  }
+  if (!converged) {
+    throw ComputationError(fmt::format("{}: describing-function linearisation did not converge at {:.6g} Hz",
+                                       sys.source(), tone.f));
+  }
+  return value;
+}
+
+// The common grid of a record's tones: f_k = n_k df with whole n_k (Euclid's algorithm on the
+// frequencies, to 1e-9 relative). Throws ModelError when the tones share no grid of at most
+// 1e5 lines (n_max), i.e. the record is not periodic within reach.
+std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string& source) {
+  double fmax = 0;
+  for (double x : f) fmax = std::max(fmax, x);
+  const double tol = 1e-9 * fmax;
+  double g = f[0];
+  for (size_t k = 1; k < f.size(); ++k) {
+    double a = std::max(g, f[k]), b = std::min(g, f[k]);
+    while (b > tol) {
+      const double r = std::fmod(a, b);
+      a = b;
+      b = (r > b - tol) ? 0.0 : r;
+    }
+    g = a;
+  }
+  std::vector<int> n;
+  if (!(g > 0) || fmax / g > 1e5) {
+    throw ModelError(fmt::format("{}: the tones {} Hz of a record share no common frequency grid (df >= {:g} Hz): "
+                                 "a multi-tone record must be periodic", source, fmt::join(f, ", "), fmax / 1e5));
+  }
+  // Refine df from the largest tone, then check every tone sits on the grid.
+  const double nm = std::round(fmax / g);
+  g = fmax / nm;
+  for (double x : f) {
+    const double r = std::round(x / g);
+    if (std::abs(r * g - x) > 1e-7 * std::max(1.0, x)) {
+      throw ModelError(fmt::format("{}: tone {:g} Hz is not on the record's common grid of {:g} Hz", source, x, g));
+    }
+    n.push_back(static_cast<int>(r));
+  }
+  return n;
+}
+
+// A multi-tone record: the describing speeds z_ik of element i at tone k (phasors, for the
+// tones' own excitation phases) must reproduce themselves when every element is linearised at
+// each tone by its multiple-input describing function (models/describing.hpp) over the
+// record's common period: G_ik = F_i Phi_ik(z_i.) / z_ik. Solved by Newton in
+// u = (log |z|, arg z) with a finite-difference Jacobian, Broyden updates and a backtracking
+// line search, from the tones' single-tone solutions. Writes the TTFRF value of every tone.
+void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& tones, const std::vector<int>& harmonic,
+                 const std::vector<std::complex<double>>& excitation, const std::vector<Eigen::VectorXcd>& start,
+                 std::vector<std::complex<double>>& value) {
+  const int m = sys.m(), K = static_cast<int>(tones.size());
+  const int nu = 2 * m * K;
+  std::vector<TanhLaw> law(static_cast<size_t>(m));
+  for (int i = 0; i < m; ++i) law[static_cast<size_t>(i)] = sys.Law(i);
+  value.assign(static_cast<size_t>(K), 0.0);
+  Eigen::VectorXcd zk;
+  std::vector<std::complex<double>> zi(static_cast<size_t>(K)), phi(static_cast<size_t>(K));
+  auto idx = [&](int i, int k) { return 2 * (i * K + k); };
+  auto to_z = [&](const Eigen::VectorXd& u, int i, int k) { return std::polar(std::exp(u[idx(i, k)]), u[idx(i, k) + 1]); };
+  const double u_floor = std::log(kVFloor);
+  // G(z) in u coordinates: the residual h = u(G(z(u))) - u (arguments wrapped to (-pi, pi]).
+  auto residual = [&](const Eigen::VectorXd& u, Eigen::VectorXd& h) {
+    std::vector<std::vector<std::complex<double>>> gain(static_cast<size_t>(m));
+    for (int i = 0; i < m; ++i) {
+      const TanhLaw& L = law[static_cast<size_t>(i)];
+      double total = 0;
+      for (int k = 0; k < K; ++k) zi[static_cast<size_t>(k)] = to_z(u, i, k), total += std::abs(zi[static_cast<size_t>(k)]);
+      auto& g = gain[static_cast<size_t>(i)];
+      g.assign(static_cast<size_t>(K), std::complex<double>(0.0));
+      if (L.torque <= 0) continue;
+      TanhToneCoefficients(harmonic, zi, L.slip_speed, phi);
+      for (int k = 0; k < K; ++k) {
+        const std::complex<double> zz = zi[static_cast<size_t>(k)];
+        if (std::abs(zz) > 1e-9 * (total + L.slip_speed)) {
+          g[static_cast<size_t>(k)] = L.torque * phi[static_cast<size_t>(k)] / zz;
+        } else {  // a tone too weak to resolve: its small-signal gain
+          auto probe = zi;
+          probe[static_cast<size_t>(k)] = 1e-9 * (total + L.slip_speed) * (zz == 0.0 ? 1.0 : zz / std::abs(zz));
+          std::vector<std::complex<double>> pp(static_cast<size_t>(K));
+          TanhToneCoefficients(harmonic, probe, L.slip_speed, pp);
+          g[static_cast<size_t>(k)] = L.torque * pp[static_cast<size_t>(k)] / probe[static_cast<size_t>(k)];
+        }
+      }
+    }
+    h.resize(nu);
+    for (int k = 0; k < K; ++k) {
+      sys.Reset(tones[static_cast<size_t>(k)].w);
+      for (int i = 0; i < m; ++i) sys.SetGain(i, gain[static_cast<size_t>(i)][static_cast<size_t>(k)]);
+      value[static_cast<size_t>(k)] = sys.Respond(tones[static_cast<size_t>(k)], zk);
+      for (int i = 0; i < m; ++i) {
+        const std::complex<double> zn = zk[i] * excitation[static_cast<size_t>(k)];
+        const double mag = std::max(std::abs(zn), kVFloor);
+        h[idx(i, k)] = std::log(mag) - u[idx(i, k)];
+        h[idx(i, k) + 1] = std::remainder(std::arg(zn) - u[idx(i, k) + 1], 2 * kPi);
+      }
+    }
+  };
+  Eigen::VectorXd u(nu), h;
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < K; ++k) {
+      const std::complex<double> z0 = start[static_cast<size_t>(k)][i] * excitation[static_cast<size_t>(k)];
+      u[idx(i, k)] = std::log(std::max(std::abs(z0), kVFloor));
+      u[idx(i, k) + 1] = std::arg(z0);
+    }
+  }
+  residual(u, h);
+  constexpr double kTol = 1e-9;
+  Eigen::MatrixXd J;
+  bool fresh = false;
+  auto jacobian = [&] {
+    J.resize(nu, nu);
+    constexpr double kStep = 1e-6;
+    for (int j = 0; j < nu; ++j) {
+      Eigen::VectorXd up = u, hp;
+      up[j] += kStep;
+      residual(up, hp);
+      J.col(j) = (hp - h) / kStep;
+    }
+    residual(u, h);  // restores the values of u
+    fresh = true;
+  };
+  bool converged = h.cwiseAbs().maxCoeff() <= kTol;
+  for (int it = 0; it < 60 && !converged; ++it) {
+    if (J.size() == 0) jacobian();
+    Eigen::VectorXd du = J.colPivHouseholderQr().solve(-h);
+    // A step of at most one e-fold in amplitude and one radian in phase per iteration.
+    const double big = du.cwiseAbs().maxCoeff();
+    if (big > 1.0) du *= 1.0 / big;
+    double lambda = 1.0;
+    Eigen::VectorXd un, hn;
+    bool accepted = false;
+    for (int k = 0; k < 20; ++k) {
+      un = u + lambda * du;
+      for (int i = 0; i < m * K; ++i) un[2 * i] = std::max(un[2 * i], u_floor);
+      residual(un, hn);
+      if (hn.norm() < (1.0 - 1e-4 * lambda) * h.norm()) {
+        accepted = true;
+        break;
+      }
+      lambda *= 0.5;
+    }
+    if (!accepted) {
+      if (fresh) break;  // no descent even along a fresh Jacobian's step
+      jacobian();
+      continue;
+    }
+    // Broyden's update of the Jacobian along the step taken.
+    const Eigen::VectorXd s = un - u, y = hn - h;
+    const double ss = s.squaredNorm();
+    if (ss > 0) J += (y - J * s) * s.transpose() / ss;
+    fresh = false;
+    u = un;
+    h = hn;
+    converged = h.cwiseAbs().maxCoeff() <= kTol;
+  }
+  residual(u, h);  // the values at the final u
+  if (!converged && h.cwiseAbs().maxCoeff() > 1e-6) {
+    std::vector<double> f;
+    for (const auto& t : tones) f.push_back(t.f);
+    throw ComputationError(fmt::format("{}: multi-tone describing-function linearisation did not converge for the record "
+                                       "of {} Hz (residual {:.2g})",
+                                       sys.source(), fmt::join(f, ", "), h.cwiseAbs().maxCoeff()));
+  }
+}
+
+}  // namespace
+
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
+  return ComputeTtfrf(a, frequency_Hz, {});
+}
+
+Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std::span<const ToneRecord> records) {
   const auto& net = a.network();
   auto out = net.FindSensor(net.ttfrf_output);
   if (!out) {
@@ -223,11 +755,9 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
   const int in = net.ttfrf_input.empty() ? -1 : net.FindSensor(net.ttfrf_input).value_or(-1);
   Ttfrf t;
   t.frequency_Hz.assign(frequency_Hz.begin(), frequency_Hz.end());
-  std::vector<int> amp_dependent;
-  for (size_t e = 0; e < net.elements.size(); ++e) {
-    if (net.elements[e]->IsAmplitudeDependent()) amp_dependent.push_back(static_cast<int>(e));
-  }
-  if (amp_dependent.empty()) {
+  bool amp_dependent = false;
+  for (const auto& el : net.elements) amp_dependent = amp_dependent || el->IsAmplitudeDependent();
+  if (!amp_dependent) {
     const StateSpace ss = ComputeStateSpace(a);
     const Eigen::MatrixXcd H = ComputeFrequencyResponse(ss, frequency_Hz);
     for (int i = 0; i < H.rows(); ++i) t.value.push_back(Ratio(H, i, *out, in));
@@ -235,308 +765,62 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
     CheckFinite(t);
     return t;
   }
-  // Describing-function linearisation. At each frequency the amplitudes V_e of the
-  // amplitude-dependent elements (relative speed port 0 - port 1; for one-port elements with
-  // extra dofs, the speed of the first extra dof, e.g. a pendulum's psi') must reproduce
-  // themselves: V = G(V), G = amplitudes of the linear response with the elements
-  // linearised at V. Solved in u = log V for h(u) = log G(e^u) - u = 0: with one element by a
-  // bracketed regula falsi (Illinois), which converges even where friction dominates the
-  // damping and G(V) ~ V (plain or geometric-mean iteration stalls there); with several by
-  // Newton with a finite-difference Jacobian and a backtracking line search. The start is the
-  // amplitude produced by the elements' own starting guesses (ctx amplitude NaN).
-  const int n = a.nq();
-  const int m = static_cast<int>(amp_dependent.size());
-  std::vector<Eigen::RowVectorXcd> rows;
-  for (int e : amp_dependent) {
-    const Element& el = *net.elements[static_cast<size_t>(e)];
-    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(n);
-    if (el.num_ports() >= 2) {
-      r = a.RelativeSpeedRow(e);
-    } else if (el.NumExtraDofs() > 0) {
-      r = a.T().row(net.LocalCoord(e, el.num_ports()));
+  DescribingSystem sys(a, *out, in);
+  // Which record plays each asked-for frequency (-1: played alone).
+  const size_t nf = frequency_Hz.size();
+  std::vector<int> record_of(nf, -1);
+  std::vector<int> tone_of(nf, -1);
+  for (size_t r = 0; r < records.size(); ++r) {
+    const auto& rec = records[r];
+    if (rec.frequency_Hz.size() != rec.phase_rad.size()) {
+      throw ModelError(fmt::format("{}: a record lists {} tones and {} phases", net.source_file, rec.frequency_Hz.size(),
+                                   rec.phase_rad.size()));
     }
-    rows.push_back(r.cast<std::complex<double>>());
-  }
-  constexpr double kVFloor = 1e-12;  // rad/s: below this every element is fully stuck
-  const double u_floor = std::log(kVFloor);
-  std::vector<LinearizationContext> ctx(net.elements.size());
-  // The frequency-independent part of the linearisation (all elements but the amplitude-
-  // dependent ones, and the node inertias) is assembled once; the sensor rows once too, unless
-  // a sensor reads an amplitude-dependent element (then per evaluation, via the full path).
-  const int nz = a.nz();
-  std::vector<char> amp_mask(net.elements.size(), 0), fixed_mask(net.elements.size(), 1);
-  for (int e : amp_dependent) amp_mask[static_cast<size_t>(e)] = 1, fixed_mask[static_cast<size_t>(e)] = 0;
-  const Eigen::VectorXd zero_qd = Eigen::VectorXd::Zero(n);
-  const Assembly::Tangent fixed =
-      a.ComputeTangent(0.0, a.q0().data(), zero_qd.data(), a.z0().data(), true, nullptr, &fixed_mask, true);
-  const Eigen::VectorXcd bq = a.InputVector().cast<std::complex<double>>();
-  for (int k : {*out, in}) {
-    if (k < 0) continue;
-    for (int e : net.sensors[static_cast<size_t>(k)].elements) {
-      if (amp_mask[static_cast<size_t>(e)]) {
-        throw ModelError(fmt::format("{}: sensor '{}' reads the amplitude-dependent element '{}': the linear TTFRF "
-                                     "cannot linearise a sensor on it; measure the torque of a spring instead",
-                                     net.source_file, net.sensors[static_cast<size_t>(k)].name,
-                                     net.elements[static_cast<size_t>(e)]->name()));
+    if (rec.frequency_Hz.size() < 2) continue;  // one tone: the single-tone form
+    for (size_t i = 0; i < nf; ++i) {
+      for (size_t k = 0; k < rec.frequency_Hz.size(); ++k) {
+        if (std::abs(rec.frequency_Hz[k] - frequency_Hz[i]) <= 1e-6 * std::max(1.0, frequency_Hz[i])) {
+          if (record_of[i] >= 0) {
+            throw ModelError(fmt::format("{}: {:g} Hz is played in two records", net.source_file, frequency_Hz[i]));
+          }
+          record_of[i] = static_cast<int>(r);
+          tone_of[i] = static_cast<int>(k);
+        }
       }
     }
   }
-  std::vector<Eigen::RowVectorXd> out_rows = {a.SensorRow(*out)};
-  if (in >= 0) out_rows.push_back(a.SensorRow(in));
-  // Low-rank form (every amplitude-dependent element without internal states, the usual
-  // case): the elements enter the dynamic stiffness as D = D0 + U L(V) U^T, with U (nq x s) the
-  // rows of T of their local coordinates and L block-diagonal (K + jw C - w^2 M of each element,
-  // s = sum of their local sizes). With D0 factored once per frequency, the push-through
-  // identity gives the local motions U^T q = (I + G L)^-1 U^T x0 (G = U^T D0^-1 U,
-  // x0 = D0^-1 b) and the sensor y = s x0 - (s D0^-1 U) L U^T q, so a fixed-point step costs one
-  // s x s solve plus the elements' describing functions, not an nq x nq factorisation.
-  bool low_rank = true;
-  for (int e : amp_dependent) low_rank = low_rank && net.elements[static_cast<size_t>(e)]->NumStates() == 0;
-  std::vector<int> local_offset;
-  std::vector<ElementState> local_state(static_cast<size_t>(m));
-  int s_dim = 0;
-  Eigen::MatrixXcd U;
-  if (low_rank) {
-    for (int e : amp_dependent) {
-      local_offset.push_back(s_dim);
-      s_dim += net.elements[static_cast<size_t>(e)]->num_local();
-    }
-    U = Eigen::MatrixXcd::Zero(n, s_dim);
-    for (int i = 0; i < m; ++i) {
-      const int e = amp_dependent[static_cast<size_t>(i)];
-      for (int l = 0; l < net.elements[static_cast<size_t>(e)]->num_local(); ++l) {
-        const int c = net.LocalCoord(e, l);
-        if (c != kGround) U.col(local_offset[static_cast<size_t>(i)] + l) = a.T().row(c).transpose().cast<std::complex<double>>();
-      }
-      a.Gather(e, 0.0, a.q0().data(), zero_qd.data(), a.z0().data(), local_state[static_cast<size_t>(i)]);
-    }
-  }
-  ElementTangent et;
-  // work space of the low-rank form, reused at every frequency
-  Eigen::MatrixXcd D0(n, n), Zq, XY(n, 1 + s_dim), G(s_dim, s_dim), L(s_dim, s_dim), L_ref(s_dim, s_dim),
-      IGL(s_dim, s_dim);
-  Eigen::MatrixXcd sXY(static_cast<int>(out_rows.size()), 1 + s_dim);
-  Eigen::RowVectorXcd sr(n);
-  Eigen::VectorXcd wx(s_dim), wl(s_dim), Lw(s_dim);
-  SmallLu lu, small_lu;
+  t.value.assign(nf, 0.0);
+  DescribingSystem::Tone tone;
   Eigen::VectorXd u_warm;  // log amplitudes of the last converged tone
-  for (double f : frequency_Hz) {
-    const double w = 2 * kPi * f;
-    for (auto& c : ctx) {
-      c.frequency_rad_s = w;
-      c.rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXcd z;
+  for (size_t i = 0; i < nf; ++i) {
+    if (record_of[i] >= 0) continue;
+    sys.Prepare(frequency_Hz[i], tone);
+    t.value[i] = SolveSingleTone(sys, tone, u_warm, z);
+  }
+  std::vector<char> done(records.size(), 0);
+  for (size_t i = 0; i < nf; ++i) {
+    const int r = record_of[i];
+    if (r < 0 || done[static_cast<size_t>(r)]) continue;
+    done[static_cast<size_t>(r)] = 1;
+    const ToneRecord& rec = records[static_cast<size_t>(r)];
+    const size_t K = rec.frequency_Hz.size();
+    const std::vector<int> harmonic = HarmonicNumbers(rec.frequency_Hz, net.source_file);
+    std::vector<DescribingSystem::Tone> tones(K);
+    std::vector<Eigen::VectorXcd> start(K);
+    std::vector<std::complex<double>> excitation(K);
+    Eigen::VectorXd warm;
+    for (size_t k = 0; k < K; ++k) {
+      sys.Prepare(rec.frequency_Hz[k], tones[k]);
+      SolveSingleTone(sys, tones[k], warm, start[k]);
+      // sin(w t + phi) = Re(e^{i (w t + phi - pi/2)}): the phasor of the tone's excitation
+      excitation[k] = std::polar(1.0, rec.phase_rad[k] - 0.5 * kPi);
     }
-    std::complex<double> value;
-    const std::complex<double> jw(0.0, w);
-    // Block-diagonal K + jw C - w^2 M of the amplitude-dependent elements at the amplitudes in ctx.
-    auto FillLocal = [&](Eigen::MatrixXcd& out) {
-      out.setZero(s_dim, s_dim);
-      for (int i = 0; i < m; ++i) {
-        const int e = amp_dependent[static_cast<size_t>(i)];
-        const Element& el = *net.elements[static_cast<size_t>(e)];
-        el.Linearize(local_state[static_cast<size_t>(i)], ctx[static_cast<size_t>(e)], et);
-        const int nl = el.num_local(), o = local_offset[static_cast<size_t>(i)];
-        for (int r = 0; r < nl; ++r) {
-          for (int c = 0; c < nl; ++c) out(o + r, o + c) = std::complex<double>(et.K(r, c) - w * w * et.M(r, c), w * et.C(r, c));
-        }
-      }
-    };
-    // Low-rank form: the amplitude-independent part at this frequency, factored once.
-    if (low_rank) {
-      D0.noalias() = (-w * w) * fixed.M.cast<std::complex<double>>() + jw * fixed.C.cast<std::complex<double>>() +
-                     fixed.K.cast<std::complex<double>>();
-      if (nz > 0) {  // z = Zq q (the states belong to amplitude-independent elements)
-        Eigen::MatrixXcd S = -fixed.Zz.cast<std::complex<double>>();
-        S.diagonal().array() += jw;
-        Zq = S.partialPivLu().solve(fixed.Zp.cast<std::complex<double>>() + jw * fixed.Zv.cast<std::complex<double>>());
-        D0.noalias() += fixed.Kz.cast<std::complex<double>>() * Zq;
-      }
-      // D0 also holds the elements linearised at their starting amplitudes (L_ref), so that it
-      // is regular when an element carries a coordinate of its own (a pendulum's psi); the
-      // fixed point then works with L(V) - L_ref.
-      FillLocal(L_ref);
-      D0.noalias() += U * L_ref * U.transpose();
-      if (!lu.Factor(D0)) {
-        throw ComputationError(fmt::format("{}: the dynamic stiffness is singular at {:.6g} Hz", net.source_file, f));
-      }
-      XY.col(0) = bq * a.operating_point().amplitude_Nm;
-      XY.rightCols(s_dim) = U;
-      lu.Solve(XY);  // [x0, Y] = D0^-1 [b A, U]
-      G.noalias() = U.transpose() * XY.rightCols(s_dim);
-      wx.noalias() = U.transpose() * XY.col(0);
-      for (size_t k = 0; k < out_rows.size(); ++k) {
-        const auto& row = out_rows[k];
-        sr = row.segment(0, n).cast<std::complex<double>>() + jw * row.segment(n, n).cast<std::complex<double>>();
-        if (nz > 0) sr.noalias() += row.segment(2 * n, nz).cast<std::complex<double>>() * Zq;
-        sXY.row(static_cast<int>(k)).noalias() = sr * XY;  // [s x0, s Y]
-      }
+    std::vector<std::complex<double>> value;
+    SolveRecord(sys, tones, harmonic, excitation, start, value);
+    for (size_t j = 0; j < nf; ++j) {
+      if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
     }
-    auto evaluate_low_rank = [&](Eigen::VectorXd& logG) {
-      FillLocal(L);
-      L -= L_ref;
-      IGL.noalias() = G * L;
-      IGL.diagonal().array() += 1.0;
-      wl = wx;
-      if (!small_lu.Factor(IGL)) {
-        throw ComputationError(fmt::format("{}: describing-function linearisation: singular system at {:.6g} Hz",
-                                           net.source_file, f));
-      }
-      small_lu.Solve(wl);
-      Lw.noalias() = L * wl;
-      auto sensor = [&](int k) {
-        return sXY(k, 0) - (sXY.row(k).tail(s_dim) * Lw)(0);
-      };
-      value = sensor(0) / (in >= 0 ? sensor(1) : std::complex<double>(a.operating_point().amplitude_Nm, 0.0));
-      logG.resize(m);
-      for (int i = 0; i < m; ++i) {
-        const Element& el = *net.elements[static_cast<size_t>(amp_dependent[static_cast<size_t>(i)])];
-        const int o = local_offset[static_cast<size_t>(i)];
-        std::complex<double> v = 0;
-        if (el.num_ports() >= 2) {
-          v = jw * (wl[o] - wl[o + 1]);
-        } else if (el.NumExtraDofs() > 0) {
-          v = jw * wl[o + el.num_ports()];
-        }
-        logG[i] = std::log(std::max(std::abs(v), kVFloor));
-      }
-    };
-    // Linear response with the amplitudes in ctx; returns log of the new amplitudes. The
-    // general form (amplitude-dependent elements with states of their own) solves the whole
-    // second-order system with the frequency-independent part assembled once (see `fixed`):
-    //   [-w^2 M + jw C + K + Kz (jw - Zz)^-1 (Zp + jw Zv)] q = b u,   z = (jw - Zz)^-1 (Zp + jw Zv) q
-    auto evaluate = [&](Eigen::VectorXd& logG) {
-      if (low_rank) return evaluate_low_rank(logG);
-      const Assembly::Tangent dyn = a.ComputeTangent(0.0, a.q0().data(), zero_qd.data(), a.z0().data(), true, &ctx,
-                                                     &amp_mask, /*node_inertia=*/false);
-      const Eigen::MatrixXd Mq = fixed.M + dyn.M, Kq = fixed.K + dyn.K, Cq = fixed.C + dyn.C;
-      Eigen::MatrixXcd D = (-w * w) * Mq.cast<std::complex<double>>() + jw * Cq.cast<std::complex<double>>() +
-                           Kq.cast<std::complex<double>>();
-      Eigen::MatrixXcd Zq;  // z = Zq q
-      if (nz > 0) {
-        Eigen::MatrixXcd S = -(fixed.Zz + dyn.Zz).cast<std::complex<double>>();
-        S.diagonal().array() += jw;
-        Zq = S.partialPivLu().solve(((fixed.Zp + dyn.Zp).cast<std::complex<double>>() +
-                                     jw * (fixed.Zv + dyn.Zv).cast<std::complex<double>>()));
-        D += (fixed.Kz + dyn.Kz).cast<std::complex<double>>() * Zq;
-      }
-      const Eigen::VectorXcd q = D.partialPivLu().solve(bq) * a.operating_point().amplitude_Nm;
-      const Eigen::VectorXcd v = jw * q;
-      auto sensor = [&](int k) {
-        std::complex<double> y = (out_rows[static_cast<size_t>(k)].segment(0, n).cast<std::complex<double>>() * q)(0) +
-                                 (out_rows[static_cast<size_t>(k)].segment(n, n).cast<std::complex<double>>() * v)(0);
-        if (nz > 0) y += (out_rows[static_cast<size_t>(k)].segment(2 * n, nz).cast<std::complex<double>>() * (Zq * q))(0);
-        return y;
-      };
-      value = sensor(0) / (in >= 0 ? sensor(1) : std::complex<double>(a.operating_point().amplitude_Nm, 0.0));
-      logG.resize(m);
-      for (int i = 0; i < m; ++i) logG[i] = std::log(std::max(std::abs((rows[static_cast<size_t>(i)] * v)(0)), kVFloor));
-    };
-    auto set_u = [&](const Eigen::VectorXd& u) {
-      for (int i = 0; i < m; ++i) ctx[static_cast<size_t>(amp_dependent[static_cast<size_t>(i)])].rel_speed_amplitude = std::exp(u[i]);
-    };
-    auto residual = [&](const Eigen::VectorXd& u, Eigen::VectorXd& h) {
-      set_u(u);
-      evaluate(h);
-      h -= u;
-    };
-    Eigen::VectorXd u, h;
-    if (u_warm.size() == m) {
-      u = u_warm;  // the previous tone's amplitudes (tones are usually close together)
-    } else {
-      evaluate(u);  // amplitudes from the starting guesses
-    }
-    bool converged = false;
-    constexpr double kTol = 1e-10;  // |log V_new - log V| (relative amplitude change)
-    if (m == 1) {
-      Eigen::VectorXd uu(1), hh(1);
-      auto H = [&](double x) {
-        uu[0] = x;
-        residual(uu, hh);
-        return hh[0];
-      };
-      double x0 = u[0], h0 = H(x0), root = x0;
-      if (std::abs(h0) <= kTol) {
-        converged = true;
-      } else {
-        // Bracket: step in the direction of h until the sign changes. Near the root
-        // h ~ -(1 - s)(x - x*) with s = dlogG/dlogV in [0, 1), so the root lies at least |h0|
-        // away: the first step is 2 |h0|, then the step doubles, at most e^1 in V per step.
-        double x1 = x0, h1 = h0;
-        const double dir = h0 > 0 ? 1.0 : -1.0;
-        double step = std::clamp(2.0 * std::abs(h0), 1e-9, 1.0);
-        for (int k = 0; k < 120 && h1 * h0 > 0; ++k) {
-          x0 = x1;
-          h0 = h1;
-          x1 = x0 + dir * step;
-          step = std::min(1.0, 2.0 * step);
-          if (x1 <= u_floor) {
-            x1 = u_floor;
-            h1 = H(x1);
-            break;
-          }
-          h1 = H(x1);
-        }
-        if (h1 * h0 > 0 && x1 == u_floor) {
-          converged = true;  // stuck: the amplitude stays below the floor
-          root = x1;
-        } else if (h1 * h0 <= 0) {
-          // Illinois regula falsi on [x0, x1].
-          double xa = x0, ha = h0, xb = x1, hb = h1;
-          for (int it = 0; it < 200; ++it) {
-            const double xc = (xa * hb - xb * ha) / (hb - ha);
-            const double hc = H(xc);
-            if (std::abs(hc) <= kTol || std::abs(xb - xa) <= 1e-13) {
-              converged = true;
-              root = xc;
-              break;
-            }
-            if (hc * hb < 0) {
-              xa = xb;
-              ha = hb;
-            } else {
-              ha *= 0.5;
-            }
-            xb = xc;
-            hb = hc;
-          }
-        }
-      }
-      if (converged) u_warm = Eigen::VectorXd::Constant(1, root);
-    } else {
-      u = u.cwiseMax(u_floor);
-      residual(u, h);
-      for (int it = 0; it < 60 && !converged; ++it) {
-        if (h.cwiseAbs().maxCoeff() <= kTol) {
-          converged = true;
-          break;
-        }
-        Eigen::MatrixXd J(m, m);
-        for (int j = 0; j < m; ++j) {
-          Eigen::VectorXd up = u, hp;
-          up[j] += 1e-6;
-          residual(up, hp);
-          J.col(j) = (hp - h) / 1e-6;
-        }
-        const Eigen::VectorXd du = J.colPivHouseholderQr().solve(-h);
-        double lambda = 1.0;
-        Eigen::VectorXd un, hn;
-        for (int k = 0; k < 30; ++k) {
-          un = (u + lambda * du).cwiseMax(u_floor);
-          residual(un, hn);
-          if (hn.norm() < (1.0 - 1e-4 * lambda) * h.norm()) break;
-          lambda *= 0.5;
-        }
-        u = un;
-        h = hn;
-      }
-      if (!converged && h.cwiseAbs().maxCoeff() <= kTol) converged = true;
-      if (converged) u_warm = u;
-    }
-    if (!converged) {
-      throw ComputationError(fmt::format("{}: describing-function linearisation did not converge at {:.6g} Hz",
-                                         net.source_file, f));
-    }
-    t.value.push_back(value);
   }
   FillTtfrf(t);
   CheckFinite(t);

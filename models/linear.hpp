@@ -42,6 +42,21 @@ struct Ttfrf {
 // by a fixed-point iteration on their relative-speed amplitude at op.amplitude_Nm.
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz);
 
+// A multi-tone record of a test: tones played together, each at the operating point's
+// amplitude with its own excitation phase, T = T_mean + A sum_k sin(2 pi f_k t + phi_k).
+struct ToneRecord {
+  std::vector<double> frequency_Hz;  // every tone of the record (also those not asked for)
+  std::vector<double> phase_rad;     // phi_k, one per tone
+};
+
+// The TTFRF as measured with these records: the tones of a record of two or more are
+// linearised together by the multiple-input describing function of each amplitude-dependent
+// element over the record's common period (models/describing.hpp), so the friction slip the
+// resonant tone causes lowers the damping the other tones see. A frequency in no record, or in
+// a record of one, is played alone (the single-tone form above, exactly). The tones of a
+// record must lie on a common grid (f_k = n_k df, as the plans' tones do).
+Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std::span<const ToneRecord> records);
+
 struct Mode {
   double fn_Hz = 0;
   double zeta = 0;

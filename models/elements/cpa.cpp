@@ -78,7 +78,12 @@ void Cpa::Linearize(const ElementState& s, const LinearizationContext& ctx, Elem
   if (idx_.friction >= 0) {
     const double th = std::tanh(s.w[1] / s.p[idx_.slip_speed]);
     t.C(1, 1) -= FrictionTorque(s.p) / s.p[idx_.slip_speed] * (1.0 - th * th);
-    t.C(1, 1) += TanhFrictionDescribingDamping(FrictionTorque(s.p), s.p[idx_.slip_speed], ctx.rel_speed_amplitude);
+    if (ctx.HasGain()) {
+      t.C(1, 1) += ctx.gain.real();
+      t.K(1, 1) -= ctx.frequency_rad_s * ctx.gain.imag();
+    } else {
+      t.C(1, 1) += TanhFrictionDescribingDamping(FrictionTorque(s.p), s.p[idx_.slip_speed], ctx.rel_speed_amplitude);
+    }
   }
   AddMass(s, t.M);
 }

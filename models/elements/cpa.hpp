@@ -35,6 +35,9 @@ class Cpa : public Element {
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;
   bool IsAmplitudeDependent() const override { return idx_.friction >= 0; }
+  TanhLaw DescribingLaw(const ElementState& s) const override {
+    return idx_.friction >= 0 ? TanhLaw{FrictionTorque(s.p), s.p[idx_.slip_speed]} : TanhLaw{};
+  }
   std::vector<std::string> SignalNames() const override { return {"psi", "psi_rate"}; }
   double Signal(const std::string& name, const ElementState& s) const override;
 

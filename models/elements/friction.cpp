@@ -158,6 +158,12 @@ double Friction::EquivalentDamping(const double* p, double omega_rad_s, double V
 
 void Friction::Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const {
   t.Resize(2, 0);
+  if (ctx.HasGain()) {
+    const double c = ctx.gain.real(), k = -ctx.frequency_rad_s * ctx.gain.imag();
+    t.K << k, -k, -k, k;
+    t.C << c, -c, -c, c;
+    return;
+  }
   const double c = EquivalentDamping(s.p, MeanSpeed(s), ctx.rel_speed_amplitude);
   t.C << c, -c, -c, c;
 }

@@ -21,6 +21,7 @@ class Friction : public Element {
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;
   bool IsAmplitudeDependent() const override { return true; }
+  TanhLaw DescribingLaw(const ElementState& s) const override { return {FrictionTorque(s.p, MeanSpeed(s)), s.p[ws_]}; }
 
   // Friction torque level F (N m) at mean speed omega (rad/s).
   double FrictionTorque(const double* p, double omega_rad_s) const { return torque_.Evaluate(p, omega_rad_s); }
