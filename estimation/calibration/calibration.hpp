@@ -179,6 +179,10 @@ struct PointData {
   std::optional<double> ar_order_test, ar_depth_db_test;
   int offset = 0, count = 0;          // residual block
   int plan_point = -1;                // time mode: index of the matching plan point
+  // The multi-tone records the point's tones were played in (from the CALIB's plan or the
+  // dataset's record column); empty: every tone played alone. Linear (describing-function)
+  // evaluation solves the tones of a record together (models::ComputeTtfrf).
+  std::vector<models::ToneRecord> records;
 };
 
 // Evaluation of one operating point for a parameter vector (SI, the model's full vector): the
@@ -269,6 +273,9 @@ class Problem {
   // since clear_failures(), and the first of them. Thread-safe; RunFit clears them per start.
   long failed_evaluations() const { return failed_evaluations_.load(); }
   std::optional<EvaluationFailure> first_failure() const;
+  // What the user should know about the problem as set up (e.g. a nonlinear model evaluated
+  // without the test's tone grouping); copied into FitResult::warnings.
+  const std::vector<std::string>& warnings() const { return warnings_; }
   void clear_failures() const;
   // Records a failure at point p with the model vector full_si (kept if it is the first).
   void RecordFailure(int p, const std::vector<double>& full_si, const std::string& what,
@@ -288,6 +295,7 @@ class Problem {
   std::vector<KnotOrder> knot_orders_;
   std::unique_ptr<PointEvaluator> evaluator_, linear_evaluator_;
   int n_residuals_ = 0, n_data_residuals_ = 0;
+  std::vector<std::string> warnings_;
   mutable std::atomic<long> evaluations_{0}, linear_evaluations_{0};
   mutable std::atomic<long> failed_evaluations_{0};
   mutable std::mutex failure_mutex_;

@@ -58,7 +58,7 @@ class LinearEvaluator final : public PointEvaluator {
   models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
                          const PointData& point) const override {
     const models::Assembly a(*model.network, params_si, point.op);
-    return models::ComputeTtfrf(a, point.frequency_Hz);
+    return models::ComputeTtfrf(a, point.frequency_Hz, point.records);
   }
 };
 
@@ -156,6 +156,23 @@ int MatchPlanPoint(const signal::TestPlan& plan, const std::string& id, double s
                   "by label or by speed/mean torque/amplitude (plan points: {})",
                   where, id, speed_rpm, mean_torque_Nm, amplitude_Nm, plan.source, fmt::join(labels, ", ")));
 }
+
+namespace {
+
+std::vector<models::ToneRecord> ToneRecordsOf(const std::vector<signal::PlanRecord>& records) {
+  std::vector<models::ToneRecord> out;
+  for (const auto& r : records) {
+    models::ToneRecord t;
+    t.frequency_Hz = r.tones_Hz;
+    for (size_t k = 0; k < r.tones_Hz.size(); ++k) {
+      t.phase_rad.push_back(k < r.phases_deg.size() ? r.phases_deg[k] * M_PI / 180.0 : 0.0);
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+}  // namespace
 
 Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset dataset,
                  std::optional<signal::TestPlan> plan)
@@ -400,6 +417,34 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       Bad(fmt::format("{}: objective.phase_deg: point '{}' has no phase_deg", src, pd.id));
     }
     points_.push_back(std::move(pd));
+  }
+  // ---- tone grouping of the linear (describing-function) evaluator: the records of the plan
+  // point, else the dataset's record column; only amplitude-dependent elements need it
+  bool amplitude_dependent = false;
+  for (const auto& el : model_.network->elements) amplitude_dependent = amplitude_dependent || el->IsAmplitudeDependent();
+  if (amplitude_dependent) {
+    if (!plan && !config_.plan_path.empty()) {
+      RejectTruthFile(config_.plan_path, src + ": plan");
+      plan = signal::LoadTestPlan(config_.plan_path);
+    }
+    int alone = 0, multi = 0;
+    for (auto& pt : points_) {
+      const auto* mp = dataset.FindPoint(pt.id);
+      if (plan) {
+        const int pp = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
+        pt.records = ToneRecordsOf(plan->RecordsAt(static_cast<size_t>(pp)));
+      }
+      bool grouped = false;
+      for (const auto& r : pt.records) grouped = grouped || r.frequency_Hz.size() > 1;
+      (grouped ? multi : alone) += 1;
+    }
+    if (!plan && multi == 0) {
+      warnings_.push_back(
+          "the model has friction (describing-function linearisation) but neither a 'plan:' nor the dataset's record "
+          "column says which tones were played together: every tone is taken as played alone (a stepped-sine test); "
+          "for a multi-tone test add 'plan:' (the test plan) or the dataset's record and tone_phase_deg columns "
+          "(ttfit simulate, synth and data convert --process write them)");
+    }
   }
   // ---- evaluator (time mode: each data point mapped to its plan point)
   if (config_.mode == EvalMode::Time) {

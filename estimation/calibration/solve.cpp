@@ -200,6 +200,7 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
     fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return fr;
   }
+  fr.warnings = p.warnings();
   ComputeStatistics(p, u, fr);
   collect_failures();
   fr.evaluations = p.evaluations();
