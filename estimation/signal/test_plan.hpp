@@ -10,6 +10,12 @@
 // per_point_phases: true point p uses the seed MixSeed(seed, p) instead, so points differ but
 // stay reproducible.
 //
+// Explicit records (`records:`, a test matrix measured elsewhere) replace the frequency list
+// and the generating excitation keys: the records are given inline or as a CSV in the format of
+// FormatPlanCsv, either the same for every point or, from a CSV whose points differ, per point
+// (`point_records`). frequencies_Hz is then the union of their tones and tones_per_record the
+// most tones in one record.
+//
 // Time origin: t = 0 is the start of the acquired record; the settle time precedes it
 // (t in [-settle, 0)), so a record's spectrum shows the tone phases as phi - 90 deg.
 #pragma once
@@ -37,9 +43,10 @@ class PlanError : public std::invalid_argument {
 // channel), so a typo in fs or record is refused instead of exhausting memory.
 inline constexpr double kMaxRecordSamples = 1e8;
 
-// Quantities with units as strings: "750 rpm", "78.5 rad/s", "150 Nm", "0.5 Hz", "20 s".
-enum class Quantity { Speed, Torque, Frequency, Time };
-// Returns the value in rpm, Nm, Hz or s. Throws std::invalid_argument (no location) for a bare
+// Quantities with units as strings: "750 rpm", "78.5 rad/s", "150 Nm", "0.5 Hz", "20 s",
+// "45 deg", "0.5 rad".
+enum class Quantity { Speed, Torque, Frequency, Time, Angle };
+// Returns the value in rpm, Nm, Hz, s or deg. Throws std::invalid_argument (no location) for a bare
 // number, an unknown unit, a unit of another kind, or a malformed/non-finite number.
 double ParseQuantity(const std::string& text, Quantity kind);
 
@@ -70,22 +77,30 @@ struct TestPlan {
   double record_s = 20;             // acquired record length
   SpectralSettings spectral;
   std::vector<double> frequencies_Hz;  // all excitation frequencies, ascending, unique
-  int tones_per_record = 3;
+  int tones_per_record = 3;         // explicit records: the most tones in one record
   ToneGrouping grouping = ToneGrouping::Spaced;
   PhaseMode phase_mode = PhaseMode::Random;
   std::uint64_t seed = 1;
   bool per_point_phases = false;
   std::vector<OperatingPoint> points;
-  std::vector<PlanRecord> records;  // the records with the phases of seed (point-independent)
+  std::vector<PlanRecord> records;  // the records with the phases of seed (point-independent);
+                                    // explicit records: those of every point, or of point 0
+                                    // when point_records is set
+  bool explicit_records = false;    // the records came from `records:` (inline or a CSV)
+  // Explicit records that differ per point (a CSV test matrix): empty, or one list per point
+  // in the order of `points`. Code that makes a plan of selected points must clear it.
+  std::vector<std::vector<PlanRecord>> point_records;
 
   std::size_t RecordSamples() const;  // round(record_s * fs)
   std::size_t SettleSamples() const;  // round(settle_s * fs)
-  // The records played at point p (== records unless per_point_phases). Throws
-  // std::out_of_range for a bad index.
+  // The records played at point p: point_records[p] if set, else the records of the seed
+  // MixSeed(seed, p) with per_point_phases, else records. Throws std::out_of_range for a bad
+  // index.
   std::vector<PlanRecord> RecordsAt(std::size_t point) const;
 };
 
 TestPlan LoadTestPlan(const std::string& path);
+// A `records:` CSV file name is relative to the folder of source_name.
 TestPlan ParseTestPlan(const std::string& yaml_text, const std::string& source_name);
 
 // Groups frequencies into records (see the header comment); phases per frequency.
@@ -106,6 +121,7 @@ std::vector<double> RecordTorque_Nm(const TestPlan& plan, std::size_t point, std
 // CSV, one row per point and record:
 //   point,record,speed_rpm,mean_torque_Nm,amplitude_Nm,f1_Hz,phase1_deg,f2_Hz,phase2_deg,...
 // (as many tone column pairs as tones_per_record; empty cells for records with fewer tones).
+// A plan's `records:` reads this format back (the test matrix of docs/plan_format.md).
 std::string FormatPlanCsv(const TestPlan& plan);
 // Atomic write (path.tmp, then rename). Throws std::runtime_error on I/O failure.
 void WritePlanCsv(const TestPlan& plan, const std::string& path);
