@@ -32,9 +32,19 @@ CommandAction SetupPlan(CLI::App& sub) {
       std::fflush(stdout);
     } else {
       signal::WritePlanCsv(plan, opts->out_path);
-      std::fprintf(stderr, "ttfit plan: %zu points x %zu records (%zu frequencies, %d tones per record) -> %s\n",
-                   plan.points.size(), plan.records.size(), plan.frequencies_Hz.size(),
-                   plan.tones_per_record, opts->out_path.c_str());
+      if (plan.point_records.empty()) {
+        std::fprintf(stderr, "ttfit plan: %zu points x %zu records (%zu frequencies, %d tones per record) -> %s\n",
+                     plan.points.size(), plan.records.size(), plan.frequencies_Hz.size(),
+                     plan.tones_per_record, opts->out_path.c_str());
+      } else {  // explicit records that differ per point
+        std::size_t rows = 0;
+        for (const auto& records : plan.point_records) rows += records.size();
+        std::fprintf(stderr,
+                     "ttfit plan: %zu points, %zu records in all, per point (%zu frequencies, at most %d tones per "
+                     "record) -> %s\n",
+                     plan.points.size(), rows, plan.frequencies_Hz.size(), plan.tones_per_record,
+                     opts->out_path.c_str());
+      }
     }
     return kExitOk;
   };

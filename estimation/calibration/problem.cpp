@@ -75,6 +75,7 @@ class TimeEvaluator final : public PointEvaluator {
       signal::TestPlan rp = plan;
       rp.points = {plan.points[static_cast<size_t>(pt.plan_point)]};
       rp.per_point_phases = false;
+      rp.point_records.clear();  // rp.records: the records of this point only
       rp.records.clear();
       std::set<double> tones;
       for (const auto& rec : plan.RecordsAt(static_cast<size_t>(pt.plan_point))) {

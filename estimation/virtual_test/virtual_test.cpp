@@ -248,19 +248,23 @@ void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& pl
     throw std::invalid_argument(fmt::format("{}: sampling.record: {} s ({} samples) is too short for df = {} Hz: {}",
                                             src, plan.record_s, n, plan.spectral.df_Hz, e.what()));
   }
-  for (const auto& rec : plan.records) {
-    for (double f : rec.tones_Hz) {
-      if (f >= plan.fs_Hz / 2) {
-        throw std::invalid_argument(fmt::format("{}: record {}: tone {} Hz is at or above Nyquist ({} Hz at fs = {} Hz)",
-                                                src, rec.index, f, plan.fs_Hz / 2, plan.fs_Hz));
-      }
-      try {
-        signal::ToneBin(f, plan.fs_Hz, seg, plan.spectral);
-      } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument(fmt::format("{}: record {}: {}", src, rec.index, e.what()));
+  const auto check = [&](const std::vector<signal::PlanRecord>& records) {
+    for (const auto& rec : records) {
+      for (double f : rec.tones_Hz) {
+        if (f >= plan.fs_Hz / 2) {
+          throw std::invalid_argument(fmt::format("{}: record {}: tone {} Hz is at or above Nyquist ({} Hz at fs = {} Hz)",
+                                                  src, rec.index, f, plan.fs_Hz / 2, plan.fs_Hz));
+        }
+        try {
+          signal::ToneBin(f, plan.fs_Hz, seg, plan.spectral);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(fmt::format("{}: record {}: {}", src, rec.index, e.what()));
+        }
       }
     }
-  }
+  };
+  check(plan.records);
+  for (const auto& records : plan.point_records) check(records);  // explicit records that differ per point
 }
 
 double RequiredSettle_s(const models::Assembly& assembly, const signal::TestPlan& plan,

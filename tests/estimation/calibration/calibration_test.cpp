@@ -224,6 +224,40 @@ points: [{speed: 500 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: a}]
   }
 }
 
+// Time mode with explicit records that differ per point (a `records:` test matrix): each data
+// point is simulated with the records of its own plan point, not with those of point 0.
+TEST(TimeEvaluator, UsesThePerPointRecordsOfItsPlanPoint) {
+  const models::Model model = models::LoadModel(ModelPath("dyno_2dof"));
+  signal::TestPlan plan = signal::ParseTestPlan(R"(name: m
+sampling: {fs: 512 Hz, settle: 1 s, record: 4 s}
+spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
+records: [{tones: [4 Hz, 17 Hz]}]
+points:
+  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 5 Nm, label: a}
+  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 3 Nm, label: b}
+)",
+                                                "m.yaml");
+  signal::PlanRecord b;
+  b.index = 1;
+  b.tones_Hz = {6, 23};
+  b.phases_deg = {0, 90};
+  plan.point_records = {plan.records, {b}};
+  PointData pd;
+  pd.id = "b";
+  pd.plan_point = 1;
+  pd.op.amplitude_Nm = 3;
+  pd.frequency_Hz = {6, 23};
+  const auto evaluator = MakeTimeEvaluator(plan, {pd}, "calib.yaml: plan");
+  const models::Ttfrf t = evaluator->Evaluate(model, model.parameters.values(), pd);
+  const models::Assembly a(*model.network, model.parameters.values(), pd.op);
+  const models::Ttfrf ref = models::ComputeTtfrf(a, pd.frequency_Hz);
+  ASSERT_EQ(t.magnitude.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) EXPECT_NEAR(t.magnitude[i] / ref.magnitude[i], 1, 0.01) << pd.frequency_Hz[i];
+  // the tones of point a are not played at point b
+  pd.frequency_Hz = {4, 17};
+  EXPECT_THROW(MakeTimeEvaluator(plan, {pd}, "calib.yaml: plan"), std::invalid_argument);
+}
+
 TEST_F(CalibrationBadInput, TableKnotWithoutDataNearIt) {
   const std::string yaml = R"(model: fric
 nodes: {J1: {inertia: 0.07 kg m^2}, J2: {inertia: 1.37 kg m^2}}

@@ -201,6 +201,58 @@ TEST(VirtualTest, BadPlanIsRejectedBeforeSimulating) {
   EXPECT_EQ(calls, 0);
 }
 
+// A test matrix (`records:` CSV) whose points play different tones: every point is simulated
+// with its own records, and a tone above Nyquist at any point is refused before simulating.
+TEST(VirtualTest, ExplicitRecordsPerPoint) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ttfit_vt_matrix_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "m.csv") << "point,record,speed_rpm,mean_torque_Nm,amplitude_Nm,f1_Hz,phase1_deg,f2_Hz,phase2_deg\n"
+                                  "a,1,0,0,5,4,10,17,200\n"
+                                  "a,2,0,0,5,9.5,45,,\n"
+                                  "b,1,0,0,3,6,300,23,90\n";
+  std::ofstream(dir / "plan.yaml") << "name: vt_matrix\n"
+                                      "sampling: {fs: 2048 Hz, settle: 1 s, record: 4 s}\n"
+                                      "spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}\n"
+                                      "records: m.csv\n"
+                                      "points:\n"
+                                      "  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 5 Nm, label: a}\n"
+                                      "  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 3 Nm, label: b}\n";
+  const signal::TestPlan plan = signal::LoadTestPlan((dir / "plan.yaml").string());
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(plan.point_records.size(), 2u);
+  const models::Model model = models::LoadModel(ModelPath("dyno_2dof.yaml"));
+  VirtualTestOptions o = Rk4Options();
+  o.keep_raw = true;
+  const VirtualTestResult res = RunVirtualTest(model, plan, o);
+  ASSERT_EQ(res.dataset.points.size(), 2u);
+  const std::vector<std::vector<double>> tones{{4, 9.5, 17}, {6, 23}};
+  for (std::size_t p = 0; p < 2; ++p) {
+    const data::MeasuredPoint& m = res.dataset.points[p];
+    EXPECT_EQ(m.frequency_Hz, tones[p]);
+    ASSERT_EQ(m.records.size(), plan.RecordsAt(p).size());
+    for (std::size_t r = 0; r < m.records.size(); ++r) EXPECT_EQ(m.records[r].t_in_Nm, signal::RecordTorque_Nm(plan, p, r));
+    models::OperatingPoint op;
+    op.amplitude_Nm = plan.points[p].amplitude_Nm;
+    const models::Assembly a(*model.network, model.parameters.values(), op);
+    const models::Ttfrf ref = models::ComputeTtfrf(a, m.frequency_Hz);
+    for (std::size_t i = 0; i < m.frequency_Hz.size(); ++i) EXPECT_NEAR(m.ttfrf[i] / ref.magnitude[i], 1.0, 0.005);
+  }
+  signal::TestPlan above = plan;
+  above.point_records[1][0].tones_Hz.back() = 1100;  // fs/2 = 1024 Hz, at point b only
+  int calls = 0;
+  o.simulator = [&calls](const models::Assembly& a, const models::SimulationOptions&) -> std::unique_ptr<RecordSimulator> {
+    ++calls;
+    return std::make_unique<LinearRk4>(a);
+  };
+  try {
+    RunVirtualTest(model, above, o);
+    FAIL() << "tone above Nyquist accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("record 1: tone 1100 Hz is at or above Nyquist"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(calls, 0);
+}
+
 // ---- synth -------------------------------------------------------------------------------
 
 TEST(Synth, NoiseHasTheStatedSnr) {
