@@ -285,8 +285,9 @@ TEST(BadInputs, EveryCaseIsRefusedWithOneClearLine) {
   fs::remove_all(root);
 }
 
-// The good twins of corpus cases: CRLF files load like LF files, and --process finds its
-// resolution in the shipped records (it failed with a fixed default of 0.1 Hz).
+// The good twins of corpus cases: CRLF files load like LF files, explicit records inline and as a
+// test matrix give the same plan, and --process finds its resolution in the shipped records (it
+// failed with a fixed default of 0.1 Hz).
 TEST(BadInputs, CrlfFilesLoadAndProcessDefaultsFitTheRecords) {
   const fs::path dir = fs::temp_directory_path() / ("ttfit_good_inputs_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -298,6 +299,11 @@ TEST(BadInputs, CrlfFilesLoadAndProcessDefaultsFitTheRecords) {
   EXPECT_EQ(ttfit::testing::RunCommand(bin + "plan " + kIn + "/plans/ok.yaml", &lf), 0) << lf;
   EXPECT_EQ(ttfit::testing::RunCommand(bin + "plan " + kIn + "/plans/crlf_ok.yaml", &crlf), 0) << crlf;
   EXPECT_EQ(lf, crlf);
+  // the twins of the records_* cases: inline records and their test matrix give the same CSV
+  EXPECT_EQ(ttfit::testing::RunCommand(bin + "plan " + kIn + "/plans/records_ok.yaml", &lf), 0) << lf;
+  EXPECT_EQ(ttfit::testing::RunCommand(bin + "plan " + kIn + "/plans/records_csv_ok.yaml", &crlf), 0) << crlf;
+  EXPECT_EQ(lf, crlf);
+  EXPECT_EQ(lf, ttfit::testing::ReadFile(kIn + "/plans/matrix_ok.csv"));
   const fs::path out = dir / "processed.csv";
   EXPECT_EQ(ttfit::testing::RunCommand(bin + "data convert " + kSrc + "/datasets/dyno_2dof.h5 " + out.string() +
                                            " --process --drop-records", &text), 0) << text;

@@ -1,0 +1,7 @@
+name: ok
+sampling: {fs: 512 Hz, settle: 1 s, record: 4 s}
+spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
+records:
+  - {tones: [2 rpm, 7 Hz, 12 Hz], phases: [10 deg, 20 deg, 30 deg]}
+points:
+  - {speed: 750 rpm, mean_torque: 10 Nm, amplitude: 5 Nm, label: p750}
