@@ -462,6 +462,26 @@ TEST(TestPlanRecords, PerPointMatrix) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(TestPlanRecords, ExampleMatrixLoads) {
+  const TestPlan p = LoadTestPlan(std::string(TTFIT_SOURCE_DIR) + "/configs/plans/example_matrix.yaml");
+  EXPECT_TRUE(p.explicit_records);
+  ASSERT_EQ(p.points.size(), 2u);
+  ASSERT_EQ(p.point_records.size(), 2u);  // the lab drew new phases for the second point
+  for (std::size_t pt = 0; pt < 2; ++pt) {
+    const auto recs = p.RecordsAt(pt);
+    ASSERT_EQ(recs.size(), 3u);
+    for (const auto& r : recs) EXPECT_EQ(r.tones_Hz.size(), 3u);
+  }
+  EXPECT_EQ(p.RecordsAt(0)[0].tones_Hz, (std::vector<double>{8.2, 29, 62}));
+  EXPECT_EQ(p.RecordsAt(0)[0].phases_deg, (std::vector<double>{12, 200, 45}));
+  EXPECT_EQ(p.RecordsAt(1)[0].tones_Hz, p.RecordsAt(0)[0].tones_Hz);
+  EXPECT_NE(p.RecordsAt(1)[0].phases_deg, p.RecordsAt(0)[0].phases_deg);
+  EXPECT_EQ(p.frequencies_Hz.size(), 9u);
+  EXPECT_EQ(p.tones_per_record, 3);
+  // `ttfit plan` writes the matrix back as it is
+  EXPECT_EQ(FormatPlanCsv(p), ReadText(std::string(TTFIT_SOURCE_DIR) + "/configs/plans/example_matrix.csv"));
+}
+
 TEST(TestPlanRecordsErrors, InlineRecords) {
   const std::string t = kRecPlan;
   EXPECT_EQ(ErrorOf(Replace(t, "records:\n", "frequencies: 1 Hz\nrecords:\n")),
