@@ -23,12 +23,16 @@ namespace {
 // Column order used when writing; reading accepts any order.
 enum Col {
   kPoint, kOutputSpeed, kMeanTorque, kDynTorque, kClutch, kFreq, kTtfrf, kPhase, kCoherence,
-  kSpeedFrf, kInputSpeed, kSpeedRatio, kExcitation, kLabel, kProcessing, kNumCols
+  kSpeedFrf, kRecord, kTonePhase, kInputSpeed, kSpeedRatio, kExcitation, kLabel, kProcessing,
+  kNumCols
 };
 const char* const kColNames[kNumCols] = {
     "point",     "output_speed_rpm", "mean_torque_Nm",  "dynamic_torque_Nm", "clutch",
     "frequency_Hz", "ttfrf",         "phase_deg",       "coherence",         "speed_frf",
-    "input_speed_rpm", "speed_ratio", "excitation",     "label",             "processing"};
+    "record",    "tone_phase_deg",   "input_speed_rpm", "speed_ratio",       "excitation",
+    "label",     "processing"};
+// The optional per-tone columns: per point set on all rows or on none.
+constexpr int kToneCols[] = {kPhase, kCoherence, kSpeedFrf, kRecord, kTonePhase};
 constexpr bool IsRequired(int c) { return c <= kTtfrf; }
 
 struct Cell {
@@ -326,7 +330,7 @@ Dataset ReadCsv(const std::string& path) {
       point_lines.emplace_back();
       first_row.push_back(cells);
       std::array<bool, kNumCols> h{};
-      for (int c : {kPhase, kCoherence, kSpeedFrf}) h[c] = cell(c) && !cell(c)->Empty();
+      for (int c : kToneCols) h[c] = cell(c) && !cell(c)->Empty();
       has.push_back(h);
     } else {
       // operating-point columns must repeat the point's first row
@@ -360,7 +364,7 @@ Dataset ReadCsv(const std::string& path) {
     std::vector<std::size_t>& pl = point_lines.back();
     p.frequency_Hz.push_back(required(kFreq));
     p.ttfrf.push_back(required(kTtfrf));
-    for (int c : {kPhase, kCoherence, kSpeedFrf}) {
+    for (int c : kToneCols) {
       auto v = number(c);
       if (v.has_value() != has.back()[c]) {
         Fail(path, where(c),
@@ -369,7 +373,13 @@ Dataset ReadCsv(const std::string& path) {
                          v ? "set" : "empty", v ? "empty" : "set", pl.front()));
       }
       if (!v) continue;
-      (c == kPhase ? p.phase_deg : c == kCoherence ? p.coherence : p.speed_frf).push_back(*v);
+      switch (c) {
+        case kPhase: p.phase_deg.push_back(*v); break;
+        case kCoherence: p.coherence.push_back(*v); break;
+        case kSpeedFrf: p.speed_frf.push_back(*v); break;
+        case kRecord: p.record.push_back(RecordNumber(path, where(c), *v)); break;
+        default: p.tone_phase_deg.push_back(*v); break;
+      }
     }
     pl.push_back(ln);
   }
@@ -394,6 +404,8 @@ void WriteCsv(const Dataset& d, const std::string& file, const std::string& name
     use[kPhase] |= !p.phase_deg.empty();
     use[kCoherence] |= !p.coherence.empty();
     use[kSpeedFrf] |= !p.speed_frf.empty();
+    use[kRecord] |= !p.record.empty();
+    use[kTonePhase] |= !p.tone_phase_deg.empty();
     use[kInputSpeed] |= p.input_speed_rpm.has_value();
     use[kSpeedRatio] |= p.speed_ratio.has_value();
     use[kExcitation] |= p.excitation.has_value();
@@ -434,6 +446,8 @@ void WriteCsv(const Dataset& d, const std::string& file, const std::string& name
       add(kPhase, p.phase_deg.empty() ? "" : Num(p.phase_deg[i]));
       add(kCoherence, p.coherence.empty() ? "" : Num(p.coherence[i]));
       add(kSpeedFrf, p.speed_frf.empty() ? "" : Num(p.speed_frf[i]));
+      add(kRecord, p.record.empty() ? "" : fmt::format("{}", p.record[i]));
+      add(kTonePhase, p.tone_phase_deg.empty() ? "" : Num(p.tone_phase_deg[i]));
       add(kInputSpeed, opt_num(p.input_speed_rpm));
       add(kSpeedRatio, opt_num(p.speed_ratio));
       add(kExcitation, opt_str(p.excitation));

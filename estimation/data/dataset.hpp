@@ -57,6 +57,14 @@ struct MeasuredPoint {
   std::vector<double> phase_deg;     // optional (empty = absent)
   std::vector<double> coherence;     // optional, 0..1
   std::vector<double> speed_frf;     // optional, |S_out/T_in| in rpm/Nm
+  // Optional (empty = absent): per tone, the 1-based number of the record it was played in;
+  // tones with the same number were played together (a tri-tone record: three tones). Stored
+  // as float64 (whole numbers >= 1) in HDF5 and CSV.
+  std::vector<int> record;
+  // Optional, requires `record`: per tone, its excitation phase phi in degrees in the record's
+  // T(t) = T_mean + A * sum sin(2 pi f t + phi), t = 0 at the record start (the convention of
+  // signal::PlanRecord::phases_deg and RawRecord::phases_deg).
+  std::vector<double> tone_phase_deg;
   std::vector<RawRecord> records;    // optional raw time data
 };
 

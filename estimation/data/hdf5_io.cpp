@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <utility>
 
 namespace ttfit::data::detail {
 
@@ -21,7 +22,8 @@ const std::set<std::string> kPointAttrs = {"output_speed_rpm", "mean_torque_Nm",
                                            "dynamic_torque_Nm", "clutch", "input_speed_rpm",
                                            "speed_ratio", "excitation", "label", "processing"};
 const std::set<std::string> kPointChildren = {"frequency_Hz", "ttfrf",     "phase_deg",
-                                              "coherence",    "speed_frf", "records"};
+                                              "coherence",    "speed_frf", "record",
+                                              "tone_phase_deg",            "records"};
 const std::set<std::string> kRecordAttrs = {"fs_Hz", "tones_Hz", "phases_deg"};
 const std::set<std::string> kRecordChildren = {"t_in_Nm", "t_out_Nm", "s_in_rpm", "s_out_rpm"};
 
@@ -117,16 +119,21 @@ MeasuredPoint ReadPoint(const Ctx& c, hid_t points, const std::string& id) {
   p.frequency_Hz = h5::ReadDoubleDataset(c, g, path, "frequency_Hz", false);
   p.ttfrf = h5::ReadDoubleDataset(c, g, path, "ttfrf", false);
   // An optional array that is present must not be empty, else "absent" and "empty" collide.
-  for (const char* name : {"phase_deg", "coherence", "speed_frf"}) {
+  std::vector<double> record;
+  for (auto [name, out] : {std::pair{"phase_deg", &p.phase_deg}, std::pair{"coherence", &p.coherence},
+                           std::pair{"speed_frf", &p.speed_frf}, std::pair{"record", &record},
+                           std::pair{"tone_phase_deg", &p.tone_phase_deg}}) {
     std::vector<double> v = OptArray(c, g, path, name);
     if (h5::LinkExists(c, g, path, name) && v.size() != p.frequency_Hz.size()) {
       h5::ContentFail(c, path + "/" + name,
                       fmt::format("has {} values but frequency_Hz has {} (unequal lengths)",
                                   v.size(), p.frequency_Hz.size()));
     }
-    if (std::string(name) == "phase_deg") p.phase_deg = std::move(v);
-    else if (std::string(name) == "coherence") p.coherence = std::move(v);
-    else p.speed_frf = std::move(v);
+    *out = std::move(v);
+  }
+  // record numbers are stored as float64: whole numbers >= 1
+  for (std::size_t i = 0; i < record.size(); ++i) {
+    p.record.push_back(RecordNumber(c.file, fmt::format("{}/record[{}]", path, i), record[i]));
   }
   if (h5::LinkExists(c, g, path, "records")) {
     const std::string rpath = path + "/records";
@@ -219,6 +226,12 @@ void WriteHdf5(const Dataset& d, const std::string& file_path, const std::string
       if (!p.phase_deg.empty()) h5::WriteDoubleDataset(c, g, path, "phase_deg", p.phase_deg);
       if (!p.coherence.empty()) h5::WriteDoubleDataset(c, g, path, "coherence", p.coherence);
       if (!p.speed_frf.empty()) h5::WriteDoubleDataset(c, g, path, "speed_frf", p.speed_frf);
+      if (!p.record.empty()) {
+        h5::WriteDoubleDataset(c, g, path, "record", std::vector<double>(p.record.begin(), p.record.end()));
+      }
+      if (!p.tone_phase_deg.empty()) {
+        h5::WriteDoubleDataset(c, g, path, "tone_phase_deg", p.tone_phase_deg);
+      }
       if (!p.records.empty()) {
         const std::string rpath = path + "/records";
         Handle rg = h5::CreateGroup(c, g, "records", rpath, true);

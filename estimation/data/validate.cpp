@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 namespace ttfit::data::detail {
@@ -30,6 +31,21 @@ void Fail(const std::string& source, const std::string& where, const std::string
 }
 
 std::string Num(double v) { return fmt::format("{}", v); }
+
+namespace {
+constexpr const char* kRecordRule = "must be a whole number >= 1 (a 1-based record number)";
+}
+
+int RecordNumber(const std::string& source, const std::string& where, double v) {
+  if (!(v >= 1) || !std::isfinite(v) || std::floor(v) != v) {
+    Fail(source, where, fmt::format("value {} {}", Num(v), kRecordRule));
+  }
+  if (v > static_cast<double>(std::numeric_limits<int>::max())) {
+    Fail(source, where, fmt::format("value {} is too large for a record number (at most {})", Num(v),
+                                    std::numeric_limits<int>::max()));
+  }
+  return static_cast<int>(v);
+}
 
 std::string Extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -200,6 +216,25 @@ void Validate(const Dataset& dataset, const std::string& source, const Locator& 
     CheckArray(source, loc, p, pt, "phase_deg", pt.phase_deg, n, true, Rule::Any);
     CheckArray(source, loc, p, pt, "coherence", pt.coherence, n, true, Rule::Unit);
     CheckArray(source, loc, p, pt, "speed_frf", pt.speed_frf, n, true, Rule::NonNegative);
+    if (!pt.record.empty()) {
+      if (pt.record.size() != n) {
+        Fail(source, loc.Field(p, pt, "record"),
+             fmt::format("has {} values but frequency_Hz has {} (unequal lengths)",
+                         pt.record.size(), n));
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        if (pt.record[i] < 1) {
+          Fail(source, loc.Element(p, pt, "record", i),
+               fmt::format("value {} {}", pt.record[i], kRecordRule));
+        }
+      }
+    }
+    if (!pt.tone_phase_deg.empty() && pt.record.empty()) {
+      Fail(source, loc.Field(p, pt, "tone_phase_deg"),
+           "is given without record (a tone's excitation phase belongs to the record it was "
+           "played in)");
+    }
+    CheckArray(source, loc, p, pt, "tone_phase_deg", pt.tone_phase_deg, n, true, Rule::Any);
 
     std::set<std::string> names;
     for (const RawRecord& r : pt.records) {

@@ -30,6 +30,11 @@ void Validate(const Dataset& dataset, const std::string& source, const Locator& 
 // "<source>: <where>: <what>" as a DataError.
 [[noreturn]] void Fail(const std::string& source, const std::string& where, const std::string& what);
 
+// A record number as the files store it (float64): a whole number >= 1 that fits an int.
+// Throws DataError "<source>: <where>: value 1.5 must be a whole number >= 1 (a 1-based record
+// number)" otherwise (also for 0, negatives, NaN, inf).
+int RecordNumber(const std::string& source, const std::string& where, double v);
+
 // Shortest round-trip text of a double ("0.1", "-0.3", "nan", "inf").
 std::string Num(double v);
 

@@ -106,6 +106,8 @@ inline void ExpectSameDataset(const Dataset& a, const Dataset& b, bool with_reco
     EXPECT_TRUE(SameVector(x.phase_deg, y.phase_deg));
     EXPECT_TRUE(SameVector(x.coherence, y.coherence));
     EXPECT_TRUE(SameVector(x.speed_frf, y.speed_frf));
+    EXPECT_EQ(x.record, y.record);
+    EXPECT_TRUE(SameVector(x.tone_phase_deg, y.tone_phase_deg));
     if (!with_records) continue;
     ASSERT_EQ(x.records.size(), y.records.size());
     for (std::size_t r = 0; r < x.records.size(); ++r) {
@@ -165,6 +167,11 @@ inline Dataset SampleDataset() {
   a.coherence = Awkward(n, 0, 1, 3);
   a.coherence[0] = 0;
   a.coherence[1] = 1;
+  // played as tri-tones (records 1..30, three neighbouring tones each) with awkward phases
+  for (std::size_t i = 0; i < n; ++i) a.record.push_back(static_cast<int>(i / 3) + 1);
+  a.tone_phase_deg = Awkward(n, -180, 360, 7);
+  a.tone_phase_deg[0] = -0.0;
+  a.tone_phase_deg[1] = 4.9406564584124654e-324;
   a.label = "ramp, \"fast\"";
   a.excitation = "";  // present but empty
   d.points.push_back(a);
@@ -181,6 +188,7 @@ inline Dataset SampleDataset() {
   std::sort(b.frequency_Hz.begin(), b.frequency_Hz.end());
   b.ttfrf = Awkward(7, 0.01, 3, 5);
   b.speed_frf = Awkward(7, 0, 50, 6);
+  b.record = {7, 3, 2147483647, 1, 2, 4, 3};  // grouping without phases, any order
   b.excitation = "multisine";
   b.processing = "window=hann df_Hz=0.25 overlap=0.5";
   d.points.push_back(b);

@@ -24,6 +24,64 @@ TEST(RoundTrip, Hdf5ToCsvToHdf5IsBitExact) {
   EXPECT_EQ(ReadText(dir.File("b.csv")), ReadText(dir.File("d.csv")));
 }
 
+// A tri-tone campaign point: tones played three at a time (record 1..3), each with its
+// excitation phase; the per-tone record and tone_phase_deg columns survive HDF5 -> CSV -> HDF5
+// bit for bit, and the CSV shows them as whole numbers and shortest round-trip phases.
+TEST(RoundTrip, RecordAndTonePhaseOfATriTonePointAreBitExact) {
+  TempDir dir;
+  Dataset d;
+  d.hardware = "one_stage_td";
+  MeasuredPoint p;
+  p.id = "2000rpm";
+  p.output_speed_rpm = 2000;
+  p.mean_torque_Nm = 150;
+  p.dynamic_torque_Nm = 10;
+  p.frequency_Hz = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  p.ttfrf = Awkward(9, 0.5, 5, 11);
+  p.phase_deg = Awkward(9, -180, 0, 12);
+  p.record = {1, 2, 3, 1, 2, 3, 1, 2, 3};  // "spaced" grouping: 1, 4, 7 Hz in record 1
+  p.tone_phase_deg = {0, 90, 359, -0.0, 0.1, 1.0 / 3.0, 2.2250738585072014e-308, -45, 180};
+  d.points.push_back(p);
+  WriteDataset(d, dir.File("a.h5"));
+  const Dataset from_h5 = ReadDataset(dir.File("a.h5"));
+  ExpectSameDataset(d, from_h5);
+  WriteDataset(from_h5, dir.File("b.csv"));
+  const std::string csv = ReadText(dir.File("b.csv"));
+  EXPECT_NE(csv.find("point,output_speed_rpm,mean_torque_Nm,dynamic_torque_Nm,clutch,frequency_Hz,"
+                     "ttfrf,phase_deg,record,tone_phase_deg\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",3,359\n"), std::string::npos) << csv;       // record 3 of the 3 Hz tone
+  EXPECT_NE(csv.find(",1,-0\n"), std::string::npos) << csv;        // -0 stays -0
+  const Dataset from_csv = ReadDataset(dir.File("b.csv"));
+  ExpectSameDataset(d, from_csv);
+  WriteDataset(from_csv, dir.File("c.h5"));
+  ExpectSameDataset(d, ReadDataset(dir.File("c.h5")));
+  WriteDataset(ReadDataset(dir.File("c.h5")), dir.File("d.csv"));
+  EXPECT_EQ(csv, ReadText(dir.File("d.csv")));
+}
+
+TEST(RoundTrip, CsvRecordColumnsAreReadAsTheyAreWritten) {
+  TempDir dir;
+  WriteText(dir.File("x.csv"),
+            "# ttfit-dataset 1, hardware=hw\n"
+            "point,output_speed_rpm,mean_torque_Nm,dynamic_torque_Nm,clutch,frequency_Hz,ttfrf,"
+            "tone_phase_deg,record\n"
+            "a,750,150,10,locked,1,1.1,30,1\n"
+            "a,750,150,10,locked,2,1.2,-60,1.0\n"   // a whole number in any spelling
+            "a,750,150,10,locked,3,1.3,0,+2\n"
+            "b,1500,150,10,locked,1,1.1,,4e0\n"     // record numbers without phases
+            "c,2000,150,10,locked,1,1.1,,\n");      // neither
+  const Dataset d = ReadDataset(dir.File("x.csv"));
+  ASSERT_EQ(d.points.size(), 3u);
+  EXPECT_EQ(d.points[0].record, (std::vector<int>{1, 1, 2}));
+  EXPECT_EQ(d.points[0].tone_phase_deg, (std::vector<double>{30, -60, 0}));
+  EXPECT_EQ(d.points[1].record, (std::vector<int>{4}));
+  EXPECT_TRUE(d.points[1].tone_phase_deg.empty());
+  EXPECT_TRUE(d.points[2].record.empty());
+  EXPECT_TRUE(d.points[2].tone_phase_deg.empty());
+}
+
 TEST(RoundTrip, PointOrderIsPreservedNotSorted) {
   TempDir dir;
   Dataset d;

@@ -137,7 +137,63 @@ TEST_F(Hdf5Validation, AttributeOfWrongType) {
 TEST_F(Hdf5Validation, UnknownObjectIsNotSilentlyDropped) {
   ReplaceDataset(path_, "/points/750rpm/ttfrf_db", {1, 2, 3, 4});
   EXPECT_EQ(Error(), P("/points/750rpm: unknown object ttfrf_db (allowed: coherence, "
-                       "frequency_Hz, phase_deg, records, speed_frf, ttfrf)"));
+                       "frequency_Hz, phase_deg, record, records, speed_frf, tone_phase_deg, "
+                       "ttfrf)"));
+}
+
+// ---- the per-tone record numbers and excitation phases -------------------------------------
+
+const char* const kRecordRule = "must be a whole number >= 1 (a 1-based record number)";
+
+TEST_F(Hdf5Validation, RecordColumnsRead) {
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 2, 1, 2});
+  ReplaceDataset(path_, "/points/750rpm/tone_phase_deg", {0, 90, -0.0, 359.5});
+  const Dataset d = ReadDataset(path_);
+  EXPECT_EQ(d.points[0].record, (std::vector<int>{1, 2, 1, 2}));
+  EXPECT_TRUE(SameVector(d.points[0].tone_phase_deg, {0, 90, -0.0, 359.5}));
+}
+
+TEST_F(Hdf5Validation, RecordZero) {
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 1, 0, 2});
+  EXPECT_EQ(Error(), P(std::string("/points/750rpm/record[2]: value 0 ") + kRecordRule));
+}
+
+TEST_F(Hdf5Validation, RecordNotAWholeNumber) {
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 1.5, 2, 2});
+  EXPECT_EQ(Error(), P(std::string("/points/750rpm/record[1]: value 1.5 ") + kRecordRule));
+}
+
+TEST_F(Hdf5Validation, RecordNegativeNaNAndHuge) {
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 1, 1, -3});
+  EXPECT_EQ(Error(), P(std::string("/points/750rpm/record[3]: value -3 ") + kRecordRule));
+  ReplaceDataset(path_, "/points/750rpm/record", {kNaN, 1, 1, 1});
+  EXPECT_EQ(Error(), P(std::string("/points/750rpm/record[0]: value nan ") + kRecordRule));
+  ReplaceDataset(path_, "/points/750rpm/record", {1, kInf, 1, 1});
+  EXPECT_EQ(Error(), P(std::string("/points/750rpm/record[1]: value inf ") + kRecordRule));
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 1, 1e10, 1});
+  EXPECT_EQ(Error(), P("/points/750rpm/record[2]: value 10000000000 is too large for a record "
+                       "number (at most 2147483647)"));
+}
+
+TEST_F(Hdf5Validation, RecordUnequalLength) {
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 1, 1});
+  EXPECT_EQ(Error(),
+            P("/points/750rpm/record: has 3 values but frequency_Hz has 4 (unequal lengths)"));
+}
+
+TEST_F(Hdf5Validation, TonePhaseWithoutRecord) {
+  ReplaceDataset(path_, "/points/750rpm/tone_phase_deg", {0, 90, 180, 270});
+  EXPECT_EQ(Error(), P("/points/750rpm/tone_phase_deg: is given without record (a tone's "
+                       "excitation phase belongs to the record it was played in)"));
+}
+
+TEST_F(Hdf5Validation, TonePhaseNaNAndUnequalLength) {
+  ReplaceDataset(path_, "/points/750rpm/record", {1, 1, 1, 1});
+  ReplaceDataset(path_, "/points/750rpm/tone_phase_deg", {0, kNaN, 180, 270});
+  EXPECT_EQ(Error(), P("/points/750rpm/tone_phase_deg[1]: value nan must be finite"));
+  ReplaceDataset(path_, "/points/750rpm/tone_phase_deg", {0, 90, 180});
+  EXPECT_EQ(Error(), P("/points/750rpm/tone_phase_deg: has 3 values but frequency_Hz has 4 "
+                       "(unequal lengths)"));
 }
 
 TEST_F(Hdf5Validation, RecordWithMismatchedChannelLengths) {
@@ -235,7 +291,8 @@ TEST_F(CsvValidation, UnknownColumn) {
                   "ttfrf,tfrf_db\n"),
             P("line 2: unknown column \"tfrf_db\" (allowed: point, output_speed_rpm, "
               "mean_torque_Nm, dynamic_torque_Nm, clutch, frequency_Hz, ttfrf, phase_deg, "
-              "coherence, speed_frf, input_speed_rpm, speed_ratio, excitation, label, processing)"));
+              "coherence, speed_frf, record, tone_phase_deg, input_speed_rpm, speed_ratio, "
+              "excitation, label, processing)"));
 }
 
 TEST_F(CsvValidation, MissingAttributeValue) {
@@ -309,7 +366,88 @@ TEST_F(CsvValidation, OperatingPointMustNotChangeWithinAPoint) {
               "line 3 (operating-point columns must be equal on all rows of a point)"));
 }
 
+const char* const kRecordHeader =
+    "point,output_speed_rpm,mean_torque_Nm,dynamic_torque_Nm,clutch,frequency_Hz,ttfrf,record,"
+    "tone_phase_deg\n";
+
+TEST_F(CsvValidation, RecordZero) {
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,1,0\n"
+                  "750rpm,750,150,10,locked,0.4,1.1,0,90\n",
+                  "# ttfit-dataset 1, hardware=hw\n", kRecordHeader),
+            P(std::string("line 4, point 750rpm, column record: value 0 ") + kRecordRule));
+}
+
+TEST_F(CsvValidation, RecordNotAWholeNumber) {
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,1.5,0\n", "# ttfit-dataset 1, hardware=hw\n",
+                  kRecordHeader),
+            P(std::string("line 3, point 750rpm, column record: value 1.5 ") + kRecordRule));
+}
+
+TEST_F(CsvValidation, RecordNegativeAndNaN) {
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,-1,0\n", "# ttfit-dataset 1, hardware=hw\n",
+                  kRecordHeader),
+            P(std::string("line 3, point 750rpm, column record: value -1 ") + kRecordRule));
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,nan,0\n", "# ttfit-dataset 1, hardware=hw\n",
+                  kRecordHeader),
+            P(std::string("line 3, point 750rpm, column record: value nan ") + kRecordRule));
+}
+
+TEST_F(CsvValidation, RecordEmptyOnOneRow) {
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,1,0\n"
+                  "750rpm,750,150,10,locked,0.4,1.1,,90\n",
+                  "# ttfit-dataset 1, hardware=hw\n", kRecordHeader),
+            P("line 4, point 750rpm, column record: empty here but set on line 3 (an optional "
+              "column is set on all rows of a point or on none: unequal lengths)"));
+}
+
+TEST_F(CsvValidation, TonePhaseWithoutRecord) {
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,,0\n"
+                  "750rpm,750,150,10,locked,0.4,1.1,,90\n",
+                  "# ttfit-dataset 1, hardware=hw\n", kRecordHeader),
+            P("lines 3-4, point 750rpm, column tone_phase_deg: is given without record (a tone's "
+              "excitation phase belongs to the record it was played in)"));
+  // the same without a record column at all
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,0\n", "# ttfit-dataset 1, hardware=hw\n",
+                  "point,output_speed_rpm,mean_torque_Nm,dynamic_torque_Nm,clutch,frequency_Hz,"
+                  "ttfrf,tone_phase_deg\n"),
+            P("line 3, point 750rpm, column tone_phase_deg: is given without record (a tone's "
+              "excitation phase belongs to the record it was played in)"));
+}
+
+// The phases of a record are given for all its tones or none: per point, on every row or none.
+TEST_F(CsvValidation, TonePhaseEmptyOrNaNOnOneRow) {
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,1,0\n"
+                  "750rpm,750,150,10,locked,0.4,1.1,1,\n",
+                  "# ttfit-dataset 1, hardware=hw\n", kRecordHeader),
+            P("line 4, point 750rpm, column tone_phase_deg: empty here but set on line 3 (an "
+              "optional column is set on all rows of a point or on none: unequal lengths)"));
+  EXPECT_EQ(Error("750rpm,750,150,10,locked,0.2,1.0,1,0\n"
+                  "750rpm,750,150,10,locked,0.4,1.1,1,nan\n",
+                  "# ttfit-dataset 1, hardware=hw\n", kRecordHeader),
+            P("line 4, point 750rpm, column tone_phase_deg: value nan must be finite"));
+}
+
 // ---- in-memory datasets are validated before writing --------------------------------------
+
+TEST(WriteValidation, RecordAndTonePhase) {
+  Dataset d = Small();
+  d.points[0].record = {1, 1, 0, 2};
+  EXPECT_EQ(DataErrorOf([&] { ValidateDataset(d, "mem"); }),
+            std::string("mem: /points/750rpm/record[2]: value 0 ") + kRecordRule);
+  d.points[0].record = {1, 2};
+  EXPECT_EQ(DataErrorOf([&] { ValidateDataset(d, "mem"); }),
+            "mem: /points/750rpm/record: has 2 values but frequency_Hz has 4 (unequal lengths)");
+  d.points[0].record.clear();
+  d.points[0].tone_phase_deg = {0, 0, 0, 0};
+  EXPECT_EQ(DataErrorOf([&] { ValidateDataset(d, "mem"); }),
+            "mem: /points/750rpm/tone_phase_deg: is given without record (a tone's excitation "
+            "phase belongs to the record it was played in)");
+  d.points[0].record = {1, 1, 2, 2};
+  EXPECT_NO_THROW(ValidateDataset(d, "mem"));
+  d.points[0].tone_phase_deg[3] = kInf;
+  EXPECT_EQ(DataErrorOf([&] { ValidateDataset(d, "mem"); }),
+            "mem: /points/750rpm/tone_phase_deg[3]: value inf must be finite");
+}
 
 TEST(WriteValidation, DuplicatePointId) {
   TempDir dir;
