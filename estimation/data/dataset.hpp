@@ -127,7 +127,9 @@ struct ProcessOptions {
 // Rebuilds frequency_Hz, ttfrf, phase_deg, coherence and speed_frf (when all records carry
 // speeds) from the point's raw records with ttfit::signal::ComputeRecordResponse. The tones of
 // all records are collected and sorted by frequency; a tone that occurs twice is an error.
-// Throws DataError if the point has no records.
+// Each tone's `record` is the 1-based position of its raw record in point.records, and its
+// `tone_phase_deg` the record's phases_deg entry when every record has phases (else
+// tone_phase_deg is left empty). Throws DataError if the point has no records.
 void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings);
 void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings,
                     const ProcessOptions& options);

@@ -49,12 +49,26 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
     throw DataError(fmt::format("point {}: {}: no raw records to process", point.id, where));
   }
   const bool speeds = !point.records.front().s_in_rpm.empty();
+  // the excitation phases travel with the tones only when every record has them
+  bool phases = true;
+  for (const RawRecord& r : point.records) {
+    if (!r.phases_deg.empty() && r.phases_deg.size() != r.tones_Hz.size()) {
+      throw DataError(fmt::format(
+          "point {}: {}/{} attribute phases_deg: has {} values but tones_Hz has {} (unequal "
+          "lengths)",
+          point.id, where, r.name, r.phases_deg.size(), r.tones_Hz.size()));
+    }
+    phases = phases && !r.phases_deg.empty();
+  }
   struct Tone {
     double f, ratio, phase, coherence, speed;
     std::string record;
+    int record_number;        // 1-based position of the record in point.records
+    double excitation_phase;  // the record's phases_deg entry (0 when phases is false)
   };
   std::vector<Tone> tones;
-  for (const RawRecord& r : point.records) {
+  for (std::size_t k = 0; k < point.records.size(); ++k) {
+    const RawRecord& r = point.records[k];
     if (r.s_in_rpm.empty() == speeds) {
       throw DataError(fmt::format(
           "point {}: {}/{}: speed channels {} but {} in record {} (all records of a point carry "
@@ -84,7 +98,8 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
     for (std::size_t i = 0; i < resp.t_out_t_in.size(); ++i) {
       const auto& t = resp.t_out_t_in[i];
       tones.push_back({t.frequency_Hz, t.ratio, t.phase_deg, t.coherence,
-                       speeds ? resp.s_out_t_in[i].ratio : 0.0, r.name});
+                       speeds ? resp.s_out_t_in[i].ratio : 0.0, r.name, static_cast<int>(k + 1),
+                       phases ? r.phases_deg[i] : 0.0});
     }
   }
   std::stable_sort(tones.begin(), tones.end(),
@@ -101,12 +116,16 @@ void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings&
   point.phase_deg.clear();
   point.coherence.clear();
   point.speed_frf.clear();
+  point.record.clear();
+  point.tone_phase_deg.clear();
   for (const Tone& t : tones) {
     point.frequency_Hz.push_back(t.f);
     point.ttfrf.push_back(t.ratio);
     point.phase_deg.push_back(t.phase);
     point.coherence.push_back(t.coherence);
     if (speeds) point.speed_frf.push_back(t.speed);
+    point.record.push_back(t.record_number);
+    if (phases) point.tone_phase_deg.push_back(t.excitation_phase);
   }
   if (options.unwrap_phase) {
     // MATLAB unwrap over the sorted tones, as the lab script does (phz_toti)

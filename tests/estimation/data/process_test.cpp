@@ -86,6 +86,43 @@ TEST(ProcessRecords, ClosedFormSinesAcrossTwoRecordsSortedAndUnwrapped) {
   EXPECT_NEAR(p.phase_deg[4], 150, 1e-7);
 }
 
+// Two tri-tone records: every tone keeps the record it was played in (1-based position in
+// point.records) and its excitation phase through the sort by frequency.
+TEST(ProcessRecords, FillsRecordAndTonePhaseOfEachToneSortedByFrequency) {
+  MeasuredPoint p;
+  p.id = "tri";
+  p.records.push_back(MakeRecord("7", {{2.0, 10, 30, 1.5, -60, 0, 0},
+                                        {5.5, 8, -70, 0.8, -120, 0, 0},
+                                        {10.0, 5, 110, 0.25, 150, 0, 0}}, false));
+  p.records.push_back(MakeRecord("3", {{1.0, 12, 0, 1.1, -10, 0, 0},
+                                        {7.5, 6, 45, 0.5, -170, 0, 0},
+                                        {12.0, 4, -135.5, 0.2, 170, 0, 0}}, false));
+  p.record = {9};          // stale values are replaced
+  p.tone_phase_deg = {1};
+  ProcessRecords(p, Uniform());
+  EXPECT_TRUE(SameVector(p.frequency_Hz, {1.0, 2.0, 5.5, 7.5, 10.0, 12.0}));
+  EXPECT_EQ(p.record, (std::vector<int>{2, 1, 1, 2, 1, 2}));  // positions, not the names 7, 3
+  EXPECT_TRUE(SameVector(p.tone_phase_deg, {0, 30, -70, 45, 110, -135.5}));
+  ASSERT_EQ(p.ttfrf.size(), 6u);
+  EXPECT_NEAR(p.ttfrf[5], 0.2, 1e-9);
+  Dataset d;
+  d.hardware = "hw";
+  d.points.push_back(p);
+  EXPECT_NO_THROW(ValidateDataset(d, "mem"));
+
+  // a record without phases: the grouping is still known, the phases are not
+  p.records[1].phases_deg.clear();
+  ProcessRecords(p, Uniform());
+  EXPECT_EQ(p.record, (std::vector<int>{2, 1, 1, 2, 1, 2}));
+  EXPECT_TRUE(p.tone_phase_deg.empty());
+
+  // phases that do not match the tones are refused, naming the record
+  p.records[1].phases_deg = {1, 2};
+  EXPECT_EQ(DataErrorOf([&] { ProcessRecords(p, Uniform()); }),
+            "point tri: /points/tri/records/3 attribute phases_deg: has 2 values but tones_Hz has 3 "
+            "(unequal lengths)");
+}
+
 TEST(ProcessRecords, WithoutSpeedsLeavesSpeedFrfEmpty) {
   MeasuredPoint p;
   p.id = "x";

@@ -1,5 +1,6 @@
 // Round trips between the dataset formats must preserve every value bit for bit.
 #include "data_test_util.hpp"
+#include "estimation/signal/frf.hpp"
 
 namespace ttfit::data::test {
 namespace {
@@ -80,6 +81,56 @@ TEST(RoundTrip, CsvRecordColumnsAreReadAsTheyAreWritten) {
   EXPECT_TRUE(d.points[1].tone_phase_deg.empty());
   EXPECT_TRUE(d.points[2].record.empty());
   EXPECT_TRUE(d.points[2].tone_phase_deg.empty());
+}
+
+// Every shipped campaign goes HDF5 -> CSV -> HDF5 bit for bit: as shipped (raw records
+// dropped, CSV cannot hold them), and with the per-tone record columns: from its raw records
+// through ProcessRecords when it ships them (dyno_2dof), else a hand-made tri-tone grouping.
+TEST(RoundTrip, ShippedDatasetsHdf5ToCsvToHdf5WithAndWithoutRecordColumns) {
+  TempDir dir;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "datasets")) {
+    if (e.path().extension() != ".h5") continue;
+    const std::string name = e.path().stem().string();
+    SCOPED_TRACE(name);
+    const Dataset shipped = ReadDataset(e.path().string());
+    Dataset with = shipped;
+    const bool raw = Summarize(shipped).n_records > 0;
+    if (raw) {
+      signal::SpectralSettings s;
+      s.df_Hz = DefaultProcessResolution(shipped, name);
+      for (MeasuredPoint& p : with.points) ProcessRecords(p, s);
+    } else {
+      for (MeasuredPoint& p : with.points) {
+        const std::size_t m = p.frequency_Hz.size();
+        for (std::size_t i = 0; i < m; ++i) p.record.push_back(static_cast<int>(i % ((m + 2) / 3)) + 1);
+        p.tone_phase_deg = Awkward(m, 0, 360, static_cast<unsigned>(m));
+      }
+    }
+    Dataset without = shipped;
+    DropRecords(without);
+    DropRecords(with);
+    for (const auto& [tag, d] : {std::pair{"as_shipped", &without}, std::pair{"with_record", &with}}) {
+      SCOPED_TRACE(tag);
+      for (const MeasuredPoint& p : d->points) {
+        EXPECT_EQ(p.record.size(), std::string(tag) == "as_shipped" ? 0 : p.frequency_Hz.size());
+        EXPECT_EQ(p.tone_phase_deg.size(), p.record.size());
+      }
+      const std::string base = dir.File(name + "_" + tag);
+      WriteDataset(*d, base + ".h5");
+      const Dataset a = ReadDataset(base + ".h5");
+      ExpectSameDataset(*d, a);
+      WriteDataset(a, base + ".csv");
+      const Dataset b = ReadDataset(base + ".csv");
+      ExpectSameDataset(*d, b);
+      WriteDataset(b, base + "_again.h5");
+      ExpectSameDataset(*d, ReadDataset(base + "_again.h5"));
+      WriteDataset(ReadDataset(base + "_again.h5"), base + "_again.csv");
+      EXPECT_EQ(ReadText(base + ".csv"), ReadText(base + "_again.csv"));
+    }
+    ++n;
+  }
+  EXPECT_GE(n, 7);
 }
 
 TEST(RoundTrip, PointOrderIsPreservedNotSorted) {

@@ -15,6 +15,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -155,6 +156,34 @@ TEST(VirtualTest, OutputIndependentOfThreadCount) {
   EXPECT_EQ(a.records[2].t_out_Nm, b.records[2].t_out_Nm);
   // The recorded input of a model without a T_in sensor is the excitation torque itself.
   EXPECT_EQ(a.records[0].t_in_Nm, signal::RecordTorque_Nm(plan, 0, 0));
+}
+
+// The processed point says which tones were played together and with which excitation phase:
+// tone f of plan record k (1-based) gets record k and that record's phase of f.
+TEST(VirtualTest, EveryToneCarriesItsPlanRecordAndExcitationPhase) {
+  const models::Model model = models::LoadModel(ModelPath("dyno_2dof.yaml"));
+  const signal::TestPlan plan = signal::ParseTestPlan(kPlan, "inline_plan.yaml");
+  const data::MeasuredPoint p = RunVirtualTest(model, plan, Rk4Options()).dataset.points.at(0);
+  const auto records = plan.RecordsAt(0);
+  ASSERT_EQ(records.size(), 5u);
+  ASSERT_EQ(p.record.size(), p.frequency_Hz.size());
+  ASSERT_EQ(p.tone_phase_deg.size(), p.frequency_Hz.size());
+  std::size_t found = 0;
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    EXPECT_EQ(records[k].index, static_cast<int>(k + 1));
+    for (std::size_t j = 0; j < records[k].tones_Hz.size(); ++j) {
+      for (std::size_t i = 0; i < p.frequency_Hz.size(); ++i) {
+        if (std::abs(p.frequency_Hz[i] - records[k].tones_Hz[j]) > 1e-9) continue;
+        SCOPED_TRACE(p.frequency_Hz[i]);
+        EXPECT_EQ(p.record[i], records[k].index);
+        EXPECT_EQ(p.tone_phase_deg[i], records[k].phases_deg[j]);
+        ++found;
+      }
+    }
+  }
+  EXPECT_EQ(found, p.frequency_Hz.size());
+  // tri-tones: three tones per record number (13 tones: 3, 3, 3, 2, 2)
+  EXPECT_EQ(std::count(p.record.begin(), p.record.end(), 1), 3);
 }
 
 TEST(VirtualTest, SimulateDatasetPointUsesGivenParameters) {
