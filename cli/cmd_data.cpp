@@ -54,6 +54,8 @@ nlohmann::json SummaryJson(const data::DatasetSummary& s) {
     q["has_phase"] = p.has_phase;
     q["has_coherence"] = p.has_coherence;
     q["has_speed_frf"] = p.has_speed_frf;
+    q["has_record"] = p.has_record;
+    q["has_tone_phase"] = p.has_tone_phase;
     q["n_records"] = p.n_records;
     j["points"].push_back(std::move(q));
   }

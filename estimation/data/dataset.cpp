@@ -104,6 +104,8 @@ DatasetSummary Summarize(const Dataset& d) {
     ps.has_phase = !p.phase_deg.empty();
     ps.has_coherence = !p.coherence.empty();
     ps.has_speed_frf = !p.speed_frf.empty();
+    ps.has_record = !p.record.empty();
+    ps.has_tone_phase = !p.tone_phase_deg.empty();
     ps.n_records = p.records.size();
     s.n_frequencies += ps.n_frequencies;
     s.n_records += ps.n_records;
@@ -124,19 +126,27 @@ std::string FormatSummary(const DatasetSummary& s) {
   if (s.points.empty()) return out;
   std::size_t w = 5;
   for (const auto& p : s.points) w = std::max(w, p.id.size());
-  out += fmt::format("{:<{}}  {:>9}  {:>9}  {:>9}  {:<6}  {:>5}  {:>17}  {:<17}  {}\n", "point", w,
-                     "speed_rpm", "mean_Nm", "dyn_Nm", "clutch", "n", "f_Hz", "optional", "records");
-  for (const auto& p : s.points) {
+  auto optional_columns = [](const PointSummary& p) {
     std::vector<std::string_view> names;
     if (p.has_phase) names.push_back("phase");
     if (p.has_coherence) names.push_back("coherence");
     if (p.has_speed_frf) names.push_back("speed_frf");
-    const std::string opt = names.empty() ? std::string("-") : fmt::format("{}", fmt::join(names, ","));
+    if (p.has_record) names.push_back("record");
+    if (p.has_tone_phase) names.push_back("tone_phase");
+    return names.empty() ? std::string("-") : fmt::format("{}", fmt::join(names, ","));
+  };
+  std::size_t wo = 17;
+  for (const auto& p : s.points) wo = std::max(wo, optional_columns(p).size());
+  out += fmt::format("{:<{}}  {:>9}  {:>9}  {:>9}  {:<6}  {:>5}  {:>17}  {:<{}}  {}\n", "point", w,
+                     "speed_rpm", "mean_Nm", "dyn_Nm", "clutch", "n", "f_Hz", "optional", wo,
+                     "records");
+  for (const auto& p : s.points) {
+    const std::string opt = optional_columns(p);
     const std::string range =
         p.n_frequencies ? fmt::format("{:g}..{:g}", p.f_min_Hz, p.f_max_Hz) : std::string("-");
-    out += fmt::format("{:<{}}  {:>9g}  {:>9g}  {:>9g}  {:<6}  {:>5}  {:>17}  {:<17}  {}\n", p.id,
+    out += fmt::format("{:<{}}  {:>9g}  {:>9g}  {:>9g}  {:<6}  {:>5}  {:>17}  {:<{}}  {}\n", p.id,
                        w, p.output_speed_rpm, p.mean_torque_Nm, p.dynamic_torque_Nm, p.clutch,
-                       p.n_frequencies, range, opt, p.n_records);
+                       p.n_frequencies, range, opt, wo, p.n_records);
     std::string extra;
     if (p.input_speed_rpm) extra += fmt::format(" input_speed_rpm={:g}", *p.input_speed_rpm);
     if (p.speed_ratio) extra += fmt::format(" speed_ratio={:g}", *p.speed_ratio);

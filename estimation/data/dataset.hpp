@@ -150,6 +150,7 @@ struct PointSummary {
   std::size_t n_frequencies = 0;
   double f_min_Hz = 0, f_max_Hz = 0;   // 0 when n_frequencies == 0
   bool has_phase = false, has_coherence = false, has_speed_frf = false;
+  bool has_record = false, has_tone_phase = false;  // per-tone record numbers / excitation phases
   std::size_t n_records = 0;
 };
 

@@ -41,6 +41,9 @@ TEST(DataCli, InfoConvertAndExitCodes) {
   CliRun json = RunTtfit("data info --json '" + dir.File("a.h5") + "'");
   ASSERT_EQ(json.code, 0) << json.out;
   EXPECT_NE(json.out.find("\"n_records\": 1"), std::string::npos) << json.out;
+  EXPECT_NE(json.out.find("\"has_record\": true"), std::string::npos) << json.out;
+  EXPECT_NE(json.out.find("\"has_tone_phase\": false"), std::string::npos) << json.out;
+  EXPECT_NE(info.out.find("record,tone_phase"), std::string::npos) << info.out;
 
   // records cannot go to CSV: bad input, exit 2, nothing written
   CliRun bad = RunTtfit("data convert '" + dir.File("a.h5") + "' '" + dir.File("b.csv") + "'");
@@ -59,6 +62,9 @@ TEST(DataCli, InfoConvertAndExitCodes) {
   const Dataset p = ReadDataset(dir.File("p.h5"));
   EXPECT_EQ(p.points[1].frequency_Hz, (std::vector<double>{1.2, 7.0, 33.4}));
   EXPECT_EQ(p.points[1].speed_frf.size(), 3u);
+  // the one record played all three tones, with the record's phases
+  EXPECT_EQ(p.points[1].record, (std::vector<int>{1, 1, 1}));
+  EXPECT_TRUE(SameVector(p.points[1].tone_phase_deg, SampleRecord("0", 2560, true, 3).phases_deg));
 
   CliRun missing = RunTtfit("data info '" + dir.File("none.h5") + "'");
   EXPECT_EQ(missing.code, 2);

@@ -280,9 +280,15 @@ TEST(Summary, CountsPointsFrequenciesAndOptionalColumns) {
   EXPECT_FALSE(s.points[0].has_speed_frf);
   EXPECT_TRUE(s.points[1].has_speed_frf);
   EXPECT_EQ(s.points[1].n_records, 1u);
+  EXPECT_TRUE(s.points[0].has_record);
+  EXPECT_TRUE(s.points[0].has_tone_phase);
+  EXPECT_TRUE(s.points[1].has_record);
+  EXPECT_FALSE(s.points[1].has_tone_phase);
+  EXPECT_FALSE(s.points[2].has_record);
   const std::string text = FormatSummary(s);
   EXPECT_NE(text.find("points:      3 (98 frequencies, 1 raw records)"), std::string::npos) << text;
-  EXPECT_NE(text.find("phase,coherence"), std::string::npos) << text;
+  EXPECT_NE(text.find("phase,coherence,record,tone_phase"), std::string::npos) << text;
+  EXPECT_NE(text.find("speed_frf,record "), std::string::npos) << text;
 }
 
 }  // namespace
