@@ -22,6 +22,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -126,6 +127,8 @@ void Array(hid_t g, const char* name, const std::vector<double>& v, hid_t type =
 // KIND: extlink (a point that is a dangling external link), softlink (dangling soft link for
 // ttfrf), nopoints (no /points group), emptypoints (/points without points), intdata (ttfrf
 // as integers), matrix (ttfrf 2-D), noformat (no format attribute), version (version 7),
+// record0 / recordfraction (a record number 0 / 1.5), tonephasenorecord (tone_phase_deg
+// without record), tonephasenan / tonephaseshort (one phase NaN / one phase missing),
 // ok (a valid file, for the positive checks).
 void MakeHdf5(const std::string& kind, const fs::path& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -154,6 +157,15 @@ void MakeHdf5(const std::string& kind, const fs::path& path) {
       } else {
         Array(p, "ttfrf", {1, 1.1, 1.2, 1.3});
       }
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      if (kind == "record0") Array(p, "record", {1, 1, 0, 2});
+      if (kind == "recordfraction") Array(p, "record", {1, 1.5, 2, 2});
+      if (kind == "tonephasenan" || kind == "tonephaseshort") Array(p, "record", {1, 1, 1, 1});
+      if (kind == "record0" || kind == "recordfraction" || kind == "tonephasenorecord") {
+        Array(p, "tone_phase_deg", {0, 90, 180, 270});
+      }
+      if (kind == "tonephasenan") Array(p, "tone_phase_deg", {0, nan, 180, 270});
+      if (kind == "tonephaseshort") Array(p, "tone_phase_deg", {0, 90, 180});
       H5Gclose(p);
     }
     H5Gclose(pts);
@@ -302,6 +314,9 @@ TEST(BadInputs, CrlfFilesLoadAndProcessDefaultsFitTheRecords) {
   EXPECT_EQ(ttfit::testing::RunCommand(bin + "data convert " + kSrc + "/datasets/dyno_2dof.h5 " + out.string() +
                                            " --process --drop-records", &text), 0) << text;
   EXPECT_TRUE(fs::exists(out));
+  // the processed FRF says which record played each tone, and with which phase
+  const std::string csv = ReadBytes(out.string());
+  EXPECT_NE(csv.find(",record,tone_phase_deg,"), std::string::npos) << csv.substr(0, 400);
   fs::remove_all(dir);
 }
 
