@@ -83,9 +83,10 @@ TEST(RoundTrip, CsvRecordColumnsAreReadAsTheyAreWritten) {
   EXPECT_TRUE(d.points[2].tone_phase_deg.empty());
 }
 
-// Every shipped campaign goes HDF5 -> CSV -> HDF5 bit for bit: as shipped (raw records
-// dropped, CSV cannot hold them), and with the per-tone record columns: from its raw records
-// through ProcessRecords when it ships them (dyno_2dof), else a hand-made tri-tone grouping.
+// Every shipped campaign goes HDF5 -> CSV -> HDF5 bit for bit (raw records dropped: CSV cannot
+// hold them): as shipped, without the per-tone record columns, and with them: from its raw
+// records through ProcessRecords when it ships them (dyno_2dof), as shipped when it has them,
+// else a hand-made tri-tone grouping.
 TEST(RoundTrip, ShippedDatasetsHdf5ToCsvToHdf5WithAndWithoutRecordColumns) {
   TempDir dir;
   int n = 0;
@@ -95,26 +96,31 @@ TEST(RoundTrip, ShippedDatasetsHdf5ToCsvToHdf5WithAndWithoutRecordColumns) {
     SCOPED_TRACE(name);
     const Dataset shipped = ReadDataset(e.path().string());
     Dataset with = shipped;
-    const bool raw = Summarize(shipped).n_records > 0;
-    if (raw) {
+    if (Summarize(shipped).n_records > 0) {
       signal::SpectralSettings s;
       s.df_Hz = DefaultProcessResolution(shipped, name);
       for (MeasuredPoint& p : with.points) ProcessRecords(p, s);
-    } else {
-      for (MeasuredPoint& p : with.points) {
-        const std::size_t m = p.frequency_Hz.size();
-        for (std::size_t i = 0; i < m; ++i) p.record.push_back(static_cast<int>(i % ((m + 2) / 3)) + 1);
-        p.tone_phase_deg = Awkward(m, 0, 360, static_cast<unsigned>(m));
-      }
     }
-    Dataset without = shipped;
-    DropRecords(without);
-    DropRecords(with);
-    for (const auto& [tag, d] : {std::pair{"as_shipped", &without}, std::pair{"with_record", &with}}) {
+    for (MeasuredPoint& p : with.points) {
+      if (!p.record.empty()) continue;
+      const std::size_t m = p.frequency_Hz.size();
+      for (std::size_t i = 0; i < m; ++i) p.record.push_back(static_cast<int>(i % ((m + 2) / 3)) + 1);
+      p.tone_phase_deg = Awkward(m, 0, 360, static_cast<unsigned>(m));
+    }
+    Dataset as_shipped = shipped, without = shipped;
+    for (MeasuredPoint& p : without.points) {
+      p.record.clear();
+      p.tone_phase_deg.clear();
+    }
+    for (Dataset* d : {&as_shipped, &without, &with}) DropRecords(*d);
+    for (const auto& [tag, d] : {std::pair{"as_shipped", &as_shipped}, std::pair{"without_record", &without},
+                                 std::pair{"with_record", &with}}) {
       SCOPED_TRACE(tag);
-      for (const MeasuredPoint& p : d->points) {
-        EXPECT_EQ(p.record.size(), std::string(tag) == "as_shipped" ? 0 : p.frequency_Hz.size());
-        EXPECT_EQ(p.tone_phase_deg.size(), p.record.size());
+      if (d == &with) {
+        for (const MeasuredPoint& p : d->points) {
+          EXPECT_EQ(p.record.size(), p.frequency_Hz.size());
+          EXPECT_EQ(p.tone_phase_deg.size(), p.frequency_Hz.size());
+        }
       }
       const std::string base = dir.File(name + "_" + tag);
       WriteDataset(*d, base + ".h5");
