@@ -96,7 +96,8 @@ void WriteDataset(const Dataset& dataset, const std::string& path);
 // the offending object, e.g. "<source>: /points/a/coherence[3]: value 1.2 must be in [0, 1]".
 void ValidateDataset(const Dataset& dataset, const std::string& source);
 
-// Removes all raw records (explicit, so converting to CSV never loses them silently).
+// Removes all raw records (explicit, so converting to CSV never loses them silently). The
+// per-tone `record` and `tone_phase_deg` stay: they say how the FRF's tones were played.
 void DropRecords(Dataset& dataset);
 
 // ---- MATLAB v7.3 import (the variables saved by the lab script, dissertation A.1) ----------
