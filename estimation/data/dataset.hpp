@@ -57,6 +57,14 @@ struct MeasuredPoint {
   std::vector<double> phase_deg;     // optional (empty = absent)
   std::vector<double> coherence;     // optional, 0..1
   std::vector<double> speed_frf;     // optional, |S_out/T_in| in rpm/Nm
+  // Optional (empty = absent): per tone, the 1-based number of the record it was played in;
+  // tones with the same number were played together (a tri-tone record: three tones). Stored
+  // as float64 (whole numbers >= 1) in HDF5 and CSV.
+  std::vector<int> record;
+  // Optional, requires `record`: per tone, its excitation phase phi in degrees in the record's
+  // T(t) = T_mean + A * sum sin(2 pi f t + phi), t = 0 at the record start (the convention of
+  // signal::PlanRecord::phases_deg and RawRecord::phases_deg).
+  std::vector<double> tone_phase_deg;
   std::vector<RawRecord> records;    // optional raw time data
 };
 
@@ -88,7 +96,8 @@ void WriteDataset(const Dataset& dataset, const std::string& path);
 // the offending object, e.g. "<source>: /points/a/coherence[3]: value 1.2 must be in [0, 1]".
 void ValidateDataset(const Dataset& dataset, const std::string& source);
 
-// Removes all raw records (explicit, so converting to CSV never loses them silently).
+// Removes all raw records (explicit, so converting to CSV never loses them silently). The
+// per-tone `record` and `tone_phase_deg` stay: they say how the FRF's tones were played.
 void DropRecords(Dataset& dataset);
 
 // ---- MATLAB v7.3 import (the variables saved by the lab script, dissertation A.1) ----------
@@ -119,7 +128,9 @@ struct ProcessOptions {
 // Rebuilds frequency_Hz, ttfrf, phase_deg, coherence and speed_frf (when all records carry
 // speeds) from the point's raw records with ttfit::signal::ComputeRecordResponse. The tones of
 // all records are collected and sorted by frequency; a tone that occurs twice is an error.
-// Throws DataError if the point has no records.
+// Each tone's `record` is the 1-based position of its raw record in point.records, and its
+// `tone_phase_deg` the record's phases_deg entry when every record has phases (else
+// tone_phase_deg is left empty). Throws DataError if the point has no records.
 void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings);
 void ProcessRecords(MeasuredPoint& point, const ttfit::signal::SpectralSettings& settings,
                     const ProcessOptions& options);
@@ -140,6 +151,7 @@ struct PointSummary {
   std::size_t n_frequencies = 0;
   double f_min_Hz = 0, f_max_Hz = 0;   // 0 when n_frequencies == 0
   bool has_phase = false, has_coherence = false, has_speed_frf = false;
+  bool has_record = false, has_tone_phase = false;  // per-tone record numbers / excitation phases
   std::size_t n_records = 0;
 };
 

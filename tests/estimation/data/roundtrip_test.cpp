@@ -1,5 +1,6 @@
 // Round trips between the dataset formats must preserve every value bit for bit.
 #include "data_test_util.hpp"
+#include "estimation/signal/frf.hpp"
 
 namespace ttfit::data::test {
 namespace {
@@ -22,6 +23,120 @@ TEST(RoundTrip, Hdf5ToCsvToHdf5IsBitExact) {
   // CSV -> CSV is textually stable too
   WriteDataset(again, dir.File("d.csv"));
   EXPECT_EQ(ReadText(dir.File("b.csv")), ReadText(dir.File("d.csv")));
+}
+
+// A tri-tone campaign point: tones played three at a time (record 1..3), each with its
+// excitation phase; the per-tone record and tone_phase_deg columns survive HDF5 -> CSV -> HDF5
+// bit for bit, and the CSV shows them as whole numbers and shortest round-trip phases.
+TEST(RoundTrip, RecordAndTonePhaseOfATriTonePointAreBitExact) {
+  TempDir dir;
+  Dataset d;
+  d.hardware = "one_stage_td";
+  MeasuredPoint p;
+  p.id = "2000rpm";
+  p.output_speed_rpm = 2000;
+  p.mean_torque_Nm = 150;
+  p.dynamic_torque_Nm = 10;
+  p.frequency_Hz = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  p.ttfrf = Awkward(9, 0.5, 5, 11);
+  p.phase_deg = Awkward(9, -180, 0, 12);
+  p.record = {1, 2, 3, 1, 2, 3, 1, 2, 3};  // "spaced" grouping: 1, 4, 7 Hz in record 1
+  p.tone_phase_deg = {0, 90, 359, -0.0, 0.1, 1.0 / 3.0, 2.2250738585072014e-308, -45, 180};
+  d.points.push_back(p);
+  WriteDataset(d, dir.File("a.h5"));
+  const Dataset from_h5 = ReadDataset(dir.File("a.h5"));
+  ExpectSameDataset(d, from_h5);
+  WriteDataset(from_h5, dir.File("b.csv"));
+  const std::string csv = ReadText(dir.File("b.csv"));
+  EXPECT_NE(csv.find("point,output_speed_rpm,mean_torque_Nm,dynamic_torque_Nm,clutch,frequency_Hz,"
+                     "ttfrf,phase_deg,record,tone_phase_deg\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",3,359\n"), std::string::npos) << csv;       // record 3 of the 3 Hz tone
+  EXPECT_NE(csv.find(",1,-0\n"), std::string::npos) << csv;        // -0 stays -0
+  const Dataset from_csv = ReadDataset(dir.File("b.csv"));
+  ExpectSameDataset(d, from_csv);
+  WriteDataset(from_csv, dir.File("c.h5"));
+  ExpectSameDataset(d, ReadDataset(dir.File("c.h5")));
+  WriteDataset(ReadDataset(dir.File("c.h5")), dir.File("d.csv"));
+  EXPECT_EQ(csv, ReadText(dir.File("d.csv")));
+}
+
+TEST(RoundTrip, CsvRecordColumnsAreReadAsTheyAreWritten) {
+  TempDir dir;
+  WriteText(dir.File("x.csv"),
+            "# ttfit-dataset 1, hardware=hw\n"
+            "point,output_speed_rpm,mean_torque_Nm,dynamic_torque_Nm,clutch,frequency_Hz,ttfrf,"
+            "tone_phase_deg,record\n"
+            "a,750,150,10,locked,1,1.1,30,1\n"
+            "a,750,150,10,locked,2,1.2,-60,1.0\n"   // a whole number in any spelling
+            "a,750,150,10,locked,3,1.3,0,+2\n"
+            "b,1500,150,10,locked,1,1.1,,4e0\n"     // record numbers without phases
+            "c,2000,150,10,locked,1,1.1,,\n");      // neither
+  const Dataset d = ReadDataset(dir.File("x.csv"));
+  ASSERT_EQ(d.points.size(), 3u);
+  EXPECT_EQ(d.points[0].record, (std::vector<int>{1, 1, 2}));
+  EXPECT_EQ(d.points[0].tone_phase_deg, (std::vector<double>{30, -60, 0}));
+  EXPECT_EQ(d.points[1].record, (std::vector<int>{4}));
+  EXPECT_TRUE(d.points[1].tone_phase_deg.empty());
+  EXPECT_TRUE(d.points[2].record.empty());
+  EXPECT_TRUE(d.points[2].tone_phase_deg.empty());
+}
+
+// Every shipped campaign goes HDF5 -> CSV -> HDF5 bit for bit (raw records dropped: CSV cannot
+// hold them): as shipped, without the per-tone record columns, and with them: from its raw
+// records through ProcessRecords when it ships them (dyno_2dof), as shipped when it has them,
+// else a hand-made tri-tone grouping.
+TEST(RoundTrip, ShippedDatasetsHdf5ToCsvToHdf5WithAndWithoutRecordColumns) {
+  TempDir dir;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "datasets")) {
+    if (e.path().extension() != ".h5") continue;
+    const std::string name = e.path().stem().string();
+    SCOPED_TRACE(name);
+    const Dataset shipped = ReadDataset(e.path().string());
+    Dataset with = shipped;
+    if (Summarize(shipped).n_records > 0) {
+      signal::SpectralSettings s;
+      s.df_Hz = DefaultProcessResolution(shipped, name);
+      for (MeasuredPoint& p : with.points) ProcessRecords(p, s);
+    }
+    for (MeasuredPoint& p : with.points) {
+      if (!p.record.empty()) continue;
+      const std::size_t m = p.frequency_Hz.size();
+      for (std::size_t i = 0; i < m; ++i) p.record.push_back(static_cast<int>(i % ((m + 2) / 3)) + 1);
+      p.tone_phase_deg = Awkward(m, 0, 360, static_cast<unsigned>(m));
+    }
+    Dataset as_shipped = shipped, without = shipped;
+    for (MeasuredPoint& p : without.points) {
+      p.record.clear();
+      p.tone_phase_deg.clear();
+    }
+    for (Dataset* d : {&as_shipped, &without, &with}) DropRecords(*d);
+    for (const auto& [tag, d] : {std::pair{"as_shipped", &as_shipped}, std::pair{"without_record", &without},
+                                 std::pair{"with_record", &with}}) {
+      SCOPED_TRACE(tag);
+      if (d == &with) {
+        for (const MeasuredPoint& p : d->points) {
+          EXPECT_EQ(p.record.size(), p.frequency_Hz.size());
+          EXPECT_EQ(p.tone_phase_deg.size(), p.frequency_Hz.size());
+        }
+      }
+      const std::string base = dir.File(name + "_" + tag);
+      WriteDataset(*d, base + ".h5");
+      const Dataset a = ReadDataset(base + ".h5");
+      ExpectSameDataset(*d, a);
+      WriteDataset(a, base + ".csv");
+      const Dataset b = ReadDataset(base + ".csv");
+      ExpectSameDataset(*d, b);
+      WriteDataset(b, base + "_again.h5");
+      ExpectSameDataset(*d, ReadDataset(base + "_again.h5"));
+      WriteDataset(ReadDataset(base + "_again.h5"), base + "_again.csv");
+      EXPECT_EQ(ReadText(base + ".csv"), ReadText(base + "_again.csv"));
+    }
+    ++n;
+  }
+  EXPECT_GE(n, 7);
 }
 
 TEST(RoundTrip, PointOrderIsPreservedNotSorted) {
@@ -171,9 +286,15 @@ TEST(Summary, CountsPointsFrequenciesAndOptionalColumns) {
   EXPECT_FALSE(s.points[0].has_speed_frf);
   EXPECT_TRUE(s.points[1].has_speed_frf);
   EXPECT_EQ(s.points[1].n_records, 1u);
+  EXPECT_TRUE(s.points[0].has_record);
+  EXPECT_TRUE(s.points[0].has_tone_phase);
+  EXPECT_TRUE(s.points[1].has_record);
+  EXPECT_FALSE(s.points[1].has_tone_phase);
+  EXPECT_FALSE(s.points[2].has_record);
   const std::string text = FormatSummary(s);
   EXPECT_NE(text.find("points:      3 (98 frequencies, 1 raw records)"), std::string::npos) << text;
-  EXPECT_NE(text.find("phase,coherence"), std::string::npos) << text;
+  EXPECT_NE(text.find("phase,coherence,record,tone_phase"), std::string::npos) << text;
+  EXPECT_NE(text.find("speed_frf,record "), std::string::npos) << text;
 }
 
 }  // namespace
