@@ -173,6 +173,21 @@ std::vector<models::ToneRecord> ToneRecordsOf(const std::vector<signal::PlanReco
   return out;
 }
 
+// From the dataset's per-tone record column (all tones of the point, also those outside the
+// fitted bands, since they were played). Phases from tone_phase_deg, else 0 (*phases_missing).
+std::vector<models::ToneRecord> ToneRecordsOf(const data::MeasuredPoint& mp, bool* phases_missing) {
+  std::map<int, models::ToneRecord> by_number;
+  for (size_t i = 0; i < mp.record.size() && i < mp.frequency_Hz.size(); ++i) {
+    auto& t = by_number[mp.record[i]];
+    t.frequency_Hz.push_back(mp.frequency_Hz[i]);
+    t.phase_rad.push_back(mp.tone_phase_deg.empty() ? 0.0 : mp.tone_phase_deg[i] * M_PI / 180.0);
+  }
+  if (!mp.record.empty() && mp.tone_phase_deg.empty()) *phases_missing = true;
+  std::vector<models::ToneRecord> out;
+  for (auto& [n, t] : by_number) out.push_back(std::move(t));
+  return out;
+}
+
 }  // namespace
 
 Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset dataset,
@@ -429,11 +444,14 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       plan = signal::LoadTestPlan(config_.plan_path);
     }
     int alone = 0, multi = 0;
+    bool phases_missing = false;
     for (auto& pt : points_) {
       const auto* mp = dataset.FindPoint(pt.id);
       if (plan) {
         const int pp = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
         pt.records = ToneRecordsOf(plan->RecordsAt(static_cast<size_t>(pp)));
+      } else {
+        pt.records = ToneRecordsOf(*mp, &phases_missing);
       }
       bool grouped = false;
       for (const auto& r : pt.records) grouped = grouped || r.frequency_Hz.size() > 1;
@@ -445,6 +463,12 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
           "column says which tones were played together: every tone is taken as played alone (a stepped-sine test); "
           "for a multi-tone test add 'plan:' (the test plan) or the dataset's record and tone_phase_deg columns "
           "(ttfit simulate, synth and data convert --process write them)");
+    }
+    if (phases_missing && multi > 0) {
+      warnings_.push_back(
+          "the dataset groups tones into records but gives no tone_phase_deg: the tones of each record are taken with "
+          "zero excitation phase; the multi-tone describing function depends on the phases where tones are "
+          "harmonically related (add the column, or 'plan:' with the test's phases)");
     }
   }
   // ---- evaluator (time mode: each data point mapped to its plan point)
