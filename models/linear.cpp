@@ -5,10 +5,12 @@
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
+#include <unsupported/Eigen/FFT>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace ttfit::models {
 
@@ -415,6 +417,63 @@ class DescribingSystem {
     return sensor(0) / (in_ >= 0 ? sensor(1) : std::complex<double>(amplitude(), 0.0));
   }
 
+  // The response at tone t with every amplitude-dependent element's tanh law removed (gain 0):
+  // describing speeds per unit excitation (a, amplitude A, phase 0) and per unit force along
+  // each element's describing coordinate (R), and the TTFRF sensors for both (s0, sf).
+  struct ForceResponse {
+    Eigen::VectorXcd a;
+    Eigen::MatrixXcd R;
+    std::complex<double> s0[2];
+    Eigen::MatrixXcd sf;
+    bool in_sensor = false;
+  };
+  bool low_rank() const { return low_rank_; }
+  void Respond(const Tone& t, ForceResponse& r) {
+    Reset(t.w);
+    for (int i = 0; i < m_; ++i) SetGain(i, 0.0);
+    const std::complex<double> jw(0.0, t.w);
+    FillLocal(t.w, L_);
+    L_ -= t.L_ref;
+    IGL_.noalias() = t.G * L_;
+    IGL_.diagonal().array() += 1.0;
+    if (!small_lu_.Factor(IGL_)) {
+      throw ComputationError(fmt::format("{}: harmonic balance: singular system at {:.6g} Hz", net_.source_file, t.f));
+    }
+    const int ns = static_cast<int>(out_rows_.size());
+    r.in_sensor = in_ >= 0;
+    r.a.resize(m_);
+    r.R.resize(m_, m_);
+    r.sf.resize(ns, m_);
+    // columns: the excitation, then a unit describing force of each element
+    Eigen::MatrixXcd W = Eigen::MatrixXcd::Zero(s_, m_), lm(s_, 1 + m_);
+    for (int j = 0; j < m_; ++j) {
+      const Element& el = *net_.elements[static_cast<size_t>(element(j))];
+      const int o = offset_[static_cast<size_t>(j)];
+      if (el.num_ports() >= 2) {
+        W(o, j) = 1.0, W(o + 1, j) = -1.0;
+      } else if (el.NumExtraDofs() > 0) {
+        W(o + el.num_ports(), j) = 1.0;
+      }
+    }
+    lm.col(0) = t.wx;
+    lm.rightCols(m_) = t.G * W;
+    small_lu_.Solve(lm);  // local motions: (I + G dL)^-1 [wx, G W]
+    for (int c = 0; c <= m_; ++c) {
+      for (int i = 0; i < m_; ++i) {
+        const std::complex<double> v = jw * (W.col(i).transpose() * lm.col(c))(0);
+        if (c == 0) {
+          r.a[i] = v;
+        } else {
+          r.R(i, c - 1) = v;
+        }
+      }
+    }
+    for (int k = 0; k < ns; ++k) {
+      r.s0[k] = t.sXY(k, 0) - (t.sXY.row(k).tail(s_) * (L_ * lm.col(0)))(0);
+      for (int j = 0; j < m_; ++j) r.sf(k, j) = (t.sXY.row(k).tail(s_) * (W.col(j) - L_ * lm.col(1 + j)))(0);
+    }
+  }
+
   std::vector<LinearizationContext> ctx;
 
  private:
@@ -622,7 +681,7 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
 // line search, from the tones' single-tone solutions. Writes the TTFRF value of every tone.
 void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& tones, const std::vector<int>& harmonic,
                  const std::vector<std::complex<double>>& excitation, const std::vector<Eigen::VectorXcd>& start,
-                 std::vector<std::complex<double>>& value) {
+                 std::vector<std::complex<double>>& value, Eigen::MatrixXcd& z_out) {
   const int m = sys.m(), K = static_cast<int>(tones.size());
   const int nu = 2 * m * K;
   std::vector<TanhLaw> law(static_cast<size_t>(m));
@@ -736,6 +795,220 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
                                        "of {} Hz (residual {:.2g})",
                                        sys.source(), fmt::join(f, ", "), h.cwiseAbs().maxCoeff()));
   }
+  z_out.resize(m, K);
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < K; ++k) z_out(i, k) = to_z(u, i, k);
+  }
+}
+
+// Harmonic balance of a multi-tone record. The describing function keeps only the tones in
+// the elements' speeds; but a slipping friction's torque is near a square wave, whose
+// harmonics and intermodulation products (3 f_1, 2 f_1 + f_2, ...) drive the network too, and
+// where a lightly damped mode amplifies them (a rig mode, the damper's own resonance) they
+// change the slip, and so the damping the tones see. Here the elements' describing speeds
+// carry, besides the tones, the strongest such components on the record's grid: those whose
+// response |R_h F Phi_h| at the describing-function solution exceeds 1e-3 of the largest tone
+// speed (at most 16, from the 48 largest |Phi_h| below 3 f_max). All components are solved
+// together in the force form
+//   z_ic = a_ic P_c - sum_j R_c(i, j) F_j Phi_jc(z_j.)     (P_c: excitation phasor, 0 off the tones)
+// by Newton (Jacobian from the Fourier coefficients of sech^2(v / w_s), line search), from the
+// describing-function solution. The tones' TTFRF then includes the response to the
+// elements' torque at the tones, intermodulation included. Low-rank form only (elements
+// without states of their own); returns false (nothing to add) when no component qualifies.
+bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSystem::Tone>& tones,
+                         const std::vector<int>& harmonic, const std::vector<std::complex<double>>& excitation,
+                         const Eigen::MatrixXcd& z_df, std::vector<std::complex<double>>& value) {
+  if (!sys.low_rank()) return false;
+  const int m = sys.m(), K = static_cast<int>(tones.size());
+  std::vector<TanhLaw> law(static_cast<size_t>(m));
+  for (int i = 0; i < m; ++i) law[static_cast<size_t>(i)] = sys.Law(i);
+  int n_max = 0;
+  for (int n : harmonic) n_max = std::max(n_max, n);
+  const double df = tones[0].f / harmonic[0];
+  // Screening at the describing-function solution: the friction torque's spectrum by FFT.
+  int Ns = 64;
+  while (Ns < 16 * n_max) Ns *= 2;
+  Eigen::FFT<double> fft;
+  std::vector<double> samples(static_cast<size_t>(Ns));
+  std::vector<std::complex<double>> spectrum;
+  // v(theta_j) = sum_c Re(z_c e^{i n_c theta_j}) on N points, by one inverse FFT.
+  std::vector<std::complex<double>> bins;
+  auto sample_speed = [&](const std::vector<int>& n, const Eigen::VectorXcd& z, int N, std::vector<double>& x) {
+    bins.assign(static_cast<size_t>(N), 0.0);
+    for (size_t c = 0; c < n.size(); ++c) {
+      bins[static_cast<size_t>(n[c] % N)] += 0.5 * z[static_cast<int>(c)];
+      bins[static_cast<size_t>((N - n[c] % N) % N)] += 0.5 * std::conj(z[static_cast<int>(c)]);
+    }
+    std::vector<std::complex<double>> out;
+    fft.inv(out, bins);
+    x.resize(static_cast<size_t>(N));
+    for (int j = 0; j < N; ++j) x[static_cast<size_t>(j)] = out[static_cast<size_t>(j)].real() * N;
+  };
+  std::map<int, double> score;  // candidate harmonic -> largest |F Phi_h| over the elements
+  double z_scale = 0;
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < K; ++k) z_scale = std::max(z_scale, std::abs(z_df(i, k)));
+  }
+  for (int i = 0; i < m; ++i) {
+    const TanhLaw& L = law[static_cast<size_t>(i)];
+    if (L.torque <= 0) continue;
+    sample_speed(harmonic, z_df.row(i).transpose(), Ns, samples);
+    for (double& x : samples) x = std::tanh(x / L.slip_speed);
+    fft.fwd(spectrum, samples);
+    for (int h = 1; h < std::min(Ns / 2, 3 * n_max + 1); ++h) {
+      if (std::find(harmonic.begin(), harmonic.end(), h) != harmonic.end()) continue;
+      const double mag = L.torque * 2.0 * std::abs(spectrum[static_cast<size_t>(h)]) / Ns;
+      double& sc = score[h];
+      sc = std::max(sc, mag);
+    }
+  }
+  std::vector<std::pair<double, int>> ranked;
+  for (const auto& [h, sc] : score) ranked.push_back({sc, h});
+  std::sort(ranked.rbegin(), ranked.rend());
+  if (ranked.size() > 48) ranked.resize(48);
+  struct Comp {
+    int n;
+    DescribingSystem::Tone tone;
+    DescribingSystem::ForceResponse fr;
+    std::complex<double> P;
+  };
+  std::vector<Comp> comps;
+  for (int k = 0; k < K; ++k) {
+    comps.push_back({harmonic[static_cast<size_t>(k)], tones[static_cast<size_t>(k)], {}, excitation[static_cast<size_t>(k)]});
+    sys.Respond(comps.back().tone, comps.back().fr);
+  }
+  std::vector<std::pair<double, Comp>> extra;
+  for (const auto& [sc, h] : ranked) {
+    Comp c{h, {}, {}, 0.0};
+    sys.Prepare(h * df, c.tone);
+    sys.Respond(c.tone, c.fr);
+    double induced = 0;
+    for (int i = 0; i < m; ++i) induced = std::max(induced, std::abs(c.fr.R(i, i)) * sc);
+    if (induced > 1e-3 * z_scale) extra.push_back({induced, std::move(c)});
+  }
+  if (extra.empty()) return false;
+  std::sort(extra.begin(), extra.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (extra.size() > 16) extra.resize(16);
+  for (auto& e : extra) comps.push_back(std::move(e.second));
+  const int C = static_cast<int>(comps.size());
+  std::vector<int> nn;
+  for (const auto& c : comps) nn.push_back(c.n);
+  // Unknowns: Re and Im of z_ic, index 2 (i C + c).
+  const int nu = 2 * m * C;
+  Eigen::MatrixXcd z = Eigen::MatrixXcd::Zero(m, C);
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < K; ++k) z(i, k) = z_df(i, k);
+  }
+  Eigen::MatrixXcd force(m, C);  // F_j Phi_jc
+  std::vector<std::complex<double>> zi(static_cast<size_t>(C)), phi(static_cast<size_t>(C));
+  auto residual = [&](const Eigen::MatrixXcd& zz, Eigen::VectorXd& e) {
+    for (int j = 0; j < m; ++j) {
+      const TanhLaw& L = law[static_cast<size_t>(j)];
+      if (L.torque <= 0) {
+        force.row(j).setZero();
+        continue;
+      }
+      for (int c = 0; c < C; ++c) zi[static_cast<size_t>(c)] = zz(j, c);
+      TanhToneCoefficients(nn, zi, L.slip_speed, phi);
+      for (int c = 0; c < C; ++c) force(j, c) = L.torque * phi[static_cast<size_t>(c)];
+    }
+    e.resize(nu);
+    for (int c = 0; c < C; ++c) {
+      const Eigen::VectorXcd rhs = comps[static_cast<size_t>(c)].fr.a * comps[static_cast<size_t>(c)].P -
+                                   comps[static_cast<size_t>(c)].fr.R * force.col(c);
+      for (int i = 0; i < m; ++i) {
+        const std::complex<double> r = zz(i, c) - rhs[i];
+        e[2 * (i * C + c)] = r.real();
+        e[2 * (i * C + c) + 1] = r.imag();
+      }
+    }
+  };
+  // d Phi_c / d(Re, Im) z_c' from S_m = (1/pi) int sech^2(v / w_s) e^{-i m theta}, by FFT.
+  int Nj = 64;
+  while (Nj < 8 * (2 * *std::max_element(nn.begin(), nn.end()) + 1)) Nj *= 2;
+  auto jacobian = [&](const Eigen::MatrixXcd& zz, Eigen::MatrixXd& J) {
+    J = Eigen::MatrixXd::Identity(nu, nu);
+    std::vector<double> x;
+    std::vector<std::complex<double>> S;
+    for (int j = 0; j < m; ++j) {
+      const TanhLaw& L = law[static_cast<size_t>(j)];
+      if (L.torque <= 0) continue;
+      sample_speed(nn, zz.row(j).transpose(), Nj, x);
+      for (double& v : x) {
+        const double ch = std::cosh(std::min(std::abs(v) / L.slip_speed, 300.0));
+        v = 1.0 / (ch * ch);
+      }
+      fft.fwd(S, x);
+      auto Sm = [&](int mm) {  // (1/pi) int sech^2 e^{-i m theta} = (2 / N) sum
+        const std::complex<double> v = S[static_cast<size_t>(std::abs(mm) % Nj)] * (2.0 / Nj);
+        return mm >= 0 ? v : std::conj(v);
+      };
+      for (int c = 0; c < C; ++c) {
+        for (int c2 = 0; c2 < C; ++c2) {
+          const std::complex<double> a = Sm(nn[static_cast<size_t>(c)] - nn[static_cast<size_t>(c2)]);
+          const std::complex<double> b = Sm(nn[static_cast<size_t>(c)] + nn[static_cast<size_t>(c2)]);
+          const std::complex<double> dx = L.torque * (a + b) / (2.0 * L.slip_speed);
+          const std::complex<double> dy = L.torque * std::complex<double>(0.0, 1.0) * (a - b) / (2.0 * L.slip_speed);
+          // e_ic += R_c(i, j) F_j Phi_jc
+          for (int i = 0; i < m; ++i) {
+            const std::complex<double> Rij = comps[static_cast<size_t>(c)].fr.R(i, j);
+            const std::complex<double> ex = Rij * dx, ey = Rij * dy;
+            const int row = 2 * (i * C + c), col = 2 * (j * C + c2);
+            J(row, col) += ex.real();
+            J(row + 1, col) += ex.imag();
+            J(row, col + 1) += ey.real();
+            J(row + 1, col + 1) += ey.imag();
+          }
+        }
+      }
+    }
+  };
+  auto apply = [&](Eigen::MatrixXcd& zz, const Eigen::VectorXd& du, double lam) {
+    for (int i = 0; i < m; ++i) {
+      for (int c = 0; c < C; ++c) zz(i, c) += lam * std::complex<double>(du[2 * (i * C + c)], du[2 * (i * C + c) + 1]);
+    }
+  };
+  Eigen::VectorXd e, en;
+  residual(z, e);
+  const double tol = 1e-10 * (z_scale + law[0].slip_speed);
+  bool converged = e.cwiseAbs().maxCoeff() <= tol;
+  Eigen::MatrixXd J;
+  for (int it = 0; it < 40 && !converged; ++it) {
+    jacobian(z, J);
+    const Eigen::VectorXd du = J.partialPivLu().solve(-e);
+    double lam = 1.0;
+    bool accepted = false;
+    Eigen::MatrixXcd zn;
+    for (int k = 0; k < 30; ++k) {
+      zn = z;
+      apply(zn, du, lam);
+      residual(zn, en);
+      if (en.norm() < (1.0 - 1e-4 * lam) * e.norm()) {
+        accepted = true;
+        break;
+      }
+      lam *= 0.5;
+    }
+    if (!accepted) break;
+    z = zn;
+    e = en;
+    converged = e.cwiseAbs().maxCoeff() <= tol;
+  }
+  if (!converged && e.cwiseAbs().maxCoeff() > 1e-6 * (z_scale + law[0].slip_speed)) {
+    std::vector<double> f;
+    for (const auto& t : tones) f.push_back(t.f);
+    throw ComputationError(fmt::format("{}: harmonic balance of the record of {} Hz did not converge (residual {:.2g} rad/s)",
+                                       sys.source(), fmt::join(f, ", "), e.cwiseAbs().maxCoeff()));
+  }
+  residual(z, e);  // the elements' torque at the final z
+  for (int k = 0; k < K; ++k) {
+    const auto& fr = comps[static_cast<size_t>(k)].fr;
+    const std::complex<double> P = comps[static_cast<size_t>(k)].P;
+    const std::complex<double> yo = fr.s0[0] * P - (fr.sf.row(0) * force.col(k))(0);
+    const std::complex<double> yi = fr.in_sensor ? fr.s0[1] * P - (fr.sf.row(1) * force.col(k))(0) : P * sys.amplitude();
+    value[static_cast<size_t>(k)] = yo / yi;
+  }
+  return true;
 }
 
 }  // namespace
@@ -817,7 +1090,9 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
       excitation[k] = std::polar(1.0, rec.phase_rad[k] - 0.5 * kPi);
     }
     std::vector<std::complex<double>> value;
-    SolveRecord(sys, tones, harmonic, excitation, start, value);
+    Eigen::MatrixXcd z_df;
+    SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
+    RefineWithHarmonics(sys, tones, harmonic, excitation, z_df, value);
     for (size_t j = 0; j < nf; ++j) {
       if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
     }

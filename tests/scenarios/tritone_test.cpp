@@ -12,7 +12,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
 #include <numbers>
 #include <string>
@@ -62,8 +61,7 @@ Agreement Compare(const models::Ttfrf& lin, const data::MeasuredPoint& vt, doubl
 
 TEST(Tritone, MultiToneDescribingFunctionMatchesTheVirtualTest) {
   const models::Model model = models::LoadModel(kCampaign + "truth.yaml");
-  signal::TestPlan plan = signal::LoadTestPlan(kCampaign + "plan.yaml");
-  if (std::getenv("UNIFORM")) plan.spectral.window = signal::Window::Uniform;
+  const signal::TestPlan plan = signal::LoadTestPlan(kCampaign + "plan.yaml");
   signal::TestPlan stepped = plan;  // the same truth and tones, one tone per record
   stepped.tones_per_record = 1;
   stepped.records = signal::GroupTones(plan.frequencies_Hz, std::vector<double>(plan.frequencies_Hz.size(), 0.0), 1,

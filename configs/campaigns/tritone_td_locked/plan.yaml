@@ -1,6 +1,10 @@
 # Tri-tone test of the locked one-stage turbine damper (dissertation appendix A.3 style:
 # three tones per record, spread across the band, random phases): 2-100 Hz, fine steps across
 # the damper resonance, 25 records per point instead of 75 sine dwells.
+# Window: every tone and every intermodulation product of a record's tones sits on the 0.5 Hz
+# grid of a 2 s block, so the uniform window separates them exactly; with Hann a strong
+# product one line from a tone (3 x 12.5 Hz = 37.5 Hz next to the 37 Hz tone) leaks half its
+# amplitude into that tone's line, which the linear model does not reproduce (up to 12 % there).
 name: tritone_td_locked
 description: locked one-stage TD, tri-tone 2-100 Hz, 0.5 Hz steps across the damper resonance
 sampling:
@@ -10,7 +14,7 @@ sampling:
 spectral:
   df: 0.5 Hz
   overlap: 0.5
-  window: hann
+  window: uniform     # the lab's choice (appendix A.1): no leakage between the record's lines, see below
   tone_tolerance: 0.01 Hz
 frequencies:
   - {start: 2 Hz, stop: 7 Hz, step: 1 Hz}
