@@ -1,8 +1,11 @@
 // The tri-tone campaign (configs/campaigns/tritone_td_locked): the linear TTFRF with the
-// plan's records (multiple-input describing function) against the CVODE virtual test of the
-// same plan, at the truth; and the single-tone form against it for comparison. The reference
-// figure is the single-tone form on a stepped-sine plan of the same truth (one tone per
-// record), where the describing function is the established model.
+// plan's records (multiple-input describing function with harmonic balance) against the CVODE
+// virtual test of the same plan, at the truth; the single-tone form against it for comparison.
+// The reference figure is the single-tone form on a stepped-sine plan of the same truth (one
+// tone per record), where the describing function is the established model: the multi-tone
+// form must agree with the tri-tone virtual test about as well (worst tone within 1.5 x the
+// stepped-sine worst + 0.5 %, rms no worse) across 2-40 Hz, and within 1.5 % in the rig-mode
+// band 60-100 Hz at every speed; the single-tone form on the tri-tone test is off by far more.
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
@@ -80,6 +83,13 @@ TEST(Tritone, MultiToneDescribingFunctionMatchesTheVirtualTest) {
       const Agreement m = Compare(multi, vt3, lo, hi), s = Compare(single, vt3, lo, hi), ref = Compare(single, vt1, lo, hi);
       std::printf("%-8s %-9s tri-tone: multi-tone DF worst %5.2f %% (at %g Hz) rms %5.2f %% | single-tone DF worst %5.2f %% (at %g Hz) | stepped sine, single-tone DF worst %5.2f %% rms %5.2f %%\n",
                   pt.label.c_str(), what, m.worst_pct, m.worst_f, m.rms_pct, s.worst_pct, s.worst_f, ref.worst_pct, ref.rms_pct);
+      if (lo < 50) {
+        EXPECT_LE(m.worst_pct, 1.5 * ref.worst_pct + 0.5) << pt.label << " " << what;
+        EXPECT_LE(m.rms_pct, ref.rms_pct + 0.05) << pt.label << " " << what;
+      } else {
+        EXPECT_LE(m.worst_pct, 1.5) << pt.label << " " << what;
+      }
+      EXPECT_GT(s.worst_pct, 10.0 * m.worst_pct) << pt.label << " " << what;
     }
   }
 }
