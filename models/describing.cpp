@@ -2,6 +2,8 @@
 
 #include "models/units.hpp"
 
+#include <unsupported/Eigen/FFT>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -59,6 +61,32 @@ inline double FastTanh(double x) {
     t = (1.0 - e) / (1.0 + e);
   }
   return x < 0 ? -t : t;
+}
+
+// From this many tones on, the trapezoidal sum is done by FFT (the speed by one inverse
+// transform, the torque's harmonics by one forward transform) instead of per tone.
+constexpr size_t kFftTones = 6;
+
+// The trapezoidal sum on the next power of two >= max(samples, 2 max(n) + 2) points by FFT.
+void SampledByFft(std::span<const int> n, std::span<const cd> Z, double w_s, int samples, std::span<cd> phi) {
+  int n_max = 0;
+  for (int k : n) n_max = std::max(n_max, k);
+  int N = 64;
+  while (N < samples || N < 2 * n_max + 2) N *= 2;
+  thread_local Eigen::FFT<double> fft;
+  thread_local std::vector<cd> bins, spectrum;
+  thread_local std::vector<double> x;
+  bins.assign(static_cast<size_t>(N), cd(0.0));
+  for (size_t c = 0; c < n.size(); ++c) {  // v_j = sum Re(Z e^{i n theta_j}) = sum (Z e^{..} + conj) / 2
+    bins[static_cast<size_t>(n[c])] += 0.5 * Z[c] / w_s;
+    bins[static_cast<size_t>(N - n[c])] += 0.5 * std::conj(Z[c]) / w_s;
+  }
+  fft.SetFlag(Eigen::FFT<double>::Unscaled);
+  fft.inv(spectrum, bins);
+  x.resize(static_cast<size_t>(N));
+  for (int j = 0; j < N; ++j) x[static_cast<size_t>(j)] = FastTanh(spectrum[static_cast<size_t>(j)].real());
+  fft.fwd(spectrum, x);
+  for (size_t c = 0; c < n.size(); ++c) phi[c] = spectrum[static_cast<size_t>(n[c])] * (2.0 / N);
 }
 
 struct Work {
@@ -173,6 +201,7 @@ void TanhToneCoefficients(std::span<const int> n, std::span<const cd> Z, double 
   if (need <= 3.0 * cross || need <= 2.0 * N0) {
     // n_max + need: the aliases of tone n_k (harmonics N - n_k, ...) are then ~exp(-24) small
     const double N = std::max(64.0, n_max + need);
+    if (K >= kFftTones) return SampledByFft(n, Z, w_s, static_cast<int>(std::min<double>(N, kMaxSamples)), phi);
     TanhToneCoefficientsSampled(n, Z, w_s, static_cast<int>(std::min<double>(N, kMaxSamples)), phi);
     return;
   }

@@ -828,7 +828,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   // Screening at the describing-function solution: the friction torque's spectrum by FFT.
   int Ns = 64;
   while (Ns < 16 * n_max) Ns *= 2;
-  Eigen::FFT<double> fft;
+  thread_local Eigen::FFT<double> fft;  // keeps its plans (twiddles) between records
   std::vector<double> samples(static_cast<size_t>(Ns));
   std::vector<std::complex<double>> spectrum;
   // v(theta_j) = sum_c Re(z_c e^{i n_c theta_j}) on N points, by one inverse FFT.
@@ -925,7 +925,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   };
   // d Phi_c / d(Re, Im) z_c' from S_m = (1/pi) int sech^2(v / w_s) e^{-i m theta}, by FFT.
   int Nj = 64;
-  while (Nj < 8 * (2 * *std::max_element(nn.begin(), nn.end()) + 1)) Nj *= 2;
+  while (Nj < 4 * *std::max_element(nn.begin(), nn.end()) + 4) Nj *= 2;  // S_m up to m = 2 max(n)
   auto jacobian = [&](const Eigen::MatrixXcd& zz, Eigen::MatrixXd& J) {
     J = Eigen::MatrixXd::Identity(nu, nu);
     std::vector<double> x;

@@ -75,6 +75,21 @@ TEST(Describing, ThreeTonesAgreeWithABruteForceAverage) {
   std::printf("worst relative error against the brute-force average: %.2e\n", worst);
 }
 
+TEST(Describing, ManyComponentsByFftAgreeWithTheBruteForceAverage) {
+  // Harmonic balance passes the tones with their harmonics and products (>= 6 components: the
+  // FFT path of the trapezoidal rule).
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ph(0, 2 * kPi), la(-2, 1.5);
+  const std::vector<int> n = {21, 63, 105, 147, 170, 42, 84, 200, 233};
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<cd> Z(n.size());
+    for (size_t k = 0; k < n.size(); ++k) Z[k] = std::polar(0.05 * std::pow(10.0, la(rng)) / (k < 3 ? 1.0 : 10.0), ph(rng));
+    std::vector<cd> phi(n.size());
+    TanhToneCoefficients(n, Z, 0.05, phi);
+    EXPECT_LT(MaxError(phi, Reference(n, Z, 0.05)), 1e-7) << trial;
+  }
+}
+
 TEST(Describing, CommensurateTonesInteractThroughTheirPhases) {
   // f_3 = 3 f_1: the third harmonic of the strong tone 1 lands on tone 3, so tone 3's response
   // depends on the phase between them (a square wave of tone 1 holds -1/3 of it at 3 f_1).
