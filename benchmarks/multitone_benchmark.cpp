@@ -6,6 +6,7 @@
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/signal/test_plan.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/describing.hpp"
 #include "models/linear.hpp"
@@ -42,12 +43,7 @@ int main() {
     const auto& pt = plan.points[p];
     const models::Assembly a(*m.network, m.parameters.values(), {pt.speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm,
                                                                   pt.amplitude_Nm});
-    std::vector<models::ToneRecord> recs;
-    for (const auto& r : plan.RecordsAt(p)) {
-      models::ToneRecord t{r.tones_Hz, {}};
-      for (double ph : r.phases_deg) t.phase_rad.push_back(ph * models::kDegToRad);
-      recs.push_back(std::move(t));
-    }
+    const std::vector<models::ToneRecord> recs = estimation::PlanToneRecords(plan, p);
     const double t1 = TimeIt(20, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz).magnitude[0]; });
     const double t3 = TimeIt(3, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz, recs).magnitude[0]; });
     fmt::print("  {:8} single-tone {:8.2f} ms   multi-tone {:8.2f} ms   ratio {:6.1f}x\n", pt.label, 1e3 * t1, 1e3 * t3,

@@ -1,7 +1,11 @@
-// ttfit frf MODEL.yaml: the linear TTFRF of a model (frequency_Hz, ttfrf, phase_deg).
+// ttfit frf MODEL.yaml: the linear TTFRF of a model (frequency_Hz, ttfrf, phase_deg); with
+// --plan PLAN --point LABEL as that plan point measures it (its tones, operating point and
+// records: the tones of a multi-tone record are linearised together).
 #include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "cli/output.hpp"
+#include "estimation/signal/test_plan.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/error.hpp"
 #include "models/linear.hpp"
@@ -10,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <sstream>
 
 namespace ttfit::cli {
@@ -21,6 +26,8 @@ struct FrfOptions {
   int points = 200;
   std::vector<double> freqs;
   std::string out;
+  std::string plan, point;
+  bool operating_given = false, frequencies_given = false;
 };
 
 int RunFrf(const FrfOptions& o) {
@@ -34,13 +41,38 @@ int RunFrf(const FrfOptions& o) {
   const models::Model m = models::LoadModel(o.model);
   models::OperatingPoint op{o.speed_rpm * models::kRpmToRadPerS, o.mean_torque, o.amplitude};
   std::vector<double> f = o.freqs.empty() ? models::LinearFrequencies(o.fmin, o.fmax, o.points) : o.freqs;
+  std::vector<models::ToneRecord> records;
+  if (!o.plan.empty() || !o.point.empty()) {
+    if (o.plan.empty() || o.point.empty()) throw std::invalid_argument("--plan and --point go together");
+    if (o.operating_given) {
+      throw std::invalid_argument("--plan: the operating point comes from the plan point; drop --speed/--mean-torque/--amplitude");
+    }
+    if (o.frequencies_given) throw std::invalid_argument("--plan: the tones come from the plan point; drop --freqs/--fmin/--fmax/--points");
+    const signal::TestPlan plan = signal::LoadTestPlan(o.plan);
+    size_t p = plan.points.size();
+    std::string labels;
+    for (size_t i = 0; i < plan.points.size(); ++i) {
+      if (plan.points[i].label == o.point) p = i;
+      labels += (i ? ", " : "") + plan.points[i].label;
+    }
+    if (p == plan.points.size()) {
+      throw std::invalid_argument(fmt::format("--point: '{}' is not a point of {} (points: {})", o.point, o.plan, labels));
+    }
+    estimation::ValidatePlanForModel(*m.network, plan);
+    const auto& pt = plan.points[p];
+    op = {pt.speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm, pt.amplitude_Nm};
+    records = estimation::PlanToneRecords(plan, p);
+    f.clear();
+    for (const auto& r : records) f.insert(f.end(), r.frequency_Hz.begin(), r.frequency_Hz.end());
+    std::sort(f.begin(), f.end());
+  }
   for (double x : f) {
     if (!(x > 0)) throw std::invalid_argument(fmt::format("--freqs/--fmin: frequencies must be > 0 Hz (got {})", x));
   }
   models::Ttfrf t;
   try {
     const models::Assembly a(*m.network, m.parameters.values(), op);
-    t = models::ComputeTtfrf(a, f);
+    t = models::ComputeTtfrf(a, f, records);
   } catch (const models::ComputationError& e) {
     throw models::ComputationError(fmt::format("{}: {} (speed {} rpm, mean torque {} Nm)", o.model, e.what(), o.speed_rpm,
                                                o.mean_torque));
@@ -66,8 +98,15 @@ const RegisterCommand reg("frf", "Linear TTFRF of a model: CSV frequency_Hz,ttfr
   sub.add_option("--amplitude", o->amplitude, "Dynamic torque amplitude (Nm), for amplitude-dependent elements, in (0, 1e7]")
       ->capture_default_str()
       ->check(Real(0, 1e7, "Nm", true));
+  sub.add_option("--plan", o->plan, "Test plan (PLAN.yaml): take the tones, operating point and records of --point from it")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--point", o->point, "Label of the plan point (with --plan)");
   sub.add_option("--out", o->out, "Output CSV file (default: stdout)");
-  return [o] { return RunFrf(*o); };
+  return [o, &sub] {
+    for (const char* k : {"--speed", "--mean-torque", "--amplitude"}) o->operating_given = o->operating_given || sub.count(k) > 0;
+    for (const char* k : {"--freqs", "--fmin", "--fmax", "--points"}) o->frequencies_given = o->frequencies_given || sub.count(k) > 0;
+    return RunFrf(*o);
+  };
 });
 
 }  // namespace

@@ -160,19 +160,6 @@ int MatchPlanPoint(const signal::TestPlan& plan, const std::string& id, double s
 
 namespace {
 
-std::vector<models::ToneRecord> ToneRecordsOf(const std::vector<signal::PlanRecord>& records) {
-  std::vector<models::ToneRecord> out;
-  for (const auto& r : records) {
-    models::ToneRecord t;
-    t.frequency_Hz = r.tones_Hz;
-    for (size_t k = 0; k < r.tones_Hz.size(); ++k) {
-      t.phase_rad.push_back(k < r.phases_deg.size() ? r.phases_deg[k] * M_PI / 180.0 : 0.0);
-    }
-    out.push_back(std::move(t));
-  }
-  return out;
-}
-
 // From the dataset's per-tone record column (all tones of the point, also those outside the
 // fitted bands, since they were played). Phases from tone_phase_deg, else 0 (*phases_missing).
 std::vector<models::ToneRecord> ToneRecordsOf(const data::MeasuredPoint& mp, bool* phases_missing) {
@@ -449,7 +436,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       const auto* mp = dataset.FindPoint(pt.id);
       if (plan) {
         const int pp = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
-        pt.records = ToneRecordsOf(plan->RecordsAt(static_cast<size_t>(pp)));
+        pt.records = estimation::PlanToneRecords(*plan, static_cast<size_t>(pp));
       } else {
         pt.records = ToneRecordsOf(*mp, &phases_missing);
       }

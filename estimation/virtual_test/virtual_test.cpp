@@ -5,6 +5,7 @@
 #include "estimation/signal/frf.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
+#include "models/units.hpp"
 
 #include <fmt/core.h>
 
@@ -224,6 +225,19 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
 }
 
 }  // namespace
+
+std::vector<models::ToneRecord> PlanToneRecords(const signal::TestPlan& plan, std::size_t point) {
+  std::vector<models::ToneRecord> out;
+  for (const auto& r : plan.RecordsAt(point)) {
+    models::ToneRecord t;
+    t.frequency_Hz = r.tones_Hz;
+    for (size_t k = 0; k < r.tones_Hz.size(); ++k) {
+      t.phase_rad.push_back(k < r.phases_deg.size() ? r.phases_deg[k] * models::kDegToRad : 0.0);
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
 
 void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& plan) {
   const std::string src = plan.source.empty() ? "plan" : plan.source;

@@ -10,6 +10,7 @@
 
 #include "estimation/data/dataset.hpp"
 #include "estimation/signal/test_plan.hpp"
+#include "models/linear.hpp"
 #include "models/network.hpp"
 #include "models/simulation/simulator.hpp"
 
@@ -82,6 +83,10 @@ struct VirtualTestResult {
 // the record at least one block long (1/df), a model with an excitation node and the TTFRF
 // output sensor.
 void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& plan);
+
+// The records played at plan point `point` as the linear TTFRF takes them (models::ToneRecord:
+// tones and excitation phases in rad), for the multi-tone describing function.
+std::vector<models::ToneRecord> PlanToneRecords(const signal::TestPlan& plan, std::size_t point);
 
 VirtualTestResult RunVirtualTest(const models::Model& model, const signal::TestPlan& plan,
                                  const VirtualTestOptions& options = {});

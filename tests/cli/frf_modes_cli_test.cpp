@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -85,6 +86,52 @@ TEST(CliErrors, HelpAndUsage) {
   EXPECT_EQ(Exec("modes --help").code, 0);
   EXPECT_EQ(Exec("frf").code, 2);                 // missing model
   EXPECT_EQ(Exec("frf /nonexistent.yaml").code, 2);
+}
+
+}  // namespace
+
+namespace {
+
+// frf --plan --point: the tones, operating point and records of a plan point. On the tri-tone
+// campaign the multi-tone TTFRF differs from the one-tone-per-record reading of the same tones.
+TEST(CliFrf, PlanPointGivesItsTonesAndRecords) {
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/tritone_td_locked/";
+  const auto out = TempDir() / "frf_plan.csv";
+  const CmdResult r = Exec("frf " + dir + "truth.yaml --plan " + dir + "plan.yaml --point 2000rpm --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "frequency_Hz,ttfrf,phase_deg");
+  int rows = 0;
+  double mag_36 = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    double f = 0, m = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf", &f, &m), 2) << line;
+    if (f == 36) mag_36 = m;
+  }
+  EXPECT_EQ(rows, 75);  // every tone of the plan, once
+  const auto single = TempDir() / "frf_single.csv";
+  ASSERT_EQ(Exec("frf " + dir + "truth.yaml --freqs 36 --speed 2000 --mean-torque 150 --amplitude 10 --out " + single.string()).code, 0);
+  std::ifstream s(single);
+  std::getline(s, line);
+  std::getline(s, line);
+  double f = 0, m1 = 0;
+  ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf", &f, &m1), 2);
+  EXPECT_GT(std::abs(m1 / mag_36 - 1.0), 0.5);  // the 36 Hz tone shares its record with 12 Hz
+  // One-line errors, exit 2, no file.
+  const std::vector<std::string> bads = {"--plan " + dir + "plan.yaml", "--point 2000rpm",
+                                         "--plan " + dir + "plan.yaml --point x",
+                                         "--plan " + dir + "plan.yaml --point 2000rpm --speed 5",
+                                         "--plan " + dir + "plan.yaml --point 2000rpm --freqs 3"};
+  for (const std::string& bad : bads) {
+    const auto o = TempDir() / "frf_bad.csv";
+    const CmdResult b = Exec("frf " + dir + "truth.yaml " + bad + " --out " + o.string());
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.out;
+    EXPECT_NE(b.out.find("ttfit frf: error:"), std::string::npos) << b.out;
+    EXPECT_FALSE(std::filesystem::exists(o)) << bad;
+  }
 }
 
 }  // namespace

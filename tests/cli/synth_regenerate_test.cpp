@@ -43,6 +43,7 @@ void ExpectRegenerates(const std::string& campaign, const std::string& extra) {
 
 TEST(SynthRegenerates, Dyno2DofWithRawRecords) { ExpectRegenerates("dyno_2dof", "--raw"); }
 TEST(SynthRegenerates, OneStageTdLocked) { ExpectRegenerates("one_stage_td_locked", ""); }
+TEST(SynthRegenerates, TritoneTdLocked) { ExpectRegenerates("tritone_td_locked", ""); }
 
 TEST(SynthRegenerates, DifferentSeedGivesDifferentNoise) {
   const fs::path root = TTFIT_SOURCE_DIR;

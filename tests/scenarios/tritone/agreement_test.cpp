@@ -25,17 +25,6 @@ namespace {
 
 const std::string kCampaign = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/tritone_td_locked/";
 
-std::vector<models::ToneRecord> Records(const signal::TestPlan& plan, size_t point) {
-  std::vector<models::ToneRecord> out;
-  for (const auto& r : plan.RecordsAt(point)) {
-    models::ToneRecord t;
-    t.frequency_Hz = r.tones_Hz;
-    for (double p : r.phases_deg) t.phase_rad.push_back(p * std::numbers::pi / 180.0);
-    out.push_back(std::move(t));
-  }
-  return out;
-}
-
 struct Agreement {
   double worst_pct = 0, rms_pct = 0;
   double worst_f = 0;
@@ -76,7 +65,7 @@ TEST(Tritone, MultiToneDescribingFunctionMatchesTheVirtualTest) {
     const models::Assembly a(*model.network, model.parameters.values(), op);
     const data::MeasuredPoint vt3 = estimation::SimulateDatasetPoint(model, model.parameters.values(), plan, p, o);
     const data::MeasuredPoint vt1 = estimation::SimulateDatasetPoint(model, model.parameters.values(), stepped, p, o);
-    const auto recs = Records(plan, p);
+    const auto recs = estimation::PlanToneRecords(plan, p);
     const models::Ttfrf multi = models::ComputeTtfrf(a, plan.frequencies_Hz, recs);
     const models::Ttfrf single = models::ComputeTtfrf(a, plan.frequencies_Hz);
     for (auto [lo, hi, what] : {std::tuple{2.0, 40.0, "2-40 Hz"}, std::tuple{60.0, 100.0, "60-100 Hz"}}) {
