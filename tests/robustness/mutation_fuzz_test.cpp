@@ -278,7 +278,7 @@ TEST_F(MutationFuzz, ShippedCalibsThroughFitCheck) {
     }
   }
   std::sort(calibs.begin(), calibs.end());
-  ASSERT_GE(calibs.size(), 12u);
+  ASSERT_GE(calibs.size(), 13u);
   uint64_t seed = 4242;
   for (const auto& c : calibs) {
     const std::string dir = (fs::path(kSource) / c).parent_path().string();

@@ -69,7 +69,7 @@ class ShippedFittedModel : public ::testing::TestWithParam<std::string> {};
 
 TEST(ShippedFittedModelList, EveryCampaignCalibIsCovered) {
   const auto calibs = ShippedCalibs();
-  EXPECT_GE(calibs.size(), 12u);  // 8 campaigns, 4 of them with an effects CALIB
+  EXPECT_GE(calibs.size(), 13u);  // 8 campaigns, 5 of them with an effects CALIB
 }
 
 TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
