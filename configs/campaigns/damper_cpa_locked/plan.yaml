@@ -1,11 +1,11 @@
-# Locked two-stage damper with CPA: stepped stepped-sine test (dissertation Tables 3.3, 3.6, 3.7):
+# Locked two-stage damper with CPA: stepped-sine test (dissertation Tables 3.3, 3.6, 3.7):
 # 150 Nm mean torque, 30 Nm dynamic torque, output speeds 1200/1500/1800/2000 rpm; band to
 # 100 Hz so the CPA anti-resonance at order ~1.935 (38.7 / 48.4 / 58.1 / 64.5 Hz) and the
-# ~98 Hz output shaft mode show. 87 tones -> 29 tri-tone records per point; 0.2 Hz steps across
+# ~98 Hz output shaft mode show. 87 tones, one per record; 0.2 Hz steps across
 # the damper resonance (12.3-12.7 Hz), 2 Hz above 16 Hz plus a tone at each speed's valley.
 # df = 0.2 Hz (10 s records) keeps the 100 Hz band cheap.
 name: damper_cpa_locked
-description: locked damper with CPA, tri-tone 1-100 Hz, fine steps across the damper resonance
+description: locked damper with CPA, stepped sine 1-100 Hz, fine steps across the damper resonance
 sampling:
   fs: 2048 Hz
   settle: 3 s         # the virtual test lengthens it to ln(1e4) time constants of the slowest mode when needed

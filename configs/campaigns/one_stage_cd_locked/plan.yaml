@@ -1,9 +1,9 @@
-# Locked one-stage conventional damper: stepped stepped-sine test (dissertation Tables 3.3, 3.8):
+# Locked one-stage conventional damper: stepped-sine test (dissertation Tables 3.3, 3.8):
 # 150 Nm mean torque, 40 Nm dynamic torque, output speeds 750/1200/1500/2000 rpm.
-# 67 tones -> 23 tri-tone records per point; 0.2 Hz steps across the broad damper resonance
+# 67 tones, one per record; 0.2 Hz steps across the broad damper resonance
 # (fn 4.7-7.3 Hz, half-power band down to ~3.3 Hz).
 name: one_stage_cd_locked
-description: locked one-stage CD, tri-tone 1-40 Hz, fine steps across the damper resonance
+description: locked one-stage CD, stepped sine 1-40 Hz, fine steps across the damper resonance
 sampling:
   fs: 2048 Hz
   settle: 3 s         # the virtual test lengthens it to ln(1e4) time constants of the slowest mode when needed

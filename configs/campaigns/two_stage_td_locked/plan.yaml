@@ -1,9 +1,9 @@
-# Locked two-stage turbine damper: stepped stepped-sine test (dissertation Tables 3.3, 3.5):
+# Locked two-stage turbine damper: stepped-sine test (dissertation Tables 3.3, 3.5):
 # 150 Nm mean torque, 15 Nm dynamic torque, output speeds 500/1000/1500/2000 rpm.
-# 62 tones -> 21 tri-tone records per point; 0.2 Hz steps across the damper resonance
+# 62 tones, one per record; 0.2 Hz steps across the damper resonance
 # (fn 10.6-10.9 Hz, half-power band ~9.4-12 Hz).
 name: two_stage_td_locked
-description: locked two-stage TD, tri-tone 1-40 Hz, fine steps across the damper resonance
+description: locked two-stage TD, stepped sine 1-40 Hz, fine steps across the damper resonance
 sampling:
   fs: 2048 Hz
   settle: 3 s         # the virtual test lengthens it to ln(1e4) time constants of the slowest mode when needed
