@@ -430,8 +430,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       RejectTruthFile(config_.plan_path, src + ": plan");
       plan = signal::LoadTestPlan(config_.plan_path);
     }
-    int alone = 0, multi = 0;
-    bool phases_missing = false;
+    bool multi = false, phases_missing = false, grouping_known = plan.has_value();
     for (auto& pt : points_) {
       const auto* mp = dataset.FindPoint(pt.id);
       if (plan) {
@@ -439,19 +438,18 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
         pt.records = estimation::PlanToneRecords(*plan, static_cast<size_t>(pp));
       } else {
         pt.records = ToneRecordsOf(*mp, &phases_missing);
+        grouping_known = grouping_known || !mp->record.empty();
       }
-      bool grouped = false;
-      for (const auto& r : pt.records) grouped = grouped || r.frequency_Hz.size() > 1;
-      (grouped ? multi : alone) += 1;
+      for (const auto& r : pt.records) multi = multi || r.frequency_Hz.size() > 1;
     }
-    if (!plan && multi == 0) {
+    if (!grouping_known) {
       warnings_.push_back(
           "the model has friction (describing-function linearisation) but neither a 'plan:' nor the dataset's record "
           "column says which tones were played together: every tone is taken as played alone (a stepped-sine test); "
           "for a multi-tone test add 'plan:' (the test plan) or the dataset's record and tone_phase_deg columns "
           "(ttfit simulate, synth and data convert --process write them)");
     }
-    if (phases_missing && multi > 0) {
+    if (phases_missing && multi) {
       warnings_.push_back(
           "the dataset groups tones into records but gives no tone_phase_deg: the tones of each record are taken with "
           "zero excitation phase; the multi-tone describing function depends on the phases where tones are "
