@@ -80,3 +80,28 @@ TEST(TritoneFit, WithoutTheGroupingEachToneIsTakenAloneAndTheFitSaysSo) {
 
 }  // namespace
 }  // namespace ttfit::calibration
+
+namespace ttfit::calibration {
+namespace {
+
+bool WarnsPlayedAlone(const Problem& p) {
+  for (const auto& w : p.warnings()) {
+    if (w.find("played alone") != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(TritoneFit, TheNoGroupingWarningOnlyWhenNothingGivesTheGrouping) {
+  // The stepped-sine campaign's dataset carries its record column (one tone per record): no
+  // plan is needed to know each tone was played alone. Without the column, the warning.
+  CalibConfig c = LoadCalibConfig(std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/calibrate.yaml");
+  c.plan_path.clear();
+  data::Dataset d = data::ReadDataset(c.dataset_path);
+  ASSERT_FALSE(d.points[0].record.empty());
+  EXPECT_FALSE(WarnsPlayedAlone(Problem(c, models::LoadModel(c.model_path), d)));
+  for (auto& p : d.points) p.record.clear(), p.tone_phase_deg.clear();
+  EXPECT_TRUE(WarnsPlayedAlone(Problem(c, models::LoadModel(c.model_path), d)));
+}
+
+}  // namespace
+}  // namespace ttfit::calibration
