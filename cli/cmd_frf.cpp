@@ -74,8 +74,8 @@ int RunFrf(const FrfOptions& o) {
     const models::Assembly a(*m.network, m.parameters.values(), op);
     t = models::ComputeTtfrf(a, f, records);
   } catch (const models::ComputationError& e) {
-    throw models::ComputationError(fmt::format("{}: {} (speed {} rpm, mean torque {} Nm)", o.model, e.what(), o.speed_rpm,
-                                               o.mean_torque));
+    throw models::ComputationError(fmt::format("{}: {} (speed {} rpm, mean torque {} Nm)", o.model, e.what(),
+                                               op.speed_rad_s / models::kRpmToRadPerS, op.mean_torque_Nm));
   }
   std::string csv = "frequency_Hz,ttfrf,phase_deg\n";
   for (size_t i = 0; i < f.size(); ++i) csv += fmt::format("{},{},{}\n", t.frequency_Hz[i], t.magnitude[i], t.phase_deg[i]);

@@ -1,5 +1,6 @@
 #include "models/describing.hpp"
 
+#include "models/error.hpp"
 #include "models/units.hpp"
 
 #include <unsupported/Eigen/FFT>
@@ -104,6 +105,11 @@ void Check(std::span<const int> n, std::span<const cd> Z, double w_s, std::span<
     throw std::invalid_argument("TanhToneCoefficients: n, Z and phi must have the same, non-zero length");
   }
   if (!(w_s > 0) || !std::isfinite(w_s)) throw std::invalid_argument("TanhToneCoefficients: w_s must be > 0");
+  for (const cd& z : Z) {
+    if (!std::isfinite(z.real()) || !std::isfinite(z.imag())) {
+      throw ComputationError("multi-tone describing function: a speed amplitude is not finite (the linear solve diverged?)");
+    }
+  }
   for (int k : n) {
     if (k <= 0) throw std::invalid_argument("TanhToneCoefficients: harmonic numbers must be > 0");
   }

@@ -24,7 +24,8 @@ namespace ttfit::models {
 // Phi_k for distinct positive harmonic numbers n (the same length as Z and phi), accurate to
 // ~1e-7 relative to max|Phi| (tested against brute-force sums). tanh(v / w_s) is analytic in a
 // strip about the real theta axis whose half-width d follows from the amplitudes, so the
-// trapezoidal rule on N ~ 24 / d points converges to ~1e-10 (cost O(N): a few us to ~100 us
+// trapezoidal rule on N ~ 24 / d points (at most 2^18) converges to ~1e-10 (cost O(N): a few
+// us to ~100 us
 // for the amplitudes of a damper, v up to ~10 w_s). For large amplitudes, where tanh turns
 // over within ~w_s / |v'| and N would grow with v, the zero crossings of v are found and their
 // sign steps integrated exactly, the turn-over by the local model tanh(v'(theta - theta_c) /

@@ -668,6 +668,9 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
     if (std::abs(r * g - x) > 1e-7 * std::max(1.0, x)) {
       throw ModelError(fmt::format("{}: tone {:g} Hz is not on the record's common grid of {:g} Hz", source, x, g));
     }
+    if (std::find(n.begin(), n.end(), static_cast<int>(r)) != n.end()) {
+      throw ModelError(fmt::format("{}: tone {:g} Hz appears twice in the record of {} Hz", source, x, fmt::join(f, ", ")));
+    }
     n.push_back(static_cast<int>(r));
   }
   return n;
@@ -701,15 +704,17 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
       for (int k = 0; k < K; ++k) zi[static_cast<size_t>(k)] = to_z(u, i, k), total += std::abs(zi[static_cast<size_t>(k)]);
       auto& g = gain[static_cast<size_t>(i)];
       g.assign(static_cast<size_t>(K), std::complex<double>(0.0));
-      if (L.torque <= 0) continue;
+      if (!(L.torque > 0)) continue;
       TanhToneCoefficients(harmonic, zi, L.slip_speed, phi);
       for (int k = 0; k < K; ++k) {
         const std::complex<double> zz = zi[static_cast<size_t>(k)];
-        if (std::abs(zz) > 1e-9 * (total + L.slip_speed)) {
+        // Phi is accurate to ~1e-7 of its largest entry: a tone weaker than 1e-4 of the record
+        // takes its small-signal gain from a probe of that size
+        if (std::abs(zz) > 1e-4 * (total + L.slip_speed)) {
           g[static_cast<size_t>(k)] = L.torque * phi[static_cast<size_t>(k)] / zz;
         } else {  // a tone too weak to resolve: its small-signal gain
           auto probe = zi;
-          probe[static_cast<size_t>(k)] = 1e-9 * (total + L.slip_speed) * (zz == 0.0 ? 1.0 : zz / std::abs(zz));
+          probe[static_cast<size_t>(k)] = 1e-4 * (total + L.slip_speed) * (zz == 0.0 ? 1.0 : zz / std::abs(zz));
           std::vector<std::complex<double>> pp(static_cast<size_t>(K));
           TanhToneCoefficients(harmonic, probe, L.slip_speed, pp);
           g[static_cast<size_t>(k)] = L.torque * pp[static_cast<size_t>(k)] / probe[static_cast<size_t>(k)];
@@ -788,7 +793,7 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
     converged = h.cwiseAbs().maxCoeff() <= kTol;
   }
   residual(u, h);  // the values at the final u
-  if (!converged && h.cwiseAbs().maxCoeff() > 1e-6) {
+  if (!converged && !(h.cwiseAbs().maxCoeff() <= 1e-6)) {  // NaN counts as not converged
     std::vector<double> f;
     for (const auto& t : tones) f.push_back(t.f);
     throw ComputationError(fmt::format("{}: multi-tone describing-function linearisation did not converge for the record "
@@ -808,7 +813,7 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
 // change the slip, and so the damping the tones see. Here the elements' describing speeds
 // carry, besides the tones, the strongest such components on the record's grid: those whose
 // response |R_h F Phi_h| at the describing-function solution exceeds 1e-3 of the largest tone
-// speed (at most 16, from the 48 largest |Phi_h| below 3 f_max). All components are solved
+// speed (at most 16, from the 48 largest |Phi_h| up to 3 f_max). All components are solved
 // together in the force form
 //   z_ic = a_ic P_c - sum_j R_c(i, j) F_j Phi_jc(z_j.)     (P_c: excitation phasor, 0 off the tones)
 // by Newton (Jacobian from the Fourier coefficients of sech^2(v / w_s), line search), from the
@@ -851,7 +856,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   }
   for (int i = 0; i < m; ++i) {
     const TanhLaw& L = law[static_cast<size_t>(i)];
-    if (L.torque <= 0) continue;
+    if (!(L.torque > 0)) continue;
     sample_speed(harmonic, z_df.row(i).transpose(), Ns, samples);
     for (double& x : samples) x = std::tanh(x / L.slip_speed);
     fft.fwd(spectrum, samples);
@@ -880,8 +885,12 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   std::vector<std::pair<double, Comp>> extra;
   for (const auto& [sc, h] : ranked) {
     Comp c{h, {}, {}, 0.0};
-    sys.Prepare(h * df, c.tone);
-    sys.Respond(c.tone, c.fr);
+    try {
+      sys.Prepare(h * df, c.tone);
+      sys.Respond(c.tone, c.fr);
+    } catch (const ComputationError&) {
+      continue;  // on an undamped pole of the network: not a component the balance can carry
+    }
     double induced = 0;
     for (int i = 0; i < m; ++i) induced = std::max(induced, std::abs(c.fr.R(i, i)) * sc);
     if (induced > 1e-3 * z_scale) extra.push_back({induced, std::move(c)});
@@ -904,7 +913,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   auto residual = [&](const Eigen::MatrixXcd& zz, Eigen::VectorXd& e) {
     for (int j = 0; j < m; ++j) {
       const TanhLaw& L = law[static_cast<size_t>(j)];
-      if (L.torque <= 0) {
+      if (!(L.torque > 0)) {
         force.row(j).setZero();
         continue;
       }
@@ -932,7 +941,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
     std::vector<std::complex<double>> S;
     for (int j = 0; j < m; ++j) {
       const TanhLaw& L = law[static_cast<size_t>(j)];
-      if (L.torque <= 0) continue;
+      if (!(L.torque > 0)) continue;
       sample_speed(nn, zz.row(j).transpose(), Nj, x);
       for (double& v : x) {
         const double ch = std::cosh(std::min(std::abs(v) / L.slip_speed, 300.0));
@@ -970,7 +979,9 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   };
   Eigen::VectorXd e, en;
   residual(z, e);
-  const double tol = 1e-10 * (z_scale + law[0].slip_speed);
+  double ws_max = 0;
+  for (const auto& L : law) ws_max = std::max(ws_max, L.slip_speed);
+  const double tol = 1e-10 * (z_scale + ws_max);
   bool converged = e.cwiseAbs().maxCoeff() <= tol;
   Eigen::MatrixXd J;
   for (int it = 0; it < 40 && !converged; ++it) {
@@ -994,7 +1005,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
     e = en;
     converged = e.cwiseAbs().maxCoeff() <= tol;
   }
-  if (!converged && e.cwiseAbs().maxCoeff() > 1e-6 * (z_scale + law[0].slip_speed)) {
+  if (!converged && !(e.cwiseAbs().maxCoeff() <= 1e-6 * (z_scale + ws_max))) {  // NaN: not converged
     std::vector<double> f;
     for (const auto& t : tones) f.push_back(t.f);
     throw ComputationError(fmt::format("{}: harmonic balance of the record of {} Hz did not converge (residual {:.2g} rad/s)",
@@ -1048,6 +1059,12 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
     if (rec.frequency_Hz.size() != rec.phase_rad.size()) {
       throw ModelError(fmt::format("{}: a record lists {} tones and {} phases", net.source_file, rec.frequency_Hz.size(),
                                    rec.phase_rad.size()));
+    }
+    for (size_t k = 0; k < rec.frequency_Hz.size(); ++k) {
+      if (!(rec.frequency_Hz[k] > 0) || !std::isfinite(rec.frequency_Hz[k]) || !std::isfinite(rec.phase_rad[k])) {
+        throw ModelError(fmt::format("{}: record {}: tone {} is {} Hz with phase {} rad (tones must be finite and > 0, "
+                                     "phases finite)", net.source_file, r + 1, k + 1, rec.frequency_Hz[k], rec.phase_rad[k]));
+      }
     }
     if (rec.frequency_Hz.size() < 2) continue;  // one tone: the single-tone form
     for (size_t i = 0; i < nf; ++i) {

@@ -2,6 +2,7 @@
 // single-tone closed form and against brute-force trapezoidal sums fine enough to be exact.
 #include "models/describing.hpp"
 #include "models/elements/friction.hpp"
+#include "models/error.hpp"
 #include "models/units.hpp"
 
 #include <gtest/gtest.h>
@@ -113,6 +114,10 @@ TEST(Describing, RejectsBadArguments) {
   EXPECT_THROW(TanhToneCoefficients(std::vector<int>{0}, std::vector<cd>{1.0}, 0.1, phi), std::invalid_argument);
   EXPECT_THROW(TanhToneCoefficients(std::vector<int>{1}, std::vector<cd>{1.0}, 0.0, phi), std::invalid_argument);
   EXPECT_THROW(TanhToneCoefficients(std::vector<int>{1, 2}, std::vector<cd>{1.0}, 0.1, phi), std::invalid_argument);
+  // A diverged linear solve must not read as zero friction torque.
+  std::vector<cd> phi2(2);
+  EXPECT_THROW(TanhToneCoefficients(std::vector<int>{3, 5}, std::vector<cd>{1.0, cd(std::nan(""), 0.0)}, 0.1, phi2),
+               ComputationError);
 }
 
 }  // namespace

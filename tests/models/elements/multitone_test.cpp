@@ -71,6 +71,11 @@ TEST(MultiTone, RecordsThatCannotBeSolvedAreRefusedByName) {
   // A tone in two records; tones and phases of different count.
   EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, 20.0}, {0.0, 0.0}}, {{10.0, 30.0}, {0.0, 0.0}}}), ModelError);
   EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, 20.0}, {0.0}}}), ModelError);
+  // A tone twice in one record; a tone or phase that is not finite, a tone <= 0.
+  EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, 20.0, 20.0}, {0.0, 0.0, 1.0}}}), ModelError);
+  EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, std::nan("")}, {0.0, 0.0}}}), ModelError);
+  EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, 20.0}, {0.0, std::nan("")}}}), ModelError);
+  EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, -20.0}, {0.0, 0.0}}}), ModelError);
   try {
     Eval(2.0, {10.0}, {{{10.0, 10.0 * std::sqrt(2.0)}, {0.0, 0.0}}});
   } catch (const ModelError& e) {
