@@ -1,13 +1,13 @@
 // TTFRF of a rig-sized 10-node chain at 1000 frequencies: the Hessenberg fast path (one
 // reduction of A, then O(n^2) per frequency) against a dense complex LU solve per frequency,
 // timed in the same run. Prints both times and the ratio.
+#include "benchmarks/bench_timing.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 
 #include <fmt/core.h>
 
-#include <chrono>
 #include <string>
 
 namespace {
@@ -25,13 +25,6 @@ std::string ChainYaml(int n) {
   return y;
 }
 
-template <class F>
-double TimeIt(int reps, F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < reps; ++i) f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
-}
-
 }  // namespace
 
 int main() {
@@ -42,9 +35,9 @@ int main() {
   const auto f = LinearFrequencies(0.1, 200, 1000);
   volatile double sink = 0;
   const int reps = 50;
-  const double t_fast = TimeIt(reps, [&] { sink = sink + ComputeFrequencyResponse(ss, f).cwiseAbs().sum(); });
-  const double t_direct = TimeIt(reps, [&] { sink = sink + ComputeFrequencyResponseDirect(ss, f).cwiseAbs().sum(); });
-  const double t_full = TimeIt(reps, [&] { sink = sink + ComputeTtfrf(a, f).magnitude[0]; });
+  const double t_fast = ttfit::bench::TimeIt(reps, [&] { sink = sink + ComputeFrequencyResponse(ss, f).cwiseAbs().sum(); });
+  const double t_direct = ttfit::bench::TimeIt(reps, [&] { sink = sink + ComputeFrequencyResponseDirect(ss, f).cwiseAbs().sum(); });
+  const double t_full = ttfit::bench::TimeIt(reps, [&] { sink = sink + ComputeTtfrf(a, f).magnitude[0]; });
   const double err = (ComputeFrequencyResponse(ss, f) - ComputeFrequencyResponseDirect(ss, f)).cwiseAbs().maxCoeff();
   fmt::print("frf_benchmark: 10-node chain + PI controller, {} states, {} outputs, {} frequencies\n", ss.A.rows(), ss.C.rows(),
              f.size());

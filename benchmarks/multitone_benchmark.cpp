@@ -3,6 +3,7 @@
 // function, by the multi-tone form (multiple-input describing function plus harmonic balance),
 // timed in the same run, with their ratio; one call of the multiple-input describing function
 // itself; and the wall time of the campaign's linear fit (calibrate_effects.yaml).
+#include "benchmarks/bench_timing.hpp"
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/signal/test_plan.hpp"
@@ -15,21 +16,9 @@
 
 #include <fmt/core.h>
 
-#include <chrono>
 #include <complex>
 #include <string>
 #include <vector>
-
-namespace {
-
-template <class F>
-double TimeIt(int reps, F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < reps; ++i) f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
-}
-
-}  // namespace
 
 int main() {
   using namespace ttfit;
@@ -44,8 +33,8 @@ int main() {
     const models::Assembly a(*m.network, m.parameters.values(), {pt.speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm,
                                                                   pt.amplitude_Nm});
     const std::vector<models::ToneRecord> recs = estimation::PlanToneRecords(plan, p);
-    const double t1 = TimeIt(20, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz).magnitude[0]; });
-    const double t3 = TimeIt(3, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz, recs).magnitude[0]; });
+    const double t1 = bench::TimeIt(20, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz).magnitude[0]; });
+    const double t3 = bench::TimeIt(3, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz, recs).magnitude[0]; });
     fmt::print("  {:8} single-tone {:8.2f} ms   multi-tone {:8.2f} ms   ratio {:6.1f}x\n", pt.label, 1e3 * t1, 1e3 * t3,
                t3 / t1);
   }
@@ -55,7 +44,7 @@ int main() {
     const std::vector<int> n = {20, 90, 180};
     const std::vector<std::complex<double>> Z = {std::polar(A, 0.3), std::polar(0.1 * A, 1.1), std::polar(0.03 * A, 2.0)};
     std::vector<std::complex<double>> phi(3);
-    const double t = TimeIt(200, [&] {
+    const double t = bench::TimeIt(200, [&] {
       models::TanhToneCoefficients(n, Z, 1.0, phi);
       sink = sink + phi[0].real();
     });

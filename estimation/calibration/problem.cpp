@@ -181,13 +181,17 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
                  std::optional<signal::TestPlan> plan)
     : config_(config), model_(std::move(model)) {
   const std::string& src = config_.source;
-  if (config_.mode == EvalMode::Time && !plan) {
-    if (config_.plan_path.empty()) {
-      Bad(fmt::format("{}: mode: mode 'time' needs 'plan:' (the dataset's own test plan, relative to the CALIB file)", src));
-    }
+  // The CALIB's plan, unless one was given: time mode needs it; linear mode reads its records
+  // when the model has amplitude-dependent elements (below).
+  auto load_plan = [&] {
+    if (plan || config_.plan_path.empty()) return;
     RejectTruthFile(config_.plan_path, src + ": plan");
     plan = signal::LoadTestPlan(config_.plan_path);
+  };
+  if (config_.mode == EvalMode::Time && !plan && config_.plan_path.empty()) {
+    Bad(fmt::format("{}: mode: mode 'time' needs 'plan:' (the dataset's own test plan, relative to the CALIB file)", src));
   }
+  if (config_.mode == EvalMode::Time) load_plan();
   const models::ParameterSet& ps = model_.parameters;
   std::set<int> used;
   auto all_paths = [&] {
@@ -426,10 +430,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   bool amplitude_dependent = false;
   for (const auto& el : model_.network->elements) amplitude_dependent = amplitude_dependent || el->IsAmplitudeDependent();
   if (amplitude_dependent) {
-    if (!plan && !config_.plan_path.empty()) {
-      RejectTruthFile(config_.plan_path, src + ": plan");
-      plan = signal::LoadTestPlan(config_.plan_path);
-    }
+    load_plan();
     bool multi = false, phases_missing = false, grouping_known = plan.has_value();
     for (auto& pt : points_) {
       const auto* mp = dataset.FindPoint(pt.id);
