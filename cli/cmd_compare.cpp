@@ -88,6 +88,7 @@ int RunCompare(const CompareArgs& a) {
   if (!a.dataset.empty()) c.calib.clear();  // MODEL DATA: no CALIB
   if (!a.quiet) std::fputs(diagnosis::FormatCompareSummary(c).c_str(), stdout);
   if (folder) {
+    folder->AddInputs({cfg.model_path, cfg.dataset_path, cfg.plan_path, a.model});
     diagnosis::WriteCompareOutputs(folder->Staging().string(), c);
     folder->Publish("complete");
     std::fputs(fmt::format("results in {}/ (compare.json, residuals.csv)\n", a.out).c_str(), stdout);

@@ -75,6 +75,7 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
   const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   const InterruptGuard interrupt;
   OutputFolder folder(a.out, "diagnose", a.force);
+  folder.AddInputs({cfg.model_path, cfg.dataset_path, cfg.plan_path});
   diagnosis::DiagnoseOptions opt;
   opt.jobs = a.jobs;
   opt.threshold = a.threshold;

@@ -2,6 +2,7 @@
 // exit codes and prints one-line reasons. It holds no physics.
 #include "cli/checks.hpp"
 #include "cli/command.hpp"
+#include "common/provenance.hpp"
 
 #include <fmt/core.h>
 
@@ -22,7 +23,8 @@ int main(int argc, char** argv) {
   CLI::App app{"ttfit: calibrate lumped-parameter torsional drivetrain models against measured "
                "torque transmissibility FRFs"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "ttfit 0.1.0");
+  ttfit::SetInvocation(argc, argv);  // provenance of every output folder
+  app.set_version_flag("--version", fmt::format("ttfit {} (git {})", ttfit::TtfitVersion(), ttfit::TtfitGitCommit()));
   std::map<CLI::App*, CommandAction> actions;
   for (auto& info : CommandRegistry()) {
     CLI::App* sub = app.add_subcommand(info.name, info.description);

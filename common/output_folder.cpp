@@ -1,5 +1,7 @@
 #include "common/output_folder.hpp"
 
+#include "common/provenance.hpp"
+
 #include "common/atomic_file.hpp"
 
 #include <fcntl.h>
@@ -314,13 +316,19 @@ const fs::path& OutputFolder::Staging() {
   return staging_;
 }
 
+void OutputFolder::AddInputs(const std::vector<std::string>& paths) {
+  inputs_.insert(inputs_.end(), paths.begin(), paths.end());
+}
+
 void OutputFolder::Publish(const std::string& status) {
   const fs::path staging = Staging();
   std::string m = "{\n  \"format\": \"ttfit-output\",\n  \"command\": " + JsonString(command_) +
                   ",\n  \"status\": " + JsonString(status) + ",\n  \"files\": [";
   const auto files = FilesBelow(staging);
   for (size_t i = 0; i < files.size(); ++i) m += (i ? ", " : "") + JsonString(files[i]);
-  m += "]\n}\n";
+  std::vector<std::string> inputs = InvocationFiles();
+  inputs.insert(inputs.end(), inputs_.begin(), inputs_.end());
+  m += "],\n  \"provenance\": " + ProvenanceJson(inputs, "  ") + "\n}\n";
   WriteFileAtomically((staging / "manifest.json").string(), m);
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(dir_, ec);

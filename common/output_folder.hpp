@@ -20,7 +20,8 @@
 //     not a folder (a file, a symbolic link, even to a folder) is refused, `force` or not;
 //   - builds each version of DIR in a staging folder next to it (DIR.staging-PID, same
 //     filesystem) and publishes it by rename (an atomic exchange with the previous version), with
-//     DIR/manifest.json written last: {"format": "ttfit-output", "command", "status", "files"};
+//     DIR/manifest.json written last: {"format": "ttfit-output", "command", "status", "files",
+//     "provenance"} (provenance: version, git commit, command line, date, input hashes);
 //     a later version starts from the previous one's files, so a run can publish a first stage
 //     ("linear stage only") and later the complete folder ("complete");
 //   - removes its staging folder when destroyed unpublished (an error, an interrupt), and, once
@@ -38,6 +39,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ttfit {
 
@@ -76,6 +78,9 @@ class OutputFolder {
   void Publish(const std::string& status);
   // Removes the unpublished staging folder (also done by the destructor).
   void Discard();
+  // Input files of the run (the CALIB's model, dataset, plan) hashed into manifest.json's
+  // "provenance" next to the files named on the command line (common/provenance.hpp).
+  void AddInputs(const std::vector<std::string>& paths);
 
   const std::filesystem::path& dir() const { return dir_; }
   bool published() const { return published_; }
@@ -89,6 +94,7 @@ class OutputFolder {
 
   std::filesystem::path dir_, parent_, lock_path_, staging_;
   std::string command_;
+  std::vector<std::string> inputs_;
   bool force_ = false, published_ = false, acquired_ = false;
   bool own_lock_file_ = false;  // the lock file was made by this object (unlinked when done)
   int lock_fd_ = -1;
