@@ -40,7 +40,15 @@ find_package(Threads REQUIRED)
 
 # common: layer-neutral utilities (atomic file output, output folders, ParallelFor)
 file(GLOB TTFIT_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/common/*.cpp)
-add_library(ttfit_common ${TTFIT_COMMON_SOURCES})
+# the git commit of the source tree, for provenance (common/provenance.hpp), refreshed every build
+set(TTFIT_GIT_COMMIT_CPP ${CMAKE_BINARY_DIR}/generated/git_commit.cpp)
+add_custom_target(ttfit_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${TTFIT_GIT_COMMIT_CPP} -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${TTFIT_GIT_COMMIT_CPP}
+  COMMENT "git commit for provenance" VERBATIM)
+add_library(ttfit_common ${TTFIT_COMMON_SOURCES} ${TTFIT_GIT_COMMIT_CPP})
+add_dependencies(ttfit_common ttfit_git_commit)
+target_compile_definitions(ttfit_common PRIVATE TTFIT_VERSION="${PROJECT_VERSION}")
 target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_common PUBLIC Threads::Threads yaml-cpp fmt::fmt)  # parallel_for; yaml_patch
 
@@ -84,10 +92,42 @@ target_include_directories(ttfit_estimation PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_estimation PUBLIC ttfit_models ttfit_signal ttfit_data ttfit_modal
   nlohmann_json::nlohmann_json Ceres::ceres NLopt::nlopt Threads::Threads)
 
+# report: the HTML report of an output folder (reads result files only: no models, no physics).
+# Its script and style sheet and the charting library (Plotly, installed by scripts/setup with
+# `npm ci` from third_party/plotly/package-lock.json) are embedded into the binary, so a report
+# is made and opened without any network or installed file.
+set(TTFIT_CHART_DIR ${CMAKE_SOURCE_DIR}/third_party/plotly/node_modules/plotly.js-cartesian-dist-min)
+set(TTFIT_REPORT_ASSETS ${CMAKE_SOURCE_DIR}/report/assets/report.js ${CMAKE_SOURCE_DIR}/report/assets/report.css)
+add_library(ttfit_report ${CMAKE_SOURCE_DIR}/report/report.cpp ${CMAKE_SOURCE_DIR}/report/assets.cpp
+  ${CMAKE_SOURCE_DIR}/report/browser.cpp)
+target_include_directories(ttfit_report PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ttfit_report PUBLIC ttfit_common nlohmann_json::nlohmann_json fmt::fmt)
+file(SHA256 ${CMAKE_SOURCE_DIR}/report/assets/report.js TTFIT_REPORT_JS_SHA)
+file(SHA256 ${CMAKE_SOURCE_DIR}/report/assets/report.css TTFIT_REPORT_CSS_SHA)
+set(TTFIT_REPORT_DEFS TTFIT_REPORT_JS="${CMAKE_SOURCE_DIR}/report/assets/report.js"
+    TTFIT_REPORT_CSS="${CMAKE_SOURCE_DIR}/report/assets/report.css"
+    TTFIT_ASSET_SHA="${TTFIT_REPORT_JS_SHA}${TTFIT_REPORT_CSS_SHA}")
+set(TTFIT_ASSET_FILES ${TTFIT_REPORT_ASSETS})
+if(EXISTS ${TTFIT_CHART_DIR}/plotly-cartesian.min.js AND EXISTS ${TTFIT_CHART_DIR}/package.json)
+  file(READ ${TTFIT_CHART_DIR}/package.json TTFIT_CHART_PACKAGE)
+  string(JSON TTFIT_CHART_VERSION GET "${TTFIT_CHART_PACKAGE}" version)
+  file(SHA256 ${TTFIT_CHART_DIR}/plotly-cartesian.min.js TTFIT_CHART_SHA)
+  list(APPEND TTFIT_REPORT_DEFS TTFIT_CHART_JS="${TTFIT_CHART_DIR}/plotly-cartesian.min.js"
+       TTFIT_CHART_VERSION="${TTFIT_CHART_VERSION}" TTFIT_CHART_SHA="${TTFIT_CHART_SHA}")
+  list(APPEND TTFIT_ASSET_FILES ${TTFIT_CHART_DIR}/plotly-cartesian.min.js ${TTFIT_CHART_DIR}/package.json)
+  message(STATUS "ttfit report: charting library Plotly.js ${TTFIT_CHART_VERSION}")
+else()
+  message(WARNING "ttfit report: no charting library in ${TTFIT_CHART_DIR} (scripts/setup installs it with npm ci); "
+                  "ttfit report will refuse to run")
+endif()
+set_source_files_properties(${CMAKE_SOURCE_DIR}/report/assets.cpp PROPERTIES COMPILE_DEFINITIONS "${TTFIT_REPORT_DEFS}"
+                            OBJECT_DEPENDS "${TTFIT_ASSET_FILES}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TTFIT_ASSET_FILES})
+
 # the ttfit executable: argument parsing and printing only
 file(GLOB TTFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(ttfit ${TTFIT_CLI_SOURCES})
-target_link_libraries(ttfit PRIVATE ttfit_estimation CLI11::CLI11)
+target_link_libraries(ttfit PRIVATE ttfit_estimation ttfit_report CLI11::CLI11)
 
 if(TTFIT_BUILD_TESTS)
   enable_testing()

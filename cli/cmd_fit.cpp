@@ -5,9 +5,11 @@
 #include "cli/command.hpp"
 #include "common/interrupt.hpp"
 #include "common/output_folder.hpp"
+#include "common/yaml_text.hpp"
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/calibration/fit.hpp"
 #include "estimation/data/dataset.hpp"
+#include "estimation/diagnosis/compare.hpp"
 #include "models/model_loader.hpp"
 
 #include <fmt/format.h>
@@ -75,6 +77,7 @@ int RunFit(const FitArgs& a) {
   // missing parent of DIR is made when the first version is staged, after Fit has checked the
   // CALIB, so a refused fit leaves no folder behind.
   OutputFolder folder(a.out, "fit", a.force);
+  folder.AddInputs({cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from});
   CliObserver observer(folder, a.out);
   const calibration::FitOutcome out = calibration::Fit(cfg, std::move(model), std::move(ds), {}, &observer);
   if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
@@ -87,12 +90,21 @@ int RunFit(const FitArgs& a) {
   }
   std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
   calibration::WriteFitOutputs(folder.Staging().string(), out);
+  // The fitted model against the data tone by tone (what `ttfit compare` of fitted_model.yaml
+  // gives): compare.json and residuals.csv, which `ttfit report` draws. A model that cannot be
+  // evaluated there leaves the fit's own files as they are and says why.
+  std::string compared = ", compare.json, residuals.csv";
+  try {
+    diagnosis::Comparison c = diagnosis::Compare(*out.problem, out.result.full_params_si, diagnosis::CompareOptionsFor(cfg));
+    c.calib = cfg.source;
+    diagnosis::WriteCompareOutputs(folder.Staging().string(), c);
+  } catch (const std::runtime_error& e) {
+    compared.clear();
+    std::fprintf(stderr, "ttfit fit: warning: no compare.json: %s\n", EscapeControl(e.what()).c_str());
+  }
   folder.Publish("complete");
-  std::fputs((out.polished() ? fmt::format("results in {}/ (fit.json with the linear fit under linear_fit, parameters.csv, "
-                                           "modal_errors.csv, fitted_model.yaml)\n",
-                                           a.out)
-                             : fmt::format("results in {}/ (fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml)\n",
-                                           a.out))
+  std::fputs(fmt::format("results in {}/ (fit.json{}, parameters.csv, modal_errors.csv, fitted_model.yaml{})\n", a.out,
+                         out.polished() ? " with the linear fit under linear_fit" : "", compared)
                  .c_str(),
              stdout);
   return out.result.converged ? kExitOk : kExitFailure;

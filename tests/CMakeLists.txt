@@ -29,14 +29,20 @@ foreach(d ${TTFIT_TEST_DIRS})
     set(lib ttfit_modal)
   elseif(rel MATCHES "^models")
     set(lib ttfit_models)
+  elseif(rel MATCHES "^report")
+    set(lib ttfit_report)
   else()
     set(lib ttfit_estimation)
   endif()
   target_link_libraries(test_${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  if(rel MATCHES "^scenarios/diagnosis$")  # the report of a diagnosis, opened in the browser
+    target_link_libraries(test_${name} PRIVATE ttfit_report)
+  endif()
   target_compile_definitions(test_${name} PRIVATE
     TTFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    TTFIT_BINARY="${CMAKE_BINARY_DIR}/ttfit")
-  if(rel MATCHES "^(cli|scenarios|robustness|bad_inputs)")
+    TTFIT_BINARY="${CMAKE_BINARY_DIR}/ttfit"
+    TTFIT_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test_output")  # screenshots and files to look at
+  if(rel MATCHES "^(cli|scenarios|robustness|bad_inputs|report)")
     add_dependencies(test_${name} ttfit)
   endif()
   # Suites that take minutes under the sanitizers are labelled `slow`: scripts/check runs them in

@@ -99,6 +99,7 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
         {"si", {{"value", r.value_si[i]}, {"unit", models::SiUnit(fp.quantity)}, {"std_error", Num(r.std_error_si[i])},
                 {"lower", fp.lower_si}, {"upper", fp.upper_si}}},
     };
+    if (fp.table_x) params[fp.name]["knot_rpm"] = *fp.table_x / models::kRpmToRadPerS;  // a speed table's knot
   }
   j["parameters"] = params;
   json modal = json::array();

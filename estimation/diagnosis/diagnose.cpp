@@ -48,8 +48,21 @@ bool FitFailed(const calibration::FitSummary& s) {
          s.termination == Termination::kSolverFailure || s.termination == Termination::kUserInterrupt;
 }
 
-Figures FiguresOf(const calibration::FitResult& r) {
+Figures FiguresOf(const calibration::FitResult& r, const calibration::Problem& p) {
   Figures f;
+  try {
+    for (int i = 0; i < static_cast<int>(p.points().size()); ++i) {
+      const auto& pt = p.points()[static_cast<size_t>(i)];
+      const models::Ttfrf t = p.ModelTtfrf(r.full_params_si, i);
+      std::vector<double> res(pt.frequency_Hz.size());
+      for (size_t k = 0; k < res.size(); ++k) res[k] = 20 * std::log10(t.magnitude[k]) - pt.measured_db[k];
+      f.tone_Hz.push_back(pt.frequency_Hz);
+      f.residual_db.push_back(std::move(res));
+    }
+  } catch (const std::exception&) {
+    f.tone_Hz.clear();  // a fitted model that fails now has no map; its figures stand
+    f.residual_db.clear();
+  }
   f.cost = r.cost;
   f.rss = r.rss;
   f.bic = r.bic;
@@ -307,7 +320,7 @@ Scored Evaluate(const Stage& st, const Candidate& c, const data::Dataset& datase
     const auto& r = out.result;
     const auto& p = *out.problem;
     s.evaluated = true;
-    s.figures = FiguresOf(r);
+    s.figures = FiguresOf(r, p);
     s.delta_bic = r.bic - st.figures.bic;
     // on the data residuals only: an effect that replaces a CALIB parameter with a prior must not
     // gain by dropping that prior's penalty
@@ -427,6 +440,12 @@ nlohmann::json FiguresJson(const Figures& f, const std::vector<std::string>& ids
                    {"zeta_test", opt(m.zeta_test)},
                    {"zeta_model", opt(m.zeta_model)},
                    {"zeta_error_pct", opt(m.zeta_error_pct)}});
+    if (i < f.residual_db.size()) {
+      pts.back()["tones_Hz"] = f.tone_Hz[i];
+      json res = json::array();
+      for (double v : f.residual_db[i]) res.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+      pts.back()["residual_db"] = res;
+    }
   }
   j["points"] = pts;
   return j;
@@ -564,7 +583,7 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
   }
   const auto& p = *out.problem;
   const auto& r = out.result;
-  st.figures = FiguresOf(r);
+  st.figures = FiguresOf(r, p);
   for (size_t j = 0; j < p.parameters().size(); ++j) {
     const auto& fp = p.parameters()[j];
     st.fitted_si.emplace_back(fp.name, r.value_si[j]);

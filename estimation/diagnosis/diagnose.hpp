@@ -71,6 +71,10 @@ struct Figures {
   std::vector<double> rms_db_per_point;
   std::vector<calibration::ModalRow> modal;  // per point: fn, ζ test vs model
   calibration::FitSummary summary;
+  // Per point, tone by tone: the fitted (tones in band) and model - measured in dB, where the
+  // error is (the report's residual maps before and after an effect); empty when the fitted model
+  // could not be evaluated again.
+  std::vector<std::vector<double>> tone_Hz, residual_db;
 };
 
 struct Stage {

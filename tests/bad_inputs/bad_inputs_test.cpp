@@ -89,6 +89,7 @@ std::string ReadBytes(const std::string& path) {
 }
 
 void WriteBytes(const fs::path& path, const std::string& bytes) {
+  fs::create_directories(path.parent_path());  // NAME may name a file in a folder (a fake output folder)
   std::ofstream(path, std::ios::binary) << bytes;
 }
 

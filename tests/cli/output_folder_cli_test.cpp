@@ -85,7 +85,8 @@ TEST(CliOutputFolder, RefusesResultsUnlessForceWhichReplacesTheFolderWhole) {
   EXPECT_EQ(m["status"], "complete");
   EXPECT_EQ(m["command"], "fit");
   std::set<std::string> listed(m["files"].begin(), m["files"].end());
-  EXPECT_EQ(listed, (std::set<std::string>{"fit.json", "fitted_model.yaml", "modal_errors.csv", "parameters.csv"}));
+  EXPECT_EQ(listed, (std::set<std::string>{"compare.json", "fit.json", "fitted_model.yaml", "modal_errors.csv",
+                                           "parameters.csv", "residuals.csv"}));
   ExpectNothingBeside(out);
   // again without --force: refused (bad input, exit 2), nothing touched
   std::ofstream(out / "notes.txt") << "another run's file\n";

@@ -2,12 +2,15 @@
 // user runs it (with the virtual-test confirmation): the finding on screen, the augmented model
 // and CALIB that `ttfit fit` reads back to the same fit, diagnosis.json and history.json that
 // parse and agree with each other, the originals untouched.
+#include "report/browser.hpp"
 #include "tests/cli/run_command.hpp"
+#include "tests/report/report_page.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -74,6 +77,30 @@ TEST(CliDiagnose, RoundsAutoWritesFilesThatFitReadsBackToTheSameFit) {
   EXPECT_NEAR(fj["rms_error_db"]["overall"].get<double>(), rms1, 1e-6 * rms1);
   EXPECT_THAT(Read(out / "model_r1.yaml"), HasSubstr("# Written by ttfit diagnose (round 1)"));
   EXPECT_THAT(Read(out / "calibrate_r1.yaml"), HasSubstr("model: model_r1.yaml"));
+
+  // the report of the diagnosis: one history point per revision, the ranked candidates, each
+  // candidate's residual map; it loads in the browser with every chart drawn
+  ASSERT_EQ(RunCommand(kBin + " report " + out.string() + " --no-svg --quiet", &text), 0) << text;
+  const std::string html = Read(out / "report.html");
+  const auto figures = ttfit::testing::report_page::Figures(html);
+  const auto hist = std::find_if(figures.begin(), figures.end(), [](const auto& f) { return f["id"] == "history"; });
+  ASSERT_NE(hist, figures.end());
+  EXPECT_EQ((*hist)["data"][0]["x"].size(), history["revisions"].size());
+  EXPECT_EQ((*hist)["data"][0]["y"][1].get<double>(), rms1);
+  EXPECT_EQ(ttfit::testing::report_page::Rows(html, "history-table", "revision").size(), history["revisions"].size());
+  const auto map = std::find_if(figures.begin(), figures.end(), [](const auto& f) { return f["id"] == "diagnosis-r1-map"; });
+  ASSERT_NE(map, figures.end());  // before, and one map per evaluated candidate
+  size_t evaluated = 0;
+  for (const auto& c : diagnosis["rounds"][0]["candidates"]) evaluated += c["evaluated"].get<bool>() ? 1 : 0;
+  EXPECT_EQ((*map)["data"].size(), 1 + evaluated);
+  EXPECT_THAT(html, HasSubstr("<tr class=\"winner\">"));
+  const auto browser = ttfit::report::FindBrowser();
+  ASSERT_TRUE(browser) << "no headless browser (scripts/setup installs Debian's chromium)";
+  const std::string dom = ttfit::report::DumpDom(*browser, (out / "report.html").string());
+  EXPECT_EQ(ttfit::testing::report_page::BodyAttr(dom, "data-ttfit-errors"), "[]");
+  const auto check = nlohmann::json::parse(ttfit::testing::report_page::BodyAttr(dom, "data-ttfit-check"));
+  EXPECT_EQ(check.size(), figures.size());
+  for (const auto& c : check) EXPECT_GT(c["marks"].get<int>(), 0) << c.dump();
   fs::remove_all(out);
   fs::remove_all(fit);
 }

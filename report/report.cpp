@@ -1,0 +1,1039 @@
+// The HTML report of an output folder (report.hpp, docs/report.md). Reads result files only.
+#include "report/report.hpp"
+
+#include "common/provenance.hpp"
+#include "report/assets.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+
+namespace ttfit::report {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+// Colours of the operating points (one per point, repeated after ten) and of test / model.
+constexpr const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
+                                    "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
+constexpr const char* kTestColour = "#222222";
+constexpr const char* kModelColour = "#d62728";
+constexpr double kRpmPerHz = 60.0;
+
+const char* Colour(size_t i) { return kPalette[i % std::size(kPalette)]; }
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::invalid_argument(p.string() + ": cannot be read");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::optional<json> ReadJson(const fs::path& p, bool required) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) {
+    if (required) throw std::invalid_argument(p.string() + ": missing (not an output folder of this kind?)");
+    return std::nullopt;
+  }
+  try {
+    return json::parse(ReadText(p));
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(fmt::format("{}: not valid JSON: {}", p.string(), e.what()));
+  }
+}
+
+// A member that must be there, with the type the report needs.
+const json& Need(const json& j, const char* key, const fs::path& file, json::value_t type) {
+  const auto it = j.find(key);
+  const auto same = [&](const json& v) {
+    if (type == json::value_t::number_float) return v.is_number();
+    return v.type() == type;
+  };
+  if (it == j.end() || !same(*it)) {
+    throw std::invalid_argument(fmt::format("{}: key '{}' {}", file.string(), key,
+                                            it == j.end() ? "missing" : "has the wrong type"));
+  }
+  return *it;
+}
+
+std::optional<double> Number(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_number()) return std::nullopt;
+  const double v = it->get<double>();
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+std::string Text(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
+std::string Escape(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      case '\'': o += "&#39;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+// JSON text safe inside a <script> element.
+std::string ScriptJson(const json& j) {
+  std::string s = j.dump();
+  std::string o;
+  o.reserve(s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '<') {
+      o += "\\u003c";
+    } else {
+      o += s[i];
+    }
+  }
+  return o;
+}
+
+// A table cell with a number: shown rounded, its full value in data-value.
+std::string NumCell(std::optional<double> v, const char* format = "{:.4g}", const std::string& cls = "") {
+  if (!v) return "<td class=\"na\">&ndash;</td>";
+  return fmt::format("<td class=\"num{}{}\" data-value=\"{}\">{}</td>", cls.empty() ? "" : " ", cls, *v,
+                     fmt::format(fmt::runtime(format), *v));
+}
+std::string TextCell(const std::string& s, const std::string& cls = "") {
+  return fmt::format("<td{}>{}</td>", cls.empty() ? "" : " class=\"" + cls + "\"", Escape(s));
+}
+
+// "750rpm" as it is; "run_3 (750 rpm)" for an id that does not say its speed.
+std::string PointLabel(const std::string& id, double speed_rpm) {
+  if (id.find("rpm") != std::string::npos) return id;
+  return fmt::format("{} ({:g} rpm)", id, speed_rpm);
+}
+
+json Axis(const std::string& title, const std::string& type = "linear") {
+  json a = {{"title", {{"text", title}}}, {"type", type}, {"zeroline", false}, {"showgrid", true}, {"gridcolor", "#e5e5e5"}};
+  return a;
+}
+
+json VerticalLine(double x, const std::string& colour, const std::string& dash, const std::string& yref = "paper") {
+  return {{"type", "line"}, {"xref", "x"}, {"yref", yref}, {"x0", x}, {"x1", x}, {"y0", 0}, {"y1", 1},
+          {"line", {{"color", colour}, {"width", 1.2}, {"dash", dash}}}};
+}
+
+// The page: sections of HTML and the figures report.js draws into them.
+class Page {
+ public:
+  void Section(const std::string& id, const std::string& title, const std::string& intro = "") {
+    body_ += fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n", id, Escape(title));
+    if (!intro.empty()) body_ += "<p class=\"intro\">" + intro + "</p>\n";
+    nav_.emplace_back(id, title);
+  }
+  void EndSection() { body_ += "</section>\n"; }
+  void Html(const std::string& html) { body_ += html; }
+  void Figure(const std::string& id, const std::string& title, json data, json layout, int height_px,
+              std::optional<json> order_view = std::nullopt, const std::string& cls = "chart") {
+    layout["height"] = height_px;
+    layout["margin"] = {{"l", 70}, {"r", 30}, {"t", 40}, {"b", 55}};
+    layout["title"] = {{"text", title}, {"font", {{"size", 14}}}};
+    layout["paper_bgcolor"] = "#ffffff";
+    layout["plot_bgcolor"] = "#ffffff";
+    layout["hovermode"] = "closest";
+    json f = {{"id", id}, {"title", title}, {"data", std::move(data)}, {"layout", std::move(layout)}};
+    if (order_view) f["order"] = std::move(*order_view);
+    figures_.push_back(std::move(f));
+    body_ += fmt::format("<div class=\"{}\" id=\"fig-{}\" data-figure=\"{}\"></div>\n", cls, id, id);
+  }
+  size_t figures() const { return figures_.size(); }
+
+  std::string Render(const std::string& title, const std::string& subtitle, const std::string& date_line) const {
+    std::string nav;
+    for (const auto& [id, t] : nav_) nav += fmt::format("<a href=\"#{}\">{}</a>\n", id, Escape(t));
+    std::string html;
+    html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+    html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+    html += "<meta name=\"generator\" content=\"ttfit report\">\n";
+    html += "<title>" + Escape(title) + "</title>\n<style>\n" + std::string(ReportCss()) + "</style>\n";
+    // errors are collected before anything else runs (the page's self-check reports them)
+    html += "<script>window.ttfitErrors=[];window.addEventListener('error',function(e){window.ttfitErrors.push("
+            "String(e.message||e));});</script>\n";
+    html += "<script>\n" + std::string(ChartLibrary()) + "\n</script>\n</head>\n<body>\n";
+    html += "<header>\n<h1>" + Escape(title) + "</h1>\n<p class=\"subtitle\">" + subtitle + "</p>\n</header>\n";
+    html += "<nav>\n" + nav + "</nav>\n<main>\n" + body_ + "</main>\n";
+    html += "<footer>\n<p id=\"report-date\">" + Escape(date_line) + "</p>\n</footer>\n";
+    html += "<script type=\"application/json\" id=\"ttfit-figures\">" + ScriptJson(figures_) + "</script>\n";
+    html += "<script>\n" + std::string(ReportJs()) + "\n</script>\n</body>\n</html>\n";
+    return html;
+  }
+
+ private:
+  std::string body_;
+  json figures_ = json::array();
+  std::vector<std::pair<std::string, std::string>> nav_;
+};
+
+// ---- test vs model ------------------------------------------------------------------------
+
+struct Tone {
+  double f = 0, measured_db = 0, model_db = 0;
+  std::optional<double> sigma_db, residual_sigmas, measured_phase, model_phase, coherence;
+};
+struct Point {
+  std::string id;
+  double speed_rpm = 0;
+  std::vector<Tone> tones;
+  std::optional<double> fn_test, fn_model, ar_test, ar_model;  // Hz
+  bool ar_in_order = false;
+};
+
+std::vector<Point> ComparePoints(const json& compare, const fs::path& file) {
+  std::vector<Point> out;
+  for (const json& jp : Need(compare, "points", file, json::value_t::array)) {
+    Point p;
+    p.id = Text(jp, "point");
+    p.speed_rpm = Number(jp, "speed_rpm").value_or(0);
+    for (const json& jt : Need(jp, "tones", file, json::value_t::array)) {
+      Tone t;
+      const auto f = Number(jt, "frequency_Hz"), m = Number(jt, "measured_db"), md = Number(jt, "model_db");
+      if (!f || !m || !md) continue;  // a tone without a value is not drawn
+      t.f = *f;
+      t.measured_db = *m;
+      t.model_db = *md;
+      t.sigma_db = Number(jt, "sigma_db");
+      t.residual_sigmas = Number(jt, "residual_sigmas");
+      t.measured_phase = Number(jt, "measured_phase_deg");
+      t.model_phase = Number(jt, "model_phase_deg");
+      t.coherence = Number(jt, "coherence");
+      p.tones.push_back(t);
+    }
+    const auto feature = [&](const char* key, const char* which) -> std::optional<double> {
+      const auto it = jp.find(key);
+      return it != jp.end() && it->is_object() ? Number(*it, which) : std::nullopt;
+    };
+    p.fn_test = feature("fn", "test");
+    p.fn_model = feature("fn", "model");
+    if (jp.contains("antiresonance_order")) {
+      const json& ar = jp["antiresonance_order"];
+      p.ar_in_order = Text(ar, "unit") == "order";
+      const double to_hz = p.ar_in_order ? p.speed_rpm / kRpmPerHz : 1;
+      if (auto v = Number(ar, "test")) p.ar_test = *v * to_hz;
+      if (auto v = Number(ar, "model")) p.ar_model = *v * to_hz;
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+double Mag(double db) { return std::pow(10.0, db / 20); }
+
+// x values of a point's tones in Hz or in orders of its speed.
+json Xs(const Point& p, bool order) {
+  json x = json::array();
+  for (const Tone& t : p.tones) x.push_back(order ? t.f / (p.speed_rpm / kRpmPerHz) : t.f);
+  return x;
+}
+
+// One point's magnitude and phase, test with its uncertainty and model, with the modes.
+std::pair<json, json> PointFigure(const Point& p, bool order) {
+  const bool phase = std::any_of(p.tones.begin(), p.tones.end(), [](const Tone& t) { return t.measured_phase && t.model_phase; });
+  json test_mag = json::array(), model_mag = json::array(), up = json::array(), down = json::array();
+  json test_ph = json::array(), model_ph = json::array(), hover = json::array();
+  bool any_sigma = false;
+  for (const Tone& t : p.tones) {
+    const double m = Mag(t.measured_db);
+    test_mag.push_back(m);
+    model_mag.push_back(Mag(t.model_db));
+    up.push_back(t.sigma_db ? m * (Mag(*t.sigma_db) - 1) : 0.0);
+    down.push_back(t.sigma_db ? m * (1 - Mag(-*t.sigma_db)) : 0.0);
+    any_sigma = any_sigma || t.sigma_db.has_value();
+    test_ph.push_back(t.measured_phase ? json(*t.measured_phase) : json(nullptr));
+    model_ph.push_back(t.model_phase ? json(*t.model_phase) : json(nullptr));
+    hover.push_back(fmt::format("{:.4g} Hz: test {:.2f} dB, model {:.2f} dB, residual {:+.2f} dB{}", t.f, t.measured_db,
+                                t.model_db, t.model_db - t.measured_db,
+                                t.residual_sigmas ? fmt::format(" ({:+.1f} σ)", *t.residual_sigmas) : std::string()));
+  }
+  const json x = Xs(p, order);
+  json test = {{"type", "scatter"}, {"mode", "markers"}, {"name", "test"}, {"x", x}, {"y", test_mag},
+               {"marker", {{"color", kTestColour}, {"size", 5}}}, {"text", hover}, {"hoverinfo", "text"},
+               {"legendgroup", "test"}};
+  if (any_sigma) {
+    test["error_y"] = {{"type", "data"}, {"symmetric", false}, {"array", up}, {"arrayminus", down},
+                       {"color", "#888888"}, {"thickness", 1}, {"width", 0}};
+  }
+  json data = json::array({test, {{"type", "scatter"}, {"mode", "lines"}, {"name", "model"}, {"x", x}, {"y", model_mag},
+                                  {"line", {{"color", kModelColour}, {"width", 2}}}, {"text", hover},
+                                  {"hoverinfo", "text"}, {"legendgroup", "model"}}});
+  json layout;
+  const std::string xtitle = order ? "order (frequency / speed)" : "frequency (Hz)";
+  layout["xaxis"] = Axis(xtitle);
+  layout["xaxis"]["anchor"] = phase ? "y2" : "y";
+  layout["yaxis"] = Axis("|TTFRF|", "log");
+  layout["legend"] = {{"orientation", "h"}, {"x", 0}, {"y", 1.12}};
+  if (phase) {
+    layout["yaxis"]["domain"] = {0.38, 1.0};
+    layout["yaxis2"] = Axis("phase (deg)");
+    layout["yaxis2"]["domain"] = {0.0, 0.30};
+    data.push_back({{"type", "scatter"}, {"mode", "markers"}, {"name", "test phase"}, {"x", x}, {"y", test_ph},
+                    {"yaxis", "y2"}, {"marker", {{"color", kTestColour}, {"size", 4}}}, {"showlegend", false},
+                    {"legendgroup", "test"}, {"hoverinfo", "x+y"}});
+    data.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", "model phase"}, {"x", x}, {"y", model_ph},
+                    {"yaxis", "y2"}, {"line", {{"color", kModelColour}, {"width", 1.5}}}, {"showlegend", false},
+                    {"legendgroup", "model"}, {"hoverinfo", "x+y"}});
+  }
+  json shapes = json::array(), notes = json::array();
+  const double to_x = order ? kRpmPerHz / p.speed_rpm : 1;
+  const auto mark = [&](std::optional<double> f, const std::string& colour, const std::string& dash, const std::string& label,
+                        double y) {
+    if (!f) return;
+    shapes.push_back(VerticalLine(*f * to_x, colour, dash));
+    notes.push_back({{"x", *f * to_x}, {"y", y}, {"xref", "x"}, {"yref", "paper"}, {"text", label}, {"showarrow", false},
+                     {"font", {{"size", 10}, {"color", colour}}}, {"xanchor", "left"}});
+  };
+  mark(p.fn_test, kTestColour, "dot", p.fn_test ? fmt::format("fn test {:.2f} Hz", *p.fn_test) : "", 1.0);
+  mark(p.fn_model, kModelColour, "dash", p.fn_model ? fmt::format("fn model {:.2f} Hz", *p.fn_model) : "", 0.94);
+  mark(p.ar_test, kTestColour, "dot", "anti-resonance test", 0.88);
+  mark(p.ar_model, kModelColour, "dash", "anti-resonance model", 0.82);
+  layout["shapes"] = shapes;
+  layout["annotations"] = notes;
+  return {data, layout};
+}
+
+void OverlaySection(Page& page, const std::vector<Point>& points, const std::string& intro) {
+  if (points.empty()) return;
+  const bool orders = std::all_of(points.begin(), points.end(), [](const Point& p) { return p.speed_rpm > 0; });
+  page.Section("overlay", "Test against model", intro);
+  if (orders) {
+    page.Html("<p class=\"toggle\">x axis: <button type=\"button\" data-axis=\"hz\" class=\"active\">frequency (Hz)"
+              "</button><button type=\"button\" data-axis=\"order\">order (frequency / speed)</button></p>\n");
+  }
+  // every point in one panel: magnitude
+  const auto all = [&](bool order) {
+    json data = json::array();
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Point& p = points[i];
+      json tm = json::array(), mm = json::array();
+      for (const Tone& t : p.tones) {
+        tm.push_back(Mag(t.measured_db));
+        mm.push_back(Mag(t.model_db));
+      }
+      const std::string label = PointLabel(p.id, p.speed_rpm);
+      data.push_back({{"type", "scatter"}, {"mode", "markers"}, {"name", label + " test"}, {"x", Xs(p, order)}, {"y", tm},
+                      {"marker", {{"color", Colour(i)}, {"size", 4}, {"symbol", "circle-open"}}}, {"legendgroup", p.id}});
+      data.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", label + " model"}, {"x", Xs(p, order)}, {"y", mm},
+                      {"line", {{"color", Colour(i)}, {"width", 2}}}, {"legendgroup", p.id}});
+    }
+    json layout = {{"xaxis", Axis(order ? "order (frequency / speed)" : "frequency (Hz)")}, {"yaxis", Axis("|TTFRF|", "log")}};
+    return std::make_pair(data, layout);
+  };
+  auto [d, l] = all(false);
+  std::optional<json> ov;
+  if (orders) {
+    auto [od, ol] = all(true);
+    ov = json{{"data", od}, {"layout", ol}};
+  }
+  page.Figure("overlay-all", "All operating points: test (circles) and model (lines)", d, l, 460, ov);
+  page.Html("<div class=\"grid\">\n");
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Point& p = points[i];
+    auto [pd, pl] = PointFigure(p, false);
+    std::optional<json> pov;
+    if (orders) {
+      auto [od, ol] = PointFigure(p, true);
+      pov = json{{"data", od}, {"layout", ol}};
+    }
+    page.Figure(fmt::format("overlay-{}", i + 1), PointLabel(p.id, p.speed_rpm), pd, pl, 420, pov, "chart half");
+  }
+  page.Html("</div>\n");
+  page.EndSection();
+}
+
+// Residuals of every point on one frequency grid (the union of the points' tones).
+json ResidualHeatmap(const std::vector<std::string>& labels, const std::vector<std::vector<double>>& freqs,
+                     const std::vector<std::vector<std::optional<double>>>& values, const std::string& unit,
+                     const std::string& name = "", bool visible = true) {
+  std::vector<double> grid;
+  for (const auto& f : freqs) grid.insert(grid.end(), f.begin(), f.end());
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end(), [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, b); }),
+             grid.end());
+  json z = json::array();
+  for (size_t i = 0; i < freqs.size(); ++i) {
+    json row = json::array();
+    size_t k = 0;
+    for (double g : grid) {
+      while (k < freqs[i].size() && freqs[i][k] < g - 1e-9 * std::max(1.0, g)) ++k;
+      const bool here = k < freqs[i].size() && std::abs(freqs[i][k] - g) <= 1e-9 * std::max(1.0, g);
+      row.push_back(here && values[i][k] ? json(*values[i][k]) : json(nullptr));
+    }
+    z.push_back(row);
+  }
+  // the colours span +-the 95th percentile of |value| (at least 3 sigma or 1 dB), so a few huge
+  // residuals do not wash out the rest; hovering shows every value as it is
+  std::vector<double> mags;
+  for (const auto& row : values) {
+    for (const auto& v : row) {
+      if (v) mags.push_back(std::abs(*v));
+    }
+  }
+  double limit = unit == "dB" ? 1.0 : 3.0;
+  if (!mags.empty()) {
+    std::sort(mags.begin(), mags.end());
+    limit = std::max(limit, mags[static_cast<size_t>(0.95 * static_cast<double>(mags.size() - 1))]);
+  }
+  json h = {{"type", "heatmap"}, {"x", grid}, {"y", labels}, {"z", z}, {"zmin", -limit}, {"zmax", limit},
+            {"colorscale", "RdBu"}, {"reversescale", true},
+            {"colorbar", {{"title", {{"text", unit == "dB" ? "dB" : "σ"}}}}}, {"hoverongaps", false},
+            {"hovertemplate", "%{y}<br>%{x:.4g} Hz: %{z:.2f} " + unit + "<extra></extra>"}, {"visible", visible}};
+  if (!name.empty()) h["name"] = name;
+  return h;
+}
+
+void ResidualMapSection(Page& page, const std::vector<Point>& points) {
+  if (points.empty()) return;
+  const bool sigmas = std::all_of(points.begin(), points.end(), [](const Point& p) {
+    return std::all_of(p.tones.begin(), p.tones.end(), [](const Tone& t) { return t.residual_sigmas.has_value(); });
+  });
+  std::vector<std::string> labels;
+  std::vector<std::vector<double>> freqs;
+  std::vector<std::vector<std::optional<double>>> values;
+  for (const Point& p : points) {
+    labels.push_back(PointLabel(p.id, p.speed_rpm));
+    std::vector<double> f;
+    std::vector<std::optional<double>> v;
+    for (const Tone& t : p.tones) {
+      f.push_back(t.f);
+      v.push_back(sigmas ? t.residual_sigmas : std::optional<double>(t.model_db - t.measured_db));
+    }
+    freqs.push_back(f);
+    values.push_back(v);
+  }
+  page.Section("residual-map", "Where the model fails",
+               sigmas ? "Model minus test magnitude at every tone, in standard deviations of the measurement (from its "
+                        "coherence): |value| above 2 is more than the measurement's noise."
+                      : "Model minus test magnitude at every tone in dB (the dataset has no coherence, so no sigmas).");
+  json layout = {{"xaxis", Axis("frequency (Hz)")}, {"yaxis", {{"type", "category"}, {"automargin", true}}}};
+  page.Figure("residual-map", sigmas ? "Residual (σ)" : "Residual (dB)",
+              json::array({ResidualHeatmap(labels, freqs, values, sigmas ? "σ" : "dB")}), layout,
+              std::max(220, 60 + 40 * static_cast<int>(points.size())));
+  page.EndSection();
+}
+
+// ---- modal errors -------------------------------------------------------------------------
+
+struct ModalRow {
+  std::string id;
+  double speed_rpm = 0;
+  std::optional<double> fn_test, fn_model, fn_err, zeta_test, zeta_model, zeta_err, rms_db;
+  std::optional<double> fn_err_se, zeta_err_se;
+  json fn_pass, zeta_pass;
+};
+
+void ModalSection(Page& page, const std::vector<ModalRow>& rows, std::optional<double> fn_target,
+                  std::optional<double> zeta_target) {
+  if (rows.empty()) return;
+  page.Section("modal", "Modal errors",
+               fmt::format("Natural frequency and damping ratio of the tracked mode, test against model (half-power "
+                           "estimates of both TTFRFs){}.",
+                           fn_target && zeta_target
+                               ? fmt::format("; targets: fn within {:g} %, ζ within {:g} %", *fn_target, *zeta_target)
+                               : std::string()));
+  std::string t = "<table class=\"data\" id=\"modal-table\">\n<thead><tr><th>point</th><th>speed (rpm)</th><th>fn test "
+                  "(Hz)</th><th>fn model (Hz)</th><th>fn error (%)</th><th>fn</th><th>ζ test</th><th>ζ model</th>"
+                  "<th>ζ error (%)</th><th>ζ</th><th>rms (dB)</th></tr></thead>\n<tbody>\n";
+  for (const ModalRow& r : rows) {
+    t += "<tr data-point=\"" + Escape(r.id) + "\">" + TextCell(r.id) + NumCell(r.speed_rpm, "{:g}") +
+         NumCell(r.fn_test, "{:.3f}") + NumCell(r.fn_model, "{:.3f}") + NumCell(r.fn_err, "{:+.2f}") +
+         "<td>" + (r.fn_pass.is_boolean() ? (r.fn_pass.get<bool>() ? "<span class=\"pass\">pass</span>" : "<span class=\"fail\">fail</span>") : "&ndash;") + "</td>" +
+         NumCell(r.zeta_test, "{:.4f}") + NumCell(r.zeta_model, "{:.4f}") + NumCell(r.zeta_err, "{:+.2f}") +
+         "<td>" + (r.zeta_pass.is_boolean() ? (r.zeta_pass.get<bool>() ? "<span class=\"pass\">pass</span>" : "<span class=\"fail\">fail</span>") : "&ndash;") + "</td>" +
+         NumCell(r.rms_db, "{:.3f}") + "</tr>\n";
+  }
+  t += "</tbody>\n</table>\n";
+  page.Html(t);
+  json data = json::array();
+  const auto series = [&](const char* name, auto value, auto se, const char* colour, const char* symbol) {
+    json x = json::array(), y = json::array(), e = json::array();
+    bool any_se = false;
+    for (const ModalRow& r : rows) {
+      const std::optional<double> v = value(r);
+      if (!v) continue;
+      x.push_back(r.speed_rpm);
+      y.push_back(*v);
+      const std::optional<double> s = se(r);
+      e.push_back(s ? *s : 0.0);
+      any_se = any_se || s.has_value();
+    }
+    json tr = {{"type", "scatter"}, {"mode", "lines+markers"}, {"name", name}, {"x", x}, {"y", y},
+               {"marker", {{"color", colour}, {"size", 8}, {"symbol", symbol}}}, {"line", {{"color", colour}}}};
+    if (any_se) tr["error_y"] = {{"type", "data"}, {"array", e}, {"color", colour}};
+    data.push_back(tr);
+  };
+  series("fn error (%)", [](const ModalRow& r) { return r.fn_err; }, [](const ModalRow& r) { return r.fn_err_se; },
+         "#1f77b4", "circle");
+  series("ζ error (%)", [](const ModalRow& r) { return r.zeta_err; }, [](const ModalRow& r) { return r.zeta_err_se; },
+         "#ff7f0e", "square");
+  json shapes = json::array();
+  const auto band = [&](std::optional<double> target, const char* colour) {
+    if (!target) return;
+    for (double s : {*target, -*target}) {
+      shapes.push_back({{"type", "line"}, {"xref", "paper"}, {"x0", 0}, {"x1", 1}, {"y0", s}, {"y1", s},
+                        {"line", {{"color", colour}, {"dash", "dot"}, {"width", 1}}}});
+    }
+  };
+  band(fn_target, "#1f77b4");
+  band(zeta_target, "#ff7f0e");
+  json layout = {{"xaxis", Axis("speed (rpm)")}, {"yaxis", Axis("model − test (%)")}, {"shapes", shapes},
+                 {"legend", {{"orientation", "h"}, {"x", 0}, {"y", 1.15}}}};
+  page.Figure("feature-errors", "fn and ζ error against speed (dotted: the targets)", data, layout, 360);
+  page.EndSection();
+}
+
+std::vector<ModalRow> ModalFromFit(const json& fit, const fs::path& file) {
+  std::vector<ModalRow> rows;
+  const json& modal = Need(fit, "modal", file, json::value_t::array);
+  // rms per point: fit.json keys it by the point's id
+  const json* per_point = nullptr;
+  if (fit.contains("rms_error_db") && fit["rms_error_db"].is_object() && fit["rms_error_db"].contains("per_point")) {
+    per_point = &fit["rms_error_db"]["per_point"];
+  }
+  for (size_t i = 0; i < modal.size(); ++i) {
+    const json& m = modal[i];
+    ModalRow r;
+    r.id = Text(m, "point");
+    r.speed_rpm = Number(m, "speed_rpm").value_or(0);
+    r.fn_test = Number(m, "fn_test_Hz");
+    r.fn_model = Number(m, "fn_model_Hz");
+    r.fn_err = Number(m, "fn_error_pct");
+    r.zeta_test = Number(m, "zeta_test");
+    r.zeta_model = Number(m, "zeta_model");
+    r.zeta_err = Number(m, "zeta_error_pct");
+    r.fn_pass = m.value("fn_pass", json(nullptr));
+    r.zeta_pass = m.value("zeta_pass", json(nullptr));
+    if (per_point && per_point->is_object() && per_point->contains(r.id)) {
+      r.rms_db = Number(*per_point, r.id.c_str());
+    } else if (per_point && per_point->is_array() && i < per_point->size() && (*per_point)[i].is_number()) {
+      r.rms_db = (*per_point)[i].get<double>();
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<ModalRow> ModalFromCompare(const json& compare, const fs::path& file) {
+  std::vector<ModalRow> rows;
+  for (const json& p : Need(compare, "points", file, json::value_t::array)) {
+    ModalRow r;
+    r.id = Text(p, "point");
+    r.speed_rpm = Number(p, "speed_rpm").value_or(0);
+    const auto f = [&](const char* key, const char* which) -> std::optional<double> {
+      return p.contains(key) && p[key].is_object() ? Number(p[key], which) : std::nullopt;
+    };
+    r.fn_test = f("fn", "test");
+    r.fn_model = f("fn", "model");
+    r.fn_err = f("fn", "error");
+    r.fn_err_se = f("fn", "error_std_error");
+    r.zeta_test = f("zeta", "test");
+    r.zeta_model = f("zeta", "model");
+    r.zeta_err = f("zeta", "error");
+    r.zeta_err_se = f("zeta", "error_std_error");
+    r.fn_pass = p.value("fn_pass", json(nullptr));
+    r.zeta_pass = p.value("zeta_pass", json(nullptr));
+    r.rms_db = Number(p, "rms_db");
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// ---- parameters ---------------------------------------------------------------------------
+
+// fit.json's parameters in the fit's order (its correlation list), with their flags.
+void ParameterSection(Page& page, const json& fit, const fs::path& file) {
+  const json& params = Need(fit, "parameters", file, json::value_t::object);
+  std::vector<std::string> order;
+  if (fit.contains("correlation") && fit["correlation"].contains("parameters")) {
+    for (const json& n : fit["correlation"]["parameters"]) order.push_back(n.get<std::string>());
+  }
+  for (const auto& [name, v] : params.items()) {
+    if (std::find(order.begin(), order.end(), name) == order.end()) order.push_back(name);
+  }
+  page.Section("parameters", "Fitted parameters",
+               "In the calibration's units, with standard errors from the Jacobian at the optimum. Flags: <b>at bound</b> "
+               "(the value sits on a bound: the optimum may lie beyond it), <b>poorly identified</b> (standard error above "
+               "half the value, or none).");
+  std::string t = "<table class=\"data\" id=\"parameter-table\">\n<thead><tr><th>parameter</th><th>value</th><th>std "
+                  "error</th><th>unit</th><th>lower</th><th>upper</th><th>initial</th><th>flags</th></tr></thead>\n"
+                  "<tbody>\n";
+  std::map<std::string, std::vector<std::string>> tables;  // prefix -> knot names, for the tables against speed
+  for (const std::string& name : order) {
+    if (!params.contains(name)) continue;
+    const json& p = params[name];
+    const auto value = Number(p, "value"), se = Number(p, "std_error"), lo = Number(p, "lower"), hi = Number(p, "upper");
+    std::vector<std::string> flags;
+    if (value && lo && hi) {
+      const double tol = 1e-6 * std::max({std::abs(*hi - *lo), std::abs(*value), 1e-300});
+      if (std::abs(*value - *lo) <= tol || std::abs(*value - *hi) <= tol) flags.emplace_back("at bound");
+    }
+    if (!se || (value && *se > 0.5 * std::abs(*value))) flags.emplace_back("poorly identified");
+    std::string f;
+    for (const auto& s : flags) f += (f.empty() ? "" : ", ") + s;
+    t += "<tr data-parameter=\"" + Escape(name) + "\">" + TextCell(name, "name") + NumCell(value) + NumCell(se, "{:.2g}") +
+         TextCell(Text(p, "unit")) + NumCell(lo) + NumCell(hi) + NumCell(Number(p, "initial")) +
+         TextCell(f, flags.empty() ? "" : "flag") + "</tr>\n";
+    if (p.contains("knot_rpm")) tables[name.substr(0, name.find('['))].push_back(name);
+  }
+  t += "</tbody>\n</table>\n";
+  page.Html(t);
+  if (fit.contains("warnings") && fit["warnings"].is_array() && !fit["warnings"].empty()) {
+    std::string w = "<ul class=\"warnings\">\n";
+    for (const json& s : fit["warnings"]) w += "<li>" + Escape(s.is_string() ? s.get<std::string>() : s.dump()) + "</li>\n";
+    page.Html(w + "</ul>\n");
+  }
+  // tables against speed with their ±1 standard error band
+  for (const auto& [prefix, knots] : tables) {
+    std::vector<std::tuple<double, double, double>> pts;  // rpm, value, se
+    std::string unit;
+    for (const std::string& k : knots) {
+      const json& p = params[k];
+      const auto v = Number(p, "value"), rpm = Number(p, "knot_rpm");
+      if (!v || !rpm) continue;
+      pts.emplace_back(*rpm, *v, Number(p, "std_error").value_or(0));
+      unit = Text(p, "unit");
+    }
+    std::sort(pts.begin(), pts.end());
+    json x = json::array(), y = json::array(), yu = json::array(), yl = json::array();
+    for (const auto& [r, v, s] : pts) {
+      x.push_back(r);
+      y.push_back(v);
+      yu.push_back(v + s);
+      yl.push_back(v - s);
+    }
+    json data = json::array(
+        {{{"type", "scatter"}, {"mode", "lines"}, {"x", x}, {"y", yl}, {"line", {{"width", 0}}}, {"showlegend", false},
+          {"hoverinfo", "skip"}, {"name", "-1 σ"}},
+         {{"type", "scatter"}, {"mode", "lines"}, {"x", x}, {"y", yu}, {"fill", "tonexty"},
+          {"fillcolor", "rgba(31,119,180,0.2)"}, {"line", {{"width", 0}}}, {"name", "±1 std error"}, {"hoverinfo", "skip"}},
+         {{"type", "scatter"}, {"mode", "lines+markers"}, {"x", x}, {"y", y}, {"name", prefix},
+          {"line", {{"color", "#1f77b4"}}}, {"marker", {{"size", 8}}}}});
+    json layout = {{"xaxis", Axis("speed (rpm)")}, {"yaxis", Axis(prefix + (unit.empty() ? "" : " (" + unit + ")"))},
+                   {"legend", {{"orientation", "h"}, {"x", 0}, {"y", 1.15}}}};
+    page.Figure("table-" + prefix, prefix + " against speed", data, layout, 340);
+  }
+  if (fit.contains("correlation") && fit["correlation"].contains("matrix") && order.size() > 1) {
+    const json& names = fit["correlation"]["parameters"];
+    const json& m = fit["correlation"]["matrix"];
+    json z = json::array();
+    for (const json& row : m) {
+      json r = json::array();
+      for (const json& v : row) r.push_back(v.is_number() && std::isfinite(v.get<double>()) ? v : json(nullptr));
+      z.push_back(r);
+    }
+    json data = json::array({{{"type", "heatmap"}, {"x", names}, {"y", names}, {"z", z}, {"zmin", -1}, {"zmax", 1},
+                              {"colorscale", "RdBu"}, {"reversescale", true}, {"texttemplate", "%{z:.2f}"},
+                              {"hovertemplate", "%{y} / %{x}: %{z:.3f}<extra></extra>"}}});
+    json layout = {{"xaxis", {{"automargin", true}, {"tickangle", -40}}},
+                   {"yaxis", {{"automargin", true}, {"autorange", "reversed"}}}};
+    const int n = static_cast<int>(names.size());
+    page.Figure("correlation", "Correlation of the fitted parameters", data, layout, std::max(320, 140 + 28 * n));
+  }
+  page.EndSection();
+}
+
+// The fit's solver summary: cost, rms, AIC/BIC, termination, time.
+void FitSummarySection(Page& page, const json& fit) {
+  page.Section("summary", "Fit");
+  std::string t = "<table class=\"kv\" id=\"fit-summary\">\n";
+  const auto row = [&](const std::string& k, const std::string& cell) { t += "<tr><th>" + Escape(k) + "</th>" + cell + "</tr>\n"; };
+  row("mode", TextCell(Text(fit, "mode") + (fit.contains("polish") ? " (time-domain polish of the linear fit)" : "")));
+  row("converged", TextCell(fit.value("converged", false) ? "yes" : "no", fit.value("converged", false) ? "pass" : "fail"));
+  row("termination", TextCell(Text(fit, "termination") + (Text(fit, "message").empty() ? "" : ": " + Text(fit, "message"))));
+  if (fit.contains("rms_error_db") && fit["rms_error_db"].is_object()) row("rms error (dB)", NumCell(Number(fit["rms_error_db"], "overall"), "{:.4f}"));
+  row("cost", NumCell(Number(fit, "cost")));
+  row("AIC", NumCell(Number(fit, "aic"), "{:.2f}"));
+  row("BIC", NumCell(Number(fit, "bic"), "{:.2f}"));
+  row("residuals", NumCell(Number(fit, "n_residuals"), "{:g}"));
+  row("free parameters", NumCell(Number(fit, "n_parameters"), "{:g}"));
+  row("model evaluations", NumCell(Number(fit, "model_evaluations"), "{:g}"));
+  row("wall time (s)", NumCell(Number(fit, "wall_time_s"), "{:.1f}"));
+  t += "</table>\n";
+  page.Html(t);
+  page.EndSection();
+}
+
+// ---- compare: flags, trends, worst regions --------------------------------------------------
+
+void FindingsSection(Page& page, const json& compare) {
+  std::string html;
+  const auto list = [&](const char* key, const char* title) {
+    if (!compare.contains(key) || !compare[key].is_array() || compare[key].empty()) return;
+    html += fmt::format("<h3>{}</h3>\n<ul class=\"findings\" id=\"{}\">\n", title, key);
+    for (const json& e : compare[key]) {
+      std::string s = Text(e, "sentence");
+      if (s.empty() && e.contains("f_lo_Hz")) {
+        s = fmt::format("{} ({:g} rpm): {:.4g}–{:.4g} Hz, {} tones, mean residual {:+.2f} dB", Text(e, "point"),
+                        Number(e, "speed_rpm").value_or(0), Number(e, "f_lo_Hz").value_or(0),
+                        Number(e, "f_hi_Hz").value_or(0), e.value("tones", 0), Number(e, "mean_residual_db").value_or(0));
+        if (auto sg = Number(e, "mean_residual_sigmas")) s += fmt::format(" ({:+.1f} σ)", *sg);
+      }
+      html += "<li>" + Escape(s) + "</li>\n";
+    }
+    html += "</ul>\n";
+  };
+  list("worst_regions", "Worst frequency regions");
+  list("trends", "Trends over speed");
+  list("flags", "Flags");
+  if (html.empty()) return;
+  page.Section("findings", "Findings", "What ttfit compare found in the residuals (docs/compare.md).");
+  page.Html(html);
+  page.EndSection();
+}
+
+// ---- diagnosis ----------------------------------------------------------------------------
+
+struct StageMap {
+  std::vector<std::string> labels;
+  std::vector<std::vector<double>> freqs;
+  std::vector<std::vector<std::optional<double>>> values;
+  std::vector<double> rms;
+};
+
+std::optional<StageMap> MapOf(const json& fit) {
+  if (!fit.contains("points") || !fit["points"].is_array()) return std::nullopt;
+  StageMap m;
+  for (const json& p : fit["points"]) {
+    if (!p.contains("residual_db") || !p.contains("tones_Hz")) return std::nullopt;
+    m.labels.push_back(PointLabel(Text(p, "id"), Number(p, "speed_rpm").value_or(0)));
+    std::vector<double> f;
+    std::vector<std::optional<double>> v;
+    for (const json& x : p["tones_Hz"]) f.push_back(x.get<double>());
+    for (const json& x : p["residual_db"]) v.push_back(x.is_number() ? std::optional<double>(x.get<double>()) : std::nullopt);
+    if (f.size() != v.size()) return std::nullopt;
+    m.freqs.push_back(f);
+    m.values.push_back(v);
+    m.rms.push_back(Number(p, "rms_error_db").value_or(NAN));
+  }
+  return m;
+}
+
+void DiagnosisSection(Page& page, const json& diag, const fs::path& file) {
+  const json& stages = Need(diag, "stages", file, json::value_t::array);
+  const json& rounds = Need(diag, "rounds", file, json::value_t::array);
+  page.Section("diagnosis", "Diagnosis: which effect the model is missing",
+               "Every candidate effect of the catalog was added to the model, fitted with the calibration's parameters and "
+               "scored: ΔBIC (lower is better; the added parameters are penalised), the fall of the data residuals, whether "
+               "the fitted effect is physical, and where the error falls (docs/diagnosis.md).");
+  for (const json& r : rounds) {
+    const int round = r.value("round", 0);
+    const json* winner = nullptr;
+    std::string html = fmt::format("<h3>Round {}</h3>\n<p class=\"verdict\">{}</p>\n", round, Escape(Text(r, "verdict")));
+    if (r.contains("ambiguity") && r["ambiguity"].is_string()) html += "<p class=\"note\">" + Escape(r["ambiguity"].get<std::string>()) + "</p>\n";
+    html += fmt::format("<table class=\"data candidates\" id=\"candidates-r{}\">\n<thead><tr><th>rank</th><th>effect</th>"
+                        "<th>target</th><th>ΔBIC</th><th>residual fall (%)</th><th>plausible</th><th>fitted</th>"
+                        "<th>finding</th></tr></thead>\n<tbody>\n",
+                        round);
+    const json& cands = Need(r, "candidates", file, json::value_t::array);
+    for (const json& c : cands) {
+      const bool is_winner = r.contains("winner") && r["winner"].is_number() && r["winner"] == c.value("rank", 0);
+      if (is_winner) winner = &c;
+      std::string values;
+      if (c.contains("values")) {
+        for (const json& v : c["values"]) values += (values.empty() ? "" : "; ") + Text(v, "path") + " " + Text(v, "text");
+      }
+      std::string finding = c.value("evaluated", false) ? Text(c, "sentence") : "not evaluated: " + Text(c, "failure");
+      if (c.contains("implausible") && c["implausible"].is_string()) finding += " Not plausible: " + c["implausible"].get<std::string>();
+      if (c.contains("absorbed") && c["absorbed"].is_string()) finding += " " + c["absorbed"].get<std::string>();
+      if (c.contains("confirmation") && c["confirmation"].is_string()) finding += " " + c["confirmation"].get<std::string>();
+      const std::optional<double> fall = Number(c, "cost_reduction");
+      html += std::string("<tr") + (is_winner ? " class=\"winner\"" : "") + ">" + NumCell(Number(c, "rank"), "{:g}") +
+              TextCell(Text(c, "effect")) + TextCell(Text(c, "target")) + NumCell(Number(c, "delta_bic"), "{:+.1f}") +
+              NumCell(fall ? std::optional<double>(100 * *fall) : std::nullopt, "{:.1f}") +
+              TextCell(c.value("plausible", false) ? "yes" : "no") + TextCell(values) + TextCell(finding, "sentence") + "</tr>\n";
+    }
+    html += "</tbody>\n</table>\n";
+    page.Html(html);
+    // where each candidate removes error: the stage's residual map, then each candidate's (a menu)
+    if (round < 1 || static_cast<size_t>(round) > stages.size()) continue;
+    const json& stage = stages[static_cast<size_t>(round - 1)];
+    const std::optional<StageMap> before = stage.contains("fit") ? MapOf(stage["fit"]) : std::nullopt;
+    if (!before) continue;
+    json data = json::array({ResidualHeatmap(before->labels, before->freqs, before->values, "dB", "before (the stage)")});
+    json buttons = json::array();
+    std::vector<std::string> names = {"before: the calibrated stage"};
+    json rms_data = json::array();
+    json rx = json::array(), ry = json::array();
+    for (size_t i = 0; i < before->labels.size(); ++i) {
+      rx.push_back(before->labels[i]);
+      ry.push_back(std::isfinite(before->rms[i]) ? json(before->rms[i]) : json(nullptr));
+    }
+    rms_data.push_back({{"type", "bar"}, {"name", "before"}, {"x", rx}, {"y", ry}, {"marker", {{"color", "#7f7f7f"}}}});
+    int shown = 0;
+    for (const json& c : cands) {
+      if (!c.value("evaluated", false) || !c.contains("fit")) continue;
+      const std::optional<StageMap> after = MapOf(c["fit"]);
+      if (!after || after->labels.size() != before->labels.size()) continue;
+      const std::string name = fmt::format("#{} {} on {}", c.value("rank", 0), Text(c, "effect"), Text(c, "target"));
+      data.push_back(ResidualHeatmap(after->labels, after->freqs, after->values, "dB", name, false));
+      names.push_back(name);
+      if (shown < 3 || &c == winner) {  // the rms bars: the three best and the winner
+        json y = json::array();
+        for (double v : after->rms) y.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+        rms_data.push_back({{"type", "bar"}, {"name", name}, {"x", rx}, {"y", y}, {"marker", {{"color", Colour(static_cast<size_t>(shown))}}}});
+        ++shown;
+      }
+    }
+    for (size_t i = 0; i < names.size(); ++i) {
+      json vis = json::array();
+      for (size_t k = 0; k < names.size(); ++k) vis.push_back(k == i);
+      buttons.push_back({{"label", names[i]}, {"method", "restyle"}, {"args", {{{"visible", vis}}}}});
+    }
+    json layout = {{"xaxis", Axis("frequency (Hz)")}, {"yaxis", {{"type", "category"}, {"automargin", true}}},
+                   {"updatemenus", json::array({{{"buttons", buttons}, {"x", 1.0}, {"xanchor", "right"}, {"y", 1.25},
+                                                 {"yanchor", "top"}, {"showactive", true}}})}};
+    page.Figure(fmt::format("diagnosis-r{}-map", round),
+                fmt::format("Round {}: residual (model − test, dB) before and with each candidate (menu)", round), data,
+                layout, std::max(260, 110 + 40 * static_cast<int>(before->labels.size())));
+    json bl = {{"barmode", "group"}, {"xaxis", {{"type", "category"}}}, {"yaxis", Axis("rms error (dB)")},
+               {"legend", {{"orientation", "h"}, {"x", 0}, {"y", 1.2}}}};
+    page.Figure(fmt::format("diagnosis-r{}-rms", round), fmt::format("Round {}: rms error per point, before and with the best candidates", round),
+                rms_data, bl, 340);
+  }
+  page.EndSection();
+}
+
+void HistorySection(Page& page, const json& history, const fs::path& file) {
+  const json& revs = Need(history, "revisions", file, json::value_t::array);
+  if (revs.empty()) return;
+  page.Section("history", "History: the error across model revisions",
+               "Each revision is the model of one diagnosis round with the effect it added, refitted.");
+  json x = json::array(), rms = json::array(), fn = json::array(), zeta = json::array(), labels = json::array();
+  std::string t = "<table class=\"data\" id=\"history-table\">\n<thead><tr><th>revision</th><th>effect added</th><th>model"
+                  "</th><th>rms (dB)</th><th>BIC</th><th>max |fn error| (%)</th><th>max |ζ error| (%)</th></tr></thead>\n"
+                  "<tbody>\n";
+  for (const json& r : revs) {
+    const double rev = Number(r, "revision").value_or(static_cast<double>(x.size()));
+    std::optional<double> fn_max, zeta_max;
+    if (r.contains("points")) {
+      for (const json& p : r["points"]) {
+        if (auto v = Number(p, "fn_error_pct")) fn_max = std::max(fn_max.value_or(0), std::abs(*v));
+        if (auto v = Number(p, "zeta_error_pct")) zeta_max = std::max(zeta_max.value_or(0), std::abs(*v));
+      }
+    }
+    const std::string effect = r.contains("effect") && r["effect"].is_string() ? r["effect"].get<std::string>() : "(calibrated)";
+    x.push_back(rev);
+    labels.push_back(effect);
+    rms.push_back(Number(r, "rms_error_db") ? json(*Number(r, "rms_error_db")) : json(nullptr));
+    fn.push_back(fn_max ? json(*fn_max) : json(nullptr));
+    zeta.push_back(zeta_max ? json(*zeta_max) : json(nullptr));
+    t += "<tr data-revision=\"" + fmt::format("{:g}", rev) + "\">" + NumCell(rev, "{:g}") + TextCell(effect) +
+         TextCell(fs::path(Text(r, "model")).filename().string()) + NumCell(Number(r, "rms_error_db"), "{:.4f}") +
+         NumCell(Number(r, "bic"), "{:.1f}") + NumCell(fn_max, "{:.2f}") + NumCell(zeta_max, "{:.2f}") + "</tr>\n";
+  }
+  t += "</tbody>\n</table>\n";
+  json data = json::array(
+      {{{"type", "scatter"}, {"mode", "lines+markers"}, {"name", "rms error (dB)"}, {"x", x}, {"y", rms}, {"text", labels},
+        {"marker", {{"size", 10}, {"color", "#1f77b4"}}}, {"hovertemplate", "revision %{x}: %{text}<br>rms %{y:.3f} dB<extra></extra>"}},
+       {{"type", "scatter"}, {"mode", "lines+markers"}, {"name", "max |fn error| (%)"}, {"x", x}, {"y", fn}, {"yaxis", "y2"},
+        {"marker", {{"color", "#2ca02c"}}}},
+       {{"type", "scatter"}, {"mode", "lines+markers"}, {"name", "max |ζ error| (%)"}, {"x", x}, {"y", zeta}, {"yaxis", "y2"},
+        {"marker", {{"color", "#ff7f0e"}}}}});
+  json y2 = Axis("modal error (%)");
+  y2["overlaying"] = "y";
+  y2["side"] = "right";
+  json xa = Axis("revision");
+  xa["dtick"] = 1;
+  json layout = {{"xaxis", xa}, {"yaxis", Axis("rms error (dB)")}, {"yaxis2", y2},
+                 {"legend", {{"orientation", "h"}, {"x", 0}, {"y", 1.18}}}};
+  page.Figure("history", "Error by revision", data, layout, 360);
+  page.Html(t);
+  page.EndSection();
+}
+
+void ProvenanceSection(Page& page, const json& manifest, const std::string& dir_label) {
+  page.Section("provenance", "Provenance");
+  std::string t = "<table class=\"kv\" id=\"provenance-table\">\n";
+  const auto row = [&](const std::string& k, const std::string& v) { t += "<tr><th>" + Escape(k) + "</th>" + TextCell(v) + "</tr>\n"; };
+  row("results folder", dir_label);
+  row("written by", "ttfit " + Text(manifest, "command") + " (status: " + Text(manifest, "status") + ")");
+  if (manifest.contains("provenance") && manifest["provenance"].is_object()) {
+    const json& p = manifest["provenance"];
+    row("ttfit version", Text(p, "ttfit_version"));
+    row("git commit", Text(p, "git_commit"));
+    row("command line", Text(p, "command_line"));
+    row("date", Text(p, "date"));
+    t += "</table>\n";
+    if (p.contains("inputs") && p["inputs"].is_array() && !p["inputs"].empty()) {
+      t += "<table class=\"data\" id=\"inputs-table\">\n<thead><tr><th>input file</th><th>SHA-256</th><th>bytes</th></tr>"
+           "</thead>\n<tbody>\n";
+      for (const json& in : p["inputs"]) {
+        t += "<tr>" + TextCell(Text(in, "path")) + TextCell(Text(in, "sha256"), "hash") + NumCell(Number(in, "bytes"), "{:g}") + "</tr>\n";
+      }
+      t += "</tbody>\n</table>\n";
+    }
+  } else {
+    row("provenance", "not recorded (the folder was written by an older ttfit)");
+    t += "</table>\n";
+  }
+  page.Html(t);
+  page.EndSection();
+}
+
+std::string FileName(const std::string& path) { return path.empty() ? "" : fs::path(path).filename().string(); }
+
+}  // namespace
+
+std::string BuildReport(const std::string& dir_text, const ReportOptions& options) {
+  if (ChartLibrary().empty()) {
+    throw std::runtime_error("this ttfit was built without the charting library (third_party/plotly: run scripts/setup, "
+                             "which installs it with npm, then rebuild)");
+  }
+  const fs::path dir(dir_text);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw std::invalid_argument(dir_text + ": not a folder");
+  const fs::path manifest_file = dir / "manifest.json";
+  const std::optional<json> manifest = ReadJson(manifest_file, false);
+  if (!manifest) {
+    throw std::invalid_argument(manifest_file.string() + ": missing: not a ttfit output folder (ttfit fit, compare or "
+                                "diagnose --out DIR writes one)");
+  }
+  if (Text(*manifest, "format") != "ttfit-output") {
+    throw std::invalid_argument(manifest_file.string() + ": key 'format' is not \"ttfit-output\"");
+  }
+  const std::string command = Text(*manifest, "command");
+  const std::string label = options.source_label.empty() ? dir_text : options.source_label;
+  Page page;
+  std::string title, subtitle;
+  if (command == "fit") {
+    const fs::path fit_file = dir / "fit.json";
+    const json fit = *ReadJson(fit_file, true);
+    const fs::path compare_file = dir / "compare.json";
+    const std::optional<json> compare = ReadJson(compare_file, false);
+    title = "ttfit fit: " + (compare ? FileName(Text(*compare, "calib")) : fs::path(label).filename().string());
+    subtitle = compare ? Escape(fmt::format("model {}, dataset {}, {} mode", FileName(Text(*compare, "model")),
+                                            FileName(Text(*compare, "dataset")), Text(fit, "mode")))
+                       : Escape(Text(fit, "mode") + " mode");
+    FitSummarySection(page, fit);
+    if (compare) {
+      OverlaySection(page, ComparePoints(*compare, compare_file),
+                     "The fitted model against the measured TTFRF at every fitted tone (test: dots with ±1 standard "
+                     "deviation from the coherence; model: lines; dotted / dashed lines: the tracked mode of test / model).");
+      ResidualMapSection(page, ComparePoints(*compare, compare_file));
+    } else {
+      page.Html("<p class=\"note\">No compare.json in this folder (written by an older ttfit fit): no test-against-model "
+                "charts. Run the fit again, or ttfit compare CALIB --model fitted_model.yaml --out DIR.</p>\n");
+    }
+    std::optional<double> fn_t, zeta_t;
+    if (fit.contains("targets")) {
+      fn_t = Number(fit["targets"], "fn_pct");
+      zeta_t = Number(fit["targets"], "zeta_pct");
+    }
+    std::vector<ModalRow> rows = ModalFromFit(fit, fit_file);
+    if (compare) {  // the standard errors of the errors come from compare
+      const std::vector<ModalRow> c = ModalFromCompare(*compare, compare_file);
+      for (size_t i = 0; i < rows.size() && i < c.size(); ++i) {
+        if (rows[i].id == c[i].id) rows[i].fn_err_se = c[i].fn_err_se, rows[i].zeta_err_se = c[i].zeta_err_se;
+      }
+    }
+    ModalSection(page, rows, fn_t, zeta_t);
+    ParameterSection(page, fit, fit_file);
+    if (compare) FindingsSection(page, *compare);
+  } else if (command == "compare") {
+    const fs::path compare_file = dir / "compare.json";
+    const json compare = *ReadJson(compare_file, true);
+    title = "ttfit compare: " + FileName(Text(compare, "model"));
+    subtitle = Escape(fmt::format("against {}{}, {} mode", FileName(Text(compare, "dataset")),
+                                  Text(compare, "calib").empty() ? "" : " (" + FileName(Text(compare, "calib")) + ")",
+                                  Text(compare, "mode")));
+    const std::vector<Point> points = ComparePoints(compare, compare_file);
+    OverlaySection(page, points,
+                   "The model against the measured TTFRF at every tone (test: dots with ±1 standard deviation from the "
+                   "coherence; model: lines; dotted / dashed lines: the tracked mode of test / model).");
+    ResidualMapSection(page, points);
+    std::optional<double> fn_t, zeta_t;
+    if (compare.contains("targets")) {
+      fn_t = Number(compare["targets"], "fn_pct");
+      zeta_t = Number(compare["targets"], "zeta_pct");
+    }
+    ModalSection(page, ModalFromCompare(compare, compare_file), fn_t, zeta_t);
+    FindingsSection(page, compare);
+  } else if (command == "diagnose") {
+    const fs::path diag_file = dir / "diagnosis.json";
+    const json diag = *ReadJson(diag_file, true);
+    const fs::path history_file = dir / "history.json";
+    const std::optional<json> history = ReadJson(history_file, false);
+    const json& stages = Need(diag, "stages", diag_file, json::value_t::array);
+    title = "ttfit diagnose: " + (stages.empty() ? label : FileName(Text(stages[0], "calib")));
+    subtitle = Escape(fmt::format("{} round{}", Need(diag, "rounds", diag_file, json::value_t::array).size(),
+                                  diag["rounds"].size() == 1 ? "" : "s"));
+    if (history) HistorySection(page, *history, history_file);
+    DiagnosisSection(page, diag, diag_file);
+  } else {
+    throw std::invalid_argument(fmt::format("{}: key 'command' is \"{}\": ttfit report draws fit, compare and diagnose folders",
+                                            manifest_file.string(), command));
+  }
+  ProvenanceSection(page, *manifest, label);
+  if (page.figures() == 0) throw std::invalid_argument(dir_text + ": nothing to draw (no points in its results)");
+  const std::string date = options.date.empty() ? UtcNow() : options.date;
+  return page.Render(title, subtitle + " &middot; " + Escape(label),
+                     fmt::format("Report made {} by ttfit {} (git {}) with {}.", date, TtfitVersion(), TtfitGitCommit(),
+                                 ChartLibraryName()));
+}
+
+std::vector<std::pair<std::string, std::string>> ExtractSvgs(const std::string& dom) {
+  const auto attr = [&](size_t from, size_t to, const std::string& name) -> std::string {
+    const std::string key = name + "=\"";
+    const size_t a = dom.find(key, from);
+    if (a == std::string::npos || a > to) return {};
+    const size_t b = dom.find('"', a + key.size());
+    return b == std::string::npos ? std::string() : dom.substr(a + key.size(), b - a - key.size());
+  };
+  const auto unescape_html = [](std::string s) {
+    const std::pair<const char*, const char*> ents[] = {{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"}, {"&#39;", "'"}, {"&amp;", "&"}};
+    for (const auto& [e, c] : ents) {
+      for (size_t p = s.find(e); p != std::string::npos; p = s.find(e, p + 1)) s.replace(p, std::string(e).size(), c);
+    }
+    return s;
+  };
+  const auto url_decode = [](const std::string& s) {
+    std::string o;
+    for (size_t i = 0; i < s.size(); ++i) {
+      if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+          std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+        o += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+        i += 2;
+      } else {
+        o += s[i];
+      }
+    }
+    return o;
+  };
+  const size_t body = dom.find("<body");
+  if (body != std::string::npos) {
+    const size_t end = dom.find('>', body);
+    const std::string errors = unescape_html(attr(body, end, "data-ttfit-errors"));
+    if (!errors.empty() && errors != "[]") throw std::runtime_error("the report page reported errors: " + errors);
+  }
+  std::vector<std::pair<std::string, std::string>> out;
+  const std::string tag = "<div class=\"ttfit-svg\"";
+  for (size_t p = dom.find(tag); p != std::string::npos; p = dom.find(tag, p + 1)) {
+    const size_t end = dom.find('>', p);
+    const std::string id = unescape_html(attr(p, end, "data-figure"));
+    std::string url = unescape_html(attr(p, end, "data-url"));
+    const std::string prefix = "data:image/svg+xml,";
+    if (id.empty() || url.compare(0, prefix.size(), prefix) != 0) continue;
+    out.emplace_back(id, url_decode(url.substr(prefix.size())));
+  }
+  return out;
+}
+
+}  // namespace ttfit::report
