@@ -652,7 +652,7 @@ void ParameterSection(Page& page, const json& fit, const fs::path& file) {
 
 // The fit's solver summary: cost, rms, AIC/BIC, termination, time.
 void FitSummarySection(Page& page, const json& fit) {
-  page.Section("summary", "Fit");
+  page.Section("summary", "Solver");
   std::string t = "<table class=\"kv\" id=\"fit-summary\">\n";
   const auto row = [&](const std::string& k, const std::string& cell) { t += "<tr><th>" + Escape(k) + "</th>" + cell + "</tr>\n"; };
   row("mode", TextCell(Text(fit, "mode") + (fit.contains("polish") ? " (time-domain polish of the linear fit)" : "")));
@@ -751,9 +751,12 @@ void DiagnosisSection(Page& page, const json& diag, const fs::path& file) {
         for (const json& v : c["values"]) values += (values.empty() ? "" : "; ") + Text(v, "path") + " " + Text(v, "text");
       }
       std::string finding = c.value("evaluated", false) ? Text(c, "sentence") : "not evaluated: " + Text(c, "failure");
-      if (c.contains("implausible") && c["implausible"].is_string()) finding += " Not plausible: " + c["implausible"].get<std::string>();
-      if (c.contains("absorbed") && c["absorbed"].is_string()) finding += " " + c["absorbed"].get<std::string>();
-      if (c.contains("confirmation") && c["confirmation"].is_string()) finding += " " + c["confirmation"].get<std::string>();
+      // what the sentence does not say already
+      for (const char* key : {"implausible", "absorbed", "confirmation"}) {
+        if (c.contains(key) && c[key].is_string() && finding.find(c[key].get<std::string>()) == std::string::npos) {
+          finding += (std::string(key) == "implausible" ? "; not plausible: " : "; ") + c[key].get<std::string>();
+        }
+      }
       const std::optional<double> fall = Number(c, "cost_reduction");
       html += std::string("<tr") + (is_winner ? " class=\"winner\"" : "") + ">" + NumCell(Number(c, "rank"), "{:g}") +
               TextCell(Text(c, "effect")) + TextCell(Text(c, "target")) + NumCell(Number(c, "delta_bic"), "{:+.1f}") +
@@ -922,7 +925,6 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
     subtitle = compare ? Escape(fmt::format("model {}, dataset {}, {} mode", FileName(Text(*compare, "model")),
                                             FileName(Text(*compare, "dataset")), Text(fit, "mode")))
                        : Escape(Text(fit, "mode") + " mode");
-    FitSummarySection(page, fit);
     if (compare) {
       OverlaySection(page, ComparePoints(*compare, compare_file),
                      "The fitted model against the measured TTFRF at every fitted tone (test: dots with ±1 standard "
@@ -946,6 +948,7 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
     }
     ModalSection(page, rows, fn_t, zeta_t);
     ParameterSection(page, fit, fit_file);
+    FitSummarySection(page, fit);
     if (compare) FindingsSection(page, *compare);
   } else if (command == "compare") {
     const fs::path compare_file = dir / "compare.json";

@@ -26,7 +26,7 @@
     finish([]);
     return;
   }
-  var config = {displaylogo: false, responsive: true, scrollZoom: false,
+  var config = {displaylogo: false, displayModeBar: 'hover', responsive: true, scrollZoom: false,
                 modeBarButtonsToRemove: ['select2d', 'lasso2d', 'sendDataToCloud']};
   var views = {};  // id -> {hz: {data, layout}, order: {data, layout}}
   function count(data) {
