@@ -5,7 +5,7 @@ include(GoogleTest)
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
 # honest (signal, data and modal tests cannot reach models). Tests find the project (and its
 # reference results in tests/reference/) and the ttfit binary through compile definitions.
-set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone)$")
+set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone|report/shipped)$")
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
 foreach(f ${TTFIT_TEST_FILES})
@@ -35,8 +35,8 @@ foreach(d ${TTFIT_TEST_DIRS})
     set(lib ttfit_estimation)
   endif()
   target_link_libraries(test_${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
-  if(rel MATCHES "^scenarios/diagnosis$")  # the report of a diagnosis, opened in the browser
-    target_link_libraries(test_${name} PRIVATE ttfit_report)
+  if(rel MATCHES "^(scenarios/diagnosis|report/shipped)$")  # reports of folders these tests make
+    target_link_libraries(test_${name} PRIVATE ttfit_report ttfit_estimation)
   endif()
   target_compile_definitions(test_${name} PRIVATE
     TTFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
