@@ -45,30 +45,34 @@
     views[f.id] = {hz: {data: f.data, layout: f.layout}, order: f.order || null};
     return Plotly.newPlot(el, f.data, f.layout, config).then(function () { return el; });
   });
-  // frequency / order axis for every chart that has an order view
+  // frequency / order axis for every chart that has an order view ("#order" opens in orders)
   var buttons = document.querySelectorAll('button[data-axis]');
+  function setAxis(axis) {
+    Array.prototype.forEach.call(buttons, function (o) { o.classList.toggle('active', o.getAttribute('data-axis') === axis); });
+    return Promise.all(figures.map(function (f) {
+      var v = views[f.id];
+      if (!v.order) return null;
+      var view = axis === 'order' ? v.order : v.hz;
+      var layout = Object.assign({}, view.layout, {height: f.layout.height, margin: f.layout.margin,
+                                                   title: f.layout.title, hovermode: f.layout.hovermode,
+                                                   paper_bgcolor: f.layout.paper_bgcolor, plot_bgcolor: f.layout.plot_bgcolor});
+      return Plotly.react(document.getElementById('fig-' + f.id), view.data, layout, config);
+    }));
+  }
   Array.prototype.forEach.call(buttons, function (b) {
-    b.addEventListener('click', function () {
-      var axis = b.getAttribute('data-axis');
-      Array.prototype.forEach.call(buttons, function (o) { o.classList.toggle('active', o === b); });
-      figures.forEach(function (f) {
-        var v = views[f.id];
-        if (!v.order) return;
-        var view = axis === 'order' ? v.order : v.hz;
-        var layout = Object.assign({}, view.layout, {height: f.layout.height, margin: f.layout.margin,
-                                                     title: f.layout.title, hovermode: f.layout.hovermode});
-        Plotly.react(document.getElementById('fig-' + f.id), view.data, layout, config);
-      });
-    });
+    b.addEventListener('click', function () { setAxis(b.getAttribute('data-axis')); });
   });
   Promise.all(drawn).then(function (els) {
+    return (location.hash.indexOf('order') >= 0 && buttons.length ? setAxis('order') : Promise.resolve()).then(function () { return els; });
+  }).then(function (els) {
     var check = els.map(function (el, i) {
       var f = figures[i];
       var marks = el.querySelectorAll('.scatterlayer .point, .scatterlayer .js-line, .heatmaplayer image, ' +
                                       '.barlayer .point, .hm image').length;
-      return {id: f.id, traces: (el.data || []).length, points: count(el.data || []), marks: marks};
+      var xaxis = el.layout && el.layout.xaxis && el.layout.xaxis.title ? el.layout.xaxis.title.text || '' : '';
+      return {id: f.id, traces: (el.data || []).length, points: count(el.data || []), marks: marks, xaxis: xaxis};
     });
-    if (location.hash !== '#svg') {
+    if (location.hash.indexOf('svg') < 0) {
       finish(check);
       return;
     }

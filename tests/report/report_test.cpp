@@ -203,6 +203,29 @@ TEST_F(ReportOfShippedCampaign, CompareReportLoadsOfflineAndDrawsEveryChart) {
   EXPECT_NE(html.find("id=\"findings\""), std::string::npos);
 }
 
+// The order axis (what the order button shows; "#order" opens the page with it): every
+// test-against-model chart is drawn again over orders of its speed, with data.
+TEST_F(ReportOfShippedCampaign, OrderAxisRedrawsEveryTestAgainstModelChart) {
+  ASSERT_FALSE(browser_.empty()) << "no headless browser (scripts/setup installs Debian's chromium)";
+  const std::string html = (work_ / "compare/report.html").string();
+  if (!fs::exists(html)) ttfit::testing::RunCommand(kBin + " report " + (work_ / "compare").string() + " --no-svg --quiet");
+  const std::string dom = ttfit::report::DumpDom(browser_, html, "order");
+  EXPECT_EQ(BodyAttr(dom, "data-ttfit-errors"), "[]");
+  const json check = json::parse(BodyAttr(dom, "data-ttfit-check"));
+  int overlays = 0;
+  for (const json& c : check) {
+    const std::string id = c["id"];
+    if (id.rfind("overlay", 0) != 0) {
+      EXPECT_EQ(c["xaxis"].get<std::string>().find("order"), std::string::npos) << id;
+      continue;
+    }
+    ++overlays;
+    EXPECT_EQ(c["xaxis"], "order (frequency / speed)") << id;
+    EXPECT_GT(c["marks"].get<int>(), 0) << id;
+  }
+  EXPECT_GE(overlays, 5);  // every point and the one with all points
+}
+
 TEST_F(ReportOfShippedCampaign, SameFolderSameBytesApartFromTheDateLine) {
   const std::string dir = (work_ / "fit").string();
   const std::string a = ttfit::report::BuildReport(dir, {.date = "2026-01-01T00:00:00Z", .source_label = ""});
