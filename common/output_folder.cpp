@@ -320,16 +320,19 @@ void OutputFolder::AddInputs(const std::vector<std::string>& paths) {
   inputs_.insert(inputs_.end(), paths.begin(), paths.end());
 }
 
+std::string ManifestJson(const std::string& command, const std::string& status, const std::vector<std::string>& files,
+                         const std::vector<std::string>& inputs) {
+  std::string m = "{\n  \"format\": \"ttfit-output\",\n  \"command\": " + JsonString(command) +
+                  ",\n  \"status\": " + JsonString(status) + ",\n  \"files\": [";
+  for (size_t i = 0; i < files.size(); ++i) m += (i ? ", " : "") + JsonString(files[i]);
+  std::vector<std::string> all = InvocationFiles();
+  all.insert(all.end(), inputs.begin(), inputs.end());
+  return m + "],\n  \"provenance\": " + ProvenanceJson(all, "  ") + "\n}\n";
+}
+
 void OutputFolder::Publish(const std::string& status) {
   const fs::path staging = Staging();
-  std::string m = "{\n  \"format\": \"ttfit-output\",\n  \"command\": " + JsonString(command_) +
-                  ",\n  \"status\": " + JsonString(status) + ",\n  \"files\": [";
-  const auto files = FilesBelow(staging);
-  for (size_t i = 0; i < files.size(); ++i) m += (i ? ", " : "") + JsonString(files[i]);
-  std::vector<std::string> inputs = InvocationFiles();
-  inputs.insert(inputs.end(), inputs_.begin(), inputs_.end());
-  m += "],\n  \"provenance\": " + ProvenanceJson(inputs, "  ") + "\n}\n";
-  WriteFileAtomically((staging / "manifest.json").string(), m);
+  WriteFileAtomically((staging / "manifest.json").string(), ManifestJson(command_, status, FilesBelow(staging), inputs_));
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(dir_, ec);
   // which DIR this run may replace: with --force any folder; else only the version it published

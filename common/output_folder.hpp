@@ -55,6 +55,12 @@ class OutputFolderBusy : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The text of manifest.json: {"format": "ttfit-output", "command", "status", "files",
+// "provenance"} (provenance of the command line's files and `inputs`). For folders that are
+// written in place rather than published whole (a batch's top folder).
+std::string ManifestJson(const std::string& command, const std::string& status, const std::vector<std::string>& files,
+                         const std::vector<std::string>& inputs);
+
 class OutputFolder {
  public:
   // Checks the name; if DIR's parent folder exists, takes the lock, removes stale folders of

@@ -580,12 +580,12 @@ void ParameterSection(Page& page, const json& fit, const fs::path& file) {
     if (!params.contains(name)) continue;
     const json& p = params[name];
     const auto value = Number(p, "value"), se = Number(p, "std_error"), lo = Number(p, "lower"), hi = Number(p, "upper");
-    std::vector<std::string> flags;
-    if (value && lo && hi) {
-      const double tol = 1e-6 * std::max({std::abs(*hi - *lo), std::abs(*value), 1e-300});
-      if (std::abs(*value - *lo) <= tol || std::abs(*value - *hi) <= tol) flags.emplace_back("at bound");
+    std::vector<std::string> flags;  // the fit's own (fit.json "flags")
+    if (p.contains("flags") && p["flags"].is_array()) {
+      for (const json& fl : p["flags"]) {
+        if (fl.is_string()) flags.push_back(fl.get<std::string>());
+      }
     }
-    if (!se || (value && *se > 0.5 * std::abs(*value))) flags.emplace_back("poorly identified");
     std::string f;
     for (const auto& s : flags) f += (f.empty() ? "" : ", ") + s;
     t += "<tr data-parameter=\"" + Escape(name) + "\">" + TextCell(name, "name") + NumCell(value) + NumCell(se, "{:.2g}") +

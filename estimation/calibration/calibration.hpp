@@ -412,6 +412,10 @@ std::string FittedModelYaml(const Problem& problem, const std::vector<double>& f
 // The text fitted_model.yaml is made from: config.model_text, else the file model_path (nullopt
 // when it cannot be read).
 std::optional<std::string> ModelFileText(const CalibConfig& config);
+// What a fitted value's reader should know (fit.json "flags", the report, batch tables):
+// "at bound" (within 1e-6 of the range of a bound: the optimum may lie beyond it), "poorly
+// identified" (standard error above half the value's magnitude, or none).
+std::vector<std::string> ParameterFlags(double value, double std_error, double lower, double upper);
 std::string FitJson(const Problem& problem, const FitResult& result,
                     const std::pair<const Problem*, const FitResult*>& linear_stage = {nullptr, nullptr});
 std::string ParametersCsv(const Problem& problem, const FitResult& result);

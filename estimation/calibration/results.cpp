@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +82,14 @@ std::string FittedModelYaml(const Problem& problem, const std::vector<double>& f
   return models::WriteParameterValues(text, path, values, header);
 }
 
+std::vector<std::string> ParameterFlags(double value, double std_error, double lower, double upper) {
+  std::vector<std::string> flags;
+  const double tol = 1e-6 * std::max({std::abs(upper - lower), std::abs(value), 1e-300});
+  if (std::abs(value - lower) <= tol || std::abs(value - upper) <= tol) flags.emplace_back("at bound");
+  if (!std::isfinite(std_error) || std_error > 0.5 * std::abs(value)) flags.emplace_back("poorly identified");
+  return flags;
+}
+
 std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<const Problem*, const FitResult*>& linear_stage) {
   using nlohmann::json;
   json j;
@@ -100,6 +109,7 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
                 {"lower", fp.lower_si}, {"upper", fp.upper_si}}},
     };
     if (fp.table_x) params[fp.name]["knot_rpm"] = *fp.table_x / models::kRpmToRadPerS;  // a speed table's knot
+    params[fp.name]["flags"] = ParameterFlags(r.value_si[i], r.std_error_si[i], fp.lower_si, fp.upper_si);
   }
   j["parameters"] = params;
   json modal = json::array();
