@@ -50,6 +50,18 @@ int RunReport(const ReportArgs& a) {
   CheckOutputFile("--out", out.string(), {".html", ".htm"}, false);
   // a browser asked for by name must exist before any work
   const std::optional<std::string> browser = a.no_svg ? std::nullopt : report::FindBrowser(a.browser);
+  // a batch: each job's own report beside its results first, so the batch page links them
+  const fs::path jobs = fs::path(a.dir) / "jobs";
+  std::error_code ec;
+  if (fs::is_regular_file(fs::path(a.dir) / "batch.json", ec) && fs::is_directory(jobs, ec)) {
+    int made = 0;
+    for (const auto& e : fs::directory_iterator(jobs)) {
+      if (!e.is_directory() || !fs::is_regular_file(e.path() / "fit.json", ec)) continue;  // failed jobs have none
+      WriteFileAtomically((e.path() / "report.html").string(), report::BuildReport(e.path().string()));
+      ++made;
+    }
+    if (!a.quiet) std::fputs(fmt::format("report: {} job reports in {}/<id>/report.html\n", made, jobs.string()).c_str(), stdout);
+  }
   const std::string html = report::BuildReport(a.dir);
   WriteFileAtomically(out.string(), html);
   if (!a.quiet) std::fputs(fmt::format("report: {} ({:.1f} MB): open it in a browser\n", out.string(), html.size() / 1e6).c_str(), stdout);

@@ -893,6 +893,137 @@ void ProvenanceSection(Page& page, const json& manifest, const std::string& dir_
 
 std::string FileName(const std::string& path) { return path.empty() ? "" : fs::path(path).filename().string(); }
 
+// ---- batch --------------------------------------------------------------------------------
+
+void BatchSections(Page& page, const json& b, const fs::path& file, const fs::path& dir) {
+  const json& jobs = Need(b, "jobs", file, json::value_t::array);
+  page.Section("jobs", "Jobs", "One calibration per hardware; each job's own report is linked (ttfit report writes them).");
+  std::string t = "<table class=\"data\" id=\"jobs-table\">\n<thead><tr><th>hardware</th><th>status</th><th>rms (dB)</th>"
+                  "<th>targets</th><th>time (s)</th><th>reason</th><th>report</th></tr></thead>\n<tbody>\n";
+  json rx = json::array(), ry = json::array();
+  for (const json& j : jobs) {
+    const std::string id = Text(j, "id"), status = Text(j, "status");
+    const bool ok = status == "done";
+    const std::string targets = j.contains("targets_met") && j["targets_met"].is_boolean()
+                                    ? (j["targets_met"].get<bool>() ? "met" : "missed")
+                                    : "";
+    const bool has_report = fs::is_regular_file(dir / "jobs" / id / "report.html");
+    t += "<tr data-job=\"" + Escape(id) + "\">" + TextCell(id, "name") + TextCell(status, ok ? "pass" : "fail") +
+         NumCell(Number(j, "rms_error_db"), "{:.4f}") + TextCell(targets, targets == "met" ? "pass" : (targets.empty() ? "" : "fail")) +
+         NumCell(Number(j, "seconds"), "{:.1f}") + TextCell(Text(j, "reason"), "sentence") +
+         (has_report ? "<td><a href=\"jobs/" + Escape(id) + "/report.html\">report</a></td>" : "<td class=\"na\">&ndash;</td>") +
+         "</tr>\n";
+    rx.push_back(id);
+    ry.push_back(Number(j, "rms_error_db") ? json(*Number(j, "rms_error_db")) : json(nullptr));
+  }
+  t += "</tbody>\n</table>\n";
+  page.Html(t);
+  page.Figure("batch-rms", "rms error per hardware (dB)",
+              json::array({{{"type", "bar"}, {"x", rx}, {"y", ry}, {"marker", {{"color", "#1f77b4"}}}, {"name", "rms"}}}),
+              {{"xaxis", {{"type", "category"}}}, {"yaxis", Axis("rms error (dB)")}}, 320);
+  page.EndSection();
+
+  // parameters across the hardware: one row per parameter, one column per job
+  const json& params = Need(b, "parameters", file, json::value_t::array);
+  page.Section("parameters", "Parameters across the hardware",
+               "Fitted values in each CALIB's units with their standard errors; flags as the fits give them.");
+  std::string pt = "<table class=\"data\" id=\"batch-parameter-table\">\n<thead><tr><th>parameter</th><th>unit</th>";
+  for (const json& j : jobs) pt += "<th>" + Escape(Text(j, "id")) + "</th>";
+  pt += "</tr></thead>\n<tbody>\n";
+  for (const json& p : params) {
+    pt += "<tr data-parameter=\"" + Escape(Text(p, "name")) + "\">" + TextCell(Text(p, "name"), "name") + TextCell(Text(p, "unit"));
+    const json& values = p.contains("values") ? p["values"] : json::object();
+    for (const json& j : jobs) {
+      const std::string id = Text(j, "id");
+      if (!values.contains(id)) {
+        pt += "<td class=\"na\"></td>";
+        continue;
+      }
+      const json& v = values[id];
+      const auto value = Number(v, "value"), se = Number(v, "std_error");
+      std::string flags;
+      if (v.contains("flags")) {
+        for (const json& f : v["flags"]) flags += (flags.empty() ? "" : ", ") + f.get<std::string>();
+      }
+      pt += value ? fmt::format("<td class=\"num{}\" data-value=\"{}\"{}>{:.4g}{}{}</td>", flags.empty() ? "" : " flag", *value,
+                                se ? fmt::format(" data-std-error=\"{}\"", *se) : "", *value,
+                                se ? fmt::format(" ± {:.2g}", *se) : "", flags.empty() ? "" : " (" + Escape(flags) + ")")
+                  : "<td class=\"na\">&ndash;</td>";
+    }
+    pt += "</tr>\n";
+  }
+  pt += "</tbody>\n</table>\n";
+  page.Html(pt);
+  // each fitted speed table across the hardware
+  if (b.contains("tables") && b["tables"].is_array()) {
+    for (const json& tb : b["tables"]) {
+      const std::string prefix = Text(tb, "prefix"), unit = Text(tb, "unit");
+      json data = json::array();
+      size_t k = 0;
+      for (const auto& [id, vals] : tb["values"].items()) {
+        json x = json::array(), y = json::array(), e = json::array();
+        for (size_t i = 0; i < vals.size() && i < tb["speeds_rpm"].size(); ++i) {
+          if (!vals[i].is_object()) continue;
+          x.push_back(tb["speeds_rpm"][i]);
+          y.push_back(vals[i]["value"]);
+          e.push_back(Number(vals[i], "std_error").value_or(0));
+        }
+        data.push_back({{"type", "scatter"}, {"mode", "lines+markers"}, {"name", id}, {"x", x}, {"y", y},
+                        {"error_y", {{"type", "data"}, {"array", e}}}, {"marker", {{"color", Colour(k)}, {"size", 8}}},
+                        {"line", {{"color", Colour(k)}}}});
+        ++k;
+      }
+      page.Figure("batch-table-" + prefix, prefix + " across the hardware (±1 std error)", data,
+                  {{"xaxis", Axis("speed (rpm)")}, {"yaxis", Axis(prefix + (unit.empty() ? "" : " (" + unit + ")"))}}, 340);
+    }
+  }
+  page.EndSection();
+
+  // modal errors across the hardware
+  if (b.contains("modal") && b["modal"].is_array() && !b["modal"].empty()) {
+    page.Section("modal", "Modal errors across the hardware");
+    std::string mt = "<table class=\"data\" id=\"batch-modal-table\">\n<thead><tr><th>hardware</th><th>point</th><th>fn test "
+                     "(Hz)</th><th>fn model (Hz)</th><th>fn error (%)</th><th>ζ test</th><th>ζ model</th><th>ζ error (%)</th>"
+                     "</tr></thead>\n<tbody>\n";
+    std::map<std::string, std::pair<json, json>> err;  // hardware -> (speeds, fn errors, ...)
+    json data = json::array();
+    std::vector<std::string> order;
+    for (const json& m : b["modal"]) {
+      mt += "<tr data-job=\"" + Escape(Text(m, "hardware")) + "\">" + TextCell(Text(m, "hardware")) + TextCell(Text(m, "point")) +
+            NumCell(Number(m, "fn_test_Hz"), "{:.3f}") + NumCell(Number(m, "fn_model_Hz"), "{:.3f}") +
+            NumCell(Number(m, "fn_error_pct"), "{:+.2f}") + NumCell(Number(m, "zeta_test"), "{:.4f}") +
+            NumCell(Number(m, "zeta_model"), "{:.4f}") + NumCell(Number(m, "zeta_error_pct"), "{:+.2f}") + "</tr>\n";
+      const std::string id = Text(m, "hardware");
+      if (!err.count(id)) order.push_back(id);
+      auto& [xs, ys] = err[id];
+      if (auto z = Number(m, "zeta_error_pct")) {
+        xs.push_back(Number(m, "speed_rpm").value_or(0));
+        ys.push_back(*z);
+      }
+    }
+    mt += "</tbody>\n</table>\n";
+    page.Html(mt);
+    for (size_t k = 0; k < order.size(); ++k) {
+      data.push_back({{"type", "scatter"}, {"mode", "lines+markers"}, {"name", order[k]}, {"x", err[order[k]].first},
+                      {"y", err[order[k]].second}, {"marker", {{"color", Colour(k)}, {"size", 8}}}});
+    }
+    page.Figure("batch-zeta-errors", "ζ error against speed per hardware (%)", data,
+                {{"xaxis", Axis("speed (rpm)")}, {"yaxis", Axis("ζ model − test (%)")}}, 340);
+    page.EndSection();
+  }
+  std::string diag;
+  for (const json& j : jobs) {
+    if (j.contains("diagnosis") && j["diagnosis"].is_object()) {
+      diag += "<li><b>" + Escape(Text(j, "id")) + "</b>: " + Escape(Text(j["diagnosis"], "verdict")) + "</li>\n";
+    }
+  }
+  if (!diag.empty()) {
+    page.Section("diagnosis", "Diagnosis of the jobs that miss their targets");
+    page.Html("<ul class=\"findings\">\n" + diag + "</ul>\n");
+    page.EndSection();
+  }
+}
+
 }  // namespace
 
 std::string BuildReport(const std::string& dir_text, const ReportOptions& options) {
@@ -906,7 +1037,7 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
   const fs::path manifest_file = dir / "manifest.json";
   const std::optional<json> manifest = ReadJson(manifest_file, false);
   if (!manifest) {
-    throw std::invalid_argument(manifest_file.string() + ": missing: not a ttfit output folder (ttfit fit, compare or "
+    throw std::invalid_argument(manifest_file.string() + ": missing: not a ttfit output folder (ttfit fit, compare, batch or "
                                 "diagnose --out DIR writes one)");
   }
   if (Text(*manifest, "format") != "ttfit-output") {
@@ -980,8 +1111,15 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
                                   diag["rounds"].size() == 1 ? "" : "s"));
     if (history) HistorySection(page, *history, history_file);
     DiagnosisSection(page, diag, diag_file);
+  } else if (command == "batch") {
+    const fs::path batch_file = dir / "batch.json";
+    const json b = *ReadJson(batch_file, true);
+    title = "ttfit batch: " + Text(b, "name");
+    subtitle = Escape(fmt::format("{} jobs, {} failed", Need(b, "jobs", batch_file, json::value_t::array).size(),
+                                  b.value("failures", 0)));
+    BatchSections(page, b, batch_file, dir);
   } else {
-    throw std::invalid_argument(fmt::format("{}: key 'command' is \"{}\": ttfit report draws fit, compare and diagnose folders",
+    throw std::invalid_argument(fmt::format("{}: key 'command' is \"{}\": ttfit report draws fit, compare, diagnose and batch folders",
                                             manifest_file.string(), command));
   }
   ProvenanceSection(page, *manifest, label);

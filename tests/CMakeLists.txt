@@ -5,7 +5,7 @@ include(GoogleTest)
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
 # honest (signal, data and modal tests cannot reach models). Tests find the project (and its
 # reference results in tests/reference/) and the ttfit binary through compile definitions.
-set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone|report/shipped)$")
+set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone|scenarios/batch|report/shipped)$")
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
 foreach(f ${TTFIT_TEST_FILES})
@@ -35,7 +35,7 @@ foreach(d ${TTFIT_TEST_DIRS})
     set(lib ttfit_estimation)
   endif()
   target_link_libraries(test_${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
-  if(rel MATCHES "^(scenarios/diagnosis|report/shipped)$")  # reports of folders these tests make
+  if(rel MATCHES "^(scenarios/diagnosis|report/shipped|cli)$")  # reports of folders these tests make
     target_link_libraries(test_${name} PRIVATE ttfit_report ttfit_estimation)
   endif()
   target_compile_definitions(test_${name} PRIVATE
