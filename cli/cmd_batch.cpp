@@ -46,6 +46,19 @@ int RunBatchCommand(const BatchArgs& a) {
   o.should_stop = [] { return InterruptGuard::Requested(); };
   if (!a.quiet) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   const batch::BatchOutcome r = batch::RunBatch(cfg, a.out, o);
+  if (!a.only.empty()) {
+    // one task of many: the combined tables are the final run's (every job then up to date)
+    for (const auto& j : r.jobs) {
+      if (j.status != batch::JobStatus::NotRun) {
+        std::fputs(fmt::format("{}: {}{}\n", j.spec.id, batch::ToString(j.status), j.reason.empty() ? "" : ": " + j.reason).c_str(), stdout);
+      }
+    }
+    std::fputs(fmt::format("ttfit batch: --only: no combined tables; run ttfit batch {} --out {} when every task is done\n",
+                           a.batch, a.out)
+                   .c_str(),
+               stdout);
+    return r.interrupted ? 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2) : (r.failures() > 0 ? kExitFailure : kExitOk);
+  }
   const std::string summary = batch::WriteCombined(cfg, a.out, r);
   if (!a.quiet) std::fputs(summary.c_str(), stdout);
   std::fputs(fmt::format("batch {}: {} jobs, {} failed, {:.1f} s; results in {}/ (summary.md, parameters.csv/.md, "

@@ -31,6 +31,7 @@
 #include <iterator>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -372,7 +373,10 @@ BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, co
   std::error_code ec;
   fs::create_directories(dir / "jobs", ec);
   if (ec) throw std::runtime_error(dir_text + ": cannot be created: " + ec.message());
-  const BatchLock lock(dir);
+  // a whole batch locks DIR; --only tasks (a cluster array) lock only their job folders, so
+  // many run side by side in one DIR
+  std::optional<BatchLock> lock;
+  if (options.only.empty()) lock.emplace(dir);
   BatchOutcome outcome;
   outcome.jobs.resize(config.jobs.size());
   std::vector<size_t> pending;

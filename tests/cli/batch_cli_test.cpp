@@ -181,7 +181,14 @@ TEST_F(CliBatch, ATemplateOverDatasetsNamesEachJobByItsHardware) {
       << text;
   EXPECT_TRUE(fs::exists(one / "jobs/ptva_sun_b/fit.json"));
   EXPECT_FALSE(fs::exists(one / "jobs/ptva_sun"));
-  EXPECT_EQ(Json(one / "batch.json")["jobs"][0]["status"], "not run");
+  EXPECT_FALSE(fs::exists(one / "batch.json"));  // the tables are the final run's
+  EXPECT_THAT(text, HasSubstr("ttfit batch: --only: no combined tables"));
+  ASSERT_EQ(RunCommand(kBin + " batch " + (work_ / "b.yaml").string() + " --out " + one.string() + " --only ptva_sun --quiet", &text), 0)
+      << text;
+  ASSERT_EQ(RunCommand(kBin + " batch " + (work_ / "b.yaml").string() + " --out " + one.string() + " --quiet", &text), 0) << text;
+  const json final_run = Json(one / "batch.json");  // the final run: both tasks' jobs up to date
+  EXPECT_EQ(final_run["jobs"][0]["this_run"], "up to date");
+  EXPECT_EQ(final_run["jobs"][1]["this_run"], "up to date");
 }
 
 }  // namespace
