@@ -84,3 +84,45 @@ TEST(BatchResume, KilledAfterTheFirstJobTheRerunDoesOnlyTheRest) {
 }
 
 }  // namespace
+
+namespace {
+
+// --diagnose: a job that misses its targets (the shipped baseline with ζ within 5 %: its
+// -10.9 % at 2000 rpm fails) is diagnosed, and the batch names the missing effect; a job that
+// meets them is not.
+TEST(BatchDiagnose, TheJobThatMissesItsTargetsGetsItsMissingEffect) {
+  const fs::path work = ttfit::testing::TempPath("batchdiag", "diag");
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path camp = kRoot / "configs/campaigns/one_stage_td_locked";
+  std::string calib = ReadFile(camp / "calibrate.yaml");
+  for (const char* key : {"model: ", "dataset: ", "plan: "}) {
+    const size_t at = calib.find(std::string("\n") + key);
+    ASSERT_NE(at, std::string::npos) << key;
+    const size_t v = at + 1 + std::string(key).size();
+    const size_t end = calib.find_first_of(" \n", v);
+    calib.replace(v, end - v, (camp / calib.substr(v, end - v)).lexically_normal().string());
+  }
+  const size_t t = calib.find("\ntargets:");
+  ASSERT_NE(t, std::string::npos);
+  calib.replace(t + 1, calib.find('\n', t + 1) - t - 1, "targets: {fn_pct: 10, zeta_pct: 5}");
+  std::ofstream(work / "tight.yaml") << calib;
+  std::ofstream(work / "b.yaml") << "jobs:\n  - {id: tight, calib: tight.yaml}\n  - {id: sun, calib: "
+                                 << (kRoot / "configs/campaigns/ptva_sun/calibrate.yaml").string() << "}\n";
+  std::string text;
+  ASSERT_EQ(RunCommand(kBin + " batch " + (work / "b.yaml").string() + " --out " + (work / "out").string() + " --diagnose --quiet", &text), 0)
+      << text;
+  const json tight = json::parse(ReadFile(work / "out/jobs/tight/job.json"));
+  EXPECT_EQ(tight["targets_met"], false);
+  ASSERT_TRUE(tight.contains("diagnosis")) << tight.dump(2);
+  EXPECT_EQ(tight["diagnosis"]["candidates"][0]["effect"], "speed_friction");
+  EXPECT_THAT(tight["diagnosis"]["verdict"].get<std::string>(), HasSubstr("speed_friction on damper_fric"));
+  EXPECT_TRUE(fs::exists(work / "out/jobs/tight/diagnosis.json"));
+  const json sun = json::parse(ReadFile(work / "out/jobs/sun/job.json"));
+  EXPECT_EQ(sun["targets_met"], true);
+  EXPECT_FALSE(sun.contains("diagnosis"));
+  EXPECT_THAT(ReadFile(work / "out/summary.md"), HasSubstr("## Diagnosis of the jobs that miss their targets\n\n- **tight**: "));
+  fs::remove_all(work);
+}
+
+}  // namespace
