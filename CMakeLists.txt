@@ -91,6 +91,14 @@ add_library(ttfit::estimation ALIAS ttfit_estimation)
 target_include_directories(ttfit_estimation PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_estimation PUBLIC ttfit_models ttfit_signal ttfit_data ttfit_modal
   nlohmann_json::nlohmann_json Ceres::ceres NLopt::nlopt Threads::Threads)
+# the MPI form of ttfit batch (mpirun -n K ttfit batch ... --mpi: Debian's Open MPI)
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/estimation/batch/batch_mpi.cpp PROPERTIES COMPILE_DEFINITIONS TTFIT_HAVE_MPI)
+  target_link_libraries(ttfit_estimation PUBLIC MPI::MPI_C)
+else()
+  message(WARNING "no MPI (libopenmpi-dev): ttfit batch --mpi will refuse to run")
+endif()
 
 # report: the HTML report of an output folder (reads result files only: no models, no physics).
 # Its script and style sheet and the charting library (Plotly, installed by scripts/setup with

@@ -1,4 +1,5 @@
-// Wall time per call of f, averaged over reps calls (the benchmarks' shared stopwatch).
+// The benchmarks' shared stopwatch: wall time per call of f averaged over reps calls, and a
+// Stopwatch for one long run.
 #pragma once
 
 #include <chrono>
@@ -11,5 +12,14 @@ double TimeIt(int reps, F&& f) {
   for (int i = 0; i < reps; ++i) f();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
 }
+
+// Seconds since construction.
+class Stopwatch {
+ public:
+  double Seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+ private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
 
 }  // namespace ttfit::bench

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <thread>
 
 namespace ttfit::cli {
@@ -23,6 +24,7 @@ struct BatchArgs {
   bool diagnose = false;
   bool list = false;
   bool quiet = false;
+  bool mpi = false;
   std::vector<std::string> only;
 };
 
@@ -45,7 +47,16 @@ int RunBatchCommand(const BatchArgs& a) {
   o.only = a.only;
   o.should_stop = [] { return InterruptGuard::Requested(); };
   if (!a.quiet) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  const batch::BatchOutcome r = batch::RunBatch(cfg, a.out, o);
+  std::optional<batch::MpiSession> mpi;
+  if (a.mpi) {
+    mpi.emplace(nullptr, nullptr);
+    if (mpi->rank() != 0) {  // a worker: runs what rank 0 hands out, prints nothing
+      o.progress = nullptr;
+      batch::RunBatchMpi(cfg, a.out, o);
+      return kExitOk;
+    }
+  }
+  const batch::BatchOutcome r = a.mpi ? batch::RunBatchMpi(cfg, a.out, o) : batch::RunBatch(cfg, a.out, o);
   if (!a.only.empty()) {
     // one task of many: the combined tables are the final run's (every job then up to date)
     for (const auto& j : r.jobs) {
@@ -99,6 +110,9 @@ const RegisterCommand reg("batch",
                                          "Diagnose every job whose fit misses its targets (one round, its ranked effects "
                                          "in the combined output)");
                             sub.add_option("--only", o->only, "Run only this job (repeatable): one task of a cluster array");
+                            sub.add_flag("--mpi", o->mpi,
+                                         "Run under mpirun: rank 0 hands out the jobs, the other ranks fit them "
+                                         "into the shared DIR (--jobs is ignored)");
                             sub.add_flag("--list", o->list, "Print the jobs (id, CALIB, dataset), one a line, and exit");
                             sub.add_flag("--quiet", o->quiet, "No progress lines, no summary");
                             return [o] { return RunBatchCommand(*o); };

@@ -107,29 +107,6 @@ std::vector<std::string> DatasetsIn(const fs::path& folder) {
   return out;
 }
 
-// Holds DIR/.ttfit-batch.lock (flock) while a batch writes DIR: a second batch on the same DIR
-// is refused instead of mixing its jobs in.
-class BatchLock {
- public:
-  explicit BatchLock(const fs::path& dir) {
-    const fs::path p = dir / ".ttfit-batch.lock";
-    fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(p.string() + ": cannot be created: " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw std::runtime_error(dir.string() + ": is being written by another batch (its lock " + p.string() + " is held)");
-    }
-  }
-  ~BatchLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  BatchLock(const BatchLock&) = delete;
-  BatchLock& operator=(const BatchLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
 class StopObserver final : public calibration::FitObserver {
  public:
   explicit StopObserver(const BatchOptions& o) : o_(o) {}
@@ -241,6 +218,21 @@ JobOutcome RunJob(const BatchConfig& config, const JobSpec& spec, const std::str
 }
 
 }  // namespace
+
+BatchLock::BatchLock(const std::string& dir_text) {
+  const fs::path p = fs::path(dir_text) / ".ttfit-batch.lock";
+  fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(p.string() + ": cannot be created: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(dir_text + ": is being written by another batch (its lock " + p.string() + " is held)");
+  }
+}
+
+BatchLock::~BatchLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
 
 const char* ToString(JobStatus s) {
   switch (s) {
@@ -360,8 +352,10 @@ std::string JobInputsHash(const BatchConfig& config, const JobSpec& job, const B
   return Sha256(all);
 }
 
-BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, const BatchOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+// Bad --only ids are bad input, refused before DIR is created; then DIR/jobs is made.
+void CheckOnlyAndMakeDir(const BatchConfig& config, const fs::path& dir, const BatchOptions& options) {
   for (const std::string& id : options.only) {
     if (std::none_of(config.jobs.begin(), config.jobs.end(), [&](const JobSpec& j) { return j.id == id; })) {
       std::string ids;
@@ -369,17 +363,20 @@ BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, co
       throw std::invalid_argument(fmt::format("--only: '{}' is not a job of {} (jobs: {})", id, config.source, ids));
     }
   }
-  const fs::path dir(dir_text);
   std::error_code ec;
   fs::create_directories(dir / "jobs", ec);
-  if (ec) throw std::runtime_error(dir_text + ": cannot be created: " + ec.message());
-  // a whole batch locks DIR; --only tasks (a cluster array) lock only their job folders, so
-  // many run side by side in one DIR
-  std::optional<BatchLock> lock;
-  if (options.only.empty()) lock.emplace(dir);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot be created: " + ec.message());
+}
+
+}  // namespace
+
+BatchOutcome PlanBatch(const BatchConfig& config, const std::string& dir_text, const BatchOptions& options,
+                       std::vector<size_t>& pending) {
+  const fs::path dir(dir_text);
+  CheckOnlyAndMakeDir(config, dir, options);
   BatchOutcome outcome;
   outcome.jobs.resize(config.jobs.size());
-  std::vector<size_t> pending;
+  pending.clear();
   for (size_t i = 0; i < config.jobs.size(); ++i) {
     const JobSpec& spec = config.jobs[i];
     JobOutcome& o = outcome.jobs[i];
@@ -400,6 +397,25 @@ BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, co
     if (!selected) continue;  // NotRun
     pending.push_back(i);
   }
+  return outcome;
+}
+
+JobOutcome RunBatchJob(const BatchConfig& config, size_t index, const std::string& dir, const BatchOptions& options,
+                       int threads) {
+  const JobSpec& spec = config.jobs.at(index);
+  return RunJob(config, spec, JobInputsHash(config, spec, options), fs::path(dir) / "jobs" / spec.id, options, threads);
+}
+
+BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, const BatchOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path dir(dir_text);
+  CheckOnlyAndMakeDir(config, dir, options);
+  // a whole batch locks DIR; --only tasks (a cluster array) lock only their job folders, so
+  // many run side by side in one DIR
+  std::optional<BatchLock> lock;
+  if (options.only.empty()) lock.emplace(dir.string());
+  std::vector<size_t> pending;
+  BatchOutcome outcome = PlanBatch(config, dir_text, options, pending);
   const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::max<size_t>(pending.size(), 1))));
   const int threads = std::max(1, options.threads / workers);
   std::mutex mu;

@@ -78,6 +78,50 @@ std::string JobInputsHash(const BatchConfig& config, const JobSpec& job, const B
 // is not a job, std::runtime_error when DIR cannot be created.
 BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir, const BatchOptions& options);
 
+// Holds DIR/.ttfit-batch.lock (flock) while a batch writes DIR: a second batch on the same DIR
+// is refused (std::runtime_error) instead of mixing its jobs in.
+class BatchLock {
+ public:
+  explicit BatchLock(const std::string& dir);
+  ~BatchLock();
+  BatchLock(const BatchLock&) = delete;
+  BatchLock& operator=(const BatchLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// The pieces of RunBatch for other launchers (the MPI form: rank 0 plans and hands out jobs,
+// the other ranks run them). PlanBatch checks options.only, creates DIR/jobs and returns the
+// outcome with every job's hash and the up-to-date ones marked; `pending` gets the indices to
+// run. RunBatchJob runs job `index` into DIR/jobs/<id>/ with `threads` solver threads and never
+// throws.
+BatchOutcome PlanBatch(const BatchConfig& config, const std::string& dir, const BatchOptions& options,
+                       std::vector<size_t>& pending);
+JobOutcome RunBatchJob(const BatchConfig& config, size_t index, const std::string& dir, const BatchOptions& options,
+                       int threads);
+
+// The MPI form (`mpirun -n K ttfit batch ... --mpi`): call on every rank between MPI_Init and
+// MPI_Finalize (MpiSession). Rank 0 holds DIR's lock, skips up-to-date jobs and hands out the
+// rest one at a time to ranks 1..K-1, which run them (one solver thread each) into the shared
+// DIR; with K = 1 it is RunBatch. Returns the outcome on rank 0 (an empty one on the others).
+// Throws std::runtime_error when this ttfit was built without MPI.
+BatchOutcome RunBatchMpi(const BatchConfig& config, const std::string& dir, const BatchOptions& options);
+bool MpiAvailable();
+// MPI_Init / MPI_Finalize for the process; rank() and size() of MPI_COMM_WORLD.
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+
 // DIR/batch.json, parameters.csv/.md, modal_errors.csv/.md, table_<prefix>.csv/.md for every
 // fitted speed table, summary.md and manifest.json, from the job folders (each written
 // atomically). Returns the Markdown summary.

@@ -126,3 +126,38 @@ TEST(BatchDiagnose, TheJobThatMissesItsTargetsGetsItsMissingEffect) {
 }
 
 }  // namespace
+
+namespace {
+
+// The MPI form: `mpirun -n 2 ttfit batch --mpi` (rank 0 hands out the jobs, rank 1 fits them)
+// gives the same combined tables as the threaded form, byte for byte, and a rerun under mpirun
+// finds every job up to date.
+TEST(BatchMpi, MpirunGivesTheThreadedFormsTables) {
+  const fs::path work = ttfit::testing::TempPath("batchmpi", "mpi");
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path c = kRoot / "configs/campaigns";
+  std::ofstream(work / "b.yaml") << "name: mpi\njobs:\n"
+                                 << "  - {id: td, calib: " << (c / "one_stage_td_locked/calibrate.yaml").string() << "}\n"
+                                 << "  - {id: sun, calib: " << (c / "ptva_sun/calibrate.yaml").string() << "}\n"
+                                 << "  - {id: ring, calib: " << (c / "ptva_ring/calibrate.yaml").string() << "}\n";
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -n 2 ";
+  std::string text;
+  ASSERT_EQ(RunCommand(mpirun + kBin + " batch " + (work / "b.yaml").string() + " --out " + (work / "mpi").string() + " --mpi", &text), 0)
+      << text;
+  EXPECT_THAT(text, HasSubstr("batch (mpi, 2 ranks): 3/3 run (0 failed)"));
+  ASSERT_EQ(RunCommand(kBin + " batch " + (work / "b.yaml").string() + " --out " + (work / "threads").string() + " --jobs 2 --quiet", &text),
+            0)
+      << text;
+  for (const char* f : {"parameters.csv", "modal_errors.csv", "parameters.md", "modal_errors.md"}) {
+    EXPECT_EQ(ReadFile(work / "mpi" / f), ReadFile(work / "threads" / f)) << f;
+  }
+  ASSERT_EQ(RunCommand(mpirun + kBin + " batch " + (work / "b.yaml").string() + " --out " + (work / "mpi").string() + " --mpi --quiet", &text),
+            0)
+      << text;
+  const json b = json::parse(ReadFile(work / "mpi/batch.json"));
+  for (const auto& j : b["jobs"]) EXPECT_EQ(j["this_run"], "up to date") << j["id"];
+  fs::remove_all(work);
+}
+
+}  // namespace
