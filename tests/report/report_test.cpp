@@ -32,16 +32,6 @@ const std::string kBin = TTFIT_BINARY;
 const fs::path kOutput = fs::path(TTFIT_TEST_OUTPUT_DIR) / "report";
 const fs::path kCampaign = kRoot / "configs/campaigns/one_stage_td_locked";
 
-double Or(const json& v) { return v.is_number() ? v.get<double>() : NAN; }
-
-void ExpectSame(double a, double b, const std::string& what) {
-  if (std::isnan(b)) {
-    EXPECT_TRUE(std::isnan(a)) << what;
-  } else {
-    EXPECT_EQ(a, b) << what;  // the full value, as fit.json holds it
-  }
-}
-
 class ReportOfShippedCampaign : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -132,34 +122,8 @@ TEST_F(ReportOfShippedCampaign, TablesHoldFitJsonsNumbers) {
                                ? ttfit::report::BuildReport((work_ / "fit").string())
                                : ReadFile(work_ / "fit/report.html");
   const json fit = json::parse(ReadFile(work_ / "fit/fit.json"));
+  ExpectTablesHoldFitJson(html, fit);
   const auto params = Rows(html, "parameter-table", "parameter");
-  ASSERT_EQ(params.size(), fit["parameters"].size());
-  for (const auto& [name, cells] : params) {
-    ASSERT_TRUE(fit["parameters"].contains(name)) << name;
-    const json& p = fit["parameters"][name];
-    ASSERT_EQ(cells.size(), 8u) << name;  // name, value, std error, unit, lower, upper, initial, flags
-    ExpectSame(cells[1], Or(p["value"]), name + " value");
-    ExpectSame(cells[2], Or(p["std_error"]), name + " std_error");
-    ExpectSame(cells[4], Or(p["lower"]), name + " lower");
-    ExpectSame(cells[5], Or(p["upper"]), name + " upper");
-    ExpectSame(cells[6], Or(p["initial"]), name + " initial");
-  }
-  const auto modal = Rows(html, "modal-table", "point");
-  ASSERT_EQ(modal.size(), fit["modal"].size());
-  for (size_t i = 0; i < modal.size(); ++i) {
-    const json& m = fit["modal"][i];
-    const auto& cells = modal[i].second;
-    EXPECT_EQ(modal[i].first, m["point"].get<std::string>());
-    ASSERT_EQ(cells.size(), 11u);
-    ExpectSame(cells[1], Or(m["speed_rpm"]), "speed");
-    ExpectSame(cells[2], Or(m["fn_test_Hz"]), "fn test");
-    ExpectSame(cells[3], Or(m["fn_model_Hz"]), "fn model");
-    ExpectSame(cells[4], Or(m["fn_error_pct"]), "fn error");
-    ExpectSame(cells[6], Or(m["zeta_test"]), "zeta test");
-    ExpectSame(cells[7], Or(m["zeta_model"]), "zeta model");
-    ExpectSame(cells[8], Or(m["zeta_error_pct"]), "zeta error");
-    ExpectSame(cells[10], Or(fit["rms_error_db"]["per_point"][m["point"].get<std::string>()]), "rms");
-  }
   // what the table shows is the value rounded (4 significant digits for the parameters)
   const std::regex shown("<tr data-parameter=\"[^\"]*\"><td class=\"name\">[^<]*</td><td class=\"num\" data-value=\"([^\"]*)\">([^<]*)</td>");
   int seen = 0;
@@ -172,30 +136,7 @@ TEST_F(ReportOfShippedCampaign, TablesHoldFitJsonsNumbers) {
 
 TEST_F(ReportOfShippedCampaign, FiguresHoldCompareJsonsTones) {
   const std::string html = ttfit::report::BuildReport((work_ / "compare").string());
-  const json cmp = json::parse(ReadFile(work_ / "compare/compare.json"));
-  const json figures = Figures(html);
-  ASSERT_FALSE(cmp["points"].empty());
-  for (size_t i = 0; i < cmp["points"].size(); ++i) {
-    const json& p = cmp["points"][i];
-    const std::string id = "overlay-" + std::to_string(i + 1);
-    const auto f = std::find_if(figures.begin(), figures.end(), [&](const json& x) { return x["id"] == id; });
-    ASSERT_NE(f, figures.end()) << id;
-    const json& test = (*f)["data"][0];
-    const json& model = (*f)["data"][1];
-    ASSERT_EQ(test["y"].size(), p["tones"].size()) << id;
-    for (size_t k = 0; k < p["tones"].size(); ++k) {
-      const json& t = p["tones"][k];
-      EXPECT_EQ(test["x"][k].get<double>(), t["frequency_Hz"].get<double>());
-      EXPECT_NEAR(test["y"][k].get<double>(), std::pow(10.0, t["measured_db"].get<double>() / 20), 1e-12 * test["y"][k].get<double>());
-      EXPECT_NEAR(model["y"][k].get<double>(), std::pow(10.0, t["model_db"].get<double>() / 20), 1e-12 * model["y"][k].get<double>());
-    }
-    // the order view: the same tones over the point's speed
-    const json& order = (*f)["order"]["data"][0];
-    EXPECT_NEAR(order["x"][0].get<double>(), p["tones"][0]["frequency_Hz"].get<double>() / (p["speed_rpm"].get<double>() / 60), 1e-12);
-  }
-  const auto map = std::find_if(figures.begin(), figures.end(), [](const json& x) { return x["id"] == "residual-map"; });
-  ASSERT_NE(map, figures.end());
-  EXPECT_EQ((*map)["data"][0]["z"].size(), cmp["points"].size());
+  ExpectFiguresHoldCompareJson(html, json::parse(ReadFile(work_ / "compare/compare.json")));
 }
 
 TEST_F(ReportOfShippedCampaign, CompareReportLoadsOfflineAndDrawsEveryChart) {

@@ -10,6 +10,7 @@
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/data/dataset.hpp"
 #include "tests/estimation/calibration/synthetic_helpers.hpp"
+#include "tests/shipped_calibs.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
@@ -30,19 +31,6 @@ namespace ttfit::calibration {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> ShippedCalibs() {
-  std::vector<std::string> out;
-  for (const auto& d : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns")) {
-    if (!d.is_directory()) continue;
-    for (const auto& f : fs::directory_iterator(d.path())) {
-      const std::string name = f.path().filename().string();
-      if (name.rfind("calibrate", 0) == 0 && f.path().extension() == ".yaml") out.push_back(f.path().string());
-    }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 std::string ReadText(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -68,7 +56,7 @@ bool Near(double a, double b, double rel) { return a == b || std::abs(a - b) <= 
 class ShippedFittedModel : public ::testing::TestWithParam<std::string> {};
 
 TEST(ShippedFittedModelList, EveryCampaignCalibIsCovered) {
-  const auto calibs = ShippedCalibs();
+  const auto calibs = ttfit::testing::ShippedCalibs();
   EXPECT_GE(calibs.size(), 13u);  // 8 campaigns, 5 of them with an effects CALIB
 }
 
@@ -176,7 +164,7 @@ std::string TestName(const ::testing::TestParamInfo<std::string>& info) {
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(Campaigns, ShippedFittedModel, ::testing::ValuesIn(ShippedCalibs()), TestName);
+INSTANTIATE_TEST_SUITE_P(Campaigns, ShippedFittedModel, ::testing::ValuesIn(ttfit::testing::ShippedCalibs()), TestName);
 
 }  // namespace
 }  // namespace ttfit::calibration

@@ -1,0 +1,26 @@
+// Every shipped calibration setup, configs/campaigns/*/calibrate*.yaml, sorted: the cases of the
+// tests that must cover every shipped campaign (fitted model files, reports).
+#pragma once
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace ttfit::testing {
+
+inline std::vector<std::string> ShippedCalibs() {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  for (const auto& d : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns")) {
+    if (!d.is_directory()) continue;
+    for (const auto& f : fs::directory_iterator(d.path())) {
+      const std::string name = f.path().filename().string();
+      if (name.rfind("calibrate", 0) == 0 && f.path().extension() == ".yaml") out.push_back(f.path().string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace ttfit::testing
