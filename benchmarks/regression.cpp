@@ -9,7 +9,7 @@
 //
 //   bench_regression [--quick] [--baseline FILE] [--out FILE] [--write-baseline]
 //     --quick           the reduced suite of scripts/check (linear fits of six CALIBs, the
-//                       shipped diagnosis; about a minute)
+//                       shipped diagnosis; seconds)
 //     --write-baseline  write the run as the new baseline (FILE) instead of comparing
 #include "benchmarks/bench_timing.hpp"
 #include "benchmarks/regression/compare.hpp"
@@ -130,8 +130,8 @@ json DiagnoseCase() {
       break;
     }
   }
-  figures["winner_is_true_effect"] = round.winner >= 0 && round.candidates[static_cast<size_t>(round.winner)].candidate.effect ==
-                                                              "speed_friction";
+  figures["winner_is_true_effect"] =
+      round.winner >= 0 && round.candidates[static_cast<size_t>(round.winner)].candidate.effect == "speed_friction" ? 1 : 0;
   figures["candidates"] = round.candidates.size();
   return {{"id", "diagnose one_stage_td_locked/calibrate"}, {"figures", figures}, {"seconds", sw.Seconds()}};
 }

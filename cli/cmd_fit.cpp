@@ -98,7 +98,7 @@ int RunFit(const FitArgs& a) {
     diagnosis::Comparison c = diagnosis::Compare(*out.problem, out.result.full_params_si, diagnosis::CompareOptionsFor(cfg));
     c.calib = cfg.source;
     diagnosis::WriteCompareOutputs(folder.Staging().string(), c);
-  } catch (const std::runtime_error& e) {
+  } catch (const std::exception& e) {  // the fit stands whatever the comparison's trouble
     compared.clear();
     std::fprintf(stderr, "ttfit fit: warning: no compare.json: %s\n", EscapeControl(e.what()).c_str());
   }

@@ -29,18 +29,25 @@ struct ReportArgs {
 
 // The figures as DIR_figures/<id>.svg beside the report, written into a staging folder that then
 // replaces the old one as a whole (a failed export leaves the previous figures or none).
-int ExportSvgs(const std::string& browser, const fs::path& html, bool quiet) {
+int ExportSvgs(const std::string& browser, const fs::path& html, size_t figures, bool quiet) {
   const std::string dom = report::DumpDom(browser, html.string(), "svg");
-  const auto svgs = report::ExtractSvgs(dom);
-  if (svgs.empty()) throw std::runtime_error(fmt::format("{}: the page exported no figures", browser));
+  const auto svgs = report::ExtractSvgs(dom);  // throws when the page reported errors
+  if (dom.find("data-ttfit-ready=\"1\"") == std::string::npos || svgs.size() != figures) {
+    throw std::runtime_error(fmt::format("{}: the page exported {} of its {} figures", browser, svgs.size(), figures));
+  }
   const fs::path dir = html.parent_path() / (html.stem().string() + "_figures");
   const fs::path staging = dir.string() + fmt::format(".staging-{}", ::getpid());
   std::error_code ec;
   fs::remove_all(staging, ec);
-  fs::create_directories(staging);
-  for (const auto& [id, svg] : svgs) WriteFileAtomically((staging / (id + ".svg")).string(), svg);
-  fs::remove_all(dir, ec);
-  fs::rename(staging, dir);
+  try {
+    fs::create_directories(staging);
+    for (const auto& [id, svg] : svgs) WriteFileAtomically((staging / (id + ".svg")).string(), svg);
+    fs::remove_all(dir, ec);  // the old set goes only when the new one is whole
+    fs::rename(staging, dir);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
   if (!quiet) std::fputs(fmt::format("{} figures as SVG in {}/\n", svgs.size(), dir.string()).c_str(), stdout);
   return static_cast<int>(svgs.size());
 }
@@ -73,7 +80,7 @@ int RunReport(const ReportArgs& a) {
     return kExitOk;
   }
   try {
-    ExportSvgs(*browser, out, a.quiet);
+    ExportSvgs(*browser, out, report::FigureCount(html), a.quiet);
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "ttfit report: error: the report is written, but its SVG figures are not: %s\n", e.what());
     return kExitFailure;
@@ -82,11 +89,11 @@ int RunReport(const ReportArgs& a) {
 }
 
 const RegisterCommand reg("report",
-                          "One self-contained HTML report (interactive charts, offline) of a fit, compare or diagnose "
-                          "output folder; its figures as SVG",
+                          "One self-contained HTML report (interactive charts, offline) of a fit, compare, diagnose or "
+                          "batch output folder; its figures as SVG",
                           [](CLI::App& sub) {
                             auto o = std::make_shared<ReportArgs>();
-                            sub.add_option("dir", o->dir, "Output folder of ttfit fit, compare or diagnose")
+                            sub.add_option("dir", o->dir, "Output folder of ttfit fit, compare, diagnose or batch")
                                 ->required()
                                 ->check(CLI::ExistingDirectory);
                             sub.add_option("--out", o->out, "The report file (.html); default DIR/report.html");

@@ -9,6 +9,8 @@ if(GIT_FOUND AND EXISTS "${SRC}/.git")
                   OUTPUT_VARIABLE head RESULT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(rc EQUAL 0 AND head)
     set(commit "${head}")
+    # a touched but unchanged file is not a change
+    execute_process(COMMAND "${GIT_EXECUTABLE}" -C "${SRC}" update-index -q --refresh OUTPUT_QUIET ERROR_QUIET)
     execute_process(COMMAND "${GIT_EXECUTABLE}" -C "${SRC}" diff-index --quiet HEAD --
                     RESULT_VARIABLE dirty ERROR_QUIET)
     if(NOT dirty EQUAL 0)

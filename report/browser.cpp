@@ -10,11 +10,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+
+extern char** environ;
 
 namespace ttfit::report {
 namespace {
@@ -102,60 +106,85 @@ BrowserRun RunHeadless(const std::string& browser, const std::string& file, cons
                                    "--user-data-dir=" + profile.path.string()};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.push_back(url);
-  int out_pipe[2], err_pipe[2];
-  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw std::runtime_error("cannot start the browser: no pipe");
+  // everything the child needs is made before fork (a child of a threaded process may only
+  // call async-signal-safe functions)
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  std::vector<std::string> env_text = {"HOME=" + profile.path.string()};
+  for (char** e = environ; e && *e; ++e) {
+    if (std::strncmp(*e, "HOME=", 5) != 0) env_text.emplace_back(*e);
+  }
+  std::vector<char*> cenv;
+  for (auto& e : env_text) cenv.push_back(e.data());
+  cenv.push_back(nullptr);
+  int out_pipe[2] = {-1, -1}, err_pipe[2] = {-1, -1};
+  if (::pipe2(out_pipe, O_CLOEXEC) != 0 || ::pipe2(err_pipe, O_CLOEXEC) != 0) {
+    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) {
+      if (fd >= 0) ::close(fd);
+    }
+    throw std::runtime_error("cannot start the browser: no pipe");
+  }
+  const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  // the browser stays in ttfit's process group: a Ctrl-C in the terminal stops it too
   const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("cannot start the browser: fork failed");
+  if (pid < 0) {
+    for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1], devnull}) {
+      if (fd >= 0) ::close(fd);
+    }
+    throw std::runtime_error("cannot start the browser: fork failed");
+  }
   if (pid == 0) {
-    ::setpgid(0, 0);  // its own process group: a timeout kills the browser's helpers too
     ::dup2(out_pipe[1], 1);
     ::dup2(err_pipe[1], 2);
-    ::close(out_pipe[0]);
-    ::close(err_pipe[0]);
-    const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, 0);
-    ::setenv("HOME", profile.path.c_str(), 1);
-    std::vector<char*> cargv;
-    for (auto& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    ::execv(argv[0].c_str(), cargv.data());
+    ::execve(cargv[0], cargv.data(), cenv.data());
     ::_exit(127);
   }
-  ::setpgid(pid, pid);
   ::close(out_pipe[1]);
   ::close(err_pipe[1]);
+  if (devnull >= 0) ::close(devnull);
   BrowserRun run;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
-  int open_fds = 2;
   char buf[65536];
-  while (open_fds > 0) {
+  int status = 0;
+  bool exited = false;
+  // read until the browser exits (a helper it left behind may keep the pipes open), then drain
+  // what is buffered; kill it at the deadline
+  for (;;) {
+    if (!exited && ::waitpid(pid, &status, WNOHANG) == pid) exited = true;
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0) {
+    if (!exited && left <= 0) {
       run.timed_out = true;
-      ::kill(-pid, SIGKILL);
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      exited = true;
+    }
+    const int rc = ::poll(fds, 2, exited ? 0 : static_cast<int>(std::clamp<long long>(left, 1, 100)));
+    bool read_any = false;
+    if (rc > 0) {
+      for (auto& f : fds) {
+        if (f.fd < 0 || !(f.revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        const ssize_t n = ::read(f.fd, buf, sizeof buf);
+        if (n > 0) {
+          (&f == &fds[0] ? run.out : run.err).append(buf, static_cast<size_t>(n));
+          read_any = true;
+        } else {
+          ::close(f.fd);
+          f.fd = -1;
+        }
+      }
+    } else if (rc < 0 && errno != EINTR) {
       break;
     }
-    const int rc = ::poll(fds, 2, static_cast<int>(std::min<long long>(left, 1000)));
-    if (rc < 0 && errno != EINTR) break;
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      const ssize_t n = ::read(fds[i].fd, buf, sizeof buf);
-      if (n > 0) {
-        (i == 0 ? run.out : run.err).append(buf, static_cast<size_t>(n));
-      } else {
-        ::close(fds[i].fd);
-        fds[i].fd = -1;
-        --open_fds;
-      }
-    }
+    if (fds[0].fd < 0 && fds[1].fd < 0 && exited) break;
+    if (exited && !read_any) break;  // exited and nothing more buffered
   }
   for (auto& f : fds) {
     if (f.fd >= 0) ::close(f.fd);
   }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ::kill(-pid, SIGKILL);  // helpers left behind by the browser
+  if (!exited) ::waitpid(pid, &status, 0);
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   if (run.exit_code == 127 && run.out.empty()) throw std::runtime_error(browser + ": cannot be started");
   return run;

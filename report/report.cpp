@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +93,15 @@ std::string Escape(const std::string& s) {
   return o;
 }
 
+// A figure id (an HTML id, a file name for its SVG) from a user's name: letters, digits and
+// "_.-" kept, anything else '_'.
+std::string Slug(const std::string& s) {
+  std::string o;
+  for (unsigned char c : s) o += std::isalnum(c) || c == '_' || c == '.' || c == '-' ? static_cast<char>(c) : '_';
+  if (o.empty() || o[0] == '.') o.insert(0, "x");
+  return o;
+}
+
 // JSON text safe inside a <script> element.
 std::string ScriptJson(const json& j) {
   std::string s = j.dump();
@@ -137,14 +147,17 @@ json VerticalLine(double x, const std::string& colour, const std::string& dash, 
 class Page {
  public:
   void Section(const std::string& id, const std::string& title, const std::string& intro = "") {
-    body_ += fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n", id, Escape(title));
+    body_ += fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n", Escape(id), Escape(title));
     if (!intro.empty()) body_ += "<p class=\"intro\">" + intro + "</p>\n";
     nav_.emplace_back(id, title);
   }
   void EndSection() { body_ += "</section>\n"; }
   void Html(const std::string& html) { body_ += html; }
-  void Figure(const std::string& id, const std::string& title, json data, json layout, int height_px,
+  // `id_base` is made a safe, unique figure id (Slug, "-2", "-3" ... on a clash).
+  void Figure(const std::string& id_base, const std::string& title, json data, json layout, int height_px,
               std::optional<json> order_view = std::nullopt, const std::string& cls = "chart") {
+    std::string id = Slug(id_base);
+    for (int k = 2; !ids_.insert(id).second; ++k) id = Slug(id_base) + "-" + std::to_string(k);
     layout["height"] = height_px;
     layout["margin"] = {{"l", 70}, {"r", 30}, {"t", 40}, {"b", 55}};
     layout["title"] = {{"text", title}, {"font", {{"size", 14}}}};
@@ -160,7 +173,7 @@ class Page {
 
   std::string Render(const std::string& title, const std::string& subtitle, const std::string& date_line) const {
     std::string nav;
-    for (const auto& [id, t] : nav_) nav += fmt::format("<a href=\"#{}\">{}</a>\n", id, Escape(t));
+    for (const auto& [id, t] : nav_) nav += fmt::format("<a href=\"#{}\">{}</a>\n", Escape(id), Escape(t));
     std::string html;
     html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
     html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
@@ -180,6 +193,7 @@ class Page {
 
  private:
   std::string body_;
+  std::set<std::string> ids_;
   json figures_ = json::array();
   std::vector<std::pair<std::string, std::string>> nav_;
 };
@@ -370,12 +384,15 @@ json ResidualHeatmap(const std::vector<std::string>& labels, const std::vector<s
              grid.end());
   json z = json::array();
   for (size_t i = 0; i < freqs.size(); ++i) {
+    std::vector<std::pair<double, std::optional<double>>> tones;  // sorted by frequency
+    for (size_t k = 0; k < freqs[i].size() && k < values[i].size(); ++k) tones.emplace_back(freqs[i][k], values[i][k]);
+    std::sort(tones.begin(), tones.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     json row = json::array();
     size_t k = 0;
     for (double g : grid) {
-      while (k < freqs[i].size() && freqs[i][k] < g - 1e-9 * std::max(1.0, g)) ++k;
-      const bool here = k < freqs[i].size() && std::abs(freqs[i][k] - g) <= 1e-9 * std::max(1.0, g);
-      row.push_back(here && values[i][k] ? json(*values[i][k]) : json(nullptr));
+      while (k < tones.size() && tones[k].first < g - 1e-9 * std::max(1.0, g)) ++k;
+      const bool here = k < tones.size() && std::abs(tones[k].first - g) <= 1e-9 * std::max(1.0, g);
+      row.push_back(here && tones[k].second ? json(*tones[k].second) : json(nullptr));
     }
     z.push_back(row);
   }
@@ -958,14 +975,17 @@ void BatchSections(Page& page, const json& b, const fs::path& file, const fs::pa
   if (b.contains("tables") && b["tables"].is_array()) {
     for (const json& tb : b["tables"]) {
       const std::string prefix = Text(tb, "prefix"), unit = Text(tb, "unit");
+      const json& values = Need(tb, "values", file, json::value_t::object);
+      const json& speeds = Need(tb, "speeds_rpm", file, json::value_t::array);
       json data = json::array();
       size_t k = 0;
-      for (const auto& [id, vals] : tb["values"].items()) {
+      for (const auto& [id, vals] : values.items()) {
+        if (!vals.is_array()) continue;
         json x = json::array(), y = json::array(), e = json::array();
-        for (size_t i = 0; i < vals.size() && i < tb["speeds_rpm"].size(); ++i) {
-          if (!vals[i].is_object()) continue;
-          x.push_back(tb["speeds_rpm"][i]);
-          y.push_back(vals[i]["value"]);
+        for (size_t i = 0; i < vals.size() && i < speeds.size(); ++i) {
+          if (!vals[i].is_object() || !Number(vals[i], "value")) continue;
+          x.push_back(speeds[i]);
+          y.push_back(*Number(vals[i], "value"));
           e.push_back(Number(vals[i], "std_error").value_or(0));
         }
         data.push_back({{"type", "scatter"}, {"mode", "lines+markers"}, {"name", id}, {"x", x}, {"y", y},
@@ -1026,7 +1046,22 @@ void BatchSections(Page& page, const json& b, const fs::path& file, const fs::pa
 
 }  // namespace
 
+namespace {
+std::string BuildReportUnchecked(const std::string& dir_text, const ReportOptions& options);
+}  // namespace
+
 std::string BuildReport(const std::string& dir_text, const ReportOptions& options) {
+  try {
+    return BuildReportUnchecked(dir_text, options);
+  } catch (const json::exception& e) {
+    // a result file of the right shape at the top but not below (edited, or another tool's)
+    throw std::invalid_argument(fmt::format("{}: a result file holds a value of the wrong type: {}", dir_text, e.what()));
+  }
+}
+
+namespace {
+
+std::string BuildReportUnchecked(const std::string& dir_text, const ReportOptions& options) {
   if (ChartLibrary().empty()) {
     throw std::runtime_error("this ttfit was built without the charting library (third_party/plotly: run scripts/setup, "
                              "which installs it with npm, then rebuild)");
@@ -1107,16 +1142,16 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
     const std::optional<json> history = ReadJson(history_file, false);
     const json& stages = Need(diag, "stages", diag_file, json::value_t::array);
     title = "ttfit diagnose: " + (stages.empty() ? label : FileName(Text(stages[0], "calib")));
-    subtitle = Escape(fmt::format("{} round{}", Need(diag, "rounds", diag_file, json::value_t::array).size(),
-                                  diag["rounds"].size() == 1 ? "" : "s"));
+    const size_t rounds = Need(diag, "rounds", diag_file, json::value_t::array).size();
+    subtitle = Escape(fmt::format("{} round{}", rounds, rounds == 1 ? "" : "s"));
     if (history) HistorySection(page, *history, history_file);
     DiagnosisSection(page, diag, diag_file);
   } else if (command == "batch") {
     const fs::path batch_file = dir / "batch.json";
     const json b = *ReadJson(batch_file, true);
     title = "ttfit batch: " + Text(b, "name");
-    subtitle = Escape(fmt::format("{} jobs, {} failed", Need(b, "jobs", batch_file, json::value_t::array).size(),
-                                  b.value("failures", 0)));
+    const size_t njobs = Need(b, "jobs", batch_file, json::value_t::array).size();
+    subtitle = Escape(fmt::format("{} jobs, {} failed", njobs, Number(b, "failures").value_or(0)));
     BatchSections(page, b, batch_file, dir);
   } else {
     throw std::invalid_argument(fmt::format("{}: key 'command' is \"{}\": ttfit report draws fit, compare, diagnose and batch folders",
@@ -1128,6 +1163,15 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
   return page.Render(title, subtitle + " &middot; " + Escape(label),
                      fmt::format("Report made {} by ttfit {} (git {}) with {}.", date, TtfitVersion(), TtfitGitCommit(),
                                  ChartLibraryName()));
+}
+
+}  // namespace
+
+size_t FigureCount(const std::string& html) {
+  size_t n = 0;
+  const std::string key = "\" data-figure=\"";
+  for (size_t p = html.find(key); p != std::string::npos; p = html.find(key, p + 1)) ++n;
+  return n;
 }
 
 std::vector<std::pair<std::string, std::string>> ExtractSvgs(const std::string& dom) {

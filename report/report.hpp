@@ -12,6 +12,7 @@
 // the same bytes, apart from the one line that dates the report (id "report-date").
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -32,6 +33,9 @@ std::string BuildReport(const std::string& dir, const ReportOptions& options = {
 // The charting library compiled into ttfit ("" when built without it) and its name and version.
 std::string_view ChartLibrary();
 std::string ChartLibraryName();
+
+// How many figures a report's HTML holds (its div.chart elements).
+size_t FigureCount(const std::string& html);
 
 // The figures a page opened with "#svg" exported (report.js writes one element per figure with
 // the figure's id and its SVG as a data URL): (id, SVG text) in page order. Reads the DOM text a

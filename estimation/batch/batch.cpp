@@ -24,6 +24,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -171,9 +173,13 @@ JobOutcome RunJob(const BatchConfig& config, const JobSpec& spec, const std::str
       }
       const std::string staging = folder.Staging().string();
       calibration::WriteFitOutputs(staging, out);
-      diagnosis::Comparison c = diagnosis::Compare(*out.problem, out.result.full_params_si, diagnosis::CompareOptionsFor(cfg));
-      c.calib = cfg.source;
-      diagnosis::WriteCompareOutputs(staging, c);
+      try {  // as ttfit fit: a fitted model that cannot be evaluated again leaves compare.json out
+        diagnosis::Comparison c = diagnosis::Compare(*out.problem, out.result.full_params_si, diagnosis::CompareOptionsFor(cfg));
+        c.calib = cfg.source;
+        diagnosis::WriteCompareOutputs(staging, c);
+      } catch (const std::exception& e) {
+        job["warning"] = "no compare.json: " + EscapeControl(e.what());
+      }
       const bool met = TargetsMet(out.result);
       o.status = out.result.converged ? JobStatus::Done : JobStatus::NotConverged;
       if (!out.result.converged) o.reason = out.summary.BriefReport();
@@ -187,6 +193,13 @@ JobOutcome RunJob(const BatchConfig& config, const JobSpec& spec, const std::str
         dopt.should_stop = options.should_stop;
         const diagnosis::Stage stage = diagnosis::LoadStage(spec.calib, ds, dopt);
         const diagnosis::Round round = diagnosis::DiagnoseStage(stage, ds, dopt);
+        if (options.should_stop && options.should_stop()) {  // a partial round is no diagnosis
+          folder.Discard();
+          o.status = JobStatus::Interrupted;
+          o.reason = "interrupted";
+          o.seconds = seconds();
+          return o;
+        }
         WriteFileAtomically((fs::path(staging) / "diagnosis.json").string(), diagnosis::DiagnosisJson({stage}, {round}));
         json cands = json::array();
         for (size_t i = 0; i < round.candidates.size() && i < 3; ++i) {
@@ -200,6 +213,12 @@ JobOutcome RunJob(const BatchConfig& config, const JobSpec& spec, const std::str
       }
     } catch (const std::exception& e) {
       folder.Discard();  // nothing of a half-done job survives: its folder holds job.json only
+      if (options.should_stop && options.should_stop()) {  // stopped inside a stage that throws
+        o.status = JobStatus::Interrupted;
+        o.reason = "interrupted";
+        o.seconds = seconds();
+        return o;
+      }
       o.status = JobStatus::Failed;
       o.reason = EscapeControl(e.what());
     }
@@ -346,9 +365,29 @@ BatchConfig LoadBatchConfig(const std::string& path) {
   return b;
 }
 
+namespace {
+
+// What the build that fits is: its version and git commit; a build from a tree with uncommitted
+// changes ("+dirty") also by its executable's bytes, so a rebuilt binary reruns every job.
+const std::string& BuildFingerprint() {
+  static const std::string fp = [] {
+    std::string f = fmt::format("ttfit {} {}", TtfitVersion(), TtfitGitCommit());
+    if (std::string(TtfitGitCommit()).find("dirty") != std::string::npos || std::string(TtfitGitCommit()) == "unknown") {
+      f += " " + Sha256(ReadBytes("/proc/self/exe"));
+    }
+    return f;
+  }();
+  return fp;
+}
+
+}  // namespace
+
 std::string JobInputsHash(const BatchConfig& config, const JobSpec& job, const BatchOptions& options) {
-  std::string all = fmt::format("ttfit {}\npolish {}\ndiagnose {}\n", TtfitVersion(), config.polish, options.diagnose);
-  for (const std::string& p : FilesOf(job).inputs) all += p + "\n" + Sha256(ReadBytes(p)) + "\n";
+  std::string all = fmt::format("{}\npolish {}\ndiagnose {}\n", BuildFingerprint(), config.polish, options.diagnose);
+  // the files' bytes in their roles (CALIB, model, dataset, plan, initial_from), not their paths:
+  // the same batch named by another path is the same batch
+  const std::vector<std::string> files = FilesOf(job).inputs;
+  for (size_t i = 0; i < files.size(); ++i) all += fmt::format("{} {}\n", i, Sha256(ReadBytes(files[i])));
   return Sha256(all);
 }
 

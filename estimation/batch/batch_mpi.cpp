@@ -8,7 +8,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <exception>
 #include <optional>
 #include <stdexcept>
 
@@ -67,30 +70,38 @@ BatchOutcome RunBatchMpi(const BatchConfig& config, const std::string& dir, cons
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size == 1) return RunBatch(config, dir, options);
   if (rank != 0) {
-    // a worker: one job at a time, one solver thread (the ranks share the machine's cores)
-    Send({{"ready", true}}, 0);
-    for (;;) {
-      const json m = Receive(0, nullptr);
-      if (m.contains("stop")) return {};
-      const size_t i = m.at("index").get<size_t>();
-      const JobOutcome o = RunBatchJob(config, i, dir, options, 1);
-      Send({{"index", i}, {"status", ToString(o.status)}, {"reason", o.reason}, {"seconds", o.seconds}}, 0);
+    // a worker: one job at a time, one solver thread (the ranks share the machine's cores).
+    // RunBatchJob never throws; anything else that does (out of memory, a broken message) would
+    // leave rank 0 waiting for ever, so it ends the whole run instead.
+    try {
+      Send({{"ready", true}}, 0);
+      for (;;) {
+        const json m = Receive(0, nullptr);
+        if (m.contains("stop")) return {};
+        const size_t i = m.at("index").get<size_t>();
+        const JobOutcome o = RunBatchJob(config, i, dir, options, 1);
+        Send({{"index", i}, {"status", ToString(o.status)}, {"reason", o.reason}, {"seconds", o.seconds}}, 0);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ttfit batch: error: MPI rank %d: %s\n", rank, e.what());
+      MPI_Abort(MPI_COMM_WORLD, 1);
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<size_t> pending;
   std::optional<BatchLock> lock;
   BatchOutcome outcome;
-  std::string failure;
+  std::exception_ptr failure;  // rethrown as it was (bad --only stays bad input) once the workers stop
   try {
     outcome = PlanBatch(config, dir, options, pending);  // checks --only, makes DIR/jobs
-    lock.emplace(dir);
-  } catch (const std::exception& e) {
-    failure = e.what();
+    if (options.only.empty()) lock.emplace(dir);        // as RunBatch: --only tasks lock their job only
+  } catch (...) {
+    failure = std::current_exception();
   }
   size_t next = 0, finished = 0;
   int failed = 0, stopped = 0;
   // every worker gets work or the stop; results come back in any order
+  try {
   while (stopped < size - 1) {
     int from = 0;
     const json m = Receive(MPI_ANY_SOURCE, &from);
@@ -109,7 +120,7 @@ BatchOutcome RunBatchMpi(const BatchConfig& config, const std::string& dir, cons
                                      o.reason.empty() ? "" : ": " + o.reason));
       }
     }
-    const bool stop = !failure.empty() || next >= pending.size() || (options.should_stop && options.should_stop());
+    const bool stop = failure || next >= pending.size() || (options.should_stop && options.should_stop());
     if (stop) {
       Send({{"stop", true}}, from);
       ++stopped;
@@ -117,9 +128,15 @@ BatchOutcome RunBatchMpi(const BatchConfig& config, const std::string& dir, cons
       Send({{"index", pending[next++]}}, from);
     }
   }
-  if (!failure.empty()) throw std::runtime_error(failure);
+  } catch (const std::exception& e) {  // the workers would wait for ever
+    std::fprintf(stderr, "ttfit batch: error: MPI rank 0: %s\n", e.what());
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  if (failure) std::rethrow_exception(failure);
   for (size_t k = next; k < pending.size(); ++k) outcome.jobs[pending[k]].status = JobStatus::Interrupted;
-  outcome.interrupted = next < pending.size();
+  outcome.interrupted = std::any_of(outcome.jobs.begin(), outcome.jobs.end(),
+                                    [](const JobOutcome& j) { return j.status == JobStatus::Interrupted; }) ||
+                        (options.should_stop && options.should_stop());
   outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return outcome;
 }

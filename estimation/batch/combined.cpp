@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -38,14 +39,20 @@ std::optional<double> Num(const json& j, const char* key) {
 }
 
 std::string Csv(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string o = "\"";
   for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
   return o + "\"";
 }
 std::string Md(const std::string& s) {
   std::string o;
-  for (char c : s) o += c == '|' ? std::string("\\|") : std::string(1, c);
+  for (char c : s) o += c == '|' ? std::string("\\|") : (c == '\n' || c == '\r') ? std::string(" ") : std::string(1, c);
+  return o;
+}
+// A file name from a table's name: letters, digits and "_.-" kept, anything else '_'.
+std::string Slug(const std::string& s) {
+  std::string o;
+  for (unsigned char c : s) o += std::isalnum(c) || c == '_' || c == '.' || c == '-' ? static_cast<char>(c) : '_';
   return o;
 }
 std::string Cell(std::optional<double> v, const char* f = "{:.10g}") { return v ? fmt::format(fmt::runtime(f), *v) : ""; }
@@ -92,10 +99,13 @@ std::string WriteCombined(const BatchConfig& config, const std::string& dir_text
     d.id = o.spec.id;
     const fs::path jd = dir / "jobs" / o.spec.id;
     d.job = ReadJson(jd / "job.json");
-    d.fit = ReadJson(jd / "fit.json");
+    // a folder from other inputs (an earlier run's, left by an interrupted or failed one) is not
+    // this job's result: its numbers stay out of the tables
+    if (d.job && d.job->value("inputs_sha256", "") != o.inputs_sha256) d.job.reset();
+    if (d.job) d.fit = ReadJson(jd / "fit.json");
     d.status = d.job ? d.job->value("status", "") : (o.status == JobStatus::NotRun ? "not run" : ToString(o.status));
-    if (o.status == JobStatus::Interrupted) d.status = "interrupted";
-    d.reason = d.job ? d.job->value("reason", "") : o.reason;
+    if (o.status == JobStatus::Interrupted || o.status == JobStatus::Failed) d.status = ToString(o.status);
+    d.reason = d.job && o.status != JobStatus::Failed ? d.job->value("reason", "") : o.reason;
     jobs.push_back(std::move(d));
   }
   // parameters: rows in order of first appearance, one per (name, unit)
@@ -226,8 +236,8 @@ std::string WriteCombined(const BatchConfig& config, const std::string& dir_text
     std::vector<std::string> th = {"speed (rpm)"};
     th.insert(th.end(), tids.begin(), tids.end());
     const std::string tmd = MdTable(th, trows);
-    WriteFileAtomically((dir / ("table_" + prefix + ".csv")).string(), tcsv);
-    WriteFileAtomically((dir / ("table_" + prefix + ".md")).string(), "# " + prefix + " (" + unit + ") across the hardware\n\n" + tmd);
+    WriteFileAtomically((dir / ("table_" + Slug(prefix) + ".csv")).string(), tcsv);
+    WriteFileAtomically((dir / ("table_" + Slug(prefix) + ".md")).string(), "# " + prefix + " (" + unit + ") across the hardware\n\n" + tmd);
     table_files.emplace_back(prefix + " (" + unit + ")", tmd);
     jtables.push_back({{"prefix", prefix}, {"unit", unit}, {"speeds_rpm", speeds}, {"values", values}});
   }
@@ -236,8 +246,8 @@ std::string WriteCombined(const BatchConfig& config, const std::string& dir_text
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("table_", 0) != 0 || (e.path().extension() != ".csv" && e.path().extension() != ".md")) continue;
-    const std::string prefix = e.path().stem().string().substr(6);
-    if (!tables.count(prefix)) fs::remove(e.path());
+    const std::string slug = e.path().stem().string().substr(6);
+    if (std::none_of(tables.begin(), tables.end(), [&](const auto& t) { return Slug(t.first) == slug; })) fs::remove(e.path());
   }
 
   // batch.json and the summary

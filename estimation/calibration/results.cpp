@@ -84,7 +84,8 @@ std::string FittedModelYaml(const Problem& problem, const std::vector<double>& f
 
 std::vector<std::string> ParameterFlags(double value, double std_error, double lower, double upper) {
   std::vector<std::string> flags;
-  const double tol = 1e-6 * std::max({std::abs(upper - lower), std::abs(value), 1e-300});
+  const double range = std::isfinite(upper - lower) ? std::abs(upper - lower) : 0;  // an open bound: the value's scale
+  const double tol = 1e-6 * std::max({range, std::abs(value), 1e-300});
   if (std::abs(value - lower) <= tol || std::abs(value - upper) <= tol) flags.emplace_back("at bound");
   if (!std::isfinite(std_error) || std_error > 0.5 * std::abs(value)) flags.emplace_back("poorly identified");
   return flags;
