@@ -93,19 +93,19 @@ inline std::vector<Change> Compare(const nlohmann::json& baseline, const nlohman
 
 // The table the suite prints: one line per figure, then one per case with its time ratio.
 inline std::string FormatChanges(const std::vector<Change>& changes, const nlohmann::json& baseline, const nlohmann::json& run) {
-  std::string s = fmt::format("{:<44} {:<28} {:>12} {:>12} {:>10}  {}\n", "case", "figure", "baseline", "run", "change", "verdict");
+  std::string s = fmt::format("{:<50} {:<28} {:>12} {:>12} {:>10}  {}\n", "case", "figure", "baseline", "run", "change", "verdict");
   for (const Change& c : changes) {
     const std::string delta = std::isfinite(c.run) && std::isfinite(c.baseline) ? fmt::format("{:+.3g}", c.run - c.baseline) : "";
-    s += fmt::format("{:<44} {:<28} {:>12.5g} {:>12.5g} {:>10}  {}\n", c.id, c.figure, c.baseline, c.run, delta, c.verdict);
+    s += fmt::format("{:<50} {:<28} {:>12.5g} {:>12.5g} {:>10}  {}\n", c.id, c.figure, c.baseline, c.run, delta, c.verdict);
   }
-  s += fmt::format("\n{:<44} {:>10} {:>10} {:>8}\n", "case", "base s", "run s", "ratio");
+  s += fmt::format("\n{:<50} {:>10} {:>10} {:>8}\n", "case", "base s", "run s", "ratio");
   for (const auto& c : run.at("cases")) {
     double base = NAN;
     for (const auto& bc : baseline.at("cases")) {
       if (bc.at("id") == c.at("id") && bc.contains("seconds")) base = bc["seconds"].get<double>();
     }
     const double t = c.value("seconds", NAN);
-    s += fmt::format("{:<44} {:>10.2f} {:>10.2f} {:>8}\n", c.at("id").get<std::string>(), base, t,
+    s += fmt::format("{:<50} {:>10.2f} {:>10.2f} {:>8}\n", c.at("id").get<std::string>(), base, t,
                      std::isfinite(base) && base > 0 ? fmt::format("{:.2f}x", t / base) : "");
   }
   return s;
