@@ -457,6 +457,8 @@ BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, co
   BatchOutcome outcome = PlanBatch(config, dir_text, options, pending);
   const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::max<size_t>(pending.size(), 1))));
   const int threads = std::max(1, options.threads / workers);
+  const long up_to_date = std::count_if(outcome.jobs.begin(), outcome.jobs.end(),
+                                        [](const JobOutcome& j) { return j.status == JobStatus::UpToDate; });
   std::mutex mu;
   int finished = 0, failed = 0;
   double job_seconds = 0;
@@ -480,8 +482,7 @@ BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, co
       const int left = static_cast<int>(pending.size()) - finished;
       const double estimate = finished > 0 ? job_seconds / finished * left / workers : 0;
       options.progress(fmt::format("batch: {}/{} run ({} failed), {} running, {} up to date, {:.0f} s elapsed{}  [{} {}{}]",
-                                   finished, pending.size(), failed, running.load(),
-                                   config.jobs.size() - pending.size(), elapsed,
+                                   finished, pending.size(), failed, running.load(), up_to_date, elapsed,
                                    left > 0 ? fmt::format(", ~{:.0f} s left", estimate) : std::string(), o.spec.id,
                                    ToString(o.status), o.reason.empty() ? "" : ": " + o.reason));
     }

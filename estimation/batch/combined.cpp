@@ -242,12 +242,18 @@ std::string WriteCombined(const BatchConfig& config, const std::string& dir_text
     jtables.push_back({{"prefix", prefix}, {"unit", unit}, {"speeds_rpm", speeds}, {"values", values}});
   }
 
-  // tables of an earlier run that this one has no more (a job left the batch)
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("table_", 0) != 0 || (e.path().extension() != ".csv" && e.path().extension() != ".md")) continue;
-    const std::string slug = e.path().stem().string().substr(6);
-    if (std::none_of(tables.begin(), tables.end(), [&](const auto& t) { return Slug(t.first) == slug; })) fs::remove(e.path());
+  // tables an earlier run of this batch wrote (its manifest lists them) that this one has no
+  // more (a job left the batch); no other file of DIR is ever removed
+  if (const std::optional<json> old = ReadJson(dir / "manifest.json"); old && old->value("command", "") == "batch") {
+    for (const json& f : old->value("files", json::array())) {
+      if (!f.is_string()) continue;
+      const fs::path p(f.get<std::string>());
+      const std::string name = p.filename().string();
+      if (p.has_parent_path() || name.rfind("table_", 0) != 0 || (p.extension() != ".csv" && p.extension() != ".md")) continue;
+      const std::string slug = p.stem().string().substr(6);
+      std::error_code ec;
+      if (std::none_of(tables.begin(), tables.end(), [&](const auto& t) { return Slug(t.first) == slug; })) fs::remove(dir / p, ec);
+    }
   }
 
   // batch.json and the summary
