@@ -1092,10 +1092,11 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
                                             FileName(Text(*compare, "dataset")), Text(fit, "mode")))
                        : Escape(Text(fit, "mode") + " mode");
     if (compare) {
-      OverlaySection(page, ComparePoints(*compare, compare_file),
+      const std::vector<Point> points = ComparePoints(*compare, compare_file);
+      OverlaySection(page, points,
                      "The fitted model against the measured TTFRF at every fitted tone (test: dots with ±1 standard "
                      "deviation from the coherence; model: lines; dotted / dashed lines: the tracked mode of test / model).");
-      ResidualMapSection(page, ComparePoints(*compare, compare_file));
+      ResidualMapSection(page, points);
     } else {
       page.Html("<p class=\"note\">No compare.json in this folder (written by an older ttfit fit): no test-against-model "
                 "charts. Run the fit again, or ttfit compare CALIB --model fitted_model.yaml --out DIR.</p>\n");
