@@ -20,6 +20,24 @@ namespace {
 
 double Work(std::size_t i) { return std::sin(0.1 * static_cast<double>(i)) * static_cast<double>(i * i); }
 
+// Counts the items that start after the cancelling item has fired (thrown or returned false).
+// Items that start earlier may run to completion in any number (the other workers are not
+// stopped mid-item, and trivial items are fast), so the promise checked is the one ParallelFor
+// makes: once the cancel is recorded, no item starts. An item that starts after the fire holds
+// its worker for `hold`, far longer than the canceller needs to record the cancel, so each other
+// worker starts at most one such item (the one it was already fetching).
+struct CancelProbe {
+  std::atomic<bool> fired{false};
+  std::atomic<int> started_after{0};
+  std::chrono::milliseconds hold{200};
+  void Enter() {
+    if (fired.load()) {
+      ++started_after;
+      std::this_thread::sleep_for(hold);
+    }
+  }
+};
+
 TEST(ParallelFor, ResultsEqualSerialLoop) {
   const std::size_t n = 1000;
   std::vector<double> serial(n), parallel(n, -1.0);
@@ -53,10 +71,15 @@ TEST(ParallelFor, WorkerIndexInRange) {
 TEST(ParallelFor, FirstExceptionRethrownWithItemAndCategory) {
   for (int threads : {1, 2, 4}) {
     std::atomic<int> ran{0};
+    CancelProbe probe;
     try {
       ParallelFor(100, threads, [&](std::size_t i) {
+        probe.Enter();
         ++ran;
-        if (i == 7) throw std::invalid_argument("calib.yaml:3: point 7 is bad");
+        if (i == 7) {
+          probe.fired = true;
+          throw std::invalid_argument("calib.yaml:3: point 7 is bad");
+        }
       });
       FAIL() << "no exception";
     } catch (const std::invalid_argument& e) {  // the category is kept (CLI: exit 2)
@@ -66,9 +89,10 @@ TEST(ParallelFor, FirstExceptionRethrownWithItemAndCategory) {
       EXPECT_EQ(f->item(), 7u);
       EXPECT_THROW(f->rethrow_nested(), std::invalid_argument);
     }
-    // cancelled: with one thread nothing after item 7 starts; with more, at most one item per
-    // other worker was already running
-    EXPECT_LE(ran.load(), 8 + (threads - 1)) << threads << " threads";
+    // cancelled: with one thread nothing after item 7 starts; with more, each other worker
+    // starts at most the one item it was fetching when item 7 threw
+    if (threads == 1) EXPECT_EQ(ran.load(), 8);
+    EXPECT_LE(probe.started_after.load(), threads - 1) << threads << " threads";
   }
 }
 
@@ -134,11 +158,15 @@ TEST(ParallelFor, FalseCancelsTheRest) {
   }));
   EXPECT_EQ(ran.load(), 5);  // serial: items 0..4, nothing after
   ran = 0;
+  CancelProbe probe;
   EXPECT_FALSE(ParallelFor(100, 3, [&](std::size_t i) {
+    probe.Enter();
     ++ran;
-    return i != 4;
+    if (i != 4) return true;
+    probe.fired = true;
+    return false;
   }));
-  EXPECT_LE(ran.load(), 5 + 2);
+  EXPECT_LE(probe.started_after.load(), 2);  // each other worker: at most the item it was fetching
   EXPECT_TRUE(ParallelFor(10, 3, [](std::size_t) { return true; }));
 }
 
