@@ -88,13 +88,30 @@ void Assembly::ComputeTransform() {
   }
 }
 
+namespace {
+
+// Orthonormal basis of the kernel of R (columns).
+Eigen::MatrixXd KernelBasis(const Eigen::MatrixXd& R, int n) {
+  if (R.rows() == 0) return Eigen::MatrixXd::Identity(n, n);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
+  const auto& sv = svd.singularValues();
+  const double tol = 1e-10 * std::max(1.0, sv.size() ? sv[0] : 1.0);
+  int rank = 0;
+  for (int i = 0; i < sv.size(); ++i) rank += sv[i] > tol;
+  return svd.matrixV().rightCols(n - rank);
+}
+
+}  // namespace
+
 void Assembly::ComputeMeanMotion() {
   const int nc = net_->num_coords();
   mean_w_.setZero(nc);
+  free_speeds_.resize(nq(), 0);
   if (op_.speed_rad_s == 0.0) return;
   // Rows that a steady spin must satisfy: linked nodes share their speed, compliant links to
-  // ground and extra dofs (pendulum angles) do not turn on average.
-  std::vector<Eigen::VectorXd> rows;
+  // ground and extra dofs (pendulum angles) do not turn on average. Elements that do not share
+  // a mean speed (a torque converter) link nothing; `rows_all` links them too (the first guess).
+  std::vector<Eigen::VectorXd> rows, rows_decoupled;
   for (const auto& e : net_->elements) {
     const auto& p = e->ports();
     for (size_t i = 1; i < p.size(); ++i) {
@@ -107,7 +124,7 @@ void Assembly::ComputeMeanMotion() {
       } else {
         continue;
       }
-      rows.push_back(r);
+      (e->SharesMeanSpeed() ? rows : rows_decoupled).push_back(r);
     }
   }
   for (int c = net_->num_nodes(); c < nc; ++c) {
@@ -115,29 +132,44 @@ void Assembly::ComputeMeanMotion() {
     r[c] = 1;
     rows.push_back(r);
   }
-  Eigen::MatrixXd R(static_cast<int>(rows.size()), nc);
-  for (size_t i = 0; i < rows.size(); ++i) R.row(static_cast<int>(i)) = rows[i].transpose();
-  const Eigen::MatrixXd RT = R * T_;
-  Eigen::MatrixXd N;  // orthonormal kernel basis of RT
-  if (RT.rows() == 0) {
-    N = Eigen::MatrixXd::Identity(nq(), nq());
-  } else {
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(RT, Eigen::ComputeFullV);
-    const auto& sv = svd.singularValues();
-    const double tol = 1e-10 * std::max(1.0, sv.size() ? sv[0] : 1.0);
-    int rank = 0;
-    for (int i = 0; i < sv.size(); ++i) rank += sv[i] > tol;
-    N = svd.matrixV().rightCols(nq() - rank);
-  }
+  auto stack = [&](bool with_decoupled) {
+    const size_t m = rows.size() + (with_decoupled ? rows_decoupled.size() : 0);
+    Eigen::MatrixXd R(static_cast<int>(m), nc);
+    for (size_t i = 0; i < rows.size(); ++i) R.row(static_cast<int>(i)) = rows[i].transpose();
+    if (with_decoupled) {
+      for (size_t i = 0; i < rows_decoupled.size(); ++i)
+        R.row(static_cast<int>(rows.size() + i)) = rows_decoupled[i].transpose();
+    }
+    return R;
+  };
   const int sn = net_->speed_node;
   const Eigen::VectorXd r = T_.row(sn).transpose();
-  const Eigen::VectorXd proj = N * (N.transpose() * r);
-  const double denom = r.dot(proj);
-  if (N.cols() == 0 || std::abs(denom) < 1e-12) {
+  // Mean motion in q: the kernel direction that turns the speed node at the operating speed
+  // (the smallest such motion). A first guess with every decoupled part at that speed too.
+  auto spin = [&](const Eigen::MatrixXd& N, Eigen::VectorXd& v) {
+    const Eigen::VectorXd proj = N * (N.transpose() * r);
+    const double denom = r.dot(proj);
+    if (N.cols() == 0 || std::abs(denom) < 1e-12) return false;
+    v = proj * (op_.speed_rad_s / denom);
+    return true;
+  };
+  const Eigen::MatrixXd N = KernelBasis(stack(false) * T_, nq());
+  Eigen::VectorXd v;
+  if (!spin(N, v)) {
     throw ModelError(fmt::format("{}: node '{}' cannot turn at a mean speed: it is held to ground by a compliant link",
                                  net_->source_file, net_->nodes[static_cast<size_t>(sn)].name));
   }
-  mean_w_ = T_ * proj * (op_.speed_rad_s / denom);
+  if (!rows_decoupled.empty()) {
+    Eigen::VectorXd v_all;
+    if (spin(KernelBasis(stack(true) * T_, nq()), v_all)) v = v_all;
+    // The speeds the steady state solves for: kernel directions that leave the speed node still.
+    const Eigen::VectorXd u = N.transpose() * r;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(u.transpose(), Eigen::ComputeFullV);
+    free_speeds_ = N * svd.matrixV().rightCols(N.cols() - 1);
+    // exact zeros where a direction leaves a node still (not 1e-17 from the rotations)
+    free_speeds_ = free_speeds_.unaryExpr([](double x) { return std::abs(x) < 1e-12 ? 0.0 : x; });
+  }
+  mean_w_ = T_ * v;
 }
 
 void Assembly::Gather(int e, double t, const double* q, const double* qd, const double* z, ElementState& s) const {
@@ -300,14 +332,20 @@ Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const doub
 }
 
 void Assembly::ComputeSteadyState() {
-  const int n = nq(), ns = nz();
+  const int n = nq(), ns = nz(), nf = static_cast<int>(free_speeds_.cols());
   q0_.setZero(n);
   z0_.setZero(ns);
+  const Eigen::VectorXd mean_w_guess = mean_w_;
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(nf);  // the free mean speeds (free_speeds_ coordinates)
   Eigen::VectorXd zeroqd = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd fq(n), zd(ns);
+  // The steady state balances the forces and holds the states still: r = [fq; z'] = 0 over
+  // q0, z0 and the free mean speeds.
   auto residual = [&](Eigen::VectorXd& r) {
+    mean_w_ = mean_w_guess + T_ * (free_speeds_ * a);
     ComputeForces(0.0, q0_.data(), zeroqd.data(), z0_.data(), op_.mean_torque_Nm, fq, zd, /*mean_only=*/true);
-    r = fq;
+    r.resize(n + ns);
+    r << fq, zd;
   };
   // Force scale for the convergence test: the mean torque and the largest steady element
   // torque (e.g. bearing losses at speed).
@@ -317,20 +355,31 @@ void Assembly::ComputeSteadyState() {
   if (r.cwiseAbs().maxCoeff() <= 1e-12 * scale) return;
   for (int it = 0; it < 60; ++it) {
     const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false);
-    Eigen::MatrixXd J(n, n + ns);
-    J << -tan.K, -tan.Kz;
-    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
+    Eigen::MatrixXd J(n + ns, n + ns + nf);
+    J << -tan.K, -tan.Kz, -tan.C * free_speeds_, tan.Zp, tan.Zz, tan.Zv * free_speeds_;
+    // With free mean speeds the state rows take part (a fluid lag's (tau - z) / tau_f): each is
+    // weighed by its state's own time constant, so the damped step below judges every row as a
+    // torque. (A consistent system has the same solution either way.)
+    Eigen::VectorXd w = Eigen::VectorXd::Ones(n + ns);
+    if (nf > 0) {
+      for (int i = 0; i < ns; ++i) {
+        const double d = std::abs(tan.Zz(i, i));
+        if (d > 0) w[n + i] = 1.0 / d;
+      }
+    }
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
     cod.setThreshold(1e-12);
-    const Eigen::VectorXd dx = cod.solve(-r);
+    const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));
     // Damped step: halve until the residual decreases (piecewise-linear elements).
-    const Eigen::VectorXd q_old = q0_, z_old = z0_;
-    const double r_old = r.norm();
+    const Eigen::VectorXd q_old = q0_, z_old = z0_, a_old = a;
+    const double r_old = w.cwiseProduct(r).norm();
     double step = 1.0;
     for (int h = 0; h < 20; ++h) {
       q0_ = q_old + step * dx.head(n);
-      z0_ = z_old + step * dx.tail(ns);
+      z0_ = z_old + step * dx.segment(n, ns);
+      a = a_old + step * dx.tail(nf);
       residual(r);
-      if (r.norm() < r_old) break;
+      if (w.cwiseProduct(r).norm() < r_old) break;
       step *= 0.5;
     }
     if (r.cwiseAbs().maxCoeff() <= 1e-10 * scale) return;

@@ -34,7 +34,10 @@ class Assembly {
   int num_coords() const { return net_->num_coords(); }
 
   const Eigen::MatrixXd& T() const { return T_; }                 // coords x nq
-  const Eigen::VectorXd& mean_speed() const { return mean_w_; }    // per coordinate (rad/s)
+  // Mean speed per coordinate (rad/s): the speed node at the operating speed, every node linked
+  // to it alike, and the nodes behind an element that does not share a mean speed (a torque
+  // converter's pump side) at the speed their torque balance gives.
+  const Eigen::VectorXd& mean_speed() const { return mean_w_; }
   const Eigen::VectorXd& q0() const { return q0_; }                // steady-state perturbation
   const Eigen::VectorXd& z0() const { return z0_; }
   bool has_configuration_mass() const { return has_config_mass_; }
@@ -81,6 +84,7 @@ class Assembly {
   OperatingPoint op_;
   Eigen::MatrixXd T_;
   Eigen::VectorXd mean_w_;
+  Eigen::MatrixXd free_speeds_;  // q-space directions of the mean speeds the steady state finds
   Eigen::VectorXd q0_, z0_;
   Eigen::MatrixXd M0_;
   bool has_config_mass_ = false;

@@ -122,6 +122,10 @@ class Element : public NetworkPart {
   // A compliant link (spring-like) to ground pins its node's mean speed to zero; any two-port
   // element between nodes makes them share a mean speed.
   virtual bool IsCompliant() const { return false; }
+  // Whether the element's ports turn at one mean speed. An element that transmits torque through
+  // a fluid (a torque converter) does not: the steady state finds the speed of the ports it
+  // separates from the operating point's speed node by the torque balance.
+  virtual bool SharesMeanSpeed() const { return true; }
 
   // Torque carried from port 0 to port 1, read by torque sensors: the force on port 1.
   virtual double CarriedTorque(const ElementState& s) const;

@@ -118,7 +118,7 @@ ScalarOrTable ElementBuilder::ParameterOrTable(const std::string& key, Quantity 
       ys.Fail(fmt::format("table value {} (item {}) must be {}", y[i], i, sign == Sign::Positive ? "> 0" : ">= 0"));
     }
     ParameterInfo info = Info(fmt::format("{}[{}]", key, i), q, sign, ys, unit, ys.ListItemLocation(i));
-    info.table_x = out.x[i];
+    if (xq == Quantity::AngularSpeed) info.table_x = out.x[i];  // a knot of a table against speed
     out.y_indices.push_back(params_.Add(std::move(info), y[i]));
   }
   return out;

@@ -11,6 +11,7 @@
 #include "models/elements/speed_source.hpp"
 #include "models/elements/staged_spring.hpp"
 #include "models/elements/structural_damper.hpp"
+#include "models/elements/torque_converter.hpp"
 #include "models/elements/torque_source.hpp"
 
 namespace ttfit::models {
@@ -30,6 +31,7 @@ const std::vector<ElementType>& ElementTypes() {
       {"friction", "tanh Coulomb friction F(mean speed) tanh(dw / w_s)", {"between", "torque", "slip_speed"}, BuildFriction},
       {"staged_spring", "piecewise-linear multi-stage spring with end stop", {"between", "stiffness", "knees", "stop"}, BuildStagedSpring},
       {"cpa", "centrifugal pendulum absorber on a host node", {"host", "mass", "pivot_radius", "arm", "order", "damping", "count", "friction", "slip_speed"}, BuildCpa},
+      {"torque_converter", "hydrodynamic torque converter, open clutch: capacity factor K(SR), torque ratio TR(SR), stator on a one-way clutch", {"pump", "turbine", "capacity_factor", "torque_ratio", "lag"}, BuildTorqueConverter},
       {"speed_source", "prescribed speed (mean + tones) by a stiff servo", {"node", "tones", "bandwidth"}, BuildSpeedSource},
   };
   return types;

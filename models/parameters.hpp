@@ -48,7 +48,10 @@ struct ParameterInfo {
   std::string source;        // "file.yaml:12" where it was defined
   bool positive = false;     // must be > 0 (inertia, stiffness, ...)
   bool non_negative = false; // must be >= 0 (damping, friction, ...)
-  std::optional<double> table_x;   // for a table knot: its abscissa (SI), e.g. speed
+  // For a knot of a table against mean speed: its speed (rad/s); the calibration's `tables`
+  // (smoothness, fixed knots, knot_rpm) work on these. Knots of tables against another
+  // abscissa (a torque converter's speed ratio) are plain parameters "<name>.<key>[i]".
+  std::optional<double> table_x;
   ValueLocation location;    // where the value is written in the model file's text
 };
 

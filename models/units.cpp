@@ -53,6 +53,11 @@ const UnitEntry kUnits[] = {
     {"cm", Quantity::Length, 1e-2},
     {"Nm/rad", Quantity::ControllerIntegral, 1.0},
     {"Nm/(rad)", Quantity::ControllerIntegral, 1.0},
+    {"rpm/sqrt(Nm)", Quantity::CapacityFactor, kRpmToRadPerS},
+    {"rpm/Nm^(1/2)", Quantity::CapacityFactor, kRpmToRadPerS},
+    {"rpm/\u221aNm", Quantity::CapacityFactor, kRpmToRadPerS},
+    {"rad/s/sqrt(Nm)", Quantity::CapacityFactor, 1.0},
+    {"(rad/s)/sqrt(Nm)", Quantity::CapacityFactor, 1.0},
 };
 
 std::string Normalise(std::string_view unit) {
@@ -102,6 +107,7 @@ const char* QuantityName(Quantity q) {
     case Quantity::Mass: return "mass";
     case Quantity::Length: return "length";
     case Quantity::ControllerIntegral: return "integral gain";
+    case Quantity::CapacityFactor: return "capacity factor";
   }
   return "?";
 }
@@ -120,6 +126,7 @@ const char* SiUnit(Quantity q) {
     case Quantity::Mass: return "kg";
     case Quantity::Length: return "m";
     case Quantity::ControllerIntegral: return "Nm/rad";
+    case Quantity::CapacityFactor: return "rad/s/sqrt(Nm)";
   }
   return "";
 }
@@ -157,6 +164,7 @@ QuantityRange AcceptedRange(Quantity q) {
     case Quantity::Mass: return {1e-9, 1e6};              // kg
     case Quantity::Length: return {1e-9, 1e3};            // m
     case Quantity::ControllerIntegral: return {tiny, 1e12};  // Nm/rad
+    case Quantity::CapacityFactor: return {1e-3, 1e5};       // rad/s/sqrt(Nm) (~0.01 to 1e6 rpm/sqrt(Nm))
   }
   return {tiny, 1e12};
 }

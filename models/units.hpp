@@ -21,6 +21,7 @@ enum class Quantity {
   Mass,               // kg
   Length,             // m
   ControllerIntegral, // N m/rad (integral gain of a speed controller: torque per rad of error)
+  CapacityFactor,     // rad/s per sqrt(N m) (torque converter K = w_p / sqrt(tau_p); quoted in rpm/sqrt(Nm))
 };
 
 const char* QuantityName(Quantity q);

@@ -1,4 +1,4 @@
-// Bad input for the friction, staged_spring, cpa and speed_source elements: one-line
+// Bad input for the friction, staged_spring, cpa, speed_source and torque_converter elements: one-line
 // messages naming file:line and the key (pinned).
 #include "models/error.hpp"
 #include "models/model_loader.hpp"
@@ -87,6 +87,24 @@ TEST(ElementErrors, Cpa) {
 TEST(ElementErrors, SpeedSource) {
   EXPECT_EQ(ErrorOf("{type: speed_source, node: ground}"), "bad.yaml:7: elements.x.node: a speed source needs a node, not ground");
   EXPECT_EQ(ErrorOf("{type: speed_source, node: B, bandwidth: 0 Hz}"), "bad.yaml:7: elements.x.bandwidth: must be > 0 (got 0 Hz)");
+}
+
+TEST(ElementErrors, TorqueConverter) {
+  const std::string k = "capacity_factor: {table: {speed_ratio: [0, 0.9], capacity_factor: {values: [150, 260], unit: rpm/sqrt(Nm)}}}";
+  EXPECT_NO_THROW(LoadModelFromString(WithElement("{type: torque_converter, pump: A, turbine: B, " + k + "}"), "ok.yaml"));
+  EXPECT_NO_THROW(LoadModelFromString(WithElement("{type: torque_converter, pump: A, turbine: ground, lag: 20 ms, " + k + "}"), "ok.yaml"));
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: B, capacity_factor: 150 rpm/sqrt(Nm)}"), "bad.yaml:7: elements.x.capacity_factor: must be a table against speed_ratio (the capacity falls to zero at "
+            "coupling), e.g. {table: {speed_ratio: [0, 0.9], capacity_factor: {values: [150, 260], unit: rpm/sqrt(Nm)}}}");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: B, capacity_factor: {table: {speed_ratio: [0.2, 1.0], "
+                    "capacity_factor: {values: [150, 260], unit: rpm/sqrt(Nm)}}}}"), "bad.yaml:7: elements.x.capacity_factor: speed_ratio knots must lie in [0, 1) (got 0.2 to 1)");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: B, capacity_factor: {table: {speed_ratio: [0, 0.9], "
+                    "capacity_factor: {values: [150, 260], unit: Nm}}}}"), "bad.yaml:7: elements.x.capacity_factor.table.capacity_factor.unit: unknown unit 'Nm' for a capacity factor "
+            "(accepted: rpm/sqrt(Nm), rpm/Nm^(1/2), rpm/\u221aNm, rad/s/sqrt(Nm), (rad/s)/sqrt(Nm))");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: ground, turbine: B, " + k + "}"), "bad.yaml:7: elements.x.pump: the pump must be a node, not ground");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: A, " + k + "}"), "bad.yaml:7: elements.x.turbine: the turbine must be another node than the pump");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: B, lag: 0 s, " + k + "}"), "bad.yaml:7: elements.x.lag: must be > 0 (got 0 s)");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: B}"), "bad.yaml:7: elements.x: missing required key 'capacity_factor'");
+  EXPECT_EQ(ErrorOf("{type: torque_converter, pump: A, turbine: B, torque_ratio: {table: {speed_ratio: [0, 0.85], torque_ratio: [2, -1]}}, " + k + "}"), "bad.yaml:7: elements.x.torque_ratio.table.torque_ratio: table value -1 (item 1) must be > 0");
 }
 
 }  // namespace

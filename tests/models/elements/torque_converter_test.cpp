@@ -1,0 +1,247 @@
+// Torque converter, capacity-factor model (open clutch), against closed forms computed here from
+// the tables alone (the test's own interpolation, not the element's):
+//
+//   T_mean + u -> [pump J_p] ==fluid== [turbine J_t] <- PI speed controller (the dyno)
+//
+// - the steady state: the pump speed that balances the mean torque, tau_p = (w_p / K(SR))^2;
+// - the stator's one-way clutch: a reaction while TR > 1, none from the coupling point on;
+//   zero torque at equal speeds, overrun reverses it;
+// - the linear TTFRF (turbine torque / input torque) equals the 2x2 closed form built from the
+//   partial derivatives of tau_p and tau_t, with and without the fluid lag, and becomes the
+//   first-order low pass a_tp / (J_p s + a_pp) when the turbine is held: DC gain a_tp / a_pp
+//   (the torque multiplication at that SR), cutoff a_pp / (2 pi J_p);
+// - a CVODE simulation with a small tone matches the linear TTFRF.
+#include "models/elements/torque_converter.hpp"
+
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+#include "models/simulation/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <string>
+#include <vector>
+
+namespace ttfit::models {
+namespace {
+
+constexpr double kJp = 0.12, kJt = 0.05, kKp = 20, kKi = 400;
+
+std::string ModelText(const std::string& extra = "", double turbine_inertia = kJt) {
+  return "model: tc\n"
+         "nodes:\n"
+         "  P: {inertia: 0.12 kg m^2}\n"
+         "  T: {inertia: " + std::to_string(turbine_inertia) + " kg m^2}\n"
+         "elements:\n"
+         "  tc: {type: torque_converter, pump: P, turbine: T,\n"
+         "       capacity_factor: {table: {speed_ratio: [0, 0.5, 0.8, 0.9], capacity_factor: {values: [150, 160, 190, 260], unit: rpm/sqrt(Nm)}}},\n"
+         "       torque_ratio: {table: {speed_ratio: [0, 0.85, 0.95], torque_ratio: [2.1, 1.0, 0.95]}}" + extra + "}\n"
+         "  dyno: {type: pi_speed_controller, node: T, kp: 20 Nm s/rad, ki: 400 Nm/rad}\n"
+         "excitation: {node: P}\n"
+         "sensors:\n"
+         "  T_t: {torque_of: tc}\n"
+         "ttfrf: {output: T_t}\n"
+         "operating: {speed_node: T}\n";
+}
+
+// The tables as the test reads them: linear interpolation, clamped.
+double Interp(const std::vector<double>& x, const std::vector<double>& y, double q) {
+  if (q <= x.front()) return y.front();
+  if (q >= x.back()) return y.back();
+  size_t i = 0;
+  while (q > x[i + 1]) ++i;
+  return y[i] + (y[i + 1] - y[i]) * (q - x[i]) / (x[i + 1] - x[i]);
+}
+const std::vector<double> kSrK = {0, 0.5, 0.8, 0.9}, kK = {150, 160, 190, 260};  // rpm/sqrt(Nm)
+const std::vector<double> kSrTr = {0, 0.85, 0.95}, kTr = {2.1, 1.0, 0.95};
+
+double RefCapacity(double sr) {  // 1/K^2 in SI; linear to zero from the last knot to SR 1
+  auto c_at = [](double s) {
+    const double k = Interp(kSrK, kK, s) * kRpmToRadPerS;
+    return 1.0 / (k * k);
+  };
+  if (sr <= 0.9) return c_at(sr);
+  return c_at(0.9) * (1.0 - sr) / 0.1;
+}
+double RefPump(double wp, double wt) {
+  if (wp >= wt) return RefCapacity(wt / wp) * wp * wp;
+  return -RefCapacity(wp / wt) * wt * wt;
+}
+double RefTurbine(double wp, double wt) {
+  return wp >= wt ? std::max(1.0, Interp(kSrTr, kTr, wt / wp)) * RefPump(wp, wt) : RefPump(wp, wt);
+}
+// Pump speed at which tau_p = torque with the turbine at wt (bisection: tau_p rises with w_p).
+double RefPumpSpeed(double wt, double torque) {
+  double lo = wt, hi = 50 * wt;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (RefPump(mid, wt) < torque ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+struct Partials {
+  double pp, pt, tp, tt;  // d tau_p / d w_p, d tau_p / d w_t, d tau_t / d w_p, d tau_t / d w_t
+};
+Partials RefPartials(double wp, double wt) {
+  const double h = 1e-5 * wp;
+  return {(RefPump(wp + h, wt) - RefPump(wp - h, wt)) / (2 * h), (RefPump(wp, wt + h) - RefPump(wp, wt - h)) / (2 * h),
+          (RefTurbine(wp + h, wt) - RefTurbine(wp - h, wt)) / (2 * h),
+          (RefTurbine(wp, wt + h) - RefTurbine(wp, wt - h)) / (2 * h)};
+}
+
+// Turbine torque over input torque of the network above, linearised:
+//   J_p s W_p = U - L (a_pp W_p + a_pt W_t)
+//   J_t s W_t = L (a_tp W_p + a_tt W_t) - (k_p + k_i / s) W_t,   Y = L (a_tp W_p + a_tt W_t)
+// with L = 1 / (1 + s tau_f) the fluid lag (1 without).
+std::complex<double> ClosedForm(const Partials& d, double f_Hz, double lag_s, double jt = kJt) {
+  const std::complex<double> s(0, 2 * kPi * f_Hz);
+  const std::complex<double> L = 1.0 / (1.0 + s * lag_s);
+  const std::complex<double> a11 = kJp * s + L * d.pp, a12 = L * d.pt;
+  const std::complex<double> a21 = -L * d.tp, a22 = jt * s - L * d.tt + kKp + kKi / s;
+  const std::complex<double> det = a11 * a22 - a12 * a21;
+  const std::complex<double> wp = a22 / det, wt = -a21 / det;  // U = 1
+  return L * (d.tp * wp + d.tt * wt);
+}
+
+OperatingPoint Op(double turbine_rpm) {
+  OperatingPoint op;
+  op.speed_rad_s = turbine_rpm * kRpmToRadPerS;
+  op.mean_torque_Nm = 75;
+  op.amplitude_Nm = 20;
+  return op;
+}
+
+TEST(TorqueConverter, SteadyStateFindsThePumpSpeedThatCarriesTheMeanTorque) {
+  for (const std::string lag : {"", ", lag: 0.02 s"}) {
+    const Model m = LoadModelFromString(ModelText(lag), "tc.yaml");
+    for (double rpm : {300.0, 900.0, 1500.0, 2000.0}) {
+      const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+      const double wt = rpm * kRpmToRadPerS, wp = a.mean_speed()[0];
+      EXPECT_NEAR(a.mean_speed()[1], wt, 1e-12 * wt);
+      EXPECT_NEAR(wp, RefPumpSpeed(wt, 75.0), 1e-9 * wp) << rpm << " rpm" << lag;
+      if (!lag.empty()) {  // the lagged torques rest at their steady values
+        EXPECT_NEAR(a.z0()[0], 75.0, 1e-8);
+        EXPECT_NEAR(a.z0()[1], RefTurbine(wp, wt), 1e-8);
+      }
+    }
+  }
+  // SR rises with the output speed at a fixed input torque: 0.2 ... 0.93 over this range
+  const Model m = LoadModelFromString(ModelText(), "tc.yaml");
+  double last = 0;
+  for (double rpm : {300.0, 900.0, 1500.0, 2000.0, 2400.0}) {
+    const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+    const double sr = a.mean_speed()[1] / a.mean_speed()[0];
+    EXPECT_GT(sr, last);
+    last = sr;
+  }
+}
+
+TEST(TorqueConverter, OneWayClutchFreewheelsFromTheCouplingPointAndOverrunReverses) {
+  const Model m = LoadModelFromString(ModelText(), "tc.yaml");
+  const auto& tc = dynamic_cast<const TorqueConverter&>(*m.network->elements[0]);
+  const double* p = m.parameters.values().data();
+  const double wp = 2000 * kRpmToRadPerS;
+  for (double sr = 0.0; sr <= 0.999; sr += 0.01) {
+    const auto t = tc.Steady(p, wp, sr * wp);
+    EXPECT_NEAR(t.pump, RefPump(wp, sr * wp), 1e-9 * std::max(1.0, t.pump)) << sr;
+    const double stator = t.turbine - t.pump;
+    if (sr < 0.85 - 1e-9) {
+      EXPECT_GT(stator, 0) << "SR " << sr << ": the stator is held below coupling";
+    } else {
+      EXPECT_EQ(stator, 0) << "SR " << sr << ": the stator freewheels from coupling on";
+    }
+  }
+  // no torque at equal speeds; continuous through SR = 1 into overrun, where it reverses
+  EXPECT_EQ(tc.Steady(p, wp, wp).pump, 0.0);
+  const double eps = 1e-4 * wp;
+  const auto below = tc.Steady(p, wp, wp - eps), above = tc.Steady(p, wp, wp + eps);
+  EXPECT_GT(below.pump, 0);
+  EXPECT_LT(above.pump, 0);
+  EXPECT_NEAR(below.pump, -above.pump, 1e-3 * below.pump);
+  EXPECT_EQ(above.turbine, above.pump);
+  // the analytic partial derivatives against differences of the test's own law, away from kinks
+  for (double sr : {0.1, 0.3, 0.62, 0.83, 0.87, 0.95, 1.05, 1.4}) {
+    const auto t = tc.Steady(p, wp, sr * wp);
+    const Partials d = RefPartials(wp, sr * wp);
+    const double scale = std::abs(t.pump) / wp;
+    EXPECT_NEAR(t.pump_dwp, d.pp, 1e-6 * scale) << sr;
+    EXPECT_NEAR(t.pump_dwt, d.pt, 1e-6 * scale) << sr;
+    EXPECT_NEAR(t.turbine_dwp, d.tp, 1e-6 * scale) << sr;
+    EXPECT_NEAR(t.turbine_dwt, d.tt, 1e-6 * scale) << sr;
+  }
+}
+
+TEST(TorqueConverter, LinearTtfrfEqualsTheClosedFormWithAndWithoutTheFluidLag) {
+  const std::vector<double> f = {0.2, 1, 2.5, 5, 10, 30, 100};
+  for (double lag : {0.0, 0.02}) {
+    const Model m = LoadModelFromString(ModelText(lag > 0 ? ", lag: 0.02 s" : ""), "tc.yaml");
+    for (double rpm : {300.0, 1200.0, 2000.0}) {
+      const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+      const double wp = a.mean_speed()[0], wt = a.mean_speed()[1];
+      const Partials d = RefPartials(wp, wt);
+      const Ttfrf t = ComputeTtfrf(a, f);
+      for (size_t i = 0; i < f.size(); ++i) {
+        const std::complex<double> h = ClosedForm(d, f[i], lag);
+        EXPECT_NEAR(std::abs(t.value[i] - h) / std::abs(h), 0.0, 1e-6)
+            << rpm << " rpm (SR " << wt / wp << "), " << f[i] << " Hz, lag " << lag;
+      }
+    }
+  }
+}
+
+TEST(TorqueConverter, HeldTurbineGivesTheFirstOrderLowPassOfTheOpenConverter) {
+  // A turbine 1e5 times heavier stands still against the fluid: H = a_tp / (J_p s + a_pp).
+  const Model m = LoadModelFromString(ModelText("", 5000.0), "tc.yaml");
+  for (double rpm : {300.0, 1200.0, 2000.0}) {
+    const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+    const double wp = a.mean_speed()[0], wt = a.mean_speed()[1];
+    const Partials d = RefPartials(wp, wt);
+    const double gain = d.tp / d.pp, fc = d.pp / (2 * kPi * kJp);
+    const std::vector<double> f = {0.02 * fc, fc, 10 * fc};
+    const Ttfrf t = ComputeTtfrf(a, f);
+    EXPECT_NEAR(t.magnitude[0] / gain, 1.0, 2e-3) << rpm << " rpm";                 // torque multiplication
+    EXPECT_NEAR(t.magnitude[1] / gain, 1.0 / std::sqrt(2.0), 2e-3) << rpm << " rpm";  // -3 dB at fc
+    EXPECT_NEAR(t.phase_deg[1], -45.0, 0.2) << rpm << " rpm";
+    EXPECT_NEAR(t.magnitude[2] / gain, 1.0 / std::sqrt(101.0), 2e-3) << rpm << " rpm";
+    // the dissertation's open converters: cutoffs 1.6-7 Hz (open_tc_findings.csv); this one
+    EXPECT_GT(fc, 1.0);
+    EXPECT_LT(fc, 8.0);
+    if (wt / wp < 0.85) {
+      EXPECT_GT(gain, 1.0);  // below coupling the converter multiplies torque
+    }
+  }
+}
+
+TEST(TorqueConverter, SimulatedToneMatchesTheLinearTtfrf) {
+  for (const std::string lag : {"", ", lag: 0.02 s"}) {
+    const Model m = LoadModelFromString(ModelText(lag), "tc.yaml");
+    const Assembly a(*m.network, m.parameters.values(), Op(1200));
+    const double f = 3.0, amp = 0.5;
+    const Ttfrf lin = ComputeTtfrf(a, std::vector<double>{f});
+    Simulator sim(a);
+    sim.ResetToSteadyState();
+    std::vector<double> times;
+    for (int i = 0; i <= 4000; ++i) times.push_back(1e-3 * i);
+    const auto r = sim.Run(times, {"T_t", "tc.speed_ratio"},
+                           [&](double t) { return 75.0 + amp * std::sin(2 * kPi * f * t); });
+    // least-squares a + b cos + c sin over the last 2 s (6 periods)
+    Eigen::MatrixXd A(2001, 3);
+    Eigen::VectorXd y(2001);
+    for (int i = 0; i <= 2000; ++i) {
+      const double t = times[static_cast<size_t>(2000 + i)];
+      A.row(i) << 1.0, std::cos(2 * kPi * f * t), std::sin(2 * kPi * f * t);
+      y[i] = r.values[0][static_cast<size_t>(2000 + i)];
+    }
+    const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
+    const std::complex<double> h(c[2] / amp, c[1] / amp);  // sin -> 1, cos -> j
+    EXPECT_NEAR(std::abs(h / lin.value[0] - 1.0), 0.0, 2e-3) << lag;
+    EXPECT_NEAR(c[0], RefTurbine(a.mean_speed()[0], a.mean_speed()[1]), 1e-3 * c[0]) << lag;
+    EXPECT_NEAR(r.values[1].back(), a.mean_speed()[1] / a.mean_speed()[0], 1e-3) << lag;
+  }
+}
+
+}  // namespace
+}  // namespace ttfit::models

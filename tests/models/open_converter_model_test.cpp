@@ -1,0 +1,114 @@
+// The shipped open-converter model (configs/models/open_tc_a.yaml, hardware A of chapter 4) in
+// the rig: the speed ratios its header promises at 75 Nm mean input torque, and its linear
+// TTFRF T_out/T_in against the test findings of the dissertation (tests/reference/tables/
+// open_tc_findings.csv): the converter's -3 dB cutoff at low and high SR, and the
+// turbine-damper mode near the model's frequency.
+#include "models/assembly.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ttfit::models {
+namespace {
+
+const std::string kRoot = TTFIT_SOURCE_DIR;
+
+// Row of open_tc_findings.csv for a hardware letter: column name -> text.
+std::map<std::string, std::string> Findings(const std::string& hardware) {
+  std::ifstream in(kRoot + "/tests/reference/tables/open_tc_findings.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> cols;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) cols.push_back(line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> v;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) v.push_back(line);
+    if (!v.empty() && v[0] == hardware) {
+      std::map<std::string, std::string> out;
+      for (size_t i = 0; i < cols.size() && i < v.size(); ++i) out[cols[i]] = v[i];
+      return out;
+    }
+  }
+  ADD_FAILURE() << "no row for hardware " << hardware;
+  return {};
+}
+
+Assembly At(const Model& m, double output_rpm) {
+  OperatingPoint op;
+  op.speed_rad_s = output_rpm * kRpmToRadPerS;
+  op.mean_torque_Nm = 75;  // Table 4.1
+  op.amplitude_Nm = 20;
+  return Assembly(*m.network, m.parameters.values(), op);
+}
+
+double SpeedRatio(const Model& m, const Assembly& a) {
+  const int pump = *m.network->FindNode("pump"), turbine = *m.network->FindNode("turbine");
+  return a.mean_speed()[turbine] / a.mean_speed()[pump];
+}
+
+// First frequency above 0.05 Hz where |T_out/T_in| falls to its 0.05 Hz value / sqrt(2).
+double Cutoff(const Assembly& a) {
+  const double g0 = ComputeTtfrf(a, std::vector<double>{0.05}).magnitude[0];
+  auto mag = [&](double f) { return ComputeTtfrf(a, std::vector<double>{f}).magnitude[0]; };
+  double lo = 0.05, hi = lo;
+  while (mag(hi) > g0 / std::sqrt(2.0)) {
+    lo = hi;
+    hi *= 1.1;
+    if (hi > 50) return NAN;
+  }
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mag(mid) > g0 / std::sqrt(2.0) ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(OpenConverterModel, SpeedRatiosOfTheHeader) {
+  const Model m = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
+  const std::vector<std::pair<double, double>> rows = {{290, 0.20}, {589, 0.40}, {935, 0.60},
+                                                       {1420, 0.80}, {2090, 0.90}, {2416, 0.93}};
+  for (const auto& [rpm, sr] : rows) {
+    const Assembly a = At(m, rpm);
+    EXPECT_NEAR(SpeedRatio(m, a), sr, 0.005) << rpm << " rpm";
+    // the dyno holds the output, and every node downstream of the converter turns with it
+    EXPECT_NEAR(a.mean_speed()[*m.network->FindNode("hub")], rpm * kRpmToRadPerS, 1e-9 * rpm);
+  }
+}
+
+TEST(OpenConverterModel, CutoffsAndDamperModeNearTheFindingsOfHardwareA) {
+  const Model m = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
+  const auto row = Findings("A");
+  const double low = std::stod(row.at("low_sr_cutoff_Hz")), high = std::stod(row.at("high_sr_cutoff_Hz"));
+  const double mode = std::stod(row.at("damper_mode_model_Hz"));
+  // "near": within 10 %, the accuracy the dissertation's tuning asks of a frequency. The high-SR
+  // figure is read at SR 0.93 (the model's header says why not at 0.9).
+  const double fc_low = Cutoff(At(m, 290)), fc_high = Cutoff(At(m, 2416));
+  EXPECT_NEAR(fc_low, low, 0.1 * low) << "SR 0.2";
+  EXPECT_NEAR(fc_high, high, 0.1 * high) << "SR 0.93";
+  // the cutoff rises towards coupling (the converter stiffens): SR 0.2 < 0.6 < 0.8 < 0.93
+  EXPECT_LT(fc_low, Cutoff(At(m, 935)));
+  EXPECT_LT(Cutoff(At(m, 935)), Cutoff(At(m, 1420)));
+  EXPECT_LT(Cutoff(At(m, 1420)), fc_high);
+  // the turbine-damper mode: an oscillatory mode on the turbine in 20-35 Hz at low SR
+  const Assembly a = At(m, 290);
+  bool found = false;
+  for (const Mode& md : ComputeModes(ComputeStateSpace(a))) {
+    if (md.kind != "oscillatory" || md.fn_Hz < 20 || md.fn_Hz > 35) continue;
+    found = true;
+    EXPECT_EQ(md.dominant, "turbine");
+    EXPECT_NEAR(md.fn_Hz, mode, 0.1 * mode);
+  }
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace ttfit::models
+
