@@ -1,6 +1,7 @@
 // The element registry: one line per element type (name, summary, accepted keys, factory).
 #include "models/element_builder.hpp"
 #include "models/elements/cpa.hpp"
+#include "models/elements/flow_inertia.hpp"
 #include "models/elements/friction.hpp"
 #include "models/elements/gear.hpp"
 #include "models/elements/lash.hpp"
@@ -32,6 +33,7 @@ const std::vector<ElementType>& ElementTypes() {
       {"staged_spring", "piecewise-linear multi-stage spring with end stop", {"between", "stiffness", "knees", "stop"}, BuildStagedSpring},
       {"cpa", "centrifugal pendulum absorber on a host node", {"host", "mass", "pivot_radius", "arm", "order", "damping", "count", "friction", "slip_speed"}, BuildCpa},
       {"torque_converter", "hydrodynamic torque converter, open clutch: capacity factor K(SR), torque ratio TR(SR), stator on a one-way clutch", {"pump", "turbine", "capacity_factor", "torque_ratio", "lag"}, BuildTorqueConverter},
+      {"flow_inertia", "reflected inertia of a torque converter's toroidal flow on a node, falling with SR", {"node", "converter", "inertia", "vanishing_speed_ratio"}, BuildFlowInertia, true},
       {"speed_source", "prescribed speed (mean + tones) by a stiff servo", {"node", "tones", "bandwidth"}, BuildSpeedSource},
   };
   return types;
