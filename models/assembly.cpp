@@ -116,6 +116,7 @@ void Assembly::ComputeMeanMotion() {
     const auto& p = e->ports();
     for (size_t i = 1; i < p.size(); ++i) {
       Eigen::VectorXd r = Eigen::VectorXd::Zero(nc);
+      if (p[i] == p[0]) continue;  // a port named twice links nothing
       if (p[0] != kGround && p[i] != kGround) {
         r[p[0]] = 1;
         r[p[i]] = -1;

@@ -2,16 +2,14 @@
 # turbine damper, the highest K factor), clutch open. The K and TR curves are our own (the
 # dissertation withholds them), chosen so that the linear TTFRF T_out/T_in lands on the test
 # findings of open_tc_findings (tests/reference/open_tc_findings.csv): the low pass of the
-# converter has its -3 dB cutoff (against the gain at 0.05 Hz) at 1.61 Hz at SR 0.2 and 4.65 Hz
-# at SR 0.93, and the turbine-damper mode sits at 26.1 Hz, near the model's 27 Hz (the test
-# showed 25 Hz, which the dissertation matched with 0.015 kg m^2 more turbine inertia below
-# SR 0.9). Between them the cutoff reads 1.66 Hz at SR 0.6 and 2.35 Hz at SR 0.8; at SR 0.9 it
-# reads 6.1 Hz, because there the dyno controller's 1.1 Hz mode lifts the magnitude above the
-# 0.05 Hz gain before the converter rolls off (a -3 dB reading is ill-defined near that mode).
+# converter has its -3 dB cutoff (against the gain at 0.05 Hz) at 1.62 Hz at SR 0.2 and 4.91 Hz
+# at SR 0.9 (1.65 Hz at SR 0.6, 2.39 Hz at SR 0.8, 8.2 Hz at SR 0.93), and the turbine-damper
+# mode sits at 26.1 Hz, near the model's 27 Hz (the test showed 25 Hz, which the dissertation
+# matched with 0.015 kg m^2 more turbine inertia below SR 0.9).
 # The operating point is the output speed the dyno holds and the 75 Nm mean input torque
 # (Table 4.1); the steady state finds the pump speed, so SR follows:
-#   output  290 rpm -> SR 0.20     935 rpm -> SR 0.60    2090 rpm -> SR 0.90
-#           589 rpm -> SR 0.40    1420 rpm -> SR 0.80    2416 rpm -> SR 0.93
+#   output  289 rpm -> SR 0.20     911 rpm -> SR 0.60    1700 rpm -> SR 0.90    2241 rpm -> SR 0.95
+#           589 rpm -> SR 0.40    1319 rpm -> SR 0.80    1933 rpm -> SR 0.93
 model: open_tc_a
 description: open torque converter A (one-stage TD) in the rig, capacity-factor model
 nodes:
@@ -26,8 +24,8 @@ elements:
   in_ujoint:    {type: spring, between: [actuator, in_spindle], stiffness: 12000 Nm/rad}
   in_shaft:     {type: spring, between: [in_spindle, pump], stiffness: 40000 Nm/rad}
   converter:    {type: torque_converter, pump: pump, turbine: turbine, lag: 5 ms,
-                 capacity_factor: {table: {speed_ratio: [0, 0.4, 0.7, 0.85, 0.93],
-                                           capacity_factor: {values: [165, 170, 185, 215, 300], unit: rpm/sqrt(Nm)}}},
+                 capacity_factor: {table: {speed_ratio: [0, 0.4, 0.7, 0.85, 0.93, 0.98],
+                                           capacity_factor: {values: [165, 170, 180, 200, 240, 420], unit: rpm/sqrt(Nm)}}},
                  torque_ratio: {table: {speed_ratio: [0, 0.5, 0.87, 0.95], torque_ratio: [2.0, 1.5, 1.0, 0.95]}}}
   damper:       {type: spring, between: [turbine, hub], stiffness: 56 Nm/deg}
   damper_loss:  {type: structural_damper, across: damper, loss_factor: 0.1, reference: 70 Hz}

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace ttfit::models {
 
@@ -23,25 +24,72 @@ TorqueConverter::TorqueConverter(std::string name, int pump, int turbine, Scalar
   if (lag_ >= 0) UseParameter(lag_);
 }
 
+namespace {
+
+// Monotone piecewise-cubic Hermite interpolation (Fritsch and Carlson, 1980) through (x_i, y_i):
+// C1, with no overshoot between knots, so the linearisation at an operating point on a knot is
+// the slope the time simulation sees on both sides of it. Value and slope at xq inside
+// [x_0, x_n]; two knots give the straight line.
+void Pchip(const std::vector<double>& x, const std::vector<double>& y, double xq, double& v, double& dv) {
+  const size_t n = x.size();
+  auto delta = [&](size_t i) { return (y[i + 1] - y[i]) / (x[i + 1] - x[i]); };
+  auto slope = [&](size_t i) -> double {  // the knot slope d_i
+    if (n == 2) return delta(0);
+    if (i == 0 || i == n - 1) {
+      const size_t a = i == 0 ? 0 : n - 2, b = i == 0 ? 1 : n - 3;  // the end interval, its neighbour
+      const double h0 = x[a + 1] - x[a], h1 = x[b + 1] - x[b], d0 = delta(a), d1 = delta(b);
+      double d = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+      if (d * d0 <= 0) return 0.0;
+      if (d0 * d1 < 0 && std::abs(d) > 3 * std::abs(d0)) d = 3 * d0;
+      return d;
+    }
+    const double dl = delta(i - 1), dr = delta(i);
+    if (dl * dr <= 0) return 0.0;
+    const double hl = x[i] - x[i - 1], hr = x[i + 1] - x[i];
+    const double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
+    return (w1 + w2) / (w1 / dl + w2 / dr);
+  };
+  size_t i = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin());
+  i = std::min(std::max<size_t>(i, 1), n - 1) - 1;
+  const double h = x[i + 1] - x[i], t = (xq - x[i]) / h;
+  const double d0 = slope(i), d1 = slope(i + 1);
+  const double h00 = (1 + 2 * t) * (1 - t) * (1 - t), h10 = t * (1 - t) * (1 - t), h01 = t * t * (3 - 2 * t),
+               h11 = t * t * (t - 1);
+  v = h00 * y[i] + h10 * h * d0 + h01 * y[i + 1] + h11 * h * d1;
+  dv = (6 * t * t - 6 * t) / h * (y[i] - y[i + 1]) + (3 * t * t - 4 * t + 1) * d0 + (3 * t * t - 2 * t) * d1;
+}
+
+}  // namespace
+
 void TorqueConverter::Capacity(const double* p, double sr, double& c, double& dc) const {
-  const double last = capacity_.x.back();
-  if (sr <= last) {
-    const double k = capacity_.Evaluate(p, sr);
-    c = 1.0 / (k * k);
-    dc = -2.0 * capacity_.Slope(p, sr) / (k * k * k);
+  // C = 1/K^2 at the knots, and C = 0 at SR = 1, interpolated monotonically
+  const size_t n = capacity_.x.size();
+  std::vector<double> xs(capacity_.x), cs(n + 1);
+  for (size_t i = 0; i < n; ++i) {
+    const double k = p[capacity_.y_indices[i]];
+    cs[i] = 1.0 / (k * k);
+  }
+  xs.push_back(1.0);
+  cs[n] = 0.0;
+  if (sr <= xs.front()) {  // below the first knot: held
+    c = cs.front();
+    dc = 0.0;
     return;
   }
-  // Between the last knot and SR = 1 the capacity falls linearly to zero.
-  const double k = capacity_.Evaluate(p, last);
-  const double cn = 1.0 / (k * k);
-  const double u = std::min(sr, 1.0);
-  c = cn * (1.0 - u) / (1.0 - last);
-  dc = sr <= 1.0 ? -cn / (1.0 - last) : 0.0;  // at SR = 1 the slope towards it (the steady state starts there)
+  Pchip(xs, cs, std::min(sr, 1.0), c, dc);
+  if (sr > 1.0) dc = 0.0;
 }
 
 void TorqueConverter::TorqueRatio(const double* p, double sr, double& tr, double& dtr) const {
-  tr = torque_ratio_.Evaluate(p, sr);
-  dtr = torque_ratio_.Slope(p, sr);
+  if (!torque_ratio_.is_table || torque_ratio_.x.size() == 1 || sr <= torque_ratio_.x.front() ||
+      sr >= torque_ratio_.x.back()) {
+    tr = torque_ratio_.Evaluate(p, sr);  // a value, or a table's end value held
+    dtr = 0.0;
+  } else {
+    std::vector<double> ys;
+    for (int i : torque_ratio_.y_indices) ys.push_back(p[i]);
+    Pchip(torque_ratio_.x, ys, sr, tr, dtr);
+  }
   if (tr <= 1.0) {  // the stator's one-way clutch freewheels: a fluid coupling
     tr = 1.0;
     dtr = 0.0;
@@ -64,7 +112,7 @@ TorqueConverter::Torques TorqueConverter::Steady(const double* p, double wp, dou
     out.turbine_dwt = dtr * dsr_dwt * out.pump + tr * out.pump_dwt;
   } else if (wt > 0) {  // overrun: the turbine drives the pump through a fluid coupling
     const double rho = std::max(wp / wt, 0.0);
-    const double drho_dwt = wp > 0 ? -wp / (wt * wt) : 0.0, drho_dwp = wp > 0 ? 1.0 / wt : 0.0;
+    const double drho_dwt = wp > 0 ? -wp / (wt * wt) : 0.0, drho_dwp = wp >= 0 ? 1.0 / wt : 0.0;
     double c, dc;
     Capacity(p, rho, c, dc);
     out.pump = out.turbine = -c * wt * wt;

@@ -5,8 +5,10 @@
 //   tau_p = C(SR) w_p^2,  C = 1 / K(SR)^2           (K = w_p / sqrt(tau_p), the capacity factor)
 //   tau_t = TR'(SR) tau_p, TR' = max(TR(SR), 1)      (the one-way clutch freewheels at the
 //                                                    coupling point, where TR falls to 1)
-// K(SR) and TR(SR) are tables over SR in [0, 1), linearly interpolated and clamped. Between the
-// last K knot SR_n and SR = 1 the capacity falls linearly to zero (no torque at equal speeds).
+// K(SR) and TR(SR) are tables over SR in [0, 1). C is interpolated through the knots' 1/K^2 and
+// C(1) = 0 (no torque at equal speeds), TR through its knots, both by monotone cubic Hermite
+// interpolation (C1: the linearisation on a knot is the slope the simulation sees), held
+// constant outside the knots (TR above its last, C below its first).
 // Above SR = 1 (overrun: the turbine drives the pump) the converter is a fluid coupling run
 // backwards: tau_p = tau_t = -C(1 / SR) w_t^2. The pump sees -tau_p, the turbine +tau_t.
 // With `lag` (the fluid's time constant tau_f) both torques follow their steady values through

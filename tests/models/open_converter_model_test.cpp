@@ -73,8 +73,8 @@ double Cutoff(const Assembly& a) {
 
 TEST(OpenConverterModel, SpeedRatiosOfTheHeader) {
   const Model m = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
-  const std::vector<std::pair<double, double>> rows = {{290, 0.20}, {589, 0.40}, {935, 0.60},
-                                                       {1420, 0.80}, {2090, 0.90}, {2416, 0.93}};
+  const std::vector<std::pair<double, double>> rows = {{289, 0.20}, {589, 0.40}, {911, 0.60},  {1319, 0.80},
+                                                       {1700, 0.90}, {1933, 0.93}, {2241, 0.95}};
   for (const auto& [rpm, sr] : rows) {
     const Assembly a = At(m, rpm);
     EXPECT_NEAR(SpeedRatio(m, a), sr, 0.005) << rpm << " rpm";
@@ -88,17 +88,19 @@ TEST(OpenConverterModel, CutoffsAndDamperModeNearTheFindingsOfHardwareA) {
   const auto row = Findings("A");
   const double low = std::stod(row.at("low_sr_cutoff_Hz")), high = std::stod(row.at("high_sr_cutoff_Hz"));
   const double mode = std::stod(row.at("damper_mode_model_Hz"));
-  // "near": within 10 %, the accuracy the dissertation's tuning asks of a frequency. The high-SR
-  // figure is read at SR 0.93 (the model's header says why not at 0.9).
-  const double fc_low = Cutoff(At(m, 290)), fc_high = Cutoff(At(m, 2416));
+  // "near": within 10 %, the accuracy the dissertation's tuning asks of a frequency
+  const double fc_low = Cutoff(At(m, 289)), fc_high = Cutoff(At(m, 1700));
   EXPECT_NEAR(fc_low, low, 0.1 * low) << "SR 0.2";
-  EXPECT_NEAR(fc_high, high, 0.1 * high) << "SR 0.93";
-  // the cutoff rises towards coupling (the converter stiffens): SR 0.2 < 0.6 < 0.8 < 0.93
-  EXPECT_LT(fc_low, Cutoff(At(m, 935)));
-  EXPECT_LT(Cutoff(At(m, 935)), Cutoff(At(m, 1420)));
-  EXPECT_LT(Cutoff(At(m, 1420)), fc_high);
+  EXPECT_NEAR(fc_high, high, 0.1 * high) << "SR 0.9";
+  // the cutoff rises towards coupling (the converter stiffens): SR 0.2 < 0.6 < 0.8 < 0.9 < 0.93
+  double last = 0;
+  for (double rpm : {289.0, 911.0, 1319.0, 1700.0, 1933.0}) {
+    const double fc = Cutoff(At(m, rpm));
+    EXPECT_GT(fc, last) << rpm << " rpm";
+    last = fc;
+  }
   // the turbine-damper mode: an oscillatory mode on the turbine in 20-35 Hz at low SR
-  const Assembly a = At(m, 290);
+  const Assembly a = At(m, 289);
   bool found = false;
   for (const Mode& md : ComputeModes(ComputeStateSpace(a))) {
     if (md.kind != "oscillatory" || md.fn_Hz < 20 || md.fn_Hz > 35) continue;

@@ -11,6 +11,7 @@ std::unique_ptr<Effect> MakeCoulombFriction();
 std::unique_ptr<Effect> MakeCpaDamping();
 std::unique_ptr<Effect> MakeCpaFriction();
 std::unique_ptr<Effect> MakeSpeedController();
+std::unique_ptr<Effect> MakeFlowInertia();
 
 const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
   static const std::vector<std::unique_ptr<Effect>> catalog = [] {
@@ -23,6 +24,7 @@ const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
     c.push_back(MakeCpaDamping());
     c.push_back(MakeCpaFriction());
     c.push_back(MakeSpeedController());
+    c.push_back(MakeFlowInertia());
     return c;
   }();
   return catalog;

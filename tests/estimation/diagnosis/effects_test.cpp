@@ -109,7 +109,7 @@ TEST_P(EveryCampaign, EveryCandidateLoadsKeepsTheFileAndPassesTheFitsRules) {
 
 INSTANTIATE_TEST_SUITE_P(Shipped, EveryCampaign,
                          ::testing::Values("one_stage_td_locked", "two_stage_td_locked", "damper_cpa_locked",
-                                           "one_stage_cd_locked", "dyno_2dof", "ptva_sun", "ptva_ring"));
+                                           "one_stage_cd_locked", "dyno_2dof", "ptva_sun", "ptva_ring", "open_tc_a"));
 
 // Where the one-stage TD baseline's effects attach: every node (inertia), every joined pair
 // without a damper, plus pairs across two springs of similar stiffness (viscous damping), every
@@ -159,6 +159,31 @@ TEST(EffectCatalog, ControllerOnTheHeaviestNodeAndDampingAcrossTwoStages) {
   bool across = false;
   for (const auto& c : Candidates(two)) across = across || (c.effect == "viscous_damping" && c.target == "pump_turbine-hub");
   EXPECT_TRUE(across);
+}
+
+// The flow inertia attaches to both members of the open converter and nowhere in a model
+// without one; a member that carries one already (the truth of open_tc_a) is not offered again.
+TEST(EffectCatalog, FlowInertiaOnTheConvertersMembersOnly) {
+  Unfitted u = Load("open_tc_a");
+  std::map<std::string, std::set<std::string>> at;
+  for (const auto& c : Candidates(u)) at[c.effect].insert(c.target);
+  EXPECT_EQ(at["flow_inertia"], (std::set<std::string>{"pump", "turbine"}));
+  for (const auto& c : Candidates(u)) {
+    if (c.effect != "flow_inertia" || c.target != "turbine") continue;
+    const models::Model m = models::LoadModelFromString(c.model_text, "m");
+    EXPECT_NEAR(m.parameters.Get("flow_turbine.inertia"), 0.1 * u.model.parameters.Get("turbine.inertia"), 1e-12);
+    EXPECT_EQ(m.parameters.Get("flow_turbine.vanishing_speed_ratio"), 1.0);
+  }
+  for (const char* locked : {"one_stage_td_locked", "damper_cpa_locked"}) {
+    for (const auto& c : Candidates(Load(locked))) EXPECT_NE(c.effect, "flow_inertia") << locked;
+  }
+  u.model_text = Read(kCampaigns + "open_tc_a/truth.yaml");
+  u.model = models::LoadModelFromString(u.model_text, "truth.yaml");
+  std::set<std::string> targets;
+  for (const auto& c : Candidates(u)) {
+    if (c.effect == "flow_inertia") targets.insert(c.target);
+  }
+  EXPECT_EQ(targets, (std::set<std::string>{"pump"}));
 }
 
 }  // namespace

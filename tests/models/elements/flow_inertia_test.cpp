@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -70,7 +71,7 @@ TEST(FlowInertia, EqualsTheInertiaAddedToTheNodeAtEachOperatingPoint) {
       "a_flow.yaml");
   const Model plain = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
   const std::vector<double> f = {0.3, 2, 10, 24, 26, 40, 90};
-  for (double rpm : {290.0, 935.0, 1420.0, 2090.0, 2920.0}) {
+  for (double rpm : {289.0, 911.0, 1319.0, 1700.0, 2241.0, 2600.0}) {
     const Assembly a(*with.network, with.parameters.values(), At(rpm));
     const int pump = *with.network->FindNode("pump"), turbine = *with.network->FindNode("turbine");
     const double sr = a.mean_speed()[turbine] / a.mean_speed()[pump];
@@ -88,7 +89,7 @@ TEST(FlowInertia, EqualsTheInertiaAddedToTheNodeAtEachOperatingPoint) {
     EXPECT_NEAR(DamperMode(a), DamperMode(c), 1e-9 * DamperMode(c)) << rpm << " rpm";
     if (sr >= sr0) {
       EXPECT_EQ(added, 0.0);
-      EXPECT_NEAR(DamperMode(a), DamperMode(b), 1e-12 * DamperMode(b)) << "gone at SR " << sr;
+      EXPECT_NEAR(DamperMode(a), DamperMode(b), 1e-9 * DamperMode(b)) << "gone at SR " << sr;
     }
   }
 }
@@ -100,16 +101,20 @@ TEST(FlowInertia, MovesTheDamperModeOfConverterATowardsTheTestAtLowSr) {
                               "vanishing_speed_ratio: 0.95}"),
       "a_flow.yaml");
   const Model plain = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
-  const double low_with = DamperMode(Assembly(*with.network, with.parameters.values(), At(290)));
-  const double low_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), At(290)));
+  const double low_with = DamperMode(Assembly(*with.network, with.parameters.values(), At(289)));
+  const double low_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), At(289)));
   EXPECT_NEAR(low_with, 25.0, 0.05 * 25.0);
   EXPECT_GT(low_plain - low_with, 1.0);  // the 2-4 Hz error the dissertation saw, in part
-  const double high_with = DamperMode(Assembly(*with.network, with.parameters.values(), At(2416)));
-  const double high_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), At(2416)));
+  const double high_with = DamperMode(Assembly(*with.network, with.parameters.values(), At(1933)));
+  const double high_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), At(1933)));
   EXPECT_LT(std::abs(high_plain - high_with), 0.25 * (low_plain - low_with));  // right at high SR
 }
 
 TEST(FlowInertia, BadInput) {
+  // the inserted element's line: the one after `elements:`
+  const std::string text = ShippedA();
+  const std::string at = "bad.yaml:" +
+                         std::to_string(std::count(text.begin(), text.begin() + text.find("elements:\n"), '\n') + 2) + ": ";
   auto error = [](const std::string& line) {
     try {
       LoadModelFromString(WithElement(ShippedA(), line), "bad.yaml");
@@ -119,13 +124,13 @@ TEST(FlowInertia, BadInput) {
     return std::string("no error");
   };
   EXPECT_EQ(error("flow: {type: flow_inertia, node: turbine, converter: damper, inertia: 0.015 kg m^2}"),
-            "bad.yaml:26: elements.flow.converter: element 'damper' is a spring, not a torque_converter");
+            at + "elements.flow.converter: element 'damper' is a spring, not a torque_converter");
   EXPECT_EQ(error("flow: {type: flow_inertia, node: turbine, converter: pump_tc, inertia: 0.015 kg m^2}"),
-            "bad.yaml:26: elements.flow.converter: undefined element 'pump_tc'");
+            at + "elements.flow.converter: undefined element 'pump_tc'");
   EXPECT_EQ(error("flow: {type: flow_inertia, node: ground, converter: converter, inertia: 0.015 kg m^2}"),
-            "bad.yaml:26: elements.flow.node: the flow inertia needs a node, not ground");
+            at + "elements.flow.node: the flow inertia needs a node, not ground");
   EXPECT_EQ(error("flow: {type: flow_inertia, node: turbine, converter: converter, inertia: -1 kg m^2}"),
-            "bad.yaml:26: elements.flow.inertia: must be >= 0 (got -1 kg m^2)");
+            at + "elements.flow.inertia: must be >= 0 (got -1 kg m^2)");
 }
 
 }  // namespace

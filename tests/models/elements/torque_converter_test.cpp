@@ -1,5 +1,5 @@
 // Torque converter, capacity-factor model (open clutch), against closed forms computed here from
-// the tables alone (the test's own interpolation, not the element's):
+// the tables alone (the test's own monotone cubic interpolation, not the element's):
 //
 //   T_mean + u -> [pump J_p] ==fluid== [turbine J_t] <- PI speed controller (the dyno)
 //
@@ -47,31 +47,52 @@ std::string ModelText(const std::string& extra = "", double turbine_inertia = kJ
          "operating: {speed_node: T}\n";
 }
 
-// The tables as the test reads them: linear interpolation, clamped.
-double Interp(const std::vector<double>& x, const std::vector<double>& y, double q) {
+// The tables as the element must read them: monotone cubic Hermite (Fritsch-Carlson) through
+// the knots, held outside them; the capacity 1/K^2 through the K knots and zero at SR = 1.
+double Pchip(const std::vector<double>& x, const std::vector<double>& y, double q) {
+  const size_t n = x.size();
   if (q <= x.front()) return y.front();
   if (q >= x.back()) return y.back();
+  std::vector<double> h(n - 1), del(n - 1), d(n);
+  for (size_t i = 0; i + 1 < n; ++i) {
+    h[i] = x[i + 1] - x[i];
+    del[i] = (y[i + 1] - y[i]) / h[i];
+  }
+  for (size_t i = 1; i + 1 < n; ++i) {
+    d[i] = del[i - 1] * del[i] <= 0 ? 0.0
+                                    : (3 * h[i - 1] + 3 * h[i]) /
+                                          ((2 * h[i] + h[i - 1]) / del[i - 1] + (h[i] + 2 * h[i - 1]) / del[i]);
+  }
+  auto end = [&](double h0, double h1, double d0, double d1) {  // three-point end slope, shape-kept
+    double e = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+    if (e * d0 <= 0) return 0.0;
+    if (d0 * d1 < 0 && std::abs(e) > 3 * std::abs(d0)) e = 3 * d0;
+    return e;
+  };
+  d[0] = n == 2 ? del[0] : end(h[0], h[1], del[0], del[1]);
+  d[n - 1] = n == 2 ? del[0] : end(h[n - 2], h[n - 3], del[n - 2], del[n - 3]);
   size_t i = 0;
   while (q > x[i + 1]) ++i;
-  return y[i] + (y[i + 1] - y[i]) * (q - x[i]) / (x[i + 1] - x[i]);
+  const double t = (q - x[i]) / h[i];
+  return (2 * t * t * t - 3 * t * t + 1) * y[i] + (t * t * t - 2 * t * t + t) * h[i] * d[i] +
+         (-2 * t * t * t + 3 * t * t) * y[i + 1] + (t * t * t - t * t) * h[i] * d[i + 1];
 }
 const std::vector<double> kSrK = {0, 0.5, 0.8, 0.9}, kK = {150, 160, 190, 260};  // rpm/sqrt(Nm)
 const std::vector<double> kSrTr = {0, 0.85, 0.95}, kTr = {2.1, 1.0, 0.95};
 
-double RefCapacity(double sr) {  // 1/K^2 in SI; linear to zero from the last knot to SR 1
-  auto c_at = [](double s) {
-    const double k = Interp(kSrK, kK, s) * kRpmToRadPerS;
-    return 1.0 / (k * k);
-  };
-  if (sr <= 0.9) return c_at(sr);
-  return c_at(0.9) * (1.0 - sr) / 0.1;
+double RefCapacity(double sr) {
+  std::vector<double> x = kSrK, c;
+  for (double k : kK) c.push_back(1.0 / std::pow(k * kRpmToRadPerS, 2));
+  x.push_back(1.0);
+  c.push_back(0.0);
+  return Pchip(x, c, sr);
 }
 double RefPump(double wp, double wt) {
   if (wp >= wt) return RefCapacity(wt / wp) * wp * wp;
   return -RefCapacity(wp / wt) * wt * wt;
 }
 double RefTurbine(double wp, double wt) {
-  return wp >= wt ? std::max(1.0, Interp(kSrTr, kTr, wt / wp)) * RefPump(wp, wt) : RefPump(wp, wt);
+  return wp >= wt ? std::max(1.0, Pchip(kSrTr, kTr, wt / wp)) * RefPump(wp, wt) : RefPump(wp, wt);
 }
 // Pump speed at which tau_p = torque with the turbine at wt (bisection: tau_p rises with w_p).
 double RefPumpSpeed(double wt, double torque) {
@@ -85,8 +106,8 @@ double RefPumpSpeed(double wt, double torque) {
 struct Partials {
   double pp, pt, tp, tt;  // d tau_p / d w_p, d tau_p / d w_t, d tau_t / d w_p, d tau_t / d w_t
 };
-Partials RefPartials(double wp, double wt) {
-  const double h = 1e-5 * wp;
+Partials RefPartials(double wp, double wt, double rel_step = 1e-5) {
+  const double h = rel_step * wp;
   return {(RefPump(wp + h, wt) - RefPump(wp - h, wt)) / (2 * h), (RefPump(wp, wt + h) - RefPump(wp, wt - h)) / (2 * h),
           (RefTurbine(wp + h, wt) - RefTurbine(wp - h, wt)) / (2 * h),
           (RefTurbine(wp, wt + h) - RefTurbine(wp, wt - h)) / (2 * h)};
@@ -162,15 +183,19 @@ TEST(TorqueConverter, OneWayClutchFreewheelsFromTheCouplingPointAndOverrunRevers
   EXPECT_LT(above.pump, 0);
   EXPECT_NEAR(below.pump, -above.pump, 1e-3 * below.pump);
   EXPECT_EQ(above.turbine, above.pump);
-  // the analytic partial derivatives against differences of the test's own law, away from kinks
-  for (double sr : {0.1, 0.3, 0.62, 0.83, 0.87, 0.95, 1.05, 1.4}) {
+  // the analytic partial derivatives against central differences of the test's own law (1e-6);
+  // on a K knot (0.5, 0.8, 0.9) the second derivative jumps (the interpolation is C1, not C2),
+  // so the difference there takes a step of 1e-8 w_p instead of 1e-5 (its O(h) error, then
+  // ~1e-8, under the roundoff)
+  for (double sr : {0.1, 0.3, 0.5, 0.62, 0.8, 0.83, 0.9, 0.95, 1.05, 1.4}) {
     const auto t = tc.Steady(p, wp, sr * wp);
-    const Partials d = RefPartials(wp, sr * wp);
-    const double scale = std::abs(t.pump) / wp;
-    EXPECT_NEAR(t.pump_dwp, d.pp, 1e-6 * scale) << sr;
-    EXPECT_NEAR(t.pump_dwt, d.pt, 1e-6 * scale) << sr;
-    EXPECT_NEAR(t.turbine_dwp, d.tp, 1e-6 * scale) << sr;
-    EXPECT_NEAR(t.turbine_dwt, d.tt, 1e-6 * scale) << sr;
+    const bool knot = sr == 0.5 || sr == 0.8 || sr == 0.9;
+    const Partials d = RefPartials(wp, sr * wp, knot ? 1e-8 : 1e-5);
+    const double tol = 1e-6 * std::abs(t.pump) / wp;
+    EXPECT_NEAR(t.pump_dwp, d.pp, tol) << sr;
+    EXPECT_NEAR(t.pump_dwt, d.pt, tol) << sr;
+    EXPECT_NEAR(t.turbine_dwp, d.tp, tol) << sr;
+    EXPECT_NEAR(t.turbine_dwt, d.tt, tol) << sr;
   }
 }
 
