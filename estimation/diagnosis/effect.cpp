@@ -61,6 +61,8 @@ std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) c
   for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
     const auto ports = PortNames(e);
     if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || ports[0] == ports[1]) continue;
+    // a torque converter's members turn at different mean speeds: no link of one speed joins them
+    if (!net.elements[static_cast<size_t>(e)]->SharesMeanSpeed()) continue;
     const std::string& name = net.elements[static_cast<size_t>(e)]->name();
     if (!seen(ports[0], ports[1])) out.push_back({ports[0], ports[1], name, name});
   }

@@ -41,7 +41,8 @@ struct EffectContext {
   // Node names of element e's two ports ("" for ground); empty when it has not two ports.
   std::vector<std::string> PortNames(int element) const;
 
-  // Every pair of nodes (neither the ground) joined by at least one two-port element, in
+  // Every pair of nodes (neither the ground) joined by at least one two-port element that
+  // shares its nodes' mean speed (not a torque converter), in
   // element order: the nodes and the first element between them ("name" for naming a new
   // element). With `across_two`, also the pairs two such elements in series join (a-b-c gives
   // a-c: across both stages of a damper) when both have a stiffness and those lie within a

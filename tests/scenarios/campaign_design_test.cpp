@@ -187,7 +187,8 @@ INSTANTIATE_TEST_SUITE_P(
                  {"spring_mid", "stick_mid", "damper_stick", "stick_fric", "damper_stick2", "stick_fric2"}},
         DiffCase{"dyno_2dof", {"J1.inertia", "J2.inertia", "shaft.stiffness", "shaft.damping"}, {}},
         DiffCase{"ptva_sun", {"J1.inertia", "J2.inertia", "shaft.stiffness"}, {}},
-        DiffCase{"ptva_ring", {"J1.inertia", "J2.inertia", "shaft.stiffness"}, {}}),
+        DiffCase{"ptva_ring", {"J1.inertia", "J2.inertia", "shaft.stiffness"}, {}},
+        DiffCase{"open_tc_a", {}, {"flow"}}),
     [](const auto& info) { return info.param.campaign; });
 
 // The chapter-2 dyno: truth shaft mode in the measured 22-23 Hz (section 2.6), baseline at the

@@ -410,5 +410,44 @@ TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
   std::printf("scenario 3: rms %.4f -> %.4f dB\n", s0.figures.rms_db, s1.figures.rms_db);
 }
 
+// Chapter 4 (reflected flow inertia of an open converter): the shipped open_tc_a campaign, a
+// time-domain tri-tone virtual test of the truth (converter A with 0.015 kg m^2 of flow inertia
+// on the turbine at SR 0, vanishing at SR 0.95). The baseline's damper mode is too high at low
+// SR only; diagnosis ranks the flow inertia on the turbine first and quantifies it within 15 %;
+// applied, the rms falls to the virtual test's own floor against the linear model (the truth
+// itself: 0.34 dB) and every fn to within 1 %. Confirmation in the virtual test is left out here
+// (it takes minutes; `ttfit diagnose` does it: time-domain cost -98 %).
+TEST(DiagnosisScenario, FlowInertiaOnTheTurbineOfTheOpenConverter) {
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/open_tc_a/";
+  const data::Dataset ds = data::ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/open_tc_a.h5");
+  DiagnoseOptions o = Options();
+  o.confirm = false;
+  const Stage s0 = LoadStage(dir + "calibrate.yaml", ds, o);
+  ASSERT_EQ(s0.figures.modal.size(), 7u);
+  ASSERT_TRUE(s0.figures.modal[0].fn_error_pct);
+  EXPECT_GT(*s0.figures.modal[0].fn_error_pct, 2.0);  // (1) SR 0.2: the damper mode too high
+  const Round r = DiagnoseStage(s0, ds, o);
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "flow_inertia");  // (2)
+  EXPECT_EQ(w.candidate.target, "turbine");
+  const models::Model truth = models::LoadModel(dir + "truth.yaml");
+  ASSERT_EQ(w.values.size(), 2u);
+  for (const auto& [fitted, truth_path] : {std::pair{0, "flow.inertia"}, std::pair{1, "flow.vanishing_speed_ratio"}}) {
+    const double t = truth.parameters.Get(truth_path);
+    EXPECT_NEAR(w.values[static_cast<size_t>(fitted)].value_si, t, 0.15 * t) << truth_path;  // (4)
+  }
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, o);
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 2.5) << s0.figures.rms_db << " -> " << s1.figures.rms_db;  // (3)
+  EXPECT_LT(s1.figures.rms_db, 0.4);
+  for (const auto& m : s1.figures.modal) {
+    ASSERT_TRUE(m.fn_error_pct) << m.id;
+    EXPECT_LE(std::abs(*m.fn_error_pct), 1.0) << m.id;
+  }
+  std::printf("open converter: flow inertia %.5f kg m^2 (truth 0.015), vanishing at SR %.3f (truth 0.95), rms %.3f -> %.3f dB, "
+              "%.1f s\n",
+              w.values[0].value_si, w.values[1].value_si, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
+}
+
 }  // namespace
 }  // namespace ttfit::diagnosis
