@@ -110,7 +110,8 @@ void Assembly::ComputeMeanMotion() {
   if (op_.speed_rad_s == 0.0) return;
   // Rows that a steady spin must satisfy: linked nodes share their speed, compliant links to
   // ground and extra dofs (pendulum angles) do not turn on average. Elements that do not share
-  // a mean speed (a torque converter) link nothing; `rows_all` links them too (the first guess).
+  // a mean speed (a torque converter) link nothing here; their rows (rows_decoupled) only make
+  // the first guess, with every part at the speed node's speed.
   std::vector<Eigen::VectorXd> rows, rows_decoupled;
   for (const auto& e : net_->elements) {
     const auto& p = e->ports();
@@ -336,38 +337,62 @@ void Assembly::ComputeSteadyState() {
   const int n = nq(), ns = nz(), nf = static_cast<int>(free_speeds_.cols());
   q0_.setZero(n);
   z0_.setZero(ns);
-  const Eigen::VectorXd mean_w_guess = mean_w_;
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(nf);  // the free mean speeds (free_speeds_ coordinates)
   Eigen::VectorXd zeroqd = Eigen::VectorXd::Zero(n);
+  // The free mean speeds (free_speeds_ coordinates) start with every part they turn at twice
+  // the speed of the guess (a converter's pump side at SR 0.5, where its capacity has a slope).
+  const Eigen::VectorXd mean_w_guess = mean_w_;
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(nf);
+  if (nf > 0) a = (T_ * free_speeds_).completeOrthogonalDecomposition().solve(mean_w_guess);
   Eigen::VectorXd fq(n), zd(ns);
-  // The steady state balances the forces and holds the states still: r = [fq; z'] = 0 over
-  // q0, z0 and the free mean speeds.
-  auto residual = [&](Eigen::VectorXd& r) {
-    mean_w_ = mean_w_guess + T_ * (free_speeds_ * a);
+  // The steady state balances the forces and holds still the states whose rates it can change
+  // (a fluid lag's (tau - z) / tau_f; not a speed controller's integrator, whose rate is the
+  // speed error): r = [fq; z'] = 0 over q0, z0 and the free mean speeds.
+  auto residual = [&](const Eigen::VectorXd& speeds, Eigen::VectorXd& r) {
+    mean_w_ = mean_w_guess + T_ * (free_speeds_ * speeds);
     ComputeForces(0.0, q0_.data(), zeroqd.data(), z0_.data(), op_.mean_torque_Nm, fq, zd, /*mean_only=*/true);
     r.resize(n + ns);
     r << fq, zd;
   };
+  // The Jacobian over [q0; z0; free speeds]; the free speeds' columns by central differences of
+  // the residual (elements read the mean speed too: friction tables, a controller's reference).
+  auto jacobian = [&](Eigen::MatrixXd& J) {
+    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false);
+    J.resize(n + ns, n + ns + nf);
+    J.leftCols(n + ns) << -tan.K, -tan.Kz, tan.Zp, tan.Zz;
+    Eigen::VectorXd rp, rm;
+    for (int j = 0; j < nf; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(a[j]));
+      Eigen::VectorXd ap = a, am = a;
+      ap[j] += h;
+      am[j] -= h;
+      residual(ap, rp);
+      residual(am, rm);
+      J.col(n + ns + j) = (rp - rm) / (2 * h);
+    }
+    return tan;
+  };
+  // Row weights: forces as they are; a state row weighed by its own time constant (1/|dz'/dz|)
+  // so every row reads as a torque; a state row nothing can move (an integrator) left out.
+  Eigen::MatrixXd J;
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(n + ns);
+  Eigen::VectorXd r;
+  residual(a, r);
+  {
+    const Tangent tan = jacobian(J);
+    for (int i = 0; i < ns; ++i) {
+      const double d = std::abs(tan.Zz(i, i));
+      w[n + i] = J.row(n + i).norm() == 0 ? 0.0 : d > 0 ? 1.0 / d : 1.0;
+    }
+  }
+  residual(a, r);
   // Force scale for the convergence test: the mean torque and the largest steady element
   // torque (e.g. bearing losses at speed).
-  Eigen::VectorXd r;
-  residual(r);
-  const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), r.cwiseAbs().maxCoeff()});
-  if (r.cwiseAbs().maxCoeff() <= 1e-12 * scale) return;
+  const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), fq.cwiseAbs().maxCoeff()});
+  auto converged = [&](double tol) { return w.cwiseProduct(r).cwiseAbs().maxCoeff() <= tol * scale; };
+  if (converged(1e-12)) return;
   for (int it = 0; it < 60; ++it) {
-    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false);
-    Eigen::MatrixXd J(n + ns, n + ns + nf);
-    J << -tan.K, -tan.Kz, -tan.C * free_speeds_, tan.Zp, tan.Zz, tan.Zv * free_speeds_;
-    // With free mean speeds the state rows take part (a fluid lag's (tau - z) / tau_f): each is
-    // weighed by its state's own time constant, so the damped step below judges every row as a
-    // torque. (A consistent system has the same solution either way.)
-    Eigen::VectorXd w = Eigen::VectorXd::Ones(n + ns);
-    if (nf > 0) {
-      for (int i = 0; i < ns; ++i) {
-        const double d = std::abs(tan.Zz(i, i));
-        if (d > 0) w[n + i] = 1.0 / d;
-      }
-    }
+    if (it > 0) jacobian(J);
+    residual(a, r);
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
     cod.setThreshold(1e-12);
     const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));
@@ -379,16 +404,17 @@ void Assembly::ComputeSteadyState() {
       q0_ = q_old + step * dx.head(n);
       z0_ = z_old + step * dx.segment(n, ns);
       a = a_old + step * dx.tail(nf);
-      residual(r);
+      residual(a, r);
       if (w.cwiseProduct(r).norm() < r_old) break;
       step *= 0.5;
     }
-    if (r.cwiseAbs().maxCoeff() <= 1e-10 * scale) return;
+    if (converged(1e-10)) return;
   }
   throw ComputationError(fmt::format(
       "{}: no steady state at {:.6g} rpm with {:.6g} Nm mean torque: the torques do not balance (residual {:.3g} Nm); "
       "a speed controller or a ground element must absorb the mean torque",
-      net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm, r.cwiseAbs().maxCoeff()));
+      net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm,
+      w.cwiseProduct(r).cwiseAbs().maxCoeff()));
 }
 
 double Assembly::SensorValue(int sensor, double t, const double* q, const double* qd, const double* z) const {

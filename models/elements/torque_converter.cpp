@@ -14,6 +14,8 @@ TorqueConverter::TorqueConverter(std::string name, int pump, int turbine, Scalar
       capacity_(std::move(capacity)),
       torque_ratio_(std::move(torque_ratio)),
       lag_(lag_index) {
+  capacity_x_ = capacity_.x;
+  capacity_x_.push_back(1.0);
   for (const ScalarOrTable* t : {&capacity_, &torque_ratio_}) {
     if (t->is_table) {
       for (int i : t->y_indices) UseParameter(i);
@@ -26,7 +28,8 @@ TorqueConverter::TorqueConverter(std::string name, int pump, int turbine, Scalar
 
 namespace {
 
-// Monotone piecewise-cubic Hermite interpolation (Fritsch and Carlson, 1980) through (x_i, y_i):
+// Monotone piecewise-cubic Hermite interpolation through (x_i, y_i) (Fritsch and Carlson 1980;
+// interior slopes by the weighted harmonic mean of Fritsch and Butland 1984, as MATLAB's pchip):
 // C1, with no overshoot between knots, so the linearisation at an operating point on a knot is
 // the slope the time simulation sees on both sides of it. Value and slope at xq inside
 // [x_0, x_n]; two knots give the straight line.
@@ -64,12 +67,13 @@ void Pchip(const std::vector<double>& x, const std::vector<double>& y, double xq
 void TorqueConverter::Capacity(const double* p, double sr, double& c, double& dc) const {
   // C = 1/K^2 at the knots, and C = 0 at SR = 1, interpolated monotonically
   const size_t n = capacity_.x.size();
-  std::vector<double> xs(capacity_.x), cs(n + 1);
+  const std::vector<double>& xs = capacity_x_;  // the K knots and SR = 1
+  thread_local std::vector<double> cs;           // no allocation once sized (time-integration RHS)
+  cs.resize(n + 1);
   for (size_t i = 0; i < n; ++i) {
     const double k = p[capacity_.y_indices[i]];
     cs[i] = 1.0 / (k * k);
   }
-  xs.push_back(1.0);
   cs[n] = 0.0;
   if (sr <= xs.front()) {  // below the first knot: held
     c = cs.front();
@@ -86,7 +90,8 @@ void TorqueConverter::TorqueRatio(const double* p, double sr, double& tr, double
     tr = torque_ratio_.Evaluate(p, sr);  // a value, or a table's end value held
     dtr = 0.0;
   } else {
-    std::vector<double> ys;
+    thread_local std::vector<double> ys;
+    ys.clear();
     for (int i : torque_ratio_.y_indices) ys.push_back(p[i]);
     Pchip(torque_ratio_.x, ys, sr, tr, dtr);
   }

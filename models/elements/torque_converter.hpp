@@ -7,8 +7,9 @@
 //                                                    coupling point, where TR falls to 1)
 // K(SR) and TR(SR) are tables over SR in [0, 1). C is interpolated through the knots' 1/K^2 and
 // C(1) = 0 (no torque at equal speeds), TR through its knots, both by monotone cubic Hermite
-// interpolation (C1: the linearisation on a knot is the slope the simulation sees), held
-// constant outside the knots (TR above its last, C below its first).
+// interpolation (C1 between the first knot and SR = 1: the linearisation on a knot is the slope
+// the simulation sees), held constant outside the knots (TR above its last, C below its first:
+// a kink there, and at the coupling point where TR is clipped at 1).
 // Above SR = 1 (overrun: the turbine drives the pump) the converter is a fluid coupling run
 // backwards: tau_p = tau_t = -C(1 / SR) w_t^2. The pump sees -tau_p, the turbine +tau_t.
 // With `lag` (the fluid's time constant tau_f) both torques follow their steady values through
@@ -53,6 +54,7 @@ class TorqueConverter : public Element {
 
  private:
   ScalarOrTable capacity_;      // K (rad/s/sqrt(N m)) against SR
+  std::vector<double> capacity_x_;  // its knots and SR = 1 (where C = 0)
   ScalarOrTable torque_ratio_;  // TR against SR
   int lag_;                     // -1: no fluid lag
 };

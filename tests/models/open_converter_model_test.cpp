@@ -2,7 +2,9 @@
 // the rig: the speed ratios its header promises at 75 Nm mean input torque, and its linear
 // TTFRF T_out/T_in against the test findings of the dissertation (tests/reference/tables/
 // open_tc_findings.csv): the converter's -3 dB cutoff at low and high SR, and the
-// turbine-damper mode near the model's frequency.
+// turbine-damper mode near the model's frequency. The model's K/TR curves were chosen to land
+// there (the dissertation withholds its own), so this guards the shipped design against drift;
+// it does not validate the converter law, which torque_converter_test.cpp does.
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"

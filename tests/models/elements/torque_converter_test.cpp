@@ -268,5 +268,59 @@ TEST(TorqueConverter, SimulatedToneMatchesTheLinearTtfrf) {
   }
 }
 
+// The steady state from the other side and in overrun: with the pump as the speed node the
+// turbine side's speed is found instead; a negative mean torque (coasting) puts the pump below
+// the turbine. Both against bisection of the test's own law.
+TEST(TorqueConverter, SteadyStateWithThePumpHeldAndInOverrun) {
+  std::string text = ModelText();
+  text.replace(text.find("operating: {speed_node: T}"), 26, "operating: {speed_node: P}");
+  const Model held = LoadModelFromString(text, "tc_pump.yaml");
+  OperatingPoint op = Op(2000);  // the pump at 2000 rpm, 75 Nm into it
+  const Assembly a(*held.network, held.parameters.values(), op);
+  const double wp = 2000 * kRpmToRadPerS;
+  double lo = 0, hi = wp;  // tau_p falls as the turbine speeds up
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (RefPump(wp, mid) > 75.0 ? lo : hi) = mid;
+  }
+  EXPECT_NEAR(a.mean_speed()[0], wp, 1e-12 * wp);
+  EXPECT_NEAR(a.mean_speed()[1], 0.5 * (lo + hi), 1e-9 * wp);
+  // overrun: -20 Nm with the turbine at 1500 rpm
+  const Model m = LoadModelFromString(ModelText(), "tc.yaml");
+  op = Op(1500);
+  op.mean_torque_Nm = -20;
+  const Assembly b(*m.network, m.parameters.values(), op);
+  const double wt = 1500 * kRpmToRadPerS;
+  lo = 0, hi = wt;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (RefPump(mid, wt) < -20.0 ? lo : hi) = mid;
+  }
+  EXPECT_NEAR(b.mean_speed()[0], 0.5 * (lo + hi), 1e-9 * wt);
+  EXPECT_LT(b.mean_speed()[0], wt);
+}
+
+// A speed controller whose reference differs from the operating speed keeps a constant rate of
+// its integrator at the operating point; the steady state balances the forces and leaves that
+// rate alone (only states whose rate the solve can change are held still), as before the
+// converter's states took part.
+TEST(TorqueConverter, AControllerIntegratorsRateIsLeftAlone) {
+  const Model m = LoadModelFromString("model: pi\n"
+                                      "nodes:\n"
+                                      "  A: {inertia: 0.1 kg m^2}\n"
+                                      "  B: {inertia: 0.5 kg m^2}\n"
+                                      "elements:\n"
+                                      "  k: {type: spring, between: [A, B], stiffness: 1000 Nm/rad}\n"
+                                      "  pi: {type: pi_speed_controller, node: B, kp: 5 Nm s/rad, ki: 50 Nm/rad, reference: 1000 rpm}\n"
+                                      "excitation: {node: A}\n"
+                                      "operating: {speed_node: B}\n",
+                                      "pi.yaml");
+  const Assembly a(*m.network, m.parameters.values(), Op(1200));
+  // the PI holds 75 Nm: -kp (1200 - 1000 rpm) - ki z = -75
+  const double kp = 5, ki = 50, err = 200 * kRpmToRadPerS;
+  EXPECT_NEAR(a.z0()[0], (75.0 - kp * err) / ki, 1e-9);
+  EXPECT_NEAR(a.q0()[0] - a.q0()[1], 75.0 / 1000.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace ttfit::models

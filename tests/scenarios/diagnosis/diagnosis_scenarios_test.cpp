@@ -433,10 +433,11 @@ TEST(DiagnosisScenario, FlowInertiaOnTheTurbineOfTheOpenConverter) {
   EXPECT_EQ(w.candidate.target, "turbine");
   const models::Model truth = models::LoadModel(dir + "truth.yaml");
   ASSERT_EQ(w.values.size(), 2u);
-  for (const auto& [fitted, truth_path] : {std::pair{0, "flow.inertia"}, std::pair{1, "flow.vanishing_speed_ratio"}}) {
-    const double t = truth.parameters.Get(truth_path);
-    EXPECT_NEAR(w.values[static_cast<size_t>(fitted)].value_si, t, 0.15 * t) << truth_path;  // (4)
-  }
+  // (4) the inertia within 15 % (the bound); where it vanishes within 5 % (its range in
+  // the fit is 0.5-1.5, and the seven SRs bracket 0.95 by 0.93 and 0.95)
+  const double j0 = truth.parameters.Get("flow.inertia"), sr0 = truth.parameters.Get("flow.vanishing_speed_ratio");
+  EXPECT_NEAR(w.values[0].value_si, j0, 0.15 * j0);
+  EXPECT_NEAR(w.values[1].value_si, sr0, 0.05 * sr0);
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, o);
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 2.5) << s0.figures.rms_db << " -> " << s1.figures.rms_db;  // (3)
   EXPECT_LT(s1.figures.rms_db, 0.4);
