@@ -369,6 +369,7 @@ void Assembly::ComputeSteadyState() {
       residual(am, rm);
       J.col(n + ns + j) = (rp - rm) / (2 * h);
     }
+    mean_w_ = mean_w_guess + T_ * (free_speeds_ * a);  // back at a (the differences moved it)
     return tan;
   };
   // Row weights: forces as they are; a state row weighed by its own time constant (1/|dz'/dz|)
@@ -384,15 +385,13 @@ void Assembly::ComputeSteadyState() {
       w[n + i] = J.row(n + i).norm() == 0 ? 0.0 : d > 0 ? 1.0 / d : 1.0;
     }
   }
-  residual(a, r);
   // Force scale for the convergence test: the mean torque and the largest steady element
   // torque (e.g. bearing losses at speed).
-  const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), fq.cwiseAbs().maxCoeff()});
+  const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), r.head(n).cwiseAbs().maxCoeff()});
   auto converged = [&](double tol) { return w.cwiseProduct(r).cwiseAbs().maxCoeff() <= tol * scale; };
   if (converged(1e-12)) return;
   for (int it = 0; it < 60; ++it) {
-    if (it > 0) jacobian(J);
-    residual(a, r);
+    if (it > 0) jacobian(J);  // r is the residual at the present point already
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
     cod.setThreshold(1e-12);
     const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));

@@ -9,6 +9,8 @@
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 
+#include "tests/models/open_converter_point.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -44,11 +46,7 @@ std::map<std::string, std::string> Findings(const std::string& hardware) {
 }
 
 Assembly At(const Model& m, double output_rpm) {
-  OperatingPoint op;
-  op.speed_rad_s = output_rpm * kRpmToRadPerS;
-  op.mean_torque_Nm = 75;  // Table 4.1
-  op.amplitude_Nm = 20;
-  return Assembly(*m.network, m.parameters.values(), op);
+  return Assembly(*m.network, m.parameters.values(), testing::OpenConverterPoint(output_rpm));
 }
 
 double SpeedRatio(const Model& m, const Assembly& a) {

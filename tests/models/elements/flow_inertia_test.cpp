@@ -9,6 +9,8 @@
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 
+#include "tests/models/open_converter_point.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -48,13 +50,7 @@ std::string WithTurbineInertia(std::string text, double j) {
   return text;
 }
 
-OperatingPoint At(double output_rpm) {
-  OperatingPoint op;
-  op.speed_rad_s = output_rpm * kRpmToRadPerS;
-  op.mean_torque_Nm = 75;
-  op.amplitude_Nm = 20;
-  return op;
-}
+using ttfit::models::testing::OpenConverterPoint;
 
 double DamperMode(const Assembly& a) {
   for (const Mode& m : ComputeModes(ComputeStateSpace(a))) {
@@ -72,15 +68,15 @@ TEST(FlowInertia, EqualsTheInertiaAddedToTheNodeAtEachOperatingPoint) {
   const Model plain = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
   const std::vector<double> f = {0.3, 2, 10, 24, 26, 40, 90};
   for (double rpm : {289.0, 911.0, 1319.0, 1700.0, 2241.0, 2600.0}) {
-    const Assembly a(*with.network, with.parameters.values(), At(rpm));
+    const Assembly a(*with.network, with.parameters.values(), OpenConverterPoint(rpm));
     const int pump = *with.network->FindNode("pump"), turbine = *with.network->FindNode("turbine");
     const double sr = a.mean_speed()[turbine] / a.mean_speed()[pump];
     const double added = j0 * std::max(0.0, 1.0 - sr / sr0);
     // the steady state does not see inertia: the same SR as without
-    const Assembly b(*plain.network, plain.parameters.values(), At(rpm));
+    const Assembly b(*plain.network, plain.parameters.values(), OpenConverterPoint(rpm));
     EXPECT_NEAR(sr, b.mean_speed()[turbine] / b.mean_speed()[pump], 1e-9);  // to the steady solve's tolerance
     const Model merged = LoadModelFromString(WithTurbineInertia(ShippedA(), 0.09 + added), "a_merged.yaml");
-    const Assembly c(*merged.network, merged.parameters.values(), At(rpm));
+    const Assembly c(*merged.network, merged.parameters.values(), OpenConverterPoint(rpm));
     const Ttfrf tw = ComputeTtfrf(a, f), tm = ComputeTtfrf(c, f);
     for (size_t i = 0; i < f.size(); ++i) {
       // 1e-8: the same equations assembled in another order, near a resonance with zeta ~ 0.03
@@ -101,12 +97,12 @@ TEST(FlowInertia, MovesTheDamperModeOfConverterATowardsTheTestAtLowSr) {
                               "vanishing_speed_ratio: 0.95}"),
       "a_flow.yaml");
   const Model plain = LoadModel(kRoot + "/configs/models/open_tc_a.yaml");
-  const double low_with = DamperMode(Assembly(*with.network, with.parameters.values(), At(289)));
-  const double low_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), At(289)));
+  const double low_with = DamperMode(Assembly(*with.network, with.parameters.values(), OpenConverterPoint(289)));
+  const double low_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), OpenConverterPoint(289)));
   EXPECT_NEAR(low_with, 25.0, 0.05 * 25.0);
   EXPECT_GT(low_plain - low_with, 1.0);  // the 2-4 Hz error the dissertation saw, in part
-  const double high_with = DamperMode(Assembly(*with.network, with.parameters.values(), At(1933)));
-  const double high_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), At(1933)));
+  const double high_with = DamperMode(Assembly(*with.network, with.parameters.values(), OpenConverterPoint(1933)));
+  const double high_plain = DamperMode(Assembly(*plain.network, plain.parameters.values(), OpenConverterPoint(1933)));
   EXPECT_LT(std::abs(high_plain - high_with), 0.25 * (low_plain - low_with));  // right at high SR
 }
 

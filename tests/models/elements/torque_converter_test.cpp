@@ -18,6 +18,8 @@
 #include "models/model_loader.hpp"
 #include "models/simulation/simulator.hpp"
 
+#include "tests/models/open_converter_point.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -127,19 +129,13 @@ std::complex<double> ClosedForm(const Partials& d, double f_Hz, double lag_s, do
   return L * (d.tp * wp + d.tt * wt);
 }
 
-OperatingPoint Op(double turbine_rpm) {
-  OperatingPoint op;
-  op.speed_rad_s = turbine_rpm * kRpmToRadPerS;
-  op.mean_torque_Nm = 75;
-  op.amplitude_Nm = 20;
-  return op;
-}
+using ttfit::models::testing::OpenConverterPoint;
 
 TEST(TorqueConverter, SteadyStateFindsThePumpSpeedThatCarriesTheMeanTorque) {
   for (const std::string lag : {"", ", lag: 0.02 s"}) {
     const Model m = LoadModelFromString(ModelText(lag), "tc.yaml");
     for (double rpm : {300.0, 900.0, 1500.0, 2000.0}) {
-      const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+      const Assembly a(*m.network, m.parameters.values(), OpenConverterPoint(rpm));
       const double wt = rpm * kRpmToRadPerS, wp = a.mean_speed()[0];
       EXPECT_NEAR(a.mean_speed()[1], wt, 1e-12 * wt);
       EXPECT_NEAR(wp, RefPumpSpeed(wt, 75.0), 1e-9 * wp) << rpm << " rpm" << lag;
@@ -153,7 +149,7 @@ TEST(TorqueConverter, SteadyStateFindsThePumpSpeedThatCarriesTheMeanTorque) {
   const Model m = LoadModelFromString(ModelText(), "tc.yaml");
   double last = 0;
   for (double rpm : {300.0, 900.0, 1500.0, 2000.0, 2400.0}) {
-    const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+    const Assembly a(*m.network, m.parameters.values(), OpenConverterPoint(rpm));
     const double sr = a.mean_speed()[1] / a.mean_speed()[0];
     EXPECT_GT(sr, last);
     last = sr;
@@ -204,7 +200,7 @@ TEST(TorqueConverter, LinearTtfrfEqualsTheClosedFormWithAndWithoutTheFluidLag) {
   for (double lag : {0.0, 0.02}) {
     const Model m = LoadModelFromString(ModelText(lag > 0 ? ", lag: 0.02 s" : ""), "tc.yaml");
     for (double rpm : {300.0, 1200.0, 2000.0}) {
-      const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+      const Assembly a(*m.network, m.parameters.values(), OpenConverterPoint(rpm));
       const double wp = a.mean_speed()[0], wt = a.mean_speed()[1];
       const Partials d = RefPartials(wp, wt);
       const Ttfrf t = ComputeTtfrf(a, f);
@@ -221,7 +217,7 @@ TEST(TorqueConverter, HeldTurbineGivesTheFirstOrderLowPassOfTheOpenConverter) {
   // A turbine 1e5 times heavier stands still against the fluid: H = a_tp / (J_p s + a_pp).
   const Model m = LoadModelFromString(ModelText("", 5000.0), "tc.yaml");
   for (double rpm : {300.0, 1200.0, 2000.0}) {
-    const Assembly a(*m.network, m.parameters.values(), Op(rpm));
+    const Assembly a(*m.network, m.parameters.values(), OpenConverterPoint(rpm));
     const double wp = a.mean_speed()[0], wt = a.mean_speed()[1];
     const Partials d = RefPartials(wp, wt);
     const double gain = d.tp / d.pp, fc = d.pp / (2 * kPi * kJp);
@@ -243,7 +239,7 @@ TEST(TorqueConverter, HeldTurbineGivesTheFirstOrderLowPassOfTheOpenConverter) {
 TEST(TorqueConverter, SimulatedToneMatchesTheLinearTtfrf) {
   for (const std::string lag : {"", ", lag: 0.02 s"}) {
     const Model m = LoadModelFromString(ModelText(lag), "tc.yaml");
-    const Assembly a(*m.network, m.parameters.values(), Op(1200));
+    const Assembly a(*m.network, m.parameters.values(), OpenConverterPoint(1200));
     const double f = 3.0, amp = 0.5;
     const Ttfrf lin = ComputeTtfrf(a, std::vector<double>{f});
     Simulator sim(a);
@@ -275,7 +271,7 @@ TEST(TorqueConverter, SteadyStateWithThePumpHeldAndInOverrun) {
   std::string text = ModelText();
   text.replace(text.find("operating: {speed_node: T}"), 26, "operating: {speed_node: P}");
   const Model held = LoadModelFromString(text, "tc_pump.yaml");
-  OperatingPoint op = Op(2000);  // the pump at 2000 rpm, 75 Nm into it
+  OperatingPoint op = OpenConverterPoint(2000);  // the pump at 2000 rpm, 75 Nm into it
   const Assembly a(*held.network, held.parameters.values(), op);
   const double wp = 2000 * kRpmToRadPerS;
   double lo = 0, hi = wp;  // tau_p falls as the turbine speeds up
@@ -287,7 +283,7 @@ TEST(TorqueConverter, SteadyStateWithThePumpHeldAndInOverrun) {
   EXPECT_NEAR(a.mean_speed()[1], 0.5 * (lo + hi), 1e-9 * wp);
   // overrun: -20 Nm with the turbine at 1500 rpm
   const Model m = LoadModelFromString(ModelText(), "tc.yaml");
-  op = Op(1500);
+  op = OpenConverterPoint(1500);
   op.mean_torque_Nm = -20;
   const Assembly b(*m.network, m.parameters.values(), op);
   const double wt = 1500 * kRpmToRadPerS;
@@ -315,7 +311,7 @@ TEST(TorqueConverter, AControllerIntegratorsRateIsLeftAlone) {
                                       "excitation: {node: A}\n"
                                       "operating: {speed_node: B}\n",
                                       "pi.yaml");
-  const Assembly a(*m.network, m.parameters.values(), Op(1200));
+  const Assembly a(*m.network, m.parameters.values(), OpenConverterPoint(1200));
   // the PI holds 75 Nm: -kp (1200 - 1000 rpm) - ki z = -75
   const double kp = 5, ki = 50, err = 200 * kRpmToRadPerS;
   EXPECT_NEAR(a.z0()[0], (75.0 - kp * err) / ki, 1e-9);
