@@ -48,6 +48,11 @@ void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
                                                   : fmt::format("exit {}", WEXITSTATUS(status))));
 }
 
+std::recursive_mutex& LibraryMutex() {
+  static std::recursive_mutex mu;
+  return mu;
+}
+
 void SilenceErrors() {
   static std::once_flag once;
   std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });

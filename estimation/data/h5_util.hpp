@@ -3,6 +3,8 @@
 // file and object; HDF5's own error stack printing is switched off.
 #pragma once
 
+#include <mutex>
+
 #include <hdf5.h>
 
 #include <optional>
@@ -21,6 +23,11 @@ void SilenceErrors();
 // and it is refused (DataError naming the file, exit 2) without this process touching it.
 // `read` may throw: that is the ordinary refusal, reported when the parent reads.
 void PreflightRead(const std::string& path, void (*read)(const std::string&));
+
+// Held by every dataset read and write through the HDF5 library (ReadHdf5, ImportMatPoint,
+// WriteHdf5), pre-flight fork included: a child forked while another thread is inside the
+// library would inherit its lock held and hang (seen with `ttfit batch --jobs 2`).
+std::recursive_mutex& LibraryMutex();
 
 // Owns an hid_t and closes it with the matching H5*close function.
 class Handle {

@@ -192,11 +192,13 @@ void ReadHdf5Discarded(const std::string& path) { (void)ReadHdf5InProcess(path);
 
 Dataset ReadHdf5(const std::string& path) {
   RequireInputFile(path);
+  const std::lock_guard<std::recursive_mutex> lock(h5::LibraryMutex());
   h5::PreflightRead(path, &ReadHdf5Discarded);
   return ReadHdf5InProcess(path);
 }
 
 void WriteHdf5(const Dataset& d, const std::string& file_path, const std::string& name) {
+  const std::lock_guard<std::recursive_mutex> lock(h5::LibraryMutex());
   h5::SilenceErrors();
   Ctx c{name};
   Handle fcpl = h5::Check(c, H5Pcreate(H5P_FILE_CREATE), H5Pclose, "/", "create file property list");

@@ -192,6 +192,7 @@ void ImportMatDiscarded(const std::string& mat_path) { (void)ImportMatPointInPro
 
 MeasuredPoint ImportMatPoint(const std::string& mat_path, const MeasuredPoint& attributes) {
   detail::RequireInputFile(mat_path);
+  const std::lock_guard<std::recursive_mutex> lock(h5::LibraryMutex());
   h5::PreflightRead(mat_path, &ImportMatDiscarded);
   return ImportMatPointInProcess(mat_path, attributes);
 }
