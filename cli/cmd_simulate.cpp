@@ -33,6 +33,7 @@ struct SimulateOptions {
   double rtol = 1e-7;
   std::string plan;  // --plan: virtual-test mode
   bool raw = false;  // --plan: keep raw time records
+  std::string steady_state = "periodic";  // --plan: periodic | settle
 };
 
 // ---- HOOK: --plan mode ----------------------------------------------------------------
@@ -47,9 +48,16 @@ int RunPlanMode(const SimulateOptions& o) {
   vo.simulation.rtol = o.rtol;
   vo.keep_raw = o.raw;
   vo.progress = true;
+  vo.periodic = o.steady_state == "periodic";
   const estimation::VirtualTestResult r = estimation::RunVirtualTest(m, plan, vo);
   data::WriteDataset(r.dataset, o.out);
   std::cerr << fmt::format("ttfit simulate: {} points -> {} ({:.2f} s)\n", r.dataset.points.size(), o.out, r.wall_time_s);
+  for (size_t p = 0; p < r.points.size(); ++p) {
+    const estimation::PointInfo& pi = r.points[p];
+    std::cerr << fmt::format("  {}: {} records from their periodic state ({} periods), {} after a settle of {:.3g} s{}\n",
+                             plan.points[p].label, pi.periodic_records, pi.periods, pi.settled_records, pi.settle_s,
+                             pi.settle_reason.empty() ? "" : " (" + pi.settle_reason + ")");
+  }
   return kExitOk;
 }
 // -----------------------------------------------------------------------------------------
@@ -126,6 +134,10 @@ const RegisterCommand reg("simulate", "Free time simulation of a model (CVODE): 
       ->check(Real(1e-12, 0.1));
   sub.add_option("--plan", o->plan, "Test plan YAML: run a virtual test instead of a free simulation");
   sub.add_flag("--raw", o->raw, "--plan: keep the raw time records in the dataset");
+  sub.add_option("--steady-state", o->steady_state,
+                 "--plan: start each record at its periodic steady state (periodic) or after the settle time (settle)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"periodic", "settle"}));
   return [o] {
     if (!o->plan.empty()) return RunPlanMode(*o);
     return RunFreeSimulation(*o);

@@ -134,6 +134,11 @@ class Element : public NetworkPart {
   // (e.g. the pendulum angle). Default none.
   virtual std::vector<std::string> SignalNames() const { return {}; }
   virtual double Signal(const std::string& name, const ElementState& s) const { return 0.0; }
+
+  // Frequencies (Hz) of the element's own time signals (a speed source's tones), empty for
+  // elements whose equations do not depend on time. A periodic steady state of a record must
+  // have a period these fit too.
+  virtual std::vector<double> OwnFrequencies_Hz(const double* p) const { return {}; }
 };
 
 // A linear holonomic constraint among node angles: sum_i a_i theta_i = 0 (gears, planetary,

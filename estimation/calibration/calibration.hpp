@@ -123,6 +123,9 @@ struct PolishConfig {
   int max_iterations = 10;
   std::vector<std::string> hold;            // parameters / tables held at the linear fit's values
   std::optional<ObjectiveConfig> objective; // default: the fit's objective
+  // steady_state: periodic (each record from its periodic state, the default) | settle (each
+  // record after the plan's settle time, the virtual test's fallback; for comparisons)
+  bool periodic = true;
 };
 
 struct Targets {
@@ -208,7 +211,7 @@ std::unique_ptr<PointEvaluator> MakeLinearEvaluator();
 // each data point, reduced to the records that play a tone of the point's fitted tones (records
 // are independent simulations, so this is exact); the dataset's tones are picked from the
 // simulated point. One thread per call (the Problem runs points in parallel).
-std::unique_ptr<PointEvaluator> MakeTimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points,
+std::unique_ptr<PointEvaluator> MakeTimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points, bool periodic,
                                                   const std::string& where);
 // The plan point of a data point: label == id, else the same speed, mean torque and amplitude
 // (within 1e-6 relative). Throws std::invalid_argument naming the point when none matches.

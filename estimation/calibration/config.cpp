@@ -324,7 +324,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     }
   }
   if (auto pn = root.Optional("polish")) {
-    pn->CheckKeys({"mode", "bands", "jacobian", "method", "max_iterations", "hold", "objective"});
+    pn->CheckKeys({"mode", "bands", "jacobian", "method", "max_iterations", "hold", "objective", "steady_state"});
     auto& po = c.polish;
     po.enabled = true;
     if (c.mode != EvalMode::Linear) pn->Fail("a polish follows a linear fit (mode: linear)");
@@ -367,6 +367,11 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       }
     }
     if (auto o = pn->Optional("objective")) po.objective = ParseObjective(*o);
+    if (auto n = pn->Optional("steady_state")) {
+      const std::string v = n->Scalar();
+      if (v != "periodic" && v != "settle") n->Fail(fmt::format("must be 'periodic' or 'settle' (got '{}')", v));
+      po.periodic = v == "periodic";
+    }
   }
   if (auto t = root.Optional("targets")) {
     t->CheckKeys({"fn_pct", "zeta_pct"});

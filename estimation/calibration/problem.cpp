@@ -14,9 +14,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <set>
 
@@ -66,7 +68,9 @@ bool Near(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max({1.0, 
 
 class TimeEvaluator final : public PointEvaluator {
  public:
-  TimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points, const std::string& where) {
+  TimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points, bool periodic,
+                const std::string& where)
+      : periodic_(periodic) {
     tol_Hz_ = std::max(plan.spectral.tone_tolerance_Hz, 1e-9);
     for (const auto& pt : points) {
       if (pt.plan_point < 0 || pt.plan_point >= static_cast<int>(plan.points.size())) {
@@ -97,6 +101,7 @@ class TimeEvaluator final : public PointEvaluator {
         }
       }
       plans_.emplace(pt.id, std::move(rp));
+      warm_.emplace(pt.id, std::make_shared<estimation::PeriodicWarmStarts>());
     }
   }
 
@@ -104,7 +109,20 @@ class TimeEvaluator final : public PointEvaluator {
                          const PointData& point) const override {
     estimation::VirtualTestOptions o;
     o.threads = 1;  // the Problem runs points (and finite-difference columns) in parallel
-    const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.id), 0, o);
+    // Successive evaluations differ by small parameter steps: each record's periodic search
+    // starts from the state the last evaluation of the point found.
+    o.warm_starts = warm_.at(point.id);
+    o.periodic = periodic_;
+    estimation::PointInfo info;
+    const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.id), 0, o, &info);
+    if (info.settled_records > 0) {
+      std::lock_guard<std::mutex> lock(told_mu_);
+      if (told_.insert(point.id).second) {  // once per point and fit
+        std::fprintf(stderr, "time mode: point '%s': %d of %d records settle for %.3g s instead of starting at their "
+                     "periodic state (%s)\n", point.id.c_str(), info.settled_records,
+                     info.settled_records + info.periodic_records, info.settle_s, info.settle_reason.c_str());
+      }
+    }
     models::Ttfrf t;
     t.frequency_Hz = point.frequency_Hz;
     size_t k = 0;
@@ -125,8 +143,12 @@ class TimeEvaluator final : public PointEvaluator {
   const signal::TestPlan& PlanOf(const std::string& id) const { return plans_.at(id); }
 
  private:
+  bool periodic_ = true;
   double tol_Hz_ = 0.01;
   std::map<std::string, signal::TestPlan> plans_;
+  std::map<std::string, std::shared_ptr<estimation::PeriodicWarmStarts>> warm_;
+  mutable std::mutex told_mu_;
+  mutable std::set<std::string> told_;
 };
 
 }  // namespace
@@ -134,8 +156,8 @@ class TimeEvaluator final : public PointEvaluator {
 std::unique_ptr<PointEvaluator> MakeLinearEvaluator() { return std::make_unique<LinearEvaluator>(); }
 
 std::unique_ptr<PointEvaluator> MakeTimeEvaluator(const signal::TestPlan& plan, const std::vector<PointData>& points,
-                                                  const std::string& where) {
-  return std::make_unique<TimeEvaluator>(plan, points, where);
+                                                  bool periodic, const std::string& where) {
+  return std::make_unique<TimeEvaluator>(plan, points, periodic, where);
 }
 
 int MatchPlanPoint(const signal::TestPlan& plan, const std::string& id, double speed_rpm, double mean_torque_Nm,
@@ -468,7 +490,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       const auto* mp = dataset.FindPoint(pt.id);
       pt.plan_point = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
     }
-    evaluator_ = MakeTimeEvaluator(*plan, points_, src + ": plan");
+    evaluator_ = MakeTimeEvaluator(*plan, points_, config_.polish.periodic, src + ": plan");
     estimation::ValidatePlanForModel(*model_.network, *plan);
   } else {
     evaluator_ = MakeLinearEvaluator();

@@ -24,6 +24,10 @@ class CvodeRecordSimulator final : public RecordSimulator {
                                const std::function<double(double)>& u) override {
     return sim_.Run(t, s, u);
   }
+  bool HasState() const override { return true; }
+  std::vector<double> State() const override { return sim_.State(); }
+  void SetState(std::span<const double> x, double time_s) override { sim_.SetState(x, time_s); }
+  bool LastRunAdaptive() const override { return sim_.LastRunAdaptive(); }
 
  private:
   models::Simulator sim_;

@@ -64,21 +64,101 @@ struct PointJob {
   std::unique_ptr<models::Assembly> assembly;
   std::vector<signal::PlanRecord> records;
   double settle_s = 0;
+  std::vector<double> own_frequencies_Hz;  // the elements' own time signals (speed-source tones)
+  std::vector<double> atol;                // error weights of the periodic search (per state)
+  Eigen::MatrixXd neutral;                 // state directions no force depends on
+  std::string no_periodic;                 // why no record of the point can be periodic
 };
 
 struct RecordOut {
   data::RawRecord raw;
   long rhs = 0;
+  bool periodic = false;
+  int periods = 0;
+  std::string settle_reason;  // non-empty: the record settled, and why
 };
+
+// The samples of one record: from its periodic state when there is one (the orbit over one
+// period, repeated), else after the settle time.
+models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::TestPlan& plan, const PointJob& job,
+                                        std::size_t point, std::size_t record, const signal::MultiSine& exc,
+                                        const std::vector<std::string>& names, const VirtualTestOptions& options,
+                                        const models::SimulationOptions& sim_options, RecordOut& out) {
+  const std::size_t n = plan.RecordSamples();
+  const auto u0 = [&exc](double t) { return exc.Evaluate(t); };
+  double settle = job.settle_s;
+  std::vector<double> start;  // the settle path's start (empty: the steady state)
+  std::string why = job.no_periodic;
+  if (why.empty() && !sim.HasState()) why = "the simulator back end has no state access";
+  std::optional<RecordPeriod> period;
+  if (why.empty()) {
+    std::vector<double> tones = job.records[record].tones_Hz;
+    tones.insert(tones.end(), job.own_frequencies_Hz.begin(), job.own_frequencies_Hz.end());
+    period = CommonPeriod(tones, plan.spectral.df_Hz, &why);
+  }
+  const std::size_t plan_record = static_cast<std::size_t>(job.records[record].index);
+  std::vector<double> x;
+  if (period) {
+    // The search needs about n + 2 periods from a cold start (n states: the mixing's history
+    // fills), a few from a warm one; when that is longer than the settle path, settle.
+    x = options.warm_starts ? options.warm_starts->Get(point, plan_record) : std::vector<double>{};
+    const bool warm = x.size() == job.atol.size();
+    const int n_states = static_cast<int>(job.atol.size());
+    const double expected_s = (warm ? 6 : n_states + 2) * period->period_s;
+    if (options.periodic_options.max_periods <= 0 && expected_s > settle + plan.record_s) {
+      why = fmt::format("the search for the periodic state (about {} periods of {:.3g} s) would take longer than the "
+                        "settle and the record ({:.3g} s)", warm ? 6 : n_states + 2, period->period_s,
+                        settle + plan.record_s);
+      period.reset();
+    }
+  }
+  if (period) {
+    if (x.size() != job.atol.size()) {
+      sim.ResetToSteadyState();
+      x = sim.State();
+    }
+    PeriodicOptions po = options.periodic_options;
+    if (po.max_periods <= 0) {
+      po.max_periods = std::max(static_cast<int>(job.atol.size()) + 4,
+                                static_cast<int>((settle + plan.record_s) / period->period_s));
+    }
+    PeriodicResult pr = FindPeriodicState(sim, u0, *period, plan.fs_Hz, names, std::move(x), job.atol,
+                                          sim_options.rtol, job.neutral, po);
+    out.periods = pr.periods;
+    out.rhs += pr.rhs_evaluations;
+    if (pr.converged) {
+      if (options.warm_starts) options.warm_starts->Put(point, plan_record, pr.x0);
+      models::SimulationResult r;
+      r.names = names;
+      for (const auto& v : pr.values) r.values.push_back(SamplePeriodic(v, period->period_s, plan.fs_Hz, n));
+      out.periodic = true;
+      return r;
+    }
+    why = pr.reason;
+    // Settle from the best iterate, for whole periods: the excitation phase at the record start
+    // is the same as from the steady state.
+    start = std::move(pr.x0);
+    settle = std::ceil(settle / period->period_s - 1e-9) * period->period_s;
+  }
+  out.settle_reason = why.empty() ? "settle" : why;
+  std::vector<double> times(n);
+  for (std::size_t k = 0; k < n; ++k) times[k] = settle + static_cast<double>(k) / plan.fs_Hz;
+  if (start.empty()) {
+    sim.ResetToSteadyState();
+  } else {
+    sim.SetState(start, 0.0);
+  }
+  const auto u = [&exc, settle](double t) { return exc.Evaluate(t - settle); };
+  models::SimulationResult r = sim.Run(times, names, u);
+  out.rhs += r.rhs_evaluations;
+  return r;
+}
 
 RecordOut SimulateRecord(RecordSimulator& sim, const signal::TestPlan& plan, const PointJob& job,
                          std::size_t point, std::size_t record, const ChannelMap& ch,
-                         const VirtualTestOptions& options) {
+                         const VirtualTestOptions& options, const models::SimulationOptions& sim_options) {
   const signal::MultiSine exc = signal::RecordExcitation(plan, point, record);
-  const double settle = job.settle_s;
   const std::size_t n = plan.RecordSamples();
-  std::vector<double> times(n);
-  for (std::size_t k = 0; k < n; ++k) times[k] = settle + static_cast<double>(k) / plan.fs_Hz;
   std::vector<std::string> names;
   if (!ch.t_in.empty()) names.push_back(ch.t_in);
   names.push_back(ch.t_out);
@@ -86,9 +166,8 @@ RecordOut SimulateRecord(RecordSimulator& sim, const signal::TestPlan& plan, con
     names.push_back(ch.s_in);
     names.push_back(ch.s_out);
   }
-  sim.ResetToSteadyState();
-  auto u = [&exc, settle](double t) { return exc.Evaluate(t - settle); };
-  models::SimulationResult r = sim.Run(times, names, u);
+  RecordOut out;
+  models::SimulationResult r = RecordResponse(sim, plan, job, point, record, exc, names, options, sim_options, out);
   if (r.values.size() != names.size()) {
     throw std::runtime_error(fmt::format("virtual test: simulator returned {} signals for {} requested",
                                          r.values.size(), names.size()));
@@ -113,8 +192,6 @@ RecordOut SimulateRecord(RecordSimulator& sim, const signal::TestPlan& plan, con
     for (double& x : sig.s_out_rpm) x *= kRadPerSToRpm;
   }
   if (options.record_hook) options.record_hook(point, record, *job.plan_point, sig);
-  RecordOut out;
-  out.rhs = r.rhs_evaluations;
   out.raw.name = std::to_string(job.records[record].index);
   out.raw.fs_Hz = sig.fs_Hz;
   out.raw.tones_Hz = sig.tones_Hz;
@@ -157,6 +234,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
   }
 
   std::vector<PointJob> jobs(which.size());
+  std::vector<PointInfo> info(which.size());
   std::vector<std::pair<std::size_t, std::size_t>> items;  // (job, record)
   for (std::size_t j = 0; j < which.size(); ++j) {
     const std::size_t p = which[j];
@@ -164,9 +242,22 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
     job.plan_point = &plan.points[p];
     job.assembly = std::make_unique<models::Assembly>(net, params, ToModelPoint(plan.points[p]));
     job.records = plan.RecordsAt(p);
-    PointInfo info;
-    job.settle_s = RequiredSettle_s(*job.assembly, plan, options, &info);
-    if (infos) infos->push_back(info);
+    job.settle_s = RequiredSettle_s(*job.assembly, plan, options, &info[j]);
+    const models::Assembly& a = *job.assembly;
+    for (const auto& e : net.elements) {
+      const auto f = e->OwnFrequencies_Hz(a.params().data());
+      job.own_frequencies_Hz.insert(job.own_frequencies_Hz.end(), f.begin(), f.end());
+    }
+    job.atol.resize(static_cast<std::size_t>(2 * a.nq() + a.nz()));
+    for (int k = 0; k < 2 * a.nq() + a.nz(); ++k) {
+      job.atol[static_cast<std::size_t>(k)] =
+          k < a.nq() ? sim_options.atol_angle : k < 2 * a.nq() ? sim_options.atol_speed : sim_options.atol_state;
+    }
+    if (!options.periodic) {
+      job.no_periodic = "periodic steady state off";
+    } else {
+      job.neutral = NeutralDirections(a);
+    }
     for (std::size_t r = 0; r < job.records.size(); ++r) items.emplace_back(j, r);
   }
 
@@ -193,7 +284,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
         ws.sim = factory(*jobs[j].assembly, sim_options);
         ws.job = j;
       }
-      outs[i] = SimulateRecord(*ws.sim, plan, jobs[j], which[j], r, ch, options);
+      outs[i] = SimulateRecord(*ws.sim, plan, jobs[j], which[j], r, ch, options, sim_options);
       if (options.progress) {
         std::lock_guard<std::mutex> lock(mu);
         ++done;
@@ -214,6 +305,14 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
     data::MeasuredPoint m = MakePoint(*jobs[j].plan_point);
     for (std::size_t r = 0; r < jobs[j].records.size(); ++r, ++i) {
       if (rhs_total) *rhs_total += outs[i].rhs;
+      PointInfo& pi = info[j];
+      pi.periods += outs[i].periods;
+      if (outs[i].periodic) {
+        ++pi.periodic_records;
+      } else {
+        ++pi.settled_records;
+        if (pi.settle_reason.empty()) pi.settle_reason = fmt::format("record {}: {}", m.records.size() + 1, outs[i].settle_reason);
+      }
       m.records.push_back(std::move(outs[i].raw));
     }
     data::ProcessRecords(m, plan.spectral);  // an open converter's SR measured from the mean speeds
@@ -225,6 +324,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
     if (!options.keep_raw) m.records.clear();
     points.push_back(std::move(m));
   }
+  if (infos) infos->insert(infos->end(), info.begin(), info.end());
   return points;
 }
 
@@ -333,7 +433,7 @@ VirtualTestResult RunVirtualTest(const models::Model& model, const signal::TestP
 
 data::MeasuredPoint SimulateDatasetPoint(const models::Model& model, const std::vector<double>& params,
                                          const signal::TestPlan& plan, std::size_t point,
-                                         const VirtualTestOptions& options) {
+                                         const VirtualTestOptions& options, PointInfo* info) {
   if (point >= plan.points.size()) {
     throw std::out_of_range(fmt::format("SimulateDatasetPoint: point {} of a plan with {} points", point,
                                         plan.points.size()));
@@ -342,7 +442,9 @@ data::MeasuredPoint SimulateDatasetPoint(const models::Model& model, const std::
     throw std::invalid_argument(fmt::format("SimulateDatasetPoint: {} parameter values for a model with {}",
                                             params.size(), model.parameters.values().size()));
   }
-  auto pts = RunPoints(*model.network, params, plan, {point}, options, nullptr, nullptr);
+  std::vector<PointInfo> infos;
+  auto pts = RunPoints(*model.network, params, plan, {point}, options, &infos, nullptr);
+  if (info) *info = infos.front();
   return std::move(pts.front());
 }
 

@@ -10,6 +10,7 @@
 
 #include "estimation/data/dataset.hpp"
 #include "estimation/signal/test_plan.hpp"
+#include "estimation/virtual_test/periodic.hpp"
 #include "models/linear.hpp"
 #include "models/network.hpp"
 #include "models/simulation/simulator.hpp"
@@ -34,6 +35,14 @@ class RecordSimulator {
   virtual models::SimulationResult Run(std::span<const double> output_times,
                                        const std::vector<std::string>& signals,
                                        const std::function<double(double)>& u) = 0;
+  // State access for the periodic steady state (periodic.hpp). A back end without it keeps
+  // HasState() false and its records settle.
+  virtual bool HasState() const { return false; }
+  virtual std::vector<double> State() const { return {}; }
+  virtual void SetState(std::span<const double> x, double time_s) {}
+  // Whether the last Run() took adaptive steps (its result is then noisy at the integrator's
+  // error level as a function of the start state).
+  virtual bool LastRunAdaptive() const { return true; }
 };
 using SimulatorFactory =
     std::function<std::unique_ptr<RecordSimulator>(const models::Assembly&, const models::SimulationOptions&)>;
@@ -64,11 +73,25 @@ struct VirtualTestOptions {
   double max_settle_s = 60;
   SimulatorFactory simulator;     // empty = CvodeSimulatorFactory()
   RecordHook record_hook;         // optional (synth)
+  // Periodic steady state (periodic.hpp, docs/virtual_test.md): a record whose tones have a
+  // common period on the df grid starts at its periodic state, found by Anderson-accelerated
+  // shooting, and is that orbit sampled over one period and repeated; no settle time is
+  // simulated. The settle above is the fallback, counted with its reason in PointInfo: a tone off
+  // the grid, a back end without state access, or
+  // no convergence within the budget (then the settle starts from the best iterate).
+  // periodic_options.max_periods 0 = the periods the settle path would have simulated.
+  bool periodic = true;
+  PeriodicOptions periodic_options{.max_periods = 0};
+  std::shared_ptr<PeriodicWarmStarts> warm_starts;  // optional: starts from earlier tests' states
 };
 
 struct PointInfo {
-  double settle_s = 0;            // settle time actually simulated
+  double settle_s = 0;            // settle time of the settle path (records that fall back)
   double slowest_tau_s = 0;       // tau_max of the linearised model (0 if unknown)
+  int periodic_records = 0;       // records started at their periodic state
+  int settled_records = 0;        // records that fell back to the settle
+  long periods = 0;               // periods integrated by the periodic search
+  std::string settle_reason;      // why the first record that settled did (empty if none)
 };
 
 struct VirtualTestResult {
@@ -93,9 +116,10 @@ VirtualTestResult RunVirtualTest(const models::Model& model, const signal::TestP
 
 // One plan point with a given parameter vector (SI, the model's ParameterSet order); for
 // time-domain calibration (no reload of the model).
+// info (may be null) receives the point's settle / periodic-state account.
 data::MeasuredPoint SimulateDatasetPoint(const models::Model& model, const std::vector<double>& params,
                                          const signal::TestPlan& plan, std::size_t point,
-                                         const VirtualTestOptions& options = {});
+                                         const VirtualTestOptions& options = {}, PointInfo* info = nullptr);
 
 // Settle time used for an assembly (see VirtualTestOptions::auto_settle); fills info.
 double RequiredSettle_s(const models::Assembly& assembly, const signal::TestPlan& plan,

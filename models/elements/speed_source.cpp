@@ -23,6 +23,12 @@ double SpeedSource::SpeedOffset(const double* p, double t) const {
   return v;
 }
 
+std::vector<double> SpeedSource::OwnFrequencies_Hz(const double* p) const {
+  std::vector<double> f;
+  for (const auto& k : tones_) f.push_back(p[k.frequency]);
+  return f;
+}
+
 double SpeedSource::AngleOffset(const double* p, double t) const {
   double a = 0;
   for (const auto& k : tones_) {

@@ -27,6 +27,7 @@ class SpeedSource : public Element {
   double CarriedTorque(const ElementState& s) const override { return Torque(s); }
   std::vector<std::string> SignalNames() const override { return {"w_ref"}; }
   double Signal(const std::string& name, const ElementState& s) const override;
+  std::vector<double> OwnFrequencies_Hz(const double* p) const override;
 
   // Reference speed minus mean speed and reference angle minus the mean motion at time t.
   double SpeedOffset(const double* p, double t) const;

@@ -96,6 +96,7 @@ struct Simulator::Impl {
   CvodePtr mem;
   bool initialized = false;  // CVodeInit done
   double t = 0;
+  bool last_adaptive = false;  // the last Run() integrated with CVODE
 
   // Scratch (no allocation in the callbacks for constant mass).
   Eigen::VectorXd fq, zdot;
@@ -596,6 +597,28 @@ Simulator::~Simulator() { delete impl_; }
 
 double Simulator::time() const { return impl_->t; }
 
+bool Simulator::LastRunAdaptive() const { return impl_->last_adaptive; }
+
+std::vector<double> Simulator::State() const {
+  const double* x = N_VGetArrayPointer(impl_->y.get());
+  return std::vector<double>(x, x + impl_->N);
+}
+
+void Simulator::SetState(std::span<const double> x, double time_s) {
+  Impl& im = *impl_;
+  if (static_cast<int>(x.size()) != im.N) {
+    throw std::invalid_argument(fmt::format("simulation: SetState: {} values for a state of size {}", x.size(), im.N));
+  }
+  if (!std::isfinite(time_s)) throw std::invalid_argument("simulation: SetState: the time must be finite");
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i])) {
+      throw std::invalid_argument(fmt::format("simulation: SetState: x[{}] ({}) is not finite", i, im.StateName(static_cast<int>(i))));
+    }
+  }
+  std::copy(x.begin(), x.end(), N_VGetArrayPointer(im.y.get()));
+  im.t = time_s;
+}
+
 void Simulator::ResetToSteadyState() {
   Impl& im = *impl_;
   double* x = N_VGetArrayPointer(im.y.get());
@@ -690,7 +713,10 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
       const double t_start = im.t;
       double* xs = N_VGetArrayPointer(im.y.get());
       const Eigen::VectorXd x_start = Eigen::Map<const Eigen::VectorXd>(xs, im.N);
-      if (im.RunFixed(output_times, hmax, probes, res)) return res;
+      if (im.RunFixed(output_times, hmax, probes, res)) {
+        im.last_adaptive = false;
+        return res;
+      }
       if (how == Integrator::FixedRk4) im.FailFixed();
       // Auto: the fixed step went unstable (a stiffening element); redo the run with BDF.
       Eigen::Map<Eigen::VectorXd>(xs, im.N) = x_start;
@@ -700,6 +726,7 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
     }
   }
   if (integrate) {
+    im.last_adaptive = true;
     im.Start();
     Check(CVodeSetStopTime(im.mem.get(), t_end), "CVodeSetStopTime");
   }

@@ -75,6 +75,12 @@ class Simulator {
                        const std::function<double(double)>& u);
 
   double time() const;
+  // Whether the last Run() integrated with CVODE (adaptive steps) rather than the fixed step.
+  bool LastRunAdaptive() const;
+  // The state x = [q; q'; z] (perturbation coordinates, size 2 nq + nz) and its replacement
+  // (for periodic steady states and warm starts). SetState checks the size and finiteness.
+  std::vector<double> State() const;
+  void SetState(std::span<const double> x, double time_s);
 
  private:
   struct Impl;

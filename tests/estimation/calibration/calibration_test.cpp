@@ -247,7 +247,7 @@ points:
   pd.plan_point = 1;
   pd.op.amplitude_Nm = 3;
   pd.frequency_Hz = {6, 23};
-  const auto evaluator = MakeTimeEvaluator(plan, {pd}, "calib.yaml: plan");
+  const auto evaluator = MakeTimeEvaluator(plan, {pd}, true, "calib.yaml: plan");
   const models::Ttfrf t = evaluator->Evaluate(model, model.parameters.values(), pd);
   const models::Assembly a(*model.network, model.parameters.values(), pd.op);
   const models::Ttfrf ref = models::ComputeTtfrf(a, pd.frequency_Hz);
@@ -255,7 +255,7 @@ points:
   for (size_t i = 0; i < 2; ++i) EXPECT_NEAR(t.magnitude[i] / ref.magnitude[i], 1, 0.01) << pd.frequency_Hz[i];
   // the tones of point a are not played at point b
   pd.frequency_Hz = {4, 17};
-  EXPECT_THROW(MakeTimeEvaluator(plan, {pd}, "calib.yaml: plan"), std::invalid_argument);
+  EXPECT_THROW(MakeTimeEvaluator(plan, {pd}, true, "calib.yaml: plan"), std::invalid_argument);
 }
 
 TEST_F(CalibrationBadInput, TableKnotWithoutDataNearIt) {
