@@ -28,6 +28,7 @@ struct SynthOptions {
   double imbalance_Nm = 0.5;
   std::vector<std::string> hidden;
   bool raw = false;
+  std::string steady_state = "settle";
   unsigned threads = 0;
 };
 
@@ -53,6 +54,11 @@ CommandAction SetupSynth(CLI::App& sub) {
       ->check(Real(0, 1e7, "Nm"));
   sub.add_option("--hidden", o->hidden, "a hidden effect to record in the truth sidecar (repeatable)");
   sub.add_flag("--raw", o->raw, "keep the raw time records in the dataset");
+  sub.add_option("--steady-state", o->steady_state,
+                 "settle: each record after the settle time, from rest, as the rig and the shipped datasets (default); "
+                 "periodic: from its periodic steady state")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"periodic", "settle"}));
   sub.add_option("--threads", o->threads, "worker threads, 0..1024 (default 0: all cores)")->check(Integer(0, kMaxThreads));
   return [o]() -> int {
     CheckOutputFile("--out", o->out_path,
@@ -75,6 +81,7 @@ CommandAction SetupSynth(CLI::App& sub) {
     vo.keep_raw = o->raw;
     vo.threads = o->threads;
     vo.progress = true;
+    vo.periodic = o->steady_state == "periodic";
     const auto r = estimation::RunSynth(truth, o->truth_path, text, plan, o->plan_path, s, vo, o->out_path);
     std::fprintf(stderr, "ttfit synth: %zu points -> %s, truth -> %s (%.2f s)\n", r.test.dataset.points.size(),
                  o->out_path.c_str(), r.sidecar_path.c_str(), r.test.wall_time_s);

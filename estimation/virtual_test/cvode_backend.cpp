@@ -28,6 +28,11 @@ class CvodeRecordSimulator final : public RecordSimulator {
   std::vector<double> State() const override { return sim_.State(); }
   void SetState(std::span<const double> x, double time_s) override { sim_.SetState(x, time_s); }
   bool LastRunAdaptive() const override { return sim_.LastRunAdaptive(); }
+  long SetMaxSteps(long max_steps) override {
+    const long old = sim_.max_steps();
+    if (max_steps > 0) sim_.SetMaxSteps(max_steps);
+    return old;
+  }
 
  private:
   models::Simulator sim_;

@@ -3,6 +3,7 @@
 #include "estimation/virtual_test/virtual_test.hpp"
 
 #include "models/assembly.hpp"
+#include "models/error.hpp"
 
 #include <Eigen/Dense>
 #include <unsupported/Eigen/FFT>
@@ -114,9 +115,27 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
   for (std::size_t j = 0; j <= res.grid; ++j) times[j] = period.period_s * static_cast<double>(j) / static_cast<double>(res.grid);
 
   std::vector<std::vector<double>> values;
+  // An extrapolated state may be far off the orbit (a stiff fluid state): its period may cost at
+  // most 100 steps per grid interval, and a failure there is a failed iterate, not an error.
+  const long old_limit = sim.SetMaxSteps(static_cast<long>(std::max<std::size_t>(1000, 100 * res.grid)));
+  struct RestoreLimit {
+    RecordSimulator& sim;
+    long limit;
+    ~RestoreLimit() {
+      if (limit > 0) sim.SetMaxSteps(limit);
+    }
+  } restore{sim, old_limit};
+  std::string failure;
   const auto period_map = [&](const VectorXd& x) -> VectorXd {
     sim.SetState(std::span<const double>(x.data(), static_cast<std::size_t>(n)), 0.0);
-    models::SimulationResult r = sim.Run(times, signals, u);
+    models::SimulationResult r;
+    try {
+      r = sim.Run(times, signals, u);
+    } catch (const models::ComputationError& e) {
+      ++res.periods;
+      failure = e.what();
+      return VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+    }
     res.rhs_evaluations += r.rhs_evaluations;
     ++res.periods;
     for (auto& v : r.values) v.pop_back();  // the sample at t = P starts the next period
@@ -129,7 +148,7 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
   VectorXd f_prev, g_prev, best_x, best_f, best_g;
   std::deque<VectorXd> dF, dG;
   double best = std::numeric_limits<double>::infinity();
-  int since_best = 0;
+  int since_best = 0, failures = 0;
   res.reason = fmt::format("no periodic state within {} periods", options.max_periods);
   while (res.periods < options.max_periods) {
     const VectorXd g = period_map(x);
@@ -137,8 +156,17 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
     VectorXd f;
     const double defect = PeriodicityDefect(x, g, w, neutral, &f);
     if (!std::isfinite(defect)) {
-      res.reason = "the period map left the finite range";
-      break;
+      // The mixed step went somewhere the integrator cannot follow: again from the best
+      // iterate with a plain period step, once; a second failure ends the search.
+      if (best_x.size() != n || ++failures > 1) {
+        res.reason = failure.empty() ? "the period map left the finite range"
+                                     : "the period map failed at an extrapolated state: " + failure;
+        break;
+      }
+      dF.clear(), dG.clear();
+      f_prev = best_f, g_prev = best_g;
+      x = best_g;
+      continue;
     }
     if (defect < best) {
       best = defect;

@@ -23,6 +23,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerSToRpm = 60.0 / (2.0 * kPi);
+// Modes lighter than this are resonances a periodic search keeps away from (RecordResponse).
+constexpr double kLightDamping = 0.01;
 
 models::OperatingPoint ToModelPoint(const signal::OperatingPoint& p) {
   models::OperatingPoint op;
@@ -68,6 +70,7 @@ struct PointJob {
   std::vector<double> atol;                // error weights of the periodic search (per state)
   Eigen::MatrixXd neutral;                 // state directions no force depends on
   std::string no_periodic;                 // why no record of the point can be periodic
+  std::vector<std::pair<double, double>> resonances;  // lightly damped modes (fn Hz, zeta)
 };
 
 struct RecordOut {
@@ -90,6 +93,17 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
   std::vector<double> start;  // the settle path's start (empty: the steady state)
   std::string why = job.no_periodic;
   if (why.empty() && !sim.HasState()) why = "the simulator back end has no state access";
+  // A tone on a lightly damped mode drives a resonance that a nonlinear element can make
+  // bistable: the shooting may find an orbit the rig does not reach from rest (open_tc_d: an
+  // 86 Hz tone on the 86 Hz shaft mode, zeta 5e-4, moved the record's 13 Hz TTFRF by 2 %).
+  for (const double f : job.records[record].tones_Hz) {
+    for (const auto& [fn, zeta] : job.resonances) {
+      if (why.empty() && std::abs(f - fn) <= std::max(5 * plan.spectral.df_Hz, 3 * zeta * fn)) {
+        why = fmt::format("the {:g} Hz tone sits on a lightly damped mode ({:.4g} Hz, zeta {:.2g}): the record settles "
+                          "from rest, as the rig does", f, fn, zeta);
+      }
+    }
+  }
   std::optional<RecordPeriod> period;
   if (why.empty()) {
     std::vector<double> tones = job.records[record].tones_Hz;
@@ -257,6 +271,13 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       job.no_periodic = "periodic steady state off";
     } else {
       job.neutral = NeutralDirections(a);
+      try {
+        for (const auto& m : models::ComputeModes(models::ComputeStateSpace(a))) {
+          if (m.kind == "oscillatory" && m.zeta < kLightDamping) job.resonances.emplace_back(m.fn_Hz, m.zeta);
+        }
+      } catch (const std::exception&) {
+        // no linearisation: no resonance is known to avoid
+      }
     }
     for (std::size_t r = 0; r < job.records.size(); ++r) items.emplace_back(j, r);
   }

@@ -43,6 +43,9 @@ class RecordSimulator {
   // Whether the last Run() took adaptive steps (its result is then noisy at the integrator's
   // error level as a function of the start state).
   virtual bool LastRunAdaptive() const { return true; }
+  // The step limit of a Run() (0 = leave it): a periodic search bounds the work an extrapolated
+  // start state may cost. Returns the previous limit (0 when the back end has none).
+  virtual long SetMaxSteps(long max_steps) { return 0; }
 };
 using SimulatorFactory =
     std::function<std::unique_ptr<RecordSimulator>(const models::Assembly&, const models::SimulationOptions&)>;

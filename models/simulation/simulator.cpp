@@ -599,6 +599,13 @@ double Simulator::time() const { return impl_->t; }
 
 bool Simulator::LastRunAdaptive() const { return impl_->last_adaptive; }
 
+void Simulator::SetMaxSteps(long max_steps) {
+  if (max_steps <= 0) throw std::invalid_argument(fmt::format("simulation: max_steps must be > 0 (got {})", max_steps));
+  impl_->opt.max_steps = max_steps;
+}
+
+long Simulator::max_steps() const { return impl_->opt.max_steps; }
+
 std::vector<double> Simulator::State() const {
   const double* x = N_VGetArrayPointer(impl_->y.get());
   return std::vector<double>(x, x + impl_->N);

@@ -77,6 +77,10 @@ class Simulator {
   double time() const;
   // Whether the last Run() integrated with CVODE (adaptive steps) rather than the fixed step.
   bool LastRunAdaptive() const;
+  // The step limit of each Run() (SimulationOptions::max_steps), e.g. tightened while a
+  // periodic search tries extrapolated states.
+  void SetMaxSteps(long max_steps);
+  long max_steps() const;
   // The state x = [q; q'; z] (perturbation coordinates, size 2 nq + nz) and its replacement
   // (for periodic steady states and warm starts). SetState checks the size and finiteness.
   std::vector<double> State() const;
