@@ -60,6 +60,7 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   CalibConfig c = config;
   c.mode = EvalMode::Time;
   c.polish = {};
+  c.polish.periodic = config.polish.periodic;  // the time-mode evaluator reads it
   if (!config.polish.bands.empty()) c.bands = config.polish.bands;
   c.initial_from.clear();
   c.initial_si.clear();
