@@ -8,6 +8,8 @@
 //   4. time mode (the CVODE virtual test of the dataset's own plan, 36 single-tone records of
 //      13 s per point) started from the linear fit (initial_from its values), with the
 //      describing-function model's Jacobian (solver.jacobian: linear),
+//   4b. the surrogate fit of 4 with every record settled instead of starting at its periodic
+//      steady state (the virtual test before periodic states), and the ratio,
 //   5. the plain alternative in time mode: one forward-difference Jacobian of the time-domain
 //      residuals, point by point and column by column on one thread (what one LM iteration
 //      with numeric derivatives of the virtual test costs), against the whole fit of 4.
@@ -112,6 +114,12 @@ int main() {
   Print("time, from the linear fit (surrogate steps)", s);
   std::printf("  ratio LM / surrogate: %.2fx wall time, %.2fx virtual tests\n", t.r.wall_s / s.r.wall_s,
               static_cast<double>(t.r.evaluations) / static_cast<double>(s.r.evaluations));
+  // The same surrogate fit with every record settled (the code before periodic steady states).
+  calibration::CalibConfig tss = ts;
+  tss.polish.periodic = false;
+  const Run ss = Fit(tss);
+  Print("time, surrogate steps, settle path", ss);
+  std::printf("  ratio settle path / periodic steady state: %.2fx wall time\n", ss.r.wall_s / s.r.wall_s);
 
   // plain alternative in time mode: one serial forward-difference Jacobian at the start
   {

@@ -11,9 +11,10 @@
 //    (lab chain: Hann, df 0.2 Hz, H2) error against the reference.
 // 2. A plain explicit integrator in the same run: textbook RK4 on Assembly::ComputeForces at the
 //    coarsest step h = 1/(k fs) of equal TTFRF accuracy, with the wall-time ratio.
-// 3. The whole campaign of the plan (4 speeds x 61 records, 13 s each) on 2 threads with the
-//    default settings, and its TTFRF error against rtol 1e-10 on a subset of the tones
-//    (every point, 18 of the 61 tones; the full reference takes minutes).
+// 3. The whole campaign of the plan (4 speeds x 62 records) on 2 threads, by the settle path
+//    (13 s per record) and from each record's periodic steady state (the default), with the
+//    wall-time ratio, and both TTFRF errors against rtol 1e-10 on a subset of the tones
+//    (every point, 17 of the 62 tones; the full reference takes minutes).
 // Plain main: `bench_simulation_benchmark [--quick]`.
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
@@ -72,8 +73,9 @@ Cmp Compare(const data::Dataset& d, const data::Dataset& ref) {
 }
 
 estimation::VirtualTestResult Campaign(const models::Model& m, const signal::TestPlan& plan, const SimulationOptions& so,
-                                       unsigned threads) {
+                                       unsigned threads, bool periodic = false) {
   estimation::VirtualTestOptions vo;
+  vo.periodic = periodic;
   vo.simulation = so;
   vo.threads = threads;
   vo.simulator = estimation::CvodeSimulatorFactory();
@@ -247,24 +249,34 @@ int main(int argc, char** argv) {
     }
   }
 
-  // ---- 3. the whole campaign -----------------------------------------------------------------
+  // ---- 3. the whole campaign: the settle path (the code before periodic steady states) and
+  // the periodic steady state (the default), in the same run ----------------------------------
   {
-    double best = 1e30;
-    estimation::VirtualTestResult r;
+    double best = 1e30, best_p = 1e30;
+    estimation::VirtualTestResult r, rp;
     for (int k = 0; k < reps; ++k) {
-      auto x = Campaign(model, plan, autoo, 2);
+      auto x = Campaign(model, plan, autoo, 2, false);
       if (x.wall_time_s < best) best = x.wall_time_s, r = std::move(x);
+      auto y = Campaign(model, plan, autoo, 2, true);
+      if (y.wall_time_s < best_p) best_p = y.wall_time_s, rp = std::move(y);
     }
     double simulated = 0;
     size_t records = 0;
+    long periodic = 0, periods = 0;
     for (size_t p = 0; p < plan.points.size(); ++p) {
       records += plan.RecordsAt(p).size();
       simulated += plan.RecordsAt(p).size() * (r.points[p].settle_s + plan.record_s);
+      periodic += rp.points[p].periodic_records;
+      periods += rp.points[p].periods;
     }
-    std::printf("campaign %s: %zu points, %zu records, %.0f simulated s; default settings on 2 threads: %.2f s "
+    std::printf("campaign %s: %zu points, %zu records, %.0f simulated s; settle path on 2 threads: %.2f s "
                 "(%.2f ms per simulated s per core), RHS %ld; load average %.2f\n",
                 plan.name.c_str(), plan.points.size(), records, simulated, best, 2e3 * best / simulated, r.rhs_evaluations, Load1());
-    // Accuracy on a subset of the tones against the reference.
+    std::printf("campaign %s, periodic steady state (default): %.2f s, RHS %ld; %ld of %zu records periodic in %ld periods "
+                "(%.1f per record); settle / periodic wall-time ratio %.2f\n",
+                plan.name.c_str(), best_p, rp.rhs_evaluations, periodic, records, periods,
+                periodic ? static_cast<double>(periods) / static_cast<double>(periodic) : 0.0, best / best_p);
+    // Accuracy on a subset of the tones against the reference (the settle path at rtol 1e-10).
     signal::TestPlan sub = plan;
     sub.records.clear();
     for (size_t i = 0; i < plan.records.size(); i += quick ? 12 : 4) sub.records.push_back(plan.records[i]);
@@ -272,15 +284,19 @@ int main(int argc, char** argv) {
     sub.frequencies_Hz.clear();
     for (const auto& rr : sub.records) sub.frequencies_Hz.push_back(rr.tones_Hz[0]);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto fast = Campaign(model, sub, autoo, 2);
+    const auto fast = Campaign(model, sub, autoo, 2, false);
     const double tf = Seconds(t0);
+    const auto tp0 = std::chrono::steady_clock::now();
+    const auto fastp = Campaign(model, sub, autoo, 2, true);
+    const double tp = Seconds(tp0);
     const auto t1 = std::chrono::steady_clock::now();
-    const auto slow = Campaign(model, sub, Reference(), 2);
+    const auto slow = Campaign(model, sub, Reference(), 2, false);
     const double ts = Seconds(t1);
     const Cmp e = Compare(fast.dataset, slow.dataset);
-    std::printf("campaign subset (%zu tones x %zu points): default %.2f s, reference rtol 1e-10 %.2f s; "
-                "max TTFRF |H| err %.2e (limit 1e-3), phase err %.2e deg\n",
-                sub.records.size(), plan.points.size(), tf, ts, e.mag, e.phase_deg);
+    const Cmp ep = Compare(fastp.dataset, slow.dataset);
+    std::printf("campaign subset (%zu tones x %zu points): settle path %.2f s, periodic %.2f s, reference rtol 1e-10 %.2f s; "
+                "max TTFRF |H| err settle %.2e, periodic %.2e (limit 1e-3), phase err %.2e / %.2e deg\n",
+                sub.records.size(), plan.points.size(), tf, tp, ts, e.mag, ep.mag, e.phase_deg, ep.phase_deg);
   }
   std::printf("load average (1 min) at end: %.2f\n", Load1());
   return 0;
