@@ -478,9 +478,10 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
                            "             {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 1 Nm s/rad}]\n";
   const CalibConfig c = ParseCalibConfig(
       head + "polish: {mode: time, bands: [20, 25], hold: [shaft.damping], objective: {magnitude_db: 2}, max_iterations: 4,\n"
-             "         method: surrogate}\n",
+             "         method: surrogate, steady_state: settle}\n",
       "c.yaml", "");
   ASSERT_TRUE(c.polish.enabled);
+  EXPECT_FALSE(c.polish.periodic);
   EXPECT_EQ(c.polish.hold, std::vector<std::string>{"shaft.damping"});
   ASSERT_TRUE(c.polish.objective);
   EXPECT_EQ(c.polish.objective->magnitude_db, 2);
@@ -489,6 +490,7 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
       {"polish: {mode: frequency}\n", "polish mode must be 'time' (got 'frequency')"},
       {"polish: {mode: time, jacobian: plain}\n", "polish jacobian must be 'linear' or 'parallel' (got 'plain')"},
       {"polish: {mode: time, method: newton}\n", "polish method must be 'lm' or 'surrogate' (got 'newton')"},
+      {"polish: {mode: time, steady_state: transient}\n", "must be 'periodic' or 'settle' (got 'transient')"},
       {"mode: time\npolish: {mode: time}\n", "a polish follows a linear fit (mode: linear)"}});
   // the polish's problem from a "fit" whose damping is 0.25 Nm s/rad
   const models::Model truth = models::LoadModel(ModelPath("dyno_2dof"));
@@ -510,6 +512,7 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
   EXPECT_EQ(pc.bands.size(), 1u);
   EXPECT_EQ(pc.solver.max_iterations, 4);
   EXPECT_EQ(pc.solver.method, SolverMethod::Surrogate);
+  EXPECT_FALSE(pc.polish.periodic);  // the time-mode problem keeps the CALIB's steady state
   const models::Model pm = FittedModel(lp, fit);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.damping"), 0.25);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.stiffness"), 1290.0);
