@@ -115,7 +115,7 @@ class TimeEvaluator final : public PointEvaluator {
     o.periodic = periodic_;
     estimation::PointInfo info;
     const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.id), 0, o, &info);
-    if (info.settled_records > 0) {
+    if (periodic_ && info.settled_records > 0) {
       std::lock_guard<std::mutex> lock(told_mu_);
       if (told_.insert(point.id).second) {  // once per point and fit
         std::fprintf(stderr, "time mode: point '%s': %d of %d records settle for %.3g s instead of starting at their "
