@@ -39,7 +39,8 @@ std::optional<RecordPeriod> CommonPeriod(std::span<const double> tones_Hz, doubl
   return p;
 }
 
-std::vector<double> SamplePeriodic(const std::vector<double>& values, double period_s, double fs_Hz, std::size_t n) {
+std::vector<double> SamplePeriodic(const std::vector<double>& values, double period_s, double fs_Hz, std::size_t n,
+                                   std::size_t block_samples) {
   const std::size_t m = values.size();
   std::vector<double> out(n);
   if (m == 0) return out;
@@ -48,12 +49,30 @@ std::vector<double> SamplePeriodic(const std::vector<double>& values, double per
     for (std::size_t k = 0; k < n; ++k) out[k] = values[k % m];
     return out;
   }
-  // Fourier coefficients c_h = (1/m) sum_j y_j exp(-2 pi i h j / m), h < m / 2 (the Nyquist
+  // Fourier coefficients a_h = (1/m) sum_j y_j exp(-2 pi i h j / m), h < m / 2 (the Nyquist
   // term of an even grid is dropped: its phase is not defined between grid points).
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> c;
   fft.fwd(c, values);
   const std::size_t h_max = (m - 1) / 2;
+  const double g_real = block_samples > 0 ? static_cast<double>(block_samples) / per_sample : 0.0;
+  const std::size_t g = static_cast<std::size_t>(std::llround(g_real));
+  if (g >= 1 && std::abs(g_real - static_cast<double>(g)) <= 1e-9 * g_real && h_max * g < (block_samples + 1) / 2) {
+    // The signal also repeats over the block of block_samples samples (g periods): there its
+    // spectrum holds bin h g = a_h, and one inverse FFT gives the block's samples exactly.
+    std::vector<std::complex<double>> spec(block_samples), block;
+    const double scale = static_cast<double>(block_samples) / static_cast<double>(m);
+    spec[0] = c[0] * scale;
+    for (std::size_t h = 1; h <= h_max; ++h) {
+      spec[h * g] = c[h] * scale;
+      spec[block_samples - h * g] = std::conj(c[h]) * scale;
+    }
+    fft.inv(block, spec);
+    for (std::size_t k = 0; k < n; ++k) out[k] = block[k % block_samples].real();
+    return out;
+  }
+  // No whole block: the series evaluated at each sample time (harmonics under 1e-11 of the
+  // largest coefficient dropped).
   double c_max = 0;
   for (std::size_t h = 0; h <= h_max; ++h) c_max = std::max(c_max, std::abs(c[h]));
   std::vector<std::size_t> kept;

@@ -108,9 +108,12 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
                                  const Eigen::MatrixXd& neutral, const PeriodicOptions& options);
 
 // The record's n samples at t_k = k / fs of a periodic signal given on `grid` equal intervals
-// of its period P (values[j] at j P / grid): by index when P fs = grid, else by the
-// signal's Fourier series over the period (harmonics below grid / 2).
-std::vector<double> SamplePeriodic(const std::vector<double>& values, double period_s, double fs_Hz, std::size_t n);
+// of its period P (values[j] at j P / grid): by index when P fs = grid, else from the signal's
+// Fourier series over the period (harmonics below grid / 2) — by one inverse FFT over a block of
+// block_samples samples when the signal repeats over it (a whole number of periods: fs / df
+// samples for tones on the df grid), else term by term at each sample time.
+std::vector<double> SamplePeriodic(const std::vector<double>& values, double period_s, double fs_Hz, std::size_t n,
+                                   std::size_t block_samples = 0);
 
 // The integrator's error weights W_i = 1 / (rtol |x_i| + atol_i), and the periodicity defect
 // max_i W_i |f_i| of f = x_next - x with its neutral components (least squares in W) removed;

@@ -144,7 +144,10 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
       if (options.warm_starts) options.warm_starts->Put(point, plan_record, pr.x0);
       models::SimulationResult r;
       r.names = names;
-      for (const auto& v : pr.values) r.values.push_back(SamplePeriodic(v, period->period_s, plan.fs_Hz, n));
+      const double block = plan.fs_Hz / plan.spectral.df_Hz;  // samples of one 1/df block
+      const auto nb = static_cast<std::size_t>(std::llround(block));
+      const std::size_t whole = std::abs(block - static_cast<double>(nb)) <= 1e-9 * block ? nb : 0;
+      for (const auto& v : pr.values) r.values.push_back(SamplePeriodic(v, period->period_s, plan.fs_Hz, n, whole));
       out.periodic = true;
       return r;
     }

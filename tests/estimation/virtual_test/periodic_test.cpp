@@ -55,11 +55,14 @@ TEST(SamplePeriodic, ReproducesABandLimitedPeriodicSignalAtTheSampleTimes) {
   std::vector<double> v(grid);
   for (std::size_t j = 0; j < grid; ++j) v[j] = y(P * static_cast<double>(j) / grid);
   const std::size_t n = 20480;
-  const std::vector<double> s = SamplePeriodic(v, P, fs, n);
-  ASSERT_EQ(s.size(), n);
-  double worst = 0;
-  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, std::abs(s[k] - y(static_cast<double>(k) / fs)));
-  EXPECT_LT(worst, 1e-9);
+  // term by term (no block given), and by one inverse FFT over the 5 s block of df = 0.2 Hz
+  for (const std::size_t block : {std::size_t{0}, std::size_t{10240}}) {
+    const std::vector<double> s = SamplePeriodic(v, P, fs, n, block);
+    ASSERT_EQ(s.size(), n);
+    double worst = 0;
+    for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, std::abs(s[k] - y(static_cast<double>(k) / fs)));
+    EXPECT_LT(worst, 1e-9) << "block " << block;
+  }
   // A period of a whole number of samples (8 Hz: 256) is read by index.
   const double P8 = 1.0 / 8;
   std::vector<double> w(256);
