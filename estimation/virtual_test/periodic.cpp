@@ -168,6 +168,12 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
   std::deque<VectorXd> dF, dG;
   double best = std::numeric_limits<double>::infinity();
   int since_best = 0, failures = 0;
+  // Again from the best iterate with a plain period step and an empty history.
+  const auto restart = [&] {
+    dF.clear(), dG.clear();
+    f_prev = best_f, g_prev = best_g;
+    x = best_g;
+  };
   res.reason = fmt::format("no periodic state within {} periods", options.max_periods);
   while (res.periods < options.max_periods) {
     const VectorXd g = period_map(x);
@@ -182,9 +188,7 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
                                      : "the period map failed at an extrapolated state: " + failure;
         break;
       }
-      dF.clear(), dG.clear();
-      f_prev = best_f, g_prev = best_g;
-      x = best_g;
+      restart();
       continue;
     }
     if (defect < best) {
@@ -209,9 +213,7 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
     if (defect > 1e3 * best) {
       // The mixed step made things worse (a nonlinearity the history does not describe): start
       // the history again from the best iterate with a plain period step.
-      dF.clear(), dG.clear();
-      f_prev = best_f, g_prev = best_g;
-      x = best_g;
+      restart();
       continue;
     }
     if (f_prev.size() == n) {

@@ -61,6 +61,46 @@ SimulatorFactory ResolveFactory(const VirtualTestOptions& o) {
   return o.simulator ? o.simulator : CvodeSimulatorFactory();
 }
 
+// RequiredSettle_s, and when `resonances` is given, the point's lightly damped modes (fn Hz,
+// zeta) from the same modal analysis (the periodic search keeps away from them).
+double SettleTime(const models::Assembly& assembly, const signal::TestPlan& plan, const VirtualTestOptions& options,
+                  PointInfo* info, std::vector<std::pair<double, double>>* resonances) {
+  double settle = plan.settle_s;
+  double tau = 0;
+  if (options.auto_settle || resonances) {
+    try {
+      const auto modes = models::ComputeModes(models::ComputeStateSpace(assembly));
+      if (resonances) {
+        for (const auto& m : modes) {
+          if (m.kind == "oscillatory" && m.zeta < kLightDamping) resonances->emplace_back(m.fn_Hz, m.zeta);
+        }
+      }
+      // Only modes that can leak into a tone matter: a start-up transient of a mode more than
+      // five bins from every tone (an undamped rig mode far above the band) is invisible to
+      // the windowed tone extraction, and waiting for it to decay would be wasted time.
+      const double reach_Hz = 5.0 * plan.spectral.df_Hz;
+      for (const auto& m : modes) {
+        if (!options.auto_settle || m.kind == "rigid") continue;
+        bool near_tone = m.kind == "real";
+        for (double f : plan.frequencies_Hz) near_tone = near_tone || std::abs(f - m.fn_Hz) <= reach_Hz;
+        if (!near_tone) continue;
+        const double re = std::abs(m.eigenvalue.real());
+        if (re > 0) tau = std::max(tau, 1.0 / re);
+      }
+    } catch (const std::exception&) {
+      tau = 0;  // no linearisation: the plan's settle time is used as given (and no resonance is known)
+    }
+    if (options.auto_settle) {
+      settle = std::max(settle, std::min(options.max_settle_s, std::log(1.0 / options.settle_tolerance) * tau));
+    }
+  }
+  if (info) {
+    info->settle_s = settle;
+    info->slowest_tau_s = tau;
+  }
+  return settle;
+}
+
 struct PointJob {
   const signal::OperatingPoint* plan_point = nullptr;
   std::unique_ptr<models::Assembly> assembly;
@@ -259,28 +299,17 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
     job.plan_point = &plan.points[p];
     job.assembly = std::make_unique<models::Assembly>(net, params, ToModelPoint(plan.points[p]));
     job.records = plan.RecordsAt(p);
-    job.settle_s = RequiredSettle_s(*job.assembly, plan, options, &info[j]);
+    job.settle_s = SettleTime(*job.assembly, plan, options, &info[j], options.periodic ? &job.resonances : nullptr);
     const models::Assembly& a = *job.assembly;
     for (const auto& e : net.elements) {
       const auto f = e->OwnFrequencies_Hz(a.params().data());
       job.own_frequencies_Hz.insert(job.own_frequencies_Hz.end(), f.begin(), f.end());
     }
-    job.atol.resize(static_cast<std::size_t>(2 * a.nq() + a.nz()));
-    for (int k = 0; k < 2 * a.nq() + a.nz(); ++k) {
-      job.atol[static_cast<std::size_t>(k)] =
-          k < a.nq() ? sim_options.atol_angle : k < 2 * a.nq() ? sim_options.atol_speed : sim_options.atol_state;
-    }
+    job.atol = models::StateTolerances(a, sim_options);
     if (!options.periodic) {
       job.no_periodic = "periodic steady state off";
     } else {
       job.neutral = NeutralDirections(a);
-      try {
-        for (const auto& m : models::ComputeModes(models::ComputeStateSpace(a))) {
-          if (m.kind == "oscillatory" && m.zeta < kLightDamping) job.resonances.emplace_back(m.fn_Hz, m.zeta);
-        }
-      } catch (const std::exception&) {
-        // no linearisation: no resonance is known to avoid
-      }
     }
     for (std::size_t r = 0; r < job.records.size(); ++r) items.emplace_back(j, r);
   }
@@ -411,33 +440,7 @@ void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& pl
 
 double RequiredSettle_s(const models::Assembly& assembly, const signal::TestPlan& plan,
                         const VirtualTestOptions& options, PointInfo* info) {
-  double settle = plan.settle_s;
-  double tau = 0;
-  if (options.auto_settle) {
-    try {
-      const auto modes = models::ComputeModes(models::ComputeStateSpace(assembly));
-      // Only modes that can leak into a tone matter: a start-up transient of a mode more than
-      // five bins from every tone (an undamped rig mode far above the band) is invisible to
-      // the windowed tone extraction, and waiting for it to decay would be wasted time.
-      const double reach_Hz = 5.0 * plan.spectral.df_Hz;
-      for (const auto& m : modes) {
-        if (m.kind == "rigid") continue;
-        bool near_tone = m.kind == "real";
-        for (double f : plan.frequencies_Hz) near_tone = near_tone || std::abs(f - m.fn_Hz) <= reach_Hz;
-        if (!near_tone) continue;
-        const double re = std::abs(m.eigenvalue.real());
-        if (re > 0) tau = std::max(tau, 1.0 / re);
-      }
-    } catch (const std::exception&) {
-      tau = 0;  // no linearisation: the plan's settle time is used as given
-    }
-    settle = std::max(settle, std::min(options.max_settle_s, std::log(1.0 / options.settle_tolerance) * tau));
-  }
-  if (info) {
-    info->settle_s = settle;
-    info->slowest_tau_s = tau;
-  }
-  return settle;
+  return SettleTime(assembly, plan, options, info, nullptr);
 }
 
 VirtualTestResult RunVirtualTest(const models::Model& model, const signal::TestPlan& plan,

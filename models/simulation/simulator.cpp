@@ -142,7 +142,8 @@ struct Simulator::Impl {
     ele.reset(Checked(N_VNew_Serial(N, ctx.get()), "N_VNew_Serial"));
     ewt.reset(Checked(N_VNew_Serial(N, ctx.get()), "N_VNew_Serial"));
     double* at = N_VGetArrayPointer(atol.get());
-    for (int i = 0; i < N; ++i) at[i] = i < n ? opt.atol_angle : i < 2 * n ? opt.atol_speed : opt.atol_state;
+    const std::vector<double> tol = StateTolerances(*a, opt);
+    std::copy(tol.begin(), tol.end(), at);
     N_VConst(0.0, y.get());
     J.reset(Checked(SUNDenseMatrix(N, N, ctx.get()), "SUNDenseMatrix"));
     ls.reset(Checked(SUNLinSol_Dense(y.get(), J.get(), ctx.get()), "SUNLinSol_Dense"));
@@ -757,6 +758,15 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
     CVodeGetNumJacEvals(im.mem.get(), &res.jacobian_evaluations);
   }
   return res;
+}
+
+std::vector<double> StateTolerances(const Assembly& assembly, const SimulationOptions& options) {
+  const int n = assembly.nq(), N = 2 * n + assembly.nz();
+  std::vector<double> t(static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) {
+    t[static_cast<size_t>(i)] = i < n ? options.atol_angle : i < 2 * n ? options.atol_speed : options.atol_state;
+  }
+  return t;
 }
 
 std::vector<std::string> AvailableSignals(const Network& net) {

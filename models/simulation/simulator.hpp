@@ -91,6 +91,10 @@ class Simulator {
   Impl* impl_;
 };
 
+// The absolute tolerance of each state x = [q; q'; z] (atol_angle, atol_speed, atol_state): the
+// integrator's error weights, also those of the virtual test's periodic search.
+std::vector<double> StateTolerances(const Assembly& assembly, const SimulationOptions& options);
+
 // The names accepted by Run() for a network (for --help and error messages).
 std::vector<std::string> AvailableSignals(const Network& net);
 

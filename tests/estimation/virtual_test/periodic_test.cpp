@@ -90,8 +90,7 @@ TEST(PeriodicState, EqualsTheStateAfterALongSettleOnARigWithFriction) {
   const std::vector<double> tones{f};
   const auto period = CommonPeriod(tones, df, nullptr);
   ASSERT_TRUE(period);
-  std::vector<double> atol;
-  for (int k = 0; k < 2 * a.nq() + a.nz(); ++k) atol.push_back(k < a.nq() ? so.atol_angle : k < 2 * a.nq() ? so.atol_speed : so.atol_state);
+  const std::vector<double> atol = models::StateTolerances(a, so);
   const Eigen::MatrixXd neutral = NeutralDirections(a);
   EXPECT_EQ(neutral.cols(), 1);  // the whole rig turned by an angle: no torque changes
 
