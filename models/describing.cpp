@@ -181,40 +181,62 @@ void TanhToneCoefficientsSampled(std::span<const int> n, std::span<const cd> Z, 
   }
 }
 
-void TanhToneCoefficients(std::span<const int> n, std::span<const cd> Z, double w_s, std::span<cd> phi) {
-  Check(n, Z, w_s, phi);
-  const size_t K = n.size();
+namespace {
+
+struct Spread {  // of x(theta) = v / w_s: the highest harmonic, bounds on |x'| and on |x|
   int n_max = 0;
-  double S = 0;  // bound on |x'|, x = v / w_s
-  for (size_t k = 0; k < K; ++k) {
-    n_max = std::max(n_max, n[k]);
-    S += n[k] * std::abs(Z[k]) / w_s;
+  double S = 0, A = 0;
+};
+
+Spread SpreadOf(std::span<const int> n, std::span<const cd> Z, double w_s) {
+  Spread s;
+  for (size_t k = 0; k < n.size(); ++k) {
+    s.n_max = std::max(s.n_max, n[k]);
+    s.S += n[k] * std::abs(Z[k]) / w_s;
+    s.A += std::abs(Z[k]) / w_s;
   }
-  std::fill(phi.begin(), phi.end(), cd(0.0));
-  if (S == 0) return;
-  const int N0 = std::max(64, 16 * n_max);  // crossing-method grid: 16 points per period of the highest tone
+  return s;
+}
+
+// The crossing method's grid: 16 points per period of the highest tone, and enough to resolve
+// the curvature of x where it grazes zero (width ~ 1.4 / (n_eff sqrt(A))) by ~10 points:
+// N ~ 30 S / sqrt(A).
+double CrossingGrid(const Spread& s) {
+  return std::max<double>(std::max(64, 16 * s.n_max), std::ceil(40.0 * s.S / std::sqrt(s.A)));
+}
+
+}  // namespace
+
+int TanhTrapezoidSamples(std::span<const int> n, std::span<const cd> Z, double w_s) {
+  const Spread sp = SpreadOf(n, Z, w_s);
+  if (sp.S == 0) return 64;
   // tanh(x(theta)) is analytic in a strip about the real axis: its nearest singularity (x =
   // +-i pi/2) lies at distance ~ asinh(pi / (2 A)) / n_eff, A = sum |x_k| and n_eff = S / A
   // (exact for one tone; pi / (2 S) for large A, where x is near linear over the turn-over).
   // The trapezoidal rule on N points then errs by ~exp(-N d): N = 24 / d gives ~4e-11.
-  double A = 0;
-  for (size_t k = 0; k < K; ++k) A += std::abs(Z[k]) / w_s;
-  const double strip = std::asinh(kPi / (2.0 * A)) * A / S;
+  const double strip = std::asinh(kPi / (2.0 * sp.A)) * sp.A / sp.S;
   const double need = std::ceil(24.0 / strip);
-  // The crossing method needs a grid that resolves the curvature of x where it grazes zero
-  // (width ~ 1.4 / (n_eff sqrt(A))) by ~10 points: N ~ 30 S / sqrt(A).
-  const double cross = std::max<double>(N0, std::ceil(40.0 * S / std::sqrt(A)));
-  if (need <= 3.0 * cross || need <= 2.0 * N0) {
-    // n_max + need: the aliases of tone n_k (harmonics N - n_k, ...) are then ~exp(-24) small
-    const double N = std::max(64.0, n_max + need);
-    if (K >= kFftTones) return SampledByFft(n, Z, w_s, static_cast<int>(std::min<double>(N, kMaxSamples)), phi);
-    TanhToneCoefficientsSampled(n, Z, w_s, static_cast<int>(std::min<double>(N, kMaxSamples)), phi);
-    return;
+  const double cross = CrossingGrid(sp);
+  if (!(need <= 3.0 * cross || need <= 2.0 * std::max(64, 16 * sp.n_max))) return 0;
+  // n_max + need: the aliases of tone n_k (harmonics N - n_k, ...) are then ~exp(-24) small
+  return static_cast<int>(std::min<double>(std::max(64.0, sp.n_max + need), kMaxSamples));
+}
+
+void TanhToneCoefficients(std::span<const int> n, std::span<const cd> Z, double w_s, std::span<cd> phi) {
+  Check(n, Z, w_s, phi);
+  const size_t K = n.size();
+  std::fill(phi.begin(), phi.end(), cd(0.0));
+  double S = 0;
+  for (size_t k = 0; k < K; ++k) S += n[k] * std::abs(Z[k]);
+  if (S == 0) return;
+  if (const int samples = TanhTrapezoidSamples(n, Z, w_s); samples > 0) {
+    if (K >= kFftTones) return SampledByFft(n, Z, w_s, samples, phi);
+    return TanhToneCoefficientsSampled(n, Z, w_s, samples, phi);
   }
   auto sampled = [&] { TanhToneCoefficientsSampled(n, Z, w_s, kMaxSamples, phi); };
 
   Work& w = ThreadWork();
-  const int N = static_cast<int>(std::min<double>(cross, kMaxSamples));
+  const int N = static_cast<int>(std::min<double>(CrossingGrid(SpreadOf(n, Z, w_s)), kMaxSamples));
   const double d = 2.0 * kPi / N;
   w.x.resize(static_cast<size_t>(N));
   w.xp.resize(static_cast<size_t>(N));
@@ -355,6 +377,37 @@ void TanhToneCoefficients(std::span<const int> n, std::span<const cd> Z, double 
     const cd* uj = &w.u[static_cast<size_t>(j) * K];
     for (size_t k = 0; k < K; ++k) phi[k] += (2.0 / N) * gj * std::conj(uj[k]);
   }
+}
+
+void TanhToneCoefficientsAndSlopes(std::span<const int> n, std::span<const cd> Z, double w_s, std::span<cd> phi,
+                                   std::vector<cd>& S) {
+  Check(n, Z, w_s, phi);
+  int n_max = 0;
+  for (int k : n) n_max = std::max(n_max, k);
+  const int trapezoid = TanhTrapezoidSamples(n, Z, w_s);
+  const bool sampled = trapezoid > 0 && trapezoid <= (1 << 16);
+  int N = 64;
+  while (N < 4 * n_max + 4 || (sampled && N < trapezoid)) N *= 2;
+  if (!sampled) TanhToneCoefficients(n, Z, w_s, phi);
+  thread_local Eigen::FFT<double> fft;  // real transforms on half spectra, unscaled
+  fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+  fft.SetFlag(Eigen::FFT<double>::Unscaled);
+  thread_local std::vector<cd> half, spectrum;
+  thread_local std::vector<double> x;
+  half.assign(static_cast<size_t>(N / 2 + 1), cd(0.0));
+  for (size_t c = 0; c < n.size(); ++c) half[static_cast<size_t>(n[c])] += 0.5 * Z[c] / w_s;
+  x.resize(static_cast<size_t>(N));
+  spectrum.resize(half.size());
+  fft.inv(x.data(), half.data(), N);  // x_j = v(theta_j) / w_s
+  for (double& v : x) v = FastTanh(v);
+  if (sampled) {
+    fft.fwd(spectrum.data(), x.data(), N);
+    for (size_t c = 0; c < n.size(); ++c) phi[c] = spectrum[static_cast<size_t>(n[c])] * (2.0 / N);
+  }
+  for (double& v : x) v = 1.0 - v * v;  // sech^2
+  fft.fwd(spectrum.data(), x.data(), N);
+  S.resize(static_cast<size_t>(2 * n_max + 1));
+  for (int m = 0; m <= 2 * n_max; ++m) S[static_cast<size_t>(m)] = spectrum[static_cast<size_t>(m)] * (2.0 / N);
 }
 
 }  // namespace ttfit::models

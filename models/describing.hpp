@@ -18,6 +18,7 @@
 
 #include <complex>
 #include <span>
+#include <vector>
 
 namespace ttfit::models {
 
@@ -32,6 +33,21 @@ namespace ttfit::models {
 // w_s) plus its curvature term (analytic transforms), and only a smooth remainder is sampled.
 void TanhToneCoefficients(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s,
                           std::span<std::complex<double>> phi);
+
+// The number of uniform samples on which TanhToneCoefficients takes the trapezoidal rule for
+// these amplitudes (n_max + 24 / d, at most 2^18), or 0 when it integrates the zero crossings
+// instead (large amplitudes, where the rule would need more).
+int TanhTrapezoidSamples(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s);
+
+// Phi_k as TanhToneCoefficients together with the coefficients of the law's slope,
+//   S_m = (1/pi) int_0^{2 pi} sech^2(v(theta) / w_s) e^{-i m theta} dtheta,  m = 0 .. 2 max(n)
+// (S is resized to 2 max(n) + 1; S_{-m} = conj(S_m)), from one sampling of v on a power-of-two
+// grid of at least 4 max(n) + 4 points: d Phi_k / d Z_l follows from S_{n_k -+ n_l} (Newton
+// solves of multi-tone balances). The grid also takes the trapezoidal rule's points for Phi
+// (TanhTrapezoidSamples); where that asks for the crossing method or more than 2^16 points,
+// Phi comes from TanhToneCoefficients and S from the grid alone (a coarser slope).
+void TanhToneCoefficientsAndSlopes(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s,
+                                   std::span<std::complex<double>> phi, std::vector<std::complex<double>>& S);
 
 // The same by the trapezoidal rule on `samples` uniform points (reference for tests and
 // benchmarks; exact only when samples * w_s >> max |v'|).

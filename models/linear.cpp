@@ -682,6 +682,8 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
 // record's common period: G_ik = F_i Phi_ik(z_i.) / z_ik. Solved by Newton in
 // u = (log |z|, arg z) with a finite-difference Jacobian, Broyden updates and a backtracking
 // line search, from the tones' single-tone solutions. Writes the TTFRF value of every tone.
+// The general form (elements with states of their own), and the fallback where the low-rank
+// form's Newton on the force form (BalanceComponents, analytic Jacobian) does not converge.
 void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& tones, const std::vector<int>& harmonic,
                  const std::vector<std::complex<double>>& excitation, const std::vector<Eigen::VectorXcd>& start,
                  std::vector<std::complex<double>>& value, Eigen::MatrixXcd& z_out) {
@@ -806,6 +808,145 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
   }
 }
 
+// A component of a record's balance (low-rank form): a tone, or a harmonic or intermodulation
+// line on the record's grid, with the network's response to the excitation and to the
+// elements' describing forces at its frequency.
+struct Component {
+  int n;                            // harmonic number on the record's grid
+  DescribingSystem::Tone tone;
+  DescribingSystem::ForceResponse fr;
+  std::complex<double> P;           // excitation phasor, 0 off the tones
+};
+
+// The balance of a record's components in the force form
+//   z_ic = a_ic P_c - sum_j R_c(i, j) F_j Phi_jc(z_j.)
+// (Phi: the tanh law's Fourier coefficients over the record's common period, F_j its torque),
+// solved by Newton with the Jacobian from the Fourier coefficients of sech^2(v / w_s) and a
+// backtracking line search, from z (m x C); writes the solution to z and F_j Phi_jc to force.
+// With the tones alone this is the multiple-input describing function's fixed point; with
+// extra components, harmonic balance. Throws ComputationError (naming `what`) when it does not
+// converge.
+void BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Component>& comps, const std::string& source,
+                       const char* what, Eigen::MatrixXcd& z, Eigen::MatrixXcd& force) {
+  const int m = static_cast<int>(law.size()), C = static_cast<int>(comps.size());
+  std::vector<int> nn;
+  for (const auto& c : comps) nn.push_back(c.n);
+  const double z_scale = z.size() ? z.cwiseAbs().maxCoeff() : 0.0;
+  // Unknowns: Re and Im of z_ic, index 2 (i C + c).
+  const int nu = 2 * m * C;
+  force.resize(m, C);
+  std::vector<std::complex<double>> zi(static_cast<size_t>(C)), phi(static_cast<size_t>(C)), S;
+  // The residual e_ic = z_ic - a_ic P_c + sum_j R_c(i, j) F_j Phi_jc(z_j.) at zz and, when J is
+  // given, its Jacobian: d Phi_c / d(Re, Im) z_c' from the slope coefficients S_m, both from one
+  // sampling of each element's speed (TanhToneCoefficientsAndSlopes).
+  auto evaluate = [&](const Eigen::MatrixXcd& zz, Eigen::VectorXd& e, Eigen::MatrixXd* J) {
+    if (J) *J = Eigen::MatrixXd::Identity(nu, nu);
+    for (int j = 0; j < m; ++j) {
+      const TanhLaw& L = law[static_cast<size_t>(j)];
+      if (!(L.torque > 0)) {
+        force.row(j).setZero();
+        continue;
+      }
+      for (int c = 0; c < C; ++c) zi[static_cast<size_t>(c)] = zz(j, c);
+      if (J) {
+        TanhToneCoefficientsAndSlopes(nn, zi, L.slip_speed, phi, S);
+      } else {
+        TanhToneCoefficients(nn, zi, L.slip_speed, phi);
+      }
+      for (int c = 0; c < C; ++c) force(j, c) = L.torque * phi[static_cast<size_t>(c)];
+      if (!J) continue;
+      auto Sm = [&](int mm) {
+        const std::complex<double> v = S[static_cast<size_t>(std::abs(mm))];
+        return mm >= 0 ? v : std::conj(v);
+      };
+      for (int c = 0; c < C; ++c) {
+        for (int c2 = 0; c2 < C; ++c2) {
+          const std::complex<double> sa = Sm(nn[static_cast<size_t>(c)] - nn[static_cast<size_t>(c2)]);
+          const std::complex<double> sb = Sm(nn[static_cast<size_t>(c)] + nn[static_cast<size_t>(c2)]);
+          const std::complex<double> dx = L.torque * (sa + sb) / (2.0 * L.slip_speed);
+          const std::complex<double> dy = L.torque * std::complex<double>(0.0, 1.0) * (sa - sb) / (2.0 * L.slip_speed);
+          // e_ic += R_c(i, j) F_j Phi_jc
+          for (int i = 0; i < m; ++i) {
+            const std::complex<double> Rij = comps[static_cast<size_t>(c)].fr.R(i, j);
+            const std::complex<double> ex = Rij * dx, ey = Rij * dy;
+            const int row = 2 * (i * C + c), col = 2 * (j * C + c2);
+            (*J)(row, col) += ex.real();
+            (*J)(row + 1, col) += ex.imag();
+            (*J)(row, col + 1) += ey.real();
+            (*J)(row + 1, col + 1) += ey.imag();
+          }
+        }
+      }
+    }
+    e.resize(nu);
+    for (int c = 0; c < C; ++c) {
+      const Eigen::VectorXcd rhs = comps[static_cast<size_t>(c)].fr.a * comps[static_cast<size_t>(c)].P -
+                                   comps[static_cast<size_t>(c)].fr.R * force.col(c);
+      for (int i = 0; i < m; ++i) {
+        const std::complex<double> r = zz(i, c) - rhs[i];
+        e[2 * (i * C + c)] = r.real();
+        e[2 * (i * C + c) + 1] = r.imag();
+      }
+    }
+  };
+  auto apply = [&](Eigen::MatrixXcd& zz, const Eigen::VectorXd& du, double lam) {
+    for (int i = 0; i < m; ++i) {
+      for (int c = 0; c < C; ++c) zz(i, c) += lam * std::complex<double>(du[2 * (i * C + c)], du[2 * (i * C + c) + 1]);
+    }
+  };
+  Eigen::VectorXd e, en;
+  Eigen::MatrixXd J;
+  evaluate(z, e, &J);
+  double ws_max = 0;
+  for (const auto& L : law) ws_max = std::max(ws_max, L.slip_speed);
+  const double tol = 1e-10 * (z_scale + ws_max);
+  bool converged = e.cwiseAbs().maxCoeff() <= tol;
+  for (int it = 0; it < 40 && !converged; ++it) {
+    const Eigen::VectorXd du = J.partialPivLu().solve(-e);
+    double lam = 1.0;
+    bool accepted = false;
+    Eigen::MatrixXcd zn;
+    for (int k = 0; k < 30; ++k) {
+      zn = z;
+      apply(zn, du, lam);
+      // A full step is taken with the Jacobian at its end (the next iteration's); a shortened
+      // one is tried on the residual alone.
+      if (k == 0) {
+        evaluate(zn, en, &J);
+      } else {
+        evaluate(zn, en, nullptr);
+      }
+      if (en.norm() < (1.0 - 1e-4 * lam) * e.norm()) {
+        accepted = true;
+        break;
+      }
+      lam *= 0.5;
+    }
+    if (!accepted) break;
+    z = zn;
+    e = en;
+    converged = e.cwiseAbs().maxCoeff() <= tol;
+    if (!converged && lam < 1.0) evaluate(z, e, &J);
+  }
+  if (!converged && !(e.cwiseAbs().maxCoeff() <= 1e-6 * (z_scale + ws_max))) {  // NaN: not converged
+    std::vector<double> f;
+    for (int c = 0; c < C; ++c) {
+      if (comps[static_cast<size_t>(c)].P != 0.0) f.push_back(comps[static_cast<size_t>(c)].tone.f);
+    }
+    throw ComputationError(fmt::format("{}: {} of the record of {} Hz did not converge (residual {:.2g} rad/s)", source, what,
+                                       fmt::join(f, ", "), e.cwiseAbs().maxCoeff()));
+  }
+  if (!converged) evaluate(z, e, nullptr);  // the elements' torque at the final z (a rejected trial moved it)
+}
+
+// The TTFRF value of tone k (component k) from the elements' describing forces.
+std::complex<double> ToneValue(const Component& c, const Eigen::MatrixXcd& force, int k, double amplitude) {
+  const auto& fr = c.fr;
+  const std::complex<double> yo = fr.s0[0] * c.P - (fr.sf.row(0) * force.col(k))(0);
+  const std::complex<double> yi = fr.in_sensor ? fr.s0[1] * c.P - (fr.sf.row(1) * force.col(k))(0) : c.P * amplitude;
+  return yo / yi;
+}
+
 // Harmonic balance of a multi-tone record. The describing function keeps only the tones in
 // the elements' speeds; but a slipping friction's torque is near a square wave, whose
 // harmonics and intermodulation products (3 f_1, 2 f_1 + f_2, ...) drive the network too, and
@@ -816,20 +957,17 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
 // speed (at most 16, from the 48 largest |Phi_h| up to 3 f_max). All components are solved
 // together in the force form
 //   z_ic = a_ic P_c - sum_j R_c(i, j) F_j Phi_jc(z_j.)     (P_c: excitation phasor, 0 off the tones)
-// by Newton (Jacobian from the Fourier coefficients of sech^2(v / w_s), line search), from the
-// describing-function solution. The tones' TTFRF then includes the response to the
+// by BalanceComponents from the describing-function solution. The tones' TTFRF then includes the response to the
 // elements' torque at the tones, intermodulation included. Low-rank form only (elements
 // without states of their own); returns false (nothing to add) when no component qualifies.
-bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSystem::Tone>& tones,
-                         const std::vector<int>& harmonic, const std::vector<std::complex<double>>& excitation,
+bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vector<Component> comps,
                          const Eigen::MatrixXcd& z_df, std::vector<std::complex<double>>& value) {
-  if (!sys.low_rank()) return false;
-  const int m = sys.m(), K = static_cast<int>(tones.size());
-  std::vector<TanhLaw> law(static_cast<size_t>(m));
-  for (int i = 0; i < m; ++i) law[static_cast<size_t>(i)] = sys.Law(i);
+  const int m = sys.m(), K = static_cast<int>(comps.size());
+  std::vector<int> harmonic;
+  for (const auto& c : comps) harmonic.push_back(c.n);
   int n_max = 0;
   for (int n : harmonic) n_max = std::max(n_max, n);
-  const double df = tones[0].f / harmonic[0];
+  const double df = comps[0].tone.f / harmonic[0];
   // Screening at the describing-function solution: the friction torque's spectrum by FFT.
   int Ns = 64;
   while (Ns < 16 * n_max) Ns *= 2;
@@ -871,20 +1009,9 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   for (const auto& [h, sc] : score) ranked.push_back({sc, h});
   std::sort(ranked.rbegin(), ranked.rend());
   if (ranked.size() > 48) ranked.resize(48);
-  struct Comp {
-    int n;
-    DescribingSystem::Tone tone;
-    DescribingSystem::ForceResponse fr;
-    std::complex<double> P;
-  };
-  std::vector<Comp> comps;
-  for (int k = 0; k < K; ++k) {
-    comps.push_back({harmonic[static_cast<size_t>(k)], tones[static_cast<size_t>(k)], {}, excitation[static_cast<size_t>(k)]});
-    sys.Respond(comps.back().tone, comps.back().fr);
-  }
-  std::vector<std::pair<double, Comp>> extra;
+  std::vector<std::pair<double, Component>> extra;
   for (const auto& [sc, h] : ranked) {
-    Comp c{h, {}, {}, 0.0};
+    Component c{h, {}, {}, 0.0};
     try {
       sys.Prepare(h * df, c.tone);
       sys.Respond(c.tone, c.fr);
@@ -899,129 +1026,12 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<DescribingSyst
   std::sort(extra.begin(), extra.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   if (extra.size() > 16) extra.resize(16);
   for (auto& e : extra) comps.push_back(std::move(e.second));
-  const int C = static_cast<int>(comps.size());
-  std::vector<int> nn;
-  for (const auto& c : comps) nn.push_back(c.n);
-  // Unknowns: Re and Im of z_ic, index 2 (i C + c).
-  const int nu = 2 * m * C;
-  Eigen::MatrixXcd z = Eigen::MatrixXcd::Zero(m, C);
-  for (int i = 0; i < m; ++i) {
-    for (int k = 0; k < K; ++k) z(i, k) = z_df(i, k);
-  }
-  Eigen::MatrixXcd force(m, C);  // F_j Phi_jc
-  std::vector<std::complex<double>> zi(static_cast<size_t>(C)), phi(static_cast<size_t>(C));
-  auto residual = [&](const Eigen::MatrixXcd& zz, Eigen::VectorXd& e) {
-    for (int j = 0; j < m; ++j) {
-      const TanhLaw& L = law[static_cast<size_t>(j)];
-      if (!(L.torque > 0)) {
-        force.row(j).setZero();
-        continue;
-      }
-      for (int c = 0; c < C; ++c) zi[static_cast<size_t>(c)] = zz(j, c);
-      TanhToneCoefficients(nn, zi, L.slip_speed, phi);
-      for (int c = 0; c < C; ++c) force(j, c) = L.torque * phi[static_cast<size_t>(c)];
-    }
-    e.resize(nu);
-    for (int c = 0; c < C; ++c) {
-      const Eigen::VectorXcd rhs = comps[static_cast<size_t>(c)].fr.a * comps[static_cast<size_t>(c)].P -
-                                   comps[static_cast<size_t>(c)].fr.R * force.col(c);
-      for (int i = 0; i < m; ++i) {
-        const std::complex<double> r = zz(i, c) - rhs[i];
-        e[2 * (i * C + c)] = r.real();
-        e[2 * (i * C + c) + 1] = r.imag();
-      }
-    }
-  };
-  // d Phi_c / d(Re, Im) z_c' from S_m = (1/pi) int sech^2(v / w_s) e^{-i m theta}, by FFT.
-  int Nj = 64;
-  while (Nj < 4 * *std::max_element(nn.begin(), nn.end()) + 4) Nj *= 2;  // S_m up to m = 2 max(n)
-  auto jacobian = [&](const Eigen::MatrixXcd& zz, Eigen::MatrixXd& J) {
-    J = Eigen::MatrixXd::Identity(nu, nu);
-    std::vector<double> x;
-    std::vector<std::complex<double>> S;
-    for (int j = 0; j < m; ++j) {
-      const TanhLaw& L = law[static_cast<size_t>(j)];
-      if (!(L.torque > 0)) continue;
-      sample_speed(nn, zz.row(j).transpose(), Nj, x);
-      for (double& v : x) {
-        const double ch = std::cosh(std::min(std::abs(v) / L.slip_speed, 300.0));
-        v = 1.0 / (ch * ch);
-      }
-      fft.fwd(S, x);
-      auto Sm = [&](int mm) {  // (1/pi) int sech^2 e^{-i m theta} = (2 / N) sum
-        const std::complex<double> v = S[static_cast<size_t>(std::abs(mm) % Nj)] * (2.0 / Nj);
-        return mm >= 0 ? v : std::conj(v);
-      };
-      for (int c = 0; c < C; ++c) {
-        for (int c2 = 0; c2 < C; ++c2) {
-          const std::complex<double> a = Sm(nn[static_cast<size_t>(c)] - nn[static_cast<size_t>(c2)]);
-          const std::complex<double> b = Sm(nn[static_cast<size_t>(c)] + nn[static_cast<size_t>(c2)]);
-          const std::complex<double> dx = L.torque * (a + b) / (2.0 * L.slip_speed);
-          const std::complex<double> dy = L.torque * std::complex<double>(0.0, 1.0) * (a - b) / (2.0 * L.slip_speed);
-          // e_ic += R_c(i, j) F_j Phi_jc
-          for (int i = 0; i < m; ++i) {
-            const std::complex<double> Rij = comps[static_cast<size_t>(c)].fr.R(i, j);
-            const std::complex<double> ex = Rij * dx, ey = Rij * dy;
-            const int row = 2 * (i * C + c), col = 2 * (j * C + c2);
-            J(row, col) += ex.real();
-            J(row + 1, col) += ex.imag();
-            J(row, col + 1) += ey.real();
-            J(row + 1, col + 1) += ey.imag();
-          }
-        }
-      }
-    }
-  };
-  auto apply = [&](Eigen::MatrixXcd& zz, const Eigen::VectorXd& du, double lam) {
-    for (int i = 0; i < m; ++i) {
-      for (int c = 0; c < C; ++c) zz(i, c) += lam * std::complex<double>(du[2 * (i * C + c)], du[2 * (i * C + c) + 1]);
-    }
-  };
-  Eigen::VectorXd e, en;
-  residual(z, e);
-  double ws_max = 0;
-  for (const auto& L : law) ws_max = std::max(ws_max, L.slip_speed);
-  const double tol = 1e-10 * (z_scale + ws_max);
-  bool converged = e.cwiseAbs().maxCoeff() <= tol;
-  Eigen::MatrixXd J;
-  for (int it = 0; it < 40 && !converged; ++it) {
-    jacobian(z, J);
-    const Eigen::VectorXd du = J.partialPivLu().solve(-e);
-    double lam = 1.0;
-    bool accepted = false;
-    Eigen::MatrixXcd zn;
-    for (int k = 0; k < 30; ++k) {
-      zn = z;
-      apply(zn, du, lam);
-      residual(zn, en);
-      if (en.norm() < (1.0 - 1e-4 * lam) * e.norm()) {
-        accepted = true;
-        break;
-      }
-      lam *= 0.5;
-    }
-    if (!accepted) break;
-    z = zn;
-    e = en;
-    converged = e.cwiseAbs().maxCoeff() <= tol;
-  }
-  if (!converged && !(e.cwiseAbs().maxCoeff() <= 1e-6 * (z_scale + ws_max))) {  // NaN: not converged
-    std::vector<double> f;
-    for (const auto& t : tones) f.push_back(t.f);
-    throw ComputationError(fmt::format("{}: harmonic balance of the record of {} Hz did not converge (residual {:.2g} rad/s)",
-                                       sys.source(), fmt::join(f, ", "), e.cwiseAbs().maxCoeff()));
-  }
-  residual(z, e);  // the elements' torque at the final z
-  for (int k = 0; k < K; ++k) {
-    const auto& fr = comps[static_cast<size_t>(k)].fr;
-    const std::complex<double> P = comps[static_cast<size_t>(k)].P;
-    const std::complex<double> yo = fr.s0[0] * P - (fr.sf.row(0) * force.col(k))(0);
-    const std::complex<double> yi = fr.in_sensor ? fr.s0[1] * P - (fr.sf.row(1) * force.col(k))(0) : P * sys.amplitude();
-    value[static_cast<size_t>(k)] = yo / yi;
-  }
+  Eigen::MatrixXcd z = Eigen::MatrixXcd::Zero(m, static_cast<int>(comps.size())), force;
+  z.leftCols(K) = z_df;
+  BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force);
+  for (int k = 0; k < K; ++k) value[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
   return true;
 }
-
 }  // namespace
 
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
@@ -1106,10 +1116,43 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
       // sin(w t + phi) = Re(e^{i (w t + phi - pi/2)}): the phasor of the tone's excitation
       excitation[k] = std::polar(1.0, rec.phase_rad[k] - 0.5 * kPi);
     }
-    std::vector<std::complex<double>> value;
+    std::vector<std::complex<double>> value(K);
     Eigen::MatrixXcd z_df;
-    SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
-    RefineWithHarmonics(sys, tones, harmonic, excitation, z_df, value);
+    std::vector<TanhLaw> law;
+    std::vector<Component> comps;  // the tones as components of the force-form balance
+    bool balanced = false;
+    if (sys.low_rank()) {
+      for (int e = 0; e < sys.m(); ++e) law.push_back(sys.Law(e));
+      z_df.resize(sys.m(), static_cast<int>(K));
+      for (size_t k = 0; k < K; ++k) {
+        comps.push_back({harmonic[k], tones[k], {}, excitation[k]});
+        sys.Respond(comps.back().tone, comps.back().fr);
+        for (int e = 0; e < sys.m(); ++e) z_df(e, static_cast<int>(k)) = start[k][e] * excitation[k];
+      }
+      Eigen::MatrixXcd force;
+      try {
+        BalanceComponents(law, comps, net.source_file, "multi-tone describing-function linearisation", z_df, force);
+        balanced = true;
+        for (size_t k = 0; k < K; ++k) value[k] = ToneValue(comps[k], force, static_cast<int>(k), sys.amplitude());
+      } catch (const ComputationError&) {  // the log-polar solve below is slower but more forgiving
+      }
+    }
+    if (!balanced) SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
+    if (sys.low_rank()) RefineWithHarmonics(sys, law, std::move(comps), z_df, value);
+    if (!balanced) {
+      SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
+      if (sys.low_rank()) {
+        const int m = sys.m();
+        std::vector<TanhLaw> law(static_cast<size_t>(m));
+        for (int e = 0; e < m; ++e) law[static_cast<size_t>(e)] = sys.Law(e);
+        std::vector<Component> comps;
+        for (size_t k = 0; k < K; ++k) {
+          comps.push_back({harmonic[k], tones[k], {}, excitation[k]});
+          sys.Respond(comps.back().tone, comps.back().fr);
+        }
+        RefineWithHarmonics(sys, law, std::move(comps), z_df, value);
+      }
+    }
     for (size_t j = 0; j < nf; ++j) {
       if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
     }
