@@ -961,7 +961,8 @@ std::complex<double> ToneValue(const Component& c, const Eigen::MatrixXcd& force
 // elements' torque at the tones, intermodulation included. Low-rank form only (elements
 // without states of their own); returns false (nothing to add) when no component qualifies.
 bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vector<Component> comps,
-                         const Eigen::MatrixXcd& z_df, std::vector<std::complex<double>>& value) {
+                         const Eigen::MatrixXcd& z_df, std::vector<std::complex<double>>& value,
+                         MultiToneState::Record* solved) {
   const int m = sys.m(), K = static_cast<int>(comps.size());
   std::vector<int> harmonic;
   for (const auto& c : comps) harmonic.push_back(c.n);
@@ -1022,6 +1023,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law,
     for (int i = 0; i < m; ++i) induced = std::max(induced, std::abs(c.fr.R(i, i)) * sc);
     if (induced > 1e-3 * z_scale) extra.push_back({induced, std::move(c)});
   }
+  if (solved) solved->harmonics = harmonic;
   if (extra.empty()) return false;
   std::sort(extra.begin(), extra.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   if (extra.size() > 16) extra.resize(16);
@@ -1030,7 +1032,52 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law,
   z.leftCols(K) = z_df;
   BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force);
   for (int k = 0; k < K; ++k) value[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+  if (solved) {
+    solved->harmonics.clear();
+    for (const auto& c : comps) solved->harmonics.push_back(c.n);
+    solved->z = z;
+  }
   return true;
+}
+
+// A record started from the state a nearby evaluation solved (MultiToneState): the tones'
+// fixed point from its describing speeds, then the harmonic balance over its components from
+// its speeds (no screening). False, with nothing written, when that state does not fit this
+// record or a balance fails from it (the caller then solves the record cold).
+bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vector<Component> comps,
+                const MultiToneState::Record& from, std::vector<std::complex<double>>& value,
+                MultiToneState::Record* solved) {
+  const int m = sys.m(), K = static_cast<int>(comps.size());
+  if (from.z_df.rows() != m || from.z_df.cols() != K || static_cast<int>(from.harmonics.size()) < K) return false;
+  for (int k = 0; k < K; ++k) {
+    if (from.harmonics[static_cast<size_t>(k)] != comps[static_cast<size_t>(k)].n) return false;
+  }
+  const int C = static_cast<int>(from.harmonics.size());
+  if (C > K && (from.z.rows() != m || from.z.cols() != C)) return false;
+  try {
+    Eigen::MatrixXcd z_df = from.z_df, force;
+    BalanceComponents(law, comps, sys.source(), "multi-tone describing-function linearisation", z_df, force);
+    std::vector<std::complex<double>> v(static_cast<size_t>(K));
+    for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+    Eigen::MatrixXcd z;
+    if (C > K) {
+      const double df = comps[0].tone.f / comps[0].n;
+      for (int c = K; c < C; ++c) {
+        Component x{from.harmonics[static_cast<size_t>(c)], {}, {}, 0.0};
+        sys.Prepare(x.n * df, x.tone);
+        sys.Respond(x.tone, x.fr);
+        comps.push_back(std::move(x));
+      }
+      z = from.z;
+      BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force);
+      for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+    }
+    value = std::move(v);
+    if (solved) *solved = {from.harmonics, std::move(z_df), std::move(z)};
+    return true;
+  } catch (const ComputationError&) {
+    return false;
+  }
 }
 }  // namespace
 
@@ -1039,6 +1086,12 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
 }
 
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std::span<const ToneRecord> records) {
+  return ComputeTtfrf(a, frequency_Hz, records, nullptr, nullptr);
+}
+
+Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std::span<const ToneRecord> records,
+                   const MultiToneState* from, MultiToneState* solved) {
+  if (solved) solved->records.assign(records.size(), {});
   const auto& net = a.network();
   auto out = net.FindSensor(net.ttfrf_output);
   if (!out) {
@@ -1107,26 +1160,38 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
     const size_t K = rec.frequency_Hz.size();
     const std::vector<int> harmonic = HarmonicNumbers(rec.frequency_Hz, net.source_file);
     std::vector<DescribingSystem::Tone> tones(K);
-    std::vector<Eigen::VectorXcd> start(K);
     std::vector<std::complex<double>> excitation(K);
-    Eigen::VectorXd warm;
     for (size_t k = 0; k < K; ++k) {
       sys.Prepare(rec.frequency_Hz[k], tones[k]);
-      SolveSingleTone(sys, tones[k], warm, start[k]);
       // sin(w t + phi) = Re(e^{i (w t + phi - pi/2)}): the phasor of the tone's excitation
       excitation[k] = std::polar(1.0, rec.phase_rad[k] - 0.5 * kPi);
     }
     std::vector<std::complex<double>> value(K);
-    Eigen::MatrixXcd z_df;
     std::vector<TanhLaw> law;
     std::vector<Component> comps;  // the tones as components of the force-form balance
-    bool balanced = false;
     if (sys.low_rank()) {
       for (int e = 0; e < sys.m(); ++e) law.push_back(sys.Law(e));
-      z_df.resize(sys.m(), static_cast<int>(K));
       for (size_t k = 0; k < K; ++k) {
         comps.push_back({harmonic[k], tones[k], {}, excitation[k]});
         sys.Respond(comps.back().tone, comps.back().fr);
+      }
+    }
+    MultiToneState::Record* out = solved ? &solved->records[static_cast<size_t>(r)] : nullptr;
+    if (sys.low_rank() && from && static_cast<size_t>(r) < from->records.size() &&
+        WarmRecord(sys, law, comps, from->records[static_cast<size_t>(r)], value, out)) {
+      for (size_t j = 0; j < nf; ++j) {
+        if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
+      }
+      continue;
+    }
+    std::vector<Eigen::VectorXcd> start(K);
+    Eigen::VectorXd warm;
+    for (size_t k = 0; k < K; ++k) SolveSingleTone(sys, tones[k], warm, start[k]);
+    Eigen::MatrixXcd z_df;
+    bool balanced = false;
+    if (sys.low_rank()) {
+      z_df.resize(sys.m(), static_cast<int>(K));
+      for (size_t k = 0; k < K; ++k) {
         for (int e = 0; e < sys.m(); ++e) z_df(e, static_cast<int>(k)) = start[k][e] * excitation[k];
       }
       Eigen::MatrixXcd force;
@@ -1138,21 +1203,8 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
       }
     }
     if (!balanced) SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
-    if (sys.low_rank()) RefineWithHarmonics(sys, law, std::move(comps), z_df, value);
-    if (!balanced) {
-      SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
-      if (sys.low_rank()) {
-        const int m = sys.m();
-        std::vector<TanhLaw> law(static_cast<size_t>(m));
-        for (int e = 0; e < m; ++e) law[static_cast<size_t>(e)] = sys.Law(e);
-        std::vector<Component> comps;
-        for (size_t k = 0; k < K; ++k) {
-          comps.push_back({harmonic[k], tones[k], {}, excitation[k]});
-          sys.Respond(comps.back().tone, comps.back().fr);
-        }
-        RefineWithHarmonics(sys, law, std::move(comps), z_df, value);
-      }
-    }
+    if (out) out->z_df = z_df;
+    if (sys.low_rank()) RefineWithHarmonics(sys, law, std::move(comps), z_df, value, out);
     for (size_t j = 0; j < nf; ++j) {
       if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
     }

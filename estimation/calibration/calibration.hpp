@@ -198,12 +198,16 @@ struct PointData {
 };
 
 // Evaluation of one operating point for a parameter vector (SI, the model's full vector): the
-// model's TTFRF (magnitude, phase) at exactly point.frequency_Hz. Thread-safe.
+// model's TTFRF (magnitude, phase) at exactly point.frequency_Hz. Thread-safe. `from` (optional)
+// starts the evaluation from the state a nearby one solved, `solved` (optional) receives this
+// one's (the linear evaluator's multi-tone balances, models::MultiToneState; a finite-
+// difference column starts from its base point's); the time evaluator ignores both.
 class PointEvaluator {
  public:
   virtual ~PointEvaluator() = default;
-  virtual models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
-                                 const PointData& point) const = 0;
+  virtual models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si, const PointData& point,
+                                 const models::MultiToneState* from = nullptr,
+                                 models::MultiToneState* solved = nullptr) const = 0;
 };
 // Linear: Assembly + ComputeTtfrf (describing-function friction).
 std::unique_ptr<PointEvaluator> MakeLinearEvaluator();
@@ -262,11 +266,14 @@ class Problem {
 
   // All residuals at scaled u. False when the model cannot be evaluated there. `parallel`:
   // points on up to solver.threads threads (time mode; the plain path stays serial).
-  bool Residuals(const double* u, double* r, bool parallel = false) const;
+  // `solved` (optional): each point's solved state (PointEvaluator), to start the finite-
+  // difference columns about u from.
+  bool Residuals(const double* u, double* r, bool parallel = false, std::vector<models::MultiToneState>* solved = nullptr) const;
   double fd_step() const;
   // The block of point p (r points at the start of the whole residual vector). `linear`: from
   // the describing-function linear model whatever the mode (the time mode's Jacobian model).
-  bool PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear = false) const;
+  bool PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear = false,
+                      const models::MultiToneState* from = nullptr, models::MultiToneState* solved = nullptr) const;
   // The same block from a model TTFRF of point p already computed (at exactly its tones).
   bool PointResidualsFrom(const models::Ttfrf& t, int p, double* r) const;
   // Every residual from the describing-function linear model, whatever the mode.
@@ -276,7 +283,8 @@ class Problem {
   int regularization_offset() const { return n_data_residuals_; }
 
   // Model TTFRF and modal metrics at one point.
-  models::Ttfrf ModelTtfrf(const std::vector<double>& full_si, int p, bool linear = false) const;
+  models::Ttfrf ModelTtfrf(const std::vector<double>& full_si, int p, bool linear = false,
+                           const models::MultiToneState* from = nullptr, models::MultiToneState* solved = nullptr) const;
   PointModal ModalOf(const PointData& pt, std::span<const double> magnitude) const;
 
   long evaluations() const { return evaluations_.load(); }                // of the mode's evaluator

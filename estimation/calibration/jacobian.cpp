@@ -36,28 +36,37 @@ const char* JacobianModelName(const CalibConfig& config) {
 
 bool ParallelFdCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const double* u = parameters[0];
+  std::vector<models::MultiToneState> states;
   if (ctx_ && ctx_->Stop()) return false;
   if (offset_) {
     if (!p_.LinearResiduals(u, residuals)) return false;
     for (size_t i = 0; i < offset_->size(); ++i) residuals[i] += (*offset_)[i];
   } else if (!cache_ || !cache_->Get(u, residuals)) {
-    if (!p_.Residuals(u, residuals, threads_ > 1)) return false;
+    // with a Jacobian to follow: the points' solved states, for its columns to start from
+    const bool keep = jacobians && jacobians[0] && !linear_;
+    if (!p_.Residuals(u, residuals, threads_ > 1, keep ? &states : nullptr)) return false;
     if (cache_) cache_->Put(u, residuals, static_cast<size_t>(p_.num_parameters()), static_cast<size_t>(p_.num_residuals()));
   }
-  if (jacobians && jacobians[0]) return Jacobian(u, residuals, jacobians[0]);
+  if (jacobians && jacobians[0]) return Jacobian(u, residuals, jacobians[0], states.empty() ? nullptr : &states);
   return true;
 }
 
-bool ParallelFdCost::Jacobian(const double* u, const double* r_mode, double* J) const {
+bool ParallelFdCost::Jacobian(const double* u, const double* r_mode, double* J,
+                              const std::vector<models::MultiToneState>* base) const {
   const int k = p_.num_parameters(), n = p_.num_residuals();
   const double* r0 = r_mode;
   std::vector<double> r_lin;
-  if (linear_) {
+  std::vector<models::MultiToneState> lin_states;
+  if (linear_) {  // the linear model's residuals at u, and its states for the columns
     r_lin.assign(static_cast<size_t>(n), 0.0);
     const std::vector<double> full = p_.FullParams(u);
+    lin_states.resize(p_.points().size());
     for (int pt = 0; pt < static_cast<int>(p_.points().size()); ++pt) {
-      if (!p_.PointResiduals(full, pt, r_lin.data(), /*linear=*/true)) return false;
+      if (!p_.PointResiduals(full, pt, r_lin.data(), /*linear=*/true, nullptr, &lin_states[static_cast<size_t>(pt)])) {
+        return false;
+      }
     }
+    base = &lin_states;
     p_.RegularizationResiduals(u, r_lin.data());
     r0 = r_lin.data();
   }
@@ -106,7 +115,8 @@ bool ParallelFdCost::Jacobian(const double* u, const double* r_mode, double* J) 
     const size_t js = static_cast<size_t>(t.j);
     if (ctx_ && ctx_->Stop()) return false;
     // each task writes only its point's block of its own column vector
-    if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data(), linear_)) ok = false;
+    const models::MultiToneState* from = base ? &(*base)[static_cast<size_t>(t.pt)] : nullptr;
+    if (!p_.PointResiduals(t.plus ? fp[js] : fm[js], t.pt, t.plus ? rp[js].data() : rm[js].data(), linear_, from)) ok = false;
     return true;
   });
   if (!all_ran) ok = false;

@@ -57,10 +57,10 @@ std::string BandsText(const std::vector<modal::FrequencyBand>& bands) {
 
 class LinearEvaluator final : public PointEvaluator {
  public:
-  models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
-                         const PointData& point) const override {
+  models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si, const PointData& point,
+                         const models::MultiToneState* from, models::MultiToneState* solved) const override {
     const models::Assembly a(*model.network, params_si, point.op);
-    return models::ComputeTtfrf(a, point.frequency_Hz, point.records);
+    return models::ComputeTtfrf(a, point.frequency_Hz, point.records, from, solved);
   }
 };
 
@@ -105,8 +105,8 @@ class TimeEvaluator final : public PointEvaluator {
     }
   }
 
-  models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si,
-                         const PointData& point) const override {
+  models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si, const PointData& point,
+                         const models::MultiToneState*, models::MultiToneState*) const override {
     estimation::VirtualTestOptions o;
     o.threads = 1;  // the Problem runs points (and finite-difference columns) in parallel
     // Successive evaluations differ by small parameter steps: each record's periodic search
@@ -665,13 +665,14 @@ std::vector<double> Problem::FullParams(const double* u) const {
   return full;
 }
 
-models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p, bool linear) const {
+models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p, bool linear, const models::MultiToneState* from,
+                                  models::MultiToneState* solved) const {
   if (linear && config_.mode != EvalMode::Linear) {
     ++linear_evaluations_;
-    return linear_evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)]);
+    return linear_evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)], from, solved);
   }
   ++evaluations_;
-  return evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)]);
+  return evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)], from, solved);
 }
 
 PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitude) const {
@@ -755,10 +756,11 @@ void Problem::RecordFailure(int p, const std::vector<double>& full_si, const std
   first_failure_ = std::move(f);
 }
 
-bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear) const {
+bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* r, bool linear,
+                             const models::MultiToneState* from, models::MultiToneState* solved) const {
   models::Ttfrf t;
   try {
-    t = ModelTtfrf(full_si, p, linear);
+    t = ModelTtfrf(full_si, p, linear, from, solved);
   } catch (const std::exception& e) {
     RecordFailure(p, full_si, e.what(), std::nullopt, linear);
     return false;
@@ -848,12 +850,14 @@ double Problem::fd_step() const {
   return config_.mode == EvalMode::Time ? 1e-4 : 1e-6;
 }
 
-bool Problem::Residuals(const double* u, double* r, bool parallel) const {
+bool Problem::Residuals(const double* u, double* r, bool parallel, std::vector<models::MultiToneState>* solved) const {
   const std::vector<double> full = FullParams(u);
   const int np = static_cast<int>(points_.size());
+  if (solved) solved->assign(static_cast<size_t>(np), {});
   // a failed point cancels the points not yet started; each point writes only its own block
-  const bool ok = ParallelFor(static_cast<size_t>(np), parallel ? config_.solver.threads : 1,
-                              [&](size_t p) { return PointResiduals(full, static_cast<int>(p), r); });
+  const bool ok = ParallelFor(static_cast<size_t>(np), parallel ? config_.solver.threads : 1, [&](size_t p) {
+    return PointResiduals(full, static_cast<int>(p), r, false, nullptr, solved ? &(*solved)[p] : nullptr);
+  });
   if (!ok) return false;
   RegularizationResiduals(u, r);
   return true;

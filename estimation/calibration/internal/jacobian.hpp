@@ -85,8 +85,11 @@ class ParallelFdCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
   // J row-major (num_residuals x num_parameters) about the residuals r_mode at u (the linear
-  // model's own residuals are computed here when it is the model differenced).
-  bool Jacobian(const double* u, const double* r_mode, double* J) const;
+  // model's own residuals are computed here when it is the model differenced). `base`
+  // (optional, one per point): the states the evaluation at u solved, which every column
+  // starts from (PointEvaluator); the linear model's are taken here when it is differenced.
+  bool Jacobian(const double* u, const double* r_mode, double* J,
+                const std::vector<models::MultiToneState>* base = nullptr) const;
 
  private:
   const Problem& p_;

@@ -470,7 +470,9 @@ TEST(Compare, OpenConverterSpeedRatioCutoffAndGainAgainstItsOwnVirtualTest) {
     EXPECT_EQ(c.sr_trends[i].axis, "speed_ratio");
     EXPECT_NEAR(c.sr_trends[i].x_lo, 0.2, 0.005);
     // every point has an rms; SR 0.95 has no half-power zeta (the damper mode is gone)
-    if (c.sr_trends[i].feature == "rms_db") EXPECT_NEAR(c.sr_trends[i].x_hi, 0.95, 0.005);
+    if (c.sr_trends[i].feature == "rms_db") {
+      EXPECT_NEAR(c.sr_trends[i].x_hi, 0.95, 0.005);
+    }
     EXPECT_THAT(c.sr_trends[i].sentence, ::testing::HasSubstr("at SR 0.20"));
   }
   const auto j = nlohmann::json::parse(CompareJson(c));
