@@ -65,6 +65,44 @@ TEST(MultiTone, TheResonantToneMakesTheFrictionSlipForTheOthers) {
   EXPECT_LT(std::abs(weak.value[0] / alone.value[0] - 1.0), std::abs(together.value[0] / alone.value[0] - 1.0));
 }
 
+// A finite-difference column of a fit starts from its base point's state (MultiToneState):
+// the values must be the cold evaluation's within the balances' tolerance, so the difference
+// quotient is the cold one; a state that does not fit the records is not used at all.
+TEST(MultiTone, AStartFromANearbyStateGivesTheColdValues) {
+  const Model m = LoadModelFromString(TwoDof(4.0), "fr2.yaml");
+  OperatingPoint op;
+  op.amplitude_Nm = 10;
+  const std::vector<double> f = {5, 15.5, 31, 40, 62};
+  const std::vector<ToneRecord> records = {{{15.5, 40.0}, {0.0, 1.0}}, {{5.0, 31.0, 62.0}, {0.3, 2.0, 4.1}}};
+  std::vector<double> p0 = m.parameters.values(), p1 = p0;
+  const int k = m.parameters.Index("k1.stiffness");
+  const double h = 1e-6 * p0[static_cast<size_t>(k)];
+  p1[static_cast<size_t>(k)] += h;
+  const Assembly a0(*m.network, p0, op), a1(*m.network, p1, op);
+  MultiToneState s0;
+  const Ttfrf base = ComputeTtfrf(a0, f, records, nullptr, &s0);
+  ASSERT_EQ(s0.records.size(), 2u);
+  // the resonant record keeps harmonic and intermodulation lines: the harmonic balance is started too
+  ASSERT_GT(s0.records[0].harmonics.size(), 2u);
+  const Ttfrf cold = ComputeTtfrf(a1, f, records);
+  MultiToneState s1;
+  const Ttfrf warm = ComputeTtfrf(a1, f, records, &s0, &s1);
+  for (size_t i = 0; i < f.size(); ++i) {
+    EXPECT_NEAR(std::abs(warm.value[i] - cold.value[i]), 0.0, 1e-9 * std::abs(cold.value[i])) << f[i];
+    const std::complex<double> dq_cold = (cold.value[i] - base.value[i]) / h, dq_warm = (warm.value[i] - base.value[i]) / h;
+    EXPECT_NEAR(std::abs(dq_warm - dq_cold), 0.0, 1e-3 * std::abs(dq_cold)) << f[i];
+  }
+  EXPECT_EQ(s1.records[0].harmonics, s0.records[0].harmonics);
+  // a state of other records (other tones) is not used: the values are the cold ones exactly
+  const std::vector<ToneRecord> other = {{{15.5, 40.0}, {0.0, 1.0}}, {{5.0, 31.0}, {0.3, 2.0}}};
+  const std::vector<double> g = {5, 31};
+  MultiToneState s_other;
+  (void)ComputeTtfrf(a0, g, other, nullptr, &s_other);
+  const std::vector<ToneRecord> swapped = {other[1], other[0]};
+  const Ttfrf cold_g = ComputeTtfrf(a1, g, swapped), warm_g = ComputeTtfrf(a1, g, swapped, &s_other, nullptr);
+  for (size_t i = 0; i < g.size(); ++i) EXPECT_EQ(warm_g.value[i], cold_g.value[i]) << g[i];
+}
+
 TEST(MultiTone, RecordsThatCannotBeSolvedAreRefusedByName) {
   // Not on a common grid within 1e5 lines.
   EXPECT_THROW(Eval(2.0, {10.0}, {{{10.0, 10.0 * std::sqrt(2.0)}, {0.0, 0.0}}}), ModelError);
