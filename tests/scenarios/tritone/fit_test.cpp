@@ -62,6 +62,22 @@ TEST(TritoneFit, LinearMultiToneFitRecoversEveryFrictionKnot) {
   }
 }
 
+// The finite-difference columns start from their base point's multi-tone state, and the base
+// evaluations start cold: the iterates must not depend on how the columns were scheduled.
+TEST(TritoneFit, TheFitIsTheSameOnOneThreadAsOnTwo) {
+  CalibConfig c = LoadCalibConfig(kCalib);
+  c.solver.multistart = 1;
+  c.solver.max_iterations = 3;
+  const data::Dataset d = data::ReadDataset(c.dataset_path);
+  c.solver.threads = 1;
+  const Outcome one = RunFit(c, d);
+  c.solver.threads = 2;
+  const Outcome two = RunFit(c, d);
+  ASSERT_EQ(one.result.value_si.size(), two.result.value_si.size());
+  for (size_t j = 0; j < one.result.value_si.size(); ++j) EXPECT_EQ(one.result.value_si[j], two.result.value_si[j]) << j;
+  EXPECT_EQ(one.result.cost, two.result.cost);
+}
+
 TEST(TritoneFit, WithoutTheGroupingEachToneIsTakenAloneAndTheFitSaysSo) {
   CalibConfig c = LoadCalibConfig(kCalib);
   c.plan_path.clear();
