@@ -1,7 +1,8 @@
 // Multi-tone linear TTFRF on the tri-tone campaign (configs/campaigns/tritone_td_locked): one
 // point evaluation (75 tones in 25 records at the truth) by the single-tone describing
 // function, by the multi-tone form (multiple-input describing function plus harmonic balance),
-// timed in the same run, with their ratio; one call of the multiple-input describing function
+// and by the multi-tone form started from a nearby point's state (a fit's finite-difference
+// column), timed in the same run, with their ratios to the single-tone form; one call of the multiple-input describing function
 // itself; and the wall time of the campaign's linear fit (calibrate_effects.yaml).
 #include "benchmarks/bench_timing.hpp"
 #include "estimation/calibration/calibration.hpp"
@@ -35,8 +36,18 @@ int main() {
     const std::vector<models::ToneRecord> recs = estimation::PlanToneRecords(plan, p);
     const double t1 = bench::TimeIt(20, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz).magnitude[0]; });
     const double t3 = bench::TimeIt(3, [&] { sink = sink + models::ComputeTtfrf(a, plan.frequencies_Hz, recs).magnitude[0]; });
-    fmt::print("  {:8} single-tone {:8.2f} ms   multi-tone {:8.2f} ms   ratio {:6.1f}x\n", pt.label, 1e3 * t1, 1e3 * t3,
-               t3 / t1);
+    // A finite-difference column of a fit: the stiffness a relative 1e-6 away, started from the
+    // state the base point solved (models::MultiToneState).
+    models::MultiToneState base;
+    (void)models::ComputeTtfrf(a, plan.frequencies_Hz, recs, nullptr, &base);
+    std::vector<double> p1 = m.parameters.values();
+    p1[static_cast<size_t>(m.parameters.Index("damper.stiffness"))] *= 1 + 1e-6;
+    const models::Assembly a1(*m.network, p1, a.operating_point());
+    const double tw = bench::TimeIt(3, [&] {
+      sink = sink + models::ComputeTtfrf(a1, plan.frequencies_Hz, recs, &base, nullptr).magnitude[0];
+    });
+    fmt::print("  {:8} single-tone {:8.2f} ms   multi-tone {:8.2f} ms ({:6.1f}x)   multi-tone column from its base {:8.2f} ms "
+               "({:6.1f}x)\n", pt.label, 1e3 * t1, 1e3 * t3, t3 / t1, 1e3 * tw, tw / t1);
   }
   // One multiple-input describing function of three tones (harmonics 20, 90, 180) at a few
   // amplitudes (|v| / w_s from 0.3 to 100).

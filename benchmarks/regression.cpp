@@ -1,5 +1,6 @@
 // The regression suite (docs/regression.md): every shipped campaign fitted as a user fits it
-// (linear; with its time-domain polish where its CALIB has one), the shipped diagnosis, and per
+// (linear; with its time-domain polish where its CALIB has one), diagnoses of shipped campaigns
+// (a hidden effect's rank; a control's "no finding"), the Modelica and chapter-2 references, and per
 // case the figures a change must not worsen: fitted parameters against the truth the dataset
 // was made from (% error; table knots as % of the table's largest true value), the largest fn
 // and zeta errors, the rms error, the rank of the true hidden effect; with wall time and model
@@ -7,9 +8,11 @@
 // table with every change; exit 1 when an accuracy figure worsens beyond its tolerance or a
 // true effect loses rank (benchmarks/regression/compare.hpp). Time is a ratio, never a failure.
 //
-//   bench_regression [--quick] [--baseline FILE] [--out FILE] [--write-baseline]
+//   bench_regression [--quick] [--only TEXT] [--baseline FILE] [--out FILE] [--write-baseline]
 //     --quick           the reduced suite of scripts/check (linear fits of six CALIBs, the
-//                       shipped diagnosis; seconds)
+//                       one_stage_td_locked diagnosis, the references; seconds)
+//     --only TEXT       only the cases whose id contains TEXT; with --write-baseline they
+//                       replace (or join) theirs in the baseline and the others stay
 //     --write-baseline  write the run as the new baseline (FILE) instead of comparing
 #include "benchmarks/bench_timing.hpp"
 #include "benchmarks/regression/compare.hpp"
@@ -20,6 +23,8 @@
 #include "estimation/diagnosis/diagnose.hpp"
 #include "models/model_loader.hpp"
 #include "models/units.hpp"
+#include "tests/reference/chapter2.hpp"
+#include "tests/reference/msl/tube.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -31,7 +36,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <functional>
 #include <map>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -62,6 +70,11 @@ double TableScale(const models::Model& truth, const std::string& prefix) {
   double m = 0;
   for (int k : truth.parameters.TableKnots(prefix)) m = std::max(m, std::abs(truth.parameters[k]));
   return m;
+}
+
+std::string FitId(const fs::path& calib, bool polished) {
+  return fmt::format("fit {}/{} {}", calib.parent_path().filename().string(), calib.stem().string(),
+                     polished ? "polished" : "linear");
 }
 
 json FitCase(const fs::path& calib, bool polished) {
@@ -104,15 +117,14 @@ json FitCase(const fs::path& calib, bool polished) {
   figures["rms_db"] = r.rms_error_db;
   figures["evaluations"] = r.evaluations;
   figures["converged"] = r.converged ? 1 : 0;
-  const std::string id = fmt::format("fit {}/{} {}", calib.parent_path().filename().string(), calib.stem().string(),
-                                     polished ? "polished" : "linear");
-  return {{"id", id}, {"figures", figures}, {"seconds", seconds}};
+  return {{"id", FitId(calib, polished)}, {"figures", figures}, {"seconds", seconds}};
 }
 
-// The shipped diagnosis: one_stage_td_locked's baseline hides speed-dependent friction on the
-// damper (configs/campaigns/README.md). Its rank in round 1, and the fall of the rms it gives.
-json DiagnoseCase() {
-  const fs::path calib = kRoot / "configs/campaigns/one_stage_td_locked/calibrate.yaml";
+// One round of `ttfit diagnose` on a shipped campaign's CALIB: the rank of the effect its truth
+// hides (effect on target; configs/campaigns/README.md), the rms it gives and whether it wins.
+// A control campaign (no hidden effect, `effect` empty) must end without a finding.
+json DiagnoseCase(const std::string& campaign, const std::string& effect, const std::string& target) {
+  const fs::path calib = kRoot / "configs/campaigns" / campaign / "calibrate.yaml";
   const calibration::CalibConfig cfg = calibration::LoadCalibConfig(calib.string());
   const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   diagnosis::DiagnoseOptions opt;
@@ -121,19 +133,60 @@ json DiagnoseCase() {
   const diagnosis::Stage stage = diagnosis::LoadStage(calib.string(), ds, opt);
   const diagnosis::Round round = diagnosis::DiagnoseStage(stage, ds, opt);
   json figures = json::object();
-  for (size_t i = 0; i < round.candidates.size(); ++i) {
-    const auto& c = round.candidates[i];
-    if (c.candidate.effect == "speed_friction" && c.candidate.target == "damper_fric") {
-      figures["true_effect_rank"] = i + 1;
-      figures["true_effect_rms_db"] = c.figures.rms_db;
-      figures["true_effect_delta_bic"] = c.delta_bic;
-      break;
+  if (effect.empty()) {
+    figures["no_false_finding_holds"] = round.winner < 0 ? 1 : 0;
+  } else {
+    for (size_t i = 0; i < round.candidates.size(); ++i) {
+      const auto& c = round.candidates[i];
+      if (c.candidate.effect == effect && c.candidate.target == target) {
+        figures["true_effect_rank"] = i + 1;
+        figures["true_effect_rms_db"] = c.figures.rms_db;
+        figures["true_effect_delta_bic"] = c.delta_bic;
+        break;
+      }
     }
+    figures["winner_is_true_effect"] =
+        round.winner >= 0 && round.candidates[static_cast<size_t>(round.winner)].candidate.effect == effect ? 1 : 0;
   }
-  figures["winner_is_true_effect"] =
-      round.winner >= 0 && round.candidates[static_cast<size_t>(round.winner)].candidate.effect == "speed_friction" ? 1 : 0;
   figures["candidates"] = round.candidates.size();
-  return {{"id", "diagnose one_stage_td_locked/calibrate"}, {"figures", figures}, {"seconds", sw.Seconds()}};
+  return {{"id", "diagnose " + campaign + "/calibrate"}, {"figures", figures}, {"seconds", sw.Seconds()}};
+}
+
+// A Modelica Standard Library example simulated against its reference results
+// (tests/reference/msl/): per signal, the largest pointwise error in % of the 2e-3 tube's
+// half-height (100 = on the tube's edge).
+json MslCase(const std::string& model_file, const std::string& ref_file) {
+  bench::Stopwatch sw;
+  json figures = json::object();
+  for (const auto& [signal, tube] : reference::CompareWithReference((kRoot / "configs/models" / model_file).string(),
+                                                                    (kRoot / "tests/reference/msl" / ref_file).string())) {
+    figures[signal + "_tube_pct"] = 100 * tube.worst_strict;
+  }
+  return {{"id", "reference msl " + fs::path(ref_file).stem().string()}, {"figures", figures}, {"seconds", sw.Seconds()}};
+}
+
+// Chapter 2's fixed-point tuning ratio (eq. 2.12) of the sun and ring planetary TVAs against the
+// dissertation's values (tests/reference/tables/ptva_results.csv), in % of them.
+json Chapter2Case() {
+  bench::Stopwatch sw;
+  std::ifstream in(kRoot / "tests/reference/tables/ptva_results.csv");
+  std::string line;
+  std::optional<double> sun, ring;
+  while (std::getline(in, line)) {
+    if (line.rfind("fixed_point_frequency_ratio_eq12,", 0) != 0) continue;
+    std::stringstream ls(line);
+    std::string cell[4];
+    for (auto& c : cell) std::getline(ls, c, ',');
+    sun = std::stod(cell[2]);
+    ring = std::stod(cell[3]);
+  }
+  if (!sun || !ring) throw std::runtime_error("tests/reference/tables/ptva_results.csv: no fixed_point_frequency_ratio_eq12 row");
+  json figures = json::object();
+  for (auto [name, table] : {std::pair{"ptva_sun", *sun}, std::pair{"ptva_ring", *ring}}) {
+    const double F = reference::PtvaFixedPointRatio(models::LoadModel((kRoot / "configs/models" / (std::string(name) + ".yaml")).string()));
+    figures[std::string(name) + "_eq2_12_error_pct"] = 100 * (F - table) / table;
+  }
+  return {{"id", "reference chapter2 eq2.12"}, {"figures", figures}, {"seconds", sw.Seconds()}};
 }
 
 std::vector<fs::path> ShippedCalibs() {
@@ -154,53 +207,90 @@ std::vector<fs::path> ShippedCalibs() {
 int main(int argc, char** argv) {
   bool quick = false, write = false;
   std::string baseline_path = (kRoot / "benchmarks/regression/baseline.json").string();
-  std::string out_path;
+  std::string out_path, only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") {
       quick = true;
     } else if (a == "--write-baseline") {
       write = true;
-    } else if ((a == "--baseline" || a == "--out") && i + 1 < argc) {
-      (a == "--baseline" ? baseline_path : out_path) = argv[++i];
+    } else if ((a == "--baseline" || a == "--out" || a == "--only") && i + 1 < argc) {
+      (a == "--baseline" ? baseline_path : a == "--out" ? out_path : only) = argv[++i];
     } else {
-      std::fprintf(stderr, "bench_regression: error: unknown argument '%s' (--quick, --baseline FILE, --out FILE, --write-baseline)\n",
-                   a.c_str());
+      std::fprintf(stderr, "bench_regression: error: unknown argument '%s' (--quick, --only TEXT, --baseline FILE, --out FILE, "
+                   "--write-baseline)\n", a.c_str());
       return 2;
     }
   }
-  std::vector<std::pair<fs::path, bool>> fits;
+  // Every case as (id, how to run it); the references and one diagnosis in both suites.
+  std::vector<std::pair<std::string, std::function<json()>>> cases;
+  auto fit = [&](const fs::path& calib, bool polished) {
+    cases.emplace_back(FitId(calib, polished), [calib, polished] { return FitCase(calib, polished); });
+  };
   if (quick) {
     for (const char* c : {"one_stage_td_locked/calibrate.yaml", "one_stage_td_locked/calibrate_effects.yaml",
                           "two_stage_td_locked/calibrate_effects.yaml", "dyno_2dof/calibrate.yaml", "ptva_sun/calibrate.yaml",
                           "ptva_ring/calibrate.yaml"}) {
-      fits.emplace_back(kRoot / "configs/campaigns" / c, false);
+      fit(kRoot / "configs/campaigns" / c, false);
     }
   } else {
     for (const fs::path& c : ShippedCalibs()) {
-      fits.emplace_back(c, false);
-      if (calibration::LoadCalibConfig(c.string()).polish.enabled) fits.emplace_back(c, true);
+      fit(c, false);
+      if (calibration::LoadCalibConfig(c.string()).polish.enabled) fit(c, true);
+    }
+  }
+  auto diagnose = [&](const std::string& campaign, const std::string& effect, const std::string& target) {
+    cases.emplace_back("diagnose " + campaign + "/calibrate", [=] { return DiagnoseCase(campaign, effect, target); });
+  };
+  diagnose("one_stage_td_locked", "speed_friction", "damper_fric");
+  if (!quick) {
+    diagnose("tritone_td_locked", "speed_friction", "damper_fric");  // the same effect, tri-tone data
+    diagnose("open_tc_a", "flow_inertia", "turbine");                // chapter 4's reflected ATF inertia
+    diagnose("open_tc_d", "", "");                                   // the control: nothing hidden
+  }
+  cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
+  cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });
+  cases.emplace_back("reference chapter2 eq2.12", [] { return Chapter2Case(); });
+  if (!only.empty()) {
+    std::erase_if(cases, [&](const auto& c) { return c.first.find(only) == std::string::npos; });
+    if (cases.empty()) {
+      std::fprintf(stderr, "bench_regression: error: --only '%s' matches no case\n", only.c_str());
+      return 2;
     }
   }
   json run = {{"format", "ttfit-regression"}, {"version", 1}, {"suite", quick ? "quick" : "full"}, {"cases", json::array()}};
   bench::Stopwatch total;
-  const size_t n = fits.size() + 1;
+  const size_t n = cases.size();
   size_t k = 0;
   try {
-    for (const auto& [calib, polished] : fits) {
-      run["cases"].push_back(FitCase(calib, polished));
-      std::fprintf(stderr, "regression: %zu/%zu %s (%.1f s)\n", ++k, n, run["cases"].back()["id"].get<std::string>().c_str(),
-                   run["cases"].back()["seconds"].get<double>());
+    for (const auto& [id, runner] : cases) {
+      run["cases"].push_back(runner());
+      std::fprintf(stderr, "regression: %zu/%zu %s (%.1f s)\n", ++k, n, id.c_str(), run["cases"].back()["seconds"].get<double>());
     }
-    run["cases"].push_back(DiagnoseCase());
-    std::fprintf(stderr, "regression: %zu/%zu %s (%.1f s)\n", ++k, n, run["cases"].back()["id"].get<std::string>().c_str(),
-                 run["cases"].back()["seconds"].get<double>());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_regression: error: case %zu/%zu failed: %s\n", k + 1, n, e.what());
+    std::fprintf(stderr, "bench_regression: error: case %zu/%zu (%s) failed: %s\n", k + 1, n, cases[k].first.c_str(), e.what());
     return 1;
   }
   run["seconds"] = total.Seconds();
   if (!out_path.empty()) WriteFileAtomically(out_path, run.dump(2) + "\n");
+  if (write && !only.empty()) {  // the cases run replace theirs in the baseline, the others stay
+    std::ifstream bin(baseline_path);
+    json merged = bin ? json::parse(std::string(std::istreambuf_iterator<char>(bin), std::istreambuf_iterator<char>()))
+                      : json{{"format", "ttfit-regression"}, {"version", 1}, {"suite", "full"}, {"cases", json::array()}};
+    for (const auto& c : run["cases"]) {
+      auto& bc = merged["cases"];
+      auto it = std::find_if(bc.begin(), bc.end(), [&](const json& x) { return x.at("id") == c.at("id"); });
+      if (it != bc.end()) {
+        *it = c;
+      } else {
+        bc.push_back(c);
+      }
+    }
+    WriteFileAtomically(baseline_path, merged.dump(2) + "\n");
+    std::printf("regression: %zu cases (--only '%s') in %.0f s merged into the baseline %s\n", run["cases"].size(), only.c_str(),
+                total.Seconds(), baseline_path.c_str());
+    return 0;
+  }
   if (write) {
     WriteFileAtomically(baseline_path, run.dump(2) + "\n");
     std::printf("regression: %zu cases in %.0f s written as the baseline %s\n", run["cases"].size(), total.Seconds(),

@@ -1,4 +1,5 @@
 // ttfit simulate MODEL.yaml --duration T [--interval DT] [--signals a,b] --out F.csv [--rtol R]
+//   [--atol-angle A] [--atol-speed A] [--atol-state A] [--integrator auto|bdf|rk4]
 // Free time simulation of a model (CVODE): starts from the node angles and speeds in the model
 // file, the model's torque sources act, and the result is a CSV of `time` plus one column per
 // signal (default: every sensor; with no sensors, every node's .phi and .w), doubles written
@@ -31,10 +32,22 @@ struct SimulateOptions {
   std::vector<std::string> signals;
   std::string out;
   double rtol = 1e-7;
+  double atol_angle = 0, atol_speed = 0, atol_state = 0;  // 0: the mode's default
+  std::string integrator;                                // empty: bdf (free), auto (--plan)
   std::string plan;  // --plan: virtual-test mode
   bool raw = false;  // --plan: keep raw time records
   std::string steady_state = "periodic";  // --plan: periodic | settle
 };
+
+// The integrator and tolerances the options ask for, over the mode's defaults in `so`.
+void ApplyIntegratorOptions(const SimulateOptions& o, models::SimulationOptions& so) {
+  if (o.integrator == "bdf") so.integrator = models::Integrator::Bdf;
+  if (o.integrator == "rk4") so.integrator = models::Integrator::FixedRk4;
+  if (o.integrator == "auto") so.integrator = models::Integrator::Auto;
+  if (o.atol_angle > 0) so.atol_angle = o.atol_angle;
+  if (o.atol_speed > 0) so.atol_speed = o.atol_speed;
+  if (o.atol_state > 0) so.atol_state = o.atol_state;
+}
 
 // ---- HOOK: --plan mode ----------------------------------------------------------------
 // Virtual test (estimation/virtual_test, docs/virtual_test.md): writes the dataset to --out.
@@ -46,6 +59,7 @@ int RunPlanMode(const SimulateOptions& o) {
   const signal::TestPlan plan = signal::LoadTestPlan(o.plan);
   estimation::VirtualTestOptions vo;
   vo.simulation.rtol = o.rtol;
+  ApplyIntegratorOptions(o, vo.simulation);
   vo.keep_raw = o.raw;
   vo.progress = true;
   vo.periodic = o.steady_state == "periodic";
@@ -99,6 +113,8 @@ int RunFreeSimulation(const SimulateOptions& o) {
   so.rtol = o.rtol;
   so.atol_angle = std::min(1e-9, o.rtol * 1e-2);
   so.atol_speed = std::min(1e-7, o.rtol);
+  if (o.integrator == "auto") throw std::invalid_argument("--integrator: auto is for --plan; a free simulation takes bdf or rk4");
+  ApplyIntegratorOptions(o, so);
   models::Simulator sim(a, so);
   sim.ResetToInitialConditions();
   const models::SimulationResult r = sim.Run(times, signals, nullptr);
@@ -132,6 +148,19 @@ const RegisterCommand reg("simulate", "Free time simulation of a model (CVODE): 
   sub.add_option("--rtol", o->rtol, "CVODE relative tolerance, in [1e-12, 0.1]")
       ->capture_default_str()
       ->check(Real(1e-12, 0.1));
+  sub.add_option("--atol-angle", o->atol_angle,
+                 "Absolute tolerance on angles (rad), in (0, 1]; default min(1e-9, rtol/100), with --plan 1e-9")
+      ->check(Real(0, 1, "rad", true));
+  sub.add_option("--atol-speed", o->atol_speed,
+                 "Absolute tolerance on speeds (rad/s), in (0, 1]; default min(1e-7, rtol), with --plan 1e-7")
+      ->check(Real(0, 1, "rad/s", true));
+  sub.add_option("--atol-state", o->atol_state,
+                 "Absolute tolerance on element states (their own units), in (0, 1]; default 1e-9")
+      ->check(Real(0, 1, "", true));
+  sub.add_option("--integrator", o->integrator,
+                 "bdf (CVODE, the default of a free simulation), rk4 (fixed step), or with --plan auto (its default: "
+                 "rk4 where it is stable in a few steps per sample, else bdf)")
+      ->check(CLI::IsMember({"auto", "bdf", "rk4"}));
   sub.add_option("--plan", o->plan, "Test plan YAML: run a virtual test instead of a free simulation");
   sub.add_flag("--raw", o->raw, "--plan: keep the raw time records in the dataset");
   sub.add_option("--steady-state", o->steady_state,

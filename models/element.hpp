@@ -135,7 +135,7 @@ class Element : public NetworkPart {
   virtual std::vector<std::string> SignalNames() const { return {}; }
   virtual double Signal(const std::string& name, const ElementState& s) const { return 0.0; }
 
-  // Frequencies (Hz) of the element's own time signals (a speed source's tones), empty for
+  // Frequencies (Hz) of the element's own time signals (a speed or torque source's tones), empty for
   // elements whose equations do not depend on time. A periodic steady state of a record must
   // have a period these fit too.
   virtual std::vector<double> OwnFrequencies_Hz(const double* p) const { return {}; }

@@ -5,6 +5,8 @@
 // A run and a baseline are {"format": "ttfit-regression", "cases": [{"id", "figures": {name:
 // value}, "seconds"}]}. Each figure is compared by its kind, from its name:
 //   *_rank            the rank of a true hidden effect: any rise is a lost rank (fails);
+//   *_holds           a property that holds (1) or not (0), e.g. a control campaign's "no false
+//                     finding": a 1 that becomes anything else is broken (fails);
 //   *_pct, *_db       accuracy figures (magnitudes of errors): worse when the run's value exceeds
 //                     the baseline's by more than max(relative x |baseline|, the kind's floor);
 //   anything else     printed with its change, never fails.
@@ -30,7 +32,7 @@ struct Tolerance {
 struct Change {
   std::string id, figure;
   double baseline = NAN, run = NAN;
-  std::string verdict;        // "ok", "better", "WORSE", "LOST RANK", "new", "missing"
+  std::string verdict;        // "ok", "better", "WORSE", "LOST RANK", "BROKEN", "new", "missing"
   bool fails = false;
 };
 
@@ -63,6 +65,10 @@ inline std::vector<Change> Compare(const nlohmann::json& baseline, const nlohman
         const bool lost = !(ch.run <= ch.baseline);  // NaN (the effect not found at all) is lost too
         ch.verdict = lost ? "LOST RANK" : (ch.run < ch.baseline ? "better" : "ok");
         ch.fails = lost;
+      } else if (EndsWith(name, "_holds")) {
+        const bool broken = ch.baseline == 1 && !(ch.run == 1);
+        ch.verdict = broken ? "BROKEN" : (ch.run == 1 && ch.baseline != 1 ? "better" : "ok");
+        ch.fails = broken;
       } else if (EndsWith(name, "_pct") || EndsWith(name, "_db")) {
         const double floor = EndsWith(name, "_pct") ? tol.floor_pct : tol.floor_db;
         const double allowed = std::max(tol.relative * std::abs(ch.baseline), floor);
@@ -82,7 +88,8 @@ inline std::vector<Change> Compare(const nlohmann::json& baseline, const nlohman
           ch.figure = name;
           ch.baseline = value.is_number() ? value.get<double>() : NAN;
           ch.verdict = "missing";
-          ch.fails = EndsWith(name, "_rank");  // a true effect that is no longer ranked at all
+          // a true effect that is no longer ranked at all, a property no longer checked
+          ch.fails = EndsWith(name, "_rank") || (EndsWith(name, "_holds") && ch.baseline == 1);
           out.push_back(ch);
         }
       }
@@ -93,10 +100,10 @@ inline std::vector<Change> Compare(const nlohmann::json& baseline, const nlohman
 
 // The table the suite prints: one line per figure, then one per case with its time ratio.
 inline std::string FormatChanges(const std::vector<Change>& changes, const nlohmann::json& baseline, const nlohmann::json& run) {
-  std::string s = fmt::format("{:<50} {:<28} {:>12} {:>12} {:>10}  {}\n", "case", "figure", "baseline", "run", "change", "verdict");
+  std::string s = fmt::format("{:<50} {:<34} {:>12} {:>12} {:>10}  {}\n", "case", "figure", "baseline", "run", "change", "verdict");
   for (const Change& c : changes) {
     const std::string delta = std::isfinite(c.run) && std::isfinite(c.baseline) ? fmt::format("{:+.3g}", c.run - c.baseline) : "";
-    s += fmt::format("{:<50} {:<28} {:>12.5g} {:>12.5g} {:>10}  {}\n", c.id, c.figure, c.baseline, c.run, delta, c.verdict);
+    s += fmt::format("{:<50} {:<34} {:>12.5g} {:>12.5g} {:>10}  {}\n", c.id, c.figure, c.baseline, c.run, delta, c.verdict);
   }
   s += fmt::format("\n{:<50} {:>10} {:>10} {:>8}\n", "case", "base s", "run s", "ratio");
   for (const auto& c : run.at("cases")) {

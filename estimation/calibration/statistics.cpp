@@ -28,10 +28,11 @@ void ComputeStatistics(const Problem& p, const std::vector<double>& u, FitResult
   // point), for the residuals, the rms errors and the modal rows.
   const int np = static_cast<int>(p.points().size());
   std::vector<std::optional<models::Ttfrf>> tt(static_cast<size_t>(np));
+  std::vector<models::MultiToneState> states(static_cast<size_t>(np));  // the Jacobian's columns start from them
   // a point that fails is recorded and left out; the others still run
   ParallelFor(static_cast<size_t>(np), sc.threads, [&](size_t pi) {
     try {
-      tt[pi] = p.ModelTtfrf(fr.full_params_si, static_cast<int>(pi));
+      tt[pi] = p.ModelTtfrf(fr.full_params_si, static_cast<int>(pi), false, nullptr, &states[pi]);
     } catch (const std::exception& e) {
       p.RecordFailure(static_cast<int>(pi), fr.full_params_si, e.what());
     }
@@ -41,7 +42,7 @@ void ComputeStatistics(const Problem& p, const std::vector<double>& u, FitResult
     ok = ok && tt[static_cast<size_t>(pi)] && p.PointResidualsFrom(*tt[static_cast<size_t>(pi)], pi, r.data());
   }
   if (ok) p.RegularizationResiduals(u.data(), r.data());
-  ok = ok && cost.Jacobian(u.data(), r.data(), J.data());
+  ok = ok && cost.Jacobian(u.data(), r.data(), J.data(), &states);
   fr.n = p.num_data_residuals();
   fr.k = k;
   for (int i = 0; i < fr.n; ++i) fr.rss += r[static_cast<size_t>(i)] * r[static_cast<size_t>(i)];

@@ -27,6 +27,12 @@ void TorqueSource::AddForces(const ElementState& s, LocalVector& f, LocalVector&
 
 double TorqueSource::CarriedTorque(const ElementState& s) const { return Torque(s); }
 
+std::vector<double> TorqueSource::OwnFrequencies_Hz(const double* p) const {
+  std::vector<double> f;
+  for (const auto& t : tones_) f.push_back(p[t.frequency]);
+  return f;
+}
+
 void BuildTorqueSource(ElementBuilder& b) {
   const int node = b.Node("node");
   const int mean = b.Parameter("mean", Quantity::Torque, Sign::Any, 0.0);

@@ -18,6 +18,7 @@ class TorqueSource : public Element {
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override { t.Resize(1, 0); }
   double CarriedTorque(const ElementState& s) const override;
+  std::vector<double> OwnFrequencies_Hz(const double* p) const override;
 
  private:
   double Torque(const ElementState& s) const;

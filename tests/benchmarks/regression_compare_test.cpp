@@ -59,6 +59,22 @@ TEST(RegressionCompare, ALostRankFails) {
   EXPECT_FALSE(Find(Compare(RunOf(1.0, 0.04, 3, 1000, 10), RunOf(1.0, 0.04, 1, 1000, 10)), "true_effect_rank").fails);
 }
 
+TEST(RegressionCompare, APropertyThatStopsHoldingFails) {
+  auto with = [](double holds) {
+    json r = RunOf(1.0, 0.04, 1, 1000, 10);
+    r["cases"][0]["figures"]["no_false_finding_holds"] = holds;
+    return r;
+  };
+  EXPECT_EQ(Find(Compare(with(1), with(0)), "no_false_finding_holds").verdict, "BROKEN");
+  EXPECT_TRUE(Find(Compare(with(1), with(0)), "no_false_finding_holds").fails);
+  EXPECT_FALSE(Find(Compare(with(1), with(1)), "no_false_finding_holds").fails);
+  EXPECT_EQ(Find(Compare(with(0), with(1)), "no_false_finding_holds").verdict, "better");
+  EXPECT_FALSE(Find(Compare(with(0), with(0)), "no_false_finding_holds").fails);  // never held: not a regression
+  const auto gone = Compare(with(1), RunOf(1.0, 0.04, 1, 1000, 10));
+  EXPECT_EQ(Find(gone, "no_false_finding_holds").verdict, "missing");
+  EXPECT_TRUE(Find(gone, "no_false_finding_holds").fails);
+}
+
 TEST(RegressionCompare, CasesTheBaselineLacksAreNewAndCasesTheRunSkipsAreNotCompared) {
   json run = RunOf(1.0, 0.04, 1, 1000, 10);
   run["cases"][0]["id"] = "another";

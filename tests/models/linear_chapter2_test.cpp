@@ -9,6 +9,8 @@
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 
+#include "tests/reference/chapter2.hpp"
+
 #include <gtest/gtest.h>
 
 #include <complex>
@@ -209,14 +211,7 @@ TEST(PlanetaryTva, ReflectedInertiaAndAbsorberFrequencyFollowEq29To210) {
 // Eq. 2.12: fixed-point tuning ratio F = 1 / (1 + (J_tva/G^2)/J1) from the configs.
 TEST(PlanetaryTva, FixedPointTuningRatioEq212) {
   for (auto [file, expected] : {std::pair{"ptva_sun.yaml", 0.466}, std::pair{"ptva_ring.yaml", 0.790}}) {
-    const Model m = LoadModel(kConfigs + file);
-    const Assembly a(*m.network, m.parameters.values(), {});
-    const int j1 = *m.network->FindNode("J1"), j3 = *m.network->FindNode("J3");
-    int col = 0;
-    for (int c = 0; c < a.nq(); ++c) if (a.T()(j3, c) != 0.0) col = c;
-    const double G = a.T()(j1, col) / a.T()(j3, col);
-    const double F = 1.0 / (1.0 + (m.parameters.Get("J4.inertia") / (G * G)) / m.parameters.Get("J1.inertia"));
-    EXPECT_NEAR(F, expected, 5e-4) << file;
+    EXPECT_NEAR(reference::PtvaFixedPointRatio(LoadModel(kConfigs + file)), expected, 5e-4) << file;
   }
 }
 

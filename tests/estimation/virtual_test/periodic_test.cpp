@@ -213,5 +213,40 @@ points:
       << res.points[0].settle_reason;
 }
 
+// The same for a torque source's own tone: its frequency joins the record's (it is not on the
+// df grid here), so the record settles at once and says why, instead of searching for a
+// periodic state that does not exist.
+TEST(PeriodicState, ATorqueSourceToneOffTheGridSettlesAndSaysWhy) {
+  const models::Model model = models::LoadModelFromString(R"(model: held_pair
+nodes:
+  a: {inertia: 0.05 kg m^2}
+  b: {inertia: 0.2 kg m^2}
+elements:
+  shaft: {type: spring_damper, between: [a, b], stiffness: 2000 Nm/rad, damping: 1 Nm s/rad}
+  hold: {type: spring_damper, between: [b, ground], stiffness: 500 Nm/rad, damping: 2 Nm s/rad}
+  drive: {type: torque_source, node: b, tones: [{frequency: 3.3 Hz, amplitude: 2 Nm}]}
+excitation: {node: a}
+sensors:
+  T_shaft: {torque_of: shaft}
+ttfrf: {output: T_shaft}
+)",
+                                                           "held_pair.yaml");
+  const signal::TestPlan plan = signal::ParseTestPlan(R"(name: own_torque
+sampling: {fs: 2048 Hz, settle: 1 s, record: 4 s}
+spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
+records:
+  - {tones: [12 Hz]}
+points:
+  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 5 Nm, label: p}
+)",
+                                                      "own_torque.yaml");
+  const VirtualTestResult res = RunVirtualTest(model, plan, {});
+  EXPECT_EQ(res.points[0].periodic_records, 0);
+  EXPECT_EQ(res.points[0].settled_records, 1);
+  EXPECT_NE(res.points[0].settle_reason.find("record 1: tone 3.3 Hz is not a whole multiple of df = 0.5 Hz"),
+            std::string::npos)
+      << res.points[0].settle_reason;
+}
+
 }  // namespace
 }  // namespace ttfit::estimation
