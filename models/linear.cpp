@@ -1040,9 +1040,9 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law,
   return true;
 }
 
-// A record started from the state a nearby evaluation solved (MultiToneState): the tones'
-// fixed point from its describing speeds, then the harmonic balance over its components from
-// its speeds (no screening). False, with nothing written, when that state does not fit this
+// A record started from the state a nearby evaluation solved (MultiToneState): the harmonic
+// balance over its components from its speeds (no screening), or, where it kept no lines, the
+// tones' fixed point from its describing speeds. False, with nothing written, when that state does not fit this
 // record or a balance fails from it (the caller then solves the record cold).
 bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vector<Component> comps,
                 const MultiToneState::Record& from, std::vector<std::complex<double>>& value,
@@ -1056,9 +1056,14 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
   if (C > K && (from.z.rows() != m || from.z.cols() != C)) return false;
   try {
     Eigen::MatrixXcd z_df = from.z_df, force;
-    BalanceComponents(law, comps, sys.source(), "multi-tone describing-function linearisation", z_df, force);
     std::vector<std::complex<double>> v(static_cast<size_t>(K));
-    for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+    // The tones' fixed point is only the harmonic balance's start (and its screening's) in a
+    // cold solve: with lines kept, the balance starts from the stored state instead, and the
+    // fixed point is solved only when this evaluation's state is asked for.
+    if (C == K || solved) {
+      BalanceComponents(law, comps, sys.source(), "multi-tone describing-function linearisation", z_df, force);
+      for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+    }
     Eigen::MatrixXcd z;
     if (C > K) {
       const double df = comps[0].tone.f / comps[0].n;
