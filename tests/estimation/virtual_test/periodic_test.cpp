@@ -181,28 +181,29 @@ TEST(PeriodicState, VirtualTestEqualsTheLongSettleAndWarmStartsAgree) {
 
 // An element's own time signal off the df grid (a speed source's 3.3 Hz tone against df =
 // 0.5 Hz) leaves the record without a period on the grid: it settles, and the point says why.
-TEST(PeriodicState, AnOwnSignalOffTheGridSettlesAndSaysWhy) {
-  const models::Model model = models::LoadModelFromString(R"(model: driven_pair
+// A record of one 12 Hz tone (df 0.5 Hz) on two inertias joined by a shaft, where `source`
+// (YAML element lines) plays 3.3 Hz, off that grid: the record settles at once and says why,
+// instead of searching for a periodic state that does not exist.
+void ExpectTheOffGridOwnToneSettles(const std::string& source, const std::string& speed) {
+  const models::Model model = models::LoadModelFromString(R"(model: own_signal
 nodes:
   a: {inertia: 0.05 kg m^2}
   b: {inertia: 0.2 kg m^2}
 elements:
   shaft: {type: spring_damper, between: [a, b], stiffness: 2000 Nm/rad, damping: 1 Nm s/rad}
-  drive: {type: speed_source, node: b, bandwidth: 500 Hz, tones: [{frequency: 3.3 Hz, amplitude: 5 rpm}]}
-excitation: {node: a}
+)" + source + R"(excitation: {node: a}
 sensors:
   T_shaft: {torque_of: shaft}
 ttfrf: {output: T_shaft}
-operating: {speed_node: b}
 )",
-                                                           "driven_pair.yaml");
+                                                           "own_signal_model.yaml");
   const signal::TestPlan plan = signal::ParseTestPlan(R"(name: own_signal
 sampling: {fs: 2048 Hz, settle: 1 s, record: 4 s}
 spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
 records:
   - {tones: [12 Hz]}
 points:
-  - {speed: 1000 rpm, mean_torque: 0 Nm, amplitude: 5 Nm, label: p}
+  - {speed: )" + speed + R"(, mean_torque: 0 Nm, amplitude: 5 Nm, label: p}
 )",
                                                       "own_signal.yaml");
   const VirtualTestResult res = RunVirtualTest(model, plan, {});
@@ -213,39 +214,18 @@ points:
       << res.points[0].settle_reason;
 }
 
-// The same for a torque source's own tone: its frequency joins the record's (it is not on the
-// df grid here), so the record settles at once and says why, instead of searching for a
-// periodic state that does not exist.
-TEST(PeriodicState, ATorqueSourceToneOffTheGridSettlesAndSaysWhy) {
-  const models::Model model = models::LoadModelFromString(R"(model: held_pair
-nodes:
-  a: {inertia: 0.05 kg m^2}
-  b: {inertia: 0.2 kg m^2}
-elements:
-  shaft: {type: spring_damper, between: [a, b], stiffness: 2000 Nm/rad, damping: 1 Nm s/rad}
-  hold: {type: spring_damper, between: [b, ground], stiffness: 500 Nm/rad, damping: 2 Nm s/rad}
-  drive: {type: torque_source, node: b, tones: [{frequency: 3.3 Hz, amplitude: 2 Nm}]}
-excitation: {node: a}
-sensors:
-  T_shaft: {torque_of: shaft}
-ttfrf: {output: T_shaft}
-)",
-                                                           "held_pair.yaml");
-  const signal::TestPlan plan = signal::ParseTestPlan(R"(name: own_torque
-sampling: {fs: 2048 Hz, settle: 1 s, record: 4 s}
-spectral: {df: 0.5 Hz, overlap: 0.5, window: hann}
-records:
-  - {tones: [12 Hz]}
-points:
-  - {speed: 0 rpm, mean_torque: 0 Nm, amplitude: 5 Nm, label: p}
-)",
-                                                      "own_torque.yaml");
-  const VirtualTestResult res = RunVirtualTest(model, plan, {});
-  EXPECT_EQ(res.points[0].periodic_records, 0);
-  EXPECT_EQ(res.points[0].settled_records, 1);
-  EXPECT_NE(res.points[0].settle_reason.find("record 1: tone 3.3 Hz is not a whole multiple of df = 0.5 Hz"),
-            std::string::npos)
-      << res.points[0].settle_reason;
+TEST(PeriodicState, AnOwnSignalOffTheGridSettlesAndSaysWhy) {  // a speed source's tone
+  ExpectTheOffGridOwnToneSettles(
+      "  drive: {type: speed_source, node: b, bandwidth: 500 Hz, tones: [{frequency: 3.3 Hz, amplitude: 5 rpm}]}\n"
+      "operating: {speed_node: b}\n",
+      "1000 rpm");
+}
+
+TEST(PeriodicState, ATorqueSourceToneOffTheGridSettlesAndSaysWhy) {  // a torque source's, the rig held by a spring
+  ExpectTheOffGridOwnToneSettles(
+      "  hold: {type: spring_damper, between: [b, ground], stiffness: 500 Nm/rad, damping: 2 Nm s/rad}\n"
+      "  drive: {type: torque_source, node: b, tones: [{frequency: 3.3 Hz, amplitude: 2 Nm}]}\n",
+      "0 rpm");
 }
 
 }  // namespace
