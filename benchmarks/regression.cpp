@@ -145,8 +145,8 @@ json DiagnoseCase(const std::string& campaign, const std::string& effect, const 
         break;
       }
     }
-    figures["winner_is_true_effect"] =
-        round.winner >= 0 && round.candidates[static_cast<size_t>(round.winner)].candidate.effect == effect ? 1 : 0;
+    const auto* w = round.winner >= 0 ? &round.candidates[static_cast<size_t>(round.winner)] : nullptr;
+    figures["winner_is_true_effect"] = w && w->candidate.effect == effect && w->candidate.target == target ? 1 : 0;
   }
   figures["candidates"] = round.candidates.size();
   return {{"id", "diagnose " + campaign + "/calibrate"}, {"figures", figures}, {"seconds", sw.Seconds()}};
@@ -154,14 +154,17 @@ json DiagnoseCase(const std::string& campaign, const std::string& effect, const 
 
 // A Modelica Standard Library example simulated against its reference results
 // (tests/reference/msl/): per signal, the largest pointwise error in % of the 2e-3 tube's
-// half-height (100 = on the tube's edge).
+// half-height (100 = on the tube's edge), and whether every signal stays inside the tube.
 json MslCase(const std::string& model_file, const std::string& ref_file) {
   bench::Stopwatch sw;
   json figures = json::object();
+  bool inside = true;
   for (const auto& [signal, tube] : reference::CompareWithReference((kRoot / "configs/models" / model_file).string(),
                                                                     (kRoot / "tests/reference/msl" / ref_file).string())) {
     figures[signal + "_tube_pct"] = 100 * tube.worst_strict;
+    inside = inside && tube.violations == 0 && tube.worst_strict < 1.0;
   }
+  figures["inside_tube_holds"] = inside ? 1 : 0;
   return {{"id", "reference msl " + fs::path(ref_file).stem().string()}, {"figures", figures}, {"seconds", sw.Seconds()}};
 }
 

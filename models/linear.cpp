@@ -824,9 +824,10 @@ struct Component {
 // solved by Newton with the Jacobian from the Fourier coefficients of sech^2(v / w_s) and a
 // backtracking line search, from z (m x C); writes the solution to z and F_j Phi_jc to force.
 // With the tones alone this is the multiple-input describing function's fixed point; with
-// extra components, harmonic balance. Throws ComputationError (naming `what`) when it does not
-// converge.
-void BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Component>& comps, const std::string& source,
+// extra components, harmonic balance. Returns true when the residual reached the tolerance
+// (1e-10 of the speed scale), false when it stopped above it but within 1e-6 (accepted, as a
+// cold solve's last resort); throws ComputationError (naming `what`) beyond that.
+bool BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Component>& comps, const std::string& source,
                        const char* what, Eigen::MatrixXcd& z, Eigen::MatrixXcd& force) {
   const int m = static_cast<int>(law.size()), C = static_cast<int>(comps.size());
   std::vector<int> nn;
@@ -937,6 +938,7 @@ void BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Compon
                                        fmt::join(f, ", "), e.cwiseAbs().maxCoeff()));
   }
   if (!converged) evaluate(z, e, nullptr);  // the elements' torque at the final z (a rejected trial moved it)
+  return converged;
 }
 
 // The TTFRF value of tone k (component k) from the elements' describing forces.
@@ -1049,6 +1051,8 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
                 MultiToneState::Record* solved) {
   const int m = sys.m(), K = static_cast<int>(comps.size());
   if (from.z_df.rows() != m || from.z_df.cols() != K || static_cast<int>(from.harmonics.size()) < K) return false;
+  const double df = comps[0].tone.f / comps[0].n;  // the same grid, not only the same harmonic numbers
+  if (!(std::abs(from.df_Hz - df) <= 1e-12 * df)) return false;
   for (int k = 0; k < K; ++k) {
     if (from.harmonics[static_cast<size_t>(k)] != comps[static_cast<size_t>(k)].n) return false;
   }
@@ -1061,12 +1065,11 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
     // cold solve: with lines kept, the balance starts from the stored state instead, and the
     // fixed point is solved only when this evaluation's state is asked for.
     if (C == K || solved) {
-      BalanceComponents(law, comps, sys.source(), "multi-tone describing-function linearisation", z_df, force);
+      if (!BalanceComponents(law, comps, sys.source(), "multi-tone describing-function linearisation", z_df, force)) return false;
       for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
     }
     Eigen::MatrixXcd z;
     if (C > K) {
-      const double df = comps[0].tone.f / comps[0].n;
       for (int c = K; c < C; ++c) {
         Component x{from.harmonics[static_cast<size_t>(c)], {}, {}, 0.0};
         sys.Prepare(x.n * df, x.tone);
@@ -1074,11 +1077,11 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
         comps.push_back(std::move(x));
       }
       z = from.z;
-      BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force);
+      if (!BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force)) return false;
       for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
     }
     value = std::move(v);
-    if (solved) *solved = {from.harmonics, std::move(z_df), std::move(z)};
+    if (solved) *solved = {from.harmonics, from.df_Hz, std::move(z_df), std::move(z)};
     return true;
   } catch (const ComputationError&) {
     return false;
@@ -1200,15 +1203,20 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
         for (int e = 0; e < sys.m(); ++e) z_df(e, static_cast<int>(k)) = start[k][e] * excitation[k];
       }
       Eigen::MatrixXcd force;
+      // short of the tolerance, or failed: the log-polar solve below is slower but more forgiving
       try {
-        BalanceComponents(law, comps, net.source_file, "multi-tone describing-function linearisation", z_df, force);
-        balanced = true;
+        balanced = BalanceComponents(law, comps, net.source_file, "multi-tone describing-function linearisation", z_df, force);
+      } catch (const ComputationError&) {
+      }
+      if (balanced) {
         for (size_t k = 0; k < K; ++k) value[k] = ToneValue(comps[k], force, static_cast<int>(k), sys.amplitude());
-      } catch (const ComputationError&) {  // the log-polar solve below is slower but more forgiving
       }
     }
     if (!balanced) SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
-    if (out) out->z_df = z_df;
+    if (out) {
+      out->z_df = z_df;
+      out->df_Hz = rec.frequency_Hz[0] / harmonic[0];
+    }
     if (sys.low_rank()) RefineWithHarmonics(sys, law, std::move(comps), z_df, value, out);
     for (size_t j = 0; j < nf; ++j) {
       if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];

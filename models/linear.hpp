@@ -58,24 +58,28 @@ struct ToneRecord {
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std::span<const ToneRecord> records);
 
 // What the multi-tone form solved for each record (in the order of `records`; a record of one
-// tone has an empty entry): the harmonic numbers of the balance's components (the tones first,
-// then the harmonic and intermodulation lines the balance kept), the tones' describing speeds
-// at the describing-function fixed point (z_df, elements x tones) and at the harmonic balance
-// (z, elements x components; empty when no line was kept).
+// tone has an empty entry): the harmonic numbers of the balance's components on the record's
+// grid df (the tones first, then the harmonic and intermodulation lines the balance kept), the
+// tones' describing speeds at the describing-function fixed point (z_df, elements x tones) and
+// the components' at the harmonic balance (z, elements x components; empty when no line was
+// kept).
 struct MultiToneState {
   struct Record {
     std::vector<int> harmonics;
+    double df_Hz = 0;
     Eigen::MatrixXcd z_df, z;
   };
   std::vector<Record> records;
 };
 
 // The same, started from `from` where given (the state an evaluation of the same records a
-// small parameter step away solved: a finite-difference column of a fit): each record's
-// balances start from its speeds and the harmonic balance keeps its components instead of
-// screening again, so the values differ from a cold evaluation only within the balances'
-// tolerance (1e-10) and by the components kept; a record whose state does not fit or whose
-// balance fails from it is solved cold. `solved`, where given, receives this evaluation's state.
+// small parameter step away solved: a finite-difference column of a fit): a record whose
+// balance kept harmonic lines starts its harmonic balance from their speeds (no screening, no
+// tones' fixed point unless `solved` asks for it), one that kept none its tones' fixed point,
+// so the values differ from a cold evaluation only within the balances' tolerance (1e-10) and
+// by the lines kept; a record whose state does not fit (other tones, grid or elements) or whose
+// balance does not reach that tolerance from it is solved cold. `solved`, where given, receives
+// this evaluation's state.
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std::span<const ToneRecord> records,
                    const MultiToneState* from, MultiToneState* solved);
 

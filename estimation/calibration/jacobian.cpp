@@ -36,18 +36,38 @@ const char* JacobianModelName(const CalibConfig& config) {
 
 bool ParallelFdCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const double* u = parameters[0];
-  std::vector<models::MultiToneState> states;
   if (ctx_ && ctx_->Stop()) return false;
+  const size_t k = static_cast<size_t>(p_.num_parameters()), n = static_cast<size_t>(p_.num_residuals());
+  const bool want_jacobian = jacobians && jacobians[0];
+  // The points' solved states at u, for the Jacobian's columns to start from (kept with the
+  // residuals in the cache: Ceres asks for the Jacobian at a point it evaluated before).
+  std::vector<models::MultiToneState> states;
+  const std::vector<models::MultiToneState>* base = nullptr;
+  bool hit = false;
   if (offset_) {
     if (!p_.LinearResiduals(u, residuals)) return false;
     for (size_t i = 0; i < offset_->size(); ++i) residuals[i] += (*offset_)[i];
-  } else if (!cache_ || !cache_->Get(u, residuals)) {
-    // with a Jacobian to follow: the points' solved states, for its columns to start from
-    const bool keep = jacobians && jacobians[0] && !linear_;
-    if (!p_.Residuals(u, residuals, threads_ > 1, keep ? &states : nullptr)) return false;
-    if (cache_) cache_->Put(u, residuals, static_cast<size_t>(p_.num_parameters()), static_cast<size_t>(p_.num_residuals()));
+  } else if (cache_ && cache_->Get(u, residuals)) {
+    hit = true;
+    if (!cache_->states.empty()) base = &cache_->states;
+  } else {
+    if (!p_.Residuals(u, residuals, threads_ > 1, linear_ ? nullptr : &states)) return false;
+    if (cache_) {
+      cache_->Put(u, residuals, k, n, std::move(states));
+      base = &cache_->states;
+    } else {
+      base = &states;
+    }
+    if (base->empty()) base = nullptr;
   }
-  if (jacobians && jacobians[0]) return Jacobian(u, residuals, jacobians[0], states.empty() ? nullptr : &states);
+  if (!want_jacobian) return true;
+  // the same point's Jacobian again (the line search's, then the step's): computed once
+  if (hit && cache_->J.size() == n * k) {
+    std::copy(cache_->J.begin(), cache_->J.end(), jacobians[0]);
+    return true;
+  }
+  if (!Jacobian(u, residuals, jacobians[0], base)) return false;
+  if (cache_ && !offset_) cache_->J.assign(jacobians[0], jacobians[0] + n * k);
   return true;
 }
 

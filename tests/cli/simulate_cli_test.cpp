@@ -74,13 +74,18 @@ TEST(CliSimulate, IntegratorAndTolerancesReachTheIntegratorAndStayInTheReference
   const auto loose = Simulate("--rtol 1e-4", "loose");
   const auto tight = Simulate("--integrator bdf --rtol 1e-9 --atol-angle 1e-12 --atol-speed 1e-10", "tight");
   const auto rk4 = Simulate("--integrator rk4", "rk4");
+  const auto dflt = Simulate("", "default");
+  const auto atol = Simulate("--atol-angle 1e-14 --atol-speed 1e-12", "atol");
   const double w_tight = WorstInTube(tight), w_rk4 = WorstInTube(rk4);
-  std::printf("worst |err| / tube half-height: bdf tight %.4g, rk4 %.4g; loose - tight %.3g\n", w_tight, w_rk4,
-              MaxDifference(loose, tight));
+  std::printf("worst |err| / tube half-height: bdf tight %.4g, rk4 %.4g; loose - tight %.3g, default - atol %.3g, "
+              "default - rk4 %.3g\n", w_tight, w_rk4, MaxDifference(loose, tight), MaxDifference(dflt, atol),
+              MaxDifference(dflt, rk4));
   EXPECT_LT(w_tight, 1.0);
   EXPECT_LT(w_rk4, 1.0);
   EXPECT_LT(std::abs(w_rk4 - w_tight), 0.01);       // the fixed step moves the worst error by < 1 % of the tube
   EXPECT_GT(MaxDifference(loose, tight), 1e-4);     // the tolerances are used (rtol 1e-4 against 1e-9: 4e-3)
+  EXPECT_GT(MaxDifference(dflt, atol), 1e-9);       // the absolute ones alone too
+  EXPECT_GT(MaxDifference(dflt, rk4), 1e-9);        // and rk4 is another integrator, not BDF
 }
 
 }  // namespace

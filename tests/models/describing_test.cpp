@@ -109,6 +109,43 @@ TEST(Describing, CommensurateTonesInteractThroughTheirPhases) {
   EXPECT_NEAR(std::abs(phi_a[1] / 0.01), std::abs(phi_b[1] / cd(0.0, 0.01)), 1e-3 * std::abs(phi_a[1] / 0.01));
 }
 
+// The coefficients and slopes of one sampling (the Newton steps of the multi-tone balances):
+// Phi against the brute-force average; and the derivative of Phi_k with respect to Re and Im of Z_l from
+// S_{n_k -+ n_l} (as models/linear.cpp assembles it) against central differences of
+// TanhToneCoefficients, at amplitudes where the trapezoidal rule applies (|v| / w_s up to 10).
+TEST(Describing, SlopeCoefficientsGiveTheJacobianOfPhi) {
+  const std::vector<int> n = {20, 90, 180, 37};
+  for (double A : {0.3, 3.0, 10.0}) {
+    const std::vector<cd> Z = {std::polar(A, 0.3), std::polar(0.4 * A, 1.1), std::polar(0.2 * A, 2.0), std::polar(0.1 * A, -0.7)};
+    const double ws = 1.0;
+    std::vector<cd> phi(n.size()), S;
+    TanhToneCoefficientsAndSlopes(n, Z, ws, phi, S);
+    EXPECT_LT(MaxError(phi, Reference(n, Z, ws)), 1e-7) << A;  // TanhToneCoefficients' accuracy
+    ASSERT_EQ(S.size(), 2u * 180 + 1);
+    auto Sm = [&](int m) { return m >= 0 ? S[static_cast<size_t>(m)] : std::conj(S[static_cast<size_t>(-m)]); };
+    double err = 0, scale = 0;
+    for (size_t l = 0; l < n.size(); ++l) {
+      for (int part = 0; part < 2; ++part) {  // d/d Re Z_l, d/d Im Z_l
+        const double h = 1e-6 * A;
+        std::vector<cd> zp = Z, zm = Z, pp(n.size()), pm(n.size());
+        const cd step = part == 0 ? cd(h, 0.0) : cd(0.0, h);
+        zp[l] += step;
+        zm[l] -= step;
+        TanhToneCoefficients(n, zp, ws, pp);
+        TanhToneCoefficients(n, zm, ws, pm);
+        for (size_t k = 0; k < n.size(); ++k) {
+          const cd a = Sm(n[k] - n[l]), b = Sm(n[k] + n[l]);
+          const cd analytic = part == 0 ? (a + b) / (2.0 * ws) : cd(0.0, 1.0) * (a - b) / (2.0 * ws);
+          const cd fd = (pp[k] - pm[k]) / (2.0 * h);
+          err = std::max(err, std::abs(analytic - fd));
+          scale = std::max(scale, std::abs(fd));
+        }
+      }
+    }
+    EXPECT_LT(err / scale, 1e-6) << "|v|/w_s = " << A;
+  }
+}
+
 TEST(Describing, RejectsBadArguments) {
   std::vector<cd> phi(1);
   EXPECT_THROW(TanhToneCoefficients(std::vector<int>{0}, std::vector<cd>{1.0}, 0.1, phi), std::invalid_argument);

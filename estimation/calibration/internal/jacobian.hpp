@@ -46,14 +46,18 @@ const char* JacobianModelName(const CalibConfig& config);
 // the last ended. A time-mode residual vector is a whole virtual test, so it is computed once.
 struct ResidualCache {
   std::vector<double> u, r;
+  std::vector<models::MultiToneState> states;  // the points' solved states at u (PointEvaluator)
+  std::vector<double> J;                       // the Jacobian at u, once computed (row-major)
   bool Get(const double* x, double* out) const {
     if (u.empty() || !std::equal(u.begin(), u.end(), x)) return false;
     std::copy(r.begin(), r.end(), out);
     return true;
   }
-  void Put(const double* x, const double* res, size_t k, size_t n) {
+  void Put(const double* x, const double* res, size_t k, size_t n, std::vector<models::MultiToneState> s = {}) {
     u.assign(x, x + k);
     r.assign(res, res + n);
+    states = std::move(s);
+    J.clear();
   }
 };
 

@@ -85,15 +85,28 @@ TEST(MultiTone, AStartFromANearbyStateGivesTheColdValues) {
   // the resonant record keeps harmonic and intermodulation lines: the harmonic balance is started too
   ASSERT_GT(s0.records[0].harmonics.size(), 2u);
   const Ttfrf cold = ComputeTtfrf(a1, f, records);
+  // as a fit's column runs it (no state asked for: the harmonic balance straight from the
+  // stored lines), and with its state asked for (the tones' fixed point solved too)
   MultiToneState s1;
-  const Ttfrf warm = ComputeTtfrf(a1, f, records, &s0, &s1);
+  const Ttfrf column = ComputeTtfrf(a1, f, records, &s0, nullptr), warm = ComputeTtfrf(a1, f, records, &s0, &s1);
   for (size_t i = 0; i < f.size(); ++i) {
-    EXPECT_NEAR(std::abs(warm.value[i] - cold.value[i]), 0.0, 1e-9 * std::abs(cold.value[i])) << f[i];
-    const std::complex<double> dq_cold = (cold.value[i] - base.value[i]) / h, dq_warm = (warm.value[i] - base.value[i]) / h;
-    EXPECT_NEAR(std::abs(dq_warm - dq_cold), 0.0, 1e-3 * std::abs(dq_cold)) << f[i];
+    for (const Ttfrf* w : {&column, &warm}) {
+      EXPECT_NEAR(std::abs(w->value[i] - cold.value[i]), 0.0, 1e-9 * std::abs(cold.value[i])) << f[i];
+      const std::complex<double> dq_cold = (cold.value[i] - base.value[i]) / h, dq_warm = (w->value[i] - base.value[i]) / h;
+      EXPECT_NEAR(std::abs(dq_warm - dq_cold), 0.0, 1e-3 * std::abs(dq_cold)) << f[i];
+    }
   }
-  EXPECT_EQ(s1.records[0].harmonics, s0.records[0].harmonics);
-  // a state of other records (other tones) is not used: the values are the cold ones exactly
+  // the state it returns is the cold solve's (the tones' fixed point within its tolerance)
+  MultiToneState s1_cold;
+  (void)ComputeTtfrf(a1, f, records, nullptr, &s1_cold);
+  for (size_t r = 0; r < records.size(); ++r) {
+    const auto& w = s1.records[r].z_df;
+    const auto& c = s1_cold.records[r].z_df;
+    ASSERT_EQ(w.size(), c.size());
+    EXPECT_LT((w - c).cwiseAbs().maxCoeff(), 1e-8 * c.cwiseAbs().maxCoeff()) << r;
+  }
+  // a state of other records is not used: the values are the cold ones exactly, whether the
+  // tones differ or only the grid (harmonic numbers 1 and 2 of 10 Hz against those of 5 Hz)
   const std::vector<ToneRecord> other = {{{15.5, 40.0}, {0.0, 1.0}}, {{5.0, 31.0}, {0.3, 2.0}}};
   const std::vector<double> g = {5, 31};
   MultiToneState s_other;
@@ -101,6 +114,12 @@ TEST(MultiTone, AStartFromANearbyStateGivesTheColdValues) {
   const std::vector<ToneRecord> swapped = {other[1], other[0]};
   const Ttfrf cold_g = ComputeTtfrf(a1, g, swapped), warm_g = ComputeTtfrf(a1, g, swapped, &s_other, nullptr);
   for (size_t i = 0; i < g.size(); ++i) EXPECT_EQ(warm_g.value[i], cold_g.value[i]) << g[i];
+  MultiToneState s_5;
+  (void)ComputeTtfrf(a0, std::vector<double>{5, 10}, std::vector<ToneRecord>{{{5.0, 10.0}, {0.0, 1.0}}}, nullptr, &s_5);
+  const std::vector<double> g10 = {10, 20};
+  const std::vector<ToneRecord> r10 = {{{10.0, 20.0}, {0.0, 1.0}}};
+  const Ttfrf cold_10 = ComputeTtfrf(a1, g10, r10), warm_10 = ComputeTtfrf(a1, g10, r10, &s_5, nullptr);
+  for (size_t i = 0; i < g10.size(); ++i) EXPECT_EQ(warm_10.value[i], cold_10.value[i]) << g10[i];
 }
 
 TEST(MultiTone, RecordsThatCannotBeSolvedAreRefusedByName) {
