@@ -44,8 +44,10 @@ int TanhTrapezoidSamples(std::span<const int> n, std::span<const std::complex<do
 // (S is resized to 2 max(n) + 1; S_{-m} = conj(S_m)), from one sampling of v on a power-of-two
 // grid of at least 4 max(n) + 4 points: d Phi_k / d Z_l follows from S_{n_k -+ n_l} (Newton
 // solves of multi-tone balances). The grid also takes the trapezoidal rule's points for Phi
-// (TanhTrapezoidSamples); where that asks for the crossing method or more than 2^16 points,
-// Phi comes from TanhToneCoefficients and S from the grid alone (a coarser slope).
+// (TanhTrapezoidSamples); where that asks for the crossing method or more than 2^16 points
+// (strong slip, |v| / w_s beyond ~30), Phi comes from TanhToneCoefficients and S from the grid
+// alone, which does not resolve the narrow sech^2 spikes at the zero crossings: the slope can
+// then be off by O(1), and a Newton solve leans on its line search (and its caller's fallback).
 void TanhToneCoefficientsAndSlopes(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s,
                                    std::span<std::complex<double>> phi, std::vector<std::complex<double>>& S);
 
