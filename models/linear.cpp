@@ -676,6 +676,13 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
   return n;
 }
 
+// The tanh law of every amplitude-dependent element.
+std::vector<TanhLaw> Laws(const DescribingSystem& sys) {
+  std::vector<TanhLaw> law;
+  for (int i = 0; i < sys.m(); ++i) law.push_back(sys.Law(i));
+  return law;
+}
+
 // A multi-tone record: the describing speeds z_ik of element i at tone k (phasors, for the
 // tones' own excitation phases) must reproduce themselves when every element is linearised at
 // each tone by its multiple-input describing function (models/describing.hpp) over the
@@ -689,8 +696,7 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
                  std::vector<std::complex<double>>& value, Eigen::MatrixXcd& z_out) {
   const int m = sys.m(), K = static_cast<int>(tones.size());
   const int nu = 2 * m * K;
-  std::vector<TanhLaw> law(static_cast<size_t>(m));
-  for (int i = 0; i < m; ++i) law[static_cast<size_t>(i)] = sys.Law(i);
+  const std::vector<TanhLaw> law = Laws(sys);
   value.assign(static_cast<size_t>(K), 0.0);
   Eigen::VectorXcd zk;
   std::vector<std::complex<double>> zi(static_cast<size_t>(K)), phi(static_cast<size_t>(K));
@@ -941,13 +947,20 @@ bool BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Compon
   return converged;
 }
 
-// The TTFRF value of tone k (component k) from the elements' describing forces.
-std::complex<double> ToneValue(const Component& c, const Eigen::MatrixXcd& force, int k, double amplitude) {
-  const auto& fr = c.fr;
-  const std::complex<double> yo = fr.s0[0] * c.P - (fr.sf.row(0) * force.col(k))(0);
-  const std::complex<double> yi = fr.in_sensor ? fr.s0[1] * c.P - (fr.sf.row(1) * force.col(k))(0) : c.P * amplitude;
-  return yo / yi;
+// The TTFRF values of the tones (the first K components) from the elements' describing forces.
+std::vector<std::complex<double>> ToneValues(const std::vector<Component>& comps, int K, const Eigen::MatrixXcd& force,
+                                             double amplitude) {
+  std::vector<std::complex<double>> v(static_cast<size_t>(K));
+  for (int k = 0; k < K; ++k) {
+    const Component& c = comps[static_cast<size_t>(k)];
+    const auto& fr = c.fr;
+    const std::complex<double> yo = fr.s0[0] * c.P - (fr.sf.row(0) * force.col(k))(0);
+    const std::complex<double> yi = fr.in_sensor ? fr.s0[1] * c.P - (fr.sf.row(1) * force.col(k))(0) : c.P * amplitude;
+    v[static_cast<size_t>(k)] = yo / yi;
+  }
+  return v;
 }
+
 
 // Harmonic balance of a multi-tone record. The describing function keeps only the tones in
 // the elements' speeds; but a slipping friction's torque is near a square wave, whose
@@ -1033,7 +1046,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law,
   Eigen::MatrixXcd z = Eigen::MatrixXcd::Zero(m, static_cast<int>(comps.size())), force;
   z.leftCols(K) = z_df;
   BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force);
-  for (int k = 0; k < K; ++k) value[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+  value = ToneValues(comps, K, force, sys.amplitude());
   if (solved) {
     solved->harmonics.clear();
     for (const auto& c : comps) solved->harmonics.push_back(c.n);
@@ -1060,13 +1073,13 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
   if (C > K && (from.z.rows() != m || from.z.cols() != C)) return false;
   try {
     Eigen::MatrixXcd z_df = from.z_df, force;
-    std::vector<std::complex<double>> v(static_cast<size_t>(K));
+    std::vector<std::complex<double>> v;
     // The tones' fixed point is only the harmonic balance's start (and its screening's) in a
     // cold solve: with lines kept, the balance starts from the stored state instead, and the
     // fixed point is solved only when this evaluation's state is asked for.
     if (C == K || solved) {
       if (!BalanceComponents(law, comps, sys.source(), "multi-tone describing-function linearisation", z_df, force)) return false;
-      for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+      v = ToneValues(comps, K, force, sys.amplitude());
     }
     Eigen::MatrixXcd z;
     if (C > K) {
@@ -1078,7 +1091,7 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
       }
       z = from.z;
       if (!BalanceComponents(law, comps, sys.source(), "harmonic balance", z, force)) return false;
-      for (int k = 0; k < K; ++k) v[static_cast<size_t>(k)] = ToneValue(comps[static_cast<size_t>(k)], force, k, sys.amplitude());
+      v = ToneValues(comps, K, force, sys.amplitude());
     }
     value = std::move(v);
     if (solved) *solved = {from.harmonics, from.df_Hz, std::move(z_df), std::move(z)};
@@ -1160,6 +1173,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
     t.value[i] = SolveSingleTone(sys, tone, u_warm, z);
   }
   std::vector<char> done(records.size(), 0);
+  const std::vector<TanhLaw> law = Laws(sys);
   for (size_t i = 0; i < nf; ++i) {
     const int r = record_of[i];
     if (r < 0 || done[static_cast<size_t>(r)]) continue;
@@ -1175,49 +1189,43 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
       excitation[k] = std::polar(1.0, rec.phase_rad[k] - 0.5 * kPi);
     }
     std::vector<std::complex<double>> value(K);
-    std::vector<TanhLaw> law;
     std::vector<Component> comps;  // the tones as components of the force-form balance
     if (sys.low_rank()) {
-      for (int e = 0; e < sys.m(); ++e) law.push_back(sys.Law(e));
       for (size_t k = 0; k < K; ++k) {
         comps.push_back({harmonic[k], tones[k], {}, excitation[k]});
         sys.Respond(comps.back().tone, comps.back().fr);
       }
     }
     MultiToneState::Record* out = solved ? &solved->records[static_cast<size_t>(r)] : nullptr;
-    if (sys.low_rank() && from && static_cast<size_t>(r) < from->records.size() &&
-        WarmRecord(sys, law, comps, from->records[static_cast<size_t>(r)], value, out)) {
-      for (size_t j = 0; j < nf; ++j) {
-        if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
+    const bool warm_started = sys.low_rank() && from && static_cast<size_t>(r) < from->records.size() &&
+                              WarmRecord(sys, law, comps, from->records[static_cast<size_t>(r)], value, out);
+    if (!warm_started) {
+      std::vector<Eigen::VectorXcd> start(K);
+      Eigen::VectorXd warm;
+      for (size_t k = 0; k < K; ++k) SolveSingleTone(sys, tones[k], warm, start[k]);
+      Eigen::MatrixXcd z_df;
+      bool balanced = false;
+      if (sys.low_rank()) {
+        z_df.resize(sys.m(), static_cast<int>(K));
+        for (size_t k = 0; k < K; ++k) {
+          for (int e = 0; e < sys.m(); ++e) z_df(e, static_cast<int>(k)) = start[k][e] * excitation[k];
+        }
+        Eigen::MatrixXcd force;
+        // short of the tolerance, or failed: the log-polar solve below is slower but more forgiving
+        try {
+          balanced = BalanceComponents(law, comps, net.source_file, "multi-tone describing-function linearisation", z_df,
+                                       force);
+        } catch (const ComputationError&) {
+        }
+        if (balanced) value = ToneValues(comps, static_cast<int>(K), force, sys.amplitude());
       }
-      continue;
+      if (!balanced) SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
+      if (out) {
+        out->z_df = z_df;
+        out->df_Hz = rec.frequency_Hz[0] / harmonic[0];
+      }
+      if (sys.low_rank()) RefineWithHarmonics(sys, law, std::move(comps), z_df, value, out);
     }
-    std::vector<Eigen::VectorXcd> start(K);
-    Eigen::VectorXd warm;
-    for (size_t k = 0; k < K; ++k) SolveSingleTone(sys, tones[k], warm, start[k]);
-    Eigen::MatrixXcd z_df;
-    bool balanced = false;
-    if (sys.low_rank()) {
-      z_df.resize(sys.m(), static_cast<int>(K));
-      for (size_t k = 0; k < K; ++k) {
-        for (int e = 0; e < sys.m(); ++e) z_df(e, static_cast<int>(k)) = start[k][e] * excitation[k];
-      }
-      Eigen::MatrixXcd force;
-      // short of the tolerance, or failed: the log-polar solve below is slower but more forgiving
-      try {
-        balanced = BalanceComponents(law, comps, net.source_file, "multi-tone describing-function linearisation", z_df, force);
-      } catch (const ComputationError&) {
-      }
-      if (balanced) {
-        for (size_t k = 0; k < K; ++k) value[k] = ToneValue(comps[k], force, static_cast<int>(k), sys.amplitude());
-      }
-    }
-    if (!balanced) SolveRecord(sys, tones, harmonic, excitation, start, value, z_df);
-    if (out) {
-      out->z_df = z_df;
-      out->df_Hz = rec.frequency_Hz[0] / harmonic[0];
-    }
-    if (sys.low_rank()) RefineWithHarmonics(sys, law, std::move(comps), z_df, value, out);
     for (size_t j = 0; j < nf; ++j) {
       if (record_of[j] == r) t.value[j] = value[static_cast<size_t>(tone_of[j])];
     }
