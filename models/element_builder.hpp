@@ -36,11 +36,14 @@ class ElementBuilder {
   using NodeLookup = std::function<int(const ConfigNode& where, const std::string& name)>;
 
   ElementBuilder(std::string name, ConfigNode spec, ParameterSet& params, NodeLookup lookup,
-                 std::function<const Element*(const std::string&)> find_element)
+                 std::function<const Element*(const std::string&)> find_element, bool pinned = false)
       : name_(std::move(name)), spec_(std::move(spec)), params_(params), lookup_(std::move(lookup)),
-        find_element_(std::move(find_element)) {}
+        find_element_(std::move(find_element)), pinned_(pinned) {}
 
   const std::string& name() const { return name_; }
+  // The model's `pinned:` list names this element (ElementType::Pinning::Builder): the factory
+  // builds the pinned hardware (a CPA: pendulums held, their inertia lumped into the host).
+  bool pinned() const { return pinned_; }
   const ConfigNode& spec() const { return spec_; }
   ParameterSet& parameters() { return params_; }
 
@@ -85,16 +88,25 @@ class ElementBuilder {
   std::function<const Element*(const std::string&)> find_element_;
   std::vector<std::unique_ptr<Element>> elements_;
   std::vector<std::unique_ptr<Constraint>> constraints_;
+  bool pinned_ = false;
 };
 
 // The element registry: type name -> factory. Adding an element type is one line in
 // element_registry.cpp.
 struct ElementType {
+  // What the model's `pinned:` list (docs/model_format.md "Pinned hardware") does to it:
+  //   None    - cannot be pinned (a one-line error);
+  //   Nodes   - a two-port element `between: [a, b]`: replaced by the constraint that a and b
+  //             turn as one; its values are not read (no parameters), and elements acting
+  //             `across` it go with it (they would carry nothing);
+  //   Builder - the factory builds it pinned (ElementBuilder::pinned()).
+  enum class Pinning { None, Nodes, Builder };
   std::string name;
   std::string summary;
   std::set<std::string> keys;   // keys the factory accepts besides 'type'
   std::function<void(ElementBuilder&)> build;
   bool built_late = false;      // built after all others (refers to other elements)
+  Pinning pinning = Pinning::None;
 };
 
 const std::vector<ElementType>& ElementTypes();

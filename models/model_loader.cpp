@@ -2,12 +2,14 @@
 
 #include "models/config_node.hpp"
 #include "models/element_builder.hpp"
+#include "models/elements/pinned.hpp"
 #include "models/error.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 #include <numeric>
 #include <set>
@@ -31,6 +33,14 @@ class UnionFind {
 std::string KnownTypes() {
   std::vector<std::string> names;
   for (const auto& t : ElementTypes()) names.push_back(t.name);
+  return fmt::format("{}", fmt::join(names, ", "));
+}
+
+std::string PinnableTypes() {
+  std::vector<std::string> names;
+  for (const auto& t : ElementTypes()) {
+    if (t.pinning != ElementType::Pinning::None) names.push_back(t.name);
+  }
   return fmt::format("{}", fmt::join(names, ", "));
 }
 
@@ -77,7 +87,47 @@ void LoadNodes(const ConfigNode& root, Network& net, ParameterSet& params) {
   if (net.nodes.empty()) nodes.Fail("a model needs at least one node");
 }
 
-void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params) {
+// What variants (docs/model_format.md "Variants") pass down to the base they load: the files
+// on the way (a cycle is an error) and their `pinned:` items, which pin elements of the base.
+struct Chain {
+  std::vector<std::string> files;
+  std::vector<ConfigNode> pinned_items;
+};
+
+// The model's `pinned:` list with the items of the variants above it: element names of this
+// file, each once.
+std::set<std::string> LoadPinnedList(const ConfigNode& root, const Chain& chain) {
+  std::vector<ConfigNode> items = chain.pinned_items;
+  if (const auto list = root.Optional("pinned")) {
+    if (!list->IsSequence()) list->Fail("pinned must be a list of element names, e.g. pinned: [straight_spring]");
+    for (const auto& item : list->Items()) items.push_back(item);
+  }
+  std::set<std::string> pinned;
+  const auto elements = root.Child("elements");
+  for (const auto& item : items) {
+    const std::string name = item.Scalar();
+    if (!elements.Has(name)) {
+      item.Fail(item.file() == root.file() ? fmt::format("pinned: '{}' is not an element of this model", name)
+                                           : fmt::format("pinned: '{}' is not an element of the base model {}", name, root.file()));
+    }
+    if (!pinned.insert(name).second) item.Fail(fmt::format("pinned: '{}' is pinned twice (here and in {})", name, root.file()));
+  }
+  return pinned;
+}
+
+// A pinned two-port element (ElementType::Pinning::Nodes): the constraint that its nodes turn
+// as one, under the element's name. Its other keys are checked by the caller but not read.
+void EmitPinnedNodes(const ConfigNode& spec, const std::string& name, ElementBuilder& b) {
+  const ConfigNode between = spec.Child("between");
+  std::vector<int> ports;
+  for (const auto& item : between.Items()) ports.push_back(b.NodeByName(item, item.Scalar()));
+  if (ports.size() != 2) between.Fail("between needs two nodes: between: [a, b]");
+  if (ports[0] == ports[1]) between.Fail(fmt::format("'{}' joins a node to itself; pinning it means nothing", name));
+  if (ports[0] == kGround && ports[1] == kGround) between.Fail("both ends are ground");
+  b.Emit(std::make_unique<Pinned>(name, ports));
+}
+
+void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params, const std::set<std::string>& pinned) {
   const auto lookup = [&net](const ConfigNode& where, const std::string& n) -> int {
     if (n == "ground") return kGround;
     if (auto i = net.FindNode(n)) return *i;
@@ -104,15 +154,26 @@ void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params) {
       std::set<std::string> allowed = et->keys;
       allowed.insert("type");
       spec.CheckKeys(allowed);
-      ElementBuilder b(name, spec, params, lookup, find_element);
-      et->build(b);
+      // An element acting across pinned hardware (a structural loss across a pinned spring)
+      // would carry nothing: it goes with it.
+      if (const auto across = spec.Optional("across"); across && pinned.count(across->Scalar())) continue;
+      const bool is_pinned = pinned.count(name) > 0;
+      if (is_pinned && et->pinning == ElementType::Pinning::None) {
+        spec.Fail(fmt::format("pinned: a '{}' element cannot be pinned (pinnable: {})", type, PinnableTypes()));
+      }
+      ElementBuilder b(name, spec, params, lookup, find_element, is_pinned);
+      if (is_pinned && et->pinning == ElementType::Pinning::Nodes) {
+        EmitPinnedNodes(spec, name, b);
+      } else {
+        et->build(b);
+      }
       for (auto& e : b.emitted_elements()) net.elements.push_back(std::move(e));
       for (auto& c : b.emitted_constraints()) net.constraints.push_back(std::move(c));
     }
   }
 }
 
-void LoadSensors(const ConfigNode& root, Network& net) {
+void LoadSensors(const ConfigNode& root, Network& net, const std::set<std::string>& pinned) {
   auto sensors = root.Optional("sensors");
   if (!sensors) return;
   for (const auto& [name, spec] : sensors->Entries()) {
@@ -125,6 +186,10 @@ void LoadSensors(const ConfigNode& root, Network& net) {
       std::vector<ConfigNode> items = t->IsSequence() ? t->Items() : std::vector<ConfigNode>{*t};
       for (const auto& it : items) {
         auto e = net.FindElement(it.Scalar());
+        if (!e && pinned.count(it.Scalar())) {
+          it.Fail(fmt::format("'{}' is pinned: pinned hardware is a constraint and carries no torque of its own to read",
+                              it.Scalar()));
+        }
         if (!e) it.Fail(fmt::format("undefined element '{}'", it.Scalar()));
         s.elements.push_back(*e);
       }
@@ -173,15 +238,101 @@ void CheckConnected(const ConfigNode& root, const Network& net) {
   }
 }
 
-Model Load(const ConfigNode& root) {
-  root.CheckKeys({"model", "description", "nodes", "elements", "excitation", "sensors", "ttfrf", "operating"});
+struct Loaded {
+  std::shared_ptr<Network> net;
+  ParameterSet parameters;
+};
+
+Loaded Load(const ConfigNode& root, Chain chain);
+
+// A variant: its base loaded with the variant's pins, then every value re-homed (Inherited:
+// a new value goes into `set:`), then `set:` applied.
+Loaded LoadVariant(const ConfigNode& root, Chain chain) {
+  root.CheckKeys({"base", "model", "description", "pinned", "set"});
+  const ConfigNode base_node = root.Child("base");
+  const std::string written = base_node.Scalar();
+  if (written.empty()) base_node.Fail("base: empty path");
+  const std::filesystem::path resolved =
+      (std::filesystem::path(written).is_absolute() ? std::filesystem::path(written)
+                                                    : std::filesystem::path(root.file()).parent_path() / written)
+          .lexically_normal();
+  const std::string self = std::filesystem::path(root.file()).lexically_normal().string();
+  chain.files.push_back(self);
+  for (const auto& f : chain.files) {
+    if (f == resolved.string()) base_node.Fail(fmt::format("base: '{}' leads back to {} (a cycle of variants)", written, f));
+  }
+  if (chain.files.size() > 8) base_node.Fail("base: more than 8 variants deep");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(resolved, ec)) {
+    base_node.Fail(fmt::format("base: no model file '{}' (looked for {})", written, resolved.string()));
+  }
+  if (const auto list = root.Optional("pinned")) {
+    if (!list->IsSequence()) list->Fail("pinned must be a list of element names, e.g. pinned: [straight_spring]");
+    for (const auto& item : list->Items()) chain.pinned_items.push_back(item);
+  }
+  Loaded m = Load(ConfigNode::LoadFile(resolved.string()), chain);
+  Network& net = *m.net;
+  net.source_file = root.file();
+  net.name = root.String("model", net.name);
+  net.description = root.String("description", net.description);
+  net.base_written = written;
+  net.base_resolved = resolved.string();
+  net.base_location = base_node.ScalarLocation();
+
+  const std::optional<ConfigNode> set = root.Optional("set");
+  if (set && !set->IsMap()) set->Fail("set must be a mapping of parameter paths to values, e.g. set: {straight_spring.stiffness: 60 Nm/deg}");
+  ValueLocation home;
+  if (set) home = set->DefaultLocation("");
+  for (int i = 0; i < m.parameters.size(); ++i) {
+    ParameterInfo& info = m.parameters.mutable_info(i);
+    if (info.location.form == ValueLocation::Form::Derived) continue;
+    info.location = home;
+    info.location.form = ValueLocation::Form::Inherited;
+    info.location.key = info.path;
+  }
+  if (!set) return m;
+  for (const auto& [path, value] : set->Entries()) {
+    std::optional<int> i = m.parameters.Find(path);
+    if (!i) {
+      const std::string owner = path.substr(0, path.find_first_of(".["));
+      if (std::find(net.pinned.begin(), net.pinned.end(), owner) != net.pinned.end()) {
+        value.Fail(fmt::format("'{}': '{}' is pinned in this model, its values are not read", path, owner));
+      }
+      try {
+        (void)m.parameters.Index(path);
+      } catch (const std::invalid_argument& e) {
+        value.Fail(e.what());
+      }
+    }
+    ParameterInfo& info = m.parameters.mutable_info(*i);
+    if (info.location.form == ValueLocation::Form::Derived) {
+      value.Fail(fmt::format("'{}' is computed by its element from other values and cannot be set", path));
+    }
+    const double v = value.AsQuantity(info.quantity);
+    try {
+      m.parameters.SetByIndex(*i, v);
+    } catch (const std::invalid_argument& e) {
+      value.Fail(e.what());
+    }
+    info.location = value.ScalarLocation();
+    info.user_unit = UnitOf(value.Scalar());
+    info.source = fmt::format("{}:{}", value.file(), value.line());
+  }
+  return m;
+}
+
+Loaded Load(const ConfigNode& root, Chain chain) {
+  if (root.Has("base")) return LoadVariant(root, std::move(chain));
+  root.CheckKeys({"model", "description", "nodes", "elements", "pinned", "excitation", "sensors", "ttfrf", "operating"});
   auto net = std::make_shared<Network>();
-  Model model;
+  Loaded model{net, {}};
   net->source_file = root.file();
   net->name = root.String("model", "");
   net->description = root.String("description", "");
   LoadNodes(root, *net, model.parameters);
-  LoadElements(root, *net, model.parameters);
+  const std::set<std::string> pinned = LoadPinnedList(root, chain);
+  net->pinned.assign(pinned.begin(), pinned.end());
+  LoadElements(root, *net, model.parameters, pinned);
   if (auto ex = root.Optional("excitation")) {
     ex->CheckKeys({"node", "kind"});
     const ConfigNode node = ex->Child("node");
@@ -197,7 +348,7 @@ Model Load(const ConfigNode& root) {
       ex->Child("kind").Fail(fmt::format("unknown excitation kind '{}' (torque or speed)", kind));
     }
   }
-  LoadSensors(root, *net);
+  LoadSensors(root, *net, pinned);
   if (auto tt = root.Optional("ttfrf")) {
     tt->CheckKeys({"output", "input"});
     net->ttfrf_output = tt->String("output");
@@ -240,16 +391,22 @@ Model Load(const ConfigNode& root) {
   if (net->speed_node < 0) net->speed_node = net->nodes.size() > 1 ? net->num_nodes() - 1 : 0;
   net->Finalize();
   CheckConnected(root, *net);
-  model.network = std::move(net);
   return model;
+}
+
+Model ToModel(Loaded l) {
+  Model m;
+  m.network = std::move(l.net);
+  m.parameters = std::move(l.parameters);
+  return m;
 }
 
 }  // namespace
 
-Model LoadModel(const std::string& path) { return Load(ConfigNode::LoadFile(path)); }
+Model LoadModel(const std::string& path) { return ToModel(Load(ConfigNode::LoadFile(path), {})); }
 
 Model LoadModelFromString(const std::string& yaml_text, const std::string& source_name) {
-  return Load(ConfigNode::LoadString(yaml_text, source_name));
+  return ToModel(Load(ConfigNode::LoadString(yaml_text, source_name), {}));
 }
 
 }  // namespace ttfit::models

@@ -9,6 +9,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 
 namespace ttfit::models {
@@ -26,6 +30,7 @@ struct Edit {
   std::string text;
   int param = -1;
   std::string flow_entry;  // an insertion into a flow map: the bare "key: value"
+  bool new_set = false;    // an entry of a `set:` map the variant does not have yet (appended)
 };
 
 // A scalar token as it stands in the text: [begin, end) includes quotes; [content_begin,
@@ -47,24 +52,28 @@ class Writer {
   const std::string& eol() const { return eol_; }
   size_t base() const { return base_; }
 
-  [[noreturn]] void Fail(int i, const std::string& what) const {
+  [[noreturn]] void Fail(int i, const std::string& what) const { FailAt(Who(i), what); }
+  [[noreturn]] void FailAt(const std::string& who, const std::string& what) const {
+    throw std::runtime_error(fmt::format("{}: cannot write the fitted value: {}", who, what));
+  }
+  std::string Who(int i) const {
     const ParameterInfo& info = model_.parameters.info(i);
-    throw std::runtime_error(fmt::format("{}: parameter '{}' ({}): cannot write the fitted value: {}", info.source, info.path,
-                                         FormName(info.location.form), what));
+    return fmt::format("{}: parameter '{}' ({})", info.source, info.path, FormName(info.location.form));
   }
 
   // The position of a location's node in t_, checked to lie inside the text.
-  size_t At(int i) const {
-    const ValueLocation& loc = model_.parameters.info(i).location;
-    if (loc.pos < 0) Fail(i, "its position in the text is unknown");
+  size_t At(int i) const { return At(model_.parameters.info(i).location, Who(i)); }
+  size_t At(const ValueLocation& loc, const std::string& who) const {
+    if (loc.pos < 0) FailAt(who, "its position in the text is unknown");
     const size_t p = base_ + static_cast<size_t>(loc.pos);
-    if (p >= t_.size()) Fail(i, fmt::format("its recorded position {} lies beyond the text ({} bytes)", p, t_.size()));
+    if (p >= t_.size()) FailAt(who, fmt::format("its recorded position {} lies beyond the text ({} bytes)", p, t_.size()));
     return p;
   }
 
-  // The position of parameter i's node with its properties (&anchor, !tag) skipped.
-  size_t Content(int i) const {
-    size_t p = At(i);
+  // The position of a location's node with its properties (&anchor, !tag) skipped.
+  size_t Content(int i) const { return Content(model_.parameters.info(i).location, Who(i)); }
+  size_t Content(const ValueLocation& loc, const std::string& who) const {
+    size_t p = At(loc, who);
     while (p < t_.size() && (t_[p] == '&' || t_[p] == '!')) {
       while (p < t_.size() && !IsSpace(t_[p])) ++p;
       while (p < t_.size() && IsSpace(t_[p])) ++p;
@@ -73,10 +82,10 @@ class Writer {
   }
 
   // The scalar token of parameter i, checked against the scalar the loader read there.
-  Token ScalarToken(int i) const {
-    const ValueLocation& loc = model_.parameters.info(i).location;
-    const size_t p = Content(i);
-    if (p >= t_.size()) Fail(i, "no value after the node's anchor or tag");
+  Token ScalarToken(int i) const { return ScalarToken(model_.parameters.info(i).location, Who(i)); }
+  Token ScalarToken(const ValueLocation& loc, const std::string& who) const {
+    const size_t p = Content(loc, who);
+    if (p >= t_.size()) FailAt(who, "no value after the node's anchor or tag");
     Token tok;
     const char c = t_[p];
     std::string decoded;  // what the raw content means, when it can be read without YAML rules
@@ -94,7 +103,7 @@ class Writer {
         decoded.push_back(t_[q]);
         ++q;
       }
-      if (q >= t_.size()) Fail(i, "unterminated single-quoted scalar");
+      if (q >= t_.size()) FailAt(who, "unterminated single-quoted scalar");
       tok = Token{p, q + 1, p + 1, q, '\'', decoded.find_first_of("\r\n") == std::string::npos};
     } else if (c == '"') {
       size_t q = p + 1;
@@ -106,7 +115,7 @@ class Writer {
         }
         ++q;
       }
-      if (q >= t_.size()) Fail(i, "unterminated double-quoted scalar");
+      if (q >= t_.size()) FailAt(who, "unterminated double-quoted scalar");
       decoded = t_.substr(p + 1, q - p - 1);
       tok = Token{p, q + 1, p + 1, q, '"', !escapes && decoded.find_first_of("\r\n") == std::string::npos};
     } else if (c == '|' || c == '>') {
@@ -134,7 +143,7 @@ class Writer {
       if (decoded != loc.scalar && loc.scalar.rfind(decoded + " ", 0) == 0) tok.exact = false;
     }
     if (tok.exact && decoded != loc.scalar) {
-      Fail(i, fmt::format("the text at line {}, column {} reads '{}', the model loaded '{}'", loc.line + 1, loc.column + 1,
+      FailAt(who, fmt::format("the text at line {}, column {} reads '{}', the model loaded '{}'", loc.line + 1, loc.column + 1,
                           decoded, loc.scalar));
     }
     return tok;
@@ -208,9 +217,49 @@ class Writer {
   // A default not in the file: insert `key: value unit` into the map at the location.
   Edit DefaultEdit(int i, double si) const {
     const ParameterInfo& info = model_.parameters.info(i);
-    const ValueLocation& loc = info.location;
     const std::string unit = SiUnit(info.quantity);
-    const std::string entry = fmt::format("{}: {}{}{}", loc.key, RoundTripNumber(si), unit.empty() ? "" : " ", unit);
+    return MapInsertEdit(i, fmt::format("{}: {}{}{}", info.location.key, RoundTripNumber(si), unit.empty() ? "" : " ", unit));
+  }
+
+  // A value of a variant's base: `"path": value unit` (the base's unit) into the variant's
+  // `set:` map, or, without one, appended under a new `set:` at the end (Edit::new_set).
+  Edit InheritedEdit(int i, double si) const {
+    const ParameterInfo& info = model_.parameters.info(i);
+    const std::string& unit = info.user_unit;
+    const std::string key = info.path.find_first_of("[]{},:#") == std::string::npos ? info.path : "\"" + info.path + "\"";
+    const std::string entry = fmt::format("{}: {}{}{}", key, RoundTripNumber(FromSi(si, unit, info.quantity)),
+                                          unit.empty() ? "" : " ", unit);
+    if (info.location.pos < 0) {
+      Edit e{t_.size(), t_.size(), "  " + entry + eol_, i, ""};
+      e.new_set = true;
+      return e;
+    }
+    return MapInsertEdit(i, entry);
+  }
+
+  // A variant written elsewhere (`written_to`): its `base:` as a path from there, quoted.
+  std::optional<Edit> BaseEdit(const std::string& written_to) const {
+    const Network& net = *model_.network;
+    if (net.base_written.empty() || written_to.empty()) return std::nullopt;
+    namespace fs = std::filesystem;
+    const fs::path from = fs::absolute(fs::path(written_to)).lexically_normal().parent_path();
+    const fs::path to = fs::absolute(fs::path(net.base_resolved)).lexically_normal();
+    const std::string rel = to.lexically_proximate(from).generic_string();
+    if (rel == net.base_written) return std::nullopt;
+    const std::string who = fmt::format("{}: base", source_);
+    const Token tok = ScalarToken(net.base_location, who);
+    std::string quoted = "\"";
+    for (const char c : rel) {
+      if (c == '"' || c == '\\') quoted.push_back('\\');
+      quoted.push_back(c);
+    }
+    return Edit{tok.begin, tok.end, quoted + "\"", -1, ""};
+  }
+
+  // Inserts `entry` into the map at parameter i's location (a Default's or an Inherited's).
+  Edit MapInsertEdit(int i, const std::string& entry) const {
+    const ParameterInfo& info = model_.parameters.info(i);
+    const ValueLocation& loc = info.location;
     const size_t p = loc.flow ? Content(i) : At(i);
     if (loc.flow) {
       if (p >= t_.size() || t_[p] != '{') Fail(i, fmt::format("expected the flow map holding '{}' at line {}, column {}", loc.key, loc.line + 1, loc.column + 1));
@@ -280,6 +329,8 @@ class Writer {
         Fail(i, "it is computed by its element from other values and has no place in the model file");
       case Form::Default:
         return DefaultEdit(i, si);
+      case Form::Inherited:
+        return InheritedEdit(i, si);
       case Form::Scalar:
       case Form::ListItem:
       case Form::ValuesUnitMap:
@@ -304,8 +355,68 @@ bool Same(double a, double b, double rel) { return a == b || std::abs(a - b) <= 
 
 std::string RoundTripNumber(double v) { return fmt::format("{}", v); }
 
+namespace {
+
+std::string Quoted(const std::string& s) {
+  std::string q = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') q.push_back('\\');
+    q.push_back(c);
+  }
+  return q + "\"";
+}
+
+// `text` with its top-level `key:` line (one line) replaced by `line`, or `line` appended.
+std::string WithTopLevelLine(const std::string& text, const std::string& key, const std::string& line,
+                             const std::string& source_name) {
+  const std::string eol = text.find("\r\n") != std::string::npos ? "\r\n" : "\n";
+  size_t at = std::string::npos;
+  for (size_t b = 0; b < text.size();) {
+    if (text.compare(b, key.size() + 1, key + ":") == 0) {
+      at = b;
+      break;
+    }
+    const size_t e = text.find('\n', b);
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  if (at == std::string::npos) return text + (text.empty() || IsBreak(text.back()) ? "" : eol) + line + eol;
+  size_t end = at;
+  while (end < text.size() && !IsBreak(text[end])) ++end;
+  const std::string rest = text.substr(at + key.size() + 1, end - at - key.size() - 1);
+  const auto first = rest.find_first_not_of(" \t");
+  const bool block = first == std::string::npos || rest[first] == '#' || rest[first] == '|' || rest[first] == '>';
+  if (block || (key == "pinned" && rest[first] == '[' && rest.find(']') == std::string::npos)) {
+    throw std::runtime_error(fmt::format("{}: cannot write this variant out in full: the base's `{}:` spans lines (write it "
+                                         "on one line)",
+                                         source_name, key));
+  }
+  return text.substr(0, at) + line + text.substr(end);
+}
+
+}  // namespace
+
+std::string FlattenModelText(const std::string& text, const std::string& source_name) {
+  const Model v = LoadModelFromString(text, source_name);
+  const Network& net = *v.network;
+  if (net.base_written.empty()) return text;
+  std::ifstream in(net.base_resolved, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot read the base model {}", source_name, net.base_resolved));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string full = FlattenModelText(ss.str(), net.base_resolved);
+  std::vector<std::string> pins;
+  for (const auto& p : net.pinned) pins.push_back(Quoted(p));
+  if (!pins.empty()) full = WithTopLevelLine(full, "pinned", fmt::format("pinned: [{}]", fmt::join(pins, ", ")), source_name);
+  full = WithTopLevelLine(full, "model", "model: " + Quoted(net.name), source_name);
+  full = WithTopLevelLine(full, "description", "description: " + Quoted(net.description), source_name);
+  return WriteParameterValues(full, source_name, v.parameters.values(),
+                              fmt::format("Variant {} written out in full (base {})", source_name, net.base_resolved));
+}
+
 std::string WriteParameterValues(const std::string& text, const std::string& source_name,
-                                 const std::vector<double>& values_si, const std::string& header) {
+                                 const std::vector<double>& values_si, const std::string& header,
+                                 const std::string& written_to) {
   const Model model = LoadModelFromString(text, source_name);
   const ParameterSet& ps = model.parameters;
   if (values_si.size() != static_cast<size_t>(ps.size())) {
@@ -320,6 +431,7 @@ std::string WriteParameterValues(const std::string& text, const std::string& sou
     if (!std::isfinite(v)) w.Fail(i, fmt::format("the value {} is not finite", v));
     edits.push_back(w.EditFor(i, v));
   }
+  if (auto e = w.BaseEdit(written_to)) edits.push_back(*e);
   // Apply from the end; one scalar written twice (a YAML alias) must receive one value.
   std::stable_sort(edits.begin(), edits.end(), [](const Edit& a, const Edit& b) { return a.begin < b.begin; });
   std::vector<Edit> merged;
@@ -345,6 +457,10 @@ std::string WriteParameterValues(const std::string& text, const std::string& sou
     }
     merged.push_back(e);
   }
+  if (!merged.empty() && merged.back().new_set) {
+    const bool ends_line = !text.empty() && IsBreak(text.back());
+    merged.back().text = (ends_line ? "" : w.eol()) + "set:" + w.eol() + merged.back().text;
+  }
   std::string out = text;
   for (auto it = merged.rbegin(); it != merged.rend(); ++it) out.replace(it->begin, it->end - it->begin, it->text);
   if (!header.empty()) {
@@ -363,7 +479,7 @@ std::string WriteParameterValues(const std::string& text, const std::string& sou
   // The written text must load and give back every value.
   Model back;
   try {
-    back = LoadModelFromString(out, source_name);
+    back = LoadModelFromString(out, written_to.empty() ? source_name : written_to);
   } catch (const std::exception& e) {
     throw std::runtime_error(fmt::format("{}: the written model does not load: {}", source_name, e.what()));
   }

@@ -35,6 +35,11 @@ class Network {
   std::string name;
   std::string description;
   std::string source_file;
+  // A variant (docs/model_format.md "Variants"): its base file as written (`base:`), the path
+  // that resolves to (relative to the variant's directory), and where the scalar stands.
+  std::string base_written, base_resolved;
+  ValueLocation base_location;
+  std::vector<std::string> pinned;             // the model's `pinned:` list, a base's included
   std::vector<Node> nodes;
   std::vector<std::unique_ptr<Element>> elements;
   std::vector<std::unique_ptr<Constraint>> constraints;

@@ -15,6 +15,7 @@ const char* FormName(ValueLocation::Form form) {
     case ValueLocation::Form::ListItem: return "list item";
     case ValueLocation::Form::StringTable: return "string table";
     case ValueLocation::Form::ValuesUnitMap: return "values/unit map";
+    case ValueLocation::Form::Inherited: return "inherited from the base";
   }
   return "?";
 }

@@ -26,6 +26,10 @@ struct ValueLocation {
     StringTable,    // item `item` of a whole list written as one string ("[0, 1000, 2000] rpm");
                     // node: that string; the items are bare numbers in `unit`
     ValuesUnitMap,  // item of {values: [...], unit: Nm}; node: the item, a bare number in `unit`
+    Inherited,      // written in a variant's base file (docs/model_format.md "Variants"), not in the
+                    // variant: a new value goes into the variant's `set:` map as `key: value unit`
+                    // (key = the parameter's path, unit = ParameterInfo::user_unit); node: that map
+                    // (`flow` as for Default), pos -1 when the variant has none yet
   };
   Form form = Form::Derived;
   long pos = -1;
@@ -66,6 +70,8 @@ class ParameterSet {
   std::vector<double>& mutable_values() { return values_; }
   double operator[](int i) const { return values_[static_cast<size_t>(i)]; }
   const ParameterInfo& info(int i) const { return infos_[static_cast<size_t>(i)]; }
+  // For the loader only (a variant re-homes its base's values).
+  ParameterInfo& mutable_info(int i) { return infos_[static_cast<size_t>(i)]; }
 
   // Index of a path, or nullopt.
   std::optional<int> Find(const std::string& path) const;

@@ -59,7 +59,7 @@ std::optional<std::string> ModelFileText(const CalibConfig& config) {
   return ss.str();
 }
 
-std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si) {
+std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si, const std::string& written_to) {
   // The fitted values are spliced into the model file's own text at the places the loader
   // recorded (models::WriteParameterValues): comments and layout stay, nothing is guessed from
   // the YAML tree, and the result is reloaded and checked value by value.
@@ -79,7 +79,7 @@ std::string FittedModelYaml(const Problem& problem, const std::vector<double>& f
                                          path));
   }
   const std::string header = fmt::format("# Fitted by ttfit fit from {} (calibration {})", path, problem.config().source);
-  return models::WriteParameterValues(text, path, values, header);
+  return models::WriteParameterValues(text, path, values, header, written_to);
 }
 
 std::vector<std::string> ParameterFlags(double value, double std_error, double lower, double upper) {
@@ -251,7 +251,7 @@ void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitRe
   WriteAtomic(d / "fit.json", FitJson(problem, result, linear_stage));
   // last: a fitted value the model file has no place for throws (naming it) after the fit's
   // numbers are safe in fit.json
-  WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si));
+  WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si, (d / "fitted_model.yaml").string()));
 }
 
 }  // namespace ttfit::calibration

@@ -51,6 +51,17 @@ std::vector<std::string> EffectContext::PortNames(int element) const {
   return names;
 }
 
+bool EffectContext::PinnedTogether(const std::string& a, const std::string& b) const {
+  const auto& net = *model.network;
+  const auto ia = net.FindNode(a), ib = net.FindNode(b);
+  if (!ia || !ib) return false;
+  return std::any_of(net.constraints.begin(), net.constraints.end(), [&](const auto& c) {
+    const auto& p = c->ports();
+    return c->type() == "pinned" && std::find(p.begin(), p.end(), *ia) != p.end() &&
+           std::find(p.begin(), p.end(), *ib) != p.end();
+  });
+}
+
 std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) const {
   std::vector<NodePair> out;
   const auto& net = *model.network;
@@ -63,6 +74,9 @@ std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) c
     if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || ports[0] == ports[1]) continue;
     // a torque converter's members turn at different mean speeds: no link of one speed joins them
     if (!net.elements[static_cast<size_t>(e)]->SharesMeanSpeed()) continue;
+    // pinned hardware (the model's `pinned:` list): the two nodes turn as one, a link between
+    // them carries nothing
+    if (PinnedTogether(ports[0], ports[1])) continue;
     const std::string& name = net.elements[static_cast<size_t>(e)]->name();
     if (!seen(ports[0], ports[1])) out.push_back({ports[0], ports[1], name, name});
   }

@@ -51,6 +51,9 @@ struct EffectContext {
     std::string a, b, element, name;
   };
   std::vector<NodePair> NodePairs(bool across_two = false) const;
+  // True when a `pinned` constraint (the model's `pinned:` list, a pinned element) holds nodes
+  // a and b together: NodePairs skips them.
+  bool PinnedTogether(const std::string& a, const std::string& b) const;
   // True when an element of `type` joins nodes a and b (either order).
   bool Joined(const std::string& a, const std::string& b, const std::string& type) const;
   // model_text with the element `name: spec` added to `elements` (a comment on its line).

@@ -14,7 +14,7 @@ Cpa::Cpa(std::string name, int host, Indices idx) : Element(std::move(name), {ho
   UseParameter(idx_.arm >= 0 ? idx_.arm : idx_.order);
   if (idx_.damping.is_table) {
     for (int i : idx_.damping.y_indices) UseParameter(i);
-  } else {
+  } else if (idx_.damping.scalar_index >= 0) {
     UseParameter(idx_.damping.scalar_index);
   }
   if (idx_.friction >= 0) {
@@ -35,6 +35,7 @@ double Cpa::Order(const double* p) const {
 }
 
 void Cpa::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
+  if (idx_.pinned) return;
   const double m = TotalMass(s.p), R = PivotRadius(s.p), r = Arm(s.p);
   const double w = s.w[0], psi = s.phi[1], psid = s.w[1];
   const double sp = std::sin(psi);
@@ -46,6 +47,10 @@ void Cpa::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
 
 void Cpa::AddMass(const ElementState& s, LocalMatrix& M) const {
   const double m = TotalMass(s.p), R = PivotRadius(s.p), r = Arm(s.p);
+  if (idx_.pinned) {
+    M(0, 0) += m * (R + r) * (R + r);
+    return;
+  }
   const double cp = std::cos(s.phi[1]);
   M(0, 0) += m * (R * R + r * r + 2.0 * R * r * cp);
   M(0, 1) += m * (r * r + R * r * cp);
@@ -54,6 +59,10 @@ void Cpa::AddMass(const ElementState& s, LocalMatrix& M) const {
 }
 
 void Cpa::ComputeTangent(const ElementState& s, ElementTangent& t) const {
+  if (idx_.pinned) {
+    t.Resize(1, 0);
+    return;
+  }
   t.Resize(2, 0);
   const double m = TotalMass(s.p), R = PivotRadius(s.p), r = Arm(s.p);
   const double w = s.w[0], psi = s.phi[1], psid = s.w[1];
@@ -75,7 +84,7 @@ void Cpa::ComputeTangent(const ElementState& s, ElementTangent& t) const {
 
 void Cpa::Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const {
   ComputeTangent(s, t);
-  if (idx_.friction >= 0) {
+  if (IsAmplitudeDependent()) {
     const double th = std::tanh(s.w[1] / s.p[idx_.slip_speed]);
     t.C(1, 1) -= FrictionTorque(s.p) / s.p[idx_.slip_speed] * (1.0 - th * th);
     if (ctx.HasGain()) {
@@ -109,11 +118,6 @@ void BuildCpa(ElementBuilder& b) {
   } else {
     idx.order = b.Parameter("order", Quantity::Dimensionless, Sign::Positive);
   }
-  if (b.spec().Has("damping")) {
-    idx.damping = b.ParameterOrTable("damping", Quantity::Damping, Sign::NonNegative);
-  } else {
-    idx.damping.scalar_index = b.Parameter("damping", Quantity::Damping, Sign::NonNegative, 0.0);
-  }
   if (auto c = b.spec().Optional("count")) {
     const std::string text = c->Scalar();
     char* end = nullptr;
@@ -122,6 +126,18 @@ void BuildCpa(ElementBuilder& b) {
       c->Fail(fmt::format("count must be a whole number >= 1 (got {})", text));
     }
     idx.count = n;
+  }
+  // Pinned, the pendulums do not move: their damping and friction act on nothing and are not
+  // read (as a pinned spring's stiffness), so a fit cannot free a parameter without effect.
+  if (b.pinned()) {
+    idx.pinned = true;
+    b.Emit(std::make_unique<Cpa>(b.name(), host, std::move(idx)));
+    return;
+  }
+  if (b.spec().Has("damping")) {
+    idx.damping = b.ParameterOrTable("damping", Quantity::Damping, Sign::NonNegative);
+  } else {
+    idx.damping.scalar_index = b.Parameter("damping", Quantity::Damping, Sign::NonNegative, 0.0);
   }
   if (b.spec().Has("friction")) {
     idx.friction = b.Parameter("friction", Quantity::Torque, Sign::NonNegative);

@@ -235,7 +235,9 @@ class MutationFuzz : public ::testing::Test {
 // Every shipped model, each mutated 12 times, through `modes` and `frf`.
 TEST_F(MutationFuzz, ShippedModelsThroughModesAndFrf) {
   std::vector<std::string> models;
-  for (const auto& e : fs::directory_iterator(kSource + "/configs/models")) models.push_back("configs/models/" + e.path().filename().string());
+  for (const auto& e : fs::recursive_directory_iterator(kSource + "/configs/models")) {
+    if (e.is_regular_file()) models.push_back(fs::relative(e.path(), kSource).generic_string());
+  }
   for (const auto& c : fs::directory_iterator(kSource + "/configs/campaigns")) {
     if (!c.is_directory()) continue;
     for (const char* f : {"truth.yaml", "baseline.yaml", "model_effects.yaml"}) {
@@ -246,9 +248,15 @@ TEST_F(MutationFuzz, ShippedModelsThroughModesAndFrf) {
   ASSERT_GE(models.size(), 20u);
   uint64_t seed = 20261215;
   for (const auto& m : models) {
-    Campaign(m, ".yaml", false, {"modes", "{IN}", "--speed", "1000"}, "", 6, seed++);
+    // a variant's `base:` made absolute, so the mutant in the scratch folder still finds it
+    const std::string dir = (fs::path(kSource) / m).parent_path().string();
+    const auto absolute = [&dir](const std::string& text) {
+      static const std::regex base_key(R"((^|\n)base: *([^ #\n]+))");
+      return std::regex_replace(text, base_key, "$1base: " + dir + "/$2");
+    };
+    Campaign(m, ".yaml", false, {"modes", "{IN}", "--speed", "1000"}, "", 6, seed++, absolute);
     Campaign(m, ".yaml", false, {"frf", "{IN}", "--speed", "1000", "--fmin", "1", "--fmax", "100", "--points", "40", "--out", "{OUT}"},
-             "frf.csv", 6, seed++);
+             "frf.csv", 6, seed++, absolute);
   }
   EXPECT_GE(runs_, 240);
 }

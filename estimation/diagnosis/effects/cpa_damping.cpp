@@ -25,7 +25,8 @@ class CpaDamping final : public Effect {
     const auto& net = *ctx.model.network;
     const auto& ps = ctx.model.parameters;
     for (const auto& e : net.elements) {
-      if (e->type() != "cpa") continue;
+      // A pinned CPA (the model's `pinned:` list) has no pendulum coordinate: nothing to damp.
+      if (e->type() != "cpa" || e->NumExtraDofs() == 0) continue;
       const std::string prefix = e->name() + ".damping";
       if (ctx.IsFree(prefix + "[0]")) continue;  // a fitted table already
       double value = 0;

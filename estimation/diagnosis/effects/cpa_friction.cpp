@@ -20,7 +20,8 @@ class CpaFriction final : public Effect {
     std::vector<Candidate> out;
     const auto& net = *ctx.model.network;
     for (const auto& e : net.elements) {
-      if (e->type() != "cpa") continue;
+      // A pinned CPA (the model's `pinned:` list) has no pendulum coordinate: nothing to damp.
+      if (e->type() != "cpa" || e->NumExtraDofs() == 0) continue;
       const std::string path = e->name() + ".friction";
       if (ctx.IsFree(path) || (ctx.Has(path) && ctx.Value(path) > 0)) continue;
       const bool has_key = yaml_patch::Has(ctx.model_text, {"elements", e->name(), "friction"});
