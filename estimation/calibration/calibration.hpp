@@ -68,7 +68,9 @@ struct ObjectiveConfig {
   std::optional<modal::FrequencyBand> mode_band;          // where the tracked mode lies
   double mode_gate = 0.15;            // largest relative fn change between neighbouring speeds
                                       // when the mode is tracked across points (TrackOptions)
-  std::optional<modal::FrequencyBand> antiresonance_band; // where the valley lies
+  std::optional<modal::FrequencyBand> antiresonance_band; // where the valley lies: Hz, or orders
+  bool antiresonance_in_orders = false;  // `antiresonance_orders: [lo, hi]` (a CPA's notch moves
+                                         // with speed: its band in orders of the point's speed)
   // Open converters (low-pass TTFRF): the -3 dB cut-off (relative residual) and the
   // low-frequency gain (dB residual), both by modal::ComputeCutoff with the gain extrapolated to
   // 0 Hz from the tones at or below lowpass_gain_below_Hz; the features are computed (and shown
@@ -224,6 +226,7 @@ int MatchPlanPoint(const signal::TestPlan& plan, const std::string& id, double s
 
 struct PointModal {
   std::optional<double> fn_Hz, zeta, ar_order, ar_depth_db;
+  std::optional<double> ar_zeta;                // the notch's 3 dB-up damping ratio (eq. 5.2)
   std::optional<double> cutoff_Hz, lf_gain_db;  // open converters (objective.lowpass_gain_below_Hz)
   std::string lowpass_why;                      // why they are missing (ComputeCutoff's message)
 };
@@ -429,8 +432,10 @@ std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>
 // polish's held ones) spliced in, in the units written there, under a "# Fitted by" line
 // (models::WriteParameterValues: comments and layout kept, reload checked). Throws
 // std::runtime_error naming a parameter the file has no place for (derived), or when the file
-// no longer matches the problem's model.
-std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si);
+// no longer matches the problem's model. `written_to`: where the text will be stored (a variant's
+// `base:` is rewritten to reach its base from there).
+std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si,
+                            const std::string& written_to = "");
 // The text fitted_model.yaml is made from: config.model_text, else the file model_path (nullopt
 // when it cannot be read).
 std::optional<std::string> ModelFileText(const CalibConfig& config);

@@ -139,7 +139,7 @@ namespace {
 ObjectiveConfig ParseObjective(const ConfigNode& node) {
   ObjectiveConfig ob;
   node.CheckKeys({"magnitude_db", "phase_deg", "fn", "zeta", "antiresonance_order", "antiresonance_depth", "mode_band",
-                "mode_gate", "antiresonance_band", "cutoff", "low_frequency_gain", "lowpass_gain_below"});
+                "mode_gate", "antiresonance_band", "antiresonance_orders", "cutoff", "low_frequency_gain", "lowpass_gain_below"});
   auto w = [&](const char* key, double& dst) {
     if (auto n = node.Optional(key)) {
       dst = ParseNumber(*n);
@@ -162,6 +162,16 @@ ObjectiveConfig ParseObjective(const ConfigNode& node) {
   }
   if (auto n = node.Optional("mode_band")) ob.mode_band = ParseBand(*n);
   if (auto n = node.Optional("antiresonance_band")) ob.antiresonance_band = ParseBand(*n);
+  if (auto n = node.Optional("antiresonance_orders")) {
+    if (ob.antiresonance_band) n->Fail("give antiresonance_band (Hz) or antiresonance_orders, not both");
+    std::vector<double> v;
+    for (const auto& it : n->Items()) v.push_back(ParseNumber(it));
+    if (v.size() != 2 || !(v[0] > 0) || !(v[0] < v[1])) {
+      n->Fail("antiresonance_orders is [lo, hi] in orders of the point's speed, 0 < lo < hi (e.g. [1.8, 2.1])");
+    }
+    ob.antiresonance_band = modal::FrequencyBand{v[0], v[1]};
+    ob.antiresonance_in_orders = true;
+  }
   if (auto n = node.Optional("mode_gate")) {
     ob.mode_gate = ParseNumber(*n);
     if (!(ob.mode_gate > 0) || !std::isfinite(ob.mode_gate)) {
@@ -174,7 +184,7 @@ ObjectiveConfig ParseObjective(const ConfigNode& node) {
     node.Fail("all objective weights are zero");
   }
   if ((ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) && !ob.antiresonance_band) {
-    node.Fail("antiresonance terms need 'antiresonance_band: [lo, hi]' (Hz)");
+    node.Fail("antiresonance terms need 'antiresonance_band: [lo, hi]' (Hz) or 'antiresonance_orders: [lo, hi]'");
   }
   if ((ob.cutoff > 0 || ob.low_frequency_gain > 0) && !ob.lowpass_gain_below_Hz) {
     node.Fail("cutoff and low_frequency_gain terms need 'lowpass_gain_below: F Hz' (the tones the 0 Hz gain is extrapolated from)");

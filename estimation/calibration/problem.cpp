@@ -691,10 +691,11 @@ PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitu
   if (config_.objective.antiresonance_band) {
     try {
       modal::AntiResonanceOptions o;
-      o.band = config_.objective.antiresonance_band;
+      (config_.objective.antiresonance_in_orders ? o.order_band : o.band) = config_.objective.antiresonance_band;
       const auto ar = modal::ComputeAntiResonance(frf, pt.speed_rpm, o);
       m.ar_order = pt.speed_rpm > 0 ? ar.tuning_order : ar.valley_Hz;
       m.ar_depth_db = 20 * std::log10(ar.valley_magnitude);
+      if (ar.status == modal::ModalStatus::Ok && ar.zeta) m.ar_zeta = ar.zeta;
     } catch (const std::exception&) {
     }
   }

@@ -40,9 +40,9 @@ std::string FileName(const std::string& path) { return std::filesystem::path(pat
 // Features of one point's magnitude: the Problem's modal metrics (the fit's fn, zeta,
 // anti-resonance) plus the peak level of the same half-power estimate.
 struct Features {
-  std::optional<double> fn_Hz, zeta, peak_db, ar_order, ar_depth_db, cutoff_Hz, lf_gain_db;
+  std::optional<double> fn_Hz, zeta, peak_db, ar_order, ar_depth_db, ar_zeta, cutoff_Hz, lf_gain_db;
 };
-constexpr int kFeatureCount = 7;  // the members of Features
+constexpr int kFeatureCount = 8;  // the members of Features
 static_assert(sizeof(Features) == kFeatureCount * sizeof(std::optional<double>), "kFeatureCount: one per Features member");
 
 Features FeaturesOf(const calibration::Problem& problem, const calibration::PointData& pt, std::span<const double> mag) {
@@ -52,6 +52,7 @@ Features FeaturesOf(const calibration::Problem& problem, const calibration::Poin
   f.zeta = m.zeta;
   f.ar_order = m.ar_order;
   f.ar_depth_db = m.ar_depth_db;
+  f.ar_zeta = m.ar_zeta;
   f.cutoff_Hz = m.cutoff_Hz;
   f.lf_gain_db = m.lf_gain_db;
   if (pt.modal_band) {
@@ -81,7 +82,7 @@ Features BootstrapSigmas(const calibration::Problem& problem, const calibration:
   const size_t n = pt.measured_mag.size();
   std::optional<double> Features::* const members[kFeatureCount] = {
       &Features::fn_Hz,    &Features::zeta,      &Features::peak_db,   &Features::ar_order,
-      &Features::ar_depth_db, &Features::cutoff_Hz, &Features::lf_gain_db};
+      &Features::ar_depth_db, &Features::ar_zeta, &Features::cutoff_Hz, &Features::lf_gain_db};
   Features out;
   for (double s : rel_sigma) {
     if (!std::isfinite(s)) return out;
@@ -266,6 +267,7 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
   c.bands = cfg.bands;
   c.mode_band = cfg.objective.mode_band;
   c.antiresonance_band = cfg.objective.antiresonance_band;
+  c.antiresonance_in_orders = cfg.objective.antiresonance_in_orders;
   c.lowpass_gain_below_Hz = cfg.objective.lowpass_gain_below_Hz;
   c.has_coherence = !problem.points().empty();
   for (const auto& pt : problem.points()) c.has_coherence = c.has_coherence && pt.has_coherence;
@@ -351,6 +353,16 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
     if (cfg.objective.antiresonance_band) {
       pc.ar_order = MakeFeature(pt.ar_order_test, model_f.ar_order, test_se.ar_order, true);
       pc.ar_depth_db = MakeFeature(pt.ar_depth_db_test, model_f.ar_depth_db, test_se.ar_depth_db, false);
+      pc.ar_zeta = MakeFeature(test_f.ar_zeta, model_f.ar_zeta, test_se.ar_zeta, true);
+      // the CPA's damping by eq. 5.7 from the test's notch, beside the model's
+      const NotchReading test_notch{test_f.ar_order, test_f.ar_zeta, test_se.ar_order, test_se.ar_zeta};
+      const NotchReading model_notch{model_f.ar_order, model_f.ar_zeta, std::nullopt, std::nullopt};
+      try {
+        pc.cpa_damping = EstimateCpaDamping(*problem.model().network, full, pt.op, pt.speed_rpm, test_notch, model_notch);
+      } catch (const std::exception& e) {
+        c.flags.push_back({"cpa_damping_unavailable", pc.id, std::nullopt, "",
+                           fmt::format("{}: eq. 5.7's CPA damping could not be read: {}", pc.id, e.what())});
+      }
     }
     if (cfg.objective.lowpass_gain_below_Hz) {
       pc.cutoff_Hz = MakeFeature(pt.cutoff_test_Hz, model_f.cutoff_Hz, test_se.cutoff_Hz, true);
@@ -624,7 +636,8 @@ std::string CompareJson(const Comparison& c) {
   for (const auto& b : c.bands) bands.push_back({b.lo_Hz, b.hi_Hz});
   j["bands_Hz"] = bands;
   j["mode_band_Hz"] = Band(c.mode_band);
-  j["antiresonance_band_Hz"] = Band(c.antiresonance_band);
+  j["antiresonance_band_Hz"] = c.antiresonance_in_orders ? ordered_json() : Band(c.antiresonance_band);
+  j["antiresonance_band_orders"] = c.antiresonance_in_orders ? Band(c.antiresonance_band) : ordered_json();
   j["lowpass_gain_below_Hz"] = Opt(c.lowpass_gain_below_Hz);
   j["rms_db"] = Num(c.rms_db);
   j["rms_sigmas"] = Opt(c.rms_sigmas);
@@ -654,6 +667,31 @@ std::string CompareJson(const Comparison& c) {
     if (c.antiresonance_band) {
       jp["antiresonance_order"] = FeatureJson(p.ar_order, p.speed_rpm > 0 ? "order" : "Hz", "%");
       jp["antiresonance_depth"] = FeatureJson(p.ar_depth_db, "dB", "dB");
+      jp["antiresonance_zeta"] = FeatureJson(p.ar_zeta, "", "%");
+      ordered_json cpa = ordered_json::array();
+      for (const auto& e : p.cpa_damping) {
+        ordered_json near = ordered_json::array();
+        for (double f : e.near_modes_Hz) near.push_back(Num(f));
+        cpa.push_back({{"element", e.element},
+                       {"host_speed_rpm", Num(e.host_speed_rpm)},
+                       {"unit", "Nm s/rad"},
+                       {"model_damping", Num(e.model_damping)},
+                       {"test_order", Opt(e.test.order)},
+                       {"test_zeta", Opt(e.test.zeta)},
+                       {"test_zeta_std_error", Opt(e.test.zeta_std_error)},
+                       {"model_order", Opt(e.model.order)},
+                       {"model_zeta", Opt(e.model.zeta)},
+                       {"eq57_test", Opt(e.eq57_test)},
+                       {"eq57_test_std_error", Opt(e.eq57_test_std_error)},
+                       {"eq57_model", Opt(e.eq57_model)},
+                       {"bias_pct", Opt(e.bias_pct)},
+                       {"eq57_corrected", Opt(e.eq57_corrected)},
+                       {"disagreement_pct", Opt(e.disagreement_pct)},
+                       {"near_modes_Hz", near},
+                       {"single_dof", e.single_dof},
+                       {"sentence", e.sentence}});
+      }
+      jp["cpa_damping"] = cpa;
     }
     if (c.lowpass_gain_below_Hz) {
       jp["cutoff"] = FeatureJson(p.cutoff_Hz, "Hz", "%");
@@ -785,6 +823,26 @@ std::string FormatCompareSummary(const Comparison& c) {
     if (t.classification == "constant") continue;
     if (!sr_significant++) s += "trends over speed ratio:\n";
     s += "  " + t.sentence + "\n";
+  }
+  bool cpa_header = false;
+  for (const auto& p : c.points) {
+    for (const auto& e : p.cpa_damping) {
+      if (!cpa_header) {
+        s += fmt::format("CPA damping by eq. 5.7 (Nm s/rad): {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7}\n", "point",
+                         "order", "ζ notch", "eq. 5.7", "bias %", "corr.", "model", "diff %", "1-DOF");
+        cpa_header = true;
+      }
+      const auto opt = [](const std::optional<double>& v, const char* f) { return v ? fmt::format(fmt::runtime(f), *v) : std::string("—"); };
+      s += fmt::format("  {:<33} {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7}\n", e.element, p.id,
+                       opt(e.test.order, "{:.4f}"), opt(e.test.zeta, "{:.4f}"), opt(e.eq57_test, "{:.3g}"), opt(e.bias_pct, "{:+.1f}"),
+                       opt(e.eq57_corrected, "{:.3g}"), fmt::format("{:.3g}", e.model_damping), opt(e.disagreement_pct, "{:+.1f}"),
+                       e.single_dof ? "yes" : "NO");
+    }
+  }
+  for (const auto& p : c.points) {
+    for (const auto& e : p.cpa_damping) {
+      if (!e.single_dof) s += "  " + p.id + ": " + e.sentence + "\n";
+    }
   }
   if (!c.flags.empty()) {
     s += "flags:\n";

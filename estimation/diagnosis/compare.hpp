@@ -13,6 +13,7 @@
 #pragma once
 
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/diagnosis/cpa_damping.hpp"
 
 #include <optional>
 #include <string>
@@ -85,7 +86,9 @@ struct PointComparison {
   double rms_db = 0;                   // over the point's tones (the fit's rms_error_db)
   std::optional<double> rms_sigmas;    // rms of residual_sigmas over the tones that have one
   Feature fn_Hz, zeta, peak_db;        // errors: fn %, zeta %, peak dB
-  Feature ar_order, ar_depth_db;       // with an antiresonance_band: order %, depth dB
+  Feature ar_order, ar_depth_db;       // with an antiresonance_band: order %, depth dB,
+  Feature ar_zeta;                     // the notch's 3 dB-up zeta (eq. 5.2) %
+  std::vector<CpaDampingEstimate> cpa_damping;  // eq. 5.7 per active CPA (estimation/diagnosis/cpa_damping.hpp)
   Feature cutoff_Hz, lf_gain_db;       // with objective.lowpass_gain_below: cut-off %, 0 Hz gain dB
   Feature speed_ratio;                 // an open converter: the model's steady-state SR against the
                                        // dataset's (speed_ratio, or output / input speed), %
@@ -113,7 +116,7 @@ struct Trend {
 
 struct Flag {
   std::string kind;                    // imbalance_line | low_coherence | mode_at_band_edge |
-                                       // far_from_prior | far_from_initial
+                                       // far_from_prior | far_from_initial | cpa_damping_unavailable
   std::string point;                   // "" for parameter flags
   std::optional<double> frequency_Hz;
   std::string parameter;               // parameter flags
@@ -145,6 +148,7 @@ struct Comparison {
   calibration::Targets targets;
   std::vector<modal::FrequencyBand> bands;
   std::optional<modal::FrequencyBand> mode_band, antiresonance_band;
+  bool antiresonance_in_orders = false;  // antiresonance_band is in orders (objective.antiresonance_orders)
   std::optional<double> lowpass_gain_below_Hz;  // the low-pass features are computed
   std::vector<ParameterValue> parameters;  // the CALIB's free parameters at the compared values
   std::vector<PointComparison> points;

@@ -608,7 +608,9 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
       calibration::ParseCalibConfig(calib_text, calib_path, fs::path(calib_path).parent_path().string());
   const std::optional<std::string> model_text = calibration::ModelFileText(cfg);
   if (!model_text) throw std::invalid_argument(fmt::format("{}: cannot read the model file", cfg.model_path));
-  return FitStage(calib_text, calib_path, *model_text, cfg.model_path, dataset, options);
+  // a variant is patched as the whole model it stands for (effects add elements to `elements:`)
+  return FitStage(calib_text, calib_path, models::FlattenModelText(*model_text, cfg.model_path), cfg.model_path, dataset,
+                  options);
 }
 
 std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOptions& options,

@@ -248,6 +248,33 @@ TEST_F(Variants, ValuesAreWrittenIntoTheVariantNeverIntoTheBase) {
   EXPECT_EQ(bout, "base: ../base.yaml\npinned: [straight_spring]\nset:\n  cpa.order: 1.95\n");
 }
 
+TEST_F(Variants, FlattenedIsTheWholeModelItStandsFor) {
+  // a variant of a variant: the outer pins the straight spring, the inner pins the CPA and sets
+  // a value, the outer another
+  Write("builds/pinned_cpa.yaml", kPinnedCpa);
+  const std::string path = Write("builds/vv.yaml", "base: pinned_cpa.yaml\nmodel: vv\ndescription: \"two \\\"levels\\\"\"\n"
+                                                  "pinned: [arc_spring]\nset: {straight_fric.torque: 3 Nm}\n");
+  const Model v = LoadModel(path);
+  const std::string flat = FlattenModelText(Read(path), path);
+  EXPECT_EQ(flat.find("\nbase:"), std::string::npos);
+  EXPECT_THAT(flat, ::testing::HasSubstr("\npinned: [\"arc_spring\", \"cpa\"]\n"));
+  EXPECT_THAT(flat, ::testing::HasSubstr("\nmodel: \"vv\"\n"));
+  const Model f = LoadModelFromString(flat, (dir_ / "elsewhere" / "flat.yaml").string());
+  EXPECT_EQ(f.network->description, "two \"levels\"");
+  ASSERT_EQ(f.parameters.size(), v.parameters.size());
+  for (int i = 0; i < v.parameters.size(); ++i) {
+    EXPECT_EQ(f.parameters.info(i).path, v.parameters.info(i).path);
+    EXPECT_EQ(f.parameters[i], v.parameters[i]) << v.parameters.info(i).path;
+  }
+  ExpectSameTtfrf(f, v, 1e-14);
+  // a model that is no variant comes back as it was
+  EXPECT_EQ(FlattenModelText(BaseText(), "m.yaml"), BaseText());
+  // a base whose pinned list spans lines cannot be written out in full
+  Write("block_base.yaml", BaseText() + "pinned:\n  - straight_spring\n");
+  const std::string b = Write("builds/b.yaml", "base: ../block_base.yaml\npinned: [cpa]\n");
+  EXPECT_THROW(FlattenModelText(Read(b), b), std::runtime_error);
+}
+
 TEST_F(Variants, TableKnotsAreQuotedInSet) {
   Write("table_base.yaml", Replace(BaseText(), "damping: 0.002 Nm s/rad}",
                                    "damping: {table: {speed: [1000 rpm, 2000 rpm], damping: [0.002 Nm s/rad, 0.003 Nm s/rad]}}}"));

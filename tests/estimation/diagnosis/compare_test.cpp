@@ -387,6 +387,31 @@ TEST(CompareJson, RoundTripsEveryShippedCalib) {
         if (c.antiresonance_band) {
           ExpectFeature(jp["antiresonance_order"], pc.ar_order, pc.id + ".antiresonance_order");
           ExpectFeature(jp["antiresonance_depth"], pc.ar_depth_db, pc.id + ".antiresonance_depth");
+          ExpectFeature(jp["antiresonance_zeta"], pc.ar_zeta, pc.id + ".antiresonance_zeta");
+          ASSERT_EQ(jp["cpa_damping"].size(), pc.cpa_damping.size()) << pc.id;
+          for (size_t k = 0; k < pc.cpa_damping.size(); ++k) {
+            const auto& je = jp["cpa_damping"][k];
+            const auto& e = pc.cpa_damping[k];
+            const std::string w = pc.id + ".cpa_damping." + e.element;
+            EXPECT_EQ(je["element"].get<std::string>(), e.element);
+            ExpectNum(je["host_speed_rpm"], e.host_speed_rpm, w);
+            ExpectNum(je["model_damping"], e.model_damping, w);
+            ExpectNum(je["test_order"], e.test.order, w);
+            ExpectNum(je["test_zeta"], e.test.zeta, w);
+            ExpectNum(je["test_zeta_std_error"], e.test.zeta_std_error, w);
+            ExpectNum(je["model_order"], e.model.order, w);
+            ExpectNum(je["model_zeta"], e.model.zeta, w);
+            ExpectNum(je["eq57_test"], e.eq57_test, w);
+            ExpectNum(je["eq57_test_std_error"], e.eq57_test_std_error, w);
+            ExpectNum(je["eq57_model"], e.eq57_model, w);
+            ExpectNum(je["bias_pct"], e.bias_pct, w);
+            ExpectNum(je["eq57_corrected"], e.eq57_corrected, w);
+            ExpectNum(je["disagreement_pct"], e.disagreement_pct, w);
+            ASSERT_EQ(je["near_modes_Hz"].size(), e.near_modes_Hz.size()) << w;
+            for (size_t m = 0; m < e.near_modes_Hz.size(); ++m) ExpectNum(je["near_modes_Hz"][m], e.near_modes_Hz[m], w);
+            EXPECT_EQ(je["single_dof"].get<bool>(), e.single_dof) << w;
+            EXPECT_EQ(je["sentence"].get<std::string>(), e.sentence) << w;
+          }
         }
         if (c.lowpass_gain_below_Hz) {
           ExpectFeature(jp["cutoff"], pc.cutoff_Hz, pc.id + ".cutoff");
@@ -444,7 +469,7 @@ TEST(CompareJson, RoundTripsEveryShippedCalib) {
       EXPECT_EQ(static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')), rows + 1);
     }
   }
-  EXPECT_EQ(n, 17);  // 12 campaigns, 5 of them with an effects CALIB
+  EXPECT_EQ(n, 19);  // 13 campaigns, 6 of them with an effects CALIB
 }
 
 // The open converter A against its own virtual test (the truth model, which hides the flow

@@ -406,8 +406,9 @@ TEST(TestPlanRecords, CsvRoundTripOfShippedPlans) {
   std::vector<std::pair<std::string, std::string>> plans;  // (name, text)
   plans.emplace_back("example_tritone", ReadText((root / "configs/plans/example_tritone.yaml").string()));
   for (const auto& c : fs::directory_iterator(root / "configs/campaigns")) {
+    // named by its path: a plan with its own test matrix (records: matrix.csv) finds it beside it
     if (fs::exists(c.path() / "plan.yaml"))
-      plans.emplace_back(c.path().filename().string(), ReadText((c.path() / "plan.yaml").string()));
+      plans.emplace_back((c.path() / "plan.yaml").string(), ReadText((c.path() / "plan.yaml").string()));
   }
   ASSERT_GE(plans.size(), 8u);
   // per-point phases: the CSV's points differ, so the records are stored per point
@@ -420,7 +421,7 @@ TEST(TestPlanRecords, CsvRoundTripOfShippedPlans) {
     SCOPED_TRACE(name);
     const TestPlan a = ParseTestPlan(text, name);
     WritePlanCsv(a, (dir / "matrix.csv").string());
-    const std::string replay = WithoutTopLevel(text, {"frequencies", "excitation"}) + "records: matrix.csv\n";
+    const std::string replay = WithoutTopLevel(text, {"frequencies", "excitation", "records"}) + "records: matrix.csv\n";
     const TestPlan b = ParseTestPlan(replay, (dir / "replay.yaml").string());
     EXPECT_TRUE(b.explicit_records);
     EXPECT_EQ(b.point_records.empty(), !a.per_point_phases || a.points.size() == 1);
