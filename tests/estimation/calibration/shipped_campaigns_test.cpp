@@ -11,6 +11,8 @@
 //                        time-domain data); the CALIB's time-domain polish meets it but takes
 //                        ~17 min, so it is measured and documented (calibrate_effects.yaml), not
 //                        run here.
+//   cpa_pinned_damper    the CPA damping table (Table 5.4) within 15 % at every speed, and eq.
+//                        5.7 beside it (compare): where to trust which
 //   one_stage_cd_locked  recovers the truth from describing-function data (monotone, ordered
 //                        sticking tables). The goals on the shipped time-domain data need the
 //                        CALIB's time-domain polish (12 surrogate steps, ~16 min), so they are
@@ -18,6 +20,7 @@
 // Only these tests (not the fits) read configs/campaigns/<name>/truth.yaml and the Table 2.1
 // reference CSV, to score results.
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/diagnosis/compare.hpp"
 #include "tests/estimation/calibration/synthetic_helpers.hpp"
 #include "estimation/data/dataset.hpp"
 #include "models/assembly.hpp"
@@ -418,6 +421,56 @@ void CheckPtva(const std::string& name) {
       if (fp.name == "rubber.stiffness" || fp.name == "rubber.damping") {
         EXPECT_NEAR(v / t, 1, 0.05) << fp.name;
       }
+    }
+  }
+}
+
+// ---------------------------------------------------------------- cpa_pinned_damper
+// Chapter 5's build D (only the CPA acts): the CPA damping table of Table 5.4 from the joint
+// fit of the four speeds, every knot within 15 % (the goal; measured: +0.6 / +0.1 /
+// -0.5 / +4.6 %), the order within 0.2 % of 1.95; and eq. 5.7 beside the fit (compare of the
+// fitted model): at 600 rpm the rig mode's resonance within 1.4x of the notch breaks the
+// single-DOF assumption and compare says to trust the fit; at the other speeds the reading
+// corrected by its bias in this network agrees with the fit within 15 %.
+TEST(ShippedCampaigns, CpaPinnedDamperRecoversTheDampingTableAndEq57StandsBesideIt) {
+  const std::string dir = CampaignDir("cpa_pinned_damper");
+  const Fit f = RunCalib(dir + "/calibrate_effects.yaml");
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
+  ASSERT_TRUE(f.result.converged) << f.result.termination;
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  const auto& tps = truth.parameters;
+  int knots = 0;
+  for (size_t j = 0; j < f.problem->parameters().size(); ++j) {
+    const auto& fp = f.problem->parameters()[j];
+    const double v = f.result.value_si[j];
+    if (fp.table_x) {
+      double t = std::numeric_limits<double>::quiet_NaN();
+      for (int k : tps.TableKnots("cpa.damping")) {
+        if (std::abs(*tps.info(k).table_x - *fp.table_x) < 1e-6) t = tps[k];
+      }
+      ASSERT_FALSE(std::isnan(t));
+      std::printf("%s at %.0f rpm: fitted %.5f, truth %.5f Nm s/rad (%+.1f %%)\n", fp.name.c_str(),
+                  *fp.table_x / models::kRpmToRadPerS, v, t, 100 * (v / t - 1));
+      EXPECT_NEAR(v, t, 0.15 * t) << fp.name;
+      ++knots;
+    } else {
+      EXPECT_NEAR(v, 1.95, 0.002 * 1.95) << fp.name;
+    }
+  }
+  EXPECT_EQ(knots, 4);
+  const diagnosis::Comparison c = diagnosis::Compare(*f.problem, f.result.full_params_si, diagnosis::CompareOptionsFor(f.problem->config()));
+  ASSERT_EQ(c.points.size(), 4u);
+  for (const auto& p : c.points) {
+    ASSERT_EQ(p.cpa_damping.size(), 1u) << p.id;
+    const auto& e = p.cpa_damping[0];
+    std::printf("%s: %s\n", p.id.c_str(), e.sentence.c_str());
+    if (p.speed_rpm == 600) {
+      EXPECT_FALSE(e.single_dof) << e.sentence;
+      EXPECT_NE(e.sentence.find("trust the fit"), std::string::npos);
+    } else {
+      EXPECT_TRUE(e.single_dof) << e.sentence;
+      ASSERT_TRUE(e.disagreement_pct) << e.sentence;
+      EXPECT_LT(std::abs(*e.disagreement_pct), 15) << e.sentence;
     }
   }
 }

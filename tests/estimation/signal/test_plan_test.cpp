@@ -424,7 +424,8 @@ TEST(TestPlanRecords, CsvRoundTripOfShippedPlans) {
     const std::string replay = WithoutTopLevel(text, {"frequencies", "excitation", "records"}) + "records: matrix.csv\n";
     const TestPlan b = ParseTestPlan(replay, (dir / "replay.yaml").string());
     EXPECT_TRUE(b.explicit_records);
-    EXPECT_EQ(b.point_records.empty(), !a.per_point_phases || a.points.size() == 1);
+    EXPECT_EQ(b.point_records.empty(),
+              a.explicit_records ? a.point_records.empty() : (!a.per_point_phases || a.points.size() == 1));
     ASSERT_EQ(b.points.size(), a.points.size());
     EXPECT_EQ(b.frequencies_Hz, a.frequencies_Hz);
     EXPECT_EQ(b.tones_per_record, a.tones_per_record);

@@ -372,6 +372,36 @@ TEST(DiagnosisScenario, CpaDampingTableOverSpeed) {
               s1.figures.rms_db, r.seconds);
 }
 
+// Scenario 5 on shipped time-domain data (chapter 5's build D, configs/campaigns/cpa_pinned_damper):
+// the baseline is a variant of the pinned-damper build (one CPA damping), diagnosed as the whole
+// model it stands for; the CPA damping table of Table 5.4 ranks first, every knot within 15 %, and
+// the fit of the applied model falls below half the baseline's rms.
+TEST(DiagnosisScenario, CpaDampingTableOnTheShippedPinnedDamperBuild) {
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/cpa_pinned_damper/";
+  const data::Dataset ds = data::ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/cpa_pinned_damper.h5");
+  const Stage s0 = LoadStage(dir + "calibrate.yaml", ds, Options());
+  EXPECT_EQ(s0.model_text.find("\nbase:"), std::string::npos) << "the variant is patched written out in full";
+  const Round r = DiagnoseStage(s0, ds, Options());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "cpa_damping");
+  EXPECT_EQ(w.candidate.target, "cpa");
+  EXPECT_LT(w.delta_bic, -100);
+  const models::Model truth = models::LoadModel(dir + "truth.yaml");
+  const auto knots = truth.parameters.TableKnots("cpa.damping");
+  ASSERT_EQ(w.values.size(), knots.size());
+  for (size_t k = 0; k < knots.size(); ++k) {
+    const double t = truth.parameters[knots[k]];
+    EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
+  }
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 2);
+  std::printf("scenario 5 (shipped build D): CPA damping %.4g / %.4g / %.4g / %.4g Nm s/rad (truth 0.001 / 0.003 / 0.002 / "
+              "0.003), dBIC %.1f, rms %.4f -> %.4f dB, %.1f s\n",
+              w.values[0].value_si, w.values[1].value_si, w.values[2].value_si, w.values[3].value_si, w.delta_bic,
+              s0.figures.rms_db, s1.figures.rms_db, r.seconds);
+}
+
 // Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
 // stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
 TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
