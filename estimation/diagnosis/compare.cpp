@@ -358,7 +358,9 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
       const NotchReading test_notch{test_f.ar_order, test_f.ar_zeta, test_se.ar_order, test_se.ar_zeta};
       const NotchReading model_notch{model_f.ar_order, model_f.ar_zeta, std::nullopt, std::nullopt};
       try {
-        pc.cpa_damping = EstimateCpaDamping(*problem.model().network, full, pt.op, pt.speed_rpm, test_notch, model_notch);
+        pc.cpa_damping = EstimateCpaDamping(*problem.model().network, full, pt.op, pt.speed_rpm, test_notch, model_notch,
+                                            pt.frequency_Hz, pt.has_phase ? std::span<const double>(pt.phase_deg)
+                                                                          : std::span<const double>());
       } catch (const std::exception& e) {
         c.flags.push_back({"cpa_damping_unavailable", pc.id, std::nullopt, "",
                            fmt::format("{}: eq. 5.7's CPA damping could not be read: {}", pc.id, e.what())});
@@ -689,7 +691,10 @@ std::string CompareJson(const Comparison& c) {
                        {"disagreement_pct", Opt(e.disagreement_pct)},
                        {"near_modes_Hz", near},
                        {"single_dof", e.single_dof},
-                       {"sentence", e.sentence}});
+                       {"sentence", e.sentence},
+                       {"max_swing_order_model", Opt(e.max_swing_order_model)},
+                       {"phase_extremum_order_model", Opt(e.phase_extremum_order_model)},
+                       {"phase_extremum_order_test", Opt(e.phase_extremum_order_test)}});
       }
       jp["cpa_damping"] = cpa;
     }
@@ -828,15 +833,16 @@ std::string FormatCompareSummary(const Comparison& c) {
   for (const auto& p : c.points) {
     for (const auto& e : p.cpa_damping) {
       if (!cpa_header) {
-        s += fmt::format("CPA damping by eq. 5.7 (Nm s/rad): {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7}\n", "point",
-                         "order", "ζ notch", "eq. 5.7", "bias %", "corr.", "model", "diff %", "1-DOF");
+        s += fmt::format("CPA damping by eq. 5.7 (Nm s/rad): {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n",
+                         "point", "order", "ζ notch", "eq. 5.7", "bias %", "corr.", "model", "diff %", "1-DOF", "phase ext.",
+                         "max swing");
         cpa_header = true;
       }
       const auto opt = [](const std::optional<double>& v, const char* f) { return v ? fmt::format(fmt::runtime(f), *v) : std::string("—"); };
-      s += fmt::format("  {:<33} {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7}\n", e.element, p.id,
+      s += fmt::format("  {:<33} {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n", e.element, p.id,
                        opt(e.test.order, "{:.4f}"), opt(e.test.zeta, "{:.4f}"), opt(e.eq57_test, "{:.3g}"), opt(e.bias_pct, "{:+.1f}"),
                        opt(e.eq57_corrected, "{:.3g}"), fmt::format("{:.3g}", e.model_damping), opt(e.disagreement_pct, "{:+.1f}"),
-                       e.single_dof ? "yes" : "NO");
+                       e.single_dof ? "yes" : "NO", opt(e.phase_extremum_order_test, "{:.4f}"), opt(e.max_swing_order_model, "{:.4f}"));
     }
   }
   for (const auto& p : c.points) {

@@ -1,5 +1,6 @@
 #include "estimation/diagnosis/cpa_damping.hpp"
 
+#include "estimation/modal/modal.hpp"
 #include "models/elements/cpa.hpp"
 #include "models/linear.hpp"
 #include "models/units.hpp"
@@ -15,11 +16,9 @@ namespace {
 
 constexpr int kGridPoints = 600;  // the near-mode search grid: 0.1 % steps of the notch over 1/1.5 .. 1.5
 
-// Resonances (local maxima of |H|) of the model's TTFRF from f0 / 1.5 to 1.5 f0, the one
-// nearest f0 (the notch's own partner) left out, those within kNearModeRatio of f0 kept.
-std::vector<double> NearModes(const models::Assembly& a, double f0) {
-  const std::vector<double> f = models::LinearFrequencies(f0 / 1.5, 1.5 * f0, kGridPoints);
-  const models::Ttfrf t = models::ComputeTtfrf(a, f);
+// Resonances (local maxima of |H|) of the model's TTFRF `t` on the grid f0 / 1.5 .. 1.5 f0,
+// the one nearest f0 (the notch's own partner) left out, those within kNearModeRatio of f0 kept.
+std::vector<double> NearModes(const std::vector<double>& f, const models::Ttfrf& t, double f0) {
   std::vector<double> peaks;
   for (size_t i = 1; i + 1 < f.size(); ++i) {
     if (t.magnitude[i] > t.magnitude[i - 1] && t.magnitude[i] >= t.magnitude[i + 1]) peaks.push_back(f[i]);
@@ -36,9 +35,25 @@ std::vector<double> NearModes(const models::Assembly& a, double f0) {
 
 }  // namespace
 
+std::vector<double> PendulumSwing(const models::Assembly& a, int cpa_element, std::span<const double> frequency_Hz) {
+  const models::Network& net = a.network();
+  models::StateSpace ss = models::ComputeStateSpace(a);
+  const int coord = net.LocalCoord(cpa_element, net.elements[static_cast<size_t>(cpa_element)]->num_ports());
+  // one output: the pendulum angle, per unit excitation torque (the state space's input)
+  ss.C = Eigen::MatrixXd::Zero(1, ss.A.rows());
+  ss.C.row(0).head(a.nq()) = a.T().row(coord);
+  ss.D = Eigen::MatrixXd::Zero(1, 1);
+  const Eigen::MatrixXcd H = models::ComputeFrequencyResponse(ss, frequency_Hz);
+  std::vector<double> out;
+  for (long i = 0; i < H.rows(); ++i) out.push_back(std::abs(H(i, 0)));
+  return out;
+}
+
 std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, const std::vector<double>& p,
                                                    const models::OperatingPoint& op, double speed_rpm,
-                                                   const NotchReading& test, const NotchReading& model) {
+                                                   const NotchReading& test, const NotchReading& model,
+                                                   std::span<const double> test_frequency_Hz,
+                                                   std::span<const double> test_phase_deg) {
   std::vector<CpaDampingEstimate> out;
   if (!test.order || speed_rpm == 0) return out;
   std::optional<models::Assembly> a;
@@ -67,7 +82,34 @@ std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, c
       }
     }
     const double f0 = *test.order * std::abs(speed_rpm) / 60;
-    est.near_modes_Hz = NearModes(*a, f0);
+    const std::vector<double> grid = models::LinearFrequencies(f0 / 1.5, 1.5 * f0, kGridPoints);
+    const models::Ttfrf t = models::ComputeTtfrf(*a, grid);
+    est.near_modes_Hz = NearModes(grid, t, f0);
+    // the largest swing and its relative-phase predictor, within 10 % of the notch's order
+    const modal::FrequencyBand near{0.9 * *test.order, 1.1 * *test.order};
+    const double rev = std::abs(speed_rpm) / 60;
+    const int index = *net.FindElement(cpa->name());
+    const std::vector<double> swing = PendulumSwing(*a, index, grid);
+    // the local maximum of the swing nearest the notch (the pendulums also swing in the two
+    // coupled resonances that flank it, which can be larger)
+    std::optional<size_t> top;
+    for (size_t i = 1; i + 1 < grid.size(); ++i) {
+      if (grid[i] < near.lo_Hz * rev || grid[i] > near.hi_Hz * rev) continue;
+      if (swing[i] > swing[i - 1] && swing[i] >= swing[i + 1] &&
+          (!top || std::abs(grid[i] - f0) < std::abs(grid[*top] - f0))) {
+        top = i;
+      }
+    }
+    if (top) est.max_swing_order_model = grid[*top] / rev;
+    if (const auto pe = modal::ComputePhaseExtremum(modal::FrfView{grid, t.magnitude, t.phase_deg}, std::abs(speed_rpm), near)) {
+      est.phase_extremum_order_model = pe->order;
+    }
+    if (!test_phase_deg.empty()) {
+      std::vector<double> mag(test_frequency_Hz.size(), 1.0);
+      if (const auto pe = modal::ComputePhaseExtremum(modal::FrfView{test_frequency_Hz, mag, test_phase_deg}, std::abs(speed_rpm), near)) {
+        est.phase_extremum_order_test = pe->order;
+      }
+    }
     est.single_dof = est.near_modes_Hz.empty();
     const std::string fit = fmt::format("the model's {:.3g} Nm s/rad", est.model_damping);
     if (!est.single_dof) {

@@ -18,6 +18,7 @@
 #include "models/network.hpp"
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,11 @@ struct CpaDampingEstimate {
   std::vector<double> near_modes_Hz;                // resonances within kNearModeRatio of the notch
   bool single_dof = true;                           // no such resonance
   std::string sentence;                             // which estimate to trust, and why
+  // The order of the largest pendulum swing and its predictor (dissertation section 5.6): the
+  // maximum of |psi| per unit excitation torque of the model's linearisation (amplitude-dependent elements at their
+  // zero-amplitude tangent), and the relative-phase extremum (modal::ComputePhaseExtremum) of
+  // the model's TTFRF and of the data, each within 10 % of the notch's order.
+  std::optional<double> max_swing_order_model, phase_extremum_order_model, phase_extremum_order_test;
 };
 
 // One estimate per active (not pinned) CPA of the network at `op` with the parameters `p`
@@ -53,8 +59,16 @@ struct CpaDampingEstimate {
 // fine grid from the notch / 1.5 to 1.5 x the notch. Nothing when the network has no active
 // CPA or the test has no notch; no eq. 5.7 values (but the near-mode check) when the notch has
 // no 3 dB-up bandwidth. Throws what the model's evaluation throws.
+// `test_frequency_Hz` / `test_phase_deg` (optional): the data's tones and relative phase.
 std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, const std::vector<double>& p,
                                                    const models::OperatingPoint& op, double speed_rpm,
-                                                   const NotchReading& test, const NotchReading& model);
+                                                   const NotchReading& test, const NotchReading& model,
+                                                   std::span<const double> test_frequency_Hz = {},
+                                                   std::span<const double> test_phase_deg = {});
+
+// |psi| of an active CPA's pendulum angle per unit excitation torque (the test plan's dynamic
+// torque) at `frequency_Hz`, from the linearisation of `a` (amplitude-dependent elements at
+// their zero-amplitude tangent).
+std::vector<double> PendulumSwing(const models::Assembly& a, int cpa_element, std::span<const double> frequency_Hz);
 
 }  // namespace ttfit::diagnosis

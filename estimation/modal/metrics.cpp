@@ -94,6 +94,54 @@ AntiResonanceResult ComputeAntiResonance(const FrfView& frf, double speed_rpm,
   return r;
 }
 
+std::optional<PhaseExtremumResult> ComputePhaseExtremum(const FrfView& frf, double speed_rpm, FrequencyBand order_band) {
+  constexpr std::string_view ctx = "ComputePhaseExtremum";
+  if (!std::isfinite(speed_rpm) || speed_rpm <= 0)
+    throw std::invalid_argument(fmt::format("{}: speed_rpm = {} must be a finite positive number", ctx, speed_rpm));
+  if (frf.phase_deg.size() != frf.frequency_Hz.size())
+    throw std::invalid_argument(fmt::format("{}: {} phases for {} frequencies (the relative phase is needed)", ctx,
+                                            frf.phase_deg.size(), frf.frequency_Hz.size()));
+  if (!std::isfinite(order_band.lo_Hz) || !std::isfinite(order_band.hi_Hz) || !(0 < order_band.lo_Hz && order_band.lo_Hz < order_band.hi_Hz))
+    throw std::invalid_argument(fmt::format("{}: empty order band [{}, {}]", ctx, order_band.lo_Hz, order_band.hi_Hz));
+  (void)detail::PrepareTones(ctx, frf, 0, 1);  // the arrays' rules (finite, ascending, positive)
+  const double rev_Hz = speed_rpm / 60.0;
+  std::vector<double> f, ph;
+  for (std::size_t i = 0; i < frf.frequency_Hz.size(); ++i) {
+    const double x = frf.frequency_Hz[i];
+    if (x < order_band.lo_Hz * rev_Hz || x > order_band.hi_Hz * rev_Hz) continue;
+    if (!std::isfinite(frf.phase_deg[i])) throw std::invalid_argument(fmt::format("{}: phase_deg[{}] is not finite", ctx, i));
+    double v = frf.phase_deg[i];
+    if (!ph.empty()) v -= 360.0 * std::round((v - ph.back()) / 360.0);  // unwrap
+    f.push_back(x);
+    ph.push_back(v);
+  }
+  if (f.size() < 3) return std::nullopt;
+  // the local extremes of the phase itself (a peak or a valley, not a bend), the one farthest
+  // from the line joining the band's ends
+  std::optional<std::size_t> k;
+  double best = 0;
+  for (std::size_t i = 1; i + 1 < f.size(); ++i) {
+    const bool peak = ph[i] > ph[i - 1] && ph[i] >= ph[i + 1], valley = ph[i] < ph[i - 1] && ph[i] <= ph[i + 1];
+    if (!peak && !valley) continue;
+    const double line = ph.front() + (ph.back() - ph.front()) * (f[i] - f.front()) / (f.back() - f.front());
+    if (!k || std::abs(ph[i] - line) > std::abs(best)) best = ph[i] - line, k = i;
+  }
+  if (!k) return std::nullopt;
+  // the vertex of the parabola through the three tones around the extreme
+  const std::size_t j = *k;
+  const double x0 = f[j - 1], x1 = f[j], x2 = f[j + 1], y0 = ph[j - 1], y1 = ph[j], y2 = ph[j + 1];
+  const double d = (x0 - x1) * (x0 - x2) * (x1 - x2);
+  const double a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / d;
+  const double b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / d;
+  double xv = a != 0 ? -b / (2 * a) : x1;
+  if (!(xv > x0 && xv < x2)) xv = x1;
+  PhaseExtremumResult r;
+  r.frequency_Hz = xv;
+  r.order = xv / rev_Hz;
+  r.deviation_deg = best;
+  return r;
+}
+
 CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
   constexpr std::string_view ctx = "ComputeCutoff";
   const auto tones = detail::PrepareTones(ctx, frf, options.min_coherence, 3);

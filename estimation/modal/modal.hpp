@@ -133,6 +133,23 @@ struct AntiResonanceResult {
 AntiResonanceResult ComputeAntiResonance(const FrfView& frf, double speed_rpm,
                                          const AntiResonanceOptions& options = {});
 
+// ---------------------------------------------------------------- relative-phase extremum (CPA)
+// The local extreme (a peak or a valley) of the FRF's phase (the output's relative to the
+// input's) in an order band, the one farthest from the straight line joining the phase at the
+// band's two ends: the dissertation's predictor of the order of a CPA's largest pendulum
+// displacement (section 5.6, Figure 5.25: the CPA puts a peak, or a valley, into the relative
+// phase near its tuning order). The phase is unwrapped over the band's tones; the extreme tone
+// is refined by the parabola through it and its neighbours.
+struct PhaseExtremumResult {
+  double frequency_Hz = 0;
+  double order = 0;               // frequency / (rpm / 60)
+  double deviation_deg = 0;       // from the line: > 0 a peak, < 0 a valley
+};
+
+// nullopt with fewer than 3 tones in the band or no local extreme inside it. Throws
+// std::invalid_argument without phases, for bad arrays or a bad band.
+std::optional<PhaseExtremumResult> ComputePhaseExtremum(const FrfView& frf, double speed_rpm, FrequencyBand order_band);
+
 // ---------------------------------------------------------------- low-pass cut-off
 enum class LowFrequencyGainMode {
   LowestTone,           // |H| at the lowest tone (a cursor reading)

@@ -464,6 +464,10 @@ TEST(ShippedCampaigns, CpaPinnedDamperRecoversTheDampingTableAndEq57StandsBeside
     ASSERT_EQ(p.cpa_damping.size(), 1u) << p.id;
     const auto& e = p.cpa_damping[0];
     std::printf("%s: %s\n", p.id.c_str(), e.sentence.c_str());
+    // the relative-phase extremum read from the data is the model's (the predictor of the
+    // largest pendulum swing works on measured signals)
+    ASSERT_TRUE(e.phase_extremum_order_test && e.phase_extremum_order_model) << p.id;
+    EXPECT_NEAR(*e.phase_extremum_order_test, *e.phase_extremum_order_model, 0.003) << p.id;
     if (p.speed_rpm == 600) {
       EXPECT_FALSE(e.single_dof) << e.sentence;
       EXPECT_NE(e.sentence.find("trust the fit"), std::string::npos);

@@ -411,6 +411,9 @@ TEST(CompareJson, RoundTripsEveryShippedCalib) {
             for (size_t m = 0; m < e.near_modes_Hz.size(); ++m) ExpectNum(je["near_modes_Hz"][m], e.near_modes_Hz[m], w);
             EXPECT_EQ(je["single_dof"].get<bool>(), e.single_dof) << w;
             EXPECT_EQ(je["sentence"].get<std::string>(), e.sentence) << w;
+            ExpectNum(je["max_swing_order_model"], e.max_swing_order_model, w);
+            ExpectNum(je["phase_extremum_order_model"], e.phase_extremum_order_model, w);
+            ExpectNum(je["phase_extremum_order_test"], e.phase_extremum_order_test, w);
           }
         }
         if (c.lowpass_gain_below_Hz) {

@@ -20,9 +20,11 @@
 #include "models/model_loader.hpp"
 #include "models/units.hpp"
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <string>
 #include <vector>
@@ -141,6 +143,35 @@ TEST(CpaDampingEq57, WarnsNearARigModeAndReadsOtherHardwareThroughItsBias) {
   EXPECT_LT(std::abs(*est[0].eq57_corrected - 0.003), std::abs(*est[0].eq57_test - 0.003)) << est[0].sentence;
   EXPECT_LT(*est[0].disagreement_pct, -25) << est[0].sentence;
   EXPECT_NE(est[0].sentence.find("the model's CPA damping is off at this speed"), std::string::npos) << est[0].sentence;
+}
+
+// The relative-phase predictor (section 5.6): the extremum of the phase of T_out/T_in near the
+// notch against the order of the model's largest pendulum swing (the local maximum of |psi| per
+// unit excitation torque nearest the notch). Where only the CPA acts (the pinned damper) and the
+// notch lies clear of the 74 Hz actuator mode (900-1800 rpm), they agree within 0.02 order (the
+// issue's figure; measured 0.013 / 0.010 / 0.008 / 0.0003). Printed, not asserted: 2100 rpm
+// (0.035: the actuator mode 1.1x above the notch) and the builds whose damper still acts
+// (unmodified, pinned straight spring), where |psi| has no maximum near the notch at all (it
+// rises towards the coupled resonances that flank it).
+TEST(CpaPhasePredictor, RelativePhaseExtremumFindsTheLargestSwingOfThePinnedDamperBuild) {
+  for (const char* build : {"unmodified", "pinned_straight_spring", "pinned_damper"}) {
+    const models::Model m = models::LoadModel(std::string(TTFIT_SOURCE_DIR) + "/configs/models/cpa_study/" + build + ".yaml");
+    for (const double rpm : {900.0, 1200.0, 1500.0, 1800.0, 2100.0}) {
+      SCOPED_TRACE(std::string(build) + " " + std::to_string(rpm));
+      const auto f = Tones(rpm);
+      const NotchReading own = Read(f, Magnitude(m, Point(rpm), f), rpm);
+      const auto est = EstimateCpaDamping(*m.network, m.parameters.values(), Point(rpm), rpm, own, own);
+      ASSERT_EQ(est.size(), 1u);
+      const auto& e = est[0];
+      std::printf("%-24s %5.0f rpm: notch %.4f, largest swing %s, phase extremum %s\n", build, rpm, *own.order,
+                  e.max_swing_order_model ? fmt::format("{:.4f}", *e.max_swing_order_model).c_str() : "none near the notch",
+                  e.phase_extremum_order_model ? fmt::format("{:.4f}", *e.phase_extremum_order_model).c_str() : "-");
+      if (std::string(build) == "pinned_damper" && rpm <= 1800) {
+        ASSERT_TRUE(e.max_swing_order_model && e.phase_extremum_order_model);
+        EXPECT_NEAR(*e.phase_extremum_order_model, *e.max_swing_order_model, 0.02);
+      }
+    }
+  }
 }
 
 TEST(CpaDampingEq57, NothingForAPinnedCpaOrWithoutANotch) {

@@ -166,3 +166,37 @@ TEST(Cutoff, LowFrequencyBumpAndNotReached) {
 
 }  // namespace
 }  // namespace ttfit::modal
+
+// The relative-phase extremum (section 5.6): a bump of 60 deg (Lorentzian, half-width 0.5 Hz)
+// at 40.3 Hz on a phase rising 2 deg/Hz, wrapped to [-180, 180) and offset by whole turns, read
+// on tones every 0.2 Hz in orders 1.8-2.2 at 1200 rpm: the phase peaks where the bump falls as
+// fast as the line rises, 40.304 Hz, within the parabola's error of it.
+TEST(PhaseExtremum, FindsTheBumpThroughWrappingAndRefusesWhatIsNotThere) {
+  std::vector<double> f, mag, ph;
+  for (double x = 30; x <= 50 + 1e-9; x += 0.2) {
+    f.push_back(x);
+    mag.push_back(1.0);
+    const double v = 170 + 2 * (x - 30) + 60 / (1 + std::pow((x - 40.3) / 0.5, 2)) + 720;
+    ph.push_back(std::fmod(v + 180, 360) - 180);
+  }
+  const auto r = ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag, ph}, 1200, {1.8, 2.2});
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->frequency_Hz, 40.3, 0.02);
+  EXPECT_NEAR(r->order, r->frequency_Hz / 20, 1e-12);
+  EXPECT_GT(r->deviation_deg, 50);
+  // a valley is found the same way
+  for (auto& v : ph) v = -v;
+  const auto valley = ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag, ph}, 1200, {1.8, 2.2});
+  ASSERT_TRUE(valley);
+  EXPECT_NEAR(valley->frequency_Hz, 40.3, 0.02);
+  EXPECT_LT(valley->deviation_deg, -50);
+  // fewer than 3 tones in the band, or a phase without a peak or valley in it (46-49 Hz: the
+  // bump's tail falls by less than the slope rises): nothing
+  EXPECT_FALSE(ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag, ph}, 1200, {2.0, 2.01}));
+  for (auto& v : ph) v = -v;
+  EXPECT_FALSE(ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag, ph}, 1200, {2.3, 2.45}));
+  // no phases, a bad band or speed: one line
+  EXPECT_THROW(ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag}, 1200, {1.8, 2.2}), std::invalid_argument);
+  EXPECT_THROW(ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag, ph}, 1200, {2.2, 1.8}), std::invalid_argument);
+  EXPECT_THROW(ttfit::modal::ComputePhaseExtremum(ttfit::modal::FrfView{f, mag, ph}, 0, {1.8, 2.2}), std::invalid_argument);
+}
