@@ -9,7 +9,7 @@
 // true effect loses rank (benchmarks/regression/compare.hpp). Time is a ratio, never a failure.
 //
 //   bench_regression [--quick] [--only TEXT] [--baseline FILE] [--out FILE] [--write-baseline]
-//     --quick           the reduced suite of scripts/check (linear fits of six CALIBs, the
+//     --quick           the reduced suite of scripts/check (linear fits of seven CALIBs, the
 //                       one_stage_td_locked diagnosis, the references; seconds)
 //     --only TEXT       only the cases whose id contains TEXT; with --write-baseline they
 //                       replace (or join) theirs in the baseline and the others stay
@@ -233,7 +233,7 @@ int main(int argc, char** argv) {
   if (quick) {
     for (const char* c : {"one_stage_td_locked/calibrate.yaml", "one_stage_td_locked/calibrate_effects.yaml",
                           "two_stage_td_locked/calibrate_effects.yaml", "dyno_2dof/calibrate.yaml", "ptva_sun/calibrate.yaml",
-                          "ptva_ring/calibrate.yaml"}) {
+                          "ptva_ring/calibrate.yaml", "cpa_pinned_damper/calibrate_effects.yaml"}) {
       fit(kRoot / "configs/campaigns" / c, false);
     }
   } else {
@@ -250,6 +250,7 @@ int main(int argc, char** argv) {
     diagnose("tritone_td_locked", "speed_friction", "damper_fric");  // the same effect, tri-tone data
     diagnose("open_tc_a", "flow_inertia", "turbine");                // chapter 4's reflected ATF inertia
     diagnose("open_tc_d", "", "");                                   // the control: nothing hidden
+    diagnose("cpa_pinned_damper", "cpa_damping", "cpa");             // chapter 5: a variant baseline
   }
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });
