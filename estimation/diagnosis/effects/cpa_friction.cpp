@@ -20,7 +20,7 @@ class CpaFriction final : public Effect {
     std::vector<Candidate> out;
     const auto& net = *ctx.model.network;
     for (const auto& e : net.elements) {
-      // A pinned CPA (the model's `pinned:` list) has no pendulum coordinate: nothing to damp.
+      // A pinned CPA (the model's `pinned:` list) has no pendulum coordinate: nothing to hold.
       if (e->type() != "cpa" || e->NumExtraDofs() == 0) continue;
       const std::string path = e->name() + ".friction";
       if (ctx.IsFree(path) || (ctx.Has(path) && ctx.Value(path) > 0)) continue;

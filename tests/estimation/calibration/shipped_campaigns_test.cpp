@@ -78,6 +78,14 @@ Fit RunCalib(const std::string& calib, const std::function<void(CalibConfig&, mo
   return f;
 }
 
+// The truth's knot of table `path` at speed x (rad/s), NaN when it has none there.
+double TruthKnot(const models::ParameterSet& tps, const std::string& path, double x) {
+  for (int k : tps.TableKnots(path)) {
+    if (std::abs(*tps.info(k).table_x - x) < 1e-6) return tps[k];
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 // Table 2.1 (dissertation) row -> experimental_estimate column.
 std::map<std::string, double> Table21Experimental() {
   std::ifstream in(std::string(TTFIT_SOURCE_DIR) + "/tests/reference/tables/table_2_1_dyno_2dof.csv");
@@ -190,10 +198,7 @@ TEST(ShippedCampaigns, TwoStageTdLockedWithTrueEffectClassesMeetsTheIssueGoals) 
     const auto& fp = f.problem->parameters()[j];
     const double v = f.result.value_si[j];
     if (fp.table_x) {
-      double t = std::numeric_limits<double>::quiet_NaN();
-      for (int k : tps.TableKnots("stage2_fric.torque")) {
-        if (std::abs(*tps.info(k).table_x - *fp.table_x) < 1e-6) t = tps[k];
-      }
+      const double t = TruthKnot(tps, "stage2_fric.torque", *fp.table_x);
       ASSERT_FALSE(std::isnan(t)) << "no truth knot at " << *fp.table_x / models::kRpmToRadPerS << " rpm";
       std::printf("%s at %.0f rpm: fitted %.4f Nm, truth %.4f Nm (%+.1f %%)\n", fp.name.c_str(),
                   *fp.table_x / models::kRpmToRadPerS, v, t, 100 * (v / t - 1));
@@ -222,14 +227,7 @@ TEST(ShippedCampaigns, TwoStageTdLockedRecoversTheTruthFromDescribingFunctionDat
   ASSERT_TRUE(r.converged) << r.termination;
   for (size_t j = 0; j < p.parameters().size(); ++j) {
     const auto& fp = p.parameters()[j];
-    double t = std::numeric_limits<double>::quiet_NaN();
-    if (fp.table_x) {
-      for (int k : truth.parameters.TableKnots("stage2_fric.torque")) {
-        if (std::abs(*truth.parameters.info(k).table_x - *fp.table_x) < 1e-6) t = truth.parameters[k];
-      }
-    } else {
-      t = truth.parameters.Get(fp.name);
-    }
+    const double t = fp.table_x ? TruthKnot(truth.parameters, "stage2_fric.torque", *fp.table_x) : truth.parameters.Get(fp.name);
     std::printf("DF data: %s fitted %.6g, truth %.6g (%+.3f %%)\n", fp.name.c_str(), r.value_si[j], t,
                 100 * (r.value_si[j] / t - 1));
     EXPECT_NEAR(r.value_si[j] / t, 1, 0.005) << fp.name;
@@ -253,11 +251,7 @@ std::vector<KnotScore> ScoreKnots(const Problem& p, const std::vector<double>& v
       continue;
     }
     const std::string table = fp.name.substr(0, fp.name.find('['));
-    double t = std::numeric_limits<double>::quiet_NaN();
-    for (int k : tps.TableKnots(table)) {
-      if (std::abs(*tps.info(k).table_x - *fp.table_x) < 1e-6) t = tps[k];
-    }
-    KnotScore ks{table, *fp.table_x / models::kRpmToRadPerS, value_si[j], t};
+    KnotScore ks{table, *fp.table_x / models::kRpmToRadPerS, value_si[j], TruthKnot(tps, table, *fp.table_x)};
     std::printf("%s at %.0f rpm: fitted %.5g, truth %.5g (%+.1f %%)\n", table.c_str(), ks.speed_rpm, ks.fitted, ks.truth,
                 100 * (ks.fitted / ks.truth - 1));
     out.push_back(ks);
@@ -444,10 +438,7 @@ TEST(ShippedCampaigns, CpaPinnedDamperRecoversTheDampingTableAndEq57StandsBeside
     const auto& fp = f.problem->parameters()[j];
     const double v = f.result.value_si[j];
     if (fp.table_x) {
-      double t = std::numeric_limits<double>::quiet_NaN();
-      for (int k : tps.TableKnots("cpa.damping")) {
-        if (std::abs(*tps.info(k).table_x - *fp.table_x) < 1e-6) t = tps[k];
-      }
+      const double t = TruthKnot(tps, "cpa.damping", *fp.table_x);
       ASSERT_FALSE(std::isnan(t));
       std::printf("%s at %.0f rpm: fitted %.5f, truth %.5f Nm s/rad (%+.1f %%)\n", fp.name.c_str(),
                   *fp.table_x / models::kRpmToRadPerS, v, t, 100 * (v / t - 1));

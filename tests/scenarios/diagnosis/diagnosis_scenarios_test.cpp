@@ -344,6 +344,18 @@ TEST(DiagnosisApply, WritesABlockStyleCalibWithBomAndCrlfThatParsesBack) {
 
 // Scenario 5 (CPA damping that changes with speed, Tables 5.2-5.4): the absorber's damping
 // is 0.001 / 0.004 / 0.0025 / 0.003 Nm s/rad at the four test speeds; the CALIB fits one constant.
+// The winner is the CPA damping table on `cpa`, every knot within 15 % of the truth's.
+void ExpectCpaDampingTable(const Scored& w, const models::Model& truth) {
+  EXPECT_EQ(w.candidate.effect, "cpa_damping");
+  EXPECT_EQ(w.candidate.target, "cpa");
+  const auto knots = truth.parameters.TableKnots("cpa.damping");
+  ASSERT_EQ(w.values.size(), knots.size());
+  for (size_t k = 0; k < knots.size(); ++k) {
+    const double t = truth.parameters[knots[k]];
+    EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
+  }
+}
+
 TEST(DiagnosisScenario, CpaDampingTableOverSpeed) {
   const std::string base = Read(kCpa + "baseline.yaml");
   const std::string truth_text = yaml_patch::ReplaceValue(
@@ -356,14 +368,7 @@ TEST(DiagnosisScenario, CpaDampingTableOverSpeed) {
   const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
-  EXPECT_EQ(w.candidate.effect, "cpa_damping");
-  EXPECT_EQ(w.candidate.target, "cpa");
-  const auto knots = truth.parameters.TableKnots("cpa.damping");
-  ASSERT_EQ(w.values.size(), knots.size());
-  for (size_t k = 0; k < knots.size(); ++k) {
-    const double t = truth.parameters[knots[k]];
-    EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
-  }
+  ExpectCpaDampingTable(w, truth);
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
   std::printf("scenario 5: CPA damping %.4g / %.4g / %.4g / %.4g Nm s/rad (truth 0.001 / 0.004 / 0.0025 / 0.003), "
@@ -384,16 +389,8 @@ TEST(DiagnosisScenario, CpaDampingTableOnTheShippedPinnedDamperBuild) {
   const Round r = DiagnoseStage(s0, ds, Options());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
-  EXPECT_EQ(w.candidate.effect, "cpa_damping");
-  EXPECT_EQ(w.candidate.target, "cpa");
   EXPECT_LT(w.delta_bic, -100);
-  const models::Model truth = models::LoadModel(dir + "truth.yaml");
-  const auto knots = truth.parameters.TableKnots("cpa.damping");
-  ASSERT_EQ(w.values.size(), knots.size());
-  for (size_t k = 0; k < knots.size(); ++k) {
-    const double t = truth.parameters[knots[k]];
-    EXPECT_NEAR(w.values[k].value_si, t, 0.15 * t) << w.values[k].path;
-  }
+  ExpectCpaDampingTable(w, models::LoadModel(dir + "truth.yaml"));
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 2);
   std::printf("scenario 5 (shipped build D): CPA damping %.4g / %.4g / %.4g / %.4g Nm s/rad (truth 0.001 / 0.003 / 0.002 / "
