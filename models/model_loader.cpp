@@ -110,7 +110,7 @@ std::set<std::string> LoadPinnedList(const ConfigNode& root, const Chain& chain)
       item.Fail(item.file() == root.file() ? fmt::format("pinned: '{}' is not an element of this model", name)
                                            : fmt::format("pinned: '{}' is not an element of the base model {}", name, root.file()));
     }
-    if (!pinned.insert(name).second) item.Fail(fmt::format("pinned: '{}' is pinned twice (here and in {})", name, root.file()));
+    if (!pinned.insert(name).second) item.Fail(fmt::format("pinned: '{}' is pinned twice (in this file or the models it builds on)", name));
   }
   return pinned;
 }
@@ -123,7 +123,6 @@ void EmitPinnedNodes(const ConfigNode& spec, const std::string& name, ElementBui
   for (const auto& item : between.Items()) ports.push_back(b.NodeByName(item, item.Scalar()));
   if (ports.size() != 2) between.Fail("between needs two nodes: between: [a, b]");
   if (ports[0] == ports[1]) between.Fail(fmt::format("'{}' joins a node to itself; pinning it means nothing", name));
-  if (ports[0] == kGround && ports[1] == kGround) between.Fail("both ends are ground");
   b.Emit(std::make_unique<Pinned>(name, ports));
 }
 
@@ -251,7 +250,6 @@ Loaded LoadVariant(const ConfigNode& root, Chain chain) {
   root.CheckKeys({"base", "model", "description", "pinned", "set"});
   const ConfigNode base_node = root.Child("base");
   const std::string written = base_node.Scalar();
-  if (written.empty()) base_node.Fail("base: empty path");
   const std::filesystem::path resolved =
       (std::filesystem::path(written).is_absolute() ? std::filesystem::path(written)
                                                     : std::filesystem::path(root.file()).parent_path() / written)
@@ -279,6 +277,13 @@ Loaded LoadVariant(const ConfigNode& root, Chain chain) {
   net.base_resolved = resolved.string();
   net.base_location = base_node.ScalarLocation();
 
+  if (root.Has("set") && !root.Optional("set")) {  // `set:` with nothing after it: named at its key
+    for (auto it = root.yaml().begin(); it != root.yaml().end(); ++it) {
+      if (it->first.as<std::string>() == "set") {
+        ConfigNode(it->first, root.file(), "set").Fail("no entries: give parameter values (set: {path: value}) or leave the key out");
+      }
+    }
+  }
   const std::optional<ConfigNode> set = root.Optional("set");
   if (set && !set->IsMap()) set->Fail("set must be a mapping of parameter paths to values, e.g. set: {straight_spring.stiffness: 60 Nm/deg}");
   ValueLocation home;

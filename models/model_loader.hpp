@@ -9,6 +9,8 @@
 namespace ttfit::models {
 
 Model LoadModel(const std::string& path);
+// A variant's `base:` (docs/model_format.md "Variants") is read from disk relative to the
+// folder of `source_name`.
 Model LoadModelFromString(const std::string& yaml_text, const std::string& source_name);
 
 }  // namespace ttfit::models

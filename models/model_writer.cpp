@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -21,6 +22,24 @@ namespace {
 using Form = ValueLocation::Form;
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+// A double-quoted YAML scalar of `s` (quotes and backslashes escaped).
+std::string Quoted(const std::string& s) {
+  std::string q = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') q.push_back('\\');
+    q.push_back(c);
+  }
+  return q + "\"";
+}
+
+// A parameter path as a YAML key: plain when it is letters, digits, '_' and '.', else quoted.
+std::string PathKey(const std::string& path) {
+  const bool plain = !path.empty() && std::all_of(path.begin(), path.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '.';
+  });
+  return plain ? path : Quoted(path);
+}
 bool IsBreak(char c) { return c == '\n' || c == '\r'; }
 bool IsSpace(char c) { return IsBlank(c) || IsBreak(c); }
 
@@ -226,8 +245,7 @@ class Writer {
   Edit InheritedEdit(int i, double si) const {
     const ParameterInfo& info = model_.parameters.info(i);
     const std::string& unit = info.user_unit;
-    const std::string key = info.path.find_first_of("[]{},:#") == std::string::npos ? info.path : "\"" + info.path + "\"";
-    const std::string entry = fmt::format("{}: {}{}{}", key, RoundTripNumber(FromSi(si, unit, info.quantity)),
+    const std::string entry = fmt::format("{}: {}{}{}", PathKey(info.path), RoundTripNumber(FromSi(si, unit, info.quantity)),
                                           unit.empty() ? "" : " ", unit);
     if (info.location.pos < 0) {
       Edit e{t_.size(), t_.size(), "  " + entry + eol_, i, ""};
@@ -243,17 +261,13 @@ class Writer {
     if (net.base_written.empty() || written_to.empty()) return std::nullopt;
     namespace fs = std::filesystem;
     const fs::path from = fs::absolute(fs::path(written_to)).lexically_normal().parent_path();
+    // an absolute base stays absolute: the file can move and still find it
+    if (fs::path(net.base_written).is_absolute()) return std::nullopt;
     const fs::path to = fs::absolute(fs::path(net.base_resolved)).lexically_normal();
     const std::string rel = to.lexically_proximate(from).generic_string();
     if (rel == net.base_written) return std::nullopt;
-    const std::string who = fmt::format("{}: base", source_);
-    const Token tok = ScalarToken(net.base_location, who);
-    std::string quoted = "\"";
-    for (const char c : rel) {
-      if (c == '"' || c == '\\') quoted.push_back('\\');
-      quoted.push_back(c);
-    }
-    return Edit{tok.begin, tok.end, quoted + "\"", -1, ""};
+    const Token tok = ScalarToken(net.base_location, fmt::format("{}: base", source_));
+    return Edit{tok.begin, tok.end, Quoted(rel), -1, ""};
   }
 
   // Inserts `entry` into the map at parameter i's location (a Default's or an Inherited's).
@@ -357,15 +371,6 @@ std::string RoundTripNumber(double v) { return fmt::format("{}", v); }
 
 namespace {
 
-std::string Quoted(const std::string& s) {
-  std::string q = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') q.push_back('\\');
-    q.push_back(c);
-  }
-  return q + "\"";
-}
-
 // `text` with its top-level `key:` line (one line) replaced by `line`, or `line` appended.
 std::string WithTopLevelLine(const std::string& text, const std::string& key, const std::string& line,
                              const std::string& source_name) {
@@ -385,8 +390,14 @@ std::string WithTopLevelLine(const std::string& text, const std::string& key, co
   while (end < text.size() && !IsBreak(text[end])) ++end;
   const std::string rest = text.substr(at + key.size() + 1, end - at - key.size() - 1);
   const auto first = rest.find_first_not_of(" \t");
-  const bool block = first == std::string::npos || rest[first] == '#' || rest[first] == '|' || rest[first] == '>';
-  if (block || (key == "pinned" && rest[first] == '[' && rest.find(']') == std::string::npos)) {
+  // the value goes on: the next non-blank line is indented or an item (a block list, a plain
+  // scalar continued), or the value opens a block scalar or a flow list it does not close
+  size_t next = end;
+  while (next < text.size() && IsBreak(text[next])) ++next;
+  const bool continued = next < text.size() && (text[next] == ' ' || text[next] == '\t' || text[next] == '-');
+  const bool opens = first != std::string::npos &&
+                     (rest[first] == '|' || rest[first] == '>' || (rest[first] == '[' && rest.find(']') == std::string::npos));
+  if (continued || opens) {
     throw std::runtime_error(fmt::format("{}: cannot write this variant out in full: the base's `{}:` spans lines (write it "
                                          "on one line)",
                                          source_name, key));

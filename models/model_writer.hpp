@@ -22,8 +22,9 @@ namespace ttfit::models {
 //       its first key at that key's indentation; anything else is refused (runtime_error);
 //   derived (computed by the element from other values): std::runtime_error naming the
 //       parameter: the file has no place for it.
-//   inherited (a variant's value written in its base file): `"path": value unit` (the base's
-//       unit) is inserted into the variant's `set:` map, which is appended at the end when the
+//   inherited (a variant's value written in its base file): `path: value unit` (the unit the
+//       base wrote it in, SI when that was written apart from the number; the path quoted unless
+//       plain) is inserted into the variant's `set:` map, which is appended at the end when the
 //       variant has none; the base file is never written.
 // `header` (comment lines without line endings, '#' added where missing) goes on top, after a
 // byte-order mark. `written_to` (optional) is where the result will be stored: a variant's
@@ -39,7 +40,8 @@ std::string WriteParameterValues(const std::string& text, const std::string& sou
 // flattened when a variant) with the variant's pins in `pinned:`, the variant's `model` and
 // `description`, and every value the variant holds written in (WriteParameterValues). A model
 // that is no variant comes back unchanged. For what must patch a model's text (diagnosis adds
-// elements). std::runtime_error when the base cannot be read, or its `pinned:` list spans lines.
+// elements). std::runtime_error when the base cannot be read, or its `pinned:`, `model:` or
+// `description:` spans lines.
 std::string FlattenModelText(const std::string& text, const std::string& source_name);
 
 // The shortest decimal text that reads back as exactly `v` ("17", "0.30095", "1e-05").

@@ -569,7 +569,8 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
         Bad(fmt::format("{}: objective.zeta: no half-power zeta in point '{}' (peak not resolved)", src, pt.id));
       }
       if ((ob.antiresonance_order > 0 || ob.antiresonance_depth > 0) && !pt.ar_order_test) {
-        Bad(fmt::format("{}: objective.antiresonance_band: no anti-resonance found in point '{}'", src, pt.id));
+        Bad(fmt::format("{}: objective.{}: no anti-resonance found in point '{}'", src,
+                        ob.antiresonance_in_orders ? "antiresonance_orders" : "antiresonance_band", pt.id));
       }
       // the low-pass terms count at the open-clutch points only (a locked point has no roll-off)
       if (pt.op.clutch_open && ((ob.cutoff > 0 && !pt.cutoff_test_Hz) || (ob.low_frequency_gain > 0 && !pt.lf_gain_db_test))) {

@@ -839,7 +839,7 @@ std::string FormatCompareSummary(const Comparison& c) {
         cpa_header = true;
       }
       const auto opt = [](const std::optional<double>& v, const char* f) { return v ? fmt::format(fmt::runtime(f), *v) : std::string("—"); };
-      s += fmt::format("  {:<33} {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n", e.element, p.id,
+      s += fmt::format("  {:<32} {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n", e.element, p.id,
                        opt(e.test.order, "{:.4f}"), opt(e.test.zeta, "{:.4f}"), opt(e.eq57_test, "{:.3g}"), opt(e.bias_pct, "{:+.1f}"),
                        opt(e.eq57_corrected, "{:.3g}"), fmt::format("{:.3g}", e.model_damping), opt(e.disagreement_pct, "{:+.1f}"),
                        e.single_dof ? "yes" : "NO", opt(e.phase_extremum_order_test, "{:.4f}"), opt(e.max_swing_order_model, "{:.4f}"));

@@ -56,25 +56,31 @@ std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, c
                                                    std::span<const double> test_phase_deg) {
   std::vector<CpaDampingEstimate> out;
   if (!test.order || speed_rpm == 0) return out;
-  std::optional<models::Assembly> a;
+  // one notch, one CPA: the active one whose own tuning order lies nearest the notch's
+  const models::Cpa* nearest = nullptr;
   for (const auto& e : net.elements) {
     const auto* cpa = dynamic_cast<const models::Cpa*>(e.get());
     if (!cpa || cpa->pinned()) continue;
-    if (!a) a.emplace(net, p, op);
+    if (!nearest || std::abs(cpa->Order(p.data()) - *test.order) < std::abs(nearest->Order(p.data()) - *test.order)) nearest = cpa;
+  }
+  if (!nearest) return out;
+  const models::Cpa& cpa = *nearest;
+  const models::Assembly a(net, p, op);
+  {
     CpaDampingEstimate est;
-    est.element = cpa->name();
-    const double host_speed = a->mean_speed()[cpa->ports()[0]];
+    est.element = cpa.name();
+    const double host_speed = a.mean_speed()[cpa.ports()[0]];
     est.host_speed_rpm = host_speed / models::kRpmToRadPerS;
-    est.model_damping = cpa->Damping(p.data(), host_speed);
+    est.model_damping = cpa.Damping(p.data(), host_speed);
     est.test = test;
     est.model = model;
-    if (test.zeta) est.eq57_test = cpa->DampingFromZeta(p.data(), *test.zeta, host_speed, *test.order);
-    if (test.zeta && test.zeta_std_error) {
+    if (test.zeta && *test.zeta > 0) est.eq57_test = cpa.DampingFromZeta(p.data(), *test.zeta, host_speed, *test.order);
+    if (est.eq57_test && test.zeta_std_error) {
       const double rz = *test.zeta_std_error / *test.zeta, rn = test.order_std_error ? *test.order_std_error / *test.order : 0;
       est.eq57_test_std_error = *est.eq57_test * std::hypot(rz, rn);
     }
-    if (est.eq57_test && model.order && model.zeta) {
-      est.eq57_model = cpa->DampingFromZeta(p.data(), *model.zeta, host_speed, *model.order);
+    if (est.eq57_test && model.order && model.zeta && *model.zeta > 0) {
+      est.eq57_model = cpa.DampingFromZeta(p.data(), *model.zeta, host_speed, *model.order);
       if (est.model_damping > 0) {
         est.bias_pct = 100 * (*est.eq57_model / est.model_damping - 1);
         est.eq57_corrected = *est.eq57_test / (*est.eq57_model / est.model_damping);
@@ -83,13 +89,13 @@ std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, c
     }
     const double f0 = *test.order * std::abs(speed_rpm) / 60;
     const std::vector<double> grid = models::LinearFrequencies(f0 / 1.5, 1.5 * f0, kGridPoints);
-    const models::Ttfrf t = models::ComputeTtfrf(*a, grid);
+    const models::Ttfrf t = models::ComputeTtfrf(a, grid);
     est.near_modes_Hz = NearModes(grid, t, f0);
     // the largest swing and its relative-phase predictor, within 10 % of the notch's order
     const modal::FrequencyBand near{0.9 * *test.order, 1.1 * *test.order};
     const double rev = std::abs(speed_rpm) / 60;
-    const int index = *net.FindElement(cpa->name());
-    const std::vector<double> swing = PendulumSwing(*a, index, grid);
+    const int index = *net.FindElement(cpa.name());
+    const std::vector<double> swing = PendulumSwing(a, index, grid);
     // the local maximum of the swing nearest the notch (the pendulums also swing in the two
     // coupled resonances that flank it, which can be larger)
     std::optional<size_t> top;

@@ -53,7 +53,8 @@ struct CpaDampingEstimate {
   std::optional<double> max_swing_order_model, phase_extremum_order_model, phase_extremum_order_test;
 };
 
-// One estimate per active (not pinned) CPA of the network at `op` with the parameters `p`
+// One estimate, for the active (not pinned) CPA whose tuning order lies nearest the notch's
+// (a network with several CPAs: the notch is that one's), at `op` with the parameters `p`
 // (SI, the model's whole vector); `speed_rpm` is the point's speed the orders refer to. The
 // near-mode search evaluates the model's TTFRF (describing function at op's amplitude) on a
 // fine grid from the notch / 1.5 to 1.5 x the notch. Nothing when the network has no active
@@ -66,8 +67,8 @@ std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, c
                                                    std::span<const double> test_frequency_Hz = {},
                                                    std::span<const double> test_phase_deg = {});
 
-// |psi| of an active CPA's pendulum angle per unit excitation torque (the test plan's dynamic
-// torque) at `frequency_Hz`, from the linearisation of `a` (amplitude-dependent elements at
+// |psi| of an active CPA's pendulum angle per unit excitation (the test plan's dynamic torque;
+// rad/s for a speed-excited network) at `frequency_Hz`, from the linearisation of `a` (amplitude-dependent elements at
 // their zero-amplitude tangent).
 std::vector<double> PendulumSwing(const models::Assembly& a, int cpa_element, std::span<const double> frequency_Hz);
 

@@ -55,11 +55,22 @@ bool EffectContext::PinnedTogether(const std::string& a, const std::string& b) c
   const auto& net = *model.network;
   const auto ia = net.FindNode(a), ib = net.FindNode(b);
   if (!ia || !ib) return false;
-  return std::any_of(net.constraints.begin(), net.constraints.end(), [&](const auto& c) {
-    const auto& p = c->ports();
-    return c->type() == "pinned" && std::find(p.begin(), p.end(), *ia) != p.end() &&
-           std::find(p.begin(), p.end(), *ib) != p.end();
-  });
+  // the nodes reached from a through pinned constraints (a chain of pins joins its ends too)
+  std::vector<char> seen(static_cast<size_t>(net.num_nodes()), 0);
+  std::vector<int> stack = {*ia};
+  seen[static_cast<size_t>(*ia)] = 1;
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    for (const auto& c : net.constraints) {
+      const auto& p = c->ports();
+      if (c->type() != "pinned" || std::find(p.begin(), p.end(), n) == p.end()) continue;
+      for (int m : p) {
+        if (m >= 0 && !seen[static_cast<size_t>(m)]) seen[static_cast<size_t>(m)] = 1, stack.push_back(m);
+      }
+    }
+  }
+  return seen[static_cast<size_t>(*ib)] != 0;
 }
 
 std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) const {

@@ -51,8 +51,8 @@ struct EffectContext {
     std::string a, b, element, name;
   };
   std::vector<NodePair> NodePairs(bool across_two = false) const;
-  // True when a `pinned` constraint (the model's `pinned:` list, a pinned element) holds nodes
-  // a and b together: NodePairs skips them.
+  // True when `pinned` constraints (the model's `pinned:` list, pinned elements) hold nodes a
+  // and b together, directly or through a chain of pins: NodePairs skips them.
   bool PinnedTogether(const std::string& a, const std::string& b) const;
   // True when an element of `type` joins nodes a and b (either order).
   bool Joined(const std::string& a, const std::string& b, const std::string& type) const;

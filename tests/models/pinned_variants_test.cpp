@@ -239,7 +239,7 @@ TEST_F(Variants, ValuesAreWrittenIntoTheVariantNeverIntoTheBase) {
     EXPECT_NEAR(back.parameters[i], values[static_cast<size_t>(i)], 1e-12 * std::abs(values[static_cast<size_t>(i)]))
         << back.parameters.info(i).path;
   }
-  // a variant without `set:` gets one, and a table knot's path is quoted
+  // a variant without `set:` gets one
   const std::string bare = Write("builds/bare.yaml", "base: ../base.yaml\npinned: [straight_spring]");
   Model b = LoadModel(bare);
   std::vector<double> bv = b.parameters.values();
@@ -275,6 +275,35 @@ TEST_F(Variants, FlattenedIsTheWholeModelItStandsFor) {
   EXPECT_THROW(FlattenModelText(Read(b), b), std::runtime_error);
 }
 
+// CRLF line ends are kept in a new set: map; a path that is not plain (an element name with a
+// quote and a colon) is written quoted and reads back; an absolute base stays absolute when the
+// variant is stored elsewhere.
+TEST_F(Variants, LineEndsOddNamesAndAbsoluteBases) {
+  std::string odd = Replace(BaseText(), "  straight_fric:", "  \"fr\\\"ic:x\":");
+  Write("odd_base.yaml", odd);
+  ASSERT_NO_THROW(LoadModel((dir_ / "odd_base.yaml").string()));
+  const std::string path = Write("builds/crlf.yaml", "base: ../odd_base.yaml\r\npinned: [cpa]\r\n");
+  const Model v = LoadModel(path);
+  std::vector<double> values = v.parameters.values();
+  values[static_cast<size_t>(v.parameters.Index("fr\"ic:x.torque"))] = 2.5;
+  const std::string out = WriteParameterValues(Read(path), path, values);
+  EXPECT_EQ(out, "base: ../odd_base.yaml\r\npinned: [cpa]\r\nset:\r\n  \"fr\\\"ic:x.torque\": 2.5 Nm\r\n");
+  const std::string absolute = Write("builds/abs.yaml", "base: " + (dir_ / "base.yaml").string() + "\npinned: [cpa]\n");
+  const Model va = LoadModel(absolute);
+  const std::string moved = WriteParameterValues(Read(absolute), absolute, va.parameters.values(), "",
+                                                 (dir_ / "out" / "f.yaml").string());
+  EXPECT_EQ(moved, Read(absolute));
+  // flattening: a base with an empty pinned list takes the variant's; a description continued on
+  // the next line cannot be replaced on one line
+  Write("empty_pins.yaml", BaseText() + "pinned:\n");
+  const std::string e = Write("builds/e.yaml", "base: ../empty_pins.yaml\npinned: [cpa]\n");
+  EXPECT_THAT(FlattenModelText(Read(e), e), ::testing::HasSubstr("\npinned: [\"cpa\"]\n"));
+  Write("long_description.yaml", Replace(BaseText(), "description: damper with CPA, clutch locked, nominal values (Table 3.1)",
+                                         "description: damper with CPA,\n  clutch locked"));
+  const std::string l = Write("builds/l.yaml", "base: ../long_description.yaml\ndescription: short\n");
+  EXPECT_THROW(FlattenModelText(Read(l), l), std::runtime_error);
+}
+
 TEST_F(Variants, TableKnotsAreQuotedInSet) {
   Write("table_base.yaml", Replace(BaseText(), "damping: 0.002 Nm s/rad}",
                                    "damping: {table: {speed: [1000 rpm, 2000 rpm], damping: [0.002 Nm s/rad, 0.003 Nm s/rad]}}}"));
@@ -306,6 +335,7 @@ TEST_F(Variants, BadInput) {
   EXPECT_THAT(Error("base: ../base.yaml\nset: {straight_spring.stiffness: 60 Nm}\n"), HasSubstr("set.straight_spring.stiffness"));
   EXPECT_THAT(Error("base: ../base.yaml\nset: {straight_spring.stiffness: -60 Nm/deg}\n"), HasSubstr("set.straight_spring.stiffness"));
   EXPECT_THAT(Error("base: ../base.yaml\nset: [1]\n"), HasSubstr("set must be a mapping of parameter paths to values"));
+  EXPECT_THAT(Error("base: ../base.yaml\nset:   # the fitted values go here\n"), HasSubstr("v.yaml:2: set: no entries"));
   // errors of the base name the base
   Write("broken.yaml", Replace(BaseText(), "stiffness: 55 Nm/deg", "stiffness: 55 Nm"));
   EXPECT_THAT(Error("base: ../broken.yaml\n"), HasSubstr("broken.yaml:"));
