@@ -251,6 +251,7 @@ int main(int argc, char** argv) {
     diagnose("open_tc_a", "flow_inertia", "turbine");                // chapter 4's reflected ATF inertia
     diagnose("open_tc_d", "", "");                                   // the control: nothing hidden
     diagnose("cpa_pinned_damper", "cpa_damping", "cpa");             // chapter 5: a variant baseline
+    diagnose("cpa_amplitude", "cpa_friction", "cpa");                // chapter 5: friction from the amplitudes
   }
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });

@@ -472,7 +472,7 @@ TEST(CompareJson, RoundTripsEveryShippedCalib) {
       EXPECT_EQ(static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')), rows + 1);
     }
   }
-  EXPECT_EQ(n, 19);  // 13 campaigns, 6 of them with an effects CALIB
+  EXPECT_EQ(n, 21);  // 14 campaigns, 7 of them with an effects CALIB
 }
 
 // The open converter A against its own virtual test (the truth model, which hides the flow

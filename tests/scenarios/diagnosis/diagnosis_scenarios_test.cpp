@@ -399,6 +399,50 @@ TEST(DiagnosisScenario, CpaDampingTableOnTheShippedPinnedDamperBuild) {
               s0.figures.rms_db, s1.figures.rms_db, r.seconds);
 }
 
+// CPA friction from the amplitude dependence of the notch (chapter 5, Figure 5.18), on the
+// shipped time-domain campaign configs/campaigns/cpa_amplitude (build D at three dynamic torques
+// per speed; the truth hides 0.005 Nm of pendulum friction): the viscous baseline misses most at
+// the lowest torque, `cpa_friction` ranks first with the truth's friction within 5 % and the
+// applied model's rms falls by 5x. The friction-free control (the same plan, tones, torques and
+// baseline, measured on the truth without its friction through the describing function, 0.1 %
+// noise) proposes no missing effect at all.
+TEST(DiagnosisScenario, CpaFrictionFromTheAmplitudeCampaignAndNoneOnTheFrictionFreeControl) {
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/cpa_amplitude/";
+  const data::Dataset ds = data::ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/cpa_amplitude.h5");
+  const Stage s0 = LoadStage(dir + "calibrate.yaml", ds, Options());
+  const Round r = DiagnoseStage(s0, ds, Options());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "cpa_friction");
+  EXPECT_EQ(w.candidate.target, "cpa");
+  EXPECT_LT(w.delta_bic, -100);
+  ASSERT_EQ(w.values.size(), 1u);
+  const std::string truth_text = Read(dir + "truth.yaml");
+  const double truth_friction = models::LoadModelFromString(truth_text, dir + "truth.yaml").parameters.Get("cpa.friction");
+  EXPECT_NEAR(w.values[0].value_si, truth_friction, 0.05 * truth_friction);
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5) << s0.figures.rms_db << " -> " << s1.figures.rms_db;
+  std::printf("CPA friction: %.5f Nm (truth %.5f), dBIC %.1f, rms %.3f -> %.3f dB, %.1f s\n", w.values[0].value_si, truth_friction,
+              w.delta_bic, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
+
+  const std::string free_text = yaml_patch::RemoveMapEntry(
+      yaml_patch::RemoveMapEntry(truth_text, "truth.yaml", {"elements", "cpa"}, "friction"), "truth.yaml", {"elements", "cpa"},
+      "slip_speed");
+  data::Dataset control = ct::WithModelTtfrf(ds, models::LoadModelFromString(free_text, dir + "truth.yaml"));
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0, 0.001);
+  for (auto& p : control.points) {
+    for (double& m : p.ttfrf) m *= 1 + noise(rng);
+  }
+  const Stage c0 = LoadStage(dir + "calibrate.yaml", control, Options());
+  const Round rc = DiagnoseStage(c0, control, Options());
+  EXPECT_EQ(rc.winner, -1) << rc.verdict;
+  const Scored* cf = Find(rc, "cpa_friction", "cpa");
+  ASSERT_NE(cf, nullptr);
+  EXPECT_GT(cf->delta_bic, -10) << "the control has no friction to find";
+  std::printf("control: %s; cpa_friction dBIC %+.1f\n", rc.verdict.c_str(), cf->delta_bic);
+}
+
 // Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
 // stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
 TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
