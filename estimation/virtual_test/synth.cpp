@@ -4,6 +4,7 @@
 #include "common/atomic_file.hpp"
 
 #include "estimation/signal/multisine.hpp"
+#include "models/model_writer.hpp"
 #include "models/units.hpp"
 
 #include <fmt/core.h>
@@ -154,7 +155,9 @@ std::string FormatTruthSidecar(const models::Model& truth, const std::string& tr
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
-  e << YAML::Key << "truth_text" << YAML::Value << YAML::Literal << truth_text;
+  // a variant truth (docs/model_format.md "Variants") as the whole model it stands for: the
+  // sidecar records the truth without the base file beside it
+  e << YAML::Key << "truth_text" << YAML::Value << YAML::Literal << models::FlattenModelText(truth_text, truth_path);
   e << YAML::EndMap;
   if (!e.good()) throw std::runtime_error(fmt::format("truth sidecar: YAML emitter error: {}", e.GetLastError()));
   return std::string(e.c_str()) + "\n";

@@ -352,6 +352,26 @@ std::string Slurp(const std::string& p) {
   return ss.str();
 }
 
+// A variant truth's sidecar holds the whole model it stands for: its truth_text loads alone (no
+// base beside it) to the truth's values and pins.
+TEST(Synth, SidecarOfAVariantTruthHoldsTheWholeModel) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ttfit_vt_variant_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string truth_path = (dir / "truth.yaml").string();
+  const std::string truth_text = "base: " + ModelPath("ptva_sun.yaml") + "\nmodel: variant_truth\nset: {shaft.stiffness: 1300 Nm/rad}\n";
+  std::ofstream(truth_path) << truth_text;
+  const models::Model truth = models::LoadModelFromString(truth_text, truth_path);
+  const std::string side = FormatTruthSidecar(truth, truth_path, truth_text, "plan.yaml", SynthSettings{}, "D.h5");
+  const YAML::Node y = YAML::Load(side);
+  const std::string recorded = y["truth_text"].as<std::string>();
+  EXPECT_EQ(recorded.find("\nbase:"), std::string::npos);
+  const models::Model back = models::LoadModelFromString(recorded, "elsewhere.yaml");
+  ASSERT_EQ(back.parameters.size(), truth.parameters.size());
+  for (int i = 0; i < truth.parameters.size(); ++i) EXPECT_EQ(back.parameters[i], truth.parameters[i]) << truth.parameters.info(i).path;
+  EXPECT_EQ(back.network->name, "variant_truth");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Synth, DeterministicForASeedAndSidecarComplete) {
   const std::string truth_path = ModelPath("ptva_sun.yaml");
   const std::string truth_text = "# hidden_effects:\n#   - none (test)\n" + Slurp(truth_path);
