@@ -1102,6 +1102,23 @@ bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vec
 }
 }  // namespace
 
+std::vector<LinearizationContext> DescribingContexts(const Assembly& a, double frequency_Hz) {
+  const auto& net = a.network();
+  bool amp_dependent = false;
+  for (const auto& el : net.elements) amp_dependent = amp_dependent || el->IsAmplitudeDependent();
+  if (!amp_dependent) return {};
+  const auto out = net.FindSensor(net.ttfrf_output);
+  if (!out) throw ModelError(fmt::format("{}: the TTFRF output sensor '{}' is not defined", net.source_file, net.ttfrf_output));
+  const int in = net.ttfrf_input.empty() ? -1 : net.FindSensor(net.ttfrf_input).value_or(-1);
+  DescribingSystem sys(a, *out, in);
+  DescribingSystem::Tone tone;
+  sys.Prepare(frequency_Hz, tone);
+  Eigen::VectorXd u_warm;
+  Eigen::VectorXcd z;
+  (void)SolveSingleTone(sys, tone, u_warm, z);
+  return sys.ctx;
+}
+
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz) {
   return ComputeTtfrf(a, frequency_Hz, {});
 }

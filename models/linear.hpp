@@ -42,6 +42,12 @@ struct Ttfrf {
 // by a fixed-point iteration on their relative-speed amplitude at op.amplitude_Nm.
 Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz);
 
+// The elements' linearisation contexts of the single-tone describing function at one tone (the
+// amplitudes ComputeTtfrf's fixed point reaches there), for ComputeStateSpace(a, &ctx): every
+// response of the network, not only the TTFRF, as the describing function sees it. Empty when
+// no element depends on the amplitude.
+std::vector<LinearizationContext> DescribingContexts(const Assembly& a, double frequency_Hz);
+
 // A multi-tone record of a test: tones played together, each at the operating point's
 // amplitude with its own excitation phase, T = T_mean + A sum_k sin(2 pi f_k t + phi_k).
 struct ToneRecord {

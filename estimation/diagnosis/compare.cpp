@@ -830,16 +830,18 @@ std::string FormatCompareSummary(const Comparison& c) {
     s += "  " + t.sentence + "\n";
   }
   bool cpa_header = false;
+  size_t id_width = 10;
+  for (const auto& p : c.points) id_width = std::max(id_width, p.id.size());
   for (const auto& p : c.points) {
     for (const auto& e : p.cpa_damping) {
       if (!cpa_header) {
-        s += fmt::format("CPA damping by eq. 5.7 (Nm s/rad): {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n",
-                         "point", "order", "ζ notch", "eq. 5.7", "bias %", "corr.", "model", "diff %", "1-DOF", "phase ext.",
+        s += fmt::format("CPA damping by eq. 5.7 (Nm s/rad): {:<{}} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n",
+                         "point", id_width, "order", "ζ notch", "eq. 5.7", "bias %", "corr.", "model", "diff %", "1-DOF", "phase ext.",
                          "max swing");
         cpa_header = true;
       }
       const auto opt = [](const std::optional<double>& v, const char* f) { return v ? fmt::format(fmt::runtime(f), *v) : std::string("—"); };
-      s += fmt::format("  {:<32} {:<10} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n", e.element, p.id,
+      s += fmt::format("  {:<32} {:<{}} {:>9} {:>7} {:>8} {:>10} {:>8} {:>10} {:>9} {:>7} {:>11} {:>11}\n", e.element, p.id, id_width,
                        opt(e.test.order, "{:.4f}"), opt(e.test.zeta, "{:.4f}"), opt(e.eq57_test, "{:.3g}"), opt(e.bias_pct, "{:+.1f}"),
                        opt(e.eq57_corrected, "{:.3g}"), fmt::format("{:.3g}", e.model_damping), opt(e.disagreement_pct, "{:+.1f}"),
                        e.single_dof ? "yes" : "NO", opt(e.phase_extremum_order_test, "{:.4f}"), opt(e.max_swing_order_model, "{:.4f}"));

@@ -37,15 +37,26 @@ std::vector<double> NearModes(const std::vector<double>& f, const models::Ttfrf&
 
 std::vector<double> PendulumSwing(const models::Assembly& a, int cpa_element, std::span<const double> frequency_Hz) {
   const models::Network& net = a.network();
-  models::StateSpace ss = models::ComputeStateSpace(a);
   const int coord = net.LocalCoord(cpa_element, net.elements[static_cast<size_t>(cpa_element)]->num_ports());
-  // one output: the pendulum angle, per unit excitation torque (the state space's input)
-  ss.C = Eigen::MatrixXd::Zero(1, ss.A.rows());
-  ss.C.row(0).head(a.nq()) = a.T().row(coord);
-  ss.D = Eigen::MatrixXd::Zero(1, 1);
-  const Eigen::MatrixXcd H = models::ComputeFrequencyResponse(ss, frequency_Hz);
+  // one output: the pendulum angle, per unit excitation (the state space's input)
+  const auto angle = [&](models::StateSpace ss) {
+    ss.C = Eigen::MatrixXd::Zero(1, ss.A.rows());
+    ss.C.row(0).head(a.nq()) = a.T().row(coord);
+    ss.D = Eigen::MatrixXd::Zero(1, 1);
+    return ss;
+  };
   std::vector<double> out;
-  for (long i = 0; i < H.rows(); ++i) out.push_back(std::abs(H(i, 0)));
+  if (models::DescribingContexts(a, frequency_Hz.empty() ? 1.0 : frequency_Hz[0]).empty()) {
+    const Eigen::MatrixXcd H = models::ComputeFrequencyResponse(angle(models::ComputeStateSpace(a)), frequency_Hz);
+    for (long i = 0; i < H.rows(); ++i) out.push_back(std::abs(H(i, 0)));
+    return out;
+  }
+  // amplitude-dependent elements: linearised at each tone's describing-function amplitudes
+  for (const double f : frequency_Hz) {
+    const std::vector<models::LinearizationContext> ctx = models::DescribingContexts(a, f);
+    const double one[] = {f};
+    out.push_back(std::abs(models::ComputeFrequencyResponse(angle(models::ComputeStateSpace(a, &ctx)), one)(0, 0)));
+  }
   return out;
 }
 
@@ -133,8 +144,10 @@ std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, c
     } else if (est.bias_pct) {
       est.sentence = fmt::format(
           "{}: eq. 5.7 reads {:.3g} Nm s/rad; on the model's own notch it reads {:+.1f} % off the damping the model holds "
-          "(the host's coupling), so the data say {:.3g} Nm s/rad against {} ({:+.1f} %){}",
-          est.element, *est.eq57_test, *est.bias_pct, *est.eq57_corrected, fit, *est.disagreement_pct,
+          "({}), so the data say {:.3g} Nm s/rad against {} ({:+.1f} %){}",
+          est.element, *est.eq57_test, *est.bias_pct,
+          cpa.IsAmplitudeDependent() ? "the host's coupling and the pendulums' friction" : "the host's coupling",
+          *est.eq57_corrected, fit, *est.disagreement_pct,
           std::abs(*est.disagreement_pct) <= 15 ? ": they agree" : ": the model's CPA damping is off at this speed");
     } else {
       est.sentence = fmt::format("{}: eq. 5.7 reads {:.3g} Nm s/rad against {} (the model has no notch reading here, so "

@@ -47,9 +47,9 @@ struct CpaDampingEstimate {
   bool single_dof = true;                           // no such resonance
   std::string sentence;                             // which estimate to trust, and why
   // The order of the largest pendulum swing and its predictor (dissertation section 5.6): the
-  // maximum of |psi| per unit excitation torque of the model's linearisation (amplitude-dependent elements at their
-  // zero-amplitude tangent), and the relative-phase extremum (modal::ComputePhaseExtremum) of
-  // the model's TTFRF and of the data, each within 10 % of the notch's order.
+  // local maximum of |psi| per unit excitation torque nearest the notch (PendulumSwing), and the
+  // relative-phase extremum (modal::ComputePhaseExtremum) of the model's TTFRF and of the
+  // data, each within 10 % of the notch's order.
   std::optional<double> max_swing_order_model, phase_extremum_order_model, phase_extremum_order_test;
 };
 
@@ -68,8 +68,9 @@ std::vector<CpaDampingEstimate> EstimateCpaDamping(const models::Network& net, c
                                                    std::span<const double> test_phase_deg = {});
 
 // |psi| of an active CPA's pendulum angle per unit excitation (the test plan's dynamic torque;
-// rad/s for a speed-excited network) at `frequency_Hz`, from the linearisation of `a` (amplitude-dependent elements at
-// their zero-amplitude tangent).
+// rad/s for a speed-excited network) at `frequency_Hz`, from the linearisation of `a`:
+// amplitude-dependent elements at each tone's single-tone describing-function amplitudes
+// (models::DescribingContexts), as the TTFRF sees them.
 std::vector<double> PendulumSwing(const models::Assembly& a, int cpa_element, std::span<const double> frequency_Hz);
 
 }  // namespace ttfit::diagnosis

@@ -470,6 +470,45 @@ TEST(ShippedCampaigns, CpaPinnedDamperRecoversTheDampingTableAndEq57StandsBeside
   }
 }
 
+// The amplitude campaign (build D at three torques per speed, pendulum friction 0.005 Nm) with
+// the friction free: friction, damping and order within 1 % (measured +0.09 / +0.19 / -0.11 /
+// -0.03 %); beside the fit, eq. 5.7's raw reading grows as the torque falls (the friction's
+// equivalent damping: 0.0129 Nm s/rad at 0.75 Nm against 0.005 at 3 Nm, 1200 rpm), and read
+// through its bias on the fitted model it agrees with the fit within 5 % at every point; the
+// data's relative-phase extremum lies within 0.02 order of the model's largest swing (with the
+// friction linearised at each tone's describing-function amplitude).
+TEST(ShippedCampaigns, CpaAmplitudeRecoversThePendulumFrictionWithEq57AndThePhasePredictorBesideIt) {
+  const std::string dir = CampaignDir("cpa_amplitude");
+  const Fit f = RunCalib(dir + "/calibrate_effects.yaml");
+  ASSERT_TRUE(f.problem) << "shipped dataset missing";
+  ASSERT_TRUE(f.result.converged) << f.result.termination;
+  const models::Model truth = models::LoadModel(dir + "/truth.yaml");
+  for (size_t j = 0; j < f.problem->parameters().size(); ++j) {
+    const auto& fp = f.problem->parameters()[j];
+    const double t = fp.table_x ? TruthKnot(truth.parameters, "cpa.damping", *fp.table_x) : truth.parameters.Get(fp.name);
+    std::printf("%s: fitted %.6g, truth %.6g (%+.2f %%)\n", fp.name.c_str(), f.result.value_si[j], t, 100 * (f.result.value_si[j] / t - 1));
+    EXPECT_NEAR(f.result.value_si[j], t, 0.01 * t) << fp.name;
+  }
+  const diagnosis::Comparison c = diagnosis::Compare(*f.problem, f.result.full_params_si, diagnosis::CompareOptionsFor(f.problem->config()));
+  ASSERT_EQ(c.points.size(), 6u);
+  std::map<double, double> raw_at_lowest;  // rpm -> eq. 5.7's raw reading at the lowest torque
+  for (const auto& p : c.points) {
+    ASSERT_EQ(p.cpa_damping.size(), 1u) << p.id;
+    const auto& e = p.cpa_damping[0];
+    std::printf("%s: %s; phase extremum %.4f, largest swing %.4f\n", p.id.c_str(), e.sentence.c_str(),
+                e.phase_extremum_order_test.value_or(0), e.max_swing_order_model.value_or(0));
+    ASSERT_TRUE(e.disagreement_pct && e.eq57_test) << e.sentence;
+    EXPECT_LT(std::abs(*e.disagreement_pct), 5) << e.sentence;
+    ASSERT_TRUE(e.phase_extremum_order_test && e.max_swing_order_model) << p.id;
+    EXPECT_NEAR(*e.phase_extremum_order_test, *e.max_swing_order_model, 0.02) << p.id;
+    if (!raw_at_lowest.count(p.speed_rpm)) {
+      raw_at_lowest[p.speed_rpm] = *e.eq57_test;  // the points come lowest torque first
+    } else {
+      EXPECT_LT(*e.eq57_test, raw_at_lowest[p.speed_rpm]) << p.id << ": the friction widens the notch less at more torque";
+    }
+  }
+}
+
 TEST(ShippedCampaigns, PtvaSunRubberWithin5Percent) { CheckPtva("ptva_sun"); }
 TEST(ShippedCampaigns, PtvaRingRubberWithin5Percent) { CheckPtva("ptva_ring"); }
 
