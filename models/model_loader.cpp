@@ -117,13 +117,8 @@ std::set<std::string> LoadPinnedList(const ConfigNode& root, const Chain& chain)
 
 // A pinned two-port element (ElementType::Pinning::Nodes): the constraint that its nodes turn
 // as one, under the element's name. Its other keys are checked by the caller but not read.
-void EmitPinnedNodes(const ConfigNode& spec, const std::string& name, ElementBuilder& b) {
-  const ConfigNode between = spec.Child("between");
-  std::vector<int> ports;
-  for (const auto& item : between.Items()) ports.push_back(b.NodeByName(item, item.Scalar()));
-  if (ports.size() != 2) between.Fail("between needs two nodes: between: [a, b]");
-  if (ports[0] == ports[1]) between.Fail(fmt::format("'{}' joins a node to itself; pinning it means nothing", name));
-  b.Emit(std::make_unique<Pinned>(name, ports));
+void EmitPinnedNodes(const std::string& name, ElementBuilder& b) {
+  b.Emit(std::make_unique<Pinned>(name, b.Nodes("between", 2)));
 }
 
 void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params, const std::set<std::string>& pinned) {
@@ -162,7 +157,7 @@ void LoadElements(const ConfigNode& root, Network& net, ParameterSet& params, co
       }
       ElementBuilder b(name, spec, params, lookup, find_element, is_pinned);
       if (is_pinned && et->pinning == ElementType::Pinning::Nodes) {
-        EmitPinnedNodes(spec, name, b);
+        EmitPinnedNodes(name, b);
       } else {
         et->build(b);
       }
