@@ -1,5 +1,6 @@
 // NLopt global search (internal/global_search.hpp).
 #include "estimation/calibration/internal/global_search.hpp"
+#include "estimation/nlopt_handle.hpp"
 
 #include <fmt/format.h>
 
@@ -9,33 +10,11 @@
 
 namespace ttfit::calibration::internal {
 
-std::string NloptResultName(nlopt_result r) {
-  const char* s = nlopt_result_to_string(r);
-  return s ? std::string("NLOPT_") + s : fmt::format("NLOPT_RESULT_{}", static_cast<int>(r));
-}
+std::string NloptResultName(nlopt_result r) { return estimation::NloptResultText(r); }
 
 namespace {
 
-// An nlopt_opt handle, destroyed with its owner; every set-up call is checked (a negative
-// result throws std::runtime_error naming the call and the result).
-class NloptHandle {
- public:
-  NloptHandle(nlopt_algorithm alg, unsigned n) : opt_(nlopt_create(alg, n)) {
-    if (!opt_) {
-      throw std::runtime_error(fmt::format("fit: global search: nlopt_create({}, {}) failed", nlopt_algorithm_name(alg), n));
-    }
-  }
-  ~NloptHandle() { nlopt_destroy(opt_); }
-  NloptHandle(const NloptHandle&) = delete;
-  NloptHandle& operator=(const NloptHandle&) = delete;
-  nlopt_opt get() const { return opt_; }
-  static void Check(nlopt_result r, const char* call) {
-    if (r < 0) throw std::runtime_error(fmt::format("fit: global search: {} failed: {}", call, NloptResultName(r)));
-  }
-
- private:
-  nlopt_opt opt_;
-};
+using estimation::NloptHandle;
 
 struct NloptData {
   const Problem* p;
@@ -76,19 +55,19 @@ GlobalResult GlobalSearch(const Problem& p, RunContext& ctx) {
   if (sc.global == GlobalAlgorithm::Direct) alg = NLOPT_GN_DIRECT_L;
   const unsigned k = static_cast<unsigned>(p.num_parameters());
   nlopt_srand(sc.seed);
-  NloptHandle opt(alg, k);
+  const NloptHandle opt(alg, k, "fit: global search");
   std::vector<double> lo = p.LowerScaled(), hi = p.UpperScaled(), x = p.InitialScaled();
-  NloptHandle::Check(nlopt_set_lower_bounds(opt.get(), lo.data()), "nlopt_set_lower_bounds");
-  NloptHandle::Check(nlopt_set_upper_bounds(opt.get(), hi.data()), "nlopt_set_upper_bounds");
+  opt.Check(nlopt_set_lower_bounds(opt.get(), lo.data()), "nlopt_set_lower_bounds");
+  opt.Check(nlopt_set_upper_bounds(opt.get(), hi.data()), "nlopt_set_upper_bounds");
   NloptData d{&p, &ctx, opt.get(), std::vector<double>(static_cast<size_t>(p.num_residuals()))};
-  NloptHandle::Check(nlopt_set_min_objective(opt.get(), NloptObjective, &d), "nlopt_set_min_objective");
-  NloptHandle::Check(nlopt_set_maxeval(opt.get(), sc.global_max_evaluations), "nlopt_set_maxeval");
+  opt.Check(nlopt_set_min_objective(opt.get(), NloptObjective, &d), "nlopt_set_min_objective");
+  opt.Check(nlopt_set_maxeval(opt.get(), sc.global_max_evaluations), "nlopt_set_maxeval");
   std::optional<NloptHandle> local;  // nlopt_set_local_optimizer copies it
   if (alg == NLOPT_G_MLSL_LDS) {
-    local.emplace(NLOPT_LN_BOBYQA, k);
-    NloptHandle::Check(nlopt_set_xtol_rel(local->get(), 1e-6), "nlopt_set_xtol_rel (local)");
-    NloptHandle::Check(nlopt_set_maxeval(local->get(), std::max(50, sc.global_max_evaluations / 20)), "nlopt_set_maxeval (local)");
-    NloptHandle::Check(nlopt_set_local_optimizer(opt.get(), local->get()), "nlopt_set_local_optimizer");
+    local.emplace(NLOPT_LN_BOBYQA, k, "fit: global search");
+    local->Check(nlopt_set_xtol_rel(local->get(), 1e-6), "nlopt_set_xtol_rel (local)");
+    local->Check(nlopt_set_maxeval(local->get(), std::max(50, sc.global_max_evaluations / 20)), "nlopt_set_maxeval (local)");
+    opt.Check(nlopt_set_local_optimizer(opt.get(), local->get()), "nlopt_set_local_optimizer");
   }
   GlobalResult g;
   double f = 0;

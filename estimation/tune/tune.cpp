@@ -1,0 +1,727 @@
+// The tuner (tune.hpp): evaluation of a design (peaks, rms, orders, constraints) and the solve
+// (global search, epigraph local runs, robustness).
+#include "estimation/tune/tune.hpp"
+
+#include "estimation/calibration/calibration.hpp"
+#include "estimation/nlopt_handle.hpp"
+#include "models/assembly.hpp"
+#include "models/error.hpp"
+#include "models/linear.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace ttfit::tune {
+namespace {
+
+constexpr double kFdStep = 1e-7;           // forward-difference step in scaled coordinates
+constexpr int kMaxPeakSlots = 8;           // epigraph constraints per point
+constexpr double kFeasible = 1e-6;         // a constraint value at or below this holds
+constexpr double kFailedValue = 1e3;       // a constraint (dB or scaled) where the model fails
+constexpr double kPenalty = 100;           // global search: dB per unit of scaled violation
+constexpr int kMaxPasses = 6;              // local passes per start (the peaks re-counted)
+
+double Db(double mag) { return 20.0 * std::log10(std::max(mag, 1e-300)); }
+
+std::vector<double> Magnitudes(const models::Assembly& a, const std::vector<double>& f) {
+  const models::Ttfrf t = models::ComputeTtfrf(a, f);
+  return t.magnitude;
+}
+
+}  // namespace
+
+Tuner::Tuner(TuneConfig config, models::Model model) : config_(std::move(config)), model_(std::move(model)) {
+  if (config_.band) grid_ = models::LinearFrequencies(config_.band->lo_Hz, config_.band->hi_Hz, config_.resolution);
+}
+
+std::vector<double> Tuner::Initial() const {
+  std::vector<double> v;
+  for (const auto& p : config_.parameters) v.push_back(p.initial_si);
+  return v;
+}
+
+double Tuner::ToScaled(int i, double si) const {
+  const auto& p = config_.parameters[static_cast<size_t>(i)];
+  if (p.scale == Scale::Log) return (std::log(si) - std::log(p.lower_si)) / (std::log(p.upper_si) - std::log(p.lower_si));
+  return (si - p.lower_si) / (p.upper_si - p.lower_si);
+}
+
+double Tuner::FromScaled(int i, double u) const {
+  const auto& p = config_.parameters[static_cast<size_t>(i)];
+  if (p.scale == Scale::Log) return std::exp(std::log(p.lower_si) + u * (std::log(p.upper_si) - std::log(p.lower_si)));
+  return p.lower_si + u * (p.upper_si - p.lower_si);
+}
+
+std::vector<double> Tuner::FullParameters(const std::vector<double>& design_si) const {
+  models::ParameterSet ps = model_.parameters;
+  for (size_t i = 0; i < design_si.size(); ++i) ps.SetByIndex(config_.parameters[i].index, design_si[i]);
+  return ps.values();
+}
+
+namespace {
+
+models::OperatingPoint Op(const TunePoint& p) {
+  return {p.speed_rpm * models::kRpmToRadPerS, p.mean_torque_Nm, p.amplitude_Nm, p.clutch_open};
+}
+
+// Every local maximum of db over the grid f (an end point counts when it is above its
+// neighbour), refined by golden section on the TTFRF to 1e-9 relative in frequency.
+std::vector<Peak> FindPeaks(const models::Assembly& a, const std::vector<double>& f, const std::vector<double>& db) {
+  const size_t n = f.size();
+  std::vector<Peak> peaks;
+  std::vector<std::pair<double, double>> brackets;  // interior maxima to refine
+  for (size_t i = 0; i < n; ++i) {
+    const bool left = i == 0 || db[i] >= db[i - 1];
+    const bool right = i + 1 == n || db[i] > db[i + 1];
+    if (!left || !right || n < 2) continue;
+    if (i == 0 || i + 1 == n) {
+      peaks.push_back({f[i], db[i], true});
+    } else {
+      peaks.push_back({f[i], db[i], false});
+      brackets.emplace_back(f[i - 1], f[i + 1]);
+    }
+  }
+  if (brackets.empty()) return peaks;
+  // golden section on all interior maxima at once: one TTFRF evaluation per iteration
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  const size_t k = brackets.size();
+  std::vector<double> lo(k), hi(k), x1(k), x2(k), v1(k), v2(k);
+  for (size_t j = 0; j < k; ++j) {
+    lo[j] = brackets[j].first, hi[j] = brackets[j].second;
+    x1[j] = hi[j] - g * (hi[j] - lo[j]);
+    x2[j] = lo[j] + g * (hi[j] - lo[j]);
+  }
+  std::vector<double> both(x1);
+  both.insert(both.end(), x2.begin(), x2.end());
+  const auto m0 = Magnitudes(a, both);
+  for (size_t j = 0; j < k; ++j) v1[j] = Db(m0[j]), v2[j] = Db(m0[k + j]);
+  for (int it = 0; it < 100; ++it) {
+    bool done = true;
+    std::vector<double> probe(k);
+    for (size_t j = 0; j < k; ++j) {
+      done = done && hi[j] - lo[j] <= 1e-9 * hi[j];
+      if (v1[j] > v2[j]) {  // the maximum lies in [lo, x2]
+        hi[j] = x2[j], x2[j] = x1[j], v2[j] = v1[j];
+        x1[j] = hi[j] - g * (hi[j] - lo[j]);
+        probe[j] = x1[j];
+      } else {
+        lo[j] = x1[j], x1[j] = x2[j], v1[j] = v2[j];
+        x2[j] = lo[j] + g * (hi[j] - lo[j]);
+        probe[j] = x2[j];
+      }
+    }
+    if (done) break;
+    const auto m = Magnitudes(a, probe);
+    for (size_t j = 0; j < k; ++j) (probe[j] == x1[j] ? v1[j] : v2[j]) = Db(m[j]);
+  }
+  size_t j = 0;
+  for (auto& p : peaks) {
+    if (p.at_band_edge) continue;
+    const double best = std::max(v1[j], v2[j]);
+    if (best > p.db) p = {v1[j] > v2[j] ? x1[j] : x2[j], best, false};
+    ++j;
+  }
+  return peaks;
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> Tuner::GridDb(const std::vector<double>& design_si) const {
+  const std::vector<double> params = FullParameters(design_si);
+  std::vector<std::vector<double>> out;
+  for (const auto& p : config_.points) {
+    const models::Assembly a(*model_.network, params, Op(p));
+    std::vector<double> f = grid_;
+    if (config_.objective == ObjectiveKind::Orders) {
+      f.clear();
+      for (double o : config_.orders) f.push_back(o * p.speed_rpm / 60.0);
+    }
+    std::vector<double> db;
+    for (double m : Magnitudes(a, f)) db.push_back(Db(m));
+    out.push_back(std::move(db));
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> Tuner::MagnitudeDb(const std::vector<double>& design_si,
+                                                    const std::vector<std::vector<double>>& frequencies_Hz) const {
+  const std::vector<double> params = FullParameters(design_si);
+  std::vector<std::vector<double>> out(config_.points.size());
+  for (size_t p = 0; p < config_.points.size(); ++p) {
+    if (frequencies_Hz[p].empty()) continue;
+    const models::Assembly a(*model_.network, params, Op(config_.points[p]));
+    for (double m : Magnitudes(a, frequencies_Hz[p])) out[p].push_back(Db(m));
+  }
+  return out;
+}
+
+std::vector<std::pair<double, double>> Tuner::Modes(const std::vector<double>& design_si, size_t p) const {
+  const models::Assembly a(*model_.network, FullParameters(design_si), Op(config_.points[p]));
+  auto oscillatory = [](const models::StateSpace& ss) {
+    std::vector<std::pair<double, double>> v;
+    for (const auto& m : models::ComputeModes(ss)) {
+      if (m.kind == "oscillatory") v.emplace_back(m.fn_Hz, m.zeta);
+    }
+    return v;
+  };
+  // a model without amplitude-dependent elements has one linearisation
+  if (models::DescribingContexts(a, 1.0).empty()) return oscillatory(models::ComputeStateSpace(a));
+  // else each mode at the describing function of a tone at its own frequency (fixed point)
+  std::vector<std::pair<double, double>> modes;
+  double f_ref = 10;
+  for (const auto& c : config_.constraints) {
+    if (c.kind == Constraint::Kind::ModeOutside) f_ref = 0.5 * (c.band.lo_Hz + c.band.hi_Hz);
+  }
+  auto ctx = models::DescribingContexts(a, f_ref);
+  for (const auto& start : oscillatory(models::ComputeStateSpace(a, &ctx))) {
+    std::pair<double, double> m = start;
+    for (int it = 0; it < 8; ++it) {
+      auto c = models::DescribingContexts(a, m.first);
+      const auto cand = oscillatory(models::ComputeStateSpace(a, &c));
+      if (cand.empty()) break;
+      const auto near = *std::min_element(cand.begin(), cand.end(), [&](const auto& x, const auto& y) {
+        return std::abs(x.first - m.first) < std::abs(y.first - m.first);
+      });
+      const bool converged = std::abs(near.first - m.first) <= 1e-6 * m.first;
+      m = near;
+      if (converged) break;
+    }
+    modes.push_back(m);
+  }
+  return modes;
+}
+
+Evaluation Tuner::Evaluate(const std::vector<double>& design_si) const {
+  Evaluation e;
+  const std::vector<double> params = FullParameters(design_si);
+  double sum_sq = 0;
+  size_t count = 0;
+  e.objective_db = -std::numeric_limits<double>::infinity();
+  for (const auto& pt : config_.points) {
+    const models::Assembly a(*model_.network, params, Op(pt));
+    PointValue pv;
+    if (config_.objective == ObjectiveKind::Orders) {
+      std::vector<double> f;
+      for (double o : config_.orders) f.push_back(o * pt.speed_rpm / 60.0);
+      const auto m = Magnitudes(a, f);
+      pv.db = -std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < f.size(); ++i) {
+        pv.peaks.push_back({f[i], Db(m[i]), false});
+        if (Db(m[i]) > pv.db) pv.db = Db(m[i]), pv.frequency_Hz = f[i];
+      }
+    } else {
+      const auto m = Magnitudes(a, grid_);
+      std::vector<double> db;
+      double ss = 0;
+      for (double x : m) db.push_back(Db(x)), ss += x * x;
+      sum_sq += ss;
+      count += m.size();
+      pv.peaks = FindPeaks(a, grid_, db);
+      if (config_.objective == ObjectiveKind::Rms) {
+        pv.db = Db(std::sqrt(ss / static_cast<double>(m.size())));
+      } else {
+        pv.db = -std::numeric_limits<double>::infinity();
+        for (const auto& pk : pv.peaks) {
+          if (pk.db > pv.db) pv.db = pk.db, pv.frequency_Hz = pk.frequency_Hz;
+        }
+      }
+    }
+    e.objective_db = std::max(e.objective_db, pv.db);
+    e.points.push_back(std::move(pv));
+  }
+  if (config_.objective == ObjectiveKind::Rms) e.objective_db = Db(std::sqrt(sum_sq / static_cast<double>(count)));
+  for (const auto& c : config_.constraints) {
+    double g = -1;
+    if (c.kind == Constraint::Kind::Ratio) {
+      const double r = params[static_cast<size_t>(c.numerator_index)] / params[static_cast<size_t>(c.denominator_index)];
+      g = -std::numeric_limits<double>::infinity();
+      if (c.min) g = std::max(g, (*c.min - r) / std::max(std::abs(*c.min), 1e-12));
+      if (c.max) g = std::max(g, (r - *c.max) / std::max(std::abs(*c.max), 1e-12));
+    } else {
+      const double w = c.band.hi_Hz - c.band.lo_Hz;
+      for (size_t p = 0; p < config_.points.size(); ++p) {
+        for (const auto& [fn, zeta] : Modes(design_si, p)) {
+          if (zeta < c.max_zeta) g = std::max(g, std::min(fn - c.band.lo_Hz, c.band.hi_Hz - fn) / w);
+        }
+      }
+    }
+    e.constraints.push_back(g);
+    e.max_violation = std::max(e.max_violation, g);
+  }
+  return e;
+}
+
+namespace {
+
+// One local run's problem for NLopt, in scaled coordinates u (and t, the epigraph's level).
+struct LocalProblem {
+  const Tuner* tuner = nullptr;
+  const std::function<bool()>* should_stop = nullptr;
+  nlopt_opt opt = nullptr;
+  int n = 0;
+  bool epigraph = false;
+  std::vector<int> slots;  // epigraph constraints per point
+  std::vector<int> peaks_seen;  // the most peaks each point had in this run's evaluations
+  long evaluations = 0;
+
+  std::vector<double> Design(const double* u) const {
+    std::vector<double> d(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) d[static_cast<size_t>(i)] = tuner->FromScaled(i, std::clamp(u[i], 0.0, 1.0));
+    return d;
+  }
+  bool Stop() {
+    if (*should_stop && (*should_stop)()) {
+      nlopt_force_stop(opt);
+      return true;
+    }
+    return false;
+  }
+  int num_constraints() const {
+    return std::accumulate(slots.begin(), slots.end(), 0) + static_cast<int>(tuner->config().constraints.size());
+  }
+  // The epigraph's slot values (dB) and their frequencies from an evaluation: the point's
+  // peaks by frequency, the last slot holding the largest of the rest, missing slots the
+  // point's largest value.
+  void Slots(const Evaluation& e, std::vector<double>& v, std::vector<std::vector<double>>& f,
+             std::vector<std::vector<int>>& which) const {
+    v.clear();
+    f.assign(e.points.size(), {});
+    which.assign(e.points.size(), {});
+    for (size_t p = 0; p < e.points.size(); ++p) {
+      const auto& pk = e.points[p].peaks;
+      const int k = slots[p];
+      for (int s = 0; s < k; ++s) {
+        int best = -1;
+        if (s < k - 1 && s < static_cast<int>(pk.size())) {
+          best = s;
+        } else {
+          for (int j = std::min(s, static_cast<int>(pk.size())); j < static_cast<int>(pk.size()); ++j) {
+            if (best < 0 || pk[static_cast<size_t>(j)].db > pk[static_cast<size_t>(best)].db) best = j;
+          }
+        }
+        if (best < 0) {  // fewer peaks than slots: the point's largest
+          for (int j = 0; j < static_cast<int>(pk.size()); ++j) {
+            if (best < 0 || pk[static_cast<size_t>(j)].db > pk[static_cast<size_t>(best)].db) best = j;
+          }
+        }
+        v.push_back(pk[static_cast<size_t>(best)].db);
+        f[p].push_back(pk[static_cast<size_t>(best)].frequency_Hz);
+        which[p].push_back(static_cast<int>(v.size()) - 1);
+      }
+    }
+  }
+};
+
+double RmsOf(const std::vector<std::vector<double>>& db) {
+  double ss = 0;
+  size_t n = 0;
+  for (const auto& v : db) {
+    for (double x : v) ss += std::pow(10.0, x / 10.0), ++n;
+  }
+  return 10.0 * std::log10(ss / static_cast<double>(n));
+}
+
+// Epigraph: minimise t (the last variable).
+double EpigraphObjective(unsigned n, const double* x, double* grad, void* data) {
+  (void)data;
+  if (grad) {
+    std::fill(grad, grad + n, 0.0);
+    grad[n - 1] = 1;
+  }
+  return x[n - 1];
+}
+
+// Epigraph constraints: slot_j(u) - t <= 0, then the user's constraints g(u) <= 0.
+void EpigraphConstraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+  auto* lp = static_cast<LocalProblem*>(data);
+  ++lp->evaluations;
+  if (lp->Stop()) {
+    std::fill(result, result + m, 0.0);
+    if (grad) std::fill(grad, grad + m * n, 0.0);
+    return;
+  }
+  const int k = lp->n;
+  const double t = x[k];
+  try {
+    const std::vector<double> d = lp->Design(x);
+    const Evaluation e = lp->tuner->Evaluate(d);
+    for (size_t p = 0; p < e.points.size(); ++p) {
+      lp->peaks_seen[p] = std::max(lp->peaks_seen[p], static_cast<int>(e.points[p].peaks.size()));
+    }
+    std::vector<double> v;
+    std::vector<std::vector<double>> f;
+    std::vector<std::vector<int>> which;
+    lp->Slots(e, v, f, which);
+    const size_t ns = v.size();
+    for (size_t j = 0; j < ns; ++j) result[j] = v[j] - t;
+    for (size_t c = 0; c < e.constraints.size(); ++c) result[ns + c] = e.constraints[c];
+    if (grad) {
+      std::fill(grad, grad + m * n, 0.0);
+      for (size_t j = 0; j < ns; ++j) grad[j * n + static_cast<size_t>(k)] = -1;
+      for (int i = 0; i < k; ++i) {
+        std::vector<double> xu(x, x + k);
+        const double h = xu[static_cast<size_t>(i)] + kFdStep <= 1 ? kFdStep : -kFdStep;
+        xu[static_cast<size_t>(i)] += h;
+        const std::vector<double> di = lp->Design(xu.data());
+        // envelope theorem: a peak's derivative is the magnitude's at its (fixed) frequency
+        const auto dbi = lp->tuner->MagnitudeDb(di, f);
+        for (size_t p = 0; p < which.size(); ++p) {
+          for (size_t s = 0; s < which[p].size(); ++s) {
+            const size_t j = static_cast<size_t>(which[p][s]);
+            grad[j * n + static_cast<size_t>(i)] = (dbi[p][s] - v[j]) / h;
+          }
+        }
+        if (!e.constraints.empty()) {
+          const Evaluation ei = lp->tuner->Evaluate(di);
+          for (size_t c = 0; c < e.constraints.size(); ++c) {
+            grad[(ns + c) * n + static_cast<size_t>(i)] = (ei.constraints[c] - e.constraints[c]) / h;
+          }
+        }
+      }
+    }
+  } catch (const std::exception&) {
+    std::fill(result, result + m, kFailedValue);
+    if (grad) std::fill(grad, grad + m * n, 0.0);
+  }
+}
+
+// rms: the objective itself.
+double RmsObjective(unsigned n, const double* x, double* grad, void* data) {
+  auto* lp = static_cast<LocalProblem*>(data);
+  ++lp->evaluations;
+  if (lp->Stop()) return 0;
+  try {
+    const double f0 = RmsOf(lp->tuner->GridDb(lp->Design(x)));
+    if (grad) {
+      for (unsigned i = 0; i < n; ++i) {
+        std::vector<double> xu(x, x + n);
+        const double h = xu[i] + kFdStep <= 1 ? kFdStep : -kFdStep;
+        xu[i] += h;
+        grad[i] = (RmsOf(lp->tuner->GridDb(lp->Design(xu.data()))) - f0) / h;
+      }
+    }
+    return f0;
+  } catch (const std::exception&) {
+    if (grad) std::fill(grad, grad + n, 0.0);
+    return 1e30;
+  }
+}
+
+void UserConstraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+  auto* lp = static_cast<LocalProblem*>(data);
+  try {
+    const Evaluation e = lp->tuner->Evaluate(lp->Design(x));
+    for (unsigned c = 0; c < m; ++c) result[c] = e.constraints[c];
+    if (grad) {
+      for (unsigned i = 0; i < n; ++i) {
+        std::vector<double> xu(x, x + n);
+        const double h = xu[i] + kFdStep <= 1 ? kFdStep : -kFdStep;
+        xu[i] += h;
+        const Evaluation ei = lp->tuner->Evaluate(lp->Design(xu.data()));
+        for (unsigned c = 0; c < m; ++c) grad[c * n + i] = (ei.constraints[c] - e.constraints[c]) / h;
+      }
+    }
+  } catch (const std::exception&) {
+    std::fill(result, result + m, kFailedValue);
+    if (grad) std::fill(grad, grad + m * n, 0.0);
+  }
+}
+
+struct GlobalData {
+  const Tuner* tuner;
+  const std::function<bool()>* should_stop;
+  nlopt_opt opt;
+  long evaluations = 0;
+};
+
+// The global search's objective: the design's objective plus a penalty for violated constraints.
+double PenalisedObjective(unsigned n, const double* u, double* grad, void* data) {
+  (void)grad;
+  auto* g = static_cast<GlobalData*>(data);
+  ++g->evaluations;
+  if (*g->should_stop && (*g->should_stop)()) {
+    nlopt_force_stop(g->opt);
+    return 1e30;
+  }
+  try {
+    std::vector<double> d(n);
+    for (unsigned i = 0; i < n; ++i) d[i] = g->tuner->FromScaled(static_cast<int>(i), u[i]);
+    const Evaluation e = g->tuner->Evaluate(d);
+    return e.objective_db + kPenalty * e.max_violation;
+  } catch (const std::exception&) {
+    return 1e30;
+  }
+}
+
+std::vector<double> Design(const Tuner& t, const std::vector<double>& u) {
+  std::vector<double> d(u.size());
+  for (size_t i = 0; i < u.size(); ++i) d[i] = t.FromScaled(static_cast<int>(i), std::clamp(u[i], 0.0, 1.0));
+  return d;
+}
+
+struct LocalPass {
+  std::vector<double> u;  // the end, clamped to [0, 1]
+  std::vector<int> peaks_seen;  // per point, the most peaks its evaluations had
+  std::string result;     // NLopt's result
+  long evaluations = 0;
+  bool forced_stop = false;
+};
+
+// One local NLopt run from u (whose evaluation is `at_start`): SLSQP or COBYLA on the epigraph
+// (peak, orders) or on the rms itself, with the user's constraints.
+// `slots`: the epigraph's constraints per point.
+LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_stop, const std::vector<double>& u,
+                       const Evaluation& at_start, const std::vector<int>& slots) {
+  const auto& cfg = tuner.config();
+  const int n = tuner.num_parameters();
+  const bool epigraph = cfg.objective != ObjectiveKind::Rms;
+  LocalProblem lp;
+  lp.tuner = &tuner;
+  lp.should_stop = &should_stop;
+  lp.n = n;
+  lp.epigraph = epigraph;
+  const nlopt_algorithm alg = cfg.solver.local == LocalAlgorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_LN_COBYLA;
+  const unsigned nv = static_cast<unsigned>(n + (epigraph ? 1 : 0));
+  const estimation::NloptHandle opt(alg, nv, "tune: local search");
+  lp.opt = opt.get();
+  std::vector<double> lo(nv, 0.0), hi(nv, 1.0), x(u);
+  if (epigraph) {
+    lp.slots = slots;
+    lp.peaks_seen.assign(slots.size(), 0);
+    lo[nv - 1] = -1000, hi[nv - 1] = 1000;  // dB
+    x.push_back(at_start.objective_db + 1e-3);
+  }
+  opt.Check(nlopt_set_lower_bounds(opt.get(), lo.data()), "nlopt_set_lower_bounds");
+  opt.Check(nlopt_set_upper_bounds(opt.get(), hi.data()), "nlopt_set_upper_bounds");
+  const unsigned m = static_cast<unsigned>(epigraph ? lp.num_constraints() : static_cast<int>(cfg.constraints.size()));
+  std::vector<double> tol(m, 1e-10);
+  if (epigraph) {
+    opt.Check(nlopt_set_min_objective(opt.get(), EpigraphObjective, &lp), "nlopt_set_min_objective");
+    opt.Check(nlopt_add_inequality_mconstraint(opt.get(), m, EpigraphConstraints, &lp, tol.data()),
+              "nlopt_add_inequality_mconstraint");
+  } else {
+    opt.Check(nlopt_set_min_objective(opt.get(), RmsObjective, &lp), "nlopt_set_min_objective");
+    if (m > 0) {
+      opt.Check(nlopt_add_inequality_mconstraint(opt.get(), m, UserConstraints, &lp, tol.data()),
+                "nlopt_add_inequality_mconstraint");
+    }
+  }
+  opt.Check(nlopt_set_xtol_rel(opt.get(), cfg.solver.xtol), "nlopt_set_xtol_rel");
+  opt.Check(nlopt_set_ftol_abs(opt.get(), 1e-12), "nlopt_set_ftol_abs");
+  opt.Check(nlopt_set_maxeval(opt.get(), cfg.solver.max_evaluations), "nlopt_set_maxeval");
+  double f = 0;
+  const nlopt_result res = nlopt_optimize(opt.get(), x.data(), &f);
+  LocalPass out;
+  out.result = estimation::NloptResultText(res);
+  out.evaluations = lp.evaluations;
+  out.forced_stop = res == NLOPT_FORCED_STOP;
+  out.peaks_seen = lp.peaks_seen;
+  x.resize(static_cast<size_t>(n));
+  for (double& v : x) v = std::clamp(v, 0.0, 1.0);
+  out.u = std::move(x);
+  return out;
+}
+
+}  // namespace
+
+TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress, const std::function<bool()>& should_stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const TuneConfig& cfg = tuner.config();
+  const auto& sv = cfg.solver;
+  auto line = [&](const std::string& s) {
+    if (sv.progress && progress) progress(s);
+  };
+  const int n = tuner.num_parameters();
+  TuneResult r;
+  r.initial_si = tuner.Initial();
+  try {
+    r.before = tuner.Evaluate(r.initial_si);
+  } catch (const models::ModelError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw models::ComputationError(fmt::format("{}: the model cannot be evaluated at the initial design: {}", cfg.source, e.what()));
+  }
+  line(fmt::format("tune: initial objective {:.4f} dB ({} {}), max constraint violation {:.3g}", r.before.objective_db,
+                   ToString(cfg.objective), cfg.objective == ObjectiveKind::Rms ? "rms" : "max", r.before.max_violation));
+
+  std::vector<double> u0(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) u0[static_cast<size_t>(i)] = std::clamp(tuner.ToScaled(i, r.initial_si[static_cast<size_t>(i)]), 0.0, 1.0);
+  std::vector<std::pair<std::string, std::vector<double>>> starts{{"initial", u0}};
+
+  if (sv.global != GlobalAlgorithm::None) {
+    nlopt_algorithm alg = NLOPT_GN_DIRECT_L;
+    if (sv.global == GlobalAlgorithm::Crs2) alg = NLOPT_GN_CRS2_LM;
+    if (sv.global == GlobalAlgorithm::Isres) alg = NLOPT_GN_ISRES;
+    nlopt_srand(sv.seed);
+    const estimation::NloptHandle opt(alg, static_cast<unsigned>(n), "tune: global search");
+    std::vector<double> lo(static_cast<size_t>(n), 0.0), hi(static_cast<size_t>(n), 1.0), u = u0;
+    opt.Check(nlopt_set_lower_bounds(opt.get(), lo.data()), "nlopt_set_lower_bounds");
+    opt.Check(nlopt_set_upper_bounds(opt.get(), hi.data()), "nlopt_set_upper_bounds");
+    GlobalData gd{&tuner, &should_stop, opt.get()};
+    opt.Check(nlopt_set_min_objective(opt.get(), PenalisedObjective, &gd), "nlopt_set_min_objective");
+    opt.Check(nlopt_set_maxeval(opt.get(), sv.global_evaluations), "nlopt_set_maxeval");
+    double f = 0;
+    const nlopt_result res = nlopt_optimize(opt.get(), u.data(), &f);
+    r.evaluations += gd.evaluations;
+    r.global_result = estimation::NloptResultText(res);
+    if (f < 1e29) r.global_objective_db = f;
+    line(fmt::format("tune: global {}: {} after {} evaluations, best {:.4f} dB (penalised)", ToString(sv.global), r.global_result,
+                     gd.evaluations, f));
+    if (res > 0 || res == NLOPT_MAXEVAL_REACHED || res == NLOPT_ROUNDOFF_LIMITED) starts.emplace_back("global", u);
+  }
+  const int n_lhs = sv.multistart - static_cast<int>(starts.size());
+  if (n_lhs > 0) {
+    for (auto& s : calibration::LatinHypercube(n_lhs, std::vector<double>(static_cast<size_t>(n), 0.0),
+                                               std::vector<double>(static_cast<size_t>(n), 1.0), sv.seed)) {
+      starts.emplace_back("hypercube", std::move(s));
+    }
+  }
+
+  std::vector<std::vector<double>> finals;
+  for (size_t s = 0; s < starts.size(); ++s) {
+    if (should_stop && should_stop()) break;
+    const auto& [origin, us] = starts[s];
+    StartRun run;
+    run.origin = origin;
+    std::vector<double> ds(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) ds[static_cast<size_t>(i)] = tuner.FromScaled(i, us[static_cast<size_t>(i)]);
+    Evaluation es;
+    try {
+      es = tuner.Evaluate(ds);
+    } catch (const std::exception& e) {
+      run.result = fmt::format("not started: the model cannot be evaluated there: {}", e.what());
+      run.start_objective_db = run.objective_db = std::numeric_limits<double>::infinity();
+      r.starts.push_back(run);
+      finals.push_back(us);
+      continue;
+    }
+    run.start_objective_db = es.objective_db;
+    // The epigraph's slots follow the peaks at the pass's start; a pass that ends with other
+    // peaks (two merged, one appeared) is followed by another from its end, until a pass gains
+    // nothing.
+    std::vector<double> x = us;
+    double current = es.objective_db;
+    std::vector<int> slots;
+    for (const auto& p : es.points) slots.push_back(std::clamp(static_cast<int>(p.peaks.size()), 1, kMaxPeakSlots));
+    for (int pass = 0; pass < kMaxPasses; ++pass) {
+      const LocalPass lpass = RunLocalPass(tuner, should_stop, x, es, slots);
+      // the next pass keeps a slot for every peak this one met (a peak that splits off near the
+      // optimum, where the minimax's two branches meet, gets its own constraint)
+      bool more_slots = false;
+      for (size_t p = 0; p < slots.size(); ++p) {
+        const int k = std::clamp(std::max(slots[p], lpass.peaks_seen[p]), 1, kMaxPeakSlots);
+        more_slots = more_slots || k > slots[p];
+        slots[p] = k;
+      }
+      run.result = lpass.result;
+      run.evaluations += static_cast<int>(lpass.evaluations);
+      r.evaluations += lpass.evaluations;
+      try {
+        const Evaluation ef = tuner.Evaluate(Design(tuner, lpass.u));
+        const bool better = ef.objective_db < current - 1e-9 || ef.max_violation < es.max_violation - 1e-9;
+        if (!better && pass > 0 && !more_slots) break;
+        x = lpass.u;
+        es = ef;
+        current = ef.objective_db;
+        run.objective_db = ef.objective_db;
+        run.max_violation = ef.max_violation;
+        if ((!better && !more_slots) || (should_stop && should_stop())) break;
+      } catch (const std::exception& e) {
+        if (pass == 0) {
+          run.objective_db = std::numeric_limits<double>::infinity();
+          run.result += fmt::format(" (the model cannot be evaluated at its end: {})", e.what());
+        }
+        break;
+      }
+      if (lpass.forced_stop) break;
+    }
+    line(fmt::format("tune: start {}/{} ({}): {:.4f} dB -> {:.4f} dB, {} evaluations, {}", s + 1, starts.size(), origin,
+                     run.start_objective_db, run.objective_db, run.evaluations, run.result));
+    r.starts.push_back(run);
+    finals.push_back(x);
+  }
+  if (r.starts.empty()) throw std::runtime_error(fmt::format("{}: tuning stopped before its first local run", cfg.source));
+
+  // the best feasible run, else the least infeasible one
+  int best = -1;
+  for (size_t s = 0; s < r.starts.size(); ++s) {
+    const auto& a = r.starts[s];
+    if (!std::isfinite(a.objective_db)) continue;
+    if (best < 0) {
+      best = static_cast<int>(s);
+      continue;
+    }
+    const auto& b = r.starts[static_cast<size_t>(best)];
+    const bool fa = a.max_violation <= kFeasible, fb = b.max_violation <= kFeasible;
+    if ((fa && !fb) || (fa == fb && (fa ? a.objective_db < b.objective_db : a.max_violation < b.max_violation))) {
+      best = static_cast<int>(s);
+    }
+  }
+  if (best < 0) throw models::ComputationError(fmt::format("{}: no local run ended where the model can be evaluated", cfg.source));
+  r.best_start = best;
+  r.tuned_si.resize(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) r.tuned_si[static_cast<size_t>(i)] = tuner.FromScaled(i, finals[static_cast<size_t>(best)][static_cast<size_t>(i)]);
+  r.after = tuner.Evaluate(r.tuned_si);
+  r.feasible = r.after.max_violation <= kFeasible;
+
+  // robustness: each value at +- its tolerance, then every corner of the tolerance box
+  for (int i = 0; i < n; ++i) {
+    const auto& p = cfg.parameters[static_cast<size_t>(i)];
+    const double v = r.tuned_si[static_cast<size_t>(i)];
+    const double dv = p.tolerance_relative ? p.tolerance * std::abs(v) : p.tolerance;
+    RobustnessRow row;
+    row.parameter = p.path;
+    row.low_si = v - dv, row.high_si = v + dv;
+    for (int side = 0; side < 2; ++side) {
+      std::vector<double> d = r.tuned_si;
+      d[static_cast<size_t>(i)] = side == 0 ? row.low_si : row.high_si;
+      double obj = std::numeric_limits<double>::quiet_NaN();
+      try {
+        const Evaluation e = tuner.Evaluate(d);
+        obj = e.objective_db;
+        row.constraints_hold = row.constraints_hold && e.max_violation <= kFeasible;
+      } catch (const std::exception& e) {
+        row.note = e.what();
+        row.constraints_hold = false;
+      }
+      (side == 0 ? row.objective_low_db : row.objective_high_db) = obj;
+    }
+    row.worst_change_db = std::max(row.objective_low_db, row.objective_high_db) - r.after.objective_db;
+    r.robustness.push_back(row);
+  }
+  if (n >= 2 && n <= 10) {
+    RobustnessRow row;
+    row.parameter = "all (worst corner)";
+    row.worst_change_db = -std::numeric_limits<double>::infinity();
+    for (int mask = 0; mask < (1 << n); ++mask) {
+      std::vector<double> d = r.tuned_si;
+      for (int i = 0; i < n; ++i) d[static_cast<size_t>(i)] = (mask >> i & 1) ? r.robustness[static_cast<size_t>(i)].high_si
+                                                                                : r.robustness[static_cast<size_t>(i)].low_si;
+      try {
+        const Evaluation e = tuner.Evaluate(d);
+        if (e.objective_db - r.after.objective_db > row.worst_change_db) {
+          row.worst_change_db = e.objective_db - r.after.objective_db;
+          row.objective_high_db = e.objective_db;
+          row.corner = mask;
+        }
+        row.constraints_hold = row.constraints_hold && e.max_violation <= kFeasible;
+      } catch (const std::exception& e) {
+        row.note = e.what();
+        row.constraints_hold = false;
+      }
+    }
+    row.objective_low_db = row.objective_high_db;
+    r.robustness.push_back(row);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  line(fmt::format("tune: done: {:.4f} dB -> {:.4f} dB in {:.2f} s ({} evaluations){}", r.before.objective_db,
+                   r.after.objective_db, r.seconds, r.evaluations, r.feasible ? "" : "; a constraint does not hold"));
+  return r;
+}
+
+}  // namespace ttfit::tune
