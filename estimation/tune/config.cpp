@@ -182,7 +182,7 @@ TunePoint ParsePoint(const ConfigNode& n, double speed_rpm) {
     p.clutch_open = s == "open";
   }
   if (p.speed_rpm < 0) n.Fail(fmt::format("speed must be >= 0 rpm (got {} rpm)", p.speed_rpm));
-  p.label = fmt::format("{}rpm", p.speed_rpm);
+  p.label = fmt::format("{:.10g}rpm", p.speed_rpm);
   if (const auto l = n.Optional("label")) p.label = l->Scalar();
   return p;
 }

@@ -485,6 +485,7 @@ LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_s
   lp.should_stop = &should_stop;
   lp.n = n;
   lp.epigraph = epigraph;
+  lp.peaks_seen.assign(slots.size(), 0);
   const nlopt_algorithm alg = cfg.solver.local == LocalAlgorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_LN_COBYLA;
   const unsigned nv = static_cast<unsigned>(n + (epigraph ? 1 : 0));
   const estimation::NloptHandle opt(alg, nv, "tune: local search");
@@ -492,7 +493,6 @@ LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_s
   std::vector<double> lo(nv, 0.0), hi(nv, 1.0), x(u);
   if (epigraph) {
     lp.slots = slots;
-    lp.peaks_seen.assign(slots.size(), 0);
     lo[nv - 1] = -1000, hi[nv - 1] = 1000;  // dB
     x.push_back(at_start.objective_db + 1e-3);
   }
