@@ -5,7 +5,7 @@ include(GoogleTest)
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
 # honest (signal, data and modal tests cannot reach models). Tests find the project (and its
 # reference results in tests/reference/) and the ttfit binary through compile definitions.
-set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone|scenarios/batch|report/shipped)$")
+set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone|scenarios/batch|scenarios/tune|report/shipped)$")
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
 foreach(f ${TTFIT_TEST_FILES})

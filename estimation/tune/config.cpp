@@ -1,5 +1,7 @@
 // TUNE.yaml parsing and validation against the model (docs/tune_format.md).
+#include "estimation/signal/test_plan.hpp"
 #include "estimation/tune/tune.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
 #include "models/config_node.hpp"
 #include "models/error.hpp"
 
@@ -257,7 +259,7 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
                            models::Model* model_out) {
   const ConfigNode root = ConfigNode::LoadString(yaml_text, source);
   if (!root.IsMap()) root.Fail("a TUNE file is a map (model, parameters, points, objective, constraints, solver)");
-  root.CheckKeys({"model", "description", "parameters", "points", "objective", "constraints", "solver"});
+  root.CheckKeys({"model", "description", "parameters", "points", "objective", "constraints", "solver", "confirm"});
   TuneConfig c;
   c.source = source;
   const ConfigNode model_node = root.Child("model");
@@ -327,6 +329,24 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
       if (!(sv.xtol > 0 && sv.xtol < 0.1)) v->Fail(fmt::format("xtol lies in (0, 0.1) (got {})", sv.xtol));
     }
     if (const auto v = s->Optional("progress")) sv.progress = Bool(*v);
+  }
+  if (const auto cf = root.Optional("confirm")) {
+    if (!cf->IsMap()) cf->Fail("confirm is a map {plan: PLAN.yaml}");
+    cf->CheckKeys({"plan"});
+    const ConfigNode pn = cf->Child("plan");
+    c.confirm_plan = Resolve(base_dir, pn.Scalar());
+    if (!std::filesystem::is_regular_file(c.confirm_plan)) pn.Fail(fmt::format("plan file '{}' does not exist", c.confirm_plan));
+    const signal::TestPlan plan = signal::LoadTestPlan(c.confirm_plan);
+    try {
+      estimation::ValidatePlanForModel(*model.network, plan);
+      // the objective must be computable from the plan's tones at every point
+      for (const auto& pt : plan.points) {
+        std::vector<double> mag(plan.frequencies_Hz.size(), 1.0);
+        (void)ToneObjectiveDb(c, pt.speed_rpm, plan.frequencies_Hz, mag, fmt::format("plan point '{}'", pt.label));
+      }
+    } catch (const std::invalid_argument& e) {
+      pn.Fail(e.what());
+    }
   }
   if (model_out) *model_out = std::move(model);
   return c;

@@ -152,6 +152,25 @@ std::string TuneJson(const Tuner& t, const TuneResult& r) {
   if (!r.global_result.empty()) solver["global_result"] = r.global_result;
   if (r.global_objective_db) solver["global_db"] = *r.global_objective_db;
   j["solver"] = solver;
+  if (r.confirmation) {
+    const auto& cf = *r.confirmation;
+    nlohmann::json cp = nlohmann::json::array();
+    for (const auto& p : cf.points) {
+      cp.push_back({{"label", p.label},
+                    {"speed_rpm", p.speed_rpm},
+                    {"linear_initial_db", p.linear_initial_db},
+                    {"linear_tuned_db", p.linear_tuned_db},
+                    {"test_initial_db", p.test_initial_db},
+                    {"test_tuned_db", p.test_tuned_db}});
+    }
+    j["confirmation"] = {{"plan", cf.plan},
+                         {"linear_initial_db", cf.linear_initial_db},
+                         {"linear_tuned_db", cf.linear_tuned_db},
+                         {"test_initial_db", cf.test_initial_db},
+                         {"test_tuned_db", cf.test_tuned_db},
+                         {"seconds", cf.seconds},
+                         {"points", cp}};
+  }
   return j.dump(2) + "\n";
 }
 
@@ -206,6 +225,17 @@ std::string TtfrfCsv(const Tuner& t, const TuneResult& r) {
   return s;
 }
 
+std::string ConfirmCsv(const TuneResult& r) {
+  std::string s = "point,speed_rpm,linear_initial_db,linear_tuned_db,test_initial_db,test_tuned_db\n";
+  if (!r.confirmation) return s;
+  for (const auto& p : r.confirmation->points) {
+    s += fmt::format("{},{},{},{},{},{}\n", Csv(p.label), models::RoundTripNumber(p.speed_rpm),
+                     models::RoundTripNumber(p.linear_initial_db), models::RoundTripNumber(p.linear_tuned_db),
+                     models::RoundTripNumber(p.test_initial_db), models::RoundTripNumber(p.test_tuned_db));
+  }
+  return s;
+}
+
 std::string TunedModelYaml(const Tuner& t, const TuneResult& r, const std::string& written_to) {
   const auto& c = t.config();
   std::ifstream in(c.model_path, std::ios::binary);
@@ -245,6 +275,12 @@ std::string FormatTuneSummary(const Tuner& t, const TuneResult& r) {
     s += fmt::format("  constraint {}: {} ({:.4g})\n", c.constraints[i].text, r.after.constraints[i] <= 1e-6 ? "holds" : "VIOLATED",
                      r.after.constraints[i]);
   }
+  if (r.confirmation) {
+    const auto& cf = *r.confirmation;
+    s += fmt::format("  virtual test ({}): {:.3f} dB -> {:.3f} dB; linear model on the same tones {:.3f} dB -> {:.3f} dB\n",
+                     std::filesystem::path(cf.plan).filename().string(), cf.test_initial_db, cf.test_tuned_db,
+                     cf.linear_initial_db, cf.linear_tuned_db);
+  }
   for (const auto& row : r.robustness) {
     s += fmt::format("  robustness {:<{}}  worst {:+.3f} dB{}\n", row.parameter, w, row.worst_change_db,
                      row.constraints_hold ? "" : "  (a constraint fails)");
@@ -259,6 +295,7 @@ void WriteTuneOutputs(const std::string& dir, const Tuner& t, const TuneResult& 
   WriteFileAtomically((d / "points.csv").string(), PointsCsv(t, r));
   WriteFileAtomically((d / "robustness.csv").string(), RobustnessCsv(t, r));
   WriteFileAtomically((d / "ttfrf.csv").string(), TtfrfCsv(t, r));
+  if (r.confirmation) WriteFileAtomically((d / "confirm.csv").string(), ConfirmCsv(r));
   WriteFileAtomically((d / "tune.json").string(), TuneJson(t, r));
   WriteFileAtomically((d / "tuned_model.yaml").string(), TunedModelYaml(t, r, (d / "tuned_model.yaml").string()));
 }

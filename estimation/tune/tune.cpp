@@ -4,6 +4,8 @@
 
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/nlopt_handle.hpp"
+#include "estimation/signal/test_plan.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/error.hpp"
 #include "models/linear.hpp"
@@ -527,7 +529,86 @@ LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_s
   return out;
 }
 
+// The virtual test of the initial and the tuned design on the confirmation plan.
+Confirmation Confirm(const Tuner& t, const TuneResult& r, const std::function<void(const std::string&)>& line) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& cfg = t.config();
+  const signal::TestPlan plan = signal::LoadTestPlan(cfg.confirm_plan);
+  Confirmation c;
+  c.plan = cfg.confirm_plan;
+  c.points.resize(plan.points.size());
+  const bool rms = cfg.objective == ObjectiveKind::Rms;
+  auto combine = [&](const std::vector<double>& db) {
+    double v = rms ? 0.0 : -std::numeric_limits<double>::infinity();
+    for (double x : db) v = rms ? v + std::pow(10.0, x / 10.0) : std::max(v, x);
+    return rms ? 10.0 * std::log10(v / static_cast<double>(db.size())) : v;
+  };
+  for (int which = 0; which < 2; ++which) {
+    const std::vector<double>& design = which == 0 ? r.initial_si : r.tuned_si;
+    models::Model m = t.model();
+    m.parameters.mutable_values() = t.FullParameters(design);
+    line(fmt::format("tune: confirming the {} design in the virtual test of {} ({} points)", which == 0 ? "initial" : "tuned",
+                     plan.source, plan.points.size()));
+    estimation::VirtualTestOptions vo;
+    const estimation::VirtualTestResult vt = estimation::RunVirtualTest(m, plan, vo);
+    std::vector<double> lin, test;
+    for (size_t p = 0; p < plan.points.size(); ++p) {
+      const auto& pt = plan.points[p];
+      const std::string where = fmt::format("{}: plan point '{}'", plan.source, pt.label);
+      const auto& meas = vt.dataset.points[p];
+      const double test_db = ToneObjectiveDb(cfg, pt.speed_rpm, meas.frequency_Hz, meas.ttfrf, where);
+      const models::Assembly a(*m.network, m.parameters.values(),
+                               {pt.speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm, pt.amplitude_Nm, pt.clutch == "open"});
+      const auto records = estimation::PlanToneRecords(plan, p);
+      const models::Ttfrf tf = models::ComputeTtfrf(a, plan.frequencies_Hz, records);
+      const double lin_db = ToneObjectiveDb(cfg, pt.speed_rpm, tf.frequency_Hz, tf.magnitude, where);
+      auto& cp = c.points[p];
+      cp.label = pt.label;
+      cp.speed_rpm = pt.speed_rpm;
+      (which == 0 ? cp.test_initial_db : cp.test_tuned_db) = test_db;
+      (which == 0 ? cp.linear_initial_db : cp.linear_tuned_db) = lin_db;
+      lin.push_back(lin_db);
+      test.push_back(test_db);
+    }
+    (which == 0 ? c.linear_initial_db : c.linear_tuned_db) = combine(lin);
+    (which == 0 ? c.test_initial_db : c.test_tuned_db) = combine(test);
+  }
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  line(fmt::format("tune: virtual test: {:.4f} dB -> {:.4f} dB (linear model on the same tones: {:.4f} dB -> {:.4f} dB), {:.1f} s",
+                   c.test_initial_db, c.test_tuned_db, c.linear_initial_db, c.linear_tuned_db, c.seconds));
+  return c;
+}
+
 }  // namespace
+
+double ToneObjectiveDb(const TuneConfig& c, double speed_rpm, const std::vector<double>& frequency_Hz,
+                       const std::vector<double>& magnitude, const std::string& where) {
+  if (c.objective == ObjectiveKind::Orders) {
+    double v = -std::numeric_limits<double>::infinity();
+    for (double o : c.orders) {
+      const double f = o * speed_rpm / 60.0;
+      size_t best = frequency_Hz.size();
+      for (size_t i = 0; i < frequency_Hz.size(); ++i) {
+        if (best == frequency_Hz.size() || std::abs(frequency_Hz[i] - f) < std::abs(frequency_Hz[best] - f)) best = i;
+      }
+      if (best == frequency_Hz.size() || !(std::abs(frequency_Hz[best] - f) <= 0.01 * f)) {
+        throw std::invalid_argument(fmt::format("{}: no tone within 1 % of order {} at {} rpm ({} Hz)", where, o, speed_rpm, f));
+      }
+      v = std::max(v, Db(magnitude[best]));
+    }
+    return v;
+  }
+  double peak = -std::numeric_limits<double>::infinity(), ss = 0;
+  int n = 0;
+  for (size_t i = 0; i < frequency_Hz.size(); ++i) {
+    if (frequency_Hz[i] < c.band->lo_Hz || frequency_Hz[i] > c.band->hi_Hz) continue;
+    peak = std::max(peak, Db(magnitude[i]));
+    ss += magnitude[i] * magnitude[i];
+    ++n;
+  }
+  if (n == 0) throw std::invalid_argument(fmt::format("{}: no tone in the objective's band [{}, {}] Hz", where, c.band->lo_Hz, c.band->hi_Hz));
+  return c.objective == ObjectiveKind::Rms ? Db(std::sqrt(ss / n)) : peak;
+}
 
 TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress, const std::function<bool()>& should_stop) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -718,6 +799,7 @@ TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress, const std::fu
     row.objective_low_db = row.objective_high_db;
     r.robustness.push_back(row);
   }
+  if (!cfg.confirm_plan.empty() && !(should_stop && should_stop())) r.confirmation = Confirm(tuner, r, line);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   line(fmt::format("tune: done: {:.4f} dB -> {:.4f} dB in {:.2f} s ({} evaluations){}", r.before.objective_db,
                    r.after.objective_db, r.seconds, r.evaluations, r.feasible ? "" : "; a constraint does not hold"));

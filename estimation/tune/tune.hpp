@@ -103,6 +103,9 @@ struct TuneConfig {
   int resolution = 400;
   std::vector<Constraint> constraints;
   SolverSettings solver;
+  // confirm: {plan: PLAN.yaml}: the initial and the tuned design measured in the virtual test
+  // of this plan (CVODE, the lab's processing), the objective taken over the plan's tones
+  std::string confirm_plan;          // resolved against the TUNE file's folder; "" = none
 };
 
 // Loads and validates a TUNE file against its model (paths, units, bounds, tolerances,
@@ -180,6 +183,31 @@ struct StartRun {
   std::string result;                // NLopt's result ("NLOPT_XTOL_REACHED")
 };
 
+// The virtual test's verdict on a tuning (TuneConfig::confirm_plan): per plan point, the
+// objective over the plan's tones from the linear model (the multi-tone describing function of
+// the plan's records) and from the virtual test, for the initial and the tuned design.
+struct ConfirmPoint {
+  std::string label;
+  double speed_rpm = 0;
+  double linear_initial_db = 0, linear_tuned_db = 0;
+  double test_initial_db = 0, test_tuned_db = 0;
+};
+struct Confirmation {
+  std::string plan;
+  std::vector<ConfirmPoint> points;
+  double linear_initial_db = 0, linear_tuned_db = 0;  // over every plan point (max or rms)
+  double test_initial_db = 0, test_tuned_db = 0;
+  double seconds = 0;
+};
+
+// The objective over measured tones (frequencies ascending, magnitudes linear) of a point at
+// `speed_rpm`: the largest magnitude in the band (peak), the rms over the band's tones (rms),
+// the largest magnitude at the orders, each taken at the tone nearest order x speed (orders).
+// Throws std::invalid_argument when no tone lies in the band, or none within 1 % of an order's
+// frequency.
+double ToneObjectiveDb(const TuneConfig& c, double speed_rpm, const std::vector<double>& frequency_Hz,
+                       const std::vector<double>& magnitude, const std::string& where);
+
 struct TuneResult {
   std::vector<double> initial_si, tuned_si;
   Evaluation before, after;
@@ -191,6 +219,7 @@ struct TuneResult {
   long evaluations = 0;
   double seconds = 0;
   bool feasible = true;              // every constraint holds at the tuned design (1e-6)
+  std::optional<Confirmation> confirmation;  // with TuneConfig::confirm_plan
 };
 
 using ProgressFn = std::function<void(const std::string&)>;
@@ -201,13 +230,14 @@ using ProgressFn = std::function<void(const std::string&)>;
 TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress = {}, const std::function<bool()>& should_stop = {});
 
 // Outputs (docs/tune_format.md): tune.json, tuned_values.csv, points.csv, robustness.csv,
-// ttfrf.csv (initial and tuned TTFRF on the grid), tuned_model.yaml (the model file's text with
+// ttfrf.csv (initial and tuned TTFRF on the grid), confirm.csv (with a confirmation), tuned_model.yaml (the model file's text with
 // the tuned values spliced in, reload-checked), each written atomically into `dir`.
 std::string TuneJson(const Tuner& tuner, const TuneResult& r);
 std::string TunedValuesCsv(const Tuner& tuner, const TuneResult& r);
 std::string PointsCsv(const Tuner& tuner, const TuneResult& r);
 std::string RobustnessCsv(const Tuner& tuner, const TuneResult& r);
 std::string TtfrfCsv(const Tuner& tuner, const TuneResult& r);
+std::string ConfirmCsv(const TuneResult& r);  // with a confirmation
 std::string TunedModelYaml(const Tuner& tuner, const TuneResult& r, const std::string& written_to = "");
 std::string FormatTuneSummary(const Tuner& tuner, const TuneResult& r);
 void WriteTuneOutputs(const std::string& dir, const Tuner& tuner, const TuneResult& r);
