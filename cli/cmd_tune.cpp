@@ -52,8 +52,8 @@ int RunTuneCommand(const TuneArgs& a) {
   std::fputs(tune::FormatTuneSummary(tuner, r).c_str(), stdout);
   tune::WriteTuneOutputs(folder.Staging().string(), tuner, r);
   folder.Publish("complete");
-  std::fputs(fmt::format("results in {}/ (tune.json, tuned_values.csv, points.csv, robustness.csv, ttfrf.csv, tuned_model.yaml)\n",
-                         a.out)
+  std::fputs(fmt::format("results in {}/ (tune.json, tuned_values.csv, points.csv, robustness.csv, ttfrf.csv{}, tuned_model.yaml)\n",
+                         a.out, r.confirmation ? ", confirm.csv" : "")
                  .c_str(),
              stdout);
   return r.feasible ? kExitOk : kExitFailure;

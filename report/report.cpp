@@ -1062,6 +1062,165 @@ std::string BuildReport(const std::string& dir_text, const ReportOptions& option
 
 namespace {
 
+// ---- tune: the TTFRF before and after, the design, robustness, the virtual-test confirmation -----
+
+std::vector<double> Doubles(const json& j) {
+  std::vector<double> v;
+  if (!j.is_array()) return v;
+  for (const json& x : j) v.push_back(x.is_number() ? x.get<double>() : std::nan(""));
+  return v;
+}
+
+void TuneSections(Page& page, const json& tj, const fs::path& file) {
+  const json& points = Need(tj, "points", file, json::value_t::array);
+  const json& ob = Need(tj, "objective", file, json::value_t::object);
+  const std::string kind = Text(ob, "kind");
+  std::vector<double> band = ob.contains("band_Hz") ? Doubles(ob["band_Hz"]) : std::vector<double>{};
+  page.Section("ttfrf", "TTFRF before and after tuning",
+               Escape(fmt::format("The model's TTFRF at every operating point with the initial design (dashed) and the tuned "
+                                  "design (solid); {} objective {:.3f} dB → {:.3f} dB.",
+                                  kind == "peak" ? "largest peak in the shaded band: the" : kind == "rms" ? "rms over the shaded band: the"
+                                                                                                            : "magnitude at the orders (dotted): the",
+                                  Number(tj, "initial_db").value_or(NAN), Number(tj, "tuned_db").value_or(NAN))));
+  json data = json::array();
+  json shapes = json::array();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const json& p = points[i];
+    if (!p.contains("ttfrf")) continue;
+    const json& tf = p["ttfrf"];
+    const std::string label = Text(p, "label");
+    data.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", label + " initial"}, {"x", tf["frequency_Hz"]},
+                    {"y", tf["initial_db"]}, {"line", {{"color", Colour(i)}, {"width", 1.5}, {"dash", "dash"}}},
+                    {"legendgroup", label}});
+    data.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", label + " tuned"}, {"x", tf["frequency_Hz"]},
+                    {"y", tf["tuned_db"]}, {"line", {{"color", Colour(i)}, {"width", 2.2}}}, {"legendgroup", label}});
+    if (kind == "orders" && p.contains("tuned_peaks")) {
+      for (const json& pk : p["tuned_peaks"]) {
+        if (const auto f = Number(pk, "frequency_Hz")) shapes.push_back(VerticalLine(*f, Colour(i), "dot"));
+      }
+    }
+  }
+  if (band.size() == 2) {
+    shapes.push_back({{"type", "rect"}, {"xref", "x"}, {"yref", "paper"}, {"x0", band[0]}, {"x1", band[1]}, {"y0", 0}, {"y1", 1},
+                      {"fillcolor", "rgba(31,119,180,0.07)"}, {"line", {{"width", 0}}}, {"layer", "below"}});
+  }
+  json layout = {{"xaxis", Axis("frequency (Hz)")}, {"yaxis", Axis("|TTFRF| (dB)")}, {"shapes", shapes}};
+  page.Figure("tune-ttfrf", "TTFRF: initial (dashed) and tuned (solid)", data, layout, 460);
+  std::string t = "<table class=\"data\" id=\"tune-points\">\n<thead><tr><th>point</th><th>speed (rpm)</th><th>mean torque "
+                  "(Nm)</th><th>amplitude (Nm)</th><th>initial (dB)</th><th>tuned (dB)</th><th>at (Hz)</th></tr></thead>\n<tbody>\n";
+  for (const json& p : points) {
+    t += "<tr data-point=\"" + Escape(Text(p, "label")) + "\">" + TextCell(Text(p, "label"), "name") +
+         NumCell(Number(p, "speed_rpm"), "{:g}") + NumCell(Number(p, "mean_torque_Nm"), "{:g}") +
+         NumCell(Number(p, "amplitude_Nm"), "{:g}") + NumCell(Number(p, "initial_db"), "{:.3f}") +
+         NumCell(Number(p, "tuned_db"), "{:.3f}") + NumCell(Number(p, "tuned_frequency_Hz"), "{:.3f}") + "</tr>\n";
+  }
+  page.Html(t + "</tbody>\n</table>\n");
+  page.EndSection();
+
+  page.Section("design", "Tuned design",
+               "In the TUNE file's units. <b>at bound</b>: the value sits on a bound, so the target may improve beyond it.");
+  t = "<table class=\"data\" id=\"tune-parameters\">\n<thead><tr><th>parameter</th><th>initial</th><th>tuned</th><th>unit</th>"
+      "<th>lower</th><th>upper</th><th>tolerance</th><th>flags</th></tr></thead>\n<tbody>\n";
+  for (const json& p : Need(tj, "parameters", file, json::value_t::array)) {
+    const bool at = p.value("at_bound", false);
+    t += "<tr data-parameter=\"" + Escape(Text(p, "path")) + "\">" + TextCell(Text(p, "path"), "name") +
+         NumCell(Number(p, "initial"), "{:.6g}") + NumCell(Number(p, "tuned"), "{:.6g}") + TextCell(Text(p, "unit")) +
+         NumCell(Number(p, "lower"), "{:.6g}") + NumCell(Number(p, "upper"), "{:.6g}") + TextCell(Text(p, "tolerance")) +
+         TextCell(at ? "at bound" : "", at ? "flag" : "") + "</tr>\n";
+  }
+  page.Html(t + "</tbody>\n</table>\n");
+  if (tj.contains("constraints") && tj["constraints"].is_array() && !tj["constraints"].empty()) {
+    std::string c = "<table class=\"data\" id=\"tune-constraints\">\n<thead><tr><th>constraint</th><th>initial</th>"
+                    "<th>tuned</th><th>holds</th></tr></thead>\n<tbody>\n";
+    for (const json& k : tj["constraints"]) {
+      const bool holds = k.value("holds", false);
+      c += "<tr>" + TextCell(Text(k, "constraint")) + NumCell(Number(k, "initial_value")) + NumCell(Number(k, "tuned_value")) +
+           TextCell(holds ? "yes" : "no", holds ? "pass" : "fail") + "</tr>\n";
+    }
+    page.Html(c + "</tbody>\n</table>\n");
+  }
+  page.EndSection();
+
+  if (tj.contains("robustness") && tj["robustness"].is_array() && !tj["robustness"].empty()) {
+    page.Section("robustness", "Robustness to tolerances",
+                 "How much the objective rises when each tuned value is off by its tolerance (the others tuned), and at the "
+                 "worst corner of the tolerance box: what manufacturing can cost.");
+    json x = json::array(), y = json::array();
+    std::string r = "<table class=\"data\" id=\"tune-robustness\">\n<thead><tr><th>parameter</th><th>low (dB)</th>"
+                    "<th>high (dB)</th><th>worst change (dB)</th><th>constraints hold</th></tr></thead>\n<tbody>\n";
+    for (const json& row : tj["robustness"]) {
+      x.push_back(Text(row, "parameter"));
+      y.push_back(row.contains("worst_change_db") ? row["worst_change_db"] : json(nullptr));
+      const bool holds = row.value("constraints_hold", false);
+      r += "<tr data-parameter=\"" + Escape(Text(row, "parameter")) + "\">" + TextCell(Text(row, "parameter"), "name") +
+           NumCell(Number(row, "objective_low_db"), "{:.3f}") + NumCell(Number(row, "objective_high_db"), "{:.3f}") +
+           NumCell(Number(row, "worst_change_db"), "{:+.3f}") + TextCell(holds ? "yes" : "no", holds ? "pass" : "fail") + "</tr>\n";
+    }
+    json bars = json::array({{{"type", "bar"}, {"x", x}, {"y", y}, {"marker", {{"color", "#d62728"}}}, {"name", "worst change"},
+                              {"hovertemplate", "%{x}: %{y:+.3f} dB<extra></extra>"}}});
+    page.Figure("tune-robustness", "Worst objective change within the tolerances (dB)", bars,
+                {{"xaxis", {{"automargin", true}}}, {"yaxis", Axis("dB")}}, 320);
+    page.Html(r + "</tbody>\n</table>\n");
+    page.EndSection();
+  }
+
+  if (tj.contains("confirmation") && tj["confirmation"].is_object()) {
+    const json& cf = tj["confirmation"];
+    page.Section("confirmation", "Confirmation in the virtual test",
+                 Escape(fmt::format("Both designs measured in the virtual test of {} (CVODE and the lab's processing), the "
+                                    "objective over the plan's tones, beside the linear model on the same tones: {:.3f} dB → "
+                                    "{:.3f} dB measured, {:.3f} dB → {:.3f} dB linear.",
+                                    FileName(Text(cf, "plan")), Number(cf, "test_initial_db").value_or(NAN),
+                                    Number(cf, "test_tuned_db").value_or(NAN), Number(cf, "linear_initial_db").value_or(NAN),
+                                    Number(cf, "linear_tuned_db").value_or(NAN))));
+    json labels = json::array();
+    json li = json::array(), lt = json::array(), ti = json::array(), tt = json::array();
+    std::string c = "<table class=\"data\" id=\"tune-confirmation\">\n<thead><tr><th>point</th><th>linear initial (dB)</th>"
+                    "<th>linear tuned (dB)</th><th>test initial (dB)</th><th>test tuned (dB)</th></tr></thead>\n<tbody>\n";
+    for (const json& p : Need(cf, "points", file, json::value_t::array)) {
+      labels.push_back(Text(p, "label"));
+      li.push_back(p["linear_initial_db"]);
+      lt.push_back(p["linear_tuned_db"]);
+      ti.push_back(p["test_initial_db"]);
+      tt.push_back(p["test_tuned_db"]);
+      c += "<tr data-point=\"" + Escape(Text(p, "label")) + "\">" + TextCell(Text(p, "label"), "name") +
+           NumCell(Number(p, "linear_initial_db"), "{:.3f}") + NumCell(Number(p, "linear_tuned_db"), "{:.3f}") +
+           NumCell(Number(p, "test_initial_db"), "{:.3f}") + NumCell(Number(p, "test_tuned_db"), "{:.3f}") + "</tr>\n";
+    }
+    json bars = json::array({{{"type", "bar"}, {"name", "virtual test, initial"}, {"x", labels}, {"y", ti}, {"marker", {{"color", "#aec7e8"}}}},
+                             {{"type", "bar"}, {"name", "virtual test, tuned"}, {"x", labels}, {"y", tt}, {"marker", {{"color", "#1f77b4"}}}},
+                             {{"type", "scatter"}, {"mode", "markers"}, {"name", "linear, initial"}, {"x", labels}, {"y", li},
+                              {"marker", {{"color", "#7f7f7f"}, {"symbol", "circle-open"}, {"size", 10}}}},
+                             {{"type", "scatter"}, {"mode", "markers"}, {"name", "linear, tuned"}, {"x", labels}, {"y", lt},
+                              {"marker", {{"color", "#000000"}, {"symbol", "x"}, {"size", 9}}}}});
+    page.Figure("tune-confirmation", "Objective per point: virtual test (bars) and linear model (markers)", bars,
+                {{"barmode", "group"}, {"xaxis", {{"automargin", true}}}, {"yaxis", Axis("dB")}}, 360);
+    page.Html(c + "</tbody>\n</table>\n");
+    page.EndSection();
+  }
+
+  if (tj.contains("solver") && tj["solver"].is_object()) {
+    const json& sv = tj["solver"];
+    page.Section("solver", "Solver");
+    std::string t2 = "<table class=\"data\" id=\"tune-starts\">\n<thead><tr><th>start</th><th>origin</th><th>start (dB)</th>"
+                     "<th>end (dB)</th><th>evaluations</th><th>result</th></tr></thead>\n<tbody>\n";
+    int k = 0;
+    for (const json& st : Need(sv, "starts", file, json::value_t::array)) {
+      ++k;
+      const bool best = Number(sv, "best_start").value_or(0) == k;
+      t2 += "<tr>" + TextCell(fmt::format("{}{}", k, best ? " (best)" : "")) + TextCell(Text(st, "origin")) +
+            NumCell(Number(st, "start_db"), "{:.4f}") + NumCell(Number(st, "end_db"), "{:.4f}") +
+            NumCell(Number(st, "evaluations"), "{:g}") + TextCell(Text(st, "result")) + "</tr>\n";
+    }
+    t2 += "</tbody>\n</table>\n";
+    t2 += fmt::format("<p class=\"note\">global search: {}{}; local: {}; {} evaluations in {:.2f} s.</p>\n", Escape(Text(sv, "global")),
+                      Text(sv, "global_result").empty() ? "" : " (" + Escape(Text(sv, "global_result")) + ")", Escape(Text(sv, "local")),
+                      Number(sv, "evaluations").value_or(0), Number(sv, "seconds").value_or(0));
+    page.Html(t2);
+    page.EndSection();
+  }
+}
+
 std::string BuildReportUnchecked(const std::string& dir_text, const ReportOptions& options) {
   if (ChartLibrary().empty()) {
     throw std::runtime_error("this ttfit was built without the charting library (third_party/plotly: run scripts/setup, "
@@ -1073,8 +1232,8 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
   const fs::path manifest_file = dir / "manifest.json";
   const std::optional<json> manifest = ReadJson(manifest_file, false);
   if (!manifest) {
-    throw std::invalid_argument(manifest_file.string() + ": missing: not a ttfit output folder (ttfit fit, compare, batch or "
-                                "diagnose --out DIR writes one)");
+    throw std::invalid_argument(manifest_file.string() + ": missing: not a ttfit output folder (ttfit fit, compare, batch, "
+                                "diagnose or tune --out DIR writes one)");
   }
   if (Text(*manifest, "format") != "ttfit-output") {
     throw std::invalid_argument(manifest_file.string() + ": key 'format' is not \"ttfit-output\"");
@@ -1155,8 +1314,15 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
     const size_t njobs = Need(b, "jobs", batch_file, json::value_t::array).size();
     subtitle = Escape(fmt::format("{} jobs, {} failed", njobs, Number(b, "failures").value_or(0)));
     BatchSections(page, b, batch_file, dir);
+  } else if (command == "tune") {
+    const fs::path tune_file = dir / "tune.json";
+    const json tj = *ReadJson(tune_file, true);
+    title = "ttfit tune: " + FileName(Text(tj, "tune"));
+    subtitle = Escape(fmt::format("model {}, {} objective", FileName(Text(tj, "model")),
+                                  tj.contains("objective") ? Text(tj["objective"], "kind") : std::string("?")));
+    TuneSections(page, tj, tune_file);
   } else {
-    throw std::invalid_argument(fmt::format("{}: key 'command' is \"{}\": ttfit report draws fit, compare, diagnose and batch folders",
+    throw std::invalid_argument(fmt::format("{}: key 'command' is \"{}\": ttfit report draws fit, compare, diagnose, batch and tune folders",
                                             manifest_file.string(), command));
   }
   ProvenanceSection(page, *manifest, label);

@@ -9,3 +9,5 @@ parameters:
 objective:
   kind: peak
   band: [2 Hz, 60 Hz]
+confirm:
+  plan: plans/ptva_sun.yaml

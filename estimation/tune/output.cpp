@@ -97,6 +97,9 @@ std::string TuneJson(const Tuner& t, const TuneResult& r) {
   }
   j["parameters"] = ps;
   nlohmann::json pts = nlohmann::json::array();
+  std::vector<std::vector<double>> plot_f(c.points.size());
+  for (size_t p = 0; p < c.points.size(); ++p) plot_f[p] = PlotFrequencies(t, p);
+  const auto plot_before = t.MagnitudeDb(r.initial_si, plot_f), plot_after = t.MagnitudeDb(r.tuned_si, plot_f);
   for (size_t p = 0; p < c.points.size(); ++p) {
     const auto& pt = c.points[p];
     pts.push_back({{"label", pt.label},
@@ -111,7 +114,8 @@ std::string TuneJson(const Tuner& t, const TuneResult& r) {
                    {"initial_peaks", PeaksJson(r.before.points[p].peaks)},
                    {"tuned_peaks", PeaksJson(r.after.points[p].peaks)},
                    {"initial_modes", ModesJson(t, r.initial_si, p)},
-                   {"tuned_modes", ModesJson(t, r.tuned_si, p)}});
+                   {"tuned_modes", ModesJson(t, r.tuned_si, p)},
+                   {"ttfrf", {{"frequency_Hz", plot_f[p]}, {"initial_db", plot_before[p]}, {"tuned_db", plot_after[p]}}}});
   }
   j["points"] = pts;
   nlohmann::json cs = nlohmann::json::array();

@@ -163,6 +163,20 @@ TEST(TunePtva, EqualPeaksAndTheFixedPointRatioOfEq212) {
   }
 }
 
+// The shipped sun pTVA tuning confirms itself in the virtual test: the model is linear, so the
+// measured objective equals the linear one on the same tones to the lab processing's precision.
+TEST(TuneConfirmation, VirtualTestOfALinearModelAgreesWithItsTtfrf) {
+  const Tuned run = TuneFile("ptva_sun.yaml");
+  ASSERT_TRUE(run.result.confirmation.has_value());
+  const auto& c = *run.result.confirmation;
+  ASSERT_EQ(c.points.size(), 1u);
+  EXPECT_NEAR(c.test_initial_db, c.linear_initial_db, 1e-4);
+  EXPECT_NEAR(c.test_tuned_db, c.linear_tuned_db, 1e-4);
+  EXPECT_LT(c.test_tuned_db, c.test_initial_db - 3);
+  // on the plan's 0.5 Hz tones the tuned peaks are seen below their refined height
+  EXPECT_LE(c.linear_tuned_db, run.result.after.objective_db + 1e-9);
+}
+
 TEST(TuneConstraints, BoundsAndAnActiveRatioHoldAtTheOptimum) {
   // the ratio k_absorber / k_primary at most 0.04 (the free optimum is 0.04535)
   const std::string text = R"(model: ../models/tva_sdof.yaml
