@@ -270,6 +270,22 @@ struct LocalProblem {
   std::vector<int> slots;  // epigraph constraints per point
   std::vector<int> peaks_seen;  // the most peaks each point had in this run's evaluations
   long evaluations = 0;
+  // The best design this run evaluated (the epigraph's level t is only the solver's bound on
+  // the objective: NLopt returns its best point feasible to the constraints' tolerance, which the
+  // converging iterates, a hair above their peaks, may not be): user constraints holding first,
+  // then the lowest objective.
+  std::vector<double> best_u;
+  double best_objective = std::numeric_limits<double>::infinity(), best_violation = std::numeric_limits<double>::infinity();
+  void Offer(const double* u, const Evaluation& e) {
+    const bool feasible = e.max_violation <= kFeasible, best_feasible = best_violation <= kFeasible;
+    const bool better = best_u.empty() || (feasible && !best_feasible) ||
+                        (feasible == best_feasible &&
+                         (feasible ? e.objective_db < best_objective : e.max_violation < best_violation));
+    if (!better) return;
+    best_u.assign(u, u + n);
+    best_objective = e.objective_db;
+    best_violation = e.max_violation;
+  }
 
   std::vector<double> Design(const double* u) const {
     std::vector<double> d(static_cast<size_t>(n));
@@ -352,6 +368,7 @@ void EpigraphConstraints(unsigned m, double* result, unsigned n, const double* x
   try {
     const std::vector<double> d = lp->Design(x);
     const Evaluation e = lp->tuner->Evaluate(d);
+    lp->Offer(x, e);
     for (size_t p = 0; p < e.points.size(); ++p) {
       lp->peaks_seen[p] = std::max(lp->peaks_seen[p], static_cast<int>(e.points[p].peaks.size()));
     }
@@ -524,6 +541,7 @@ LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_s
   out.forced_stop = res == NLOPT_FORCED_STOP;
   out.peaks_seen = lp.peaks_seen;
   x.resize(static_cast<size_t>(n));
+  if (epigraph && !lp.best_u.empty()) x = lp.best_u;
   for (double& v : x) v = std::clamp(v, 0.0, 1.0);
   out.u = std::move(x);
   return out;

@@ -148,6 +148,8 @@ TEST(TunePtva, EqualPeaksAndTheFixedPointRatioOfEq212) {
     EXPECT_NEAR(Mag(peaks[0].db) / Mag(peaks[1].db), 1, 5e-3) << name;
     // the tuned design beats the dissertation's (the model file's values) on the same criterion
     EXPECT_LT(r.after.objective_db, r.before.objective_db - 1) << name;
+    // and every start (the dissertation's design, the global search's best, a hypercube point) ends there
+    for (const auto& s0 : r.starts) EXPECT_NEAR(s0.objective_db, r.after.objective_db, 1e-4) << name << " " << s0.origin;
     const double J4 = run.tuner->model().parameters.Get("J4.inertia");
     const double f_tva = std::sqrt(r.tuned_si[0] / J4) / (2 * models::kPi);
     const double f_mode = PrimaryModeHz(*run.tuner);
