@@ -268,7 +268,7 @@ TEST(TuneRobustness, RowsMatchDirectEvaluations) {
   auto d = r.tuned_si;
   d[0] *= 1.02;
   const double hi = run.tuner->Evaluate(d).objective_db;
-  EXPECT_DOUBLE_EQ(r.robustness[0].objective_high_db, hi);
+  EXPECT_NEAR(r.robustness[0].objective_high_db, hi, 1e-9);  // v + 0.02 |v| against 1.02 v: rounding apart
   EXPECT_GT(r.robustness[0].worst_change_db, 0);  // the optimum is a minimum
   EXPECT_GE(r.robustness[2].worst_change_db, std::max(r.robustness[0].worst_change_db, r.robustness[1].worst_change_db) - 1e-12);
 }
