@@ -35,15 +35,15 @@ int RunTuneCommand(const TuneArgs& a) {
                stdout);
     return kExitOk;
   }
-  CheckOutputFolderHoldsNoInput("--out", a.out, {a.tune, cfg.model_path});
+  CheckOutputFolderHoldsNoInput("--out", a.out, {a.tune, cfg.model_path, cfg.confirm_plan});
   const InterruptGuard interrupt;
   OutputFolder folder(a.out, "tune", a.force);
-  folder.AddInputs({a.tune, cfg.model_path});
+  folder.AddInputs({a.tune, cfg.model_path, cfg.confirm_plan});
   const tune::Tuner tuner(std::move(cfg), std::move(model));
   const tune::TuneResult r = tune::RunTune(
       tuner, [](const std::string& line) { std::fprintf(stderr, "%s\n", EscapeControl(line).c_str()); },
       [] { return InterruptGuard::Requested(); });
-  if (InterruptGuard::Requested()) {
+  if (InterruptGuard::Requested() || r.interrupted) {
     folder.Discard();
     std::fprintf(stderr, "ttfit tune: interrupted by %s; nothing written (%s left as it was)\n", InterruptGuard::SignalName(),
                  a.out.c_str());

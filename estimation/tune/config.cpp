@@ -2,6 +2,7 @@
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/tune/tune.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
+#include "models/assembly.hpp"
 #include "models/config_node.hpp"
 #include "models/error.hpp"
 
@@ -163,6 +164,12 @@ DesignParameter ParseParameter(const ConfigNode& n, const models::ParameterSet& 
       d.tolerance = t->AsQuantity(d.quantity);
       d.tolerance_relative = false;
       if (!(d.tolerance > 0)) t->Fail(fmt::format("tolerance must be > 0 (got '{}')", s));
+      // the robustness table tries the tuned value - tolerance, which must stay a valid value
+      const double low = d.lower_si - d.tolerance;
+      if ((info.positive && !(low > 0)) || (info.non_negative && low < 0)) {
+        t->Fail(fmt::format("tolerance {} exceeds what '{}' can lose at its lower bound {} (it must stay {})", s, d.path,
+                            lower.Scalar(), info.positive ? "> 0" : ">= 0"));
+      }
     }
   }
   return d;
@@ -214,7 +221,7 @@ std::vector<TunePoint> ParsePoints(const ConfigNode& n) {
   return pts;
 }
 
-Constraint ParseConstraint(const ConfigNode& n, const models::ParameterSet& ps) {
+Constraint ParseConstraint(const ConfigNode& n, const models::ParameterSet& ps, const std::vector<DesignParameter>& design) {
   if (!n.IsMap()) n.Fail("a constraint is {mode_outside: [lo, hi]} or {ratio: [numerator, denominator], min, max}");
   Constraint c;
   c.where = n.Where();
@@ -237,6 +244,23 @@ Constraint ParseConstraint(const ConfigNode& n, const models::ParameterSet& ps) 
     c.denominator = items[1].Scalar();
     c.numerator_index = ParameterIndex(items[0], ps);
     c.denominator_index = ParameterIndex(items[1], ps);
+    if (c.numerator_index == c.denominator_index) r.Fail(fmt::format("a ratio of '{}' to itself is always 1", c.numerator));
+    const auto designed = [&](int index) -> const DesignParameter* {
+      for (const auto& d : design) {
+        if (d.index == index) return &d;
+      }
+      return nullptr;
+    };
+    if (!designed(c.numerator_index) && !designed(c.denominator_index)) {
+      r.Fail(fmt::format("neither '{}' nor '{}' is a design parameter: the ratio cannot change", c.numerator, c.denominator));
+    }
+    if (const DesignParameter* d = designed(c.denominator_index)) {
+      if (d->lower_si <= 0 && d->upper_si >= 0) {
+        items[1].Fail(fmt::format("the denominator '{}' can be 0 within its bounds", c.denominator));
+      }
+    } else if (ps[c.denominator_index] == 0) {
+      items[1].Fail(fmt::format("the denominator '{}' is 0", c.denominator));
+    }
     if (const auto m = n.Optional("min")) c.min = Number(*m);
     if (const auto m = n.Optional("max")) c.max = Number(*m);
     if (!c.min && !c.max) n.Fail("a ratio constraint needs min, max or both");
@@ -287,6 +311,17 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
     c.points.push_back(p0);
   }
 
+  // every point must be an operating point of the model (a model held to ground cannot spin)
+  for (const auto& p : c.points) {
+    try {
+      const models::Assembly a(*model.network, ps.values(),
+                               {p.speed_rpm * models::kRpmToRadPerS, p.mean_torque_Nm, p.amplitude_Nm, p.clutch_open});
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(fmt::format("{}: the model cannot run at this point ({} rpm, {} Nm): {}", p.where, p.speed_rpm,
+                                              p.mean_torque_Nm, e.what()));
+    }
+  }
+
   const ConfigNode ob = root.Child("objective");
   if (!ob.IsMap()) ob.Fail("objective is a map {kind, band, orders, resolution}");
   ob.CheckKeys({"kind", "band", "orders", "resolution"});
@@ -307,11 +342,14 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
     c.band = Band(ob.Child("band"));
     if (ob.Has("orders")) ob.Child("orders").Fail(fmt::format("orders belong to kind 'orders', not '{}'", ToString(c.objective)));
   }
-  if (const auto r = ob.Optional("resolution")) c.resolution = Integer(*r, 16, 100000);
+  if (const auto r = ob.Optional("resolution")) {
+    if (c.objective == ObjectiveKind::Orders) r->Fail("resolution belongs to the band objectives (peak, rms), not 'orders'");
+    c.resolution = Integer(*r, 16, 100000);
+  }
 
   if (const auto cs = root.Optional("constraints")) {
     if (!cs->IsSequence()) cs->Fail("constraints is a list");
-    for (const auto& it : cs->Items()) c.constraints.push_back(ParseConstraint(it, ps));
+    for (const auto& it : cs->Items()) c.constraints.push_back(ParseConstraint(it, ps, c.parameters));
   }
 
   if (const auto s = root.Optional("solver")) {
@@ -319,7 +357,10 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
     s->CheckKeys({"global", "global_evaluations", "local", "multistart", "seed", "max_evaluations", "xtol", "progress"});
     auto& sv = c.solver;
     if (const auto v = s->Optional("global")) sv.global = Choice(*v, kGlobals);
-    if (const auto v = s->Optional("global_evaluations")) sv.global_evaluations = Integer(*v, 1, 10000000);
+    if (const auto v = s->Optional("global_evaluations")) {
+      if (sv.global == GlobalAlgorithm::None) v->Fail("global_evaluations needs a global search (global is 'none')");
+      sv.global_evaluations = Integer(*v, 1, 10000000);
+    }
     if (const auto v = s->Optional("local")) sv.local = Choice(*v, kLocals);
     if (const auto v = s->Optional("multistart")) sv.multistart = Integer(*v, 1, 10000);
     if (const auto v = s->Optional("seed")) sv.seed = static_cast<std::uint64_t>(Integer(*v, 0, 2000000000));

@@ -123,7 +123,7 @@ std::string TuneJson(const Tuner& t, const TuneResult& r) {
     cs.push_back({{"constraint", c.constraints[i].text},
                   {"initial_value", r.before.constraints[i]},
                   {"tuned_value", r.after.constraints[i]},
-                  {"holds", r.after.constraints[i] <= 1e-6}});
+                  {"holds", r.after.constraints[i] <= kFeasible}});
   }
   j["constraints"] = cs;
   nlohmann::json rb = nlohmann::json::array();
@@ -134,6 +134,7 @@ std::string TuneJson(const Tuner& t, const TuneResult& r) {
                      {"worst_change_db", Num(row.worst_change_db)},
                      {"constraints_hold", row.constraints_hold}};
     if (row.corner >= 0) e["corner"] = row.corner;
+    e["failed"] = row.failed;
     if (!row.note.empty()) e["note"] = row.note;
     rb.push_back(e);
   }
@@ -276,7 +277,7 @@ std::string FormatTuneSummary(const Tuner& t, const TuneResult& r) {
                      r.after.points[p].db, r.after.points[p].frequency_Hz);
   }
   for (size_t i = 0; i < c.constraints.size(); ++i) {
-    s += fmt::format("  constraint {}: {} ({:.4g})\n", c.constraints[i].text, r.after.constraints[i] <= 1e-6 ? "holds" : "VIOLATED",
+    s += fmt::format("  constraint {}: {} ({:.4g})\n", c.constraints[i].text, r.after.constraints[i] <= kFeasible ? "holds" : "VIOLATED",
                      r.after.constraints[i]);
   }
   if (r.confirmation) {
@@ -286,6 +287,10 @@ std::string FormatTuneSummary(const Tuner& t, const TuneResult& r) {
                      cf.linear_initial_db, cf.linear_tuned_db);
   }
   for (const auto& row : r.robustness) {
+    if (row.failed) {
+      s += fmt::format("  robustness {:<{}}  not evaluated: {}\n", row.parameter, w, row.note);
+      continue;
+    }
     s += fmt::format("  robustness {:<{}}  worst {:+.3f} dB{}\n", row.parameter, w, row.worst_change_db,
                      row.constraints_hold ? "" : "  (a constraint fails)");
   }

@@ -21,14 +21,31 @@
 namespace ttfit::tune {
 namespace {
 
-constexpr double kFdStep = 1e-7;           // forward-difference step in scaled coordinates
+constexpr double kFdStep = 1e-7;           // forward-difference step in scaled coordinates (magnitudes)
+constexpr double kFdStepConstraints = 1e-5;  // ... of the constraints (a mode's fn comes from a
+                                             // describing-function fixed point, converged to 1e-11)
 constexpr int kMaxPeakSlots = 8;           // epigraph constraints per point
-constexpr double kFeasible = 1e-6;         // a constraint value at or below this holds
 constexpr double kFailedValue = 1e3;       // a constraint (dB or scaled) where the model fails
 constexpr double kPenalty = 100;           // global search: dB per unit of scaled violation
 constexpr int kMaxPasses = 6;              // local passes per start (the peaks re-counted)
 
 double Db(double mag) { return 20.0 * std::log10(std::max(mag, 1e-300)); }
+
+// The rms of magnitudes given in dB, in dB.
+double RmsOfDb(const std::vector<double>& db) {
+  double ss = 0;
+  for (double x : db) ss += std::pow(10.0, x / 10.0);
+  return 10.0 * std::log10(ss / static_cast<double>(db.size()));
+}
+
+// The feasible-first rule (the constraints holding first, then the lower objective; among
+// infeasible designs the smaller violation): is (obj_a, viol_a) better than (obj_b, viol_b) by
+// more than `margin` dB?
+bool Better(double obj_a, double viol_a, double obj_b, double viol_b, double margin = 0) {
+  const bool fa = viol_a <= kFeasible, fb = viol_b <= kFeasible;
+  if (fa != fb) return fa;
+  return fa ? obj_a < obj_b - margin : viol_a < viol_b - margin * 1e-3;
+}
 
 std::vector<double> Magnitudes(const models::Assembly& a, const std::vector<double>& f) {
   const models::Ttfrf t = models::ComputeTtfrf(a, f);
@@ -59,6 +76,19 @@ double Tuner::FromScaled(int i, double u) const {
   return p.lower_si + u * (p.upper_si - p.lower_si);
 }
 
+std::vector<double> Tuner::FromScaled(const std::vector<double>& u) const {
+  std::vector<double> d(u.size());
+  for (size_t i = 0; i < u.size(); ++i) d[i] = FromScaled(static_cast<int>(i), std::clamp(u[i], 0.0, 1.0));
+  return d;
+}
+
+std::vector<double> Tuner::ObjectiveFrequencies(size_t p) const {
+  if (config_.objective != ObjectiveKind::Orders) return grid_;
+  std::vector<double> f;
+  for (double o : config_.orders) f.push_back(OrderFrequency(o, config_.points[p].speed_rpm));
+  return f;
+}
+
 std::vector<double> Tuner::FullParameters(const std::vector<double>& design_si) const {
   models::ParameterSet ps = model_.parameters;
   for (size_t i = 0; i < design_si.size(); ++i) ps.SetByIndex(config_.parameters[i].index, design_si[i]);
@@ -72,24 +102,23 @@ models::OperatingPoint Op(const TunePoint& p) {
 }
 
 // Every local maximum of db over the grid f (an end point counts when it is above its
-// neighbour), refined by golden section on the TTFRF to 1e-9 relative in frequency.
+// neighbour), refined by golden section on the TTFRF to 1e-9 relative in frequency: an interior
+// maximum between its grid neighbours, an end point's between it and its neighbour (it stays at
+// the band's edge unless the magnitude rises inside).
 std::vector<Peak> FindPeaks(const models::Assembly& a, const std::vector<double>& f, const std::vector<double>& db) {
   const size_t n = f.size();
   std::vector<Peak> peaks;
-  std::vector<std::pair<double, double>> brackets;  // interior maxima to refine
-  for (size_t i = 0; i < n; ++i) {
+  std::vector<std::pair<double, double>> brackets;  // one per peak
+  for (size_t i = 0; i < n && n >= 2; ++i) {
     const bool left = i == 0 || db[i] >= db[i - 1];
     const bool right = i + 1 == n || db[i] > db[i + 1];
-    if (!left || !right || n < 2) continue;
-    if (i == 0 || i + 1 == n) {
-      peaks.push_back({f[i], db[i], true});
-    } else {
-      peaks.push_back({f[i], db[i], false});
-      brackets.emplace_back(f[i - 1], f[i + 1]);
-    }
+    if (!left || !right) continue;
+    const bool edge = i == 0 || i + 1 == n;
+    peaks.push_back({f[i], db[i], edge});
+    brackets.emplace_back(f[i == 0 ? 0 : i - 1], f[i + 1 == n ? n - 1 : i + 1]);
   }
   if (brackets.empty()) return peaks;
-  // golden section on all interior maxima at once: one TTFRF evaluation per iteration
+  // golden section on all maxima at once: one TTFRF evaluation per iteration
   const double g = (std::sqrt(5.0) - 1) / 2;
   const size_t k = brackets.size();
   std::vector<double> lo(k), hi(k), x1(k), x2(k), v1(k), v2(k);
@@ -102,31 +131,33 @@ std::vector<Peak> FindPeaks(const models::Assembly& a, const std::vector<double>
   both.insert(both.end(), x2.begin(), x2.end());
   const auto m0 = Magnitudes(a, both);
   for (size_t j = 0; j < k; ++j) v1[j] = Db(m0[j]), v2[j] = Db(m0[k + j]);
-  for (int it = 0; it < 100; ++it) {
-    bool done = true;
-    std::vector<double> probe(k);
+  for (int it = 0; it < 200; ++it) {
+    std::vector<size_t> open;
     for (size_t j = 0; j < k; ++j) {
-      done = done && hi[j] - lo[j] <= 1e-9 * hi[j];
+      if (hi[j] - lo[j] > 1e-9 * hi[j]) open.push_back(j);
+    }
+    if (open.empty()) break;
+    std::vector<double> probe;
+    std::vector<bool> left;
+    for (size_t j : open) {
       if (v1[j] > v2[j]) {  // the maximum lies in [lo, x2]
         hi[j] = x2[j], x2[j] = x1[j], v2[j] = v1[j];
         x1[j] = hi[j] - g * (hi[j] - lo[j]);
-        probe[j] = x1[j];
+        probe.push_back(x1[j]);
+        left.push_back(true);
       } else {
         lo[j] = x1[j], x1[j] = x2[j], v1[j] = v2[j];
         x2[j] = lo[j] + g * (hi[j] - lo[j]);
-        probe[j] = x2[j];
+        probe.push_back(x2[j]);
+        left.push_back(false);
       }
     }
-    if (done) break;
     const auto m = Magnitudes(a, probe);
-    for (size_t j = 0; j < k; ++j) (probe[j] == x1[j] ? v1[j] : v2[j]) = Db(m[j]);
+    for (size_t q = 0; q < open.size(); ++q) (left[q] ? v1[open[q]] : v2[open[q]]) = Db(m[q]);
   }
-  size_t j = 0;
-  for (auto& p : peaks) {
-    if (p.at_band_edge) continue;
+  for (size_t j = 0; j < k; ++j) {
     const double best = std::max(v1[j], v2[j]);
-    if (best > p.db) p = {v1[j] > v2[j] ? x1[j] : x2[j], best, false};
-    ++j;
+    if (best > peaks[j].db) peaks[j] = {v1[j] > v2[j] ? x1[j] : x2[j], best, false};
   }
   return peaks;
 }
@@ -136,15 +167,10 @@ std::vector<Peak> FindPeaks(const models::Assembly& a, const std::vector<double>
 std::vector<std::vector<double>> Tuner::GridDb(const std::vector<double>& design_si) const {
   const std::vector<double> params = FullParameters(design_si);
   std::vector<std::vector<double>> out;
-  for (const auto& p : config_.points) {
-    const models::Assembly a(*model_.network, params, Op(p));
-    std::vector<double> f = grid_;
-    if (config_.objective == ObjectiveKind::Orders) {
-      f.clear();
-      for (double o : config_.orders) f.push_back(o * p.speed_rpm / 60.0);
-    }
+  for (size_t p = 0; p < config_.points.size(); ++p) {
+    const models::Assembly a(*model_.network, params, Op(config_.points[p]));
     std::vector<double> db;
-    for (double m : Magnitudes(a, f)) db.push_back(Db(m));
+    for (double m : Magnitudes(a, ObjectiveFrequencies(p))) db.push_back(Db(m));
     out.push_back(std::move(db));
   }
   return out;
@@ -182,14 +208,14 @@ std::vector<std::pair<double, double>> Tuner::Modes(const std::vector<double>& d
   auto ctx = models::DescribingContexts(a, f_ref);
   for (const auto& start : oscillatory(models::ComputeStateSpace(a, &ctx))) {
     std::pair<double, double> m = start;
-    for (int it = 0; it < 8; ++it) {
+    for (int it = 0; it < 40; ++it) {
       auto c = models::DescribingContexts(a, m.first);
       const auto cand = oscillatory(models::ComputeStateSpace(a, &c));
       if (cand.empty()) break;
       const auto near = *std::min_element(cand.begin(), cand.end(), [&](const auto& x, const auto& y) {
         return std::abs(x.first - m.first) < std::abs(y.first - m.first);
       });
-      const bool converged = std::abs(near.first - m.first) <= 1e-6 * m.first;
+      const bool converged = std::abs(near.first - m.first) <= 1e-11 * m.first;
       m = near;
       if (converged) break;
     }
@@ -204,12 +230,11 @@ Evaluation Tuner::Evaluate(const std::vector<double>& design_si) const {
   double sum_sq = 0;
   size_t count = 0;
   e.objective_db = -std::numeric_limits<double>::infinity();
-  for (const auto& pt : config_.points) {
-    const models::Assembly a(*model_.network, params, Op(pt));
+  for (size_t p = 0; p < config_.points.size(); ++p) {
+    const models::Assembly a(*model_.network, params, Op(config_.points[p]));
     PointValue pv;
     if (config_.objective == ObjectiveKind::Orders) {
-      std::vector<double> f;
-      for (double o : config_.orders) f.push_back(o * pt.speed_rpm / 60.0);
+      const std::vector<double> f = ObjectiveFrequencies(p);
       const auto m = Magnitudes(a, f);
       pv.db = -std::numeric_limits<double>::infinity();
       for (size_t i = 0; i < f.size(); ++i) {
@@ -237,13 +262,26 @@ Evaluation Tuner::Evaluate(const std::vector<double>& design_si) const {
     e.points.push_back(std::move(pv));
   }
   if (config_.objective == ObjectiveKind::Rms) e.objective_db = Db(std::sqrt(sum_sq / static_cast<double>(count)));
+  e.constraints = Constraints(design_si);
+  for (double g : e.constraints) e.max_violation = std::max(e.max_violation, g);
+  return e;
+}
+
+std::vector<double> Tuner::Constraints(const std::vector<double>& design_si) const {
+  const std::vector<double> params = FullParameters(design_si);
+  std::vector<double> out;
   for (const auto& c : config_.constraints) {
     double g = -1;
     if (c.kind == Constraint::Kind::Ratio) {
       const double r = params[static_cast<size_t>(c.numerator_index)] / params[static_cast<size_t>(c.denominator_index)];
-      g = -std::numeric_limits<double>::infinity();
-      if (c.min) g = std::max(g, (*c.min - r) / std::max(std::abs(*c.min), 1e-12));
-      if (c.max) g = std::max(g, (r - *c.max) / std::max(std::abs(*c.max), 1e-12));
+      if (!std::isfinite(r)) {
+        g = kFailedValue;
+      } else {
+        g = -std::numeric_limits<double>::infinity();
+        const auto scale = [](double limit) { return limit != 0 ? std::abs(limit) : 1.0; };
+        if (c.min) g = std::max(g, (*c.min - r) / scale(*c.min));
+        if (c.max) g = std::max(g, (r - *c.max) / scale(*c.max));
+      }
     } else {
       const double w = c.band.hi_Hz - c.band.lo_Hz;
       for (size_t p = 0; p < config_.points.size(); ++p) {
@@ -252,13 +290,25 @@ Evaluation Tuner::Evaluate(const std::vector<double>& design_si) const {
         }
       }
     }
-    e.constraints.push_back(g);
-    e.max_violation = std::max(e.max_violation, g);
+    out.push_back(g);
   }
-  return e;
+  return out;
 }
 
 namespace {
+
+// Forward differences of f: [0,1]^n -> R^m at u (f0 = f(u)) in scaled coordinates, the step
+// reversed at the upper bound: jac[r * n + i] = d f_r / d u_i.
+template <class F>
+void ForwardJacobian(const double* u, int n, double step, const std::vector<double>& f0, F&& f, double* jac) {
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> xu(u, u + n);
+    const double h = xu[static_cast<size_t>(i)] + step <= 1 ? step : -step;
+    xu[static_cast<size_t>(i)] += h;
+    const std::vector<double> fi = f(xu);
+    for (size_t r = 0; r < f0.size(); ++r) jac[r * static_cast<size_t>(n) + static_cast<size_t>(i)] = (fi[r] - f0[r]) / h;
+  }
+}
 
 // One local run's problem for NLopt, in scaled coordinates u (and t, the epigraph's level).
 struct LocalProblem {
@@ -266,32 +316,21 @@ struct LocalProblem {
   const std::function<bool()>* should_stop = nullptr;
   nlopt_opt opt = nullptr;
   int n = 0;
-  bool epigraph = false;
-  std::vector<int> slots;  // epigraph constraints per point
+  std::vector<int> slots;       // epigraph constraints per point
   std::vector<int> peaks_seen;  // the most peaks each point had in this run's evaluations
   long evaluations = 0;
-  // The best design this run evaluated (the epigraph's level t is only the solver's bound on
-  // the objective: NLopt returns its best point feasible to the constraints' tolerance, which the
-  // converging iterates, a hair above their peaks, may not be): user constraints holding first,
-  // then the lowest objective.
+  // The best design this run evaluated, by the feasible-first rule (the epigraph's level t only
+  // bounds the objective: NLopt returns its best point feasible to the constraints' tolerance,
+  // which the converging iterates, a hair above their peaks, may not be).
   std::vector<double> best_u;
   double best_objective = std::numeric_limits<double>::infinity(), best_violation = std::numeric_limits<double>::infinity();
   void Offer(const double* u, const Evaluation& e) {
-    const bool feasible = e.max_violation <= kFeasible, best_feasible = best_violation <= kFeasible;
-    const bool better = best_u.empty() || (feasible && !best_feasible) ||
-                        (feasible == best_feasible &&
-                         (feasible ? e.objective_db < best_objective : e.max_violation < best_violation));
-    if (!better) return;
+    if (!best_u.empty() && !Better(e.objective_db, e.max_violation, best_objective, best_violation)) return;
     best_u.assign(u, u + n);
     best_objective = e.objective_db;
     best_violation = e.max_violation;
   }
-
-  std::vector<double> Design(const double* u) const {
-    std::vector<double> d(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) d[static_cast<size_t>(i)] = tuner->FromScaled(i, std::clamp(u[i], 0.0, 1.0));
-    return d;
-  }
+  std::vector<double> Design(const double* u) const { return tuner->FromScaled(std::vector<double>(u, u + n)); }
   bool Stop() {
     if (*should_stop && (*should_stop)()) {
       nlopt_force_stop(opt);
@@ -312,21 +351,17 @@ struct LocalProblem {
     which.assign(e.points.size(), {});
     for (size_t p = 0; p < e.points.size(); ++p) {
       const auto& pk = e.points[p].peaks;
-      const int k = slots[p];
-      for (int s = 0; s < k; ++s) {
+      const int np = static_cast<int>(pk.size());
+      const auto largest_from = [&](int first) {
         int best = -1;
-        if (s < k - 1 && s < static_cast<int>(pk.size())) {
-          best = s;
-        } else {
-          for (int j = std::min(s, static_cast<int>(pk.size())); j < static_cast<int>(pk.size()); ++j) {
-            if (best < 0 || pk[static_cast<size_t>(j)].db > pk[static_cast<size_t>(best)].db) best = j;
-          }
+        for (int j = first; j < np; ++j) {
+          if (best < 0 || pk[static_cast<size_t>(j)].db > pk[static_cast<size_t>(best)].db) best = j;
         }
-        if (best < 0) {  // fewer peaks than slots: the point's largest
-          for (int j = 0; j < static_cast<int>(pk.size()); ++j) {
-            if (best < 0 || pk[static_cast<size_t>(j)].db > pk[static_cast<size_t>(best)].db) best = j;
-          }
-        }
+        return best;
+      };
+      for (int s = 0; s < slots[p]; ++s) {
+        int best = s < slots[p] - 1 && s < np ? s : largest_from(std::min(s, np));
+        if (best < 0) best = largest_from(0);  // fewer peaks than slots
         v.push_back(pk[static_cast<size_t>(best)].db);
         f[p].push_back(pk[static_cast<size_t>(best)].frequency_Hz);
         which[p].push_back(static_cast<int>(v.size()) - 1);
@@ -334,15 +369,6 @@ struct LocalProblem {
     }
   }
 };
-
-double RmsOf(const std::vector<std::vector<double>>& db) {
-  double ss = 0;
-  size_t n = 0;
-  for (const auto& v : db) {
-    for (double x : v) ss += std::pow(10.0, x / 10.0), ++n;
-  }
-  return 10.0 * std::log10(ss / static_cast<double>(n));
-}
 
 // Epigraph: minimise t (the last variable).
 double EpigraphObjective(unsigned n, const double* x, double* grad, void* data) {
@@ -354,20 +380,19 @@ double EpigraphObjective(unsigned n, const double* x, double* grad, void* data) 
   return x[n - 1];
 }
 
-// Epigraph constraints: slot_j(u) - t <= 0, then the user's constraints g(u) <= 0.
+// Epigraph constraints: slot_j(u) - t <= 0, then the user's constraints g(u) <= 0. Never throws
+// across the C boundary: where the model fails every constraint is violated (kFailedValue).
 void EpigraphConstraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
   auto* lp = static_cast<LocalProblem*>(data);
   ++lp->evaluations;
+  if (grad) std::fill(grad, grad + m * n, 0.0);
   if (lp->Stop()) {
     std::fill(result, result + m, 0.0);
-    if (grad) std::fill(grad, grad + m * n, 0.0);
     return;
   }
   const int k = lp->n;
-  const double t = x[k];
   try {
-    const std::vector<double> d = lp->Design(x);
-    const Evaluation e = lp->tuner->Evaluate(d);
+    const Evaluation e = lp->tuner->Evaluate(lp->Design(x));
     lp->Offer(x, e);
     for (size_t p = 0; p < e.points.size(); ++p) {
       lp->peaks_seen[p] = std::max(lp->peaks_seen[p], static_cast<int>(e.points[p].peaks.size()));
@@ -377,30 +402,29 @@ void EpigraphConstraints(unsigned m, double* result, unsigned n, const double* x
     std::vector<std::vector<int>> which;
     lp->Slots(e, v, f, which);
     const size_t ns = v.size();
-    for (size_t j = 0; j < ns; ++j) result[j] = v[j] - t;
+    for (size_t j = 0; j < ns; ++j) result[j] = v[j] - x[k];
     for (size_t c = 0; c < e.constraints.size(); ++c) result[ns + c] = e.constraints[c];
-    if (grad) {
-      std::fill(grad, grad + m * n, 0.0);
-      for (size_t j = 0; j < ns; ++j) grad[j * n + static_cast<size_t>(k)] = -1;
-      for (int i = 0; i < k; ++i) {
-        std::vector<double> xu(x, x + k);
-        const double h = xu[static_cast<size_t>(i)] + kFdStep <= 1 ? kFdStep : -kFdStep;
-        xu[static_cast<size_t>(i)] += h;
-        const std::vector<double> di = lp->Design(xu.data());
-        // envelope theorem: a peak's derivative is the magnitude's at its (fixed) frequency
-        const auto dbi = lp->tuner->MagnitudeDb(di, f);
-        for (size_t p = 0; p < which.size(); ++p) {
-          for (size_t s = 0; s < which[p].size(); ++s) {
-            const size_t j = static_cast<size_t>(which[p][s]);
-            grad[j * n + static_cast<size_t>(i)] = (dbi[p][s] - v[j]) / h;
-          }
-        }
-        if (!e.constraints.empty()) {
-          const Evaluation ei = lp->tuner->Evaluate(di);
-          for (size_t c = 0; c < e.constraints.size(); ++c) {
-            grad[(ns + c) * n + static_cast<size_t>(i)] = (ei.constraints[c] - e.constraints[c]) / h;
-          }
-        }
+    if (!grad) return;
+    // envelope theorem: a peak's derivative is the magnitude's at its (fixed) frequency
+    std::vector<double> jac(ns * static_cast<size_t>(k));
+    ForwardJacobian(x, k, kFdStep, v, [&](const std::vector<double>& u) {
+      const auto db = lp->tuner->MagnitudeDb(lp->Design(u.data()), f);
+      std::vector<double> out(ns);
+      for (size_t p = 0; p < which.size(); ++p) {
+        for (size_t s = 0; s < which[p].size(); ++s) out[static_cast<size_t>(which[p][s])] = db[p][s];
+      }
+      return out;
+    }, jac.data());
+    for (size_t j = 0; j < ns; ++j) {
+      std::copy(jac.begin() + static_cast<long>(j * k), jac.begin() + static_cast<long>((j + 1) * k), grad + j * n);
+      grad[j * n + static_cast<size_t>(k)] = -1;
+    }
+    if (!e.constraints.empty()) {
+      std::vector<double> cj(e.constraints.size() * static_cast<size_t>(k));
+      ForwardJacobian(x, k, kFdStepConstraints, e.constraints,
+                      [&](const std::vector<double>& u) { return lp->tuner->Constraints(lp->Design(u.data())); }, cj.data());
+      for (size_t c = 0; c < e.constraints.size(); ++c) {
+        std::copy(cj.begin() + static_cast<long>(c * k), cj.begin() + static_cast<long>((c + 1) * k), grad + (ns + c) * n);
       }
     }
   } catch (const std::exception&) {
@@ -413,18 +437,17 @@ void EpigraphConstraints(unsigned m, double* result, unsigned n, const double* x
 double RmsObjective(unsigned n, const double* x, double* grad, void* data) {
   auto* lp = static_cast<LocalProblem*>(data);
   ++lp->evaluations;
+  if (grad) std::fill(grad, grad + n, 0.0);
   if (lp->Stop()) return 0;
+  const auto rms = [&](const std::vector<double>& u) {
+    std::vector<double> all;
+    for (const auto& v : lp->tuner->GridDb(lp->Design(u.data()))) all.insert(all.end(), v.begin(), v.end());
+    return std::vector<double>{RmsOfDb(all)};
+  };
   try {
-    const double f0 = RmsOf(lp->tuner->GridDb(lp->Design(x)));
-    if (grad) {
-      for (unsigned i = 0; i < n; ++i) {
-        std::vector<double> xu(x, x + n);
-        const double h = xu[i] + kFdStep <= 1 ? kFdStep : -kFdStep;
-        xu[i] += h;
-        grad[i] = (RmsOf(lp->tuner->GridDb(lp->Design(xu.data()))) - f0) / h;
-      }
-    }
-    return f0;
+    const std::vector<double> f0 = rms(std::vector<double>(x, x + n));
+    if (grad) ForwardJacobian(x, static_cast<int>(n), kFdStep, f0, rms, grad);
+    return f0[0];
   } catch (const std::exception&) {
     if (grad) std::fill(grad, grad + n, 0.0);
     return 1e30;
@@ -433,18 +456,11 @@ double RmsObjective(unsigned n, const double* x, double* grad, void* data) {
 
 void UserConstraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
   auto* lp = static_cast<LocalProblem*>(data);
+  const auto g = [&](const std::vector<double>& u) { return lp->tuner->Constraints(lp->Design(u.data())); };
   try {
-    const Evaluation e = lp->tuner->Evaluate(lp->Design(x));
-    for (unsigned c = 0; c < m; ++c) result[c] = e.constraints[c];
-    if (grad) {
-      for (unsigned i = 0; i < n; ++i) {
-        std::vector<double> xu(x, x + n);
-        const double h = xu[i] + kFdStep <= 1 ? kFdStep : -kFdStep;
-        xu[i] += h;
-        const Evaluation ei = lp->tuner->Evaluate(lp->Design(xu.data()));
-        for (unsigned c = 0; c < m; ++c) grad[c * n + i] = (ei.constraints[c] - e.constraints[c]) / h;
-      }
-    }
+    const std::vector<double> g0 = g(std::vector<double>(x, x + n));
+    std::copy(g0.begin(), g0.end(), result);
+    if (grad) ForwardJacobian(x, static_cast<int>(n), kFdStepConstraints, g0, g, grad);
   } catch (const std::exception&) {
     std::fill(result, result + m, kFailedValue);
     if (grad) std::fill(grad, grad + m * n, 0.0);
@@ -468,32 +484,23 @@ double PenalisedObjective(unsigned n, const double* u, double* grad, void* data)
     return 1e30;
   }
   try {
-    std::vector<double> d(n);
-    for (unsigned i = 0; i < n; ++i) d[i] = g->tuner->FromScaled(static_cast<int>(i), u[i]);
-    const Evaluation e = g->tuner->Evaluate(d);
+    const Evaluation e = g->tuner->Evaluate(g->tuner->FromScaled(std::vector<double>(u, u + n)));
     return e.objective_db + kPenalty * e.max_violation;
   } catch (const std::exception&) {
     return 1e30;
   }
 }
 
-std::vector<double> Design(const Tuner& t, const std::vector<double>& u) {
-  std::vector<double> d(u.size());
-  for (size_t i = 0; i < u.size(); ++i) d[i] = t.FromScaled(static_cast<int>(i), std::clamp(u[i], 0.0, 1.0));
-  return d;
-}
-
 struct LocalPass {
-  std::vector<double> u;  // the end, clamped to [0, 1]
+  std::vector<double> u;        // the end, clamped to [0, 1]
   std::vector<int> peaks_seen;  // per point, the most peaks its evaluations had
-  std::string result;     // NLopt's result
+  std::string result;           // NLopt's result
   long evaluations = 0;
   bool forced_stop = false;
 };
 
 // One local NLopt run from u (whose evaluation is `at_start`): SLSQP or COBYLA on the epigraph
-// (peak, orders) or on the rms itself, with the user's constraints.
-// `slots`: the epigraph's constraints per point.
+// (peak, orders; `slots` constraints per point) or on the rms itself, with the user's constraints.
 LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_stop, const std::vector<double>& u,
                        const Evaluation& at_start, const std::vector<int>& slots) {
   const auto& cfg = tuner.config();
@@ -503,7 +510,6 @@ LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_s
   lp.tuner = &tuner;
   lp.should_stop = &should_stop;
   lp.n = n;
-  lp.epigraph = epigraph;
   lp.peaks_seen.assign(slots.size(), 0);
   const nlopt_algorithm alg = cfg.solver.local == LocalAlgorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_LN_COBYLA;
   const unsigned nv = static_cast<unsigned>(n + (epigraph ? 1 : 0));
@@ -547,8 +553,70 @@ LocalPass RunLocalPass(const Tuner& tuner, const std::function<bool()>& should_s
   return out;
 }
 
-// The virtual test of the initial and the tuned design on the confirmation plan.
-Confirmation Confirm(const Tuner& t, const TuneResult& r, const std::function<void(const std::string&)>& line) {
+// Each tuned value at -+ its tolerance (the others tuned), then every corner of the tolerance
+// box (2 to 10 parameters). A value the model cannot be evaluated at leaves the row's worst
+// change NaN and says why.
+std::vector<RobustnessRow> Robustness(const Tuner& tuner, const TuneResult& r) {
+  const auto& cfg = tuner.config();
+  const int n = tuner.num_parameters();
+  std::vector<RobustnessRow> rows;
+  const auto eval = [&](const std::vector<double>& d, RobustnessRow& row) {
+    try {
+      const Evaluation e = tuner.Evaluate(d);
+      row.constraints_hold = row.constraints_hold && e.max_violation <= kFeasible;
+      return e.objective_db;
+    } catch (const std::exception& e) {
+      if (row.note.empty()) row.note = e.what();
+      row.failed = true;
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+  };
+  for (int i = 0; i < n; ++i) {
+    const auto& p = cfg.parameters[static_cast<size_t>(i)];
+    const double v = r.tuned_si[static_cast<size_t>(i)];
+    const double dv = p.tolerance_relative ? p.tolerance * std::abs(v) : p.tolerance;
+    RobustnessRow row;
+    row.parameter = p.path;
+    row.low_si = v - dv, row.high_si = v + dv;
+    std::vector<double> d = r.tuned_si;
+    d[static_cast<size_t>(i)] = row.low_si;
+    row.objective_low_db = eval(d, row);
+    d[static_cast<size_t>(i)] = row.high_si;
+    row.objective_high_db = eval(d, row);
+    row.worst_change_db = row.failed ? std::numeric_limits<double>::quiet_NaN()
+                                     : std::max(row.objective_low_db, row.objective_high_db) - r.after.objective_db;
+    rows.push_back(row);
+  }
+  if (n >= 2 && n <= 10) {
+    RobustnessRow row;
+    row.parameter = "all (worst corner)";
+    int failed = 0;
+    double worst = -std::numeric_limits<double>::infinity();
+    for (int mask = 0; mask < (1 << n); ++mask) {
+      std::vector<double> d = r.tuned_si;
+      for (int i = 0; i < n; ++i) {
+        d[static_cast<size_t>(i)] = (mask >> i & 1) ? rows[static_cast<size_t>(i)].high_si : rows[static_cast<size_t>(i)].low_si;
+      }
+      const double obj = eval(d, row);
+      if (std::isnan(obj)) {
+        ++failed;
+      } else if (obj > worst) {
+        worst = obj;
+        row.corner = mask;
+      }
+    }
+    if (failed > 0) row.note = fmt::format("{} of {} corners could not be evaluated: {}", failed, 1 << n, row.note);
+    row.objective_low_db = row.objective_high_db = row.failed ? std::numeric_limits<double>::quiet_NaN() : worst;
+    row.worst_change_db = row.failed ? std::numeric_limits<double>::quiet_NaN() : worst - r.after.objective_db;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// The virtual test of the initial and the tuned design on the confirmation plan (stops between
+// the two designs when asked).
+Confirmation Confirm(const Tuner& t, const TuneResult& r, const std::function<void(const std::string&)>& line,
+                     const std::function<bool()>& stopped) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& cfg = t.config();
   const signal::TestPlan plan = signal::LoadTestPlan(cfg.confirm_plan);
@@ -561,7 +629,7 @@ Confirmation Confirm(const Tuner& t, const TuneResult& r, const std::function<vo
     for (double x : db) v = rms ? v + std::pow(10.0, x / 10.0) : std::max(v, x);
     return rms ? 10.0 * std::log10(v / static_cast<double>(db.size())) : v;
   };
-  for (int which = 0; which < 2; ++which) {
+  for (int which = 0; which < 2 && !stopped(); ++which) {
     const std::vector<double>& design = which == 0 ? r.initial_si : r.tuned_si;
     models::Model m = t.model();
     m.parameters.mutable_values() = t.FullParameters(design);
@@ -604,7 +672,7 @@ double ToneObjectiveDb(const TuneConfig& c, double speed_rpm, const std::vector<
   if (c.objective == ObjectiveKind::Orders) {
     double v = -std::numeric_limits<double>::infinity();
     for (double o : c.orders) {
-      const double f = o * speed_rpm / 60.0;
+      const double f = OrderFrequency(o, speed_rpm);
       size_t best = frequency_Hz.size();
       for (size_t i = 0; i < frequency_Hz.size(); ++i) {
         if (best == frequency_Hz.size() || std::abs(frequency_Hz[i] - f) < std::abs(frequency_Hz[best] - f)) best = i;
@@ -650,6 +718,7 @@ TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress, const std::fu
 
   std::vector<double> u0(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) u0[static_cast<size_t>(i)] = std::clamp(tuner.ToScaled(i, r.initial_si[static_cast<size_t>(i)]), 0.0, 1.0);
+  // a stop during the global search leaves its best point out and the initial design as the result
   std::vector<std::pair<std::string, std::vector<double>>> starts{{"initial", u0}};
 
   if (sv.global != GlobalAlgorithm::None) {
@@ -681,17 +750,15 @@ TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress, const std::fu
     }
   }
 
+  const auto stopped = [&] { return should_stop && should_stop(); };
   std::vector<std::vector<double>> finals;
-  for (size_t s = 0; s < starts.size(); ++s) {
-    if (should_stop && should_stop()) break;
+  for (size_t s = 0; s < starts.size() && !stopped(); ++s) {
     const auto& [origin, us] = starts[s];
     StartRun run;
     run.origin = origin;
-    std::vector<double> ds(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) ds[static_cast<size_t>(i)] = tuner.FromScaled(i, us[static_cast<size_t>(i)]);
     Evaluation es;
     try {
-      es = tuner.Evaluate(ds);
+      es = tuner.Evaluate(tuner.FromScaled(us));
     } catch (const std::exception& e) {
       run.result = fmt::format("not started: the model cannot be evaluated there: {}", e.what());
       run.start_objective_db = run.objective_db = std::numeric_limits<double>::infinity();
@@ -700,124 +767,66 @@ TuneResult RunTune(const Tuner& tuner, const ProgressFn& progress, const std::fu
       continue;
     }
     run.start_objective_db = es.objective_db;
-    // The epigraph's slots follow the peaks at the pass's start; a pass that ends with other
-    // peaks (two merged, one appeared) is followed by another from its end, until a pass gains
+    // The epigraph's slots follow the peaks at the pass's start; a pass that met more peaks (one
+    // split in two near the optimum) is followed by another with a slot for each, from the best
+    // design so far (the start or a pass's end, by the feasible-first rule), until a pass gains
     // nothing.
-    std::vector<double> x = us;
-    double current = es.objective_db;
+    std::vector<double> best_u = us;
+    Evaluation best = es;
     std::vector<int> slots;
     for (const auto& p : es.points) slots.push_back(std::clamp(static_cast<int>(p.peaks.size()), 1, kMaxPeakSlots));
     for (int pass = 0; pass < kMaxPasses; ++pass) {
-      const LocalPass lpass = RunLocalPass(tuner, should_stop, x, es, slots);
-      // the next pass keeps a slot for every peak this one met (a peak that splits off near the
-      // optimum, where the minimax's two branches meet, gets its own constraint)
+      const LocalPass lpass = RunLocalPass(tuner, should_stop, best_u, best, slots);
+      run.result = lpass.result;
+      run.evaluations += static_cast<int>(lpass.evaluations);
+      r.evaluations += lpass.evaluations;
       bool more_slots = false;
       for (size_t p = 0; p < slots.size(); ++p) {
         const int k = std::clamp(std::max(slots[p], lpass.peaks_seen[p]), 1, kMaxPeakSlots);
         more_slots = more_slots || k > slots[p];
         slots[p] = k;
       }
-      run.result = lpass.result;
-      run.evaluations += static_cast<int>(lpass.evaluations);
-      r.evaluations += lpass.evaluations;
+      bool improved = false;
       try {
-        const Evaluation ef = tuner.Evaluate(Design(tuner, lpass.u));
-        const bool better = ef.objective_db < current - 1e-9 || ef.max_violation < es.max_violation - 1e-9;
-        if (!better && pass > 0 && !more_slots) break;
-        x = lpass.u;
-        es = ef;
-        current = ef.objective_db;
-        run.objective_db = ef.objective_db;
-        run.max_violation = ef.max_violation;
-        if ((!better && !more_slots) || (should_stop && should_stop())) break;
+        const Evaluation ef = tuner.Evaluate(tuner.FromScaled(lpass.u));
+        improved = Better(ef.objective_db, ef.max_violation, best.objective_db, best.max_violation, 1e-9);
+        if (improved) best_u = lpass.u, best = ef;
       } catch (const std::exception& e) {
-        if (pass == 0) {
-          run.objective_db = std::numeric_limits<double>::infinity();
-          run.result += fmt::format(" (the model cannot be evaluated at its end: {})", e.what());
-        }
-        break;
+        run.result += fmt::format(" (the model cannot be evaluated at its end: {})", e.what());
       }
-      if (lpass.forced_stop) break;
+      if (lpass.forced_stop || stopped() || (!improved && !more_slots)) break;
     }
+    run.objective_db = best.objective_db;
+    run.max_violation = best.max_violation;
     line(fmt::format("tune: start {}/{} ({}): {:.4f} dB -> {:.4f} dB, {} evaluations, {}", s + 1, starts.size(), origin,
                      run.start_objective_db, run.objective_db, run.evaluations, run.result));
     r.starts.push_back(run);
-    finals.push_back(x);
+    finals.push_back(best_u);
   }
-  if (r.starts.empty()) throw std::runtime_error(fmt::format("{}: tuning stopped before its first local run", cfg.source));
+  r.interrupted = stopped();
 
-  // the best feasible run, else the least infeasible one
+  // the best run by the feasible-first rule (the initial design when none ran)
   int best = -1;
   for (size_t s = 0; s < r.starts.size(); ++s) {
     const auto& a = r.starts[s];
     if (!std::isfinite(a.objective_db)) continue;
-    if (best < 0) {
-      best = static_cast<int>(s);
-      continue;
-    }
-    const auto& b = r.starts[static_cast<size_t>(best)];
-    const bool fa = a.max_violation <= kFeasible, fb = b.max_violation <= kFeasible;
-    if ((fa && !fb) || (fa == fb && (fa ? a.objective_db < b.objective_db : a.max_violation < b.max_violation))) {
-      best = static_cast<int>(s);
-    }
+    const auto& b = r.starts[static_cast<size_t>(std::max(best, 0))];
+    if (best < 0 || Better(a.objective_db, a.max_violation, b.objective_db, b.max_violation)) best = static_cast<int>(s);
   }
-  if (best < 0) throw models::ComputationError(fmt::format("{}: no local run ended where the model can be evaluated", cfg.source));
+  if (best < 0 && !r.interrupted) {
+    throw models::ComputationError(fmt::format("{}: no local run ended where the model can be evaluated", cfg.source));
+  }
   r.best_start = best;
-  r.tuned_si.resize(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) r.tuned_si[static_cast<size_t>(i)] = tuner.FromScaled(i, finals[static_cast<size_t>(best)][static_cast<size_t>(i)]);
-  r.after = tuner.Evaluate(r.tuned_si);
+  r.tuned_si = best < 0 ? r.initial_si : tuner.FromScaled(finals[static_cast<size_t>(best)]);
+  r.after = best < 0 ? r.before : tuner.Evaluate(r.tuned_si);
   r.feasible = r.after.max_violation <= kFeasible;
-
-  // robustness: each value at +- its tolerance, then every corner of the tolerance box
-  for (int i = 0; i < n; ++i) {
-    const auto& p = cfg.parameters[static_cast<size_t>(i)];
-    const double v = r.tuned_si[static_cast<size_t>(i)];
-    const double dv = p.tolerance_relative ? p.tolerance * std::abs(v) : p.tolerance;
-    RobustnessRow row;
-    row.parameter = p.path;
-    row.low_si = v - dv, row.high_si = v + dv;
-    for (int side = 0; side < 2; ++side) {
-      std::vector<double> d = r.tuned_si;
-      d[static_cast<size_t>(i)] = side == 0 ? row.low_si : row.high_si;
-      double obj = std::numeric_limits<double>::quiet_NaN();
-      try {
-        const Evaluation e = tuner.Evaluate(d);
-        obj = e.objective_db;
-        row.constraints_hold = row.constraints_hold && e.max_violation <= kFeasible;
-      } catch (const std::exception& e) {
-        row.note = e.what();
-        row.constraints_hold = false;
-      }
-      (side == 0 ? row.objective_low_db : row.objective_high_db) = obj;
-    }
-    row.worst_change_db = std::max(row.objective_low_db, row.objective_high_db) - r.after.objective_db;
-    r.robustness.push_back(row);
+  if (r.interrupted) {
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
   }
-  if (n >= 2 && n <= 10) {
-    RobustnessRow row;
-    row.parameter = "all (worst corner)";
-    row.worst_change_db = -std::numeric_limits<double>::infinity();
-    for (int mask = 0; mask < (1 << n); ++mask) {
-      std::vector<double> d = r.tuned_si;
-      for (int i = 0; i < n; ++i) d[static_cast<size_t>(i)] = (mask >> i & 1) ? r.robustness[static_cast<size_t>(i)].high_si
-                                                                                : r.robustness[static_cast<size_t>(i)].low_si;
-      try {
-        const Evaluation e = tuner.Evaluate(d);
-        if (e.objective_db - r.after.objective_db > row.worst_change_db) {
-          row.worst_change_db = e.objective_db - r.after.objective_db;
-          row.objective_high_db = e.objective_db;
-          row.corner = mask;
-        }
-        row.constraints_hold = row.constraints_hold && e.max_violation <= kFeasible;
-      } catch (const std::exception& e) {
-        row.note = e.what();
-        row.constraints_hold = false;
-      }
-    }
-    row.objective_low_db = row.objective_high_db;
-    r.robustness.push_back(row);
-  }
-  if (!cfg.confirm_plan.empty() && !(should_stop && should_stop())) r.confirmation = Confirm(tuner, r, line);
+  r.robustness = Robustness(tuner, r);
+  if (!cfg.confirm_plan.empty() && !stopped()) r.confirmation = Confirm(tuner, r, line, stopped);
+  r.interrupted = stopped();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   line(fmt::format("tune: done: {:.4f} dB -> {:.4f} dB in {:.2f} s ({} evaluations){}", r.before.objective_db,
                    r.after.objective_db, r.seconds, r.evaluations, r.feasible ? "" : "; a constraint does not hold"));

@@ -37,6 +37,11 @@
 namespace ttfit::tune {
 
 enum class Scale { Linear, Log };
+
+constexpr double kFeasible = 1e-6;   // a constraint value at or below this holds
+
+// The frequency (Hz) of an engine order at a speed (rpm).
+inline double OrderFrequency(double order, double speed_rpm) { return order * speed_rpm / 60.0; }
 enum class ObjectiveKind { Peak, Rms, Orders };
 enum class GlobalAlgorithm { None, Direct, Crs2, Isres };
 enum class LocalAlgorithm { Slsqp, Cobyla };
@@ -145,6 +150,12 @@ class Tuner {
   int num_parameters() const { return static_cast<int>(config_.parameters.size()); }
 
   std::vector<double> Initial() const;
+  // The design (SI) at scaled coordinates u (each clamped to [0, 1]).
+  std::vector<double> FromScaled(const std::vector<double>& u) const;
+  // The frequencies the objective reads at point p: the band's grid, or the orders' frequencies.
+  std::vector<double> ObjectiveFrequencies(size_t p) const;
+  // The constraint values alone (<= 0 holds), without the TTFRF's peaks.
+  std::vector<double> Constraints(const std::vector<double>& design_si) const;
   Evaluation Evaluate(const std::vector<double>& design_si) const;
   // The magnitude (dB) at fixed frequencies, one list per point (the epigraph's gradients).
   std::vector<std::vector<double>> MagnitudeDb(const std::vector<double>& design_si,
@@ -173,7 +184,8 @@ struct RobustnessRow {
   double worst_change_db = 0;        // largest objective increase over the tuned design
   bool constraints_hold = true;      // every constraint holds at both values (every corner)
   int corner = -1;                   // the worst corner: bit i set = parameter i at its high value
-  std::string note;                  // why a value could not be evaluated ("" = it could)
+  bool failed = false;               // a value could not be evaluated (worst_change_db is NaN)
+  std::string note;                  // why ("" = every value could be evaluated)
 };
 
 struct StartRun {
@@ -218,7 +230,9 @@ struct TuneResult {
   int best_start = 0;
   long evaluations = 0;
   double seconds = 0;
-  bool feasible = true;              // every constraint holds at the tuned design (1e-6)
+  bool feasible = true;              // every constraint holds at the tuned design (kFeasible)
+  bool interrupted = false;          // should_stop asked to stop: the best design so far (the
+                                     // initial one when no local run ended), no robustness
   std::optional<Confirmation> confirmation;  // with TuneConfig::confirm_plan
 };
 

@@ -60,4 +60,34 @@ TEST(CliTune, CheckAndBadInput) {
   std::filesystem::remove(bad);
 }
 
+// --force never takes an input with it: an output folder that holds the confirmation plan is
+// refused, and the plan stays.
+TEST(CliTune, OutputFolderHoldingTheConfirmationPlanIsRefused) {
+  const auto root = TempPath("tune", "inputs");
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root / "plans");
+  std::filesystem::copy_file(kTune + "plans/ptva_sun.yaml", root / "plans/ptva_sun.yaml");
+  std::string text = ReadFile(kTune + "ptva_sun.yaml");
+  text.replace(text.find("../models/ptva_sun.yaml"), 23, kTune + "../models/ptva_sun.yaml");
+  std::ofstream(root / "tune.yaml") << text;
+  std::string out;
+  EXPECT_EQ(Tune((root / "tune.yaml").string() + " --out " + (root / "plans").string() + " --force --quiet", &out), 2) << out;
+  EXPECT_NE(out.find("ttfit tune: error: --out"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::is_regular_file(root / "plans/ptva_sun.yaml"));
+  std::filesystem::remove_all(root);
+}
+
+// Ctrl-C during the search: exit 130, one line saying so, nothing written.
+TEST(CliTune, InterruptWritesNothing) {
+  const auto dir = TempPath("tune", "interrupted");
+  std::filesystem::remove_all(dir);
+  std::string out;
+  const int code = RunCommand("timeout --preserve-status -s INT 2 " + std::string(TTFIT_BINARY) + " tune " + kTune +
+                                  "damper_isolation.yaml --quiet --out " + dir.string(),
+                              &out);
+  EXPECT_EQ(code, 130) << out;
+  EXPECT_NE(out.find("ttfit tune: interrupted by SIGINT; nothing written"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
 }  // namespace

@@ -194,10 +194,9 @@ constraints:
   EXPECT_TRUE(r.feasible);
   EXPECT_LE(r.tuned_si[0] / 1e4, 0.04 * (1 + 1e-6));
   EXPECT_NEAR(r.tuned_si[0] / 1e4, 0.04, 1e-5);  // active
-  EXPECT_LE(r.tuned_si[1], 1.1);                  // damping at its upper bound (the free optimum is 1.276)
-  EXPECT_NEAR(r.tuned_si[1], 1.1, 1e-6);
-  EXPECT_LE(r.after.constraints[0], 1e-6);
-  // worse than the free optimum, better than any feasible corner of the box
+  EXPECT_NEAR(r.tuned_si[1], 1.1, 1e-6);  // damping at its upper bound (the free optimum is 1.276)
+  EXPECT_LE(r.after.constraints[0], kFeasible);
+  // the price of the constraints: worse than the free optimum
   const Tuned free_run = TuneFile("tva_den_hartog.yaml");
   EXPECT_GT(r.after.objective_db, free_run.result.after.objective_db);
 }
@@ -219,7 +218,9 @@ constraints:
   const Tuned run = TuneText(text);
   ASSERT_TRUE(run.result.feasible);
   for (const auto& [fn, z] : run.tuner->Modes(run.result.tuned_si, 0)) {
-    if (z < 0.5) EXPECT_FALSE(fn > 15.8 + 1e-4 && fn < 17.5 - 1e-4) << fn;
+    if (z < 0.5) {
+      EXPECT_FALSE(fn > 15.8 + 1e-4 && fn < 17.5 - 1e-4) << fn;
+    }
   }
   EXPECT_GT(run.result.after.objective_db, free_run.result.after.objective_db);
 }
@@ -303,10 +304,36 @@ objective: {kind: peak, band: [5 Hz, 30 Hz]}
   expect(replaced("absorber.stiffness", "absorber.stifness"), "bad.yaml:3: parameters[0].path: unknown parameter 'absorber.stifness'");
   expect(replaced("[5 Hz, 30 Hz]", "[30 Hz, 5 Hz]"), "empty band");
   expect(replaced("[5 Hz, 30 Hz]", "[5 Hz, 5 Hz]"), "empty band");
-  expect(replaced("band: [5 Hz, 30 Hz]", "orders: [2]"), "band");
+  expect(replaced("band: [5 Hz, 30 Hz]", "band: [5 Hz, 30 Hz], orders: [2]"),
+         "bad.yaml:4: objective.orders: orders belong to kind 'orders', not 'peak'");
+  expect(replaced("kind: peak, band: [5 Hz, 30 Hz]", "kind: rms"), "bad.yaml:4: objective: missing required key 'band'");
   expect(replaced("kind: peak", "kind: peaks"), "must be one of 'peak', 'rms', 'orders'");
   expect(replaced("upper: 800 Nm/rad", "upper: 100 Nm/rad"), "inverted or empty");
-  expect(replaced("upper: 800 Nm/rad", "upper: 800 Nm"), "Nm");
+  expect(replaced("upper: 800 Nm/rad", "upper: 800 Nm"), "parameters[0].upper");
+  expect(replaced("lower: 200 Nm/rad", "lower: 200 Nm/rad, tolerance: 600 Nm/rad"),
+         "tolerance 600 Nm/rad exceeds what 'absorber.stiffness' can lose at its lower bound 200 Nm/rad");
+  expect(replaced("objective: {kind: peak, band: [5 Hz, 30 Hz]}", "points: [{speed: 1000 rpm}]\nobjective: {kind: peak, band: [5 Hz, 30 Hz]}"),
+         "bad.yaml:4: points[0]: the model cannot run at this point (1000 rpm, 0 Nm)");
+  expect(replaced("band: [5 Hz, 30 Hz]", "band: [5 Hz, 30 Hz], resolution: 8"), "resolution");
+  expect(ErrorOf(good + "solver: {global: none, global_evaluations: 10}\n"), "global_evaluations needs a global search");
+  expect(ErrorOf(good + "constraints:\n  - {ratio: [absorber.stiffness, absorber.stiffness], max: 1}\n"), "to itself");
+  expect(ErrorOf(good + "constraints:\n  - {ratio: [primary.stiffness, J1.inertia], max: 1}\n"), "neither 'primary.stiffness' nor");
+  EXPECT_EQ(replaced("objective:", "  - {path: absorber.damping, lower: 0 Nm s/rad, upper: 5 Nm s/rad}\nobjective:"), "");
+  {  // a damping may reach 0, but not as a denominator
+    std::string s2 = good;
+    s2.replace(s2.find("objective:"), 10, "  - {path: absorber.damping, lower: 0 Nm s/rad, upper: 5 Nm s/rad}\nobjective:");
+    expect(ErrorOf(s2 + "constraints:\n  - {ratio: [absorber.stiffness, absorber.damping], max: 1000}\n"),
+           "the denominator 'absorber.damping' can be 0 within its bounds");
+  }
+  expect(ErrorOf(good + "confirm: {plan: plans/nothing.yaml}\n"), "confirm.plan: plan file");
+  {
+    std::string s3 = good;
+    s3.replace(s3.find("../models/tva_sdof.yaml"), 23, "../models/ptva_sun.yaml");
+    s3.replace(s3.find("absorber.stiffness, lower: 200 Nm/rad"), 37, "rubber.stiffness, lower: 10 Nm/rad");
+    s3.replace(s3.find("[5 Hz, 30 Hz]"), 13, "[50 Hz, 60 Hz]");
+    EXPECT_EQ(ErrorOf(s3), "");
+    expect(ErrorOf(s3 + "confirm: {plan: plans/ptva_sun.yaml}\n"), "no tone in the objective's band [50, 60] Hz");
+  }
   expect(replaced("lower: 200 Nm/rad", "lower: 200 Nm/rad, tolerance: 150 %"), "relative tolerance");
   expect(replaced("lower: 200 Nm/rad", "lower: 200 Nm/rad, initial: 900 Nm/rad"), "outside the bounds");
   expect(replaced("kind: peak, band: [5 Hz, 30 Hz]", "kind: orders, orders: [2]"), "speed > 0");

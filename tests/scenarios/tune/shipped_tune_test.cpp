@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+
+#include <algorithm>
 #include <vector>
 
 namespace ttfit::tune {
@@ -103,9 +105,10 @@ TEST_P(ShippedTune, RunsAndEveryOutputReadsBack) {
   std::filesystem::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Configs, ShippedTune,
-                         ::testing::Values("tva_den_hartog.yaml", "ptva_sun.yaml", "ptva_ring.yaml", "tva_traditional.yaml",
-                                           "damper_cpa_order.yaml", "damper_isolation.yaml"),
+const std::vector<std::string> kShipped = {"tva_den_hartog.yaml", "ptva_sun.yaml",         "ptva_ring.yaml",
+                                           "tva_traditional.yaml", "damper_cpa_order.yaml", "damper_isolation.yaml"};
+
+INSTANTIATE_TEST_SUITE_P(Configs, ShippedTune, ::testing::ValuesIn(kShipped),
                          [](const auto& info) {
                            std::string n = info.param.substr(0, info.param.size() - 5);
                            return n;
@@ -113,11 +116,14 @@ INSTANTIATE_TEST_SUITE_P(Configs, ShippedTune,
 
 // No shipped TUNE file is left out of the list above.
 TEST(ShippedTuneList, CoversEveryFile) {
-  int n = 0;
+  std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(std::string(TTFIT_SOURCE_DIR) + "/configs/tune")) {
-    if (e.path().extension() == ".yaml") ++n;
+    if (e.path().extension() == ".yaml") files.push_back(e.path().filename().string());
   }
-  EXPECT_EQ(n, 6);
+  std::sort(files.begin(), files.end());
+  std::vector<std::string> listed = kShipped;
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(files, listed);
 }
 
 }  // namespace
