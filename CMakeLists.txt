@@ -13,6 +13,13 @@ option(TTFIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TTFIT_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(TTFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TTFIT_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; implies the sanitizers)" OFF)
+# The Python module `ttfit` (python/, docs/python.md), built against Debian's python3 and
+# pybind11 (scripts/setup installs them). Off in the sanitizer builds: an instrumented extension
+# module needs the sanitizer runtime preloaded into the interpreter.
+option(TTFIT_PYTHON "Build the Python module (pybind11)" ON)
+if(TTFIT_SANITIZE OR TTFIT_FUZZ)
+  set(TTFIT_PYTHON OFF)
+endif()
 
 if(TTFIT_SANITIZE OR TTFIT_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -36,6 +43,19 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Ceres REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+if(TTFIT_PYTHON)
+  # Debian's interpreter, where python3-numpy and python3-pytest install (not one on PATH first)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(FATAL_ERROR "TTFIT_PYTHON: needs python3-dev and pybind11-dev (scripts/setup installs them), or "
+                        "-DTTFIT_PYTHON=OFF")
+  endif()
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the libraries are linked into the extension module
+endif()
 
 
 # common: layer-neutral utilities (atomic file output, output folders, ParallelFor)
@@ -136,6 +156,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TTFIT_ASSET_FIL
 file(GLOB TTFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(ttfit ${TTFIT_CLI_SOURCES})
 target_link_libraries(ttfit PRIVATE ttfit_estimation ttfit_report CLI11::CLI11)
+
+if(TTFIT_PYTHON)
+  pybind11_add_module(ttfit_python ${CMAKE_SOURCE_DIR}/python/ttfit_python.cpp)
+  set_target_properties(ttfit_python PROPERTIES OUTPUT_NAME ttfit LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(ttfit_python PRIVATE ttfit_estimation)
+endif()
 
 if(TTFIT_BUILD_TESTS)
   enable_testing()

@@ -54,3 +54,10 @@ foreach(d ${TTFIT_TEST_DIRS})
   gtest_discover_tests(test_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 120
     PROPERTIES LABELS ${labels})
 endforeach()
+
+# The Python module's tests (tests/python, pytest from Debian's python3-pytest), against the CLI.
+if(TTFIT_PYTHON)
+  add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES LABELS fast WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;TTFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};TTFIT_BINARY=${CMAKE_BINARY_DIR}/ttfit")
+endif()
