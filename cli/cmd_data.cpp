@@ -21,6 +21,7 @@ struct DataOptions {
   std::string info_file;
   bool json = false;
   std::vector<std::string> convert_files;  // IN... OUT
+  bool uff_binary = false;
   bool drop_records = false;
   bool process = false;
   double df_Hz = 0;  // 0: DefaultProcessResolution of the records
@@ -78,7 +79,10 @@ int RunConvert(const DataOptions& o) {
   const std::vector<std::string>& f = o.convert_files;
   if (f.size() < 2) throw std::invalid_argument("data convert: give IN... OUT (at least two files)");
   const std::string& out = f.back();
-  CheckOutputFile("OUT", out, {".h5", ".hdf5", ".csv"}, false);
+  CheckOutputFile("OUT", out, {".h5", ".hdf5", ".csv", ".uff", ".unv"}, false);
+  if (o.uff_binary && data::FormatFromPath(out) != data::FileFormat::Uff) {
+    throw std::invalid_argument(fmt::format("--uff-binary: OUT {} is not a .uff or .unv file", out));
+  }
   data::Dataset merged;
   std::string first;
   for (std::size_t k = 0; k + 1 < f.size(); ++k) {
@@ -117,7 +121,11 @@ int RunConvert(const DataOptions& o) {
     }
   }
   if (o.drop_records) data::DropRecords(merged);
-  data::WriteDataset(merged, out);
+  if (o.uff_binary) {
+    data::WriteDatasetUffBinary(merged, out);
+  } else {
+    data::WriteDataset(merged, out);
+  }
   std::size_t n = merged.points.size();
   std::fputs(fmt::format("wrote {} ({} point{})\n", out, n, n == 1 ? "" : "s").c_str(), stdout);
   return kExitOk;
@@ -129,13 +137,14 @@ CommandAction Setup(CLI::App& sub) {
   CLI::App* info = sub.add_subcommand(
       "info", "Summarise a dataset: points, operating conditions, frequency ranges, optional "
               "columns and raw records");
-  info->add_option("FILE", o->info_file, "dataset (.h5, .hdf5, .csv, or .mat with FILE.yaml)")
+  info->add_option("FILE", o->info_file, "dataset (.h5, .hdf5, .csv, .uff/.unv, or .mat with FILE.yaml)")
       ->required();
   info->add_flag("--json", o->json, "print the summary as JSON");
   CLI::App* convert = sub.add_subcommand(
-      "convert", "Convert between dataset formats (.h5/.hdf5, .csv; .mat input only); several "
+      "convert", "Convert between dataset formats (.h5/.hdf5, .csv, .uff/.unv UFF58; .mat input only); several "
                  "inputs of the same hardware are merged into one output");
   convert->add_option("FILES", o->convert_files, "IN... OUT")->required();
+  convert->add_flag("--uff-binary", o->uff_binary, "write binary UFF58 (58b, every frequency exact) to a .uff/.unv OUT");
   convert->add_flag("--drop-records", o->drop_records,
                     "discard raw time records (required to write CSV from a dataset with records)");
   convert->add_flag("--process", o->process,

@@ -25,7 +25,8 @@ FileFormat FormatFromPath(const std::string& path) {
   if (ext == ".h5" || ext == ".hdf5") return FileFormat::Hdf5;
   if (ext == ".csv") return FileFormat::Csv;
   if (ext == ".mat") return FileFormat::Mat;
-  throw DataError(fmt::format("{}: unknown dataset extension \"{}\" (use .h5, .hdf5, .csv or .mat)",
+  if (ext == ".uff" || ext == ".unv") return FileFormat::Uff;
+  throw DataError(fmt::format("{}: unknown dataset extension \"{}\" (use .h5, .hdf5, .csv, .mat, .uff or .unv)",
                               path, ext));
 }
 
@@ -40,6 +41,7 @@ Dataset ReadDataset(const std::string& path) {
   switch (FormatFromPath(path)) {
     case FileFormat::Hdf5: return detail::ReadHdf5(path);
     case FileFormat::Csv: return detail::ReadCsv(path);
+    case FileFormat::Uff: return detail::ReadUff(path);
     case FileFormat::Mat: {
       detail::RequireInputFile(path);
       return ImportMat(path, ReadMatSidecar(path + ".yaml", path));
@@ -52,15 +54,21 @@ void ValidateDataset(const Dataset& dataset, const std::string& source) {
   detail::Validate(dataset, source, detail::Locator{});
 }
 
-void WriteDataset(const Dataset& dataset, const std::string& path) {
+namespace {
+
+void WriteAs(const Dataset& dataset, const std::string& path, bool uff_binary) {
   const FileFormat format = FormatFromPath(path);
   if (format == FileFormat::Mat) {
-    throw DataError(fmt::format("{}: writing .mat is not supported (write .h5 or .csv)", path));
+    throw DataError(fmt::format("{}: writing .mat is not supported (write .h5, .csv or .uff)", path));
+  }
+  if (uff_binary && format != FileFormat::Uff) {
+    throw DataError(fmt::format("{}: binary UFF58 is written to .uff or .unv", path));
   }
   ValidateDataset(dataset, path);
   const std::string tmp = path + ".tmp";
   try {
     if (format == FileFormat::Hdf5) detail::WriteHdf5(dataset, tmp, path);
+    else if (format == FileFormat::Uff) detail::WriteUff(dataset, tmp, path, uff_binary);
     else detail::WriteCsv(dataset, tmp, path);
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
@@ -74,6 +82,11 @@ void WriteDataset(const Dataset& dataset, const std::string& path) {
     throw;
   }
 }
+
+}  // namespace
+
+void WriteDataset(const Dataset& dataset, const std::string& path) { WriteAs(dataset, path, false); }
+void WriteDatasetUffBinary(const Dataset& dataset, const std::string& path) { WriteAs(dataset, path, true); }
 
 void DropRecords(Dataset& dataset) {
   for (MeasuredPoint& p : dataset.points) p.records.clear();

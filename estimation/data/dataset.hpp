@@ -76,9 +76,10 @@ struct Dataset {
   const MeasuredPoint* FindPoint(const std::string& id) const;
 };
 
-enum class FileFormat { Hdf5, Csv, Mat };
+enum class FileFormat { Hdf5, Csv, Mat, Uff };
 
-// By extension (case-insensitive): .h5/.hdf5, .csv, .mat. Throws DataError otherwise.
+// By extension (case-insensitive): .h5/.hdf5, .csv, .mat, .uff/.unv (universal file format
+// dataset 58, ASCII or binary). Throws DataError otherwise.
 FileFormat FormatFromPath(const std::string& path);
 
 // Reads and validates a dataset; the format is chosen by extension. A .mat file is imported
@@ -91,6 +92,9 @@ Dataset ReadDataset(const std::string& path);
 // Writing a dataset that holds raw records to CSV throws DataError (CSV cannot hold records;
 // write HDF5, or drop the records explicitly with DropRecords).
 void WriteDataset(const Dataset& dataset, const std::string& path);
+// The same for .uff/.unv in binary UFF58 (58b: little-endian IEEE doubles), which holds every
+// frequency exactly; WriteDataset writes ASCII UFF58.
+void WriteDatasetUffBinary(const Dataset& dataset, const std::string& path);
 
 // Checks every rule of the format and throws DataError naming `source` and the HDF5 path of
 // the offending object, e.g. "<source>: /points/a/coherence[3]: value 1.2 must be in [0, 1]".

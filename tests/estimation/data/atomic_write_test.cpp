@@ -60,9 +60,9 @@ TEST(AtomicWrite, IoFailureIsRuntimeErrorAndLeavesNoTmp) {
 TEST(AtomicWrite, MatAndUnknownExtensionsAreRejectedBeforeWriting) {
   TempDir dir;
   EXPECT_EQ(DataErrorOf([&] { WriteDataset(SampleDataset(), dir.File("o.mat")); }),
-            dir.File("o.mat") + ": writing .mat is not supported (write .h5 or .csv)");
+            dir.File("o.mat") + ": writing .mat is not supported (write .h5, .csv or .uff)");
   EXPECT_EQ(DataErrorOf([&] { WriteDataset(SampleDataset(), dir.File("o.txt")); }),
-            dir.File("o.txt") + ": unknown dataset extension \".txt\" (use .h5, .hdf5, .csv or .mat)");
+            dir.File("o.txt") + ": unknown dataset extension \".txt\" (use .h5, .hdf5, .csv, .mat, .uff or .unv)");
   EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 

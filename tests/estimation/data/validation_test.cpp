@@ -233,7 +233,7 @@ TEST(FileErrors, MissingFileAndNotHdf5AndUnknownExtension) {
   EXPECT_EQ(DataErrorOf([&] { ReadDataset(dir.File("text.h5")); }),
             dir.File("text.h5") + ": not an HDF5 file");
   EXPECT_EQ(DataErrorOf([&] { ReadDataset("d.xlsx"); }),
-            "d.xlsx: unknown dataset extension \".xlsx\" (use .h5, .hdf5, .csv or .mat)");
+            "d.xlsx: unknown dataset extension \".xlsx\" (use .h5, .hdf5, .csv, .mat, .uff or .unv)");
 }
 
 // ---- CSV ---------------------------------------------------------------------------------

@@ -1,0 +1,577 @@
+// Universal File Format dataset 58 (function at nodal DOF), ASCII and binary (58b), as test
+// systems export FRFs (docs/dataset_format.md "UFF58"). Each ttfit point is a group of 58
+// records: its TTFRF (function type 4, response T_out over reference T_in; complex when the
+// point has a phase), and where present its coherence (type 6), speed FRF (type 4, response
+// S_out) and the tones' record numbers and excitation phases (type 0, response RECORD /
+// TONEPHASE). The operating point is written as key=value pairs in ID lines 4 and 5 and the
+// speed also as the z-axis value (z-axis type 19, rpm), which is where other writers put it.
+#include "estimation/data/dataset.hpp"
+#include "estimation/data/io.hpp"
+#include "estimation/data/validate.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+namespace ttfit::data::detail {
+namespace {
+
+constexpr int kTimeResponse = 1, kFrf = 4, kTransmissibility = 5, kCoherence = 6, kGeneral = 0;
+constexpr int kRealSingle = 2, kRealDouble = 4, kComplexSingle = 5, kComplexDouble = 6;
+constexpr int kRpm = 19, kFrequency = 18, kTime = 17;
+
+// ---- writing -------------------------------------------------------------------------------
+
+// Percent-encoding of the characters a key=value ID line cannot hold as they are.
+std::string Encode(const std::string& s) {
+  std::string o;
+  for (unsigned char c : s) {
+    if (c == '%' || c == ' ' || c == '=' || c < 0x20 || c >= 0x7f) {
+      o += fmt::format("%{:02X}", c);
+    } else {
+      o += static_cast<char>(c);
+    }
+  }
+  return o;
+}
+
+std::string Decode(const std::string& s) {
+  std::string o;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+      o += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      o += s[i];
+    }
+  }
+  return o;
+}
+
+std::string IdLine(const std::string& text, const std::string& name, const std::string& what) {
+  if (text.size() > 80) {
+    throw DataError(fmt::format("{}: {}: {} characters; a UFF58 ID line holds 80 (write .h5)", name, what, text.size()));
+  }
+  if (text.find_first_of("\r\n") != std::string::npos) {
+    throw DataError(fmt::format("{}: {}: holds a line break; a UFF58 ID line cannot (write .h5)", name, what));
+  }
+  return text;
+}
+
+struct Function {
+  int type = kFrf;
+  std::string response = "T_out", reference = "T_in";
+  std::string ordinate_label = "TTFRF", ordinate_unit = "Nm/Nm";
+  std::vector<double> re, im;  // im empty: real
+};
+
+// "%13.5E" as FORTRAN writes E13.5 (a two-digit exponent at least; C gives the same).
+std::string E(double v, int width, int digits) { return fmt::format("{:>{}.{}E}", v, width, digits); }
+
+void AppendBinary(std::string& out, double v, bool single) {
+  if (single) {
+    const float f = static_cast<float>(v);
+    char b[4];
+    std::memcpy(b, &f, 4);
+    out.append(b, 4);
+  } else {
+    char b[8];
+    std::memcpy(b, &v, 8);
+    out.append(b, 8);
+  }
+}
+
+// A value as E13.5 writes it and reads it back.
+double ThroughE13(double v) { return std::stod(E(v, 13, 5)); }
+
+std::string Record58(const std::vector<std::string>& id, int function_id, const Function& fn, const std::vector<double>& f,
+                     double z_rpm, bool binary, const std::string& name) {
+  const bool complex = !fn.im.empty();
+  const int ord = complex ? kComplexDouble : kRealDouble;
+  // Even spacing when the tones are, as record 7 writes its start and increment (E13.5) to 1e-12;
+  // else each tone's frequency: in binary as a double, in ASCII as E13.5 (6 digits), which
+  // must hold it.
+  const double df = f.size() >= 2 ? ThroughE13((f.back() - f.front()) / static_cast<double>(f.size() - 1)) : 0;
+  const double f0 = ThroughE13(f.front());
+  bool even = f.size() >= 2 && df > 0;
+  for (size_t i = 0; i < f.size() && even; ++i) even = std::abs(f[i] - (f0 + df * static_cast<double>(i))) <= 1e-12 * f.back();
+  if (!even && !binary) {
+    for (double x : f) {
+      if (std::abs(ThroughE13(x) - x) > 1e-12 * std::abs(x)) {
+        throw DataError(fmt::format("{}: frequency {} Hz needs more than the 6 digits of UFF58 ASCII's abscissa (E13.5): write "
+                                    "binary UFF58 (ttfit data convert --uff-binary) or .h5", name, Num(x)));
+      }
+    }
+  }
+  std::string head;
+  for (const auto& line : id) head += fmt::format("{:<80}\n", line);
+  head += fmt::format("{:>5}{:>10}{:>5}{:>10} {:<10}{:>10}{:>4} {:<10}{:>10}{:>4}\n", fn.type, function_id, 1, 0, fn.response, 1, 0,
+                      fn.reference, 1, 0);
+  head += fmt::format("{:>10}{:>10}{:>10}{}{}{}\n", ord, f.size(), even ? 1 : 0, E(even ? f0 : 0.0, 13, 5),
+                      E(even ? df : 0.0, 13, 5), E(z_rpm, 13, 5));
+  const auto axis = [](int type, const std::string& label, const std::string& unit) {
+    return fmt::format("{:>10}{:>5}{:>5}{:>5} {:<20} {:<20}\n", type, 0, 0, 0, label, unit);
+  };
+  head += axis(kFrequency, "Frequency", "Hz");
+  head += axis(0, fn.ordinate_label, fn.ordinate_unit);
+  head += axis(0, "NONE", "NONE");
+  head += axis(kRpm, "Speed", "rpm");
+  // the values in record 12's order: even: y (re, im); uneven: x, y (re, im)
+  std::vector<double> v;
+  for (size_t i = 0; i < f.size(); ++i) {
+    if (!even) v.push_back(f[i]);
+    v.push_back(fn.re[i]);
+    if (complex) v.push_back(fn.im[i]);
+  }
+  if (binary) {
+    std::string data;
+    for (double x : v) AppendBinary(data, x, false);
+    return fmt::format("{:>6}\n{:>6}{:1}{:>6}{:>6}{:>12}{:>12}{:>6}{:>6}{:>12}{:>12}\n", -1, 58, "b", 1, 2, 11, data.size(), 0, 0, 0, 0) +
+           head + data + fmt::format("\n{:>6}\n", -1);
+  }
+  std::string body;
+  const size_t per_tone = (even ? 0 : 1) + (complex ? 2 : 1);
+  if (even) {  // 4E20.12
+    for (size_t i = 0; i < v.size(); ++i) body += E(v[i], 20, 12) + ((i % 4 == 3 || i + 1 == v.size()) ? "\n" : "");
+  } else {  // uneven: x E13.5 then the ordinate(s) E20.12; complex one tone per line, real two
+    const size_t tones_per_line = complex ? 1 : 2;
+    for (size_t t = 0; t < f.size(); ++t) {
+      body += E(v[t * per_tone], 13, 5);
+      for (size_t k = 1; k < per_tone; ++k) body += E(v[t * per_tone + k], 20, 12);
+      if ((t + 1) % tones_per_line == 0 || t + 1 == f.size()) body += "\n";
+    }
+  }
+  return fmt::format("{:>6}\n{:>6}\n", -1, 58) + head + body + fmt::format("{:>6}\n", -1);
+}
+
+// ---- reading -------------------------------------------------------------------------------
+
+struct Parsed {
+  int dataset = 0;     // 1-based number of the dataset in the file
+  int line = 0;        // 1-based line of its "58" header
+  std::vector<std::string> id;
+  int type = 0, function_id = 0;
+  std::string response, reference;
+  int ord = 0;
+  bool even = false;
+  double x0 = 0, dx = 0, z = 0;
+  int x_type = 0, z_type = 0;
+  std::vector<double> x, re, im;
+};
+
+std::string Trim(std::string s) {
+  const auto a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
+  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+class Reader {
+ public:
+  Reader(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
+
+  std::vector<Parsed> ReadAll() {
+    std::vector<Parsed> out;
+    int dataset = 0;
+    while (true) {
+      // the next "-1" delimiter line opens a dataset
+      std::string line;
+      bool found = false;
+      while (NextLine(line)) {
+        if (Trim(line) == "-1") {
+          found = true;
+          break;
+        }
+        if (!Trim(line).empty()) Fail(line_, "text outside a dataset (expected the delimiter line '    -1')");
+      }
+      if (!found) break;
+      std::string header;
+      if (!NextLine(header)) Fail(line_, "the file ends after a delimiter line");
+      ++dataset;
+      const int header_line = line_;
+      std::istringstream hs(header);
+      std::string kind;
+      hs >> kind;
+      if (kind == "-1") Fail(line_, "an empty dataset (two delimiter lines in a row)");
+      if (kind == "58" || kind == "58b") {
+        out.push_back(Read58(dataset, header_line, kind == "58b", header));
+      } else {
+        SkipDataset();  // another dataset type (units 164, header 151, ...): not ours
+      }
+    }
+    return out;
+  }
+
+ private:
+  [[noreturn]] void Fail(int line, const std::string& what) const {
+    throw DataError(fmt::format("{}: line {}: {}", path_, line, what));
+  }
+  [[noreturn]] void FailIn(const Parsed& p, int line, const std::string& what) const {
+    throw DataError(fmt::format("{}: dataset {} (58 at line {}): line {}: {}", path_, p.dataset, p.line, line, what));
+  }
+  bool NextLine(std::string& line) {
+    if (pos_ >= text_.size()) return false;
+    const size_t e = text_.find('\n', pos_);
+    line = text_.substr(pos_, e == std::string::npos ? std::string::npos : e - pos_);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos_ = e == std::string::npos ? text_.size() : e + 1;
+    ++line_;
+    return true;
+  }
+  void SkipDataset() {
+    std::string line;
+    while (NextLine(line)) {
+      if (Trim(line) == "-1") return;
+    }
+    Fail(line_, "the file ends inside a dataset (no closing '    -1')");
+  }
+  // A fixed-width field of a record line (1-based first column, width); blank = 0 / "".
+  static std::string Field(const std::string& line, size_t first, size_t width) {
+    if (line.size() < first) return "";
+    return line.substr(first - 1, width);
+  }
+  int Int(const Parsed& p, const std::string& line, size_t first, size_t width, const char* what) const {
+    const std::string t = Trim(Field(line, first, width));
+    if (t.empty()) return 0;
+    try {
+      size_t used = 0;
+      const long v = std::stol(t, &used);
+      if (used != t.size() || v < INT32_MIN || v > INT32_MAX) throw std::invalid_argument(t);
+      return static_cast<int>(v);
+    } catch (const std::exception&) {
+      FailIn(p, line_, fmt::format("{} (columns {}-{}): '{}' is not a whole number", what, first, first + width - 1, t));
+    }
+  }
+  double Real(const Parsed& p, const std::string& t0, int line, const char* what) const {
+    std::string t = Trim(t0);
+    std::replace(t.begin(), t.end(), 'D', 'E');  // FORTRAN double exponents
+    std::replace(t.begin(), t.end(), 'd', 'e');
+    try {
+      size_t used = 0;
+      const double v = std::stod(t, &used);
+      if (used != t.size() || !std::isfinite(v)) throw std::invalid_argument(t);
+      return v;
+    } catch (const std::exception&) {
+      FailIn(p, line, fmt::format("{}: '{}' is not a finite number", what, t));
+    }
+  }
+
+  Parsed Read58(int dataset, int header_line, bool binary, const std::string& header) {
+    Parsed p;
+    p.dataset = dataset;
+    p.line = header_line;
+    size_t nbytes = 0;
+    if (binary) {
+      // Format(I6,1A1,I6,I6,I12,I12,I6,I6,I12,I12): 58 b, byte order, float format, ASCII lines, bytes
+      const int order = Int(p, header, 8, 6, "58b header: byte ordering");
+      const int floats = Int(p, header, 14, 6, "58b header: floating-point format");
+      const int lines = Int(p, header, 20, 12, "58b header: ASCII lines");
+      const long bytes = std::stol("0" + Trim(Field(header, 32, 12)));
+      if (order != 1) FailIn(p, header_line, fmt::format("58b header: byte ordering {} (only 1, little-endian, is read)", order));
+      if (floats != 2) FailIn(p, header_line, fmt::format("58b header: floating-point format {} (only 2, IEEE 754, is read)", floats));
+      if (lines != 11) FailIn(p, header_line, fmt::format("58b header: {} ASCII lines follow (dataset 58 has 11)", lines));
+      if (bytes <= 0) FailIn(p, header_line, "58b header: the number of bytes that follow must be > 0");
+      nbytes = static_cast<size_t>(bytes);
+    }
+    std::string r[12];
+    for (int k = 1; k <= 11; ++k) {
+      if (!NextLine(r[k])) FailIn(p, line_, fmt::format("the file ends in record {}", k));
+      if (Trim(r[k]) == "-1") FailIn(p, line_, fmt::format("the dataset ends at record {} (58 has 11 header records)", k));
+    }
+    for (int k = 1; k <= 5; ++k) p.id.push_back(Trim(r[k]));
+    const int l6 = line_ - 5, l7 = line_ - 4, l8 = line_ - 3, l11 = line_;
+    // record 6: Format(2(I5,I10),2(1X,10A1,I10,I4))
+    line_ = l6;
+    p.type = Int(p, r[6], 1, 5, "record 6 field 1 (function type)");
+    p.function_id = Int(p, r[6], 6, 10, "record 6 field 2 (function id)");
+    p.response = Trim(Field(r[6], 32, 10));
+    p.reference = Trim(Field(r[6], 57, 10));
+    // record 7: Format(3I10,3E13.5)
+    line_ = l7;
+    p.ord = Int(p, r[7], 1, 10, "record 7 field 1 (ordinate data type)");
+    const int n = Int(p, r[7], 11, 10, "record 7 field 2 (number of values)");
+    const int spacing = Int(p, r[7], 21, 10, "record 7 field 3 (abscissa spacing)");
+    if (p.ord != kRealSingle && p.ord != kRealDouble && p.ord != kComplexSingle && p.ord != kComplexDouble) {
+      FailIn(p, l7, fmt::format("record 7 field 1: ordinate data type {} (2, 4, 5 or 6: real or complex, single or double)", p.ord));
+    }
+    if (n <= 0) FailIn(p, l7, fmt::format("record 7 field 2: {} values (must be > 0)", n));
+    if (spacing != 0 && spacing != 1) FailIn(p, l7, fmt::format("record 7 field 3: abscissa spacing {} (0 uneven, 1 even)", spacing));
+    p.even = spacing == 1;
+    p.x0 = Real(p, Field(r[7], 31, 13), l7, "record 7 field 4 (abscissa minimum)");
+    p.dx = Real(p, Field(r[7], 44, 13), l7, "record 7 field 5 (abscissa increment)");
+    const std::string zf = Field(r[7], 57, 13);
+    p.z = Trim(zf).empty() ? 0 : Real(p, zf, l7, "record 7 field 6 (z-axis value)");
+    line_ = l8;
+    p.x_type = Int(p, r[8], 1, 10, "record 8 field 1 (abscissa data type)");
+    line_ = l11;
+    p.z_type = Int(p, r[11], 1, 10, "record 11 field 1 (z-axis data type)");
+    if (p.even && !(p.dx > 0)) FailIn(p, l7, fmt::format("record 7 field 5: abscissa increment {} must be > 0 (even spacing)", p.dx));
+
+    const bool complex = p.ord == kComplexSingle || p.ord == kComplexDouble;
+    const bool single = p.ord == kRealSingle || p.ord == kComplexSingle;
+    const size_t per = (p.even ? 0 : 1) + (complex ? 2 : 1);
+    const size_t count = static_cast<size_t>(n) * per;
+    std::vector<double> v;
+    v.reserve(count);
+    if (binary) {
+      const size_t width = single ? 4 : 8;
+      if (nbytes != count * width) {
+        FailIn(p, p.line, fmt::format("58b header: {} bytes follow, but {} values of {} bytes need {}", nbytes, count, width, count * width));
+      }
+      if (pos_ + nbytes > text_.size()) FailIn(p, line_, fmt::format("the file ends inside the {} bytes of binary data", nbytes));
+      for (size_t i = 0; i < count; ++i) {
+        const char* b = text_.data() + pos_ + i * width;
+        double x = 0;
+        if (single) {
+          float f = 0;
+          std::memcpy(&f, b, 4);
+          x = f;
+        } else {
+          std::memcpy(&x, b, 8);
+        }
+        if (!std::isfinite(x)) FailIn(p, line_, fmt::format("binary value {} is not finite", i + 1));
+        v.push_back(x);
+      }
+      for (size_t i = 0; i < nbytes; ++i) line_ += text_[pos_ + i] == '\n' ? 1 : 0;
+      pos_ += nbytes;
+      std::string rest;
+      while (NextLine(rest)) {
+        if (Trim(rest) == "-1") break;
+        if (!Trim(rest).empty()) FailIn(p, line_, "text after the binary data (expected the closing '    -1')");
+      }
+    } else {
+      // record 12, fixed width: double data have the abscissa in E13.5 and the ordinates in
+      // E20.12 (4 per line, even); single data 6E13.5
+      std::string line;
+      while (v.size() < count) {
+        if (!NextLine(line)) FailIn(p, line_, fmt::format("the file ends after {} of {} data values", v.size(), count));
+        if (Trim(line) == "-1") FailIn(p, line_, fmt::format("the dataset ends after {} of {} data values", v.size(), count));
+        size_t col = 0;
+        while (col < line.size() && v.size() < count) {
+          const size_t k = v.size() % per;  // position within a tone: abscissa first when uneven
+          const size_t width = single || (!p.even && k == 0) ? 13 : 20;
+          const std::string cell = line.substr(col, width);
+          col += width;
+          if (Trim(cell).empty()) break;
+          v.push_back(Real(p, cell, line_, fmt::format("data value {}", v.size() + 1).c_str()));
+        }
+      }
+      while (NextLine(line)) {
+        if (Trim(line) == "-1") break;
+        if (!Trim(line).empty()) FailIn(p, line_, fmt::format("more data than the {} values record 7 gives", n));
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      const size_t b = static_cast<size_t>(i) * per;
+      p.x.push_back(p.even ? p.x0 + p.dx * i : v[b]);
+      p.re.push_back(v[b + (p.even ? 0 : 1)]);
+      if (complex) p.im.push_back(v[b + (p.even ? 1 : 2)]);
+    }
+    return p;
+  }
+
+  std::string path_, text_;
+  size_t pos_ = 0;
+  int line_ = 0;
+};
+
+// key=value pairs of an ID line ("point=750rpm rpm=750 ..."), decoded.
+std::map<std::string, std::string> Keys(const std::string& line) {
+  std::map<std::string, std::string> m;
+  std::istringstream is(line);
+  std::string w;
+  while (is >> w) {
+    const auto eq = w.find('=');
+    if (eq != std::string::npos && eq > 0) m[w.substr(0, eq)] = Decode(w.substr(eq + 1));
+  }
+  return m;
+}
+
+double KeyNumber(const std::string& path, const Parsed& p, const std::map<std::string, std::string>& keys, const std::string& key,
+                 int id_line) {
+  const std::string& t = keys.at(key);
+  try {
+    size_t used = 0;
+    const double v = std::stod(t, &used);
+    if (used != t.size() || !std::isfinite(v)) throw std::invalid_argument(t);
+    return v;
+  } catch (const std::exception&) {
+    throw DataError(fmt::format("{}: dataset {} (58 at line {}): ID line {}: {}='{}' is not a finite number", path, p.dataset, p.line,
+                                id_line, key, t));
+  }
+}
+
+bool Upper(const std::string& a, const char* b) {
+  std::string u = a;
+  std::transform(u.begin(), u.end(), u.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  return u == b;
+}
+
+}  // namespace
+
+void WriteUff(const Dataset& dataset, const std::string& file, const std::string& name, bool binary) {
+  std::string out;
+  int function_id = 0;
+  for (const auto& pt : dataset.points) {
+    if (!pt.records.empty()) {
+      throw DataError(fmt::format("{}: point {}: holds raw records, which UFF58 FRF records cannot (write .h5, or convert with "
+                                  "--drop-records)", name, pt.id));
+    }
+    std::string l4 = fmt::format("ttfit point={} rpm={} T_mean={} T_dyn={}", Encode(pt.id), Num(pt.output_speed_rpm),
+                                 Num(pt.mean_torque_Nm), Num(pt.dynamic_torque_Nm));
+    std::string l5 = fmt::format("clutch={}", pt.clutch);
+    if (pt.input_speed_rpm) l5 += fmt::format(" rpm_in={}", Num(*pt.input_speed_rpm));
+    if (pt.speed_ratio) l5 += fmt::format(" SR={}", Num(*pt.speed_ratio));
+    if (pt.label) l5 += " label=" + Encode(*pt.label);
+    // ID line 3: "x=<excitation>|p=<processing>", the texts as they are ('|' cannot be held)
+    std::string l3;
+    for (const auto& [key, text] : {std::pair{"x", pt.excitation}, std::pair{"p", pt.processing}}) {
+      if (!text) continue;
+      if (text->find('|') != std::string::npos) {
+        throw DataError(fmt::format("{}: point {}: {} holds '|', which UFF58's ID line 3 cannot (write .h5)", name, pt.id,
+                                    key[0] == 'x' ? "excitation" : "processing"));
+      }
+      l3 += (l3.empty() ? "" : "|") + std::string(key) + "=" + *text;
+    }
+    const std::vector<std::string> id = {IdLine(dataset.hardware, name, "hardware (ID line 1)"),
+                                         IdLine(dataset.description, name, "description (ID line 2)"),
+                                         IdLine(l3, name, fmt::format("point {}: excitation and processing (ID line 3)", pt.id)),
+                                         IdLine(l4, name, fmt::format("point {}: ID line 4", pt.id)),
+                                         IdLine(l5, name, fmt::format("point {}: ID line 5", pt.id))};
+    Function h;
+    h.re = pt.ttfrf;
+    if (!pt.phase_deg.empty()) {
+      h.re.clear();
+      for (size_t i = 0; i < pt.ttfrf.size(); ++i) {
+        const double a = pt.phase_deg[i] * 3.14159265358979323846 / 180.0;
+        h.re.push_back(pt.ttfrf[i] * std::cos(a));
+        h.im.push_back(pt.ttfrf[i] * std::sin(a));
+      }
+    }
+    out += Record58(id, ++function_id, h, pt.frequency_Hz, pt.output_speed_rpm, binary, name);
+    const auto extra = [&](int type, const char* response, const char* label, const char* unit, const std::vector<double>& v) {
+      Function f;
+      f.type = type;
+      f.response = response;
+      f.ordinate_label = label;
+      f.ordinate_unit = unit;
+      f.re = v;
+      out += Record58(id, ++function_id, f, pt.frequency_Hz, pt.output_speed_rpm, binary, name);
+    };
+    if (!pt.coherence.empty()) extra(kCoherence, "T_out", "Coherence", "NONE", pt.coherence);
+    if (!pt.speed_frf.empty()) extra(kFrf, "S_out", "Speed FRF", "rpm/Nm", pt.speed_frf);
+    if (!pt.record.empty()) extra(kGeneral, "RECORD", "Record", "NONE", std::vector<double>(pt.record.begin(), pt.record.end()));
+    if (!pt.tone_phase_deg.empty()) extra(kGeneral, "TONEPHASE", "Tone phase", "deg", pt.tone_phase_deg);
+  }
+  std::ofstream f(file, std::ios::binary);
+  if (!f || !(f << out) || !f.flush()) throw std::runtime_error(fmt::format("{}: cannot write {}", name, file));
+}
+
+Dataset ReadUff(const std::string& path) {
+  RequireInputFile(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  Reader reader(path, ss.str());
+  const std::vector<Parsed> all = reader.ReadAll();
+  if (all.empty()) throw DataError(fmt::format("{}: no dataset 58 in the file (a UFF58 file of FRFs)", path));
+  Dataset ds;
+  ds.hardware = all.front().id[0];
+  ds.description = all.front().id[1];
+  std::map<std::string, size_t> index;  // point id -> ds.points
+  std::map<std::string, std::map<std::string, int>> seen;  // point id -> field -> dataset that gave it
+  const auto where = [&](const Parsed& p) { return fmt::format("{}: dataset {} (58 at line {})", path, p.dataset, p.line); };
+  for (const Parsed& p : all) {
+    if (p.type == kTimeResponse || p.x_type == kTime) {
+      throw DataError(fmt::format("{}: function type {} with a time abscissa: time records are not read (export the FRFs)",
+                                  where(p), p.type));
+    }
+    if (p.x_type != kFrequency && p.x_type != 0) {
+      throw DataError(fmt::format("{}: record 8 field 1: abscissa data type {} (18, frequency, or 0 expected)", where(p), p.x_type));
+    }
+    const auto k4 = Keys(p.id[3]), k5 = Keys(p.id[4]);
+    // the point: ttfit's keys, else the speed from the z axis
+    std::optional<double> rpm;
+    if (k4.count("rpm")) rpm = KeyNumber(path, p, k4, "rpm", 4);
+    else if (p.z_type == kRpm) rpm = p.z;
+    if (!rpm) {
+      throw DataError(fmt::format("{}: no speed: give it as the z-axis value with record 11's data type 19 (rpm), or as rpm=... "
+                                  "in ID line 4", where(p)));
+    }
+    const std::string id = k4.count("point") ? k4.at("point") : fmt::format("{}rpm", Num(*rpm));
+    if (!index.count(id)) {
+      MeasuredPoint mp;
+      mp.id = id;
+      mp.output_speed_rpm = *rpm;
+      if (k4.count("T_mean")) mp.mean_torque_Nm = KeyNumber(path, p, k4, "T_mean", 4);
+      if (k4.count("T_dyn")) mp.dynamic_torque_Nm = KeyNumber(path, p, k4, "T_dyn", 4);
+      if (k5.count("clutch")) mp.clutch = k5.at("clutch");
+      if (k5.count("rpm_in")) mp.input_speed_rpm = KeyNumber(path, p, k5, "rpm_in", 5);
+      if (k5.count("SR")) mp.speed_ratio = KeyNumber(path, p, k5, "SR", 5);
+      if (k5.count("label")) mp.label = k5.at("label");
+      if (k4.count("point")) {  // ttfit's ID line 3: x=<excitation>|p=<processing>
+        std::istringstream l3(p.id[2]);
+        std::string part;
+        while (std::getline(l3, part, '|')) {
+          if (part.rfind("x=", 0) == 0) mp.excitation = part.substr(2);
+          if (part.rfind("p=", 0) == 0) mp.processing = part.substr(2);
+        }
+      }
+      index[id] = ds.points.size();
+      ds.points.push_back(std::move(mp));
+    }
+    MeasuredPoint& mp = ds.points[index[id]];
+    std::string field;
+    if (p.type == kFrf || p.type == kTransmissibility) field = Upper(p.response, "S_OUT") ? "speed_frf" : "ttfrf";
+    else if (p.type == kCoherence) field = "coherence";
+    else if (p.type == kGeneral && Upper(p.response, "RECORD")) field = "record";
+    else if (p.type == kGeneral && Upper(p.response, "TONEPHASE")) field = "tone_phase_deg";
+    else {
+      throw DataError(fmt::format("{}: record 6 field 1: function type {} (4 FRF, 5 transmissibility, 6 coherence are read)", where(p),
+                                  p.type));
+    }
+    auto [it, fresh] = seen[id].emplace(field, p.dataset);
+    if (!fresh) throw DataError(fmt::format("{}: a second {} for point {} (the first is dataset {})", where(p), field, id, it->second));
+    if (field != "ttfrf" && !p.im.empty()) {
+      throw DataError(fmt::format("{}: record 7 field 1: {} is real; ordinate data type {} is complex", where(p), field, p.ord));
+    }
+    if (mp.frequency_Hz.empty()) {
+      mp.frequency_Hz = p.x;
+    } else {
+      bool same = mp.frequency_Hz.size() == p.x.size();
+      for (size_t i = 0; same && i < p.x.size(); ++i) same = std::abs(p.x[i] - mp.frequency_Hz[i]) <= 1e-9 * std::abs(p.x[i]);
+      if (!same) throw DataError(fmt::format("{}: the abscissa of point {}'s {} differs from its other functions'", where(p), id, field));
+    }
+    if (field == "ttfrf") {
+      for (size_t i = 0; i < p.re.size(); ++i) {
+        const double im = p.im.empty() ? 0.0 : p.im[i];
+        mp.ttfrf.push_back(std::hypot(p.re[i], im));
+        if (!p.im.empty()) mp.phase_deg.push_back(std::atan2(im, p.re[i]) * 180.0 / 3.14159265358979323846);
+      }
+    } else if (field == "coherence") {
+      mp.coherence = p.re;
+    } else if (field == "speed_frf") {
+      for (double v : p.re) mp.speed_frf.push_back(std::abs(v));
+    } else if (field == "record") {
+      for (double v : p.re) mp.record.push_back(RecordNumber(path, where(p), v));
+    } else {
+      mp.tone_phase_deg = p.re;
+    }
+  }
+  for (const auto& mp : ds.points) {
+    if (mp.ttfrf.empty()) throw DataError(fmt::format("{}: point {} has no FRF (function type 4 or 5)", path, mp.id));
+  }
+  Validate(ds, path, Locator{});
+  return ds;
+}
+
+}  // namespace ttfit::data::detail

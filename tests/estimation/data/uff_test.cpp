@@ -1,0 +1,247 @@
+// UFF dataset 58 (docs/dataset_format.md "UFF58"): every shipped dataset round-trips through
+// ASCII and binary UFF58; the reader reads files written here from the published field layout
+// (an independent writer: FORTRAN formats through printf, not the library's writer), a
+// multi-dataset file with FRFs at several speeds given on the z axis, single-precision and
+// binary data, other dataset types skipped; bad files are refused naming the dataset and line.
+#include "estimation/data/dataset.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace ttfit::data {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+fs::path Temp(const std::string& name) {
+  return fs::temp_directory_path() / ("ttfit_uff_" + std::to_string(::getpid()) + "_" + name);
+}
+
+void ExpectNear(const std::vector<double>& a, const std::vector<double>& b, double rel, double abs, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], rel * std::abs(b[i]) + abs) << what << "[" << i << "]";
+}
+
+void ExpectSameDataset(const Dataset& got, const Dataset& want, bool binary) {
+  const double rel = binary ? 1e-14 : 1e-11;  // ASCII: E20.12, 13 digits
+  EXPECT_EQ(got.hardware, want.hardware);
+  EXPECT_EQ(got.description, want.description);
+  ASSERT_EQ(got.points.size(), want.points.size());
+  for (size_t k = 0; k < want.points.size(); ++k) {
+    const auto& g = got.points[k];
+    const auto& w = want.points[k];
+    EXPECT_EQ(g.id, w.id);
+    EXPECT_EQ(g.output_speed_rpm, w.output_speed_rpm);
+    EXPECT_EQ(g.mean_torque_Nm, w.mean_torque_Nm);
+    EXPECT_EQ(g.dynamic_torque_Nm, w.dynamic_torque_Nm);
+    EXPECT_EQ(g.clutch, w.clutch);
+    EXPECT_EQ(g.input_speed_rpm, w.input_speed_rpm);
+    EXPECT_EQ(g.speed_ratio, w.speed_ratio);
+    EXPECT_EQ(g.excitation, w.excitation);
+    EXPECT_EQ(g.label, w.label);
+    EXPECT_EQ(g.processing, w.processing);
+    ExpectNear(g.frequency_Hz, w.frequency_Hz, binary ? 0 : 1e-12, 0, w.id + " frequency");
+    ExpectNear(g.ttfrf, w.ttfrf, rel, 0, w.id + " ttfrf");
+    // a complex FRF holds the phase modulo 360 degrees (the reader gives (-180, 180])
+    ASSERT_EQ(g.phase_deg.size(), w.phase_deg.size()) << w.id;
+    for (size_t i = 0; i < w.phase_deg.size(); ++i) {
+      EXPECT_NEAR(std::remainder(g.phase_deg[i] - w.phase_deg[i], 360.0), 0, binary ? 1e-12 : 1e-9) << w.id << " phase[" << i << "]";
+    }
+    ExpectNear(g.coherence, w.coherence, binary ? 0 : 1e-12, 0, w.id + " coherence");
+    ExpectNear(g.speed_frf, w.speed_frf, binary ? 0 : 1e-12, 0, w.id + " speed_frf");
+    EXPECT_EQ(g.record, w.record) << w.id;
+    ExpectNear(g.tone_phase_deg, w.tone_phase_deg, 0, binary ? 0 : 1e-9, w.id + " tone_phase");
+  }
+}
+
+class ShippedUff : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedUff, RoundTripsThroughAsciiAndBinary) {
+  Dataset ds = ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/" + GetParam() + ".h5");
+  DropRecords(ds);
+  for (bool binary : {false, true}) {
+    const fs::path f = Temp(GetParam() + (binary ? "_b.uff" : ".unv"));
+    if (binary) {
+      WriteDatasetUffBinary(ds, f.string());
+    } else {
+      WriteDataset(ds, f.string());
+    }
+    ExpectSameDataset(ReadDataset(f.string()), ds, binary);
+    fs::remove(f);
+  }
+}
+
+std::vector<std::string> ShippedDatasets() {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(std::string(TTFIT_SOURCE_DIR) + "/datasets")) {
+    if (e.path().extension() == ".h5") v.push_back(e.path().stem().string());
+  }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Datasets, ShippedUff, ::testing::ValuesIn(ShippedDatasets()),
+                         [](const auto& info) { return info.param; });
+
+// ---- an independent writer: the published layout of dataset 58, field by field ------------
+
+std::string Line80(const std::string& s) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%-80s\n", s.c_str());
+  return b;
+}
+
+// Records 1-11 of a 58 record: ID lines, DOF (2(I5,I10),2(1X,10A1,I10,I4)), data form
+// (3I10,3E13.5), four axis records (I10,3I5,2(1X,20A1)).
+std::string Header58(const char* id1, int fn_type, int fn_id, const char* resp, const char* ref, int ord, int n, int even,
+                     double x0, double dx, double z, int z_type) {
+  std::string s = Line80(id1) + Line80("NONE") + Line80("24-Dec-26 10:00:00") + Line80("NONE") + Line80("NONE");
+  char b[256];
+  std::snprintf(b, sizeof b, "%5d%10d%5d%10d %-10s%10d%4d %-10s%10d%4d\n", fn_type, fn_id, 1, 0, resp, 101, 3, ref, 1, 3);
+  s += b;
+  std::snprintf(b, sizeof b, "%10d%10d%10d%13.5E%13.5E%13.5E\n", ord, n, even, x0, dx, z);
+  s += b;
+  std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", 18, 0, 0, 0, "Frequency", "Hz");
+  s += b;
+  std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", 13, 1, 1, 0, "Torque", "Nm");
+  s += b;
+  std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", 13, 1, 1, 0, "Torque", "Nm");
+  s += b;
+  std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", z_type, 0, 0, 0, "Speed", "rpm");
+  s += b;
+  return s;
+}
+
+std::complex<double> H(double f, double rpm) { return {1.0 / (1.0 + f / 10.0), -f / (30.0 + rpm / 100.0)}; }
+
+TEST(UffReader, ReadsAMultiDatasetFileWrittenFromThePublishedLayout) {
+  std::string text;
+  // a header dataset (151) of another kind first: skipped
+  text += "    -1\n   151\n" + Line80("model") + Line80("desc") + Line80("app") + "    -1\n";
+  const double rpms[] = {1000, 1500, 2000};
+  for (int k = 0; k < 3; ++k) {
+    // complex single precision, even spacing 2 Hz from 2 Hz: 6E13.5, three complex values a line
+    text += "    -1\n    58\n" + Header58("rig 7 damper", 4, k + 1, "TORQUE_OUT", "TORQUE_IN", 5, 10, 1, 2.0, 2.0, rpms[k], 19);
+    for (int i = 0; i < 10; ++i) {
+      const auto h = H(2.0 + 2.0 * i, rpms[k]);
+      char b[40];
+      std::snprintf(b, sizeof b, "%13.5E%13.5E", h.real(), h.imag());
+      text += b;
+      if (i % 3 == 2 || i == 9) text += "\n";
+    }
+    text += "    -1\n";
+    // its coherence: real single, uneven (x, y pairs), 6E13.5
+    text += "    -1\n    58\n" + Header58("rig 7 damper", 6, 10 + k, "TORQUE_OUT", "TORQUE_IN", 2, 10, 0, 0, 0, rpms[k], 19);
+    for (int i = 0; i < 10; ++i) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%13.5E%13.5E", 2.0 + 2.0 * i, 0.9 + 0.01 * i);
+      text += b;
+      if (i % 3 == 2 || i == 9) text += "\n";
+    }
+    text += "    -1\n";
+  }
+  const fs::path f = Temp("published.uff");
+  std::ofstream(f, std::ios::binary) << text;
+  const Dataset ds = ReadDataset(f.string());
+  EXPECT_EQ(ds.hardware, "rig 7 damper");
+  ASSERT_EQ(ds.points.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const auto& p = ds.points[static_cast<size_t>(k)];
+    EXPECT_EQ(p.id, fmt::format("{}rpm", rpms[k]));
+    EXPECT_EQ(p.output_speed_rpm, rpms[k]);
+    ASSERT_EQ(p.frequency_Hz.size(), 10u);
+    for (int i = 0; i < 10; ++i) {
+      const double fr = 2.0 + 2.0 * i;
+      EXPECT_NEAR(p.frequency_Hz[static_cast<size_t>(i)], fr, 1e-12);
+      const auto h = H(fr, rpms[k]);
+      EXPECT_NEAR(p.ttfrf[static_cast<size_t>(i)], std::abs(h), 1e-5 * std::abs(h));  // single precision, 6 digits
+      EXPECT_NEAR(p.phase_deg[static_cast<size_t>(i)], std::arg(h) * 180 / kPi, 1e-3);
+      EXPECT_NEAR(p.coherence[static_cast<size_t>(i)], 0.9 + 0.01 * i, 1e-6);
+    }
+  }
+  fs::remove(f);
+}
+
+TEST(UffReader, ReadsBinary58bWithDoubleComplexUnevenData) {
+  const std::vector<double> freqs = {1.0, 1.25, 3.3333333333333335, 7.1, 12.123456789};
+  std::string data;
+  for (double fr : freqs) {
+    const auto h = H(fr, 1200);
+    for (double v : {fr, h.real(), h.imag()}) {
+      char b[8];
+      std::memcpy(b, &v, 8);
+      data.append(b, 8);
+    }
+  }
+  char head[128];
+  // Format(I6,1A1,I6,I6,I12,I12,I6,I6,I12,I12): 58b, little-endian (1), IEEE 754 (2), 11 lines, bytes
+  std::snprintf(head, sizeof head, "%6d%1s%6d%6d%12d%12zu%6d%6d%12d%12d\n", 58, "b", 1, 2, 11, data.size(), 0, 0, 0, 0);
+  const std::string text = "    -1\n" + std::string(head) +
+                           Header58("binary rig", 4, 1, "T_out", "T_in", 6, static_cast<int>(freqs.size()), 0, 0, 0, 1200, 19) +
+                           data + "\n    -1\n";
+  const fs::path f = Temp("binary.uff");
+  std::ofstream(f, std::ios::binary) << text;
+  const Dataset ds = ReadDataset(f.string());
+  ASSERT_EQ(ds.points.size(), 1u);
+  const auto& p = ds.points[0];
+  EXPECT_EQ(p.frequency_Hz, freqs);  // doubles, exactly
+  for (size_t i = 0; i < freqs.size(); ++i) {
+    EXPECT_NEAR(p.ttfrf[i], std::abs(H(freqs[i], 1200)), 1e-15);
+    EXPECT_NEAR(p.phase_deg[i], std::arg(H(freqs[i], 1200)) * 180 / kPi, 1e-12);
+  }
+  fs::remove(f);
+}
+
+std::string ErrorOf(const std::string& text) {
+  const fs::path f = Temp("bad.uff");
+  std::ofstream(f, std::ios::binary) << text;
+  try {
+    (void)ReadDataset(f.string());
+  } catch (const DataError& e) {
+    fs::remove(f);
+    return e.what();
+  }
+  fs::remove(f);
+  return "";
+}
+
+TEST(UffReader, BadFilesAreRefusedNamingTheDatasetAndLine) {
+  const auto one = [](int fn_type, int ord, int z_type, const std::string& data) {
+    return "    -1\n    58\n" + Header58("rig", fn_type, 1, "T_out", "T_in", ord, 2, 1, 1.0, 1.0, 900, z_type) + data + "    -1\n";
+  };
+  const std::string good_data = "  1.00000E+00  2.00000E+00\n";
+  EXPECT_EQ(ErrorOf(one(4, 2, 19, good_data)), "");
+  const std::string f = Temp("bad.uff").string();
+  EXPECT_EQ(ErrorOf(one(4, 3, 19, good_data)),
+            f + ": dataset 1 (58 at line 2): line 9: record 7 field 1: ordinate data type 3 (2, 4, 5 or 6: real or complex, single or double)");
+  EXPECT_EQ(ErrorOf(one(4, 2, 0, good_data)),
+            f + ": dataset 1 (58 at line 2): no speed: give it as the z-axis value with record 11's data type 19 (rpm), or as "
+                "rpm=... in ID line 4");
+  EXPECT_EQ(ErrorOf(one(1, 2, 19, good_data)),
+            f + ": dataset 1 (58 at line 2): function type 1 with a time abscissa: time records are not read (export the FRFs)");
+  EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00\n")),
+            f + ": dataset 1 (58 at line 2): line 15: the dataset ends after 1 of 2 data values");
+  EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00  2.0000XE+00\n")),
+            f + ": dataset 1 (58 at line 2): line 14: data value 2: '2.0000XE+00' is not a finite number");
+  EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00  0.00000E+00\n")), f + ": /points/900rpm/ttfrf[1]: value 0 must be > 0");
+  EXPECT_EQ(ErrorOf("text before\n" + one(4, 2, 19, good_data)), f + ": line 1: text outside a dataset (expected the delimiter line '    -1')");
+  EXPECT_EQ(ErrorOf("    -1\n    58\n" + Header58("rig", 4, 1, "T_out", "T_in", 2, 2, 1, 1.0, 1.0, 900, 19)),
+            f + ": dataset 1 (58 at line 2): line 13: the file ends after 0 of 2 data values");
+  EXPECT_EQ(ErrorOf(""), f + ": no dataset 58 in the file (a UFF58 file of FRFs)");
+}
+
+}  // namespace
+}  // namespace ttfit::data
