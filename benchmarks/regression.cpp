@@ -21,6 +21,7 @@
 #include "estimation/calibration/fit.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/diagnosis/diagnose.hpp"
+#include "estimation/tune/tune.hpp"
 #include "models/model_loader.hpp"
 #include "models/units.hpp"
 #include "tests/reference/chapter2.hpp"
@@ -192,6 +193,43 @@ json Chapter2Case() {
   return {{"id", "reference chapter2 eq2.12"}, {"figures", figures}, {"seconds", sw.Seconds()}};
 }
 
+// The design tuner (docs/tune_format.md) against closed forms: the classical TVA's equal-peak
+// optimum (the exact minimax of Nishihara & Asami 2002: stiffness and damping, in % of them),
+// the two peaks' inequality of it and of the sun and ring pTVA tunings (% of the larger), with
+// the tuner's evaluations.
+json TuneCase() {
+  bench::Stopwatch sw;
+  json figures = json::object();
+  long evaluations = 0;
+  const auto run = [&](const std::string& file) {
+    models::Model m;
+    tune::TuneConfig c = tune::LoadTuneConfig((kRoot / "configs/tune" / file).string(), &m);
+    c.solver.progress = false;
+    c.confirm_plan.clear();  // the linear optimum only
+    const tune::Tuner t(std::move(c), std::move(m));
+    tune::TuneResult r = tune::RunTune(t);
+    evaluations += r.evaluations;
+    std::vector<double> peaks;
+    for (const auto& p : r.after.points[0].peaks) {
+      if (!p.at_band_edge) peaks.push_back(std::pow(10.0, p.db / 20.0));
+    }
+    if (peaks.size() != 2) throw std::runtime_error(file + ": the tuned design has " + std::to_string(peaks.size()) + " peaks, not 2");
+    return std::make_pair(r.tuned_si, 100 * std::abs(peaks[0] - peaks[1]) / std::max(peaks[0], peaks[1]));
+  };
+  const double mu = 0.05, J2 = 0.05, w1 = 100;  // configs/models/tva_sdof.yaml
+  const double s = std::sqrt(4 + 3 * mu);
+  const double gamma = 2 / (1 + mu) * std::sqrt(2 * (16 + 23 * mu + 9 * mu * mu + 2 * (2 + mu) * s) / (3 * (64 + 80 * mu + 27 * mu * mu)));
+  const double zeta = 0.25 * std::sqrt((8 + 9 * mu - 4 * s) / (1 + mu));
+  const auto [tva, tva_peaks] = run("tva_den_hartog.yaml");
+  figures["tva_stiffness_error_pct"] = 100 * (tva[0] / (J2 * std::pow(gamma * w1, 2)) - 1);
+  figures["tva_damping_error_pct"] = 100 * (tva[1] / (2 * J2 * gamma * w1 * zeta) - 1);
+  figures["tva_peak_inequality_pct"] = tva_peaks;
+  figures["ptva_sun_peak_inequality_pct"] = run("ptva_sun.yaml").second;
+  figures["ptva_ring_peak_inequality_pct"] = run("ptva_ring.yaml").second;
+  figures["evaluations"] = evaluations;
+  return {{"id", "reference tune equal peaks"}, {"figures", figures}, {"seconds", sw.Seconds()}};
+}
+
 std::vector<fs::path> ShippedCalibs() {
   std::vector<fs::path> out;
   for (const auto& d : fs::directory_iterator(kRoot / "configs/campaigns")) {
@@ -256,6 +294,7 @@ int main(int argc, char** argv) {
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });
   cases.emplace_back("reference chapter2 eq2.12", [] { return Chapter2Case(); });
+  cases.emplace_back("reference tune equal peaks", [] { return TuneCase(); });
   if (!only.empty()) {
     std::erase_if(cases, [&](const auto& c) { return c.first.find(only) == std::string::npos; });
     if (cases.empty()) {
