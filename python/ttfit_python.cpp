@@ -275,7 +275,13 @@ py::dict PointDict(const data::MeasuredPoint& p) {
 struct Dataset {
   data::Dataset ds;
   static Dataset Read(const std::string& path) { return {data::ReadDataset(path)}; }
-  void Write(const std::string& path) const { data::WriteDataset(ds, path); }
+  void Write(const std::string& path, bool uff_binary) const {
+    if (uff_binary) {
+      data::WriteDatasetUffBinary(ds, path);
+    } else {
+      data::WriteDataset(ds, path);
+    }
+  }
   py::list Points() const {
     py::list l;
     for (const auto& p : ds.points) l.append(PointDict(p));
@@ -398,8 +404,9 @@ PYBIND11_MODULE(ttfit, m) {
            }, py::arg("path"), "Write yaml() to a file");
 
   py::class_<Dataset>(m, "Dataset", "A ttfit-dataset (docs/dataset_format.md)")
-      .def_static("read", &Dataset::Read, py::arg("path"), "Read .h5, .csv or .mat (with its sidecar)")
-      .def("write", &Dataset::Write, py::arg("path"), "Write .h5 or .csv (atomically; validated)")
+      .def_static("read", &Dataset::Read, py::arg("path"), "Read .h5, .csv, .uff/.unv (UFF58) or .mat (with its sidecar)")
+      .def("write", &Dataset::Write, py::arg("path"), py::arg("uff_binary") = false,
+           "Write .h5, .csv or .uff/.unv (UFF58 ASCII, binary with uff_binary) atomically, validated")
       .def_property_readonly("hardware", [](const Dataset& d) { return d.ds.hardware; })
       .def_property_readonly("points", &Dataset::Points, "Every point as a dict of its fields (numpy arrays)")
       .def("point", &Dataset::Point, py::arg("id"), "One point by id")

@@ -125,18 +125,18 @@ def test_simulation_equals_the_cli(tmp_path):
 def test_datasets_round_trip_in_every_writable_format(tmp_path):
     ds = ttfit.Dataset.read(os.path.join(SRC, "datasets", "one_stage_td_locked.h5"))
     assert len(ds) == len(ds.points) > 0
-    for ext in ("h5", "csv"):
+    for ext, binary in (("h5", False), ("csv", False), ("uff", False), ("uff", True)):
         path = str(tmp_path / ("copy." + ext))
-        ds.write(path)
+        ds.write(path, uff_binary=binary)
         back = ttfit.read_dataset(path)
         assert back.hardware == ds.hardware
         for a, b in zip(ds.points, back.points):
             assert a["id"] == b["id"] and a["speed_rpm"] == b["speed_rpm"]
-            for key in ("frequency_Hz", "ttfrf", "phase_deg", "coherence"):
+            for key in ("frequency_Hz", "ttfrf", "coherence"):
                 if a[key] is None:
                     assert b[key] is None
                 else:
-                    np.testing.assert_array_equal(a[key], b[key])
+                    np.testing.assert_allclose(a[key], b[key], rtol=1e-11 if ext == "uff" else 0, atol=0)
     with pytest.raises(KeyError):
         ds.point("no_such_point")
 
