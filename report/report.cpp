@@ -1,5 +1,6 @@
 // The HTML report of an output folder (report.hpp, docs/report.md). Reads result files only.
 #include "report/report.hpp"
+#include "common/percent.hpp"
 
 #include "common/provenance.hpp"
 #include "report/assets.hpp"
@@ -1357,19 +1358,6 @@ std::vector<std::pair<std::string, std::string>> ExtractSvgs(const std::string& 
     }
     return s;
   };
-  const auto url_decode = [](const std::string& s) {
-    std::string o;
-    for (size_t i = 0; i < s.size(); ++i) {
-      if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-          std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-        o += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-        i += 2;
-      } else {
-        o += s[i];
-      }
-    }
-    return o;
-  };
   const size_t body = dom.find("<body");
   if (body != std::string::npos) {
     const size_t end = dom.find('>', body);
@@ -1384,7 +1372,7 @@ std::vector<std::pair<std::string, std::string>> ExtractSvgs(const std::string& 
     std::string url = unescape_html(attr(p, end, "data-url"));
     const std::string prefix = "data:image/svg+xml,";
     if (id.empty() || url.compare(0, prefix.size(), prefix) != 0) continue;
-    out.emplace_back(id, url_decode(url.substr(prefix.size())));
+    out.emplace_back(id, PercentDecode(url.substr(prefix.size())));
   }
   return out;
 }

@@ -5,6 +5,7 @@
 // S_out) and the tones' record numbers and excitation phases (type 0, response RECORD /
 // TONEPHASE). The operating point is written as key=value pairs in ID lines 4 and 5 and the
 // speed also as the z-axis value (z-axis type 19, rpm), which is where other writers put it.
+#include "common/percent.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/data/io.hpp"
 #include "estimation/data/validate.hpp"
@@ -39,20 +40,6 @@ std::string Encode(const std::string& s) {
       o += fmt::format("%{:02X}", c);
     } else {
       o += static_cast<char>(c);
-    }
-  }
-  return o;
-}
-
-std::string Decode(const std::string& s) {
-  std::string o;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      o += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      o += s[i];
     }
   }
   return o;
@@ -169,6 +156,19 @@ struct Parsed {
   std::vector<double> x, re, im;
 };
 
+// A finite number of a UFF field (FORTRAN 'D' exponents accepted), or nullopt.
+std::optional<double> FiniteNumber(std::string t) {
+  std::replace(t.begin(), t.end(), 'D', 'E');
+  std::replace(t.begin(), t.end(), 'd', 'e');
+  try {
+    size_t used = 0;
+    const double v = std::stod(t, &used);
+    if (used == t.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
 std::string Trim(std::string s) {
   const auto a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
   return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
@@ -250,18 +250,11 @@ class Reader {
       FailIn(p, line_, fmt::format("{} (columns {}-{}): '{}' is not a whole number", what, first, first + width - 1, t));
     }
   }
-  double Real(const Parsed& p, const std::string& t0, int line, const char* what) const {
-    std::string t = Trim(t0);
-    std::replace(t.begin(), t.end(), 'D', 'E');  // FORTRAN double exponents
-    std::replace(t.begin(), t.end(), 'd', 'e');
-    try {
-      size_t used = 0;
-      const double v = std::stod(t, &used);
-      if (used != t.size() || !std::isfinite(v)) throw std::invalid_argument(t);
-      return v;
-    } catch (const std::exception&) {
-      FailIn(p, line, fmt::format("{}: '{}' is not a finite number", what, t));
-    }
+  double Real(const Parsed& p, const std::string& text, int line, const std::string& what) const {
+    const std::string t = Trim(text);
+    const auto v = FiniteNumber(t);
+    if (!v) FailIn(p, line, fmt::format("{}: '{}' is not a finite number", what, t));
+    return *v;
   }
 
   Parsed Read58(int dataset, int header_line, bool binary, const std::string& header) {
@@ -361,7 +354,7 @@ class Reader {
           const std::string cell = line.substr(col, width);
           col += width;
           if (Trim(cell).empty()) break;
-          v.push_back(Real(p, cell, line_, fmt::format("data value {}", v.size() + 1).c_str()));
+          v.push_back(Real(p, cell, line_, fmt::format("data value {}", v.size() + 1)));
         }
       }
       while (NextLine(line)) {
@@ -390,7 +383,7 @@ std::map<std::string, std::string> Keys(const std::string& line) {
   std::string w;
   while (is >> w) {
     const auto eq = w.find('=');
-    if (eq != std::string::npos && eq > 0) m[w.substr(0, eq)] = Decode(w.substr(eq + 1));
+    if (eq != std::string::npos && eq > 0) m[w.substr(0, eq)] = PercentDecode(w.substr(eq + 1));
   }
   return m;
 }
@@ -398,15 +391,12 @@ std::map<std::string, std::string> Keys(const std::string& line) {
 double KeyNumber(const std::string& path, const Parsed& p, const std::map<std::string, std::string>& keys, const std::string& key,
                  int id_line) {
   const std::string& t = keys.at(key);
-  try {
-    size_t used = 0;
-    const double v = std::stod(t, &used);
-    if (used != t.size() || !std::isfinite(v)) throw std::invalid_argument(t);
-    return v;
-  } catch (const std::exception&) {
+  const auto v = FiniteNumber(t);
+  if (!v) {
     throw DataError(fmt::format("{}: dataset {} (58 at line {}): ID line {}: {}='{}' is not a finite number", path, p.dataset, p.line,
                                 id_line, key, t));
   }
+  return *v;
 }
 
 bool Upper(const std::string& a, const char* b) {
