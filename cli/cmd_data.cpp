@@ -79,7 +79,7 @@ int RunConvert(const DataOptions& o) {
   const std::vector<std::string>& f = o.convert_files;
   if (f.size() < 2) throw std::invalid_argument("data convert: give IN... OUT (at least two files)");
   const std::string& out = f.back();
-  CheckOutputFile("OUT", out, {".h5", ".hdf5", ".csv", ".uff", ".unv"}, false);
+  CheckOutputFile("OUT", out, {".h5", ".hdf5", ".csv", ".uff", ".unv", ".mat"}, false);
   if (o.uff_binary && data::FormatFromPath(out) != data::FileFormat::Uff) {
     throw std::invalid_argument(fmt::format("--uff-binary: OUT {} is not a .uff or .unv file", out));
   }
@@ -121,6 +121,14 @@ int RunConvert(const DataOptions& o) {
     }
   }
   if (o.drop_records) data::DropRecords(merged);
+  if (data::FormatFromPath(out) == data::FileFormat::Mat) {
+    const auto files = data::ExportMat(merged, out);
+    std::fputs(fmt::format("wrote {} MATLAB v7.3 file{} with their sidecars: {}{}\n", files.size(), files.size() == 1 ? "" : "s",
+                           files.front(), files.size() > 1 ? fmt::format(" ... {}", files.back()) : "")
+                   .c_str(),
+               stdout);
+    return kExitOk;
+  }
   if (o.uff_binary) {
     data::WriteDatasetUffBinary(merged, out);
   } else {
@@ -141,7 +149,7 @@ CommandAction Setup(CLI::App& sub) {
       ->required();
   info->add_flag("--json", o->json, "print the summary as JSON");
   CLI::App* convert = sub.add_subcommand(
-      "convert", "Convert between dataset formats (.h5/.hdf5, .csv, .uff/.unv UFF58; .mat input only); several "
+      "convert", "Convert between dataset formats (.h5/.hdf5, .csv, .uff/.unv UFF58, .mat: MATLAB v7.3 in the lab's layout, one file per point); several "
                  "inputs of the same hardware are merged into one output");
   convert->add_option("FILES", o->convert_files, "IN... OUT")->required();
   convert->add_flag("--uff-binary", o->uff_binary, "write binary UFF58 (58b, every frequency exact) to a .uff/.unv OUT");

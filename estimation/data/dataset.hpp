@@ -106,13 +106,14 @@ void DropRecords(Dataset& dataset);
 
 // ---- MATLAB v7.3 import (the variables saved by the lab script, dissertation A.1) ----------
 // Mapping: freq -> frequency_Hz, toti -> ttfrf, phz_toti -> phase_deg (optional),
-// CohT -> coherence (optional), soti -> speed_frf (optional). 1xn and nx1 both accepted.
+// CohT -> coherence (optional), soti -> speed_frf (optional), and from ttfit's export record ->
+// record, tone_phase -> tone_phase_deg (optional). 1xn and nx1 both accepted.
 // The arrays of `attributes` are ignored; its id/operating-point fields are copied.
 MeasuredPoint ImportMatPoint(const std::string& mat_path, const MeasuredPoint& attributes);
 
 // Reads the sidecar YAML: required output_speed_rpm, mean_torque_Nm, dynamic_torque_Nm, clutch;
 // optional id (default: the .mat file name without extension), input_speed_rpm, speed_ratio,
-// excitation, label, hardware, description. Unknown keys are errors.
+// excitation, label, processing, hardware, description. Unknown keys are errors.
 struct MatSidecar {
   MeasuredPoint attributes;          // arrays empty
   std::optional<std::string> hardware;
@@ -123,6 +124,15 @@ MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_p
 // Imports one .mat file into a one-point dataset (hardware defaults to the sidecar's or the
 // file stem; an empty id too). Validated.
 Dataset ImportMat(const std::string& mat_path, const MatSidecar& sidecar);
+
+// ---- MATLAB v7.3 export: the import's layout, one file per point -------------------------
+// The files ExportMat writes for `path`: `path` itself for a one-point dataset, else
+// <folder>/<stem>_<point id>.mat per point, each with its sidecar <file>.yaml.
+std::vector<std::string> MatExportFiles(const Dataset& dataset, const std::string& path);
+// Validates, then writes every file (a MATLAB v7.3 .mat of 1xn double rows, MATLAB's header in
+// the 512-byte user block, and its sidecar) under a temporary name first and renames them all at
+// the end. A point with raw records is refused (DataError). Returns the .mat files.
+std::vector<std::string> ExportMat(const Dataset& dataset, const std::string& path);
 
 // ---- Raw records ------------------------------------------------------------------------
 struct ProcessOptions {

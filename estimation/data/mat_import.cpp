@@ -121,7 +121,7 @@ MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_p
   static const std::set<std::string> kKeys = {
       "id",          "output_speed_rpm", "mean_torque_Nm", "dynamic_torque_Nm",
       "clutch",      "input_speed_rpm",  "speed_ratio",    "excitation",
-      "label",       "hardware",         "description"};
+      "label",       "hardware",         "description",    "processing"};
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     if (!kKeys.count(key)) {
@@ -157,6 +157,7 @@ MatSidecar ReadMatSidecar(const std::string& yaml_path, const std::string& mat_p
   if (root["speed_ratio"]) p.speed_ratio = SidecarNumber(yaml_path, root["speed_ratio"], "speed_ratio");
   if (root["excitation"]) p.excitation = SidecarString(yaml_path, root["excitation"], "excitation");
   if (root["label"]) p.label = SidecarString(yaml_path, root["label"], "label");
+  if (root["processing"]) p.processing = SidecarString(yaml_path, root["processing"], "processing");
   if (root["hardware"]) s.hardware = SidecarString(yaml_path, root["hardware"], "hardware");
   if (root["description"]) {
     s.description = SidecarString(yaml_path, root["description"], "description");
@@ -183,6 +184,9 @@ MeasuredPoint ImportMatPointInProcess(const std::string& mat_path, const Measure
   p.phase_deg = ReadMatVector(c, file, "phz_toti", false);
   p.coherence = ReadMatVector(c, file, "CohT", false);
   p.speed_frf = ReadMatVector(c, file, "soti", false);
+  // ttfit's export adds the tones' record numbers and excitation phases
+  for (double v : ReadMatVector(c, file, "record", false)) p.record.push_back(detail::RecordNumber(mat_path, "variable record", v));
+  p.tone_phase_deg = ReadMatVector(c, file, "tone_phase", false);
   return p;
 }
 
