@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -29,6 +30,20 @@ namespace {
 constexpr int kTimeResponse = 1, kFrf = 4, kTransmissibility = 5, kCoherence = 6, kGeneral = 0;
 constexpr int kRealSingle = 2, kRealDouble = 4, kComplexSingle = 5, kComplexDouble = 6;
 constexpr int kRpm = 19, kFrequency = 18, kTime = 17;
+
+static_assert(std::endian::native == std::endian::little, "binary UFF58 is written and read as little-endian (byte ordering 1)");
+
+// A finite number of a UFF field (FORTRAN 'D' exponents accepted; independent of the locale), or
+// nullopt.
+std::optional<double> FiniteNumber(std::string t) {
+  std::replace(t.begin(), t.end(), 'D', 'E');
+  std::replace(t.begin(), t.end(), 'd', 'e');
+  const char* first = t.data() + (!t.empty() && t[0] == '+' ? 1 : 0);
+  double v = 0;
+  const auto r = std::from_chars(first, t.data() + t.size(), v, std::chars_format::general);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
 
 // ---- writing -------------------------------------------------------------------------------
 
@@ -79,7 +94,11 @@ void AppendBinary(std::string& out, double v, bool single) {
 }
 
 // A value as E13.5 writes it and reads it back.
-double ThroughE13(double v) { return std::stod(E(v, 13, 5)); }
+double ThroughE13(double v) {
+  std::string t = E(v, 13, 5);
+  t.erase(0, t.find_first_not_of(' '));
+  return FiniteNumber(t).value_or(std::nan(""));
+}
 
 std::string Record58(const std::vector<std::string>& id, int function_id, const Function& fn, const std::vector<double>& f,
                      double z_rpm, bool binary, const std::string& name) {
@@ -91,7 +110,10 @@ std::string Record58(const std::vector<std::string>& id, int function_id, const 
   const double df = f.size() >= 2 ? ThroughE13((f.back() - f.front()) / static_cast<double>(f.size() - 1)) : 0;
   const double f0 = ThroughE13(f.front());
   bool even = f.size() >= 2 && df > 0;
-  for (size_t i = 0; i < f.size() && even; ++i) even = std::abs(f[i] - (f0 + df * static_cast<double>(i))) <= 1e-12 * f.back();
+  for (size_t i = 0; i < f.size() && even; ++i) {
+    const double fi = f0 + df * static_cast<double>(i);
+    even = binary ? f[i] == fi : std::abs(f[i] - fi) <= 1e-12 * f.back();  // binary: every frequency exact
+  }
   if (!even && !binary) {
     for (double x : f) {
       if (std::abs(ThroughE13(x) - x) > 1e-12 * std::abs(x)) {
@@ -156,18 +178,6 @@ struct Parsed {
   std::vector<double> x, re, im;
 };
 
-// A finite number of a UFF field (FORTRAN 'D' exponents accepted), or nullopt.
-std::optional<double> FiniteNumber(std::string t) {
-  std::replace(t.begin(), t.end(), 'D', 'E');
-  std::replace(t.begin(), t.end(), 'd', 'e');
-  try {
-    size_t used = 0;
-    const double v = std::stod(t, &used);
-    if (used == t.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
-}
 
 std::string Trim(std::string s) {
   const auto a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
@@ -226,6 +236,16 @@ class Reader {
     ++line_;
     return true;
   }
+  // The dataset's closing delimiter: only blank lines (or `extra`'s complaint) before it, and a
+  // file that ends without it is truncated.
+  void ExpectClosing(const Parsed& p, const std::string& extra = "text after the data (expected the closing '    -1')") {
+    std::string line;
+    while (NextLine(line)) {
+      if (Trim(line) == "-1") return;
+      if (!Trim(line).empty()) FailIn(p, line_, extra);
+    }
+    FailIn(p, line_, "the file ends without the dataset's closing '    -1' (truncated?)");
+  }
   void SkipDataset() {
     std::string line;
     while (NextLine(line)) {
@@ -267,7 +287,7 @@ class Reader {
       const int order = Int(p, header, 8, 6, "58b header: byte ordering");
       const int floats = Int(p, header, 14, 6, "58b header: floating-point format");
       const int lines = Int(p, header, 20, 12, "58b header: ASCII lines");
-      const long bytes = std::stol("0" + Trim(Field(header, 32, 12)));
+      const long bytes = Int(p, header, 32, 12, "58b header: bytes that follow");
       if (order != 1) FailIn(p, header_line, fmt::format("58b header: byte ordering {} (only 1, little-endian, is read)", order));
       if (floats != 2) FailIn(p, header_line, fmt::format("58b header: floating-point format {} (only 2, IEEE 754, is read)", floats));
       if (lines != 11) FailIn(p, header_line, fmt::format("58b header: {} ASCII lines follow (dataset 58 has 11)", lines));
@@ -298,8 +318,12 @@ class Reader {
     if (n <= 0) FailIn(p, l7, fmt::format("record 7 field 2: {} values (must be > 0)", n));
     if (spacing != 0 && spacing != 1) FailIn(p, l7, fmt::format("record 7 field 3: abscissa spacing {} (0 uneven, 1 even)", spacing));
     p.even = spacing == 1;
-    p.x0 = Real(p, Field(r[7], 31, 13), l7, "record 7 field 4 (abscissa minimum)");
-    p.dx = Real(p, Field(r[7], 44, 13), l7, "record 7 field 5 (abscissa increment)");
+    const auto blank_or = [&](size_t first, const char* what) {  // FORTRAN reads a blank field as 0
+      const std::string t = Field(r[7], first, 13);
+      return Trim(t).empty() ? 0.0 : Real(p, t, l7, what);
+    };
+    p.x0 = blank_or(31, "record 7 field 4 (abscissa minimum)");
+    p.dx = blank_or(44, "record 7 field 5 (abscissa increment)");
     const std::string zf = Field(r[7], 57, 13);
     p.z = Trim(zf).empty() ? 0 : Real(p, zf, l7, "record 7 field 6 (z-axis value)");
     line_ = l8;
@@ -312,8 +336,7 @@ class Reader {
     const bool single = p.ord == kRealSingle || p.ord == kComplexSingle;
     const size_t per = (p.even ? 0 : 1) + (complex ? 2 : 1);
     const size_t count = static_cast<size_t>(n) * per;
-    std::vector<double> v;
-    v.reserve(count);
+    std::vector<double> v;  // no reserve: `count` is the file's claim, checked against its bytes below
     if (binary) {
       const size_t width = single ? 4 : 8;
       if (nbytes != count * width) {
@@ -335,11 +358,7 @@ class Reader {
       }
       for (size_t i = 0; i < nbytes; ++i) line_ += text_[pos_ + i] == '\n' ? 1 : 0;
       pos_ += nbytes;
-      std::string rest;
-      while (NextLine(rest)) {
-        if (Trim(rest) == "-1") break;
-        if (!Trim(rest).empty()) FailIn(p, line_, "text after the binary data (expected the closing '    -1')");
-      }
+      ExpectClosing(p);
     } else {
       // record 12, fixed width: double data have the abscissa in E13.5 and the ordinates in
       // E20.12 (4 per line, even); single data 6E13.5
@@ -353,14 +372,14 @@ class Reader {
           const size_t width = single || (!p.even && k == 0) ? 13 : 20;
           const std::string cell = line.substr(col, width);
           col += width;
-          if (Trim(cell).empty()) break;
+          if (Trim(cell).empty()) {
+            if (col < line.size()) FailIn(p, line_, fmt::format("data value {}: a blank field inside the line", v.size() + 1));
+            break;  // the line's end
+          }
           v.push_back(Real(p, cell, line_, fmt::format("data value {}", v.size() + 1)));
         }
       }
-      while (NextLine(line)) {
-        if (Trim(line) == "-1") break;
-        if (!Trim(line).empty()) FailIn(p, line_, fmt::format("more data than the {} values record 7 gives", n));
-      }
+      ExpectClosing(p, fmt::format("more data than the {} values record 7 gives", n));
     }
     for (int i = 0; i < n; ++i) {
       const size_t b = static_cast<size_t>(i) * per;
@@ -388,13 +407,12 @@ std::map<std::string, std::string> Keys(const std::string& line) {
   return m;
 }
 
-double KeyNumber(const std::string& path, const Parsed& p, const std::map<std::string, std::string>& keys, const std::string& key,
-                 int id_line) {
+double KeyNumber(const std::string& path, const Parsed& p, const std::map<std::string, std::string>& keys, const std::string& key) {
   const std::string& t = keys.at(key);
   const auto v = FiniteNumber(t);
   if (!v) {
-    throw DataError(fmt::format("{}: dataset {} (58 at line {}): ID line {}: {}='{}' is not a finite number", path, p.dataset, p.line,
-                                id_line, key, t));
+    throw DataError(fmt::format("{}: dataset {} (58 at line {}): ID lines 4-5: {}='{}' is not a finite number", path, p.dataset,
+                                p.line, key, t));
   }
   return *v;
 }
@@ -415,12 +433,6 @@ void WriteUff(const Dataset& dataset, const std::string& file, const std::string
       throw DataError(fmt::format("{}: point {}: holds raw records, which UFF58 FRF records cannot (write .h5, or convert with "
                                   "--drop-records)", name, pt.id));
     }
-    std::string l4 = fmt::format("ttfit point={} rpm={} T_mean={} T_dyn={}", Encode(pt.id), Num(pt.output_speed_rpm),
-                                 Num(pt.mean_torque_Nm), Num(pt.dynamic_torque_Nm));
-    std::string l5 = fmt::format("clutch={}", pt.clutch);
-    if (pt.input_speed_rpm) l5 += fmt::format(" rpm_in={}", Num(*pt.input_speed_rpm));
-    if (pt.speed_ratio) l5 += fmt::format(" SR={}", Num(*pt.speed_ratio));
-    if (pt.label) l5 += " label=" + Encode(*pt.label);
     // ID line 3: "x=<excitation>|p=<processing>", the texts as they are ('|' cannot be held)
     std::string l3;
     for (const auto& [key, text] : {std::pair{"x", pt.excitation}, std::pair{"p", pt.processing}}) {
@@ -431,11 +443,30 @@ void WriteUff(const Dataset& dataset, const std::string& file, const std::string
       }
       l3 += (l3.empty() ? "" : "|") + std::string(key) + "=" + *text;
     }
+    // ID lines 4-5: "ttfit" and the operating point as key=value pairs, wrapped at 80 characters
+    std::vector<std::string> tokens = {"ttfit", "id=" + Encode(pt.id), "rpm=" + Num(pt.output_speed_rpm),
+                                       "Tm=" + Num(pt.mean_torque_Nm), "Td=" + Num(pt.dynamic_torque_Nm), "cl=" + pt.clutch};
+    if (pt.input_speed_rpm) tokens.push_back("rin=" + Num(*pt.input_speed_rpm));
+    if (pt.speed_ratio) tokens.push_back("SR=" + Num(*pt.speed_ratio));
+    if (pt.label) tokens.push_back("lb=" + Encode(*pt.label));
+    std::vector<std::string> lines(1);
+    for (const auto& t : tokens) {
+      const std::string joined = lines.back().empty() ? t : lines.back() + " " + t;
+      if (joined.size() <= 80) {
+        lines.back() = joined;
+      } else {
+        lines.push_back(t);
+      }
+      if (lines.size() > 2 || t.size() > 80) {
+        throw DataError(fmt::format("{}: point {}: its operating point needs more than UFF58's ID lines 4-5 (160 characters) "
+                                    "hold (write .h5)", name, pt.id));
+      }
+    }
+    lines.resize(2);
     const std::vector<std::string> id = {IdLine(dataset.hardware, name, "hardware (ID line 1)"),
                                          IdLine(dataset.description, name, "description (ID line 2)"),
                                          IdLine(l3, name, fmt::format("point {}: excitation and processing (ID line 3)", pt.id)),
-                                         IdLine(l4, name, fmt::format("point {}: ID line 4", pt.id)),
-                                         IdLine(l5, name, fmt::format("point {}: ID line 5", pt.id))};
+                                         lines[0], lines[1]};
     Function h;
     h.re = pt.ttfrf;
     if (!pt.phase_deg.empty()) {
@@ -478,6 +509,7 @@ Dataset ReadUff(const std::string& path) {
   ds.hardware = all.front().id[0];
   ds.description = all.front().id[1];
   std::map<std::string, size_t> index;  // point id -> ds.points
+  std::map<std::string, std::pair<int, int>> first_dataset;  // point id -> (dataset, line) of its first 58
   std::map<std::string, std::map<std::string, int>> seen;  // point id -> field -> dataset that gave it
   const auto where = [&](const Parsed& p) { return fmt::format("{}: dataset {} (58 at line {})", path, p.dataset, p.line); };
   for (const Parsed& p : all) {
@@ -488,27 +520,28 @@ Dataset ReadUff(const std::string& path) {
     if (p.x_type != kFrequency && p.x_type != 0) {
       throw DataError(fmt::format("{}: record 8 field 1: abscissa data type {} (18, frequency, or 0 expected)", where(p), p.x_type));
     }
-    const auto k4 = Keys(p.id[3]), k5 = Keys(p.id[4]);
-    // the point: ttfit's keys, else the speed from the z axis
+    // ttfit's keys (ID lines 4-5 starting "ttfit"), else the speed from the z axis
+    const bool ours = p.id[3].rfind("ttfit ", 0) == 0;
+    const auto keys = ours ? Keys(p.id[3] + " " + p.id[4]) : std::map<std::string, std::string>{};
     std::optional<double> rpm;
-    if (k4.count("rpm")) rpm = KeyNumber(path, p, k4, "rpm", 4);
+    if (keys.count("rpm")) rpm = KeyNumber(path, p, keys, "rpm");
     else if (p.z_type == kRpm) rpm = p.z;
     if (!rpm) {
       throw DataError(fmt::format("{}: no speed: give it as the z-axis value with record 11's data type 19 (rpm), or as rpm=... "
-                                  "in ID line 4", where(p)));
+                                  "in ID line 4 after 'ttfit'", where(p)));
     }
-    const std::string id = k4.count("point") ? k4.at("point") : fmt::format("{}rpm", Num(*rpm));
+    const std::string id = keys.count("id") ? keys.at("id") : fmt::format("{}rpm", Num(*rpm));
     if (!index.count(id)) {
       MeasuredPoint mp;
       mp.id = id;
       mp.output_speed_rpm = *rpm;
-      if (k4.count("T_mean")) mp.mean_torque_Nm = KeyNumber(path, p, k4, "T_mean", 4);
-      if (k4.count("T_dyn")) mp.dynamic_torque_Nm = KeyNumber(path, p, k4, "T_dyn", 4);
-      if (k5.count("clutch")) mp.clutch = k5.at("clutch");
-      if (k5.count("rpm_in")) mp.input_speed_rpm = KeyNumber(path, p, k5, "rpm_in", 5);
-      if (k5.count("SR")) mp.speed_ratio = KeyNumber(path, p, k5, "SR", 5);
-      if (k5.count("label")) mp.label = k5.at("label");
-      if (k4.count("point")) {  // ttfit's ID line 3: x=<excitation>|p=<processing>
+      if (keys.count("Tm")) mp.mean_torque_Nm = KeyNumber(path, p, keys, "Tm");
+      if (keys.count("Td")) mp.dynamic_torque_Nm = KeyNumber(path, p, keys, "Td");
+      if (keys.count("cl")) mp.clutch = keys.at("cl");
+      if (keys.count("rin")) mp.input_speed_rpm = KeyNumber(path, p, keys, "rin");
+      if (keys.count("SR")) mp.speed_ratio = KeyNumber(path, p, keys, "SR");
+      if (keys.count("lb")) mp.label = keys.at("lb");
+      if (ours) {  // ID line 3: x=<excitation>|p=<processing>
         std::istringstream l3(p.id[2]);
         std::string part;
         while (std::getline(l3, part, '|')) {
@@ -517,6 +550,7 @@ Dataset ReadUff(const std::string& path) {
         }
       }
       index[id] = ds.points.size();
+      first_dataset[id] = {p.dataset, p.line};
       ds.points.push_back(std::move(mp));
     }
     MeasuredPoint& mp = ds.points[index[id]];
@@ -533,6 +567,10 @@ Dataset ReadUff(const std::string& path) {
     if (!fresh) throw DataError(fmt::format("{}: a second {} for point {} (the first is dataset {})", where(p), field, id, it->second));
     if (field != "ttfrf" && !p.im.empty()) {
       throw DataError(fmt::format("{}: record 7 field 1: {} is real; ordinate data type {} is complex", where(p), field, p.ord));
+    }
+    if (!p.x.empty() && !(p.x.front() > 0)) {
+      throw DataError(fmt::format("{}: the first abscissa value is {} Hz: ttfit's TTFRFs lie above 0 Hz (drop the DC bin "
+                                  "before the export)", where(p), Num(p.x.front())));
     }
     if (mp.frequency_Hz.empty()) {
       mp.frequency_Hz = p.x;
@@ -560,7 +598,18 @@ Dataset ReadUff(const std::string& path) {
   for (const auto& mp : ds.points) {
     if (mp.ttfrf.empty()) throw DataError(fmt::format("{}: point {} has no FRF (function type 4 or 5)", path, mp.id));
   }
-  Validate(ds, path, Locator{});
+  try {
+    Validate(ds, path, Locator{});
+  } catch (const DataError& e) {  // name the UFF dataset the point came from
+    std::string msg = e.what();
+    for (const auto& [id, at] : first_dataset) {
+      if (msg.find("/points/" + id + "/") != std::string::npos || msg.find("/points/" + id + " ") != std::string::npos) {
+        msg += fmt::format(" (point {} from dataset {}, 58 at line {})", id, at.first, at.second);
+        break;
+      }
+    }
+    throw DataError(msg);
+  }
   return ds;
 }
 

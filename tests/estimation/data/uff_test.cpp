@@ -218,6 +218,39 @@ std::string ErrorOf(const std::string& text) {
   return "";
 }
 
+// Binary UFF58 keeps every frequency: tones that are evenly spaced only to rounding (a cumulative
+// sum of 0.1 Hz steps) are written one by one, and come back bit for bit; real measured operating
+// points (17-digit values) fit the ID lines.
+TEST(UffWriter, BinaryKeepsEveryFrequencyAndMeasuredValuesFit) {
+  Dataset ds;
+  ds.hardware = "rig";
+  MeasuredPoint p;
+  p.id = "1500rpm";
+  p.output_speed_rpm = 1499.8734512309871;
+  p.mean_torque_Nm = 101.23456789012345;
+  p.dynamic_torque_Nm = 9.876543210987654;
+  p.clutch = "open";
+  p.input_speed_rpm = 1440.480614309065;
+  p.speed_ratio = 0.20062750243980287;
+  double f = 0;
+  for (int i = 0; i < 40; ++i) {
+    f += 0.1;
+    p.frequency_Hz.push_back(f);
+    p.ttfrf.push_back(1.0 + 0.01 * i);
+  }
+  ds.points.push_back(p);
+  const fs::path file = Temp("cumsum.uff");
+  WriteDatasetUffBinary(ds, file.string());
+  const Dataset back = ReadDataset(file.string());
+  EXPECT_EQ(back.points[0].frequency_Hz, p.frequency_Hz);
+  EXPECT_EQ(back.points[0].output_speed_rpm, p.output_speed_rpm);
+  EXPECT_EQ(back.points[0].mean_torque_Nm, p.mean_torque_Nm);
+  EXPECT_EQ(back.points[0].dynamic_torque_Nm, p.dynamic_torque_Nm);
+  EXPECT_EQ(back.points[0].input_speed_rpm, p.input_speed_rpm);
+  EXPECT_EQ(back.points[0].speed_ratio, p.speed_ratio);
+  fs::remove(file);
+}
+
 TEST(UffReader, BadFilesAreRefusedNamingTheDatasetAndLine) {
   const auto one = [](int fn_type, int ord, int z_type, const std::string& data) {
     return "    -1\n    58\n" + Header58("rig", fn_type, 1, "T_out", "T_in", ord, 2, 1, 1.0, 1.0, 900, z_type) + data + "    -1\n";
@@ -229,14 +262,27 @@ TEST(UffReader, BadFilesAreRefusedNamingTheDatasetAndLine) {
             f + ": dataset 1 (58 at line 2): line 9: record 7 field 1: ordinate data type 3 (2, 4, 5 or 6: real or complex, single or double)");
   EXPECT_EQ(ErrorOf(one(4, 2, 0, good_data)),
             f + ": dataset 1 (58 at line 2): no speed: give it as the z-axis value with record 11's data type 19 (rpm), or as "
-                "rpm=... in ID line 4");
+                "rpm=... in ID line 4 after 'ttfit'");
   EXPECT_EQ(ErrorOf(one(1, 2, 19, good_data)),
             f + ": dataset 1 (58 at line 2): function type 1 with a time abscissa: time records are not read (export the FRFs)");
   EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00\n")),
             f + ": dataset 1 (58 at line 2): line 15: the dataset ends after 1 of 2 data values");
   EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00  2.0000XE+00\n")),
             f + ": dataset 1 (58 at line 2): line 14: data value 2: '2.0000XE+00' is not a finite number");
-  EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00  0.00000E+00\n")), f + ": /points/900rpm/ttfrf[1]: value 0 must be > 0");
+  EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00  0.00000E+00\n")),
+            f + ": /points/900rpm/ttfrf[1]: value 0 must be > 0 (point 900rpm from dataset 1, 58 at line 2)");
+  // a truncated file: the dataset's closing delimiter is missing
+  const std::string whole = one(4, 2, 19, good_data);
+  EXPECT_EQ(ErrorOf(whole.substr(0, whole.size() - 7)),
+            f + ": dataset 1 (58 at line 2): line 14: the file ends without the dataset's closing '    -1' (truncated?)");
+  // a count the file cannot hold is refused before anything is allocated for it
+  std::string huge = whole;
+  huge.replace(huge.find("         2         1"), 20, "2000000000         1");
+  EXPECT_NE(ErrorOf(huge).find("line 15: the dataset ends after 2 of 2000000000 data values"), std::string::npos) << ErrorOf(huge);
+  // the DC bin of other writers' FRFs
+  const std::string dc = "    -1\n    58\n" + Header58("rig", 4, 1, "T_out", "T_in", 2, 2, 1, 0.0, 1.0, 900, 19) + good_data + "    -1\n";
+  EXPECT_EQ(ErrorOf(dc), f + ": dataset 1 (58 at line 2): the first abscissa value is 0 Hz: ttfit's TTFRFs lie above 0 Hz (drop the "
+                             "DC bin before the export)");
   EXPECT_EQ(ErrorOf("text before\n" + one(4, 2, 19, good_data)), f + ": line 1: text outside a dataset (expected the delimiter line '    -1')");
   EXPECT_EQ(ErrorOf("    -1\n    58\n" + Header58("rig", 4, 1, "T_out", "T_in", 2, 2, 1, 1.0, 1.0, 900, 19)),
             f + ": dataset 1 (58 at line 2): line 13: the file ends after 0 of 2 data values");
