@@ -1,7 +1,8 @@
 // SIGINT / SIGTERM as a flag a long computation polls (e.g. FitObserver::ShouldStop), so a
 // command can stop cleanly, say so and remove its partial output. While an InterruptGuard
 // lives, the first SIGINT or SIGTERM only sets the flag; a second one ends the process as usual
-// (the handler resets itself). Not for use by several threads constructing guards at once.
+// (the handler resets itself). Guards may live on several threads at once: the first installs
+// the handlers (and clears the flag), the last restores the ones it found; they share the flag.
 #pragma once
 
 namespace ttfit {

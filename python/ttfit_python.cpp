@@ -55,8 +55,11 @@ Array ToArray(const std::vector<double>& v) {
 }
 
 std::vector<double> FromArray(const py::handle& h, const char* what) {
-  const Array a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
-  if (!a) throw std::invalid_argument(fmt::format("{}: expected a sequence of numbers", what));
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+  if (!a) {
+    PyErr_Clear();
+    throw std::invalid_argument(fmt::format("{}: expected a sequence of numbers", what));
+  }
   if (a.ndim() > 1) throw std::invalid_argument(fmt::format("{}: expected a one-dimensional sequence (got {} dimensions)", what, a.ndim()));
   return std::vector<double>(a.data(), a.data() + a.size());
 }
@@ -95,6 +98,7 @@ class LongCall {
 
   template <class F>
   auto Run(F&& f) {
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // a Ctrl-C while the inputs loaded
     std::optional<decltype(f())> result;
     {
       const InterruptGuard guard;
@@ -103,14 +107,6 @@ class LongCall {
     }
     Finish();
     return std::move(*result);
-  }
-  void RunVoid(const std::function<void()>& f) {
-    {
-      const InterruptGuard guard;
-      py::gil_scoped_release release;
-      f();
-    }
-    Finish();
   }
 
  private:
@@ -185,9 +181,12 @@ struct Model {
       if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument(fmt::format("frf: freqs: frequencies must be finite and > 0 Hz (got {})", x));
     }
     models::Ttfrf t;
+    const std::vector<double> values = model.parameters.values();  // another thread may set() meanwhile
+    const auto network = model.network;
+    const models::OperatingPoint op = Op(speed_rpm, mean_torque, amplitude, clutch);
     {
       py::gil_scoped_release release;
-      const models::Assembly a(*model.network, model.parameters.values(), Op(speed_rpm, mean_torque, amplitude, clutch));
+      const models::Assembly a(*network, values, op);
       t = models::ComputeTtfrf(a, f);
     }
     py::array_t<std::complex<double>> value(static_cast<py::ssize_t>(t.value.size()));
@@ -231,8 +230,10 @@ struct Model {
     for (long k = 0; k <= n; ++k) times.push_back(static_cast<double>(k) * interval);
     if (duration - times.back() > 1e-9 * interval) times.push_back(duration);
     LongCall call{py::none()};
+    const std::vector<double> values = model.parameters.values();  // another thread may set() meanwhile
+    const auto network = model.network;
     const models::SimulationResult r = call.Run([&] {
-      const models::Assembly a(*model.network, model.parameters.values(), models::OperatingPoint{});
+      const models::Assembly a(*network, values, models::OperatingPoint{});
       models::SimulationOptions so;
       so.rtol = rtol;
       so.atol_angle = std::min(1e-9, rtol * 1e-2);
@@ -299,11 +300,12 @@ Dataset VirtualTest(const Model& m, const std::string& plan_path, int threads) {
   const signal::TestPlan plan = signal::LoadTestPlan(plan_path);
   estimation::ValidatePlanForModel(*m.model.network, plan);
   LongCall call{py::none()};
+  const models::Model copy = m.model;  // another thread may set() meanwhile
   Dataset out;
   out.ds = call.Run([&] {
     estimation::VirtualTestOptions o;
     o.threads = static_cast<unsigned>(threads);
-    return estimation::RunVirtualTest(m.model, plan, o).dataset;
+    return estimation::RunVirtualTest(copy, plan, o).dataset;
   });
   return out;
 }
@@ -330,6 +332,8 @@ py::object Diagnose(const std::string& calib_path, int jobs, py::object progress
   diagnosis::DiagnoseOptions opt;
   opt.jobs = jobs;
   LongCall call(std::move(progress));
+  opt.progress = [&](const std::string& line) { call.Line(line); };
+  opt.should_stop = [&] { return call.ShouldStop(); };
   const auto [stage, round] = call.Run([&] {
     diagnosis::Stage s = diagnosis::LoadStage(calib_path, ds, opt);
     diagnosis::Round r = diagnosis::DiagnoseStage(s, ds, opt);

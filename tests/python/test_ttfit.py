@@ -130,9 +130,13 @@ def test_datasets_round_trip_in_every_writable_format(tmp_path):
         ds.write(path, uff_binary=binary)
         back = ttfit.read_dataset(path)
         assert back.hardware == ds.hardware
+        assert len(back.points) == len(ds.points)
         for a, b in zip(ds.points, back.points):
-            assert a["id"] == b["id"] and a["speed_rpm"] == b["speed_rpm"]
-            for key in ("frequency_Hz", "ttfrf", "coherence"):
+            for key in ("id", "speed_rpm", "mean_torque_Nm", "dynamic_torque_Nm", "clutch", "label", "input_speed_rpm", "speed_ratio"):
+                assert a[key] == b[key], (ext, key)
+            # a complex FRF holds the phase modulo 360 degrees
+            np.testing.assert_allclose(np.remainder(a["phase_deg"] - b["phase_deg"] + 180, 360) - 180, 0, atol=1e-9)
+            for key in ("frequency_Hz", "ttfrf", "coherence", "speed_frf"):
                 if a[key] is None:
                     assert b[key] is None
                 else:
@@ -180,19 +184,41 @@ def test_tune_equals_ttfit_tune(tmp_path):
 
 
 def test_ctrl_c_during_a_long_fit_raises_keyboard_interrupt():
+    # the fit (linear stage and time-domain polish) takes several seconds; the signal arrives at
+    # its first progress line and the call must end soon after, not when the fit would have
     script = (
-        "import sys, ttfit\n"
-        "print('started', flush=True)\n"
+        "import sys, time, ttfit\n"
+        "t0 = time.monotonic()\n"
+        "def progress(line):\n"
+        "    print('progress', flush=True)\n"
         "try:\n"
-        f"    ttfit.fit({os.path.join(CAMPAIGN, 'calibrate_effects.yaml')!r}, quiet=True)\n"
-        "    print('finished')\n"
+        f"    ttfit.fit({os.path.join(CAMPAIGN, 'calibrate_effects.yaml')!r}, progress=progress)\n"
+        "    print('finished', flush=True)\n"
         "except KeyboardInterrupt:\n"
-        "    print('interrupted')\n"
+        "    print('interrupted %.2f' % (time.monotonic() - t0), flush=True)\n"
     )
     p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, env=dict(os.environ))
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(1.5)
+    assert p.stdout.readline().strip() == "progress"
+    t_signal = time.monotonic()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
-    assert out.strip() == "interrupted"
+    waited = time.monotonic() - t_signal
+    last = [l for l in out.splitlines() if l != "progress"]
+    assert last and last[-1].startswith("interrupted"), out
     assert p.returncode == 0
+    assert waited < 2.0, f"the fit went on for {waited:.1f} s after the signal"
+
+
+def test_diagnose_reports_progress_and_returns_diagnosis_json():
+    lines = []
+    d = ttfit.diagnose(os.path.join(CAMPAIGN, "calibrate.yaml"), progress=lines.append)
+    assert lines
+    assert "rounds" in d and d["rounds"], d.keys()
+    names = [c["effect"] for c in d["rounds"][0]["candidates"]]
+    assert names, d["rounds"][0].keys()
+
+
+def test_bad_frequency_input_is_a_value_error():
+    m = ttfit.Model.load(os.path.join(MODELS, "ptva_sun.yaml"))
+    with pytest.raises(ValueError, match="expected a sequence of numbers"):
+        m.frf(["a", "b"])
