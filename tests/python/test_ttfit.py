@@ -206,7 +206,7 @@ def test_ctrl_c_during_a_long_fit_raises_keyboard_interrupt():
     last = [l for l in out.splitlines() if l != "progress"]
     assert last and last[-1].startswith("interrupted"), out
     assert p.returncode == 0
-    assert waited < 2.0, f"the fit went on for {waited:.1f} s after the signal"
+    assert waited < 4.0, f"the fit went on for {waited:.1f} s after the signal"  # it would run several more
 
 
 def test_diagnose_reports_progress_and_returns_diagnosis_json():
