@@ -1,5 +1,6 @@
 // CALIB.yaml parsing (docs/calibration_format.md).
 #include "estimation/calibration/calibration.hpp"
+#include "estimation/config_values.hpp"
 #include "models/config_node.hpp"
 
 #include <fmt/format.h>
@@ -16,12 +17,12 @@ namespace ttfit::calibration {
 namespace {
 
 using models::ConfigNode;
-
-std::string Resolve(const std::string& base_dir, const std::string& p) {
-  std::filesystem::path path(p);
-  if (path.is_absolute() || base_dir.empty()) return path.lexically_normal().string();
-  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
-}
+using estimation::FromText;
+using estimation::ParseBool;
+using estimation::ParseNumber;
+using estimation::Spelling;
+using estimation::TextOf;
+const auto& Resolve = estimation::ResolvePath;
 
 Scale ParseScale(const ConfigNode& n) {
   const std::string s = n.Scalar();
@@ -36,28 +37,6 @@ modal::FrequencyBand ParseBand(const ConfigNode& n) {
   if (v.size() != 2) n.Fail("a band is [lo, hi] in Hz");
   if (!(v[0] < v[1])) n.Fail(fmt::format("band lower edge {} Hz must be below the upper edge {} Hz", v[0], v[1]));
   return {v[0], v[1]};
-}
-
-bool ParseBool(const ConfigNode& n) {
-  const std::string s = n.Scalar();
-  if (s == "true" || s == "yes") return true;
-  if (s == "false" || s == "no") return false;
-  n.Fail(fmt::format("expected true or false (got '{}')", s));
-}
-
-// A plain finite decimal number: no hex, nan, inf or overflow (std::stod took them all).
-double ParseNumber(const ConfigNode& n) {
-  const std::string s = n.Scalar();
-  const auto b = s.find_first_not_of(" \t");
-  const auto e = s.find_last_not_of(" \t");
-  const std::string t = b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-  double v = 0;
-  const char* first = t.data() + (!t.empty() && t[0] == '+' ? 1 : 0);
-  const auto r = std::from_chars(first, t.data() + t.size(), v, std::chars_format::general);
-  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v)) {
-    n.Fail(fmt::format("expected a finite decimal number (got '{}')", s));
-  }
-  return v;
 }
 
 // "17 ± 2 Nm/deg" or "17 +- 2 Nm/deg" -> ("17 Nm/deg", "2 Nm/deg")
@@ -86,11 +65,6 @@ std::pair<std::string, std::string> SplitPlusMinus(const ConfigNode& n) {
 }
 
 // The spellings of the solver's enum options: parsed here once, written back by ToString.
-template <class E>
-struct Spelling {
-  const char* text;
-  E value;
-};
 constexpr Spelling<SolverMethod> kMethods[] = {{"lm", SolverMethod::Lm}, {"surrogate", SolverMethod::Surrogate}};
 constexpr Spelling<GlobalAlgorithm> kGlobals[] = {{"none", GlobalAlgorithm::None},
                                                   {"crs2", GlobalAlgorithm::Crs2},
@@ -101,22 +75,6 @@ constexpr Spelling<JacobianKind> kJacobians[] = {
     {"parallel", JacobianKind::Parallel}, {"plain", JacobianKind::Plain}, {"linear", JacobianKind::Linear}};
 constexpr Spelling<Differences> kDifferences[] = {
     {"", Differences::Default}, {"forward", Differences::Forward}, {"central", Differences::Central}};
-
-template <class E, size_t N>
-std::optional<E> FromText(const Spelling<E> (&table)[N], const std::string& s) {
-  for (const auto& e : table) {
-    if (s == e.text) return e.value;
-  }
-  return std::nullopt;
-}
-
-template <class E, size_t N>
-const char* TextOf(const Spelling<E> (&table)[N], E v) {
-  for (const auto& e : table) {
-    if (e.value == v) return e.text;
-  }
-  return "";
-}
 
 }  // namespace
 

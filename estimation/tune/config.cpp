@@ -1,4 +1,5 @@
 // TUNE.yaml parsing and validation against the model (docs/tune_format.md).
+#include "estimation/config_values.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/tune/tune.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
@@ -20,12 +21,9 @@ namespace ttfit::tune {
 namespace {
 
 using models::ConfigNode;
+using estimation::Spelling;
+using estimation::TextOf;
 
-template <class E>
-struct Spelling {
-  const char* text;
-  E value;
-};
 constexpr Spelling<ObjectiveKind> kObjectives[] = {
     {"peak", ObjectiveKind::Peak}, {"rms", ObjectiveKind::Rms}, {"orders", ObjectiveKind::Orders}};
 constexpr Spelling<GlobalAlgorithm> kGlobals[] = {{"none", GlobalAlgorithm::None},
@@ -45,46 +43,17 @@ E Choice(const ConfigNode& n, const Spelling<E> (&table)[N]) {
   n.Fail(fmt::format("must be one of {} (got '{}')", fmt::join(names, ", "), s));
 }
 
-template <class E, size_t N>
-const char* TextOf(const Spelling<E> (&table)[N], E v) {
-  for (const auto& e : table) {
-    if (e.value == v) return e.text;
-  }
-  return "";
-}
-
 std::string Trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
   return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
 }
 
-// A plain finite decimal number (no hex, nan, inf or overflow).
-std::optional<double> Decimal(const std::string& text) {
-  const std::string t = Trim(text);
-  double v = 0;
-  const char* first = t.data() + (!t.empty() && t[0] == '+' ? 1 : 0);
-  const auto r = std::from_chars(first, t.data() + t.size(), v, std::chars_format::general);
-  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
-double Number(const ConfigNode& n) {
-  const auto v = Decimal(n.Scalar());
-  if (!v) n.Fail(fmt::format("expected a finite decimal number (got '{}')", n.Scalar()));
-  return *v;
-}
+double Number(const ConfigNode& n) { return estimation::ParseNumber(n); }
 
 int Integer(const ConfigNode& n, int lo, int hi) {
   const double v = Number(n);
   if (v != std::floor(v) || v < lo || v > hi) n.Fail(fmt::format("expected a whole number in [{}, {}] (got '{}')", lo, hi, n.Scalar()));
   return static_cast<int>(v);
-}
-
-bool Bool(const ConfigNode& n) {
-  const std::string s = n.Scalar();
-  if (s == "true" || s == "yes") return true;
-  if (s == "false" || s == "no") return false;
-  n.Fail(fmt::format("expected true or false (got '{}')", s));
 }
 
 modal::FrequencyBand Band(const ConfigNode& n) {
@@ -95,12 +64,6 @@ modal::FrequencyBand Band(const ConfigNode& n) {
   if (!(v[0] > 0)) n.Fail(fmt::format("band lower edge must be > 0 Hz (got {} Hz)", v[0]));
   if (!(v[0] < v[1])) n.Fail(fmt::format("empty band: lower edge {} Hz is not below the upper edge {} Hz", v[0], v[1]));
   return {v[0], v[1]};
-}
-
-std::string Resolve(const std::string& base_dir, const std::string& p) {
-  std::filesystem::path path(p);
-  if (path.is_absolute() || base_dir.empty()) return path.lexically_normal().string();
-  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
 }
 
 std::string AllPaths(const models::ParameterSet& ps) {
@@ -156,7 +119,7 @@ DesignParameter ParseParameter(const ConfigNode& n, const models::ParameterSet& 
   if (const auto t = n.Optional("tolerance")) {
     const std::string s = Trim(t->Scalar());
     if (s.size() > 1 && s.back() == '%') {
-      const auto pct = Decimal(s.substr(0, s.size() - 1));
+      const auto pct = estimation::Decimal(s.substr(0, s.size() - 1));
       d.tolerance = pct.value_or(0) / 100;
       d.tolerance_relative = true;
       if (!pct || !(d.tolerance > 0 && d.tolerance < 1)) t->Fail(fmt::format("a relative tolerance lies in (0 %, 100 %) (got '{}')", s));
@@ -287,7 +250,7 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
   TuneConfig c;
   c.source = source;
   const ConfigNode model_node = root.Child("model");
-  c.model_path = Resolve(base_dir, model_node.Scalar());
+  c.model_path = estimation::ResolvePath(base_dir, model_node.Scalar());
   if (!std::filesystem::is_regular_file(c.model_path)) model_node.Fail(fmt::format("model file '{}' does not exist", c.model_path));
   models::Model model = models::LoadModel(c.model_path);
   const auto& ps = model.parameters;
@@ -369,13 +332,13 @@ TuneConfig ParseTuneConfig(const std::string& yaml_text, const std::string& sour
       sv.xtol = Number(*v);
       if (!(sv.xtol > 0 && sv.xtol < 0.1)) v->Fail(fmt::format("xtol lies in (0, 0.1) (got {})", sv.xtol));
     }
-    if (const auto v = s->Optional("progress")) sv.progress = Bool(*v);
+    if (const auto v = s->Optional("progress")) sv.progress = estimation::ParseBool(*v);
   }
   if (const auto cf = root.Optional("confirm")) {
     if (!cf->IsMap()) cf->Fail("confirm is a map {plan: PLAN.yaml}");
     cf->CheckKeys({"plan"});
     const ConfigNode pn = cf->Child("plan");
-    c.confirm_plan = Resolve(base_dir, pn.Scalar());
+    c.confirm_plan = estimation::ResolvePath(base_dir, pn.Scalar());
     if (!std::filesystem::is_regular_file(c.confirm_plan)) pn.Fail(fmt::format("plan file '{}' does not exist", c.confirm_plan));
     const signal::TestPlan plan = signal::LoadTestPlan(c.confirm_plan);
     try {
