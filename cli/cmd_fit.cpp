@@ -103,14 +103,14 @@ int RunFit(const FitArgs& a) {
     std::fprintf(stderr, "ttfit fit: warning: no compare.json: %s\n", EscapeControl(e.what()).c_str());
   }
   folder.Publish("complete");
-  std::fputs(fmt::format("results in {}/ (fit.json{}, parameters.csv, modal_errors.csv, fitted_model.yaml{})\n", a.out,
+  std::fputs(fmt::format("results in {}/ (fit.json{}, fit.mat, parameters.csv, modal_errors.csv, fitted_model.yaml{})\n", a.out,
                          out.polished() ? " with the linear fit under linear_fit" : "", compared)
                  .c_str(),
              stdout);
   return out.result.converged ? kExitOk : kExitFailure;
 }
 
-const RegisterCommand reg("fit", "Calibrate a model against measured TTFRFs: DIR/fit.json, parameters.csv, "
+const RegisterCommand reg("fit", "Calibrate a model against measured TTFRFs: DIR/fit.json, fit.mat, parameters.csv, "
                                  "modal_errors.csv, fitted_model.yaml",
                           [](CLI::App& sub) {
                             auto o = std::make_shared<FitArgs>();

@@ -419,7 +419,7 @@ PYBIND11_MODULE(ttfit, m) {
 
   m.def("fit", &Fit, py::arg("calib"), py::arg("out") = py::none(), py::arg("progress") = py::none(), py::arg("quiet") = false,
         "Fit a CALIB.yaml (docs/calibration_format.md); returns fit.json as a dict; `out` also writes the fit's files "
-        "(fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml) into that folder; `progress` is called with "
+        "(fit.json, fit.mat, parameters.csv, modal_errors.csv, fitted_model.yaml) into that folder; `progress` is called with "
         "each progress line");
   m.def("diagnose", &Diagnose, py::arg("calib"), py::arg("jobs") = 2, py::arg("progress") = py::none(),
         "One diagnosis round of a CALIB.yaml (docs/diagnosis.md); returns diagnosis.json as a dict");

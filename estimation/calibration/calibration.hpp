@@ -7,7 +7,7 @@
 //   RunFit       - multistart (seeded Latin hypercube) / NLopt global search, Ceres LM with
 //                  bounds in an active-set loop, covariance from the Jacobian's SVD, AIC/BIC,
 //                  modal errors; PolishCalibConfig / FittedModel set up a time-domain polish,
-//   WriteFitOutputs - fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml.
+//   WriteFitOutputs - fit.json, fit.mat, parameters.csv, modal_errors.csv, fitted_model.yaml.
 // Every bad-input rule throws std::invalid_argument with one line naming the CALIB file and key
 // before any solving starts. No calibration code ever opens a "*.truth.yaml" file.
 #pragma once
@@ -448,8 +448,14 @@ std::string FitJson(const Problem& problem, const FitResult& result,
 std::string ParametersCsv(const Problem& problem, const FitResult& result);
 std::string ModalErrorsCsv(const Problem& problem, const FitResult& result);
 std::string FormatSummary(const Problem& problem, const FitResult& result);
-// Writes DIR/fit.json, parameters.csv, modal_errors.csv, fitted_model.yaml atomically. With a
-// polish, `linear_stage` is the linear fit it started from (fit.json "linear_fit").
+// The fit for MATLAB (docs/calibration_format.md "fit.mat"): a MATLAB v7.3 file of plain
+// variables (texts as char rows, numbers as columns): the parameters in the user's units and SI
+// with standard errors, bounds and correlations, the modal table, and the TTFRFs, test and model
+// (the mode's evaluator at the fitted values: in time mode a virtual test per point), one row per
+// point and tone. Written to `file`; `name` in messages.
+void WriteFitMat(const std::string& file, const Problem& problem, const FitResult& result, const std::string& name);
+// Writes DIR/fit.json, fit.mat, parameters.csv, modal_errors.csv, fitted_model.yaml atomically.
+// With a polish, `linear_stage` is the linear fit it started from (fit.json "linear_fit").
 void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result,
                      const std::pair<const Problem*, const FitResult*>& linear_stage = {nullptr, nullptr});
 

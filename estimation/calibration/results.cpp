@@ -1,6 +1,7 @@
-// Fit outputs: fit.json, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
+// Fit outputs: fit.json, fit.mat, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/calibration/internal/jacobian.hpp"
+#include "estimation/data/mat_file.hpp"
 #include "models/model_loader.hpp"
 #include "models/model_writer.hpp"
 #include "models/units.hpp"
@@ -242,6 +243,118 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
   return s;
 }
 
+void WriteFitMat(const std::string& file, const Problem& problem, const FitResult& r, const std::string& name) {
+  const double nan = std::nan("");
+  const auto value = [&](const std::optional<double>& v) { return v && std::isfinite(*v) ? *v : nan; };
+  data::MatWriter m(file, name);
+  m.Text("calib", problem.config().source);
+  m.Text("model", problem.config().model_path);
+  m.Text("dataset", problem.config().dataset_path);
+  m.Text("mode", problem.config().mode == EvalMode::Linear ? "linear" : "time");
+  m.Scalar("converged", r.converged ? 1 : 0);
+  m.Text("termination", TerminationName(r.summary.termination));
+  m.Scalar("cost", r.cost);
+  m.Scalar("rss", r.rss);
+  m.Scalar("rms_error_db", std::isfinite(r.rms_error_db) ? r.rms_error_db : nan);
+  m.Scalar("aic", r.aic);
+  m.Scalar("bic", r.bic);
+  m.Scalar("fn_target_pct", problem.config().targets.fn_pct);
+  m.Scalar("zeta_target_pct", problem.config().targets.zeta_pct);
+
+  // parameters: one row each, in the user's units and in SI
+  const auto& ps = problem.parameters();
+  std::vector<std::string> names, units, si_units;
+  std::vector<double> value_u, err_u, init_u, lo_u, hi_u, value_si, err_si, knot;
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const auto& fp = ps[i];
+    names.push_back(fp.name);
+    units.push_back(fp.user_unit.empty() ? models::SiUnit(fp.quantity) : fp.user_unit);
+    si_units.push_back(models::SiUnit(fp.quantity));
+    value_u.push_back(User(r.value_si[i], fp));
+    err_u.push_back(std::isfinite(r.std_error_si[i]) ? User(r.std_error_si[i], fp) : nan);
+    init_u.push_back(User(fp.initial_si, fp));
+    lo_u.push_back(User(fp.lower_si, fp));
+    hi_u.push_back(User(fp.upper_si, fp));
+    value_si.push_back(r.value_si[i]);
+    err_si.push_back(std::isfinite(r.std_error_si[i]) ? r.std_error_si[i] : nan);
+    knot.push_back(fp.table_x ? *fp.table_x / models::kRpmToRadPerS : nan);
+  }
+  m.TextRows("param_name", names);
+  m.TextRows("param_unit", units);
+  m.Column("param_value", value_u);
+  m.Column("param_std_error", err_u);
+  m.Column("param_initial", init_u);
+  m.Column("param_lower", lo_u);
+  m.Column("param_upper", hi_u);
+  m.TextRows("param_si_unit", si_units);
+  m.Column("param_value_si", value_si);
+  m.Column("param_std_error_si", err_si);
+  m.Column("param_knot_rpm", knot);
+  const Eigen::Index k = r.correlation.rows();
+  std::vector<double> corr;
+  for (Eigen::Index j = 0; j < r.correlation.cols(); ++j) {
+    for (Eigen::Index i = 0; i < k; ++i) corr.push_back(std::isfinite(r.correlation(i, j)) ? r.correlation(i, j) : nan);
+  }
+  m.Matrix("param_correlation", static_cast<size_t>(k), static_cast<size_t>(r.correlation.cols()), corr);
+
+  // the modal table: one row per operating point
+  std::vector<std::string> ids;
+  std::vector<double> speed, fn_t, fn_m, z_t, z_m, fn_e, z_e, fn_ok, z_ok, rms;
+  for (size_t i = 0; i < r.modal.size(); ++i) {
+    const auto& row = r.modal[i];
+    ids.push_back(row.id);
+    speed.push_back(row.speed_rpm);
+    fn_t.push_back(value(row.fn_test_Hz));
+    fn_m.push_back(value(row.fn_model_Hz));
+    z_t.push_back(value(row.zeta_test));
+    z_m.push_back(value(row.zeta_model));
+    fn_e.push_back(value(row.fn_error_pct));
+    z_e.push_back(value(row.zeta_error_pct));
+    fn_ok.push_back(row.fn_pass ? 1 : 0);
+    z_ok.push_back(row.zeta_pass ? 1 : 0);
+    rms.push_back(i < r.rms_error_db_per_point.size() ? value(r.rms_error_db_per_point[i]) : nan);
+  }
+  m.TextRows("point_id", ids);
+  m.Column("point_speed_rpm", speed);
+  m.Column("point_rms_error_db", rms);
+  m.Column("fn_test_Hz", fn_t);
+  m.Column("fn_model_Hz", fn_m);
+  m.Column("zeta_test", z_t);
+  m.Column("zeta_model", z_m);
+  m.Column("fn_error_pct", fn_e);
+  m.Column("zeta_error_pct", z_e);
+  m.Column("fn_pass", fn_ok);
+  m.Column("zeta_pass", z_ok);
+
+  // the TTFRFs, test and model at the fitted tones, in long form: one row per point and tone
+  std::vector<double> which, f, test, model, test_ph, model_ph, coh;
+  for (size_t p = 0; p < problem.points().size(); ++p) {
+    const PointData& pt = problem.points()[p];
+    const models::Ttfrf t = problem.ModelTtfrf(r.full_params_si, static_cast<int>(p));
+    if (t.magnitude.size() != pt.frequency_Hz.size()) {
+      throw std::runtime_error(fmt::format("{}: point {}: the model TTFRF has {} tones, the data {}", name, pt.id, t.magnitude.size(),
+                                           pt.frequency_Hz.size()));
+    }
+    for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
+      which.push_back(static_cast<double>(p + 1));
+      f.push_back(pt.frequency_Hz[i]);
+      test.push_back(pt.measured_mag[i]);
+      model.push_back(t.magnitude[i]);
+      test_ph.push_back(pt.has_phase ? pt.phase_deg[i] : nan);
+      model_ph.push_back(i < t.phase_deg.size() ? t.phase_deg[i] : nan);
+      coh.push_back(pt.has_coherence ? pt.sqrt_coherence[i] * pt.sqrt_coherence[i] : nan);
+    }
+  }
+  m.Column("ttfrf_point", which);
+  m.Column("ttfrf_freq_Hz", f);
+  m.Column("ttfrf_test", test);
+  m.Column("ttfrf_model", model);
+  m.Column("ttfrf_test_phase_deg", test_ph);
+  m.Column("ttfrf_model_phase_deg", model_ph);
+  m.Column("ttfrf_coherence", coh);
+  m.Close();
+}
+
 void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitResult& result,
                      const std::pair<const Problem*, const FitResult*>& linear_stage) {
   std::filesystem::create_directories(dir);
@@ -249,6 +362,17 @@ void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitRe
   WriteAtomic(d / "parameters.csv", ParametersCsv(problem, result));
   WriteAtomic(d / "modal_errors.csv", ModalErrorsCsv(problem, result));
   WriteAtomic(d / "fit.json", FitJson(problem, result, linear_stage));
+  {
+    const std::filesystem::path mat = d / "fit.mat", tmp = d / "fit.mat.tmp";
+    try {
+      WriteFitMat(tmp.string(), problem, result, mat.string());
+      std::filesystem::rename(tmp, mat);
+    } catch (...) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw;
+    }
+  }
   // last: a fitted value the model file has no place for throws (naming it) after the fit's
   // numbers are safe in fit.json
   WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si, (d / "fitted_model.yaml").string()));

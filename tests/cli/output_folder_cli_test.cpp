@@ -85,7 +85,7 @@ TEST(CliOutputFolder, RefusesResultsUnlessForceWhichReplacesTheFolderWhole) {
   EXPECT_EQ(m["status"], "complete");
   EXPECT_EQ(m["command"], "fit");
   std::set<std::string> listed(m["files"].begin(), m["files"].end());
-  EXPECT_EQ(listed, (std::set<std::string>{"compare.json", "fit.json", "fitted_model.yaml", "modal_errors.csv",
+  EXPECT_EQ(listed, (std::set<std::string>{"compare.json", "fit.json", "fit.mat", "fitted_model.yaml", "modal_errors.csv",
                                            "parameters.csv", "residuals.csv"}));
   ExpectNothingBeside(out);
   // again without --force: refused (bad input, exit 2), nothing touched

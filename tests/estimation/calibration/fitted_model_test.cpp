@@ -9,6 +9,7 @@
 // fit's values although the polish does not fit them.
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/data/dataset.hpp"
+#include "estimation/data/mat_file.hpp"
 #include "tests/estimation/calibration/synthetic_helpers.hpp"
 #include "tests/shipped_calibs.hpp"
 #include "models/assembly.hpp"
@@ -52,6 +53,92 @@ std::vector<std::string> CommentLines(const std::string& text) {
 }
 
 bool Near(double a, double b, double rel) { return a == b || std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)); }
+
+// fit.mat read back: every parameter, bound, standard error and modal row exactly as fit.json
+// holds it (NaN where fit.json has null), and one TTFRF row per point and fitted tone: the data
+// exactly, the model as the problem evaluates it at the fitted values (the same computation:
+// to the last bit in linear mode).
+void ExpectFitMatHoldsTheFit(const fs::path& mat, const nlohmann::json& js, const Problem& p, const FitResult& r) {
+  using data::ReadMatVariable;
+  const auto column = [&](const char* var, size_t n) {
+    const data::MatVariable v = ReadMatVariable(mat.string(), var);
+    EXPECT_EQ(v.matlab_class, "double") << var;
+    EXPECT_EQ(v.rows, n) << var;
+    EXPECT_EQ(v.cols, n ? 1u : 0u) << var;
+    return v.numbers;
+  };
+  const auto same = [](double mat_value, const nlohmann::json& j) {
+    return j.is_null() ? std::isnan(mat_value) : mat_value == j.get<double>();
+  };
+  EXPECT_EQ(ReadMatVariable(mat.string(), "calib").texts, std::vector<std::string>{p.config().source});
+  EXPECT_EQ(ReadMatVariable(mat.string(), "mode").texts, std::vector<std::string>{js["mode"].get<std::string>()});
+  EXPECT_EQ(ReadMatVariable(mat.string(), "termination").texts, std::vector<std::string>{js["termination"].get<std::string>()});
+  EXPECT_EQ(column("converged", 1)[0], js["converged"].get<bool>() ? 1.0 : 0.0);
+  EXPECT_EQ(column("cost", 1)[0], js["cost"].get<double>());
+  EXPECT_TRUE(same(column("rms_error_db", 1)[0], js["rms_error_db"]["overall"]));
+
+  const size_t k = p.parameters().size();
+  const auto names = ReadMatVariable(mat.string(), "param_name").texts;
+  const auto units = ReadMatVariable(mat.string(), "param_unit").texts;
+  const auto value = column("param_value", k), err = column("param_std_error", k), lo = column("param_lower", k),
+             hi = column("param_upper", k), init = column("param_initial", k), si = column("param_value_si", k);
+  ASSERT_EQ(names.size(), k);
+  for (size_t i = 0; i < k; ++i) {
+    const auto& jp = js["parameters"][names[i]];
+    ASSERT_TRUE(jp.is_object()) << names[i] << " is not in fit.json";
+    EXPECT_EQ(names[i], p.parameters()[i].name);
+    EXPECT_EQ(units[i], jp["unit"].get<std::string>()) << names[i];
+    EXPECT_TRUE(same(value[i], jp["value"])) << names[i];
+    EXPECT_TRUE(same(err[i], jp["std_error"])) << names[i];
+    EXPECT_TRUE(same(lo[i], jp["lower"])) << names[i];
+    EXPECT_TRUE(same(hi[i], jp["upper"])) << names[i];
+    EXPECT_TRUE(same(init[i], jp["initial"])) << names[i];
+    EXPECT_EQ(si[i], r.value_si[i]) << names[i];
+  }
+  const data::MatVariable corr = ReadMatVariable(mat.string(), "param_correlation");
+  ASSERT_EQ(corr.rows, k);
+  ASSERT_EQ(corr.cols, k);
+  for (size_t i = 0; i < k; ++i) {
+    for (size_t j = 0; j < k; ++j) {
+      EXPECT_TRUE(same(corr.numbers[j * k + i], js["correlation"]["matrix"][i][j])) << i << "," << j;
+    }
+  }
+
+  const size_t np = js["modal"].size();
+  const auto ids = ReadMatVariable(mat.string(), "point_id").texts;
+  const auto speed = column("point_speed_rpm", np), fn_t = column("fn_test_Hz", np), fn_m = column("fn_model_Hz", np),
+             z_t = column("zeta_test", np), z_m = column("zeta_model", np), rms = column("point_rms_error_db", np);
+  ASSERT_EQ(ids.size(), np);
+  for (size_t i = 0; i < np; ++i) {
+    const auto& row = js["modal"][i];
+    EXPECT_EQ(ids[i], row["point"].get<std::string>());
+    EXPECT_EQ(speed[i], row["speed_rpm"].get<double>());
+    EXPECT_TRUE(same(fn_t[i], row["fn_test_Hz"])) << ids[i];
+    EXPECT_TRUE(same(fn_m[i], row["fn_model_Hz"])) << ids[i];
+    EXPECT_TRUE(same(z_t[i], row["zeta_test"])) << ids[i];
+    EXPECT_TRUE(same(z_m[i], row["zeta_model"])) << ids[i];
+    EXPECT_TRUE(same(rms[i], js["rms_error_db"]["per_point"][ids[i]])) << ids[i];
+  }
+
+  size_t n = 0;
+  for (const auto& pt : p.points()) n += pt.frequency_Hz.size();
+  const auto which = column("ttfrf_point", n), f = column("ttfrf_freq_Hz", n), test = column("ttfrf_test", n),
+             model = column("ttfrf_model", n), model_ph = column("ttfrf_model_phase_deg", n), test_ph = column("ttfrf_test_phase_deg", n);
+  size_t row = 0;
+  for (size_t q = 0; q < p.points().size(); ++q) {
+    const PointData& pt = p.points()[q];
+    const models::Ttfrf t = p.ModelTtfrf(r.full_params_si, static_cast<int>(q));
+    for (size_t i = 0; i < pt.frequency_Hz.size(); ++i, ++row) {
+      EXPECT_EQ(which[row], static_cast<double>(q + 1));
+      EXPECT_EQ(f[row], pt.frequency_Hz[i]);
+      EXPECT_EQ(test[row], pt.measured_mag[i]);
+      EXPECT_EQ(test_ph[row] == test_ph[row], pt.has_phase);
+      if (pt.has_phase) EXPECT_EQ(test_ph[row], pt.phase_deg[i]);
+      EXPECT_EQ(model[row], t.magnitude[i]) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
+      EXPECT_EQ(model_ph[row], t.phase_deg[i]) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
+    }
+  }
+}
 
 class ShippedFittedModel : public ::testing::TestWithParam<std::string> {};
 
@@ -105,6 +192,8 @@ TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
     const double want = js["parameters"][fp.name]["si"]["value"].get<double>();
     EXPECT_TRUE(Near(back.parameters.Get(fp.name), want, 1e-12)) << fp.name << ": " << back.parameters.Get(fp.name) << " vs " << want;
   }
+
+  ExpectFitMatHoldsTheFit(dir / "fit.mat", js, p, r);
 
   // TTFRF of the file against the fitted model in memory: first and last point, three tones each
   for (const size_t k : {size_t{0}, p.points().size() - 1}) {
