@@ -3,12 +3,16 @@
 // records: its TTFRF (function type 4, response T_out over reference T_in; complex when the
 // point has a phase), and where present its coherence (type 6), speed FRF (type 4, response
 // S_out) and the tones' record numbers and excitation phases (type 0, response RECORD /
-// TONEPHASE). The operating point is written as key=value pairs in ID lines 4 and 5 and the
+// TONEPHASE). A raw time record is a group of time responses (type 1, abscissa time, responses
+// T_in, T_out and S_in, S_out where present) and its tones and excitation phases (type 0,
+// responses TONES / TPHASES over the tone index). The operating point is written as key=value
+// pairs in ID lines 4 and 5 (with the record's name and sampling rate on its time data) and the
 // speed also as the z-axis value (z-axis type 19, rpm), which is where other writers put it.
 #include "common/percent.hpp"
 #include "estimation/data/dataset.hpp"
 #include "estimation/data/io.hpp"
 #include "estimation/data/validate.hpp"
+#include "estimation/signal/frf.hpp"
 
 #include <fmt/format.h>
 
@@ -73,8 +77,18 @@ std::string IdLine(const std::string& text, const std::string& name, const std::
 struct Function {
   int type = kFrf;
   std::string response = "T_out", reference = "T_in";
+  int ordinate_type = 0;  // record 9's specific data type (19: rpm)
   std::string ordinate_label = "TTFRF", ordinate_unit = "Nm/Nm";
   std::vector<double> re, im;  // im empty: real
+};
+
+// Record 7's abscissa and record 8: even (start, increment) or uneven (every value written).
+struct Abscissa {
+  int type = kFrequency;
+  std::string label = "Frequency", unit = "Hz";
+  bool even = false;
+  double x0 = 0, dx = 0;
+  std::vector<double> x;  // uneven: the values
 };
 
 // "%13.5E" as FORTRAN writes E13.5 (a two-digit exponent at least; C gives the same).
@@ -100,21 +114,19 @@ double ThroughE13(double v) {
   return FiniteNumber(t).value_or(std::nan(""));
 }
 
-std::string Record58(const std::vector<std::string>& id, int function_id, const Function& fn, const std::vector<double>& f,
-                     double z_rpm, bool binary, const std::string& name) {
-  const bool complex = !fn.im.empty();
-  const int ord = complex ? kComplexDouble : kRealDouble;
-  // Even spacing when the tones are, as record 7 writes its start and increment (E13.5) to 1e-12;
-  // else each tone's frequency: in binary as a double, in ASCII as E13.5 (6 digits), which
-  // must hold it.
+// The abscissa of an FRF's tones: even spacing when the tones are, as record 7 writes its start
+// and increment (E13.5) to 1e-12; else each tone's frequency: in binary as a double, in ASCII as
+// E13.5 (6 digits), which must hold it.
+Abscissa FrequencyAbscissa(const std::vector<double>& f, bool binary, const std::string& name) {
+  Abscissa a;
   const double df = f.size() >= 2 ? ThroughE13((f.back() - f.front()) / static_cast<double>(f.size() - 1)) : 0;
   const double f0 = ThroughE13(f.front());
-  bool even = f.size() >= 2 && df > 0;
-  for (size_t i = 0; i < f.size() && even; ++i) {
+  a.even = f.size() >= 2 && df > 0;
+  for (size_t i = 0; i < f.size() && a.even; ++i) {
     const double fi = f0 + df * static_cast<double>(i);
-    even = binary ? f[i] == fi : std::abs(f[i] - fi) <= 1e-12 * f.back();  // binary: every frequency exact
+    a.even = binary ? f[i] == fi : std::abs(f[i] - fi) <= 1e-12 * f.back();  // binary: every frequency exact
   }
-  if (!even && !binary) {
+  if (!a.even && !binary) {
     for (double x : f) {
       if (std::abs(ThroughE13(x) - x) > 1e-12 * std::abs(x)) {
         throw DataError(fmt::format("{}: frequency {} Hz needs more than the 6 digits of UFF58 ASCII's abscissa (E13.5): write "
@@ -122,23 +134,62 @@ std::string Record58(const std::vector<std::string>& id, int function_id, const 
       }
     }
   }
+  if (a.even) {
+    a.x0 = f0;
+    a.dx = df;
+  } else {
+    a.x = f;
+  }
+  return a;
+}
+
+// A time record's abscissa: t = k / fs from 0 (record 7 holds 1/fs to 6 digits; the exact rate
+// is the ID lines' fs=).
+Abscissa TimeAbscissa(double fs_Hz) {
+  Abscissa a;
+  a.type = kTime;
+  a.label = "Time";
+  a.unit = "s";
+  a.even = true;
+  a.dx = ThroughE13(1.0 / fs_Hz);
+  return a;
+}
+
+// The tone index 1, 2, ... of a record's TONES / TPHASES.
+Abscissa IndexAbscissa() {
+  Abscissa a;
+  a.type = 0;
+  a.label = "Tone";
+  a.unit = "NONE";
+  a.even = true;
+  a.x0 = 1;
+  a.dx = 1;
+  return a;
+}
+
+std::string Record58(const std::vector<std::string>& id, int function_id, const Function& fn, const Abscissa& ax, double z_rpm,
+                     bool binary) {
+  const bool complex = !fn.im.empty();
+  const int ord = complex ? kComplexDouble : kRealDouble;
+  const bool even = ax.even;
+  const size_t n = fn.re.size();
   std::string head;
   for (const auto& line : id) head += fmt::format("{:<80}\n", line);
   head += fmt::format("{:>5}{:>10}{:>5}{:>10} {:<10}{:>10}{:>4} {:<10}{:>10}{:>4}\n", fn.type, function_id, 1, 0, fn.response, 1, 0,
                       fn.reference, 1, 0);
-  head += fmt::format("{:>10}{:>10}{:>10}{}{}{}\n", ord, f.size(), even ? 1 : 0, E(even ? f0 : 0.0, 13, 5),
-                      E(even ? df : 0.0, 13, 5), E(z_rpm, 13, 5));
+  head += fmt::format("{:>10}{:>10}{:>10}{}{}{}\n", ord, n, even ? 1 : 0, E(even ? ax.x0 : 0.0, 13, 5), E(even ? ax.dx : 0.0, 13, 5),
+                      E(z_rpm, 13, 5));
   const auto axis = [](int type, const std::string& label, const std::string& unit) {
     return fmt::format("{:>10}{:>5}{:>5}{:>5} {:<20} {:<20}\n", type, 0, 0, 0, label, unit);
   };
-  head += axis(kFrequency, "Frequency", "Hz");
-  head += axis(0, fn.ordinate_label, fn.ordinate_unit);
+  head += axis(ax.type, ax.label, ax.unit);
+  head += axis(fn.ordinate_type, fn.ordinate_label, fn.ordinate_unit);
   head += axis(0, "NONE", "NONE");
   head += axis(kRpm, "Speed", "rpm");
   // the values in record 12's order: even: y (re, im); uneven: x, y (re, im)
   std::vector<double> v;
-  for (size_t i = 0; i < f.size(); ++i) {
-    if (!even) v.push_back(f[i]);
+  for (size_t i = 0; i < n; ++i) {
+    if (!even) v.push_back(ax.x[i]);
     v.push_back(fn.re[i]);
     if (complex) v.push_back(fn.im[i]);
   }
@@ -154,10 +205,10 @@ std::string Record58(const std::vector<std::string>& id, int function_id, const 
     for (size_t i = 0; i < v.size(); ++i) body += E(v[i], 20, 12) + ((i % 4 == 3 || i + 1 == v.size()) ? "\n" : "");
   } else {  // uneven: x E13.5 then the ordinate(s) E20.12; complex one tone per line, real two
     const size_t tones_per_line = complex ? 1 : 2;
-    for (size_t t = 0; t < f.size(); ++t) {
+    for (size_t t = 0; t < n; ++t) {
       body += E(v[t * per_tone], 13, 5);
       for (size_t k = 1; k < per_tone; ++k) body += E(v[t * per_tone + k], 20, 12);
-      if ((t + 1) % tones_per_line == 0 || t + 1 == f.size()) body += "\n";
+      if ((t + 1) % tones_per_line == 0 || t + 1 == n) body += "\n";
     }
   }
   return fmt::format("{:>6}\n{:>6}\n", -1, 58) + head + body + fmt::format("{:>6}\n", -1);
@@ -417,6 +468,29 @@ double KeyNumber(const std::string& path, const Parsed& p, const std::map<std::s
   return *v;
 }
 
+// The tones of a time record whose file does not list them: the lines of T_in's spectrum over the
+// whole record (mean removed, periodic Hann window) that are local maxima and at least a tenth
+// of the largest. A multi-sine of equal amplitudes on the record's bins gives exactly its tones.
+std::vector<double> DetectTones(const std::vector<double>& t_in, double fs_Hz, const std::string& at) {
+  double mean = 0;
+  for (double v : t_in) mean += v / static_cast<double>(t_in.size());
+  std::vector<double> x(t_in.size());
+  for (size_t i = 0; i < x.size(); ++i) x[i] = t_in[i] - mean;
+  if (x.size() < 8) throw DataError(fmt::format("{}: {} samples of T_in: too short to find its tones", at, x.size()));
+  const auto spec = signal::LinearSpectrum(x, signal::Window::Hann, signal::WindowSymmetry::Periodic);
+  double top = 0;
+  for (size_t k = 1; k + 1 < spec.size(); ++k) top = std::max(top, std::abs(spec[k]));
+  std::vector<double> tones;
+  for (size_t k = 1; k + 1 < spec.size() && top > 0; ++k) {
+    const double a = std::abs(spec[k]);
+    if (a >= 0.1 * top && a > std::abs(spec[k - 1]) && a >= std::abs(spec[k + 1])) {
+      tones.push_back(static_cast<double>(k) * fs_Hz / static_cast<double>(x.size()));
+    }
+  }
+  if (tones.empty()) throw DataError(fmt::format("{}: T_in holds no tone (constant)", at));
+  return tones;
+}
+
 bool Upper(const std::string& a, const char* b) {
   std::string u = a;
   std::transform(u.begin(), u.end(), u.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
@@ -429,10 +503,6 @@ void WriteUff(const Dataset& dataset, const std::string& file, const std::string
   std::string out;
   int function_id = 0;
   for (const auto& pt : dataset.points) {
-    if (!pt.records.empty()) {
-      throw DataError(fmt::format("{}: point {}: holds raw records, which UFF58 FRF records cannot (write .h5, or convert with "
-                                  "--drop-records)", name, pt.id));
-    }
     // ID line 3: "x=<excitation>|p=<processing>", the texts as they are ('|' cannot be held)
     std::string l3;
     for (const auto& [key, text] : {std::pair{"x", pt.excitation}, std::pair{"p", pt.processing}}) {
@@ -443,54 +513,88 @@ void WriteUff(const Dataset& dataset, const std::string& file, const std::string
       }
       l3 += (l3.empty() ? "" : "|") + std::string(key) + "=" + *text;
     }
-    // ID lines 4-5: "ttfit" and the operating point as key=value pairs, wrapped at 80 characters
-    std::vector<std::string> tokens = {"ttfit", "id=" + Encode(pt.id), "rpm=" + Num(pt.output_speed_rpm),
-                                       "Tm=" + Num(pt.mean_torque_Nm), "Td=" + Num(pt.dynamic_torque_Nm), "cl=" + pt.clutch};
-    if (pt.input_speed_rpm) tokens.push_back("rin=" + Num(*pt.input_speed_rpm));
-    if (pt.speed_ratio) tokens.push_back("SR=" + Num(*pt.speed_ratio));
-    if (pt.label) tokens.push_back("lb=" + Encode(*pt.label));
-    std::vector<std::string> lines(1);
-    for (const auto& t : tokens) {
-      const std::string joined = lines.back().empty() ? t : lines.back() + " " + t;
-      if (joined.size() <= 80) {
-        lines.back() = joined;
-      } else {
-        lines.push_back(t);
+    // ID lines 4-5: "ttfit" and the operating point as key=value pairs (and a record's name and
+    // sampling rate), wrapped at 80 characters
+    const auto id_lines = [&](const std::vector<std::string>& extra, const std::string& what) {
+      std::vector<std::string> tokens = {"ttfit", "id=" + Encode(pt.id), "rpm=" + Num(pt.output_speed_rpm),
+                                         "Tm=" + Num(pt.mean_torque_Nm), "Td=" + Num(pt.dynamic_torque_Nm), "cl=" + pt.clutch};
+      if (pt.input_speed_rpm) tokens.push_back("rin=" + Num(*pt.input_speed_rpm));
+      if (pt.speed_ratio) tokens.push_back("SR=" + Num(*pt.speed_ratio));
+      if (pt.label) tokens.push_back("lb=" + Encode(*pt.label));
+      tokens.insert(tokens.end(), extra.begin(), extra.end());
+      std::vector<std::string> lines(1);
+      for (const auto& t : tokens) {
+        const std::string joined = lines.back().empty() ? t : lines.back() + " " + t;
+        if (joined.size() <= 80) {
+          lines.back() = joined;
+        } else {
+          lines.push_back(t);
+        }
+        if (lines.size() > 2 || t.size() > 80) {
+          throw DataError(fmt::format("{}: point {}: {} needs more than UFF58's ID lines 4-5 (160 characters) hold (write .h5)",
+                                      name, pt.id, what));
+        }
       }
-      if (lines.size() > 2 || t.size() > 80) {
-        throw DataError(fmt::format("{}: point {}: its operating point needs more than UFF58's ID lines 4-5 (160 characters) "
-                                    "hold (write .h5)", name, pt.id));
-      }
-    }
-    lines.resize(2);
-    const std::vector<std::string> id = {IdLine(dataset.hardware, name, "hardware (ID line 1)"),
-                                         IdLine(dataset.description, name, "description (ID line 2)"),
-                                         IdLine(l3, name, fmt::format("point {}: excitation and processing (ID line 3)", pt.id)),
-                                         lines[0], lines[1]};
-    Function h;
-    h.re = pt.ttfrf;
-    if (!pt.phase_deg.empty()) {
-      h.re.clear();
-      for (size_t i = 0; i < pt.ttfrf.size(); ++i) {
-        const double a = pt.phase_deg[i] * 3.14159265358979323846 / 180.0;
-        h.re.push_back(pt.ttfrf[i] * std::cos(a));
-        h.im.push_back(pt.ttfrf[i] * std::sin(a));
-      }
-    }
-    out += Record58(id, ++function_id, h, pt.frequency_Hz, pt.output_speed_rpm, binary, name);
-    const auto extra = [&](int type, const char* response, const char* label, const char* unit, const std::vector<double>& v) {
+      lines.resize(2);
+      return std::vector<std::string>{IdLine(dataset.hardware, name, "hardware (ID line 1)"),
+                                      IdLine(dataset.description, name, "description (ID line 2)"),
+                                      IdLine(l3, name, fmt::format("point {}: excitation and processing (ID line 3)", pt.id)),
+                                      lines[0], lines[1]};
+    };
+    const auto function = [](int type, const char* response, const char* reference, int ordinate_type, const char* label,
+                             const char* unit, const std::vector<double>& v) {
       Function f;
       f.type = type;
       f.response = response;
+      f.reference = reference;
+      f.ordinate_type = ordinate_type;
       f.ordinate_label = label;
       f.ordinate_unit = unit;
       f.re = v;
-      out += Record58(id, ++function_id, f, pt.frequency_Hz, pt.output_speed_rpm, binary, name);
+      return f;
     };
-    if (!pt.coherence.empty()) extra(kCoherence, "T_out", "Coherence", "NONE", pt.coherence);
-    if (!pt.speed_frf.empty()) extra(kFrf, "S_out", "Speed FRF", "rpm/Nm", pt.speed_frf);
-    if (!pt.record.empty()) extra(kGeneral, "RECORD", "Record", "NONE", std::vector<double>(pt.record.begin(), pt.record.end()));
-    if (!pt.tone_phase_deg.empty()) extra(kGeneral, "TONEPHASE", "Tone phase", "deg", pt.tone_phase_deg);
+    if (!pt.ttfrf.empty()) {  // a point of raw records only has no FRF yet
+      const auto id = id_lines({}, "its operating point");
+      const Abscissa freq = FrequencyAbscissa(pt.frequency_Hz, binary, name);
+      Function h;
+      h.re = pt.ttfrf;
+      if (!pt.phase_deg.empty()) {
+        h.re.clear();
+        for (size_t i = 0; i < pt.ttfrf.size(); ++i) {
+          const double a = pt.phase_deg[i] * 3.14159265358979323846 / 180.0;
+          h.re.push_back(pt.ttfrf[i] * std::cos(a));
+          h.im.push_back(pt.ttfrf[i] * std::sin(a));
+        }
+      }
+      out += Record58(id, ++function_id, h, freq, pt.output_speed_rpm, binary);
+      const auto extra = [&](int type, const char* response, const char* label, const char* unit, const std::vector<double>& v) {
+        out += Record58(id, ++function_id, function(type, response, "T_in", 0, label, unit, v), freq, pt.output_speed_rpm, binary);
+      };
+      if (!pt.coherence.empty()) extra(kCoherence, "T_out", "Coherence", "NONE", pt.coherence);
+      if (!pt.speed_frf.empty()) extra(kFrf, "S_out", "Speed FRF", "rpm/Nm", pt.speed_frf);
+      if (!pt.record.empty()) extra(kGeneral, "RECORD", "Record", "NONE", std::vector<double>(pt.record.begin(), pt.record.end()));
+      if (!pt.tone_phase_deg.empty()) extra(kGeneral, "TONEPHASE", "Tone phase", "deg", pt.tone_phase_deg);
+    }
+    for (const RawRecord& rec : pt.records) {
+      const auto id = id_lines({"rec=" + Encode(rec.name), "fs=" + Num(rec.fs_Hz)}, fmt::format("record {}'s operating point", rec.name));
+      const Abscissa time = TimeAbscissa(rec.fs_Hz);
+      const auto channel = [&](const char* response, int type, const char* label, const char* unit, const std::vector<double>& v) {
+        out += Record58(id, ++function_id, function(kTimeResponse, response, "NONE", type, label, unit, v), time, pt.output_speed_rpm,
+                        binary);
+      };
+      channel("T_in", 0, "Torque", "Nm", rec.t_in_Nm);
+      channel("T_out", 0, "Torque", "Nm", rec.t_out_Nm);
+      if (!rec.s_in_rpm.empty()) {
+        channel("S_in", kRpm, "Speed", "rpm", rec.s_in_rpm);
+        channel("S_out", kRpm, "Speed", "rpm", rec.s_out_rpm);
+      }
+      out += Record58(id, ++function_id, function(kGeneral, "TONES", "NONE", kFrequency, "Tone", "Hz", rec.tones_Hz), IndexAbscissa(),
+                      pt.output_speed_rpm, binary);
+      if (!rec.phases_deg.empty()) {
+        out += Record58(id, ++function_id, function(kGeneral, "TPHASES", "NONE", 0, "Tone phase", "deg", rec.phases_deg),
+                        IndexAbscissa(), pt.output_speed_rpm, binary);
+      }
+    }
   }
   std::ofstream f(file, std::ios::binary);
   if (!f || !(f << out) || !f.flush()) throw std::runtime_error(fmt::format("{}: cannot write {}", name, file));
@@ -512,12 +616,18 @@ Dataset ReadUff(const std::string& path) {
   std::map<std::string, std::pair<int, int>> first_dataset;  // point id -> (dataset, line) of its first 58
   std::map<std::string, std::map<std::string, int>> seen;  // point id -> field -> dataset that gave it
   const auto where = [&](const Parsed& p) { return fmt::format("{}: dataset {} (58 at line {})", path, p.dataset, p.line); };
+  // raw time records, per point in the order they appear
+  struct RecordBuild {
+    RawRecord rec;
+    int dataset = 0, line = 0;         // its first 58
+    std::map<std::string, int> seen;   // channel -> dataset
+    bool tones_given = false;
+  };
+  std::map<std::string, std::vector<RecordBuild>> records;
   for (const Parsed& p : all) {
-    if (p.type == kTimeResponse || p.x_type == kTime) {
-      throw DataError(fmt::format("{}: function type {} with a time abscissa: time records are not read (export the FRFs)",
-                                  where(p), p.type));
-    }
-    if (p.x_type != kFrequency && p.x_type != 0) {
+    const bool time = p.type == kTimeResponse || p.x_type == kTime;
+    const bool tone_list = p.type == kGeneral && (Upper(p.response, "TONES") || Upper(p.response, "TPHASES"));
+    if (!time && !tone_list && p.x_type != kFrequency && p.x_type != 0) {
       throw DataError(fmt::format("{}: record 8 field 1: abscissa data type {} (18, frequency, or 0 expected)", where(p), p.x_type));
     }
     // ttfit's keys (ID lines 4-5 starting "ttfit"), else the speed from the z axis
@@ -554,6 +664,57 @@ Dataset ReadUff(const std::string& path) {
       ds.points.push_back(std::move(mp));
     }
     MeasuredPoint& mp = ds.points[index[id]];
+    if (time || tone_list) {
+      auto& list = records[id];
+      std::string channel = p.response;
+      std::transform(channel.begin(), channel.end(), channel.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+      if (time && channel != "T_IN" && channel != "T_OUT" && channel != "S_IN" && channel != "S_OUT") {
+        throw DataError(fmt::format("{}: record 6 field 5: response '{}': the channels of a time record are T_in, T_out, S_in and S_out",
+                                    where(p), p.response));
+      }
+      // the record: ttfit's rec=<name>; else the point's last one, or a new one when this channel is in it already
+      RecordBuild* rb = nullptr;
+      if (keys.count("rec")) {
+        for (auto& r : list) rb = r.rec.name == keys.at("rec") ? &r : rb;
+      } else if (!list.empty() && !list.back().seen.count(channel)) {
+        rb = &list.back();
+      }
+      if (!rb) {
+        if (!time) {
+          throw DataError(fmt::format("{}: {} before any time data of its record (its T_in, T_out first)", where(p), p.response));
+        }
+        list.emplace_back();
+        rb = &list.back();
+        rb->rec.name = keys.count("rec") ? keys.at("rec") : std::to_string(list.size());
+        rb->dataset = p.dataset;
+        rb->line = p.line;
+      }
+      auto [it, fresh] = rb->seen.emplace(channel, p.dataset);
+      if (!fresh) {
+        throw DataError(fmt::format("{}: a second {} for point {} record {} (the first is dataset {})", where(p), p.response, id,
+                                    rb->rec.name, it->second));
+      }
+      if (!p.im.empty()) throw DataError(fmt::format("{}: record 7 field 1: {} is real; ordinate data type {} is complex", where(p), p.response, p.ord));
+      if (tone_list) {
+        (channel == "TONES" ? rb->rec.tones_Hz : rb->rec.phases_deg) = p.re;
+        rb->tones_given = rb->tones_given || channel == "TONES";
+        continue;
+      }
+      if (!p.even) throw DataError(fmt::format("{}: record 7 field 3: a time record must be evenly sampled (spacing 1)", where(p)));
+      // the sampling rate: ttfit's fs= exactly; else 1/increment, which record 7 holds to 6 digits,
+      // taken as the whole number of Hz within that precision
+      double fs = 1.0 / p.dx;
+      if (keys.count("fs")) fs = KeyNumber(path, p, keys, "fs");
+      else if (std::abs(fs - std::round(fs)) <= 1e-5 * fs) fs = std::round(fs);
+      if (rb->rec.fs_Hz == 0) rb->rec.fs_Hz = fs;
+      if (std::abs(fs - rb->rec.fs_Hz) > 1e-9 * fs) {
+        throw DataError(fmt::format("{}: sampled at {} Hz, the other channels of point {} record {} at {} Hz", where(p), Num(fs), id,
+                                    rb->rec.name, Num(rb->rec.fs_Hz)));
+      }
+      (channel == "T_IN" ? rb->rec.t_in_Nm : channel == "T_OUT" ? rb->rec.t_out_Nm : channel == "S_IN" ? rb->rec.s_in_rpm
+                                                                                        : rb->rec.s_out_rpm) = p.re;
+      continue;
+    }
     std::string field;
     if (p.type == kFrf || p.type == kTransmissibility) field = Upper(p.response, "S_OUT") ? "speed_frf" : "ttfrf";
     else if (p.type == kCoherence) field = "coherence";
@@ -595,8 +756,20 @@ Dataset ReadUff(const std::string& path) {
       mp.tone_phase_deg = p.re;
     }
   }
-  for (const auto& mp : ds.points) {
-    if (mp.ttfrf.empty()) throw DataError(fmt::format("{}: point {} has no FRF (function type 4 or 5)", path, mp.id));
+  for (auto& mp : ds.points) {
+    for (auto& rb : records[mp.id]) {
+      const std::string at = fmt::format("{}: point {} record {} (from dataset {}, 58 at line {})", path, mp.id, rb.rec.name, rb.dataset,
+                                         rb.line);
+      if (rb.rec.t_in_Nm.empty() || rb.rec.t_out_Nm.empty()) {
+        throw DataError(fmt::format("{}: no {} (a time response with response T_in and one with T_out)", at,
+                                    rb.rec.t_in_Nm.empty() ? "T_in" : "T_out"));
+      }
+      if (!rb.tones_given) rb.rec.tones_Hz = DetectTones(rb.rec.t_in_Nm, rb.rec.fs_Hz, at);
+      mp.records.push_back(std::move(rb.rec));
+    }
+    if (mp.ttfrf.empty() && mp.records.empty()) {
+      throw DataError(fmt::format("{}: point {} has no FRF (function type 4 or 5) and no time record (type 1)", path, mp.id));
+    }
   }
   try {
     Validate(ds, path, Locator{});

@@ -1,9 +1,12 @@
 // UFF dataset 58 (docs/dataset_format.md "UFF58"): every shipped dataset round-trips through
-// ASCII and binary UFF58; the reader reads files written here from the published field layout
-// (an independent writer: FORTRAN formats through printf, not the library's writer), a
-// multi-dataset file with FRFs at several speeds given on the z axis, single-precision and
-// binary data, other dataset types skipped; bad files are refused naming the dataset and line.
+// ASCII and binary UFF58, its raw time records included; the reader reads files written here
+// from the published field layout (an independent writer: FORTRAN formats through printf, not
+// the library's writer), a multi-dataset file with FRFs at several speeds given on the z axis,
+// single-precision and binary data, other dataset types skipped, and another writer's tri-tone
+// time records (grouped into records, tones found, processed to the FRF the signals hold); bad
+// files are refused naming the dataset and line.
 #include "estimation/data/dataset.hpp"
+#include "estimation/signal/frf.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -64,14 +67,33 @@ void ExpectSameDataset(const Dataset& got, const Dataset& want, bool binary) {
     ExpectNear(g.speed_frf, w.speed_frf, binary ? 0 : 1e-12, 0, w.id + " speed_frf");
     EXPECT_EQ(g.record, w.record) << w.id;
     ExpectNear(g.tone_phase_deg, w.tone_phase_deg, 0, binary ? 0 : 1e-9, w.id + " tone_phase");
+    ASSERT_EQ(g.records.size(), w.records.size()) << w.id;
+    for (size_t r = 0; r < w.records.size(); ++r) {
+      const RawRecord& gr = g.records[r];
+      const RawRecord& wr = w.records[r];
+      const std::string what = w.id + " record " + wr.name;
+      EXPECT_EQ(gr.name, wr.name) << what;
+      EXPECT_EQ(gr.fs_Hz, wr.fs_Hz) << what;
+      ExpectNear(gr.tones_Hz, wr.tones_Hz, binary ? 0 : 1e-12, 0, what + " tones");
+      ExpectNear(gr.phases_deg, wr.phases_deg, binary ? 0 : 1e-12, 1e-300, what + " phases");
+      // a channel's values to E20.12 relative to the channel's largest (a crossing of zero has no relative precision)
+      const auto channel = [&](const std::vector<double>& a, const std::vector<double>& b, const char* name) {
+        double scale = 0;
+        for (double v : b) scale = std::max(scale, std::abs(v));
+        ExpectNear(a, b, binary ? 0 : 1e-12, binary ? 0 : 1e-12 * scale, what + " " + name);
+      };
+      channel(gr.t_in_Nm, wr.t_in_Nm, "t_in");
+      channel(gr.t_out_Nm, wr.t_out_Nm, "t_out");
+      channel(gr.s_in_rpm, wr.s_in_rpm, "s_in");
+      channel(gr.s_out_rpm, wr.s_out_rpm, "s_out");
+    }
   }
 }
 
 class ShippedUff : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ShippedUff, RoundTripsThroughAsciiAndBinary) {
-  Dataset ds = ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/" + GetParam() + ".h5");
-  DropRecords(ds);
+  const Dataset ds = ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/" + GetParam() + ".h5");
   for (bool binary : {false, true}) {
     const fs::path f = Temp(GetParam() + (binary ? "_b.uff" : ".unv"));
     if (binary) {
@@ -107,14 +129,14 @@ std::string Line80(const std::string& s) {
 // Records 1-11 of a 58 record: ID lines, DOF (2(I5,I10),2(1X,10A1,I10,I4)), data form
 // (3I10,3E13.5), four axis records (I10,3I5,2(1X,20A1)).
 std::string Header58(const char* id1, int fn_type, int fn_id, const char* resp, const char* ref, int ord, int n, int even,
-                     double x0, double dx, double z, int z_type) {
+                     double x0, double dx, double z, int z_type, int x_type = 18) {
   std::string s = Line80(id1) + Line80("NONE") + Line80("24-Dec-26 10:00:00") + Line80("NONE") + Line80("NONE");
   char b[256];
   std::snprintf(b, sizeof b, "%5d%10d%5d%10d %-10s%10d%4d %-10s%10d%4d\n", fn_type, fn_id, 1, 0, resp, 101, 3, ref, 1, 3);
   s += b;
   std::snprintf(b, sizeof b, "%10d%10d%10d%13.5E%13.5E%13.5E\n", ord, n, even, x0, dx, z);
   s += b;
-  std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", 18, 0, 0, 0, "Frequency", "Hz");
+  std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", x_type, 0, 0, 0, x_type == 17 ? "Time" : "Frequency", x_type == 17 ? "s" : "Hz");
   s += b;
   std::snprintf(b, sizeof b, "%10d%5d%5d%5d %-20s %-20s\n", 13, 1, 1, 0, "Torque", "Nm");
   s += b;
@@ -205,6 +227,89 @@ TEST(UffReader, ReadsBinary58bWithDoubleComplexUnevenData) {
   fs::remove(f);
 }
 
+// Another writer's time records: two tri-tone records at 1500 rpm, sampled at 3000 Hz (record 7's
+// increment 3.33333E-04 gives 1/dx = 3000.003, taken as 3000), channels T_IN and T_OUT in
+// double precision (4E20.12), no ttfit keys and no tone lists. Read: two records in file order,
+// the tones found from T_in exactly, the samples to E20.12; processed as the lab does, the FRF
+// equals that of the same signals processed from memory (1e-9: the samples' 13 digits), and
+// the transmissibility the signals were made with to 1e-4 (1.4e-5 measured: the symmetric Hann window's leakage
+// of the 100 Nm mean and of the other tones, O(1/(N d)) with N = 3000, d >= 5 bins).
+TEST(UffReader, ReadsAnotherWritersTimeRecordsAndProcessesThem) {
+  const double fs = 3000, rpm = 1500;
+  const size_t n = 6000;  // 2 s: df 1 Hz, the tones on its grid
+  const std::vector<std::vector<double>> tones = {{10, 20, 30}, {15, 25, 35}};
+  const std::vector<double> phases = {0.3, 2.1, 4.0};
+  const auto gain = [](double f) { return std::polar(1.0 / (1.0 + f / 20.0), -f / 50.0); };
+  Dataset want;
+  want.hardware = "other rig";
+  want.description = "NONE";  // ID line 2 as that writer fills it
+  MeasuredPoint wp;
+  wp.id = "1500rpm";
+  wp.output_speed_rpm = rpm;
+  std::string text;
+  for (size_t r = 0; r < tones.size(); ++r) {
+    RawRecord rec;
+    rec.name = std::to_string(r + 1);
+    rec.fs_Hz = fs;
+    rec.tones_Hz = tones[r];
+    for (size_t k = 0; k < n; ++k) {
+      const double t = static_cast<double>(k) / fs;
+      double a = 100, b = 50;
+      for (size_t i = 0; i < 3; ++i) {
+        const double w = 2 * kPi * tones[r][i] * t + phases[i];
+        a += 10 * std::sin(w);
+        b += 10 * std::abs(gain(tones[r][i])) * std::sin(w + std::arg(gain(tones[r][i])));
+      }
+      rec.t_in_Nm.push_back(a);
+      rec.t_out_Nm.push_back(b);
+    }
+    for (const auto& [resp, v] : {std::pair{"T_IN", &rec.t_in_Nm}, std::pair{"T_OUT", &rec.t_out_Nm}}) {
+      text += "    -1\n    58\n" + Header58("other rig", 1, static_cast<int>(r + 1), resp, "NONE", 4, static_cast<int>(n), 1, 0.0, 1.0 / fs, rpm, 19, 17);
+      for (size_t k = 0; k < n; ++k) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%20.12E", (*v)[k]);
+        text += b;
+        if (k % 4 == 3 || k + 1 == n) text += "\n";
+      }
+      text += "    -1\n";
+    }
+    wp.records.push_back(rec);
+  }
+  want.points.push_back(wp);
+  const fs::path f = Temp("time.uff");
+  std::ofstream(f, std::ios::binary) << text;
+  Dataset got = ReadDataset(f.string());
+  fs::remove(f);
+  ASSERT_EQ(got.points.size(), 1u);
+  ExpectSameDataset(got, want, false);  // tones exact (to 1e-12), fs exactly 3000, samples to E20.12
+  // ttfit's own writer: a point of raw records only (no FRF yet), tri-tone records with phases
+  for (auto& rec : got.points[0].records) rec.phases_deg = {17.188733853924695, 120.32113697747287, 229.18311805232929};
+  for (bool binary : {false, true}) {
+    const fs::path own = Temp(binary ? "time_b.uff" : "time.unv");
+    if (binary) {
+      WriteDatasetUffBinary(got, own.string());
+    } else {
+      WriteDataset(got, own.string());
+    }
+    ExpectSameDataset(ReadDataset(own.string()), got, binary);
+    fs::remove(own);
+  }
+
+  signal::SpectralSettings settings;
+  settings.df_Hz = DefaultProcessResolution(got, f.string());
+  EXPECT_EQ(settings.df_Hz, 1.0);
+  ProcessRecords(got.points[0], settings);
+  ProcessRecords(want.points[0], settings);
+  const auto& g = got.points[0];
+  ASSERT_EQ(g.frequency_Hz, (std::vector<double>{10, 15, 20, 25, 30, 35}));
+  EXPECT_EQ(g.record, (std::vector<int>{1, 2, 1, 2, 1, 2}));
+  ExpectNear(g.ttfrf, want.points[0].ttfrf, 1e-9, 0, "ttfrf against the signals processed from memory");
+  ExpectNear(g.phase_deg, want.points[0].phase_deg, 0, 1e-7, "phase against the signals processed from memory");
+  for (size_t i = 0; i < g.frequency_Hz.size(); ++i) {
+    EXPECT_NEAR(g.ttfrf[i], std::abs(gain(g.frequency_Hz[i])), 1e-4 * std::abs(gain(g.frequency_Hz[i]))) << g.frequency_Hz[i] << " Hz";
+  }
+}
+
 std::string ErrorOf(const std::string& text) {
   const fs::path f = Temp("bad.uff");
   std::ofstream(f, std::ios::binary) << text;
@@ -263,8 +368,21 @@ TEST(UffReader, BadFilesAreRefusedNamingTheDatasetAndLine) {
   EXPECT_EQ(ErrorOf(one(4, 2, 0, good_data)),
             f + ": dataset 1 (58 at line 2): no speed: give it as the z-axis value with record 11's data type 19 (rpm), or as "
                 "rpm=... in ID line 4 after 'ttfit'");
+  // time data: a channel must be one of a record's, and a record needs both torques
   EXPECT_EQ(ErrorOf(one(1, 2, 19, good_data)),
-            f + ": dataset 1 (58 at line 2): function type 1 with a time abscissa: time records are not read (export the FRFs)");
+            f + ": point 900rpm record 1 (from dataset 1, 58 at line 2): no T_in (a time response with response T_in and one with T_out)");
+  EXPECT_EQ(ErrorOf("    -1\n    58\n" + Header58("rig", 1, 1, "ACC1", "NONE", 2, 2, 1, 0.0, 1e-3, 900, 19, 17) + good_data + "    -1\n"),
+            f + ": dataset 1 (58 at line 2): record 6 field 5: response 'ACC1': the channels of a time record are T_in, T_out, S_in and S_out");
+  EXPECT_EQ(ErrorOf("    -1\n    58\n" + Header58("rig", 1, 1, "T_in", "NONE", 2, 2, 0, 0.0, 0.0, 900, 19, 17) +
+                    "  0.00000E+00  1.00000E+00  1.00000E-03  2.00000E+00\n    -1\n"),
+            f + ": dataset 1 (58 at line 2): record 7 field 3: a time record must be evenly sampled (spacing 1)");
+  {
+    std::string two_rates;
+    for (const auto& [resp, dx] : {std::pair{"T_in", 1e-3}, std::pair{"T_out", 5e-4}}) {
+      two_rates += "    -1\n    58\n" + Header58("rig", 1, 1, resp, "NONE", 2, 2, 1, 0.0, dx, 900, 19, 17) + good_data + "    -1\n";
+    }
+    EXPECT_EQ(ErrorOf(two_rates), f + ": dataset 2 (58 at line 17): sampled at 2000 Hz, the other channels of point 900rpm record 1 at 1000 Hz");
+  }
   EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00\n")),
             f + ": dataset 1 (58 at line 2): line 15: the dataset ends after 1 of 2 data values");
   EXPECT_EQ(ErrorOf(one(4, 2, 19, "  1.00000E+00  2.0000XE+00\n")),
