@@ -222,3 +222,28 @@ def test_bad_frequency_input_is_a_value_error():
     m = ttfit.Model.load(os.path.join(MODELS, "ptva_sun.yaml"))
     with pytest.raises(ValueError, match="expected a sequence of numbers"):
         m.frf(["a", "b"])
+
+
+def test_the_readmes_example_prints_what_the_readme_says(tmp_path):
+    # the README's Python example, run as written from the project root (its output folder
+    # moved to tmp_path), prints the README's lines; the matplotlib line depends on the machine
+    with open(os.path.join(SRC, "README.md")) as f:
+        lines = f.read().split("\n")
+    start = lines.index("    /usr/bin/python3 - <<'PY'") + 1
+    end = lines.index("    PY", start)
+    script = "\n".join(l[4:] for l in lines[start:end]).replace('"fit_py', '"' + str(tmp_path / "fit_py"))
+    said = lines.index("prints (here, without matplotlib; with it, fit_py/750rpm.png shows test against model)") + 2
+    want = []
+    while lines[said].startswith("    "):
+        want.append(lines[said][4:])
+        said += 1
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    got = subprocess.run([sys.executable, "-c", script], cwd=SRC, capture_output=True, text=True, env=env)
+    assert got.returncode == 0, got.stderr
+    printed = got.stdout.rstrip("\n").split("\n")
+    assert printed[:2] == want[:2]
+    try:
+        import matplotlib  # noqa: F401
+        assert len(printed) == 2 and os.path.exists(tmp_path / "fit_py" / "750rpm.png")
+    except ImportError:
+        assert printed[2:] == ["no matplotlib: no plot"]
