@@ -1,5 +1,6 @@
 // Fit outputs: fit.json, fit.mat, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
 #include "estimation/calibration/calibration.hpp"
+#include "common/parallel_for.hpp"
 #include "estimation/calibration/internal/jacobian.hpp"
 #include "estimation/data/mat_file.hpp"
 #include "models/model_loader.hpp"
@@ -246,18 +247,30 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
 void WriteFitMat(const std::string& file, const Problem& problem, const FitResult& r, const std::string& name) {
   const double nan = std::nan("");
   const auto value = [&](const std::optional<double>& v) { return v && std::isfinite(*v) ? *v : nan; };
+  // the model's TTFRF at every point first (in time mode a virtual test each, on the fit's
+  // threads), before the file and the HDF5 library's lock are taken; a point that cannot be
+  // evaluated again gets NaN rows, as its rms in fit.json is null
+  const size_t np = problem.points().size();
+  std::vector<std::optional<models::Ttfrf>> model_ttfrf(np);
+  ParallelFor(np, std::max(1, problem.config().solver.threads), [&](size_t p) {
+    try {
+      models::Ttfrf t = problem.ModelTtfrf(r.full_params_si, static_cast<int>(p));
+      if (t.magnitude.size() == problem.points()[p].frequency_Hz.size()) model_ttfrf[p] = std::move(t);
+    } catch (const std::exception&) {
+    }
+  });
   data::MatWriter m(file, name);
-  m.Text("calib", problem.config().source);
-  m.Text("model", problem.config().model_path);
-  m.Text("dataset", problem.config().dataset_path);
-  m.Text("mode", problem.config().mode == EvalMode::Linear ? "linear" : "time");
+  m.Text("calib_path", problem.config().source);
+  m.Text("model_path", problem.config().model_path);
+  m.Text("dataset_path", problem.config().dataset_path);
+  m.Text("fit_mode", problem.config().mode == EvalMode::Linear ? "linear" : "time");
   m.Scalar("converged", r.converged ? 1 : 0);
   m.Text("termination", TerminationName(r.summary.termination));
-  m.Scalar("cost", r.cost);
-  m.Scalar("rss", r.rss);
-  m.Scalar("rms_error_db", std::isfinite(r.rms_error_db) ? r.rms_error_db : nan);
-  m.Scalar("aic", r.aic);
-  m.Scalar("bic", r.bic);
+  m.Scalar("cost", value(r.cost));
+  m.Scalar("rss", value(r.rss));
+  m.Scalar("rms_error_db", value(r.rms_error_db));
+  m.Scalar("aic", value(r.aic));
+  m.Scalar("bic", value(r.bic));
   m.Scalar("fn_target_pct", problem.config().targets.fn_pct);
   m.Scalar("zeta_target_pct", problem.config().targets.zeta_pct);
 
@@ -270,13 +283,13 @@ void WriteFitMat(const std::string& file, const Problem& problem, const FitResul
     names.push_back(fp.name);
     units.push_back(fp.user_unit.empty() ? models::SiUnit(fp.quantity) : fp.user_unit);
     si_units.push_back(models::SiUnit(fp.quantity));
-    value_u.push_back(User(r.value_si[i], fp));
-    err_u.push_back(std::isfinite(r.std_error_si[i]) ? User(r.std_error_si[i], fp) : nan);
-    init_u.push_back(User(fp.initial_si, fp));
-    lo_u.push_back(User(fp.lower_si, fp));
-    hi_u.push_back(User(fp.upper_si, fp));
-    value_si.push_back(r.value_si[i]);
-    err_si.push_back(std::isfinite(r.std_error_si[i]) ? r.std_error_si[i] : nan);
+    value_u.push_back(value(User(r.value_si[i], fp)));
+    err_u.push_back(std::isfinite(r.std_error_si[i]) ? value(User(r.std_error_si[i], fp)) : nan);
+    init_u.push_back(value(User(fp.initial_si, fp)));
+    lo_u.push_back(value(User(fp.lower_si, fp)));
+    hi_u.push_back(value(User(fp.upper_si, fp)));
+    value_si.push_back(value(r.value_si[i]));
+    err_si.push_back(value(r.std_error_si[i]));
     knot.push_back(fp.table_x ? *fp.table_x / models::kRpmToRadPerS : nan);
   }
   m.TextRows("param_name", names);
@@ -328,20 +341,16 @@ void WriteFitMat(const std::string& file, const Problem& problem, const FitResul
 
   // the TTFRFs, test and model at the fitted tones, in long form: one row per point and tone
   std::vector<double> which, f, test, model, test_ph, model_ph, coh;
-  for (size_t p = 0; p < problem.points().size(); ++p) {
+  for (size_t p = 0; p < np; ++p) {
     const PointData& pt = problem.points()[p];
-    const models::Ttfrf t = problem.ModelTtfrf(r.full_params_si, static_cast<int>(p));
-    if (t.magnitude.size() != pt.frequency_Hz.size()) {
-      throw std::runtime_error(fmt::format("{}: point {}: the model TTFRF has {} tones, the data {}", name, pt.id, t.magnitude.size(),
-                                           pt.frequency_Hz.size()));
-    }
+    const auto& t = model_ttfrf[p];
     for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
       which.push_back(static_cast<double>(p + 1));
       f.push_back(pt.frequency_Hz[i]);
       test.push_back(pt.measured_mag[i]);
-      model.push_back(t.magnitude[i]);
+      model.push_back(t ? t->magnitude[i] : nan);
       test_ph.push_back(pt.has_phase ? pt.phase_deg[i] : nan);
-      model_ph.push_back(i < t.phase_deg.size() ? t.phase_deg[i] : nan);
+      model_ph.push_back(t && i < t->phase_deg.size() ? t->phase_deg[i] : nan);
       coh.push_back(pt.has_coherence ? pt.sqrt_coherence[i] * pt.sqrt_coherence[i] : nan);
     }
   }

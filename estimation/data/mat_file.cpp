@@ -93,6 +93,18 @@ void WriteMatHeader(const std::string& file, const std::string& name) {
   if (!f.flush()) throw std::runtime_error(fmt::format("{}: cannot write the MATLAB header", name));
 }
 
+// MATLAB_class as MATLAB writes it: a fixed-length ASCII string of the name's length.
+void WriteClassAttr(const Ctx& c, hid_t obj, const std::string& where, const std::string& value) {
+  Handle type = h5::Check(c, H5Tcopy(H5T_C_S1), H5Tclose, where, "copy string type");
+  h5::CheckErr(c, H5Tset_size(type, value.size()), where, "set string size");
+  h5::CheckErr(c, H5Tset_strpad(type, H5T_STR_NULLTERM), where, "set string padding");
+  h5::CheckErr(c, H5Tset_cset(type, H5T_CSET_ASCII), where, "set string charset");
+  Handle space = h5::Check(c, H5Screate(H5S_SCALAR), H5Sclose, where, "create dataspace");
+  Handle attr = h5::Check(c, H5Acreate2(obj, "MATLAB_class", type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, where,
+                          "create attribute MATLAB_class");
+  h5::CheckErr(c, H5Awrite(attr, type, value.data()), where, "write attribute MATLAB_class");
+}
+
 }  // namespace
 
 struct MatWriter::Impl {
@@ -102,7 +114,9 @@ struct MatWriter::Impl {
   Handle f;
   bool closed = false;
 
-  // A root dataset of MATLAB dimensions rows x cols (HDF5: cols, rows) and its class.
+  // A root dataset of MATLAB dimensions rows x cols (HDF5: cols, rows) and its class; an empty
+  // array (no element) as MATLAB writes it: the dimensions [rows cols] as a 1-D uint64 dataset,
+  // with MATLAB_empty 1.
   void Write(const std::string& var, std::size_t rows, std::size_t cols, hid_t file_type, hid_t mem_type, const void* data,
              const char* matlab_class, bool empty) {
     const std::string where = "/" + var;
@@ -111,13 +125,13 @@ struct MatWriter::Impl {
       throw std::logic_error(fmt::format("{}: '{}' is not a MATLAB variable name", c.file, var));
     }
     const std::uint64_t shape[2] = {rows, cols};
-    hsize_t dims[2] = {empty ? 2 : cols, empty ? 1 : rows};
-    Handle space = h5::Check(c, H5Screate_simple(2, dims, nullptr), H5Sclose, where, "create dataspace");
+    hsize_t dims[2] = {empty ? 2 : cols, rows};
+    Handle space = h5::Check(c, H5Screate_simple(empty ? 1 : 2, dims, nullptr), H5Sclose, where, "create dataspace");
     Handle dset = h5::Check(c, H5Dcreate2(f, var.c_str(), empty ? H5T_STD_U64LE : file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                             H5Dclose, where, "create dataset");
     h5::CheckErr(c, H5Dwrite(dset, empty ? H5T_NATIVE_UINT64 : mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, empty ? shape : data), where,
                  "write dataset");
-    h5::WriteStringAttr(c, dset, where, "MATLAB_class", matlab_class);
+    WriteClassAttr(c, dset, where, matlab_class);
     if (std::string(matlab_class) == "char" && !empty) {
       Handle s = h5::Check(c, H5Screate(H5S_SCALAR), H5Sclose, where, "create dataspace");
       Handle a = h5::Check(c, H5Acreate2(dset, "MATLAB_int_decode", H5T_STD_I32LE, s, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, where,
@@ -150,14 +164,16 @@ MatWriter::MatWriter(const std::string& file, std::string name) : impl_(std::mak
 
 MatWriter::~MatWriter() = default;
 
-void MatWriter::Row(const std::string& var, const std::vector<double>& v) { impl_->Doubles(var, v.empty() ? 0 : 1, v.size(), v); }
-void MatWriter::Column(const std::string& var, const std::vector<double>& v) { impl_->Doubles(var, v.size(), v.empty() ? 0 : 1, v); }
+void MatWriter::Row(const std::string& var, const std::vector<double>& v) { impl_->Doubles(var, 1, v.size(), v); }
+void MatWriter::Column(const std::string& var, const std::vector<double>& v) { impl_->Doubles(var, v.size(), 1, v); }
 void MatWriter::Scalar(const std::string& var, double v) { impl_->Doubles(var, 1, 1, {v}); }
 void MatWriter::Matrix(const std::string& var, std::size_t rows, std::size_t cols, const std::vector<double>& column_major) {
   impl_->Doubles(var, rows, cols, column_major);
 }
 
-void MatWriter::Text(const std::string& var, const std::string& utf8) { TextRows(var, {utf8}); }
+void MatWriter::Text(const std::string& var, const std::string& utf8) {
+  TextRows(var, utf8.empty() ? std::vector<std::string>{} : std::vector<std::string>{utf8});  // '' is 0 x 0 in MATLAB
+}
 
 void MatWriter::TextRows(const std::string& var, const std::vector<std::string>& utf8) {
   std::vector<std::vector<std::uint16_t>> rows;
@@ -171,8 +187,8 @@ void MatWriter::TextRows(const std::string& var, const std::vector<std::string>&
   for (std::size_t i = 0; i < m; ++i) {
     for (std::size_t l = 0; l < rows[i].size(); ++l) data[l * m + i] = rows[i][l];  // column-major
   }
-  const bool empty = m == 0 || width == 0;
-  impl_->Write(var, empty ? 0 : m, empty ? 0 : width, H5T_STD_U16LE, H5T_NATIVE_UINT16, data.data(), "char", empty);
+  // no character: MATLAB's m x 0 (0 x 0 for no text at all)
+  impl_->Write(var, m, width, H5T_STD_U16LE, H5T_NATIVE_UINT16, data.data(), "char", m == 0 || width == 0);
 }
 
 void MatWriter::Close() {
@@ -205,16 +221,23 @@ MatVariable ReadInProcess(const std::string& path, const std::string& var) {
   out.matlab_class = h5::AttrExists(c, d, where, "MATLAB_class") ? h5::ReadStringAttr(c, d, where, "MATLAB_class") : "";
   Handle space = h5::Check(c, H5Dget_space(d), H5Sclose, where, "get dataspace");
   hsize_t dims[2] = {0, 0};
-  if (H5Sget_simple_extent_ndims(space) != 2) throw DataError(fmt::format("{}: variable {}: not a 2-D MATLAB array", path, var));
-  H5Sget_simple_extent_dims(space, dims, nullptr);
-  const std::size_t n = static_cast<std::size_t>(dims[0] * dims[1]);
+  const int rank = H5Sget_simple_extent_ndims(space);
   if (h5::AttrExists(c, d, where, "MATLAB_empty")) {
-    std::vector<std::uint64_t> shape(n);
-    h5::CheckErr(c, H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, shape.data()), where, "read dataset");
-    out.rows = n >= 1 ? shape[0] : 0;
-    out.cols = n >= 2 ? shape[1] : 0;
+    // the dimensions of an empty array, [rows cols] (1-D as MATLAB writes it; 2-D accepted)
+    if (rank < 1 || rank > 2) throw DataError(fmt::format("{}: variable {}: an empty array's dimensions are not a vector", path, var));
+    H5Sget_simple_extent_dims(space, dims, nullptr);
+    const std::size_t n = static_cast<std::size_t>(rank == 1 ? dims[0] : dims[0] * dims[1]);
+    if (n != 2) throw DataError(fmt::format("{}: variable {}: an empty array with {} dimensions (2 are read)", path, var, n));
+    std::uint64_t shape[2] = {0, 0};
+    h5::CheckErr(c, H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, shape), where, "read dataset");
+    out.rows = static_cast<std::size_t>(shape[0]);
+    out.cols = static_cast<std::size_t>(shape[1]);
+    if (out.matlab_class == "char") out.texts.assign(out.rows, "");
     return out;
   }
+  if (rank != 2) throw DataError(fmt::format("{}: variable {}: not a 2-D MATLAB array", path, var));
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  const std::size_t n = static_cast<std::size_t>(dims[0] * dims[1]);
   out.cols = static_cast<std::size_t>(dims[0]);
   out.rows = static_cast<std::size_t>(dims[1]);
   if (out.matlab_class == "char") {

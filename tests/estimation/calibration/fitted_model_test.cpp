@@ -24,6 +24,8 @@
 #include <complex>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,48 +56,69 @@ std::vector<std::string> CommentLines(const std::string& text) {
 
 bool Near(double a, double b, double rel) { return a == b || std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)); }
 
-// fit.mat read back: every parameter, bound, standard error and modal row exactly as fit.json
-// holds it (NaN where fit.json has null), and one TTFRF row per point and fitted tone: the data
-// exactly, the model as the problem evaluates it at the fitted values (the same computation:
-// to the last bit in linear mode).
-void ExpectFitMatHoldsTheFit(const fs::path& mat, const nlohmann::json& js, const Problem& p, const FitResult& r) {
-  using data::ReadMatVariable;
-  const auto column = [&](const char* var, size_t n) {
-    const data::MatVariable v = ReadMatVariable(mat.string(), var);
-    EXPECT_EQ(v.matlab_class, "double") << var;
-    EXPECT_EQ(v.rows, n) << var;
-    EXPECT_EQ(v.cols, n ? 1u : 0u) << var;
+// fit.mat read back: every variable of the file (a variable the test does not check fails it)
+// exactly as fit.json holds it (NaN where fit.json has null), the CALIB's paths and targets, and
+// one TTFRF row per point and fitted tone: the data exactly; the model against the fitted model
+// file reloaded, by the linear TTFRF at the point's operating point (1e-8, as below) where the
+// point's tones were played one at a time, by the problem's own evaluation where they were
+// played together (multi-tone records: that evaluation is the describing function of the record).
+void ExpectFitMatHoldsTheFit(const fs::path& mat, const nlohmann::json& js, const Problem& p, const FitResult& r,
+                             const models::Model& reloaded) {
+  std::set<std::string> checked;
+  const auto var = [&](const char* name) {
+    checked.insert(name);
+    return data::ReadMatVariable(mat.string(), name);
+  };
+  const auto column = [&](const char* name, size_t n) {
+    const data::MatVariable v = var(name);
+    EXPECT_EQ(v.matlab_class, "double") << name;
+    EXPECT_EQ(v.rows, n) << name;
+    EXPECT_EQ(v.cols, n ? 1u : 0u) << name;
     return v.numbers;
+  };
+  const auto text = [&](const char* name) {
+    const data::MatVariable v = var(name);
+    EXPECT_EQ(v.matlab_class, "char") << name;
+    return v.texts.size() == 1 ? v.texts[0] : std::string("<not one row>");
   };
   const auto same = [](double mat_value, const nlohmann::json& j) {
     return j.is_null() ? std::isnan(mat_value) : mat_value == j.get<double>();
   };
-  EXPECT_EQ(ReadMatVariable(mat.string(), "calib").texts, std::vector<std::string>{p.config().source});
-  EXPECT_EQ(ReadMatVariable(mat.string(), "mode").texts, std::vector<std::string>{js["mode"].get<std::string>()});
-  EXPECT_EQ(ReadMatVariable(mat.string(), "termination").texts, std::vector<std::string>{js["termination"].get<std::string>()});
+  EXPECT_EQ(text("calib_path"), p.config().source);
+  EXPECT_EQ(text("model_path"), p.config().model_path);
+  EXPECT_EQ(text("dataset_path"), p.config().dataset_path);
+  EXPECT_EQ(text("fit_mode"), js["mode"].get<std::string>());
+  EXPECT_EQ(text("termination"), js["termination"].get<std::string>());
   EXPECT_EQ(column("converged", 1)[0], js["converged"].get<bool>() ? 1.0 : 0.0);
-  EXPECT_EQ(column("cost", 1)[0], js["cost"].get<double>());
+  for (const char* key : {"cost", "rss", "aic", "bic"}) EXPECT_TRUE(same(column(key, 1)[0], js[key])) << key;
   EXPECT_TRUE(same(column("rms_error_db", 1)[0], js["rms_error_db"]["overall"]));
+  EXPECT_EQ(column("fn_target_pct", 1)[0], js["targets"]["fn_pct"].get<double>());
+  EXPECT_EQ(column("zeta_target_pct", 1)[0], js["targets"]["zeta_pct"].get<double>());
 
   const size_t k = p.parameters().size();
-  const auto names = ReadMatVariable(mat.string(), "param_name").texts;
-  const auto units = ReadMatVariable(mat.string(), "param_unit").texts;
+  const auto names = var("param_name").texts;
+  const auto units = var("param_unit").texts;
+  const auto si_units = var("param_si_unit").texts;
   const auto value = column("param_value", k), err = column("param_std_error", k), lo = column("param_lower", k),
-             hi = column("param_upper", k), init = column("param_initial", k), si = column("param_value_si", k);
+             hi = column("param_upper", k), init = column("param_initial", k), si = column("param_value_si", k),
+             err_si = column("param_std_error_si", k), knot = column("param_knot_rpm", k);
   ASSERT_EQ(names.size(), k);
   for (size_t i = 0; i < k; ++i) {
     const auto& jp = js["parameters"][names[i]];
     ASSERT_TRUE(jp.is_object()) << names[i] << " is not in fit.json";
     EXPECT_EQ(names[i], p.parameters()[i].name);
     EXPECT_EQ(units[i], jp["unit"].get<std::string>()) << names[i];
+    EXPECT_EQ(si_units[i], jp["si"]["unit"].get<std::string>()) << names[i];
     EXPECT_TRUE(same(value[i], jp["value"])) << names[i];
     EXPECT_TRUE(same(err[i], jp["std_error"])) << names[i];
     EXPECT_TRUE(same(lo[i], jp["lower"])) << names[i];
     EXPECT_TRUE(same(hi[i], jp["upper"])) << names[i];
     EXPECT_TRUE(same(init[i], jp["initial"])) << names[i];
-    EXPECT_EQ(si[i], r.value_si[i]) << names[i];
+    EXPECT_TRUE(same(si[i], jp["si"]["value"])) << names[i];
+    EXPECT_TRUE(same(err_si[i], jp["si"]["std_error"])) << names[i];
+    EXPECT_TRUE(jp.contains("knot_rpm") ? knot[i] == jp["knot_rpm"].get<double>() : std::isnan(knot[i])) << names[i];
   }
-  const data::MatVariable corr = ReadMatVariable(mat.string(), "param_correlation");
+  const data::MatVariable corr = var("param_correlation");
   ASSERT_EQ(corr.rows, k);
   ASSERT_EQ(corr.cols, k);
   for (size_t i = 0; i < k; ++i) {
@@ -105,39 +128,49 @@ void ExpectFitMatHoldsTheFit(const fs::path& mat, const nlohmann::json& js, cons
   }
 
   const size_t np = js["modal"].size();
-  const auto ids = ReadMatVariable(mat.string(), "point_id").texts;
-  const auto speed = column("point_speed_rpm", np), fn_t = column("fn_test_Hz", np), fn_m = column("fn_model_Hz", np),
-             z_t = column("zeta_test", np), z_m = column("zeta_model", np), rms = column("point_rms_error_db", np);
+  const auto ids = var("point_id").texts;
+  const auto speed = column("point_speed_rpm", np), rms = column("point_rms_error_db", np);
+  std::map<std::string, std::vector<double>> modal;
+  for (const char* key : {"fn_test_Hz", "fn_model_Hz", "zeta_test", "zeta_model", "fn_error_pct", "zeta_error_pct"}) {
+    modal[key] = column(key, np);
+  }
+  const auto fn_pass = column("fn_pass", np), zeta_pass = column("zeta_pass", np);
   ASSERT_EQ(ids.size(), np);
   for (size_t i = 0; i < np; ++i) {
     const auto& row = js["modal"][i];
     EXPECT_EQ(ids[i], row["point"].get<std::string>());
     EXPECT_EQ(speed[i], row["speed_rpm"].get<double>());
-    EXPECT_TRUE(same(fn_t[i], row["fn_test_Hz"])) << ids[i];
-    EXPECT_TRUE(same(fn_m[i], row["fn_model_Hz"])) << ids[i];
-    EXPECT_TRUE(same(z_t[i], row["zeta_test"])) << ids[i];
-    EXPECT_TRUE(same(z_m[i], row["zeta_model"])) << ids[i];
+    for (const auto& [key, v] : modal) EXPECT_TRUE(same(v[i], row[key])) << ids[i] << " " << key;
+    EXPECT_EQ(fn_pass[i], row["fn_pass"].get<bool>() ? 1.0 : 0.0) << ids[i];
+    EXPECT_EQ(zeta_pass[i], row["zeta_pass"].get<bool>() ? 1.0 : 0.0) << ids[i];
     EXPECT_TRUE(same(rms[i], js["rms_error_db"]["per_point"][ids[i]])) << ids[i];
   }
 
   size_t n = 0;
   for (const auto& pt : p.points()) n += pt.frequency_Hz.size();
   const auto which = column("ttfrf_point", n), f = column("ttfrf_freq_Hz", n), test = column("ttfrf_test", n),
-             model = column("ttfrf_model", n), model_ph = column("ttfrf_model_phase_deg", n), test_ph = column("ttfrf_test_phase_deg", n);
+             model = column("ttfrf_model", n), model_ph = column("ttfrf_model_phase_deg", n),
+             test_ph = column("ttfrf_test_phase_deg", n), coherence = column("ttfrf_coherence", n);
   size_t row = 0;
   for (size_t q = 0; q < p.points().size(); ++q) {
     const PointData& pt = p.points()[q];
-    const models::Ttfrf t = p.ModelTtfrf(r.full_params_si, static_cast<int>(q));
+    const models::Ttfrf t = pt.records.empty()
+                                ? models::ComputeTtfrf(models::Assembly(*reloaded.network, reloaded.parameters.values(), pt.op), pt.frequency_Hz)
+                                : p.ModelTtfrf(r.full_params_si, static_cast<int>(q));
     for (size_t i = 0; i < pt.frequency_Hz.size(); ++i, ++row) {
       EXPECT_EQ(which[row], static_cast<double>(q + 1));
       EXPECT_EQ(f[row], pt.frequency_Hz[i]);
       EXPECT_EQ(test[row], pt.measured_mag[i]);
-      EXPECT_EQ(test_ph[row] == test_ph[row], pt.has_phase);
+      EXPECT_EQ(!std::isnan(test_ph[row]), pt.has_phase);
       if (pt.has_phase) EXPECT_EQ(test_ph[row], pt.phase_deg[i]);
-      EXPECT_EQ(model[row], t.magnitude[i]) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
-      EXPECT_EQ(model_ph[row], t.phase_deg[i]) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
+      EXPECT_EQ(!std::isnan(coherence[row]), pt.has_coherence);
+      if (pt.has_coherence) EXPECT_NEAR(coherence[row], pt.sqrt_coherence[i] * pt.sqrt_coherence[i], 1e-15);
+      EXPECT_LE(std::abs(model[row] - t.magnitude[i]), 1e-8 * t.magnitude[i]) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
+      EXPECT_LE(std::abs(std::remainder(model_ph[row] - t.phase_deg[i], 360.0)), 1e-6) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
     }
   }
+  const std::vector<std::string> all = data::MatVariableNames(mat.string());
+  EXPECT_EQ(std::set<std::string>(all.begin(), all.end()), checked) << "a variable of fit.mat the test does not check";
 }
 
 class ShippedFittedModel : public ::testing::TestWithParam<std::string> {};
@@ -193,7 +226,7 @@ TEST_P(ShippedFittedModel, ReloadsWithTheFittedValuesTtfrfAndComments) {
     EXPECT_TRUE(Near(back.parameters.Get(fp.name), want, 1e-12)) << fp.name << ": " << back.parameters.Get(fp.name) << " vs " << want;
   }
 
-  ExpectFitMatHoldsTheFit(dir / "fit.mat", js, p, r);
+  ExpectFitMatHoldsTheFit(dir / "fit.mat", js, p, r, back);
 
   // TTFRF of the file against the fitted model in memory: first and last point, three tones each
   for (const size_t k : {size_t{0}, p.points().size() - 1}) {

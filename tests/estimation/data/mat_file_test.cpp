@@ -1,17 +1,19 @@
 // MATLAB v7.3 variables (estimation/data/mat_file.hpp): every kind MatWriter writes reads back
 // with its MATLAB dimensions, class and values (column-major matrices, char rows padded and
-// unpadded, UTF-8 through UTF-16 with a character outside the BMP, MATLAB's empty arrays); the
-// file carries MATLAB's header in the user block; names MATLAB cannot hold and a missing
-// variable are errors.
+// unpadded, UTF-8 through UTF-16 with a character outside the BMP, MATLAB's empty arrays, laid
+// out in HDF5 as MATLAB lays them out); the file carries MATLAB's header in the user block; names
+// MATLAB cannot hold and a missing variable are errors.
 #include "estimation/data/dataset.hpp"
 #include "estimation/data/mat_file.hpp"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -35,6 +37,7 @@ TEST(MatFile, EveryKindReadsBackWithItsDimensionsClassAndValues) {
     m.Text("unit", "Nm/\u00b0 \U0001F600");              // a degree sign and a character beyond the BMP
     m.TextRows("names", {"shaft.stiffness", "a", "damper_fric.torque[2]"});
     m.Text("blank", "");
+    m.TextRows("blanks", {"", "", ""});
     m.Column("none", {});
     m.Close();
   }
@@ -46,7 +49,7 @@ TEST(MatFile, EveryKindReadsBackWithItsDimensionsClassAndValues) {
   EXPECT_EQ(head.substr(512, 8), std::string("\x89HDF\r\n\x1a\n", 8));
 
   EXPECT_EQ(MatVariableNames(p.string()),
-            (std::vector<std::string>{"blank", "col", "mat", "names", "none", "one", "row", "unit"}));
+            (std::vector<std::string>{"blank", "blanks", "col", "mat", "names", "none", "one", "row", "unit"}));
   const MatVariable row = ReadMatVariable(p.string(), "row");
   EXPECT_EQ(row.matlab_class, "double");
   EXPECT_EQ(row.rows, 1u);
@@ -74,14 +77,50 @@ TEST(MatFile, EveryKindReadsBackWithItsDimensionsClassAndValues) {
   EXPECT_EQ(names.rows, 3u);
   EXPECT_EQ(names.cols, 21u);  // the longest name; the others padded with blanks
   EXPECT_EQ(names.texts, (std::vector<std::string>{"shaft.stiffness", "a", "damper_fric.torque[2]"}));
-  for (const char* var : {"blank", "none"}) {
+  // empty arrays: '' is 0 x 0, three empty texts 3 x 0, an empty column 0 x 1
+  const std::vector<std::tuple<const char*, size_t, size_t, const char*>> empties = {
+      {"blank", 0, 0, "char"}, {"blanks", 3, 0, "char"}, {"none", 0, 1, "double"}};
+  for (const auto& [var, rows, cols, cls] : empties) {
     const MatVariable e = ReadMatVariable(p.string(), var);
-    EXPECT_EQ(e.rows, 0u) << var;
-    EXPECT_EQ(e.cols, 0u) << var;
-    EXPECT_TRUE(e.numbers.empty() && e.texts.empty()) << var;
+    EXPECT_EQ(e.rows, rows) << var;
+    EXPECT_EQ(e.cols, cols) << var;
+    EXPECT_EQ(e.matlab_class, cls) << var;
+    EXPECT_TRUE(e.numbers.empty()) << var;
+    EXPECT_EQ(e.texts, std::vector<std::string>(std::string(cls) == "char" ? rows : 0, "")) << var;
   }
-  EXPECT_EQ(ReadMatVariable(p.string(), "blank").matlab_class, "char");
-  EXPECT_EQ(ReadMatVariable(p.string(), "none").matlab_class, "double");
+  // as MATLAB (and matio, hdf5storage) lay them out in HDF5: a 1-D uint64 dataset [rows cols] with
+  // MATLAB_empty, and MATLAB_class a fixed-length ASCII string
+  {
+    const hid_t f = H5Fopen(p.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t d = H5Dopen2(f, "none", H5P_DEFAULT);
+    const hid_t space = H5Dget_space(d);
+    hsize_t dims[2] = {0, 0};
+    EXPECT_EQ(H5Sget_simple_extent_ndims(space), 1);
+    H5Sget_simple_extent_dims(space, dims, nullptr);
+    EXPECT_EQ(dims[0], 2u);
+    const hid_t type = H5Dget_type(d);
+    EXPECT_TRUE(H5Tequal(type, H5T_STD_U64LE) > 0);
+    EXPECT_TRUE(H5Aexists(d, "MATLAB_empty") > 0);
+    const hid_t a = H5Aopen(d, "MATLAB_class", H5P_DEFAULT);
+    const hid_t at = H5Aget_type(a);
+    EXPECT_EQ(H5Tget_cset(at), H5T_CSET_ASCII);
+    EXPECT_EQ(H5Tget_size(at), 6u);  // "double"
+    H5Tclose(at);
+    H5Aclose(a);
+    H5Tclose(type);
+    H5Sclose(space);
+    H5Dclose(d);
+    // a matrix: HDF5 dimensions reversed (MATLAB's column-major data as it is)
+    const hid_t md = H5Dopen2(f, "mat", H5P_DEFAULT);
+    const hid_t ms = H5Dget_space(md);
+    H5Sget_simple_extent_dims(ms, dims, nullptr);
+    EXPECT_EQ(dims[0], 3u);
+    EXPECT_EQ(dims[1], 2u);
+    H5Sclose(ms);
+    H5Dclose(md);
+    H5Fclose(f);
+  }
   try {
     ReadMatVariable(p.string(), "missing");
     ADD_FAILURE() << "no error";
