@@ -30,6 +30,7 @@ struct DiagnoseArgs {
   double min_gain = 10;        // %
   std::vector<std::string> effects;
   bool no_confirm = false;
+  bool no_leave_one_speed_out = false;
 };
 
 int ParseRounds(const std::string& r) {
@@ -82,6 +83,7 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
   opt.min_gain = a.min_gain / 100;
   opt.effects = a.effects;
   opt.confirm = !a.no_confirm;
+  opt.leave_one_speed_out = !a.no_leave_one_speed_out;
   opt.should_stop = [] { return InterruptGuard::Requested(); };
   if (!a.quiet) opt.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 
@@ -191,6 +193,8 @@ const RegisterCommand reg(
           ->capture_default_str();
       sub.add_flag("--no-confirm", o->no_confirm,
                    "Do not confirm a finding in the virtual test of the CALIB's plan (linear mode only)");
+      sub.add_flag("--no-leave-one-speed-out", o->no_leave_one_speed_out,
+                   "Do not require a finding to predict each test speed from the others (one refit per speed)");
       sub.add_option("--effects", o->effects, "Only these effects of the catalog (names, comma separated)")->delimiter(',');
       return [o] { return RunDiagnose(*o); };
     });

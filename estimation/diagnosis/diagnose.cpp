@@ -540,6 +540,45 @@ std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
   }
 }
 
+// The leave-one-speed-out prediction of a candidate against the stage's (computed once per
+// round): the figures and a sentence. A score, not a rule: an effect that truly varies from one
+// test speed to the next without a law (Table 5.4's CPA damping, 0.001/0.003/0.002/0.003 Nm s/rad)
+// is not predicted from its neighbours either, so failing here says "trust it only at the tested
+// speeds", not "it is not there".
+void ScoreLeaveOneSpeedOut(const Stage& st, Scored& c, const data::Dataset& dataset, const DiagnoseOptions& options, Round& round) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!round.stage_loso) {
+    round.stage_loso = ComputeLeaveOneSpeedOut(st.config, st.model, dataset, options.jobs);
+    if (options.progress && round.stage_loso->ok()) {
+      options.progress(fmt::format("diagnose: leave one speed out, calibrated model: RSS {:.4g}, rms {:.3f} dB ({} refits)",
+                                   round.stage_loso->rss, round.stage_loso->rms_db, round.stage_loso->refits));
+    }
+  }
+  const LeaveOneSpeedOut& base = *round.stage_loso;
+  if (!base.ok()) {
+    c.loso_verdict = "not scored leaving one speed out: " + base.failure;
+  } else {
+    models::Model fitted = c.problem->model();
+    for (size_t i = 0; i < c.full_params_si.size(); ++i) fitted.parameters.SetByIndex(static_cast<int>(i), c.full_params_si[i]);
+    c.loso = ComputeLeaveOneSpeedOut(c.problem->config(), fitted, dataset, options.jobs);
+    if (!c.loso->ok()) {
+      c.loso_verdict = "not scored leaving one speed out: " + c.loso->failure;
+    } else {
+      const bool better = c.loso->rss < base.rss;
+      c.loso_verdict = fmt::format("leaving each test speed out in turn, it predicts {} (RSS {:.4g} against the calibrated model's "
+                                   "{:.4g}, rms {:.3f} against {:.3f} dB){}",
+                                   better ? "them better" : "them worse", c.loso->rss, base.rss, c.loso->rms_db, base.rms_db,
+                                   better ? "" : ": it follows each tested speed, but its neighbours do not tell its value "
+                                                 "between them; trust it at the tested speeds only");
+      if (options.progress) {
+        options.progress(fmt::format("diagnose: leave one speed out, {} on {}: RSS {:.4g} ({:+.0f} %)", c.candidate.effect,
+                                     c.candidate.target, c.loso->rss, 100 * (c.loso->rss / base.rss - 1)));
+      }
+    }
+  }
+  round.loso_seconds += Seconds(t0);
+}
+
 // Polls DiagnoseOptions::should_stop for the stage fits.
 class StopObserver final : public calibration::FitObserver {
  public:
@@ -731,10 +770,14 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
                                  "({:+.0f} %, below the {:.0f} % a finding needs there)",
                                  *stage_cost, *c.time_cost, -100 * gain, 100 * options.min_gain);
   }
+  if (round.winner >= 0 && options.leave_one_speed_out) {
+    ScoreLeaveOneSpeedOut(st, round.candidates[static_cast<size_t>(round.winner)], dataset, options, round);
+  }
   round.confirm_seconds = Seconds(tc);
   if (round.winner >= 0) {
     const auto& w = round.candidates[static_cast<size_t>(round.winner)];
-    round.verdict = w.sentence + (w.confirmation.empty() ? "" : "; " + w.confirmation);
+    round.verdict = w.sentence + (w.loso_verdict.empty() ? "" : "; " + w.loso_verdict) +
+                    (w.confirmation.empty() ? "" : "; " + w.confirmation);
     // a runner-up that explains the residual about as well
     for (size_t i = static_cast<size_t>(round.winner) + 1; i < round.candidates.size(); ++i) {
       const auto& r = round.candidates[i];
@@ -744,6 +787,17 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
         round.ambiguity = fmt::format("{} on {} explains the residual about as well (dBIC {:+.1f} against {:+.1f}); {}",
                                       r.candidate.effect, r.candidate.target, r.delta_bic, w.delta_bic,
                                       SeparatingTest(w, r));
+        auto& runner = round.candidates[i];
+        if (options.leave_one_speed_out && w.loso && w.loso->ok()) {
+          const auto t1 = std::chrono::steady_clock::now();
+          ScoreLeaveOneSpeedOut(st, runner, dataset, options, round);
+          round.confirm_seconds += Seconds(t1);
+          if (runner.loso && runner.loso->ok()) {
+            *round.ambiguity += fmt::format("; leaving each test speed out, {} predicts them better (RSS {:.4g} against {:.4g})",
+                                            runner.loso->rss < w.loso->rss ? runner.candidate.effect : w.candidate.effect,
+                                            std::min(runner.loso->rss, w.loso->rss), std::max(runner.loso->rss, w.loso->rss));
+          }
+        }
       }
       break;
     }
@@ -844,6 +898,16 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
   return next;
 }
 
+static nlohmann::json LosoJson(const LeaveOneSpeedOut& l) {
+  using nlohmann::json;
+  if (!l.ok()) return json{{"failure", l.failure}};
+  json speeds = json::array();
+  for (const auto& s : l.speeds) {
+    speeds.push_back({{"speed_rpm", s.speed_rpm}, {"points", s.points}, {"held", s.held}, {"rss", s.rss}, {"rms_db", s.rms_db}});
+  }
+  return json{{"rss", l.rss}, {"rms_db", l.rms_db}, {"refits", l.refits}, {"speeds", speeds}};
+}
+
 std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Round>& rounds) {
   using nlohmann::json;
   json j;
@@ -878,7 +942,9 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
                   {"evaluated", r.evaluated},
                   {"skipped", r.skipped},
                   {"seconds", r.seconds},
-                  {"confirm_seconds", r.confirm_seconds}};
+                  {"confirm_seconds", r.confirm_seconds},
+                  {"leave_one_speed_out_seconds", r.loso_seconds},
+                  {"stage_leave_one_speed_out", r.stage_loso ? LosoJson(*r.stage_loso) : json(nullptr)}};
     json cs = json::array();
     for (size_t i = 0; i < r.candidates.size(); ++i) {
       const auto& c = r.candidates[i];
@@ -925,6 +991,8 @@ std::string DiagnosisJson(const std::vector<Stage>& stages, const std::vector<Ro
         cj["time_cost"] = c.time_cost ? json(*c.time_cost) : json(nullptr);
         cj["stage_time_cost"] = c.stage_time_cost ? json(*c.stage_time_cost) : json(nullptr);
         cj["confirmation"] = c.confirmation.empty() ? json(nullptr) : json(c.confirmation);
+        cj["leave_one_speed_out"] = c.loso ? LosoJson(*c.loso) : json(nullptr);
+        cj["leave_one_speed_out_verdict"] = c.loso_verdict.empty() ? json(nullptr) : json(c.loso_verdict);
       }
       cs.push_back(cj);
     }
@@ -976,7 +1044,9 @@ std::string FormatStage(const Stage& st) {
 std::string FormatRound(const Stage& st, const Round& r, int round_number, int show) {
   std::string out = fmt::format("round {}: {} candidates fitted in {:.1f} s{}\n", round_number, r.evaluated,
                                 r.seconds - r.confirm_seconds,
-                                r.confirm_seconds > 0.05 ? fmt::format(", virtual tests {:.1f} s", r.confirm_seconds) : "");
+                                r.confirm_seconds - r.loso_seconds > 0.05
+                                    ? fmt::format(", virtual tests {:.1f} s", r.confirm_seconds - r.loso_seconds)
+                                    : "");
   for (int i = 0; i < static_cast<int>(r.candidates.size()) && i < show; ++i) {
     const auto& c = r.candidates[static_cast<size_t>(i)];
     if (!c.evaluated) {
@@ -997,6 +1067,7 @@ std::string FormatRound(const Stage& st, const Round& r, int round_number, int s
   for (const auto& c : r.candidates) {
     if (!c.absorbed.empty()) out += "  note: " + c.absorbed + "\n";
   }
+  if (r.loso_seconds > 0.05) out += fmt::format("  leave one speed out: {:.1f} s\n", r.loso_seconds);
   for (const auto& sk : r.skipped) out += "  skipped: " + sk + "\n";
   (void)st;
   return out;

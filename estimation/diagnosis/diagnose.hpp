@@ -19,7 +19,9 @@
 // is not plausible), and where the improvement lands (rms dB, fn and ζ errors per point).
 // Candidates are ranked by ΔBIC, plausible ones first; the winner is the first plausible one
 // with ΔBIC < -threshold that lowers the RSS by min_gain and, when the CALIB has a plan, is
-// confirmed in the virtual test (DiagnoseOptions::confirm); else "no missing effect found".
+// confirmed in the virtual test (DiagnoseOptions::confirm); else "no missing effect found". The
+// winner is then scored by how well it predicts each test speed it was not fitted on
+// (leave-one-speed-out, loso.hpp), against the calibrated model.
 // When the runner-up explains the residual about as well, the round
 // says so and which measurement separates the two, from the two fitted models' predictions.
 //
@@ -29,6 +31,7 @@
 
 #include "estimation/calibration/fit.hpp"
 #include "estimation/diagnosis/effect.hpp"
+#include "estimation/diagnosis/loso.hpp"
 
 #include <functional>
 #include <memory>
@@ -58,6 +61,10 @@ struct DiagnoseOptions {
   // magnitude cost by at least min_gain against the stage's; else the next candidate that
   // passes is tried (at most 3). Without a plan nothing is confirmed.
   bool confirm = true;
+  // Score the winner (and a runner-up about as good) by how well it predicts each test speed
+  // when fitted without it, against the calibrated model (leave-one-speed-out, loso.hpp: one
+  // refit per speed each). A score in the verdict, not a rule (loso.hpp says why).
+  bool leave_one_speed_out = true;
   int confirm_sharp = 3;
   int confirm_spread = 9;
   std::function<void(const std::string&)> progress;  // progress lines (may be empty)
@@ -129,6 +136,8 @@ struct Scored {
   std::optional<double> time_cost;        // its data cost in the virtual test (confirmation)
   std::optional<double> stage_time_cost;  // the stage's at the same tones
   std::string confirmation;               // "confirmed in the virtual test ..." / "not confirmed ..."
+  std::optional<LeaveOneSpeedOut> loso;   // its leave-one-speed-out prediction (the winner, an ambiguous runner-up)
+  std::string loso_verdict;               // "leaving each test speed out in turn, it predicts them better ..."
   std::vector<std::pair<std::string, double>> fitted_si;  // every free parameter at the optimum
   std::vector<double> full_params_si;     // the augmented model's vector at the optimum
   std::shared_ptr<const calibration::Problem> problem;     // the candidate's fitted problem
@@ -142,7 +151,9 @@ struct Round {
   std::optional<std::string> ambiguity;   // "viscous_damping and coulomb_friction ... a test at ..."
   int evaluated = 0;
   std::vector<std::string> skipped;       // effects that could not be enumerated, with why
-  double seconds = 0, confirm_seconds = 0;
+  std::optional<LeaveOneSpeedOut> stage_loso;  // the calibrated model's, when a candidate was scored
+  double seconds = 0, confirm_seconds = 0;     // confirm_seconds: leave-one-speed-out and virtual tests
+  double loso_seconds = 0;
 };
 
 // Reads the CALIB and its model, fits them (linear, no polish). Throws as calibration::Fit
