@@ -226,6 +226,8 @@ struct Parsed {
   bool even = false;
   double x0 = 0, dx = 0, z = 0;
   int x_type = 0, z_type = 0;
+  int y_type = 0;      // record 9 field 1: the ordinate's data type (19: rpm)
+  std::string y_unit;  // record 9: the ordinate's unit label
   std::vector<double> x, re, im;
 };
 
@@ -379,6 +381,9 @@ class Reader {
     p.z = Trim(zf).empty() ? 0 : Real(p, zf, l7, "record 7 field 6 (z-axis value)");
     line_ = l8;
     p.x_type = Int(p, r[8], 1, 10, "record 8 field 1 (abscissa data type)");
+    line_ = l8 + 1;
+    p.y_type = Int(p, r[9], 1, 10, "record 9 field 1 (ordinate data type)");
+    p.y_unit = Trim(Field(r[9], 48, 20));
     line_ = l11;
     p.z_type = Int(p, r[11], 1, 10, "record 11 field 1 (z-axis data type)");
     if (p.even && !(p.dx > 0)) FailIn(p, l7, fmt::format("record 7 field 5: abscissa increment {} must be > 0 (even spacing)", p.dx));
@@ -469,21 +474,23 @@ double KeyNumber(const std::string& path, const Parsed& p, const std::map<std::s
 }
 
 // The tones of a time record whose file does not list them: the lines of T_in's spectrum over the
-// whole record (mean removed, periodic Hann window) that are local maxima and at least a tenth
-// of the largest. A multi-sine of equal amplitudes on the record's bins gives exactly its tones.
+// whole record (mean removed, no window) of at least 0.3 of the largest. A multi-sine whose tones
+// lie on the record's frequency grid (a whole number of periods in the record, as the lab's tones
+// do) is a set of single lines there, adjacent tones included, so this gives exactly its tones (a
+// tone off the grid would show as its two neighbouring lines; processing refuses those later).
 std::vector<double> DetectTones(const std::vector<double>& t_in, double fs_Hz, const std::string& at) {
   double mean = 0;
   for (double v : t_in) mean += v / static_cast<double>(t_in.size());
   std::vector<double> x(t_in.size());
   for (size_t i = 0; i < x.size(); ++i) x[i] = t_in[i] - mean;
   if (x.size() < 8) throw DataError(fmt::format("{}: {} samples of T_in: too short to find its tones", at, x.size()));
-  const auto spec = signal::LinearSpectrum(x, signal::Window::Hann, signal::WindowSymmetry::Periodic);
+  const auto spec = signal::LinearSpectrum(x, signal::Window::Uniform);
   double top = 0;
   for (size_t k = 1; k + 1 < spec.size(); ++k) top = std::max(top, std::abs(spec[k]));
   std::vector<double> tones;
   for (size_t k = 1; k + 1 < spec.size() && top > 0; ++k) {
     const double a = std::abs(spec[k]);
-    if (a >= 0.1 * top && a > std::abs(spec[k - 1]) && a >= std::abs(spec[k + 1])) {
+    if (a >= 0.3 * top) {
       tones.push_back(static_cast<double>(k) * fs_Hz / static_cast<double>(x.size()));
     }
   }
@@ -622,10 +629,18 @@ Dataset ReadUff(const std::string& path) {
     int dataset = 0, line = 0;         // its first 58
     std::map<std::string, int> seen;   // channel -> dataset
     bool tones_given = false;
+    std::optional<double> fs_Hz;       // of its first channel
   };
   std::map<std::string, std::vector<RecordBuild>> records;
   for (const Parsed& p : all) {
-    const bool time = p.type == kTimeResponse || p.x_type == kTime;
+    // a time response over time (or an abscissa of unknown kind): a raw record's channel; any other
+    // function over time (auto- and cross-correlations, ...) and a time response over frequency are not
+    const bool time = p.type == kTimeResponse && (p.x_type == kTime || p.x_type == 0);
+    if (!time && (p.type == kTimeResponse || p.x_type == kTime)) {
+      throw DataError(fmt::format("{}: function type {} over abscissa data type {}: time records are read as function type 1 "
+                                  "(time response) over time (17)",
+                                  where(p), p.type, p.x_type));
+    }
     const bool tone_list = p.type == kGeneral && (Upper(p.response, "TONES") || Upper(p.response, "TPHASES"));
     if (!time && !tone_list && p.x_type != kFrequency && p.x_type != 0) {
       throw DataError(fmt::format("{}: record 8 field 1: abscissa data type {} (18, frequency, or 0 expected)", where(p), p.x_type));
@@ -681,7 +696,11 @@ Dataset ReadUff(const std::string& path) {
       }
       if (!rb) {
         if (!time) {
-          throw DataError(fmt::format("{}: {} before any time data of its record (its T_in, T_out first)", where(p), p.response));
+          throw DataError(keys.count("rec")
+                              ? fmt::format("{}: {} of record {}, whose time data (T_in, T_out) do not come before it", where(p),
+                                            p.response, keys.at("rec"))
+                              : fmt::format("{}: {} before any time data of point {} (its record's T_in, T_out first)", where(p),
+                                            p.response, id));
         }
         list.emplace_back();
         rb = &list.back();
@@ -701,15 +720,32 @@ Dataset ReadUff(const std::string& path) {
         continue;
       }
       if (!p.even) throw DataError(fmt::format("{}: record 7 field 3: a time record must be evenly sampled (spacing 1)", where(p)));
-      // the sampling rate: ttfit's fs= exactly; else 1/increment, which record 7 holds to 6 digits,
-      // taken as the whole number of Hz within that precision
+      if ((channel == "S_IN" || channel == "S_OUT") && p.y_type != kRpm && !Upper(p.y_unit, "RPM")) {
+        throw DataError(fmt::format("{}: record 9: {} has the ordinate data type {} and unit '{}': speeds are read in rpm (data type "
+                                    "19, or the unit rpm)",
+                                    where(p), p.response, p.y_type, p.y_unit));
+      }
+      // the sampling rate: ttfit's fs= exactly (it must agree with the increment to its 6 digits);
+      // else 1/increment, which record 7 holds to 6 digits, taken as the whole number of Hz within
+      // that precision
       double fs = 1.0 / p.dx;
-      if (keys.count("fs")) fs = KeyNumber(path, p, keys, "fs");
-      else if (std::abs(fs - std::round(fs)) <= 1e-5 * fs) fs = std::round(fs);
-      if (rb->rec.fs_Hz == 0) rb->rec.fs_Hz = fs;
-      if (std::abs(fs - rb->rec.fs_Hz) > 1e-9 * fs) {
+      if (!std::isfinite(fs) || !(fs > 0)) {
+        throw DataError(fmt::format("{}: record 7 field 5: the increment {} s gives no sampling rate", where(p), Num(p.dx)));
+      }
+      if (keys.count("fs")) {
+        const double given = KeyNumber(path, p, keys, "fs");
+        if (!(given > 0) || std::abs(given * p.dx - 1) > 1e-5) {
+          throw DataError(fmt::format("{}: ID lines 4-5: fs={} Hz disagrees with record 7's increment {} s (1/increment = {} Hz)",
+                                      where(p), Num(given), Num(p.dx), Num(fs)));
+        }
+        fs = given;
+      } else if (std::abs(fs - std::round(fs)) <= 1e-5 * fs) {
+        fs = std::round(fs);
+      }
+      if (!rb->fs_Hz) rb->fs_Hz = rb->rec.fs_Hz = fs;
+      if (std::abs(fs - *rb->fs_Hz) > 1e-9 * fs) {
         throw DataError(fmt::format("{}: sampled at {} Hz, the other channels of point {} record {} at {} Hz", where(p), Num(fs), id,
-                                    rb->rec.name, Num(rb->rec.fs_Hz)));
+                                    rb->rec.name, Num(*rb->fs_Hz)));
       }
       (channel == "T_IN" ? rb->rec.t_in_Nm : channel == "T_OUT" ? rb->rec.t_out_Nm : channel == "S_IN" ? rb->rec.s_in_rpm
                                                                                         : rb->rec.s_out_rpm) = p.re;
@@ -773,8 +809,16 @@ Dataset ReadUff(const std::string& path) {
   }
   try {
     Validate(ds, path, Locator{});
-  } catch (const DataError& e) {  // name the UFF dataset the point came from
+  } catch (const DataError& e) {  // name the UFF dataset the point (or its record) came from
     std::string msg = e.what();
+    for (const auto& [id, list] : records) {
+      for (const auto& rb : list) {
+        const std::string at = "/points/" + id + "/records/" + rb.rec.name;
+        if (msg.find(at + "/") != std::string::npos || msg.find(at + ":") != std::string::npos || msg.find(at + " ") != std::string::npos) {
+          throw DataError(msg + fmt::format(" (point {} record {} from dataset {}, 58 at line {})", id, rb.rec.name, rb.dataset, rb.line));
+        }
+      }
+    }
     for (const auto& [id, at] : first_dataset) {
       if (msg.find("/points/" + id + "/") != std::string::npos || msg.find("/points/" + id + " ") != std::string::npos) {
         msg += fmt::format(" (point {} from dataset {}, 58 at line {})", id, at.first, at.second);

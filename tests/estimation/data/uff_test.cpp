@@ -76,11 +76,9 @@ void ExpectSameDataset(const Dataset& got, const Dataset& want, bool binary) {
       EXPECT_EQ(gr.fs_Hz, wr.fs_Hz) << what;
       ExpectNear(gr.tones_Hz, wr.tones_Hz, binary ? 0 : 1e-12, 0, what + " tones");
       ExpectNear(gr.phases_deg, wr.phases_deg, binary ? 0 : 1e-12, 1e-300, what + " phases");
-      // a channel's values to E20.12 relative to the channel's largest (a crossing of zero has no relative precision)
+      // each value to E20.12's 13 significant digits (ASCII), exactly (binary)
       const auto channel = [&](const std::vector<double>& a, const std::vector<double>& b, const char* name) {
-        double scale = 0;
-        for (double v : b) scale = std::max(scale, std::abs(v));
-        ExpectNear(a, b, binary ? 0 : 1e-12, binary ? 0 : 1e-12 * scale, what + " " + name);
+        ExpectNear(a, b, binary ? 0 : 1e-12, 0, what + " " + name);
       };
       channel(gr.t_in_Nm, wr.t_in_Nm, "t_in");
       channel(gr.t_out_Nm, wr.t_out_Nm, "t_out");
@@ -310,6 +308,36 @@ TEST(UffReader, ReadsAnotherWritersTimeRecordsAndProcessesThem) {
   }
 }
 
+// Tones on adjacent bins of the record's grid and tones two bins apart with equal phases (where a
+// window's main lobes would merge them) are found exactly.
+TEST(UffReader, FindsTonesOnAdjacentBinsOfTheRecordsGrid) {
+  const double fs = 1000;
+  const size_t n = 1000;  // 1 s: the grid is 1 Hz
+  for (const std::vector<double>& tones : {std::vector<double>{10, 11, 12}, std::vector<double>{10, 12, 14}}) {
+    std::string text;
+    for (const char* resp : {"T_in", "T_out"}) {
+      text += "    -1\n    58\n" + Header58("rig", 1, 1, resp, "NONE", 4, static_cast<int>(n), 1, 0.0, 1.0 / fs, 1500, 19, 17);
+      for (size_t k = 0; k < n; ++k) {
+        double v = 100;
+        for (double f : tones) v += 10 * std::sin(2 * kPi * f * static_cast<double>(k) / fs + 0.5);
+        char b[32];
+        std::snprintf(b, sizeof b, "%20.12E", v);
+        text += b;
+        if (k % 4 == 3 || k + 1 == n) text += "\n";
+      }
+      text += "    -1\n";
+    }
+    const fs::path f = Temp("adjacent.uff");
+    std::ofstream(f, std::ios::binary) << text;
+    const Dataset ds = ReadDataset(f.string());
+    fs::remove(f);
+    ASSERT_EQ(ds.points.size(), 1u);
+    ASSERT_EQ(ds.points[0].records.size(), 1u);
+    EXPECT_EQ(ds.points[0].records[0].tones_Hz, tones);
+    EXPECT_EQ(ds.points[0].records[0].fs_Hz, fs);
+  }
+}
+
 std::string ErrorOf(const std::string& text) {
   const fs::path f = Temp("bad.uff");
   std::ofstream(f, std::ios::binary) << text;
@@ -368,9 +396,35 @@ TEST(UffReader, BadFilesAreRefusedNamingTheDatasetAndLine) {
   EXPECT_EQ(ErrorOf(one(4, 2, 0, good_data)),
             f + ": dataset 1 (58 at line 2): no speed: give it as the z-axis value with record 11's data type 19 (rpm), or as "
                 "rpm=... in ID line 4 after 'ttfit'");
-  // time data: a channel must be one of a record's, and a record needs both torques
+  // time data: a time response over time, a channel one of a record's, both torques, speeds in
+  // rpm, one sampling rate that agrees with the increment
+  const auto over_time = [](int fn_type, const char* resp, double dx, const std::string& id4 = "NONE") {
+    std::string h = Header58("rig", fn_type, 1, resp, "NONE", 2, 2, 1, 0.0, dx, 900, 19, 17);
+    const size_t l4 = 3 * 81;  // ID line 4: the fourth of the 81-character lines
+    h.replace(l4, 80, fmt::format("{:<80}", id4));
+    return "    -1\n    58\n" + h + "  1.00000E+00  2.00000E+00\n    -1\n";
+  };
   EXPECT_EQ(ErrorOf(one(1, 2, 19, good_data)),
+            f + ": dataset 1 (58 at line 2): function type 1 over abscissa data type 18: time records are read as function type 1 "
+                "(time response) over time (17)");
+  EXPECT_EQ(ErrorOf(over_time(2, "T_in", 1e-3)),  // an auto-correlation of T_in is not a record
+            f + ": dataset 1 (58 at line 2): function type 2 over abscissa data type 17: time records are read as function type 1 "
+                "(time response) over time (17)");
+  EXPECT_EQ(ErrorOf(over_time(1, "T_out", 1e-3)),
             f + ": point 900rpm record 1 (from dataset 1, 58 at line 2): no T_in (a time response with response T_in and one with T_out)");
+  EXPECT_EQ(ErrorOf(over_time(1, "S_in", 1e-3)),  // Header58's ordinate: data type 13, Nm
+            f + ": dataset 1 (58 at line 2): record 9: S_in has the ordinate data type 13 and unit 'Nm': speeds are read in rpm (data "
+                "type 19, or the unit rpm)");
+  EXPECT_EQ(ErrorOf(over_time(1, "T_in", 1e-3, "ttfit id=a rpm=900 Tm=0 Td=1 cl=locked rec=1 fs=2560")),
+            f + ": dataset 1 (58 at line 2): ID lines 4-5: fs=2560 Hz disagrees with record 7's increment 0.001 s (1/increment = 1000 Hz)");
+  EXPECT_EQ(ErrorOf(over_time(1, "T_in", 1e-320)),
+            f + ": dataset 1 (58 at line 2): record 7 field 5: the increment 1e-320 s gives no sampling rate");
+  {
+    std::string h = Header58("rig", 0, 1, "TONES", "NONE", 2, 2, 1, 1.0, 1.0, 900, 19, 0);
+    h.replace(3 * 81, 80, fmt::format("{:<80}", "ttfit id=a rpm=900 Tm=0 Td=1 cl=locked rec=7 fs=1000"));
+    EXPECT_EQ(ErrorOf("    -1\n    58\n" + h + good_data + "    -1\n"),
+              f + ": dataset 1 (58 at line 2): TONES of record 7, whose time data (T_in, T_out) do not come before it");
+  }
   EXPECT_EQ(ErrorOf("    -1\n    58\n" + Header58("rig", 1, 1, "ACC1", "NONE", 2, 2, 1, 0.0, 1e-3, 900, 19, 17) + good_data + "    -1\n"),
             f + ": dataset 1 (58 at line 2): record 6 field 5: response 'ACC1': the channels of a time record are T_in, T_out, S_in and S_out");
   EXPECT_EQ(ErrorOf("    -1\n    58\n" + Header58("rig", 1, 1, "T_in", "NONE", 2, 2, 0, 0.0, 0.0, 900, 19, 17) +
