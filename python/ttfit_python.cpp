@@ -12,6 +12,7 @@
 #include "estimation/calibration/calibration.hpp"
 #include "estimation/calibration/fit.hpp"
 #include "estimation/data/dataset.hpp"
+#include "estimation/diagnosis/compare.hpp"
 #include "estimation/diagnosis/diagnose.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/tune/tune.hpp"
@@ -342,6 +343,15 @@ py::object Diagnose(const std::string& calib_path, int jobs, py::object progress
   return Json(diagnosis::DiagnosisJson({stage}, {round}));
 }
 
+py::object CompareCall(const std::string& first, const std::optional<std::string>& dataset, const std::optional<std::string>& model,
+                       const std::optional<std::string>& out) {
+  LongCall call{py::none()};
+  const diagnosis::Comparison c =
+      call.Run([&] { return diagnosis::CompareFiles(first, dataset.value_or(""), model.value_or("")); });
+  if (out) diagnosis::WriteCompareOutputs(*out, c);
+  return Json(diagnosis::CompareJson(c));
+}
+
 py::object Tune(const std::string& tune_path, const std::optional<std::string>& out, py::object progress) {
   models::Model model;
   tune::TuneConfig cfg = tune::LoadTuneConfig(tune_path, &model);
@@ -423,6 +433,12 @@ PYBIND11_MODULE(ttfit, m) {
         "each progress line");
   m.def("diagnose", &Diagnose, py::arg("calib"), py::arg("jobs") = 2, py::arg("progress") = py::none(),
         "One diagnosis round of a CALIB.yaml (docs/diagnosis.md); returns diagnosis.json as a dict");
+  m.def("compare", &CompareCall, py::arg("calib"), py::arg("dataset") = py::none(), py::arg("model") = py::none(),
+        py::arg("out") = py::none(),
+        "Where a model fails (docs/compare.md): compare(calib) the CALIB's model at its start values, compare(calib, "
+        "model=path) that model (e.g. a fit's fitted_model.yaml) against the CALIB's data, compare(model_path, dataset=path) "
+        "a model against every point and tone; returns compare.json as a dict; `out` writes compare.json and residuals.csv "
+        "into that folder");
   m.def("tune", &Tune, py::arg("tune"), py::arg("out") = py::none(), py::arg("progress") = py::none(),
         "Tune the design parameters of a TUNE.yaml (docs/tune_format.md); returns tune.json as a dict; `out` also "
         "writes the tuning's files");

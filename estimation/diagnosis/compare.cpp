@@ -2,10 +2,12 @@
 #include "estimation/diagnosis/compare.hpp"
 
 #include "common/atomic_file.hpp"
+#include "estimation/data/dataset.hpp"
 #include "estimation/modal/modal.hpp"
 #include "estimation/signal/frf.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "models/assembly.hpp"
+#include "models/model_loader.hpp"
 #include "models/units.hpp"
 
 #include <fmt/format.h>
@@ -873,6 +875,59 @@ void WriteCompareOutputs(const std::string& dir, const Comparison& c) {
   std::filesystem::create_directories(dir);
   WriteFileAtomically((std::filesystem::path(dir) / "compare.json").string(), CompareJson(c));
   WriteFileAtomically((std::filesystem::path(dir) / "residuals.csv").string(), ResidualsCsv(c));
+}
+
+Comparison CompareFiles(const std::string& first, const std::string& dataset, const std::string& model,
+                        calibration::CalibConfig* config) {
+  if (!dataset.empty() && !model.empty()) {
+    throw std::invalid_argument("--model: give either CALIB.yaml --model MODEL.yaml or MODEL.yaml DATA.h5, not both");
+  }
+  if (!dataset.empty()) {
+    try {
+      (void)data::FormatFromPath(dataset);
+    } catch (const std::exception&) {
+      throw std::invalid_argument(fmt::format("{}: not a dataset (.h5, .hdf5, .csv or .mat); the form is ttfit compare MODEL.yaml "
+                                              "DATA.h5",
+                                              dataset));
+    }
+  }
+  if (!model.empty()) calibration::RejectTruthFile(model, "--model");
+  calibration::CalibConfig cfg;
+  if (dataset.empty()) {
+    cfg = calibration::LoadCalibConfig(first);
+  } else {
+    // MODEL DATA: every point, every tone, the most prominent peak of the lowest speed tracked
+    calibration::RejectTruthFile(first, "model");
+    cfg.source = dataset;
+    cfg.model_path = first;
+    cfg.dataset_path = dataset;
+  }
+  models::Model calib_model = models::LoadModel(cfg.model_path);
+  const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  const CompareOptions options = CompareOptionsFor(cfg);
+  const calibration::Problem calib(cfg, std::move(calib_model), ds);
+  Comparison c;
+  if (model.empty()) {
+    // the CALIB's model at its file values, free parameters at their initial values (no fit)
+    const std::vector<double> u0 = calib.InitialScaled();
+    c = Compare(calib, calib.FullParams(u0.data()), options);
+  } else {
+    models::Model other = models::LoadModel(model);
+    const std::vector<double> values = other.parameters.values();
+    calibration::CalibConfig ocfg = cfg;  // same data, points, bands, objective; nothing free
+    ocfg.model_path = model;
+    ocfg.parameters.clear();
+    ocfg.tables.clear();
+    ocfg.initial_from.clear();
+    ocfg.initial_si.clear();
+    ocfg.polish = {};
+    const calibration::Problem p(ocfg, std::move(other), ds);
+    c = Compare(p, values, options, &calib);
+    c.calib = cfg.source;
+  }
+  if (!dataset.empty()) c.calib.clear();  // MODEL DATA: no CALIB
+  if (config) *config = std::move(cfg);
+  return c;
 }
 
 }  // namespace ttfit::diagnosis

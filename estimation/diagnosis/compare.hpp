@@ -176,6 +176,16 @@ Trend FitTrend(const std::string& feature, const std::string& unit, const std::v
                const std::vector<double>& y, const std::vector<std::optional<double>>& y_std = {},
                TrendAxis axis = TrendAxis::Speed);
 
+// The comparisons `ttfit compare` makes (docs/compare.md), from files:
+//   CompareFiles(CALIB)                the CALIB's model at its start values (nothing fitted);
+//   CompareFiles(CALIB, "", MODEL)     MODEL (e.g. a fit's fitted_model.yaml) against the
+//                                      CALIB's data, points, bands and objective;
+//   CompareFiles(MODEL, DATA)          MODEL against every point and tone of DATA (no CALIB).
+// `config` receives the setup used (its model, dataset and plan paths: the inputs). Bad input
+// throws std::invalid_argument with one line naming the file.
+Comparison CompareFiles(const std::string& first, const std::string& dataset = "", const std::string& model = "",
+                        calibration::CalibConfig* config = nullptr);
+
 std::string CompareJson(const Comparison& c);
 std::string ResidualsCsv(const Comparison& c);
 std::string FormatCompareSummary(const Comparison& c);

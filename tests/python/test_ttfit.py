@@ -247,3 +247,23 @@ def test_the_readmes_example_prints_what_the_readme_says(tmp_path):
         assert len(printed) == 2 and os.path.exists(tmp_path / "fit_py" / "750rpm.png")
     except ImportError:
         assert printed[2:] == ["no matplotlib: no plot"]
+
+
+def test_compare_equals_the_cli_in_its_three_forms(tmp_path):
+    calib = os.path.join(CAMPAIGN, "calibrate.yaml")
+    truth = os.path.join(CAMPAIGN, "truth.yaml")
+    model = os.path.join(CAMPAIGN, "baseline.yaml")
+    data = os.path.join(SRC, "datasets", "one_stage_td_locked.h5")
+    for i, (args, kwargs) in enumerate((([calib], {}), ([calib, "--model", truth], {"model": truth}), ([model, data], {"dataset": data}))):
+        out = tmp_path / f"cli{i}"
+        r = cli("compare", *args, "--out", str(out), "--quiet")
+        assert r.returncode == 0, r.stderr
+        with open(out / "compare.json") as f:
+            want = json.load(f)
+        got = ttfit.compare(args[0], out=str(tmp_path / f"py{i}"), **kwargs)
+        assert got == want
+        with open(tmp_path / f"py{i}" / "compare.json") as f:
+            assert json.load(f) == want
+    with pytest.raises(ValueError) as e:
+        ttfit.compare(calib, dataset=data, model=truth)
+    assert str(e.value) == "--model: give either CALIB.yaml --model MODEL.yaml or MODEL.yaml DATA.h5, not both"
