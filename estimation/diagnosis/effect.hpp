@@ -86,6 +86,9 @@ struct Candidate {
   // A CALIB parameter the patch turns into a table (index into calib.parameters): removed from
   // the fit, its table fitted instead.
   std::optional<int> replaces_parameter;
+  // Parameters of the model the patch changes without freeing them (a shaft split in two keeps
+  // its static stiffness with each part twice as stiff): everything else keeps its value.
+  std::vector<std::string> rewritten;
 };
 
 class Effect {

@@ -13,6 +13,7 @@ std::unique_ptr<Effect> MakeCpaFriction();
 std::unique_ptr<Effect> MakeSpeedController();
 std::unique_ptr<Effect> MakeFlowInertia();
 std::unique_ptr<Effect> MakeConverterCurves();
+std::unique_ptr<Effect> MakeRigDof();
 
 const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
   static const std::vector<std::unique_ptr<Effect>> catalog = [] {
@@ -27,6 +28,7 @@ const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
     c.push_back(MakeSpeedController());
     c.push_back(MakeFlowInertia());
     c.push_back(MakeConverterCurves());
+    c.push_back(MakeRigDof());
     return c;
   }();
   return catalog;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -80,7 +81,7 @@ TEST_P(EveryCampaign, EveryCandidateLoadsKeepsTheFileAndPassesTheFitsRules) {
       const std::string& path = u.model.parameters.info(i).path;
       const bool touched = std::any_of(c.parameters.begin(), c.parameters.end(), [&](const EffectParameter& p) {
         return path == p.path || path.rfind(p.path + "[", 0) == 0;
-      });
+      }) || std::find(c.rewritten.begin(), c.rewritten.end(), path) != c.rewritten.end();
       if (touched) continue;
       const auto j = m.parameters.Find(path);
       ASSERT_TRUE(j.has_value()) << path;
@@ -131,8 +132,38 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
                                                            "hub-out_spindle", "out_spindle-dyno"}));
   EXPECT_EQ(at["speed_friction"], (std::set<std::string>{"damper_fric"}));
   EXPECT_EQ(at["speed_stiffness"], (std::set<std::string>{"damper"}));  // the rig shafts are bare springs
+  // the bare rig springs (not the damper's, which has its friction and loss beside it)
+  EXPECT_EQ(at["rig_dof"], (std::set<std::string>{"in_ujoint", "in_shaft", "out_shaft", "out_ujoint"}));
   EXPECT_EQ(at.count("speed_controller"), 0u);
   EXPECT_EQ(at.count("cpa_damping"), 0u);
+  // a split keeps the shaft statically (2k in series with 2k) and starts the new mode at the top of
+  // the CALIB's band (16 Hz), or, where that needs more than half the heavier neighbour's inertia
+  // (these stiff shafts: 15.8 kg m^2 for in_shaft), with a light part (a hundredth of the lighter
+  // neighbour) and the mode above the band
+  for (const auto& c : Candidates(u)) {
+    if (c.effect != "rig_dof") continue;
+    const models::Model m = models::LoadModelFromString(c.model_text, u.config.model_path);
+    const double k = u.model.parameters.Get(c.target + ".stiffness");
+    const double k1 = m.parameters.Get(c.target + ".stiffness"), k2 = m.parameters.Get(c.parameters[1].path);
+    EXPECT_NEAR(1 / (1 / k1 + 1 / k2), k, 1e-9 * k) << c.target;
+    const double j = m.parameters.Get(c.parameters[0].path);
+    const double w = 2 * 3.14159265358979323846 * 16, j_top = 4 * k / (w * w);
+    double j_side = 1e300, j_max = 0;
+    for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+             {"in_ujoint", "actuator"}, {"in_ujoint", "in_spindle"}, {"in_shaft", "in_spindle"}, {"in_shaft", "pump_turbine"},
+             {"out_shaft", "hub"}, {"out_shaft", "out_spindle"}, {"out_ujoint", "out_spindle"}, {"out_ujoint", "dyno"}}) {
+      if (a != c.target) continue;
+      j_side = std::min(j_side, u.model.parameters.Get(b + ".inertia"));
+      j_max = std::max(j_max, u.model.parameters.Get(b + ".inertia"));
+    }
+    if (j_top <= 0.5 * j_max) {
+      EXPECT_NEAR(std::sqrt((k1 + k2) / j) / w, 1, 1e-9) << c.target;
+    } else {
+      EXPECT_NEAR(j, 0.01 * j_side, 1e-12 * j_side) << c.target;
+      EXPECT_GT(std::sqrt((k1 + k2) / j), w) << c.target;
+    }
+    EXPECT_EQ(c.rewritten, std::vector<std::string>{c.target + ".stiffness"});
+  }
   // the re-knotted table starts from the baseline's law at the test speeds and replaces the
   // CALIB's table (whose 3000 rpm knot was held)
   for (const auto& c : Candidates(u)) {

@@ -274,6 +274,37 @@ TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
               w.values[0].value_si, w.values[1].value_si, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
 }
 
+// An extra rig DOF (effect 9 of the catalog): the output u-joint is a coupling of 0.3 kg m^2
+// between two 19000 Nm/rad parts (in series the 9500 Nm/rad the model has), damped by 5 Nm s/rad,
+// which adds a rig mode near 50 Hz; the campaign's band reaches 60 Hz. The winner is rig_dof on
+// out_ujoint, its part's inertia, stiffness and damping within 15 % of the truth's.
+TEST(DiagnosisScenario, AnExtraRigDofInTheOutputUjoint) {
+  const std::string base = Read(kTd + "baseline.yaml");
+  std::string truth_text = yaml_patch::ReplaceValue(base, "truth", {"elements", "out_ujoint", "between"}, "[out_spindle, coupling]");
+  truth_text = yaml_patch::ReplaceValue(truth_text, "truth", {"elements", "out_ujoint", "stiffness"}, "19000 Nm/rad");
+  truth_text = yaml_patch::InsertMapEntry(truth_text, "truth", {"nodes"}, "coupling", "{inertia: 0.3 kg m^2}");
+  truth_text = yaml_patch::InsertMapEntry(truth_text, "truth", {"elements"}, "coupling_shaft",
+                                          "{type: spring_damper, between: [coupling, dyno], stiffness: 19000 Nm/rad, damping: 5 Nm s/rad}");
+  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
+  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 60, 0.5, 10);
+  const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[3, 60]");
+  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "rig_dof");
+  EXPECT_EQ(w.candidate.target, "out_ujoint");
+  ASSERT_EQ(w.values.size(), 3u);
+  EXPECT_NEAR(w.values[0].value_si, 0.3, 0.15 * 0.3) << w.values[0].Text();
+  EXPECT_NEAR(w.values[1].value_si, 19000, 0.15 * 19000) << w.values[1].Text();
+  EXPECT_NEAR(w.values[2].value_si, 5, 0.15 * 5) << w.values[2].Text();
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  ExpectModalTargets(s1, 1, 5);
+  std::printf("rig dof: part %.4g kg m^2 (truth 0.3), %.5g Nm/rad (19000), %.4g Nm s/rad (5), rms %.4f -> %.4f dB, %.1f s\n",
+              w.values[0].value_si, w.values[1].value_si, w.values[2].value_si, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
+}
+
 // Friction and viscous damping across the damper, both fitted to a campaign at one amplitude
 // whose damper has friction only: the test that separates them is another amplitude (friction's
 // equivalent damping falls as the amplitude rises, viscous damping's does not).
