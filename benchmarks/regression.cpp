@@ -1,6 +1,7 @@
 // The regression suite (docs/regression.md): every shipped campaign fitted as a user fits it
 // (linear; with its time-domain polish where its CALIB has one), diagnoses of shipped campaigns
-// (a hidden effect's rank; a control's "no finding"), the Modelica and chapter-2 references, and per
+// (a hidden effect's rank; a control's "no finding"), the diagnosis scenarios on linear campaigns
+// (tests/scenarios/diagnosis/linear_scenarios.hpp), the Modelica and chapter-2 references, and per
 // case the figures a change must not worsen: fitted parameters against the truth the dataset
 // was made from (% error; table knots as % of the table's largest true value), the largest fn
 // and zeta errors, the rms error, the rank of the true hidden effect; with wall time and model
@@ -10,7 +11,8 @@
 //
 //   bench_regression [--quick] [--only TEXT] [--baseline FILE] [--out FILE] [--write-baseline]
 //     --quick           the reduced suite of scripts/check (linear fits of seven CALIBs, the
-//                       one_stage_td_locked diagnosis, the references; seconds)
+//                       one_stage_td_locked diagnosis, the control scenario, the references;
+//                       seconds)
 //     --only TEXT       only the cases whose id contains TEXT; with --write-baseline they
 //                       replace (or join) theirs in the baseline and the others stay
 //     --write-baseline  write the run as the new baseline (FILE) instead of comparing
@@ -26,6 +28,7 @@
 #include "models/units.hpp"
 #include "tests/reference/chapter2.hpp"
 #include "tests/reference/msl/tube.hpp"
+#include "tests/scenarios/diagnosis/linear_scenarios.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -121,18 +124,11 @@ json FitCase(const fs::path& calib, bool polished) {
   return {{"id", FitId(calib, polished)}, {"figures", figures}, {"seconds", seconds}};
 }
 
-// One round of `ttfit diagnose` on a shipped campaign's CALIB: the rank of the effect its truth
-// hides (effect on target; configs/campaigns/README.md), the rms it gives and whether it wins.
-// A control campaign (no hidden effect, `effect` empty) must end without a finding.
-json DiagnoseCase(const std::string& campaign, const std::string& effect, const std::string& target) {
-  const fs::path calib = kRoot / "configs/campaigns" / campaign / "calibrate.yaml";
-  const calibration::CalibConfig cfg = calibration::LoadCalibConfig(calib.string());
-  const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
-  diagnosis::DiagnoseOptions opt;
-  opt.jobs = 2;
-  bench::Stopwatch sw;
-  const diagnosis::Stage stage = diagnosis::LoadStage(calib.string(), ds, opt);
-  const diagnosis::Round round = diagnosis::DiagnoseStage(stage, ds, opt);
+// The figures of one diagnosis round: the rank of the hidden effect (effect on target), its rms
+// and dBIC, whether it wins, and with a truth model the largest error of its fitted values
+// against the truth's at the same paths (%); a control (`effect` empty) must end without a finding.
+json RoundFigures(const diagnosis::Round& round, const std::string& effect, const std::string& target,
+                  const models::Model* truth = nullptr) {
   json figures = json::object();
   if (effect.empty()) {
     figures["no_false_finding_holds"] = round.winner < 0 ? 1 : 0;
@@ -143,6 +139,15 @@ json DiagnoseCase(const std::string& campaign, const std::string& effect, const 
         figures["true_effect_rank"] = i + 1;
         figures["true_effect_rms_db"] = c.figures.rms_db;
         figures["true_effect_delta_bic"] = c.delta_bic;
+        if (truth) {  // every fitted value of the effect has its truth at the same path
+          double worst = 0;
+          for (const auto& v : c.values) {
+            if (!truth->parameters.Find(v.path)) throw std::runtime_error("the truth has no " + v.path + " to score the effect by");
+            const double t = truth->parameters.Get(v.path);
+            worst = std::max(worst, 100 * std::abs(v.value_si - t) / std::abs(t));
+          }
+          figures["true_effect_error_max_pct"] = worst;
+        }
         break;
       }
     }
@@ -150,7 +155,39 @@ json DiagnoseCase(const std::string& campaign, const std::string& effect, const 
     figures["winner_is_true_effect"] = w && w->candidate.effect == effect && w->candidate.target == target ? 1 : 0;
   }
   figures["candidates"] = round.candidates.size();
-  return {{"id", "diagnose " + campaign + "/calibrate"}, {"figures", figures}, {"seconds", sw.Seconds()}};
+  return figures;
+}
+
+// One round of `ttfit diagnose` on a shipped campaign's CALIB (configs/campaigns/README.md names
+// the effect its truth hides).
+json DiagnoseCase(const std::string& campaign, const std::string& effect, const std::string& target) {
+  const fs::path calib = kRoot / "configs/campaigns" / campaign / "calibrate.yaml";
+  const calibration::CalibConfig cfg = calibration::LoadCalibConfig(calib.string());
+  const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  diagnosis::DiagnoseOptions opt;
+  opt.jobs = 2;
+  bench::Stopwatch sw;
+  const diagnosis::Stage stage = diagnosis::LoadStage(calib.string(), ds, opt);
+  const diagnosis::Round round = diagnosis::DiagnoseStage(stage, ds, opt);
+  return {{"id", "diagnose " + campaign + "/calibrate"}, {"figures", RoundFigures(round, effect, target)}, {"seconds", sw.Seconds()}};
+}
+
+// A diagnosis scenario on a linear campaign (tests/scenarios/diagnosis/linear_scenarios.hpp): the
+// campaign measured on its truth's linear TTFRF, one round over the whole catalog (no virtual-test
+// confirmation: the data are the linear model's), scored against the truth.
+json ScenarioCase(const testing::scenarios::LinearScenario& sc) {
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const models::Model truth = models::LoadModelFromString(sc.truth_text, "truth");
+  diagnosis::DiagnoseOptions opt;
+  opt.jobs = 2;
+  opt.confirm = false;
+  bench::Stopwatch sw;
+  const diagnosis::Stage stage =
+      diagnosis::FitStage(sc.calib_text, sc.Dir() + "calibrate.yaml", sc.base_text, sc.Dir() + "baseline.yaml", ds, opt);
+  const diagnosis::Round round = diagnosis::DiagnoseStage(stage, ds, opt);
+  json figures = RoundFigures(round, sc.effect, sc.target, &truth);
+  figures["baseline_rms_db"] = stage.figures.rms_db;
+  return {{"id", "diagnose scenario " + sc.id}, {"figures", figures}, {"seconds", sw.Seconds()}};
 }
 
 // A Modelica Standard Library example simulated against its reference results
@@ -290,6 +327,11 @@ int main(int argc, char** argv) {
     diagnose("open_tc_d", "", "");                                   // the control: nothing hidden
     diagnose("cpa_pinned_damper", "cpa_damping", "cpa");             // chapter 5: a variant baseline
     diagnose("cpa_amplitude", "cpa_friction", "cpa");                // chapter 5: friction from the amplitudes
+  }
+  // the diagnosis scenarios on linear campaigns (the control also in the quick suite)
+  for (const auto& sc : testing::scenarios::LinearScenarios()) {
+    if (quick && !sc.effect.empty()) continue;
+    cases.emplace_back("diagnose scenario " + sc.id, [sc] { return ScenarioCase(sc); });
   }
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });

@@ -16,6 +16,7 @@
 #include "models/model_loader.hpp"
 #include "models/units.hpp"
 #include "tests/estimation/calibration/synthetic_helpers.hpp"
+#include "tests/scenarios/diagnosis/linear_scenarios.hpp"
 
 #include <gtest/gtest.h>
 
@@ -33,7 +34,6 @@ namespace {
 namespace ct = calibration::testing;
 
 const std::string kTd = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/";
-const std::string kCpa = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/damper_cpa_locked/";
 constexpr double kNmPerRpm = 60.0 / (2 * models::kPi);  // 1 Nm/rpm in Nm s/rad
 
 std::string Read(const std::string& path) {
@@ -56,17 +56,8 @@ const data::Dataset& ShippedTd() {
   return ds;
 }
 
-// A campaign measured on `truth`'s linear TTFRF with 0.1 % noise on the magnitude (seed 1).
-data::Dataset LinearCampaign(const models::Model& truth, const std::vector<double>& speeds, double f0, double f1,
-                             double df, double amplitude_Nm) {
-  data::Dataset ds = ct::PerfectDataset(truth, speeds, ct::Tones(f0, f1, df), amplitude_Nm);
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> noise(0, 0.001);
-  for (auto& p : ds.points) {
-    for (double& m : p.ttfrf) m *= 1 + noise(rng);
-  }
-  return ds;
-}
+using testing::scenarios::LinearCampaign;
+using testing::scenarios::LinearScenario;
 
 const Scored* Find(const Round& r, const std::string& effect, const std::string& target) {
   for (const auto& c : r.candidates) {
@@ -216,12 +207,16 @@ Stage LinearStage(const std::string& calib_path, const std::string& model_text, 
                   Options());
 }
 
+// The stage of a linear scenario (linear_scenarios.hpp): its CALIB on its baseline, fitted to `ds`.
+Stage ScenarioStage(const LinearScenario& sc, const data::Dataset& ds) {
+  return LinearStage(sc.Dir() + "calibrate.yaml", sc.base_text, sc.Dir() + "baseline.yaml", ds, sc.calib_text);
+}
+
 // Scenario 7 (the control): nothing hidden. Measured on the baseline itself.
 TEST(DiagnosisScenario, NothingHiddenGivesNoMissingEffect) {
-  const std::string base = Read(kTd + "baseline.yaml");
-  const models::Model truth = models::LoadModelFromString(base, "baseline.yaml");
-  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.25, 10);
-  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds);
+  const LinearScenario sc = testing::scenarios::NothingHidden();
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
   const Round r = DiagnoseStage(s0, ds, LinearOptions());
   EXPECT_EQ(r.winner, -1) << r.verdict;
   EXPECT_EQ(r.verdict.rfind("no missing effect found", 0), 0u) << r.verdict;
@@ -230,13 +225,10 @@ TEST(DiagnosisScenario, NothingHiddenGivesNoMissingEffect) {
 
 // Scenario 4 (added inertia): the hub carries 0.008 kg m^2 more than the model counts.
 TEST(DiagnosisScenario, AddedInertiaOnTheHub) {
-  const std::string base = Read(kTd + "baseline.yaml");
-  const std::string truth_text = yaml_patch::ReplaceValue(base, "truth", {"nodes", "hub", "inertia"}, "0.02 kg m^2");
-  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
-  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 40, 0.5, 10);
   // the CALIB's band widened to 40 Hz: the hub takes part in the rig's upper modes
-  const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[3, 40]");
-  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  const LinearScenario sc = testing::scenarios::AddedInertiaOnTheHub();
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
   const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
@@ -254,20 +246,18 @@ TEST(DiagnosisScenario, AddedInertiaOnTheHub) {
 // Scenario 6 (the dyno's PI speed controller): the baseline has none; the campaign's band
 // starts at 0.5 Hz, below the controller's ~1 Hz mode.
 TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
-  const std::string truth_text = Read(kTd + "baseline.yaml");
-  const std::string base = yaml_patch::RemoveMapEntry(truth_text, "baseline.yaml", {"elements"}, "dyno_control");
-  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
-  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 0.5, 16, 0.25, 10);
-  const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[0.5, 16]");
-  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  const LinearScenario sc = testing::scenarios::TheDynoSpeedController();
+  const models::Model truth = models::LoadModelFromString(sc.truth_text, "truth");
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
   const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
   EXPECT_EQ(w.candidate.effect, "speed_controller");
   EXPECT_EQ(w.candidate.target, "dyno");
   ASSERT_EQ(w.values.size(), 2u);
-  EXPECT_NEAR(w.values[0].value_si, truth.parameters.Get("dyno_control.kp"), 0.15 * truth.parameters.Get("dyno_control.kp"));
-  EXPECT_NEAR(w.values[1].value_si, truth.parameters.Get("dyno_control.ki"), 0.15 * truth.parameters.Get("dyno_control.ki"));
+  EXPECT_NEAR(w.values[0].value_si, truth.parameters.Get("speed_control.kp"), 0.15 * truth.parameters.Get("speed_control.kp"));
+  EXPECT_NEAR(w.values[1].value_si, truth.parameters.Get("speed_control.ki"), 0.15 * truth.parameters.Get("speed_control.ki"));
   const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
   EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
   std::printf("scenario 6: kp %.4g Nm s/rad (truth 8), ki %.4g Nm/rad (truth 80), rms %.4f -> %.4f dB, %.1f s\n",
@@ -279,16 +269,9 @@ TEST(DiagnosisScenario, TheDynoSpeedControllerWhenTheBaselineHasNone) {
 // which adds a rig mode near 50 Hz; the campaign's band reaches 60 Hz. The winner is rig_dof on
 // out_ujoint, its part's inertia, stiffness and damping within 15 % of the truth's.
 TEST(DiagnosisScenario, AnExtraRigDofInTheOutputUjoint) {
-  const std::string base = Read(kTd + "baseline.yaml");
-  std::string truth_text = yaml_patch::ReplaceValue(base, "truth", {"elements", "out_ujoint", "between"}, "[out_spindle, coupling]");
-  truth_text = yaml_patch::ReplaceValue(truth_text, "truth", {"elements", "out_ujoint", "stiffness"}, "19000 Nm/rad");
-  truth_text = yaml_patch::InsertMapEntry(truth_text, "truth", {"nodes"}, "coupling", "{inertia: 0.3 kg m^2}");
-  truth_text = yaml_patch::InsertMapEntry(truth_text, "truth", {"elements"}, "coupling_shaft",
-                                          "{type: spring_damper, between: [coupling, dyno], stiffness: 19000 Nm/rad, damping: 5 Nm s/rad}");
-  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
-  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 60, 0.5, 10);
-  const std::string calib = yaml_patch::ReplaceValue(Read(kTd + "calibrate.yaml"), "calibrate.yaml", {"bands"}, "[3, 60]");
-  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds, calib);
+  const LinearScenario sc = testing::scenarios::AnExtraRigDof();
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
   const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
@@ -388,14 +371,10 @@ void ExpectCpaDampingTable(const Scored& w, const models::Model& truth) {
 }
 
 TEST(DiagnosisScenario, CpaDampingTableOverSpeed) {
-  const std::string base = Read(kCpa + "baseline.yaml");
-  const std::string truth_text = yaml_patch::ReplaceValue(
-      base, "truth", {"elements", "cpa", "damping"},
-      "{table: {speed: [1200 rpm, 1500 rpm, 1800 rpm, 2000 rpm], damping: [0.001 Nm s/rad, 0.004 Nm s/rad, "
-      "0.0025 Nm s/rad, 0.003 Nm s/rad]}}");
-  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
-  const data::Dataset ds = LinearCampaign(truth, {1200, 1500, 1800, 2000}, 3, 80, 0.5, 30);
-  const Stage s0 = LinearStage(kCpa + "calibrate.yaml", base, kCpa + "baseline.yaml", ds);
+  const LinearScenario sc = testing::scenarios::CpaDampingTableOverSpeed();
+  const models::Model truth = models::LoadModelFromString(sc.truth_text, "truth");
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
   const Round r = DiagnoseStage(s0, ds, LinearOptions());
   ASSERT_EQ(r.winner, 0) << r.verdict;
   const Scored& w = r.candidates[0];
@@ -477,13 +456,10 @@ TEST(DiagnosisScenario, CpaFrictionFromTheAmplitudeCampaignAndNoneOnTheFrictionF
 // Scenario 3 (stiffening with speed, the one-stage CD failure of Table 3.8): the damper's
 // stiffness rises 15 -> 19 Nm/deg over the test speeds; the model has a constant one.
 TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
-  const std::string base = Read(kTd + "baseline.yaml");
-  const std::string truth_text = yaml_patch::ReplaceValue(
-      base, "truth", {"elements", "damper", "stiffness"},
-      "{table: {speed: [750 rpm, 1250 rpm, 1500 rpm, 2000 rpm], stiffness: [15 Nm/deg, 16 Nm/deg, 17 Nm/deg, 19 Nm/deg]}}");
-  const models::Model truth = models::LoadModelFromString(truth_text, "truth");
-  const data::Dataset ds = LinearCampaign(truth, {750, 1250, 1500, 2000}, 3, 16, 0.25, 10);
-  const Stage s0 = LinearStage(kTd + "calibrate.yaml", base, kTd + "baseline.yaml", ds);
+  const LinearScenario sc = testing::scenarios::StiffnessThatRisesWithSpeed();
+  const models::Model truth = models::LoadModelFromString(sc.truth_text, "truth");
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
   // (1) a constant stiffness cannot follow: the model's fn is high at the lowest speed and low
   // at the highest (+3.5 % and -4.7 %)
   ASSERT_TRUE(s0.figures.modal.front().fn_error_pct && s0.figures.modal.back().fn_error_pct);
