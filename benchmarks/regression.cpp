@@ -190,6 +190,42 @@ json ScenarioCase(const testing::scenarios::LinearScenario& sc) {
   return {{"id", "diagnose scenario " + sc.id}, {"figures", figures}, {"seconds", sw.Seconds()}};
 }
 
+// Scenarios 2 and 8 (docs/diagnosis.md): the shipped one_stage_td_locked campaign with the loss
+// factor held, diagnosed round after round as `--rounds auto` does: the two hidden effects must
+// be found in their order (the friction law, then the ATF damping across the damper), then
+// nothing; the damping against the truth's and the rms after each round.
+json TwoEffectsCase() {
+  const fs::path dir = kRoot / "configs/campaigns/one_stage_td_locked";
+  const data::Dataset ds = data::ReadDataset((kRoot / "datasets/one_stage_td_locked.h5").string());
+  diagnosis::DiagnoseOptions opt;
+  opt.jobs = 2;
+  bench::Stopwatch sw;
+  std::vector<diagnosis::Stage> stages = {diagnosis::FitStage(testing::scenarios::OneStageCalibWithTheLossHeld(),
+                                                              (dir / "calibrate_held_loss.yaml").string(),
+                                                              testing::scenarios::ReadText((dir / "baseline.yaml").string()),
+                                                              (dir / "baseline.yaml").string(), ds, opt)};
+  std::vector<std::string> found;
+  for (int round = 1; round <= 4; ++round) {
+    const diagnosis::Round r = diagnosis::DiagnoseStage(stages.back(), ds, opt);
+    if (r.winner < 0) break;
+    const auto& w = r.candidates[static_cast<size_t>(r.winner)];
+    found.push_back(w.candidate.effect + " on " + w.candidate.target);
+    stages.push_back(diagnosis::ApplyCandidate(stages.back(), w, ds, (fs::temp_directory_path() / "ttfit-regression").string(),
+                                               round, opt));
+  }
+  json figures = json::object();
+  figures["both_effects_in_order_holds"] =
+      found == std::vector<std::string>{"speed_friction on damper_fric", "viscous_damping on pump_turbine-hub"} ? 1 : 0;
+  figures["rounds"] = found.size();
+  figures["baseline_rms_db"] = stages.front().figures.rms_db;
+  figures["final_rms_db"] = stages.back().figures.rms_db;
+  const double truth = models::LoadModel((dir / "truth.yaml").string()).parameters.Get("atf_damping.damping");
+  for (const auto& [name, v] : stages.back().fitted_si) {
+    if (name == "damping_damper.damping") figures["atf_damping_error_pct"] = 100 * std::abs(v - truth) / truth;
+  }
+  return {{"id", "diagnose scenario two effects in two rounds"}, {"figures", figures}, {"seconds", sw.Seconds()}};
+}
+
 // A Modelica Standard Library example simulated against its reference results
 // (tests/reference/msl/): per signal, the largest pointwise error in % of the 2e-3 tube's
 // half-height (100 = on the tube's edge), and whether every signal stays inside the tube.
@@ -333,6 +369,7 @@ int main(int argc, char** argv) {
     if (quick && !sc.effect.empty()) continue;
     cases.emplace_back("diagnose scenario " + sc.id, [sc] { return ScenarioCase(sc); });
   }
+  if (!quick) cases.emplace_back("diagnose scenario two effects in two rounds", [] { return TwoEffectsCase(); });
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });
   cases.emplace_back("reference chapter2 eq2.12", [] { return Chapter2Case(); });

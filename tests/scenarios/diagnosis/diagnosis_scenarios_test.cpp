@@ -140,8 +140,7 @@ TEST(DiagnosisScenario, SpeedFrictionOnTheShippedCampaignAndTheAbsorbedAtfDampin
 // the friction law, then the damping across the damper, then nothing; the history falls twice.
 TEST(DiagnosisScenario, TwoHiddenEffectsAreFoundInTwoRounds) {
   const auto& ds = ShippedTd();
-  const std::string calib = yaml_patch::RemoveSequenceItem(Read(kTd + "calibrate.yaml"), "calibrate.yaml",
-                                                           {"parameters"}, 1);  // damper_loss.loss_factor
+  const std::string calib = testing::scenarios::OneStageCalibWithTheLossHeld();
   ASSERT_EQ(calib.find("damper_loss"), std::string::npos);
   std::vector<Stage> stages = {FitStage(calib, kTd + "calibrate_held_loss.yaml", Read(kTd + "baseline.yaml"),
                                         kTd + "baseline.yaml", ds, Options())};

@@ -143,6 +143,14 @@ inline LinearScenario CpaDampingTableOverSpeed() {
   return s;
 }
 
+// Scenarios 2 and 8 (ATF damping, and two effects at once) run on the shipped time-domain
+// campaign of one_stage_td_locked with this CALIB: the shipped one with the loss factor held at
+// its nominal 0.22 (its parameters[1]), so nothing soaks up the ATF damping.
+inline std::string OneStageCalibWithTheLossHeld() {
+  return yaml_patch::RemoveSequenceItem(ReadText(std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/calibrate.yaml"),
+                                        "calibrate.yaml", {"parameters"}, 1);
+}
+
 // Every linear scenario, in the order the suite runs them.
 inline std::vector<LinearScenario> LinearScenarios() {
   return {NothingHidden(), AddedInertiaOnTheHub(), TheDynoSpeedController(), StiffnessThatRisesWithSpeed(), AnExtraRigDof(),
