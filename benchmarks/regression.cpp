@@ -143,7 +143,8 @@ json RoundFigures(const diagnosis::Round& round, const std::string& effect, cons
           double worst = 0;
           for (const auto& v : c.values) {
             if (!truth->parameters.Find(v.path)) throw std::runtime_error("the truth has no " + v.path + " to score the effect by");
-            const double t = truth->parameters.Get(v.path);
+            const double t = truth->parameters.Get(v.path);  // each value against its own truth (none is zero)
+            if (t == 0) throw std::runtime_error("the truth's " + v.path + " is zero: no relative error");
             worst = std::max(worst, 100 * std::abs(v.value_si - t) / std::abs(t));
           }
           figures["true_effect_error_max_pct"] = worst;
@@ -210,6 +211,7 @@ json TwoEffectsCase() {
     if (r.winner < 0) break;
     const auto& w = r.candidates[static_cast<size_t>(r.winner)];
     found.push_back(w.candidate.effect + " on " + w.candidate.target);
+    // ApplyCandidate writes nothing: the folder only makes the texts' relative paths
     stages.push_back(diagnosis::ApplyCandidate(stages.back(), w, ds, (fs::temp_directory_path() / "ttfit-regression").string(),
                                                round, opt));
   }

@@ -27,6 +27,7 @@ struct CompareArgs {
 };
 
 int RunCompare(const CompareArgs& a) {
+  diagnosis::CheckCompareArguments(a.first, a.dataset, a.model);
   // Refuses a busy or used DIR before any work; creates nothing yet.
   std::optional<OutputFolder> folder;
   if (!a.out.empty()) folder.emplace(a.out, "compare", a.force);

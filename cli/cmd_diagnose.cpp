@@ -194,7 +194,7 @@ const RegisterCommand reg(
       sub.add_flag("--no-confirm", o->no_confirm,
                    "Do not confirm a finding in the virtual test of the CALIB's plan (linear mode only)");
       sub.add_flag("--no-leave-one-speed-out", o->no_leave_one_speed_out,
-                   "Do not require a finding to predict each test speed from the others (one refit per speed)");
+                   "Do not score the finding by how it predicts each test speed from the others (one refit per speed)");
       sub.add_option("--effects", o->effects, "Only these effects of the catalog (names, comma separated)")->delimiter(',');
       return [o] { return RunDiagnose(*o); };
     });

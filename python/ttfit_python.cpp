@@ -433,9 +433,9 @@ PYBIND11_MODULE(ttfit, m) {
         "each progress line");
   m.def("diagnose", &Diagnose, py::arg("calib"), py::arg("jobs") = 2, py::arg("progress") = py::none(),
         "One diagnosis round of a CALIB.yaml (docs/diagnosis.md); returns diagnosis.json as a dict");
-  m.def("compare", &CompareCall, py::arg("calib"), py::arg("dataset") = py::none(), py::arg("model") = py::none(),
+  m.def("compare", &CompareCall, py::arg("path"), py::arg("dataset") = py::none(), py::arg("model") = py::none(),
         py::arg("out") = py::none(),
-        "Where a model fails (docs/compare.md): compare(calib) the CALIB's model at its start values, compare(calib, "
+        "Where a model fails (docs/compare.md): compare(calib_path) the CALIB's model at its start values, compare(calib_path, "
         "model=path) that model (e.g. a fit's fitted_model.yaml) against the CALIB's data, compare(model_path, dataset=path) "
         "a model against every point and tone; returns compare.json as a dict; `out` writes compare.json and residuals.csv "
         "into that folder");

@@ -877,8 +877,7 @@ void WriteCompareOutputs(const std::string& dir, const Comparison& c) {
   WriteFileAtomically((std::filesystem::path(dir) / "residuals.csv").string(), ResidualsCsv(c));
 }
 
-Comparison CompareFiles(const std::string& first, const std::string& dataset, const std::string& model,
-                        calibration::CalibConfig* config) {
+void CheckCompareArguments(const std::string& first, const std::string& dataset, const std::string& model) {
   if (!dataset.empty() && !model.empty()) {
     throw std::invalid_argument("--model: give either CALIB.yaml --model MODEL.yaml or MODEL.yaml DATA.h5, not both");
   }
@@ -892,12 +891,17 @@ Comparison CompareFiles(const std::string& first, const std::string& dataset, co
     }
   }
   if (!model.empty()) calibration::RejectTruthFile(model, "--model");
+  if (!dataset.empty()) calibration::RejectTruthFile(first, "model");
+}
+
+Comparison CompareFiles(const std::string& first, const std::string& dataset, const std::string& model,
+                        calibration::CalibConfig* config) {
+  CheckCompareArguments(first, dataset, model);
   calibration::CalibConfig cfg;
   if (dataset.empty()) {
     cfg = calibration::LoadCalibConfig(first);
   } else {
     // MODEL DATA: every point, every tone, the most prominent peak of the lowest speed tracked
-    calibration::RejectTruthFile(first, "model");
     cfg.source = dataset;
     cfg.model_path = first;
     cfg.dataset_path = dataset;

@@ -185,6 +185,10 @@ Trend FitTrend(const std::string& feature, const std::string& unit, const std::v
 // throws std::invalid_argument with one line naming the file.
 Comparison CompareFiles(const std::string& first, const std::string& dataset = "", const std::string& model = "",
                         calibration::CalibConfig* config = nullptr);
+// The checks of CompareFiles' arguments that need no file read (the forms, a dataset's extension,
+// no truth file as the model): std::invalid_argument. CompareFiles makes them first; the CLI too,
+// before it takes its output folder.
+void CheckCompareArguments(const std::string& first, const std::string& dataset, const std::string& model);
 
 std::string CompareJson(const Comparison& c);
 std::string ResidualsCsv(const Comparison& c);

@@ -548,7 +548,7 @@ std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
 void ScoreLeaveOneSpeedOut(const Stage& st, Scored& c, const data::Dataset& dataset, const DiagnoseOptions& options, Round& round) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!round.stage_loso) {
-    round.stage_loso = ComputeLeaveOneSpeedOut(st.config, st.model, dataset, options.jobs);
+    round.stage_loso = ComputeLeaveOneSpeedOut(st.config, st.model, dataset, options.jobs, options.should_stop);
     if (options.progress && round.stage_loso->ok()) {
       options.progress(fmt::format("diagnose: leave one speed out, calibrated model: RSS {:.4g}, rms {:.3f} dB ({} refits)",
                                    round.stage_loso->rss, round.stage_loso->rms_db, round.stage_loso->refits));
@@ -560,7 +560,7 @@ void ScoreLeaveOneSpeedOut(const Stage& st, Scored& c, const data::Dataset& data
   } else {
     models::Model fitted = c.problem->model();
     for (size_t i = 0; i < c.full_params_si.size(); ++i) fitted.parameters.SetByIndex(static_cast<int>(i), c.full_params_si[i]);
-    c.loso = ComputeLeaveOneSpeedOut(c.problem->config(), fitted, dataset, options.jobs);
+    c.loso = ComputeLeaveOneSpeedOut(c.problem->config(), fitted, dataset, options.jobs, options.should_stop);
     if (!c.loso->ok()) {
       c.loso_verdict = "not scored leaving one speed out: " + c.loso->failure;
     } else {
@@ -770,7 +770,7 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
                                  "({:+.0f} %, below the {:.0f} % a finding needs there)",
                                  *stage_cost, *c.time_cost, -100 * gain, 100 * options.min_gain);
   }
-  if (round.winner >= 0 && options.leave_one_speed_out) {
+  if (round.winner >= 0 && options.leave_one_speed_out && !(options.should_stop && options.should_stop())) {
     ScoreLeaveOneSpeedOut(st, round.candidates[static_cast<size_t>(round.winner)], dataset, options, round);
   }
   round.confirm_seconds = Seconds(tc);
@@ -788,7 +788,7 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
                                       r.candidate.effect, r.candidate.target, r.delta_bic, w.delta_bic,
                                       SeparatingTest(w, r));
         auto& runner = round.candidates[i];
-        if (options.leave_one_speed_out && w.loso && w.loso->ok()) {
+        if (options.leave_one_speed_out && w.loso && w.loso->ok() && !(options.should_stop && options.should_stop())) {
           const auto t1 = std::chrono::steady_clock::now();
           ScoreLeaveOneSpeedOut(st, runner, dataset, options, round);
           round.confirm_seconds += Seconds(t1);

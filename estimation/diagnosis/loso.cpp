@@ -38,15 +38,25 @@ std::optional<double> FromNeighbours(const FreeParameter& q, const std::vector<F
     while (hi + 1 < known.size() && known[hi].first < x) ++hi;  // the segment [hi-1, hi] holding x, or the end one
     const auto& [x0, y0] = known[hi - 1];
     const auto& [x1, y1] = known[hi];
-    v = y0 + (y1 - y0) * (x - x0) / (x1 - x0);
+    v = x1 > x0 ? y0 + (y1 - y0) * (x - x0) / (x1 - x0) : y0;
   }
   return std::clamp(v, q.lower_si, q.upper_si);
 }
 
+// Stops a refit's solver when asked to.
+class StopWhen final : public calibration::FitObserver {
+ public:
+  explicit StopWhen(const std::function<bool()>& stop) : stop_(stop) {}
+  bool ShouldStop() override { return stop_ && stop_(); }
+
+ private:
+  const std::function<bool()>& stop_;
+};
+
 }  // namespace
 
 LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config, const models::Model& fitted,
-                                         const data::Dataset& dataset, int jobs) {
+                                         const data::Dataset& dataset, int jobs, const std::function<bool()>& should_stop) {
   LeaveOneSpeedOut out;
   calibration::CalibConfig base = config;
   base.initial_from.clear();
@@ -59,7 +69,14 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
   base.solver.global = calibration::GlobalAlgorithm::None;
   base.solver.include_initial = true;
   base.solver.threads = 1;
-  const calibration::Problem full(base, fitted, dataset);
+  std::optional<calibration::Problem> problem;
+  try {
+    problem.emplace(base, fitted, dataset);
+  } catch (const std::exception& e) {
+    out.failure = e.what();
+    return out;
+  }
+  const calibration::Problem& full = *problem;
   const auto& points = full.points();
   // the speeds, each with its points
   std::map<double, std::vector<int>> by_speed;
@@ -87,6 +104,10 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
     const auto& [speed, left] = groups[g];
     SpeedPrediction& sp = predictions[g];
     sp.speed_rpm = speed;
+    if (should_stop && should_stop()) {
+      failures[g] = "interrupted";
+      return;
+    }
     try {
       calibration::CalibConfig c = base;
       c.points.clear();
@@ -126,7 +147,8 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
         const auto held = std::count_if(options.hold.begin(), options.hold.end(), in_table);
         return free > 0 && held == free;
       });
-      calibration::FitOutcome fit = calibration::Fit(c, fitted, dataset);
+      StopWhen stop(should_stop);
+      calibration::FitOutcome fit = calibration::Fit(c, fitted, dataset, {}, &stop);
       const auto t = fit.summary.termination;
       if (t == calibration::Termination::kBadStart || t == calibration::Termination::kCostFunctionFailed ||
           t == calibration::Termination::kSolverFailure || t == calibration::Termination::kUserInterrupt) {

@@ -14,6 +14,7 @@
 #include "estimation/data/dataset.hpp"
 #include "models/model_loader.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,10 @@ struct LeaveOneSpeedOut {
 // `config` (its `initial:` values and initial_from are ignored: the fit starts from `fitted`, a
 // model holding the fitted values) over `dataset`, `jobs` refits at a time. Needs two or more
 // speeds. Never throws for a refit that fails: `failure` says which speed and why.
+// `should_stop` (may be empty) is polled before each refit and by its solver; when it answers
+// true, the result is a failure "interrupted".
 LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config, const models::Model& fitted,
-                                         const data::Dataset& dataset, int jobs);
+                                         const data::Dataset& dataset, int jobs,
+                                         const std::function<bool()>& should_stop = {});
 
 }  // namespace ttfit::diagnosis

@@ -2,7 +2,8 @@
 // or torque meter part way along a shaft, an inertia between two compliances, which adds a mode
 // (the output-shaft mode of a test cell). The shaft's spring k becomes two springs in series, the
 // first 2k (held), the second (free, with a damping) to a new node whose inertia is free; at the
-// start the two give k statically, so below the new mode the model is the calibrated one, and
+// start the two give k statically, so below the new mode the model is the calibrated one (with a
+// little damping across the shaft, a quarter of the part's 2 % of critical), and
 // the new mode starts at the top of the CALIB's bands (where the fit can pull it into them).
 #include "estimation/diagnosis/effect.hpp"
 
@@ -34,7 +35,15 @@ class RigDof final : public Effect {
     std::vector<Candidate> out;
     for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
       const auto& el = *net.elements[static_cast<size_t>(e)];
-      if (el.type() != "spring" && el.type() != "spring_damper") continue;
+      // a plain spring (a spring_damper's damping would have to be split as well) that no torque
+      // sensor reads (a split would move the meter to one side of the new part)
+      if (el.type() != "spring") continue;
+      bool sensed = false;
+      for (const auto& sensor : net.sensors) {
+        sensed = sensed || (sensor.kind == models::Sensor::Kind::Torque &&
+                            std::find(sensor.elements.begin(), sensor.elements.end(), e) != sensor.elements.end());
+      }
+      if (sensed) continue;
       const auto ports = ctx.PortNames(e);
       if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || ctx.PinnedTogether(ports[0], ports[1])) continue;
       // a bare shaft: no other element between its nodes (a damper's spring has its friction,
@@ -82,7 +91,7 @@ class RigDof final : public Effect {
                 ", damping: " + QuantityText(c0, "Nm s/rad", models::Quantity::Damping) + "}",
             "added by ttfit diagnose: the rest of " + el.name() + " (" + el.name() + " holds the first part)");
       } catch (const std::exception&) {
-        continue;  // a layout the patch cannot edit (an alias, a tag, a block `between:`)
+        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
       }
       Candidate c = MakeCandidate(*this, el.name(),
                                   "splits " + el.name() + " (" + QuantityText(k, k_unit, models::Quantity::Stiffness) +

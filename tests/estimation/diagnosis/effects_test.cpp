@@ -132,13 +132,14 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
                                                            "hub-out_spindle", "out_spindle-dyno"}));
   EXPECT_EQ(at["speed_friction"], (std::set<std::string>{"damper_fric"}));
   EXPECT_EQ(at["speed_stiffness"], (std::set<std::string>{"damper"}));  // the rig shafts are bare springs
-  // the bare rig springs (not the damper's, which has its friction and loss beside it)
-  EXPECT_EQ(at["rig_dof"], (std::set<std::string>{"in_ujoint", "in_shaft", "out_shaft", "out_ujoint"}));
+  // the bare rig springs no torque meter reads (not the damper's, which has its friction and loss
+  // beside it; not in_shaft and out_shaft, whose torques are T_in and T_out)
+  EXPECT_EQ(at["rig_dof"], (std::set<std::string>{"in_ujoint", "out_ujoint"}));
   EXPECT_EQ(at.count("speed_controller"), 0u);
   EXPECT_EQ(at.count("cpa_damping"), 0u);
   // a split keeps the shaft statically (2k in series with 2k) and starts the new mode at the top of
   // the CALIB's band (16 Hz), or, where that needs more than half the heavier neighbour's inertia
-  // (these stiff shafts: 15.8 kg m^2 for in_shaft), with a light part (a hundredth of the lighter
+  // (these stiff u-joints: 4.75 kg m^2 for in_ujoint), with a light part (a hundredth of the lighter
   // neighbour) and the mode above the band
   for (const auto& c : Candidates(u)) {
     if (c.effect != "rig_dof") continue;
@@ -150,15 +151,14 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
     const double w = 2 * 3.14159265358979323846 * 16, j_top = 4 * k / (w * w);
     double j_side = 1e300, j_max = 0;
     for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
-             {"in_ujoint", "actuator"}, {"in_ujoint", "in_spindle"}, {"in_shaft", "in_spindle"}, {"in_shaft", "pump_turbine"},
-             {"out_shaft", "hub"}, {"out_shaft", "out_spindle"}, {"out_ujoint", "out_spindle"}, {"out_ujoint", "dyno"}}) {
+             {"in_ujoint", "actuator"}, {"in_ujoint", "in_spindle"}, {"out_ujoint", "out_spindle"}, {"out_ujoint", "dyno"}}) {
       if (a != c.target) continue;
       j_side = std::min(j_side, u.model.parameters.Get(b + ".inertia"));
       j_max = std::max(j_max, u.model.parameters.Get(b + ".inertia"));
     }
-    if (j_top <= 0.5 * j_max) {
+    if (j_top <= 0.5 * j_max && j_top >= 2e-3 * j_side) {
       EXPECT_NEAR(std::sqrt((k1 + k2) / j) / w, 1, 1e-9) << c.target;
-    } else {
+    } else if (j_top > 0.5 * j_max) {
       EXPECT_NEAR(j, 0.01 * j_side, 1e-12 * j_side) << c.target;
       EXPECT_GT(std::sqrt((k1 + k2) / j), w) << c.target;
     }

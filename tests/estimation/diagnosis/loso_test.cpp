@@ -1,9 +1,9 @@
 // Leave-one-speed-out prediction (estimation/diagnosis/loso.hpp) on a two-inertia rig whose
 // shaft stiffness is a table over speed, measured perfectly or with noise:
-//   - a stiffness that follows a straight line in speed: the table, refitted without each speed
-//     and its knot there predicted from the neighbours (between them, or extrapolated beyond the
-//     ends), predicts every left-out speed exactly; a constant stiffness fitted to the same data
-//     does not;
+//   - a stiffness that follows a straight line in speed: the table (its knots started 5 % off),
+//     refitted without each speed and its knot there predicted from the neighbours (between them,
+//     or extrapolated beyond the ends), predicts every left-out speed exactly; a constant
+//     stiffness fitted to the same data does not;
 //   - a constant true stiffness measured with noise: the table fits the noise better in sample,
 //     but predicts the left-out speeds worse than the constant: memorising is not rewarded.
 #include "estimation/calibration/fit.hpp"
@@ -80,7 +80,10 @@ TEST(LeaveOneSpeedOut, ATableOnAStraightLinePredictsEveryLeftOutSpeedAConstantDo
   const models::Model truth = models::LoadModelFromString(Rig(Table({1200, 1300, 1400, 1500})), "truth.yaml");
   const data::Dataset data = calibration::testing::PerfectDataset(truth, kSpeeds, calibration::testing::Tones(5, 60, 1));
 
-  const LeaveOneSpeedOut table = ComputeLeaveOneSpeedOut(StiffnessCalib(true), truth, data, 2);
+  // from knots 5 % off the line: each refit puts the others back on it, and the left-out knot is
+  // predicted from them (were it not, it would keep its 5 % and miss its speed)
+  const models::Model off = models::LoadModelFromString(Rig(Table({1260, 1365, 1470, 1575})), "off.yaml");
+  const LeaveOneSpeedOut table = ComputeLeaveOneSpeedOut(StiffnessCalib(true), off, data, 2);
   ASSERT_TRUE(table.ok()) << table.failure;
   ASSERT_EQ(table.speeds.size(), 4u);
   EXPECT_EQ(table.refits, 4);
