@@ -173,6 +173,29 @@ json DiagnoseCase(const std::string& campaign, const std::string& effect, const 
   return {{"id", "diagnose " + campaign + "/calibrate"}, {"figures", RoundFigures(round, effect, target)}, {"seconds", sw.Seconds()}};
 }
 
+// A diagnosis scenario on a shipped campaign as its test runs it (tests/scenarios/diagnosis):
+// `calib_text` (empty: the shipped CALIB) on the shipped baseline, only `effects`, no
+// virtual-test confirmation.
+json ShippedScenarioCase(const std::string& id, const std::string& campaign, const std::string& calib_text,
+                         const std::vector<std::string>& effects, const std::string& effect, const std::string& target) {
+  const fs::path dir = kRoot / "configs/campaigns" / campaign;
+  const data::Dataset ds = data::ReadDataset((kRoot / "datasets" / (campaign + ".h5")).string());
+  diagnosis::DiagnoseOptions opt;
+  opt.jobs = 2;
+  opt.confirm = false;
+  opt.effects = effects;
+  bench::Stopwatch sw;
+  const diagnosis::Stage stage =
+      calib_text.empty() ? diagnosis::LoadStage((dir / "calibrate.yaml").string(), ds, opt)
+                         : diagnosis::FitStage(calib_text, (dir / "calibrate_scenario.yaml").string(),
+                                               testing::scenarios::ReadText((dir / "baseline.yaml").string()),
+                                               (dir / "baseline.yaml").string(), ds, opt);
+  const diagnosis::Round round = diagnosis::DiagnoseStage(stage, ds, opt);
+  json figures = RoundFigures(round, effect, target);
+  figures["baseline_rms_db"] = stage.figures.rms_db;
+  return {{"id", "diagnose scenario " + id}, {"figures", figures}, {"seconds", sw.Seconds()}};
+}
+
 // A diagnosis scenario on a linear campaign (tests/scenarios/diagnosis/linear_scenarios.hpp): the
 // campaign measured on its truth's linear TTFRF, one round over the whole catalog (no virtual-test
 // confirmation: the data are the linear model's), scored against the truth.
@@ -371,7 +394,20 @@ int main(int argc, char** argv) {
     if (quick && !sc.effect.empty()) continue;
     cases.emplace_back("diagnose scenario " + sc.id, [sc] { return ScenarioCase(sc); });
   }
-  if (!quick) cases.emplace_back("diagnose scenario two effects in two rounds", [] { return TwoEffectsCase(); });
+  if (!quick) {
+    cases.emplace_back("diagnose scenario two effects in two rounds", [] { return TwoEffectsCase(); });
+    for (const char* c : {"open_tc_b", "open_tc_c"}) {  // chapter 4: the flow inertia of converters B and C
+      cases.emplace_back(std::string("diagnose scenario flow_inertia ") + c, [c] {
+        return ShippedScenarioCase(std::string("flow_inertia ") + c, c, "", testing::scenarios::OpenConverterCandidates(),
+                                   "flow_inertia", "turbine");
+      });
+    }
+    cases.emplace_back("diagnose scenario converter_curves open_tc_d", [] {  // chapter 4: D's K curve, held in its CALIB
+      return ShippedScenarioCase("converter_curves open_tc_d", "open_tc_d", testing::scenarios::OpenTcDCalibWithTheKCurveHeld(),
+                                 {"converter_curves", "flow_inertia", "added_inertia"}, "converter_curves",
+                                 "converter.capacity_factor");
+    });
+  }
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });
   cases.emplace_back("reference chapter2 eq2.12", [] { return Chapter2Case(); });

@@ -535,7 +535,7 @@ void ExpectFlowInertiaOnTheTurbine(const std::string& campaign, const std::vecto
 // A on the whole catalog (speed_stiffness on the damper comes second; every fn within 0.2 %
 // after), B and C on the inertia, damping and speed-stiffness candidates (within 2 %, the
 // issue's bound on the damper mode after diagnosis).
-const std::vector<std::string> kNoFriction = {"flow_inertia", "added_inertia", "viscous_damping", "speed_stiffness"};
+const std::vector<std::string> kNoFriction = testing::scenarios::OpenConverterCandidates();
 TEST(DiagnosisScenario, FlowInertiaOnTheTurbineOfTheOpenConverter) { ExpectFlowInertiaOnTheTurbine("open_tc_a", {}, 1.0); }
 TEST(DiagnosisScenario, FlowInertiaOnTheTurbineOfOpenConverterB) { ExpectFlowInertiaOnTheTurbine("open_tc_b", kNoFriction, 2.0); }
 TEST(DiagnosisScenario, FlowInertiaOnTheTurbineOfOpenConverterC) { ExpectFlowInertiaOnTheTurbine("open_tc_c", kNoFriction, 2.0); }
@@ -572,10 +572,7 @@ TEST(DiagnosisScenario, NoFlowInertiaOnTheConventionalDamperConverter) {
 TEST(DiagnosisScenario, ConverterCurvesRecoverTheCapacityFactorOfConverterD) {
   const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/open_tc_d/";
   const data::Dataset ds = data::ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/open_tc_d.h5");
-  std::string calib = Read(dir + "calibrate.yaml");
-  const auto from = calib.find("parameters:"), to = calib.find("objective:");
-  ASSERT_TRUE(from != std::string::npos && to != std::string::npos);
-  calib.replace(from, to - from, "parameters:\n  - {path: converter.lag, initial: 5 ms, lower: 1 ms, upper: 20 ms}\n");
+  const std::string calib = testing::scenarios::OpenTcDCalibWithTheKCurveHeld();
   DiagnoseOptions o = Options();
   o.confirm = false;
   o.effects = {"converter_curves", "flow_inertia", "added_inertia"};

@@ -151,6 +151,23 @@ inline std::string OneStageCalibWithTheLossHeld() {
                                         "calibrate.yaml", {"parameters"}, 1);
 }
 
+// Chapter 4's K-curve scenario runs on the shipped open_tc_d campaign with this CALIB: the shipped
+// one with the K knots held at the catalogue curve (only the fluid lag free).
+inline std::string OpenTcDCalibWithTheKCurveHeld() {
+  std::string calib = ReadText(std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/open_tc_d/calibrate.yaml");
+  const auto from = calib.find("parameters:"), to = calib.find("objective:");
+  if (from == std::string::npos || to == std::string::npos) throw std::runtime_error("open_tc_d/calibrate.yaml: no parameters: ... objective:");
+  calib.replace(from, to - from, "parameters:\n  - {path: converter.lag, initial: 5 ms, lower: 1 ms, upper: 20 ms}\n");
+  return calib;
+}
+
+// The candidates the open-converter scenarios B and C fit (inertia, damping and speed stiffness;
+// the friction candidates left out for time: they rank far below on the full catalog).
+inline const std::vector<std::string>& OpenConverterCandidates() {
+  static const std::vector<std::string> e = {"flow_inertia", "added_inertia", "viscous_damping", "speed_stiffness"};
+  return e;
+}
+
 // Every linear scenario, in the order the suite runs them.
 inline std::vector<LinearScenario> LinearScenarios() {
   return {NothingHidden(), AddedInertiaOnTheHub(), TheDynoSpeedController(), StiffnessThatRisesWithSpeed(), AnExtraRigDof(),
