@@ -116,19 +116,17 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
       }
       for (int p : left) sp.points.push_back(points[static_cast<size_t>(p)].id);
       // parameters only the left-out points inform: held in the refit, predicted afterwards
-      struct {
-        std::vector<std::string> hold;
-      } options;
+      std::vector<std::string> hold;
       for (const auto& fp : full.parameters()) {
         const bool only_left = !fp.points.empty() && std::all_of(fp.points.begin(), fp.points.end(), [&](int p) {
           return std::find(left.begin(), left.end(), p) != left.end();
         });
-        if (only_left) options.hold.push_back(fp.name);
+        if (only_left) hold.push_back(fp.name);
       }
-      sp.held = options.hold;
+      sp.held = hold;
       // held in the setup itself (a knot as a fixed knot, by its abscissa; a parameter out of the
       // free list): a problem with them free cannot be built without their points
-      for (const auto& name : options.hold) {
+      for (const auto& name : hold) {
         const auto q = std::find_if(full.parameters().begin(), full.parameters().end(), [&](const FreeParameter& fp) { return fp.name == name; });
         if (q->table_x) {
           const std::string prefix = name.substr(0, name.rfind('['));
@@ -144,7 +142,7 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
         const auto in_table = [&](const std::string& name) { return name.rfind(tc.prefix + "[", 0) == 0; };
         const auto free = std::count_if(full.parameters().begin(), full.parameters().end(),
                                         [&](const FreeParameter& fp) { return fp.table_x && in_table(fp.name); });
-        const auto held = std::count_if(options.hold.begin(), options.hold.end(), in_table);
+        const auto held = std::count_if(hold.begin(), hold.end(), in_table);
         return free > 0 && held == free;
       });
       StopWhen stop(should_stop);
@@ -156,9 +154,9 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
         return;
       }
       std::vector<double> vec = fit.result.full_params_si;
-      for (const auto& name : options.hold) {
+      for (const auto& name : hold) {
         const auto q = std::find_if(full.parameters().begin(), full.parameters().end(), [&](const FreeParameter& fp) { return fp.name == name; });
-        const auto v = FromNeighbours(*q, full.parameters(), options.hold, vec);
+        const auto v = FromNeighbours(*q, full.parameters(), hold, vec);
         if (!v) {
           failures[g] = fmt::format("{} is informed by the points at {:g} rpm alone and has no neighbour to predict it from", name, speed);
           return;
