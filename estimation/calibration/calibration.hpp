@@ -410,6 +410,9 @@ struct FitResult {
   long linear_evaluations = 0;              // time mode with jacobian: linear
   double wall_s = 0;
   std::vector<double> full_params_si;       // the model vector at the optimum
+  // The model TTFRF of every point at the optimum (the mode's evaluator), as the statistics
+  // computed it; nullopt where the point could not be evaluated.
+  std::vector<std::optional<models::Ttfrf>> model_ttfrf;
 };
 
 // Runs the starts of one problem (NLopt global search and/or Latin-hypercube multistart, LM or
@@ -451,8 +454,8 @@ std::string FormatSummary(const Problem& problem, const FitResult& result);
 // The fit for MATLAB (docs/calibration_format.md "fit.mat"): a MATLAB v7.3 file of plain
 // variables (texts as char rows, numbers as columns): the parameters in the user's units and SI
 // with standard errors, bounds and correlations, the modal table, and the TTFRFs, test and model
-// (the mode's evaluator at the fitted values: in time mode a virtual test per point), one row per
-// point and tone. Written to `file`; `name` in messages.
+// (result.model_ttfrf, the statistics' evaluation at the optimum), one row per point and tone.
+// Written to `file`; `name` in messages.
 void WriteFitMat(const std::string& file, const Problem& problem, const FitResult& result, const std::string& name);
 // Writes DIR/fit.json, fit.mat, parameters.csv, modal_errors.csv, fitted_model.yaml atomically.
 // With a polish, `linear_stage` is the linear fit it started from (fit.json "linear_fit").

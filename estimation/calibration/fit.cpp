@@ -15,6 +15,17 @@
 #include <stdexcept>
 
 namespace ttfit::calibration {
+void HoldInConfig(CalibConfig& config, const FreeParameter& fp) {
+  if (fp.table_x) {  // a knot: held like a fixed_knots entry (by its speed, in rad/s)
+    const std::string prefix = fp.name.substr(0, fp.name.rfind('['));
+    for (auto& tc : config.tables) {
+      if (tc.prefix == prefix) tc.fixed_knots.push_back(fmt::format("{:.17g} rad/s", *fp.table_x));
+    }
+  } else {
+    std::erase_if(config.parameters, [&](const ParameterConfig& pc) { return pc.path == fp.name; });
+  }
+}
+
 namespace {
 
 // The configuration and model of `config` with `hold` removed from the free set: every free
@@ -32,18 +43,12 @@ std::pair<CalibConfig, models::Model> HoldAtStart(const CalibConfig& config, con
   for (const auto& h : hold) {
     const bool is_param = std::any_of(c.parameters.begin(), c.parameters.end(), [&](const auto& pc) { return pc.path == h; });
     const bool is_table = std::any_of(c.tables.begin(), c.tables.end(), [&](const auto& tc) { return tc.prefix == h; });
-    const auto knot = std::find_if(full.parameters().begin(), full.parameters().end(),
-                                   [&](const FreeParameter& fp) { return fp.name == h && fp.table_x; });
-    if (is_param) {
-      std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return pc.path == h; });
-    } else if (is_table) {
+    const auto free = std::find_if(full.parameters().begin(), full.parameters().end(),
+                                   [&](const FreeParameter& fp) { return fp.name == h; });
+    if (is_table) {
       std::erase_if(c.tables, [&](const TableConfig& tc) { return tc.prefix == h; });
-    } else if (knot != full.parameters().end()) {
-      // a single knot: held like a fixed_knots entry (by its speed, in rad/s)
-      const std::string prefix = h.substr(0, h.rfind('['));
-      for (auto& tc : c.tables) {
-        if (tc.prefix == prefix) tc.fixed_knots.push_back(fmt::format("{:.17g} rad/s", *knot->table_x));
-      }
+    } else if (free != full.parameters().end() && (is_param || free->table_x)) {
+      HoldInConfig(c, *free);
     } else {
       throw std::invalid_argument(fmt::format("{}: fit options: hold: '{}' is not a free parameter, knot or fitted table "
                                               "(free: {})",

@@ -27,6 +27,10 @@ namespace ttfit::calibration {
 // Warm starts for repeated fits (diagnosis, batch): where to start and what to hold. Names are
 // free parameters of the CALIB: a parameter path ("damper.stiffness"), a table knot
 // ("damper_fric.torque[2]") or, in `hold`, also a whole fitted table ("damper_fric.torque").
+// Takes one free parameter of a problem built from `config` out of its free set: a parameter out
+// of `parameters:`, a table knot as a `fixed_knots` entry of its table (by its abscissa, in rad/s).
+void HoldInConfig(CalibConfig& config, const FreeParameter& fp);
+
 struct FitOptions {
   // Start from these values (SI) instead of the CALIB's `initial` / `initial_from`. Each must lie
   // within its bounds.

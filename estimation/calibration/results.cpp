@@ -1,6 +1,5 @@
 // Fit outputs: fit.json, fit.mat, parameters.csv, modal_errors.csv, the fitted model YAML, summary.
 #include "estimation/calibration/calibration.hpp"
-#include "common/parallel_for.hpp"
 #include "estimation/calibration/internal/jacobian.hpp"
 #include "estimation/data/mat_file.hpp"
 #include "models/model_loader.hpp"
@@ -247,18 +246,13 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
 void WriteFitMat(const std::string& file, const Problem& problem, const FitResult& r, const std::string& name) {
   const double nan = std::nan("");
   const auto value = [&](const std::optional<double>& v) { return v && std::isfinite(*v) ? *v : nan; };
-  // the model's TTFRF at every point first (in time mode a virtual test each, on the fit's
-  // threads), before the file and the HDF5 library's lock are taken; a point that cannot be
-  // evaluated again gets NaN rows, as its rms in fit.json is null
+  // the model's TTFRF at every point as the statistics computed it at the optimum; a point that
+  // could not be evaluated there gets NaN rows, as its rms in fit.json is null
   const size_t np = problem.points().size();
-  std::vector<std::optional<models::Ttfrf>> model_ttfrf(np);
-  ParallelFor(np, std::max(1, problem.config().solver.threads), [&](size_t p) {
-    try {
-      models::Ttfrf t = problem.ModelTtfrf(r.full_params_si, static_cast<int>(p));
-      if (t.magnitude.size() == problem.points()[p].frequency_Hz.size()) model_ttfrf[p] = std::move(t);
-    } catch (const std::exception&) {
-    }
-  });
+  if (r.model_ttfrf.size() != np) {
+    throw std::logic_error(fmt::format("{}: the fit result holds {} model TTFRFs for {} points", name, r.model_ttfrf.size(), np));
+  }
+  const auto& model_ttfrf = r.model_ttfrf;
   data::MatWriter m(file, name);
   m.Text("calib_path", problem.config().source);
   m.Text("model_path", problem.config().model_path);
@@ -344,6 +338,10 @@ void WriteFitMat(const std::string& file, const Problem& problem, const FitResul
   for (size_t p = 0; p < np; ++p) {
     const PointData& pt = problem.points()[p];
     const auto& t = model_ttfrf[p];
+    if (t && t->magnitude.size() != pt.frequency_Hz.size()) {
+      throw std::logic_error(fmt::format("{}: point {}: {} model tones for {} data tones", name, pt.id, t->magnitude.size(),
+                                         pt.frequency_Hz.size()));
+    }
     for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) {
       which.push_back(static_cast<double>(p + 1));
       f.push_back(pt.frequency_Hz[i]);

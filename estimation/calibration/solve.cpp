@@ -195,6 +195,7 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
     fr.correlation = Eigen::MatrixXd::Identity(k, k);
     fr.rms_error_db = std::numeric_limits<double>::quiet_NaN();
     fr.rms_error_db_per_point.assign(p.points().size(), std::numeric_limits<double>::quiet_NaN());
+    fr.model_ttfrf.assign(p.points().size(), std::nullopt);
     fr.aic = fr.bic = std::numeric_limits<double>::quiet_NaN();
     fr.evaluations = p.evaluations();
     fr.linear_evaluations = p.linear_evaluations();

@@ -83,6 +83,7 @@ void ComputeStatistics(const Problem& p, const std::vector<double>& u, FitResult
     fr.modal.push_back(row);
   }
   fr.rms_error_db = cnt_all ? std::sqrt(sum_all / static_cast<double>(cnt_all)) : 0;
+  fr.model_ttfrf = std::move(tt);  // kept for the fit's files (fit.mat)
   // ---- covariance from the SVD of J (scaled coordinates), rank deficiency kept explicit
   fr.std_error_si.assign(static_cast<size_t>(k), std::numeric_limits<double>::quiet_NaN());
   fr.correlation = Eigen::MatrixXd::Identity(k, k);

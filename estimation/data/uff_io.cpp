@@ -498,11 +498,12 @@ std::vector<double> DetectTones(const std::vector<double>& t_in, double fs_Hz, c
   return tones;
 }
 
-bool Upper(const std::string& a, const char* b) {
-  std::string u = a;
-  std::transform(u.begin(), u.end(), u.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-  return u == b;
+std::string UpperCase(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  return s;
 }
+
+bool Upper(const std::string& a, const char* b) { return UpperCase(a) == b; }
 
 }  // namespace
 
@@ -681,8 +682,7 @@ Dataset ReadUff(const std::string& path) {
     MeasuredPoint& mp = ds.points[index[id]];
     if (time || tone_list) {
       auto& list = records[id];
-      std::string channel = p.response;
-      std::transform(channel.begin(), channel.end(), channel.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+      const std::string channel = UpperCase(p.response);
       if (time && channel != "T_IN" && channel != "T_OUT" && channel != "S_IN" && channel != "S_OUT") {
         throw DataError(fmt::format("{}: record 6 field 5: response '{}': the channels of a time record are T_in, T_out, S_in and S_out",
                                     where(p), p.response));

@@ -126,16 +126,8 @@ LeaveOneSpeedOut ComputeLeaveOneSpeedOut(const calibration::CalibConfig& config,
       sp.held = hold;
       // held in the setup itself (a knot as a fixed knot, by its abscissa; a parameter out of the
       // free list): a problem with them free cannot be built without their points
-      for (const auto& name : hold) {
-        const auto q = std::find_if(full.parameters().begin(), full.parameters().end(), [&](const FreeParameter& fp) { return fp.name == name; });
-        if (q->table_x) {
-          const std::string prefix = name.substr(0, name.rfind('['));
-          for (auto& tc : c.tables) {
-            if (tc.prefix == prefix) tc.fixed_knots.push_back(fmt::format("{:.17g} rad/s", *q->table_x));
-          }
-        } else {
-          std::erase_if(c.parameters, [&](const calibration::ParameterConfig& pc) { return pc.path == name; });
-        }
+      for (const auto& fp : full.parameters()) {
+        if (std::find(hold.begin(), hold.end(), fp.name) != hold.end()) calibration::HoldInConfig(c, fp);
       }
       // a table whose every free knot is held leaves the free set
       std::erase_if(c.tables, [&](const calibration::TableConfig& tc) {
