@@ -124,4 +124,20 @@ ScalarOrTable ElementBuilder::ParameterOrTable(const std::string& key, Quantity 
   return out;
 }
 
+Stiffening ElementBuilder::OptionalStiffening() {
+  Stiffening out;
+  const auto law = spec_.Optional("stiffening");
+  if (!law) return out;
+  law->CheckKeys({"a", "ref_speed"});
+  const ConfigNode a = law->Child("a");
+  const double av = a.AsQuantity(Quantity::Dimensionless);
+  CheckSign(a, av, Sign::NonNegative);
+  const ConfigNode ref = law->Child("ref_speed");
+  const double rv = ref.AsQuantity(Quantity::AngularSpeed);
+  CheckSign(ref, rv, Sign::Positive);
+  out.a = ParameterAt("stiffening.a", Quantity::Dimensionless, Sign::NonNegative, av, a.ScalarLocation(), a);
+  out.ref = ParameterAt("stiffening.ref_speed", Quantity::AngularSpeed, Sign::Positive, rv, ref.ScalarLocation(), ref);
+  return out;
+}
+
 }  // namespace ttfit::models

@@ -31,6 +31,21 @@ struct ScalarOrTable {
   double Slope(const double* p, double xq) const;
 };
 
+// The centrifugal stiffening law of arc springs pressed into their guides (optional key
+// `stiffening: {a: 0.3, ref_speed: 2000 rpm}` of spring and staged_spring): the stiffness is
+// multiplied by 1 + a (Omega / Omega_ref)^2, Omega the element's mean speed at the operating
+// point; a >= 0 (dimensionless, the relative rise at Omega_ref), Omega_ref > 0. Both are
+// parameters "<name>.stiffening.a" and "<name>.stiffening.ref_speed".
+struct Stiffening {
+  int a = -1, ref = -1;  // parameter indices; -1: no law (factor 1)
+  bool present() const { return a >= 0; }
+  double Factor(const double* p, double omega) const {
+    if (a < 0) return 1.0;
+    const double r = omega / p[ref];
+    return 1.0 + p[a] * r * r;
+  }
+};
+
 class ElementBuilder {
  public:
   using NodeLookup = std::function<int(const ConfigNode& where, const std::string& name)>;
@@ -69,6 +84,8 @@ class ElementBuilder {
   // spec[key] is a value ("2 Nm") or {table: {speed: [...] rpm, <key>: [...] Nm}}.
   ScalarOrTable ParameterOrTable(const std::string& key, Quantity q, Sign sign,
                                  const std::string& x_key = "speed", Quantity xq = Quantity::AngularSpeed);
+  // The optional spec[stiffening] law (none without the key).
+  Stiffening OptionalStiffening();
 
   const Element* FindElement(const std::string& element_name) const { return find_element_(element_name); }
 

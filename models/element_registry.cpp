@@ -20,7 +20,7 @@ namespace ttfit::models {
 
 const std::vector<ElementType>& ElementTypes() {
   static const std::vector<ElementType> types = {
-      {"spring", "linear torsional spring", {"between", "stiffness"}, BuildSpring, false, ElementType::Pinning::Nodes},
+      {"spring", "linear torsional spring", {"between", "stiffness", "stiffening"}, BuildSpring, false, ElementType::Pinning::Nodes},
       {"damper", "linear viscous damper", {"between", "damping"}, BuildDamper, false, ElementType::Pinning::Nodes},
       {"spring_damper", "spring and damper in parallel", {"between", "stiffness", "damping"}, BuildSpringDamper, false, ElementType::Pinning::Nodes},
       {"structural_damper", "c = eta k / w_ref across a stiffness", {"across", "loss_factor", "reference"}, BuildStructuralDamper, true},
@@ -32,7 +32,7 @@ const std::vector<ElementType>& ElementTypes() {
       {"lash", "elasto-backlash: dead zone +-b/2, then a spring-damper that never pulls", {"between", "stiffness", "damping", "backlash"}, BuildLash, false, ElementType::Pinning::Nodes},
       {"pi_speed_controller", "PI speed controller on a node", {"node", "kp", "ki", "reference"}, BuildPiSpeedController},
       {"friction", "tanh Coulomb friction F(mean speed) tanh(dw / w_s)", {"between", "torque", "slip_speed"}, BuildFriction, false, ElementType::Pinning::Nodes},
-      {"staged_spring", "piecewise-linear multi-stage spring with end stop", {"between", "stiffness", "knees", "stop"}, BuildStagedSpring, false, ElementType::Pinning::Nodes},
+      {"staged_spring", "piecewise-linear multi-stage spring with end stop", {"between", "stiffness", "knees", "stop", "stiffening"}, BuildStagedSpring, false, ElementType::Pinning::Nodes},
       {"cpa", "centrifugal pendulum absorber on a host node", {"host", "mass", "pivot_radius", "arm", "order", "damping", "count", "friction", "slip_speed"}, BuildCpa, false, ElementType::Pinning::Builder},
       {"torque_converter", "hydrodynamic torque converter, open clutch: capacity factor K(SR), torque ratio TR(SR), stator on a one-way clutch", {"pump", "turbine", "capacity_factor", "torque_ratio", "lag"}, BuildTorqueConverter},
       {"momentum_converter", "hydrodynamic torque converter, open clutch: dynamic momentum model (Hrovat & Tobler 1985), toroidal flow rate as a state, stator on a one-way clutch", {"pump", "turbine", "pump_radius", "turbine_radius", "stator_radius", "pump_angle", "turbine_angle", "stator_angle", "pump_inlet_angle", "turbine_inlet_angle", "stator_inlet_angle", "pump_shock", "turbine_shock", "stator_shock", "flow_area", "path_length", "density", "friction", "pump_fluid_inertia", "turbine_fluid_inertia"}, BuildMomentumConverter},

@@ -2,19 +2,24 @@
 
 namespace ttfit::models {
 
-LinearLink::LinearLink(std::string name, std::vector<int> ports, std::string type, ScalarOrTable k, int c_index)
-    : Element(std::move(name), std::move(ports)), type_(std::move(type)), k_(std::move(k)), c_(c_index) {
+LinearLink::LinearLink(std::string name, std::vector<int> ports, std::string type, ScalarOrTable k, int c_index,
+                       Stiffening stiffening)
+    : Element(std::move(name), std::move(ports)), type_(std::move(type)), k_(std::move(k)), c_(c_index), law_(stiffening) {
   if (k_.is_table) {
     for (int i : k_.y_indices) UseParameter(i);
   } else if (k_.scalar_index >= 0) {
     UseParameter(k_.scalar_index);
   }
   if (c_ >= 0) UseParameter(c_);
+  if (law_.present()) {
+    UseParameter(law_.a);
+    UseParameter(law_.ref);
+  }
 }
 
 void LinearLink::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
   double tau = 0;
-  if (has_k()) tau += k_.Evaluate(s.p, MeanSpeed(s)) * (s.phi[0] - s.phi[1]);
+  if (has_k()) tau += Stiffness(s.p, MeanSpeed(s)) * (s.phi[0] - s.phi[1]);
   if (c_ >= 0) tau += s.p[c_] * (s.w[0] - s.w[1]);
   f[0] -= tau;
   f[1] += tau;
@@ -23,7 +28,7 @@ void LinearLink::AddForces(const ElementState& s, LocalVector& f, LocalVector&) 
 void LinearLink::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.Resize(2, 0);
   // the mean speed is a property of the operating point, not of the state: no extra term
-  const double k = has_k() ? k_.Evaluate(s.p, MeanSpeed(s)) : 0.0;
+  const double k = Stiffness(s.p, MeanSpeed(s));
   const double c = c_ >= 0 ? s.p[c_] : 0.0;
   t.K << k, -k, -k, k;
   t.C << c, -c, -c, c;
@@ -32,7 +37,8 @@ void LinearLink::ComputeTangent(const ElementState& s, ElementTangent& t) const 
 void BuildSpring(ElementBuilder& b) {
   auto ports = b.Nodes("between", 2);
   ScalarOrTable k = b.ParameterOrTable("stiffness", Quantity::Stiffness, Sign::Positive);
-  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring", std::move(k), -1));
+  const Stiffening law = b.OptionalStiffening();
+  b.Emit(std::make_unique<LinearLink>(b.name(), ports, "spring", std::move(k), -1, law));
 }
 
 void BuildDamper(ElementBuilder& b) {

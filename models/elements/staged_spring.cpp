@@ -7,13 +7,17 @@
 namespace ttfit::models {
 
 StagedSpring::StagedSpring(std::string name, std::vector<int> ports, std::vector<int> stiffness, std::vector<int> knees,
-                           int stop_angle, int stop_stiffness)
+                           int stop_angle, int stop_stiffness, Stiffening stiffening)
     : Element(std::move(name), std::move(ports)), k_(std::move(stiffness)), knees_(std::move(knees)),
-      stop_angle_(stop_angle), stop_k_(stop_stiffness) {
+      stop_angle_(stop_angle), stop_k_(stop_stiffness), law_(stiffening) {
   for (int i : k_) UseParameter(i);
   for (int i : knees_) UseParameter(i);
   if (stop_angle_ >= 0) UseParameter(stop_angle_);
   if (stop_k_ >= 0) UseParameter(stop_k_);
+  if (law_.present()) {
+    UseParameter(law_.a);
+    UseParameter(law_.ref);
+  }
 }
 
 double StagedSpring::Torque(const double* p, double delta) const {
@@ -46,14 +50,15 @@ double StagedSpring::Slope(const double* p, double delta) const {
 }
 
 void StagedSpring::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
-  const double tau = Torque(s.p, s.phi[0] - s.phi[1]);
+  const double tau = Torque(s.p, s.phi[0] - s.phi[1]) * law_.Factor(s.p, 0.5 * (s.mean_w[0] + s.mean_w[1]));
   f[0] -= tau;
   f[1] += tau;
 }
 
 void StagedSpring::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.Resize(2, 0);
-  const double k = Slope(s.p, s.phi[0] - s.phi[1]);
+  // the mean speed is a property of the operating point, not of the state: no extra term
+  const double k = Slope(s.p, s.phi[0] - s.phi[1]) * law_.Factor(s.p, 0.5 * (s.mean_w[0] + s.mean_w[1]));
   t.K << k, -k, -k, k;
 }
 
@@ -125,7 +130,8 @@ void BuildStagedSpring(ElementBuilder& b) {
     stop_angle = b.ParameterAt("stop.angle", Quantity::Angle, Sign::Positive, angle, a.ScalarLocation(), a);
     stop_k = b.ParameterAt("stop.stiffness", Quantity::Stiffness, Sign::Positive, kstop, ksn.ScalarLocation(), ksn);
   }
-  b.Emit(std::make_unique<StagedSpring>(b.name(), ports, std::move(k_idx), std::move(knee_idx), stop_angle, stop_k));
+  const Stiffening law = b.OptionalStiffening();
+  b.Emit(std::make_unique<StagedSpring>(b.name(), ports, std::move(k_idx), std::move(knee_idx), stop_angle, stop_k, law));
 }
 
 }  // namespace ttfit::models

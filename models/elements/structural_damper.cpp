@@ -6,12 +6,17 @@
 
 namespace ttfit::models {
 
-StructuralDamper::StructuralDamper(std::string name, std::vector<int> ports, ScalarOrTable k, int eta_index, int wref_index)
-    : Element(std::move(name), std::move(ports)), k_(std::move(k)), eta_(eta_index), wref_(wref_index) {
+StructuralDamper::StructuralDamper(std::string name, std::vector<int> ports, ScalarOrTable k, Stiffening law, int eta_index,
+                                   int wref_index)
+    : Element(std::move(name), std::move(ports)), k_(std::move(k)), law_(law), eta_(eta_index), wref_(wref_index) {
   if (k_.is_table) {
     for (int i : k_.y_indices) UseParameter(i);
   } else {
     UseParameter(k_.scalar_index);
+  }
+  if (law_.present()) {
+    UseParameter(law_.a);
+    UseParameter(law_.ref);
   }
   UseParameter(eta_);
   UseParameter(wref_);
@@ -36,8 +41,10 @@ void BuildStructuralDamper(ElementBuilder& b) {
   if (!e) across.Fail(fmt::format("undefined element '{}'", target));
   const auto* link = dynamic_cast<const LinearLink*>(e);
   ScalarOrTable k;
+  Stiffening law;
   if (link && link->has_k()) {
     k = link->stiffness();
+    law = link->stiffening();
   } else if (auto idx = b.parameters().Find(target + ".stiffness")) {
     // Any element exposing a "<target>.stiffness" parameter will do.
     k.scalar_index = *idx;
@@ -47,7 +54,7 @@ void BuildStructuralDamper(ElementBuilder& b) {
   }
   const int eta = b.Parameter("loss_factor", Quantity::Dimensionless, Sign::NonNegative);
   const int wref = b.Parameter("reference", Quantity::AngularSpeed, Sign::Positive, 2.0 * kPi * 70.0);
-  b.Emit(std::make_unique<StructuralDamper>(b.name(), e->ports(), std::move(k), eta, wref));
+  b.Emit(std::make_unique<StructuralDamper>(b.name(), e->ports(), std::move(k), law, eta, wref));
 }
 
 }  // namespace ttfit::models
