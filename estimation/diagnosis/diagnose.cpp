@@ -540,6 +540,61 @@ std::optional<double> TimeCost(CalibConfig c, const models::Model& model,
   }
 }
 
+// A candidate that lowers the BIC by more than the threshold and the RSS by the minimum gain.
+bool PassesRules(const Scored& c, const DiagnoseOptions& options) {
+  return c.delta_bic < -options.threshold && c.cost_reduction >= options.min_gain;
+}
+
+// The ambiguous runner-up ranks first when it predicts the speeds left out of the fit better by
+// this factor (leave-one-speed-out RSS) and passes what the winner passed.
+constexpr double kLosoTieBreak = 0.5;
+
+// Whether candidate c may be the winner as far as the virtual test goes: true when it need not
+// or cannot be confirmed (no --confirm, no plan, the calibrated model's own virtual test fails:
+// c.confirmation says which) or when it lowers the time-domain cost by --min-gain at the tones
+// where the two linear models differ most (both simulated there); false (c.confirmation says
+// why) otherwise.
+bool ConfirmInTimeMode(const Stage& st, Scored& c, const data::Dataset& dataset, const DiagnoseOptions& options) {
+  if (!options.confirm) return true;
+  if (c.problem->config().plan_path.empty()) {
+    c.confirmation = "not confirmed in time mode: the CALIB has no plan";
+    return true;
+  }
+  // both models in the virtual test, at the tones where their linear predictions differ most
+  auto bands = ConfirmationTones(st, c, options.confirm_sharp, options.confirm_spread);
+  std::sort(bands.begin(), bands.end(), [](const auto& a, const auto& b) { return a.lo_Hz < b.lo_Hz; });
+  bands.erase(std::unique(bands.begin(), bands.end(),
+                          [](const auto& a, const auto& b) { return std::abs(a.lo_Hz - b.lo_Hz) <= 1e-9 * b.lo_Hz; }),
+              bands.end());
+  std::string why_stage, why;
+  const auto stage = TimeCost(st.config, st.model, st.fitted_si, dataset, options.jobs, bands, &why_stage);
+  if (!stage) {
+    c.confirmation = "not confirmed in time mode: the calibrated model's virtual test failed: " + why_stage;
+    return true;
+  }
+  c.stage_time_cost = stage;
+  c.time_cost = TimeCost(c.problem->config(), c.problem->model(), c.fitted_si, dataset, options.jobs, bands, &why);
+  if (!c.time_cost) {
+    c.confirmation = "not confirmed: its virtual test failed: " + why;
+    return false;
+  }
+  const double gain = 1 - *c.time_cost / *stage;
+  if (options.progress) {
+    options.progress(fmt::format("diagnose: virtual test of {} on {} at {} tones: cost {:.4g} -> {:.4g} ({:+.0f} %)",
+                                 c.candidate.effect, c.candidate.target, bands.size(), *stage, *c.time_cost, -100 * gain));
+  }
+  if (gain >= options.min_gain) {
+    c.confirmation = fmt::format(
+        "confirmed in the virtual test of the plan at {} tones: time-domain cost {:.4g} -> {:.4g} ({:+.0f} %)", bands.size(),
+        *stage, *c.time_cost, -100 * gain);
+    return true;
+  }
+  c.confirmation = fmt::format("not confirmed in the virtual test of the plan: time-domain cost {:.4g} -> {:.4g} "
+                               "({:+.0f} %, below the {:.0f} % a finding needs there)",
+                               *stage, *c.time_cost, -100 * gain, 100 * options.min_gain);
+  return false;
+}
+
 // The leave-one-speed-out prediction of a candidate against the stage's (computed once per
 // round): the figures and a sentence. A score, not a rule: an effect that truly varies from one
 // test speed to the next without a law (Table 5.4's CPA damping, 0.001/0.003/0.002/0.003 Nm s/rad)
@@ -723,84 +778,57 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
   for (size_t i = 0; i < round.candidates.size(); ++i) {
     auto& c = round.candidates[i];
     if (!c.plausible) break;
-    if (c.delta_bic >= -options.threshold || c.cost_reduction < options.min_gain) continue;
-    if (!options.confirm) {
+    if (!PassesRules(c, options)) continue;
+    const bool needs_test = options.confirm && !c.problem->config().plan_path.empty();
+    if (needs_test && tried++ >= 3) break;
+    if (ConfirmInTimeMode(st, c, dataset, options)) {
       round.winner = static_cast<int>(i);
       break;
     }
-    if (c.problem->config().plan_path.empty()) {
-      c.confirmation = "not confirmed in time mode: the CALIB has no plan";
-      round.winner = static_cast<int>(i);
-      break;
-    }
-    if (tried++ >= 3) break;
-    // both models in the virtual test, at the tones where their linear predictions differ most
-    auto bands = ConfirmationTones(st, c, options.confirm_sharp, options.confirm_spread);
-    std::sort(bands.begin(), bands.end(), [](const auto& a, const auto& b) { return a.lo_Hz < b.lo_Hz; });
-    bands.erase(std::unique(bands.begin(), bands.end(),
-                            [](const auto& a, const auto& b) { return std::abs(a.lo_Hz - b.lo_Hz) <= 1e-9 * b.lo_Hz; }),
-                bands.end());
-    std::string why_stage, why;
-    const auto stage_cost = TimeCost(st.config, st.model, st.fitted_si, dataset, options.jobs, bands, &why_stage);
-    if (!stage_cost) {
-      c.confirmation = "not confirmed in time mode: the calibrated model's virtual test failed: " + why_stage;
-      round.winner = static_cast<int>(i);
-      break;
-    }
-    c.stage_time_cost = stage_cost;
-    c.time_cost = TimeCost(c.problem->config(), c.problem->model(), c.fitted_si, dataset, options.jobs, bands, &why);
-    if (!c.time_cost) {
-      c.confirmation = "not confirmed: its virtual test failed: " + why;
-      continue;
-    }
-    const double gain = 1 - *c.time_cost / *stage_cost;
-    if (options.progress) {
-      options.progress(fmt::format("diagnose: virtual test of {} on {} at {} tones: cost {:.4g} -> {:.4g} ({:+.0f} %)",
-                                   c.candidate.effect, c.candidate.target, bands.size(), *stage_cost, *c.time_cost,
-                                   -100 * gain));
-    }
-    if (gain >= options.min_gain) {
-      c.confirmation = fmt::format(
-          "confirmed in the virtual test of the plan at {} tones: time-domain cost {:.4g} -> {:.4g} ({:+.0f} %)",
-          bands.size(), *stage_cost, *c.time_cost, -100 * gain);
-      round.winner = static_cast<int>(i);
-      break;
-    }
-    c.confirmation = fmt::format("not confirmed in the virtual test of the plan: time-domain cost {:.4g} -> {:.4g} "
-                                 "({:+.0f} %, below the {:.0f} % a finding needs there)",
-                                 *stage_cost, *c.time_cost, -100 * gain, 100 * options.min_gain);
   }
   if (round.winner >= 0 && options.leave_one_speed_out && !(options.should_stop && options.should_stop())) {
     ScoreLeaveOneSpeedOut(st, round.candidates[static_cast<size_t>(round.winner)], dataset, options, round);
   }
-  round.confirm_seconds = Seconds(tc);
   if (round.winner >= 0) {
-    const auto& w = round.candidates[static_cast<size_t>(round.winner)];
-    round.verdict = w.sentence + (w.loso_verdict.empty() ? "" : "; " + w.loso_verdict) +
-                    (w.confirmation.empty() ? "" : "; " + w.confirmation);
     // a runner-up that explains the residual about as well
-    for (size_t i = static_cast<size_t>(round.winner) + 1; i < round.candidates.size(); ++i) {
+    const size_t wi = static_cast<size_t>(round.winner);
+    for (size_t i = wi + 1; i < round.candidates.size(); ++i) {
       const auto& r = round.candidates[i];
       if (!r.plausible) break;
+      const auto& w = round.candidates[wi];
       const double gap = r.delta_bic - w.delta_bic;
-      if (gap < std::max(6.0, 0.1 * std::abs(w.delta_bic))) {
-        round.ambiguity = fmt::format("{} on {} explains the residual about as well (dBIC {:+.1f} against {:+.1f}); {}",
-                                      r.candidate.effect, r.candidate.target, r.delta_bic, w.delta_bic,
-                                      SeparatingTest(w, r));
-        auto& runner = round.candidates[i];
-        if (options.leave_one_speed_out && w.loso && w.loso->ok() && !(options.should_stop && options.should_stop())) {
-          const auto t1 = std::chrono::steady_clock::now();
-          ScoreLeaveOneSpeedOut(st, runner, dataset, options, round);
-          round.confirm_seconds += Seconds(t1);
-          if (runner.loso && runner.loso->ok()) {
-            *round.ambiguity += fmt::format("; leaving each test speed out, {} predicts them better (RSS {:.4g} against {:.4g})",
-                                            runner.loso->rss < w.loso->rss ? runner.candidate.effect : w.candidate.effect,
-                                            std::min(runner.loso->rss, w.loso->rss), std::max(runner.loso->rss, w.loso->rss));
+      if (gap >= std::max(6.0, 0.1 * std::abs(w.delta_bic))) break;
+      std::string ambiguity = fmt::format("{} on {} explains the residual about as well (dBIC {:+.1f} against {:+.1f}); {}",
+                                          r.candidate.effect, r.candidate.target, r.delta_bic, w.delta_bic,
+                                          SeparatingTest(w, r));
+      auto& runner = round.candidates[i];
+      if (options.leave_one_speed_out && w.loso && w.loso->ok() && !(options.should_stop && options.should_stop())) {
+        ScoreLeaveOneSpeedOut(st, runner, dataset, options, round);
+        if (runner.loso && runner.loso->ok()) {
+          const bool runner_better = runner.loso->rss < w.loso->rss;
+          ambiguity += fmt::format("; leaving each test speed out, {} predicts them better (RSS {:.4g} against {:.4g})",
+                                   runner_better ? runner.candidate.effect : w.candidate.effect,
+                                   std::min(runner.loso->rss, w.loso->rss), std::max(runner.loso->rss, w.loso->rss));
+          // Equally good in sample, clearly better out of sample: the runner-up ranks first (a
+          // table that fits each speed's noise against a law over speed), if it passes the rules
+          // and its confirmation as the winner did.
+          if (runner.loso->rss < kLosoTieBreak * w.loso->rss && PassesRules(runner, options) &&
+              ConfirmInTimeMode(st, runner, dataset, options)) {
+            ambiguity = fmt::format("{} on {} explains the tested speeds about as well (dBIC {:+.1f} against {:+.1f}) but "
+                                    "predicts the speeds left out of its fit worse (RSS {:.4g} against {:.4g}), so it ranks "
+                                    "second; {}",
+                                    w.candidate.effect, w.candidate.target, w.delta_bic, runner.delta_bic, w.loso->rss,
+                                    runner.loso->rss, SeparatingTest(runner, w));
+            std::swap(round.candidates[wi], round.candidates[i]);
           }
         }
       }
+      round.ambiguity = std::move(ambiguity);
       break;
     }
+    const auto& w = round.candidates[wi];
+    round.verdict = w.sentence + (w.loso_verdict.empty() ? "" : "; " + w.loso_verdict) +
+                    (w.confirmation.empty() ? "" : "; " + w.confirmation);
   } else {
     std::string unconfirmed;
     for (const auto& c : round.candidates) {
@@ -823,6 +851,7 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
         options.threshold, 100 * options.min_gain, options.confirm ? ", confirmed in the virtual test" : "",
         round.evaluated, unconfirmed, closest);
   }
+  round.confirm_seconds = Seconds(tc);  // the leave-one-speed-out refits included (the summary tells them apart)
   round.seconds = Seconds(t0);
   return round;
 }

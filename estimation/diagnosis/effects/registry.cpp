@@ -14,6 +14,7 @@ std::unique_ptr<Effect> MakeSpeedController();
 std::unique_ptr<Effect> MakeFlowInertia();
 std::unique_ptr<Effect> MakeConverterCurves();
 std::unique_ptr<Effect> MakeRigDof();
+std::unique_ptr<Effect> MakeStiffeningLaw();
 
 const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
   static const std::vector<std::unique_ptr<Effect>> catalog = [] {
@@ -22,6 +23,7 @@ const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
     c.push_back(MakeViscousDamping());
     c.push_back(MakeSpeedFriction());
     c.push_back(MakeSpeedStiffness());
+    c.push_back(MakeStiffeningLaw());
     c.push_back(MakeCoulombFriction());
     c.push_back(MakeCpaDamping());
     c.push_back(MakeCpaFriction());

@@ -487,6 +487,48 @@ TEST(DiagnosisScenario, StiffnessThatRisesWithSpeed) {
   std::printf("scenario 3: rms %.4f -> %.4f dB\n", s0.figures.rms_db, s1.figures.rms_db);
 }
 
+// Scenario 3 under the law (k (1 + a (speed / 2000 rpm)^2), a = 0.3, 14 Nm/deg at rest). In
+// sample the speed table's four knots (one per test speed) fit as well as the law's two
+// parameters (dBIC -2102.6 against -2102.1: the knots also fit each speed's fn-extraction noise,
+// which the fn term weighs heavily); leaving each speed out, the law predicts it and the table
+// does not, so the law ranks first and the table is named as the ambiguous runner-up. Its values
+// come out within 15 % of the truth, and applied, the error falls to the noise.
+TEST(DiagnosisScenario, StiffeningLawOverSpeed) {
+  const LinearScenario sc = testing::scenarios::StiffeningLawOnTheDamper();
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
+  ASSERT_TRUE(s0.figures.modal.front().fn_error_pct && s0.figures.modal.back().fn_error_pct);
+  EXPECT_GT(*s0.figures.modal.front().fn_error_pct, 1.0);
+  EXPECT_LT(*s0.figures.modal.back().fn_error_pct, -1.0);
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "stiffening_law");
+  EXPECT_EQ(w.candidate.target, "damper");
+  ASSERT_EQ(w.values.size(), 1u);  // the CALIB frees the stiffness already
+  EXPECT_EQ(w.values[0].path, "damper.stiffening.a");
+  EXPECT_NEAR(w.values[0].value_si, 0.3, 0.15 * 0.3);
+  ASSERT_GE(r.candidates.size(), 2u);
+  const Scored& table = r.candidates[1];
+  EXPECT_EQ(table.candidate.effect, "speed_stiffness");
+  EXPECT_EQ(table.candidate.target, "damper");
+  ASSERT_TRUE(r.ambiguity) << r.verdict;
+  EXPECT_NE(r.ambiguity->find("speed_stiffness on damper explains the tested speeds about as well"), std::string::npos)
+      << *r.ambiguity;
+  ASSERT_TRUE(w.loso && w.loso->ok() && table.loso && table.loso->ok() && r.stage_loso && r.stage_loso->ok());
+  EXPECT_LT(w.loso->rss, 0.5 * table.loso->rss);
+  EXPECT_LT(w.loso->rss, 0.5 * r.stage_loso->rss);
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  ExpectModalTargets(s1, 1, 5);
+  const double k0 = s1.model.parameters.Get("damper.stiffness");
+  EXPECT_NEAR(k0, 14 / models::kDegToRad, 0.15 * 14 / models::kDegToRad);
+  std::printf("stiffening law: a %.4f (truth 0.3), k %.3f Nm/deg (truth 14), dBIC %.1f (table %.1f), leave-one-speed-out RSS "
+              "%.4g (table %.4g, calibrated %.4g), rms %.4f -> %.4f dB, %.1f s\n",
+              w.values[0].value_si, k0 * models::kDegToRad, w.delta_bic, table.delta_bic, w.loso->rss, table.loso->rss,
+              r.stage_loso->rss, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
+}
+
 // Chapter 4 (reflected flow inertia of an open converter): the shipped open_tc_a campaign, a
 // time-domain tri-tone virtual test of the truth (converter A with 0.015 kg m^2 of flow inertia
 // on the turbine at SR 0, vanishing at SR 0.95). The baseline's damper mode is too high at low

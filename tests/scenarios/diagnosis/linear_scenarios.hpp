@@ -112,6 +112,16 @@ inline LinearScenario StiffnessThatRisesWithSpeed() {
                   "", 3, 16, 0.25, "speed_stiffness", "damper");
 }
 
+// Scenario 3 under the two-parameter law: the damper is 14 Nm/deg at rest and stiffens by 30 % of
+// that at 2000 rpm (k (1 + 0.3 (speed / 2000 rpm)^2): 14.6 / 15.6 / 16.4 / 18.2 Nm/deg at the
+// test speeds); the model has a constant stiffness.
+inline LinearScenario StiffeningLawOnTheDamper() {
+  const std::string base = ReadText(std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/baseline.yaml");
+  std::string t = yaml_patch::ReplaceValue(base, "truth", {"elements", "damper", "stiffness"}, "14 Nm/deg");
+  t = yaml_patch::InsertMapEntry(t, "truth", {"elements", "damper"}, "stiffening", "{a: 0.3, ref_speed: 2000 rpm}");
+  return OneStage("stiffening_law damper", t, "", 3, 16, 0.25, "stiffening_law", "damper");
+}
+
 // Catalog effect 9: the output u-joint is a coupling of 0.3 kg m^2 between two 19000 Nm/rad parts
 // (in series the 9500 Nm/rad the model has), damped by 5 Nm s/rad: a rig mode near 50 Hz; the
 // band reaches 60 Hz. Named as rig_dof names its parts (out_ujoint_mid, out_ujoint_rig).
@@ -170,8 +180,8 @@ inline const std::vector<std::string>& OpenConverterCandidates() {
 
 // Every linear scenario, in the order the suite runs them.
 inline std::vector<LinearScenario> LinearScenarios() {
-  return {NothingHidden(), AddedInertiaOnTheHub(), TheDynoSpeedController(), StiffnessThatRisesWithSpeed(), AnExtraRigDof(),
-          CpaDampingTableOverSpeed()};
+  return {NothingHidden(),         AddedInertiaOnTheHub(),     TheDynoSpeedController(), StiffnessThatRisesWithSpeed(),
+          StiffeningLawOnTheDamper(), AnExtraRigDof(), CpaDampingTableOverSpeed()};
 }
 
 }  // namespace ttfit::testing::scenarios
