@@ -295,7 +295,7 @@ void Assembly::ComputeMass(const double* q, Eigen::MatrixXd& Mq) const {
 
 Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,
                                            const std::vector<LinearizationContext>* ctx,
-                                           const std::vector<char>* include, bool node_inertia) const {
+                                           const std::vector<char>* include, bool node_inertia, bool steady_state) const {
   const int nc = net_->num_coords();
   const int ns = nz();
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nc, nc), C = K, M = K;
@@ -314,7 +314,11 @@ Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const doub
     if (linearize) {
       el.Linearize(s, ctx ? (*ctx)[e] : none, et);
     } else {
-      el.ComputeTangent(s, et);
+      if (steady_state) {
+        el.SteadyStateTangent(s, et);
+      } else {
+        el.ComputeTangent(s, et);
+      }
       if (el.HasMass()) el.AddMass(s, et.M);
     }
     const int n = el.num_local();
@@ -372,7 +376,8 @@ void Assembly::ComputeSteadyState() {
   // The Jacobian over [q0; z0; free speeds]; the free speeds' columns by central differences of
   // the residual (elements read the mean speed too: friction tables, a controller's reference).
   auto jacobian = [&](Eigen::MatrixXd& J) {
-    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false);
+    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false, nullptr, nullptr,
+                                       true, /*steady_state=*/true);
     J.resize(n + ns, n + ns + nf);
     J.leftCols(n + ns) << -tan.K, -tan.Kz, tan.Zp, tan.Zz;
     Eigen::VectorXd rp, rm;
@@ -411,17 +416,27 @@ void Assembly::ComputeSteadyState() {
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
     cod.setThreshold(1e-12);
     const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));
-    // Damped step: halve until the residual decreases (piecewise-linear elements).
+    // Damped step: halve until the residual decreases (piecewise-linear elements). When no
+    // fraction lowers it, the whole step is taken: a step across a flat part of a law (a mean
+    // torque carrying a lash across its gap, whose SteadyStateTangent steps as if engaged)
+    // raises the residual before the next step, on the engaged branch, removes it.
     const Eigen::VectorXd q_old = q0_, z_old = z0_, a_old = a;
     const double r_old = w.cwiseProduct(r).norm();
     double step = 1.0;
-    for (int h = 0; h < 20; ++h) {
+    bool lowered = false;
+    for (int h = 0; h < 20 && !lowered; ++h) {
       q0_ = q_old + step * dx.head(n);
       z0_ = z_old + step * dx.segment(n, ns);
       a = a_old + step * dx.tail(nf);
       residual(a, r);
-      if (w.cwiseProduct(r).norm() < r_old) break;
-      step *= 0.5;
+      lowered = w.cwiseProduct(r).norm() < r_old;
+      if (!lowered) step *= 0.5;
+    }
+    if (!lowered) {
+      q0_ = q_old + dx.head(n);
+      z0_ = z_old + dx.segment(n, ns);
+      a = a_old + dx.tail(nf);
+      residual(a, r);
     }
     if (converged(1e-10)) return;
   }

@@ -111,6 +111,10 @@ class Element : public NetworkPart {
   // Exact tangent at s (used for Jacobians and, by default, for linearisation). The default
   // is a central finite difference of AddForces; linear elements override it exactly.
   virtual void ComputeTangent(const ElementState& s, ElementTangent& t) const;
+  // The matrix the steady-state solver's Newton steps take (default: the exact tangent). An
+  // element whose tangent vanishes where it still carries torque further on (a lash inside its
+  // gap) gives one that crosses the flat part instead.
+  virtual void SteadyStateTangent(const ElementState& s, ElementTangent& t) const { ComputeTangent(s, t); }
 
   // The linearisation used by the linear FRF about the operating point s. Default: the
   // tangent plus the mass at s. Amplitude-dependent elements (friction) override.
@@ -118,6 +122,11 @@ class Element : public NetworkPart {
   virtual bool IsAmplitudeDependent() const { return false; }
   // Amplitude-dependent elements: their tanh law at the operating point s.
   virtual TanhLaw DescribingLaw(const ElementState& s) const { return {}; }
+  // Whether an amplitude-dependent element's describing function is its tanh law (friction,
+  // the CPA's friction): the only kind multi-tone records and harmonic balance handle. An
+  // element with another single-tone describing function in Linearize (lash) answers false,
+  // and a multi-tone record of a model with it is refused (models/linear.hpp).
+  virtual bool HasTanhLaw() const { return true; }
 
   // A compliant link (spring-like) to ground pins its node's mean speed to zero; any two-port
   // element between nodes makes them share a mean speed.

@@ -1180,6 +1180,16 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
       }
     }
   }
+  if (std::any_of(record_of.begin(), record_of.end(), [](int r) { return r >= 0; })) {
+    for (int i = 0; i < sys.m(); ++i) {
+      const Element& el = *net.elements[static_cast<size_t>(sys.element(i))];
+      if (!el.HasTanhLaw()) {
+        throw ModelError(fmt::format("{}: {} '{}' has a single-tone describing function only: the linear mode cannot "
+                                     "linearise a record of several tones with it (fit in mode: time, or play one tone "
+                                     "per record)", net.source_file, el.type(), el.name()));
+      }
+    }
+  }
   t.value.assign(nf, 0.0);
   DescribingSystem::Tone tone;
   Eigen::VectorXd u_warm;  // log amplitudes of the last converged tone

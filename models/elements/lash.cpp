@@ -1,5 +1,6 @@
 #include "models/elements/lash.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ttfit::models {
@@ -49,11 +50,69 @@ void Lash::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.C << c, -c, -c, c;
 }
 
-void Lash::Linearize(const ElementState& s, const LinearizationContext&, ElementTangent& t) const {
+void Lash::SteadyStateTangent(const ElementState& s, ElementTangent& t) const {
+  if (std::abs(s.phi[0] - s.phi[1]) > 0.5 * s.p[b_]) {
+    ComputeTangent(s, t);
+    return;
+  }
+  t.Resize(2, 0);
+  const double k = s.p[k_];
+  t.K << k, -k, -k, k;
+}
+
+namespace {
+
+// The engaged part of the cycle beyond one edge at u = (edge distance) / A.
+double EdgeFraction(double u) {
+  if (u >= 1) return 0.0;
+  if (u <= -1) return 1.0;
+  return ((0.5 * kPi - std::asin(u)) - u * std::sqrt(1 - u * u)) / kPi;
+}
+
+// The mean of the dead zone's output beyond one edge, per unit k and A.
+double EdgeMean(double u) {
+  if (u >= 1) return 0.0;
+  if (u <= -1) return -u;
+  return (2 * std::sqrt(1 - u * u) - u * (kPi - 2 * std::asin(u))) / (2 * kPi);
+}
+
+}  // namespace
+
+double Lash::EngagedFraction(double h, double p, double A) { return EdgeFraction((h - p) / A) + EdgeFraction((h + p) / A); }
+
+double Lash::MeanTorquePerStiffness(double h, double p, double A) { return A * (EdgeMean((h - p) / A) - EdgeMean((h + p) / A)); }
+
+double Lash::MeanDeflection(double k, double h, double tau0, double A) {
+  // The mean torque rises monotonically in p with slope k F: bisection on a bracket that holds
+  // the root (beyond h + A the lash is engaged over the whole cycle, M = p - h), refined by
+  // Newton steps that stay inside it.
+  const double target = tau0 / k;
+  double lo = -h - A - std::abs(target), hi = h + A + std::abs(target);
+  double p = std::clamp(target > 0 ? h + target : target < 0 ? -h + target : 0.0, lo, hi);
+  for (int it = 0; it < 200; ++it) {
+    const double r = MeanTorquePerStiffness(h, p, A) - target;
+    if (std::abs(r) <= 1e-14 * (std::abs(target) + A)) break;
+    (r > 0 ? hi : lo) = p;
+    const double slope = EngagedFraction(h, p, A);
+    double next = slope > 1e-12 ? p - r / slope : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (hi - lo <= 1e-15 * (h + A + std::abs(target))) break;
+    p = next;
+  }
+  return p;
+}
+
+void Lash::Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const {
   t.Resize(2, 0);
   const double phi = s.phi[0] - s.phi[1];
-  const bool engaged = std::abs(phi) > 0.5 * s.p[b_];
-  const double k = engaged ? s.p[k_] : 0.0, c = engaged ? s.p[c_] : 0.0;
+  const double h = 0.5 * s.p[b_];
+  const double A = ctx.rel_speed_amplitude / ctx.frequency_rad_s;
+  double f = std::abs(phi) > h ? 1.0 : 0.0;  // the exact tangent (no amplitude yet)
+  if (std::isfinite(A) && A > 0) {
+    const double tau0 = Evaluate(s.p[k_], 0.0, s.p[b_], phi, 0.0).tau;  // the static state's mean torque
+    f = EngagedFraction(h, MeanDeflection(s.p[k_], h, tau0, A), A);
+  }
+  const double k = f * s.p[k_], c = f * s.p[c_];
   t.K << k, -k, -k, k;
   t.C << c, -c, -c, c;
 }

@@ -9,10 +9,23 @@
 // The element never pulls and its damping torque never exceeds its spring torque. The torque
 // acts -tau on port 0 and +tau on port 1 (the carried torque is tau).
 //
-// Linearisation for the linear FRF (Linearize): the exact tangent at the operating point,
-// with w = 0 there: engaged (k, c) if |phi0| > b/2, open (0, 0) otherwise, including the
-// edge |phi0| = b/2. A describing function is not used: a lash with no preload opens the
-// link in the linear model.
+// Linearisation for the linear FRF (Linearize): the single-tone dual-input describing function
+// of the dead zone. With a relative angle p + A sin(theta) (A = the describing speed's amplitude
+// over the frequency) the lash is engaged where |p + A sin(theta)| > b/2, and its first harmonic
+// is that of a spring k and a damper c acting over the engaged part of the cycle:
+//   K = k F, C = c F,  F = g(u1) + g(u2),  u1 = (b/2 - p) / A,  u2 = (b/2 + p) / A,
+//   g(u) = ((pi/2 - asin u) - u sqrt(1 - u^2)) / pi  for |u| <= 1, 0 above, 1 below
+// (the spring's sin^2 and the damper's cos^2 weights over the engaged arc integrate to the same
+// fraction). The mean deflection p is not the static one: the vibration rectifies through the
+// gap, so p is solved for the mean torque the static state carries through the lash,
+// k A (m(u1) - m(u2)) = tau_0, m(u) = (2 sqrt(1 - u^2) - u (pi - 2 asin u)) / (2 pi) (0 above
+// 1, -u below -1) - a lash in series keeps carrying the mean torque (an unloaded one stays
+// centred). Without an amplitude (the describing-function solver's start) it is the exact
+// tangent: engaged (k, c) if |phi0| > b/2, open otherwise. A preloaded lash whose amplitude stays
+// inside its engaged side (A <= |phi0| - b/2), and one without backlash, are exactly linear
+// (F = 1). The describing function leaves out the two limits of the time law (it never pulls,
+// and its damping never exceeds its spring torque), which act only at the edge of contact. It has
+// no tanh law (HasTanhLaw false): a multi-tone record with a lash is refused in the linear mode.
 #pragma once
 
 #include "models/element.hpp"
@@ -26,9 +39,21 @@ class Lash : public Element {
   std::string type() const override { return "lash"; }
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
+  // Inside the gap the steady-state solver steps as if engaged (k), so that a mean torque
+  // carries it across the gap to the engaged side; elsewhere the exact tangent.
+  void SteadyStateTangent(const ElementState& s, ElementTangent& t) const override;
   void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;
   bool IsCompliant() const override { return true; }
+  bool IsAmplitudeDependent() const override { return true; }
+  bool HasTanhLaw() const override { return false; }
   double CarriedTorque(const ElementState& s) const override;
+
+  // The describing function above for half-backlash h, mean deflection p and amplitude A > 0:
+  // the engaged fraction F, and the mean torque per unit k.
+  static double EngagedFraction(double h, double p, double A);
+  static double MeanTorquePerStiffness(double h, double p, double A);
+  // The mean deflection p at which the lash carries mean torque tau0 at amplitude A (k > 0).
+  static double MeanDeflection(double k, double h, double tau0, double A);
 
   // Torque and its partial derivatives in the relative angle and speed.
   struct Law {

@@ -93,7 +93,7 @@ TEST(ModelErrors, InvertedToothCounts) {
 
 TEST(ModelErrors, UnknownKeyAndSyntax) {
   EXPECT_EQ(ErrorOf(Base("", "", "{type: spring, between: [J1, J2], stiffness: 1000 Nm/rad, stifness: 3}")),
-            "bad.yaml:6: elements.shaft.stifness: unknown key 'stifness' (allowed: between, stiffness, type)");
+            "bad.yaml:6: elements.shaft.stifness: unknown key 'stifness' (allowed: between, stiffening, stiffness, type)");
   const std::string msg = ErrorOf("model: t\nnodes: {J1: {inertia: 1}\n");
   EXPECT_EQ(msg.rfind("bad.yaml:", 0), 0u) << msg;
   EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace ttfit::estimation {
@@ -79,6 +80,46 @@ TEST(FrictionTimeDomain, DescribingFunctionMatchesVirtualTestNearResonance) {
   for (size_t i = 0; i < p.frequency_Hz.size(); ++i) {
     EXPECT_NEAR(p.ttfrf[i] / lin.magnitude[i], 1.0, 0.05) << p.frequency_Hz[i] << " Hz";
   }
+}
+
+//   T_m + T sin(wt) -> [J1] --lash (500 Nm/rad, 2 deg)-- [J2] --5000 Nm/rad-- dyno (held)
+// 10 Nm mean: 0.02 rad into the engaged side. With 3 Nm the relative angle swings beyond it near
+// the 15.1 Hz engaged mode and the lash opens over part of each cycle: the describing function
+// (mean deflection kept at the mean torque) follows the virtual test, the engaged spring does not.
+TEST(LashTimeDomain, DescribingFunctionMatchesVirtualTestWhereTheLashOpens) {
+  const std::string yaml =
+      "model: lash_rig\n"
+      "nodes:\n  J1: {inertia: 0.05 kg m^2}\n  J2: {inertia: 0.05 kg m^2}\n  dyno: {inertia: 1 kg m^2}\n"
+      "elements:\n"
+      "  gap: {type: lash, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad, backlash: 2 deg}\n"
+      "  shaft: {type: spring, between: [J2, dyno], stiffness: 5000 Nm/rad}\n"
+      "  hold: {type: speed_source, node: dyno}\n"
+      "excitation: {node: J1}\n"
+      "operating: {speed_node: dyno}\n"
+      "sensors:\n  T_out: {torque_of: shaft}\n"
+      "ttfrf: {output: T_out}\n";
+  const models::Model model = models::LoadModelFromString(yaml, "lash_rig.yaml");
+  const auto plan =
+      signal::ParseTestPlan(Plan("6 Hz, 9 Hz, 11 Hz, 12 Hz, 13 Hz, 17 Hz, 19 Hz, 22 Hz", 1000, 10, 3, 0.5, 4), "plan.yaml");
+  const auto vt = RunVirtualTest(model, plan);
+  const auto& p = vt.dataset.points.at(0);
+  ASSERT_EQ(p.frequency_Hz.size(), 8u);
+  const models::Assembly a(*model.network, model.parameters.values(), {1000 * 2 * kPi / 60, 10, 3});
+  const models::Assembly engaged(*model.network, model.parameters.values(), {1000 * 2 * kPi / 60, 10, 1e-6});
+  const auto df = models::ComputeTtfrf(a, p.frequency_Hz);
+  const auto lin = models::ComputeTtfrf(engaged, p.frequency_Hz);
+  double worst_df = 0, worst_lin = 0;
+  for (size_t i = 0; i < p.frequency_Hz.size(); ++i) {
+    const double e_df = std::abs(p.ttfrf[i] / df.magnitude[i] - 1), e_lin = std::abs(p.ttfrf[i] / lin.magnitude[i] - 1);
+    // the describing function keeps the first harmonic only: within 5 % where the lash opens
+    EXPECT_LT(e_df, 0.05) << p.frequency_Hz[i] << " Hz: virtual test " << p.ttfrf[i] << ", describing function "
+                          << df.magnitude[i] << ", engaged spring " << lin.magnitude[i];
+    worst_df = std::max(worst_df, e_df);
+    worst_lin = std::max(worst_lin, e_lin);
+  }
+  EXPECT_GT(worst_lin, 0.25) << "the test must reach amplitudes where the lash opens";
+  std::printf("lash: worst error against the virtual test %.1f %% (describing function), %.1f %% (engaged spring)\n",
+              100 * worst_df, 100 * worst_lin);
 }
 
 //   T sin(wt) -> [J_in] --k1-- [J_h + CPA (order 2)] --k2-- [J_out]    spinning at 1200 rpm

@@ -1,0 +1,141 @@
+// The lash's describing function (models/elements/lash.hpp): the closed forms of the engaged
+// fraction and the mean torque against brute-force quadrature of the time law over one cycle,
+// the mean deflection that keeps the static mean torque, and the linearisation it gives
+// (exactly linear while the amplitude stays on the engaged side and without backlash).
+#include "models/elements/lash.hpp"
+#include "models/assembly.hpp"
+#include "models/error.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace ttfit::models {
+namespace {
+
+// First-harmonic stiffness and damping fractions and the mean torque of the time law
+// (Lash::Evaluate without its limits: c = 0 for the spring part, and the damper's engaged
+// weight from the same arcs) by the midpoint rule on n points of theta.
+struct Quadrature {
+  double stiffness_fraction = 0, damping_fraction = 0, mean_per_k = 0;
+};
+Quadrature Brute(double h, double p, double A, int n = 400000) {
+  Quadrature q;
+  const double k = 1.0;
+  for (int i = 0; i < n; ++i) {
+    const double th = (i + 0.5) * 2 * kPi / n;
+    const double phi = p + A * std::sin(th);
+    const double tau = Lash::Evaluate(k, 0.0, 2 * h, phi, 0.0).tau;
+    const bool engaged = std::abs(phi) > h;
+    q.stiffness_fraction += tau * std::sin(th);
+    q.damping_fraction += engaged ? std::cos(th) * std::cos(th) : 0.0;
+    q.mean_per_k += tau;
+  }
+  q.stiffness_fraction *= 2.0 / (n * k * A);  // (1 / (pi A)) int tau sin
+  q.damping_fraction *= 2.0 / n;              // (1 / pi) int_engaged cos^2
+  q.mean_per_k /= n;
+  return q;
+}
+
+TEST(LashDescribingFunction, ClosedFormsMatchQuadratureOfTheTimeLaw) {
+  const double h = 0.01;
+  const struct {
+    double p, A;
+  } cases[] = {{0.0, 0.005},  {0.0, 0.02},   {0.0, 0.3},   {0.015, 0.004}, {0.015, 0.01}, {0.015, 0.05},
+               {-0.03, 0.025}, {0.004, 0.009}, {0.2, 0.1}, {-0.012, 0.5}};
+  for (const auto& c : cases) {
+    const Quadrature q = Brute(h, c.p, c.A);
+    const double f = Lash::EngagedFraction(h, c.p, c.A);
+    EXPECT_NEAR(f, q.stiffness_fraction, 1e-6) << "p " << c.p << " A " << c.A;
+    // the damper's weight is an indicator of the engaged arcs: the midpoint rule's error is
+    // up to one step per edge, 2 edges x 2 / n = 1e-5
+    EXPECT_NEAR(f, q.damping_fraction, 1e-5) << "p " << c.p << " A " << c.A;
+    EXPECT_NEAR(Lash::MeanTorquePerStiffness(h, c.p, c.A), q.mean_per_k, 1e-8) << "p " << c.p << " A " << c.A;
+  }
+  // the limits: inside the gap nothing, engaged over the whole cycle the spring itself
+  EXPECT_EQ(Lash::EngagedFraction(h, 0.0, 0.009), 0.0);
+  EXPECT_EQ(Lash::EngagedFraction(h, 0.05, 0.01), 1.0);
+  EXPECT_NEAR(Lash::MeanTorquePerStiffness(h, 0.05, 0.01), 0.04, 1e-15);
+  // without backlash the fraction is 1 at any mean and amplitude (g(u) + g(-u) = 1)
+  for (double p : {0.0, 0.003, -0.2}) EXPECT_NEAR(Lash::EngagedFraction(0.0, p, 0.01), 1.0, 1e-14) << p;
+}
+
+TEST(LashDescribingFunction, MeanDeflectionKeepsTheMeanTorque) {
+  const double k = 500, h = 0.01;
+  for (double tau0 : {0.0, 2.0, 10.0, -7.0}) {
+    for (double A : {0.001, 0.01, 0.03, 0.2}) {
+      const double p = Lash::MeanDeflection(k, h, tau0, A);
+      EXPECT_NEAR(k * Lash::MeanTorquePerStiffness(h, p, A), tau0, 1e-9 * (1 + std::abs(tau0))) << tau0 << " Nm, A " << A;
+    }
+  }
+  // loaded, the vibration rectifies through the gap: the mean deflection falls towards the gap
+  // as the amplitude grows (the far side's excursions carry part of the mean torque), while an
+  // amplitude inside the engaged side leaves the static deflection h + tau0 / k
+  EXPECT_NEAR(Lash::MeanDeflection(k, h, 10.0, 0.01), h + 10.0 / k, 1e-12);
+  EXPECT_LT(Lash::MeanDeflection(k, h, 10.0, 0.2), h + 10.0 / k);
+  EXPECT_EQ(Lash::MeanDeflection(k, h, 0.0, 0.05), 0.0);  // unloaded: centred
+}
+
+// J1 (excited) --lash k, c, b-- J2 --k2-- dyno (holds the speed); mean torque 10 Nm.
+const char* kRig =
+    "model: lash_rig\n"
+    "nodes:\n"
+    "  J1: {inertia: 0.05 kg m^2}\n"
+    "  J2: {inertia: 0.05 kg m^2}\n"
+    "  dyno: {inertia: 1 kg m^2}\n"
+    "elements:\n"
+    "  gap: {type: lash, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad, backlash: 2 deg}\n"
+    "  shaft: {type: spring, between: [J2, dyno], stiffness: 5000 Nm/rad}\n"
+    "  hold: {type: speed_source, node: dyno}\n"
+    "excitation: {node: J1}\n"
+    "operating: {speed_node: dyno}\n"
+    "sensors:\n"
+    "  T_out: {torque_of: shaft}\n"
+    "ttfrf: {output: T_out}\n";
+
+TEST(LashDescribingFunction, SmallAmplitudeOnTheEngagedSideIsTheLinearSpring) {
+  const Model m = LoadModelFromString(kRig, "lash_rig.yaml");
+  std::string spring = kRig;
+  spring.replace(spring.find("{type: lash"), spring.find("\n", spring.find("{type: lash")) - spring.find("{type: lash"),
+                 "{type: spring_damper, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad}");
+  const Model ms = LoadModelFromString(spring, "spring_rig.yaml");
+  const std::vector<double> f = {4, 10, 14, 16, 20, 40};
+  // 10 Nm mean: 0.02 rad into the engaged side; 0.05 Nm of excitation moves it < 0.001 rad
+  const Assembly a(*m.network, m.parameters.values(), {1000 * kRpmToRadPerS, 10, 0.05});
+  const Assembly as(*ms.network, ms.parameters.values(), {1000 * kRpmToRadPerS, 10, 0.05});
+  const Ttfrf t = ComputeTtfrf(a, f), ts = ComputeTtfrf(as, f);
+  for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(t.magnitude[i], ts.magnitude[i], 1e-9 * ts.magnitude[i]) << f[i];
+}
+
+TEST(LashDescribingFunction, LargeAmplitudeSoftensTheModeAndRecordsOfSeveralTonesAreRefused) {
+  const Model m = LoadModelFromString(kRig, "lash_rig.yaml");
+  const std::vector<double> f = LinearFrequencies(8, 20, 241);
+  const Assembly small(*m.network, m.parameters.values(), {1000 * kRpmToRadPerS, 10, 0.05});
+  const Assembly large(*m.network, m.parameters.values(), {1000 * kRpmToRadPerS, 10, 3});
+  // the engaged mode: 15.11 Hz (J1, J2 = 0.05 kg m^2 on 500 and 5000 Nm/rad, the dyno held:
+  // 0.05 w^2 = 3000 - sqrt(3000^2 - 2.5e6)); with 3 Nm the lash opens over part of each cycle
+  // near it, the link softens and the peak moves down
+  auto peak = [&](const Assembly& a) {
+    const Ttfrf t = ComputeTtfrf(a, f);
+    return f[static_cast<size_t>(std::max_element(t.magnitude.begin(), t.magnitude.end()) - t.magnitude.begin())];
+  };
+  const double f_small = peak(small), f_large = peak(large);
+  EXPECT_NEAR(f_small, 15.11, 0.1);  // the 0.05 Hz grid, the damping's shift
+  EXPECT_LT(f_large, f_small - 0.5);
+  const ToneRecord rec{{10, 13.5}, {0, 1}};
+  try {
+    ComputeTtfrf(large, std::vector<double>{10, 13.5}, std::span<const ToneRecord>(&rec, 1));
+    FAIL() << "a multi-tone record with a lash was linearised";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "lash_rig.yaml: lash 'gap' has a single-tone describing function only: the linear mode cannot linearise a "
+              "record of several tones with it (fit in mode: time, or play one tone per record)");
+  }
+}
+
+}  // namespace
+}  // namespace ttfit::models
