@@ -51,6 +51,34 @@ std::vector<std::string> EffectContext::PortNames(int element) const {
   return names;
 }
 
+std::vector<int> EffectContext::BareShafts() const {
+  const auto& net = *model.network;
+  std::vector<int> out;
+  for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
+    const auto& el = *net.elements[static_cast<size_t>(e)];
+    if (el.type() != "spring") continue;
+    bool sensed = false;
+    for (const auto& sensor : net.sensors) {
+      sensed = sensed || (sensor.kind == models::Sensor::Kind::Torque &&
+                          std::find(sensor.elements.begin(), sensor.elements.end(), e) != sensor.elements.end());
+    }
+    if (sensed) continue;
+    const auto ports = PortNames(e);
+    if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || PinnedTogether(ports[0], ports[1])) continue;
+    bool bare = true;
+    for (int o = 0; o < static_cast<int>(net.elements.size()) && bare; ++o) {
+      if (o == e) continue;
+      const auto op = PortNames(o);
+      bare = !(op.size() == 2 && ((op[0] == ports[0] && op[1] == ports[1]) || (op[0] == ports[1] && op[1] == ports[0])));
+    }
+    if (!bare) continue;
+    const std::string k_path = el.name() + ".stiffness";
+    if (!Has(k_path) || IsFree(k_path) || !model.parameters.TableKnots(k_path).empty()) continue;
+    out.push_back(e);
+  }
+  return out;
+}
+
 bool EffectContext::PinnedTogether(const std::string& a, const std::string& b) const {
   const auto& net = *model.network;
   const auto ia = net.FindNode(a), ib = net.FindNode(b);

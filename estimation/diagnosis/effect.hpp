@@ -56,6 +56,11 @@ struct EffectContext {
   bool PinnedTogether(const std::string& a, const std::string& b) const;
   // True when an element of `type` joins nodes a and b (either order).
   bool Joined(const std::string& a, const std::string& b, const std::string& type) const;
+  // The bare rig shafts, in element order: every plain `spring` between two nodes (not the
+  // ground, not pinned together) that nothing else joins (a damper's spring has its friction,
+  // loss or damping beside it), that no torque sensor reads, and whose stiffness is a constant
+  // the CALIB does not free.
+  std::vector<int> BareShafts() const;
   // model_text with the element `name: spec` added to `elements` (a comment on its line).
   std::string WithElement(const std::string& name, const std::string& spec, const std::string& comment) const;
 };

@@ -15,6 +15,7 @@ std::unique_ptr<Effect> MakeFlowInertia();
 std::unique_ptr<Effect> MakeConverterCurves();
 std::unique_ptr<Effect> MakeRigDof();
 std::unique_ptr<Effect> MakeStiffeningLaw();
+std::unique_ptr<Effect> MakeLash();
 
 const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
   static const std::vector<std::unique_ptr<Effect>> catalog = [] {
@@ -31,6 +32,7 @@ const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
     c.push_back(MakeFlowInertia());
     c.push_back(MakeConverterCurves());
     c.push_back(MakeRigDof());
+    c.push_back(MakeLash());
     return c;
   }();
   return catalog;

@@ -33,30 +33,13 @@ class RigDof final : public Effect {
     if (!(f_top > 0)) f_top = 100;
     const double w = 2 * kPi * f_top;
     std::vector<Candidate> out;
-    for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
+    // a plain spring (a spring_damper's damping would have to be split as well) that no torque
+    // sensor reads (a split would move the meter to one side of the new part), bare (a damper's
+    // spring has its friction, loss or damping beside it, which a split would leave on one part)
+    for (const int e : ctx.BareShafts()) {
       const auto& el = *net.elements[static_cast<size_t>(e)];
-      // a plain spring (a spring_damper's damping would have to be split as well) that no torque
-      // sensor reads (a split would move the meter to one side of the new part)
-      if (el.type() != "spring") continue;
-      bool sensed = false;
-      for (const auto& sensor : net.sensors) {
-        sensed = sensed || (sensor.kind == models::Sensor::Kind::Torque &&
-                            std::find(sensor.elements.begin(), sensor.elements.end(), e) != sensor.elements.end());
-      }
-      if (sensed) continue;
       const auto ports = ctx.PortNames(e);
-      if (ports.size() != 2 || ports[0].empty() || ports[1].empty() || ctx.PinnedTogether(ports[0], ports[1])) continue;
-      // a bare shaft: no other element between its nodes (a damper's spring has its friction,
-      // loss or damping beside it, which a split would leave on one part)
-      bool bare = true;
-      for (int o = 0; o < static_cast<int>(net.elements.size()) && bare; ++o) {
-        if (o == e) continue;
-        const auto op = ctx.PortNames(o);
-        bare = !(op.size() == 2 && ((op[0] == ports[0] && op[1] == ports[1]) || (op[0] == ports[1] && op[1] == ports[0])));
-      }
-      if (!bare) continue;
       const std::string k_path = el.name() + ".stiffness";
-      if (!ctx.Has(k_path) || ctx.IsFree(k_path) || !ctx.model.parameters.TableKnots(k_path).empty()) continue;
       const double k = ctx.Value(k_path);
       const std::string ja = ports[0] + ".inertia", jb = ports[1] + ".inertia";
       if (!(k > 0) || !ctx.Has(ja) || !ctx.Has(jb)) continue;

@@ -287,6 +287,29 @@ TEST(DiagnosisScenario, AnExtraRigDofInTheOutputUjoint) {
               w.values[0].value_si, w.values[1].value_si, w.values[2].value_si, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
 }
 
+// Lash (effect 8 of the catalog): 0.3 deg of play in the output u-joint, a campaign at 20 Nm mean
+// and 10 Nm per tone (3-40 Hz), where near the damper mode the dynamic torque through the
+// u-joint exceeds the mean and opens the play. The winner is lash on out_ujoint, its backlash
+// within 15 % of the truth's.
+TEST(DiagnosisScenario, LashInTheOutputUjoint) {
+  const LinearScenario sc = testing::scenarios::LashInTheOutputShaft();
+  const data::Dataset ds = testing::scenarios::Campaign(sc);
+  const Stage s0 = ScenarioStage(sc, ds);
+  const Round r = DiagnoseStage(s0, ds, LinearOptions());
+  ASSERT_EQ(r.winner, 0) << r.verdict;
+  const Scored& w = r.candidates[0];
+  EXPECT_EQ(w.candidate.effect, "lash");
+  EXPECT_EQ(w.candidate.target, "out_ujoint");
+  ASSERT_EQ(w.values.size(), 1u);
+  const double b = 0.3 * models::kDegToRad;
+  EXPECT_NEAR(w.values[0].value_si, b, 0.15 * b) << w.values[0].Text();
+  const Stage s1 = ApplyCandidate(s0, w, ds, "/tmp/ttfit-diagnosis-test", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 5);
+  ExpectModalTargets(s1, 1, 5);
+  std::printf("lash: backlash %.4f deg (truth 0.3), dBIC %.1f, rms %.4f -> %.4f dB, %.1f s\n", w.values[0].value_si / models::kDegToRad,
+              w.delta_bic, s0.figures.rms_db, s1.figures.rms_db, r.seconds);
+}
+
 // Friction and viscous damping across the damper, both fitted to a campaign at one amplitude
 // whose damper has friction only: the test that separates them is another amplitude (friction's
 // equivalent damping falls as the amplitude rises, viscous damping's does not).

@@ -31,6 +31,7 @@ struct LinearScenario {
   std::string calib_text;      // the CALIB the stage is fitted with
   std::vector<double> speeds_rpm;
   double f0_Hz = 0, f1_Hz = 0, df_Hz = 0, amplitude_Nm = 0;
+  double mean_torque_Nm = 0;   // at every point
   std::string effect, target;  // the hidden effect ("" for the control: nothing hidden)
 
   std::string Dir() const { return std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/" + campaign + "/"; }
@@ -44,11 +45,15 @@ inline std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-// The campaign measured on `truth` at `speeds`, tones f0..f1 by df, `amplitude_Nm` per tone, with
-// 0.1 % noise on the magnitude (seed 1).
+// The campaign measured on `truth` at `speeds`, tones f0..f1 by df, `amplitude_Nm` per tone and
+// `mean_torque_Nm`, with 0.1 % noise on the magnitude (seed 1).
 inline data::Dataset LinearCampaign(const models::Model& truth, const std::vector<double>& speeds, double f0, double f1,
-                                    double df, double amplitude_Nm) {
+                                    double df, double amplitude_Nm, double mean_torque_Nm = 0) {
   data::Dataset ds = calibration::testing::PerfectDataset(truth, speeds, calibration::testing::Tones(f0, f1, df), amplitude_Nm);
+  if (mean_torque_Nm != 0) {
+    for (auto& p : ds.points) p.mean_torque_Nm = mean_torque_Nm;
+    ds = calibration::testing::WithModelTtfrf(std::move(ds), truth);
+  }
   std::mt19937_64 rng(1);
   std::normal_distribution<double> noise(0, 0.001);
   for (auto& p : ds.points) {
@@ -59,7 +64,7 @@ inline data::Dataset LinearCampaign(const models::Model& truth, const std::vecto
 
 inline data::Dataset Campaign(const LinearScenario& s) {
   return LinearCampaign(models::LoadModelFromString(s.truth_text, "truth"), s.speeds_rpm, s.f0_Hz, s.f1_Hz, s.df_Hz,
-                        s.amplitude_Nm);
+                        s.amplitude_Nm, s.mean_torque_Nm);
 }
 
 // The one-stage TD baseline with `truth_text`, the shipped CALIB with `bands` (empty: as shipped).
@@ -135,6 +140,19 @@ inline LinearScenario AnExtraRigDof() {
   return OneStage("rig_dof out_ujoint", t, "[3, 60]", 3, 60, 0.5, "rig_dof", "out_ujoint");
 }
 
+// Catalog effect 8: 0.3 deg of play in the output u-joint's spline; the campaign runs at 20 Nm mean
+// torque and 10 Nm per tone, so near the damper mode the transmitted dynamic torque exceeds the
+// mean and the play opens over part of each cycle; 3-40 Hz.
+inline LinearScenario LashInTheOutputShaft() {
+  const std::string base = ReadText(std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked/baseline.yaml");
+  std::string t = yaml_patch::ReplaceValue(base, "truth", {"elements", "out_ujoint", "type"}, "lash");
+  t = yaml_patch::InsertMapEntry(t, "truth", {"elements", "out_ujoint"}, "damping", "0 Nm s/rad");
+  t = yaml_patch::InsertMapEntry(t, "truth", {"elements", "out_ujoint"}, "backlash", "0.3 deg");
+  LinearScenario s = OneStage("lash out_ujoint", t, "[3, 40]", 3, 40, 0.5, "lash", "out_ujoint");
+  s.mean_torque_Nm = 20;
+  return s;
+}
+
 // Scenario 5 (Tables 5.2-5.4): the damper_cpa absorber's damping is 0.001 / 0.004 / 0.0025 /
 // 0.003 Nm s/rad at the four test speeds; the CALIB fits one constant.
 inline LinearScenario CpaDampingTableOverSpeed() {
@@ -181,7 +199,7 @@ inline const std::vector<std::string>& OpenConverterCandidates() {
 // Every linear scenario, in the order the suite runs them.
 inline std::vector<LinearScenario> LinearScenarios() {
   return {NothingHidden(),         AddedInertiaOnTheHub(),     TheDynoSpeedController(), StiffnessThatRisesWithSpeed(),
-          StiffeningLawOnTheDamper(), AnExtraRigDof(), CpaDampingTableOverSpeed()};
+          StiffeningLawOnTheDamper(), AnExtraRigDof(),         LashInTheOutputShaft(),   CpaDampingTableOverSpeed()};
 }
 
 }  // namespace ttfit::testing::scenarios
