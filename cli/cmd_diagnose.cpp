@@ -1,4 +1,4 @@
-// ttfit diagnose CALIB.yaml [--out DIR] [--apply N] [--rounds auto|K]: which physical effect the
+// ttfit diagnose CALIB.yaml [--out DIR] [--apply N|EFFECT:TARGET [--hold-absorbed]] [--rounds auto|K]: which physical effect the
 // calibrated model is missing (docs/diagnosis.md). Parses the arguments, runs the diagnosis
 // library round by round and writes DIR through an OutputFolder.
 #include "cli/checks.hpp"
@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -23,7 +24,8 @@ struct DiagnoseArgs {
   std::string out = "diagnose_out";
   bool force = false;
   bool quiet = false;
-  int apply = 0;               // 1-based rank of round 1 to apply; 0 = none
+  std::string apply;           // round 1's candidate to apply: its rank or EFFECT:TARGET; "" = none
+  bool hold_absorbed = false;  // apply its held variant (the absorbing CALIB parameter held)
   std::string rounds;          // "auto" or K; "" = one round, nothing applied (unless --apply)
   int jobs = 2;
   double threshold = 10;
@@ -45,6 +47,43 @@ int ParseRounds(const std::string& r) {
   return k;
 }
 
+// --apply's candidate: a 1-based rank of round 1, or the effect and target ("viscous_damping:
+// pump_turbine-hub"), which name the same candidate however the round ranks it.
+struct ApplyChoice {
+  int rank = 0;  // 0: by name
+  std::string effect, target;
+};
+
+ApplyChoice ParseApply(const std::string& text) {
+  ApplyChoice c;
+  const bool digits = !text.empty() && text.size() <= 4 && std::all_of(text.begin(), text.end(), [](char ch) {
+    return ch >= '0' && ch <= '9';
+  });
+  if (digits) {
+    c.rank = std::stoi(text);
+    if (c.rank < 1) throw std::invalid_argument(fmt::format("--apply: '{}' is not a rank 1.. or EFFECT:TARGET", text));
+    return c;
+  }
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) {
+    throw std::invalid_argument(fmt::format("--apply: '{}' is not a rank 1.. or EFFECT:TARGET", text));
+  }
+  c.effect = text.substr(0, colon);
+  c.target = text.substr(colon + 1);
+  return c;
+}
+
+// The index of the chosen candidate in `candidates`, or -1.
+template <class C, class Name>
+int FindChoice(const ApplyChoice& c, const std::vector<C>& candidates, Name name) {
+  if (c.rank > 0) return c.rank <= static_cast<int>(candidates.size()) ? c.rank - 1 : -1;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const auto& [effect, target] = name(candidates[i]);
+    if (effect == c.effect && target == c.target) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 int RunDiagnoseRounds(const DiagnoseArgs& a);
 
 int RunDiagnose(const DiagnoseArgs& a) {
@@ -61,7 +100,12 @@ int RunDiagnose(const DiagnoseArgs& a) {
 
 int RunDiagnoseRounds(const DiagnoseArgs& a) {
   const int max_rounds = ParseRounds(a.rounds);
-  const bool applying = a.apply > 0 || !a.rounds.empty();
+  const bool choosing = !a.apply.empty();
+  const ApplyChoice choice = choosing ? ParseApply(a.apply) : ApplyChoice{};
+  const bool applying = choosing || !a.rounds.empty();
+  if (a.hold_absorbed && !choosing) {
+    throw std::invalid_argument("--hold-absorbed: needs --apply (the candidate whose held variant to apply)");
+  }
   for (const auto& e : a.effects) {
     bool known = false;
     std::string names;
@@ -92,10 +136,12 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
   stages.push_back(diagnosis::LoadStage(a.calib, ds, opt));
   std::string summary = "calibrated model:\n" + diagnosis::FormatStage(stages.back());
   std::fputs(summary.c_str(), stdout);
-  if (a.apply > 0) {
-    const size_t n = diagnosis::EnumerateCandidates(stages.back(), opt).size();
-    if (static_cast<size_t>(a.apply) > n) {
-      throw std::invalid_argument(fmt::format("--apply {}: round 1 has {} candidates", a.apply, n));
+  if (choosing) {
+    const auto cands = diagnosis::EnumerateCandidates(stages.back(), opt);
+    if (FindChoice(choice, cands, [](const diagnosis::Candidate& c) { return std::pair(c.effect, c.target); }) < 0) {
+      throw std::invalid_argument(choice.rank > 0 ? fmt::format("--apply {}: round 1 has {} candidates", a.apply, cands.size())
+                                                  : fmt::format("--apply {}: round 1 has no candidate {} on {}", a.apply,
+                                                                choice.effect, choice.target));
     }
   }
   std::string failure;  // a round that could not be applied: what was done is still written
@@ -105,11 +151,18 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
     const auto& round = rounds.back();
     std::string text = "\n" + diagnosis::FormatRound(stages.back(), round, r);
     int pick = round.winner;
-    if (r == 1 && a.apply > 0) {
-      if (a.apply > static_cast<int>(round.candidates.size()) || !round.candidates[static_cast<size_t>(a.apply - 1)].evaluated) {
-        throw std::invalid_argument(fmt::format("--apply {}: round 1 has {} fitted candidates", a.apply, round.evaluated));
+    if (r == 1 && choosing) {
+      pick = FindChoice(choice, round.candidates,
+                        [](const diagnosis::Scored& c) { return std::pair(c.candidate.effect, c.candidate.target); });
+      if (pick < 0 || !round.candidates[static_cast<size_t>(pick)].evaluated) {
+        throw std::invalid_argument(fmt::format("--apply {}: not among round 1's {} fitted candidates", a.apply, round.evaluated));
       }
-      pick = a.apply - 1;
+      const auto& held = round.candidates[static_cast<size_t>(pick)];
+      if (a.hold_absorbed && (held.absorbed.empty() || held.held_full_params_si.empty())) {
+        throw std::invalid_argument(fmt::format("--hold-absorbed: candidate {} ({} on {}) has no held variant (no note "
+                                                "says a CALIB parameter may have absorbed it)",
+                                                pick + 1, held.candidate.effect, held.candidate.target));
+      }
     }
     if (!applying || pick < 0) {
       std::fputs(text.c_str(), stdout);
@@ -118,7 +171,7 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
     }
     const auto& c = round.candidates[static_cast<size_t>(pick)];
     try {
-      stages.push_back(diagnosis::ApplyCandidate(stages.back(), c, ds, a.out, r, opt));
+      stages.push_back(diagnosis::ApplyCandidate(stages.back(), c, ds, a.out, r, opt, r == 1 && a.hold_absorbed));
     } catch (const std::exception& e) {
       failure = fmt::format("round {}: {} on {} could not be applied: {}", r, c.candidate.effect, c.candidate.target,
                             e.what());
@@ -129,8 +182,10 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
     }
     const auto& before = stages[stages.size() - 2].figures;
     const auto& after = stages.back().figures;
-    text += fmt::format("  applied {}. {} on {}: refitted, rms {:.3f} -> {:.3f} dB, cost {:.4g} -> {:.4g}\n", pick + 1,
-                        c.candidate.effect, c.candidate.target, before.rms_db, after.rms_db, before.cost, after.cost);
+    text += fmt::format("  applied {}. {} on {}{}: refitted, rms {:.3f} -> {:.3f} dB, cost {:.4g} -> {:.4g}\n", pick + 1,
+                        c.candidate.effect, c.candidate.target,
+                        r == 1 && a.hold_absorbed ? " with " + c.correlated_with + " held" : "", before.rms_db,
+                        after.rms_db, before.cost, after.cost);
     text += diagnosis::FormatStage(stages.back());
     std::fputs(text.c_str(), stdout);
     std::fflush(stdout);
@@ -179,8 +234,11 @@ const RegisterCommand reg(
       sub.add_flag("--force", o->force, "Replace an output folder that holds results, as a whole");
       sub.add_flag("--quiet", o->quiet, "No progress lines on stderr");
       sub.add_option("--apply", o->apply,
-                     "Apply round 1's candidate of this rank: write DIR/model_r1.yaml and DIR/calibrate_r1.yaml, refit")
-          ->check(Integer(1, 1000));
+                     "Apply round 1's candidate of this rank, or EFFECT:TARGET (e.g. viscous_damping:pump_turbine-hub): "
+                     "write DIR/model_r1.yaml and DIR/calibrate_r1.yaml, refit");
+      sub.add_flag("--hold-absorbed", o->hold_absorbed,
+                   "With --apply: apply that candidate's held variant, the CALIB parameter that may have absorbed it (its "
+                   "note) held at its start value and left out of the fit");
       sub.add_option("--rounds", o->rounds,
                      "Rounds of diagnose -> apply the winner -> refit: 'auto' (until no candidate passes, at most 5) or K; "
           "without it one round, nothing applied");

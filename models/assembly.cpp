@@ -198,6 +198,7 @@ void Assembly::Gather(int e, double t, const double* q, const double* qd, const 
   const int ns = el.NumStates();
   s.z.resize(ns);
   for (int i = 0; i < ns; ++i) s.z[i] = z[net_->first_state(e) + i];
+  s.steady_branch = steady_branch_.empty() ? 0 : steady_branch_[static_cast<size_t>(e)];
 }
 
 std::vector<std::pair<std::string, double>> Assembly::SteadySignal(const std::string& signal) const {
@@ -253,6 +254,7 @@ void Assembly::ComputeForces(double t, const double* q, const double* qd, const 
     const int fs = net_->first_state(static_cast<int>(e));
     s.z.resize(ns);
     for (int i = 0; i < ns; ++i) s.z[i] = z[fs + i];
+    s.steady_branch = steady_branch_.empty() ? 0 : steady_branch_[e];
     f.setZero(n);
     zd.setZero(ns);
     el.AddForces(s, f, zd);
@@ -295,7 +297,7 @@ void Assembly::ComputeMass(const double* q, Eigen::MatrixXd& Mq) const {
 
 Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,
                                            const std::vector<LinearizationContext>* ctx,
-                                           const std::vector<char>* include, bool node_inertia, bool steady_state) const {
+                                           const std::vector<char>* include, bool node_inertia) const {
   const int nc = net_->num_coords();
   const int ns = nz();
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nc, nc), C = K, M = K;
@@ -314,11 +316,7 @@ Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const doub
     if (linearize) {
       el.Linearize(s, ctx ? (*ctx)[e] : none, et);
     } else {
-      if (steady_state) {
-        el.SteadyStateTangent(s, et);
-      } else {
-        el.ComputeTangent(s, et);
-      }
+      el.ComputeTangent(s, et);
       if (el.HasMass()) el.AddMass(s, et.M);
     }
     const int n = el.num_local();
@@ -376,8 +374,7 @@ void Assembly::ComputeSteadyState() {
   // The Jacobian over [q0; z0; free speeds]; the free speeds' columns by central differences of
   // the residual (elements read the mean speed too: friction tables, a controller's reference).
   auto jacobian = [&](Eigen::MatrixXd& J) {
-    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false, nullptr, nullptr,
-                                       true, /*steady_state=*/true);
+    const Tangent tan = ComputeTangent(0.0, q0_.data(), zeroqd.data(), z0_.data(), /*linearize=*/false);
     J.resize(n + ns, n + ns + nf);
     J.leftCols(n + ns) << -tan.K, -tan.Kz, tan.Zp, tan.Zz;
     Eigen::VectorXd rp, rm;
@@ -411,34 +408,62 @@ void Assembly::ComputeSteadyState() {
   const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), r.head(n).cwiseAbs().maxCoeff()});
   auto converged = [&](double tol) { return w.cwiseProduct(r).cwiseAbs().maxCoeff() <= tol * scale; };
   if (converged(1e-12)) return;
-  for (int it = 0; it < 60; ++it) {
-    if (it > 0) jacobian(J);  // r is the residual at the present point already
-    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
-    cod.setThreshold(1e-12);
-    const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));
-    // Damped step: halve until the residual decreases (piecewise-linear elements). When no
-    // fraction lowers it, the whole step is taken: a step across a flat part of a law (a mean
-    // torque carrying a lash across its gap, whose SteadyStateTangent steps as if engaged)
-    // raises the residual before the next step, on the engaged branch, removes it.
-    const Eigen::VectorXd q_old = q0_, z_old = z0_, a_old = a;
-    const double r_old = w.cwiseProduct(r).norm();
-    double step = 1.0;
-    bool lowered = false;
-    for (int h = 0; h < 20 && !lowered; ++h) {
-      q0_ = q_old + step * dx.head(n);
-      z0_ = z_old + step * dx.segment(n, ns);
-      a = a_old + step * dx.tail(nf);
-      residual(a, r);
-      lowered = w.cwiseProduct(r).norm() < r_old;
-      if (!lowered) step *= 0.5;
+  // Newton from the present point with the laws steady_branch_ selects; true when converged.
+  auto newton = [&]() {
+    residual(a, r);
+    if (converged(1e-12)) return true;
+    for (int it = 0; it < 60; ++it) {
+      jacobian(J);
+      Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
+      cod.setThreshold(1e-12);
+      const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));
+      // Damped step: halve until the residual decreases (piecewise-linear elements).
+      const Eigen::VectorXd q_old = q0_, z_old = z0_, a_old = a;
+      const double r_old = w.cwiseProduct(r).norm();
+      double step = 1.0;
+      for (int h = 0; h < 20; ++h) {
+        q0_ = q_old + step * dx.head(n);
+        z0_ = z_old + step * dx.segment(n, ns);
+        a = a_old + step * dx.tail(nf);
+        residual(a, r);
+        if (w.cwiseProduct(r).norm() < r_old) break;
+        step *= 0.5;
+      }
+      if (converged(1e-10)) return true;
     }
-    if (!lowered) {
-      q0_ = q_old + dx.head(n);
-      z0_ = z_old + dx.segment(n, ns);
-      a = a_old + dx.tail(nf);
-      residual(a, r);
+    return false;
+  };
+  if (newton()) return;
+  // Elements with a gap (a lash carrying a mean torque) stop Newton where their law is flat. Solve
+  // with every gap closed (springs), then with each one's branch on the side its angle took
+  // extended across its gap (the engaged state exactly, when it carries torque), then exactly
+  // from there (a lash that carries none, held inside its gap by a parallel path, returns to it).
+  std::vector<int> gaps;
+  for (size_t e = 0; e < net_->elements.size(); ++e) {
+    if (net_->elements[e]->HasGap()) gaps.push_back(static_cast<int>(e));
+  }
+  if (!gaps.empty()) {
+    const Eigen::VectorXd q_start = q0_, z_start = z0_, a_start = a;
+    q0_.setZero(n);
+    z0_.setZero(ns);
+    a = Eigen::VectorXd::Zero(nf);
+    if (nf > 0) a = (T_ * free_speeds_).completeOrthogonalDecomposition().solve(mean_w_guess);
+    steady_branch_.assign(net_->elements.size(), 0);
+    for (int e : gaps) steady_branch_[static_cast<size_t>(e)] = 2;
+    bool ok = newton();
+    if (ok) {
+      for (int e : gaps) {
+        ElementState st;
+        Gather(e, 0.0, q0_.data(), zeroqd.data(), z0_.data(), st);
+        const double rel = st.phi.size() >= 2 ? st.phi[0] - st.phi[1] : 0.0;
+        steady_branch_[static_cast<size_t>(e)] = rel > 0 ? 1 : rel < 0 ? -1 : 0;
+      }
+      ok = newton();
     }
-    if (converged(1e-10)) return;
+    steady_branch_.clear();
+    if (ok && newton()) return;
+    q0_ = q_start, z0_ = z_start, a = a_start;  // report the first attempt's residual
+    residual(a, r);
   }
   throw ComputationError(fmt::format(
       "{}: no steady state at {:.6g} rpm with {:.6g} Nm mean torque: the torques do not balance (residual {:.3g} Nm); "

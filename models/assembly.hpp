@@ -64,12 +64,9 @@ class Assembly {
   };
   // `include` (one flag per element, may be null) restricts the sum to some elements, and
   // `node_inertia` = false leaves out the nodes' own inertias (to add partial tangents).
-  // `steady_state` (with linearize false) takes each element's SteadyStateTangent, the steady-
-  // state solver's Newton matrix.
   Tangent ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,
                          const std::vector<LinearizationContext>* ctx = nullptr,
-                         const std::vector<char>* include = nullptr, bool node_inertia = true,
-                         bool steady_state = false) const;
+                         const std::vector<char>* include = nullptr, bool node_inertia = true) const;
 
   // Sensor value (SI: N m, rad/s) and its linear row over x = [q; q'; z] at the steady state.
   double SensorValue(int sensor, double t, const double* q, const double* qd, const double* z) const;
@@ -92,6 +89,8 @@ class Assembly {
   OperatingPoint op_;
   Eigen::MatrixXd T_;
   Eigen::VectorXd mean_w_;
+  // per element, ElementState::steady_branch during the steady-state solver's passes (empty: 0)
+  std::vector<int> steady_branch_;
   Eigen::MatrixXd free_speeds_;  // q-space directions of the mean speeds the steady state finds
   Eigen::VectorXd q0_, z0_;
   Eigen::MatrixXd M0_;

@@ -29,6 +29,9 @@ struct ElementState {
   LocalVector z;           // the element's first-order states
   const double* p = nullptr;   // all parameter values (SI)
   bool mean_only = false;  // steady-state evaluation: time-varying sources give their mean
+  // The steady-state solver's passes for elements with a gap (HasGap): 0 the exact law; 2 the
+  // gap closed (a spring); +1 / -1 the branch of that side extended across the gap.
+  int steady_branch = 0;
 };
 
 // Local tangent matrices (all zero-initialised by Resize).
@@ -111,10 +114,10 @@ class Element : public NetworkPart {
   // Exact tangent at s (used for Jacobians and, by default, for linearisation). The default
   // is a central finite difference of AddForces; linear elements override it exactly.
   virtual void ComputeTangent(const ElementState& s, ElementTangent& t) const;
-  // The matrix the steady-state solver's Newton steps take (default: the exact tangent). An
-  // element whose tangent vanishes where it still carries torque further on (a lash inside its
-  // gap) gives one that crosses the flat part instead.
-  virtual void SteadyStateTangent(const ElementState& s, ElementTangent& t) const { ComputeTangent(s, t); }
+  // An element whose law has a flat part where it carries no torque (a lash's gap): the
+  // steady-state solver's Newton steps cannot cross it, so where they fail it solves again with
+  // the element's branches extended (ElementState::steady_branch) and then exactly from there.
+  virtual bool HasGap() const { return false; }
 
   // The linearisation used by the linear FRF about the operating point s. Default: the
   // tangent plus the mass at s. Amplitude-dependent elements (friction) override.

@@ -472,7 +472,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     }
     if (!grouping_known) {
       warnings_.push_back(
-          "the model has friction (describing-function linearisation) but neither a 'plan:' nor the dataset's record "
+          "the model has amplitude-dependent elements (friction, a lash: describing-function linearisation) but neither a 'plan:' nor the dataset's record "
           "column says which tones were played together: every tone is taken as played alone (a stepped-sine test); "
           "for a multi-tone test add 'plan:' (the test plan) or the dataset's record and tone_phase_deg columns "
           "(ttfit simulate, synth and data convert --process write them)");

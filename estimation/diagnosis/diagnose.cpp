@@ -2,6 +2,8 @@
 
 #include "common/parallel_for.hpp"
 #include "common/yaml_patch.hpp"
+#include "estimation/signal/test_plan.hpp"
+#include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
@@ -275,6 +277,7 @@ void CheckAbsorbed(const Stage& st, const data::Dataset& dataset, const CalibCon
     if (FitFailed(held.summary)) return;
     s.held_rss = held.result.rss;
     s.held_values = ExtractValues(s.candidate, *held.problem, held.result).values;
+    s.held_full_params_si = held.result.full_params_si;
     const auto& fq = p.parameters()[static_cast<size_t>(best)];
     double fitted_q = 0;
     for (const auto& [name, v] : st.fitted_si) {
@@ -690,6 +693,7 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
     st.point_ids.push_back(pt.id);
     st.speeds_rpm.push_back(pt.speed_rpm);
   }
+  st.multi_tone = PlaysSeveralTonesPerRecord(st.config, dataset);
   st.suspicious = Suspicious(st);
   st.model_text = models::WriteParameterValues(model_text, model_source, r.full_params_si);
   st.model = models::LoadModelFromString(st.model_text, model_source);
@@ -707,10 +711,30 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
                   options);
 }
 
+bool PlaysSeveralTonesPerRecord(const calibration::CalibConfig& config, const data::Dataset& dataset) {
+  if (!config.plan_path.empty()) {
+    const signal::TestPlan plan = signal::LoadTestPlan(config.plan_path);
+    for (size_t p = 0; p < plan.points.size(); ++p) {
+      for (const auto& rec : estimation::PlanToneRecords(plan, p)) {
+        if (rec.frequency_Hz.size() > 1) return true;
+      }
+    }
+    return false;
+  }
+  for (const auto& pt : dataset.points) {
+    std::set<int> seen;
+    for (const int r : pt.record) {
+      if (!seen.insert(r).second) return true;
+    }
+  }
+  return false;
+}
+
 std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOptions& options,
                                            std::vector<std::string>* skipped) {
   std::set<double> speeds(st.speeds_rpm.begin(), st.speeds_rpm.end());
-  const EffectContext ctx{st.model, st.model_text, st.config, std::vector<double>(speeds.begin(), speeds.end())};
+  const EffectContext ctx{st.model, st.model_text, st.config, std::vector<double>(speeds.begin(), speeds.end()),
+                          st.multi_tone};
   std::vector<Candidate> all;
   for (const auto& e : EffectCatalog()) {
     if (!options.effects.empty() &&
@@ -857,16 +881,35 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
 }
 
 Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& dataset, const std::string& dir, int round,
-                     const DiagnoseOptions& options) {
+                     const DiagnoseOptions& options, bool hold_absorbed) {
   if (!c.evaluated) throw std::invalid_argument(fmt::format("candidate {} on {} was not fitted", c.candidate.effect, c.candidate.target));
+  // the CALIB parameter held at its start value (the held variant): its item in `parameters:`
+  std::optional<size_t> held_item;
+  if (hold_absorbed) {
+    if (c.absorbed.empty() || c.held_full_params_si.empty()) {
+      throw std::invalid_argument(fmt::format("{} on {} has no held variant: no note says a CALIB parameter may have "
+                                              "absorbed it (correlated beyond |r| = {:g}, and as good held at its start "
+                                              "value with the effect resolved)",
+                                              c.candidate.effect, c.candidate.target, options.absorbed_r));
+    }
+    for (size_t i = 0; i < st.config.parameters.size(); ++i) {
+      if (st.config.parameters[i].path == c.correlated_with) held_item = i;
+    }
+    if (!held_item) {
+      throw std::invalid_argument(fmt::format("{} on {}: {} is not an entry of the CALIB's parameters:", c.candidate.effect,
+                                              c.candidate.target, c.correlated_with));
+    }
+  }
+  const std::vector<double>& values = hold_absorbed ? c.held_full_params_si : c.full_params_si;
+  const std::string held_note =
+      hold_absorbed ? fmt::format("; {} held at its start value (it may have absorbed the effect)", c.correlated_with) : "";
   const std::string model_name = fmt::format("model_r{}.yaml", round);
   const std::string calib_name = fmt::format("calibrate_r{}.yaml", round);
   const std::string model_source = (fs::path(dir) / model_name).string();
   const std::string calib_source = (fs::path(dir) / calib_name).string();
-  const std::string header = fmt::format("# Written by ttfit diagnose (round {}) from {}: {}; values fitted (linear mode)",
-                                         round, st.model_source, c.candidate.change);
-  const std::string model_text =
-      models::WriteParameterValues(c.candidate.model_text, model_source, c.full_params_si, header);
+  const std::string header = fmt::format("# Written by ttfit diagnose (round {}) from {}: {}{}; values fitted (linear mode)",
+                                         round, st.model_source, c.candidate.change, held_note);
+  const std::string model_text = models::WriteParameterValues(c.candidate.model_text, model_source, values, header);
   // the CALIB: the original text, pointing at the new model, with the effect's parameters
   std::string t = st.calib_text;
   const std::string& src = st.calib_source;
@@ -878,8 +921,13 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
   if (yaml_patch::Has(t, {"initial_from"})) t = yaml_patch::RemoveMapEntry(t, src, {}, "initial_from");
   const std::string note = fmt::format("added by ttfit diagnose round {}: {} on {}", round, c.candidate.effect,
                                        c.candidate.target);
-  if (c.candidate.replaces_parameter) {
-    t = yaml_patch::RemoveSequenceItem(t, src, {"parameters"}, static_cast<size_t>(*c.candidate.replaces_parameter));
+  {
+    // the items leaving `parameters:`, the later first (the earlier keep their index)
+    std::vector<size_t> removed;
+    if (c.candidate.replaces_parameter) removed.push_back(static_cast<size_t>(*c.candidate.replaces_parameter));
+    if (held_item && std::find(removed.begin(), removed.end(), *held_item) == removed.end()) removed.push_back(*held_item);
+    std::sort(removed.rbegin(), removed.rend());
+    for (const size_t i : removed) t = yaml_patch::RemoveSequenceItem(t, src, {"parameters"}, i);
   }
   for (const auto& p : c.candidate.parameters) {
     if (p.table && c.candidate.replaces_table) {
@@ -912,7 +960,8 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
     const bool bom = t.rfind("\xEF\xBB\xBF", 0) == 0;
     const std::string eol = t.find("\r\n") != std::string::npos ? "\r\n" : "\n";
     const std::string header =
-        fmt::format("# Written by ttfit diagnose (round {}) from {}: {}", round, st.calib_source, c.candidate.change) + eol;
+        fmt::format("# Written by ttfit diagnose (round {}) from {}: {}{}", round, st.calib_source, c.candidate.change,
+                    held_note) + eol;
     t.insert(bom ? 3 : 0, header);
   }
   Stage next = FitStage(t, calib_source, model_text, model_source, dataset, options);
@@ -923,7 +972,7 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
     }
   }
   next.suspicious = Suspicious(next);
-  next.effect = fmt::format("{} on {}: {}", c.candidate.effect, c.candidate.target, c.candidate.change);
+  next.effect = fmt::format("{} on {}: {}{}", c.candidate.effect, c.candidate.target, c.candidate.change, held_note);
   return next;
 }
 
@@ -1094,11 +1143,21 @@ std::string FormatRound(const Stage& st, const Round& r, int round_number, int s
   out += (r.winner >= 0 ? "  finding: " : "  ") + r.verdict + "\n";
   if (r.ambiguity) out += "  ambiguous: " + *r.ambiguity + "\n";
   for (const auto& c : r.candidates) {
-    if (!c.absorbed.empty()) out += "  note: " + c.absorbed + "\n";
+    if (!c.absorbed.empty()) {
+      // the command only where the stage is the user's CALIB: a CALIB written by --apply (its
+      // first line says so) starts from the fitted values, so holding "at its start value" there
+      // would keep the fitted one
+      const bool written_by_apply = st.calib_text.find("# Written by ttfit diagnose") < 4;  // after a BOM
+      out += "  note: " + c.absorbed +
+             (round_number == 1 && st.effect.empty() && !written_by_apply
+                  ? fmt::format("; `ttfit diagnose {} --apply {}:{} --hold-absorbed` applies it with {} held", st.calib_source,
+                                c.candidate.effect, c.candidate.target, c.correlated_with)
+                  : "") +
+             "\n";
+    }
   }
   if (r.loso_seconds > 0.05) out += fmt::format("  leave one speed out: {:.1f} s\n", r.loso_seconds);
   for (const auto& sk : r.skipped) out += "  skipped: " + sk + "\n";
-  (void)st;
   return out;
 }
 

@@ -91,6 +91,7 @@ struct Stage {
   models::Model model;                    // loaded from model_text
   std::vector<std::string> point_ids;
   std::vector<double> speeds_rpm;         // per point
+  bool multi_tone = false;                // some point's records play several tones
   Figures figures;
   std::vector<std::pair<std::string, double>> fitted_si;  // free parameters at the optimum
   std::vector<double> std_error_si;       // of fitted_si
@@ -132,6 +133,7 @@ struct Scored {
   double correlation = 0;
   std::optional<double> held_rss;         // data RSS of that fit
   std::vector<EffectValue> held_values;   // the effect's values in it
+  std::vector<double> held_full_params_si;  // the augmented model's vector at its optimum
   std::string absorbed;                   // one sentence when the held fit is as good
   std::optional<double> time_cost;        // its data cost in the virtual test (confirmation)
   std::optional<double> stage_time_cost;  // the stage's at the same tones
@@ -164,6 +166,11 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
 Stage FitStage(const std::string& calib_text, const std::string& calib_source, const std::string& model_text,
                const std::string& model_source, const data::Dataset& dataset, const DiagnoseOptions& options);
 
+// Whether the CALIB's campaign plays several tones in one record at some point: the plan's
+// records when the CALIB names a plan, else the dataset's record column (two tones with one
+// record number). Such records are linearised by the multiple-input describing function.
+bool PlaysSeveralTonesPerRecord(const calibration::CalibConfig& config, const data::Dataset& dataset);
+
 // Every candidate of the catalog for this stage (before fitting). An effect whose patch of the
 // model text fails (an alias, a tag) is left out, with its reason in `skipped` when given.
 std::vector<Candidate> EnumerateCandidates(const Stage& stage, const DiagnoseOptions& options,
@@ -174,8 +181,11 @@ Round DiagnoseStage(const Stage& stage, const data::Dataset& dataset, const Diag
 // The stage with candidate `c` applied: the model text with the effect and every fitted value
 // (c's optimum), the CALIB text with the effect's parameters added and its paths rewritten for
 // folder `dir` ("calibrate_r<round>.yaml" naming "model_r<round>.yaml"), parsed and fitted anew.
+// With `hold_absorbed`, c's held variant instead: the CALIB parameter that may have absorbed the
+// effect (c.correlated_with) leaves `parameters:` and keeps its start value in the model, the
+// other values are the held fit's; throws std::invalid_argument when c has no held variant.
 Stage ApplyCandidate(const Stage& stage, const Scored& c, const data::Dataset& dataset, const std::string& dir,
-                     int round, const DiagnoseOptions& options);
+                     int round, const DiagnoseOptions& options, bool hold_absorbed = false);
 
 // The test that tells two fitted candidates apart, from their own predictions: their linear
 // TTFRFs at 0.25, 0.5, 2 and 4 times each point's dynamic torque and at 1.25 times its speed;

@@ -74,6 +74,7 @@ std::vector<int> EffectContext::BareShafts() const {
     if (!bare) continue;
     const std::string k_path = el.name() + ".stiffness";
     if (!Has(k_path) || IsFree(k_path) || !model.parameters.TableKnots(k_path).empty()) continue;
+    if (Has(el.name() + ".stiffening.a")) continue;  // a speed law: a damper's arc spring, not a shaft
     out.push_back(e);
   }
   return out;

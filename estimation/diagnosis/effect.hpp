@@ -26,6 +26,8 @@ struct EffectContext {
   const std::string& model_text;          // its YAML text, the values spliced in
   const calibration::CalibConfig& calib;  // the CALIB being diagnosed
   std::vector<double> speeds_rpm;         // operating points' speeds, ascending, distinct
+  bool multi_tone_records = false;        // some point's records play several tones (the linear
+                                          // mode's multiple-input describing function)
 
   // True when `path` is a free parameter of the CALIB, or a knot of one of its fitted tables.
   bool IsFree(const std::string& path) const;
@@ -59,7 +61,7 @@ struct EffectContext {
   // The bare rig shafts, in element order: every plain `spring` between two nodes (not the
   // ground, not pinned together) that nothing else joins (a damper's spring has its friction,
   // loss or damping beside it), that no torque sensor reads, and whose stiffness is a constant
-  // the CALIB does not free.
+  // (no table, no stiffening law) the CALIB does not free.
   std::vector<int> BareShafts() const;
   // model_text with the element `name: spec` added to `elements` (a comment on its line).
   std::string WithElement(const std::string& name, const std::string& spec, const std::string& comment) const;

@@ -32,8 +32,21 @@ Lash::Law Lash::Evaluate(double k, double c, double b, double phi, double w) {
   return law;
 }
 
+namespace {
+
+// The steady-state solver's pass laws (ElementState::steady_branch != 0): the gap closed (b = 0)
+// or one side's branch extended across the gap.
+Lash::Law BranchLaw(int branch, double k, double c, double b, double phi, double w) {
+  const double offset = branch == 2 ? 0.0 : 0.5 * b * branch;
+  return {k * (phi - offset) + c * w, k, c};
+}
+
+}  // namespace
+
 void Lash::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
-  const Law law = Evaluate(s.p[k_], s.p[c_], s.p[b_], s.phi[0] - s.phi[1], s.w[0] - s.w[1]);
+  const double phi = s.phi[0] - s.phi[1], w = s.w[0] - s.w[1];
+  const Law law = s.steady_branch ? BranchLaw(s.steady_branch, s.p[k_], s.p[c_], s.p[b_], phi, w)
+                                  : Evaluate(s.p[k_], s.p[c_], s.p[b_], phi, w);
   f[0] -= law.tau;
   f[1] += law.tau;
 }
@@ -44,20 +57,12 @@ double Lash::CarriedTorque(const ElementState& s) const {
 
 void Lash::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.Resize(2, 0);
-  const Law law = Evaluate(s.p[k_], s.p[c_], s.p[b_], s.phi[0] - s.phi[1], s.w[0] - s.w[1]);
+  const double phi = s.phi[0] - s.phi[1], w = s.w[0] - s.w[1];
+  const Law law = s.steady_branch ? BranchLaw(s.steady_branch, s.p[k_], s.p[c_], s.p[b_], phi, w)
+                                  : Evaluate(s.p[k_], s.p[c_], s.p[b_], phi, w);
   const double k = law.dtau_dphi, c = law.dtau_dw;
   t.K << k, -k, -k, k;
   t.C << c, -c, -c, c;
-}
-
-void Lash::SteadyStateTangent(const ElementState& s, ElementTangent& t) const {
-  if (std::abs(s.phi[0] - s.phi[1]) > 0.5 * s.p[b_]) {
-    ComputeTangent(s, t);
-    return;
-  }
-  t.Resize(2, 0);
-  const double k = s.p[k_];
-  t.K << k, -k, -k, k;
 }
 
 namespace {
@@ -67,6 +72,13 @@ double EdgeFraction(double u) {
   if (u >= 1) return 0.0;
   if (u <= -1) return 1.0;
   return ((0.5 * kPi - std::asin(u)) - u * std::sqrt(1 - u * u)) / kPi;
+}
+
+// The share of the cycle spent beyond one edge: d(EdgeMean) / d(mean deflection) per unit k.
+double EdgeTime(double u) {
+  if (u >= 1) return 0.0;
+  if (u <= -1) return 1.0;
+  return (0.5 * kPi - std::asin(u)) / kPi;
 }
 
 // The mean of the dead zone's output beyond one edge, per unit k and A.
@@ -83,9 +95,9 @@ double Lash::EngagedFraction(double h, double p, double A) { return EdgeFraction
 double Lash::MeanTorquePerStiffness(double h, double p, double A) { return A * (EdgeMean((h - p) / A) - EdgeMean((h + p) / A)); }
 
 double Lash::MeanDeflection(double k, double h, double tau0, double A) {
-  // The mean torque rises monotonically in p with slope k F: bisection on a bracket that holds
-  // the root (beyond h + A the lash is engaged over the whole cycle, M = p - h), refined by
-  // Newton steps that stay inside it.
+  // The mean torque rises monotonically in p with slope k times the share of the cycle spent
+  // engaged: bisection on a bracket that holds the root (beyond h + A the lash is engaged over
+  // the whole cycle, M = p - h), refined by Newton steps that stay inside it.
   const double target = tau0 / k;
   double lo = -h - A - std::abs(target), hi = h + A + std::abs(target);
   double p = std::clamp(target > 0 ? h + target : target < 0 ? -h + target : 0.0, lo, hi);
@@ -93,7 +105,7 @@ double Lash::MeanDeflection(double k, double h, double tau0, double A) {
     const double r = MeanTorquePerStiffness(h, p, A) - target;
     if (std::abs(r) <= 1e-14 * (std::abs(target) + A)) break;
     (r > 0 ? hi : lo) = p;
-    const double slope = EngagedFraction(h, p, A);
+    const double slope = EdgeTime((h - p) / A) + EdgeTime((h + p) / A);
     double next = slope > 1e-12 ? p - r / slope : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (hi - lo <= 1e-15 * (h + A + std::abs(target))) break;
@@ -109,8 +121,10 @@ void Lash::Linearize(const ElementState& s, const LinearizationContext& ctx, Ele
   const double A = ctx.rel_speed_amplitude / ctx.frequency_rad_s;
   double f = std::abs(phi) > h ? 1.0 : 0.0;  // the exact tangent (no amplitude yet)
   if (std::isfinite(A) && A > 0) {
-    const double tau0 = Evaluate(s.p[k_], 0.0, s.p[b_], phi, 0.0).tau;  // the static state's mean torque
-    f = EngagedFraction(h, MeanDeflection(s.p[k_], h, tau0, A), A);
+    // engaged at rest: the mean torque it carries is kept; inside its gap at rest (unloaded, or
+    // held off-centre by a parallel path): the mean deflection is
+    const double tau0 = Evaluate(s.p[k_], 0.0, s.p[b_], phi, 0.0).tau;
+    f = EngagedFraction(h, std::abs(phi) > h ? MeanDeflection(s.p[k_], h, tau0, A) : phi, A);
   }
   const double k = f * s.p[k_], c = f * s.p[c_];
   t.K << k, -k, -k, k;

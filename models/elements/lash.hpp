@@ -19,8 +19,8 @@
 // fraction). The mean deflection p is not the static one: the vibration rectifies through the
 // gap, so p is solved for the mean torque the static state carries through the lash,
 // k A (m(u1) - m(u2)) = tau_0, m(u) = (2 sqrt(1 - u^2) - u (pi - 2 asin u)) / (2 pi) (0 above
-// 1, -u below -1) - a lash in series keeps carrying the mean torque (an unloaded one stays
-// centred). Without an amplitude (the describing-function solver's start) it is the exact
+// 1, -u below -1) - a lash in series keeps carrying the mean torque. A lash inside its gap at
+// rest (unloaded, or held off-centre by a parallel path) keeps its static deflection, p = phi0. Without an amplitude (the describing-function solver's start) it is the exact
 // tangent: engaged (k, c) if |phi0| > b/2, open otherwise. A preloaded lash whose amplitude stays
 // inside its engaged side (A <= |phi0| - b/2), and one without backlash, are exactly linear
 // (F = 1). The describing function leaves out the two limits of the time law (it never pulls,
@@ -39,9 +39,9 @@ class Lash : public Element {
   std::string type() const override { return "lash"; }
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
-  // Inside the gap the steady-state solver steps as if engaged (k), so that a mean torque
-  // carries it across the gap to the engaged side; elsewhere the exact tangent.
-  void SteadyStateTangent(const ElementState& s, ElementTangent& t) const override;
+  // The steady-state solver's passes (ElementState::steady_branch): the gap closed (k phi), or
+  // one side's branch k (phi -+ b/2) extended across it.
+  bool HasGap() const override { return true; }
   void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;
   bool IsCompliant() const override { return true; }
   bool IsAmplitudeDependent() const override { return true; }

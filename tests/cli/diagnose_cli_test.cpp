@@ -39,6 +39,9 @@ TEST(CliDiagnose, BadArgumentsAreOneLineAndExit2BeforeAnyFit) {
       {"--apply 0", "--apply"},
       {"--threshold nan", "--threshold"},
       {"--min-gain 101", "--min-gain"},
+      {"--hold-absorbed", "--hold-absorbed: needs --apply (the candidate whose held variant to apply)"},
+      {"--apply x", "--apply: 'x' is not a rank 1.. or EFFECT:TARGET"},
+
   };
   for (const auto& c : cases) {
     std::string text;
@@ -46,6 +49,16 @@ TEST(CliDiagnose, BadArgumentsAreOneLineAndExit2BeforeAnyFit) {
     EXPECT_THAT(text, HasSubstr(c.message)) << c.args;
     EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << c.args << ": " << text;
     EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // a candidate that is not there: known once the CALIB is fitted (the stage's candidates), before
+  // any candidate is
+  for (const auto& c : {std::pair<std::string, std::string>{"--apply lash:nowhere", "--apply lash:nowhere: round 1 has no "
+                                                                                   "candidate lash on nowhere"},
+                        {"--apply 1000", "--apply 1000: round 1 has 24 candidates"}}) {
+    std::string text;
+    EXPECT_EQ(RunCommand(kBin + " diagnose " + calib + " " + c.first + " --quiet --out " + out.string(), &text), 2) << c.first;
+    EXPECT_THAT(text, HasSubstr("ttfit diagnose: error: " + c.second + "\n")) << c.first;
+    EXPECT_FALSE(fs::exists(out)) << c.first;
   }
 }
 

@@ -6,8 +6,8 @@
 // backlash starts at 0.02 deg (exactly linear while the vibration stays on the engaged side) and
 // is fitted within 0 .. 3 deg. Attaches to the bare rig shafts rig_dof splits (a plain spring
 // that nothing else joins and no torque sensor reads: a lash cannot be read by one in the linear
-// mode). Its describing function is single-tone: on multi-tone records the candidate fails with
-// the reason, and a time-mode CALIB takes it as any other.
+// mode). Its describing function is single-tone, and candidates are fitted in the linear mode:
+// on a campaign whose records play several tones it proposes nothing.
 #include "estimation/diagnosis/effect.hpp"
 
 #include "common/yaml_patch.hpp"
@@ -27,6 +27,7 @@ class Lash final : public Effect {
   std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
     const auto& net = *ctx.model.network;
     std::vector<Candidate> out;
+    if (ctx.multi_tone_records) return out;
     for (const int e : ctx.BareShafts()) {
       const auto& el = *net.elements[static_cast<size_t>(e)];
       std::string text;

@@ -48,12 +48,17 @@ class StiffeningLaw final : public Effect {
       const std::string k_path = e->name() + ".stiffness";
       if (!staged && !ps.Find(k_path)) continue;  // a table: speed_stiffness's form already
       const std::string top = models::RoundTripNumber(top_rpm) + " rpm";
+      std::string text;
+      try {
+        text = yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "stiffening",
+                                          "{a: 0.02, ref_speed: " + top + "}");
+      } catch (const std::exception&) {
+        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
+      }
       Candidate c = MakeCandidate(
           *this, e->name(),
           "adds stiffening: {a, ref_speed: " + top + "} to " + e->name() + " (k (1 + a (speed / " + top + ")^2), a fitted)",
-          {"fn", "speed trend"},
-          yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "stiffening",
-                                     "{a: 0.02, ref_speed: " + top + "}"));
+          {"fn", "speed trend"}, text);
       c.parameters.push_back(
           FreeScalar(e->name() + ".stiffening.a", "0", "9", "", models::Quantity::Dimensionless));
       if (!staged && !ctx.IsFree(k_path)) {

@@ -36,6 +36,7 @@ struct Unfitted {
   std::string model_text;
   models::Model model;
   std::vector<double> speeds;
+  bool multi_tone = false;
 };
 
 Unfitted Load(const std::string& campaign) {
@@ -47,12 +48,13 @@ Unfitted Load(const std::string& campaign) {
   const calibration::Problem problem(u.config, u.model, data::ReadDataset(u.config.dataset_path));
   std::set<double> s;
   for (const auto& p : problem.points()) s.insert(p.speed_rpm);
+  u.multi_tone = PlaysSeveralTonesPerRecord(u.config, data::ReadDataset(u.config.dataset_path));
   u.speeds.assign(s.begin(), s.end());
   return u;
 }
 
 std::vector<Candidate> Candidates(const Unfitted& u) {
-  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds};
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, u.multi_tone};
   std::vector<Candidate> all;
   for (const auto& e : EffectCatalog()) {
     for (auto& c : e->Enumerate(ctx)) all.push_back(std::move(c));

@@ -66,8 +66,10 @@ TEST(LashDescribingFunction, ClosedFormsMatchQuadratureOfTheTimeLaw) {
 
 TEST(LashDescribingFunction, MeanDeflectionKeepsTheMeanTorque) {
   const double k = 500, h = 0.01;
-  for (double tau0 : {0.0, 2.0, 10.0, -7.0}) {
-    for (double A : {0.001, 0.01, 0.03, 0.2}) {
+  // (0.2 Nm with A = 0.005 and A ~ h: a lightly loaded lash opening, where a Newton step on the
+  // wrong slope stalls)
+  for (double tau0 : {0.0, 0.2, 2.0, 10.0, -7.0, -0.05}) {
+    for (double A : {0.001, 0.005, 0.0099, 0.01, 0.012, 0.03, 0.2}) {
       const double p = Lash::MeanDeflection(k, h, tau0, A);
       EXPECT_NEAR(k * Lash::MeanTorquePerStiffness(h, p, A), tau0, 1e-9 * (1 + std::abs(tau0))) << tau0 << " Nm, A " << A;
     }
@@ -96,6 +98,37 @@ const char* kRig =
     "sensors:\n"
     "  T_out: {torque_of: shaft}\n"
     "ttfrf: {output: T_out}\n";
+
+// The steady state under a mean torque: a lash in series is carried across its gap to the
+// engaged side (h + tau / k, whatever the ratio of the gap to tau / k); one in parallel with a
+// softer spring that holds the torque inside the gap stays there, carrying nothing.
+TEST(LashSteadyState, MeanTorqueCarriesASeriesLashAcrossItsGapAndAParallelSpringHoldsItInside) {
+  const auto rig = [](const std::string& parallel, const std::string& backlash) {
+    return "model: lash_steady\n"
+           "nodes:\n  J1: {inertia: 0.05 kg m^2}\n  J2: {inertia: 0.05 kg m^2}\n  dyno: {inertia: 1 kg m^2}\n"
+           "elements:\n"
+           "  gap: {type: lash, between: [J1, J2], stiffness: 9500 Nm/rad, damping: 0 Nm s/rad, backlash: " + backlash + "}\n" +
+           parallel +
+           "  shaft: {type: spring, between: [J2, dyno], stiffness: 50000 Nm/rad}\n"
+           "  hold: {type: speed_source, node: dyno}\n"
+           "excitation: {node: J1}\n"
+           "operating: {speed_node: dyno}\n";
+  };
+  const Model series = LoadModelFromString(rig("", "3 deg"), "series.yaml");
+  const double h = 1.5 * kDegToRad;
+  for (double tau : {2.0, -2.0, 150.0}) {
+    const Assembly a(*series.network, series.parameters.values(), {1000 * kRpmToRadPerS, tau, 0});
+    EXPECT_NEAR(a.q0()[0] - a.q0()[1], (tau > 0 ? h : -h) + tau / 9500, 1e-12) << tau;
+  }
+  const Model parallel =
+      LoadModelFromString(rig("  soft: {type: spring, between: [J1, J2], stiffness: 500 Nm/rad}\n", "3 deg"), "parallel.yaml");
+  for (double tau : {5.0, -5.0, 20.0}) {  // 500 Nm/rad x 1.5 deg = 13.1 Nm: 5 Nm stays inside the gap, 20 Nm does not
+    const Assembly a(*parallel.network, parallel.parameters.values(), {1000 * kRpmToRadPerS, tau, 0});
+    const double rel = a.q0()[0] - a.q0()[1];
+    const double expect = std::abs(tau) <= 500 * h ? tau / 500 : (tau > 0 ? 1 : -1) * (9500 * h + std::abs(tau)) / 10000;  // 500 rel + 9500 (rel - h) = tau
+    EXPECT_NEAR(rel, expect, 1e-12) << tau;
+  }
+}
 
 TEST(LashDescribingFunction, SmallAmplitudeOnTheEngagedSideIsTheLinearSpring) {
   const Model m = LoadModelFromString(kRig, "lash_rig.yaml");

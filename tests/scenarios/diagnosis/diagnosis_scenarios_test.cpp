@@ -102,7 +102,8 @@ void ExpectTruthFriction(const std::vector<EffectValue>& values) {
 
 // Scenario 1 (speed-dependent friction, one-stage TD) on the shipped campaign and CALIB, whose
 // free loss factor lumps ATF shear: round 1 finds the friction law; round 2 finds nothing it may
-// add, and says the loss factor absorbed the ATF damping, whose value it gives.
+// add, and says the loss factor absorbed the ATF damping, whose value it gives; applied as its
+// held variant (--hold-absorbed), the damping takes that value with the loss factor at nominal.
 TEST(DiagnosisScenario, SpeedFrictionOnTheShippedCampaignAndTheAbsorbedAtfDamping) {
   const auto& ds = ShippedTd();
   const Stage s0 = LoadStage(kTd + "calibrate.yaml", ds, Options());
@@ -128,11 +129,28 @@ TEST(DiagnosisScenario, SpeedFrictionOnTheShippedCampaignAndTheAbsorbedAtfDampin
   ASSERT_EQ(atf->held_values.size(), 1u);
   const double truth = models::LoadModel(kTd + "truth.yaml").parameters.Get("atf_damping.damping");
   EXPECT_NEAR(atf->held_values[0].value_si, truth, 0.15 * truth);
-  std::printf("scenario 1: knots %.3f / %.3f / %.3f / %.3f Nm, rms %.4f -> %.4f dB; absorbed ATF %.4f Nm/rpm (truth %.4f); "
-              "%.1f + %.1f s\n",
+  // applied as its held variant: the loss factor leaves the fit at its nominal 0.22, the ATF
+  // damping is fitted to the truth, and the fit is as good as with the loss factor free
+  const Stage s2 = ApplyCandidate(s1, *atf, ds, "/tmp/ttfit-diagnosis-test", 2, Options(), /*hold_absorbed=*/true);
+  for (const auto& p : s2.config.parameters) EXPECT_NE(p.path, "damper_loss.loss_factor");
+  EXPECT_DOUBLE_EQ(s2.model.parameters.Get("damper_loss.loss_factor"), 0.22);
+  const double held_atf = s2.model.parameters.Get("damping_damper.damping");
+  EXPECT_NEAR(held_atf, truth, 0.15 * truth);
+  EXPECT_LE(s2.figures.rms_db, 1.02 * s1.figures.rms_db) << s1.figures.rms_db << " -> " << s2.figures.rms_db;
+  ExpectModalTargets(s2, 1, 5);
+  EXPECT_NE(s2.calib_text.find("damper_loss.loss_factor held at its start value"), std::string::npos);
+  std::printf("scenario 1: knots %.3f / %.3f / %.3f / %.3f Nm, rms %.4f -> %.4f dB; absorbed ATF %.4f Nm/rpm (truth %.4f), "
+              "applied with the loss factor held: %.4f Nm/rpm, rms %.4f dB; %.1f + %.1f s\n",
               win.values[0].value_si, win.values[1].value_si, win.values[2].value_si, win.values[3].value_si,
               s0.figures.rms_db, s1.figures.rms_db, atf->held_values[0].value_si / kNmPerRpm, truth / kNmPerRpm,
-              r1.seconds, r2.seconds);
+              held_atf / kNmPerRpm, s2.figures.rms_db, r1.seconds, r2.seconds);
+  // a candidate without a held variant is refused
+  const Scored* none = nullptr;
+  for (const auto& c : r2.candidates) {
+    if (c.evaluated && c.correlated_with.empty()) none = &c;
+  }
+  ASSERT_NE(none, nullptr);
+  EXPECT_THROW(ApplyCandidate(s1, *none, ds, "/tmp/ttfit-diagnosis-test", 2, Options(), true), std::invalid_argument);
 }
 
 // Scenarios 2 and 8 (ATF damping, and two effects at once): the shipped campaign with the loss
