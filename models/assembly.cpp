@@ -408,7 +408,13 @@ void Assembly::ComputeSteadyState() {
   const double scale = std::max({1.0, std::abs(op_.mean_torque_Nm), r.head(n).cwiseAbs().maxCoeff()});
   auto converged = [&](double tol) { return w.cwiseProduct(r).cwiseAbs().maxCoeff() <= tol * scale; };
   if (converged(1e-12)) return;
+  std::vector<int> gaps;  // elements with a flat part (a lash's gap), for the passes below
+  for (size_t e = 0; e < net_->elements.size(); ++e) {
+    if (net_->elements[e]->HasGap()) gaps.push_back(static_cast<int>(e));
+  }
   // Newton from the present point with the laws steady_branch_ selects; true when converged.
+  // With gaps, a step that no halving lets lower the residual ends it (stalled on a flat part:
+  // the passes below take over); without, it goes on as it always has.
   auto newton = [&]() {
     residual(a, r);
     if (converged(1e-12)) return true;
@@ -421,15 +427,17 @@ void Assembly::ComputeSteadyState() {
       const Eigen::VectorXd q_old = q0_, z_old = z0_, a_old = a;
       const double r_old = w.cwiseProduct(r).norm();
       double step = 1.0;
-      for (int h = 0; h < 20; ++h) {
+      bool lowered = false;
+      for (int h = 0; h < 20 && !lowered; ++h) {
         q0_ = q_old + step * dx.head(n);
         z0_ = z_old + step * dx.segment(n, ns);
         a = a_old + step * dx.tail(nf);
         residual(a, r);
-        if (w.cwiseProduct(r).norm() < r_old) break;
-        step *= 0.5;
+        lowered = w.cwiseProduct(r).norm() < r_old;
+        if (!lowered) step *= 0.5;
       }
       if (converged(1e-10)) return true;
+      if (!lowered && !gaps.empty()) return false;
     }
     return false;
   };
@@ -438,10 +446,6 @@ void Assembly::ComputeSteadyState() {
   // with every gap closed (springs), then with each one's branch on the side its angle took
   // extended across its gap (the engaged state exactly, when it carries torque), then exactly
   // from there (a lash that carries none, held inside its gap by a parallel path, returns to it).
-  std::vector<int> gaps;
-  for (size_t e = 0; e < net_->elements.size(); ++e) {
-    if (net_->elements[e]->HasGap()) gaps.push_back(static_cast<int>(e));
-  }
   if (!gaps.empty()) {
     const Eigen::VectorXd q_start = q0_, z_start = z0_, a_start = a;
     q0_.setZero(n);

@@ -713,13 +713,17 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
 
 bool PlaysSeveralTonesPerRecord(const calibration::CalibConfig& config, const data::Dataset& dataset) {
   if (!config.plan_path.empty()) {
-    const signal::TestPlan plan = signal::LoadTestPlan(config.plan_path);
-    for (size_t p = 0; p < plan.points.size(); ++p) {
-      for (const auto& rec : estimation::PlanToneRecords(plan, p)) {
-        if (rec.frequency_Hz.size() > 1) return true;
+    try {
+      const signal::TestPlan plan = signal::LoadTestPlan(config.plan_path);
+      for (size_t p = 0; p < plan.points.size(); ++p) {
+        for (const auto& rec : estimation::PlanToneRecords(plan, p)) {
+          if (rec.frequency_Hz.size() > 1) return true;
+        }
       }
+      return false;
+    } catch (const std::exception&) {
+      // a plan the fit did not need to read (no amplitude-dependent element): the dataset says
     }
-    return false;
   }
   for (const auto& pt : dataset.points) {
     std::set<int> seen;

@@ -167,8 +167,8 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
                const std::string& model_source, const data::Dataset& dataset, const DiagnoseOptions& options);
 
 // Whether the CALIB's campaign plays several tones in one record at some point: the plan's
-// records when the CALIB names a plan, else the dataset's record column (two tones with one
-// record number). Such records are linearised by the multiple-input describing function.
+// records when the CALIB names a plan that loads, else the dataset's record column (two tones
+// with one record number). Such records are linearised by the multiple-input describing function.
 bool PlaysSeveralTonesPerRecord(const calibration::CalibConfig& config, const data::Dataset& dataset);
 
 // Every candidate of the catalog for this stage (before fitting). An effect whose patch of the

@@ -121,10 +121,10 @@ void Lash::Linearize(const ElementState& s, const LinearizationContext& ctx, Ele
   const double A = ctx.rel_speed_amplitude / ctx.frequency_rad_s;
   double f = std::abs(phi) > h ? 1.0 : 0.0;  // the exact tangent (no amplitude yet)
   if (std::isfinite(A) && A > 0) {
-    // engaged at rest: the mean torque it carries is kept; inside its gap at rest (unloaded, or
-    // held off-centre by a parallel path): the mean deflection is
+    // the mean torque the static state carries through it is kept (continuous in the static
+    // angle, and determinate where an unloaded lash leaves its angle free inside the gap)
     const double tau0 = Evaluate(s.p[k_], 0.0, s.p[b_], phi, 0.0).tau;
-    f = EngagedFraction(h, std::abs(phi) > h ? MeanDeflection(s.p[k_], h, tau0, A) : phi, A);
+    f = EngagedFraction(h, MeanDeflection(s.p[k_], h, tau0, A), A);
   }
   const double k = f * s.p[k_], c = f * s.p[c_];
   t.K << k, -k, -k, k;

@@ -19,8 +19,9 @@
 // fraction). The mean deflection p is not the static one: the vibration rectifies through the
 // gap, so p is solved for the mean torque the static state carries through the lash,
 // k A (m(u1) - m(u2)) = tau_0, m(u) = (2 sqrt(1 - u^2) - u (pi - 2 asin u)) / (2 pi) (0 above
-// 1, -u below -1) - a lash in series keeps carrying the mean torque. A lash inside its gap at
-// rest (unloaded, or held off-centre by a parallel path) keeps its static deflection, p = phi0. Without an amplitude (the describing-function solver's start) it is the exact
+// 1, -u below -1) - a lash in series keeps carrying the mean torque, and an unloaded one stays
+// centred (its angle inside the gap is free at rest; a lash held off-centre by a parallel path
+// is taken as centred too). Without an amplitude (the describing-function solver's start) it is the exact
 // tangent: engaged (k, c) if |phi0| > b/2, open otherwise. A preloaded lash whose amplitude stays
 // inside its engaged side (A <= |phi0| - b/2), and one without backlash, are exactly linear
 // (F = 1). The describing function leaves out the two limits of the time law (it never pulls,
