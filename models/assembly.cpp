@@ -415,11 +415,13 @@ void Assembly::ComputeSteadyState() {
   // Newton from the present point with the laws steady_branch_ selects; true when converged.
   // With gaps, a step that no halving lets lower the residual ends it (stalled on a flat part:
   // the passes below take over); without, it goes on as it always has.
+  bool j_current = true;  // J is the Jacobian at the present point (computed above for the weights)
   auto newton = [&]() {
     residual(a, r);
     if (converged(1e-12)) return true;
     for (int it = 0; it < 60; ++it) {
-      jacobian(J);
+      if (!j_current) jacobian(J);
+      j_current = false;
       Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(w.asDiagonal() * J);
       cod.setThreshold(1e-12);
       const Eigen::VectorXd dx = cod.solve(-(w.asDiagonal() * r));

@@ -58,6 +58,11 @@ struct EffectContext {
   bool PinnedTogether(const std::string& a, const std::string& b) const;
   // True when an element of `type` joins nodes a and b (either order).
   bool Joined(const std::string& a, const std::string& b, const std::string& type) const;
+  // True when a friction, damper or structural damper joins nodes a and b: a spring between them
+  // is a damper's spring (coils in guides), not a bare shaft.
+  bool DamperSpringBetween(const std::string& a, const std::string& b) const {
+    return Joined(a, b, "friction") || Joined(a, b, "damper") || Joined(a, b, "structural_damper");
+  }
   // The bare rig shafts, in element order: every plain `spring` between two nodes (not the
   // ground, not pinned together) that nothing else joins (a damper's spring has its friction,
   // loss or damping beside it), that no torque sensor reads, and whose stiffness is a constant

@@ -43,10 +43,14 @@ Lash::Law BranchLaw(int branch, double k, double c, double b, double phi, double
 
 }  // namespace
 
-void Lash::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
+Lash::Law Lash::At(const ElementState& s) const {
   const double phi = s.phi[0] - s.phi[1], w = s.w[0] - s.w[1];
-  const Law law = s.steady_branch ? BranchLaw(s.steady_branch, s.p[k_], s.p[c_], s.p[b_], phi, w)
-                                  : Evaluate(s.p[k_], s.p[c_], s.p[b_], phi, w);
+  return s.steady_branch ? BranchLaw(s.steady_branch, s.p[k_], s.p[c_], s.p[b_], phi, w)
+                         : Evaluate(s.p[k_], s.p[c_], s.p[b_], phi, w);
+}
+
+void Lash::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
+  const Law law = At(s);
   f[0] -= law.tau;
   f[1] += law.tau;
 }
@@ -57,9 +61,7 @@ double Lash::CarriedTorque(const ElementState& s) const {
 
 void Lash::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.Resize(2, 0);
-  const double phi = s.phi[0] - s.phi[1], w = s.w[0] - s.w[1];
-  const Law law = s.steady_branch ? BranchLaw(s.steady_branch, s.p[k_], s.p[c_], s.p[b_], phi, w)
-                                  : Evaluate(s.p[k_], s.p[c_], s.p[b_], phi, w);
+  const Law law = At(s);
   const double k = law.dtau_dphi, c = law.dtau_dw;
   t.K << k, -k, -k, k;
   t.C << c, -c, -c, c;

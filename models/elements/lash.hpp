@@ -63,6 +63,8 @@ class Lash : public Element {
   static Law Evaluate(double k, double c, double b, double phi, double w);
 
  private:
+  // The law at s: Evaluate, or during the steady-state solver's passes the pass law.
+  Law At(const ElementState& s) const;
   int k_, c_, b_;
 };
 

@@ -29,8 +29,7 @@ class SpeedStiffness final : public Effect {
       if (e->type() != "spring") continue;
       const auto ports = ctx.PortNames(static_cast<int>(&e - net.elements.data()));
       if (ports.size() != 2 ||
-          !(ctx.Joined(ports[0], ports[1], "friction") || ctx.Joined(ports[0], ports[1], "damper") ||
-            ctx.Joined(ports[0], ports[1], "structural_damper"))) {
+          !ctx.DamperSpringBetween(ports[0], ports[1])) {
         continue;
       }
       const std::string path = e->name() + ".stiffness";

@@ -41,10 +41,7 @@ class StiffeningLaw final : public Effect {
       if (ctx.Has(e->name() + ".stiffening.a")) continue;
       const auto ports = ctx.PortNames(static_cast<int>(&e - net.elements.data()));
       if (ports.size() != 2) continue;
-      if (!staged && !(ctx.Joined(ports[0], ports[1], "friction") || ctx.Joined(ports[0], ports[1], "damper") ||
-                       ctx.Joined(ports[0], ports[1], "structural_damper"))) {
-        continue;
-      }
+      if (!staged && !ctx.DamperSpringBetween(ports[0], ports[1])) continue;
       const std::string k_path = e->name() + ".stiffness";
       if (!staged && !ps.Find(k_path)) continue;  // a table: speed_stiffness's form already
       const std::string top = models::RoundTripNumber(top_rpm) + " rpm";
