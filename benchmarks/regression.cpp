@@ -388,6 +388,7 @@ int main(int argc, char** argv) {
     diagnose("open_tc_d", "", "");                                   // the control: nothing hidden
     diagnose("cpa_pinned_damper", "cpa_damping", "cpa");             // chapter 5: a variant baseline
     diagnose("cpa_amplitude", "cpa_friction", "cpa");                // chapter 5: friction from the amplitudes
+    diagnose("one_stage_cd_locked", "sticking_coils", "damper");     // chapter 3: coils that stick as speed rises
   }
   // the diagnosis scenarios on linear campaigns (the control also in the quick suite)
   for (const auto& sc : testing::scenarios::LinearScenarios()) {

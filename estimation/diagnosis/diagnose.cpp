@@ -134,7 +134,7 @@ void AddEffectParameters(CalibConfig& cfg, const Candidate& c) {
       }
       calibration::TableConfig t;
       t.prefix = p.path;
-      t.lower = p.lower, t.upper = p.upper, t.scale = p.scale, t.where = where;
+      t.lower = p.lower, t.upper = p.upper, t.scale = p.scale, t.monotone = p.monotone, t.where = where;
       cfg.tables.push_back(t);
     } else {
       calibration::ParameterConfig pc;
@@ -552,6 +552,15 @@ bool PassesRules(const Scored& c, const DiagnoseOptions& options) {
 // this factor (leave-one-speed-out RSS) and passes what the winner passed.
 constexpr double kLosoTieBreak = 0.5;
 
+// The tones (one-tone bands) in ascending order, each once.
+std::vector<modal::FrequencyBand> DistinctTones(std::vector<modal::FrequencyBand> bands) {
+  std::sort(bands.begin(), bands.end(), [](const auto& a, const auto& b) { return a.lo_Hz < b.lo_Hz; });
+  bands.erase(std::unique(bands.begin(), bands.end(),
+                          [](const auto& a, const auto& b) { return std::abs(a.lo_Hz - b.lo_Hz) <= 1e-9 * b.lo_Hz; }),
+              bands.end());
+  return bands;
+}
+
 // Whether candidate c may be the winner as far as the virtual test goes: true when it need not
 // or cannot be confirmed (no --confirm, no plan, the calibrated model's own virtual test fails:
 // c.confirmation says which) or when it lowers the time-domain cost by --min-gain at the tones
@@ -564,11 +573,7 @@ bool ConfirmInTimeMode(const Stage& st, Scored& c, const data::Dataset& dataset,
     return true;
   }
   // both models in the virtual test, at the tones where their linear predictions differ most
-  auto bands = ConfirmationTones(st, c, options.confirm_sharp, options.confirm_spread);
-  std::sort(bands.begin(), bands.end(), [](const auto& a, const auto& b) { return a.lo_Hz < b.lo_Hz; });
-  bands.erase(std::unique(bands.begin(), bands.end(),
-                          [](const auto& a, const auto& b) { return std::abs(a.lo_Hz - b.lo_Hz) <= 1e-9 * b.lo_Hz; }),
-              bands.end());
+  const auto bands = DistinctTones(ConfirmationTones(st, c, options.confirm_sharp, options.confirm_spread));
   std::string why_stage, why;
   const auto stage = TimeCost(st.config, st.model, st.fitted_si, dataset, options.jobs, bands, &why_stage);
   if (!stage) {
@@ -596,6 +601,54 @@ bool ConfirmInTimeMode(const Stage& st, Scored& c, const data::Dataset& dataset,
                                "({:+.0f} %, below the {:.0f} % a finding needs there)",
                                *stage, *c.time_cost, -100 * gain, 100 * options.min_gain);
   return false;
+}
+
+// Occam in the virtual test. A flexible effect can fit the linear mode's own error (the
+// describing function against time-domain data) as well as the data: in the linear fit it then
+// beats a simpler effect by more than the data say. So when the confirmed winner has more free
+// parameters than a runner-up that passes the rules and lowers the BIC at least kOccamShare as
+// much, both are simulated in the virtual test of the plan at the union of their confirmation
+// tones; if the runner-up fits there at least as well, it is confirmed in its own right and ranks
+// first. Returns the sentence that says so ("" when nothing changed). Only the best such runner-up
+// is tried (two virtual tests, three with its own confirmation).
+constexpr double kOccamShare = 0.8;
+
+std::string PreferTheSimplerInTimeMode(const Stage& st, const data::Dataset& dataset, const DiagnoseOptions& options,
+                                       Round& round) {
+  const size_t wi = static_cast<size_t>(round.winner);
+  const Scored& w = round.candidates[wi];
+  if (!w.time_cost || !options.confirm) return "";
+  for (size_t i = wi + 1; i < round.candidates.size(); ++i) {
+    Scored& r = round.candidates[i];
+    if (!r.plausible) break;
+    if (!PassesRules(r, options) || r.fitted_si.size() >= w.fitted_si.size()) continue;
+    if (r.delta_bic > kOccamShare * w.delta_bic) break;  // ranked: the rest lower it less still
+    if (options.should_stop && options.should_stop()) return "";
+    auto bands = ConfirmationTones(st, w, options.confirm_sharp, options.confirm_spread);
+    const auto more = ConfirmationTones(st, r, options.confirm_sharp, options.confirm_spread);
+    bands.insert(bands.end(), more.begin(), more.end());
+    bands = DistinctTones(std::move(bands));
+    std::string why;
+    const auto cost_w = TimeCost(w.problem->config(), w.problem->model(), w.fitted_si, dataset, options.jobs, bands, &why);
+    const auto cost_r = TimeCost(r.problem->config(), r.problem->model(), r.fitted_si, dataset, options.jobs, bands, &why);
+    if (options.progress && cost_w && cost_r) {
+      options.progress(fmt::format("diagnose: virtual test at {} tones, {} on {} ({} free) against {} on {} ({} free): cost "
+                                   "{:.4g} against {:.4g}",
+                                   bands.size(), w.candidate.effect, w.candidate.target, w.fitted_si.size(), r.candidate.effect,
+                                   r.candidate.target, r.fitted_si.size(), *cost_w, *cost_r));
+    }
+    if (!cost_w || !cost_r || *cost_r > *cost_w) return "";
+    if (!ConfirmInTimeMode(st, r, dataset, options)) return "";
+    std::string sentence = fmt::format(
+        "{} on {} lowers the BIC of the linear fit more (dBIC {:+.1f} against {:+.1f}) with {} free parameters against {}, "
+        "but in the virtual test of the plan at {} tones {} on {} fits as well or better (cost {:.4g} against {:.4g}): the "
+        "simpler effect ranks first, the other's extra freedom fits the linear mode's error",
+        w.candidate.effect, w.candidate.target, w.delta_bic, r.delta_bic, w.fitted_si.size(), r.fitted_si.size(), bands.size(),
+        r.candidate.effect, r.candidate.target, *cost_w, *cost_r);
+    std::swap(round.candidates[wi], round.candidates[i]);
+    return sentence;
+  }
+  return "";
 }
 
 // The leave-one-speed-out prediction of a candidate against the stage's (computed once per
@@ -814,13 +867,15 @@ Round DiagnoseStage(const Stage& st, const data::Dataset& dataset, const Diagnos
       break;
     }
   }
+  const std::string occam = round.winner >= 0 ? PreferTheSimplerInTimeMode(st, dataset, options, round) : "";
   if (round.winner >= 0 && options.leave_one_speed_out && !(options.should_stop && options.should_stop())) {
     ScoreLeaveOneSpeedOut(st, round.candidates[static_cast<size_t>(round.winner)], dataset, options, round);
   }
   if (round.winner >= 0) {
     // a runner-up that explains the residual about as well
     const size_t wi = static_cast<size_t>(round.winner);
-    for (size_t i = wi + 1; i < round.candidates.size(); ++i) {
+    if (!occam.empty()) round.ambiguity = occam;
+    for (size_t i = wi + 1; occam.empty() && i < round.candidates.size(); ++i) {
       const auto& r = round.candidates[i];
       if (!r.plausible) break;
       const auto& w = round.candidates[wi];
@@ -957,6 +1012,7 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
     const bool quote = p.path.find_first_of("[]{},#") != std::string::npos;
     std::string item = fmt::format("{{path: {}, lower: {}, upper: {}", quote ? "\"" + p.path + "\"" : p.path, p.lower, p.upper);
     if (p.scale == calibration::Scale::Log) item += ", scale: log";
+    if (p.monotone) item += ", monotone: true";
     item += "}";
     t = yaml_patch::AppendSequenceItem(t, src, {p.table ? "tables" : "parameters"}, item, note);
   }

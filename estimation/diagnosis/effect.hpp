@@ -82,6 +82,8 @@ struct EffectParameter {
   models::Quantity quantity = models::Quantity::Dimensionless;
   double baseline_si = 0;           // the value that means "no effect" (0, or the node's own
                                     // inertia): the effect's size is value - baseline
+  bool monotone = false;            // a table whose knots may not fall with speed (the CALIB's
+                                    // `monotone: true`)
 };
 
 struct Candidate {

@@ -15,6 +15,7 @@ std::unique_ptr<Effect> MakeFlowInertia();
 std::unique_ptr<Effect> MakeConverterCurves();
 std::unique_ptr<Effect> MakeRigDof();
 std::unique_ptr<Effect> MakeStiffeningLaw();
+std::unique_ptr<Effect> MakeStickingCoils();
 std::unique_ptr<Effect> MakeLash();
 
 const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
@@ -25,6 +26,7 @@ const std::vector<std::unique_ptr<Effect>>& EffectCatalog() {
     c.push_back(MakeSpeedFriction());
     c.push_back(MakeSpeedStiffness());
     c.push_back(MakeStiffeningLaw());
+    c.push_back(MakeStickingCoils());
     c.push_back(MakeCoulombFriction());
     c.push_back(MakeCpaDamping());
     c.push_back(MakeCpaFriction());

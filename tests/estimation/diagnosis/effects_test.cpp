@@ -7,6 +7,7 @@
 #include "estimation/data/dataset.hpp"
 #include "estimation/diagnosis/diagnose.hpp"
 #include "models/model_loader.hpp"
+#include "models/units.hpp"
 
 #include <gtest/gtest.h>
 
@@ -177,6 +178,47 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
     const double expected[] = {2.0, 2.25, 2.5, 3.0};  // Table 3.2 (2, 2, 3, 7 Nm at 0..3000 rpm) at 750..2000 rpm
     for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(m.parameters[knots[k]], expected[k], 1e-12);
   }
+}
+
+// Sticking coils on the one-stage CD baseline: only on the damper's spring (its friction, damper
+// and loss beside it; not the bare rig shafts). The split keeps the spring statically (2k in
+// series with 2k), the coils' node lies where the rule puts it (a hundredth of the lighter
+// neighbour, the turbine hub, unless that would bring their local mode on 2k + 2k below three
+// times the top of the CALIB's band), the new part takes the spring's structural loss, its
+// friction is a monotone table over the test speeds starting at k x 0.5 deg, and the CALIB's
+// fitted stiffness is replaced by the free part's wider range.
+TEST(EffectCatalog, StickingCoilsSplitTheDamperSpringOnly) {
+  const Unfitted u = Load("one_stage_cd_locked");
+  std::vector<Candidate> found;
+  for (auto& c : Candidates(u)) {
+    if (c.effect == "sticking_coils") found.push_back(std::move(c));
+  }
+  ASSERT_EQ(found.size(), 1u);
+  const Candidate& c = found[0];
+  EXPECT_EQ(c.target, "damper");
+  const models::Model m = models::LoadModelFromString(c.model_text, u.config.model_path);
+  const double k = u.model.parameters.Get("damper.stiffness");
+  const double k1 = m.parameters.Get("damper.stiffness"), k2 = m.parameters.Get("damper_stuck.stiffness");
+  EXPECT_NEAR(1 / (1 / k1 + 1 / k2), k, 1e-12 * k);
+  const double j = m.parameters.Get("damper_coils.inertia");
+  const double j_side = std::min(u.model.parameters.Get("cover_pump.inertia"), u.model.parameters.Get("turbine_hub.inertia"));
+  const double w3 = 2 * 3.14159265358979323846 * 3 * 12;  // three times the CALIB's 12 Hz
+  EXPECT_NEAR(j, std::min(0.01 * j_side, (k1 + k2) / (w3 * w3)), 1e-12 * j);
+  EXPECT_GE(std::sqrt((k1 + k2) / j), w3 * (1 - 1e-12));
+  EXPECT_DOUBLE_EQ(m.parameters.Get("damper_stuck_loss.loss_factor"), u.model.parameters.Get("damper_loss.loss_factor"));
+  EXPECT_DOUBLE_EQ(m.parameters.Get("damper_stuck_loss.reference"), u.model.parameters.Get("damper_loss.reference"));
+  const auto knots = m.parameters.TableKnots("damper_stick.torque");
+  ASSERT_EQ(knots.size(), u.speeds.size());
+  for (size_t i = 0; i < knots.size(); ++i) {
+    EXPECT_NEAR(*m.parameters.info(knots[i]).table_x / models::kRpmToRadPerS, u.speeds[i], 1e-9);
+    EXPECT_NEAR(m.parameters[knots[i]], k * 0.5 * 3.14159265358979323846 / 180, 1e-12 * k);
+  }
+  EXPECT_DOUBLE_EQ(m.parameters.Get("damper_stick.slip_speed"), u.model.parameters.Get("damper_fric.slip_speed"));
+  ASSERT_EQ(c.parameters.size(), 3u);
+  EXPECT_EQ(c.parameters[0].path, "damper.stiffness");
+  ASSERT_TRUE(c.replaces_parameter.has_value());
+  EXPECT_EQ(u.config.parameters[static_cast<size_t>(*c.replaces_parameter)].path, "damper.stiffness");
+  EXPECT_TRUE(c.parameters[2].table && c.parameters[2].monotone);
 }
 
 // Without a controller the speed controller attaches to the heaviest node; damping across the

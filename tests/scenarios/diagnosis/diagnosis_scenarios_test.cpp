@@ -679,5 +679,65 @@ TEST(DiagnosisScenario, ConverterCurvesRecoverTheCapacityFactorOfConverterD) {
               s1.figures.rms_db);
 }
 
+
+// Scenario 10 (arc-spring coils that stick, dissertation section 3.5.4) on the shipped
+// one_stage_cd_locked campaign and CALIB: its truth splits the 4.5 Nm/deg spring into a free part
+// (11 Nm/deg) and two segments (13.75 and 17 Nm/deg) that friction holds one after the other as
+// speed rises, and its time-domain data fail the baseline at every speed (a single stiffness,
+// rms 1.3 dB; no modal peak at 1500 and 2000 rpm). Round 1 splits the damper spring once
+// (sticking_coils first, far ahead of the stiffening forms that only follow fn); round 2 splits
+// it again. The fitted stiffnesses after each round are the truth's (the free part 11 Nm/deg, and
+// the segment the series of the two stuck parts, 7.6 Nm/deg, after round 1; each part after round
+// 2) within 10 % (the linear mode's describing function on time-domain data: the hand-written
+// model of calibrate_effects.yaml, fitted linearly, lands within 4 %), and the rms falls over
+// 2.5x and then 5x.
+TEST(DiagnosisScenario, StickingCoilsOnTheShippedOneStageCd) {
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_cd_locked/";
+  const data::Dataset ds = data::ReadDataset(std::string(TTFIT_SOURCE_DIR) + "/datasets/one_stage_cd_locked.h5");
+  const models::Model truth = models::LoadModel(dir + "truth.yaml");
+  const auto k = [&](const char* path) { return truth.parameters.Get(path); };
+  const double k_free = k("damper.stiffness"), k_a = k("damper_stick.stiffness"), k_b = k("damper_stick2.stiffness");
+  const Stage s0 = LoadStage(dir + "calibrate.yaml", ds, Options());
+  ASSERT_EQ(s0.figures.rms_db_per_point.size(), 4u);
+  EXPECT_GT(s0.figures.rms_db_per_point[3], 1.5);  // (1) 2000 rpm: 1.72 dB
+  const Round r1 = DiagnoseStage(s0, ds, Options());
+  ASSERT_EQ(r1.winner, 0) << r1.verdict;
+  const Scored& w1 = r1.candidates[0];
+  EXPECT_EQ(w1.candidate.effect, "sticking_coils");  // (2)
+  EXPECT_EQ(w1.candidate.target, "damper");
+  EXPECT_LT(w1.delta_bic, -200);
+  for (const auto* other : {"speed_stiffness", "stiffening_law"}) {
+    const Scored* o = Find(r1, other, "damper");
+    ASSERT_NE(o, nullptr) << other;
+    EXPECT_GT(o->delta_bic, w1.delta_bic + 100) << other;
+  }
+  const Stage s1 = ApplyCandidate(s0, w1, ds, "/tmp/ttfit-diagnosis-test-cd", 1, Options());
+  EXPECT_GE(s0.figures.rms_db / s1.figures.rms_db, 2.5) << s0.figures.rms_db << " -> " << s1.figures.rms_db;
+  const double series = 1 / (1 / k_a + 1 / k_b);
+  EXPECT_NEAR(s1.model.parameters.Get("damper.stiffness"), k_free, 0.10 * k_free);  // (4)
+  EXPECT_NEAR(s1.model.parameters.Get("damper_stuck.stiffness"), series, 0.10 * series);
+  const Round r2 = DiagnoseStage(s1, ds, Options());
+  ASSERT_EQ(r2.winner, 0) << r2.verdict;
+  const Scored& w2 = r2.candidates[0];
+  EXPECT_EQ(w2.candidate.effect, "sticking_coils");
+  const Stage s2 = ApplyCandidate(s1, w2, ds, "/tmp/ttfit-diagnosis-test-cd", 2, Options());
+  EXPECT_GE(s0.figures.rms_db / s2.figures.rms_db, 5) << s1.figures.rms_db << " -> " << s2.figures.rms_db;
+  // the three parts, in ascending order, against the truth's (11 < 13.75 < 17 Nm/deg)
+  std::vector<double> parts;
+  for (const auto& [name, v] : s2.fitted_si) {
+    if (name.size() > 10 && name.compare(name.size() - 10, 10, ".stiffness") == 0 && name.rfind("damper", 0) == 0) {
+      parts.push_back(v);
+    }
+  }
+  ASSERT_EQ(parts.size(), 3u);
+  std::sort(parts.begin(), parts.end());
+  const double truth_parts[] = {k_free, k_a, k_b};
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(parts[i], truth_parts[i], 0.10 * truth_parts[i]) << i;
+  std::printf("scenario 10: rms %.3f -> %.3f -> %.3f dB; parts %.2f / %.2f / %.2f Nm/deg (truth 11 / 13.75 / 17); "
+              "%.1f + %.1f s\n",
+              s0.figures.rms_db, s1.figures.rms_db, s2.figures.rms_db, parts[0] * models::kDegToRad,
+              parts[1] * models::kDegToRad, parts[2] * models::kDegToRad, r1.seconds, r2.seconds);
+}
+
 }  // namespace
 }  // namespace ttfit::diagnosis

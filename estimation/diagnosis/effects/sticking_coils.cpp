@@ -1,0 +1,136 @@
+// Effect: arc-spring coils that stick in their guides (dissertation section 3.5.4, the hypothesis
+// for the one-stage CD's fn rising with speed, Table 3.8). Centrifugal force presses the coils
+// into their guides; where friction holds them, that part of the spring stops deflecting, so the
+// spring stiffens as speed rises, and while the coils slip part of each cycle they add hysteresis.
+// speed_stiffness and stiffening_law describe the stiffening alone; this effect is the mechanism:
+// the damper spring k becomes a free part (2k, from the spring's first node to a new node of
+// coils) in series with a segment (2k) that a friction holds, its slip torque a table with one
+// knot per test speed. Both parts' stiffnesses and every knot are fitted; the coils' inertia is
+// held (a hundredth of the lighter neighbour, lowered so that their local mode on 2k + 2k lies
+// at least three times above the fitted bands). The segment gets the spring's structural loss
+// when one is across it, so at a friction that lets the segment slip freely the start is the
+// calibrated model. The slip torques start at what half a degree of the spring holds (small:
+// the segment slips, the stiffness is the calibrated one; not 0, where the friction's
+// describing function has no slope to start from) and are fitted within [0, the torque of 60 deg
+// of the spring] (far beyond a damper's travel: a knot there would mean fully stuck).
+#include "estimation/diagnosis/effect.hpp"
+
+#include "common/yaml_patch.hpp"
+#include "models/model_writer.hpp"
+#include "models/units.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ttfit::diagnosis {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180;
+
+class StickingCoils final : public Effect {
+ public:
+  std::string name() const override { return "sticking_coils"; }
+  std::string physics() const override {
+    return "centrifugal force presses arc-spring coils into their guides; where friction holds them, part of the "
+           "spring stops deflecting, so the spring stiffens as speed rises and adds hysteresis while it slips";
+  }
+  std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
+    std::vector<Candidate> out;
+    if (ctx.speeds_rpm.size() < 2) return out;
+    const auto& net = *ctx.model.network;
+    const auto& ps = ctx.model.parameters;
+    double f_top = 0;
+    for (const auto& b : ctx.calib.bands) f_top = std::max(f_top, b.hi_Hz);
+    if (!(f_top > 0)) f_top = 100;
+    const double w_local = 2 * kPi * 3 * f_top;
+    for (const auto& e : net.elements) {
+      if (e->type() != "spring") continue;
+      const int index = static_cast<int>(&e - net.elements.data());
+      const auto ports = ctx.PortNames(index);
+      if (ports.size() != 2 || ports[0].empty() || ports[1].empty()) continue;
+      if (!ctx.DamperSpringBetween(ports[0], ports[1])) continue;
+      const std::string k_path = e->name() + ".stiffness";
+      if (!ps.Find(k_path) || ctx.Has(e->name() + ".stiffening.a")) continue;  // a table or a law: another form
+      const std::string ja = ports[0] + ".inertia", jb = ports[1] + ".inertia";
+      if (!ctx.Has(ja) || !ctx.Has(jb)) continue;
+      const double k = ctx.Value(k_path), j_side = std::min(ctx.Value(ja), ctx.Value(jb));
+      if (!(k > 0) || !(j_side > 0)) continue;
+      const double j0 = std::min(1e-2 * j_side, 4 * k / (w_local * w_local));
+      // the spring's structural loss and the slip speed of a friction beside it, if any
+      std::string loss_factor, loss_reference;
+      double slip_speed = 0.3;  // rad/s, the shipped dampers' value, where no friction is beside it
+      for (const auto& other : net.elements) {
+        const auto op = ctx.PortNames(static_cast<int>(&other - net.elements.data()));
+        const bool same = op.size() == 2 && ((op[0] == ports[0] && op[1] == ports[1]) ||
+                                             (op[0] == ports[1] && op[1] == ports[0]));
+        if (!same) continue;
+        if (other->type() == "structural_damper" && loss_factor.empty() && ctx.Has(other->name() + ".loss_factor") &&
+            ctx.Has(other->name() + ".reference")) {
+          loss_factor = models::RoundTripNumber(ctx.Value(other->name() + ".loss_factor"));
+          loss_reference = QuantityText(ctx.Value(other->name() + ".reference"), "Hz", models::Quantity::AngularSpeed);
+        }
+        if (other->type() == "friction" && ctx.Has(other->name() + ".slip_speed")) {
+          slip_speed = ctx.Value(other->name() + ".slip_speed");
+        }
+      }
+      const auto& kinfo = ps.info(*ps.Find(k_path));
+      const std::string k_unit = kinfo.user_unit.empty() ? "Nm/rad" : kinfo.user_unit;
+      const auto qk = models::Quantity::Stiffness, qt = models::Quantity::Torque;
+      const std::string node = ctx.NewElementName(e->name() + "_coils");
+      const std::string segment = ctx.NewElementName(e->name() + "_stuck");
+      const std::string friction = ctx.NewElementName(e->name() + "_stick");
+      const std::string loss = ctx.NewElementName(e->name() + "_stuck_loss");
+      const std::string& source = net.source_file;
+      const std::vector<double> start(ctx.speeds_rpm.size(), k * 0.5 * kDeg);
+      std::string text;
+      try {
+        text = yaml_patch::ReplaceValue(ctx.model_text, source, {"elements", e->name(), "between"},
+                                        "[" + ports[0] + ", " + node + "]");
+        text = yaml_patch::ReplaceValue(text, source, {"elements", e->name(), "stiffness"}, QuantityText(2 * k, k_unit, qk));
+        text = yaml_patch::InsertMapEntry(text, source, {"nodes"}, node,
+                                          "{inertia: " + QuantityText(j0, "kg m^2", models::Quantity::Inertia) + "}",
+                                          "added by ttfit diagnose: coils of " + e->name() + " that can stick");
+        text = yaml_patch::InsertMapEntry(text, source, {"elements"}, segment,
+                                          "{type: spring, between: [" + node + ", " + ports[1] +
+                                              "], stiffness: " + QuantityText(2 * k, k_unit, qk) + "}",
+                                          "added by ttfit diagnose: the part of " + e->name() + " that can stick");
+        if (!loss_factor.empty()) {
+          text = yaml_patch::InsertMapEntry(text, source, {"elements"}, loss,
+                                            "{type: structural_damper, across: " + segment + ", loss_factor: " + loss_factor +
+                                                ", reference: " + loss_reference + "}",
+                                            "added by ttfit diagnose: " + e->name() + "'s loss on its sticking part");
+        }
+        text = yaml_patch::InsertMapEntry(
+            text, source, {"elements"}, friction,
+            "{type: friction, between: [" + node + ", " + ports[1] + "], slip_speed: " +
+                QuantityText(slip_speed, "rad/s", models::Quantity::AngularSpeed) +
+                ", torque: " + SpeedTable(ctx.speeds_rpm, "torque", start, "Nm", qt) + "}",
+            "added by ttfit diagnose: what holds " + segment + "'s coils in their guides");
+      } catch (const std::exception&) {
+        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
+      }
+      Candidate c = MakeCandidate(*this, e->name(),
+                                  "splits " + e->name() + " (" + QuantityText(k, k_unit, qk) + ") into a free part and " +
+                                      segment + ", held by a friction " + friction + " with a knot at every test speed (" +
+                                      SpeedList(ctx.speeds_rpm) + "); both stiffnesses and every knot fitted",
+                                  {"fn", "zeta", "speed trend"}, text);
+      c.replaces_parameter = ctx.FittedParameter(k_path);  // the free part: its own range, from 2k
+      c.parameters.push_back(FreeScalar(k_path, QuantityText(k, k_unit, qk), QuantityText(50 * k, k_unit, qk), k_unit, qk,
+                                        calibration::Scale::Log));
+      c.parameters.push_back(FreeScalar(segment + ".stiffness", QuantityText(0.5 * k, k_unit, qk),
+                                        QuantityText(4 * k, k_unit, qk), k_unit, qk, calibration::Scale::Log));
+      EffectParameter slip = FreeTable(friction + ".torque", "0 Nm", QuantityText(k * 60 * kDeg, "Nm", qt), "Nm", qt);
+      slip.monotone = true;  // the coils' normal force, centrifugal, grows with speed
+      c.parameters.push_back(std::move(slip));
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Effect> MakeStickingCoils() { return std::make_unique<StickingCoils>(); }
+
+}  // namespace ttfit::diagnosis
