@@ -22,6 +22,9 @@ const char* TtfitGitCommit();
 // spaces or quotes are shell-quoted so the line can be pasted back.
 void SetInvocation(int argc, const char* const* argv);
 const std::string& InvocationLine();
+// `s` as one word of a POSIX shell command: as it is when it holds only safe characters, else in
+// single quotes ('it'\''s').
+std::string ShellQuote(const std::string& s);
 // The arguments of the command line that name regular files (the inputs a user gave).
 std::vector<std::string> InvocationFiles();
 

@@ -1,6 +1,7 @@
 #include "estimation/diagnosis/diagnose.hpp"
 
 #include "common/parallel_for.hpp"
+#include "common/provenance.hpp"
 #include "common/yaml_patch.hpp"
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
@@ -1210,8 +1211,9 @@ std::string FormatRound(const Stage& st, const Round& r, int round_number, int s
       const bool written_by_apply = st.calib_text.find("# Written by ttfit diagnose") < 4;  // after a BOM
       out += "  note: " + c.absorbed +
              (round_number == 1 && st.effect.empty() && !written_by_apply
-                  ? fmt::format("; `ttfit diagnose {} --apply {}:{} --hold-absorbed` applies it with {} held", st.calib_source,
-                                c.candidate.effect, c.candidate.target, c.correlated_with)
+                  ? fmt::format("; `ttfit diagnose {} --apply {} --hold-absorbed` applies it with {} held",
+                                ShellQuote(st.calib_source), ShellQuote(c.candidate.effect + ":" + c.candidate.target),
+                                c.correlated_with)
                   : "") +
              "\n";
     }

@@ -57,4 +57,13 @@ TEST(Provenance, JsonNamesVersionCommandLineAndEachInputOnce) {
   fs::remove(p);
 }
 
+TEST(Provenance, ShellQuoteLeavesSafeWordsAndQuotesTheRest) {
+  EXPECT_EQ(ttfit::ShellQuote("configs/c/calibrate.yaml"), "configs/c/calibrate.yaml");
+  EXPECT_EQ(ttfit::ShellQuote("viscous_damping:pump_turbine-hub"), "viscous_damping:pump_turbine-hub");
+  EXPECT_EQ(ttfit::ShellQuote("my runs/c.yaml"), "'my runs/c.yaml'");
+  EXPECT_EQ(ttfit::ShellQuote("it's"), "'it'\\''s'");
+  EXPECT_EQ(ttfit::ShellQuote("$HOME;rm"), "'$HOME;rm'");
+  EXPECT_EQ(ttfit::ShellQuote(""), "''");
+}
+
 }  // namespace
