@@ -607,13 +607,13 @@ bool ConfirmInTimeMode(const Stage& st, Scored& c, const data::Dataset& dataset,
 // Occam in the virtual test. A flexible effect can fit the linear mode's own error (the
 // describing function against time-domain data) as well as the data: in the linear fit it then
 // beats a simpler effect by more than the data say. So when the confirmed winner has more free
-// parameters than a runner-up that passes the rules and lowers the BIC at least kOccamShare as
-// much, both are simulated in the virtual test of the plan at the union of their confirmation
-// tones; if the runner-up fits there at least as well, it is confirmed in its own right and ranks
-// first. Returns the sentence that says so ("" when nothing changed). Only the best such runner-up
-// is tried (two virtual tests, three with its own confirmation).
-constexpr double kOccamShare = 0.8;
-
+// parameters than a runner-up that passes the rules and lowers the BIC at least
+// DiagnoseOptions::simpler_share as much, both are simulated in the virtual test of the plan at
+// the union of their confirmation tones; if the runner-up fits there at least as well, it is confirmed in its own right and ranks
+// first (the list is then out of dBIC order between the two, as after the leave-one-speed-out
+// tie-break). Returns the sentence that says so ("" when nothing changed). Only the best such
+// runner-up is tried: two virtual tests, four with its own confirmation (the stage's and its own
+// at its confirmation tones).
 std::string PreferTheSimplerInTimeMode(const Stage& st, const data::Dataset& dataset, const DiagnoseOptions& options,
                                        Round& round) {
   const size_t wi = static_cast<size_t>(round.winner);
@@ -623,7 +623,7 @@ std::string PreferTheSimplerInTimeMode(const Stage& st, const data::Dataset& dat
     Scored& r = round.candidates[i];
     if (!r.plausible) break;
     if (!PassesRules(r, options) || r.fitted_si.size() >= w.fitted_si.size()) continue;
-    if (r.delta_bic > kOccamShare * w.delta_bic) break;  // ranked: the rest lower it less still
+    if (r.delta_bic > options.simpler_share * w.delta_bic) break;  // ranked: the rest lower it less still
     if (options.should_stop && options.should_stop()) return "";
     auto bands = ConfirmationTones(st, w, options.confirm_sharp, options.confirm_spread);
     const auto more = ConfirmationTones(st, r, options.confirm_sharp, options.confirm_spread);
@@ -638,7 +638,11 @@ std::string PreferTheSimplerInTimeMode(const Stage& st, const data::Dataset& dat
                                    bands.size(), w.candidate.effect, w.candidate.target, w.fitted_si.size(), r.candidate.effect,
                                    r.candidate.target, r.fitted_si.size(), *cost_w, *cost_r));
     }
-    if (!cost_w || !cost_r || *cost_r > *cost_w) return "";
+    if (!cost_w || !cost_r) {
+      if (options.progress) options.progress("diagnose: the simpler runner-up not compared in the virtual test: " + why);
+      return "";
+    }
+    if (*cost_r > *cost_w) return "";
     if (!ConfirmInTimeMode(st, r, dataset, options)) return "";
     std::string sentence = fmt::format(
         "{} on {} lowers the BIC of the linear fit more (dBIC {:+.1f} against {:+.1f}) with {} free parameters against {}, "
@@ -1026,8 +1030,19 @@ Stage ApplyCandidate(const Stage& st, const Scored& c, const data::Dataset& data
     t.insert(bom ? 3 : 0, header);
   }
   Stage next = FitStage(t, calib_source, model_text, model_source, dataset, options);
-  // the start values stay the first CALIB's (the applied model holds fitted values)
+  // the start values stay the first CALIB's (the applied model holds fitted values), but for a
+  // CALIB parameter the effect replaced with one of its own at the same path (a spring's free
+  // part): that one starts where the effect started it
+  const std::string replaced =
+      c.candidate.replaces_parameter ? st.config.parameters[static_cast<size_t>(*c.candidate.replaces_parameter)].path : "";
+  const bool readded = !replaced.empty() && std::any_of(c.candidate.parameters.begin(), c.candidate.parameters.end(),
+                                                        [&](const EffectParameter& p) { return !p.table && p.path == replaced; });
   for (size_t i = 0; i < next.fitted_si.size(); ++i) {
+    if (readded && next.fitted_si[i].first == replaced) {
+      next.parameters[i].initial_si =
+          models::LoadModelFromString(c.candidate.model_text, st.model_source).parameters.Get(replaced);
+      continue;
+    }
     for (size_t j = 0; j < st.fitted_si.size(); ++j) {
       if (st.fitted_si[j].first == next.fitted_si[i].first) next.parameters[i].initial_si = st.parameters[j].initial_si;
     }

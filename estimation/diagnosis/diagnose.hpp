@@ -54,6 +54,10 @@ struct DiagnoseOptions {
   double absorbed_r = 0.95;      // |correlation| of an effect parameter with a CALIB one above
                                  // which the effect is also fitted with that one held at its
                                  // start value (did the CALIB parameter absorb the effect?)
+  double simpler_share = 0.8;    // a confirmed winner is compared in the virtual test with a
+                                 // runner-up of fewer free parameters that lowers the BIC at
+                                 // least this share as much (the simpler one ranks first when
+                                 // it fits there at least as well)
   std::vector<std::string> effects;  // restrict the catalog to these names (empty = all)
   // Confirm a winner in the virtual test of the CALIB's plan (time mode): at confirm_spread
   // tones of each point spread over its band plus the confirm_sharp where its fitted linear

@@ -82,8 +82,8 @@ struct EffectParameter {
   models::Quantity quantity = models::Quantity::Dimensionless;
   double baseline_si = 0;           // the value that means "no effect" (0, or the node's own
                                     // inertia): the effect's size is value - baseline
-  bool monotone = false;            // a table whose knots may not fall with speed (the CALIB's
-                                    // `monotone: true`)
+  bool monotone = false;            // a new table whose knots are penalised where they fall
+                                    // with speed (the CALIB's `monotone: true`)
 };
 
 struct Candidate {
@@ -97,8 +97,9 @@ struct Candidate {
   // A CALIB table the patch re-knots (index into calib.tables): replaced by the effect's table
   // parameter of the same prefix (its fixed_knots dropped).
   std::optional<int> replaces_table;
-  // A CALIB parameter the patch turns into a table (index into calib.parameters): removed from
-  // the fit, its table fitted instead.
+  // A CALIB parameter the patch turns into a table, or gives a new meaning and range (a spring's
+  // free part; index into calib.parameters): removed from the fit, the effect's parameters fitted
+  // instead (its prior and start value do not carry over).
   std::optional<int> replaces_parameter;
   // Parameters of the model the patch changes without freeing them (a shaft split in two keeps
   // its static stiffness with each part twice as stiff): everything else keeps its value.

@@ -54,7 +54,7 @@ TEST(CliDiagnose, BadArgumentsAreOneLineAndExit2BeforeAnyFit) {
   // any candidate is
   for (const auto& c : {std::pair<std::string, std::string>{"--apply lash:nowhere", "--apply lash:nowhere: round 1 has no "
                                                                                    "candidate lash on nowhere"},
-                        {"--apply 1000", "--apply 1000: round 1 has 24 candidates"}}) {
+                        {"--apply 1000", "--apply 1000: round 1 has 25 candidates"}}) {
     std::string text;
     EXPECT_EQ(RunCommand(kBin + " diagnose " + calib + " " + c.first + " --quiet --out " + out.string(), &text), 2) << c.first;
     EXPECT_THAT(text, HasSubstr("ttfit diagnose: error: " + c.second + "\n")) << c.first;

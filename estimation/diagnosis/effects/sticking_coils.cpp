@@ -6,13 +6,20 @@
 // the damper spring k becomes a free part (2k, from the spring's first node to a new node of
 // coils) in series with a segment (2k) that a friction holds, its slip torque a table with one
 // knot per test speed. Both parts' stiffnesses and every knot are fitted; the coils' inertia is
-// held (a hundredth of the lighter neighbour, lowered so that their local mode on 2k + 2k lies
-// at least three times above the fitted bands). The segment gets the spring's structural loss
-// when one is across it, so at a friction that lets the segment slip freely the start is the
-// calibrated model. The slip torques start at what half a degree of the spring holds (small:
-// the segment slips, the stiffness is the calibrated one; not 0, where the friction's
-// describing function has no slope to start from) and are fitted within [0, the torque of 60 deg
-// of the spring] (far beyond a damper's travel: a knot there would mean fully stuck).
+// held (a hundredth of the heavier neighbour, so that splitting a part again keeps the scale,
+// lowered so that their local mode on 2k + 2k lies at least three times above the fitted bands).
+// The segment gets the spring's structural loss when one is across it, held at its value (so
+// statically and without friction the two parts are the calibrated spring) even where the CALIB
+// fits the spring's: freed as well, it lets the split fit the describing function's error on the
+// one-stage TD campaign (a held variant at a twentieth of the friction law's RSS there, whose
+// virtual test is worse). The slip torques start at what half a degree of the
+// spring holds: a start, not a neutral point (the friction adds hysteresis from the first
+// evaluation); not 0, where the friction's describing function has no slope to start from. They
+// are fitted within [0, the torque of 60 deg of the spring] (far beyond a damper's travel: a knot
+// there would mean fully stuck), the segment within [0.5 k, 4 k]: a stiffer segment could hardly
+// stiffen the spring when it sticks, and would be a friction with a compliance instead (on the
+// one-stage TD campaign, with its loss factor held, a 120 Nm/deg segment beside a 17 Nm/deg spring
+// fitted the friction law that way).
 #include "estimation/diagnosis/effect.hpp"
 
 #include "common/yaml_patch.hpp"
@@ -54,9 +61,9 @@ class StickingCoils final : public Effect {
       if (!ps.Find(k_path) || ctx.Has(e->name() + ".stiffening.a")) continue;  // a table or a law: another form
       const std::string ja = ports[0] + ".inertia", jb = ports[1] + ".inertia";
       if (!ctx.Has(ja) || !ctx.Has(jb)) continue;
-      const double k = ctx.Value(k_path), j_side = std::min(ctx.Value(ja), ctx.Value(jb));
-      if (!(k > 0) || !(j_side > 0)) continue;
-      const double j0 = std::min(1e-2 * j_side, 4 * k / (w_local * w_local));
+      const double k = ctx.Value(k_path), j_heavy = std::max(ctx.Value(ja), ctx.Value(jb));
+      if (!(k > 0) || !(j_heavy > 0)) continue;
+      const double j0 = std::min(1e-2 * j_heavy, 4 * k / (w_local * w_local));
       // the spring's structural loss and the slip speed of a friction beside it, if any
       std::string loss_factor, loss_reference;
       double slip_speed = 0.3;  // rad/s, the shipped dampers' value, where no friction is beside it
@@ -123,6 +130,7 @@ class StickingCoils final : public Effect {
       EffectParameter slip = FreeTable(friction + ".torque", "0 Nm", QuantityText(k * 60 * kDeg, "Nm", qt), "Nm", qt);
       slip.monotone = true;  // the coils' normal force, centrifugal, grows with speed
       c.parameters.push_back(std::move(slip));
+
       out.push_back(std::move(c));
     }
     return out;

@@ -182,8 +182,8 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
 
 // Sticking coils on the one-stage CD baseline: only on the damper's spring (its friction, damper
 // and loss beside it; not the bare rig shafts). The split keeps the spring statically (2k in
-// series with 2k), the coils' node lies where the rule puts it (a hundredth of the lighter
-// neighbour, the turbine hub, unless that would bring their local mode on 2k + 2k below three
+// series with 2k), the coils' node lies where the rule puts it (a hundredth of the heavier
+// neighbour, the cover and pump, unless that would bring their local mode on 2k + 2k below three
 // times the top of the CALIB's band), the new part takes the spring's structural loss, its
 // friction is a monotone table over the test speeds starting at k x 0.5 deg, and the CALIB's
 // fitted stiffness is replaced by the free part's wider range.
@@ -201,9 +201,9 @@ TEST(EffectCatalog, StickingCoilsSplitTheDamperSpringOnly) {
   const double k1 = m.parameters.Get("damper.stiffness"), k2 = m.parameters.Get("damper_stuck.stiffness");
   EXPECT_NEAR(1 / (1 / k1 + 1 / k2), k, 1e-12 * k);
   const double j = m.parameters.Get("damper_coils.inertia");
-  const double j_side = std::min(u.model.parameters.Get("cover_pump.inertia"), u.model.parameters.Get("turbine_hub.inertia"));
+  const double j_heavy = std::max(u.model.parameters.Get("cover_pump.inertia"), u.model.parameters.Get("turbine_hub.inertia"));
   const double w3 = 2 * 3.14159265358979323846 * 3 * 12;  // three times the CALIB's 12 Hz
-  EXPECT_NEAR(j, std::min(0.01 * j_side, (k1 + k2) / (w3 * w3)), 1e-12 * j);
+  EXPECT_NEAR(j, std::min(0.01 * j_heavy, (k1 + k2) / (w3 * w3)), 1e-12 * j);
   EXPECT_GE(std::sqrt((k1 + k2) / j), w3 * (1 - 1e-12));
   EXPECT_DOUBLE_EQ(m.parameters.Get("damper_stuck_loss.loss_factor"), u.model.parameters.Get("damper_loss.loss_factor"));
   EXPECT_DOUBLE_EQ(m.parameters.Get("damper_stuck_loss.reference"), u.model.parameters.Get("damper_loss.reference"));
@@ -219,6 +219,29 @@ TEST(EffectCatalog, StickingCoilsSplitTheDamperSpringOnly) {
   ASSERT_TRUE(c.replaces_parameter.has_value());
   EXPECT_EQ(u.config.parameters[static_cast<size_t>(*c.replaces_parameter)].path, "damper.stiffness");
   EXPECT_TRUE(c.parameters[2].table && c.parameters[2].monotone);
+  // the ranges, in the spring's unit: free part k .. 50 k, segment 0.5 k .. 4 k, knots 0 .. k x 60 deg
+  const double deg = 3.14159265358979323846 / 180;
+  const auto si = [&](const std::string& text, models::Quantity q) { return models::ParseQuantity(text, q); };
+  EXPECT_NEAR(si(c.parameters[0].lower, models::Quantity::Stiffness), k, 1e-9 * k);
+  EXPECT_NEAR(si(c.parameters[0].upper, models::Quantity::Stiffness), 50 * k, 1e-9 * k);
+  EXPECT_EQ(c.parameters[1].path, "damper_stuck.stiffness");
+  EXPECT_NEAR(si(c.parameters[1].lower, models::Quantity::Stiffness), 0.5 * k, 1e-9 * k);
+  EXPECT_NEAR(si(c.parameters[1].upper, models::Quantity::Stiffness), 4 * k, 1e-9 * k);
+  EXPECT_EQ(si(c.parameters[2].lower, models::Quantity::Torque), 0.0);
+  EXPECT_NEAR(si(c.parameters[2].upper, models::Quantity::Torque), 60 * deg * k, 1e-9 * k);
+  // a second split (of the free part) keeps the coils' scale: the heavier neighbour is the same
+  const EffectContext ctx2{m, c.model_text, u.config, u.speeds, u.multi_tone};
+  int second = 0;
+  for (const auto& e : EffectCatalog()) {
+    if (e->name() != "sticking_coils") continue;
+    for (const auto& c2 : e->Enumerate(ctx2)) {
+      if (c2.target != "damper") continue;
+      const models::Model m2 = models::LoadModelFromString(c2.model_text, u.config.model_path);
+      EXPECT_NEAR(m2.parameters.Get("damper_coils_2.inertia"), std::min(0.01 * j_heavy, 4 * k1 / (w3 * w3)), 1e-12);
+      ++second;
+    }
+  }
+  EXPECT_EQ(second, 1);
 }
 
 // Without a controller the speed controller attaches to the heaviest node; damping across the
