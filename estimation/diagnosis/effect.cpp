@@ -165,6 +165,12 @@ bool EffectContext::Joined(const std::string& a, const std::string& b, const std
   return false;
 }
 
+double EffectContext::TopOfBandsHz() const {
+  double f_top = 0;
+  for (const auto& b : calib.bands) f_top = std::max(f_top, b.hi_Hz);
+  return f_top > 0 ? f_top : 100;
+}
+
 std::string EffectContext::WithElement(const std::string& name, const std::string& spec,
                                        const std::string& comment) const {
   return yaml_patch::InsertMapEntry(model_text, model.network->source_file, {"elements"}, name, spec, comment);

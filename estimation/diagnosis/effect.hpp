@@ -68,6 +68,8 @@ struct EffectContext {
   // loss or damping beside it), that no torque sensor reads, and whose stiffness is a constant
   // (no table, no stiffening law) the CALIB does not free.
   std::vector<int> BareShafts() const;
+  // The top of the CALIB's fitted bands (Hz), 100 Hz without bands.
+  double TopOfBandsHz() const;
   // model_text with the element `name: spec` added to `elements` (a comment on its line).
   std::string WithElement(const std::string& name, const std::string& spec, const std::string& comment) const;
 };

@@ -28,10 +28,7 @@ class RigDof final : public Effect {
   std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
     const auto& net = *ctx.model.network;
     // where the new mode starts: the top of the fitted bands (100 Hz without bands)
-    double f_top = 0;
-    for (const auto& b : ctx.calib.bands) f_top = std::max(f_top, b.hi_Hz);
-    if (!(f_top > 0)) f_top = 100;
-    const double w = 2 * kPi * f_top;
+    const double w = 2 * kPi * ctx.TopOfBandsHz();
     std::vector<Candidate> out;
     // a plain spring (a spring_damper's damping would have to be split as well) that no torque
     // sensor reads (a split would move the meter to one side of the new part), bare (a damper's

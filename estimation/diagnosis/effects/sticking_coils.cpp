@@ -47,10 +47,7 @@ class StickingCoils final : public Effect {
     if (ctx.speeds_rpm.size() < 2) return out;
     const auto& net = *ctx.model.network;
     const auto& ps = ctx.model.parameters;
-    double f_top = 0;
-    for (const auto& b : ctx.calib.bands) f_top = std::max(f_top, b.hi_Hz);
-    if (!(f_top > 0)) f_top = 100;
-    const double w_local = 2 * kPi * 3 * f_top;
+    const double w_local = 2 * kPi * 3 * ctx.TopOfBandsHz();
     for (const auto& e : net.elements) {
       if (e->type() != "spring") continue;
       const int index = static_cast<int>(&e - net.elements.data());
