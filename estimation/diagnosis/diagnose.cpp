@@ -609,11 +609,12 @@ bool ConfirmInTimeMode(const Stage& st, Scored& c, const data::Dataset& dataset,
 // beats a simpler effect by more than the data say. So when the confirmed winner has more free
 // parameters than a runner-up that passes the rules and lowers the BIC at least
 // DiagnoseOptions::simpler_share as much, both are simulated in the virtual test of the plan at
-// the union of their confirmation tones; if the runner-up fits there at least as well, it is confirmed in its own right and ranks
-// first (the list is then out of dBIC order between the two, as after the leave-one-speed-out
-// tie-break). Returns the sentence that says so ("" when nothing changed). Only the best such
-// runner-up is tried: two virtual tests, four with its own confirmation (the stage's and its own
-// at its confirmation tones).
+// the union of their confirmation tones; if the runner-up fits there at least as well, it is
+// confirmed in its own right and ranks first (the list is then out of dBIC order between the two,
+// as after the leave-one-speed-out tie-break, and the round's ambiguity is this comparison, not
+// the usual near runner-up). Returns the sentence that says so ("" when nothing changed). Only
+// the best such runner-up is tried: two virtual tests, four with its own confirmation (the
+// stage's and its own at its confirmation tones).
 std::string PreferTheSimplerInTimeMode(const Stage& st, const data::Dataset& dataset, const DiagnoseOptions& options,
                                        Round& round) {
   const size_t wi = static_cast<size_t>(round.winner);

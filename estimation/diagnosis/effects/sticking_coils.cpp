@@ -11,10 +11,11 @@
 // The segment gets the spring's structural loss when one is across it, held at its value (so
 // statically and without friction the two parts are the calibrated spring) even where the CALIB
 // fits the spring's: freed as well, it lets the split fit the describing function's error on the
-// one-stage TD campaign (a held variant at a twentieth of the friction law's RSS there, whose
-// virtual test is worse). The slip torques start at what half a degree of the
-// spring holds: a start, not a neutral point (the friction adds hysteresis from the first
-// evaluation); not 0, where the friction's describing function has no slope to start from. They
+// one-stage TD campaign (its held variant reached a twentieth of the friction law's RSS there,
+// and the split with the copy free did worse than the friction law in the virtual test, 0.111
+// against 0.088). The slip torques start at what half a degree of the spring holds: a start, not
+// a neutral point (the friction adds hysteresis from the first evaluation); not 0, where the
+// friction's describing function has no slope to start from. They
 // are fitted within [0, the torque of 60 deg of the spring] (far beyond a damper's travel: a knot
 // there would mean fully stuck), the segment within [0.5 k, 4 k]: a stiffer segment could hardly
 // stiffen the spring when it sticks, and would be a friction with a compliance instead (on the
@@ -28,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace ttfit::diagnosis {
 namespace {
@@ -61,9 +63,11 @@ class StickingCoils final : public Effect {
       const double k = ctx.Value(k_path), j_heavy = std::max(ctx.Value(ja), ctx.Value(jb));
       if (!(k > 0) || !(j_heavy > 0)) continue;
       const double j0 = std::min(1e-2 * j_heavy, 4 * k / (w_local * w_local));
-      // the spring's structural loss and the slip speed of a friction beside it, if any
+      // the spring's structural loss and the slip speed of the first friction beside it, if any
+      // (by the nodes they join: a structural damper across another spring between the same
+      // nodes would be taken as this one's)
       std::string loss_factor, loss_reference;
-      double slip_speed = 0.3;  // rad/s, the shipped dampers' value, where no friction is beside it
+      std::optional<double> beside_slip;
       for (const auto& other : net.elements) {
         const auto op = ctx.PortNames(static_cast<int>(&other - net.elements.data()));
         const bool same = op.size() == 2 && ((op[0] == ports[0] && op[1] == ports[1]) ||
@@ -74,10 +78,11 @@ class StickingCoils final : public Effect {
           loss_factor = models::RoundTripNumber(ctx.Value(other->name() + ".loss_factor"));
           loss_reference = QuantityText(ctx.Value(other->name() + ".reference"), "Hz", models::Quantity::AngularSpeed);
         }
-        if (other->type() == "friction" && ctx.Has(other->name() + ".slip_speed")) {
-          slip_speed = ctx.Value(other->name() + ".slip_speed");
+        if (other->type() == "friction" && !beside_slip && ctx.Has(other->name() + ".slip_speed")) {
+          beside_slip = ctx.Value(other->name() + ".slip_speed");
         }
       }
+      const double slip_speed = beside_slip.value_or(0.3);  // rad/s: the shipped dampers' value
       const auto& kinfo = ps.info(*ps.Find(k_path));
       const std::string k_unit = kinfo.user_unit.empty() ? "Nm/rad" : kinfo.user_unit;
       const auto qk = models::Quantity::Stiffness, qt = models::Quantity::Torque;
@@ -127,7 +132,6 @@ class StickingCoils final : public Effect {
       EffectParameter slip = FreeTable(friction + ".torque", "0 Nm", QuantityText(k * 60 * kDeg, "Nm", qt), "Nm", qt);
       slip.monotone = true;  // the coils' normal force, centrifugal, grows with speed
       c.parameters.push_back(std::move(slip));
-
       out.push_back(std::move(c));
     }
     return out;
