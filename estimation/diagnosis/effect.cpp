@@ -34,7 +34,12 @@ std::optional<int> EffectContext::FittedParameter(const std::string& path) const
 
 std::string EffectContext::NewElementName(const std::string& base) const {
   const auto& net = *model.network;
-  const auto taken = [&](const std::string& n) { return net.FindElement(n) || net.FindNode(n) || net.FindSensor(n); };
+  // the network's names, and the keys of the file's own maps: elements the loader leaves out
+  // (pinned ones, a loss across pinned hardware) still hold their names there
+  const auto taken = [&](const std::string& n) {
+    return net.FindElement(n) || net.FindNode(n) || net.FindSensor(n) || yaml_patch::Has(model_text, {"elements", n}) ||
+           yaml_patch::Has(model_text, {"nodes", n});
+  };
   if (!taken(base)) return base;
   for (int i = 2;; ++i) {
     const std::string n = base + "_" + std::to_string(i);

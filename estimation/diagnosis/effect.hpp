@@ -35,7 +35,8 @@ struct EffectContext {
   std::optional<int> FittedTable(const std::string& prefix) const;
   // Index of the CALIB parameter `path`, if any.
   std::optional<int> FittedParameter(const std::string& path) const;
-  // `base` if no element or node has that name, else base_2, base_3, ...
+  // `base` if no element or node has that name (in the network, or as a key of the file's
+  // `elements` or `nodes`: pinned elements too), else base_2, base_3, ...
   std::string NewElementName(const std::string& base) const;
   // The value of a parameter (SI) and its path's existence.
   double Value(const std::string& path) const { return model.parameters.Get(path); }

@@ -244,6 +244,19 @@ TEST(EffectCatalog, StickingCoilsSplitTheDamperSpringOnly) {
   EXPECT_EQ(second, 1);
 }
 
+// New names avoid the elements the loader leaves out: the pinned springs of the amplitude
+// campaign's build D, and the loss across one, still hold their names in the file.
+TEST(EffectCatalog, NewNamesAvoidPinnedElements) {
+  const Unfitted u = Load("cpa_amplitude");
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, u.multi_tone};
+  ASSERT_FALSE(u.model.network->FindElement("arc_spring"));  // pinned: not an element of the network
+  EXPECT_EQ(ctx.NewElementName("arc_spring"), "arc_spring_2");
+  EXPECT_EQ(ctx.NewElementName("straight_spring"), "straight_spring_2");
+  EXPECT_EQ(ctx.NewElementName("arc_loss"), "arc_loss_2");  // across a pinned spring: left out as well
+  EXPECT_EQ(ctx.NewElementName("pump"), "pump_2");          // a node
+  EXPECT_EQ(ctx.NewElementName("arc_spring_coils"), "arc_spring_coils");
+}
+
 // Without a controller the speed controller attaches to the heaviest node; damping across the
 // two stages of the two-stage damper (85 and 28 Nm/deg) is offered.
 TEST(EffectCatalog, ControllerOnTheHeaviestNodeAndDampingAcrossTwoStages) {
