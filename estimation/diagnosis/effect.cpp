@@ -160,14 +160,14 @@ std::vector<EffectContext::NodePair> EffectContext::NodePairs(bool across_two) c
   return out;
 }
 
-bool EffectContext::Joined(const std::string& a, const std::string& b, const std::string& type) const {
+std::optional<int> EffectContext::JoinedBy(const std::string& a, const std::string& b, const std::string& type) const {
   const auto& net = *model.network;
   for (int e = 0; e < static_cast<int>(net.elements.size()); ++e) {
     if (net.elements[static_cast<size_t>(e)]->type() != type) continue;
     const auto ports = PortNames(e);
-    if (ports.size() == 2 && ((ports[0] == a && ports[1] == b) || (ports[0] == b && ports[1] == a))) return true;
+    if (ports.size() == 2 && ((ports[0] == a && ports[1] == b) || (ports[0] == b && ports[1] == a))) return e;
   }
-  return false;
+  return std::nullopt;
 }
 
 double EffectContext::TopOfBandsHz() const {

@@ -58,7 +58,11 @@ struct EffectContext {
   // and b together, directly or through a chain of pins: NodePairs skips them.
   bool PinnedTogether(const std::string& a, const std::string& b) const;
   // True when an element of `type` joins nodes a and b (either order).
-  bool Joined(const std::string& a, const std::string& b, const std::string& type) const;
+  bool Joined(const std::string& a, const std::string& b, const std::string& type) const {
+    return JoinedBy(a, b, type).has_value();
+  }
+  // The first element of `type` that joins nodes a and b (either order), if any.
+  std::optional<int> JoinedBy(const std::string& a, const std::string& b, const std::string& type) const;
   // True when a friction, damper or structural damper joins nodes a and b: a spring between them
   // is a damper's spring (coils in guides), not a bare shaft.
   bool DamperSpringBetween(const std::string& a, const std::string& b) const {

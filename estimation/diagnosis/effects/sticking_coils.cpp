@@ -15,12 +15,12 @@
 // and the split with the copy free did worse than the friction law in the virtual test, 0.111
 // against 0.088). The slip torques start at what half a degree of the spring holds: a start, not
 // a neutral point (the friction adds hysteresis from the first evaluation); not 0, where the
-// friction's describing function has no slope to start from. They
-// are fitted within [0, the torque of 60 deg of the spring] (far beyond a damper's travel: a knot
-// there would mean fully stuck), the segment within [0.5 k, 4 k]: a stiffer segment could hardly
-// stiffen the spring when it sticks, and would be a friction with a compliance instead (on the
-// one-stage TD campaign, with its loss factor held, a 120 Nm/deg segment beside a 17 Nm/deg spring
-// fitted the friction law that way).
+// friction's describing function has no slope to start from. They are fitted within [0, the
+// torque of 60 deg of the spring] (far beyond a damper's travel: a knot there would mean fully
+// stuck), the segment within [0.5 k, 4 k]: a stiffer segment could hardly stiffen the spring when
+// it sticks, and would be a friction with a compliance instead (on the one-stage TD campaign,
+// with its loss factor held, a 120 Nm/deg segment beside a 17 Nm/deg spring fitted the friction
+// law that way).
 #include "estimation/diagnosis/effect.hpp"
 
 #include "common/yaml_patch.hpp"
@@ -67,20 +67,14 @@ class StickingCoils final : public Effect {
       // (by the nodes they join: a structural damper across another spring between the same
       // nodes would be taken as this one's)
       std::string loss_factor, loss_reference;
+      if (const auto sd = ctx.JoinedBy(ports[0], ports[1], "structural_damper")) {
+        const std::string& name = net.elements[static_cast<size_t>(*sd)]->name();
+        loss_factor = models::RoundTripNumber(ctx.Value(name + ".loss_factor"));
+        loss_reference = QuantityText(ctx.Value(name + ".reference"), "Hz", models::Quantity::AngularSpeed);
+      }
       std::optional<double> beside_slip;
-      for (const auto& other : net.elements) {
-        const auto op = ctx.PortNames(static_cast<int>(&other - net.elements.data()));
-        const bool same = op.size() == 2 && ((op[0] == ports[0] && op[1] == ports[1]) ||
-                                             (op[0] == ports[1] && op[1] == ports[0]));
-        if (!same) continue;
-        if (other->type() == "structural_damper" && loss_factor.empty() && ctx.Has(other->name() + ".loss_factor") &&
-            ctx.Has(other->name() + ".reference")) {
-          loss_factor = models::RoundTripNumber(ctx.Value(other->name() + ".loss_factor"));
-          loss_reference = QuantityText(ctx.Value(other->name() + ".reference"), "Hz", models::Quantity::AngularSpeed);
-        }
-        if (other->type() == "friction" && !beside_slip && ctx.Has(other->name() + ".slip_speed")) {
-          beside_slip = ctx.Value(other->name() + ".slip_speed");
-        }
+      if (const auto fr = ctx.JoinedBy(ports[0], ports[1], "friction")) {
+        beside_slip = ctx.Value(net.elements[static_cast<size_t>(*fr)]->name() + ".slip_speed");
       }
       const double slip_speed = beside_slip.value_or(0.3);  // rad/s: the shipped dampers' value
       const auto& kinfo = ps.info(*ps.Find(k_path));
