@@ -5,6 +5,7 @@ include(GoogleTest)
 # needs no edit here. Each folder links the narrowest library it tests, which keeps the layers
 # honest (signal, data and modal tests cannot reach models). Tests find the project (and its
 # reference results in tests/reference/) and the ttfit binary through compile definitions.
+set(TTFIT_TEST_TIMEOUT_S 900)
 set(TTFIT_SLOW_TEST_DIRS "^(estimation/calibration|scenarios/diagnosis|scenarios/tritone|scenarios/batch|scenarios/tune|report/shipped)$")
 file(GLOB_RECURSE TTFIT_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(TTFIT_TEST_DIRS "")
@@ -51,13 +52,15 @@ foreach(d ${TTFIT_TEST_DIRS})
   if(rel MATCHES "${TTFIT_SLOW_TEST_DIRS}")
     set(labels slow)
   endif()
+  # Every test ends within TTFIT_TEST_TIMEOUT_S: a test that hangs fails by its name and the run
+  # goes on (the longest take about 3 minutes, under the sanitizers).
   gtest_discover_tests(test_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 120
-    PROPERTIES LABELS ${labels})
+    PROPERTIES LABELS ${labels} TIMEOUT ${TTFIT_TEST_TIMEOUT_S})
 endforeach()
 
 # The Python module's tests (tests/python, pytest from Debian's python3-pytest), against the CLI.
 if(TTFIT_PYTHON)
   add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python_module PROPERTIES LABELS fast WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+  set_tests_properties(python_module PROPERTIES LABELS fast TIMEOUT ${TTFIT_TEST_TIMEOUT_S} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;TTFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};TTFIT_BINARY=${CMAKE_BINARY_DIR}/ttfit")
 endif()

@@ -120,6 +120,7 @@ class StopObserver final : public calibration::FitObserver {
 
 struct JobFiles {
   std::vector<std::string> inputs;  // hashed, in order
+  std::string dataset;              // the one the job reads ("" when its CALIB does not load)
 };
 
 JobFiles FilesOf(const JobSpec& job) {
@@ -128,6 +129,7 @@ JobFiles FilesOf(const JobSpec& job) {
   try {
     calibration::CalibConfig c = calibration::LoadCalibConfig(job.calib);
     if (!job.dataset.empty()) c.dataset_path = job.dataset;
+    f.dataset = c.dataset_path;
     for (const std::string& p : {c.model_path, c.dataset_path, c.plan_path, c.initial_from}) {
       if (!p.empty()) f.inputs.push_back(p);
     }
@@ -459,6 +461,21 @@ BatchOutcome RunBatch(const BatchConfig& config, const std::string& dir_text, co
   const int threads = std::max(1, options.threads / workers);
   const long up_to_date = std::count_if(outcome.jobs.begin(), outcome.jobs.end(),
                                         [](const JobOutcome& j) { return j.status == JobStatus::UpToDate; });
+  if (workers > 1) {
+    // A dataset read checks an HDF5 file in a forked child first, which is safe only while this
+    // process has one thread (data/h5_util.hpp): every job's dataset is read once now, before
+    // the workers start, and their reads skip the check. A file that fails here fails its job
+    // there, with the reason.
+    std::set<std::string> datasets;
+    for (const size_t i : pending) datasets.insert(FilesOf(config.jobs[i]).dataset);
+    datasets.erase("");
+    for (const std::string& dataset : datasets) {
+      try {
+        (void)data::ReadDataset(dataset);
+      } catch (const std::exception&) {
+      }
+    }
+  }
   std::mutex mu;
   int finished = 0, failed = 0;
   double job_seconds = 0;

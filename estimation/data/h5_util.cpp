@@ -10,20 +10,84 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 namespace ttfit::data::h5 {
 
-void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
+namespace {
+
+// The number of threads of this process (/proc/self/task), or -1 when it cannot be read.
+int ThreadCount() {
+  std::error_code ec;
+  int n = 0;
+  for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
+    ++n;
+  }
+  return ec || n == 0 ? -1 : n;
+}
+
+// A file as it was when a pre-flight read of it passed: the same bytes are not checked again.
+struct Checked {
+  std::string path;
+  std::uintmax_t size = 0;
+  std::filesystem::file_time_type written;
+  void (*read)(const std::string&) = nullptr;
+  bool operator==(const Checked& o) const {
+    return path == o.path && size == o.size && written == o.written && read == o.read;
+  }
+};
+
+std::optional<Checked> StampOf(const std::string& path, void (*read)(const std::string&)) {
+  std::error_code ec;
+  Checked c;
+  c.path = std::filesystem::absolute(path, ec).lexically_normal().string();
+  if (ec) return std::nullopt;
+  c.size = std::filesystem::file_size(path, ec);
+  if (ec) return std::nullopt;
+  c.written = std::filesystem::last_write_time(path, ec);
+  if (ec) return std::nullopt;
+  c.read = read;
+  return c;
+}
+
+std::mutex checked_mu;
+std::vector<Checked>& CheckedFiles() {
+  static std::vector<Checked> files;
+  return files;
+}
+
+bool WasChecked(const std::optional<Checked>& stamp) {
+  if (!stamp) return false;
+  const std::lock_guard<std::mutex> lock(checked_mu);
+  const auto& files = CheckedFiles();
+  return std::find(files.begin(), files.end(), *stamp) != files.end();
+}
+
+void RememberChecked(const std::optional<Checked>& stamp) {
+  if (!stamp) return;
+  const std::lock_guard<std::mutex> lock(checked_mu);
+  CheckedFiles().push_back(*stamp);
+}
+
+// One pre-flight child: its wait status, or nullopt when no child could be made or it did not
+// end within `wait` (it is killed then).
+std::optional<int> ReadInChild(const std::string& path, void (*read)(const std::string&),
+                               std::optional<std::chrono::seconds> wait) {
   std::fflush(nullptr);
   const pid_t pid = fork();
-  if (pid < 0) return;  // no child to spare: read in this process, as without the check
+  if (pid < 0) return std::nullopt;
   if (pid == 0) {
     // the default action for a crash: the child dies by the signal, and no handler inherited
     // from the parent (a sanitizer's, a fuzzer's) reports or saves anything
@@ -40,12 +104,50 @@ void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
     _exit(0);
   }
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  if (!wait) {
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    return status;
   }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  const auto deadline = std::chrono::steady_clock::now() + *wait;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, WNOHANG);
+    if (w == pid) return status;
+    if (w < 0 && errno != EINTR) return std::nullopt;
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      return std::nullopt;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+}  // namespace
+
+void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
+  const std::optional<Checked> stamp = StampOf(path, read);
+  if (WasChecked(stamp)) return;
+  // Alone, the child inherits no lock another thread held at the fork. With other threads it
+  // may (an allocator's: the sanitizers' allocator deadlocked a child in 2 of 300 forks while
+  // three threads allocated), so each wait is bounded, a child that hangs is killed and another
+  // tried; after kPreflightTries the file is read in this process, as when no child can be made.
+  std::optional<int> status;
+  if (ThreadCount() == 1) {
+    status = ReadInChild(path, read, std::nullopt);
+  } else {
+    const auto wait = std::chrono::seconds(kPreflightWaitS + (stamp ? stamp->size >> 23 : 0));  // +1 s per 8 MiB
+    for (int t = 0; t < kPreflightTries && !status; ++t) status = ReadInChild(path, read, wait);
+  }
+  if (!status) return;  // no child to spare: read in this process, as without the check
+  if (WIFEXITED(*status) && WEXITSTATUS(*status) == 0) {
+    RememberChecked(stamp);
+    return;
+  }
   throw DataError(fmt::format("{}: corrupt HDF5 file: the HDF5 library fails on its metadata ({})", path,
-                              WIFSIGNALED(status) ? fmt::format("signal {}", WTERMSIG(status))
-                                                  : fmt::format("exit {}", WEXITSTATUS(status))));
+                              WIFSIGNALED(*status) ? fmt::format("signal {}", WTERMSIG(*status))
+                                                   : fmt::format("exit {}", WEXITSTATUS(*status))));
 }
 
 std::recursive_mutex& LibraryMutex() {
