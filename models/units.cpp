@@ -215,8 +215,8 @@ std::string UnitOf(std::string_view text) {
   return std::string(unit);
 }
 
-double FromSi(double si_value, std::string_view unit, Quantity q) {
-  return si_value / UnitFactor(unit, q);
+double FromSi(double si, std::string_view unit, Quantity q) {
+  return si / UnitFactor(unit, q);
 }
 
 }  // namespace ttfit::models

@@ -51,7 +51,7 @@ std::string UnitOf(std::string_view text);
 double UnitFactor(std::string_view unit, Quantity q);
 
 // Converts an SI value to `unit` (e.g. for reports in Nm/deg).
-double FromSi(double si_value, std::string_view unit, Quantity q);
+double FromSi(double si, std::string_view unit, Quantity q);
 
 // The units accepted for q, for error messages and documentation.
 std::vector<std::string> AcceptedUnits(Quantity q);

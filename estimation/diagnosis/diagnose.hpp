@@ -156,7 +156,8 @@ struct Round {
   std::string verdict;                    // one sentence
   std::optional<std::string> ambiguity;   // "viscous_damping and coulomb_friction ... a test at ..."
   int evaluated = 0;
-  std::vector<std::string> skipped;       // effects that could not be enumerated, with why
+  std::vector<std::string> skipped;       // effects that could not be enumerated, and places an
+                                          // effect could not patch, with why
   std::optional<LeaveOneSpeedOut> stage_loso;  // the calibrated model's, when a candidate was scored
   double seconds = 0, confirm_seconds = 0;     // confirm_seconds: leave-one-speed-out and virtual tests
   double loso_seconds = 0;
@@ -176,7 +177,8 @@ Stage FitStage(const std::string& calib_text, const std::string& calib_source, c
 bool PlaysSeveralTonesPerRecord(const calibration::CalibConfig& config, const data::Dataset& dataset);
 
 // Every candidate of the catalog for this stage (before fitting). An effect whose patch of the
-// model text fails (an alias, a tag) is left out, with its reason in `skipped` when given.
+// model text fails (an alias, a tag) is left out, with its reason in `skipped` when given; so
+// is each place an effect cannot patch (EffectContext::Skip).
 std::vector<Candidate> EnumerateCandidates(const Stage& stage, const DiagnoseOptions& options,
                                            std::vector<std::string>* skipped = nullptr);
 // Fits and ranks every candidate.

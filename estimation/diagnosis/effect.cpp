@@ -170,6 +170,10 @@ std::optional<int> EffectContext::JoinedBy(const std::string& a, const std::stri
   return std::nullopt;
 }
 
+void EffectContext::Skip(const std::string& effect, const std::string& target, const std::exception& why) const {
+  if (skipped) skipped->push_back(effect + " on " + target + ": not patched: " + why.what());
+}
+
 double EffectContext::TopOfBandsHz() const {
   double f_top = 0;
   for (const auto& b : calib.bands) f_top = std::max(f_top, b.hi_Hz);

@@ -13,6 +13,7 @@
 #include "estimation/calibration/calibration.hpp"
 #include "models/network.hpp"
 
+#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +29,11 @@ struct EffectContext {
   std::vector<double> speeds_rpm;         // operating points' speeds, ascending, distinct
   bool multi_tone_records = false;        // some point's records play several tones (the linear
                                           // mode's multiple-input describing function)
+  std::vector<std::string>* skipped = nullptr;  // where Skip writes (the round's `skipped`)
+
+  // An effect leaves `target` out because the model file's text cannot be patched there (an
+  // alias, a tag where a value is): "effect on target: not patched: why", so the user sees it.
+  void Skip(const std::string& effect, const std::string& target, const std::exception& why) const;
 
   // True when `path` is a free parameter of the CALIB, or a knot of one of its fitted tables.
   bool IsFree(const std::string& path) const;

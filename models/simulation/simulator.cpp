@@ -76,7 +76,7 @@ T Checked(T p, const char* call) {
 // One sampled signal, resolved once per Run.
 struct Probe {
   enum class Kind { Sensor, NodePhi, NodeW, CoordPhi, CoordW, RelPhi, RelW, Tau, ElementSignal, State };
-  Kind kind;
+  Kind kind = Kind::Sensor;
   int index = -1;     // sensor, coordinate, element or state
   double scale = 1;   // rad/s -> rpm for *_rpm
   std::string field;  // element-specific signal name
@@ -497,7 +497,7 @@ std::vector<Probe> Simulator::Impl::Resolve(const std::vector<std::string>& sign
   const Network& net = a->network();
   std::vector<Probe> out;
   for (const auto& name : signals) {
-    Probe p{Probe::Kind::Sensor};
+    Probe p;  // a sensor unless found as something else below
     if (auto s = net.FindSensor(name)) {
       p.index = *s;
       out.push_back(p);

@@ -4,7 +4,7 @@
 // (tests/reference/msl/First.csv), and so does the fixed-step RK4 path at a fine interval;
 // the tolerances change the result (they are not ignored), and the fixed step moves the worst
 // pointwise error by less than 1 % of the tube.
-#include "tests/reference/msl/tube.hpp"  // before <sys/wait.h> (run_command.hpp), whose si_value macro clashes with models/units.hpp
+#include "tests/reference/msl/tube.hpp"
 #include "tests/cli/run_command.hpp"
 
 #include <gtest/gtest.h>

@@ -35,8 +35,9 @@ class Lash final : public Effect {
         text = yaml_patch::ReplaceValue(ctx.model_text, net.source_file, {"elements", el.name(), "type"}, "lash");
         text = yaml_patch::InsertMapEntry(text, net.source_file, {"elements", el.name()}, "damping", "0 Nm s/rad");
         text = yaml_patch::InsertMapEntry(text, net.source_file, {"elements", el.name()}, "backlash", "0.02 deg");
-      } catch (const std::exception&) {
-        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
+      } catch (const std::exception& why) {
+        ctx.Skip(name(), el.name(), why);  // a layout the patch cannot edit (an alias or a tag where a value is)
+        continue;
       }
       Candidate c = MakeCandidate(*this, el.name(),
                                   "makes " + el.name() + " a lash of the same stiffness (backlash fitted, from 0.02 deg)",

@@ -70,8 +70,9 @@ class RigDof final : public Effect {
                 QuantityText(2 * k, k_unit, models::Quantity::Stiffness) +
                 ", damping: " + QuantityText(c0, "Nm s/rad", models::Quantity::Damping) + "}",
             "added by ttfit diagnose: the rest of " + el.name() + " (" + el.name() + " holds the first part)");
-      } catch (const std::exception&) {
-        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
+      } catch (const std::exception& why) {
+        ctx.Skip(name(), el.name(), why);  // a layout the patch cannot edit (an alias or a tag where a value is)
+        continue;
       }
       Candidate c = MakeCandidate(*this, el.name(),
                                   "splits " + el.name() + " (" + QuantityText(k, k_unit, models::Quantity::Stiffness) +

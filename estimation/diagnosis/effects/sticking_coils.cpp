@@ -110,8 +110,9 @@ class StickingCoils final : public Effect {
                 QuantityText(slip_speed, "rad/s", models::Quantity::AngularSpeed) +
                 ", torque: " + SpeedTable(ctx.speeds_rpm, "torque", start, "Nm", qt) + "}",
             "added by ttfit diagnose: what holds " + segment + "'s coils in their guides");
-      } catch (const std::exception&) {
-        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
+      } catch (const std::exception& why) {
+        ctx.Skip(name(), e->name(), why);  // a layout the patch cannot edit (an alias or a tag where a value is)
+        continue;
       }
       Candidate c = MakeCandidate(*this, e->name(),
                                   "splits " + e->name() + " (" + QuantityText(k, k_unit, qk) + ") into a free part and " +

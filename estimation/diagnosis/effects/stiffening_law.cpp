@@ -49,8 +49,9 @@ class StiffeningLaw final : public Effect {
       try {
         text = yaml_patch::InsertMapEntry(ctx.model_text, net.source_file, {"elements", e->name()}, "stiffening",
                                           "{a: 0.02, ref_speed: " + top + "}");
-      } catch (const std::exception&) {
-        continue;  // a layout the patch cannot edit (an alias or a tag where a value is)
+      } catch (const std::exception& why) {
+        ctx.Skip(name(), e->name(), why);  // a layout the patch cannot edit (an alias or a tag where a value is)
+        continue;
       }
       Candidate c = MakeCandidate(
           *this, e->name(),

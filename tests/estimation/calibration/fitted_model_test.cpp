@@ -162,9 +162,13 @@ void ExpectFitMatHoldsTheFit(const fs::path& mat, const nlohmann::json& js, cons
       EXPECT_EQ(f[row], pt.frequency_Hz[i]);
       EXPECT_EQ(test[row], pt.measured_mag[i]);
       EXPECT_EQ(!std::isnan(test_ph[row]), pt.has_phase);
-      if (pt.has_phase) EXPECT_EQ(test_ph[row], pt.phase_deg[i]);
+      if (pt.has_phase) {
+        EXPECT_EQ(test_ph[row], pt.phase_deg[i]);
+      }
       EXPECT_EQ(!std::isnan(coherence[row]), pt.has_coherence);
-      if (pt.has_coherence) EXPECT_NEAR(coherence[row], pt.sqrt_coherence[i] * pt.sqrt_coherence[i], 1e-15);
+      if (pt.has_coherence) {
+        EXPECT_NEAR(coherence[row], pt.sqrt_coherence[i] * pt.sqrt_coherence[i], 1e-15);
+      }
       EXPECT_LE(std::abs(model[row] - t.magnitude[i]), 1e-8 * t.magnitude[i]) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
       EXPECT_LE(std::abs(std::remainder(model_ph[row] - t.phase_deg[i], 360.0)), 1e-6) << pt.id << " " << pt.frequency_Hz[i] << " Hz";
     }

@@ -180,6 +180,28 @@ TEST(EffectCatalog, AttachesWhereItsRulesSayOnTheOneStageBaseline) {
   }
 }
 
+// A place an effect cannot patch (a tag where the value it rewrites is) is left out and said
+// in the round's `skipped`; the effect's other places and the other effects there stay.
+TEST(EffectCatalog, APlaceThatCannotBePatchedIsSaidAndTheOthersStay) {
+  Unfitted u = Load("one_stage_td_locked");
+  const std::string plain = "in_ujoint:    {type: spring,";
+  const auto at = u.model_text.find(plain);
+  ASSERT_NE(at, std::string::npos);
+  u.model_text.replace(at, plain.size(), "in_ujoint:    {type: !!str spring,");
+  u.model = models::LoadModelFromString(u.model_text, u.config.model_path);
+  std::vector<std::string> skipped;
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, u.multi_tone, &skipped};
+  std::map<std::string, std::set<std::string>> targets;
+  for (const auto& e : EffectCatalog()) {
+    for (const auto& c : e->Enumerate(ctx)) targets[c.effect].insert(c.target);
+  }
+  EXPECT_EQ(targets["lash"], std::set<std::string>{"out_ujoint"});
+  EXPECT_EQ(targets["rig_dof"], (std::set<std::string>{"in_ujoint", "out_ujoint"}));  // it leaves `type` as it is
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_EQ(skipped[0].rfind("lash on in_ujoint: not patched: ", 0), 0u) << skipped[0];
+  EXPECT_NE(skipped[0].find("an anchor, alias or tag cannot be edited"), std::string::npos) << skipped[0];
+}
+
 // Sticking coils on the one-stage CD baseline: only on the damper's spring (its friction, damper
 // and loss beside it; not the bare rig shafts). The split keeps the spring statically (2k in
 // series with 2k), the coils' node lies where the rule puts it (a hundredth of the heavier
