@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,26 +39,32 @@ int ThreadCount() {
   return ec || n == 0 ? -1 : n;
 }
 
-// A file as it was when a pre-flight read of it passed: the same bytes are not checked again.
+// A file as a pre-flight read found it, and the verdict. The same file is the same device,
+// inode, size, modification and change times (the change time moves on every write and no tool
+// sets it back).
 struct Checked {
-  std::string path;
-  std::uintmax_t size = 0;
-  std::filesystem::file_time_type written;
+  dev_t dev = 0;
+  ino_t ino = 0;
+  off_t size = 0;
+  timespec written{}, changed{};
   void (*read)(const std::string&) = nullptr;
-  bool operator==(const Checked& o) const {
-    return path == o.path && size == o.size && written == o.written && read == o.read;
+  std::string refusal;  // "" when the file passed
+  bool Same(const Checked& o) const {
+    const auto eq = [](const timespec& a, const timespec& b) { return a.tv_sec == b.tv_sec && a.tv_nsec == b.tv_nsec; };
+    return dev == o.dev && ino == o.ino && size == o.size && eq(written, o.written) && eq(changed, o.changed) &&
+           read == o.read;
   }
 };
 
 std::optional<Checked> StampOf(const std::string& path, void (*read)(const std::string&)) {
-  std::error_code ec;
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return std::nullopt;
   Checked c;
-  c.path = std::filesystem::absolute(path, ec).lexically_normal().string();
-  if (ec) return std::nullopt;
-  c.size = std::filesystem::file_size(path, ec);
-  if (ec) return std::nullopt;
-  c.written = std::filesystem::last_write_time(path, ec);
-  if (ec) return std::nullopt;
+  c.dev = st.st_dev;
+  c.ino = st.st_ino;
+  c.size = st.st_size;
+  c.written = st.st_mtim;
+  c.changed = st.st_ctim;
   c.read = read;
   return c;
 }
@@ -68,26 +75,37 @@ std::vector<Checked>& CheckedFiles() {
   return files;
 }
 
-bool WasChecked(const std::optional<Checked>& stamp) {
-  if (!stamp) return false;
+std::optional<Checked> Known(const std::optional<Checked>& stamp) {
+  if (!stamp) return std::nullopt;
   const std::lock_guard<std::mutex> lock(checked_mu);
-  const auto& files = CheckedFiles();
-  return std::find(files.begin(), files.end(), *stamp) != files.end();
+  for (const Checked& c : CheckedFiles()) {
+    if (c.Same(*stamp)) return c;
+  }
+  return std::nullopt;
 }
 
-void RememberChecked(const std::optional<Checked>& stamp) {
-  if (!stamp) return;
+// Remembers the verdict when the file did not change while it was checked.
+void Remember(const std::optional<Checked>& before, const std::string& path, const std::string& refusal) {
+  const std::optional<Checked> after = StampOf(path, before ? before->read : nullptr);
+  if (!before || !after || !before->Same(*after)) return;
   const std::lock_guard<std::mutex> lock(checked_mu);
-  CheckedFiles().push_back(*stamp);
+  auto& files = CheckedFiles();
+  files.erase(std::remove_if(files.begin(), files.end(), [&](const Checked& c) { return c.Same(*before); }), files.end());
+  files.push_back(*before);
+  files.back().refusal = refusal;
 }
 
-// One pre-flight child: its wait status, or nullopt when no child could be made or it did not
-// end within `wait` (it is killed then).
-std::optional<int> ReadInChild(const std::string& path, void (*read)(const std::string&),
-                               std::optional<std::chrono::seconds> wait) {
+// One pre-flight child: how it ended, and its wait status when it did.
+struct ChildEnd {
+  enum class Kind { NoChild, Hung, Ended } kind = Kind::NoChild;
+  int status = 0;
+};
+
+// `wait`: none = until the child ends; else the child is killed when it has not ended by then.
+ChildEnd ReadInChild(const std::string& path, void (*read)(const std::string&), std::optional<std::chrono::seconds> wait) {
   std::fflush(nullptr);
   const pid_t pid = fork();
-  if (pid < 0) return std::nullopt;
+  if (pid < 0) return {};
   if (pid == 0) {
     // the default action for a crash: the child dies by the signal, and no handler inherited
     // from the parent (a sanitizer's, a fuzzer's) reports or saves anything
@@ -103,24 +121,23 @@ std::optional<int> ReadInChild(const std::string& path, void (*read)(const std::
     }
     _exit(0);
   }
-  int status = 0;
-  if (!wait) {
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    return status;
-  }
-  const auto deadline = std::chrono::steady_clock::now() + *wait;
+  ChildEnd end;
+  const auto deadline = std::chrono::steady_clock::now() + wait.value_or(std::chrono::seconds(0));
   for (;;) {
-    const pid_t w = waitpid(pid, &status, WNOHANG);
-    if (w == pid) return status;
-    if (w < 0 && errno != EINTR) return std::nullopt;
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      return std::nullopt;
+    const pid_t w = waitpid(pid, &end.status, wait ? WNOHANG : 0);
+    if (w == pid) {
+      end.kind = ChildEnd::Kind::Ended;
+      return end;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (w < 0 && errno != EINTR) return {};  // reaped elsewhere (SIGCHLD ignored): no verdict
+    if (wait && std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      while (waitpid(pid, &end.status, 0) < 0 && errno == EINTR) {
+      }
+      end.kind = ChildEnd::Kind::Hung;
+      return end;
+    }
+    if (wait) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
 }
 
@@ -128,26 +145,38 @@ std::optional<int> ReadInChild(const std::string& path, void (*read)(const std::
 
 void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
   const std::optional<Checked> stamp = StampOf(path, read);
-  if (WasChecked(stamp)) return;
-  // Alone, the child inherits no lock another thread held at the fork. With other threads it
-  // may (an allocator's: the sanitizers' allocator deadlocked a child in 2 of 300 forks while
-  // three threads allocated), so each wait is bounded, a child that hangs is killed and another
-  // tried; after kPreflightTries the file is read in this process, as when no child can be made.
-  std::optional<int> status;
-  if (ThreadCount() == 1) {
-    status = ReadInChild(path, read, std::nullopt);
-  } else {
-    const auto wait = std::chrono::seconds(kPreflightWaitS + (stamp ? stamp->size >> 23 : 0));  // +1 s per 8 MiB
-    for (int t = 0; t < kPreflightTries && !status; ++t) status = ReadInChild(path, read, wait);
+  const bool alone = ThreadCount() == 1;
+  // Alone, the child inherits no lock another thread held at the fork, and every read is checked.
+  // With other threads it may (an allocator's: the sanitizers' allocator deadlocked a child in 2
+  // of 300 forks while three threads allocated): a file checked before, unchanged, has its
+  // verdict again; else each wait is bounded, a child that hangs is killed and another tried.
+  if (!alone) {
+    if (const auto known = Known(stamp)) {
+      if (!known->refusal.empty()) throw DataError(known->refusal);
+      return;
+    }
   }
-  if (!status) return;  // no child to spare: read in this process, as without the check
-  if (WIFEXITED(*status) && WEXITSTATUS(*status) == 0) {
-    RememberChecked(stamp);
-    return;
+  ChildEnd end;
+  const int tries = alone ? 1 : kPreflightTries;
+  const auto wait = std::chrono::seconds(kPreflightWaitS + (stamp ? stamp->size >> 23 : 0));  // +1 s per 8 MiB
+  for (int t = 0; t < tries; ++t) {
+    end = ReadInChild(path, read, alone ? std::nullopt : std::optional(wait));
+    if (end.kind != ChildEnd::Kind::Hung) break;
   }
-  throw DataError(fmt::format("{}: corrupt HDF5 file: the HDF5 library fails on its metadata ({})", path,
-                              WIFSIGNALED(*status) ? fmt::format("signal {}", WTERMSIG(*status))
-                                                   : fmt::format("exit {}", WEXITSTATUS(*status))));
+  if (end.kind == ChildEnd::Kind::NoChild) return;  // no child to spare: read in this process, as without the check
+  if (end.kind == ChildEnd::Kind::Hung) {  // the same file every time: as likely the library looping on it
+    throw DataError(fmt::format("{}: the HDF5 file could not be checked: the library's read of it in a child process "
+                                "did not end within {} s, {} times",
+                                path, wait.count(), tries));
+  }
+  std::string refusal;
+  if (!(WIFEXITED(end.status) && WEXITSTATUS(end.status) == 0)) {
+    refusal = fmt::format("{}: corrupt HDF5 file: the HDF5 library fails on its metadata ({})", path,
+                          WIFSIGNALED(end.status) ? fmt::format("signal {}", WTERMSIG(end.status))
+                                                  : fmt::format("exit {}", WEXITSTATUS(end.status)));
+  }
+  Remember(stamp, path, refusal);
+  if (!refusal.empty()) throw DataError(refusal);
 }
 
 std::recursive_mutex& LibraryMutex() {

@@ -22,12 +22,14 @@ void SilenceErrors();
 // discarded; a child that does not exit cleanly means the library cannot read the file safely,
 // and it is refused (DataError naming the file, exit 2) without this process touching it.
 // `read` may throw: that is the ordinary refusal, reported when the parent reads.
-// A file that passed is not read again in a child while its size and time are unchanged. In a
-// process with other threads running, the child may inherit a lock held (it has none of the
-// threads to release it): each wait then ends after kPreflightWaitS (+1 s per 8 MiB of file),
-// the child is killed and another made; after kPreflightTries the file is read in this process
-// unchecked. A caller that starts threads checks its files first (the batch checks every job's
-// dataset before its workers start).
+// In a process with one thread every read is checked so. With other threads running, a forked
+// child may inherit a lock another thread held and never end (it has none of the threads to
+// release it): there a file checked before (in any thread) and unchanged since (device, inode,
+// size, modification and change times) has its verdict again without a child, and otherwise
+// each wait ends after kPreflightWaitS (+1 s per 8 MiB of file), the child is killed and another
+// made; after kPreflightTries the file is refused as one that could not be checked. A caller
+// that starts threads checks its files first (the batch reads every job's dataset before its
+// workers start).
 inline constexpr int kPreflightWaitS = 10;
 inline constexpr int kPreflightTries = 3;
 void PreflightRead(const std::string& path, void (*read)(const std::string&));

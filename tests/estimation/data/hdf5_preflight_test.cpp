@@ -54,9 +54,9 @@ TEST(Hdf5Preflight, ReadsWhileOtherThreadsAllocate) {
   }
 }
 
-// A file that passed is remembered by its size and time: replaced by one that crashes the
-// library, it is checked again and refused, and a good file in its place reads again.
-TEST(Hdf5Preflight, AFileReplacedIsCheckedAgain) {
+// Alone, every read is checked: a file that passed, replaced by one that crashes the library,
+// is refused, and a good file in its place reads again.
+TEST(Hdf5Preflight, AloneEveryReadIsChecked) {
   TempDir dir;
   const std::string path = dir.File("data.h5");
   const std::string good = kSource + "/datasets/one_stage_td_locked.h5";
@@ -68,10 +68,45 @@ TEST(Hdf5Preflight, AFileReplacedIsCheckedAgain) {
     (void)ReadDataset(path);
     ADD_FAILURE() << "the crashing file was read";
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("corrupt HDF5 file: the HDF5 library fails on its metadata"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("corrupt HDF5 file: the HDF5 library fails on its metadata"), std::string::npos)
+        << e.what();
   }
   fs::copy_file(good, path, fs::copy_options::overwrite_existing);
   ExpectSameDataset(ReadDataset(path), expected);
+}
+
+// With threads running a checked file keeps its verdict while it is the same file. Rewritten in
+// place with a file of the same size that crashes the library (the crash fixture padded with
+// zeros) and its modification time set back, it is not the same file (its change time moved):
+// checked again and refused, where a verdict kept by path, size and time would have let this
+// process read it and crash.
+TEST(Hdf5Preflight, WithThreadsAFileRewrittenInPlaceIsCheckedAgain) {
+  TempDir dir;
+  const std::string path = dir.File("data.h5");
+  const std::string good = kSource + "/datasets/one_stage_td_locked.h5";
+  const std::string crash = dir.File("crash.h5");
+  fs::copy_file(kSource + "/tests/bad_inputs/data/hdf5_library_crash_zeroed.h5", crash);
+  fs::resize_file(crash, fs::file_size(good));
+  fs::copy_file(good, path);
+  Allocators busy;
+  const auto t = fs::last_write_time(path);
+  const Dataset expected = ReadDataset(path);
+  ExpectSameDataset(ReadDataset(path), expected);  // its verdict again
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // past the change time's tick
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::in | std::ios::out);
+    out << ReadText(crash);
+  }
+  fs::last_write_time(path, t);
+  ASSERT_EQ(fs::file_size(path), fs::file_size(good));
+  for (int k = 0; k < 2; ++k) {  // the refusal is kept too
+    try {
+      (void)ReadDataset(path);
+      ADD_FAILURE() << "the crashing file was read";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("corrupt HDF5 file"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The same refusal with other threads running: the child still dies by the library's crash,
