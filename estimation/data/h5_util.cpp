@@ -90,7 +90,10 @@ void Remember(const std::optional<Checked>& before, const std::string& path, con
   if (!before || !after || !before->Same(*after)) return;
   const std::lock_guard<std::mutex> lock(checked_mu);
   auto& files = CheckedFiles();
-  files.erase(std::remove_if(files.begin(), files.end(), [&](const Checked& c) { return c.Same(*before); }), files.end());
+  // one verdict per file and read: an earlier one of a file since rewritten goes
+  files.erase(std::remove_if(files.begin(), files.end(),
+                             [&](const Checked& c) { return c.dev == before->dev && c.ino == before->ino && c.read == before->read; }),
+              files.end());
   files.push_back(*before);
   files.back().refusal = refusal;
 }
@@ -158,16 +161,19 @@ void PreflightRead(const std::string& path, void (*read)(const std::string&)) {
   }
   ChildEnd end;
   const int tries = alone ? 1 : kPreflightTries;
-  const auto wait = std::chrono::seconds(kPreflightWaitS + (stamp ? stamp->size >> 23 : 0));  // +1 s per 8 MiB
-  for (int t = 0; t < tries; ++t) {
-    end = ReadInChild(path, read, alone ? std::nullopt : std::optional(wait));
+  // +1 s per 8 MiB, doubled at each try: a slow read on a loaded machine is not taken for a hang
+  auto limit = std::chrono::seconds(kPreflightWaitS + (stamp ? stamp->size >> 23 : 0));
+  auto waited = std::chrono::seconds(0);
+  for (int t = 0; t < tries; ++t, limit *= 2) {
+    end = ReadInChild(path, read, alone ? std::nullopt : std::optional(limit));
     if (end.kind != ChildEnd::Kind::Hung) break;
+    waited += limit;
   }
   if (end.kind == ChildEnd::Kind::NoChild) return;  // no child to spare: read in this process, as without the check
   if (end.kind == ChildEnd::Kind::Hung) {  // the same file every time: as likely the library looping on it
     throw DataError(fmt::format("{}: the HDF5 file could not be checked: the library's read of it in a child process "
-                                "did not end within {} s, {} times",
-                                path, wait.count(), tries));
+                                "did not end in {} tries ({} s in all)",
+                                path, tries, waited.count()));
   }
   std::string refusal;
   if (!(WIFEXITED(end.status) && WEXITSTATUS(end.status) == 0)) {

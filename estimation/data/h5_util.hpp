@@ -26,8 +26,9 @@ void SilenceErrors();
 // child may inherit a lock another thread held and never end (it has none of the threads to
 // release it): there a file checked before (in any thread) and unchanged since (device, inode,
 // size, modification and change times) has its verdict again without a child, and otherwise
-// each wait ends after kPreflightWaitS (+1 s per 8 MiB of file), the child is killed and another
-// made; after kPreflightTries the file is refused as one that could not be checked. A caller
+// each wait ends after kPreflightWaitS (+1 s per 8 MiB of file; doubled at each try), the child
+// is killed and another made; after kPreflightTries the file is refused as one that could not
+// be checked. A caller
 // that starts threads checks its files first (the batch reads every job's dataset before its
 // workers start).
 inline constexpr int kPreflightWaitS = 10;

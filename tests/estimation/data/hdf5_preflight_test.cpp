@@ -4,6 +4,8 @@
 // read while three threads allocate, as a batch's workers do, and check what the check remembers.
 #include "tests/estimation/data/data_test_util.hpp"
 
+#include <sys/stat.h>
+
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -92,6 +94,12 @@ TEST(Hdf5Preflight, WithThreadsAFileRewrittenInPlaceIsCheckedAgain) {
   const auto t = fs::last_write_time(path);
   const Dataset expected = ReadDataset(path);
   ExpectSameDataset(ReadDataset(path), expected);  // its verdict again
+  const auto changed = [&path] {
+    struct stat st {};
+    EXPECT_EQ(stat(path.c_str(), &st), 0);
+    return std::pair(st.st_ctim.tv_sec, st.st_ctim.tv_nsec);
+  };
+  const auto before = changed();
   std::this_thread::sleep_for(std::chrono::milliseconds(50));  // past the change time's tick
   {
     std::ofstream out(path, std::ios::binary | std::ios::in | std::ios::out);
@@ -99,6 +107,7 @@ TEST(Hdf5Preflight, WithThreadsAFileRewrittenInPlaceIsCheckedAgain) {
   }
   fs::last_write_time(path, t);
   ASSERT_EQ(fs::file_size(path), fs::file_size(good));
+  if (changed() == before) GTEST_SKIP() << "this file system's change times did not move in 50 ms";
   for (int k = 0; k < 2; ++k) {  // the refusal is kept too
     try {
       (void)ReadDataset(path);
