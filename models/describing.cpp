@@ -410,4 +410,49 @@ void TanhToneCoefficientsAndSlopes(std::span<const int> n, std::span<const cd> Z
   for (int m = 0; m <= 2 * n_max; ++m) S[static_cast<size_t>(m)] = spectrum[static_cast<size_t>(m)] * (2.0 / N);
 }
 
+int SampledLawSamples(int n_max) {
+  int N = 2048;
+  while (N < 128 * n_max && N < (1 << 18)) N *= 2;
+  return N;
+}
+
+void SampledLawSpectrum(const SampledLaw& law, std::span<const int> n, std::span<const cd> Z, double df, int N,
+                        std::vector<cd>& spectrum) {
+  if (n.size() != Z.size() || !(df > 0) || N < 4) {
+    throw std::invalid_argument("SampledLawSpectrum: the harmonics, speeds and grid do not fit");
+  }
+  for (int k : n) {
+    if (k <= 0 || 2 * k >= N) throw std::invalid_argument("SampledLawSpectrum: a harmonic number is off the grid");
+  }
+  thread_local Eigen::FFT<double> fft;  // real transforms on half spectra, unscaled
+  fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+  fft.SetFlag(Eigen::FFT<double>::Unscaled);
+  thread_local std::vector<cd> half;
+  thread_local std::vector<double> x, v, tau;
+  const size_t H = static_cast<size_t>(N / 2 + 1);
+  x.resize(static_cast<size_t>(N));
+  v.resize(static_cast<size_t>(N));
+  tau.assign(static_cast<size_t>(N), 0.0);
+  half.assign(H, cd(0.0));
+  for (size_t c = 0; c < n.size(); ++c) half[static_cast<size_t>(n[c])] += 0.5 * Z[c];
+  fft.inv(v.data(), half.data(), N);  // v_j = sum Re(Z e^{i n theta_j}) = sum (Z e^{..} + conj) / 2
+  half.assign(H, cd(0.0));
+  const double w0 = 2.0 * kPi * df;
+  for (size_t c = 0; c < n.size(); ++c) half[static_cast<size_t>(n[c])] += 0.5 * Z[c] / cd(0.0, w0 * n[c]);
+  fft.inv(x.data(), half.data(), N);
+  law(x, v, tau);
+  spectrum.resize(H);
+  fft.fwd(spectrum.data(), tau.data(), N);
+}
+
+void SampledLawCoefficients(const SampledLaw& law, std::span<const int> n, std::span<const cd> Z, double df,
+                            std::span<cd> F) {
+  int n_max = 0;
+  for (int k : n) n_max = std::max(n_max, k);
+  const int N = SampledLawSamples(n_max);
+  thread_local std::vector<cd> spectrum;
+  SampledLawSpectrum(law, n, Z, df, N, spectrum);
+  for (size_t c = 0; c < n.size(); ++c) F[c] = spectrum[static_cast<size_t>(n[c])] * (2.0 / N);
+}
+
 }  // namespace ttfit::models

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <complex>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -55,5 +56,30 @@ void TanhToneCoefficientsAndSlopes(std::span<const int> n, std::span<const std::
 // benchmarks; exact only when samples * w_s >> max |v'|).
 void TanhToneCoefficientsSampled(std::span<const int> n, std::span<const std::complex<double>> Z, double w_s,
                                  int samples, std::span<std::complex<double>> phi);
+
+// A law of an element's describing angle and speed (a lash's dead zone): the torque along the
+// describing coordinate at samples of the angle about the operating point (x_j, zero mean) and
+// of the speed (v_j). The element chooses the mean angle the samples sit about (the lash keeps
+// the mean torque its static state carries, as its single-tone describing function does).
+using SampledLaw = std::function<void(std::span<const double> x, std::span<const double> v, std::span<double> tau)>;
+
+// The number of uniform samples SampledLawSpectrum takes for harmonics up to n_max: a power of
+// two of at least 2048 and 64 n_max (at most 2^18). A law with kinks (the edges of a lash's gap)
+// makes the trapezoidal rule second order: the Fourier coefficients at the tones are accurate
+// to ~1e-5 of the torque's scale on this grid (tested against the lash's closed form).
+int SampledLawSamples(int n_max);
+
+// The spectrum of a sampled law's torque over a record's common period 1/df for the describing
+// speed v(theta) = sum Re(Z_c e^{i n_c theta}) (distinct positive n_c) and the angle it
+// integrates to, x = sum Re(Z_c / (i 2 pi n_c df) e^{i n_c theta}): both sampled on N uniform
+// points by one inverse FFT each, the law applied, and one forward FFT. spectrum[h] * 2 / N is
+// the torque's phasor at harmonic h (h < N / 2).
+void SampledLawSpectrum(const SampledLaw& law, std::span<const int> n, std::span<const std::complex<double>> Z, double df,
+                        int N, std::vector<std::complex<double>>& spectrum);
+
+// The torque's phasors F_c at the harmonics n_c themselves (SampledLawSamples points): the
+// multiple-input describing function of the law, F_c / Z_c the equivalent complex damping.
+void SampledLawCoefficients(const SampledLaw& law, std::span<const int> n, std::span<const std::complex<double>> Z,
+                            double df, std::span<std::complex<double>> F);
 
 }  // namespace ttfit::models

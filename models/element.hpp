@@ -9,6 +9,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -126,10 +127,19 @@ class Element : public NetworkPart {
   // Amplitude-dependent elements: their tanh law at the operating point s.
   virtual TanhLaw DescribingLaw(const ElementState& s) const { return {}; }
   // Whether an amplitude-dependent element's describing function is its tanh law (friction,
-  // the CPA's friction): the only kind multi-tone records and harmonic balance handle. An
-  // element with another single-tone describing function in Linearize (lash) answers false,
-  // and a multi-tone record of a model with it is refused (models/linear.hpp).
+  // the CPA's friction). An element with another describing function in Linearize (lash)
+  // answers false; multi-tone records then sample its law (SampledTorque) where it has one, and
+  // are refused where it has none (models/linear.hpp).
   virtual bool HasTanhLaw() const { return true; }
+  // An amplitude-dependent element whose law is one of its describing angle and speed (a lash):
+  // multi-tone records and their harmonic balance take its torque along the describing
+  // coordinate (opposing positive motion, as a tanh law's) at samples of the angle about the
+  // operating point (x, zero mean) and of the speed (v), over the record's common period. The
+  // element places the samples about the mean angle its single-tone describing function would
+  // choose (models/describing.hpp SampledLaw). It must also honour LinearizationContext::gain.
+  virtual bool HasSampledLaw() const { return false; }
+  virtual void SampledTorque(const ElementState& s, std::span<const double> x, std::span<const double> v,
+                             std::span<double> tau) const {}
 
   // A compliant link (spring-like) to ground pins its node's mean speed to zero; any two-port
   // element between nodes makes them share a mean speed.

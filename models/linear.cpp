@@ -307,6 +307,8 @@ class DescribingSystem {
   TanhLaw Law(int i) const {
     return net_.elements[static_cast<size_t>(element(i))]->DescribingLaw(local_state_[static_cast<size_t>(i)]);
   }
+  const Element& Amp(int i) const { return *net_.elements[static_cast<size_t>(element(i))]; }
+  const ElementState& State(int i) const { return local_state_[static_cast<size_t>(i)]; }
   const std::string& source() const { return net_.source_file; }
 
   // Sets every element's frequency and clears amplitudes and gains (ctx amplitude NaN: the
@@ -676,10 +678,39 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
   return n;
 }
 
-// The tanh law of every amplitude-dependent element.
-std::vector<TanhLaw> Laws(const DescribingSystem& sys) {
-  std::vector<TanhLaw> law;
-  for (int i = 0; i < sys.m(); ++i) law.push_back(sys.Law(i));
+// The law a multi-tone record linearises an amplitude-dependent element by: its tanh law
+// (friction, a pendulum's friction), or the torque of its describing angle and speed sampled
+// over the record's period (Element::HasSampledLaw: a lash).
+struct RecordLaw {
+  TanhLaw tanh;
+  SampledLaw sampled;  // empty for a tanh law
+  bool Active() const { return static_cast<bool>(sampled) || tanh.torque > 0; }
+  // The element's describing forces F_c (N m) at harmonics n of the grid df for its describing
+  // speeds Z_c.
+  void Forces(std::span<const int> n, std::span<const std::complex<double>> Z, double df,
+              std::span<std::complex<double>> F) const {
+    if (sampled) {
+      SampledLawCoefficients(sampled, n, Z, df, F);
+      return;
+    }
+    TanhToneCoefficients(n, Z, tanh.slip_speed, F);
+    for (auto& f : F) f *= tanh.torque;
+  }
+};
+
+std::vector<RecordLaw> Laws(const DescribingSystem& sys) {
+  std::vector<RecordLaw> law;
+  for (int i = 0; i < sys.m(); ++i) {
+    RecordLaw L{sys.Law(i), {}};
+    const Element& el = sys.Amp(i);
+    if (!el.HasTanhLaw() && el.HasSampledLaw()) {
+      const ElementState* st = &sys.State(i);
+      L.sampled = [&el, st](std::span<const double> x, std::span<const double> v, std::span<double> tau) {
+        el.SampledTorque(*st, x, v, tau);
+      };
+    }
+    law.push_back(std::move(L));
+  }
   return law;
 }
 
@@ -696,7 +727,8 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
                  std::vector<std::complex<double>>& value, Eigen::MatrixXcd& z_out) {
   const int m = sys.m(), K = static_cast<int>(tones.size());
   const int nu = 2 * m * K;
-  const std::vector<TanhLaw> law = Laws(sys);
+  const std::vector<RecordLaw> law = Laws(sys);
+  const double df = tones[0].f / harmonic[0];
   value.assign(static_cast<size_t>(K), 0.0);
   Eigen::VectorXcd zk;
   std::vector<std::complex<double>> zi(static_cast<size_t>(K)), phi(static_cast<size_t>(K));
@@ -707,25 +739,26 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
   auto residual = [&](const Eigen::VectorXd& u, Eigen::VectorXd& h) {
     std::vector<std::vector<std::complex<double>>> gain(static_cast<size_t>(m));
     for (int i = 0; i < m; ++i) {
-      const TanhLaw& L = law[static_cast<size_t>(i)];
+      const RecordLaw& L = law[static_cast<size_t>(i)];
       double total = 0;
       for (int k = 0; k < K; ++k) zi[static_cast<size_t>(k)] = to_z(u, i, k), total += std::abs(zi[static_cast<size_t>(k)]);
       auto& g = gain[static_cast<size_t>(i)];
       g.assign(static_cast<size_t>(K), std::complex<double>(0.0));
-      if (!(L.torque > 0)) continue;
-      TanhToneCoefficients(harmonic, zi, L.slip_speed, phi);
+      if (!L.Active()) continue;
+      L.Forces(harmonic, zi, df, phi);
+      // The forces are accurate to ~1e-7 (tanh) or ~1e-5 (sampled) of their largest entry: a
+      // tone weaker than 1e-4 of the record takes its small-signal gain from a probe of that size
+      const double floor = 1e-4 * (total + (L.sampled ? 0.0 : L.tanh.slip_speed));
       for (int k = 0; k < K; ++k) {
         const std::complex<double> zz = zi[static_cast<size_t>(k)];
-        // Phi is accurate to ~1e-7 of its largest entry: a tone weaker than 1e-4 of the record
-        // takes its small-signal gain from a probe of that size
-        if (std::abs(zz) > 1e-4 * (total + L.slip_speed)) {
-          g[static_cast<size_t>(k)] = L.torque * phi[static_cast<size_t>(k)] / zz;
+        if (std::abs(zz) > floor || !(floor > 0)) {
+          g[static_cast<size_t>(k)] = zz == 0.0 ? std::complex<double>(0.0) : phi[static_cast<size_t>(k)] / zz;
         } else {  // a tone too weak to resolve: its small-signal gain
           auto probe = zi;
-          probe[static_cast<size_t>(k)] = 1e-4 * (total + L.slip_speed) * (zz == 0.0 ? 1.0 : zz / std::abs(zz));
+          probe[static_cast<size_t>(k)] = floor * (zz == 0.0 ? 1.0 : zz / std::abs(zz));
           std::vector<std::complex<double>> pp(static_cast<size_t>(K));
-          TanhToneCoefficients(harmonic, probe, L.slip_speed, pp);
-          g[static_cast<size_t>(k)] = L.torque * pp[static_cast<size_t>(k)] / probe[static_cast<size_t>(k)];
+          L.Forces(harmonic, probe, df, pp);
+          g[static_cast<size_t>(k)] = pp[static_cast<size_t>(k)] / probe[static_cast<size_t>(k)];
         }
       }
     }
@@ -833,12 +866,14 @@ struct Component {
 // extra components, harmonic balance. Returns true when the residual reached the tolerance
 // (1e-10 of the speed scale), false when it stopped above it but within 1e-6 (accepted, as a
 // cold solve's last resort); throws ComputationError (naming `what`) beyond that.
-bool BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Component>& comps, const std::string& source,
+bool BalanceComponents(const std::vector<RecordLaw>& law, const std::vector<Component>& comps, const std::string& source,
                        const char* what, Eigen::MatrixXcd& z, Eigen::MatrixXcd& force) {
   const int m = static_cast<int>(law.size()), C = static_cast<int>(comps.size());
   std::vector<int> nn;
   for (const auto& c : comps) nn.push_back(c.n);
+  const double df = comps[0].tone.f / comps[0].n;
   const double z_scale = z.size() ? z.cwiseAbs().maxCoeff() : 0.0;
+  std::vector<std::complex<double>> fp(static_cast<size_t>(C));
   // Unknowns: Re and Im of z_ic, index 2 (i C + c).
   const int nu = 2 * m * C;
   force.resize(m, C);
@@ -849,12 +884,40 @@ bool BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Compon
   auto evaluate = [&](const Eigen::MatrixXcd& zz, Eigen::VectorXd& e, Eigen::MatrixXd* J) {
     if (J) *J = Eigen::MatrixXd::Identity(nu, nu);
     for (int j = 0; j < m; ++j) {
-      const TanhLaw& L = law[static_cast<size_t>(j)];
-      if (!(L.torque > 0)) {
+      const RecordLaw& RL = law[static_cast<size_t>(j)];
+      const TanhLaw& L = RL.tanh;
+      if (!RL.Active()) {
         force.row(j).setZero();
         continue;
       }
       for (int c = 0; c < C; ++c) zi[static_cast<size_t>(c)] = zz(j, c);
+      if (RL.sampled) {
+        // A sampled law (a lash): its forces, and their derivatives in Re and Im of each of the
+        // element's speeds by forward differences (the law has kinks, not a tanh's slope series)
+        RL.Forces(nn, zi, df, phi);
+        for (int c = 0; c < C; ++c) force(j, c) = phi[static_cast<size_t>(c)];
+        if (!J) continue;
+        double zj = 0;
+        for (int c = 0; c < C; ++c) zj = std::max(zj, std::abs(zz(j, c)));
+        const double step = 1e-7 * (zj + z_scale) + 1e-300;
+        for (int c2 = 0; c2 < C; ++c2) {
+          for (int part = 0; part < 2; ++part) {
+            auto zs = zi;
+            zs[static_cast<size_t>(c2)] += part ? std::complex<double>(0.0, step) : std::complex<double>(step, 0.0);
+            RL.Forces(nn, zs, df, fp);
+            for (int c = 0; c < C; ++c) {
+              const std::complex<double> d = (fp[static_cast<size_t>(c)] - phi[static_cast<size_t>(c)]) / step;
+              for (int i = 0; i < m; ++i) {
+                const std::complex<double> e = comps[static_cast<size_t>(c)].fr.R(i, j) * d;
+                const int row = 2 * (i * C + c), col = 2 * (j * C + c2) + part;
+                (*J)(row, col) += e.real();
+                (*J)(row + 1, col) += e.imag();
+              }
+            }
+          }
+        }
+        continue;
+      }
       if (J) {
         TanhToneCoefficientsAndSlopes(nn, zi, L.slip_speed, phi, S);
       } else {
@@ -905,7 +968,9 @@ bool BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Compon
   Eigen::MatrixXd J;
   evaluate(z, e, &J);
   double ws_max = 0;
-  for (const auto& L : law) ws_max = std::max(ws_max, L.slip_speed);
+  for (const auto& L : law) {
+    if (!L.sampled) ws_max = std::max(ws_max, L.tanh.slip_speed);
+  }
   const double tol = 1e-10 * (z_scale + ws_max);
   bool converged = e.cwiseAbs().maxCoeff() <= tol;
   for (int it = 0; it < 40 && !converged; ++it) {
@@ -928,6 +993,31 @@ bool BalanceComponents(const std::vector<TanhLaw>& law, const std::vector<Compon
         break;
       }
       lam *= 0.5;
+    }
+    if (!accepted || lam < 1.0 / 16) {
+      // Newton's step is of a nearly singular Jacobian (a sampled law's kinks, a fold of the
+      // balance): Levenberg-Marquardt steps on |e|^2, damped until one descends further
+      const Eigen::MatrixXd JtJ = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * e;
+      const double scale = JtJ.diagonal().maxCoeff();
+      Eigen::VectorXd en_lm;
+      Eigen::MatrixXcd zn_lm;
+      bool better = false;
+      for (double mu = 1e-8 * scale; mu <= 1e4 * scale && !better; mu *= 10) {
+        Eigen::MatrixXd A = JtJ;
+        A.diagonal().array() += mu;
+        const Eigen::VectorXd dl = A.ldlt().solve(-g);
+        zn_lm = z;
+        apply(zn_lm, dl, 1.0);
+        evaluate(zn_lm, en_lm, nullptr);
+        better = en_lm.norm() < (accepted ? en.norm() : (1.0 - 1e-4) * e.norm());
+      }
+      if (better) {
+        zn = zn_lm;
+        en = en_lm;
+        accepted = true;
+        lam = 0.5;  // the Jacobian is evaluated again below
+      }
     }
     if (!accepted) break;
     z = zn;
@@ -975,7 +1065,7 @@ std::vector<std::complex<double>> ToneValues(const std::vector<Component>& comps
 // by BalanceComponents from the describing-function solution. The tones' TTFRF then includes the response to the
 // elements' torque at the tones, intermodulation included. Low-rank form only (elements
 // without states of their own); returns false (nothing to add) when no component qualifies.
-bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vector<Component> comps,
+bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<RecordLaw>& law, std::vector<Component> comps,
                          const Eigen::MatrixXcd& z_df, std::vector<std::complex<double>>& value,
                          MultiToneState::Record* solved) {
   const int m = sys.m(), K = static_cast<int>(comps.size());
@@ -1009,14 +1099,25 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law,
     for (int k = 0; k < K; ++k) z_scale = std::max(z_scale, std::abs(z_df(i, k)));
   }
   for (int i = 0; i < m; ++i) {
-    const TanhLaw& L = law[static_cast<size_t>(i)];
-    if (!(L.torque > 0)) continue;
-    sample_speed(harmonic, z_df.row(i).transpose(), Ns, samples);
-    for (double& x : samples) x = std::tanh(x / L.slip_speed);
-    fft.fwd(spectrum, samples);
+    const RecordLaw& RL = law[static_cast<size_t>(i)];
+    if (!RL.Active()) continue;
+    double scale = RL.tanh.torque;
+    if (RL.sampled) {  // the sampled law's torque spectrum on its own grid
+      const Eigen::VectorXcd zr = z_df.row(i).transpose();
+      const std::vector<std::complex<double>> zv(zr.data(), zr.data() + zr.size());
+      Ns = SampledLawSamples(n_max);
+      SampledLawSpectrum(RL.sampled, harmonic, zv, df, Ns, spectrum);
+      scale = 1.0;
+    } else {
+      Ns = 64;
+      while (Ns < 16 * n_max) Ns *= 2;
+      sample_speed(harmonic, z_df.row(i).transpose(), Ns, samples);
+      for (double& x : samples) x = std::tanh(x / RL.tanh.slip_speed);
+      fft.fwd(spectrum, samples);
+    }
     for (int h = 1; h < std::min(Ns / 2, 3 * n_max + 1); ++h) {
       if (std::find(harmonic.begin(), harmonic.end(), h) != harmonic.end()) continue;
-      const double mag = L.torque * 2.0 * std::abs(spectrum[static_cast<size_t>(h)]) / Ns;
+      const double mag = scale * 2.0 * std::abs(spectrum[static_cast<size_t>(h)]) / Ns;
       double& sc = score[h];
       sc = std::max(sc, mag);
     }
@@ -1059,7 +1160,7 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<TanhLaw>& law,
 // balance over its components from its speeds (no screening), or, where it kept no lines, the
 // tones' fixed point from its describing speeds. False, with nothing written, when that state does not fit this
 // record or a balance fails from it (the caller then solves the record cold).
-bool WarmRecord(DescribingSystem& sys, const std::vector<TanhLaw>& law, std::vector<Component> comps,
+bool WarmRecord(DescribingSystem& sys, const std::vector<RecordLaw>& law, std::vector<Component> comps,
                 const MultiToneState::Record& from, std::vector<std::complex<double>>& value,
                 MultiToneState::Record* solved) {
   const int m = sys.m(), K = static_cast<int>(comps.size());
@@ -1183,7 +1284,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
   if (std::any_of(record_of.begin(), record_of.end(), [](int r) { return r >= 0; })) {
     for (int i = 0; i < sys.m(); ++i) {
       const Element& el = *net.elements[static_cast<size_t>(sys.element(i))];
-      if (!el.HasTanhLaw()) {
+      if (!el.HasTanhLaw() && !el.HasSampledLaw()) {
         throw ModelError(fmt::format("{}: {} '{}' has a single-tone describing function only: the linear mode cannot "
                                      "linearise a record of several tones with it (fit in mode: time, or play one tone "
                                      "per record)", net.source_file, el.type(), el.name()));
@@ -1200,7 +1301,7 @@ Ttfrf ComputeTtfrf(const Assembly& a, std::span<const double> frequency_Hz, std:
     t.value[i] = SolveSingleTone(sys, tone, u_warm, z);
   }
   std::vector<char> done(records.size(), 0);
-  const std::vector<TanhLaw> law = Laws(sys);
+  const std::vector<RecordLaw> law = Laws(sys);
   for (size_t i = 0; i < nf; ++i) {
     const int r = record_of[i];
     if (r < 0 || done[static_cast<size_t>(r)]) continue;

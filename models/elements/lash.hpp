@@ -25,8 +25,12 @@
 // tangent: engaged (k, c) if |phi0| > b/2, open otherwise. A preloaded lash whose amplitude stays
 // inside its engaged side (A <= |phi0| - b/2), and one without backlash, are exactly linear
 // (F = 1). The describing function leaves out the two limits of the time law (it never pulls,
-// and its damping never exceeds its spring torque), which act only at the edge of contact. It has
-// no tanh law (HasTanhLaw false): a multi-tone record with a lash is refused in the linear mode.
+// and its damping never exceeds its spring torque), which act only at the edge of contact.
+//
+// Multi-tone records (SampledTorque, models/describing.hpp): the same law, k and c acting over
+// the engaged part, sampled over the record's common period at the relative angle p + x(t) the
+// record's tones (and the harmonic balance's lines) make; p keeps the mean spring torque at
+// tau_0 as above (centred when unloaded). With one tone its coefficients are k F and c F.
 #pragma once
 
 #include "models/element.hpp"
@@ -47,6 +51,9 @@ class Lash : public Element {
   bool IsCompliant() const override { return true; }
   bool IsAmplitudeDependent() const override { return true; }
   bool HasTanhLaw() const override { return false; }
+  bool HasSampledLaw() const override { return true; }
+  void SampledTorque(const ElementState& s, std::span<const double> x, std::span<const double> v,
+                     std::span<double> tau) const override;
   double CarriedTorque(const ElementState& s) const override;
 
   // The describing function above for half-backlash h, mean deflection p and amplitude A > 0:

@@ -6,8 +6,9 @@
 // backlash starts at 0.02 deg (exactly linear while the vibration stays on the engaged side) and
 // is fitted within 0 .. 3 deg. Attaches to the bare rig shafts rig_dof splits (a plain spring
 // that nothing else joins and no torque sensor reads: a lash cannot be read by one in the linear
-// mode). Its describing function is single-tone, and candidates are fitted in the linear mode:
-// on a campaign whose records play several tones it proposes nothing.
+// mode). On a campaign whose records play several tones it proposes nothing: the lash's
+// multiple-input form samples its law on the records' fine grid, ~45 times the cost of a point
+// evaluation there (docs/diagnosis.md), too slow for a refit per place.
 #include "estimation/diagnosis/effect.hpp"
 
 #include "common/yaml_patch.hpp"

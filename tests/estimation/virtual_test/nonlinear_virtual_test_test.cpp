@@ -21,12 +21,13 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Plan text: stepped sine at the given tones (Hz), one point.
 std::string Plan(const std::string& freqs, double speed_rpm, double mean_Nm, double amp_Nm, double df_Hz,
-                 double record_s) {
+                 double record_s, int tones_per_record = 1) {
   return "name: t\n"
          "sampling: {fs: 2048 Hz, settle: 2 s, record: " + std::to_string(record_s) + " s}\n"
          "spectral: {df: " + std::to_string(df_Hz) + " Hz, overlap: 0.5, window: hann}\n"
          "frequencies: [" + freqs + "]\n"
-         "excitation: {tones_per_record: 1, grouping: sequential, phases: random, seed: 5}\n"
+         "excitation: {tones_per_record: " + std::to_string(tones_per_record) +
+         ", grouping: " + (tones_per_record == 1 ? "sequential" : "spaced") + ", phases: random, seed: 5}\n"
          "points:\n"
          "  - {speed: " + std::to_string(speed_rpm) + " rpm, mean_torque: " + std::to_string(mean_Nm) +
          " Nm, amplitude: " + std::to_string(amp_Nm) + " Nm, label: p}\n";
@@ -120,6 +121,63 @@ TEST(LashTimeDomain, DescribingFunctionMatchesVirtualTestWhereTheLashOpens) {
   EXPECT_GT(worst_lin, 0.25) << "the test must reach amplitudes where the lash opens";
   std::printf("lash: worst error against the virtual test %.1f %% (describing function), %.1f %% (engaged spring)\n",
               100 * worst_df, 100 * worst_lin);
+}
+
+// The same rig played in records of three tones (1 Nm each, random phases, 10 Nm mean): alone no
+// tone opens the lash (stepped sine: the single-tone form within 0.4 %), but the sum of a
+// record's tones does near the 15 Hz mode. The lash's multiple-input describing function (its
+// law sampled over each record's period, with the harmonic balance's lines) follows the tri-tone
+// virtual test within 2 % rms and a fifth of the single-tone form's worst error read on the same
+// test (measured: worst 5.3 % at 24 Hz, rms 1.5 %; single-tone form worst 46.9 %). Where the lash
+// opens far more (1.5 Nm per tone), tones off resonance in a record with a resonant one are off by
+// up to 65 % (docs/elements.md): the claim is made for moderate opening only.
+TEST(LashTimeDomain, MultiToneDescribingFunctionMatchesTheTriToneVirtualTest) {
+  const std::string yaml =
+      "model: lash_rig\n"
+      "nodes:\n  J1: {inertia: 0.05 kg m^2}\n  J2: {inertia: 0.05 kg m^2}\n  dyno: {inertia: 1 kg m^2}\n"
+      "elements:\n"
+      "  gap: {type: lash, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad, backlash: 2 deg}\n"
+      "  shaft: {type: spring, between: [J2, dyno], stiffness: 5000 Nm/rad}\n"
+      "  hold: {type: speed_source, node: dyno}\n"
+      "excitation: {node: J1}\n"
+      "operating: {speed_node: dyno}\n"
+      "sensors:\n  T_out: {torque_of: shaft}\n"
+      "ttfrf: {output: T_out}\n";
+  const models::Model model = models::LoadModelFromString(yaml, "lash_rig.yaml");
+  const double kAmp = 1.0;
+  const std::string tones = "6 Hz, 8 Hz, 10 Hz, 11 Hz, 12 Hz, 13 Hz, 14 Hz, 15 Hz, 16 Hz, 18 Hz, 20 Hz, 24 Hz";
+  const auto tri = signal::ParseTestPlan(Plan(tones, 1000, 10, kAmp, 0.5, 4, 3), "tri.yaml");
+  const auto stepped = signal::ParseTestPlan(Plan(tones, 1000, 10, kAmp, 0.5, 4, 1), "stepped.yaml");
+  const auto vt3 = RunVirtualTest(model, tri).dataset.points.at(0);
+  const auto vt1 = RunVirtualTest(model, stepped).dataset.points.at(0);
+  const models::Assembly a(*model.network, model.parameters.values(), {1000 * 2 * kPi / 60, 10, kAmp});
+  const auto recs = PlanToneRecords(tri, 0);
+  ASSERT_EQ(recs.size(), 4u);
+  const auto multi = models::ComputeTtfrf(a, vt3.frequency_Hz, recs);
+  const auto single = models::ComputeTtfrf(a, vt3.frequency_Hz);
+  ASSERT_EQ(vt1.frequency_Hz, vt3.frequency_Hz);
+  double worst_multi = 0, worst_single = 0, worst_ref = 0;
+  for (size_t i = 0; i < vt3.frequency_Hz.size(); ++i) {
+    const double em = std::abs(multi.magnitude[i] / vt3.ttfrf[i] - 1), es = std::abs(single.magnitude[i] / vt3.ttfrf[i] - 1);
+    const double er = std::abs(single.magnitude[i] / vt1.ttfrf[i] - 1);
+    std::printf("  %5.1f Hz: tri-tone test %.4f, multi-tone DF %.4f (%+.2f %%), single-tone DF %.4f (%+.2f %%); stepped "
+                "test %.4f (single-tone DF %+.2f %%)\n",
+                vt3.frequency_Hz[i], vt3.ttfrf[i], multi.magnitude[i], 100 * (multi.magnitude[i] / vt3.ttfrf[i] - 1),
+                single.magnitude[i], 100 * (single.magnitude[i] / vt3.ttfrf[i] - 1), vt1.ttfrf[i],
+                100 * (single.magnitude[i] / vt1.ttfrf[i] - 1));
+    worst_multi = std::max(worst_multi, em);
+    worst_single = std::max(worst_single, es);
+    worst_ref = std::max(worst_ref, er);
+  }
+  double ss = 0;
+  for (size_t i = 0; i < vt3.frequency_Hz.size(); ++i) ss += std::pow(multi.magnitude[i] / vt3.ttfrf[i] - 1, 2);
+  const double rms_multi = std::sqrt(ss / static_cast<double>(vt3.frequency_Hz.size()));
+  std::printf("lash tri-tone: multi-tone DF worst %.2f %% rms %.2f %%, single-tone DF worst %.2f %%; stepped sine, "
+              "single-tone DF worst %.2f %%\n", 100 * worst_multi, 100 * rms_multi, 100 * worst_single, 100 * worst_ref);
+  EXPECT_LT(worst_ref, 0.01) << "alone, no tone may open the lash much";
+  EXPECT_GT(worst_single, 0.2) << "the test must play records where the tones together open the lash";
+  EXPECT_LT(worst_multi, worst_single / 5);
+  EXPECT_LT(rms_multi, 0.02);
 }
 
 //   T sin(wt) -> [J_in] --k1-- [J_h + CPA (order 2)] --k2-- [J_out]    spinning at 1200 rpm

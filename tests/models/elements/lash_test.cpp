@@ -4,6 +4,7 @@
 // (exactly linear while the amplitude stays on the engaged side and without backlash).
 #include "models/elements/lash.hpp"
 #include "models/assembly.hpp"
+#include "models/describing.hpp"
 #include "models/error.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
@@ -12,7 +13,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <string>
+#include <vector>
 
 namespace ttfit::models {
 namespace {
@@ -144,7 +147,91 @@ TEST(LashDescribingFunction, SmallAmplitudeOnTheEngagedSideIsTheLinearSpring) {
   for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(t.magnitude[i], ts.magnitude[i], 1e-9 * ts.magnitude[i]) << f[i];
 }
 
-TEST(LashDescribingFunction, LargeAmplitudeSoftensTheModeAndRecordsOfSeveralTonesAreRefused) {
+// The lash's sampled law (Lash::SampledTorque through SampledLawCoefficients, the multi-tone
+// records' form): with one tone it is the closed-form describing function above, k F on the
+// angle and c F on the speed with F at the mean deflection that keeps the static mean torque,
+// loaded (on either side) and unloaded, opening little or much; to 1e-5 of k A (the kinks at
+// the gap's edges make the sampling second order).
+TEST(LashMultiTone, SampledLawOfOneToneIsTheClosedForm) {
+  const double k = 500, c = 0.5, b = 2 * kDegToRad, h = 0.5 * b;
+  const std::vector<double> p{k, c, b};
+  const Lash lash("gap", {0, 1}, 0, 1, 2);
+  const double df = 2.0;
+  const std::vector<int> n{3};  // 6 Hz
+  const double w = 2 * kPi * df * n[0];
+  for (double tau0 : {10.0, -4.0, 0.0}) {
+    ElementState s;
+    s.p = p.data();
+    s.phi = LocalVector::Zero(2);
+    s.phi[0] = tau0 == 0 ? 0.3 * h : (tau0 > 0 ? h + tau0 / k : -h + tau0 / k);  // the static angle
+    s.w = LocalVector::Zero(2);
+    s.mean_w = LocalVector::Zero(2);
+    const SampledLaw law = [&](std::span<const double> x, std::span<const double> v, std::span<double> tau) {
+      lash.SampledTorque(s, x, v, tau);
+    };
+    for (double A : {0.3 * h, 0.9 * h, 2.0 * h, 10.0 * h}) {
+      const std::complex<double> Z = std::polar(A * w, 0.7);  // the describing speed; angle Z / (i w)
+      std::vector<std::complex<double>> F(1);
+      SampledLawCoefficients(law, n, std::span<const std::complex<double>>(&Z, 1), df, F);
+      const double f = Lash::EngagedFraction(h, Lash::MeanDeflection(k, h, tau0, A), A);
+      const std::complex<double> expect = k * f * Z / std::complex<double>(0.0, w) + c * f * Z;
+      EXPECT_NEAR(std::abs(F[0] - expect), 0.0, 1e-5 * k * A) << "tau0 " << tau0 << " Nm, A/h " << A / h << ": F " << F[0]
+                                                              << ", closed form " << expect;
+    }
+  }
+}
+
+// Two tones on an unloaded lash (centred): the sampled coefficients at both tones against a
+// midpoint sum of the dead zone over the common period on 4e6 points (the damping's step at the
+// edges makes the midpoint rule first order: 4e6 points put its error near 1e-6), and the
+// intermodulation line 2 f1 + f2 the harmonic balance may carry, which one tone alone lacks.
+TEST(LashMultiTone, TwoTonesMatchBruteForceAndMakeIntermodulation) {
+  const double k = 500, c = 0.5, b = 2 * kDegToRad, h = 0.5 * b;
+  const std::vector<double> p{k, c, b};
+  const Lash lash("gap", {0, 1}, 0, 1, 2);
+  ElementState s;
+  s.p = p.data();
+  s.phi = LocalVector::Zero(2);
+  s.w = LocalVector::Zero(2);
+  s.mean_w = LocalVector::Zero(2);
+  const SampledLaw law = [&](std::span<const double> x, std::span<const double> v, std::span<double> tau) {
+    lash.SampledTorque(s, x, v, tau);
+  };
+  const double df = 0.5;
+  const std::vector<int> n{12, 26, 50};  // 6 and 13 Hz, and 2 x 6 + 13 = 25 Hz (no excitation there)
+  const std::vector<std::complex<double>> Z{std::polar(2.0 * h * 2 * kPi * 6, 0.3), std::polar(1.2 * h * 2 * kPi * 13, -1.1),
+                                            0.0};
+  std::vector<std::complex<double>> F(3);
+  SampledLawCoefficients(law, n, Z, df, F);
+  const int N = 4000000;
+  std::vector<std::complex<double>> brute(3, 0.0);
+  for (int j = 0; j < N; ++j) {
+    const double th = (j + 0.5) * 2 * kPi / N;
+    double x = 0, v = 0;
+    for (size_t q = 0; q < n.size(); ++q) {
+      const std::complex<double> e = std::polar(1.0, n[q] * th);
+      x += (Z[q] / std::complex<double>(0.0, 2 * kPi * df * n[q]) * e).real();
+      v += (Z[q] * e).real();
+    }
+    const double tau = x > h ? k * (x - h) + c * v : x < -h ? k * (x + h) + c * v : 0.0;
+    for (size_t q = 0; q < n.size(); ++q) brute[q] += tau * std::polar(2.0 / N, -n[q] * th);
+  }
+  const double kA = k * 2.0 * h;
+  // The default grid (8192 points here, 164 per period of the 25 Hz line) within 1e-4 of k A, and
+  // second order: four times the points cut every error at least eightfold (the angle is linear
+  // between samples; the law is integrated exactly there)
+  const int N0 = SampledLawSamples(50);
+  std::vector<std::complex<double>> fine;
+  SampledLawSpectrum(law, n, Z, df, 4 * N0, fine);
+  for (size_t q = 0; q < n.size(); ++q) {
+    EXPECT_NEAR(std::abs(F[q] - brute[q]), 0.0, 1e-4 * kA) << n[q] * df << " Hz: " << F[q] << " vs " << brute[q];
+    const double e4 = std::abs(fine[static_cast<size_t>(n[q])] * (2.0 / (4 * N0)) - brute[q]);
+    EXPECT_LT(e4, std::abs(F[q] - brute[q]) / 8 + 1e-7 * kA) << n[q] * df << " Hz";
+  }
+  EXPECT_GT(std::abs(F[2]), 0.01 * kA) << "the dead zone mixes the tones: 2 f1 + f2 carries torque";
+}
+
+TEST(LashDescribingFunction, LargeAmplitudeSoftensTheMode) {
   const Model m = LoadModelFromString(kRig, "lash_rig.yaml");
   const std::vector<double> f = LinearFrequencies(8, 20, 241);
   const Assembly small(*m.network, m.parameters.values(), {1000 * kRpmToRadPerS, 10, 0.05});
@@ -159,15 +246,6 @@ TEST(LashDescribingFunction, LargeAmplitudeSoftensTheModeAndRecordsOfSeveralTone
   const double f_small = peak(small), f_large = peak(large);
   EXPECT_NEAR(f_small, 15.11, 0.1);  // the 0.05 Hz grid, the damping's shift
   EXPECT_LT(f_large, f_small - 0.5);
-  const ToneRecord rec{{10, 13.5}, {0, 1}};
-  try {
-    ComputeTtfrf(large, std::vector<double>{10, 13.5}, std::span<const ToneRecord>(&rec, 1));
-    FAIL() << "a multi-tone record with a lash was linearised";
-  } catch (const ModelError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "lash_rig.yaml: lash 'gap' has a single-tone describing function only: the linear mode cannot linearise a "
-              "record of several tones with it (fit in mode: time, or play one tone per record)");
-  }
 }
 
 }  // namespace
