@@ -412,7 +412,7 @@ void TanhToneCoefficientsAndSlopes(std::span<const int> n, std::span<const cd> Z
 
 int SampledLawSamples(int n_max) {
   int N = 2048;
-  while (N < 128 * n_max && N < (1 << 18)) N *= 2;
+  while (N < 64 * n_max && N < (1 << 18)) N *= 2;
   return N;
 }
 

@@ -63,10 +63,11 @@ void TanhToneCoefficientsSampled(std::span<const int> n, std::span<const std::co
 // the mean torque its static state carries, as its single-tone describing function does).
 using SampledLaw = std::function<void(std::span<const double> x, std::span<const double> v, std::span<double> tau)>;
 
-// The number of uniform samples SampledLawSpectrum takes for harmonics up to n_max: a power of
-// two of at least 2048 and 64 n_max (at most 2^18). A law with kinks (the edges of a lash's gap)
-// makes the trapezoidal rule second order: the Fourier coefficients at the tones are accurate
-// to ~1e-5 of the torque's scale on this grid (tested against the lash's closed form).
+// The number of uniform samples SampledLawCoefficients takes for harmonics up to n_max: a power
+// of two of at least 2048 and 64 n_max (at most 2^18). The sampled laws integrate their kinks and
+// steps exactly between samples (a lash: tests/models/elements/lash_test.cpp), so the rule is
+// second order: ~1e-5 of the torque's scale at a tone of 680 points per period, ~5e-5 at the
+// highest harmonic.
 int SampledLawSamples(int n_max);
 
 // The spectrum of a sampled law's torque over a record's common period 1/df for the describing

@@ -140,6 +140,10 @@ class Element : public NetworkPart {
   virtual bool HasSampledLaw() const { return false; }
   virtual void SampledTorque(const ElementState& s, std::span<const double> x, std::span<const double> v,
                              std::span<double> tau) const {}
+  // Where the sampled law is linear for every angle within +-X of the operating point (a lash
+  // engaged all along, or inside its gap all along): true, with its stiffness and damping there,
+  // which records then apply without sampling. False where it may not be.
+  virtual bool SampledLawIsLinear(const ElementState& s, double X, double& k, double& c) const { return false; }
 
   // A compliant link (spring-like) to ground pins its node's mean speed to zero; any two-port
   // element between nodes makes them share a mean speed.

@@ -681,15 +681,31 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
 // The law a multi-tone record linearises an amplitude-dependent element by: its tanh law
 // (friction, a pendulum's friction), or the torque of its describing angle and speed sampled
 // over the record's period (Element::HasSampledLaw: a lash).
+// A bound on the describing angle's excursion, sum |Z_c| / w_c, for speeds Z_c at harmonics n_c
+// of the grid df.
+double AngleBound(std::span<const int> n, std::span<const std::complex<double>> Z, double df) {
+  double X = 0;
+  for (size_t q = 0; q < n.size(); ++q) X += std::abs(Z[q]) / (2 * kPi * df * n[q]);
+  return X;
+}
+
 struct RecordLaw {
   TanhLaw tanh;
   SampledLaw sampled;  // empty for a tanh law
+  const Element* element = nullptr;  // with a sampled law: the element and its operating point
+  const ElementState* state = nullptr;
   bool Active() const { return static_cast<bool>(sampled) || tanh.torque > 0; }
   // The element's describing forces F_c (N m) at harmonics n of the grid df for its describing
-  // speeds Z_c.
+  // speeds Z_c. A sampled law that stays linear within the angles' bound sum |Z_c| / w_c
+  // (Element::SampledLawIsLinear) is applied as the stiffness and damping it then is.
   void Forces(std::span<const int> n, std::span<const std::complex<double>> Z, double df,
               std::span<std::complex<double>> F) const {
     if (sampled) {
+      double k = 0, c = 0;
+      if (element->SampledLawIsLinear(*state, AngleBound(n, Z, df), k, c)) {
+        for (size_t q = 0; q < n.size(); ++q) F[q] = (k / std::complex<double>(0.0, 2 * kPi * df * n[q]) + c) * Z[q];
+        return;
+      }
       SampledLawCoefficients(sampled, n, Z, df, F);
       return;
     }
@@ -705,6 +721,8 @@ std::vector<RecordLaw> Laws(const DescribingSystem& sys) {
     const Element& el = sys.Amp(i);
     if (!el.HasTanhLaw() && el.HasSampledLaw()) {
       const ElementState* st = &sys.State(i);
+      L.element = &el;
+      L.state = st;
       L.sampled = [&el, st](std::span<const double> x, std::span<const double> v, std::span<double> tau) {
         el.SampledTorque(*st, x, v, tau);
       };
@@ -1105,6 +1123,8 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<RecordLaw>& la
     if (RL.sampled) {  // the sampled law's torque spectrum on its own grid
       const Eigen::VectorXcd zr = z_df.row(i).transpose();
       const std::vector<std::complex<double>> zv(zr.data(), zr.data() + zr.size());
+      double k = 0, c = 0;  // linear there: no lines of its own
+      if (RL.element->SampledLawIsLinear(*RL.state, AngleBound(harmonic, zv, df), k, c)) continue;
       Ns = SampledLawSamples(n_max);
       SampledLawSpectrum(RL.sampled, harmonic, zv, df, Ns, spectrum);
       scale = 1.0;

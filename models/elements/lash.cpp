@@ -247,6 +247,20 @@ void Lash::SampledTorque(const ElementState& s, std::span<const double> x, std::
   }
 }
 
+bool Lash::SampledLawIsLinear(const ElementState& s, double X, double& k, double& c) const {
+  const double h = 0.5 * s.p[b_], phi0 = s.phi[0] - s.phi[1];
+  const double tau0 = Evaluate(s.p[k_], 0.0, s.p[b_], phi0, 0.0).tau;
+  if (tau0 != 0 && std::abs(phi0) - h > X) {  // engaged all along: the mean deflection is the static one
+    k = s.p[k_], c = s.p[c_];
+    return true;
+  }
+  if (tau0 == 0 && X < h) {  // unloaded, centred, and never reaching an edge
+    k = 0, c = 0;
+    return true;
+  }
+  return false;
+}
+
 void BuildLash(ElementBuilder& b) {
   auto ports = b.Nodes("between", 2);
   const int k = b.Parameter("stiffness", Quantity::Stiffness, Sign::Positive);

@@ -54,6 +54,7 @@ class Lash : public Element {
   bool HasSampledLaw() const override { return true; }
   void SampledTorque(const ElementState& s, std::span<const double> x, std::span<const double> v,
                      std::span<double> tau) const override;
+  bool SampledLawIsLinear(const ElementState& s, double X, double& k, double& c) const override;
   double CarriedTorque(const ElementState& s) const override;
 
   // The describing function above for half-backlash h, mean deflection p and amplitude A > 0:

@@ -6,9 +6,8 @@
 // backlash starts at 0.02 deg (exactly linear while the vibration stays on the engaged side) and
 // is fitted within 0 .. 3 deg. Attaches to the bare rig shafts rig_dof splits (a plain spring
 // that nothing else joins and no torque sensor reads: a lash cannot be read by one in the linear
-// mode). On a campaign whose records play several tones it proposes nothing: the lash's
-// multiple-input form samples its law on the records' fine grid, ~45 times the cost of a point
-// evaluation there (docs/diagnosis.md), too slow for a refit per place.
+// mode). On a campaign whose records play several tones the linear mode takes the lash's
+// multiple-input form (docs/elements.md): as cheap as the spring while the play stays closed.
 #include "estimation/diagnosis/effect.hpp"
 
 #include "common/yaml_patch.hpp"
@@ -28,7 +27,6 @@ class Lash final : public Effect {
   std::vector<Candidate> Enumerate(const EffectContext& ctx) const override {
     const auto& net = *ctx.model.network;
     std::vector<Candidate> out;
-    if (ctx.multi_tone_records) return out;
     for (const int e : ctx.BareShafts()) {
       const auto& el = *net.elements[static_cast<size_t>(e)];
       std::string text;

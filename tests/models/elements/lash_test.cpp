@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -145,6 +146,11 @@ TEST(LashDescribingFunction, SmallAmplitudeOnTheEngagedSideIsTheLinearSpring) {
   const Assembly as(*ms.network, ms.parameters.values(), {1000 * kRpmToRadPerS, 10, 0.05});
   const Ttfrf t = ComputeTtfrf(a, f), ts = ComputeTtfrf(as, f);
   for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(t.magnitude[i], ts.magnitude[i], 1e-9 * ts.magnitude[i]) << f[i];
+  // played as records of three tones the sum stays engaged too (Element::SampledLawIsLinear):
+  // the multi-tone form is the spring's exactly, as the sampled law would be
+  const std::vector<ToneRecord> recs{{{4, 14, 20}, {0.3, 2.0, 4.1}}, {{10, 16, 40}, {1.0, 5.5, 0.2}}};
+  const Ttfrf tm = ComputeTtfrf(a, f, recs);
+  for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(tm.magnitude[i], ts.magnitude[i], 1e-9 * ts.magnitude[i]) << f[i];
 }
 
 // The lash's sampled law (Lash::SampledTorque through SampledLawCoefficients, the multi-tone
@@ -217,7 +223,7 @@ TEST(LashMultiTone, TwoTonesMatchBruteForceAndMakeIntermodulation) {
     for (size_t q = 0; q < n.size(); ++q) brute[q] += tau * std::polar(2.0 / N, -n[q] * th);
   }
   const double kA = k * 2.0 * h;
-  // The default grid (8192 points here, 164 per period of the 25 Hz line) within 1e-4 of k A, and
+  // The default grid (4096 points here, 82 per period of the 25 Hz line) within 1e-4 of k A, and
   // second order: four times the points cut every error at least eightfold (the angle is linear
   // between samples; the law is integrated exactly there)
   const int N0 = SampledLawSamples(50);
@@ -225,6 +231,9 @@ TEST(LashMultiTone, TwoTonesMatchBruteForceAndMakeIntermodulation) {
   SampledLawSpectrum(law, n, Z, df, 4 * N0, fine);
   for (size_t q = 0; q < n.size(); ++q) {
     EXPECT_NEAR(std::abs(F[q] - brute[q]), 0.0, 1e-4 * kA) << n[q] * df << " Hz: " << F[q] << " vs " << brute[q];
+    std::printf("  %4.1f Hz: error %.2g of k A (default grid), %.2g (4 x the points)\n", n[q] * df,
+                std::abs(F[q] - brute[q]) / kA,
+                std::abs(fine[static_cast<size_t>(n[q])] * (2.0 / (4 * N0)) - brute[q]) / kA);
     const double e4 = std::abs(fine[static_cast<size_t>(n[q])] * (2.0 / (4 * N0)) - brute[q]);
     EXPECT_LT(e4, std::abs(F[q] - brute[q]) / 8 + 1e-7 * kA) << n[q] * df << " Hz";
   }
