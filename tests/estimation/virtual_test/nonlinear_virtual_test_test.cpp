@@ -6,6 +6,7 @@
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 #include "models/simulation/simulator.hpp"
+#include "tests/lash_rig.hpp"
 
 #include <gtest/gtest.h>
 
@@ -88,18 +89,7 @@ TEST(FrictionTimeDomain, DescribingFunctionMatchesVirtualTestNearResonance) {
 // the 15.1 Hz engaged mode and the lash opens over part of each cycle: the describing function
 // (mean deflection kept at the mean torque) follows the virtual test, the engaged spring does not.
 TEST(LashTimeDomain, DescribingFunctionMatchesVirtualTestWhereTheLashOpens) {
-  const std::string yaml =
-      "model: lash_rig\n"
-      "nodes:\n  J1: {inertia: 0.05 kg m^2}\n  J2: {inertia: 0.05 kg m^2}\n  dyno: {inertia: 1 kg m^2}\n"
-      "elements:\n"
-      "  gap: {type: lash, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad, backlash: 2 deg}\n"
-      "  shaft: {type: spring, between: [J2, dyno], stiffness: 5000 Nm/rad}\n"
-      "  hold: {type: speed_source, node: dyno}\n"
-      "excitation: {node: J1}\n"
-      "operating: {speed_node: dyno}\n"
-      "sensors:\n  T_out: {torque_of: shaft}\n"
-      "ttfrf: {output: T_out}\n";
-  const models::Model model = models::LoadModelFromString(yaml, "lash_rig.yaml");
+  const models::Model model = models::LoadModelFromString(testing::kLashRig, "lash_rig.yaml");
   const auto plan =
       signal::ParseTestPlan(Plan("6 Hz, 9 Hz, 11 Hz, 12 Hz, 13 Hz, 17 Hz, 19 Hz, 22 Hz", 1000, 10, 3, 0.5, 4), "plan.yaml");
   const auto vt = RunVirtualTest(model, plan);
@@ -132,18 +122,7 @@ TEST(LashTimeDomain, DescribingFunctionMatchesVirtualTestWhereTheLashOpens) {
 // opens far more (1.5 Nm per tone), tones off resonance in a record with a resonant one are off by
 // up to 65 % (docs/elements.md): the claim is made for moderate opening only.
 TEST(LashTimeDomain, MultiToneDescribingFunctionMatchesTheTriToneVirtualTest) {
-  const std::string yaml =
-      "model: lash_rig\n"
-      "nodes:\n  J1: {inertia: 0.05 kg m^2}\n  J2: {inertia: 0.05 kg m^2}\n  dyno: {inertia: 1 kg m^2}\n"
-      "elements:\n"
-      "  gap: {type: lash, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad, backlash: 2 deg}\n"
-      "  shaft: {type: spring, between: [J2, dyno], stiffness: 5000 Nm/rad}\n"
-      "  hold: {type: speed_source, node: dyno}\n"
-      "excitation: {node: J1}\n"
-      "operating: {speed_node: dyno}\n"
-      "sensors:\n  T_out: {torque_of: shaft}\n"
-      "ttfrf: {output: T_out}\n";
-  const models::Model model = models::LoadModelFromString(yaml, "lash_rig.yaml");
+  const models::Model model = models::LoadModelFromString(testing::kLashRig, "lash_rig.yaml");
   const double kAmp = 1.0;
   const std::string tones = "6 Hz, 8 Hz, 10 Hz, 11 Hz, 12 Hz, 13 Hz, 14 Hz, 15 Hz, 16 Hz, 18 Hz, 20 Hz, 24 Hz";
   const auto tri = signal::ParseTestPlan(Plan(tones, 1000, 10, kAmp, 0.5, 4, 3), "tri.yaml");

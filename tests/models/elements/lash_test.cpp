@@ -8,6 +8,7 @@
 #include "models/error.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
+#include "tests/lash_rig.hpp"
 
 #include <gtest/gtest.h>
 
@@ -87,21 +88,7 @@ TEST(LashDescribingFunction, MeanDeflectionKeepsTheMeanTorque) {
 }
 
 // J1 (excited) --lash k, c, b-- J2 --k2-- dyno (holds the speed); mean torque 10 Nm.
-const char* kRig =
-    "model: lash_rig\n"
-    "nodes:\n"
-    "  J1: {inertia: 0.05 kg m^2}\n"
-    "  J2: {inertia: 0.05 kg m^2}\n"
-    "  dyno: {inertia: 1 kg m^2}\n"
-    "elements:\n"
-    "  gap: {type: lash, between: [J1, J2], stiffness: 500 Nm/rad, damping: 0.5 Nm s/rad, backlash: 2 deg}\n"
-    "  shaft: {type: spring, between: [J2, dyno], stiffness: 5000 Nm/rad}\n"
-    "  hold: {type: speed_source, node: dyno}\n"
-    "excitation: {node: J1}\n"
-    "operating: {speed_node: dyno}\n"
-    "sensors:\n"
-    "  T_out: {torque_of: shaft}\n"
-    "ttfrf: {output: T_out}\n";
+const char* const kRig = testing::kLashRig;
 
 // The steady state under a mean torque: a lash in series is carried across its gap to the
 // engaged side (h + tau / k, whatever the ratio of the gap to tau / k); one in parallel with a
