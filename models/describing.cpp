@@ -3,6 +3,8 @@
 #include "models/error.hpp"
 #include "models/units.hpp"
 
+#include <fmt/core.h>
+
 #include <unsupported/Eigen/FFT>
 
 #include <algorithm>
@@ -422,7 +424,10 @@ void SampledLawSpectrum(const SampledLaw& law, std::span<const int> n, std::span
     throw std::invalid_argument("SampledLawSpectrum: the harmonics, speeds and grid do not fit");
   }
   for (int k : n) {
-    if (k <= 0 || 2 * k >= N) throw std::invalid_argument("SampledLawSpectrum: a harmonic number is off the grid");
+    if (k <= 0 || 2 * k >= N) {
+      throw ComputationError(fmt::format("sampled describing function: harmonic {} is beyond the {} samples of the "
+                                         "record's period (at most 2^18: a record's grid of more than 4096 lines)", k, N));
+    }
   }
   thread_local Eigen::FFT<double> fft;  // real transforms on half spectra, unscaled
   fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);

@@ -64,7 +64,8 @@ void TanhToneCoefficientsSampled(std::span<const int> n, std::span<const std::co
 using SampledLaw = std::function<void(std::span<const double> x, std::span<const double> v, std::span<double> tau)>;
 
 // The number of uniform samples SampledLawCoefficients takes for harmonics up to n_max: a power
-// of two of at least 2048 and 64 n_max (at most 2^18). The sampled laws integrate their kinks and
+// of two of at least 2048 and 64 n_max (at most 2^18: beyond n_max = 4096 fewer points per period,
+// beyond 131071 refused). The sampled laws integrate their kinks and
 // steps exactly between samples (a lash: tests/models/elements/lash_test.cpp), so the rule is
 // second order: ~1e-5 of the torque's scale at a tone of 680 points per period, ~5e-5 at the
 // highest harmonic.
@@ -74,7 +75,8 @@ int SampledLawSamples(int n_max);
 // speed v(theta) = sum Re(Z_c e^{i n_c theta}) (distinct positive n_c) and the angle it
 // integrates to, x = sum Re(Z_c / (i 2 pi n_c df) e^{i n_c theta}): both sampled on N uniform
 // points by one inverse FFT each, the law applied, and one forward FFT. spectrum[h] * 2 / N is
-// the torque's phasor at harmonic h (h < N / 2).
+// the torque's phasor at harmonic h (h < N / 2; a harmonic beyond throws ComputationError). The law
+// runs on this function's thread-local buffers: it must not call SampledLaw* itself.
 void SampledLawSpectrum(const SampledLaw& law, std::span<const int> n, std::span<const std::complex<double>> Z, double df,
                         int N, std::vector<std::complex<double>>& spectrum);
 

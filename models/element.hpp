@@ -54,8 +54,8 @@ struct LinearizationContext {
   // amplitude-dependent elements (describing functions). NaN when unknown.
   double rel_speed_amplitude = std::numeric_limits<double>::quiet_NaN();
   // Multi-tone records (models/describing.hpp): the complex equivalent damping of the element's
-  // tanh law at this tone, G = c + i c'' (N m s/rad): it adds c to the damping and -omega c''
-  // to the stiffness of its describing speed. Overrides rel_speed_amplitude when finite.
+  // law (tanh or sampled) at this tone, G = c + i c'' (N m s/rad): it adds c to the damping and
+  // -omega c'' to the stiffness of its describing speed. Overrides rel_speed_amplitude when finite.
   std::complex<double> gain{std::numeric_limits<double>::quiet_NaN(), 0.0};
   bool HasGain() const { return std::isfinite(gain.real()); }
 };
@@ -165,6 +165,9 @@ class Element : public NetworkPart {
   // elements whose equations do not depend on time. A periodic steady state of a record must
   // have a period these fit too.
   virtual std::vector<double> OwnFrequencies_Hz(const double* p) const { return {}; }
+  // Whether the element's own time signals do not repeat (a source's ramps, steps, tables and
+  // sines that start at a time, models/waveform.hpp): the virtual test's periodic records refuse them.
+  virtual bool HasAperiodicSignals() const { return false; }
 };
 
 // A linear holonomic constraint among node angles: sum_i a_i theta_i = 0 (gears, planetary,

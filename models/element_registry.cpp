@@ -28,7 +28,7 @@ const std::vector<ElementType>& ElementTypes() {
       {"planetary", "planetary gear set constraint", {"sun", "ring", "carrier", "sun_teeth", "ring_teeth"}, BuildPlanetary},
       {"pinned", "nodes turning as one", {"nodes"}, BuildPinned},
       {"lockup_clutch", "two nodes turning as one where the operating point's clutch is locked, free where it is open", {"between"}, BuildLockupClutch},
-      {"torque_source", "mean torque plus tones on a node", {"node", "mean", "tones"}, BuildTorqueSource},
+      {"torque_source", "mean torque plus tones, ramps, steps, sines and tables on a node", {"node", "mean", "tones", "waveforms"}, BuildTorqueSource},
       {"lash", "elasto-backlash: dead zone +-b/2, then a spring-damper that never pulls", {"between", "stiffness", "damping", "backlash"}, BuildLash, false, ElementType::Pinning::Nodes},
       {"pi_speed_controller", "PI speed controller on a node", {"node", "kp", "ki", "reference"}, BuildPiSpeedController},
       {"friction", "tanh Coulomb friction F(mean speed) tanh(dw / w_s)", {"between", "torque", "slip_speed"}, BuildFriction, false, ElementType::Pinning::Nodes},
@@ -37,7 +37,7 @@ const std::vector<ElementType>& ElementTypes() {
       {"torque_converter", "hydrodynamic torque converter, open clutch: capacity factor K(SR), torque ratio TR(SR), stator on a one-way clutch", {"pump", "turbine", "capacity_factor", "torque_ratio", "lag"}, BuildTorqueConverter},
       {"momentum_converter", "hydrodynamic torque converter, open clutch: dynamic momentum model (Hrovat & Tobler 1985), toroidal flow rate as a state, stator on a one-way clutch", {"pump", "turbine", "pump_radius", "turbine_radius", "stator_radius", "pump_angle", "turbine_angle", "stator_angle", "pump_inlet_angle", "turbine_inlet_angle", "stator_inlet_angle", "pump_shock", "turbine_shock", "stator_shock", "flow_area", "path_length", "density", "friction", "pump_fluid_inertia", "turbine_fluid_inertia"}, BuildMomentumConverter},
       {"flow_inertia", "reflected inertia of a torque converter's toroidal flow on a node, falling with SR (torque_converter or momentum_converter)", {"node", "converter", "inertia", "vanishing_speed_ratio"}, BuildFlowInertia, true},
-      {"speed_source", "prescribed speed (mean + tones) by a stiff servo", {"node", "tones", "bandwidth"}, BuildSpeedSource},
+      {"speed_source", "prescribed speed (mean + tones + ramps, steps, sines, tables) by a stiff servo", {"node", "tones", "waveforms", "bandwidth"}, BuildSpeedSource},
   };
   return types;
 }

@@ -765,8 +765,9 @@ void SolveRecord(DescribingSystem& sys, std::vector<DescribingSystem::Tone>& ton
       if (!L.Active()) continue;
       L.Forces(harmonic, zi, df, phi);
       // The forces are accurate to ~1e-7 (tanh) or ~1e-5 (sampled) of their largest entry: a
-      // tone weaker than 1e-4 of the record takes its small-signal gain from a probe of that size
-      const double floor = 1e-4 * (total + (L.sampled ? 0.0 : L.tanh.slip_speed));
+      // tone weaker than 1e-4 (tanh) or 1e-2 (sampled) of the record takes its small-signal gain
+      // from a probe of that size, so that its gain is good to ~1e-3
+      const double floor = L.sampled ? 1e-2 * total : 1e-4 * (total + L.tanh.slip_speed);
       for (int k = 0; k < K; ++k) {
         const std::complex<double> zz = zi[static_cast<size_t>(k)];
         if (std::abs(zz) > floor || !(floor > 0)) {
@@ -877,9 +878,11 @@ struct Component {
 
 // The balance of a record's components in the force form
 //   z_ic = a_ic P_c - sum_j R_c(i, j) F_j Phi_jc(z_j.)
-// (Phi: the tanh law's Fourier coefficients over the record's common period, F_j its torque),
-// solved by Newton with the Jacobian from the Fourier coefficients of sech^2(v / w_s) and a
-// backtracking line search, from z (m x C); writes the solution to z and F_j Phi_jc to force.
+// (Phi: the tanh law's Fourier coefficients over the record's common period, F_j its torque;
+// for a sampled law F_j Phi_jc is its torque's coefficient), solved by Newton with the Jacobian
+// from the Fourier coefficients of sech^2(v / w_s) (a sampled law's by forward differences) and
+// a backtracking line search, Levenberg-Marquardt steps where that search fails or cuts the step
+// below 1/16, from z (m x C); writes the solution to z and F_j Phi_jc to force.
 // With the tones alone this is the multiple-input describing function's fixed point; with
 // extra components, harmonic balance. Returns true when the residual reached the tolerance
 // (1e-10 of the speed scale), false when it stopped above it but within 1e-6 (accepted, as a
@@ -993,6 +996,7 @@ bool BalanceComponents(const std::vector<RecordLaw>& law, const std::vector<Comp
   bool converged = e.cwiseAbs().maxCoeff() <= tol;
   for (int it = 0; it < 40 && !converged; ++it) {
     const Eigen::VectorXd du = J.partialPivLu().solve(-e);
+    const Eigen::MatrixXd J0 = J;  // at z: the line search's first trial replaces J by its own point's
     double lam = 1.0;
     bool accepted = false;
     Eigen::MatrixXcd zn;
@@ -1015,8 +1019,8 @@ bool BalanceComponents(const std::vector<RecordLaw>& law, const std::vector<Comp
     if (!accepted || lam < 1.0 / 16) {
       // Newton's step is of a nearly singular Jacobian (a sampled law's kinks, a fold of the
       // balance): Levenberg-Marquardt steps on |e|^2, damped until one descends further
-      const Eigen::MatrixXd JtJ = J.transpose() * J;
-      const Eigen::VectorXd g = J.transpose() * e;
+      const Eigen::MatrixXd JtJ = J0.transpose() * J0;
+      const Eigen::VectorXd g = J0.transpose() * e;
       const double scale = JtJ.diagonal().maxCoeff();
       Eigen::VectorXd en_lm;
       Eigen::MatrixXcd zn_lm;
@@ -1030,11 +1034,13 @@ bool BalanceComponents(const std::vector<RecordLaw>& law, const std::vector<Comp
         evaluate(zn_lm, en_lm, nullptr);
         better = en_lm.norm() < (accepted ? en.norm() : (1.0 - 1e-4) * e.norm());
       }
-      if (better) {
+      if (better) {  // its trial was the last evaluation: the torques are its own
         zn = zn_lm;
         en = en_lm;
         accepted = true;
         lam = 0.5;  // the Jacobian is evaluated again below
+      } else if (accepted) {
+        evaluate(zn, en, &J);  // the line search's point again: the trials above overwrote its torques
       }
     }
     if (!accepted) break;
@@ -1092,7 +1098,8 @@ bool RefineWithHarmonics(DescribingSystem& sys, const std::vector<RecordLaw>& la
   int n_max = 0;
   for (int n : harmonic) n_max = std::max(n_max, n);
   const double df = comps[0].tone.f / harmonic[0];
-  // Screening at the describing-function solution: the friction torque's spectrum by FFT.
+  // Screening at the describing-function solution: each element's torque spectrum by FFT (a
+  // tanh law on its own grid here, a sampled law on its grid).
   int Ns = 64;
   while (Ns < 16 * n_max) Ns *= 2;
   thread_local Eigen::FFT<double> fft;  // keeps its plans (twiddles) between records

@@ -797,7 +797,7 @@ std::vector<Candidate> EnumerateCandidates(const Stage& st, const DiagnoseOption
                                            std::vector<std::string>* skipped) {
   std::set<double> speeds(st.speeds_rpm.begin(), st.speeds_rpm.end());
   const EffectContext ctx{st.model, st.model_text, st.config, std::vector<double>(speeds.begin(), speeds.end()),
-                          st.multi_tone, skipped};
+                          skipped};
   std::vector<Candidate> all;
   for (const auto& e : EffectCatalog()) {
     if (!options.effects.empty() &&

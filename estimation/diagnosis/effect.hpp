@@ -27,8 +27,6 @@ struct EffectContext {
   const std::string& model_text;          // its YAML text, the values spliced in
   const calibration::CalibConfig& calib;  // the CALIB being diagnosed
   std::vector<double> speeds_rpm;         // operating points' speeds, ascending, distinct
-  bool multi_tone_records = false;        // some point's records play several tones (the linear
-                                          // mode's multiple-input describing function)
   std::vector<std::string>* skipped = nullptr;  // where Skip writes (the round's `skipped`)
 
   // An effect leaves `target` out because the model file's text cannot be patched there (an

@@ -146,6 +146,11 @@ PeriodicResult FindPeriodicState(RecordSimulator& sim, const std::function<doubl
   } restore{sim, old_limit};
   std::string failure;
   const auto period_map = [&](const VectorXd& x) -> VectorXd {
+    if (!x.allFinite()) {  // a mixed step of a degenerate history: a failed iterate, not an error
+      ++res.periods;
+      failure = "the extrapolated state is not finite";
+      return VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+    }
     sim.SetState(std::span<const double>(x.data(), static_cast<std::size_t>(n)), 0.0);
     models::SimulationResult r;
     try {

@@ -405,6 +405,13 @@ void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& pl
     throw std::invalid_argument(
         fmt::format("{}: model '{}': the virtual test needs a torque excitation", src, net.name));
   }
+  for (const auto& e : net.elements) {
+    if (e->HasAperiodicSignals()) {
+      throw std::invalid_argument(fmt::format("{}: model '{}': {} '{}' has waveforms (ramps, steps, tables, started sines): "
+                                              "a test plan's records must be periodic; run it with `ttfit simulate` "
+                                              "without a plan", src, net.name, e->type(), e->name()));
+    }
+  }
   if (!net.FindSensor(net.ttfrf_output)) {
     throw std::invalid_argument(
         fmt::format("{}: model '{}' has no TTFRF output sensor '{}'", src, net.name, net.ttfrf_output));

@@ -160,7 +160,7 @@ IntervalIntegral Integrate(double y0, double y1, double v0, double v1, double h,
     }
   }
   cut[nc] = 1.0;
-  std::sort(cut + 1, cut + nc);
+  if (nc == 3 && cut[2] < cut[1]) std::swap(cut[1], cut[2]);  // the two edges in order
   IntervalIntegral r;
   if (nc > 1) r.edge = nc == 2 ? cut[1] : 0.5 * (cut[1] + cut[2]);
   for (int i = 0; i < nc; ++i) {
@@ -250,7 +250,7 @@ void Lash::SampledTorque(const ElementState& s, std::span<const double> x, std::
 bool Lash::SampledLawIsLinear(const ElementState& s, double X, double& k, double& c) const {
   const double h = 0.5 * s.p[b_], phi0 = s.phi[0] - s.phi[1];
   const double tau0 = Evaluate(s.p[k_], 0.0, s.p[b_], phi0, 0.0).tau;
-  if (tau0 != 0 && std::abs(phi0) - h > X) {  // engaged all along: the mean deflection is the static one
+  if (h == 0 || (tau0 != 0 && std::abs(phi0) - h > X)) {  // no play, or engaged all along (p the static angle)
     k = s.p[k_], c = s.p[c_];
     return true;
   }

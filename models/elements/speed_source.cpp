@@ -6,8 +6,10 @@
 
 namespace ttfit::models {
 
-SpeedSource::SpeedSource(std::string name, int node, int stiffness_index, int damping_index, std::vector<Tone> tones)
-    : Element(std::move(name), {node}), k_(stiffness_index), c_(damping_index), tones_(std::move(tones)) {
+SpeedSource::SpeedSource(std::string name, int node, int stiffness_index, int damping_index, std::vector<Tone> tones,
+                         std::vector<Waveform> waveforms)
+    : Element(std::move(name), {node}), k_(stiffness_index), c_(damping_index), tones_(std::move(tones)),
+      waveforms_(std::move(waveforms)) {
   UseParameter(k_);
   UseParameter(c_);
   for (const auto& t : tones_) {
@@ -18,7 +20,7 @@ SpeedSource::SpeedSource(std::string name, int node, int stiffness_index, int da
 }
 
 double SpeedSource::SpeedOffset(const double* p, double t) const {
-  double v = 0;
+  double v = waveforms_.empty() ? 0.0 : WaveformsValue(waveforms_, t) - WaveformsValue(waveforms_, 0.0);
   for (const auto& k : tones_) v += p[k.amplitude] * std::sin(2.0 * kPi * p[k.frequency] * t + p[k.phase]);
   return v;
 }
@@ -30,7 +32,7 @@ std::vector<double> SpeedSource::OwnFrequencies_Hz(const double* p) const {
 }
 
 double SpeedSource::AngleOffset(const double* p, double t) const {
-  double a = 0;
+  double a = waveforms_.empty() ? 0.0 : WaveformsIntegral(waveforms_, t) - WaveformsValue(waveforms_, 0.0) * t;
   for (const auto& k : tones_) {
     const double w = 2.0 * kPi * p[k.frequency];
     a -= p[k.amplitude] / w * (std::cos(w * t + p[k.phase]) - std::cos(p[k.phase]));
@@ -89,7 +91,9 @@ void BuildSpeedSource(ElementBuilder& b) {
       tones.push_back(t);
     }
   }
-  b.Emit(std::make_unique<SpeedSource>(b.name(), node, k, c, std::move(tones)));
+  std::vector<Waveform> waveforms;
+  if (auto list = b.spec().Optional("waveforms")) waveforms = ParseWaveforms(*list, Quantity::AngularSpeed);
+  b.Emit(std::make_unique<SpeedSource>(b.name(), node, k, c, std::move(tones), std::move(waveforms)));
 }
 
 }  // namespace ttfit::models

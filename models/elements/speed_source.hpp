@@ -3,7 +3,9 @@
 //   w_ref(t) = Omega + sum_k A_k sin(2 pi f_k t + phi_k),
 //   theta_ref(t) - Omega t = sum_k -A_k / (2 pi f_k) (cos(2 pi f_k t + phi_k) - cos phi_k),
 //   tau = -c_s (w - w_ref) - k_s (phi - (theta_ref - Omega t)),
-// with Omega the node's mean speed at the operating point (make the node the operating
+// plus the waveforms' change from t = 0, W(t) - W(0) (models/waveform.hpp: a run-up is a
+// speed ramp; their angle by W's exact integral), with Omega the node's mean speed at the
+// operating point (make the node the operating
 // speed node), k_s = J (2 pi f_b)^2, c_s = 2 J (2 pi f_b) from the node's inertia J at load
 // time and the servo bandwidth f_b (default 2 kHz). The servo is an ordinary stiff spring and
 // damper to the moving reference, so the equations stay ODEs (no DAE) and the servo also
@@ -12,6 +14,7 @@
 
 #include "models/element.hpp"
 #include "models/element_builder.hpp"
+#include "models/waveform.hpp"
 
 namespace ttfit::models {
 
@@ -20,7 +23,8 @@ class SpeedSource : public Element {
   struct Tone {
     int frequency, amplitude, phase;  // parameter indices (Hz, rad/s, rad)
   };
-  SpeedSource(std::string name, int node, int stiffness_index, int damping_index, std::vector<Tone> tones);
+  SpeedSource(std::string name, int node, int stiffness_index, int damping_index, std::vector<Tone> tones,
+              std::vector<Waveform> waveforms = {});
   std::string type() const override { return "speed_source"; }
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
@@ -28,6 +32,7 @@ class SpeedSource : public Element {
   std::vector<std::string> SignalNames() const override { return {"w_ref"}; }
   double Signal(const std::string& name, const ElementState& s) const override;
   std::vector<double> OwnFrequencies_Hz(const double* p) const override;
+  bool HasAperiodicSignals() const override { return !waveforms_.empty(); }
 
   // Reference speed minus mean speed and reference angle minus the mean motion at time t.
   double SpeedOffset(const double* p, double t) const;
@@ -37,6 +42,7 @@ class SpeedSource : public Element {
   double Torque(const ElementState& s) const;
   int k_, c_;
   std::vector<Tone> tones_;
+  std::vector<Waveform> waveforms_;
 };
 
 void BuildSpeedSource(ElementBuilder& b);

@@ -6,8 +6,8 @@
 
 namespace ttfit::models {
 
-TorqueSource::TorqueSource(std::string name, int node, int mean_index, std::vector<Tone> tones)
-    : Element(std::move(name), {node}), mean_(mean_index), tones_(std::move(tones)) {
+TorqueSource::TorqueSource(std::string name, int node, int mean_index, std::vector<Tone> tones, std::vector<Waveform> waveforms)
+    : Element(std::move(name), {node}), mean_(mean_index), tones_(std::move(tones)), waveforms_(std::move(waveforms)) {
   UseParameter(mean_);
   for (const auto& t : tones_) {
     UseParameter(t.frequency);
@@ -17,7 +17,7 @@ TorqueSource::TorqueSource(std::string name, int node, int mean_index, std::vect
 }
 
 double TorqueSource::Torque(const ElementState& s) const {
-  double tau = s.p[mean_];
+  double tau = s.p[mean_] + WaveformsValue(waveforms_, s.mean_only ? 0.0 : s.t);
   if (s.mean_only) return tau;
   for (const auto& t : tones_) tau += s.p[t.amplitude] * std::sin(2.0 * kPi * s.p[t.frequency] * s.t + s.p[t.phase]);
   return tau;
@@ -53,7 +53,9 @@ void BuildTorqueSource(ElementBuilder& b) {
       tones.push_back(t);
     }
   }
-  b.Emit(std::make_unique<TorqueSource>(b.name(), node, mean, std::move(tones)));
+  std::vector<Waveform> waveforms;
+  if (auto list = b.spec().Optional("waveforms")) waveforms = ParseWaveforms(*list, Quantity::Torque);
+  b.Emit(std::make_unique<TorqueSource>(b.name(), node, mean, std::move(tones), std::move(waveforms)));
 }
 
 }  // namespace ttfit::models

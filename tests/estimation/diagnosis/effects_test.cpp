@@ -37,7 +37,6 @@ struct Unfitted {
   std::string model_text;
   models::Model model;
   std::vector<double> speeds;
-  bool multi_tone = false;
 };
 
 Unfitted Load(const std::string& campaign) {
@@ -49,13 +48,12 @@ Unfitted Load(const std::string& campaign) {
   const calibration::Problem problem(u.config, u.model, data::ReadDataset(u.config.dataset_path));
   std::set<double> s;
   for (const auto& p : problem.points()) s.insert(p.speed_rpm);
-  u.multi_tone = PlaysSeveralTonesPerRecord(u.config, data::ReadDataset(u.config.dataset_path));
   u.speeds.assign(s.begin(), s.end());
   return u;
 }
 
 std::vector<Candidate> Candidates(const Unfitted& u) {
-  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, u.multi_tone};
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds};
   std::vector<Candidate> all;
   for (const auto& e : EffectCatalog()) {
     for (auto& c : e->Enumerate(ctx)) all.push_back(std::move(c));
@@ -190,7 +188,7 @@ TEST(EffectCatalog, APlaceThatCannotBePatchedIsSaidAndTheOthersStay) {
   u.model_text.replace(at, plain.size(), "in_ujoint:    {type: !!str spring,");
   u.model = models::LoadModelFromString(u.model_text, u.config.model_path);
   std::vector<std::string> skipped;
-  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, u.multi_tone, &skipped};
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, &skipped};
   std::map<std::string, std::set<std::string>> targets;
   for (const auto& e : EffectCatalog()) {
     for (const auto& c : e->Enumerate(ctx)) targets[c.effect].insert(c.target);
@@ -252,7 +250,7 @@ TEST(EffectCatalog, StickingCoilsSplitTheDamperSpringOnly) {
   EXPECT_EQ(si(c.parameters[2].lower, models::Quantity::Torque), 0.0);
   EXPECT_NEAR(si(c.parameters[2].upper, models::Quantity::Torque), 60 * deg * k, 1e-9 * k);
   // a second split (of the free part) keeps the coils' scale: the heavier neighbour is the same
-  const EffectContext ctx2{m, c.model_text, u.config, u.speeds, u.multi_tone};
+  const EffectContext ctx2{m, c.model_text, u.config, u.speeds};
   int second = 0;
   for (const auto& e : EffectCatalog()) {
     if (e->name() != "sticking_coils") continue;
@@ -270,7 +268,7 @@ TEST(EffectCatalog, StickingCoilsSplitTheDamperSpringOnly) {
 // campaign's build D, and the loss across one, still hold their names in the file.
 TEST(EffectCatalog, NewNamesAvoidPinnedElements) {
   const Unfitted u = Load("cpa_amplitude");
-  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds, u.multi_tone};
+  const EffectContext ctx{u.model, u.model_text, u.config, u.speeds};
   ASSERT_FALSE(u.model.network->FindElement("arc_spring"));  // pinned: not an element of the network
   EXPECT_EQ(ctx.NewElementName("arc_spring"), "arc_spring_2");
   EXPECT_EQ(ctx.NewElementName("straight_spring"), "straight_spring_2");
