@@ -1040,7 +1040,7 @@ bool BalanceComponents(const std::vector<RecordLaw>& law, const std::vector<Comp
         accepted = true;
         lam = 0.5;  // the Jacobian is evaluated again below
       } else if (accepted) {
-        evaluate(zn, en, &J);  // the line search's point again: the trials above overwrote its torques
+        evaluate(zn, en, nullptr);  // the line search's point again: the trials above overwrote its torques
       }
     }
     if (!accepted) break;

@@ -50,39 +50,21 @@ double Waveform::Integral(double t) const {
       break;
     }
     case Kind::Table: {
-      // trapezoids of the interpolant, the end values held outside the table
-      auto area = [&](double x) {  // int_{time_0}^{x}, negative below time_0
+      // the interpolant's area from time_0 (cumulative at the knots), the end values held outside
+      auto area_to = [&](double x) {
         if (x <= time_s.front()) return value.front() * (x - time_s.front());
-        double s = 0;
-        for (size_t i = 1; i < time_s.size(); ++i) {
-          const double b = std::min(x, time_s[i]);
-          const double va = value[i - 1], vb = Value(b) - offset;
-          s += 0.5 * (va + vb) * (b - time_s[i - 1]);
-          if (x <= time_s[i]) return s;
-        }
-        return s + value.back() * (x - time_s.back());
+        if (x >= time_s.back()) return area.back() + value.back() * (x - time_s.back());
+        const size_t k = static_cast<size_t>(std::upper_bound(time_s.begin(), time_s.end(), x) - time_s.begin());
+        return area[k - 1] + 0.5 * (value[k - 1] + (Value(x) - offset)) * (x - time_s[k - 1]);
       };
-      part = area(t) - area(0.0);
+      part = area_to(t) - area_to(0.0);
       break;
     }
   }
   return offset * t + part;
 }
 
-std::vector<double> Waveform::Breaks() const {
-  switch (kind) {
-    case Kind::Step:
-    case Kind::Sine:
-      return {start_s};
-    case Kind::Ramp:
-      return {start_s, start_s + duration_s};
-    case Kind::Table:
-      return time_s;
-  }
-  return {};
-}
-
-std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q) {
+std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool offsets) {
   if (!list.IsSequence()) list.Fail("must be a list of {type: ramp | step | sine | table, ...}");
   std::vector<Waveform> out;
   for (const auto& item : list.Items()) {
@@ -94,6 +76,9 @@ std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q) {
       if (!std::isfinite(v)) item.Child(key).Fail("must be a finite time");
       return v;
     };
+    if (!offsets && item.Has("offset")) {
+      item.Child("offset").Fail("not for a speed source: its waveforms are changes of its speed from t = 0");
+    }
     w.offset = item.Quantity("offset", q, 0.0);
     if (type == "step") {
       item.CheckKeys({"type", "height", "start", "offset"});
@@ -126,6 +111,10 @@ std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q) {
       }
       for (size_t i = 1; i < w.time_s.size(); ++i) {
         if (!(w.time_s[i] > w.time_s[i - 1])) item.Child("time").Fail(fmt::format("must rise: time {} is not after time {}", i + 1, i));
+      }
+      w.area.assign(w.time_s.size(), 0.0);
+      for (size_t i = 1; i < w.time_s.size(); ++i) {
+        w.area[i] = w.area[i - 1] + 0.5 * (w.value[i - 1] + w.value[i]) * (w.time_s[i] - w.time_s[i - 1]);
       }
     } else {
       item.Child("type").Fail(fmt::format("unknown waveform '{}' (ramp, step, sine or table)", type));

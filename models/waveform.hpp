@@ -22,12 +22,11 @@ struct Waveform {
   double duration_s = 0;   // ramp: from start to start + duration (0: a step)
   double amplitude = 0, frequency_Hz = 0, phase_rad = 0;  // sine
   std::vector<double> time_s, value;                       // table (ascending times)
+  std::vector<double> area;  // table: int_{time_0}^{time_i} of the interpolant (ParseWaveforms fills it)
 
   double Value(double t) const;
-  // int_0^t Value(tau) d tau.
+  // int_0^t Value(tau) d tau, for t >= 0.
   double Integral(double t) const;
-  // The times where the waveform or its slope jumps (the integrator should not step across them blindly).
-  std::vector<double> Breaks() const;
 };
 
 // The `waveforms:` list of a source: each item `{type: ramp | step | sine | table, ...}` with its
@@ -36,8 +35,11 @@ struct Waveform {
 //   step:  height, start (0 s), offset (0)
 //   sine:  amplitude, frequency, phase (0 deg), start (0 s), offset (0)
 //   table: time: [..] (ascending, at least 2), value: [..] (as many), offset (0)
-// Errors name the item and the key (ModelError through ConfigNode::Fail).
-std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q);
+// Errors name the item and the key (ModelError through ConfigNode::Fail). With offsets false
+// (a speed source, whose waveforms are changes from its start) an `offset` key is refused.
+// The integrator is not stopped at a waveform's corners: its error control follows a step or a
+// ramp's knee, but a table pulse shorter than the integrator's step may be passed over.
+std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool offsets = true);
 
 double WaveformsValue(const std::vector<Waveform>& w, double t);
 double WaveformsIntegral(const std::vector<Waveform>& w, double t);

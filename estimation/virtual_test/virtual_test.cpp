@@ -277,6 +277,14 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
                                            const VirtualTestOptions& options, std::vector<PointInfo>* infos,
                                            long* rhs_total) {
   ValidatePlanForModel(net, plan);
+  for (const auto& e : net.elements) {  // the records are simulated as periodic (the linear mode ignores waveforms)
+    if (e->HasAperiodicSignals()) {
+      throw std::invalid_argument(fmt::format("{}: model '{}': {} '{}' has waveforms (ramps, steps, tables, started sines): "
+                                              "a test plan's records must be periodic; run it with `ttfit simulate` "
+                                              "without a plan", plan.source.empty() ? "plan" : plan.source, net.name,
+                                              e->type(), e->name()));
+    }
+  }
   const SimulatorFactory factory = ResolveFactory(options);
   const ChannelMap ch = MapChannels(net);
   // Accuracy bound of the fixed-step path: omega_max h <= 0.2 at the plan's highest tone
@@ -405,13 +413,7 @@ void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& pl
     throw std::invalid_argument(
         fmt::format("{}: model '{}': the virtual test needs a torque excitation", src, net.name));
   }
-  for (const auto& e : net.elements) {
-    if (e->HasAperiodicSignals()) {
-      throw std::invalid_argument(fmt::format("{}: model '{}': {} '{}' has waveforms (ramps, steps, tables, started sines): "
-                                              "a test plan's records must be periodic; run it with `ttfit simulate` "
-                                              "without a plan", src, net.name, e->type(), e->name()));
-    }
-  }
+
   if (!net.FindSensor(net.ttfrf_output)) {
     throw std::invalid_argument(
         fmt::format("{}: model '{}' has no TTFRF output sensor '{}'", src, net.name, net.ttfrf_output));

@@ -92,7 +92,7 @@ void BuildSpeedSource(ElementBuilder& b) {
     }
   }
   std::vector<Waveform> waveforms;
-  if (auto list = b.spec().Optional("waveforms")) waveforms = ParseWaveforms(*list, Quantity::AngularSpeed);
+  if (auto list = b.spec().Optional("waveforms")) waveforms = ParseWaveforms(*list, Quantity::AngularSpeed, false);
   b.Emit(std::make_unique<SpeedSource>(b.name(), node, k, c, std::move(tones), std::move(waveforms)));
 }
 

@@ -8,10 +8,12 @@
 #include "models/error.hpp"
 #include "models/model_loader.hpp"
 #include "models/simulation/simulator.hpp"
+#include "models/elements/speed_source.hpp"
 #include "models/waveform.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -20,14 +22,14 @@ namespace ttfit::models {
 namespace {
 
 // The list as a source's `waveforms:` key holds it.
-std::vector<Waveform> Parse(const std::string& list, Quantity q = Quantity::Torque) {
+std::vector<Waveform> Parse(const std::string& list, Quantity q = Quantity::Torque, bool offsets = true) {
   std::string yaml = "waveforms:\n";
   for (size_t a = 0, b; a < list.size(); a = b + 1) {
     b = list.find('\n', a);
     if (b == std::string::npos) b = list.size();
     yaml += "  " + list.substr(a, b - a) + "\n";
   }
-  return ParseWaveforms(ConfigNode::LoadString(yaml, "w.yaml").Child("waveforms"), q);
+  return ParseWaveforms(ConfigNode::LoadString(yaml, "w.yaml").Child("waveforms"), q, offsets);
 }
 
 TEST(Waveform, ValuesAndExactIntegralsOfEveryKind) {
@@ -114,11 +116,38 @@ TEST(Waveform, SpeedSourceRunUpIsFollowed) {
   for (size_t i = 0; i < t.size(); ++i) {
     const double ref = (1000 + 600 * std::clamp((t[i] - 0.2) / 1.0, 0.0, 1.0)) * kRpmToRadPerS;
     EXPECT_NEAR(r.values[2][i], ref, 1e-9 * ref) << t[i];
-    // the servo (critically damped at 1 kHz) lags a ramp of slope a by 2 a / (2 pi 1000) s of speed error ~ 0
+    // the servo (critically damped at 1 kHz, to the reference angle too) follows the ramp
     EXPECT_NEAR(r.values[0][i], ref, 2e-3 * ref) << t[i];
   }
   // after the ramp the spring's inertia settles at the new speed
   EXPECT_NEAR(r.values[1].back(), 1600 * kRpmToRadPerS, 0.02 * 1600 * kRpmToRadPerS);
+}
+
+// A speed source whose waveforms are under way at t = 0 (a ramp started at -0.5 s, a table):
+// the reference starts at the mean speed (the change from t = 0), its angle offset starts at 0
+// and its derivative is the speed offset (central differences).
+TEST(Waveform, SpeedSourceReferenceIsTheChangeFromTheStartAndItsAngleItsIntegral) {
+  const Model model = LoadModelFromString(
+      "model: runup\n"
+      "nodes:\n  J2: {inertia: 0.5 kg m^2}\n"
+      "elements:\n"
+      "  motor: {type: speed_source, node: J2,\n"
+      "          waveforms: [{type: ramp, height: 600 rpm, duration: 1 s, start: -0.5 s},\n"
+      "                      {type: table, time: [-1 s, 0.3 s, 0.8 s], value: [100 rpm, 250 rpm, -50 rpm]}]}\n"
+      "operating: {speed_node: J2}\n",
+      "runup.yaml");
+  const auto& src = dynamic_cast<const SpeedSource&>(*model.network->elements[0]);
+  const double* p = model.parameters.values().data();
+  EXPECT_EQ(src.SpeedOffset(p, 0.0), 0.0);
+  EXPECT_EQ(src.AngleOffset(p, 0.0), 0.0);
+  const double h = 1e-5;
+  for (double t : {0.1, 0.35, 0.45, 0.7, 1.2}) {  // away from the knots (0.3, 0.5, 0.8 s)
+    const double d = (src.AngleOffset(p, t + h) - src.AngleOffset(p, t - h)) / (2 * h);
+    EXPECT_NEAR(d, src.SpeedOffset(p, t), 1e-6 * 600 * kRpmToRadPerS) << t;
+  }
+  // at 0.7 s: the ramp's 600 rpm (ended at 0.5 s) and the table's 250 - 300 (0.4 / 0.5) = 10 rpm,
+  // less their values at 0 (300 rpm and 100 + 150 (1 / 1.3) rpm)
+  EXPECT_NEAR(src.SpeedOffset(p, 0.7), (600 + 10 - 300 - (100 + 150 / 1.3)) * kRpmToRadPerS, 1e-9);
 }
 
 TEST(Waveform, BadWaveformsAreRefusedInOneLine) {
@@ -130,6 +159,12 @@ TEST(Waveform, BadWaveformsAreRefusedInOneLine) {
       {"- {type: step, height: 1 Nm, width: 2 s}", "width"},
       {"- {type: sine, amplitude: 1 Nm, frequency: 0 Hz}", "must be > 0 Hz"},
   };
+  try {  // a speed source's waveforms are changes from t = 0: an offset would cancel
+    Parse("- {type: step, height: 100 rpm, offset: 50 rpm}", Quantity::AngularSpeed, false);
+    ADD_FAILURE() << "a speed source's offset was accepted";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("offset: not for a speed source"), std::string::npos) << e.what();
+  }
   for (const auto& [yaml, what] : cases) {
     try {
       Parse(yaml);
