@@ -678,9 +678,6 @@ std::vector<int> HarmonicNumbers(const std::vector<double>& f, const std::string
   return n;
 }
 
-// The law a multi-tone record linearises an amplitude-dependent element by: its tanh law
-// (friction, a pendulum's friction), or the torque of its describing angle and speed sampled
-// over the record's period (Element::HasSampledLaw: a lash).
 // A bound on the describing angle's excursion, sum |Z_c| / w_c, for speeds Z_c at harmonics n_c
 // of the grid df.
 double AngleBound(std::span<const int> n, std::span<const std::complex<double>> Z, double df) {
@@ -689,6 +686,9 @@ double AngleBound(std::span<const int> n, std::span<const std::complex<double>> 
   return X;
 }
 
+// The law a multi-tone record linearises an amplitude-dependent element by: its tanh law
+// (friction, a pendulum's friction), or the torque of its describing angle and speed sampled
+// over the record's period (Element::HasSampledLaw: a lash).
 struct RecordLaw {
   TanhLaw tanh;
   SampledLaw sampled;  // empty for a tanh law
