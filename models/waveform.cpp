@@ -71,11 +71,7 @@ std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool of
     if (!item.IsMap()) item.Fail("must be a map {type: ramp | step | sine | table, ...}");
     const std::string type = item.String("type");
     Waveform w;
-    auto time = [&](const std::string& key, double fallback) {
-      const double v = item.Quantity(key, Quantity::Time, fallback);
-      if (!std::isfinite(v)) item.Child(key).Fail("must be a finite time");
-      return v;
-    };
+    auto time = [&](const std::string& key) { return item.Quantity(key, Quantity::Time, 0.0); };  // finite: ParseQuantity
     if (!offsets && item.Has("offset")) {
       item.Child("offset").Fail("not for a speed source: its waveforms are changes of its speed from t = 0");
     }
@@ -84,13 +80,13 @@ std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool of
       item.CheckKeys({"type", "height", "start", "offset"});
       w.kind = Waveform::Kind::Step;
       w.height = item.Quantity("height", q);
-      w.start_s = time("start", 0.0);
+      w.start_s = time("start");
     } else if (type == "ramp") {
       item.CheckKeys({"type", "height", "duration", "start", "offset"});
       w.kind = Waveform::Kind::Ramp;
       w.height = item.Quantity("height", q);
-      w.duration_s = time("duration", 0.0);
-      w.start_s = time("start", 0.0);
+      w.duration_s = time("duration");
+      w.start_s = time("start");
       if (!(w.duration_s > 0)) item.Child("duration").Fail("must be > 0 s (a ramp of no duration is a step)");
     } else if (type == "sine") {
       item.CheckKeys({"type", "amplitude", "frequency", "phase", "start", "offset"});
@@ -99,7 +95,7 @@ std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool of
       w.frequency_Hz = item.Quantity("frequency", Quantity::Frequency);
       if (!(w.frequency_Hz > 0)) item.Child("frequency").Fail("must be > 0 Hz");
       w.phase_rad = item.Quantity("phase", Quantity::Angle, 0.0);
-      w.start_s = time("start", 0.0);
+      w.start_s = time("start");
     } else if (type == "table") {
       item.CheckKeys({"type", "time", "value", "offset"});
       w.kind = Waveform::Kind::Table;

@@ -9,7 +9,7 @@ namespace ttfit::models {
 SpeedSource::SpeedSource(std::string name, int node, int stiffness_index, int damping_index, std::vector<Tone> tones,
                          std::vector<Waveform> waveforms)
     : Element(std::move(name), {node}), k_(stiffness_index), c_(damping_index), tones_(std::move(tones)),
-      waveforms_(std::move(waveforms)) {
+      waveforms_(std::move(waveforms)), w0_(WaveformsValue(waveforms_, 0.0)) {
   UseParameter(k_);
   UseParameter(c_);
   for (const auto& t : tones_) {
@@ -20,7 +20,7 @@ SpeedSource::SpeedSource(std::string name, int node, int stiffness_index, int da
 }
 
 double SpeedSource::SpeedOffset(const double* p, double t) const {
-  double v = waveforms_.empty() ? 0.0 : WaveformsValue(waveforms_, t) - WaveformsValue(waveforms_, 0.0);
+  double v = waveforms_.empty() ? 0.0 : WaveformsValue(waveforms_, t) - w0_;
   for (const auto& k : tones_) v += p[k.amplitude] * std::sin(2.0 * kPi * p[k.frequency] * t + p[k.phase]);
   return v;
 }
@@ -32,7 +32,7 @@ std::vector<double> SpeedSource::OwnFrequencies_Hz(const double* p) const {
 }
 
 double SpeedSource::AngleOffset(const double* p, double t) const {
-  double a = waveforms_.empty() ? 0.0 : WaveformsIntegral(waveforms_, t) - WaveformsValue(waveforms_, 0.0) * t;
+  double a = waveforms_.empty() ? 0.0 : WaveformsIntegral(waveforms_, t) - w0_ * t;
   for (const auto& k : tones_) {
     const double w = 2.0 * kPi * p[k.frequency];
     a -= p[k.amplitude] / w * (std::cos(w * t + p[k.phase]) - std::cos(p[k.phase]));

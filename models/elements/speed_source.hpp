@@ -43,6 +43,7 @@ class SpeedSource : public Element {
   int k_, c_;
   std::vector<Tone> tones_;
   std::vector<Waveform> waveforms_;
+  double w0_ = 0;  // the waveforms' value at t = 0, which the reference starts from
 };
 
 void BuildSpeedSource(ElementBuilder& b);
