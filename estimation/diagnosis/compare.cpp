@@ -371,6 +371,18 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
     if (cfg.objective.lowpass_gain_below_Hz) {
       pc.cutoff_Hz = MakeFeature(pt.cutoff_test_Hz, model_f.cutoff_Hz, test_se.cutoff_Hz, true);
       pc.lf_gain_db = MakeFeature(pt.lf_gain_db_test, model_f.lf_gain_db, test_se.lf_gain_db, false);
+      // an open-clutch point whose cut-off one side lacks (a plateau at the level, a cut-off
+      // beyond the tones): say why, so an empty column reads as the curve's doing
+      if (pt.op.clutch_open && pt.cutoff_test_Hz.has_value() != model_f.cutoff_Hz.has_value()) {
+        const bool test_side = !pt.cutoff_test_Hz;
+        const auto m = problem.ModalOf(pt, test_side ? std::span<const double>(pt.measured_mag) : t.magnitude);
+        c.flags.push_back({"cutoff_unavailable", pc.id, std::nullopt, "",
+                           fmt::format("{}: no cut-off in the {} ({}), so none is compared: {}", pc.id,
+                                       test_side ? "test" : "model",
+                                       test_side ? fmt::format("the model's: {:.3g} Hz", *model_f.cutoff_Hz)
+                                                 : fmt::format("the test's: {:.3g} Hz", *pt.cutoff_test_Hz),
+                                       m.lowpass_why)});
+      }
     }
     // an open converter's speed ratio (the first converter's, in network order): the model's
     // steady state against the dataset's

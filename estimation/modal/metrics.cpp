@@ -193,13 +193,21 @@ CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
   const double huge = r.low_frequency_gain * 1e300;
   const auto c = FindCrossing(s, start, +1, level, huge, true);
   if (c.kind == CrossingKind::Found && s(start) > level) {
-    // the slope of 20 log10|H| against log2 f at the crossing
-    const double slope = 20.0 / std::log(10.0) * std::log(2.0) * c.x * s.Derivative(c.x) / level;
-    if (slope > -kCutoffMinSlope_dB_per_octave) {
+    // the window of +-kCutoffWindow_dB about the level around the crossing: back from it to where
+    // |H| last stood above the upper edge (the walk's start at most), on to where it first falls
+    // below the lower edge (the last tone at most)
+    const double edge = std::pow(10.0, kCutoffWindow_dB / 20);
+    const auto up = FindCrossing(s, c.x, -1, level * edge, -huge, false);
+    const auto down = FindCrossing(s, c.x, +1, level / edge, huge, true);
+    const double f_up = up.kind == CrossingKind::Found ? std::max(up.x, start) : start;
+    const double f_down = down.kind == CrossingKind::Found ? down.x : tones.f.back();
+    const double octaves = std::log2(f_down / f_up);
+    if (octaves > kCutoffMaxWindow_octaves) {
       r.status = ModalStatus::CutoffFlat;
-      r.message = fmt::format("{}: |H| crosses gain/sqrt(2) = {} at {} Hz falling only {:.2g} dB/octave (a first-order "
-                              "roll-off: 3.01; below {:g} the crossing is no cut-off)",
-                              ctx, level, c.x, -slope, kCutoffMinSlope_dB_per_octave);
+      r.message = fmt::format("{}: |H| stays within {:g} dB of gain/sqrt(2) = {:.4g} from {:.4g} to {}{:.4g} Hz ({:.2g} octaves; a "
+                              "first-order roll-off: 0.34, more than {:g} is a plateau): the crossing at {:.4g} Hz is no cut-off",
+                              ctx, kCutoffWindow_dB, level, f_up, down.kind == CrossingKind::Found ? "" : "the last tone ",
+                              f_down, octaves, kCutoffMaxWindow_octaves, c.x);
     } else {
       r.cutoff_Hz = c.x;
     }

@@ -42,8 +42,9 @@ enum class ModalStatus {
                            // before the level was crossed (modes too close)
   ExtremumAtBandEdge,      // the max (min) in the band lies on the band or data edge
   CutoffNotReached,        // |H| stays above gain/sqrt(2) up to the last tone
-  CutoffFlat,              // |H| crosses gain/sqrt(2) falling less than kCutoffMinSlope dB per
-                           // octave: a plateau (a mode propping the roll-off up), not a cut-off
+  CutoffFlat,              // |H| stays within kCutoffWindow_dB of gain/sqrt(2) over more than
+                           // kCutoffMaxWindow_octaves around its crossing: a plateau (a mode
+                           // propping the roll-off up), not a cut-off
 };
 std::string_view ToString(ModalStatus status);
 
@@ -158,10 +159,12 @@ enum class LowFrequencyGainMode {
                         // f = 0 (exact for a first-order low-pass)
 };
 
-// A first-order roll-off falls 3.01 dB per octave at its cut-off; a crossing of gain/sqrt(2)
-// falling less than a third of that is no cut-off (its frequency moves by octaves with a tenth
-// of a dB of level).
-inline constexpr double kCutoffMinSlope_dB_per_octave = 1.0;
+// How well a crossing of gain/sqrt(2) is placed: the span of frequencies around it over which
+// |H| stays within +-kCutoffWindow_dB of that level. A first-order roll-off passes the window
+// in 0.34 octave; a crossing whose window spans more than kCutoffMaxWindow_octaves (three times
+// that) is no cut-off: a tenth of a dB of level moves it by a large part of the window.
+inline constexpr double kCutoffWindow_dB = 0.5;
+inline constexpr double kCutoffMaxWindow_octaves = 1.0;
 
 struct CutoffOptions {
   LowFrequencyGainMode gain_mode = LowFrequencyGainMode::LowestTone;

@@ -518,8 +518,9 @@ TEST(Compare, OpenConverterSpeedRatioCutoffAndGainAgainstItsOwnVirtualTest) {
     EXPECT_LT(std::abs(*pt.speed_ratio.error), 0.5);
     ASSERT_TRUE(pt.cutoff_Hz.test && pt.cutoff_Hz.model && pt.lf_gain_db.error);
     // the tri-tone virtual test against the linear model (0.16-0.53 dB rms per point): measured
-    // cut-off errors within 1.03 % below SR 0.93 (-5.7 % at SR 0.93, where the damper mode
-    // meets the roll-off), 0 Hz gains within 0.05 dB
+    // cut-off errors within 1.03 % below SR 0.93 (-5.7 % at SR 0.93, where the tones swing the
+    // converter across its coupling point and the linearisation at the mean misses: the time
+    // model's is -0.1 %), 0 Hz gains within 0.05 dB
     EXPECT_LT(std::abs(*pt.cutoff_Hz.error), *pt.speed_ratio.model < 0.92 ? 1.5 : 8.0);
     EXPECT_LT(std::abs(*pt.lf_gain_db.error), 0.1);
     if (*pt.speed_ratio.model < 0.94) {
@@ -527,6 +528,43 @@ TEST(Compare, OpenConverterSpeedRatioCutoffAndGainAgainstItsOwnVirtualTest) {
       last_cutoff = *pt.cutoff_Hz.test;
     }
   }
+}
+
+// Open converter B against its own virtual test: at SR 0.93 the linear model's |H| sinks to a
+// plateau just below the -3 dB level (crossing it at 17.2 Hz, inside the 0.5 dB window from
+// 13.8 to 33.2 Hz) while the data's crosses at 33.4 Hz: no cut-off is compared there (it was a
+// -48 % error), and a flag says why. Every other point's cut-off agrees within 1.5 %.
+TEST(Compare, OpenConverterPlateauAtTheLevelIsFlaggedNotCompared) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns/open_tc_b";
+  calibration::CalibConfig cfg = calibration::LoadCalibConfig((dir / "calibrate.yaml").string());
+  cfg.model_path = (dir / "truth.yaml").string();
+  const calibration::Problem p(cfg, models::LoadModel(cfg.model_path), data::ReadDataset(cfg.dataset_path));
+  const Comparison c = Compare(p, Initial(p), CompareOptionsFor(cfg));
+  int flagged = 0;
+  for (const auto& f : c.flags) {
+    if (f.kind != "cutoff_unavailable") continue;
+    ++flagged;
+    EXPECT_EQ(f.point, "SR0.93");
+    EXPECT_THAT(f.sentence, ::testing::HasSubstr("no cut-off in the model (the test's: 33.4 Hz)"));
+    EXPECT_THAT(f.sentence, ::testing::HasSubstr("is a plateau"));
+  }
+  EXPECT_EQ(flagged, 1);
+  for (const auto& pt : c.points) {
+    SCOPED_TRACE(pt.id);
+    if (pt.id == "SR0.93") {
+      EXPECT_TRUE(pt.cutoff_Hz.test);
+      EXPECT_FALSE(pt.cutoff_Hz.model);
+      EXPECT_FALSE(pt.cutoff_Hz.error);
+    } else {
+      ASSERT_TRUE(pt.cutoff_Hz.error);
+      EXPECT_LT(std::abs(*pt.cutoff_Hz.error), 1.5);
+    }
+  }
+  const auto j = nlohmann::json::parse(CompareJson(c));
+  bool in_json = false;
+  for (const auto& f : j["flags"]) in_json = in_json || f["kind"] == "cutoff_unavailable";
+  EXPECT_TRUE(in_json);
 }
 
 }  // namespace

@@ -124,24 +124,49 @@ TEST(Cutoff, ExtrapolatedGainFindsACutOffInsideItsOwnGainBand) {
 }
 
 // A roll-off propped up by a mode (an open converter near coupling with its damper mode): |H|
-// sinks to a plateau just below gain/sqrt(2); the crossing's slope is far below a first-order
-// roll-off's 3.01 dB/octave, so no cut-off is reported. A first-order roll-off at the same level
-// is one.
+// sinks to a plateau just below gain/sqrt(2) and stays within 0.5 dB of the level over more than
+// an octave, so the crossing is no cut-off (a tenth of a dB moves it by octaves). A first-order
+// roll-off passes that window in 0.34 octave; a second-order one (zeta 0.7) faster still.
 TEST(Cutoff, APlateauAtTheLevelIsNoCutoff) {
   const auto f = Tones(0.05, 40, 0.05);
-  std::vector<double> m;
-  // 0 dB sinking to a plateau at -3.2 dB: -3.2 (1 - exp(-f / 3 Hz)) dB, which crosses the level
-  // (-3.06 dB against the 0.05 Hz tone) near 9.4 Hz falling 0.3 dB/octave
-  for (double x : f) m.push_back(std::pow(10.0, -3.2 * (1 - std::exp(-x / 3)) / 20));
   CutoffOptions o;
-  const auto r = ComputeCutoff({f, m}, o);
+  auto db_curve = [&](auto db) {
+    std::vector<double> m;
+    for (double x : f) m.push_back(std::pow(10.0, db(x) / 20));
+    return ComputeCutoff({f, m}, o);
+  };
+  // 0 dB sinking to -3.2 dB: crosses the level (-3.06 dB against the 0.05 Hz tone) near 9.4 Hz
+  // falling 0.3 dB/octave; the window runs from 4.8 Hz to the last tone
+  const auto r = db_curve([](double x) { return -3.2 * (1 - std::exp(-x / 3)); });
   EXPECT_EQ(r.status, ModalStatus::CutoffFlat) << r.message;
   EXPECT_FALSE(r.cutoff_Hz);
   EXPECT_EQ(ToString(r.status), "cutoff_flat");
-  std::vector<double> lp;
-  for (double x : f) lp.push_back(LowPass(x, 1.0, 5.0));
+  // a plateau at -3.4 dB reached steeply, -3.4 (1 - exp(-(f / 10 Hz)^3)): the crossing at 12.9 Hz
+  // falls 1.8 dB/octave (converter B at SR 0.93 in the linear model: 1.4), yet |H| stays within
+  // the window from 11 Hz on (its lower edge, -3.5 dB, is never reached): 1.9 octaves
+  const auto steep = db_curve([](double x) { return -3.4 * (1 - std::exp(-std::pow(x / 10, 3))); });
+  EXPECT_EQ(steep.status, ModalStatus::CutoffFlat) << steep.message;
+  EXPECT_FALSE(steep.cutoff_Hz);
+  EXPECT_NE(steep.message.find("the crossing at 12.9"), std::string::npos) << steep.message;
+  EXPECT_NE(steep.message.find("to the last tone 40 Hz"), std::string::npos) << steep.message;
+  // the same plateau 0.3 dB lower: the lower edge is passed at 16.4 Hz, 0.6 octave after the
+  // upper one at 10.8 Hz: a cut-off
+  const auto lower = db_curve([](double x) { return -3.7 * (1 - std::exp(-std::pow(x / 10, 3))); });
+  ASSERT_EQ(lower.status, ModalStatus::Ok) << lower.message;
+  EXPECT_NEAR(*lower.cutoff_Hz, 10 * std::cbrt(std::log(3.7 / (3.7 - 3.0103))), 0.02);
+  std::vector<double> lp, lp2;
+  for (double x : f) {
+    lp.push_back(LowPass(x, 1.0, 5.0));
+    const double r2 = x / 5.0;
+    lp2.push_back(1 / std::sqrt(std::pow(1 - r2 * r2, 2) + std::pow(2 * 0.7 * r2, 2)));
+  }
   const auto ok = ComputeCutoff({f, lp}, o);
   ASSERT_EQ(ok.status, ModalStatus::Ok) << ok.message;
+  EXPECT_NEAR(*ok.cutoff_Hz / 5.0, 1.0, 1e-3);
+  const auto ok2 = ComputeCutoff({f, lp2}, o);
+  ASSERT_EQ(ok2.status, ModalStatus::Ok) << ok2.message;
+  // zeta 0.7: |H|^2 = 1 / (1 - 0.04 r^2 + r^4) is 1/2 at r^2 = 0.02 + sqrt(1.0004)
+  EXPECT_NEAR(*ok2.cutoff_Hz / (5.0 * std::sqrt(0.02 + std::sqrt(1.0004))), 1.0, 1e-3);
 }
 
 TEST(Cutoff, LowFrequencyBumpAndNotReached) {
