@@ -78,6 +78,15 @@ struct ObjectiveConfig {
   double cutoff = 0;
   double low_frequency_gain = 0;
   std::optional<double> lowpass_gain_below_Hz;
+  // Further resonances compare tracks across the points beside the fitted mode (`track: {name:
+  // [lo, hi], ...}` or `name: {band: [lo, hi], gate: G}`, e.g. a CPA's upper resonance, which
+  // moves with speed): fn, zeta and peak level per point and their trends; no fit term.
+  struct TrackedBand {
+    std::string name;
+    modal::FrequencyBand band;
+    std::optional<double> gate;  // its own mode_gate (default: objective.mode_gate)
+  };
+  std::vector<TrackedBand> track;
 };
 
 // The solver's string options, parsed once (config.cpp); ToString gives the CALIB's spelling
@@ -187,6 +196,8 @@ struct PointData {
   bool has_coherence = false;         // the dataset gave coherence (else sqrt_coherence is all 1)
   // Tracked mode (data): half-power estimate in modal_band
   std::optional<modal::FrequencyBand> modal_band;
+  // objective.track's modes (data), in its order: where each was found (nullopt: not found here)
+  std::vector<std::optional<modal::FrequencyBand>> tracked_bands;
   std::optional<double> fn_test_Hz, zeta_test;
   std::optional<double> ar_order_test, ar_depth_db_test;
   std::optional<double> cutoff_test_Hz, lf_gain_db_test;  // with objective.lowpass_gain_below_Hz

@@ -97,7 +97,8 @@ namespace {
 ObjectiveConfig ParseObjective(const ConfigNode& node) {
   ObjectiveConfig ob;
   node.CheckKeys({"magnitude_db", "phase_deg", "fn", "zeta", "antiresonance_order", "antiresonance_depth", "mode_band",
-                "mode_gate", "antiresonance_band", "antiresonance_orders", "cutoff", "low_frequency_gain", "lowpass_gain_below"});
+                "mode_gate", "antiresonance_band", "antiresonance_orders", "cutoff", "low_frequency_gain", "lowpass_gain_below",
+                "track"});
   auto w = [&](const char* key, double& dst) {
     if (auto n = node.Optional(key)) {
       dst = ParseNumber(*n);
@@ -129,6 +130,28 @@ ObjectiveConfig ParseObjective(const ConfigNode& node) {
     }
     ob.antiresonance_band = modal::FrequencyBand{v[0], v[1]};
     ob.antiresonance_in_orders = true;
+  }
+  if (auto n = node.Optional("track")) {
+    if (!n->IsMap()) n->Fail("track is a map of named bands, e.g. {output_shaft: [80, 100]} (Hz)");
+    for (const auto& [name, entry] : n->Entries()) {
+      if (name.empty() || name.find_first_of(" \t,:.") != std::string::npos) {
+        entry.Fail(fmt::format("track: '{}' is no mode name (a word, no spaces, commas, colons or dots)", name));
+      }
+      ObjectiveConfig::TrackedBand tb{name, {}, std::nullopt};
+      if (entry.IsMap()) {
+        entry.CheckKeys({"band", "gate"});
+        tb.band = ParseBand(entry.Child("band"));
+        if (auto g = entry.Optional("gate")) {
+          tb.gate = ParseNumber(*g);
+          if (!(*tb.gate > 0) || !std::isfinite(*tb.gate)) {
+            g->Fail(fmt::format("gate must be a positive relative frequency change (got {})", *tb.gate));
+          }
+        }
+      } else {
+        tb.band = ParseBand(entry);
+      }
+      ob.track.push_back(tb);
+    }
   }
   if (auto n = node.Optional("mode_gate")) {
     ob.mode_gate = ParseNumber(*n);

@@ -522,7 +522,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       std::iota(fp.points.begin(), fp.points.end(), 0);
     }
   }
-  // ---- tracked mode of the data
+  // ---- tracked modes of the data: the fitted one, then objective.track's
   {
     std::vector<modal::PointPeaks> pk;
     for (const auto& p : points_) {
@@ -534,29 +534,49 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       }
       pk.push_back(std::move(pp));
     }
-    std::vector<std::optional<modal::TrackedPeak>> tracked(points_.size());
-    try {
-      modal::ModeTarget target;
-      target.band = ob.mode_band;
-      if (!ob.mode_band && !pk[0].peaks.empty()) {
-        const auto it = std::max_element(pk[0].peaks.begin(), pk[0].peaks.end(), [](const auto& a, const auto& b) {
-          return a.prominence_dB < b.prominence_dB;
-        });
-        target.frequency_Hz = it->frequency_Hz;
+    // per point, the band about the mode tracked from the lowest speed (in `band` if given, else
+    // the most prominent peak of the first point): +-30 % of its peak, within `band`
+    auto track = [&](const std::optional<modal::FrequencyBand>& band, double gate) {
+      std::vector<std::optional<modal::TrackedPeak>> tracked(points_.size());
+      try {
+        modal::ModeTarget target;
+        target.band = band;
+        if (!band && !pk[0].peaks.empty()) {
+          const auto it = std::max_element(pk[0].peaks.begin(), pk[0].peaks.end(), [](const auto& a, const auto& b) {
+            return a.prominence_dB < b.prominence_dB;
+          });
+          target.frequency_Hz = it->frequency_Hz;
+        }
+        modal::TrackOptions topt;
+        topt.max_relative_frequency_change = gate;
+        tracked = modal::TrackMode(pk, target, topt);
+      } catch (const std::exception&) {
       }
-      modal::TrackOptions topt;
-      topt.max_relative_frequency_change = ob.mode_gate;
-      tracked = modal::TrackMode(pk, target, topt);
-    } catch (const std::exception&) {
+      std::vector<std::optional<modal::FrequencyBand>> bands(points_.size());
+      for (size_t p = 0; p < points_.size(); ++p) {
+        if (!tracked[p]) continue;
+        const double fp = tracked[p]->peak.frequency_Hz;
+        modal::FrequencyBand b{fp / 1.3, fp * 1.3};
+        if (band) b = {std::max(b.lo_Hz, band->lo_Hz), std::min(b.hi_Hz, band->hi_Hz)};
+        if (b.lo_Hz < b.hi_Hz) bands[p] = b;
+      }
+      return bands;
+    };
+    const auto primary = track(ob.mode_band, ob.mode_gate);
+    for (size_t p = 0; p < points_.size(); ++p) points_[p].modal_band = primary[p];
+    for (const auto& tb : ob.track) {
+      const bool in_bands = config_.bands.empty() || std::any_of(config_.bands.begin(), config_.bands.end(), [&](const auto& b) {
+                              return b.lo_Hz < tb.band.hi_Hz && tb.band.lo_Hz < b.hi_Hz;
+                            });
+      if (!in_bands) {
+        Bad(fmt::format("{}: objective.track.{}: [{:g}, {:g}] Hz lies outside the CALIB's bands (no tone to track it on)", src,
+                        tb.name, tb.band.lo_Hz, tb.band.hi_Hz));
+      }
+      const auto bands = track(tb.band, tb.gate.value_or(ob.mode_gate));
+      for (size_t p = 0; p < points_.size(); ++p) points_[p].tracked_bands.push_back(bands[p]);
     }
     for (size_t p = 0; p < points_.size(); ++p) {
       auto& pt = points_[p];
-      if (tracked[p]) {
-        const double fp = tracked[p]->peak.frequency_Hz;
-        modal::FrequencyBand b{fp / 1.3, fp * 1.3};
-        if (ob.mode_band) b = {std::max(b.lo_Hz, ob.mode_band->lo_Hz), std::min(b.hi_Hz, ob.mode_band->hi_Hz)};
-        if (b.lo_Hz < b.hi_Hz) pt.modal_band = b;
-      }
       const PointModal m = ModalOf(pt, pt.measured_mag);
       pt.fn_test_Hz = m.fn_Hz;
       pt.zeta_test = m.zeta;

@@ -40,15 +40,38 @@ double Db(double mag) { return 20 * std::log10(mag); }
 std::string FileName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
 // Features of one point's magnitude: the Problem's modal metrics (the fit's fn, zeta,
-// anti-resonance) plus the peak level of the same half-power estimate.
-struct Features {
+// anti-resonance) plus the peak level of the same half-power estimate, and fn, zeta and peak
+// level of each objective.track mode.
+struct ScalarFeatures {
   std::optional<double> fn_Hz, zeta, peak_db, ar_order, ar_depth_db, ar_zeta, cutoff_Hz, lf_gain_db;
 };
-constexpr int kFeatureCount = 8;  // the members of Features
-static_assert(sizeof(Features) == kFeatureCount * sizeof(std::optional<double>), "kFeatureCount: one per Features member");
+constexpr int kFeatureCount = 8;  // the members of ScalarFeatures
+static_assert(sizeof(ScalarFeatures) == kFeatureCount * sizeof(std::optional<double>),
+              "kFeatureCount: one per ScalarFeatures member");
+constexpr int kTrackedFeatureCount = 3;  // fn, zeta, peak level per tracked mode
+struct Features : ScalarFeatures {
+  std::vector<std::optional<double>> tracked;  // kTrackedFeatureCount per objective.track mode
+};
+
+// fn, zeta and peak level (dB) of the half-power estimate in `band`.
+void HalfPowerFeatures(const calibration::PointData& pt, const std::optional<modal::FrequencyBand>& band,
+                       std::span<const double> mag, std::optional<double>* out) {
+  if (!band) return;
+  try {
+    modal::HalfPowerOptions o;
+    o.band = band;
+    const auto hp = modal::ComputeHalfPower(modal::FrfView{pt.frequency_Hz, mag}, o);
+    out[0] = hp.fn_Hz;
+    if (hp.status == modal::ModalStatus::Ok && hp.zeta) out[1] = hp.zeta;
+    if (hp.peak_magnitude > 0) out[2] = 20 * std::log10(hp.peak_magnitude);
+  } catch (const std::exception&) {
+  }
+}
 
 Features FeaturesOf(const calibration::Problem& problem, const calibration::PointData& pt, std::span<const double> mag) {
   Features f;
+  f.tracked.resize(kTrackedFeatureCount * pt.tracked_bands.size());
+  for (size_t k = 0; k < pt.tracked_bands.size(); ++k) HalfPowerFeatures(pt, pt.tracked_bands[k], mag, &f.tracked[kTrackedFeatureCount * k]);
   const calibration::PointModal m = problem.ModalOf(pt, mag);
   f.fn_Hz = m.fn_Hz;
   f.zeta = m.zeta;
@@ -82,29 +105,36 @@ constexpr int kDraws = 200;
 Features BootstrapSigmas(const calibration::Problem& problem, const calibration::PointData& pt,
                          const std::vector<double>& rel_sigma, std::uint64_t seed) {
   const size_t n = pt.measured_mag.size();
-  std::optional<double> Features::* const members[kFeatureCount] = {
-      &Features::fn_Hz,    &Features::zeta,      &Features::peak_db,   &Features::ar_order,
-      &Features::ar_depth_db, &Features::ar_zeta, &Features::cutoff_Hz, &Features::lf_gain_db};
+  std::optional<double> ScalarFeatures::* const members[kFeatureCount] = {
+      &ScalarFeatures::fn_Hz,    &ScalarFeatures::zeta,      &ScalarFeatures::peak_db,   &ScalarFeatures::ar_order,
+      &ScalarFeatures::ar_depth_db, &ScalarFeatures::ar_zeta, &ScalarFeatures::cutoff_Hz, &ScalarFeatures::lf_gain_db};
   Features out;
+  const size_t n_tracked = kTrackedFeatureCount * pt.tracked_bands.size();
+  out.tracked.resize(n_tracked);
   for (double s : rel_sigma) {
     if (!std::isfinite(s)) return out;
   }
+  // every feature as one list: the scalars, then the tracked modes'
+  const size_t n_all = kFeatureCount + n_tracked;
+  auto at = [&](Features& f, size_t k) -> std::optional<double>& {
+    return k < kFeatureCount ? f.*members[k] : f.tracked[k - kFeatureCount];
+  };
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0, 1);
-  double sum[kFeatureCount] = {}, sum2[kFeatureCount] = {};
-  int count[kFeatureCount] = {};
+  std::vector<double> sum(n_all, 0.0), sum2(n_all, 0.0);
+  std::vector<int> count(n_all, 0);
   std::vector<double> mag(n);
   for (int d = 0; d < kDraws; ++d) {
     for (size_t i = 0; i < n; ++i) mag[i] = pt.measured_mag[i] * std::exp(rel_sigma[i] * normal(rng));
-    const Features f = FeaturesOf(problem, pt, mag);
-    for (int k = 0; k < kFeatureCount; ++k) {
-      if (const auto& v = f.*members[k]) sum[k] += *v, sum2[k] += *v * *v, ++count[k];
+    Features f = FeaturesOf(problem, pt, mag);
+    for (size_t k = 0; k < n_all; ++k) {
+      if (const auto& v = at(f, k)) sum[k] += *v, sum2[k] += *v * *v, ++count[k];
     }
   }
-  for (int k = 0; k < kFeatureCount; ++k) {
+  for (size_t k = 0; k < n_all; ++k) {
     if (count[k] < 2 || count[k] < 0.9 * kDraws) continue;
     const double m = sum[k] / count[k];
-    out.*members[k] = std::sqrt(std::max(0.0, (sum2[k] - count[k] * m * m) / (count[k] - 1)));
+    at(out, k) = std::sqrt(std::max(0.0, (sum2[k] - count[k] * m * m) / (count[k] - 1)));
   }
   return out;
 }
@@ -135,6 +165,10 @@ std::string Signed(double v, int digits = 2) { return fmt::format("{:+.{}f}", v,
 std::string Ordinal(int k) { return k == 1 ? "1st" : k == 2 ? "2nd" : fmt::format("{}th", k); }
 
 std::string FeatureLabel(const std::string& feature) {
+  // a tracked mode's: "output_shaft.fn_error_pct" -> "output_shaft fn error"
+  if (const auto dot = feature.find('.'); dot != std::string::npos) {
+    return feature.substr(0, dot) + " " + FeatureLabel(feature.substr(dot + 1));
+  }
   if (feature == "fn_error_pct") return "fn error";
   if (feature == "zeta_error_pct") return "ζ error";
   if (feature == "peak_error_db") return "peak level error";
@@ -268,6 +302,7 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
   c.targets = ccfg.targets;
   c.bands = cfg.bands;
   c.mode_band = cfg.objective.mode_band;
+  c.track = cfg.objective.track;
   c.antiresonance_band = cfg.objective.antiresonance_band;
   c.antiresonance_in_orders = cfg.objective.antiresonance_in_orders;
   c.lowpass_gain_below_Hz = cfg.objective.lowpass_gain_below_Hz;
@@ -352,6 +387,17 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
     pc.fn_Hz = MakeFeature(pt.fn_test_Hz, model_f.fn_Hz, test_se.fn_Hz, true);
     pc.zeta = MakeFeature(pt.zeta_test, model_f.zeta, test_se.zeta, true);
     pc.peak_db = MakeFeature(test_f.peak_db, model_f.peak_db, test_se.peak_db, false);
+    for (size_t k = 0; k < cfg.objective.track.size(); ++k) {
+      TrackedModeComparison m;
+      m.name = cfg.objective.track[k].name;
+      m.band = pt.tracked_bands[k];
+      const size_t i = kTrackedFeatureCount * k;
+      auto se = [&](size_t j) { return j < test_se.tracked.size() ? test_se.tracked[j] : std::nullopt; };
+      m.fn_Hz = MakeFeature(test_f.tracked[i], model_f.tracked[i], se(i), true);
+      m.zeta = MakeFeature(test_f.tracked[i + 1], model_f.tracked[i + 1], se(i + 1), true);
+      m.peak_db = MakeFeature(test_f.tracked[i + 2], model_f.tracked[i + 2], se(i + 2), false);
+      pc.modes.push_back(std::move(m));
+    }
     if (cfg.objective.antiresonance_band) {
       pc.ar_order = MakeFeature(pt.ar_order_test, model_f.ar_order, test_se.ar_order, true);
       pc.ar_depth_db = MakeFeature(pt.ar_depth_db_test, model_f.ar_depth_db, test_se.ar_depth_db, false);
@@ -473,11 +519,11 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
   // ---- trends over speed
   {
     struct Series {
-      const char* name;
+      std::string name;
       const char* unit;
       std::function<std::pair<std::optional<double>, std::optional<double>>(const PointComparison&)> get;
     };
-    const std::vector<Series> series = {
+    std::vector<Series> series = {
         {"fn_error_pct", "%", [](const PointComparison& p) { return std::pair{p.fn_Hz.error, p.fn_Hz.error_std_error}; }},
         {"zeta_error_pct", "%", [](const PointComparison& p) { return std::pair{p.zeta.error, p.zeta.error_std_error}; }},
         {"peak_error_db", "dB", [](const PointComparison& p) { return std::pair{p.peak_db.error, p.peak_db.error_std_error}; }},
@@ -490,6 +536,19 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
         {"rms_db", "dB",
          [](const PointComparison& p) { return std::pair{std::optional<double>(p.rms_db), std::optional<double>()}; }},
     };
+    // objective.track's modes: "<name>.fn_error_pct", ...
+    for (size_t k = 0; k < cfg.objective.track.size(); ++k) {
+      const std::string& name = cfg.objective.track[k].name;
+      series.push_back({name + ".fn_error_pct", "%", [k](const PointComparison& p) {
+                          return std::pair{p.modes[k].fn_Hz.error, p.modes[k].fn_Hz.error_std_error};
+                        }});
+      series.push_back({name + ".zeta_error_pct", "%", [k](const PointComparison& p) {
+                          return std::pair{p.modes[k].zeta.error, p.modes[k].zeta.error_std_error};
+                        }});
+      series.push_back({name + ".peak_error_db", "dB", [k](const PointComparison& p) {
+                          return std::pair{p.modes[k].peak_db.error, p.modes[k].peak_db.error_std_error};
+                        }});
+    }
     // over speed always; over the model's SR too when every point has one (an open converter)
     const bool by_sr = !c.points.empty() && std::all_of(c.points.begin(), c.points.end(),
                                                         [](const PointComparison& p) { return p.speed_ratio.model.has_value(); });
@@ -507,7 +566,7 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
         }
         if (y.empty()) continue;
         (axis == TrendAxis::SpeedRatio ? c.sr_trends : c.trends)
-            .push_back(FitTrend(s.name, s.unit, x, y, std::string(s.name) == "rms_db" ? std::vector<std::optional<double>>{} : sd, axis));
+            .push_back(FitTrend(s.name, s.unit, x, y, s.name == "rms_db" ? std::vector<std::optional<double>>{} : sd, axis));
       }
     }
   }
@@ -652,6 +711,9 @@ std::string CompareJson(const Comparison& c) {
   for (const auto& b : c.bands) bands.push_back({b.lo_Hz, b.hi_Hz});
   j["bands_Hz"] = bands;
   j["mode_band_Hz"] = Band(c.mode_band);
+  ordered_json track = ordered_json::object();
+  for (const auto& t : c.track) track[t.name] = {t.band.lo_Hz, t.band.hi_Hz};
+  j["track_Hz"] = track;
   j["antiresonance_band_Hz"] = c.antiresonance_in_orders ? ordered_json() : Band(c.antiresonance_band);
   j["antiresonance_band_orders"] = c.antiresonance_in_orders ? Band(c.antiresonance_band) : ordered_json();
   j["lowpass_gain_below_Hz"] = Opt(c.lowpass_gain_below_Hz);
@@ -680,6 +742,17 @@ std::string CompareJson(const Comparison& c) {
     jp["fn"] = FeatureJson(p.fn_Hz, "Hz", "%");
     jp["zeta"] = FeatureJson(p.zeta, "", "%");
     jp["peak"] = FeatureJson(p.peak_db, "dB", "dB");
+    if (!c.track.empty()) {
+      ordered_json modes = ordered_json::array();
+      for (const auto& m : p.modes) {
+        modes.push_back({{"name", m.name},
+                         {"band_Hz", Band(m.band)},
+                         {"fn", FeatureJson(m.fn_Hz, "Hz", "%")},
+                         {"zeta", FeatureJson(m.zeta, "", "%")},
+                         {"peak", FeatureJson(m.peak_db, "dB", "dB")}});
+      }
+      jp["tracked_modes"] = modes;
+    }
     if (c.antiresonance_band) {
       jp["antiresonance_order"] = FeatureJson(p.ar_order, p.speed_rpm > 0 ? "order" : "Hz", "%");
       jp["antiresonance_depth"] = FeatureJson(p.ar_depth_db, "dB", "dB");
@@ -827,6 +900,19 @@ std::string FormatCompareSummary(const Comparison& c) {
                      Pct(p.zeta.error, 9),
                      p.peak_db.error ? fmt::format("{:>8}", fmt::format("{:+.2f}", *p.peak_db.error)) : fmt::format("{:>8}", "—"),
                      ar ? " " + Pct(p.ar_order.error, 11) : std::string(), lp_cell, pass(p.fn_pass), pass(p.zeta_pass));
+  }
+  // objective.track's modes: one table, a row per point and mode
+  for (size_t k = 0; k < c.track.size(); ++k) {
+    const auto& t = c.track[k];
+    s += fmt::format("  tracked mode {} ({:g}-{:g} Hz): {:>10} {:>10} {:>9} {:>9} {:>8}\n", t.name, t.band.lo_Hz, t.band.hi_Hz,
+                     "fn test Hz", "model Hz", "fn err %", "ζ err %", "peak dB");
+    for (const auto& p : c.points) {
+      const auto& m = p.modes[k];
+      const auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("—"); };
+      s += fmt::format("    {:<10} {:>5g} rpm {:>10} {:>10} {} {} {:>8}\n", p.id, p.speed_rpm, opt(m.fn_Hz.test), opt(m.fn_Hz.model),
+                       Pct(m.fn_Hz.error, 9), Pct(m.zeta.error, 9),
+                       m.peak_db.error ? fmt::format("{:+.2f}", *m.peak_db.error) : std::string("—"));
+    }
   }
   s += fmt::format("  overall rms {:.2f} dB{}\n", c.rms_db,
                    c.rms_sigmas ? fmt::format(" ({:.1f} σ)", *c.rms_sigmas) : std::string(" (no coherence: no sigmas)"));

@@ -79,6 +79,14 @@ struct Feature {
   std::optional<double> test_std_error, error_std_error;
 };
 
+// A mode of objective.track at one point: fn (error %), zeta (%), peak level (dB) of the
+// half-power estimate about where the data's tracked peak lies.
+struct TrackedModeComparison {
+  std::string name;
+  std::optional<modal::FrequencyBand> band;  // where the data's mode was tracked to (nullopt: not found)
+  Feature fn_Hz, zeta, peak_db;
+};
+
 struct PointComparison {
   std::string id;
   double speed_rpm = 0;
@@ -86,6 +94,7 @@ struct PointComparison {
   double rms_db = 0;                   // over the point's tones (the fit's rms_error_db)
   std::optional<double> rms_sigmas;    // rms of residual_sigmas over the tones that have one
   Feature fn_Hz, zeta, peak_db;        // errors: fn %, zeta %, peak dB
+  std::vector<TrackedModeComparison> modes;  // objective.track's, in its order
   Feature ar_order, ar_depth_db;       // with an antiresonance_band: order %, depth dB,
   Feature ar_zeta;                     // the notch's 3 dB-up zeta (eq. 5.2) %
   std::vector<CpaDampingEstimate> cpa_damping;  // eq. 5.7 per active CPA (estimation/diagnosis/cpa_damping.hpp)
@@ -150,6 +159,7 @@ struct Comparison {
   std::optional<modal::FrequencyBand> mode_band, antiresonance_band;
   bool antiresonance_in_orders = false;  // antiresonance_band is in orders (objective.antiresonance_orders)
   std::optional<double> lowpass_gain_below_Hz;  // the low-pass features are computed
+  std::vector<calibration::ObjectiveConfig::TrackedBand> track;  // objective.track's modes
   std::vector<ParameterValue> parameters;  // the CALIB's free parameters at the compared values
   std::vector<PointComparison> points;
   double rms_db = 0;

@@ -412,6 +412,38 @@ TEST(CalibrationConfig, ModeGateDefaultsToTrackOptionsAndMustBePositive) {
   }
 }
 
+// objective.track: named bands of further modes compare tracks, as [lo, hi] or {band, gate};
+// a bad form, name, band or gate is one line naming the key.
+TEST(CalibrationConfig, TrackedModesAreNamedBandsWithAnOptionalGate) {
+  const std::string head = "model: m.yaml\ndataset: d.h5\nparameters: [{path: a, lower: 1, upper: 2}]\n";
+  const auto ob =
+      ParseCalibConfig(head + "objective: {magnitude_db: 1, track: {shaft: [80, 100], cpa_upper: {band: [35, 80], gate: 0.3}}}\n",
+                       "c.yaml", "")
+          .objective;
+  ASSERT_EQ(ob.track.size(), 2u);
+  EXPECT_EQ(ob.track[0].name, "shaft");  // in the file's order
+  EXPECT_EQ(ob.track[0].band.lo_Hz, 80);
+  EXPECT_FALSE(ob.track[0].gate);
+  EXPECT_EQ(ob.track[1].name, "cpa_upper");
+  EXPECT_EQ(ob.track[1].band.hi_Hz, 80);
+  EXPECT_EQ(ob.track[1].gate, 0.3);
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"track: [80, 100]", "track is a map of named bands"},
+           {"track: {shaft: [100, 80]}", "band lower edge 100 Hz must be below the upper edge 80 Hz"},
+           {"track: {shaft: {band: [80, 100], gate: -1}}", "gate must be a positive relative frequency change (got -1)"},
+           {"track: {shaft: {band: [80, 100], width: 2}}", "width"},
+           {"track: {a.b: [80, 100]}", "track: 'a.b' is no mode name"},
+       }) {
+    try {
+      ParseCalibConfig(head + "objective: {magnitude_db: 1, " + text + "}\n", "c.yaml", "");
+      ADD_FAILURE() << text << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr(message)) << text;
+      EXPECT_THAT(std::string(e.what()), HasSubstr("c.yaml")) << text;
+    }
+  }
+}
+
 // The open converters' low-pass terms: lowpass_gain_below sets where the 0 Hz gain is extrapolated
 // from and is required by the cutoff and low_frequency_gain weights.
 TEST(CalibrationConfig, LowPassTermsNeedAPositiveGainBand) {

@@ -219,6 +219,96 @@ TEST(Compare, StiffnessErrorShiftsFnBySquareRootAndTheTrendIsConstant) {
   EXPECT_GT(c.worst_regions[0].f_hi_Hz, 20);
 }
 
+// objective.track: a second resonance tracked beside the fitted one. A free-free chain
+// J1 -k1- J2 -k2- J3 (light damping) read by the torque in k2 has two modes, the roots of
+//   w^4 - w^2 (k1 (1/J1 + 1/J2) + k2 (1/J2 + 1/J3)) + k1 k2 (J1 + J2 + J3) / (J1 J2 J3) = 0;
+// with the fitted mode in [10, 30] Hz and `second` tracked in [40, 90] Hz, each point's tracked
+// fn is the upper root (within 0.3 %: zeta 0.01-0.02 moves the half-power peak by O(zeta^2) and
+// the spline on 0.25 Hz tones), zero error against its own data; k2 +4 % in the model moves that
+// mode's fn by a constant error, a trend named after the mode.
+TEST(Compare, ATrackedSecondModeHasItsFeaturesAndTrends) {
+  constexpr const char* kChain = R"(model: chain_3
+nodes:
+  J1: {inertia: 0.05 kg m^2}
+  J2: {inertia: 0.02 kg m^2}
+  J3: {inertia: 0.5 kg m^2}
+elements:
+  k1: {type: spring_damper, between: [J1, J2], stiffness: 1500 Nm/rad, damping: 0.1 Nm s/rad}
+  k2: {type: spring_damper, between: [J2, J3], stiffness: 3000 Nm/rad, damping: 0.1 Nm s/rad}
+excitation: {node: J1}
+sensors:
+  T_out: {torque_of: k2}
+ttfrf: {output: T_out}
+)";
+  const models::Model m = models::LoadModelFromString(kChain, "chain_3.yaml");
+  data::Dataset ds;
+  ds.hardware = "synthetic";
+  for (double s : kSpeeds) {
+    data::MeasuredPoint pt;
+    pt.id = fmt::format("{:g}rpm", s);
+    pt.output_speed_rpm = s;
+    pt.dynamic_torque_Nm = 10;
+    pt.frequency_Hz = Tones(5, 100, 0.25);
+    pt.coherence.assign(pt.frequency_Hz.size(), 0.9999);
+    const models::Assembly a(*m.network, m.parameters.values(), {s * models::kRpmToRadPerS, 0, 10});
+    const models::Ttfrf t = models::ComputeTtfrf(a, pt.frequency_Hz);
+    pt.ttfrf = t.magnitude;
+    pt.phase_deg = t.phase_deg;
+    ds.points.push_back(std::move(pt));
+  }
+  const auto cfg = calibration::ParseCalibConfig(
+      "model: chain_3.yaml\ndataset: synthetic.h5\nbands: [5, 100]\n"
+      "parameters:\n  - {path: k2.stiffness, lower: 1000 Nm/rad, upper: 9000 Nm/rad}\n"
+      "objective: {magnitude_db: 1, mode_band: [10, 30], track: {second: {band: [40, 90], gate: 0.1}}}\n",
+      "calib.yaml", "");
+  ASSERT_EQ(cfg.objective.track.size(), 1u);
+  EXPECT_EQ(cfg.objective.track[0].gate, 0.1);
+  const double J1 = 0.05, J2 = 0.02, J3 = 0.5, k1 = 1500, k2 = 3000;
+  const double b = k1 * (1 / J1 + 1 / J2) + k2 * (1 / J2 + 1 / J3), c0 = k1 * k2 * (J1 + J2 + J3) / (J1 * J2 * J3);
+  const double f_lo = std::sqrt((b - std::sqrt(b * b - 4 * c0)) / 2) / (2 * M_PI);  // 23.3 Hz
+  const double f_hi = std::sqrt((b + std::sqrt(b * b - 4 * c0)) / 2) / (2 * M_PI);  // 77.9 Hz
+  const calibration::Problem p(cfg, m, ds);
+  const Comparison own = Compare(p, Initial(p));
+  for (const auto& pt : own.points) {
+    SCOPED_TRACE(pt.id);
+    EXPECT_NEAR(*pt.fn_Hz.test / f_lo, 1.0, 3e-3);
+    ASSERT_EQ(pt.modes.size(), 1u);
+    const auto& second = pt.modes[0];
+    EXPECT_EQ(second.name, "second");
+    ASSERT_TRUE(second.band && second.fn_Hz.test && second.fn_Hz.error && second.zeta.error && second.peak_db.error);
+    EXPECT_NEAR(*second.fn_Hz.test / f_hi, 1.0, 3e-3);
+    EXPECT_NEAR(*second.fn_Hz.error, 0, 1e-9);
+    EXPECT_NEAR(*second.zeta.error, 0, 1e-9);
+    EXPECT_NEAR(*second.peak_db.error, 0, 1e-9);
+    EXPECT_TRUE(second.fn_Hz.test_std_error && second.zeta.test_std_error);  // bootstrapped like the others
+  }
+  std::vector<double> full = Initial(p);
+  full[static_cast<size_t>(*p.model().parameters.Find("k2.stiffness"))] *= 1.04;
+  const Comparison off = Compare(p, full);
+  const double b2 = k1 * (1 / J1 + 1 / J2) + 1.04 * k2 * (1 / J2 + 1 / J3), c2 = 1.04 * c0;
+  const double f_hi2 = std::sqrt((b2 + std::sqrt(b2 * b2 - 4 * c2)) / 2) / (2 * M_PI);
+  for (const auto& pt : off.points) EXPECT_NEAR(*pt.modes[0].fn_Hz.error, 100 * (f_hi2 / f_hi - 1), 0.05) << pt.id;
+  const Trend& t = TrendOf(off, "second.fn_error_pct");
+  EXPECT_EQ(t.classification, "constant") << t.sentence;
+  EXPECT_THAT(t.sentence, HasSubstr("second fn error"));
+  const auto j = nlohmann::json::parse(CompareJson(off));
+  EXPECT_EQ(j["track_Hz"]["second"][0].get<double>(), 40.0);
+  const auto& jm = j["points"][0]["tracked_modes"][0];
+  EXPECT_EQ(jm["name"], "second");
+  EXPECT_EQ(jm["fn"]["error"].get<double>(), *off.points[0].modes[0].fn_Hz.error);
+  EXPECT_EQ(jm["zeta"]["test"].get<double>(), *off.points[0].modes[0].zeta.test);
+  EXPECT_THAT(FormatCompareSummary(off), HasSubstr("tracked mode second (40-90 Hz)"));
+  // a tracked band outside the CALIB's bands has no tone to track on
+  auto bad = cfg;
+  bad.objective.track[0].band = {120, 150};
+  try {
+    const calibration::Problem q(bad, m, ds);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("objective.track.second: [120, 150] Hz lies outside the CALIB's bands"));
+  }
+}
+
 TEST(Compare, StiffnessFallingWithSpeedGivesARisingFnTrendOfTheRightSlope) {
   const double b = 0.02 / 1000;  // fn_model/fn_test = 1 + b n: +2 % per 1000 rpm
   const calibration::Problem p(Config(), Model(),
