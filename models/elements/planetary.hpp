@@ -1,7 +1,9 @@
 // Simple planetary gear set as a constraint among sun, ring and carrier (eqs. 2.2-2.3):
 //   (S + R) theta_carrier = S theta_sun + R theta_ring      (S, R: tooth counts)
 // Any member may be "ground" (held) or "free" (a massless member: no torque can be carried,
-// so the set imposes nothing). With the ring held the carrier turns at S/(S+R) of the sun
+// so the set imposes nothing). With `support: NODE` the held member is held by that node (the
+// housing; the equation is invariant to turning all three together, so the housing takes the
+// reaction torque). With the ring held the carrier turns at S/(S+R) of the sun
 // (G_sun), with the sun held at R/(S+R) of the ring (G_ring).
 #pragma once
 
