@@ -2,6 +2,7 @@
 // against measured TTFRFs (docs/compare.md). Parses the arguments, runs diagnosis::CompareFiles,
 // prints the summary and, with --out, writes DIR through an OutputFolder (staged, locked, never
 // mixed with another run's files). No physics here.
+#include "cli/checks.hpp"
 #include "cli/command.hpp"
 #include "common/output_folder.hpp"
 #include "estimation/calibration/calibration.hpp"
@@ -30,7 +31,16 @@ int RunCompare(const CompareArgs& a) {
   diagnosis::CheckCompareArguments(a.first, a.dataset, a.model);
   // Refuses a busy or used DIR before any work; creates nothing yet.
   std::optional<OutputFolder> folder;
-  if (!a.out.empty()) folder.emplace(a.out, "compare", a.force);
+  if (!a.out.empty()) {
+    // --force replaces DIR as a whole: never a folder that holds what is compared
+    std::vector<std::string> inputs = {a.first, a.dataset, a.model};
+    if (a.dataset.empty()) {  // the CALIB form: its model, dataset and plan too
+      const calibration::CalibConfig calib = calibration::LoadCalibConfig(a.first);
+      inputs.insert(inputs.end(), {calib.model_path, calib.dataset_path, calib.plan_path});
+    }
+    CheckOutputFolderHoldsNoInput("--out", a.out, inputs);
+    folder.emplace(a.out, "compare", a.force);
+  }
   calibration::CalibConfig cfg;
   const diagnosis::Comparison c = diagnosis::CompareFiles(a.first, a.dataset, a.model, &cfg);
   if (!a.quiet) std::fputs(diagnosis::FormatCompareSummary(c).c_str(), stdout);

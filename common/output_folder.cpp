@@ -14,6 +14,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -291,7 +293,17 @@ void OutputFolder::CheckDir() const {
                              "place, which would replace the link)");
   }
   if (!fs::is_directory(st)) throw OutputFolderExists(dir_.string() + ": exists and is not a folder");
-  if (!force_ && !fs::is_empty(dir_, ec)) throw UsedFolder(dir_);
+  if (fs::is_empty(dir_, ec)) return;
+  if (!force_) throw UsedFolder(dir_);
+  // --force replaces an earlier result folder, never a folder of the user's own files (a
+  // project folder, the datasets) named by mistake
+  std::ifstream manifest(dir_ / "manifest.json");
+  const std::string text((std::istreambuf_iterator<char>(manifest)), std::istreambuf_iterator<char>());
+  if (text.find("\"ttfit-output\"") == std::string::npos) {
+    throw OutputFolderExists(dir_.string() + ": holds files that are not a ttfit result (" + ListEntries(dir_) +
+                             "; no manifest.json of a ttfit run): --force replaces only an earlier result folder; "
+                             "choose another output folder");
+  }
 }
 
 const fs::path& OutputFolder::Staging() {

@@ -12,7 +12,9 @@
 //     while it is still flocked, so the name always belongs to its holder;
 //   - refuses a DIR that already holds files (another run's results) with OutputFolderExists
 //     unless `force`, which replaces DIR as a whole (no file of the old run survives) when the
-//     first version is published, so the old results stay until the new ones are ready. Without
+//     first version is published, so the old results stay until the new ones are ready. `force`
+//     replaces only a result folder (its manifest.json says "ttfit-output"): a folder of other
+//     files (a project folder, the datasets, named by mistake) is refused, `force` or not. Without
 //     `force` the first version is published by a rename that never replaces DIR (renameat2
 //     RENAME_NOREPLACE, or rename(2) onto DIR only while DIR is an empty folder): a DIR that
 //     appears or fills during the run is refused with OutputFolderExists, never deleted; later

@@ -89,11 +89,23 @@ TEST(OutputFolder, UsedFoldersAreRefusedAndForceReplacesThemWholeOnPublish) {
   fs::create_directories(dir / "linear_fit");
   Write(dir / "fit.json", "old\n");
   Write(dir / "linear_fit" / "fit.json", "old\n");
+  // --force replaces a result folder only: without the manifest of a ttfit run it is refused
+  try {
+    OutputFolder f(dir.string(), "fit", true);
+    ADD_FAILURE() << "--force took a folder that is no result folder";
+  } catch (const OutputFolderExists& e) {
+    EXPECT_NE(std::string(e.what()).find("holds files that are not a ttfit result (fit.json, linear_fit; no manifest.json"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(Read(dir / "fit.json"), "old\n");
+  Write(dir / "manifest.json", "{\"format\": \"ttfit-output\", \"command\": \"fit\", \"status\": \"complete\"}\n");
   try {
     OutputFolder f(dir.string(), "fit", false);
     ADD_FAILURE() << "a used folder was accepted";
   } catch (const OutputFolderExists& e) {
-    EXPECT_NE(std::string(e.what()).find("already holds results of another run (fit.json, linear_fit)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("already holds results of another run (fit.json, linear_fit, manifest.json)"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_EQ(EntriesBeside(dir), 0u);  // the refusal leaves no lock behind
