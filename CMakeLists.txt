@@ -71,6 +71,7 @@ add_dependencies(ttfit_common ttfit_git_commit)
 target_compile_definitions(ttfit_common PRIVATE TTFIT_VERSION="${PROJECT_VERSION}")
 target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_common PUBLIC Threads::Threads yaml-cpp fmt::fmt)  # parallel_for; yaml_patch
+target_link_libraries(ttfit_common PRIVATE nlohmann_json::nlohmann_json)  # output_folder reads a manifest
 
 # models: physics only (network, elements, linearisation, time integration)
 file(GLOB_RECURSE TTFIT_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.cpp)

@@ -4,6 +4,8 @@
 
 #include "common/atomic_file.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -15,7 +17,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -113,7 +114,26 @@ std::string ListEntries(const fs::path& dir) {
   return list;
 }
 
+// DIR holds a ttfit result: its manifest.json is a regular file (at most 1 MiB) whose "format"
+// is "ttfit-output". What --force may replace.
+bool IsResultFolder(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path m = dir / "manifest.json";
+  if (!fs::is_regular_file(fs::symlink_status(m, ec)) || fs::file_size(m, ec) > (1u << 20) || ec) return false;
+  std::ifstream in(m);
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() && j.contains("format") && j["format"] == "ttfit-output";
+}
+
+// A non-empty DIR that --force may not replace.
+OutputFolderExists NotAResultFolder(const fs::path& dir) {
+  return OutputFolderExists(dir.string() + ": holds files that are not a ttfit result (" + ListEntries(dir) +
+                            "; no manifest.json of a ttfit run): --force replaces only an earlier result folder; "
+                            "choose another output folder");
+}
+
 OutputFolderExists UsedFolder(const fs::path& dir) {
+  if (!IsResultFolder(dir)) return NotAResultFolder(dir);  // --force would not take it either
   return OutputFolderExists(dir.string() + ": already holds results of another run (" + ListEntries(dir) +
                             "); pass --force to replace it as a whole, or choose another output folder");
 }
@@ -297,13 +317,7 @@ void OutputFolder::CheckDir() const {
   if (!force_) throw UsedFolder(dir_);
   // --force replaces an earlier result folder, never a folder of the user's own files (a
   // project folder, the datasets) named by mistake
-  std::ifstream manifest(dir_ / "manifest.json");
-  const std::string text((std::istreambuf_iterator<char>(manifest)), std::istreambuf_iterator<char>());
-  if (text.find("\"ttfit-output\"") == std::string::npos) {
-    throw OutputFolderExists(dir_.string() + ": holds files that are not a ttfit result (" + ListEntries(dir_) +
-                             "; no manifest.json of a ttfit run): --force replaces only an earlier result folder; "
-                             "choose another output folder");
-  }
+  if (!IsResultFolder(dir_)) throw NotAResultFolder(dir_);
 }
 
 const fs::path& OutputFolder::Staging() {
@@ -371,6 +385,8 @@ void OutputFolder::Publish(const std::string& status) {
     if (::rename(staging.c_str(), dir_.c_str()) != 0) throw std::runtime_error(Errno("cannot rename the staging folder into place", dir_));
   } else {
     if (!fs::is_directory(st)) throw OutputFolderExists(dir_.string() + ": exists and is not a folder");
+    // --force, checked again: a DIR that filled with other files during the run is kept
+    if (!ours(dir_) && !fs::is_empty(dir_, ec) && !IsResultFolder(dir_)) throw NotAResultFolder(dir_);
     // swap names: DIR is the old version or the new one at every moment
     if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, dir_.c_str(), RENAME_EXCHANGE) == 0) {
       fs::remove_all(staging, ec);  // now the previous version (ours, or the one --force replaces)

@@ -1,11 +1,13 @@
 // CALIB.yaml parsing (docs/calibration_format.md).
 #include "estimation/calibration/calibration.hpp"
+#include "common/yaml_text.hpp"
 #include "estimation/config_values.hpp"
 #include "models/config_node.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -134,8 +136,10 @@ ObjectiveConfig ParseObjective(const ConfigNode& node) {
   if (auto n = node.Optional("track")) {
     if (!n->IsMap()) n->Fail("track is a map of named bands, e.g. {output_shaft: [80, 100]} (Hz)");
     for (const auto& [name, entry] : n->Entries()) {
-      if (name.empty() || name.find_first_of(" \t,:.") != std::string::npos) {
-        entry.Fail(fmt::format("track: '{}' is no mode name (a word, no spaces, commas, colons or dots)", name));
+      if (name.empty() || !std::all_of(name.begin(), name.end(), [](unsigned char ch) {
+            return std::isalnum(ch) || ch == '_' || ch == '-';
+          })) {
+        entry.Fail(fmt::format("track: '{}' is no mode name (letters, digits, '_' and '-' only)", EscapeControl(name)));
       }
       ObjectiveConfig::TrackedBand tb{name, {}, std::nullopt};
       if (entry.IsMap()) {

@@ -73,7 +73,16 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   c.solver.include_initial = true;
   c.solver.differences = Differences::Default;
   c.solver.fd_step = 0;
-  if (config.polish.objective) c.objective = *config.polish.objective;
+  if (config.polish.objective) {
+    c.objective = *config.polish.objective;
+    if (c.objective.track.empty()) c.objective.track = config.objective.track;  // compare's modes, no fit term
+  }
+  // tracked modes outside the polish's bands have no tone there (the fit's Problem checked them)
+  std::erase_if(c.objective.track, [&](const ObjectiveConfig::TrackedBand& t) {
+    return !c.bands.empty() && std::none_of(c.bands.begin(), c.bands.end(), [&](const modal::FrequencyBand& b) {
+      return b.lo_Hz < t.band.hi_Hz && t.band.lo_Hz < b.hi_Hz;
+    });
+  });
   // held parameters and tables leave the free set; the polish's model carries their fitted
   // values (FittedModel)
   auto held = [&](const std::string& path) {

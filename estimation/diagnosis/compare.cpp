@@ -904,8 +904,8 @@ std::string FormatCompareSummary(const Comparison& c) {
   // objective.track's modes: one table, a row per point and mode
   for (size_t k = 0; k < c.track.size(); ++k) {
     const auto& t = c.track[k];
-    s += fmt::format("  tracked mode {} ({:g}-{:g} Hz): {:>10} {:>10} {:>9} {:>9} {:>8}\n", t.name, t.band.lo_Hz, t.band.hi_Hz,
-                     "fn test Hz", "model Hz", "fn err %", "ζ err %", "peak dB");
+    s += fmt::format("  tracked mode {} ({:g}-{:g} Hz):\n    {:<10} {:>9} {:>10} {:>10} {:>9} {:>9} {:>8}\n", t.name, t.band.lo_Hz,
+                     t.band.hi_Hz, "point", "speed", "fn test Hz", "model Hz", "fn err %", "ζ err %", "peak dB");
     for (const auto& p : c.points) {
       const auto& m = p.modes[k];
       const auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("—"); };

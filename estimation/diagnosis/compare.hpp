@@ -125,7 +125,8 @@ struct Trend {
 
 struct Flag {
   std::string kind;                    // imbalance_line | low_coherence | mode_at_band_edge |
-                                       // far_from_prior | far_from_initial | cpa_damping_unavailable
+                                       // far_from_prior | far_from_initial | cpa_damping_unavailable |
+                                       // cutoff_unavailable
   std::string point;                   // "" for parameter flags
   std::optional<double> frequency_Hz;
   std::string parameter;               // parameter flags

@@ -191,36 +191,52 @@ CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
   const double start =
       options.gain_mode == LowFrequencyGainMode::ZeroHzExtrapolation ? tones.f.front() : tones.f[n_gain - 1];
   const double huge = r.low_frequency_gain * 1e300;
-  const auto c = FindCrossing(s, start, +1, level, huge, true);
-  if (c.kind == CrossingKind::Found && s(start) > level) {
-    // the window of +-kCutoffWindow_dB about the level around the crossing: back from it to where
-    // |H| last stood above the upper edge (the walk's start at most), on to where it first falls
-    // below the lower edge (the last tone at most)
-    const double edge = std::pow(10.0, kCutoffWindow_dB / 20);
+  if (s(start) <= level) {
+    r.status = ModalStatus::CutoffNotReached;
+    r.message = fmt::format("{}: |H| at {} Hz is already below gain/sqrt(2) = {}", ctx, start, level);
+    return r;
+  }
+  // A crossing is a cut-off once |H| goes on to fall kCutoffWindow_dB below the level; one it
+  // rises back above first is a touch (a dip of a roll-off propped up by a mode), and the walk
+  // goes on to the next crossing. Then the window: back from the crossing to where |H| last
+  // stood kCutoffWindow_dB above the level (the walk's start at most), on to that fall.
+  const double edge = std::pow(10.0, kCutoffWindow_dB / 20);
+  double from = start;
+  std::optional<double> touched;  // the last crossing |H| rose back from
+  for (;;) {
+    const auto c = FindCrossing(s, from, +1, level, huge, true);
+    if (c.kind != CrossingKind::Found) {
+      r.status = ModalStatus::CutoffNotReached;
+      r.message = fmt::format("{}: |H| stays above gain/sqrt(2) = {} up to the last tone {} Hz{}", ctx, level, tones.f.back(),
+                              touched ? fmt::format(" (it touched the level at {:.4g} Hz and rose again)", *touched) : "");
+      return r;
+    }
+    const auto down = FindCrossing(s, c.x, +1, level / edge, level, true);  // NotSeparated: back above the level
+    if (down.kind == CrossingKind::NotSeparated) {
+      touched = c.x;
+      from = down.x;
+      continue;
+    }
+    if (down.kind != CrossingKind::Found) {
+      r.status = ModalStatus::CutoffFlat;
+      r.message = fmt::format("{}: |H| crosses gain/sqrt(2) = {:.4g} at {:.4g} Hz but does not fall {:g} dB below it up to the "
+                              "last tone {:.4g} Hz: a plateau at the level, no cut-off",
+                              ctx, level, c.x, kCutoffWindow_dB, tones.f.back());
+      return r;
+    }
     const auto up = FindCrossing(s, c.x, -1, level * edge, -huge, false);
-    const auto down = FindCrossing(s, c.x, +1, level / edge, huge, true);
     const double f_up = up.kind == CrossingKind::Found ? std::max(up.x, start) : start;
-    const double f_down = down.kind == CrossingKind::Found ? down.x : tones.f.back();
-    const double octaves = std::log2(f_down / f_up);
+    const double octaves = std::log2(down.x / f_up);
     if (octaves > kCutoffMaxWindow_octaves) {
       r.status = ModalStatus::CutoffFlat;
-      r.message = fmt::format("{}: |H| stays within {:g} dB of gain/sqrt(2) = {:.4g} from {:.4g} to {}{:.4g} Hz ({:.2g} octaves; a "
+      r.message = fmt::format("{}: |H| stays within {:g} dB of gain/sqrt(2) = {:.4g} from {:.4g} to {:.4g} Hz ({:.2g} octaves; a "
                               "first-order roll-off: 0.34, more than {:g} is a plateau): the crossing at {:.4g} Hz is no cut-off",
-                              ctx, kCutoffWindow_dB, level, f_up, down.kind == CrossingKind::Found ? "" : "the last tone ",
-                              f_down, octaves, kCutoffMaxWindow_octaves, c.x);
-    } else {
-      r.cutoff_Hz = c.x;
+                              ctx, kCutoffWindow_dB, level, f_up, down.x, octaves, kCutoffMaxWindow_octaves, c.x);
+      return r;
     }
-  } else {
-    r.status = ModalStatus::CutoffNotReached;
-    r.message = s(start) <= level
-                    ? fmt::format("{}: |H| at {} Hz is already below gain/sqrt(2) = {}", ctx,
-                                  start, level)
-                    : fmt::format("{}: |H| stays above gain/sqrt(2) = {} up to the last tone "
-                                  "{} Hz",
-                                  ctx, level, tones.f.back());
+    r.cutoff_Hz = c.x;
+    return r;
   }
-  return r;
 }
 
 }  // namespace ttfit::modal

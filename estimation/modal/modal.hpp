@@ -42,9 +42,9 @@ enum class ModalStatus {
                            // before the level was crossed (modes too close)
   ExtremumAtBandEdge,      // the max (min) in the band lies on the band or data edge
   CutoffNotReached,        // |H| stays above gain/sqrt(2) up to the last tone
-  CutoffFlat,              // |H| stays within kCutoffWindow_dB of gain/sqrt(2) over more than
-                           // kCutoffMaxWindow_octaves around its crossing: a plateau (a mode
-                           // propping the roll-off up), not a cut-off
+  CutoffFlat,              // |H| crosses gain/sqrt(2) but never falls kCutoffWindow_dB below it
+                           // before the last tone, or stays within kCutoffWindow_dB of it over
+                           // more than kCutoffMaxWindow_octaves: a plateau, not a cut-off
 };
 std::string_view ToString(ModalStatus status);
 
@@ -159,8 +159,9 @@ enum class LowFrequencyGainMode {
                         // f = 0 (exact for a first-order low-pass)
 };
 
-// How well a crossing of gain/sqrt(2) is placed: the span of frequencies around it over which
-// |H| stays within +-kCutoffWindow_dB of that level. A first-order roll-off passes the window
+// A crossing of gain/sqrt(2) is a cut-off once |H| falls kCutoffWindow_dB below the level; one
+// |H| rises back above first is a touch, stepped over. The window: the span around the crossing
+// over which |H| stays within +-kCutoffWindow_dB of the level. A first-order roll-off passes it
 // in 0.34 octave; a crossing whose window spans more than kCutoffMaxWindow_octaves (three times
 // that) is no cut-off: a tenth of a dB of level moves it by a large part of the window.
 inline constexpr double kCutoffWindow_dB = 0.5;

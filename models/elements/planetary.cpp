@@ -31,6 +31,7 @@ void BuildPlanetary(ElementBuilder& b) {
     if (idx == kGround) ++held, idx = support;
     ports.push_back(idx);
   }
+  if (held > 1) b.spec().Fail("at most one planetary member may be held by ground");
   if (support != kGround && std::count(ports.begin(), ports.end(), support) > 1) {
     b.spec().Child("support").Fail(fmt::format("support '{}' is also a member's node: the housing is a node of its own",
                                                b.spec().Child("support").Scalar()));
@@ -38,7 +39,6 @@ void BuildPlanetary(ElementBuilder& b) {
   if (support != kGround && held == 0) {
     b.spec().Child("support").Fail("support holds the member given as 'ground', and no member is: name the held member 'ground'");
   }
-  if (held > 1) b.spec().Fail("at most one planetary member may be held by ground");
   if (free) return;  // a massless free member carries no torque: no constraint
   b.Emit(std::make_unique<Planetary>(b.name(), ports, zs, zr));
 }

@@ -99,6 +99,18 @@ TEST(OutputFolder, UsedFoldersAreRefusedAndForceReplacesThemWholeOnPublish) {
         << e.what();
   }
   EXPECT_EQ(Read(dir / "fit.json"), "old\n");
+  // nor when it was empty at the start and filled with other files while the run wrote
+  {
+    const fs::path late = Temp("late");
+    fs::remove_all(late);
+    OutputFolder f(late.string(), "fit", true);
+    Write(f.Staging() / "fit.json", "new\n");
+    fs::create_directories(late);
+    Write(late / "mine.txt", "the user's\n");
+    EXPECT_THROW(f.Publish("complete"), OutputFolderExists);
+    EXPECT_EQ(Read(late / "mine.txt"), "the user's\n");
+    fs::remove_all(late);
+  }
   Write(dir / "manifest.json", "{\"format\": \"ttfit-output\", \"command\": \"fit\", \"status\": \"complete\"}\n");
   try {
     OutputFolder f(dir.string(), "fit", false);

@@ -432,7 +432,7 @@ TEST(CalibrationConfig, TrackedModesAreNamedBandsWithAnOptionalGate) {
            {"track: {shaft: [100, 80]}", "band lower edge 100 Hz must be below the upper edge 80 Hz"},
            {"track: {shaft: {band: [80, 100], gate: -1}}", "gate must be a positive relative frequency change (got -1)"},
            {"track: {shaft: {band: [80, 100], width: 2}}", "width"},
-           {"track: {a.b: [80, 100]}", "track: 'a.b' is no mode name"},
+           {"track: {a.b: [80, 100]}", "track: 'a.b' is no mode name (letters, digits, '_' and '-' only)"},
        }) {
     try {
       ParseCalibConfig(head + "objective: {magnitude_db: 1, " + text + "}\n", "c.yaml", "");
@@ -545,6 +545,14 @@ TEST(CalibrationConfig, PolishHoldsParametersAtTheLinearFitAndMayChangeTheObject
   EXPECT_EQ(pc.solver.max_iterations, 4);
   EXPECT_EQ(pc.solver.method, SolverMethod::Surrogate);
   EXPECT_FALSE(pc.polish.periodic);  // the time-mode problem keeps the CALIB's steady state
+  // the fit's tracked modes (compare's, no fit term) carry into a replaced objective, those
+  // outside the polish's bands (20-25 Hz) dropped: a polish never refuses a mode the fit tracks
+  CalibConfig tc = c;
+  tc.objective.track = {{"inband", {21, 24}, std::nullopt}, {"outside", {30, 40}, 0.3}};
+  const CalibConfig tpc = PolishCalibConfig(tc, lp, fit);
+  ASSERT_EQ(tpc.objective.track.size(), 1u);
+  EXPECT_EQ(tpc.objective.track[0].name, "inband");
+  EXPECT_EQ(tpc.objective.magnitude_db, 2);
   const models::Model pm = FittedModel(lp, fit);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.damping"), 0.25);
   EXPECT_DOUBLE_EQ(pm.parameters.Get("shaft.stiffness"), 1290.0);

@@ -620,41 +620,42 @@ TEST(Compare, OpenConverterSpeedRatioCutoffAndGainAgainstItsOwnVirtualTest) {
   }
 }
 
-// Open converter B against its own virtual test: at SR 0.93 the linear model's |H| sinks to a
-// plateau just below the -3 dB level (crossing it at 17.2 Hz, inside the 0.5 dB window from
-// 13.8 to 33.2 Hz) while the data's crosses at 33.4 Hz: no cut-off is compared there (it was a
-// -48 % error), and a flag says why. Every other point's cut-off agrees within 1.5 %.
-TEST(Compare, OpenConverterPlateauAtTheLevelIsFlaggedNotCompared) {
+// Open converter B against its own virtual test: at SR 0.93 the linear model's |H| touches the
+// -3 dB level (0.07 dB below it at 19 Hz) and rises over the damper mode before it crosses for
+// good at 33.2 Hz, where the data cross (33.4 Hz; they stay 0.24-0.4 dB above the level at
+// 17-21 Hz). The touch is stepped over, so both cut-offs are the crossing after the mode
+// (-1.3 %; the first crossing alone gave -48 %), and every point's cut-off agrees within 1.5 %
+// with no point flagged for a missing one. Cut to 1-30 Hz, the data's crossing lies beyond the
+// tones and the model's touch is all there is: neither has a cut-off, and nothing is compared.
+TEST(Compare, OpenConverterTouchOfTheLevelIsSteppedOver) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns/open_tc_b";
   calibration::CalibConfig cfg = calibration::LoadCalibConfig((dir / "calibrate.yaml").string());
   cfg.model_path = (dir / "truth.yaml").string();
-  const calibration::Problem p(cfg, models::LoadModel(cfg.model_path), data::ReadDataset(cfg.dataset_path));
+  const auto model = models::LoadModel(cfg.model_path);
+  const auto data = data::ReadDataset(cfg.dataset_path);
+  const calibration::Problem p(cfg, model, data);
   const Comparison c = Compare(p, Initial(p), CompareOptionsFor(cfg));
-  int flagged = 0;
-  for (const auto& f : c.flags) {
-    if (f.kind != "cutoff_unavailable") continue;
-    ++flagged;
-    EXPECT_EQ(f.point, "SR0.93");
-    EXPECT_THAT(f.sentence, ::testing::HasSubstr("no cut-off in the model (the test's: 33.4 Hz)"));
-    EXPECT_THAT(f.sentence, ::testing::HasSubstr("is a plateau"));
-  }
-  EXPECT_EQ(flagged, 1);
+  for (const auto& f : c.flags) EXPECT_NE(f.kind, "cutoff_unavailable") << f.sentence;
+  ASSERT_EQ(c.points.size(), 6u);
   for (const auto& pt : c.points) {
     SCOPED_TRACE(pt.id);
+    ASSERT_TRUE(pt.cutoff_Hz.error);
+    EXPECT_LT(std::abs(*pt.cutoff_Hz.error), 1.5);
     if (pt.id == "SR0.93") {
-      EXPECT_TRUE(pt.cutoff_Hz.test);
-      EXPECT_FALSE(pt.cutoff_Hz.model);
-      EXPECT_FALSE(pt.cutoff_Hz.error);
-    } else {
-      ASSERT_TRUE(pt.cutoff_Hz.error);
-      EXPECT_LT(std::abs(*pt.cutoff_Hz.error), 1.5);
+      EXPECT_NEAR(*pt.cutoff_Hz.test, 33.4, 0.1);
+      EXPECT_GT(*pt.cutoff_Hz.model, 30.0);  // after the damper mode, not the touch at 17 Hz
     }
   }
-  const auto j = nlohmann::json::parse(CompareJson(c));
-  bool in_json = false;
-  for (const auto& f : j["flags"]) in_json = in_json || f["kind"] == "cutoff_unavailable";
-  EXPECT_TRUE(in_json);
+  calibration::CalibConfig cut = cfg;
+  cut.bands = {{1, 30}};
+  cut.objective.fn = 0;  // the damper mode sits at the band edge there
+  const calibration::Problem q(cut, model, data);
+  const Comparison k = Compare(q, Initial(q), CompareOptionsFor(cut));
+  const auto& last = k.points.back();
+  ASSERT_EQ(last.id, "SR0.93");
+  EXPECT_FALSE(last.cutoff_Hz.test);
+  EXPECT_FALSE(last.cutoff_Hz.model);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // its valley and 3 dB-up points are exactly the SDOF peak and half-power points:
 //   valley at r = sqrt(1 - 2 z^2),  |N| = valley*sqrt(2) at r^2 = 1 - 2z^2 -+ 2z sqrt(1 - z^2).
 #include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -123,11 +124,13 @@ TEST(Cutoff, ExtrapolatedGainFindsACutOffInsideItsOwnGainBand) {
   EXPECT_FALSE(n.cutoff_Hz);
 }
 
-// A roll-off propped up by a mode (an open converter near coupling with its damper mode): |H|
-// sinks to a plateau just below gain/sqrt(2) and stays within 0.5 dB of the level over more than
-// an octave, so the crossing is no cut-off (a tenth of a dB moves it by octaves). A first-order
-// roll-off passes that window in 0.34 octave; a second-order one (zeta 0.7) faster still.
-TEST(Cutoff, APlateauAtTheLevelIsNoCutoff) {
+// A crossing of the level is a cut-off once |H| goes on to fall 0.5 dB below it. A roll-off
+// propped up by a mode (an open converter near coupling with its damper mode) may sink to a
+// plateau at the level and never fall through it (no cut-off), or sink through it too slowly
+// (within 0.5 dB of it over more than an octave: no cut-off, a tenth of a dB moves the crossing
+// by octaves), or touch it and rise over the mode (the cut-off is the crossing after the mode).
+// A first-order roll-off passes the +-0.5 dB window in 0.34 octave, a second-order one faster.
+TEST(Cutoff, APlateauAtTheLevelIsNoCutoffAndATouchIsSteppedOver) {
   const auto f = Tones(0.05, 40, 0.05);
   CutoffOptions o;
   auto db_curve = [&](auto db) {
@@ -135,25 +138,74 @@ TEST(Cutoff, APlateauAtTheLevelIsNoCutoff) {
     for (double x : f) m.push_back(std::pow(10.0, db(x) / 20));
     return ComputeCutoff({f, m}, o);
   };
-  // 0 dB sinking to -3.2 dB: crosses the level (-3.06 dB against the 0.05 Hz tone) near 9.4 Hz
-  // falling 0.3 dB/octave; the window runs from 4.8 Hz to the last tone
+  // 0 dB sinking to -3.2 dB: crosses the level (-3.01 dB, the 0.05 Hz tone's gain is 1 - 5e-5
+  // dB) near 9.4 Hz falling 0.3 dB/octave, and never falls to -3.51 dB
   const auto r = db_curve([](double x) { return -3.2 * (1 - std::exp(-x / 3)); });
   EXPECT_EQ(r.status, ModalStatus::CutoffFlat) << r.message;
   EXPECT_FALSE(r.cutoff_Hz);
   EXPECT_EQ(ToString(r.status), "cutoff_flat");
+  EXPECT_THAT(r.message, ::testing::HasSubstr("does not fall 0.5 dB below it up to the last tone 40 Hz"));
+  // the same with the data ending at 9.6 Hz, just past the crossing: not confirmed either
+  {
+    const auto f2 = Tones(0.05, 9.6, 0.05);
+    std::vector<double> m;
+    for (double x : f2) m.push_back(std::pow(10.0, -3.2 * (1 - std::exp(-x / 3)) / 20));
+    EXPECT_EQ(ComputeCutoff({f2, m}, o).status, ModalStatus::CutoffFlat);
+  }
   // a plateau at -3.4 dB reached steeply, -3.4 (1 - exp(-(f / 10 Hz)^3)): the crossing at 12.9 Hz
-  // falls 1.8 dB/octave (converter B at SR 0.93 in the linear model: 1.4), yet |H| stays within
-  // the window from 11 Hz on (its lower edge, -3.5 dB, is never reached): 1.9 octaves
+  // falls 1.8 dB/octave, yet |H| never falls to -3.51 dB
   const auto steep = db_curve([](double x) { return -3.4 * (1 - std::exp(-std::pow(x / 10, 3))); });
   EXPECT_EQ(steep.status, ModalStatus::CutoffFlat) << steep.message;
-  EXPECT_FALSE(steep.cutoff_Hz);
-  EXPECT_NE(steep.message.find("the crossing at 12.9"), std::string::npos) << steep.message;
-  EXPECT_NE(steep.message.find("to the last tone 40 Hz"), std::string::npos) << steep.message;
+  EXPECT_THAT(steep.message, ::testing::HasSubstr("Hz but does not fall")) << steep.message;
   // the same plateau 0.3 dB lower: the lower edge is passed at 16.4 Hz, 0.6 octave after the
   // upper one at 10.8 Hz: a cut-off
   const auto lower = db_curve([](double x) { return -3.7 * (1 - std::exp(-std::pow(x / 10, 3))); });
   ASSERT_EQ(lower.status, ModalStatus::Ok) << lower.message;
   EXPECT_NEAR(*lower.cutoff_Hz, 10 * std::cbrt(std::log(3.7 / (3.7 - 3.0103))), 0.02);
+  // sinking through the level at 0.75 dB/octave, -0.75 log2(1 + f / 1 Hz): within 0.5 dB of it
+  // from 9.2 to 24.7 Hz, 1.4 octaves
+  const auto slow = db_curve([](double x) { return -0.75 * std::log2(1 + x); });
+  EXPECT_EQ(slow.status, ModalStatus::CutoffFlat) << slow.message;
+  EXPECT_THAT(slow.message, ::testing::HasSubstr("octaves"));
+  // a touch: the plateau dips 0.1 dB below the level near 12 Hz, a mode at 20 Hz lifts |H| 2 dB
+  // above it, and the roll-off after the mode crosses for good: the cut-off is that crossing
+  const auto touch_db = [](double x) {
+    return -3.11 * (1 - std::exp(-x / 3)) + 2.5 * std::exp(-std::pow((x - 20) / 3, 2)) - 0.2 * std::pow(std::max(0.0, x - 22), 1.5);
+  };
+  const auto touch = db_curve(touch_db);
+  ASSERT_EQ(touch.status, ModalStatus::Ok) << touch.message;
+  double lo = 22, hi = 40;  // the analytic crossing after the mode, by bisection
+  const double level_db = 20 * std::log10(std::pow(10.0, touch_db(0.05) / 20) / std::sqrt(2.0));
+  for (int i = 0; i < 60; ++i) (touch_db(0.5 * (lo + hi)) > level_db ? lo : hi) = 0.5 * (lo + hi);
+  EXPECT_GT(*touch.cutoff_Hz, 22);
+  EXPECT_NEAR(*touch.cutoff_Hz, lo, 0.01);
+  // a first-order roll-off with a lightly damped mode at 50 Hz after it (zeta 0.05): at 5 Hz the
+  // mode adds 1 % to |H| and the roll-off falls through the window: the cut-off is the roll-off's.
+  // At 15 Hz the mode props the roll-off up (|H| hovers within 0.3 dB of the level from 22 to
+  // 32 Hz and rises 12 dB over the mode): the cut-off is the crossing after the mode
+  const auto f3 = Tones(0.05, 80, 0.05);
+  const auto with_mode = [&](double fc) {
+    std::vector<double> m;
+    for (double x : f3) {
+      const double r2 = x / 50;
+      m.push_back(LowPass(x, 1.0, fc) / std::sqrt(std::pow(1 - r2 * r2, 2) + std::pow(2 * 0.05 * r2, 2)));
+    }
+    return ComputeCutoff({f3, m}, o);
+  };
+  const auto apart = with_mode(5.0);
+  ASSERT_EQ(apart.status, ModalStatus::Ok) << apart.message;
+  {
+    const auto h = [](double x) {
+      const double r2 = x / 50;
+      return LowPass(x, 1.0, 5.0) / std::sqrt(std::pow(1 - r2 * r2, 2) + std::pow(2 * 0.05 * r2, 2));
+    };
+    double a = 4, b = 7;  // where |H| = |H(0.05 Hz)| / sqrt(2), by bisection: 5.10 Hz
+    for (int i = 0; i < 60; ++i) (h(0.5 * (a + b)) > h(0.05) / std::sqrt(2.0) ? a : b) = 0.5 * (a + b);
+    EXPECT_NEAR(*apart.cutoff_Hz / a, 1.0, 1e-3);
+  }
+  const auto propped = with_mode(15.0);
+  ASSERT_EQ(propped.status, ModalStatus::Ok) << propped.message;
+  EXPECT_GT(*propped.cutoff_Hz, 52.0);
   std::vector<double> lp, lp2;
   for (double x : f) {
     lp.push_back(LowPass(x, 1.0, 5.0));
