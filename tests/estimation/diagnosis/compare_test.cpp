@@ -12,6 +12,7 @@
 #include "estimation/diagnosis/compare.hpp"
 
 #include "estimation/calibration/calibration.hpp"
+#include "tests/estimation/calibration/synthetic_helpers.hpp"
 #include "models/assembly.hpp"
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
@@ -241,21 +242,8 @@ sensors:
 ttfrf: {output: T_out}
 )";
   const models::Model m = models::LoadModelFromString(kChain, "chain_3.yaml");
-  data::Dataset ds;
-  ds.hardware = "synthetic";
-  for (double s : kSpeeds) {
-    data::MeasuredPoint pt;
-    pt.id = fmt::format("{:g}rpm", s);
-    pt.output_speed_rpm = s;
-    pt.dynamic_torque_Nm = 10;
-    pt.frequency_Hz = Tones(5, 100, 0.25);
-    pt.coherence.assign(pt.frequency_Hz.size(), 0.9999);
-    const models::Assembly a(*m.network, m.parameters.values(), {s * models::kRpmToRadPerS, 0, 10});
-    const models::Ttfrf t = models::ComputeTtfrf(a, pt.frequency_Hz);
-    pt.ttfrf = t.magnitude;
-    pt.phase_deg = t.phase_deg;
-    ds.points.push_back(std::move(pt));
-  }
+  data::Dataset ds = calibration::testing::PerfectDataset(m, kSpeeds, Tones(5, 100, 0.25));
+  for (auto& pt : ds.points) pt.coherence.assign(pt.frequency_Hz.size(), 0.9999);  // sigmas for the bootstrap
   const auto cfg = calibration::ParseCalibConfig(
       "model: chain_3.yaml\ndataset: synthetic.h5\nbands: [5, 100]\n"
       "parameters:\n  - {path: k2.stiffness, lower: 1000 Nm/rad, upper: 9000 Nm/rad}\n"
@@ -291,6 +279,37 @@ ttfrf: {output: T_out}
   const Trend& t = TrendOf(off, "second.fn_error_pct");
   EXPECT_EQ(t.classification, "constant") << t.sentence;
   EXPECT_THAT(t.sentence, HasSubstr("second fn error"));
+  // a mode that moves with speed (k2 rising 12 % per 500 rpm: fn +4.6 .. +5.6 % a step) is
+  // followed within its gate (0.1) and lost beyond a tighter one (0.02): no band, no features
+  const auto upper_root = [&](double kk2) {
+    const double bb = k1 * (1 / J1 + 1 / J2) + kk2 * (1 / J2 + 1 / J3), cc = k1 * kk2 * (J1 + J2 + J3) / (J1 * J2 * J3);
+    return std::sqrt((bb + std::sqrt(bb * bb - 4 * cc)) / 2) / (2 * M_PI);
+  };
+  const auto k2_at = [&](double rpm) { return k2 * (1 + 0.12 * (rpm / 500 - 1)); };
+  data::Dataset moving;
+  for (double rpm : kSpeeds) {
+    models::Model ms = m;
+    ms.parameters.Set("k2.stiffness", k2_at(rpm));
+    auto one = calibration::testing::PerfectDataset(ms, {rpm}, Tones(5, 100, 0.25));
+    moving.points.push_back(one.points[0]);
+  }
+  for (const double gate : {0.1, 0.02}) {
+    auto gc = cfg;
+    gc.objective.track[0].gate = gate;
+    const calibration::Problem mp(gc, m, moving);
+    const Comparison mc = Compare(mp, Initial(mp));
+    for (size_t i = 0; i < mc.points.size(); ++i) {
+      SCOPED_TRACE(fmt::format("gate {} at {}", gate, mc.points[i].id));
+      const auto& tm = mc.points[i].modes[0];
+      if (gate == 0.1 || i == 0) {
+        ASSERT_TRUE(tm.band && tm.fn_Hz.test);
+        EXPECT_NEAR(*tm.fn_Hz.test / upper_root(k2_at(kSpeeds[i])), 1.0, 3e-3);
+      } else {
+        EXPECT_FALSE(tm.band);
+        EXPECT_FALSE(tm.fn_Hz.test);
+      }
+    }
+  }
   const auto j = nlohmann::json::parse(CompareJson(off));
   EXPECT_EQ(j["track_Hz"]["second"][0].get<double>(), 40.0);
   const auto& jm = j["points"][0]["tracked_modes"][0];
