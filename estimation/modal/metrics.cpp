@@ -203,8 +203,11 @@ CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
   const double edge = std::pow(10.0, kCutoffWindow_dB / 20);
   double from = start;
   std::optional<double> touched;  // the last crossing |H| rose back from
-  for (;;) {
-    const auto c = FindCrossing(s, from, +1, level, huge, true);
+  // each touch starts the next walk strictly beyond the last (FindCrossing's sub-samples), and a
+  // cubic between two tones crosses a level at most three times: a bound, never reached
+  const size_t max_touches = 3 * tones.size() + 3;
+  for (size_t n = 0;; ++n) {
+    const auto c = n <= max_touches ? FindCrossing(s, from, +1, level, huge, true) : CrossingSearch{};
     if (c.kind != CrossingKind::Found) {
       r.status = ModalStatus::CutoffNotReached;
       r.message = fmt::format("{}: |H| stays above gain/sqrt(2) = {} up to the last tone {} Hz{}", ctx, level, tones.f.back(),

@@ -431,6 +431,58 @@ TEST(CompareFlags, ValueFarFromItsStatedInitialWithoutPrior) {
             "effect is absorbed here");
 }
 
+// A point where one side has a cut-off and the other none is flagged, with the other side's
+// value and why. The shaft damped to zeta 1 is a low-pass, |H| = r sqrt(1 + 4 x^2) / (1 + x^2)
+// (x = f / 21.8 Hz), crossing the level near x^2 = 3 + sqrt(8) (52.6 Hz against r / sqrt(2)); the
+// "measured" |H| sinks to a plateau 3.2 dB below r and never reaches the level: no cut-off.
+TEST(Compare, AMissingCutoffOnOneSideIsFlagged) {
+  models::Model m = Model();
+  const double jr = 0.067 * 1.34 / (0.067 + 1.34), r = 1.34 / (0.067 + 1.34);
+  m.parameters.Set("shaft.damping", 2 * std::sqrt(kK * jr));  // zeta 1
+  data::Dataset ds = calibration::testing::PerfectDataset(m, {1000}, Tones(1, 120, 1));
+  auto& pt = ds.points[0];
+  pt.clutch = "open";
+  pt.coherence.assign(pt.frequency_Hz.size(), 0.9999);
+  for (size_t i = 0; i < pt.frequency_Hz.size(); ++i) pt.ttfrf[i] = r * std::pow(10.0, -3.2 * (1 - std::exp(-pt.frequency_Hz[i] / 10)) / 20);
+  const auto cfg = calibration::ParseCalibConfig(
+      "model: shaft_2dof.yaml\ndataset: synthetic.h5\nbands: [1, 120]\n"
+      "parameters:\n  - {path: shaft.stiffness, lower: 500 Nm/rad, upper: 3000 Nm/rad}\n"
+      "objective: {magnitude_db: 1, lowpass_gain_below: 3 Hz}\n",
+      "calib.yaml", "");
+  const calibration::Problem p(cfg, m, ds);
+  const Comparison c = Compare(p, Initial(p));
+  ASSERT_EQ(c.points.size(), 1u);
+  const auto& cut = c.points[0].cutoff_Hz;
+  EXPECT_FALSE(cut.test);
+  ASSERT_TRUE(cut.model);
+  // the 0 Hz gain is extrapolated from the 1-3 Hz tones (1/|H|^2 a line in f^2, ComputeCutoff), so
+  // the level is that gain over sqrt(2); the crossing of the closed form by bisection
+  const double fn = std::sqrt(kK / jr) / (2 * M_PI);
+  const auto h = [&](double f) {
+    const double x = f / fn;
+    return r * std::sqrt(1 + 4 * x * x) / (1 + x * x);
+  };
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (double f : {1.0, 2.0, 3.0}) {
+    const double x = f * f, y = 1 / (h(f) * h(f));
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double g1 = (3 * sxy - sx * sy) / (3 * sxx - sx * sx), g0 = (sy - g1 * sx) / 3;
+  const double level = 1 / std::sqrt(g0) / std::sqrt(2.0);
+  double lo = 30, hi = 100;  // above the zeta-1 bump at fn
+  for (int i = 0; i < 60; ++i) (h(0.5 * (lo + hi)) > level ? lo : hi) = 0.5 * (lo + hi);
+  EXPECT_NEAR(*cut.model / lo, 1.0, 2e-3);  // natural spline on 1 Hz tones
+  EXPECT_FALSE(cut.error);
+  int flagged = 0;
+  for (const auto& f : c.flags) {
+    if (f.kind != "cutoff_unavailable") continue;
+    ++flagged;
+    EXPECT_THAT(f.sentence, HasSubstr(fmt::format("no cut-off in the test (the model's: {:.3g} Hz)", *cut.model)));
+    EXPECT_THAT(f.sentence, HasSubstr("ComputeCutoff: |H| stays above gain/sqrt(2)")) << f.sentence;  // the why
+  }
+  EXPECT_EQ(flagged, 1);
+}
+
 TEST(Compare, WithoutCoherenceThereAreNoSigmas) {
   const calibration::Problem p(Config(), Model(), Dataset(kSpeeds, [](double) { return kK; }, -1));
   const Comparison c = Compare(p, Initial(p));
