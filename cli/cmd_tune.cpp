@@ -24,6 +24,9 @@ struct TuneArgs {
 };
 
 int RunTuneCommand(const TuneArgs& a) {
+  // from the start: a stop while the TUNE file and its model load (seconds on a loaded machine)
+  // is reported like one during the search, not left to the default handler
+  const InterruptGuard interrupt;
   models::Model model;
   tune::TuneConfig cfg = tune::LoadTuneConfig(a.tune, &model);
   if (a.quiet) cfg.solver.progress = false;
@@ -36,7 +39,6 @@ int RunTuneCommand(const TuneArgs& a) {
     return kExitOk;
   }
   CheckOutputFolderHoldsNoInput("--out", a.out, {a.tune, cfg.model_path, cfg.confirm_plan});
-  const InterruptGuard interrupt;
   OutputFolder folder(a.out, "tune", a.force);
   folder.AddInputs({a.tune, cfg.model_path, cfg.confirm_plan});
   const tune::Tuner tuner(std::move(cfg), std::move(model));
