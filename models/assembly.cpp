@@ -471,11 +471,18 @@ void Assembly::ComputeSteadyState() {
     q0_ = q_start, z0_ = z_start, a = a_start;  // report the first attempt's residual
     residual(a, r);
   }
+  std::string clutch;
+  for (const auto& e : net_->elements) {
+    if (e->AsStickSlip() && clutch.empty()) {
+      clutch = fmt::format(" ({} '{}' carries no torque at rest here: a stuck clutch's torque is the simulation's constraint torque; "
+                           "start with the torques balanced, e.g. ramp a source up from zero)", e->type(), e->name());
+    }
+  }
   throw ComputationError(fmt::format(
       "{}: no steady state at {:.6g} rpm with {:.6g} Nm mean torque: the torques do not balance (residual {:.3g} Nm); "
-      "a speed controller or a ground element must absorb the mean torque",
+      "a speed controller or a ground element must absorb the mean torque{}",
       net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm,
-      w.cwiseProduct(r).cwiseAbs().maxCoeff()));
+      w.cwiseProduct(r).cwiseAbs().maxCoeff(), clutch));
 }
 
 double Assembly::SensorValue(int sensor, double t, const double* q, const double* qd, const double* z) const {

@@ -68,6 +68,29 @@ struct TanhLaw {
   double slip_speed = 1;  // rad/s
 };
 
+// Exact stick-slip friction between an element's two ports (clutch, one_way_clutch,
+// models/elements/clutch.hpp). The time simulation keeps each such element's mode itself:
+// sliding (the torque below, opposing the relative speed w_rel = w_0 - w_1), stuck (w_rel held
+// at zero by a constraint torque while that stays within the break-away torques) or
+// disengaged; it switches modes at state events (models/simulation/simulator.hpp). Every value
+// is in SI at time t with the parameter vector p.
+class StickSlipLaw {
+ public:
+  virtual ~StickSlipLaw() = default;
+  // A freewheel in parallel: w_rel may not become negative (port 0 may overrun port 1, never
+  // lag it), whatever the torque; the element never disengages.
+  virtual bool OneWay() const = 0;
+  // The normal force (N); <= 0: disengaged (a clutch then carries nothing).
+  virtual double NormalForce(const double* p, double t) const = 0;
+  // Magnitude of the sliding torque (N m, >= 0) at relative speed magnitude `slip` (rad/s).
+  virtual double SlidingTorque(const double* p, double t, double slip) const = 0;
+  // d SlidingTorque / d slip (N m s/rad).
+  virtual double SlidingSlope(const double* p, double t, double slip) const = 0;
+  // The largest torque the stuck element holds against sliding in `direction` (+1: w_rel would
+  // grow positive, -1: negative); +inf where it never slides that way (a freewheel's -1).
+  virtual double BreakAwayTorque(const double* p, double t, int direction) const = 0;
+};
+
 // What elements and constraints share: a name, ports (node indices, kGround for ground) and
 // the parameter indices they read.
 class NetworkPart {
@@ -168,6 +191,11 @@ class Element : public NetworkPart {
   // Whether the element's own time signals do not repeat (a source's ramps, steps, tables and
   // sines that start at a time, models/waveform.hpp): the virtual test's periodic records refuse them.
   virtual bool HasAperiodicSignals() const { return false; }
+  // Times (s) where the element's own time signals jump or kink (models/waveform.hpp corners):
+  // the time simulation stops and restarts there. Default none.
+  virtual std::vector<double> EventTimes(const double* p) const { return {}; }
+  // Exact stick-slip friction (StickSlipLaw), or null.
+  virtual const StickSlipLaw* AsStickSlip() const { return nullptr; }
 };
 
 // A linear holonomic constraint among node angles: sum_i a_i theta_i = 0 (gears, planetary,

@@ -2,6 +2,7 @@
 #include "models/element_builder.hpp"
 #include "models/elements/cpa.hpp"
 #include "models/elements/flow_inertia.hpp"
+#include "models/elements/clutch.hpp"
 #include "models/elements/friction.hpp"
 #include "models/elements/gear.hpp"
 #include "models/elements/lash.hpp"
@@ -32,6 +33,8 @@ const std::vector<ElementType>& ElementTypes() {
       {"lash", "elasto-backlash: dead zone +-b/2, then a spring-damper that never pulls", {"between", "stiffness", "damping", "backlash"}, BuildLash, false, ElementType::Pinning::Nodes},
       {"pi_speed_controller", "PI speed controller on a node", {"node", "kp", "ki", "reference"}, BuildPiSpeedController},
       {"friction", "tanh Coulomb friction F(mean speed) tanh(dw / w_s)", {"between", "torque", "slip_speed"}, BuildFriction, false, ElementType::Pinning::Nodes},
+      {"clutch", "exact stick-slip clutch: cgeo mu(slip) fn(t) sliding, stuck up to peak times that (state events)", {"between", "mu", "peak", "cgeo", "fn_max", "engagement"}, BuildClutch},
+      {"one_way_clutch", "clutch with a freewheel in parallel: port 0 may overrun port 1, never lag it", {"between", "mu", "peak", "cgeo", "fn_max", "engagement"}, BuildOneWayClutch},
       {"staged_spring", "piecewise-linear multi-stage spring with end stop", {"between", "stiffness", "knees", "stop", "stiffening"}, BuildStagedSpring, false, ElementType::Pinning::Nodes},
       {"cpa", "centrifugal pendulum absorber on a host node", {"host", "mass", "pivot_radius", "arm", "order", "damping", "count", "friction", "slip_speed"}, BuildCpa, false, ElementType::Pinning::Builder},
       {"torque_converter", "hydrodynamic torque converter, open clutch: capacity factor K(SR), torque ratio TR(SR), stator on a one-way clutch", {"pump", "turbine", "capacity_factor", "torque_ratio", "lag"}, BuildTorqueConverter},

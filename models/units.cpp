@@ -63,6 +63,8 @@ const UnitEntry kUnits[] = {
     {"mm^2", Quantity::Area, 1e-6},
     {"kg/m^3", Quantity::Density, 1.0},
     {"g/cm^3", Quantity::Density, 1e3},
+    {"N", Quantity::Force, 1.0},
+    {"kN", Quantity::Force, 1e3},
 };
 
 std::string Normalise(std::string_view unit) {
@@ -115,6 +117,7 @@ const char* QuantityName(Quantity q) {
     case Quantity::CapacityFactor: return "capacity factor";
     case Quantity::Area: return "area";
     case Quantity::Density: return "density";
+    case Quantity::Force: return "force";
   }
   return "?";
 }
@@ -136,6 +139,7 @@ const char* SiUnit(Quantity q) {
     case Quantity::CapacityFactor: return "rad/s/sqrt(Nm)";
     case Quantity::Area: return "m^2";
     case Quantity::Density: return "kg/m^3";
+    case Quantity::Force: return "N";
   }
   return "";
 }
@@ -176,6 +180,7 @@ QuantityRange AcceptedRange(Quantity q) {
     case Quantity::CapacityFactor: return {1e-3, 1e5};       // rad/s/sqrt(Nm) (~0.01 to 1e6 rpm/sqrt(Nm))
     case Quantity::Area: return {1e-12, 1e3};                // m^2
     case Quantity::Density: return {1e-3, 1e5};              // kg/m^3
+    case Quantity::Force: return {tiny, 1e8};                // N
   }
   return {tiny, 1e12};
 }

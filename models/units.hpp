@@ -24,6 +24,7 @@ enum class Quantity {
   CapacityFactor,     // rad/s per sqrt(N m) (torque converter K = w_p / sqrt(tau_p); quoted in rpm/sqrt(Nm))
   Area,               // m^2
   Density,            // kg/m^3
+  Force,              // N (a clutch's normal force)
 };
 
 const char* QuantityName(Quantity q);

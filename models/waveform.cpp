@@ -64,6 +64,22 @@ double Waveform::Integral(double t) const {
   return offset * t + part;
 }
 
+void Waveform::AppendCorners(std::vector<double>& out) const {
+  switch (kind) {
+    case Kind::Step:
+    case Kind::Sine:
+      out.push_back(start_s);
+      break;
+    case Kind::Ramp:
+      out.push_back(start_s);
+      out.push_back(start_s + duration_s);
+      break;
+    case Kind::Table:
+      out.insert(out.end(), time_s.begin(), time_s.end());
+      break;
+  }
+}
+
 std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool offsets) {
   if (!list.IsSequence()) list.Fail("must be a list of {type: ramp | step | sine | table, ...}");
   std::vector<Waveform> out;
@@ -130,6 +146,14 @@ double WaveformsIntegral(const std::vector<Waveform>& w, double t) {
   double v = 0;
   for (const auto& x : w) v += x.Integral(t);
   return v;
+}
+
+std::vector<double> WaveformsCorners(const std::vector<Waveform>& w) {
+  std::vector<double> out;
+  for (const auto& x : w) x.AppendCorners(out);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 }  // namespace ttfit::models

@@ -27,6 +27,9 @@ struct Waveform {
   double Value(double t) const;
   // int_0^t Value(tau) d tau, for t >= 0.
   double Integral(double t) const;
+  // The times where the value or its slope jumps (a step's start, a ramp's two ends, a sine's
+  // start, a table's knots), appended to `out`.
+  void AppendCorners(std::vector<double>& out) const;
 };
 
 // The `waveforms:` list of a source: each item `{type: ramp | step | sine | table, ...}` with its
@@ -37,11 +40,13 @@ struct Waveform {
 //   table: time: [..] (ascending, at least 2), value: [..] (as many), offset (0)
 // Errors name the item and the key (ModelError through ConfigNode::Fail). With offsets false
 // (a speed source, whose waveforms are changes from its start) an `offset` key is refused.
-// The integrator is not stopped at a waveform's corners: its error control follows a step or a
-// ramp's knee, but a table pulse shorter than the integrator's step may be passed over.
+// The simulator stops and restarts the integration at every corner (Element::EventTimes), so a
+// step is taken exactly and a table pulse shorter than the integrator's step is not passed over.
 std::vector<Waveform> ParseWaveforms(const ConfigNode& list, Quantity q, bool offsets = true);
 
 double WaveformsValue(const std::vector<Waveform>& w, double t);
 double WaveformsIntegral(const std::vector<Waveform>& w, double t);
+// Every waveform's corners, sorted, without repeats.
+std::vector<double> WaveformsCorners(const std::vector<Waveform>& w);
 
 }  // namespace ttfit::models

@@ -33,6 +33,7 @@ class SpeedSource : public Element {
   double Signal(const std::string& name, const ElementState& s) const override;
   std::vector<double> OwnFrequencies_Hz(const double* p) const override;
   bool HasAperiodicSignals() const override { return !waveforms_.empty(); }
+  std::vector<double> EventTimes(const double*) const override { return WaveformsCorners(waveforms_); }
 
   // Reference speed minus mean speed and reference angle minus the mean motion at time t.
   double SpeedOffset(const double* p, double t) const;

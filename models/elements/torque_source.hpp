@@ -23,6 +23,7 @@ class TorqueSource : public Element {
   double CarriedTorque(const ElementState& s) const override;
   std::vector<double> OwnFrequencies_Hz(const double* p) const override;
   bool HasAperiodicSignals() const override { return !waveforms_.empty(); }
+  std::vector<double> EventTimes(const double*) const override { return WaveformsCorners(waveforms_); }
 
  private:
   double Torque(const ElementState& s) const;

@@ -95,6 +95,7 @@ struct Simulator::Impl {
   SolverPtr ls;
   CvodePtr mem;
   bool initialized = false;  // CVodeInit done
+  bool roots_initialized = false;  // CVodeRootInit done
   double t = 0;
   bool last_adaptive = false;  // the last Run() integrated with CVODE
 
@@ -113,6 +114,7 @@ struct Simulator::Impl {
     const Element* el = nullptr;
     int n = 0, ns = 0, fs = 0;
     int coord[kMaxLocal] = {};
+    bool switched = false;  // a stick-slip element: its torque comes from its mode (switches)
   };
   std::vector<ElementRec> recs;
   bool t_identity = false;
@@ -120,6 +122,25 @@ struct Simulator::Impl {
   Eigen::VectorXd phi_c, w_c, f_c;
   ElementState es;
   LocalVector lf, lzd;
+  // Stick-slip elements (StickSlipLaw): their modes, kept here and switched at state events.
+  struct Switch {
+    int element = -1;
+    const StickSlipLaw* law = nullptr;
+    int c0 = kGround, c1 = kGround;  // the ports' coordinates
+    Eigen::RowVectorXd g;            // w_rel = dm + g q'
+    double dm = 0;                   // mean relative speed
+    int mode = 0;                    // kSlideForward / kSlideBackward / kStuck / kFree
+    double lambda = 0;               // stuck: the constraint torque on port 0 (N m)
+  };
+  static constexpr int kStuck = 0, kSlideForward = 1, kSlideBackward = -1, kFree = 2;  // Modelica's mode codes
+  std::vector<Switch> sw;
+  std::vector<int> stuck;            // indices into sw of the stuck ones
+  std::vector<int> switch_of;        // per element: its index into sw, or -1
+  Eigen::MatrixXd Gs, MiGt, Ss;      // rows of the stuck ones, M^-1 G^T, G M^-1 G^T
+  Eigen::VectorXd lam, xd_scratch;
+  std::vector<double> corners;       // elements' event times, sorted
+  long events = 0;                   // mode switches and corner restarts of the last Run()
+  bool modes_valid = false;          // the modes belong to the state in y (false after a reset)
   // Fixed-step path.
   double rho = -1;  // spectral radius of the Jacobian at the steady state (< 0: not computed)
   Eigen::VectorXd k1, k2, k3, k4, xtmp;
@@ -165,8 +186,12 @@ struct Simulator::Impl {
       r.ns = r.el->NumStates();
       r.fs = net.first_state(static_cast<int>(e));
       for (int i = 0; i < r.n; ++i) r.coord[i] = net.LocalCoord(static_cast<int>(e), i);
+      r.switched = r.el->AsStickSlip() != nullptr;
       recs.push_back(r);
+      for (double te : r.el->EventTimes(a->params().data())) corners.push_back(te);
     }
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
     t_identity = a->T().rows() == n && a->T().isIdentity(0.0);
     exc = net.excitation_node;
     phi_c.setZero(a->num_coords());
@@ -182,6 +207,41 @@ struct Simulator::Impl {
         if (q_coord[static_cast<size_t>(j)] < 0 && T(c, j) == 1.0 && T.row(c).cwiseAbs().sum() == 1.0) q_coord[static_cast<size_t>(j)] = c;
       }
     }
+    BuildSwitches();
+  }
+
+  void BuildSwitches() {
+    const Network& net = a->network();
+    const Eigen::MatrixXd& T = a->T();
+    switch_of.assign(recs.size(), -1);
+    for (size_t e = 0; e < recs.size(); ++e) {
+      if (!recs[e].switched) continue;
+      Switch x;
+      x.element = static_cast<int>(e);
+      x.law = recs[e].el->AsStickSlip();
+      x.c0 = recs[e].coord[0];
+      x.c1 = recs[e].coord[1];
+      x.g = Eigen::RowVectorXd::Zero(n);
+      if (x.c0 != kGround) x.g += T.row(x.c0), x.dm += a->mean_speed()[x.c0];
+      if (x.c1 != kGround) x.g -= T.row(x.c1), x.dm -= a->mean_speed()[x.c1];
+      if (x.g.cwiseAbs().maxCoeff() == 0.0) {
+        throw ModelError(fmt::format("{}: {} '{}' joins nodes that already turn as one (gears or pins): it could never slip",
+                                     net.source_file, recs[e].el->type(), recs[e].el->name()));
+      }
+      switch_of[e] = static_cast<int>(sw.size());
+      sw.push_back(std::move(x));
+    }
+    for (const auto& s_ : net.sensors) {
+      for (int e : s_.elements) {
+        if (recs[static_cast<size_t>(e)].switched) {
+          throw std::invalid_argument(fmt::format("{}: sensor '{}' reads the torque of {} '{}', which only the simulation's mode knows: "
+                                                  "sample '{}.tau' instead, or a sensor on an element beside it",
+                                                  net.source_file, s_.name, recs[static_cast<size_t>(e)].el->type(),
+                                                  recs[static_cast<size_t>(e)].el->name(), recs[static_cast<size_t>(e)].el->name()));
+        }
+      }
+    }
+    xd_scratch.setZero(N);
   }
 
   static void ErrHandler(int, const char* module, const char* function, char* msg, void* data) {
@@ -207,6 +267,13 @@ struct Simulator::Impl {
       llt.solveInPlace(acc);
     } else {
       acc.noalias() = Minv * fq;
+    }
+    if (!stuck.empty()) {
+      // The stuck elements' constraint torques: G acc = 0 with acc = M^-1 (fq + G^T lambda).
+      StuckMatrices();
+      lam = Ss.ldlt().solve(-(Gs * acc));
+      acc.noalias() += MiGt * lam;
+      for (size_t k = 0; k < stuck.size(); ++k) sw[static_cast<size_t>(stuck[k])].lambda = lam[static_cast<Eigen::Index>(k)];
     }
     zd = zdot;
     for (int i = 0; i < N; ++i) {
@@ -239,6 +306,7 @@ struct Simulator::Impl {
     es.t = tt;
     es.mean_only = false;
     for (const ElementRec& r : recs) {
+      if (r.switched) continue;  // below, from its mode
       es.phi.resize(r.n);
       es.w.resize(r.n);
       es.mean_w.resize(r.n);
@@ -261,11 +329,139 @@ struct Simulator::Impl {
         if (r.coord[i] != kGround) f_c[r.coord[i]] += lf[i];
       for (int i = 0; i < r.ns; ++i) zdot[r.fs + i] = lzd[i];
     }
+    for (const Switch& x : sw) {
+      if (x.mode != kSlideForward && x.mode != kSlideBackward) continue;
+      const double w = (x.c0 == kGround ? 0.0 : w_c[x.c0]) - (x.c1 == kGround ? 0.0 : w_c[x.c1]);
+      const double tau = x.mode * x.law->SlidingTorque(es.p, tt, w);
+      if (x.c0 != kGround) f_c[x.c0] -= tau;
+      if (x.c1 != kGround) f_c[x.c1] += tau;
+    }
     if (exc >= 0) f_c[exc] += uu;
     if (t_identity) {
       fq = f_c;
     } else {
       fq.noalias() = a->T().transpose() * f_c;
+    }
+  }
+
+  // Gs, MiGt = M^-1 Gs^T and Ss = Gs M^-1 Gs^T of the stuck elements (the mass factored in llt
+  // when it depends on the configuration, else Minv).
+  void StuckMatrices() {
+    const Eigen::Index m = static_cast<Eigen::Index>(stuck.size());
+    Gs.resize(m, n);
+    for (Eigen::Index k = 0; k < m; ++k) Gs.row(k) = sw[static_cast<size_t>(stuck[static_cast<size_t>(k)])].g;
+    if (a->has_configuration_mass()) {
+      MiGt = llt.solve(Gs.transpose());
+    } else {
+      MiGt.noalias() = Minv * Gs.transpose();
+    }
+    Ss.noalias() = Gs * MiGt;
+  }
+
+  double RelativeSpeed(const Switch& x, const double* v) const {
+    return x.dm + x.g.dot(Eigen::Map<const Eigen::VectorXd>(v, n));
+  }
+
+  // Two root functions per stick-slip element, by its mode (each crosses zero where the mode
+  // ends): sliding d: d w_rel (the slip stops) and, for a clutch, the normal force (it
+  // disengages); stuck: tau_break(+1) + lambda and tau_break(-1) - lambda (the constraint
+  // torque reaches a break-away torque); disengaged: the normal force (it engages).
+  bool Roots(double tt, const double* x, double* gout) {
+    if (!Evaluate(tt, x, xd_scratch.data())) return false;
+    for (size_t i = 0; i < sw.size(); ++i) {
+      const Switch& w = sw[i];
+      double r0 = 1, r1 = 1;
+      if (w.mode == kSlideForward || w.mode == kSlideBackward) {
+        r0 = w.mode * RelativeSpeed(w, x + n);
+        if (!w.law->OneWay()) r1 = w.law->NormalForce(es.p, tt);  // it disengages
+      } else if (w.mode == kFree) {
+        r1 = w.law->NormalForce(es.p, tt);
+      } else {
+        const double up = w.law->BreakAwayTorque(es.p, tt, +1), down = w.law->BreakAwayTorque(es.p, tt, -1);
+        r0 = std::isfinite(up) ? up + w.lambda : 1.0;
+        r1 = std::isfinite(down) ? down - w.lambda : 1.0;
+      }
+      gout[2 * i] = r0;
+      gout[2 * i + 1] = r1;
+    }
+    return true;
+  }
+
+  static int RootFn(sunrealtype tt, N_Vector yv, sunrealtype* gout, void* data) {
+    auto* im = static_cast<Impl*>(data);
+    try {
+      return im->Roots(tt, N_VGetArrayPointer(yv), gout) ? 0 : 1;
+    } catch (...) {
+      im->error = std::current_exception();
+      return -1;
+    }
+  }
+
+  // The modes at time tt from the state in y (at the start of a run, at a corner, or at a root:
+  // `fired` flags each element whose root functions crossed). An engaged element is stuck where
+  // w_rel is zero (or its slip just stopped) and its constraint torque stays within the break-
+  // away torques; the one furthest beyond them slides the way the torque drives it, and the rest
+  // are solved again. The stuck ones' speeds are projected onto w_rel = 0 (momentum kept).
+  void SelectModes(double tt, const std::vector<char>* fired) {
+    double* x = N_VGetArrayPointer(y.get());
+    const double* p = es.p;
+    const double tol_w = 10.0 * opt.atol_speed;
+    const Network& net = a->network();
+    for (size_t i = 0; i < sw.size(); ++i) {
+      Switch& w = sw[i];
+      const double wr = RelativeSpeed(w, x + n);
+      const bool hit = fired && (*fired)[i];
+      if (!w.law->OneWay() && w.law->NormalForce(p, tt) <= 0) {
+        w.mode = kFree;
+      } else if (hit || std::abs(wr) <= tol_w || (w.mode == kStuck && modes_valid)) {
+        w.mode = kStuck;
+      } else if (w.law->OneWay() && wr < 0) {
+        throw ComputationError(fmt::format("{}: one_way_clutch '{}' has w_rel = {:.6g} rad/s < 0 at t = {:.9g} s: its freewheel "
+                                           "cannot turn backwards (start port 0 at or above port 1's speed)",
+                                           net.source_file, recs[static_cast<size_t>(w.element)].el->name(), wr, tt));
+      } else {
+        w.mode = wr > 0 ? kSlideForward : kSlideBackward;
+      }
+    }
+    modes_valid = true;
+    for (size_t guard = 0; guard <= sw.size(); ++guard) {
+      stuck.clear();
+      for (size_t i = 0; i < sw.size(); ++i)
+        if (sw[i].mode == kStuck) stuck.push_back(static_cast<int>(i));
+      if (stuck.empty()) return;
+      if (a->has_configuration_mass()) {
+        a->ComputeMass(x, Mq);
+        llt.compute(Mq);
+      }
+      StuckMatrices();
+      const Eigen::FullPivLU<Eigen::MatrixXd> lu(Ss);
+      if (lu.rank() < Ss.rows()) {
+        throw ComputationError(fmt::format("{}: at t = {:.9g} s the stuck clutches hold a closed loop (their constraints are dependent): "
+                                           "the torques they carry are not determined", net.source_file, tt));
+      }
+      // Project the speeds onto the stuck set (w_rel = 0) and find the constraint torques.
+      Eigen::Map<Eigen::VectorXd> v(x + n, n);
+      Eigen::VectorXd target(static_cast<Eigen::Index>(stuck.size()));
+      for (size_t k = 0; k < stuck.size(); ++k) target[static_cast<Eigen::Index>(k)] = -sw[static_cast<size_t>(stuck[k])].dm;
+      v -= MiGt * lu.solve(Gs * v - target);
+      if (!Evaluate(tt, x, xd_scratch.data())) {
+        throw ComputationError(fmt::format("{}: the equations of motion are not finite at t = {:.9g} s", net.source_file, tt));
+      }
+      int worst = -1, dir = 0;
+      double worst_excess = -INFINITY;
+      for (int k : stuck) {
+        const Switch& w = sw[static_cast<size_t>(k)];
+        const double up = w.law->BreakAwayTorque(p, tt, +1), down = w.law->BreakAwayTorque(p, tt, -1);
+        // Where this element's root just fired, a torque at its limit (to round-off) breaks away.
+        const bool hit = fired && (*fired)[static_cast<size_t>(k)];
+        const double tol = hit ? 1e-12 * (std::abs(w.lambda) + (std::isfinite(up) ? up : 0.0) + (std::isfinite(down) ? down : 0.0)) : 0.0;
+        const double e_up = -w.lambda - up, e_down = w.lambda - down;  // > 0: beyond the break-away torque
+        if (!(e_up > -tol || e_down > -tol)) continue;
+        const double e = std::max(e_up, e_down) / (std::abs(w.lambda) + 1e-300);
+        if (e > worst_excess) worst = k, worst_excess = e, dir = e_up >= e_down ? kSlideForward : kSlideBackward;
+      }
+      if (worst < 0) return;
+      sw[static_cast<size_t>(worst)].mode = dir;
     }
   }
 
@@ -284,6 +480,12 @@ struct Simulator::Impl {
       Jd.block(n, 0, n, n).noalias() = -Minv * tan.K;
       Jd.block(n, n, n, n).noalias() = -Minv * tan.C;
       if (nz) Jd.block(n, 2 * n, n, nz).noalias() = -Minv * tan.Kz;
+    }
+    if (!stuck.empty()) {
+      // acc = (I - M^-1 G^T S^-1 G) M^-1 f with the stuck elements' constraints.
+      StuckMatrices();
+      const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n) - MiGt * Ss.ldlt().solve(Gs);
+      Jd.block(n, 0, n, N) = P * Jd.block(n, 0, n, N);
     }
     if (nz) {
       Jd.block(2 * n, 0, nz, n) = tan.Zp;
@@ -467,7 +669,7 @@ struct Simulator::Impl {
   // stops) and no configuration-dependent mass (pendulums). Speed sources prescribe motion
   // (left to BDF as well).
   bool SmoothForFixedStep() const {
-    if (a->has_configuration_mass()) return false;
+    if (a->has_configuration_mass() || !sw.empty()) return false;
     for (const ElementRec& r : recs) {
       const std::string ty = r.el->type();
       if (ty == "lash" || ty == "staged_spring" || ty == "cpa" || ty == "speed_source") return false;
@@ -487,6 +689,90 @@ struct Simulator::Impl {
     throw ComputationError(fmt::format("{}: fixed-step RK4 simulation went non-finite after t = {:.9g} s (largest weighted state: {}, x[{}]); "
                                        "the step is too long for the model (use the BDF integrator)",
                                        a->network().source_file, t, StateName(worst), worst));
+  }
+
+  bool CornerWithin(double lo, double hi) const {
+    const auto it = std::upper_bound(corners.begin(), corners.end(), lo);
+    return it != corners.end() && *it < hi;
+  }
+
+  // CVODE through the output times with state events: it stops at every corner of the elements'
+  // time signals and at every root of the stick-slip elements' mode functions (Roots), selects
+  // the modes there (SelectModes) and restarts (CVodeReInit: a new BDF history after the jump).
+  template <class SampleFn>
+  void RunWithEvents(std::span<const double> output_times, const SampleFn& sample, SimulationResult& res) {
+    last_adaptive = true;
+    events = 0;
+    SelectModes(t, nullptr);
+    Start();
+    const int nsw = static_cast<int>(sw.size());
+    if (nsw > 0 && !roots_initialized) {
+      Check(CVodeRootInit(mem.get(), 2 * nsw, &Impl::RootFn), "CVodeRootInit");
+      Check(CVodeSetNoInactiveRootWarn(mem.get()), "CVodeSetNoInactiveRootWarn");
+      roots_initialized = true;
+    }
+    long steps_done = 0, rhs_done = 0, jac_done = 0;
+    const auto accumulate = [&]() {
+      long v = 0;
+      CVodeGetNumSteps(mem.get(), &v), steps_done += v;
+      CVodeGetNumRhsEvals(mem.get(), &v), rhs_done += v;
+      CVodeGetNumJacEvals(mem.get(), &v), jac_done += v;
+    };
+    const auto restart = [&](const std::vector<char>* fired) {
+      accumulate();
+      ++events;
+      SelectModes(t, fired);
+      Check(CVodeReInit(mem.get(), t, y.get()), "CVodeReInit");
+    };
+    std::vector<int> found(static_cast<size_t>(2 * nsw));
+    std::vector<char> fired(static_cast<size_t>(nsw));
+    const double t_end = output_times.back();
+    size_t ci = 0;
+    double same_time = NAN;
+    int same_count = 0;
+    for (const double tout : output_times) {
+      const double eps = 1e-12 * std::max(1.0, std::abs(tout));
+      while (tout > t + eps) {
+        while (ci < corners.size() && corners[ci] <= t + eps) ++ci;
+        const bool corner = ci < corners.size() && corners[ci] < t_end - eps;
+        const double stop = corner ? corners[ci] : t_end;
+        const double target = std::min(tout, stop);
+        Check(CVodeSetStopTime(mem.get(), stop), "CVodeSetStopTime");
+        long now = 0;
+        CVodeGetNumSteps(mem.get(), &now);
+        Check(CVodeSetMaxNumSteps(mem.get(), std::max(1L, opt.max_steps - steps_done - now)), "CVodeSetMaxNumSteps");
+        double tret = t;
+        const int flag = CVode(mem.get(), target, y.get(), &tret, CV_NORMAL);
+        if (error) std::rethrow_exception(error);
+        if (flag < 0) Fail(flag, target);
+        if (flag == CV_ROOT_RETURN) {
+          t = tret;
+          Check(CVodeGetRootInfo(mem.get(), found.data()), "CVodeGetRootInfo");
+          for (int i = 0; i < nsw; ++i) fired[static_cast<size_t>(i)] = found[static_cast<size_t>(2 * i)] != 0 || found[static_cast<size_t>(2 * i + 1)] != 0;
+          if (std::abs(t - same_time) <= 1e-12 * std::max(1.0, std::abs(t))) {
+            if (++same_count > 100) {
+              throw ComputationError(fmt::format("{}: the clutches switch modes more than 100 times at t = {:.9g} s (chattering: "
+                                                 "no consistent stuck/sliding set)", a->network().source_file, t));
+            }
+          } else {
+            same_time = t, same_count = 0;
+          }
+          restart(&fired);
+          continue;
+        }
+        t = target;
+        if (corner && target == stop) {
+          restart(nullptr);
+          ++ci;
+        }
+      }
+      sample(tout);
+    }
+    accumulate();
+    res.steps = steps_done;
+    res.rhs_evaluations = rhs_done;
+    res.jacobian_evaluations = jac_done;
+    res.events = events;
   }
 
   std::vector<Probe> Resolve(const std::vector<std::string>& signals) const;
@@ -579,6 +865,15 @@ double Simulator::Impl::Sample(const Probe& p, const double* x) const {
     }
     case Probe::Kind::Tau:
     case Probe::Kind::ElementSignal: {
+      const int si = switch_of[static_cast<size_t>(p.index)];
+      if (si >= 0 && (p.kind == Probe::Kind::Tau || p.field == "mode")) {
+        // A stick-slip element's torque and mode are the simulation's (lambda refreshed at t).
+        const Switch& w = sw[static_cast<size_t>(si)];
+        if (p.kind != Probe::Kind::Tau) return w.mode;
+        if (w.mode == kStuck) return -w.lambda;
+        if (w.mode == kFree) return 0.0;
+        return w.mode * w.law->SlidingTorque(a->params().data(), t, RelativeSpeed(w, x + n));
+      }
       ElementState s;
       a->Gather(p.index, t, x, x + n, x + 2 * n, s);
       const Element& el = *net.elements[static_cast<size_t>(p.index)];
@@ -625,6 +920,7 @@ void Simulator::SetState(std::span<const double> x, double time_s) {
   }
   std::copy(x.begin(), x.end(), N_VGetArrayPointer(im.y.get()));
   im.t = time_s;
+  im.modes_valid = false;
 }
 
 void Simulator::ResetToSteadyState() {
@@ -633,6 +929,7 @@ void Simulator::ResetToSteadyState() {
   for (int i = 0; i < im.n; ++i) x[i] = im.a->q0()[i], x[im.n + i] = 0.0;
   for (int i = 0; i < im.nz; ++i) x[2 * im.n + i] = im.a->z0()[i];
   im.t = 0;
+  im.modes_valid = false;
 }
 
 void Simulator::ResetToInitialConditions() {
@@ -664,6 +961,7 @@ void Simulator::ResetToInitialConditions() {
   for (int i = 0; i < im.n; ++i) x[i] = q[i], x[im.n + i] = v[i];
   for (int i = 0; i < im.nz; ++i) x[2 * im.n + i] = 0.0;
   im.t = 0;
+  im.modes_valid = false;
 }
 
 SimulationResult Simulator::Run(std::span<const double> output_times, const std::vector<std::string>& signals,
@@ -695,6 +993,7 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
   const auto sample = [&](double tt) {
     res.time_s.push_back(tt);
     const double* x = N_VGetArrayPointer(im.y.get());
+    if (!im.stuck.empty()) im.Evaluate(tt, x, im.xd_scratch.data());  // the constraint torques at tt
     for (size_t k = 0; k < probes.size(); ++k) res.values[k].push_back(im.Sample(probes[k], x));
   };
   const double t_end = output_times.back();
@@ -713,6 +1012,10 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
     const bool fixed = how == Integrator::FixedRk4 ? std::isfinite(hmax)
                                                     : std::isfinite(hmax) && output_times.size() > 1 &&
                                                           worst <= im.opt.fixed_step_max_substeps && im.SmoothForFixedStep();
+    if (how == Integrator::FixedRk4 && !im.sw.empty()) {
+      throw ComputationError(fmt::format("{}: fixed-step RK4 cannot switch a clutch's stick-slip modes (state events): use the BDF integrator",
+                                         im.a->network().source_file));
+    }
     if (how == Integrator::FixedRk4 && !fixed) {
       throw ComputationError(fmt::format("{}: fixed-step RK4 needs a finite step bound (spectral radius {}, max_step_s {})",
                                          im.a->network().source_file, rho, im.opt.max_step_s));
@@ -732,6 +1035,10 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
       res.time_s.clear();
       for (auto& v : res.values) v.clear();
     }
+  }
+  if (integrate && (!im.sw.empty() || im.CornerWithin(im.t + eps, t_end - eps))) {
+    im.RunWithEvents(output_times, sample, res);
+    return res;
   }
   if (integrate) {
     im.last_adaptive = true;

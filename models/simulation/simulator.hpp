@@ -52,6 +52,7 @@ struct SimulationResult {
   long rhs_evaluations = 0;
   long jacobian_evaluations = 0;
   long steps = 0;
+  long events = 0;  // restarts at state events (clutch mode switches) and at time-signal corners
 };
 
 class Simulator {

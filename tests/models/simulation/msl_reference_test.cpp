@@ -19,24 +19,46 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace ttfit::models {
 namespace {
 
-void CheckAgainstReference(const std::string& model_file, const std::string& ref_file) {
+void CheckAgainstReference(const std::string& model_file, const std::string& ref_file, const std::vector<std::string>& skip = {}) {
   const auto tubes = reference::CompareWithReference(std::string(TTFIT_SOURCE_DIR) + "/configs/models/" + model_file,
-                                                     std::string(TTFIT_SOURCE_DIR) + "/tests/reference/msl/" + ref_file);
+                                                     std::string(TTFIT_SOURCE_DIR) + "/tests/reference/msl/" + ref_file, skip);
   for (const auto& [signal, tr] : tubes) {
-    std::printf("%s %-24s tube excess %.3g, strict |err|/dy %.3g (at t = %.5g s)\n", ref_file.c_str(), signal.c_str(),
-                tr.worst_tube, tr.worst_strict, tr.worst_time);
+    std::printf("%s %-24s tube excess %.3g, strict |err|/dy %.3g (at t = %.5g s), %.3g more than 1e-6 s from events\n",
+                ref_file.c_str(), signal.c_str(), tr.worst_tube, tr.worst_strict, tr.worst_time, tr.worst_strict_away);
     EXPECT_EQ(tr.violations, 0) << signal;
-    EXPECT_LT(tr.worst_strict, 1.0) << signal << " at t = " << tr.worst_time;
+    if (signal.ends_with(".mode")) {
+      // A mode code: exact more than 1e-6 s away from the reference's events, so every switch
+      // of ours lies within 1e-6 s of Modelica's (which passes through a start phase ~1e-10 s
+      // long at the event instant, one we switch over at once).
+      EXPECT_LT(tr.worst_strict_away, 1.0) << signal;
+    } else {
+      EXPECT_LT(tr.worst_strict, 1.0) << signal << " at t = " << tr.worst_time;
+    }
   }
 }
 
 TEST(MslReference, FirstStaysInTheTube) { CheckAgainstReference("msl_first.yaml", "First.csv"); }
 
 TEST(MslReference, BacklashStaysInTheTube) { CheckAgainstReference("msl_backlash.yaml", "Backlash.csv"); }
+
+// Exact stick-slip at state events: the freewheel locks and releases, the clutch engages on a
+// pulsed normal force (the stator's one-way clutch in miniature).
+TEST(MslReference, OneWayClutchStaysInTheTube) { CheckAgainstReference("msl_one_way_clutch.yaml", "OneWayClutch.csv"); }
+
+// Three clutches engaging in turn under a sine torque: sliding, sticking in a chain, breaking
+// away, and opening when the normal force turns negative; the mode codes (1 forward, 0 stuck,
+// -1 backward, 2 free) are compared too. startForward / startBackward flag the event instants
+// only (Modelica's left limits), which a sampled run cannot show.
+TEST(MslReference, CoupledClutchesStayInTheTube) {
+  CheckAgainstReference("msl_coupled_clutches.yaml", "CoupledClutches.csv",
+                        {"clutch1.startBackward", "clutch1.startForward", "clutch2.startBackward", "clutch2.startForward",
+                         "clutch3.startBackward", "clutch3.startForward"});
+}
 
 }  // namespace
 }  // namespace ttfit::models

@@ -48,6 +48,10 @@ struct TubeResult {
   double worst_tube = 0;    // max excess beyond the window band [min y_j, max y_j], in units of dy (<= 1: inside)
   double worst_strict = 0;  // max |ours - ref| / dy at the same time
   double worst_time = 0;
+  // worst_strict over the rows more than 1e-6 s from an event (a time the reference lists
+  // twice): a mode flag's value at the event instant depends on the solver's intermediate
+  // modes (Modelica's startForward phase lasts ~1e-10 s), away from it not.
+  double worst_strict_away = 0;
   int violations = 0;
 };
 
@@ -60,6 +64,14 @@ inline TubeResult CompareTube(const std::vector<double>& t, const std::vector<do
   const double base_y = std::max({*ymax - *ymin, std::abs(*ymin), 1e-3});
   const double dx = tol * base_x, dy = tol * base_y;
   TubeResult r;
+  std::vector<double> event_times;
+  for (size_t i = 1; i < t.size(); ++i)
+    if (t[i] == t[i - 1]) event_times.push_back(t[i]);
+  const auto near_event = [&](double ti) {
+    for (double te : event_times)
+      if (std::abs(ti - te) <= 1e-6) return true;
+    return false;
+  };
   size_t lo = 0;
   std::map<double, size_t> index;
   for (size_t i = 0; i < ut.size(); ++i) index[ut[i]] = i;
@@ -77,6 +89,7 @@ inline TubeResult CompareTube(const std::vector<double>& t, const std::vector<do
     if (i > 0 && t[i - 1] == t[i]) strict = std::min(strict, std::abs(v - y[i - 1]) / dy);
     if (i + 1 < t.size() && t[i + 1] == t[i]) strict = std::min(strict, std::abs(v - y[i + 1]) / dy);
     if (excess > 1.0) ++r.violations;
+    if (!near_event(t[i])) r.worst_strict_away = std::max(r.worst_strict_away, strict);
     if (excess > r.worst_tube) r.worst_tube = excess;
     if (strict > r.worst_strict) {
       r.worst_strict = strict;
@@ -92,10 +105,18 @@ struct SignalTube {
 };
 
 // The model simulated with CVODE at the reference's time points (rtol 1e-9, tight absolute
-// tolerances) and every reference signal compared in the 2e-3 tube.
-inline std::vector<SignalTube> CompareWithReference(const std::string& model_path, const std::string& ref_path) {
+// tolerances) and every reference signal compared in the 2e-3 tube, except the columns named in
+// `skip` (flags of an event instant that no sampled run shows, e.g. a clutch's startForward).
+inline std::vector<SignalTube> CompareWithReference(const std::string& model_path, const std::string& ref_path,
+                                                    const std::vector<std::string>& skip = {}) {
   const models::Model m = models::LoadModel(model_path);
-  const Csv ref = ReadCsv(ref_path);
+  Csv ref = ReadCsv(ref_path);
+  for (size_t k = ref.names.size(); k-- > 1;) {
+    if (std::find(skip.begin(), skip.end(), ref.names[k]) != skip.end()) {
+      ref.names.erase(ref.names.begin() + static_cast<long>(k));
+      ref.cols.erase(ref.cols.begin() + static_cast<long>(k));
+    }
+  }
   if (ref.names.size() < 2) throw std::runtime_error(ref_path + ": no signal columns");
   std::vector<double> ut = ref.cols[0];
   ut.erase(std::unique(ut.begin(), ut.end()), ut.end());

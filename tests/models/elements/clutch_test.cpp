@@ -1,0 +1,250 @@
+// Exact stick-slip clutches (models/elements/clutch.hpp) in the time simulation, against closed
+// forms: a flywheel braked by a clutch to ground stops at J w0 / T and then stays stuck (no
+// chattering, no creep); with mu rising in the slip speed it decays exponentially to its stop;
+// a torque ramp breaks a stuck clutch away at peak T0 and the slide follows J w' = tau - T0; two
+// inertias clamped together move as the pinned network does, the clutch carrying the torque
+// the rigid joint needs; a one-way clutch holds against reverse torque and lets go forward.
+// Bad setups (peak below 1, a torque sensor on a clutch, fixed-step RK4, the linear FRF) get
+// one-line errors. The Modelica examples OneWayClutch and CoupledClutches are in
+// tests/models/simulation/msl_reference_test.cpp.
+#include "models/assembly.hpp"
+#include "models/error.hpp"
+#include "models/linear.hpp"
+#include "models/model_loader.hpp"
+#include "models/simulation/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace ttfit::models {
+namespace {
+
+std::vector<double> Times(double end, int n) {
+  std::vector<double> t;
+  for (int i = 0; i <= n; ++i) t.push_back(end * i / n);
+  return t;
+}
+
+SimulationOptions Tight() {
+  SimulationOptions o;
+  o.rtol = 1e-10;
+  o.atol_angle = 1e-12;
+  o.atol_speed = 1e-10;
+  return o;
+}
+
+// Flywheel J = 0.5 kg m^2 at 100 rad/s on a clutch to ground, sliding torque
+// T = cgeo mu fn = 0.1 m * 0.4 * 250 N = 10 N m: w = w0 - T t / J until t* = J w0 / T = 5 s,
+// angle w0 t - T t^2 / (2 J); stuck from there on (peak 1.2: no torque acts on it).
+TEST(Clutch, BrakedFlywheelStopsAtTheClosedFormTimeAndStaysStuck) {
+  const Model m = LoadModelFromString(
+      "model: brake\n"
+      "nodes:\n  fly: {inertia: 0.5 kg m^2, speed: 100 rad/s}\n"
+      "elements:\n"
+      "  brake: {type: clutch, between: [fly, ground], mu: 0.4, peak: 1.2, cgeo: 100 mm, fn_max: 250 N}\n",
+      "brake.yaml");
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  sim.ResetToInitialConditions();
+  const std::vector<double> t = Times(8.0, 800);
+  const auto r = sim.Run(t, {"fly.w", "fly.phi", "brake.tau", "brake.mode"}, nullptr);
+  const double J = 0.5, w0 = 100, T = 10, ts = J * w0 / T;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double x = std::min(t[i], ts);
+    const double w = t[i] < ts ? w0 - T * t[i] / J : 0.0;
+    const double phi = w0 * x - T * x * x / (2 * J);
+    EXPECT_NEAR(r.values[0][i], w, 1e-7) << "w at " << t[i] << " s";
+    EXPECT_NEAR(r.values[1][i], phi, 1e-7) << "angle at " << t[i] << " s";
+    if (t[i] < ts - 1e-6) {
+      EXPECT_EQ(r.values[3][i], 1.0) << "sliding forward at " << t[i];
+      EXPECT_NEAR(r.values[2][i], T, 1e-12);  // carried torque: the friction on the ground side
+    } else if (t[i] > ts + 1e-6) {
+      EXPECT_EQ(r.values[3][i], 0.0) << "stuck at " << t[i];
+      EXPECT_EQ(r.values[0][i], 0.0) << "no creep after the stop";
+      EXPECT_NEAR(r.values[2][i], 0.0, 1e-12);
+    }
+  }
+  EXPECT_EQ(r.events, 1) << "one switch (slide -> stuck), no chattering";
+}
+
+// mu(slip) = 0.2 + 0.002 s/rad * slip (a table, linear in the slip speed): with a = cgeo fn k / J
+// and b = mu0 / k, J w' = -cgeo fn (mu0 + k w) gives w = (w0 + b) e^(-a t) - b until
+// t* = ln((w0 + b) / b) / a.
+TEST(Clutch, SlipDependentMuGivesTheExponentialStop) {
+  const Model m = LoadModelFromString(
+      "model: brake_mu\n"
+      "nodes:\n  fly: {inertia: 0.5 kg m^2, speed: 100 rad/s}\n"
+      "elements:\n"
+      "  brake:\n"
+      "    type: clutch\n"
+      "    between: [fly, ground]\n"
+      "    mu: {table: {slip_speed: {values: [0, 200], unit: rad/s}, mu: [0.2, 0.6]}}\n"
+      "    cgeo: 1 m\n"
+      "    fn_max: 100 N\n",
+      "brake_mu.yaml");
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  sim.ResetToInitialConditions();
+  const std::vector<double> t = Times(3.0, 300);
+  const auto r = sim.Run(t, {"fly.w"}, nullptr);
+  const double J = 0.5, w0 = 100, mu0 = 0.2, k = 0.002, fn = 100;
+  const double aa = fn * k / J, b = mu0 / k, ts = std::log((w0 + b) / b) / aa;
+  ASSERT_LT(ts, 3.0);
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double w = t[i] < ts ? (w0 + b) * std::exp(-aa * t[i]) - b : 0.0;
+    EXPECT_NEAR(r.values[0][i], w, 1e-6 * w0) << "w at " << t[i] << " s";
+  }
+}
+
+// A clutch holds an inertia (J = 2) to ground; a torque ramp r t (r = 4 N m/s) acts on it.
+// Static limit peak mu cgeo fn = 1.5 * 0.5 * 1 m * 8 N = 6 N m: stuck until t_b = 1.5 s (the
+// clutch carries the ramp), then it slides against T0 = 4 N m:
+//   J w = r (t^2 - t_b^2) / 2 - T0 (t - t_b).
+TEST(Clutch, TorqueRampBreaksItAwayAtThePeakTorque) {
+  const Model m = LoadModelFromString(
+      "model: breakaway\n"
+      "nodes:\n  m: {inertia: 2 kg m^2}\n"
+      "elements:\n"
+      "  drive: {type: torque_source, node: m, waveforms: [{type: ramp, height: 40 Nm, duration: 10 s}]}\n"
+      "  hold: {type: clutch, between: [m, ground], mu: 0.5, peak: 1.5, cgeo: 1 m, fn_max: 8 N}\n",
+      "breakaway.yaml");
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  sim.ResetToInitialConditions();
+  const std::vector<double> t = Times(3.0, 300);
+  const auto r = sim.Run(t, {"m.w", "hold.tau", "hold.mode"}, nullptr);
+  const double J = 2, rr = 4, T0 = 4, tb = 1.5;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double x = t[i];
+    const double w = x > tb ? (rr * (x * x - tb * tb) / 2 - T0 * (x - tb)) / J : 0.0;
+    EXPECT_NEAR(r.values[0][i], w, 1e-7) << "w at " << x << " s";
+    if (x < tb - 1e-6) {
+      EXPECT_EQ(r.values[2][i], 0.0);
+      EXPECT_NEAR(r.values[1][i], rr * x, 1e-9) << "the clutch carries the ramp (to ground) at " << x;
+    } else if (x > tb + 1e-6) {
+      EXPECT_EQ(r.values[2][i], 1.0);
+      EXPECT_NEAR(r.values[1][i], T0, 1e-12);
+    }
+  }
+}
+
+// J1 = 1 and J2 = 3 clamped by a clutch far above what a 20 N m, 7 Hz torque on J1 needs: they
+// turn as one (w_rel = 0 exactly), as the network with the two nodes pinned does, and the clutch
+// carries J2's share of the torque, J2 / (J1 + J2) tau(t).
+TEST(Clutch, ClampedInertiasMoveAsThePinnedNetwork) {
+  const std::string nodes = "nodes:\n  j1: {inertia: 1 kg m^2, speed: 5 rad/s}\n  j2: {inertia: 3 kg m^2, speed: 5 rad/s}\n";
+  const std::string drive = "  drive: {type: torque_source, node: j1, tones: [{frequency: 7 Hz, amplitude: 20 Nm}]}\n";
+  const Model clutched = LoadModelFromString("model: c\n" + nodes + "elements:\n" + drive +
+                                                 "  lock: {type: clutch, between: [j1, j2], mu: 0.3, peak: 1.1, cgeo: 1 m, fn_max: 1000 N}\n",
+                                             "c.yaml");
+  const Model pinned = LoadModelFromString("model: p\n" + nodes + "elements:\n" + drive + "  lock: {type: pinned, nodes: [j1, j2]}\n",
+                                           "p.yaml");
+  const Assembly ac(*clutched.network, clutched.parameters.values(), {});
+  const Assembly ap(*pinned.network, pinned.parameters.values(), {});
+  Simulator sc(ac, Tight()), sp(ap, Tight());
+  sc.ResetToInitialConditions();
+  sp.ResetToInitialConditions();
+  const std::vector<double> t = Times(1.0, 500);
+  const auto rc = sc.Run(t, {"j1.phi", "j2.w", "lock.w_rel", "lock.tau", "lock.mode"}, nullptr);
+  const auto rp = sp.Run(t, {"j1.phi", "j2.w"}, nullptr);
+  for (size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(rc.values[0][i], rp.values[0][i], 1e-9) << t[i];
+    EXPECT_NEAR(rc.values[1][i], rp.values[1][i], 1e-9) << t[i];
+    EXPECT_NEAR(rc.values[2][i], 0.0, 1e-12) << t[i];  // held: round-off of the joint speeds only
+    EXPECT_EQ(rc.values[4][i], 0.0) << t[i];
+    // The force on port 1 (j2) is what accelerates j2: tau = J2 w2'. With w2 = 5 + (20 / 4) (1 -
+    // cos(2 pi 7 t)) / (2 pi 7), J2 w2' = 3 * 5 sin(2 pi 7 t).
+    EXPECT_NEAR(rc.values[3][i], 15.0 * std::sin(2 * M_PI * 7 * t[i]), 1e-7) << t[i];
+  }
+  EXPECT_EQ(rc.events, 0);
+}
+
+// A one-way clutch [m, ground] with no normal force: the freewheel lets m turn forward freely
+// and holds it against backward torque. Torque on m: a ramp to -5 N m over 0.1 s, +10 N m more
+// from 1 s. m stays at rest (the freewheel carries the reverse torque) until 1 s, then
+// accelerates at 5 / J.
+TEST(OneWayClutch, FreewheelHoldsReverseTorqueAndReleasesForward) {
+  const Model m = LoadModelFromString(
+      "model: freewheel\n"
+      "nodes:\n  m: {inertia: 0.5 kg m^2}\n"
+      "elements:\n"
+      "  drive:\n"
+      "    type: torque_source\n"
+      "    node: m\n"
+      "    waveforms: [{type: ramp, height: -5 Nm, duration: 0.1 s}, {type: step, height: 10 Nm, start: 1 s}]\n"
+      "  fw: {type: one_way_clutch, between: [m, ground], mu: 0.1, cgeo: 1 m, fn_max: 1 N, engagement: 0}\n",
+      "freewheel.yaml");
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  sim.ResetToInitialConditions();
+  const std::vector<double> t = Times(2.0, 200);
+  const auto r = sim.Run(t, {"m.w", "fw.tau", "fw.mode"}, nullptr);
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < 1 - 1e-9) {
+      EXPECT_EQ(r.values[0][i], 0.0) << t[i];
+      EXPECT_NEAR(r.values[1][i], -5.0 * std::min(1.0, t[i] / 0.1), 1e-9) << "the freewheel carries the reverse torque at " << t[i];
+      EXPECT_EQ(r.values[2][i], 0.0);
+    } else if (t[i] > 1 + 1e-9) {
+      EXPECT_NEAR(r.values[0][i], 10.0 * (t[i] - 1), 1e-8) << t[i];
+      EXPECT_EQ(r.values[2][i], 1.0);
+    }
+  }
+  // Started turning backwards, it is refused.
+  const Model back = LoadModelFromString(
+      "model: back\nnodes:\n  m: {inertia: 0.5 kg m^2, speed: -1 rad/s}\n"
+      "elements:\n  fw: {type: one_way_clutch, between: [m, ground], mu: 0.1, fn_max: 1 N}\n",
+      "back.yaml");
+  const Assembly ab(*back.network, back.parameters.values(), {});
+  Simulator sb(ab, Tight());
+  sb.ResetToInitialConditions();
+  try {
+    sb.Run(Times(0.1, 2), {"m.w"}, nullptr);
+    FAIL() << "a freewheel turning backwards was accepted";
+  } catch (const ComputationError& e) {
+    EXPECT_NE(std::string(e.what()).find("one_way_clutch 'fw' has w_rel = -1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Clutch, BadSetupsGetOneLineErrors) {
+  const auto expect_error = [](const std::string& yaml, const std::string& what) {
+    try {
+      const Model m = LoadModelFromString(yaml, "bad.yaml");
+      const Assembly a(*m.network, m.parameters.values(), {});
+      SimulationOptions o;
+      o.integrator = Integrator::FixedRk4;
+      Simulator sim(a, o);
+      sim.ResetToInitialConditions();
+      sim.Run(Times(0.1, 2), {"a.w"}, nullptr);
+      FAIL() << "accepted: " << yaml;
+    } catch (const std::exception& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(what), std::string::npos) << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    }
+  };
+  const std::string head = "model: bad\nnodes:\n  a: {inertia: 1 kg m^2}\n  b: {inertia: 1 kg m^2}\nelements:\n"
+                           "  drive: {type: torque_source, node: a, tones: [{frequency: 5 Hz, amplitude: 1 Nm}]}\n";
+  expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, peak: 0.8, fn_max: 1 N}\n", "peak: must be >= 1");
+  expect_error(head + "  c: {type: clutch, between: [a, b], mu: -0.3, fn_max: 1 N}\n", "elements.c.mu");
+  expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\nsensors:\n  T: {torque_of: c}\n",
+               "sample 'c.tau' instead");
+  expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\n", "fixed-step RK4 cannot switch");
+  // The linear FRF is refused by name.
+  const Model m = LoadModelFromString(head + "  c: {type: clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\n"
+                                             "  k: {type: spring, between: [b, ground], stiffness: 100 Nm/rad}\n",
+                                      "linear.yaml");
+  try {
+    const Assembly a(*m.network, m.parameters.values(), {});
+    (void)ComputeStateSpace(a);
+    FAIL() << "the linear analysis took a stick-slip clutch";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("clutch 'c': the linear FRF does not take an exact stick-slip clutch"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace ttfit::models
