@@ -21,6 +21,9 @@ TEST(Units, ConversionsOfPhysicsTable) {
   EXPECT_EQ(ParseQuantity("42", Quantity::Stiffness), 42.0);  // a bare number is SI
   EXPECT_EQ(ParseQuantity(" 1e3 Nm ", Quantity::Torque), 1000.0);
   EXPECT_NEAR(FromSi(ParseQuantity("22.6 Nm/deg", Quantity::Stiffness), "Nm/deg", Quantity::Stiffness), 22.6, 1e-12);
+  EXPECT_EQ(ParseQuantity("8 kN", Quantity::Force), 8000.0);  // a clutch's normal force
+  EXPECT_EQ(ParseQuantity("20 N", Quantity::Force), 20.0);
+  EXPECT_THROW(ParseQuantity("20 Nm", Quantity::Force), std::invalid_argument);
 }
 
 TEST(Units, RejectsUnknownAndWrongKind) {
