@@ -34,7 +34,7 @@ int RunCompare(const CompareArgs& a) {
   if (!a.out.empty()) {
     // --force replaces DIR as a whole: never a folder that holds what is compared
     std::vector<std::string> inputs = {a.first, a.dataset, a.model};
-    if (a.dataset.empty()) {  // the CALIB form: its model, dataset and plan too
+    if (a.dataset.empty()) {  // the CALIB form: its model, dataset, plan and initial_from too
       const calibration::CalibConfig calib = calibration::LoadCalibConfig(a.first);
       inputs.insert(inputs.end(), {calib.model_path, calib.dataset_path, calib.plan_path, calib.initial_from});
     }

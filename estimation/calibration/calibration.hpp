@@ -201,6 +201,7 @@ struct PointData {
   std::optional<double> fn_test_Hz, zeta_test;
   std::optional<double> ar_order_test, ar_depth_db_test;
   std::optional<double> cutoff_test_Hz, lf_gain_db_test;  // with objective.lowpass_gain_below_Hz
+  std::string lowpass_why_test;       // why they are missing (PointModal::lowpass_why)
   std::optional<double> speed_ratio_test;  // open converters: the dataset's SR (or output/input speed)
   int offset = 0, count = 0;          // residual block
   int plan_point = -1;                // time mode: index of the matching plan point

@@ -565,10 +565,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     const auto primary = track(ob.mode_band, ob.mode_gate);
     for (size_t p = 0; p < points_.size(); ++p) points_[p].modal_band = primary[p];
     for (const auto& tb : ob.track) {
-      const bool in_bands = config_.bands.empty() || std::any_of(config_.bands.begin(), config_.bands.end(), [&](const auto& b) {
-                              return b.lo_Hz < tb.band.hi_Hz && tb.band.lo_Hz < b.hi_Hz;
-                            });
-      if (!in_bands) {
+      if (!modal::OverlapsAny(tb.band, config_.bands)) {
         Bad(fmt::format("{}: objective.track.{}: [{:g}, {:g}] Hz lies outside the CALIB's bands (no tone to track it on)", src,
                         tb.name, tb.band.lo_Hz, tb.band.hi_Hz));
       }
@@ -584,6 +581,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       pt.ar_depth_db_test = m.ar_depth_db;
       pt.cutoff_test_Hz = m.cutoff_Hz;
       pt.lf_gain_db_test = m.lf_gain_db;
+      pt.lowpass_why_test = m.lowpass_why;
       if (ob.fn > 0 && !pt.fn_test_Hz) Bad(fmt::format("{}: objective.fn: no resonance found in point '{}'", src, pt.id));
       if (ob.zeta > 0 && !pt.zeta_test) {
         Bad(fmt::format("{}: objective.zeta: no half-power zeta in point '{}' (peak not resolved)", src, pt.id));

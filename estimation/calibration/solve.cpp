@@ -78,11 +78,7 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
     if (c.objective.track.empty()) c.objective.track = config.objective.track;  // compare's modes, no fit term
   }
   // tracked modes outside the polish's bands have no tone there (the fit's Problem checked them)
-  std::erase_if(c.objective.track, [&](const ObjectiveConfig::TrackedBand& t) {
-    return !c.bands.empty() && std::none_of(c.bands.begin(), c.bands.end(), [&](const modal::FrequencyBand& b) {
-      return b.lo_Hz < t.band.hi_Hz && t.band.lo_Hz < b.hi_Hz;
-    });
-  });
+  std::erase_if(c.objective.track, [&](const ObjectiveConfig::TrackedBand& t) { return !modal::OverlapsAny(t.band, c.bands); });
   // held parameters and tables leave the free set; the polish's model carries their fitted
   // values (FittedModel)
   auto held = [&](const std::string& path) {

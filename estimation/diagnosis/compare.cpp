@@ -51,6 +51,7 @@ static_assert(sizeof(ScalarFeatures) == kFeatureCount * sizeof(std::optional<dou
 constexpr int kTrackedFeatureCount = 3;  // fn, zeta, peak level per tracked mode
 struct Features : ScalarFeatures {
   std::vector<std::optional<double>> tracked;  // kTrackedFeatureCount per objective.track mode
+  std::string lowpass_why;                     // why cutoff_Hz / lf_gain_db are missing
 };
 
 // fn, zeta and peak level (dB) of the half-power estimate in `band`.
@@ -80,6 +81,7 @@ Features FeaturesOf(const calibration::Problem& problem, const calibration::Poin
   f.ar_zeta = m.ar_zeta;
   f.cutoff_Hz = m.cutoff_Hz;
   f.lf_gain_db = m.lf_gain_db;
+  f.lowpass_why = m.lowpass_why;
   if (pt.modal_band) {
     try {
       modal::HalfPowerOptions o;
@@ -421,13 +423,12 @@ Comparison Compare(const calibration::Problem& problem, const std::vector<double
       // beyond the tones): say why, so an empty column reads as the curve's doing
       if (pt.op.clutch_open && pt.cutoff_test_Hz.has_value() != model_f.cutoff_Hz.has_value()) {
         const bool test_side = !pt.cutoff_test_Hz;
-        const auto m = problem.ModalOf(pt, test_side ? std::span<const double>(pt.measured_mag) : t.magnitude);
         c.flags.push_back({"cutoff_unavailable", pc.id, std::nullopt, "",
                            fmt::format("{}: no cut-off in the {} ({}), so none is compared: {}", pc.id,
                                        test_side ? "test" : "model",
                                        test_side ? fmt::format("the model's: {:.3g} Hz", *model_f.cutoff_Hz)
                                                  : fmt::format("the test's: {:.3g} Hz", *pt.cutoff_test_Hz),
-                                       m.lowpass_why)});
+                                       test_side ? pt.lowpass_why_test : model_f.lowpass_why)});
       }
     }
     // an open converter's speed ratio (the first converter's, in network order): the model's

@@ -1,6 +1,7 @@
 // Half-power bandwidth, anti-resonance metrics and low-pass cut-off.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,6 +24,11 @@ std::string_view ToString(ModalStatus status) {
     case ModalStatus::CutoffFlat: return "cutoff_flat";
   }
   return "unknown";
+}
+
+bool OverlapsAny(const FrequencyBand& band, const std::vector<FrequencyBand>& bands) {
+  return bands.empty() ||
+         std::any_of(bands.begin(), bands.end(), [&](const FrequencyBand& b) { return b.lo_Hz < band.hi_Hz && band.lo_Hz < b.hi_Hz; });
 }
 
 namespace {
@@ -207,7 +213,13 @@ CutoffResult ComputeCutoff(const FrfView& frf, const CutoffOptions& options) {
   // cubic between two tones crosses a level at most three times: a bound, never reached
   const size_t max_touches = 3 * tones.size() + 3;
   for (size_t n = 0;; ++n) {
-    const auto c = n <= max_touches ? FindCrossing(s, from, +1, level, huge, true) : CrossingSearch{};
+    if (n > max_touches) {  // cannot happen for a cubic spline; a guard against looping
+      r.status = ModalStatus::CutoffNotReached;
+      r.message = fmt::format("{}: |H| touches gain/sqrt(2) = {} more than {} times before the last tone {} Hz: no cut-off read",
+                              ctx, level, max_touches, tones.f.back());
+      return r;
+    }
+    const auto c = FindCrossing(s, from, +1, level, huge, true);
     if (c.kind != CrossingKind::Found) {
       r.status = ModalStatus::CutoffNotReached;
       r.message = fmt::format("{}: |H| stays above gain/sqrt(2) = {} up to the last tone {} Hz{}", ctx, level, tones.f.back(),

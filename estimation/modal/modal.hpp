@@ -31,6 +31,10 @@ struct FrequencyBand {
   double hi_Hz = 0;
 };
 
+// Whether `band` shares an open stretch with one of `bands`; an empty list is every frequency
+// (a CALIB without bands fits all tones).
+bool OverlapsAny(const FrequencyBand& band, const std::vector<FrequencyBand>& bands);
+
 // Outcome of a metric. Anything other than Ok means the zeta/bandwidth/cut-off fields are
 // empty (never a silently extrapolated number); fn / valley / gain are still reported.
 enum class ModalStatus {
