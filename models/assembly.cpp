@@ -31,12 +31,36 @@ Assembly::Assembly(const Network& net, std::vector<double> params, const Operati
   if (has_config_mass_) ComputeMass(q0_.data(), M0_);
 }
 
+Assembly Assembly::WithClutchesFree() const {
+  Assembly f = *this;
+  f.clutches_free_ = true;
+  f.holds_clutches_ = false;
+  f.ComputeTransform();
+  f.ComputeMeanMotion();
+  // The held steady state in the free coordinates: the same node angles (T q0), solved exactly
+  // (the held coordinates are a subspace of the free ones).
+  const Eigen::VectorXd theta = T_ * q0_;
+  f.q0_ = f.T_.colPivHouseholderQr().solve(theta);
+  if ((f.T_ * f.q0_ - theta).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + theta.cwiseAbs().maxCoeff())) {
+    throw ComputationError(fmt::format("{}: the steady state does not map onto the coordinates with the clutches free",
+                                       net_->source_file));
+  }
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(f.nq());
+  f.ComputeMass(zero.data(), f.M0_);
+  if (f.has_config_mass_) f.ComputeMass(f.q0_.data(), f.M0_);
+  return f;
+}
+
 void Assembly::ComputeTransform() {
   const int nn = net_->num_nodes();
   const int nc = net_->num_coords();
   std::vector<std::vector<double>> rows;
   for (const auto& c : net_->constraints) {
     if (c->HoldsOnlyWhenLocked() && op_.clutch_open) continue;  // an open lock-up clutch
+    if (const StickSlipLaw* law = c->HeldStickSlip()) {             // a stick-slip clutch, stuck if engaged
+      if (clutches_free_ || !(law->NormalForce(params_.data(), 0.0) > 0)) continue;
+      holds_clutches_ = true;
+    }
     for (const auto& eq : c->Equations(params_.data())) {
       std::vector<double> row(static_cast<size_t>(nn), 0.0);
       for (size_t i = 0; i < eq.size(); ++i) {
@@ -76,6 +100,14 @@ void Assembly::ComputeTransform() {
   int nq = 0;
   for (int j = 0; j < nc; ++j) {
     if (j >= nn || !is_pivot[static_cast<size_t>(j)]) col_of[static_cast<size_t>(j)] = nq++;
+  }
+  if (nq == 0 && holds_clutches_) {
+    // Only the held clutches fix everything (a flywheel clutched to ground): they are left free
+    // here, as in the time simulation, and the steady state takes their sliding law at rest.
+    clutches_free_ = true;
+    holds_clutches_ = false;
+    ComputeTransform();
+    return;
   }
   if (nq == 0) throw ModelError(fmt::format("{}: every coordinate is fixed by constraints; nothing can move", net_->source_file));
   T_.setZero(nc, nq);
@@ -473,9 +505,11 @@ void Assembly::ComputeSteadyState() {
   }
   std::string clutch;
   for (const auto& e : net_->elements) {
-    if (e->AsStickSlip() && clutch.empty()) {
-      clutch = fmt::format(" ({} '{}' carries no torque at rest here: a stuck clutch's torque is the simulation's constraint torque; "
-                           "start with the torques balanced, e.g. ramp a source up from zero)", e->type(), e->name());
+    const StickSlipLaw* law = e->AsStickSlip();
+    if (law && clutch.empty() && (law->OneWay() || !(law->NormalForce(params_.data(), 0.0) > 0))) {
+      clutch = fmt::format(" ({} '{}' carries no torque in the steady state: {}; start with the torques balanced, e.g. ramp a "
+                           "source up from zero)", e->type(), e->name(),
+                           law->OneWay() ? "a freewheel's torque is the simulation's constraint torque" : "it is disengaged at t = 0");
     }
   }
   throw ComputationError(fmt::format(

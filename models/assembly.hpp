@@ -27,6 +27,15 @@ class Assembly {
   // point has no steady state.
   Assembly(const Network& net, std::vector<double> params, const OperatingPoint& op);
 
+  // Whether an engaged stick-slip clutch is held rigid here (Constraint::HeldStickSlip): the
+  // linear analysis and the steady state take it stuck.
+  bool holds_clutches() const { return holds_clutches_; }
+  // The same network with those clutches free to slip (the coordinates of the time simulation,
+  // which switches their modes itself), at this assembly's mean motion and steady state: every
+  // node's angle and speed as here, so a simulation starts with the clutches stuck, carrying
+  // the torques they carry here.
+  Assembly WithClutchesFree() const;
+
   const Network& network() const { return *net_; }
   const std::vector<double>& params() const { return params_; }
   const OperatingPoint& operating_point() const { return op_; }
@@ -95,6 +104,8 @@ class Assembly {
   Eigen::VectorXd q0_, z0_;
   Eigen::MatrixXd M0_;
   bool has_config_mass_ = false;
+  bool clutches_free_ = false;   // HeldStickSlip constraints left out (WithClutchesFree)
+  bool holds_clutches_ = false;  // one of them applied
 };
 
 }  // namespace ttfit::models

@@ -207,6 +207,10 @@ class Constraint : public NetworkPart {
   virtual std::vector<std::vector<double>> Equations(const double* p) const = 0;
   // A lock-up clutch holds only at operating points with the clutch locked (OperatingPoint).
   virtual bool HoldsOnlyWhenLocked() const { return false; }
+  // The stuck state of an exact stick-slip clutch (models/elements/clutch.hpp): it holds in the
+  // linear analysis and the steady state where the clutch is engaged (normal force > 0 at
+  // t = 0), and the time simulation lets it slip (Assembly::WithClutchesFree). Null otherwise.
+  virtual const StickSlipLaw* HeldStickSlip() const { return nullptr; }
 };
 
 }  // namespace ttfit::models

@@ -185,6 +185,10 @@ void LoadSensors(const ConfigNode& root, Network& net, const std::set<std::strin
                               it.Scalar()));
         }
         if (!e) it.Fail(fmt::format("undefined element '{}'", it.Scalar()));
+        if (net.elements[static_cast<size_t>(*e)]->AsStickSlip()) {
+          it.Fail(fmt::format("'{}' is a stick-slip clutch: stuck, it carries a constraint torque no sensor reads; put the sensor on an "
+                              "element in series, or sample '{}.tau' in a time simulation", it.Scalar(), it.Scalar()));
+        }
         s.elements.push_back(*e);
       }
     } else if (auto sp = spec.Optional("speed_of")) {

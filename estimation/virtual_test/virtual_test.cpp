@@ -413,6 +413,13 @@ void ValidatePlanForModel(const models::Network& net, const signal::TestPlan& pl
     throw std::invalid_argument(
         fmt::format("{}: model '{}': the virtual test needs a torque excitation", src, net.name));
   }
+  for (const auto& e : net.elements) {
+    if (e->AsStickSlip()) {
+      throw std::invalid_argument(fmt::format("{}: model '{}': {} '{}': the virtual test does not take stick-slip clutches yet "
+                                              "(simulate the model freely, `ttfit simulate` without a plan)",
+                                              src, net.name, e->type(), e->name()));
+    }
+  }
 
   if (!net.FindSensor(net.ttfrf_output)) {
     throw std::invalid_argument(

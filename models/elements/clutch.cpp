@@ -64,10 +64,15 @@ void Clutch::ComputeTangent(const ElementState& s, ElementTangent& t) const {
   t.C << c, -c, -c, c;
 }
 
-void Clutch::Linearize(const ElementState&, const LinearizationContext&, ElementTangent&) const {
-  throw ModelError(fmt::format("{} '{}': the linear FRF does not take an exact stick-slip clutch yet (stuck it is rigid, sliding "
-                               "its mu slope); simulate the model in time, or use `friction` (tanh) or `pinned` for the linear analysis",
-                               type(), name()));
+void Clutch::Linearize(const ElementState& s, const LinearizationContext&, ElementTangent& t) const {
+  if (one_way_) {
+    throw ModelError(fmt::format("{} '{}': the linear analysis does not take a one-way clutch (stuck or overrunning depends on the "
+                                 "sign of the torque it carries); simulate the model in time, or use `pinned` for the linear analysis",
+                                 type(), name()));
+  }
+  // Engaged, it is held by its HeldClutch constraint (the slope acts on no relative motion);
+  // disengaged, the slope is zero: it carries nothing.
+  ComputeTangent(s, t);
 }
 
 double Clutch::Signal(const std::string& name, const ElementState& s) const {
@@ -100,7 +105,10 @@ void Build(ElementBuilder& b, bool one_way) {
       waveforms = ParseWaveforms(*e, Quantity::Dimensionless);
     }
   }
-  b.Emit(std::make_unique<Clutch>(b.name(), ports, std::move(idx), engagement, std::move(waveforms), one_way));
+  auto clutch = std::make_unique<Clutch>(b.name(), ports, std::move(idx), engagement, std::move(waveforms), one_way);
+  const Clutch* law = clutch.get();
+  b.Emit(std::move(clutch));
+  if (!one_way) b.Emit(std::make_unique<HeldClutch>(b.name(), ports, law));
 }
 
 }  // namespace

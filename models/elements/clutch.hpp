@@ -12,8 +12,10 @@
 // clutch's peak torque (1e-4 cgeo mu(0) fn_max while disengaged, as Modelica's).
 // The time simulation switches the modes at state events (models/simulation/simulator.hpp);
 // AddForces is the sliding law alone (zero torque at w_rel = 0), for evaluations that keep no
-// mode. The linear FRF is refused (Linearize throws): a stuck clutch is rigid there and a
-// sliding one its mu slope, which the linear analysis does not take yet.
+// mode. A two-way clutch engaged at t = 0 also emits HeldClutch: the linear analysis and the
+// steady state take it stuck (rigid, carrying the mean torque), and the time simulation starts
+// it stuck there. The one-way clutch's stuck state depends on the torque's sign, which the
+// linear analysis does not decide: Linearize refuses it.
 #pragma once
 
 #include "models/element.hpp"
@@ -52,6 +54,20 @@ class Clutch : public Element, public StickSlipLaw {
   double engagement_;               // constant part of e(t)
   std::vector<Waveform> waveforms_; // e(t) = engagement_ + their sum
   bool one_way_;
+};
+
+// The stuck state of a two-way clutch as a constraint (its two nodes turn as one; Constraint::
+// HeldStickSlip): what the linear analysis and the steady state see of an engaged clutch.
+class HeldClutch : public Constraint {
+ public:
+  HeldClutch(std::string name, std::vector<int> ports, const Clutch* clutch)
+      : Constraint(std::move(name), std::move(ports)), clutch_(clutch) {}
+  std::string type() const override { return "clutch"; }
+  std::vector<std::vector<double>> Equations(const double*) const override { return {{1.0, -1.0}}; }
+  const StickSlipLaw* HeldStickSlip() const override { return clutch_; }
+
+ private:
+  const Clutch* clutch_;
 };
 
 void BuildClutch(ElementBuilder& b);

@@ -85,6 +85,7 @@ struct Probe {
 }  // namespace
 
 struct Simulator::Impl {
+  std::unique_ptr<Assembly> own;  // the given assembly with its held clutches free (holds_clutches)
   const Assembly* a;
   SimulationOptions opt;
   int n = 0, nz = 0, N = 0;
@@ -147,6 +148,10 @@ struct Simulator::Impl {
   long fixed_rhs = 0;
 
   explicit Impl(const Assembly& as, const SimulationOptions& o) : a(&as), opt(o) {
+    if (as.holds_clutches()) {  // the simulation switches the clutches' modes: its coordinates let them slip
+      own = std::make_unique<Assembly>(as.WithClutchesFree());
+      a = own.get();
+    }
     n = a->nq();
     nz = a->nz();
     N = 2 * n + nz;
@@ -230,16 +235,6 @@ struct Simulator::Impl {
       }
       switch_of[e] = static_cast<int>(sw.size());
       sw.push_back(std::move(x));
-    }
-    for (const auto& s_ : net.sensors) {
-      for (int e : s_.elements) {
-        if (recs[static_cast<size_t>(e)].switched) {
-          throw std::invalid_argument(fmt::format("{}: sensor '{}' reads the torque of {} '{}', which only the simulation's mode knows: "
-                                                  "sample '{}.tau' instead, or a sensor on an element beside it",
-                                                  net.source_file, s_.name, recs[static_cast<size_t>(e)].el->type(),
-                                                  recs[static_cast<size_t>(e)].el->name(), recs[static_cast<size_t>(e)].el->name()));
-        }
-      }
     }
     xd_scratch.setZero(N);
   }
@@ -892,6 +887,8 @@ Simulator::Simulator(const Assembly& assembly, const SimulationOptions& options)
 Simulator::~Simulator() { delete impl_; }
 
 double Simulator::time() const { return impl_->t; }
+
+const Assembly& Simulator::assembly() const { return *impl_->a; }
 
 bool Simulator::LastRunAdaptive() const { return impl_->last_adaptive; }
 

@@ -83,9 +83,13 @@ class Simulator {
   void SetMaxSteps(long max_steps);
   long max_steps() const;
   // The state x = [q; q'; z] (perturbation coordinates, size 2 nq + nz) and its replacement
+  // (in the coordinates of assembly(): with an engaged clutch, the given assembly's with the
+  // clutch free to slip, Assembly::WithClutchesFree)
   // (for periodic steady states and warm starts). SetState checks the size and finiteness.
   std::vector<double> State() const;
   void SetState(std::span<const double> x, double time_s);
+  // The assembly the simulation integrates: the one given, or its WithClutchesFree().
+  const Assembly& assembly() const;
 
  private:
   struct Impl;

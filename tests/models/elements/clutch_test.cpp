@@ -12,10 +12,12 @@
 #include "models/linear.hpp"
 #include "models/model_loader.hpp"
 #include "models/simulation/simulator.hpp"
+#include "models/units.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -208,6 +210,91 @@ TEST(OneWayClutch, FreewheelHoldsReverseTorqueAndReleasesForward) {
   }
 }
 
+// A rig with an engaged clutch between hub and turbine: act (excitation) - spring - hub -
+// clutch - turbine - spring - dyno (PI speed controller) at 1500 rpm. With a tone amplitude,
+// a torque source on act drives it (150 Nm mean plus a 31 Hz tone: free simulations); without,
+// the operating point's mean torque does (the linear analysis).
+std::string ClutchRig(const std::string& joint, const std::string& amplitude = "") {
+  return "model: clutch_rig\n"
+         "nodes:\n"
+         "  act: {inertia: 0.05 kg m^2}\n  hub: {inertia: 0.2 kg m^2}\n  turbine: {inertia: 0.1 kg m^2}\n"
+         "  out: {inertia: 0.02 kg m^2}\n  dyno: {inertia: 1.5 kg m^2}\n"
+         "elements:\n"
+         "  in_shaft: {type: spring_damper, between: [act, hub], stiffness: 12000 Nm/rad, damping: 0.5 Nm s/rad}\n" +
+         joint +
+         "  damper: {type: spring_damper, between: [turbine, out], stiffness: 20 Nm/deg, damping: 0.2 Nm s/rad}\n"
+         "  out_shaft: {type: spring, between: [out, dyno], stiffness: 9500 Nm/rad}\n"
+         "  control: {type: pi_speed_controller, node: dyno, kp: 8 Nm s/rad, ki: 80 Nm/rad}\n" +
+         (amplitude.empty() ? std::string()
+                             : "  drive: {type: torque_source, node: act, mean: 150 Nm, tones: [{frequency: 31 Hz, amplitude: " + amplitude +
+                                   "}]}\n") +
+         "excitation: {node: act}\n"
+         "sensors:\n  T_in: {torque_of: in_shaft}\n  T_out: {torque_of: out_shaft}\n"
+         "ttfrf: {input: T_in, output: T_out}\n";
+}
+const char* kHeld = "  lock: {type: clutch, between: [hub, turbine], mu: 0.12, peak: 1.2, cgeo: 0.1 m, fn_max: 15 kN}\n";
+const char* kPinned = "  lock: {type: pinned, nodes: [hub, turbine]}\n";
+
+// Engaged, the clutch is stuck in the linear analysis: the TTFRF equals the pinned network's.
+TEST(Clutch, EngagedClutchLinearFrfEqualsThePinnedNetwork) {
+  const Model held = LoadModelFromString(ClutchRig(kHeld), "held.yaml");
+  const Model pinned = LoadModelFromString(ClutchRig(kPinned), "pinned.yaml");
+  const OperatingPoint op{1500 * kRpmToRadPerS, 150, 2};
+  const Assembly ah(*held.network, held.parameters.values(), op), ap(*pinned.network, pinned.parameters.values(), op);
+  EXPECT_TRUE(ah.holds_clutches());
+  std::vector<double> f;
+  for (int i = 1; i <= 200; ++i) f.push_back(0.5 * i);
+  const Ttfrf th = ComputeTtfrf(ah, f), tp = ComputeTtfrf(ap, f);
+  for (size_t i = 0; i < f.size(); ++i) {
+    EXPECT_NEAR(std::abs(th.value[i] / tp.value[i] - 1.0), 0.0, 1e-9) << f[i] << " Hz";
+  }
+  // Disengaged (no normal force at t = 0), it carries nothing: the two halves are apart, and the
+  // steady state says the mean torque finds no path.
+  std::string open = ClutchRig(kHeld);
+  open.replace(open.find("fn_max: 15 kN}"), 14, "fn_max: 15 kN, engagement: 0}");
+  const Model m = LoadModelFromString(open, "open.yaml");
+  EXPECT_THROW(Assembly(*m.network, m.parameters.values(), op), ComputationError);
+}
+
+// In time, the simulation starts stuck at the held steady state, the clutch carrying the mean
+// torque (break-away 1.2 * 0.1 m * 0.12 * 15 kN = 216 N m > 150 N m): under a 2 N m tone it
+// stays stuck and moves as the pinned network; under a 200 N m tone the torque it would carry
+// stuck (up to 245 N m) exceeds the break-away torque, and it slips.
+TEST(Clutch, StartsStuckCarryingTheMeanTorqueAndSlipsUnderALargeTone) {
+  const OperatingPoint op{1500 * kRpmToRadPerS, 0, 0};  // the source's mean torque loads it
+  const Model held = LoadModelFromString(ClutchRig(kHeld, "2 Nm"), "held.yaml");
+  const Model pinned = LoadModelFromString(ClutchRig(kPinned, "2 Nm"), "pinned.yaml");
+  const Assembly ah(*held.network, held.parameters.values(), op), ap(*pinned.network, pinned.parameters.values(), op);
+  Simulator sh(ah, Tight()), sp(ap, Tight());
+  EXPECT_EQ(sh.assembly().nq(), sp.assembly().nq() + 1) << "the simulation lets the clutch slip";
+  const std::vector<double> t = Times(0.5, 500);
+  const auto rh = sh.Run(t, {"T_in", "T_out", "lock.tau", "lock.mode", "lock.w_rel"}, nullptr);
+  const auto rp = sp.Run(t, {"T_in", "T_out"}, nullptr);
+  // The two integrate different coordinates (the clutch's own, held by projection) at rtol
+  // 1e-10: they agree to the integrator's error, 1e-8 of the 150 N m carried.
+  for (size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(rh.values[0][i], rp.values[0][i], 1.5e-6) << t[i];
+    EXPECT_NEAR(rh.values[1][i], rp.values[1][i], 1.5e-6) << t[i];
+    EXPECT_EQ(rh.values[3][i], 0.0) << t[i];
+    EXPECT_NEAR(rh.values[4][i], 0.0, 1e-10) << t[i];
+  }
+  EXPECT_NEAR(rh.values[2][0], 150.0, 1e-6) << "the clutch carries the mean torque at the start";
+  EXPECT_EQ(rh.events, 0);
+
+  const Model loud = LoadModelFromString(ClutchRig(kHeld, "200 Nm"), "loud.yaml");
+  const Assembly al(*loud.network, loud.parameters.values(), op);
+  Simulator sl(al, Tight());
+  const auto rl = sl.Run(t, {"lock.tau", "lock.mode", "lock.w_rel"}, nullptr);
+  double slip = 0, tau_max = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    slip = std::max(slip, std::abs(rl.values[2][i]));
+    tau_max = std::max(tau_max, std::abs(rl.values[0][i]));
+  }
+  EXPECT_GT(rl.events, 1) << "it breaks away and sticks again";
+  EXPECT_GT(slip, 1e-3) << "it slipped";
+  EXPECT_LE(tau_max, 216.0 * (1 + 1e-9)) << "never above the break-away torque";
+}
+
 TEST(Clutch, BadSetupsGetOneLineErrors) {
   const auto expect_error = [](const std::string& yaml, const std::string& what) {
     try {
@@ -230,18 +317,19 @@ TEST(Clutch, BadSetupsGetOneLineErrors) {
   expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, peak: 0.8, fn_max: 1 N}\n", "peak: must be >= 1");
   expect_error(head + "  c: {type: clutch, between: [a, b], mu: -0.3, fn_max: 1 N}\n", "elements.c.mu");
   expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\nsensors:\n  T: {torque_of: c}\n",
-               "sample 'c.tau' instead");
+               "'c' is a stick-slip clutch: stuck, it carries a constraint torque no sensor reads");
   expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\n", "fixed-step RK4 cannot switch");
-  // The linear FRF is refused by name.
-  const Model m = LoadModelFromString(head + "  c: {type: clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\n"
+  // The linear analysis refuses a one-way clutch by name (stuck or overrunning depends on the
+  // torque's sign).
+  const Model m = LoadModelFromString(head + "  c: {type: one_way_clutch, between: [a, b], mu: 0.3, fn_max: 1 N}\n"
                                              "  k: {type: spring, between: [b, ground], stiffness: 100 Nm/rad}\n",
                                       "linear.yaml");
   try {
     const Assembly a(*m.network, m.parameters.values(), {});
     (void)ComputeStateSpace(a);
-    FAIL() << "the linear analysis took a stick-slip clutch";
+    FAIL() << "the linear analysis took a one-way clutch";
   } catch (const ModelError& e) {
-    EXPECT_NE(std::string(e.what()).find("clutch 'c': the linear FRF does not take an exact stick-slip clutch"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("one_way_clutch 'c': the linear analysis does not take a one-way clutch"), std::string::npos)
         << e.what();
   }
 }
