@@ -30,6 +30,7 @@ struct DiagnoseArgs {
   int jobs = 2;
   double threshold = 10;
   double min_gain = 10;        // %
+  double simpler_share = 80;   // %
   std::vector<std::string> effects;
   bool no_confirm = false;
   bool no_leave_one_speed_out = false;
@@ -125,6 +126,7 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
   opt.jobs = a.jobs;
   opt.threshold = a.threshold;
   opt.min_gain = a.min_gain / 100;
+  opt.simpler_share = a.simpler_share / 100;
   opt.effects = a.effects;
   opt.confirm = !a.no_confirm;
   opt.leave_one_speed_out = !a.no_leave_one_speed_out;
@@ -247,6 +249,11 @@ const RegisterCommand reg(
           ->check(Real(0, 1e9))
           ->capture_default_str();
       sub.add_option("--min-gain", o->min_gain, "... and the cost by at least this many percent")
+          ->check(Real(0, 100, "%"))
+          ->capture_default_str();
+      sub.add_option("--simpler-share", o->simpler_share,
+                     "A confirmed finding is compared in the virtual test with a runner-up of fewer free parameters that lowers "
+                     "the BIC at least this many percent as much (the simpler one ranks first where it fits as well)")
           ->check(Real(0, 100, "%"))
           ->capture_default_str();
       sub.add_flag("--no-confirm", o->no_confirm,
