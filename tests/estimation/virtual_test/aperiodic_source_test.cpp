@@ -13,6 +13,15 @@
 namespace ttfit::estimation {
 namespace {
 
+// One point, one 10 Hz tone: enough for the refusals, which come before anything is simulated.
+signal::TestPlan OnePointPlan() {
+  return signal::ParseTestPlan(
+      "name: t\nsampling: {fs: 1024 Hz, settle: 1 s, record: 2 s}\nspectral: {df: 0.5 Hz, overlap: 0.5, window: hann}\n"
+      "frequencies: [10 Hz]\nexcitation: {tones_per_record: 1, phases: zero}\n"
+      "points:\n  - {speed: 1000 rpm, mean_torque: 10 Nm, amplitude: 1 Nm, label: p}\n",
+      "plan.yaml");
+}
+
 TEST(Waveform, TheVirtualTestRefusesASourceThatIsNotPeriodic) {
   const models::Model model = models::LoadModelFromString(
       "model: ramp_rig\n"
@@ -26,11 +35,7 @@ TEST(Waveform, TheVirtualTestRefusesASourceThatIsNotPeriodic) {
       "ttfrf: {output: T_k}\n"
       "operating: {speed_node: J2}\n",
       "ramp_rig.yaml");
-  const auto plan = signal::ParseTestPlan(
-      "name: t\nsampling: {fs: 1024 Hz, settle: 1 s, record: 2 s}\nspectral: {df: 0.5 Hz, overlap: 0.5, window: hann}\n"
-      "frequencies: [10 Hz]\nexcitation: {tones_per_record: 1, phases: zero}\n"
-      "points:\n  - {speed: 1000 rpm, mean_torque: 10 Nm, amplitude: 1 Nm, label: p}\n",
-      "plan.yaml");
+  const auto plan = OnePointPlan();
   try {
     RunVirtualTest(model, plan);
     ADD_FAILURE() << "a plan ran a model with a step source";
@@ -54,11 +59,7 @@ TEST(Clutch, TheVirtualTestRefusesAStickSlipClutch) {
       "ttfrf: {output: T_k}\n"
       "operating: {speed_node: J3}\n",
       "clutch_rig.yaml");
-  const auto plan = signal::ParseTestPlan(
-      "name: t\nsampling: {fs: 1024 Hz, settle: 1 s, record: 2 s}\nspectral: {df: 0.5 Hz, overlap: 0.5, window: hann}\n"
-      "frequencies: [10 Hz]\nexcitation: {tones_per_record: 1, phases: zero}\n"
-      "points:\n  - {speed: 1000 rpm, mean_torque: 10 Nm, amplitude: 1 Nm, label: p}\n",
-      "plan.yaml");
+  const auto plan = OnePointPlan();
   try {
     RunVirtualTest(model, plan);
     ADD_FAILURE() << "a plan ran a model with a stick-slip clutch";
