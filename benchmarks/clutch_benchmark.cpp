@@ -26,7 +26,6 @@ namespace {
 struct Example {
   const char* model;
   const char* reference;
-  std::vector<std::string> skip;
 };
 
 }  // namespace
@@ -36,13 +35,8 @@ int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const int reps = quick ? 5 : 50;
   const std::string root = TTFIT_SOURCE_DIR;
-  std::vector<std::string> cc_skip;
-  for (const char* k : {"1", "2", "3"}) {
-    cc_skip.push_back(std::string("clutch") + k + ".startBackward");
-    cc_skip.push_back(std::string("clutch") + k + ".startForward");
-  }
-  const std::vector<Example> examples = {{"msl_one_way_clutch.yaml", "OneWayClutch.csv", {}},
-                                         {"msl_coupled_clutches.yaml", "CoupledClutches.csv", cc_skip}};
+  const std::vector<Example> examples = {{"msl_one_way_clutch.yaml", "OneWayClutch.csv"},
+                                         {"msl_coupled_clutches.yaml", "CoupledClutches.csv"}};
   for (const Example& ex : examples) {
     const std::string model_path = root + "/configs/models/" + ex.model;
     const std::string ref_path = root + "/tests/reference/msl/" + ex.reference;
@@ -52,11 +46,11 @@ int main(int argc, char** argv) {
     t.erase(std::unique(t.begin(), t.end()), t.end());
     std::vector<std::string> signals;
     for (size_t k = 1; k < ref.names.size(); ++k)
-      if (std::find(ex.skip.begin(), ex.skip.end(), ref.names[k]) == ex.skip.end()) signals.push_back(ref.names[k]);
+      if (!reference::IsEventInstantFlag(ref.names[k])) signals.push_back(ref.names[k]);
     const models::Assembly a(*m.network, m.parameters.values(), models::OperatingPoint{});
     double worst = 0;
-    for (const auto& [signal, tube] : reference::CompareWithReference(model_path, ref_path, ex.skip)) {
-      worst = std::max(worst, signal.ends_with(".mode") ? tube.worst_strict_away : tube.worst_strict);
+    for (const auto& [signal, tube] : reference::CompareWithReference(model_path, ref_path)) {
+      worst = std::max(worst, reference::JudgedError(signal, tube));
     }
     struct Tol {
       const char* name;

@@ -253,18 +253,17 @@ json TwoEffectsCase() {
 
 // A Modelica Standard Library example simulated against its reference results
 // (tests/reference/msl/): per signal, the largest pointwise error in % of the 2e-3 tube's
-// half-height (100 = on the tube's edge), and whether every signal stays inside the tube. A
-// clutch's mode code is taken more than 1e-6 s from the reference's events (the rule of
-// tests/models/simulation/msl_reference_test.cpp); `skip` names the event-instant flags.
-json MslCase(const std::string& model_file, const std::string& ref_file, const std::vector<std::string>& skip = {}) {
+// half-height (100 = on the tube's edge), and whether every signal stays inside the tube (a
+// clutch's mode code more than 1e-6 s from the reference's events: reference::JudgedError).
+json MslCase(const std::string& model_file, const std::string& ref_file) {
   bench::Stopwatch sw;
   json figures = json::object();
   bool inside = true;
   for (const auto& [signal, tube] : reference::CompareWithReference((kRoot / "configs/models" / model_file).string(),
-                                                                    (kRoot / "tests/reference/msl" / ref_file).string(), skip)) {
-    const double strict = signal.ends_with(".mode") ? tube.worst_strict_away : tube.worst_strict;
-    figures[signal + "_tube_pct"] = 100 * strict;
-    inside = inside && tube.violations == 0 && strict < 1.0;
+                                                                    (kRoot / "tests/reference/msl" / ref_file).string())) {
+    const double judged = reference::JudgedError(signal, tube);
+    figures[signal + "_tube_pct"] = 100 * judged;
+    inside = inside && tube.violations == 0 && judged < 1.0;
   }
   figures["inside_tube_holds"] = inside ? 1 : 0;
   return {{"id", "reference msl " + fs::path(ref_file).stem().string()}, {"figures", figures}, {"seconds", sw.Seconds()}};
@@ -415,14 +414,7 @@ int main(int argc, char** argv) {
   cases.emplace_back("reference msl First", [] { return MslCase("msl_first.yaml", "First.csv"); });
   cases.emplace_back("reference msl Backlash", [] { return MslCase("msl_backlash.yaml", "Backlash.csv"); });
   cases.emplace_back("reference msl OneWayClutch", [] { return MslCase("msl_one_way_clutch.yaml", "OneWayClutch.csv"); });
-  cases.emplace_back("reference msl CoupledClutches", [] {
-    std::vector<std::string> skip;
-    for (const char* k : {"1", "2", "3"}) {
-      skip.push_back(std::string("clutch") + k + ".startBackward");
-      skip.push_back(std::string("clutch") + k + ".startForward");
-    }
-    return MslCase("msl_coupled_clutches.yaml", "CoupledClutches.csv", skip);
-  });
+  cases.emplace_back("reference msl CoupledClutches", [] { return MslCase("msl_coupled_clutches.yaml", "CoupledClutches.csv"); });
   cases.emplace_back("reference chapter2 eq2.12", [] { return Chapter2Case(); });
   cases.emplace_back("reference tune equal peaks", [] { return TuneCase(); });
   if (!only.empty()) {

@@ -36,7 +36,10 @@ Assembly Assembly::WithClutchesFree() const {
   f.clutches_free_ = true;
   f.holds_clutches_ = false;
   f.ComputeTransform();
+  // The mean speeds are per coordinate and stay those the held steady state solved (a
+  // converter's pump side); only the q-space directions of the free speeds follow the new T.
   f.ComputeMeanMotion();
+  f.mean_w_ = mean_w_;
   // The held steady state in the free coordinates: the same node angles (T q0), solved exactly
   // (the held coordinates are a subspace of the free ones).
   const Eigen::VectorXd theta = T_ * q0_;
@@ -58,7 +61,7 @@ void Assembly::ComputeTransform() {
   for (const auto& c : net_->constraints) {
     if (c->HoldsOnlyWhenLocked() && op_.clutch_open) continue;  // an open lock-up clutch
     if (const StickSlipLaw* law = c->HeldStickSlip()) {             // a stick-slip clutch, stuck if engaged
-      if (clutches_free_ || !(law->NormalForce(params_.data(), 0.0) > 0)) continue;
+      if (clutches_free_ || !law->Engaged(params_.data(), 0.0)) continue;
       holds_clutches_ = true;
     }
     for (const auto& eq : c->Equations(params_.data())) {
@@ -105,6 +108,7 @@ void Assembly::ComputeTransform() {
     // Only the held clutches fix everything (a flywheel clutched to ground): they are left free
     // here, as in the time simulation, and the steady state takes their sliding law at rest.
     clutches_free_ = true;
+    clutches_fix_all_ = true;
     holds_clutches_ = false;
     ComputeTransform();
     return;
@@ -506,10 +510,12 @@ void Assembly::ComputeSteadyState() {
   std::string clutch;
   for (const auto& e : net_->elements) {
     const StickSlipLaw* law = e->AsStickSlip();
-    if (law && clutch.empty() && (law->OneWay() || !(law->NormalForce(params_.data(), 0.0) > 0))) {
+    if (law && clutch.empty() && (law->OneWay() || !law->Engaged(params_.data(), 0.0) || clutches_fix_all_)) {
       clutch = fmt::format(" ({} '{}' carries no torque in the steady state: {}; start with the torques balanced, e.g. ramp a "
                            "source up from zero)", e->type(), e->name(),
-                           law->OneWay() ? "a freewheel's torque is the simulation's constraint torque" : "it is disengaged at t = 0");
+                           law->OneWay()        ? "a freewheel's torque is the simulation's constraint torque"
+                           : clutches_fix_all_ ? "held, the clutches would fix every coordinate, so the steady state leaves them free"
+                                               : "it is disengaged at t = 0");
     }
   }
   throw ComputationError(fmt::format(

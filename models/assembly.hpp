@@ -106,6 +106,7 @@ class Assembly {
   bool has_config_mass_ = false;
   bool clutches_free_ = false;   // HeldStickSlip constraints left out (WithClutchesFree)
   bool holds_clutches_ = false;  // one of them applied
+  bool clutches_fix_all_ = false;  // left free because held they would fix every coordinate
 };
 
 }  // namespace ttfit::models

@@ -82,6 +82,11 @@ class StickSlipLaw {
   virtual bool OneWay() const = 0;
   // The normal force (N); <= 0: disengaged (a clutch then carries nothing).
   virtual double NormalForce(const double* p, double t) const = 0;
+  // Engaged where this is > 0: the normal force less a threshold of 1e-12 of its maximum, so
+  // that a normal force resting at exactly zero reads as disengaged and its rise crosses zero
+  // (a root function, never one that starts at zero). One definition for every use.
+  virtual double EngagementMargin(const double* p, double t) const = 0;
+  bool Engaged(const double* p, double t) const { return EngagementMargin(p, t) > 0; }
   // Magnitude of the sliding torque (N m, >= 0) at relative speed magnitude `slip` (rad/s).
   virtual double SlidingTorque(const double* p, double t, double slip) const = 0;
   // d SlidingTorque / d slip (N m s/rad).

@@ -34,21 +34,18 @@ double Clutch::NormalForce(const double* p, double t) const {
 }
 
 double Clutch::SlidingTorque(const double* p, double t, double slip) const {
-  const double fn = NormalForce(p, t);
-  return fn > 0 ? p[idx_.cgeo] * idx_.mu.Evaluate(p, std::abs(slip)) * fn : 0.0;
+  return Engaged(p, t) ? p[idx_.cgeo] * idx_.mu.Evaluate(p, std::abs(slip)) * NormalForce(p, t) : 0.0;
 }
 
 double Clutch::SlidingSlope(const double* p, double t, double slip) const {
-  const double fn = NormalForce(p, t);
-  return fn > 0 ? p[idx_.cgeo] * idx_.mu.Slope(p, std::abs(slip)) * fn : 0.0;
+  return Engaged(p, t) ? p[idx_.cgeo] * idx_.mu.Slope(p, std::abs(slip)) * NormalForce(p, t) : 0.0;
 }
 
 double Clutch::BreakAwayTorque(const double* p, double t, int direction) const {
   if (one_way_ && direction < 0) return std::numeric_limits<double>::infinity();
-  const double fn = NormalForce(p, t);
   const double mu0 = idx_.mu.Evaluate(p, 0.0);
-  if (fn <= 0) return one_way_ ? kDisengagedBreakAway * p[idx_.cgeo] * mu0 * p[idx_.fn_max] : 0.0;
-  return std::max(1.0, p[idx_.peak]) * p[idx_.cgeo] * mu0 * fn;
+  if (!Engaged(p, t)) return one_way_ ? kDisengagedBreakAway * p[idx_.cgeo] * mu0 * p[idx_.fn_max] : 0.0;
+  return std::max(1.0, p[idx_.peak]) * p[idx_.cgeo] * mu0 * NormalForce(p, t);
 }
 
 void Clutch::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {
@@ -79,7 +76,7 @@ double Clutch::Signal(const std::string& name, const ElementState& s) const {
   if (name == "fn") return NormalForce(s.p, s.t);
   if (name == "mode") {
     const double w = s.w[0] - s.w[1];
-    if (!one_way_ && NormalForce(s.p, s.t) <= 0) return 2.0;
+    if (!one_way_ && !Engaged(s.p, s.t)) return 2.0;
     return w > 0 ? 1.0 : w < 0 ? -1.0 : 0.0;
   }
   return 0.0;

@@ -45,6 +45,7 @@ class Clutch : public Element, public StickSlipLaw {
 
   bool OneWay() const override { return one_way_; }
   double NormalForce(const double* p, double t) const override;
+  double EngagementMargin(const double* p, double t) const override { return NormalForce(p, t) - 1e-12 * p[idx_.fn_max]; }
   double SlidingTorque(const double* p, double t, double slip) const override;
   double SlidingSlope(const double* p, double t, double slip) const override;
   double BreakAwayTorque(const double* p, double t, int direction) const override;

@@ -141,6 +141,7 @@ struct Simulator::Impl {
   Eigen::VectorXd lam, xd_scratch;
   std::vector<double> corners;       // elements' event times, sorted
   long events = 0;                   // mode switches and corner restarts of the last Run()
+  std::vector<double> event_times;   // the state events' times (roots) of the last Run()
   bool modes_valid = false;          // the modes belong to the state in y (false after a reset)
   // Fixed-step path.
   double rho = -1;  // spectral radius of the Jacobian at the steady state (< 0: not computed)
@@ -357,27 +358,39 @@ struct Simulator::Impl {
     return x.dm + x.g.dot(Eigen::Map<const Eigen::VectorXd>(v, n));
   }
 
-  // Two root functions per stick-slip element, by its mode (each crosses zero where the mode
-  // ends): sliding d: d w_rel (the slip stops) and, for a clutch, the normal force (it
-  // disengages); stuck: tau_break(+1) + lambda and tau_break(-1) - lambda (the constraint
-  // torque reaches a break-away torque); disengaged: the normal force (it engages).
+  // The excess of a stuck element's constraint torque over its break-away torques (> 0: it
+  // breaks away that way): forward (w_rel would grow positive) and backward; -inf where it never
+  // slides that way (a freewheel backwards).
+  struct Excess {
+    double up = -INFINITY, down = -INFINITY;
+  };
+  Excess BreakAwayExcess(const Switch& w, double tt) const {
+    const double up = w.law->BreakAwayTorque(es.p, tt, +1), down = w.law->BreakAwayTorque(es.p, tt, -1);
+    return {std::isfinite(up) ? -w.lambda - up : -INFINITY, std::isfinite(down) ? w.lambda - down : -INFINITY};
+  }
+
+  // Three root functions per stick-slip element (kRootsPerSwitch), by its mode, each crossing
+  // zero where the mode ends: sliding d: d w_rel (the slip stops); stuck: the two break-away
+  // excesses, negated (the constraint torque reaches a break-away torque); and for a two-way
+  // clutch in every mode its engagement margin (it engages or lets go). A root that does not
+  // apply is 1.
+  static constexpr int kRootsPerSwitch = 3;
   bool Roots(double tt, const double* x, double* gout) {
     if (!Evaluate(tt, x, xd_scratch.data())) return false;
     for (size_t i = 0; i < sw.size(); ++i) {
       const Switch& w = sw[i];
-      double r0 = 1, r1 = 1;
+      double r0 = 1, r1 = 1, r2 = 1;
       if (w.mode == kSlideForward || w.mode == kSlideBackward) {
         r0 = w.mode * RelativeSpeed(w, x + n);
-        if (!w.law->OneWay()) r1 = w.law->NormalForce(es.p, tt);  // it disengages
-      } else if (w.mode == kFree) {
-        r1 = w.law->NormalForce(es.p, tt);
-      } else {
-        const double up = w.law->BreakAwayTorque(es.p, tt, +1), down = w.law->BreakAwayTorque(es.p, tt, -1);
-        r0 = std::isfinite(up) ? up + w.lambda : 1.0;
-        r1 = std::isfinite(down) ? down - w.lambda : 1.0;
+      } else if (w.mode == kStuck) {
+        const Excess e = BreakAwayExcess(w, tt);
+        if (std::isfinite(e.up)) r0 = -e.up;
+        if (std::isfinite(e.down)) r1 = -e.down;
       }
-      gout[2 * i] = r0;
-      gout[2 * i + 1] = r1;
+      if (!w.law->OneWay()) r2 = w.law->EngagementMargin(es.p, tt);
+      gout[kRootsPerSwitch * i] = r0;
+      gout[kRootsPerSwitch * i + 1] = r1;
+      gout[kRootsPerSwitch * i + 2] = r2;
     }
     return true;
   }
@@ -392,12 +405,15 @@ struct Simulator::Impl {
     }
   }
 
-  // The modes at time tt from the state in y (at the start of a run, at a corner, or at a root:
-  // `fired` flags each element whose root functions crossed). An engaged element is stuck where
-  // w_rel is zero (or its slip just stopped) and its constraint torque stays within the break-
-  // away torques; the one furthest beyond them slides the way the torque drives it, and the rest
-  // are solved again. The stuck ones' speeds are projected onto w_rel = 0 (momentum kept).
-  void SelectModes(double tt, const std::vector<char>* fired) {
+  // The modes at time tt from the state in y: at the start of a run (modes_valid false), at a
+  // corner, or at a root (`stopped` flags each element whose slip just stopped, `broke` each
+  // whose constraint torque just reached a break-away torque). An engaged element is taken as
+  // stuck where it was stuck, where its slip just stopped, or where it is at w_rel = 0 (to
+  // 10 atol_speed) at the start of a run or as it engages; a sliding one keeps sliding (its own
+  // root stops it). Of the stuck set, the element furthest beyond its break-away torques slides
+  // the way the torque drives it and the rest are solved again. Then the speeds are projected
+  // onto the final stuck set's w_rel = 0 (momentum kept) and the constraint torques refreshed.
+  void SelectModes(double tt, const std::vector<char>* stopped, const std::vector<char>* broke) {
     double* x = N_VGetArrayPointer(y.get());
     const double* p = es.p;
     const double tol_w = 10.0 * opt.atol_speed;
@@ -405,59 +421,67 @@ struct Simulator::Impl {
     for (size_t i = 0; i < sw.size(); ++i) {
       Switch& w = sw[i];
       const double wr = RelativeSpeed(w, x + n);
-      const bool hit = fired && (*fired)[i];
-      if (!w.law->OneWay() && w.law->NormalForce(p, tt) <= 0) {
+      const bool was_free = !modes_valid || w.mode == kFree;
+      if (!w.law->OneWay() && !w.law->Engaged(p, tt)) {
         w.mode = kFree;
-      } else if (hit || std::abs(wr) <= tol_w || (w.mode == kStuck && modes_valid)) {
+      } else if ((modes_valid && w.mode == kStuck) || (stopped && (*stopped)[i]) || (was_free && std::abs(wr) <= tol_w)) {
         w.mode = kStuck;
       } else if (w.law->OneWay() && wr < 0) {
         throw ComputationError(fmt::format("{}: one_way_clutch '{}' has w_rel = {:.6g} rad/s < 0 at t = {:.9g} s: its freewheel "
                                            "cannot turn backwards (start port 0 at or above port 1's speed)",
                                            net.source_file, recs[static_cast<size_t>(w.element)].el->name(), wr, tt));
-      } else {
+      } else if (was_free || wr != 0) {
         w.mode = wr > 0 ? kSlideForward : kSlideBackward;
-      }
+      }  // else: a sliding element exactly at w_rel = 0 keeps its direction (its root decides)
     }
     modes_valid = true;
-    for (size_t guard = 0; guard <= sw.size(); ++guard) {
+    const auto collect = [&] {
       stuck.clear();
       for (size_t i = 0; i < sw.size(); ++i)
         if (sw[i].mode == kStuck) stuck.push_back(static_cast<int>(i));
-      if (stuck.empty()) return;
       if (a->has_configuration_mass()) {
         a->ComputeMass(x, Mq);
         llt.compute(Mq);
       }
-      StuckMatrices();
-      const Eigen::FullPivLU<Eigen::MatrixXd> lu(Ss);
-      if (lu.rank() < Ss.rows()) {
-        throw ComputationError(fmt::format("{}: at t = {:.9g} s the stuck clutches hold a closed loop (their constraints are dependent): "
-                                           "the torques they carry are not determined", net.source_file, tt));
-      }
-      // Project the speeds onto the stuck set (w_rel = 0) and find the constraint torques.
-      Eigen::Map<Eigen::VectorXd> v(x + n, n);
-      Eigen::VectorXd target(static_cast<Eigen::Index>(stuck.size()));
-      for (size_t k = 0; k < stuck.size(); ++k) target[static_cast<Eigen::Index>(k)] = -sw[static_cast<size_t>(stuck[k])].dm;
-      v -= MiGt * lu.solve(Gs * v - target);
+    };
+    const auto refresh = [&] {
       if (!Evaluate(tt, x, xd_scratch.data())) {
         throw ComputationError(fmt::format("{}: the equations of motion are not finite at t = {:.9g} s", net.source_file, tt));
       }
+    };
+    for (size_t guard = 0; guard <= sw.size(); ++guard) {
+      collect();
+      if (stuck.empty()) break;
+      StuckMatrices();
+      if (Eigen::FullPivLU<Eigen::MatrixXd>(Ss).rank() < Ss.rows()) {
+        throw ComputationError(fmt::format("{}: at t = {:.9g} s the stuck clutches hold a closed loop (their constraints are dependent): "
+                                           "the torques they carry are not determined", net.source_file, tt));
+      }
+      refresh();  // the constraint torques of this set
       int worst = -1, dir = 0;
       double worst_excess = -INFINITY;
       for (int k : stuck) {
         const Switch& w = sw[static_cast<size_t>(k)];
-        const double up = w.law->BreakAwayTorque(p, tt, +1), down = w.law->BreakAwayTorque(p, tt, -1);
-        // Where this element's root just fired, a torque at its limit (to round-off) breaks away.
-        const bool hit = fired && (*fired)[static_cast<size_t>(k)];
-        const double tol = hit ? 1e-12 * (std::abs(w.lambda) + (std::isfinite(up) ? up : 0.0) + (std::isfinite(down) ? down : 0.0)) : 0.0;
-        const double e_up = -w.lambda - up, e_down = w.lambda - down;  // > 0: beyond the break-away torque
-        if (!(e_up > -tol || e_down > -tol)) continue;
-        const double e = std::max(e_up, e_down) / (std::abs(w.lambda) + 1e-300);
-        if (e > worst_excess) worst = k, worst_excess = e, dir = e_up >= e_down ? kSlideForward : kSlideBackward;
+        const Excess e = BreakAwayExcess(w, tt);
+        // Where this element's break-away root just fired, a torque at its limit (to round-off)
+        // breaks away: the root lies just past the crossing.
+        const double tol = broke && (*broke)[static_cast<size_t>(k)] ? 1e-12 * (std::abs(w.lambda) + 1.0) : 0.0;
+        if (!(e.up > -tol || e.down > -tol)) continue;
+        const double ex = std::max(e.up, e.down) / (std::abs(w.lambda) + 1e-300);
+        if (ex > worst_excess) worst = k, worst_excess = ex, dir = e.up >= e.down ? kSlideForward : kSlideBackward;
       }
-      if (worst < 0) return;
+      if (worst < 0) break;
       sw[static_cast<size_t>(worst)].mode = dir;
     }
+    collect();
+    if (stuck.empty()) return;
+    // Project the speeds onto the stuck set (w_rel = 0) and find the constraint torques there.
+    StuckMatrices();
+    Eigen::Map<Eigen::VectorXd> v(x + n, n);
+    Eigen::VectorXd target(static_cast<Eigen::Index>(stuck.size()));
+    for (size_t k = 0; k < stuck.size(); ++k) target[static_cast<Eigen::Index>(k)] = -sw[static_cast<size_t>(stuck[k])].dm;
+    v -= MiGt * Ss.fullPivLu().solve(Gs * v - target);
+    refresh();
   }
 
   // Dense Jacobian of x' = f(t, x) into Jd (N x N); false if not finite / singular mass.
@@ -698,11 +722,12 @@ struct Simulator::Impl {
   void RunWithEvents(std::span<const double> output_times, const SampleFn& sample, SimulationResult& res) {
     last_adaptive = true;
     events = 0;
-    SelectModes(t, nullptr);
+    event_times.clear();
+    SelectModes(t, nullptr, nullptr);
     Start();
     const int nsw = static_cast<int>(sw.size());
     if (nsw > 0 && !roots_initialized) {
-      Check(CVodeRootInit(mem.get(), 2 * nsw, &Impl::RootFn), "CVodeRootInit");
+      Check(CVodeRootInit(mem.get(), kRootsPerSwitch * nsw, &Impl::RootFn), "CVodeRootInit");
       Check(CVodeSetNoInactiveRootWarn(mem.get()), "CVodeSetNoInactiveRootWarn");
       roots_initialized = true;
     }
@@ -713,14 +738,14 @@ struct Simulator::Impl {
       CVodeGetNumRhsEvals(mem.get(), &v), rhs_done += v;
       CVodeGetNumJacEvals(mem.get(), &v), jac_done += v;
     };
-    const auto restart = [&](const std::vector<char>* fired) {
+    const auto restart = [&](const std::vector<char>* stopped, const std::vector<char>* broke) {
       accumulate();
       ++events;
-      SelectModes(t, fired);
+      SelectModes(t, stopped, broke);
       Check(CVodeReInit(mem.get(), t, y.get()), "CVodeReInit");
     };
-    std::vector<int> found(static_cast<size_t>(2 * nsw));
-    std::vector<char> fired(static_cast<size_t>(nsw));
+    std::vector<int> found(static_cast<size_t>(kRootsPerSwitch * nsw));
+    std::vector<char> stopped(static_cast<size_t>(nsw)), broke(static_cast<size_t>(nsw));
     const double t_end = output_times.back();
     size_t ci = 0;
     double same_time = NAN;
@@ -735,7 +760,11 @@ struct Simulator::Impl {
         Check(CVodeSetStopTime(mem.get(), stop), "CVodeSetStopTime");
         long now = 0;
         CVodeGetNumSteps(mem.get(), &now);
-        Check(CVodeSetMaxNumSteps(mem.get(), std::max(1L, opt.max_steps - steps_done - now)), "CVodeSetMaxNumSteps");
+        if (steps_done + now >= opt.max_steps) {  // every restart starts a segment: the budget is the run's
+          throw ComputationError(fmt::format("{}: simulation exceeded max_steps = {} at t = {:.9g} s ({} restarts at events)",
+                                             a->network().source_file, opt.max_steps, t, events));
+        }
+        Check(CVodeSetMaxNumSteps(mem.get(), opt.max_steps - steps_done - now), "CVodeSetMaxNumSteps");
         double tret = t;
         const int flag = CVode(mem.get(), target, y.get(), &tret, CV_NORMAL);
         if (error) std::rethrow_exception(error);
@@ -743,7 +772,13 @@ struct Simulator::Impl {
         if (flag == CV_ROOT_RETURN) {
           t = tret;
           Check(CVodeGetRootInfo(mem.get(), found.data()), "CVodeGetRootInfo");
-          for (int i = 0; i < nsw; ++i) fired[static_cast<size_t>(i)] = found[static_cast<size_t>(2 * i)] != 0 || found[static_cast<size_t>(2 * i + 1)] != 0;
+          for (int i = 0; i < nsw; ++i) {
+            const size_t k = static_cast<size_t>(kRootsPerSwitch * i);
+            const bool sliding = sw[static_cast<size_t>(i)].mode == kSlideForward || sw[static_cast<size_t>(i)].mode == kSlideBackward;
+            stopped[static_cast<size_t>(i)] = sliding && found[k] != 0;
+            broke[static_cast<size_t>(i)] = sw[static_cast<size_t>(i)].mode == kStuck && (found[k] != 0 || found[k + 1] != 0);
+          }
+          event_times.push_back(t);
           if (std::abs(t - same_time) <= 1e-12 * std::max(1.0, std::abs(t))) {
             if (++same_count > 100) {
               throw ComputationError(fmt::format("{}: the clutches switch modes more than 100 times at t = {:.9g} s (chattering: "
@@ -752,12 +787,12 @@ struct Simulator::Impl {
           } else {
             same_time = t, same_count = 0;
           }
-          restart(&fired);
+          restart(&stopped, &broke);
           continue;
         }
         t = target;
         if (corner && target == stop) {
-          restart(nullptr);
+          restart(nullptr, nullptr);
           ++ci;
         }
       }
@@ -768,6 +803,7 @@ struct Simulator::Impl {
     res.rhs_evaluations = rhs_done;
     res.jacobian_evaluations = jac_done;
     res.events = events;
+    res.event_times = event_times;
   }
 
   std::vector<Probe> Resolve(const std::vector<std::string>& signals) const;
@@ -987,6 +1023,7 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
     ~ClearU() { im.u = nullptr; }
   } clear_u{im};
 
+  if (!im.sw.empty() && !im.modes_valid) im.SelectModes(im.t, nullptr, nullptr);  // sampled without integrating
   const auto sample = [&](double tt) {
     res.time_s.push_back(tt);
     const double* x = N_VGetArrayPointer(im.y.get());

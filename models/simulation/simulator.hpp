@@ -53,6 +53,7 @@ struct SimulationResult {
   long jacobian_evaluations = 0;
   long steps = 0;
   long events = 0;  // restarts at state events (clutch mode switches) and at time-signal corners
+  std::vector<double> event_times;  // the state events' times (s): where a clutch's mode ended
 };
 
 class Simulator {

@@ -18,6 +18,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -284,15 +286,121 @@ TEST(Clutch, StartsStuckCarryingTheMeanTorqueAndSlipsUnderALargeTone) {
   const Model loud = LoadModelFromString(ClutchRig(kHeld, "200 Nm"), "loud.yaml");
   const Assembly al(*loud.network, loud.parameters.values(), op);
   Simulator sl(al, Tight());
-  const auto rl = sl.Run(t, {"lock.tau", "lock.mode", "lock.w_rel"}, nullptr);
-  double slip = 0, tau_max = 0;
-  for (size_t i = 0; i < t.size(); ++i) {
+  const std::vector<double> tf = Times(0.5, 50000);  // 10 us: the torque rises 0.2 N m a sample
+  const auto rl = sl.Run(tf, {"lock.tau", "lock.mode", "lock.w_rel"}, nullptr);
+  double slip = 0, tau_max = 0, tau_before = 0;
+  size_t first_slip = tf.size();
+  for (size_t i = 0; i < tf.size(); ++i) {
     slip = std::max(slip, std::abs(rl.values[2][i]));
     tau_max = std::max(tau_max, std::abs(rl.values[0][i]));
+    const double mode = rl.values[1][i];
+    if (mode != 0.0 && first_slip == tf.size()) first_slip = i;
+    if (first_slip == tf.size()) tau_before = std::max(tau_before, std::abs(rl.values[0][i]));
+    // sliding, it carries cgeo mu fn = 0.1 m * 0.12 * 15 kN = 180 N m, against the slip
+    if (mode != 0.0) EXPECT_NEAR(rl.values[0][i], mode * 180.0, 1e-9) << tf[i];
   }
+  ASSERT_LT(first_slip, tf.size()) << "it slipped";
   EXPECT_GT(rl.events, 1) << "it breaks away and sticks again";
-  EXPECT_GT(slip, 1e-3) << "it slipped";
+  EXPECT_GT(slip, 1e-3);
+  EXPECT_GT(tau_before, 216.0 - 0.5) << "stuck until the torque reaches the break-away torque";
   EXPECT_LE(tau_max, 216.0 * (1 + 1e-9)) << "never above the break-away torque";
+  ASSERT_FALSE(rl.event_times.empty());
+  EXPECT_NEAR(rl.event_times[0], tf[first_slip], 1e-5) << "the first event is the break-away";
+}
+
+// Engagement from zero while slipping: a flywheel (J = 0.5, 10 rad/s) on a clutch to ground whose
+// normal force ramps from 0 at 0.5 s to fn_max at 1 s (sliding torque up to T = 2 N m). It does
+// not lock as it engages (it slips at 10 rad/s): the torque rises with the ramp,
+//   w = 10 - (T / J) (t - 0.5)^2 / (2 * 0.5) on [0.5, 1],  then 9 - (T / J) (t - 1) to the stop
+// at 3.25 s, stuck from there.
+TEST(Clutch, EngagingWhileSlippingFollowsTheNormalForceRampFromZero) {
+  const Model m = LoadModelFromString(
+      "model: engage\n"
+      "nodes:\n  fly: {inertia: 0.5 kg m^2, speed: 10 rad/s}\n"
+      "elements:\n"
+      "  brake: {type: clutch, between: [fly, ground], mu: 0.5, cgeo: 1 m, fn_max: 4 N,\n"
+      "          engagement: [{type: ramp, height: 1, duration: 0.5 s, start: 0.5 s}]}\n",
+      "engage.yaml");
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  sim.ResetToInitialConditions();
+  const std::vector<double> t = Times(4.0, 400);
+  const auto r = sim.Run(t, {"fly.w", "brake.mode", "brake.tau"}, nullptr);
+  const double J = 0.5, T = 2, ts = 3.25;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double x = t[i];
+    const double w = x <= 0.5 ? 10.0 : x <= 1.0 ? 10.0 - (T / J) * (x - 0.5) * (x - 0.5) : x < ts ? 9.0 - (T / J) * (x - 1.0) : 0.0;
+    EXPECT_NEAR(r.values[0][i], w, 1e-7) << "w at " << x << " s";
+    if (x < 0.5 - 1e-9) EXPECT_EQ(r.values[1][i], 2.0) << "disengaged at " << x;
+    if (x > 0.5 + 1e-9 && x < ts - 1e-6) EXPECT_EQ(r.values[1][i], 1.0) << "sliding at " << x;
+    if (x > ts + 1e-6) EXPECT_EQ(r.values[1][i], 0.0) << "stuck at " << x;
+  }
+  // State events: the engagement (its margin crosses zero just after the ramp's corner) and the stop.
+  ASSERT_EQ(r.event_times.size(), 2u);
+  EXPECT_NEAR(r.event_times[0], 0.5, 1e-9);
+  EXPECT_NEAR(r.event_times[1], ts, 1e-9);
+}
+
+// Sampled without integrating (Run at the current time only), the modes are already chosen: an
+// engaged clutch carries the mean torque, a disengaged one reads free.
+TEST(Clutch, ModesAreChosenBeforeTheFirstSample) {
+  const std::string yaml =
+      "model: first_sample\n"
+      "nodes:\n  a: {inertia: 1 kg m^2}\n  b: {inertia: 1 kg m^2}\n  c: {inertia: 1 kg m^2}\n"
+      "elements:\n"
+      "  k: {type: spring, between: [b, ground], stiffness: 1000 Nm/rad}\n"
+      "  drive: {type: torque_source, node: a, mean: 3 Nm}\n"
+      "  lock: {type: clutch, between: [a, b], mu: 0.5, fn_max: 100 N}\n"
+      "  open: {type: clutch, between: [b, c], mu: 0.5, fn_max: 100 N, engagement: 0}\n"
+      "  kc: {type: spring, between: [c, ground], stiffness: 1000 Nm/rad}\n";
+  const Model m = LoadModelFromString(yaml, "first_sample.yaml");
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  const std::vector<double> t0 = {0.0};
+  const auto r = sim.Run(t0, {"lock.tau", "lock.mode", "open.mode"}, nullptr);
+  EXPECT_NEAR(r.values[0][0], 3.0, 1e-12);
+  EXPECT_EQ(r.values[1][0], 0.0);
+  EXPECT_EQ(r.values[2][0], 2.0);
+  // After SetState, the same.
+  sim.SetState(sim.State(), 0.0);
+  const auto r2 = sim.Run(t0, {"lock.tau", "lock.mode", "open.mode"}, nullptr);
+  EXPECT_NEAR(r2.values[0][0], 3.0, 1e-12);
+  EXPECT_EQ(r2.values[2][0], 2.0);
+}
+
+// The simulation's coordinates with the clutches free keep the held steady state: every node's
+// mean speed and angle, also those the steady state solves (an open converter's pump side). A
+// tail inertia clutched to converter A's turbine at SR ~0.8.
+TEST(Clutch, FreeCoordinatesKeepTheHeldSteadyStateBehindAConverter) {
+  std::ifstream in(std::string(TTFIT_SOURCE_DIR) + "/configs/models/open_tc_a.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("\nnodes:\n"), 8, "\nnodes:\n  tail: {inertia: 0.02 kg m^2}\n");
+  text.replace(text.find("\nelements:\n"), 11,
+               "\nelements:\n  tail_lock: {type: clutch, between: [tail, turbine], mu: 0.1, cgeo: 0.1 m, fn_max: 20 kN}\n");
+  const Model m = LoadModelFromString(text, "open_tc_a_tail.yaml");
+  const OperatingPoint op{1319 * kRpmToRadPerS, 75, 1};
+  const Assembly held(*m.network, m.parameters.values(), op);
+  ASSERT_TRUE(held.holds_clutches());
+  const Assembly free = held.WithClutchesFree();
+  EXPECT_EQ(free.nq(), held.nq() + 1);
+  const Eigen::VectorXd th = held.T() * held.q0(), tf = free.T() * free.q0();
+  for (int c = 0; c < m.network->num_coords(); ++c) {
+    EXPECT_EQ(free.mean_speed()[c], held.mean_speed()[c]) << m.network->CoordName(c);
+    EXPECT_NEAR(tf[c], th[c], 1e-12 * (1 + std::abs(th[c]))) << m.network->CoordName(c);
+  }
+  const int pump = *m.network->FindNode("pump"), turbine = *m.network->FindNode("turbine");
+  EXPECT_LT(held.mean_speed()[turbine] / held.mean_speed()[pump], 0.95) << "the converter slips";
+  // And the simulation starts at rest there: 0.2 s later, under the mean torque alone, the input
+  // torque is still the mean.
+  Simulator sim(held, Tight());
+  const std::vector<double> t = {0.0, 0.1, 0.2};
+  const auto r = sim.Run(t, {"T_in", "tail_lock.mode"}, [](double) { return 75.0; });
+  for (size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(r.values[0][i], 75.0, 1e-6) << t[i];
+    EXPECT_EQ(r.values[1][i], 0.0) << t[i];
+  }
 }
 
 TEST(Clutch, BadSetupsGetOneLineErrors) {
@@ -312,6 +420,11 @@ TEST(Clutch, BadSetupsGetOneLineErrors) {
       EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
     }
   };
+  // A flywheel on an engaged brake under a static torque: held, the brake would fix every
+  // coordinate, so the steady state leaves it free, and the error names it and says so.
+  expect_error("model: brake\nnodes:\n  a: {inertia: 1 kg m^2}\nelements:\n  drive: {type: torque_source, node: a, mean: 3 Nm}\n"
+               "  brake: {type: clutch, between: [a, ground], mu: 0.3, fn_max: 100 N}\n",
+               "clutch 'brake' carries no torque in the steady state: held, the clutches would fix every coordinate");
   const std::string head = "model: bad\nnodes:\n  a: {inertia: 1 kg m^2}\n  b: {inertia: 1 kg m^2}\nelements:\n"
                            "  drive: {type: torque_source, node: a, tones: [{frequency: 5 Hz, amplitude: 1 Nm}]}\n";
   expect_error(head + "  c: {type: clutch, between: [a, b], mu: 0.3, peak: 0.8, fn_max: 1 N}\n", "peak: must be >= 1");

@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -24,21 +26,28 @@
 namespace ttfit::models {
 namespace {
 
-void CheckAgainstReference(const std::string& model_file, const std::string& ref_file, const std::vector<std::string>& skip = {}) {
-  const auto tubes = reference::CompareWithReference(std::string(TTFIT_SOURCE_DIR) + "/configs/models/" + model_file,
-                                                     std::string(TTFIT_SOURCE_DIR) + "/tests/reference/msl/" + ref_file, skip);
+void CheckAgainstReference(const std::string& model_file, const std::string& ref_file) {
+  const std::string ref_path = std::string(TTFIT_SOURCE_DIR) + "/tests/reference/msl/" + ref_file;
+  std::vector<double> ours;
+  const auto tubes = reference::CompareWithReference(std::string(TTFIT_SOURCE_DIR) + "/configs/models/" + model_file, ref_path, &ours);
   for (const auto& [signal, tr] : tubes) {
     std::printf("%s %-24s tube excess %.3g, strict |err|/dy %.3g (at t = %.5g s), %.3g more than 1e-6 s from events\n",
                 ref_file.c_str(), signal.c_str(), tr.worst_tube, tr.worst_strict, tr.worst_time, tr.worst_strict_away);
     EXPECT_EQ(tr.violations, 0) << signal;
-    if (signal.ends_with(".mode")) {
-      // A mode code: exact more than 1e-6 s away from the reference's events, so every switch
-      // of ours lies within 1e-6 s of Modelica's (which passes through a start phase ~1e-10 s
-      // long at the event instant, one we switch over at once).
-      EXPECT_LT(tr.worst_strict_away, 1.0) << signal;
-    } else {
-      EXPECT_LT(tr.worst_strict, 1.0) << signal << " at t = " << tr.worst_time;
-    }
+    // A mode code is judged more than 1e-6 s from the reference's events: Modelica passes through
+    // a start phase ~1e-10 s long at the event instant, which we switch over at once.
+    EXPECT_LT(reference::JudgedError(signal, tr), 1.0) << signal << " at t = " << tr.worst_time;
+  }
+  // Every state event of ours (a clutch's mode ending) lies within 1e-5 s of one of the
+  // reference's events (the times it lists twice). The reference (DASSL at tolerance 1e-6) and we
+  // differ by up to 6e-3 of the tube in the clutches' w_rel, ~1e-4 rad/s, which at the crossings'
+  // slopes (10-40 rad/s^2) moves an event by a few microseconds (4e-6 s at most, measured).
+  const std::vector<double> theirs = reference::EventTimes(reference::ReadCsv(ref_path));
+  for (double t : ours) {
+    double nearest = INFINITY;
+    for (double u : theirs) nearest = std::min(nearest, std::abs(u - t));
+    std::printf("%s event at %.9f s: the reference's nearest %.2g s away\n", ref_file.c_str(), t, nearest);
+    EXPECT_LT(nearest, 1e-5) << ref_file << ": our event at " << t << " s";
   }
 }
 
@@ -53,12 +62,8 @@ TEST(MslReference, OneWayClutchStaysInTheTube) { CheckAgainstReference("msl_one_
 // Three clutches engaging in turn under a sine torque: sliding, sticking in a chain, breaking
 // away, and opening when the normal force turns negative; the mode codes (1 forward, 0 stuck,
 // -1 backward, 2 free) are compared too. startForward / startBackward flag the event instants
-// only (Modelica's left limits), which a sampled run cannot show.
-TEST(MslReference, CoupledClutchesStayInTheTube) {
-  CheckAgainstReference("msl_coupled_clutches.yaml", "CoupledClutches.csv",
-                        {"clutch1.startBackward", "clutch1.startForward", "clutch2.startBackward", "clutch2.startForward",
-                         "clutch3.startBackward", "clutch3.startForward"});
-}
+// only, which a sampled run cannot show (CompareWithReference leaves them out).
+TEST(MslReference, CoupledClutchesStayInTheTube) { CheckAgainstReference("msl_coupled_clutches.yaml", "CoupledClutches.csv"); }
 
 }  // namespace
 }  // namespace ttfit::models

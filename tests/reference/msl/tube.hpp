@@ -104,15 +104,40 @@ struct SignalTube {
   TubeResult tube;
 };
 
+// The pointwise error a signal is judged by, in units of the tube's half-height: a clutch's
+// mode code (".mode") away from the reference's event instants (worst_strict_away), any other
+// signal everywhere (worst_strict).
+inline double JudgedError(const std::string& signal, const TubeResult& t) {
+  return signal.size() > 5 && signal.compare(signal.size() - 5, 5, ".mode") == 0 ? t.worst_strict_away : t.worst_strict;
+}
+
+// Modelica's flags of an event instant (a clutch's startForward / startBackward: true for the
+// ~1e-10 s of its start phase), which no sampled run shows.
+inline bool IsEventInstantFlag(const std::string& name) {
+  for (const char* f : {".startForward", ".startBackward"}) {
+    const std::string s = f;
+    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return true;
+  }
+  return false;
+}
+
+// The times the reference lists twice (its events).
+inline std::vector<double> EventTimes(const Csv& ref) {
+  std::vector<double> out;
+  for (size_t i = 1; i < ref.cols[0].size(); ++i)
+    if (ref.cols[0][i] == ref.cols[0][i - 1]) out.push_back(ref.cols[0][i]);
+  return out;
+}
+
 // The model simulated with CVODE at the reference's time points (rtol 1e-9, tight absolute
-// tolerances) and every reference signal compared in the 2e-3 tube, except the columns named in
-// `skip` (flags of an event instant that no sampled run shows, e.g. a clutch's startForward).
+// tolerances) and every reference signal compared in the 2e-3 tube, except the event-instant
+// flags. `event_times` (optional) receives the simulation's state events.
 inline std::vector<SignalTube> CompareWithReference(const std::string& model_path, const std::string& ref_path,
-                                                    const std::vector<std::string>& skip = {}) {
+                                                    std::vector<double>* event_times = nullptr) {
   const models::Model m = models::LoadModel(model_path);
   Csv ref = ReadCsv(ref_path);
   for (size_t k = ref.names.size(); k-- > 1;) {
-    if (std::find(skip.begin(), skip.end(), ref.names[k]) != skip.end()) {
+    if (IsEventInstantFlag(ref.names[k])) {
       ref.names.erase(ref.names.begin() + static_cast<long>(k));
       ref.cols.erase(ref.cols.begin() + static_cast<long>(k));
     }
@@ -130,6 +155,7 @@ inline std::vector<SignalTube> CompareWithReference(const std::string& model_pat
   const std::vector<std::string> signals(ref.names.begin() + 1, ref.names.end());
   const models::SimulationResult r = sim.Run(ut, signals, nullptr);
   if (r.time_s.size() != ut.size()) throw std::runtime_error(model_path + ": the simulation stopped early");
+  if (event_times) *event_times = r.event_times;
   std::vector<SignalTube> out;
   for (size_t k = 0; k < signals.size(); ++k) {
     out.push_back({signals[k], CompareTube(ref.cols[0], ref.cols[k + 1], ut, r.values[k], 2e-3)});
