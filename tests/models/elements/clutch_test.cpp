@@ -234,8 +234,8 @@ std::string ClutchRig(const std::string& joint, const std::string& amplitude = "
          "sensors:\n  T_in: {torque_of: in_shaft}\n  T_out: {torque_of: out_shaft}\n"
          "ttfrf: {input: T_in, output: T_out}\n";
 }
-const char* kHeld = "  lock: {type: clutch, between: [hub, turbine], mu: 0.12, peak: 1.2, cgeo: 0.1 m, fn_max: 15 kN}\n";
-const char* kPinned = "  lock: {type: pinned, nodes: [hub, turbine]}\n";
+const std::string kHeld = "  lock: {type: clutch, between: [hub, turbine], mu: 0.12, peak: 1.2, cgeo: 0.1 m, fn_max: 15 kN}\n";
+const std::string kPinned = "  lock: {type: pinned, nodes: [hub, turbine]}\n";
 
 // Engaged, the clutch is stuck in the linear analysis: the TTFRF equals the pinned network's.
 TEST(Clutch, EngagedClutchLinearFrfEqualsThePinnedNetwork) {
@@ -306,6 +306,28 @@ TEST(Clutch, StartsStuckCarryingTheMeanTorqueAndSlipsUnderALargeTone) {
   EXPECT_LE(tau_max, 216.0 * (1 + 1e-9)) << "never above the break-away torque";
   ASSERT_FALSE(rl.event_times.empty());
   EXPECT_NEAR(rl.event_times[0], tf[first_slip], 1e-5) << "the first event is the break-away";
+}
+
+// A stuck clutch beside configuration-dependent mass (a pendulum absorber on the turbine): the
+// constraint torques take the mass matrix at the state, and the rig moves as the pinned one.
+TEST(Clutch, StuckBesideAPendulumAbsorberMovesAsThePinnedNetwork) {
+  const std::string cpa = "  cpa: {type: cpa, host: turbine, mass: 0.3 kg, count: 4, pivot_radius: 80 mm, order: 1.95, damping: 0.002 Nm s/rad}\n";
+  const OperatingPoint op{1500 * kRpmToRadPerS, 0, 0};
+  const Model held = LoadModelFromString(ClutchRig(kHeld + cpa, "2 Nm"), "held_cpa.yaml");
+  const Model pinned = LoadModelFromString(ClutchRig(kPinned + cpa, "2 Nm"), "pinned_cpa.yaml");
+  const Assembly ah(*held.network, held.parameters.values(), op), ap(*pinned.network, pinned.parameters.values(), op);
+  ASSERT_TRUE(ah.has_configuration_mass());
+  Simulator sh(ah, Tight()), sp(ap, Tight());
+  const std::vector<double> t = Times(0.3, 300);
+  const auto rh = sh.Run(t, {"T_in", "T_out", "cpa.psi", "lock.mode"}, nullptr);
+  const auto rp = sp.Run(t, {"T_in", "T_out", "cpa.psi"}, nullptr);
+  // Different coordinates at rtol 1e-10 (as above): to 2e-8 of the 150 N m carried.
+  for (size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(rh.values[0][i], rp.values[0][i], 3e-6) << t[i];
+    EXPECT_NEAR(rh.values[1][i], rp.values[1][i], 3e-6) << t[i];
+    EXPECT_NEAR(rh.values[2][i], rp.values[2][i], 1e-9) << t[i];
+    EXPECT_EQ(rh.values[3][i], 0.0) << t[i];
+  }
 }
 
 // Engagement from zero while slipping: a flywheel (J = 0.5, 10 rad/s) on a clutch to ground whose
