@@ -143,6 +143,7 @@ struct Simulator::Impl {
   long events = 0;                   // mode switches and corner restarts of the last Run()
   std::vector<double> event_times;   // the state events' times (roots) of the last Run()
   bool modes_valid = false;          // the modes belong to the state in y (false after a reset)
+  double modes_time = NAN;           // when SelectModes last chose them
   // Fixed-step path.
   double rho = -1;  // spectral radius of the Jacobian at the steady state (< 0: not computed)
   Eigen::VectorXd k1, k2, k3, k4, xtmp;
@@ -370,18 +371,21 @@ struct Simulator::Impl {
   }
 
   // Three root functions per stick-slip element (kRootsPerSwitch), by its mode, each crossing
-  // zero where the mode ends: sliding d: d w_rel (the slip stops); stuck: the two break-away
+  // zero where the mode ends: sliding d: d w_rel + a margin (the slip stops); stuck: the two break-away
   // excesses, negated (the constraint torque reaches a break-away torque); and for a two-way
   // clutch in every mode its engagement margin (it engages or lets go). A root that does not
   // apply is 1.
   static constexpr int kRootsPerSwitch = 3;
+  static constexpr double kSlipStopMargin = 10;  // also SelectModes' w_rel = 0 (in atol_speed)
   bool Roots(double tt, const double* x, double* gout) {
     if (!Evaluate(tt, x, xd_scratch.data())) return false;
     for (size_t i = 0; i < sw.size(); ++i) {
       const Switch& w = sw[i];
       double r0 = 1, r1 = 1, r2 = 1;
       if (w.mode == kSlideForward || w.mode == kSlideBackward) {
-        r0 = w.mode * RelativeSpeed(w, x + n);
+        // the slip stops where w_rel passes zero by kSlipStopMargin atol_speed: a slide starts at
+        // w_rel = 0 exactly (SelectModes projects it there), so noise at round-off cannot stop it
+        r0 = w.mode * RelativeSpeed(w, x + n) + kSlipStopMargin * opt.atol_speed;
       } else if (w.mode == kStuck) {
         const Excess e = BreakAwayExcess(w, tt);
         if (std::isfinite(e.up)) r0 = -e.up;
@@ -410,13 +414,13 @@ struct Simulator::Impl {
   // whose constraint torque just reached a break-away torque). An engaged element is taken as
   // stuck where it was stuck, where its slip just stopped, or where it is at w_rel = 0 (to
   // 10 atol_speed) at the start of a run or as it engages; a sliding one keeps sliding (its own
-  // root stops it). Of the stuck set, the element furthest beyond its break-away torques slides
-  // the way the torque drives it and the rest are solved again. Then the speeds are projected
-  // onto the final stuck set's w_rel = 0 (momentum kept) and the constraint torques refreshed.
+  // root stops it). The speeds are projected onto those candidates' w_rel = 0 (momentum kept).
+  // Of the stuck set, the element furthest beyond its break-away torques slides the way the
+  // torque drives it (from w_rel = 0) and the rest are solved again.
   void SelectModes(double tt, const std::vector<char>* stopped, const std::vector<char>* broke) {
     double* x = N_VGetArrayPointer(y.get());
     const double* p = es.p;
-    const double tol_w = 10.0 * opt.atol_speed;
+    const double tol_w = kSlipStopMargin * opt.atol_speed;
     const Network& net = a->network();
     for (size_t i = 0; i < sw.size(); ++i) {
       Switch& w = sw[i];
@@ -430,9 +434,9 @@ struct Simulator::Impl {
         throw ComputationError(fmt::format("{}: one_way_clutch '{}' has w_rel = {:.6g} rad/s < 0 at t = {:.9g} s: its freewheel "
                                            "cannot turn backwards (start port 0 at or above port 1's speed)",
                                            net.source_file, recs[static_cast<size_t>(w.element)].el->name(), wr, tt));
-      } else if (was_free || wr != 0) {
+      } else if (was_free || std::abs(wr) > tol_w) {
         w.mode = wr > 0 ? kSlideForward : kSlideBackward;
-      }  // else: a sliding element exactly at w_rel = 0 keeps its direction (its root decides)
+      }  // else: a sliding element at w_rel = 0 keeps its direction (its root decides)
     }
     modes_valid = true;
     const auto collect = [&] {
@@ -449,6 +453,17 @@ struct Simulator::Impl {
         throw ComputationError(fmt::format("{}: the equations of motion are not finite at t = {:.9g} s", net.source_file, tt));
       }
     };
+    // Every candidate for stuck is first brought to w_rel = 0 (momentum kept): one the loop below
+    // releases then starts its slide from zero exactly, on the right side of its stop root.
+    const auto project = [&] {
+      StuckMatrices();
+      Eigen::Map<Eigen::VectorXd> v(x + n, n);
+      Eigen::VectorXd target(static_cast<Eigen::Index>(stuck.size()));
+      for (size_t k = 0; k < stuck.size(); ++k) target[static_cast<Eigen::Index>(k)] = -sw[static_cast<size_t>(stuck[k])].dm;
+      v -= MiGt * Ss.fullPivLu().solve(Gs * v - target);
+    };
+    collect();
+    if (!stuck.empty()) project();
     for (size_t guard = 0; guard <= sw.size(); ++guard) {
       collect();
       if (stuck.empty()) break;
@@ -474,14 +489,9 @@ struct Simulator::Impl {
       sw[static_cast<size_t>(worst)].mode = dir;
     }
     collect();
+    modes_time = tt;
     if (stuck.empty()) return;
-    // Project the speeds onto the stuck set (w_rel = 0) and find the constraint torques there.
-    StuckMatrices();
-    Eigen::Map<Eigen::VectorXd> v(x + n, n);
-    Eigen::VectorXd target(static_cast<Eigen::Index>(stuck.size()));
-    for (size_t k = 0; k < stuck.size(); ++k) target[static_cast<Eigen::Index>(k)] = -sw[static_cast<size_t>(stuck[k])].dm;
-    v -= MiGt * Ss.fullPivLu().solve(Gs * v - target);
-    refresh();
+    refresh();  // the final stuck set's constraint torques (its speeds were projected above)
   }
 
   // Dense Jacobian of x' = f(t, x) into Jd (N x N); false if not finite / singular mass.
@@ -723,7 +733,7 @@ struct Simulator::Impl {
     last_adaptive = true;
     events = 0;
     event_times.clear();
-    SelectModes(t, nullptr, nullptr);
+    if (!(modes_valid && modes_time == t)) SelectModes(t, nullptr, nullptr);  // Run() may have chosen them just now
     Start();
     const int nsw = static_cast<int>(sw.size());
     if (nsw > 0 && !roots_initialized) {

@@ -330,6 +330,44 @@ TEST(Clutch, StuckBesideAPendulumAbsorberMovesAsThePinnedNetwork) {
   }
 }
 
+// A torque that just exceeds the break-away torque (peak 1: 3.00001 N m against 3 N m, a 5 Hz
+// sine on J = 0.07): each half cycle the clutch breaks away, creeps, and sticks again. A slide
+// starts from w_rel = 0 exactly and stops only past zero by a margin (10 atol_speed), so
+// round-off can neither stop it nor start it on the wrong side (where friction would drive the
+// slip away): on every output grid the speed stays within 1e-6 rad/s (the creep: the excess
+// torque is 1e-5 N m for ~1 ms). With 100 samples a second or more the events are the same 20
+// (a break-away and a stick each half cycle; 10 for the freewheel, which holds the reverse
+// half cycles); sampled twice a second, CVODE's steps are long
+// enough to pass over the 1 ms excursion (root finding sees a sign change only at a step's end),
+// which changes nothing above 1e-6 rad/s. The freewheel never turns backwards by more than the
+// stop margin.
+TEST(Clutch, BreakAwayAtTheLimitCreepsAndSticksWhateverTheOutputGrid) {
+  for (const char* type : {"clutch", "one_way_clutch"}) {
+    const Model m = LoadModelFromString(std::string("model: gr\nnodes:\n  J1: {inertia: 0.07 kg m^2}\nelements:\n  c: {type: ") + type +
+                                            ", between: [J1, ground], mu: 0.3, fn_max: 10 N}\n"
+                                            "  drive: {type: torque_source, node: J1, tones: [{frequency: 5 Hz, amplitude: 3.00001 Nm}]}\n",
+                                        "gr.yaml");
+    const Assembly a(*m.network, m.parameters.values(), {});
+    std::vector<size_t> events;
+    for (int n : {2, 100, 200, 1000, 20000}) {
+      Simulator sim(a);
+      sim.ResetToInitialConditions();
+      const auto r = sim.Run(Times(1.0, n), {"J1.w", "c.tau"}, nullptr);
+      for (size_t i = 0; i < r.time_s.size(); ++i) {
+        EXPECT_LT(std::abs(r.values[0][i]), 1e-6) << type << ", " << n << " samples, t = " << r.time_s[i];
+        // at most the break-away torque forward; the freewheel holds any reverse torque
+        const bool one_way = std::string(type) == "one_way_clutch";
+        EXPECT_LE(one_way ? r.values[1][i] : std::abs(r.values[1][i]), 3.0 * (1 + 1e-9)) << type;
+        if (one_way) EXPECT_GE(r.values[0][i], -1.0000001e-6) << "a freewheel never turns backwards";
+      }
+      if (n >= 100) events.push_back(r.event_times.size());
+    }
+    // a break-away and a stick each half cycle; the freewheel only in the forward half cycles
+    const size_t expected = std::string(type) == "one_way_clutch" ? 10u : 20u;
+    for (size_t k = 0; k < events.size(); ++k) EXPECT_EQ(events[k], expected) << type << ": the events depend on the output grid";
+  }
+}
+
 // Engagement from zero while slipping: a flywheel (J = 0.5, 10 rad/s) on a clutch to ground whose
 // normal force ramps from 0 at 0.5 s to fn_max at 1 s (sliding torque up to T = 2 N m). It does
 // not lock as it engages (it slips at 10 rad/s): the torque rises with the ramp,

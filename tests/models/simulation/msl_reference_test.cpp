@@ -65,5 +65,25 @@ TEST(MslReference, OneWayClutchStaysInTheTube) { CheckAgainstReference("msl_one_
 // only, which a sampled run cannot show (CompareWithReference leaves them out).
 TEST(MslReference, CoupledClutchesStayInTheTube) { CheckAgainstReference("msl_coupled_clutches.yaml", "CoupledClutches.csv"); }
 
+// The state events are the model's, not the output grid's: CoupledClutches sampled every 0.5 ms
+// and every 0.5 s switches at the same instants, to 1e-7 s (the grid changes CVODE's root
+// brackets and so its steps after each restart: at rtol 1e-9 a crossing moves by ~1e-9 s).
+TEST(MslReference, CoupledClutchesEventsDoNotDependOnTheOutputGrid) {
+  const Model m = LoadModel(std::string(TTFIT_SOURCE_DIR) + "/configs/models/msl_coupled_clutches.yaml");
+  const Assembly a(*m.network, m.parameters.values(), OperatingPoint{});
+  std::vector<std::vector<double>> events;
+  for (int n : {3, 3000}) {
+    SimulationOptions o;
+    o.rtol = 1e-9, o.atol_angle = 1e-11, o.atol_speed = 1e-9;
+    Simulator sim(a, o);
+    sim.ResetToInitialConditions();
+    std::vector<double> t;
+    for (int i = 0; i <= n; ++i) t.push_back(1.5 * i / n);
+    events.push_back(sim.Run(t, {"J1.w"}, nullptr).event_times);
+  }
+  ASSERT_EQ(events[0].size(), events[1].size());
+  for (size_t k = 0; k < events[0].size(); ++k) EXPECT_NEAR(events[0][k], events[1][k], 1e-7) << k;
+}
+
 }  // namespace
 }  // namespace ttfit::models
