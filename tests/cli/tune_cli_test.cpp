@@ -82,7 +82,10 @@ TEST(CliTune, InterruptWritesNothing) {
   const auto dir = TempPath("tune", "interrupted");
   std::filesystem::remove_all(dir);
   std::string out;
-  const int code = RunCommand("timeout --preserve-status -s INT 2 " + std::string(TTFIT_BINARY) + " tune " + kTune +
+  // --foreground: only ttfit gets the SIGINT. Without it timeout signals ttfit and then its whole
+  // process group, and a second SIGINT after the first was handled ends the process at once (as
+  // a second Ctrl-C should), which made this test fail now and then on a loaded machine.
+  const int code = RunCommand("timeout --foreground --preserve-status -s INT 2 " + std::string(TTFIT_BINARY) + " tune " + kTune +
                                   "damper_isolation.yaml --quiet --out " + dir.string(),
                               &out);
   EXPECT_EQ(code, 130) << out;
