@@ -430,7 +430,7 @@ struct Simulator::Impl {
         w.mode = kFree;
       } else if ((modes_valid && w.mode == kStuck) || (stopped && (*stopped)[i]) || (was_free && std::abs(wr) <= tol_w)) {
         w.mode = kStuck;
-      } else if (w.law->OneWay() && wr < 0) {
+      } else if (w.law->OneWay() && wr < -tol_w) {  // a slide ends tol_w past zero: within it, still sliding
         throw ComputationError(fmt::format("{}: one_way_clutch '{}' has w_rel = {:.6g} rad/s < 0 at t = {:.9g} s: its freewheel "
                                            "cannot turn backwards (start port 0 at or above port 1's speed)",
                                            net.source_file, recs[static_cast<size_t>(w.element)].el->name(), wr, tt));
