@@ -1034,10 +1034,14 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
   } clear_u{im};
 
   if (!im.sw.empty() && !im.modes_valid) im.SelectModes(im.t, nullptr, nullptr);  // sampled without integrating
+  // the constraint torques at each sample, only where a stuck clutch's torque is sampled
+  const bool samples_lambda = std::any_of(probes.begin(), probes.end(), [&](const Probe& p) {
+    return p.kind == Probe::Kind::Tau && im.switch_of[static_cast<size_t>(p.index)] >= 0;
+  });
   const auto sample = [&](double tt) {
     res.time_s.push_back(tt);
     const double* x = N_VGetArrayPointer(im.y.get());
-    if (!im.stuck.empty()) im.Evaluate(tt, x, im.xd_scratch.data());  // the constraint torques at tt
+    if (samples_lambda && !im.stuck.empty()) im.Evaluate(tt, x, im.xd_scratch.data());
     for (size_t k = 0; k < probes.size(); ++k) res.values[k].push_back(im.Sample(probes[k], x));
   };
   const double t_end = output_times.back();

@@ -40,21 +40,27 @@ SimulationOptions Tight() {
   return o;
 }
 
+// The model's free simulation from its initial conditions at tight tolerances.
+SimulationResult FreeRun(const std::string& yaml, const std::string& file, const std::vector<double>& t,
+                         const std::vector<std::string>& signals) {
+  const Model m = LoadModelFromString(yaml, file);
+  const Assembly a(*m.network, m.parameters.values(), {});
+  Simulator sim(a, Tight());
+  sim.ResetToInitialConditions();
+  return sim.Run(t, signals, nullptr);
+}
+
 // Flywheel J = 0.5 kg m^2 at 100 rad/s on a clutch to ground, sliding torque
 // T = cgeo mu fn = 0.1 m * 0.4 * 250 N = 10 N m: w = w0 - T t / J until t* = J w0 / T = 5 s,
 // angle w0 t - T t^2 / (2 J); stuck from there on (peak 1.2: no torque acts on it).
 TEST(Clutch, BrakedFlywheelStopsAtTheClosedFormTimeAndStaysStuck) {
-  const Model m = LoadModelFromString(
+  const std::vector<double> t = Times(8.0, 800);
+  const auto r = FreeRun(
       "model: brake\n"
       "nodes:\n  fly: {inertia: 0.5 kg m^2, speed: 100 rad/s}\n"
       "elements:\n"
       "  brake: {type: clutch, between: [fly, ground], mu: 0.4, peak: 1.2, cgeo: 100 mm, fn_max: 250 N}\n",
-      "brake.yaml");
-  const Assembly a(*m.network, m.parameters.values(), {});
-  Simulator sim(a, Tight());
-  sim.ResetToInitialConditions();
-  const std::vector<double> t = Times(8.0, 800);
-  const auto r = sim.Run(t, {"fly.w", "fly.phi", "brake.tau", "brake.mode"}, nullptr);
+      "brake.yaml", t, {"fly.w", "fly.phi", "brake.tau", "brake.mode"});
   const double J = 0.5, w0 = 100, T = 10, ts = J * w0 / T;
   for (size_t i = 0; i < t.size(); ++i) {
     const double x = std::min(t[i], ts);
@@ -78,7 +84,8 @@ TEST(Clutch, BrakedFlywheelStopsAtTheClosedFormTimeAndStaysStuck) {
 // and b = mu0 / k, J w' = -cgeo fn (mu0 + k w) gives w = (w0 + b) e^(-a t) - b until
 // t* = ln((w0 + b) / b) / a.
 TEST(Clutch, SlipDependentMuGivesTheExponentialStop) {
-  const Model m = LoadModelFromString(
+  const std::vector<double> t = Times(3.0, 300);
+  const auto r = FreeRun(
       "model: brake_mu\n"
       "nodes:\n  fly: {inertia: 0.5 kg m^2, speed: 100 rad/s}\n"
       "elements:\n"
@@ -88,12 +95,7 @@ TEST(Clutch, SlipDependentMuGivesTheExponentialStop) {
       "    mu: {table: {slip_speed: {values: [0, 200], unit: rad/s}, mu: [0.2, 0.6]}}\n"
       "    cgeo: 1 m\n"
       "    fn_max: 100 N\n",
-      "brake_mu.yaml");
-  const Assembly a(*m.network, m.parameters.values(), {});
-  Simulator sim(a, Tight());
-  sim.ResetToInitialConditions();
-  const std::vector<double> t = Times(3.0, 300);
-  const auto r = sim.Run(t, {"fly.w"}, nullptr);
+      "brake_mu.yaml", t, {"fly.w"});
   const double J = 0.5, w0 = 100, mu0 = 0.2, k = 0.002, fn = 100;
   const double aa = fn * k / J, b = mu0 / k, ts = std::log((w0 + b) / b) / aa;
   ASSERT_LT(ts, 3.0);
@@ -108,18 +110,14 @@ TEST(Clutch, SlipDependentMuGivesTheExponentialStop) {
 // clutch carries the ramp), then it slides against T0 = 4 N m:
 //   J w = r (t^2 - t_b^2) / 2 - T0 (t - t_b).
 TEST(Clutch, TorqueRampBreaksItAwayAtThePeakTorque) {
-  const Model m = LoadModelFromString(
+  const std::vector<double> t = Times(3.0, 300);
+  const auto r = FreeRun(
       "model: breakaway\n"
       "nodes:\n  m: {inertia: 2 kg m^2}\n"
       "elements:\n"
       "  drive: {type: torque_source, node: m, waveforms: [{type: ramp, height: 40 Nm, duration: 10 s}]}\n"
       "  hold: {type: clutch, between: [m, ground], mu: 0.5, peak: 1.5, cgeo: 1 m, fn_max: 8 N}\n",
-      "breakaway.yaml");
-  const Assembly a(*m.network, m.parameters.values(), {});
-  Simulator sim(a, Tight());
-  sim.ResetToInitialConditions();
-  const std::vector<double> t = Times(3.0, 300);
-  const auto r = sim.Run(t, {"m.w", "hold.tau", "hold.mode"}, nullptr);
+      "breakaway.yaml", t, {"m.w", "hold.tau", "hold.mode"});
   const double J = 2, rr = 4, T0 = 4, tb = 1.5;
   for (size_t i = 0; i < t.size(); ++i) {
     const double x = t[i];
@@ -171,7 +169,8 @@ TEST(Clutch, ClampedInertiasMoveAsThePinnedNetwork) {
 // from 1 s. m stays at rest (the freewheel carries the reverse torque) until 1 s, then
 // accelerates at 5 / J.
 TEST(OneWayClutch, FreewheelHoldsReverseTorqueAndReleasesForward) {
-  const Model m = LoadModelFromString(
+  const std::vector<double> t = Times(2.0, 200);
+  const auto r = FreeRun(
       "model: freewheel\n"
       "nodes:\n  m: {inertia: 0.5 kg m^2}\n"
       "elements:\n"
@@ -180,12 +179,7 @@ TEST(OneWayClutch, FreewheelHoldsReverseTorqueAndReleasesForward) {
       "    node: m\n"
       "    waveforms: [{type: ramp, height: -5 Nm, duration: 0.1 s}, {type: step, height: 10 Nm, start: 1 s}]\n"
       "  fw: {type: one_way_clutch, between: [m, ground], mu: 0.1, cgeo: 1 m, fn_max: 1 N, engagement: 0}\n",
-      "freewheel.yaml");
-  const Assembly a(*m.network, m.parameters.values(), {});
-  Simulator sim(a, Tight());
-  sim.ResetToInitialConditions();
-  const std::vector<double> t = Times(2.0, 200);
-  const auto r = sim.Run(t, {"m.w", "fw.tau", "fw.mode"}, nullptr);
+      "freewheel.yaml", t, {"m.w", "fw.tau", "fw.mode"});
   for (size_t i = 0; i < t.size(); ++i) {
     if (t[i] < 1 - 1e-9) {
       EXPECT_EQ(r.values[0][i], 0.0) << t[i];
@@ -374,18 +368,14 @@ TEST(Clutch, BreakAwayAtTheLimitCreepsAndSticksWhateverTheOutputGrid) {
 //   w = 10 - (T / J) (t - 0.5)^2 / (2 * 0.5) on [0.5, 1],  then 9 - (T / J) (t - 1) to the stop
 // at 3.25 s, stuck from there.
 TEST(Clutch, EngagingWhileSlippingFollowsTheNormalForceRampFromZero) {
-  const Model m = LoadModelFromString(
+  const std::vector<double> t = Times(4.0, 400);
+  const auto r = FreeRun(
       "model: engage\n"
       "nodes:\n  fly: {inertia: 0.5 kg m^2, speed: 10 rad/s}\n"
       "elements:\n"
       "  brake: {type: clutch, between: [fly, ground], mu: 0.5, cgeo: 1 m, fn_max: 4 N,\n"
       "          engagement: [{type: ramp, height: 1, duration: 0.5 s, start: 0.5 s}]}\n",
-      "engage.yaml");
-  const Assembly a(*m.network, m.parameters.values(), {});
-  Simulator sim(a, Tight());
-  sim.ResetToInitialConditions();
-  const std::vector<double> t = Times(4.0, 400);
-  const auto r = sim.Run(t, {"fly.w", "brake.mode", "brake.tau"}, nullptr);
+      "engage.yaml", t, {"fly.w", "brake.mode", "brake.tau"});
   const double J = 0.5, T = 2, ts = 3.25;
   for (size_t i = 0; i < t.size(); ++i) {
     const double x = t[i];
