@@ -1,11 +1,11 @@
 // Clutch records with state events (issue 17): Modelica's OneWayClutch (2 s, the freewheel
 // locking and releasing, a pulsed normal force) and CoupledClutches (1.5 s, three clutches
 // sticking, breaking away and opening) simulated by CVODE with exact stick-slip switching, at
-// the reference tests' tolerances (rtol 1e-9) and at the simulator's defaults (rtol 1e-7): wall
-// time per run (mean of many), steps, RHS and Jacobian evaluations, restarts at events, and the
-// worst pointwise error against Modelica's reference in % of the 2e-3 tube (mode codes more
-// than 1e-6 s from its events). The ratio printed is the default tolerances' time over the
-// reference tolerances' in the same run.
+// the simulator's default (rtol 1e-10), the reference tests' (rtol 1e-9) and the virtual test's
+// records' (rtol 1e-7) tolerances: wall time per run (mean of many), steps, RHS and Jacobian
+// evaluations, restarts at events, and the worst pointwise error against Modelica's reference in
+// % of the 2e-3 tube (mode codes more than 1e-6 s from its events). The ratio printed is each
+// tolerance's time over the default's in the same run.
 // Plain main: `bench_clutch_benchmark [--quick]`.
 #include "benchmarks/bench_timing.hpp"
 #include "models/assembly.hpp"
@@ -58,7 +58,11 @@ int main(int argc, char** argv) {
     };
     models::SimulationOptions tight;
     tight.rtol = 1e-9, tight.atol_angle = 1e-11, tight.atol_speed = 1e-9;
-    const std::vector<Tol> tols = {{"rtol 1e-9 (the reference tests')", tight}, {"rtol 1e-7 (defaults)", models::SimulationOptions{}}};
+    models::SimulationOptions record;
+    record.rtol = models::kRecordRtol;
+    const std::vector<Tol> tols = {{"rtol 1e-10 (the default)", models::SimulationOptions{}},
+                                   {"rtol 1e-9 (the reference tests')", tight},
+                                   {"rtol 1e-7 (the virtual test's records')", record}};
     double first = 0;
     for (const Tol& tol : tols) {
       models::SimulationResult r;
@@ -68,8 +72,8 @@ int main(int argc, char** argv) {
         r = sim.Run(t, signals, nullptr);
       });
       if (first == 0) first = s;
-      std::printf("%-20s %-34s %7.3f ms per run (%zu samples over %.2g s); steps %5ld, RHS %6ld, Jacobians %4ld, restarts %3ld; "
-                  "time ratio to rtol 1e-9 %.2f\n",
+      std::printf("%-20s %-40s %7.3f ms per run (%zu samples over %.2g s); steps %5ld, RHS %6ld, Jacobians %4ld, restarts %3ld; "
+                  "time ratio to the default %.2f\n",
                   ex.reference, tol.name, 1e3 * s, t.size(), t.back(), r.steps, r.rhs_evaluations, r.jacobian_evaluations, r.events,
                   s / first);
     }

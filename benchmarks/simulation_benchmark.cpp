@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
     const char* name;
     SimulationOptions so;
   };
-  SimulationOptions autoo;  // the virtual test's default (Integrator::Default -> Auto)
+  SimulationOptions autoo = estimation::VirtualTestOptions{}.simulation;  // the virtual test's default (Integrator::Default -> Auto)
   const std::vector<Config> configs = {
       {"CVODE BDF rtol 1e-10, atol 1e-14 rad / 1e-12 rad/s (reference)", Reference()},
       {"CVODE BDF rtol 1e-7, atol 1e-9 rad / 1e-7 rad/s (old default)", Bdf(1e-7, 1e-9, 1e-7)},

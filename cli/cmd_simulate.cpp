@@ -31,8 +31,8 @@ struct SimulateOptions {
   double interval_s = 1e-3;
   std::vector<std::string> signals;
   std::string out;
-  double rtol = 1e-7;
-  double atol_angle = 0, atol_speed = 0, atol_state = 0;  // 0: the mode's default
+  double rtol = 0;                                        // 0: the mode's default (free 1e-10, --plan 1e-7)
+  double atol_angle = 0, atol_speed = 0, atol_state = 0;  // 0: rtol times each state's scale
   std::string integrator;                                // empty: bdf (free), auto (--plan)
   std::string plan;  // --plan: virtual-test mode
   bool raw = false;  // --plan: keep raw time records
@@ -44,6 +44,7 @@ void ApplyIntegratorOptions(const SimulateOptions& o, models::SimulationOptions&
   if (o.integrator == "bdf") so.integrator = models::Integrator::Bdf;
   if (o.integrator == "rk4") so.integrator = models::Integrator::FixedRk4;
   if (o.integrator == "auto") so.integrator = models::Integrator::Auto;
+  if (o.rtol > 0) so.rtol = o.rtol;
   if (o.atol_angle > 0) so.atol_angle = o.atol_angle;
   if (o.atol_speed > 0) so.atol_speed = o.atol_speed;
   if (o.atol_state > 0) so.atol_state = o.atol_state;
@@ -54,11 +55,9 @@ void ApplyIntegratorOptions(const SimulateOptions& o, models::SimulationOptions&
 int RunPlanMode(const SimulateOptions& o) {
   if (o.out.empty()) throw std::invalid_argument("--plan: --out D.h5 is required");
   CheckOutputFile("--out", o.out, o.raw ? std::vector<std::string>{".h5", ".hdf5"} : std::vector<std::string>{".h5", ".hdf5", ".csv"});
-  if (!(o.rtol > 0) || !(o.rtol < 1)) throw std::invalid_argument(fmt::format("--rtol: must be in (0, 1) (got {})", o.rtol));
   const models::Model m = models::LoadModel(o.model);
   const signal::TestPlan plan = signal::LoadTestPlan(o.plan);
   estimation::VirtualTestOptions vo;
-  vo.simulation.rtol = o.rtol;
   ApplyIntegratorOptions(o, vo.simulation);
   vo.keep_raw = o.raw;
   vo.progress = true;
@@ -85,7 +84,6 @@ int RunFreeSimulation(const SimulateOptions& o) {
   if (!(o.interval_s > 0) || !std::isfinite(o.interval_s)) {
     throw std::invalid_argument(fmt::format("--interval: must be a finite time > 0 s (got {})", o.interval_s));
   }
-  if (!(o.rtol > 0) || !(o.rtol < 1)) throw std::invalid_argument(fmt::format("--rtol: must be in (0, 1) (got {})", o.rtol));
   const double count = std::floor(o.duration_s / o.interval_s * (1 + 1e-12));
   if (count > kMaxSimulationSamples) {
     throw std::invalid_argument(fmt::format("--interval: {} s over {} s gives {:.3g} samples; at most {:g}", o.interval_s,
@@ -110,9 +108,6 @@ int RunFreeSimulation(const SimulateOptions& o) {
   if (o.duration_s - times.back() > 1e-9 * o.interval_s) times.push_back(o.duration_s);
 
   models::SimulationOptions so;
-  so.rtol = o.rtol;
-  so.atol_angle = std::min(1e-9, o.rtol * 1e-2);
-  so.atol_speed = std::min(1e-7, o.rtol);
   if (o.integrator == "auto") throw std::invalid_argument("--integrator: auto is for --plan; a free simulation takes bdf or rk4");
   ApplyIntegratorOptions(o, so);
   models::Simulator sim(a, so);
@@ -145,17 +140,18 @@ const RegisterCommand reg("simulate", "Free time simulation of a model (CVODE): 
                  "(default: all sensors)")
       ->delimiter(',');
   sub.add_option("--out", o->out, "Output CSV file (default: stdout)");
-  sub.add_option("--rtol", o->rtol, "CVODE relative tolerance, in [1e-12, 0.1]")
-      ->capture_default_str()
+  sub.add_option("--rtol", o->rtol,
+                 "CVODE relative tolerance, in [1e-12, 0.1]; default 1e-10, with --plan 1e-7. Every state's absolute "
+                 "tolerance is rtol times its scale: 1e-2 rad for angles, 1 rad/s for speeds, the element's for its "
+                 "states (docs/virtual_test.md, Tolerances)")
       ->check(Real(1e-12, 0.1));
-  sub.add_option("--atol-angle", o->atol_angle,
-                 "Absolute tolerance on angles (rad), in (0, 1]; default min(1e-9, rtol/100), with --plan 1e-9")
+  sub.add_option("--atol-angle", o->atol_angle, "Absolute tolerance on every angle (rad), in (0, 1]; default rtol * 1e-2 rad")
       ->check(Real(0, 1, "rad", true));
-  sub.add_option("--atol-speed", o->atol_speed,
-                 "Absolute tolerance on speeds (rad/s), in (0, 1]; default min(1e-7, rtol), with --plan 1e-7")
+  sub.add_option("--atol-speed", o->atol_speed, "Absolute tolerance on every speed (rad/s), in (0, 1]; default rtol * 1 rad/s")
       ->check(Real(0, 1, "rad/s", true));
   sub.add_option("--atol-state", o->atol_state,
-                 "Absolute tolerance on element states (their own units), in (0, 1]; default 1e-9")
+                 "Absolute tolerance on every element state (in its own units), in (0, 1]; default rtol times the "
+                 "state's scale")
       ->check(Real(0, 1, "", true));
   sub.add_option("--integrator", o->integrator,
                  "bdf (CVODE, the default of a free simulation), rk4 (fixed step), or with --plan auto (its default: "

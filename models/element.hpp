@@ -123,6 +123,12 @@ class NetworkPart {
   std::vector<int> params_;
 };
 
+// The physical scales of the simulator's tolerance rule (simulator.hpp, "Tolerances"): the size
+// of a drivetrain vibration's angle (0.57 deg), speed (about 10 rpm) and torque.
+inline constexpr double kAngleScale_rad = 1e-2;
+inline constexpr double kSpeedScale_rad_s = 1.0;
+inline constexpr double kTorqueScale_Nm = 1.0;
+
 class Element : public NetworkPart {
  public:
   using NetworkPart::NetworkPart;
@@ -131,6 +137,9 @@ class Element : public NetworkPart {
   virtual std::vector<std::string> ExtraDofNames() const { return {}; }
   virtual int NumStates() const { return 0; }
   virtual std::vector<std::string> StateNames() const { return {}; }
+  // The physical scale of each state (SI): the simulator's absolute tolerance of a state is
+  // rtol times its scale (models/simulation/simulator.hpp, "Tolerances"). Default 1 per state.
+  virtual std::vector<double> StateScales() const { return std::vector<double>(static_cast<size_t>(NumStates()), 1.0); }
   int num_local() const { return num_ports() + NumExtraDofs(); }
 
   // Adds the generalised forces on the local dofs to f (size num_local) and writes zdot.

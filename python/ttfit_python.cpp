@@ -237,8 +237,6 @@ struct Model {
       const models::Assembly a(*network, values, models::OperatingPoint{});
       models::SimulationOptions so;
       so.rtol = rtol;
-      so.atol_angle = std::min(1e-9, rtol * 1e-2);
-      so.atol_speed = std::min(1e-7, rtol);
       models::Simulator sim(a, so);
       sim.ResetToInitialConditions();
       return sim.Run(times, signals, nullptr);
@@ -405,9 +403,10 @@ PYBIND11_MODULE(ttfit, m) {
       .def("modes", &Model::Modes, py::arg("speed") = 0.0, py::arg("mean_torque") = 0.0, py::arg("amplitude") = 1.0,
            py::arg("clutch") = "locked", "The modes (fn_Hz, zeta, kind, dominant, eigenvalue) of the linearised model")
       .def("simulate", &Model::Simulate, py::arg("duration"), py::arg("interval") = 1e-3, py::arg("signals") = py::none(),
-           py::arg("rtol") = 1e-7,
+           py::arg("rtol") = ttfit::models::kFreeSimulationRtol,
            "A free time simulation (CVODE) from the model file's initial conditions: dict of numpy arrays, 'time' and "
-           "one per signal (default: every sensor)")
+           "one per signal (default: every sensor). Every state's absolute tolerance is rtol times its scale (1e-2 rad, "
+           "1 rad/s, the element's)")
       .def("virtual_test", &VirtualTest, py::arg("plan"), py::arg("threads") = 0,
            "The model measured as the rig would with a test plan (PLAN.yaml): a Dataset")
       .def("yaml", &Model::Yaml, "The model file's text with the current values written in (comments and layout kept)")

@@ -59,7 +59,7 @@ using RecordHook = std::function<void(std::size_t point, std::size_t record, con
                                       signal::RecordSignals& signals)>;
 
 struct VirtualTestOptions {
-  models::SimulationOptions simulation;
+  models::SimulationOptions simulation{.rtol = models::kRecordRtol};  // records: rtol 1e-7 (simulator.hpp)
   bool keep_raw = false;          // keep the raw time records in the MeasuredPoints
   unsigned threads = 0;           // 0 = std::thread::hardware_concurrency()
   bool progress = false;          // "point 2/4 record 17/34" on stderr

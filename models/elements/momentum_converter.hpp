@@ -55,6 +55,7 @@ class MomentumConverter : public Element {
   std::string type() const override { return "momentum_converter"; }
   int NumStates() const override { return 1; }
   std::vector<std::string> StateNames() const override { return {"flow_rate"}; }
+  std::vector<double> StateScales() const override { return {1e-3}; }  // m^3/s: 1 l/s of a ~0.1 m^3/s toroidal flow
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   // The tangent and the mass at the operating point; throws ComputationError when the steady

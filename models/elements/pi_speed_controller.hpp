@@ -15,6 +15,7 @@ class PiSpeedController : public Element {
   std::string type() const override { return "pi_speed_controller"; }
   int NumStates() const override { return 1; }
   std::vector<std::string> StateNames() const override { return {"integral"}; }
+  std::vector<double> StateScales() const override { return {kAngleScale_rad}; }  // the integral of a speed error: an angle
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
 

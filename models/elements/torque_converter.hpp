@@ -32,6 +32,7 @@ class TorqueConverter : public Element {
   std::vector<std::string> StateNames() const override {
     return lag_ >= 0 ? std::vector<std::string>{"pump_torque", "turbine_torque"} : std::vector<std::string>{};
   }
+  std::vector<double> StateScales() const override { return std::vector<double>(static_cast<size_t>(NumStates()), kTorqueScale_Nm); }
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   bool SharesMeanSpeed() const override { return false; }

@@ -157,9 +157,10 @@ struct Simulator::Impl {
     n = a->nq();
     nz = a->nz();
     N = 2 * n + nz;
-    if (!(opt.rtol > 0) || !(opt.atol_angle > 0) || !(opt.atol_speed > 0) || !(opt.atol_state > 0)) {
-      throw std::invalid_argument(fmt::format("simulation: tolerances must be > 0 (rtol {}, atol angle {}, speed {}, state {})",
-                                              opt.rtol, opt.atol_angle, opt.atol_speed, opt.atol_state));
+    if (!(opt.rtol > 0) || !(opt.rtol < 1) || !(opt.atol_angle >= 0) || !(opt.atol_speed >= 0) || !(opt.atol_state >= 0)) {
+      throw std::invalid_argument(fmt::format(
+          "simulation: rtol must be in (0, 1) and absolute tolerances >= 0 (0: the rule) (rtol {}, atol angle {}, speed {}, state {})",
+          opt.rtol, opt.atol_angle, opt.atol_speed, opt.atol_state));
     }
     if (opt.max_steps <= 0) throw std::invalid_argument(fmt::format("simulation: max_steps must be > 0 (got {})", opt.max_steps));
     SUNContext c = nullptr;
@@ -385,7 +386,7 @@ struct Simulator::Impl {
       if (w.mode == kSlideForward || w.mode == kSlideBackward) {
         // the slip stops where w_rel passes zero by kSlipStopMargin atol_speed: a slide starts at
         // w_rel = 0 exactly (SelectModes projects it there), so noise at round-off cannot stop it
-        r0 = w.mode * RelativeSpeed(w, x + n) + kSlipStopMargin * opt.atol_speed;
+        r0 = w.mode * RelativeSpeed(w, x + n) + kSlipStopMargin * SpeedTolerance(opt);
       } else if (w.mode == kStuck) {
         const Excess e = BreakAwayExcess(w, tt);
         if (std::isfinite(e.up)) r0 = -e.up;
@@ -420,7 +421,7 @@ struct Simulator::Impl {
   void SelectModes(double tt, const std::vector<char>* stopped, const std::vector<char>* broke) {
     double* x = N_VGetArrayPointer(y.get());
     const double* p = es.p;
-    const double tol_w = kSlipStopMargin * opt.atol_speed;
+    const double tol_w = kSlipStopMargin * SpeedTolerance(opt);
     const Network& net = a->network();
     for (size_t i = 0; i < sw.size(); ++i) {
       Switch& w = sw[i];
@@ -1115,11 +1116,25 @@ SimulationResult Simulator::Run(std::span<const double> output_times, const std:
   return res;
 }
 
+double SpeedTolerance(const SimulationOptions& options) {
+  return options.atol_speed > 0 ? options.atol_speed : options.rtol * kSpeedScale_rad_s;
+}
+
 std::vector<double> StateTolerances(const Assembly& assembly, const SimulationOptions& options) {
-  const int n = assembly.nq(), N = 2 * n + assembly.nz();
-  std::vector<double> t(static_cast<size_t>(N));
-  for (int i = 0; i < N; ++i) {
-    t[static_cast<size_t>(i)] = i < n ? options.atol_angle : i < 2 * n ? options.atol_speed : options.atol_state;
+  const int n = assembly.nq();
+  const double angle = options.atol_angle > 0 ? options.atol_angle : options.rtol * kAngleScale_rad;
+  std::vector<double> t(static_cast<size_t>(n), angle);
+  t.resize(static_cast<size_t>(2 * n), SpeedTolerance(options));
+  t.resize(static_cast<size_t>(2 * n + assembly.nz()), options.atol_state);
+  const Network& net = assembly.network();
+  for (size_t e = 0; e < net.elements.size() && !(options.atol_state > 0); ++e) {
+    const Element& el = *net.elements[e];
+    const std::vector<double> scales = el.StateScales();
+    if (scales.size() != static_cast<size_t>(el.NumStates())) {
+      throw std::logic_error(fmt::format("element '{}': {} state scales for {} states", el.name(), scales.size(), el.NumStates()));
+    }
+    const size_t first = static_cast<size_t>(2 * n + net.first_state(static_cast<int>(e)));
+    for (size_t j = 0; j < scales.size(); ++j) t[first + j] = options.rtol * scales[j];
   }
   return t;
 }

@@ -28,16 +28,31 @@ namespace ttfit::models {
 //  Default  Bdf for models::Simulator; the virtual test's record back end reads it as Auto.
 enum class Integrator { Default, Bdf, FixedRk4, Auto };
 
+// Default relative tolerances (SimulationOptions::rtol): free simulations, and the virtual
+// test's records (estimation::VirtualTestOptions).
+inline constexpr double kFreeSimulationRtol = 1e-10;
+inline constexpr double kRecordRtol = 1e-7;
+
 struct SimulationOptions {
   Integrator integrator = Integrator::Default;
   double fixed_step_stability = 1.5;  // rho h bound of the fixed-step path (RK4 limit ~2.8)
   int fixed_step_max_substeps = 4;    // Auto: fixed step only up to this many per interval
   double fixed_step_max_s = 0;        // fixed-step path: step bound for accuracy (0 = none);
                                       // the virtual test sets 0.2 / (2 pi f_max of the plan)
-  double rtol = 1e-7;          // CVODE relative tolerance
-  double atol_angle = 1e-9;    // absolute tolerance on angles (rad)
-  double atol_speed = 1e-7;    // absolute tolerance on speeds (rad/s)
-  double atol_state = 1e-9;    // absolute tolerance on element states
+  // Tolerances. CVODE's error weight of state i is 1 / (rtol |x_i| + atol_i), and the rule is
+  // atol_i = rtol * (the state's physical scale): kAngleScale_rad (1e-2 rad) for angles (node
+  // angles and extra dofs: a pendulum's angle), kSpeedScale_rad_s (1 rad/s) for speeds, and
+  // Element::StateScales() for element states (a controller's integral 1e-2 rad, a converter's
+  // lag torques 1 N m, the toroidal flow 1e-3 m^3/s). One number then sets the accuracy of every
+  // state alike: a slow housing's few mrad/s are resolved as well as a hub's vibration. The
+  // default rtol is the one at which halving every tolerance moves no sensor of a shipped
+  // campaign's rig and no signal of a Modelica reference model by 1e-4 of its range
+  // (tests/estimation/virtual_test/tolerance_halving_test.cpp); the virtual test's records ask
+  // less (kRecordRtol, their TTFRFs are what is compared). atol_* > 0 override a whole class.
+  double rtol = kFreeSimulationRtol;
+  double atol_angle = 0;       // > 0: absolute tolerance on every angle (rad), else the rule
+  double atol_speed = 0;       // > 0: absolute tolerance on every speed (rad/s), else the rule
+  double atol_state = 0;       // > 0: absolute tolerance on every element state, else the rule
   double max_step_s = 0;       // 0 = no limit
   long max_steps = 10'000'000; // per Run()
 };
@@ -97,9 +112,12 @@ class Simulator {
   Impl* impl_;
 };
 
-// The absolute tolerance of each state x = [q; q'; z] (atol_angle, atol_speed, atol_state): the
-// integrator's error weights, also those of the virtual test's periodic search.
+// The absolute tolerance of each state x = [q; q'; z] by the rule of SimulationOptions (rtol times
+// the state's scale, or atol_angle / atol_speed / atol_state where > 0): the integrator's error
+// weights, also those of the virtual test's periodic search.
 std::vector<double> StateTolerances(const Assembly& assembly, const SimulationOptions& options);
+// The absolute tolerance on speeds by that rule (a clutch's slip-stop margin is ten of it).
+double SpeedTolerance(const SimulationOptions& options);
 
 // The names accepted by Run() for a network (for --help and error messages).
 std::vector<std::string> AvailableSignals(const Network& net);

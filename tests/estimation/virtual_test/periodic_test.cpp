@@ -83,6 +83,7 @@ TEST(PeriodicState, EqualsTheStateAfterALongSettleOnARigWithFriction) {
   const models::Assembly a(*model.network, model.parameters.values(), op);
   models::SimulationOptions so;
   so.integrator = models::Integrator::Auto;
+  so.rtol = models::kRecordRtol;
   so.fixed_step_max_s = 0.2 / (2 * kPi * 40);
   const auto make = CvodeSimulatorFactory();
   const double f = 9.4, fs = 2048, df = 0.2;

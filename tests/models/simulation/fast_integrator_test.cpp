@@ -54,6 +54,7 @@ TEST(FastIntegrator, FrictionRigRecordWithinBudgetOfTightBdf) {
   ref.atol_speed = 1e-12;
   SimulationOptions fast;  // what the virtual test's record back end uses
   fast.integrator = Integrator::Auto;
+  fast.rtol = kRecordRtol;
   fast.fixed_step_max_s = 0.2 / (2 * kPi * f);
   const Out r = RunRecord(a, ref, f);
   const Out x = RunRecord(a, fast, f);
