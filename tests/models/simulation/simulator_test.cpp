@@ -236,5 +236,34 @@ TEST(Lash, LinearisedEngagedOutsideTheGapOpenInside) {
   EXPECT_EQ(t.C(0, 0), 0.0);
 }
 
+// The tolerance rule (simulator.hpp, "Tolerances"): every absolute tolerance is rtol times its
+// state's scale, element states by the element's own (open_tc_a's rig: the converter's two lag
+// torques, 1 N m, and the dyno controller's integral, 1e-2 rad); atol_* > 0 overrides a class.
+TEST(Simulator, AbsoluteTolerancesAreRtolTimesEachStatesScale) {
+  const Model m = LoadModel(std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/open_tc_a/truth.yaml");
+  const Assembly a(*m.network, m.parameters.values(), OperatingPoint{kRpmToRadPerS * 1500, 75, 20, true});
+  const int n = a.nq();
+  ASSERT_EQ(a.nz(), 3);
+  SimulationOptions o;
+  o.rtol = 1e-8;
+  std::vector<double> t = StateTolerances(a, o);
+  ASSERT_EQ(t.size(), static_cast<size_t>(2 * n + 3));
+  for (int i = 0; i < n; ++i) EXPECT_DOUBLE_EQ(t[i], 1e-10) << "angle " << i;
+  for (int i = n; i < 2 * n; ++i) EXPECT_DOUBLE_EQ(t[i], 1e-8) << "speed " << i;
+  std::vector<double> z(t.begin() + 2 * n, t.end());
+  std::vector<double> want;
+  for (const auto& e : m.network->elements) {
+    if (e->type() == "torque_converter") want.insert(want.end(), {1e-8, 1e-8});
+    if (e->type() == "pi_speed_controller") want.push_back(1e-10);
+  }
+  ASSERT_EQ(want.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(z[k], want[k]) << "state " << k;
+  EXPECT_DOUBLE_EQ(SpeedTolerance(o), 1e-8);
+  o.atol_angle = 1e-12, o.atol_speed = 1e-11, o.atol_state = 1e-13;
+  t = StateTolerances(a, o);
+  for (int i = 0; i < 2 * n + 3; ++i) EXPECT_DOUBLE_EQ(t[i], i < n ? 1e-12 : i < 2 * n ? 1e-11 : 1e-13) << i;
+  EXPECT_DOUBLE_EQ(SpeedTolerance(o), 1e-11);
+}
+
 }  // namespace
 }  // namespace ttfit::models
