@@ -1,6 +1,5 @@
 // The virtual test's records are periodic: a model whose source has waveforms (models/waveform.hpp)
-// is refused in one line naming the source, before anything is simulated; so is a model with a
-// stick-slip clutch, which the virtual test does not take yet.
+// is refused in one line naming the source, before anything is simulated.
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
 #include "models/model_loader.hpp"
@@ -43,30 +42,6 @@ TEST(Waveform, TheVirtualTestRefusesASourceThatIsNotPeriodic) {
     EXPECT_EQ(std::string(e.what()),
               "plan.yaml: model 'ramp_rig': torque_source 'load' has waveforms (ramps, steps, tables, started sines): a "
               "test plan's records must be periodic; run it with `ttfit simulate` without a plan");
-  }
-}
-
-TEST(Clutch, TheVirtualTestRefusesAStickSlipClutch) {
-  const models::Model model = models::LoadModelFromString(
-      "model: clutch_rig\n"
-      "nodes:\n  J1: {inertia: 0.05 kg m^2}\n  J2: {inertia: 0.5 kg m^2}\n  J3: {inertia: 0.5 kg m^2}\n"
-      "elements:\n"
-      "  k: {type: spring_damper, between: [J1, J2], stiffness: 1000 Nm/rad, damping: 2 Nm s/rad}\n"
-      "  lock: {type: clutch, between: [J2, J3], mu: 0.1, fn_max: 5 kN}\n"
-      "  hold: {type: speed_source, node: J3}\n"
-      "excitation: {node: J1}\n"
-      "sensors:\n  T_k: {torque_of: k}\n"
-      "ttfrf: {output: T_k}\n"
-      "operating: {speed_node: J3}\n",
-      "clutch_rig.yaml");
-  const auto plan = OnePointPlan();
-  try {
-    RunVirtualTest(model, plan);
-    ADD_FAILURE() << "a plan ran a model with a stick-slip clutch";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "plan.yaml: model 'clutch_rig': clutch 'lock': the virtual test does not take stick-slip clutches yet (simulate the "
-              "model freely, `ttfit simulate` without a plan)");
   }
 }
 
