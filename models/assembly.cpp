@@ -29,6 +29,46 @@ Assembly::Assembly(const Network& net, std::vector<double> params, const Operati
   ComputeMass(zero.data(), M0_);
   ComputeSteadyState();
   if (has_config_mass_) ComputeMass(q0_.data(), M0_);
+  if (holds_clutches_) CheckHeldClutches();
+}
+
+void Assembly::CheckHeldClutches() const {
+  // With the clutches free, the held steady state leaves a force fq on the free coordinates that
+  // only the clutches' torques balance: fq = G^T tau, G the rows of their relative speeds (the
+  // force of a torque tau carried from port 0 to port 1 is -tau on port 0, +tau on port 1). A
+  // positive tau would, unheld, let port 0 overrun port 1: it is held up to the forward
+  // break-away torque.
+  const Assembly f = WithClutchesFree();
+  const int nn = net_->num_nodes();
+  std::vector<const Constraint*> held;
+  for (const auto& c : net_->constraints) {
+    const StickSlipLaw* law = c->HeldStickSlip();
+    if (law && law->Engaged(params_.data(), 0.0) && !(c->HoldsOnlyWhenLocked() && op_.clutch_open)) held.push_back(c.get());
+  }
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(held.size()), f.nq());
+  for (size_t k = 0; k < held.size(); ++k) {
+    const auto eq = held[k]->Equations(params_.data()).at(0);
+    for (size_t i = 0; i < eq.size(); ++i) {
+      const int port = held[k]->ports()[i];
+      if (port != kGround && port < nn) G.row(static_cast<Eigen::Index>(k)) += eq[i] * f.T_.row(port);
+    }
+  }
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(f.nq());
+  Eigen::VectorXd fq, zd;
+  f.ComputeForces(0.0, f.q0_.data(), zero.data(), f.z0_.data(), op_.mean_torque_Nm, fq, zd, /*mean_only=*/true);
+  const Eigen::VectorXd tau = G.transpose().colPivHouseholderQr().solve(fq);
+  for (size_t k = 0; k < held.size(); ++k) {
+    const StickSlipLaw& law = *held[k]->HeldStickSlip();
+    const double t = tau[static_cast<Eigen::Index>(k)];
+    const double holds = law.BreakAwayTorque(params_.data(), 0.0, t >= 0 ? 1 : -1);
+    if (std::abs(t) > holds * (1 + 1e-9)) {
+      throw ComputationError(fmt::format(
+          "{}: no steady state at {:.6g} rpm with {:.6g} Nm mean torque: {} '{}' would carry {:.4g} Nm and holds {:.4g} Nm "
+          "(peak cgeo mu fn): it slips, and its two sides would not turn at one speed; raise its normal force or lower the "
+          "mean torque", net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm, held[k]->type(),
+          held[k]->name(), std::abs(t), holds));
+    }
+  }
 }
 
 Assembly Assembly::WithClutchesFree() const {

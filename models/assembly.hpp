@@ -92,6 +92,9 @@ class Assembly {
   void ComputeTransform();
   void ComputeMeanMotion();
   void ComputeSteadyState();
+  // Throws ComputationError where a held clutch would carry more torque at the steady state than
+  // it holds (it would slip: no steady state at one speed on both sides).
+  void CheckHeldClutches() const;
 
   const Network* net_;
   std::vector<double> params_;

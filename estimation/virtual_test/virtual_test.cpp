@@ -4,9 +4,7 @@
 #include "common/parallel_for.hpp"
 #include "estimation/signal/frf.hpp"
 #include "models/assembly.hpp"
-#include "models/error.hpp"
 #include "models/linear.hpp"
-#include "models/simulation/simulator.hpp"
 #include "models/units.hpp"
 
 #include <fmt/core.h>
@@ -118,42 +116,6 @@ struct PointJob {
   std::string no_periodic;                 // why no record of the point can be periodic
   std::vector<std::pair<double, double>> resonances;  // lightly damped modes (fn Hz, zeta)
 };
-
-// An engaged clutch the steady state holds (Assembly::holds_clutches) must carry the point's
-// mean torque without slipping: otherwise the rig would not run at one speed on both sides and
-// the point is no steady state. The simulator's mode choice at the steady state says (a clutch
-// whose constraint torque there exceeds its break-away torque starts sliding).
-void CheckClutchesHold(const models::Assembly& a, const models::SimulationOptions& sim_options, const signal::OperatingPoint& pt,
-                       const signal::TestPlan& plan) {
-  const models::Network& net = a.network();
-  std::vector<std::string> names;
-  std::vector<const models::Element*> clutches;
-  for (const auto& e : net.elements) {
-    const models::StickSlipLaw* law = e->AsStickSlip();
-    if (law && !law->OneWay() && law->Engaged(a.params().data(), 0.0)) {
-      names.push_back(e->name() + ".mode");
-      clutches.push_back(e.get());
-    }
-  }
-  if (clutches.empty()) return;
-  models::SimulationOptions o = sim_options;
-  o.integrator = models::Integrator::Bdf;
-  models::Simulator sim(a, o);
-  sim.ResetToSteadyState();
-  const double mean = pt.mean_torque_Nm;
-  const models::SimulationResult r = sim.Run(std::vector<double>{0.0}, names, [mean](double) { return mean; });
-  for (size_t k = 0; k < clutches.size(); ++k) {
-    if (r.values[k].at(0) != 0) {
-      const models::StickSlipLaw& law = *clutches[k]->AsStickSlip();
-      const double* p = a.params().data();
-      throw models::ComputationError(fmt::format(
-          "{}: point {}: {} '{}' slips at the steady state: it holds {:.4g} / {:.4g} Nm (forward / backward break-away) "
-          "and the mean torque ({:.4g} Nm at the input) loads it beyond that; raise its normal force or lower the mean torque",
-          plan.source.empty() ? "plan" : plan.source, pt.label, clutches[k]->type(), clutches[k]->name(),
-          law.BreakAwayTorque(p, 0.0, 1), law.BreakAwayTorque(p, 0.0, -1), mean));
-    }
-  }
-}
 
 struct RecordOut {
   data::RawRecord raw;
@@ -357,7 +319,6 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
     }
     if (a.holds_clutches()) {
       job.free_assembly = std::make_unique<models::Assembly>(a.WithClutchesFree());
-      CheckClutchesHold(a, sim_options, *job.plan_point, plan);
     }
     const models::Assembly& simulated = job.free_assembly ? *job.free_assembly : a;
     job.atol = models::StateTolerances(simulated, sim_options);

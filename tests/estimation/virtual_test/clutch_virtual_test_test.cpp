@@ -3,7 +3,7 @@
 // coordinates (the clutch free to slip, its slip angle a neutral direction). A clutch that
 // holds at every tone gives the linear TTFRF of the rigidly joined network; one that slips at the
 // damper resonance passes less torque there and the same TTFRF where it holds; one that cannot
-// hold the mean torque is refused in one line.
+// hold the mean torque has no steady state (models::Assembly), in one line.
 #include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
@@ -151,9 +151,9 @@ TEST(ClutchVirtualTest, AClutchThatCannotHoldTheMeanTorqueIsRefused) {
     ADD_FAILURE() << "a point whose clutch slips at the steady state ran";
   } catch (const models::ComputationError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "lockup_plan.yaml: point p: clutch 'lockup' slips at the steady state: it holds 100 / 100 Nm (forward / "
-              "backward break-away) and the mean torque (150 Nm at the input) loads it beyond that; raise its normal force "
-              "or lower the mean torque");
+              "lockup_rig.yaml: no steady state at 1500 rpm with 150 Nm mean torque: clutch 'lockup' would carry 150 Nm and "
+              "holds 100 Nm (peak cgeo mu fn): it slips, and its two sides would not turn at one speed; raise its normal "
+              "force or lower the mean torque");
   }
 }
 

@@ -14,6 +14,7 @@
 #include "models/simulation/simulator.hpp"
 #include "models/units.hpp"
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -250,6 +251,33 @@ TEST(Clutch, EngagedClutchLinearFrfEqualsThePinnedNetwork) {
   open.replace(open.find("fn_max: 15 kN}"), 14, "fn_max: 15 kN, engagement: 0}");
   const Model m = LoadModelFromString(open, "open.yaml");
   EXPECT_THROW(Assembly(*m.network, m.parameters.values(), op), ComputationError);
+}
+
+// Held, the clutch must carry the mean torque without slipping: at fn_max 10 kN it holds
+// 1.2 * 0.1 m * 0.12 * 10 kN = 144 N m < 150 N m, so the linear analysis has no steady state
+// (the two sides would not turn at one speed); at 12.5 kN (180 N m) it has. Where the mean
+// torque comes from a torque source instead of the operating point, the same.
+TEST(Clutch, AHeldClutchThatCannotCarryTheMeanTorqueHasNoSteadyState) {
+  const OperatingPoint op{1500 * kRpmToRadPerS, 150, 2};
+  for (const bool source : {false, true}) {
+    std::string weak = ClutchRig(kHeld, source ? "2 Nm" : "");
+    weak.replace(weak.find("fn_max: 15 kN"), 13, "fn_max: 10 kN");
+    const Model m = LoadModelFromString(weak, "weak.yaml");
+    const OperatingPoint at = source ? OperatingPoint{op.speed_rad_s, 0, 0} : op;
+    try {
+      const Assembly a(*m.network, m.parameters.values(), at);
+      ADD_FAILURE() << "a clutch holding 144 N m carried 150 N m";
+    } catch (const ComputationError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                fmt::format("weak.yaml: no steady state at 1500 rpm with {} Nm mean torque: clutch 'lock' would carry 150 Nm "
+                            "and holds 144 Nm (peak cgeo mu fn): it slips, and its two sides would not turn at one speed; "
+                            "raise its normal force or lower the mean torque",
+                            source ? 0 : 150));
+    }
+    weak.replace(weak.find("fn_max: 10 kN"), 13, "fn_max: 12.5 kN");
+    const Model ok = LoadModelFromString(weak, "ok.yaml");
+    EXPECT_NO_THROW(Assembly(*ok.network, ok.parameters.values(), at));
+  }
 }
 
 // In time, the simulation starts stuck at the held steady state, the clutch carrying the mean
