@@ -82,9 +82,9 @@ Assembly Assembly::WithClutchesFree() const {
   f.mean_w_ = mean_w_;
   // The held steady state in the free coordinates: the same node angles (T q0), solved exactly
   // (the held coordinates are a subspace of the free ones).
-  const Eigen::VectorXd theta = T_ * q0_;
-  f.q0_ = f.T_.colPivHouseholderQr().solve(theta);
-  if ((f.T_ * f.q0_ - theta).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + theta.cwiseAbs().maxCoeff())) {
+  double misfit = 0;
+  f.q0_ = f.ToCoordinates(T_ * q0_, &misfit);
+  if (misfit > 1e-9) {
     throw ComputationError(fmt::format("{}: the steady state does not map onto the coordinates with the clutches free",
                                        net_->source_file));
   }
@@ -92,6 +92,15 @@ Assembly Assembly::WithClutchesFree() const {
   f.ComputeMass(zero.data(), f.M0_);
   if (f.has_config_mass_) f.ComputeMass(f.q0_.data(), f.M0_);
   return f;
+}
+
+Eigen::VectorXd Assembly::ToCoordinates(const Eigen::VectorXd& values, double* misfit, int* worst) const {
+  const Eigen::VectorXd q = T_.colPivHouseholderQr().solve(values);
+  int at = 0;
+  const double err = values.size() > 0 ? (T_ * q - values).cwiseAbs().maxCoeff(&at) : 0.0;
+  *misfit = err / (1.0 + (values.size() > 0 ? values.cwiseAbs().maxCoeff() : 0.0));
+  if (worst) *worst = at;
+  return q;
 }
 
 void Assembly::ComputeTransform() {

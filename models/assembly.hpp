@@ -44,6 +44,11 @@ class Assembly {
   int num_coords() const { return net_->num_coords(); }
 
   const Eigen::MatrixXd& T() const { return T_; }                 // coords x nq
+  // The coordinates q whose coordinate values T q are closest to `values` (one per network
+  // coordinate), and in `*misfit` how far they stay, relative: max |T q - values| / (1 + max
+  // |values|), with the worst coordinate in `*worst`. A misfit above ~1e-9 means the values
+  // contradict the constraints (gears, pinned nodes, held clutches).
+  Eigen::VectorXd ToCoordinates(const Eigen::VectorXd& values, double* misfit, int* worst = nullptr) const;
   // Mean speed per coordinate (rad/s): the speed node at the operating speed, every node linked
   // to it alike, and the nodes behind an element that does not share a mean speed (a torque
   // converter's pump side) at the speed their torque balance gives.

@@ -979,7 +979,6 @@ void Simulator::ResetToSteadyState() {
 void Simulator::ResetToInitialConditions() {
   Impl& im = *impl_;
   const Network& net = im.a->network();
-  const Eigen::MatrixXd& T = im.a->T();
   const int nc = net.num_coords();
   Eigen::VectorXd theta = Eigen::VectorXd::Zero(nc), w = Eigen::VectorXd::Zero(nc);
   for (int i = 0; i < net.num_nodes(); ++i) {
@@ -987,20 +986,19 @@ void Simulator::ResetToInitialConditions() {
     w[i] = net.nodes[static_cast<size_t>(i)].initial_speed;
   }
   w -= im.a->mean_speed();
-  const auto qr = T.colPivHouseholderQr();
-  const Eigen::VectorXd q = qr.solve(theta), v = qr.solve(w);
-  const auto check = [&](const Eigen::VectorXd& target, const Eigen::VectorXd& sol, const char* what) {
-    const Eigen::VectorXd r = T * sol - target;
+  const auto solve = [&](const Eigen::VectorXd& target, const char* what) {
+    double misfit = 0;
     int worst = 0;
-    const double err = r.cwiseAbs().maxCoeff(&worst);
-    if (err > 1e-9 * (1.0 + target.cwiseAbs().maxCoeff())) {
+    Eigen::VectorXd sol = im.a->ToCoordinates(target, &misfit, &worst);
+    if (misfit > 1e-9) {
+      const double err = std::abs((im.a->T() * sol - target)[worst]);
       throw ModelError(fmt::format("{}: initial {} of node '{}' ({}) contradicts the constraints (gears, pinned): off by {:.6g}",
                                    net.source_file, what, net.CoordName(worst),
                                    worst < net.num_nodes() ? net.nodes[static_cast<size_t>(worst)].source : std::string("extra dof"), err));
     }
+    return sol;
   };
-  check(theta, q, "angle");
-  check(w, v, "speed");
+  const Eigen::VectorXd q = solve(theta, "angle"), v = solve(w, "speed");
   double* x = N_VGetArrayPointer(im.y.get());
   for (int i = 0; i < im.n; ++i) x[i] = q[i], x[im.n + i] = v[i];
   for (int i = 0; i < im.nz; ++i) x[2 * im.n + i] = 0.0;
