@@ -156,6 +156,11 @@ class Element : public NetworkPart {
   // steady-state solver's Newton steps cannot cross it, so where they fail it solves again with
   // the element's branches extended (ElementState::steady_branch) and then exactly from there.
   virtual bool HasGap() const { return false; }
+  // Whether fixed-step RK4 at a few steps per sample integrates the element as well as BDF
+  // (Integrator::Auto, models/simulation/simulator.hpp). False for a law whose stiffness jumps
+  // (a lash closing, a staged spring's knees and stop), a pendulum absorber and a speed source
+  // (the stiff reference of its rig): Auto takes BDF for a network with one.
+  virtual bool SmoothForFixedStep() const { return true; }
 
   // The linearisation used by the linear FRF about the operating point s. Default: the
   // tangent plus the mass at s. Amplitude-dependent elements (friction) override.

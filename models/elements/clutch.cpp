@@ -34,18 +34,21 @@ double Clutch::NormalForce(const double* p, double t) const {
 }
 
 double Clutch::SlidingTorque(const double* p, double t, double slip) const {
-  return Engaged(p, t) ? p[idx_.cgeo] * idx_.mu.Evaluate(p, std::abs(slip)) * NormalForce(p, t) : 0.0;
+  const double fn = EngagedForce(p, t);
+  return fn > 0 ? p[idx_.cgeo] * idx_.mu.Evaluate(p, std::abs(slip)) * fn : 0.0;
 }
 
 double Clutch::SlidingSlope(const double* p, double t, double slip) const {
-  return Engaged(p, t) ? p[idx_.cgeo] * idx_.mu.Slope(p, std::abs(slip)) * NormalForce(p, t) : 0.0;
+  const double fn = EngagedForce(p, t);
+  return fn > 0 ? p[idx_.cgeo] * idx_.mu.Slope(p, std::abs(slip)) * fn : 0.0;
 }
 
 double Clutch::BreakAwayTorque(const double* p, double t, int direction) const {
   if (one_way_ && direction < 0) return std::numeric_limits<double>::infinity();
   const double mu0 = idx_.mu.Evaluate(p, 0.0);
-  if (!Engaged(p, t)) return one_way_ ? kDisengagedBreakAway * p[idx_.cgeo] * mu0 * p[idx_.fn_max] : 0.0;
-  return std::max(1.0, p[idx_.peak]) * p[idx_.cgeo] * mu0 * NormalForce(p, t);
+  const double fn = EngagedForce(p, t);
+  if (!(fn > 0)) return one_way_ ? kDisengagedBreakAway * p[idx_.cgeo] * mu0 * p[idx_.fn_max] : 0.0;
+  return std::max(1.0, p[idx_.peak]) * p[idx_.cgeo] * mu0 * fn;
 }
 
 void Clutch::AddForces(const ElementState& s, LocalVector& f, LocalVector&) const {

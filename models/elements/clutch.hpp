@@ -45,13 +45,20 @@ class Clutch : public Element, public StickSlipLaw {
 
   bool OneWay() const override { return one_way_; }
   double NormalForce(const double* p, double t) const override;
-  double EngagementMargin(const double* p, double t) const override { return NormalForce(p, t) - 1e-12 * p[idx_.fn_max]; }
+  double EngagementMargin(const double* p, double t) const override { return Margin(p, NormalForce(p, t)); }
   double SlidingTorque(const double* p, double t, double slip) const override;
   double SlidingSlope(const double* p, double t, double slip) const override;
   double BreakAwayTorque(const double* p, double t, int direction) const override;
 
  private:
   Indices idx_;
+  // The engagement margin of normal force fn (StickSlipLaw::EngagementMargin), and the normal
+  // force where engaged, else 0: one evaluation of the waveforms for each use.
+  double Margin(const double* p, double fn) const { return fn - 1e-12 * p[idx_.fn_max]; }
+  double EngagedForce(const double* p, double t) const {
+    const double fn = NormalForce(p, t);
+    return Margin(p, fn) > 0 ? fn : 0.0;
+  }
   double engagement_;               // constant part of e(t)
   std::vector<Waveform> waveforms_; // e(t) = engagement_ + their sum
   bool one_way_;

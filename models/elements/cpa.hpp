@@ -38,6 +38,7 @@ class Cpa : public Element {
   }
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   bool HasMass() const override { return true; }
+  bool SmoothForFixedStep() const override { return false; }
   void AddMass(const ElementState& s, LocalMatrix& M) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;

@@ -47,6 +47,7 @@ class Lash : public Element {
   // The steady-state solver's passes (ElementState::steady_branch): the gap closed (k phi), or
   // one side's branch k (phi -+ b/2) extended across it.
   bool HasGap() const override { return true; }
+  bool SmoothForFixedStep() const override { return false; }
   void Linearize(const ElementState& s, const LinearizationContext& ctx, ElementTangent& t) const override;
   bool IsCompliant() const override { return true; }
   bool IsAmplitudeDependent() const override { return true; }

@@ -29,6 +29,7 @@ class SpeedSource : public Element {
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   double CarriedTorque(const ElementState& s) const override { return Torque(s); }
+  bool SmoothForFixedStep() const override { return false; }
   std::vector<std::string> SignalNames() const override { return {"w_ref"}; }
   double Signal(const std::string& name, const ElementState& s) const override;
   std::vector<double> OwnFrequencies_Hz(const double* p) const override;

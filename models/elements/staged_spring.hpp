@@ -23,6 +23,7 @@ class StagedSpring : public Element {
   void AddForces(const ElementState& s, LocalVector& f, LocalVector& zdot) const override;
   void ComputeTangent(const ElementState& s, ElementTangent& t) const override;
   bool IsCompliant() const override { return true; }
+  bool SmoothForFixedStep() const override { return false; }
 
   // Torque (N m) and slope dT/d delta (N m/rad) at deflection delta (rad), odd in delta, before
   // the stiffening law's factor. At a knee the slope of the stage above is returned.

@@ -700,11 +700,7 @@ struct Simulator::Impl {
   // (left to BDF as well).
   bool SmoothForFixedStep() const {
     if (a->has_configuration_mass() || !sw.empty()) return false;
-    for (const ElementRec& r : recs) {
-      const std::string ty = r.el->type();
-      if (ty == "lash" || ty == "staged_spring" || ty == "cpa" || ty == "speed_source") return false;
-    }
-    return true;
+    return std::all_of(recs.begin(), recs.end(), [](const ElementRec& r) { return r.el->SmoothForFixedStep(); });
   }
 
   [[noreturn]] void FailFixed() const {
