@@ -22,6 +22,19 @@ Assembly::Assembly(const Network& net, std::vector<double> params, const Operati
     }
   }
   for (const auto& e : net.elements) has_config_mass_ = has_config_mass_ || e->HasMass();
+  if (op.clutch_open) {  // an open point opens a lockup_clutch; a stick-slip clutch follows its own engagement
+    const auto lockup = std::find_if(net.constraints.begin(), net.constraints.end(),
+                                     [](const auto& c) { return c->HoldsOnlyWhenLocked(); });
+    const auto held = std::find_if(net.constraints.begin(), net.constraints.end(), [&](const auto& c) {
+      return c->HeldStickSlip() && c->HeldStickSlip()->Engaged(params_.data(), 0.0);
+    });
+    if (lockup == net.constraints.end() && held != net.constraints.end()) {
+      throw ModelError(fmt::format("{}: the operating point is open (clutch: open) but no lockup_clutch opens: {} '{}' is a "
+                                   "stick-slip clutch, which follows its engagement, not the point's clutch state (model the "
+                                   "lock-up as a lockup_clutch, or give the open points a model with the clutch's "
+                                   "engagement 0)", net.source_file, (*held)->type(), (*held)->name()));
+    }
+  }
   ComputeTransform();
   ComputeMeanMotion();
   // Mass at rest (configuration-dependent masses are evaluated at zero extra angles).
@@ -43,7 +56,7 @@ void Assembly::CheckHeldClutches() const {
   std::vector<const Constraint*> held;
   for (const auto& c : net_->constraints) {
     const StickSlipLaw* law = c->HeldStickSlip();
-    if (law && law->Engaged(params_.data(), 0.0) && !(c->HoldsOnlyWhenLocked() && op_.clutch_open)) held.push_back(c.get());
+    if (law && law->Engaged(params_.data(), 0.0)) held.push_back(c.get());
   }
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(held.size()), f.nq());
   for (size_t k = 0; k < held.size(); ++k) {
@@ -56,7 +69,12 @@ void Assembly::CheckHeldClutches() const {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(f.nq());
   Eigen::VectorXd fq, zd;
   f.ComputeForces(0.0, f.q0_.data(), zero.data(), f.z0_.data(), op_.mean_torque_Nm, fq, zd, /*mean_only=*/true);
-  const Eigen::VectorXd tau = G.transpose().colPivHouseholderQr().solve(fq);
+  const auto qr = G.transpose().colPivHouseholderQr();
+  // Held clutches in a closed loop (two in parallel) split their torque in a way the rigid
+  // network does not determine: their capacities are not checked here (the time simulation
+  // refuses such a stuck set in one line).
+  if (qr.rank() < static_cast<Eigen::Index>(held.size())) return;
+  const Eigen::VectorXd tau = qr.solve(fq);
   for (size_t k = 0; k < held.size(); ++k) {
     const StickSlipLaw& law = *held[k]->HeldStickSlip();
     const double t = tau[static_cast<Eigen::Index>(k)];
@@ -65,7 +83,7 @@ void Assembly::CheckHeldClutches() const {
       throw ComputationError(fmt::format(
           "{}: no steady state at {:.6g} rpm with {:.6g} Nm mean torque: {} '{}' would carry {:.4g} Nm and holds {:.4g} Nm "
           "(peak cgeo mu fn): it slips, and its two sides would not turn at one speed; raise its normal force or lower the "
-          "mean torque", net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm, held[k]->type(),
+          "torque it carries", net_->source_file, op_.speed_rad_s * 60.0 / (2 * kPi), op_.mean_torque_Nm, held[k]->type(),
           held[k]->name(), std::abs(t), holds));
     }
   }

@@ -350,7 +350,8 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       const auto [j, r] = items[i];
       WorkerSim& ws = sims[static_cast<std::size_t>(worker)];
       if (!ws.sim || ws.job != j) {
-        ws.sim = factory(*jobs[j].assembly, sim_options);
+        // the assembly the periodic search's states belong to (a held clutch free to slip)
+        ws.sim = factory(jobs[j].free_assembly ? *jobs[j].free_assembly : *jobs[j].assembly, sim_options);
         ws.job = j;
       }
       outs[i] = SimulateRecord(*ws.sim, plan, jobs[j], which[j], r, ch, options, sim_options);

@@ -377,14 +377,14 @@ struct Simulator::Impl {
   // clutch in every mode its engagement margin (it engages or lets go). A root that does not
   // apply is 1.
   static constexpr int kRootsPerSwitch = 3;
-  static constexpr double kSlipStopMargin = 10;  // also SelectModes' w_rel = 0 (in atol_speed)
+  static constexpr double kSlipStopMargin = 10;  // also SelectModes' w_rel = 0 (in SpeedTolerance)
   bool Roots(double tt, const double* x, double* gout) {
     if (!Evaluate(tt, x, xd_scratch.data())) return false;
     for (size_t i = 0; i < sw.size(); ++i) {
       const Switch& w = sw[i];
       double r0 = 1, r1 = 1, r2 = 1;
       if (w.mode == kSlideForward || w.mode == kSlideBackward) {
-        // the slip stops where w_rel passes zero by kSlipStopMargin atol_speed: a slide starts at
+        // the slip stops where w_rel passes zero by kSlipStopMargin speed tolerances: a slide starts at
         // w_rel = 0 exactly (SelectModes projects it there), so noise at round-off cannot stop it
         r0 = w.mode * RelativeSpeed(w, x + n) + kSlipStopMargin * SpeedTolerance(opt);
       } else if (w.mode == kStuck) {
@@ -414,7 +414,7 @@ struct Simulator::Impl {
   // corner, or at a root (`stopped` flags each element whose slip just stopped, `broke` each
   // whose constraint torque just reached a break-away torque). An engaged element is taken as
   // stuck where it was stuck, where its slip just stopped, or where it is at w_rel = 0 (to
-  // 10 atol_speed) at the start of a run or as it engages; a sliding one keeps sliding (its own
+  // 10 speed tolerances) at the start of a run or as it engages; a sliding one keeps sliding (its own
   // root stops it). The speeds are projected onto those candidates' w_rel = 0 (momentum kept).
   // Of the stuck set, the element furthest beyond its break-away torques slides the way the
   // torque drives it (from w_rel = 0) and the rest are solved again.
@@ -982,19 +982,20 @@ void Simulator::ResetToInitialConditions() {
     w[i] = net.nodes[static_cast<size_t>(i)].initial_speed;
   }
   w -= im.a->mean_speed();
-  const auto solve = [&](const Eigen::VectorXd& target, const char* what) {
+  const auto solve = [&](const Eigen::VectorXd& target, const char* what, const char* unit) {
     double misfit = 0;
     int worst = 0;
     Eigen::VectorXd sol = im.a->ToCoordinates(target, &misfit, &worst);
     if (misfit > 1e-9) {
       const double err = std::abs((im.a->T() * sol - target)[worst]);
-      throw ModelError(fmt::format("{}: initial {} of node '{}' ({}) contradicts the constraints (gears, pinned): off by {:.6g}",
+      throw ModelError(fmt::format("{}: initial {} of node '{}' ({}) contradicts the constraints (gears, pinned): off by {:.6g} {}",
                                    net.source_file, what, net.CoordName(worst),
-                                   worst < net.num_nodes() ? net.nodes[static_cast<size_t>(worst)].source : std::string("extra dof"), err));
+                                   worst < net.num_nodes() ? net.nodes[static_cast<size_t>(worst)].source : std::string("extra dof"), err,
+                                   unit));
     }
     return sol;
   };
-  const Eigen::VectorXd q = solve(theta, "angle"), v = solve(w, "speed");
+  const Eigen::VectorXd q = solve(theta, "angle", "rad"), v = solve(w, "speed", "rad/s");
   double* x = N_VGetArrayPointer(im.y.get());
   for (int i = 0; i < im.n; ++i) x[i] = q[i], x[im.n + i] = v[i];
   for (int i = 0; i < im.nz; ++i) x[2 * im.n + i] = 0.0;

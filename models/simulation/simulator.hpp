@@ -43,8 +43,8 @@ struct SimulationOptions {
   // atol_i = rtol * (the state's physical scale): kAngleScale_rad (1e-2 rad) for angles (node
   // angles and extra dofs: a pendulum's angle), kSpeedScale_rad_s (1 rad/s) for speeds, and
   // Element::StateScales() for element states (a controller's integral 1e-2 rad, a converter's
-  // lag torques 1 N m, the toroidal flow 1e-3 m^3/s). One number then sets the accuracy of every
-  // state alike: a slow housing's few mrad/s are resolved as well as a hub's vibration. The
+  // lag torques 1 N m, the toroidal flow 1e-3 m^3/s): one number sets the accuracy of every kind
+  // of state alike (the scales are per kind, not per state). The
   // default rtol is the one at which halving every tolerance moves no sensor of a shipped
   // campaign's rig and no signal of a Modelica reference model by 1e-4 of its range
   // (tests/estimation/virtual_test/tolerance_halving_test.cpp); the virtual test's records ask

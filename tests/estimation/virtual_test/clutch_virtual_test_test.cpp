@@ -122,8 +122,14 @@ TEST(ClutchVirtualTest, AClutchThatSlipsAtTheResonancePassesLessTorqueThereOnly)
   // would carry: it slips in the records of the tones that ask more, and only there.
   const double capacity = kMean + 0.6 * dyn_max;
   const models::Model m = LockupRig(capacity / (0.1 * 0.1) / 1000);
-  const data::MeasuredPoint p = RunVirtualTest(m, plan).dataset.points.at(0);
+  const VirtualTestResult res = RunVirtualTest(m, plan);
+  const data::MeasuredPoint& p = res.dataset.points.at(0);
   ASSERT_EQ(p.frequency_Hz.size(), plan.frequencies_Hz.size());
+  // The records where it holds start at their periodic state; where it slips each cycle the
+  // periodic search may stall (here the 10 Hz record's does) and that record settles from the
+  // steady state, as the rig does.
+  std::printf("slipping: %d records periodic, %d settled (%s)\n", res.points[0].periodic_records, res.points[0].settled_records,
+              res.points[0].settle_reason.c_str());
   int held = 0;
   for (size_t i = 0; i < p.frequency_Hz.size(); ++i) {
     const double dyn = kAmplitude * stuck.clutch_per_Nm[i];
@@ -135,6 +141,7 @@ TEST(ClutchVirtualTest, AClutchThatSlipsAtTheResonancePassesLessTorqueThereOnly)
   }
   std::printf("slipping: %d of %zu tones held\n", held, p.frequency_Hz.size());
   EXPECT_GE(held, 5);
+  EXPECT_GE(res.points[0].periodic_records, held);
   // Where the stuck clutch would carry the most, it slides for part of each cycle at its
   // friction torque: the dynamic torque it passes to the linear network downstream, and so T_out,
   // falls below the stuck network's.
@@ -153,7 +160,7 @@ TEST(ClutchVirtualTest, AClutchThatCannotHoldTheMeanTorqueIsRefused) {
     EXPECT_EQ(std::string(e.what()),
               "lockup_rig.yaml: no steady state at 1500 rpm with 150 Nm mean torque: clutch 'lockup' would carry 150 Nm and "
               "holds 100 Nm (peak cgeo mu fn): it slips, and its two sides would not turn at one speed; raise its normal "
-              "force or lower the mean torque");
+              "force or lower the torque it carries");
   }
 }
 

@@ -4,7 +4,7 @@
 // plan's first point and record, from the steady state through 1 s of the record's excitation,
 // every sensor sampled at the plan's fs), on every Modelica reference model (its reference
 // signals from the model's initial conditions) and on an elastically mounted gear whose housing
-// turns at ~1e-2 rad/s in a lightly damped 225 Hz mount mode. If the defaults were too loose for
+// turns at a few mrad/s in a lightly damped 225 Hz mount mode. If the defaults were too loose for
 // some state (a slow housing, a lightly damped mode damped numerically), the halved run would
 // move that signal by more: at the old defaults (rtol 1e-7, 1e-9 rad, 1e-7 rad/s) the campaigns'
 // sensors moved by up to 1.4e-2 of their range (cpa_pinned_damper's input speed at 600 rpm,
@@ -121,7 +121,7 @@ TEST(ToleranceHalving, MovesNoModelicaReferenceSignalByMoreThan1e4OfItsRange) {
 TEST(ToleranceHalving, MovesNoSignalOfASlowHousingByMoreThan1e4OfItsRange) {
   // A 10 Nm torque step drives a 3:1 gear whose housing H (5 kg m^2) sits on a stiff, lightly
   // damped mount (1e7 Nm/rad, 50 Nm s/rad: 225 Hz, zeta 0.011); the load turns a viscous brake.
-  // The housing's speed stays near 1e-2 rad/s while the input's reaches ~10 rad/s.
+  // The housing's speed swings over ~3e-3 rad/s while the input's reaches ~10 rad/s.
   const models::Model m = models::LoadModelFromString(R"(model: mounted_gear
 nodes:
   A: {inertia: 0.02 kg m^2}
@@ -149,12 +149,19 @@ sensors:
   const models::SimulationOptions o;
   const auto r1 = run(o), r2 = run(Halved(o));
   const auto [lo, hi] = std::minmax_element(r1.values[1].begin(), r1.values[1].end());
-  EXPECT_LT(*hi - *lo, 0.1) << "the housing is meant to be slow";  // what makes the case
+  EXPECT_LT(*hi - *lo, 1e-2) << "the housing is meant to be slow";  // what makes the case
   std::string which;
   const double worst = WorstRelativeChange(r1, r2, &which);
   std::printf("mounted gear: %s worst change %.2e of its range (housing speed range %.2e rad/s)\n", which.c_str(), worst,
               *hi - *lo);
   EXPECT_LT(worst, 1e-4) << which;
+  // The control: at the old defaults (rtol 1e-7 with 1e-9 rad and 1e-7 rad/s for every state)
+  // the same halving moves the housing by 1.0e-2 of its range; the test would see it.
+  models::SimulationOptions old;
+  old.rtol = 1e-7, old.atol_angle = 1e-9, old.atol_speed = 1e-7, old.atol_state = 1e-9;
+  models::SimulationOptions old_half = old;
+  old_half.rtol /= 2, old_half.atol_angle /= 2, old_half.atol_speed /= 2, old_half.atol_state /= 2;
+  EXPECT_GT(WorstRelativeChange(run(old), run(old_half), &which), 1e-3) << which;
 }
 
 }  // namespace

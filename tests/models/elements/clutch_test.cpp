@@ -271,12 +271,42 @@ TEST(Clutch, AHeldClutchThatCannotCarryTheMeanTorqueHasNoSteadyState) {
       EXPECT_EQ(std::string(e.what()),
                 fmt::format("weak.yaml: no steady state at 1500 rpm with {} Nm mean torque: clutch 'lock' would carry 150 Nm "
                             "and holds 144 Nm (peak cgeo mu fn): it slips, and its two sides would not turn at one speed; "
-                            "raise its normal force or lower the mean torque",
+                            "raise its normal force or lower the torque it carries",
                             source ? 0 : 150));
     }
     weak.replace(weak.find("fn_max: 10 kN"), 13, "fn_max: 12.5 kN");
     const Model ok = LoadModelFromString(weak, "ok.yaml");
     EXPECT_NO_THROW(Assembly(*ok.network, ok.parameters.values(), at));
+  }
+  // Two in parallel split the torque in a way the rigid network leaves open: not checked (each
+  // holds 144 N m; before the rank test the split came out as garbage and refused them).
+  std::string twin = ClutchRig(kHeld);
+  twin.replace(twin.find("fn_max: 15 kN"), 13, "fn_max: 10 kN");
+  const std::string lock2 = "  lock2: {type: clutch, between: [hub, turbine], mu: 0.12, peak: 1.2, cgeo: 0.1 m, fn_max: 10 kN}\n";
+  twin.insert(twin.find("  damper:"), lock2);
+  const Model twins = LoadModelFromString(twin, "twin.yaml");
+  const Assembly a(*twins.network, twins.parameters.values(), op);
+  EXPECT_TRUE(a.holds_clutches());
+  const Model pinned = LoadModelFromString(ClutchRig(kPinned), "pinned.yaml");
+  const std::vector<double> f{5, 20, 80};
+  const Ttfrf tt = ComputeTtfrf(a, f), tp = ComputeTtfrf(Assembly(*pinned.network, pinned.parameters.values(), op), f);
+  for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(std::abs(tt.value[i] / tp.value[i] - 1.0), 0.0, 1e-9) << f[i] << " Hz";
+}
+
+// An open operating point opens a lockup_clutch; a stick-slip clutch follows its engagement, so a
+// point that is open where the clutch is the only lock-up is refused rather than run locked.
+TEST(Clutch, AnOpenPointWithAStickSlipLockupIsRefused) {
+  const Model m = LoadModelFromString(ClutchRig(kHeld), "held.yaml");
+  OperatingPoint op{1500 * kRpmToRadPerS, 150, 2};
+  op.clutch_open = true;
+  try {
+    const Assembly a(*m.network, m.parameters.values(), op);
+    ADD_FAILURE() << "an open point ran with the clutch held";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "held.yaml: the operating point is open (clutch: open) but no lockup_clutch opens: clutch 'lock' is a stick-slip "
+              "clutch, which follows its engagement, not the point's clutch state (model the lock-up as a lockup_clutch, or "
+              "give the open points a model with the clutch's engagement 0)");
   }
 }
 
@@ -380,7 +410,7 @@ TEST(Clutch, BreakAwayAtTheLimitCreepsAndSticksWhateverTheOutputGrid) {
         // at most the break-away torque forward; the freewheel holds any reverse torque
         const bool one_way = std::string(type) == "one_way_clutch";
         EXPECT_LE(one_way ? r.values[1][i] : std::abs(r.values[1][i]), 3.0 * (1 + 1e-9)) << type;
-        if (one_way) EXPECT_GE(r.values[0][i], -1.0000001e-6) << "a freewheel never turns backwards";
+        if (one_way) EXPECT_GE(r.values[0][i], -10 * SpeedTolerance(SimulationOptions{}) * (1 + 1e-6)) << "a freewheel never turns backwards";
       }
       if (n >= 100) events.push_back(r.event_times.size());
     }
