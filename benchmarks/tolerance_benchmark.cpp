@@ -11,12 +11,8 @@
 //        with the records started at their periodic state and those that settled.
 // Plain main: `bench_tolerance_benchmark [--quick]` (--quick: the free part only).
 #include "benchmarks/bench_timing.hpp"
-#include "estimation/signal/test_plan.hpp"
 #include "estimation/virtual_test/virtual_test.hpp"
-#include "models/assembly.hpp"
-#include "models/model_loader.hpp"
-#include "models/simulation/simulator.hpp"
-#include "models/units.hpp"
+#include "tests/estimation/virtual_test/halving.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -33,17 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The largest change of any signal between two runs, in units of that signal's range.
-double WorstRelativeChange(const models::SimulationResult& a, const models::SimulationResult& b) {
-  double worst = 0;
-  for (size_t k = 0; k < a.values.size(); ++k) {
-    const auto [lo, hi] = std::minmax_element(a.values[k].begin(), a.values[k].end());
-    const double range = std::max(*hi - *lo, 1e-12 * std::max(std::abs(*hi), 1.0));
-    for (size_t i = 0; i < a.values[k].size(); ++i) worst = std::max(worst, std::abs(a.values[k][i] - b.values[k][i]) / range);
-  }
-  return worst;
-}
-
 std::complex<double> Complex(const data::MeasuredPoint& p, size_t i) {
   return std::polar(p.ttfrf[i], p.phase_deg[i] * std::numbers::pi / 180);
 }
@@ -53,29 +38,12 @@ std::complex<double> Complex(const data::MeasuredPoint& p, size_t i) {
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
-  std::vector<fs::path> dirs;
-  for (const auto& d : fs::directory_iterator(fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns"))
-    if (fs::exists(d.path() / "truth.yaml") && fs::exists(d.path() / "plan.yaml")) dirs.push_back(d.path());
-  std::sort(dirs.begin(), dirs.end());
+  const std::vector<fs::path> dirs = halving::ShippedCampaigns(TTFIT_SOURCE_DIR);
 
   std::printf("free simulation, BDF, 1 s of the first record from the steady state\n");
   std::printf("%-22s %12s %10s %12s %10s %7s\n", "campaign", "halving@1e-10", "time", "halving@1e-7", "time", "ratio");
   for (const auto& dir : dirs) {
-    const models::Model m = models::LoadModel((dir / "truth.yaml").string());
-    const signal::TestPlan plan = signal::LoadTestPlan((dir / "plan.yaml").string());
-    const auto& pt = plan.points.front();
-    const models::OperatingPoint op{pt.speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm, pt.amplitude_Nm, pt.clutch == "open"};
-    const models::Assembly a(*m.network, m.parameters.values(), op);
-    const signal::MultiSine exc = signal::RecordExcitation(plan, 0, 0);
-    std::vector<std::string> sensors;
-    for (const auto& s : m.network->sensors) sensors.push_back(s.name);
-    std::vector<double> t;
-    for (int i = 0; i <= static_cast<int>(plan.fs_Hz); ++i) t.push_back(i / plan.fs_Hz);
-    const auto run = [&](const models::SimulationOptions& so) {
-      models::Simulator sim(a, so);
-      sim.ResetToSteadyState();
-      return sim.Run(t, sensors, [&](double x) { return exc.Evaluate(x); });
-    };
+    const halving::FirstRecord rec(dir);
     models::SimulationOptions now;
     now.integrator = models::Integrator::Bdf;
     models::SimulationOptions old = now;
@@ -86,8 +54,8 @@ int main(int argc, char** argv) {
       models::SimulationOptions half = o;
       half.rtol /= 2, half.atol_angle /= 2, half.atol_speed /= 2, half.atol_state /= 2;
       models::SimulationResult r;
-      const double s = bench::TimeIt(quick ? 1 : 3, [&] { r = run(o); });
-      row[c++] = WorstRelativeChange(r, run(half));
+      const double s = bench::TimeIt(quick ? 1 : 3, [&] { r = rec.Run(o); });
+      row[c++] = halving::WorstRelativeChange(r, rec.Run(half), nullptr);
       row[c++] = s;
     }
     std::printf("%-22s %12.2e %8.1f ms %12.2e %8.1f ms %7.2f\n", dir.filename().c_str(), row[0], 1e3 * row[1], row[2], 1e3 * row[3],
@@ -99,8 +67,9 @@ int main(int argc, char** argv) {
   std::printf("%-22s %6s %14s %14s %9s %8s %8s\n", "campaign", "tones", "|dH|/max|H|", "max |dH|/|H|", "periodic", "settled",
               "time");
   for (const auto& dir : dirs) {
-    const models::Model m = models::LoadModel((dir / "truth.yaml").string());
-    const signal::TestPlan plan = signal::LoadTestPlan((dir / "plan.yaml").string());
+    const halving::FirstRecord rec(dir);
+    const models::Model& m = rec.model;
+    const signal::TestPlan& plan = rec.plan;
     estimation::VirtualTestOptions o;
     estimation::PointInfo info;
     const bench::Stopwatch sw;

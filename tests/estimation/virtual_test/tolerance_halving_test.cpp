@@ -9,20 +9,14 @@
 // move that signal by more: at the old defaults (rtol 1e-7, 1e-9 rad, 1e-7 rad/s) the campaigns'
 // sensors moved by up to 1.4e-2 of their range (cpa_pinned_damper's input speed at 600 rpm,
 // nearly still at the CPA's notch).
-#include "estimation/signal/test_plan.hpp"
-#include "models/assembly.hpp"
-#include "models/model_loader.hpp"
-#include "models/simulation/simulator.hpp"
-#include "models/units.hpp"
+#include "tests/estimation/virtual_test/halving.hpp"
 #include "tests/reference/msl/tube.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +24,8 @@ namespace ttfit {
 namespace {
 
 namespace fs = std::filesystem;
+using halving::FreeRun;
+using halving::WorstRelativeChange;
 
 // The rule's absolute tolerances follow rtol (atol = rtol x each state's scale).
 models::SimulationOptions Halved(models::SimulationOptions o) {
@@ -37,52 +33,17 @@ models::SimulationOptions Halved(models::SimulationOptions o) {
   return o;
 }
 
-// The largest change of any signal, in units of that signal's range over the run.
-double WorstRelativeChange(const models::SimulationResult& a, const models::SimulationResult& b, std::string* which) {
-  double worst = 0;
-  for (size_t k = 0; k < a.values.size(); ++k) {
-    const auto [lo, hi] = std::minmax_element(a.values[k].begin(), a.values[k].end());
-    const double range = std::max(*hi - *lo, 1e-12 * std::max(std::abs(*hi), 1.0));
-    for (size_t i = 0; i < a.values[k].size(); ++i) {
-      const double d = std::abs(a.values[k][i] - b.values[k][i]) / range;
-      if (d > worst) {
-        worst = d, *which = a.names[k];
-      }
-    }
-  }
-  return worst;
-}
-
 TEST(ToleranceHalving, MovesNoShippedCampaignSignalByMoreThan1e4OfItsRange) {
-  const fs::path root = fs::path(TTFIT_SOURCE_DIR) / "configs/campaigns";
-  std::vector<fs::path> dirs;
-  for (const auto& d : fs::directory_iterator(root))
-    if (fs::exists(d.path() / "truth.yaml") && fs::exists(d.path() / "plan.yaml")) dirs.push_back(d.path());
-  std::sort(dirs.begin(), dirs.end());
+  const auto dirs = halving::ShippedCampaigns(TTFIT_SOURCE_DIR);
   ASSERT_GE(dirs.size(), 10u);
   for (const auto& dir : dirs) {
-    const models::Model m = models::LoadModel((dir / "truth.yaml").string());
-    const signal::TestPlan plan = signal::LoadTestPlan((dir / "plan.yaml").string());
-    const auto& pt = plan.points.front();
-    models::OperatingPoint op{pt.speed_rpm * models::kRpmToRadPerS, pt.mean_torque_Nm, pt.amplitude_Nm, pt.clutch == "open"};
-    const models::Assembly a(*m.network, m.parameters.values(), op);
-    const signal::MultiSine exc = signal::RecordExcitation(plan, 0, 0);
-    std::vector<std::string> sensors;
-    for (const auto& s : m.network->sensors) sensors.push_back(s.name);
-    std::vector<double> t;
-    for (int i = 0; i <= static_cast<int>(plan.fs_Hz); ++i) t.push_back(i / plan.fs_Hz);
+    const halving::FirstRecord rec(dir);
     models::SimulationOptions o;
     o.integrator = models::Integrator::Bdf;
-    const auto run = [&](const models::SimulationOptions& so) {
-      models::Simulator sim(a, so);
-      sim.ResetToSteadyState();
-      return sim.Run(t, sensors, [&](double x) { return exc.Evaluate(x); });
-    };
-    const auto r1 = run(o), r2 = run(Halved(o));
     std::string which;
-    const double worst = WorstRelativeChange(r1, r2, &which);
+    const double worst = WorstRelativeChange(rec.Run(o), rec.Run(Halved(o)), &which);
     std::printf("%-22s %-8s worst change %.2e of its range (%zu sensors, %.0f rpm)\n", dir.filename().c_str(), which.c_str(), worst,
-                sensors.size(), pt.speed_rpm);
+                rec.sensors.size(), rec.point.speed_rpm);
     EXPECT_LT(worst, 1e-4) << dir.filename() << ": " << which;
   }
 }
@@ -104,15 +65,9 @@ TEST(ToleranceHalving, MovesNoModelicaReferenceSignalByMoreThan1e4OfItsRange) {
       if (n.find(".start") == std::string::npos && !n.ends_with(".mode")) signals.push_back(n);
     }
     const models::Assembly a(*m.network, m.parameters.values(), models::OperatingPoint{});
-    const auto run = [&](const models::SimulationOptions& so) {
-      models::Simulator sim(a, so);
-      sim.ResetToInitialConditions();
-      return sim.Run(t, signals, nullptr);
-    };
     const models::SimulationOptions o;
-    const auto r1 = run(o), r2 = run(Halved(o));
     std::string which;
-    const double worst = WorstRelativeChange(r1, r2, &which);
+    const double worst = WorstRelativeChange(FreeRun(a, t, signals, o), FreeRun(a, t, signals, Halved(o)), &which);
     std::printf("%-26s %-22s worst change %.2e of its range\n", model_file.c_str(), which.c_str(), worst);
     EXPECT_LT(worst, 1e-4) << model_file << ": " << which;
   }
@@ -141,11 +96,7 @@ sensors:
   std::vector<double> t;
   for (int i = 0; i <= 2000; ++i) t.push_back(i * 5e-4);
   const std::vector<std::string> signals{"H.phi", "H.w", "A.w", "B.w", "T_mount"};
-  const auto run = [&](const models::SimulationOptions& so) {
-    models::Simulator sim(a, so);
-    sim.ResetToInitialConditions();
-    return sim.Run(t, signals, nullptr);
-  };
+  const auto run = [&](const models::SimulationOptions& so) { return FreeRun(a, t, signals, so); };
   const models::SimulationOptions o;
   const auto r1 = run(o), r2 = run(Halved(o));
   const auto [lo, hi] = std::minmax_element(r1.values[1].begin(), r1.values[1].end());
