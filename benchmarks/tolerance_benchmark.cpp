@@ -46,16 +46,13 @@ int main(int argc, char** argv) {
     const halving::FirstRecord rec(dir);
     models::SimulationOptions now;
     now.integrator = models::Integrator::Bdf;
-    models::SimulationOptions old = now;
-    old.rtol = 1e-7, old.atol_angle = 1e-9, old.atol_speed = 1e-7, old.atol_state = 1e-9;
+    const models::SimulationOptions old = halving::OldDefaults(now);
     double row[4];
     int c = 0;
     for (const models::SimulationOptions& o : {now, old}) {
-      models::SimulationOptions half = o;
-      half.rtol /= 2, half.atol_angle /= 2, half.atol_speed /= 2, half.atol_state /= 2;
       models::SimulationResult r;
       const double s = bench::TimeIt(quick ? 1 : 3, [&] { r = rec.Run(o); });
-      row[c++] = halving::WorstRelativeChange(r, rec.Run(half), nullptr);
+      row[c++] = halving::WorstRelativeChange(r, rec.Run(halving::Halved(o)), nullptr);
       row[c++] = s;
     }
     std::printf("%-22s %12.2e %8.1f ms %12.2e %8.1f ms %7.2f\n", dir.filename().c_str(), row[0], 1e3 * row[1], row[2], 1e3 * row[3],

@@ -108,6 +108,7 @@ struct PointJob {
   // integrates, the clutch free to slip (models::Simulator::assembly()); its states are the
   // periodic search's.
   std::unique_ptr<models::Assembly> free_assembly;
+  const models::Assembly& simulated() const { return free_assembly ? *free_assembly : *assembly; }
   std::vector<signal::PlanRecord> records;
   double settle_s = 0;
   std::vector<double> own_frequencies_Hz;  // the elements' own time signals (speed-source tones)
@@ -320,12 +321,11 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
     if (a.holds_clutches()) {
       job.free_assembly = std::make_unique<models::Assembly>(a.WithClutchesFree());
     }
-    const models::Assembly& simulated = job.free_assembly ? *job.free_assembly : a;
-    job.atol = models::StateTolerances(simulated, sim_options);
+    job.atol = models::StateTolerances(job.simulated(), sim_options);
     if (!options.periodic) {
       job.no_periodic = "periodic steady state off";
     } else {
-      job.neutral = NeutralDirections(simulated);  // a clutch's slip angle among them: no force depends on it
+      job.neutral = NeutralDirections(job.simulated());  // a clutch's slip angle among them: no force depends on it
     }
     for (std::size_t r = 0; r < job.records.size(); ++r) items.emplace_back(j, r);
   }
@@ -351,7 +351,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       WorkerSim& ws = sims[static_cast<std::size_t>(worker)];
       if (!ws.sim || ws.job != j) {
         // the assembly the periodic search's states belong to (a held clutch free to slip)
-        ws.sim = factory(jobs[j].free_assembly ? *jobs[j].free_assembly : *jobs[j].assembly, sim_options);
+        ws.sim = factory(jobs[j].simulated(), sim_options);
         ws.job = j;
       }
       outs[i] = SimulateRecord(*ws.sim, plan, jobs[j], which[j], r, ch, options, sim_options);

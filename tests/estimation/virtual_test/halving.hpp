@@ -54,6 +54,20 @@ struct FirstRecord {
   std::vector<double> times;
 };
 
+// Every tolerance halved: rtol, and the absolute ones that override the rule (those of the rule
+// follow rtol).
+inline models::SimulationOptions Halved(models::SimulationOptions o) {
+  o.rtol /= 2, o.atol_angle /= 2, o.atol_speed /= 2, o.atol_state /= 2;
+  return o;
+}
+
+// The simulator's defaults before the tolerance rule: rtol 1e-7 with 1e-9 rad, 1e-7 rad/s and
+// 1e-9 for every element state.
+inline models::SimulationOptions OldDefaults(models::SimulationOptions o = {}) {
+  o.rtol = 1e-7, o.atol_angle = 1e-9, o.atol_speed = 1e-7, o.atol_state = 1e-9;
+  return o;
+}
+
 // A free simulation from the model file's initial conditions.
 inline models::SimulationResult FreeRun(const models::Assembly& a, const std::vector<double>& times,
                                         const std::vector<std::string>& signals, const models::SimulationOptions& o) {

@@ -25,13 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using halving::FreeRun;
+using halving::Halved;
 using halving::WorstRelativeChange;
-
-// The rule's absolute tolerances follow rtol (atol = rtol x each state's scale).
-models::SimulationOptions Halved(models::SimulationOptions o) {
-  o.rtol /= 2;
-  return o;
-}
 
 TEST(ToleranceHalving, MovesNoShippedCampaignSignalByMoreThan1e4OfItsRange) {
   const auto dirs = halving::ShippedCampaigns(TTFIT_SOURCE_DIR);
@@ -108,11 +103,8 @@ sensors:
   EXPECT_LT(worst, 1e-4) << which;
   // The control: at the old defaults (rtol 1e-7 with 1e-9 rad and 1e-7 rad/s for every state)
   // the same halving moves the housing by 1.0e-2 of its range; the test would see it.
-  models::SimulationOptions old;
-  old.rtol = 1e-7, old.atol_angle = 1e-9, old.atol_speed = 1e-7, old.atol_state = 1e-9;
-  models::SimulationOptions old_half = old;
-  old_half.rtol /= 2, old_half.atol_angle /= 2, old_half.atol_speed /= 2, old_half.atol_state /= 2;
-  EXPECT_GT(WorstRelativeChange(run(old), run(old_half), &which), 1e-3) << which;
+  const models::SimulationOptions old = halving::OldDefaults();
+  EXPECT_GT(WorstRelativeChange(run(old), run(Halved(old)), &which), 1e-3) << which;
 }
 
 }  // namespace
