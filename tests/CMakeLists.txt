@@ -63,4 +63,12 @@ if(TTFIT_PYTHON)
   add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_module PROPERTIES LABELS fast TIMEOUT ${TTFIT_TEST_TIMEOUT_S} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;TTFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};TTFIT_BINARY=${CMAKE_BINARY_DIR}/ttfit")
+  # The virtual test against an independent numpy/scipy (LSODA) simulation of the same rig
+  # records (benchmarks/scipy_rig.py, Debian's python3-scipy and python3-yaml): both at rtol
+  # 1e-10, every tone's TTFRF within 1e-6 (measured: <= 2.8e-7; a weak tone at 1/30 of the
+  # input amplifies the integrators' absolute error). About 35 s.
+  add_test(NAME scipy_cross_check COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/benchmarks/scipy_rig.py --quick
+    --ttfit ${CMAKE_BINARY_DIR}/ttfit --rtol 1e-10 --ttfit-args "--integrator bdf --rtol 1e-10" --max-error 1e-6)
+  set_tests_properties(scipy_cross_check PROPERTIES LABELS slow TIMEOUT ${TTFIT_TEST_TIMEOUT_S}
+    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
