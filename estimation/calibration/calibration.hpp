@@ -216,12 +216,25 @@ struct PointData {
 // starts the evaluation from the state a nearby one solved, `solved` (optional) receives this
 // one's (the linear evaluator's multi-tone balances, models::MultiToneState; a finite-
 // difference column starts from its base point's); the time evaluator ignores both.
+// Where a fit's evaluation time went, in seconds of the threads that ran the point
+// evaluations, summed (FitResult::times; fit.json "evaluation_times_s").
+struct EvaluationTimes {
+  double mode_s = 0;    // the mode's evaluator (mode time: the virtual tests)
+  double linear_s = 0;  // mode time: the linear model (its Jacobian, the surrogate's steps)
+  // Mode time, the virtual tests' stages (estimation::PointInfo): set-up, periodic searches,
+  // the settle path's integrations (settle + record), the lab's processing.
+  double setup_s = 0, search_s = 0, settle_run_s = 0, processing_s = 0;
+  EvaluationTimes& operator+=(const EvaluationTimes& o);
+};
+
 class PointEvaluator {
  public:
   virtual ~PointEvaluator() = default;
+  // `stages` (optional): the evaluator adds the stages of this evaluation it can tell apart
+  // (the time evaluator: EvaluationTimes' virtual-test stages).
   virtual models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si, const PointData& point,
                                  const models::MultiToneState* from = nullptr,
-                                 models::MultiToneState* solved = nullptr) const = 0;
+                                 models::MultiToneState* solved = nullptr, EvaluationTimes* stages = nullptr) const = 0;
 };
 // Linear: Assembly + ComputeTtfrf (describing-function friction).
 std::unique_ptr<PointEvaluator> MakeLinearEvaluator();
@@ -304,7 +317,8 @@ class Problem {
 
   long evaluations() const { return evaluations_.load(); }                // of the mode's evaluator
   long linear_evaluations() const { return linear_evaluations_.load(); }  // time mode: Jacobian model
-  void reset_evaluations() const { evaluations_ = 0, linear_evaluations_ = 0; }
+  EvaluationTimes evaluation_times() const;                              // since reset_evaluations()
+  void reset_evaluations() const;
 
   // Failed point evaluations (a model exception, or a non-positive / non-finite TTFRF magnitude)
   // since clear_failures(), and the first of them. Thread-safe; RunFit clears them per start.
@@ -334,6 +348,8 @@ class Problem {
   int n_residuals_ = 0, n_data_residuals_ = 0;
   std::vector<std::string> warnings_;
   mutable std::atomic<long> evaluations_{0}, linear_evaluations_{0};
+  mutable std::mutex times_mutex_;
+  mutable EvaluationTimes times_;
   mutable std::atomic<long> failed_evaluations_{0};
   mutable std::mutex failure_mutex_;
   mutable std::optional<EvaluationFailure> first_failure_;
@@ -420,6 +436,7 @@ struct FitResult {
   std::vector<ModalRow> modal;
   long evaluations = 0;
   long linear_evaluations = 0;              // time mode with jacobian: linear
+  EvaluationTimes times;                    // thread seconds of the evaluations, by stage
   double wall_s = 0;
   std::vector<double> full_params_si;       // the model vector at the optimum
   // The model TTFRF of every point at the optimum (the mode's evaluator), as the statistics

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -58,7 +59,8 @@ std::string BandsText(const std::vector<modal::FrequencyBand>& bands) {
 class LinearEvaluator final : public PointEvaluator {
  public:
   models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si, const PointData& point,
-                         const models::MultiToneState* from, models::MultiToneState* solved) const override {
+                         const models::MultiToneState* from, models::MultiToneState* solved,
+                         EvaluationTimes*) const override {
     const models::Assembly a(*model.network, params_si, point.op);
     return models::ComputeTtfrf(a, point.frequency_Hz, point.records, from, solved);
   }
@@ -106,7 +108,7 @@ class TimeEvaluator final : public PointEvaluator {
   }
 
   models::Ttfrf Evaluate(const models::Model& model, const std::vector<double>& params_si, const PointData& point,
-                         const models::MultiToneState*, models::MultiToneState*) const override {
+                         const models::MultiToneState*, models::MultiToneState*, EvaluationTimes* stages) const override {
     estimation::VirtualTestOptions o;
     o.threads = 1;  // the Problem runs points (and finite-difference columns) in parallel
     // Successive evaluations differ by small parameter steps: each record's periodic search
@@ -115,6 +117,12 @@ class TimeEvaluator final : public PointEvaluator {
     o.periodic = periodic_;
     estimation::PointInfo info;
     const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.id), 0, o, &info);
+    if (stages) {
+      stages->setup_s += info.setup_s;
+      stages->search_s += info.search_s;
+      stages->settle_run_s += info.settle_run_s;
+      stages->processing_s += info.processing_s;
+    }
     if (periodic_ && info.settled_records > 0) {
       std::lock_guard<std::mutex> lock(told_mu_);
       if (told_.insert(point.id).second) {  // once per point and fit
@@ -686,12 +694,44 @@ std::vector<double> Problem::FullParams(const double* u) const {
 
 models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p, bool linear, const models::MultiToneState* from,
                                   models::MultiToneState* solved) const {
-  if (linear && config_.mode != EvalMode::Linear) {
-    ++linear_evaluations_;
-    return linear_evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)], from, solved);
-  }
-  ++evaluations_;
-  return evaluator_->Evaluate(model_, full_si, points_[static_cast<size_t>(p)], from, solved);
+  const bool use_linear = linear && config_.mode != EvalMode::Linear;
+  ++(use_linear ? linear_evaluations_ : evaluations_);
+  EvaluationTimes t;
+  const auto t0 = std::chrono::steady_clock::now();
+  struct AddTimes {  // also when the evaluation throws: its time was spent
+    const Problem& p;
+    EvaluationTimes& t;
+    std::chrono::steady_clock::time_point t0;
+    bool linear;
+    ~AddTimes() {
+      (linear ? t.linear_s : t.mode_s) = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::lock_guard<std::mutex> lock(p.times_mutex_);
+      p.times_ += t;
+    }
+  } add{*this, t, t0, use_linear};
+  const PointData& point = points_[static_cast<size_t>(p)];
+  return (use_linear ? *linear_evaluator_ : *evaluator_).Evaluate(model_, full_si, point, from, solved, &t);
+}
+
+EvaluationTimes& EvaluationTimes::operator+=(const EvaluationTimes& o) {
+  mode_s += o.mode_s;
+  linear_s += o.linear_s;
+  setup_s += o.setup_s;
+  search_s += o.search_s;
+  settle_run_s += o.settle_run_s;
+  processing_s += o.processing_s;
+  return *this;
+}
+
+EvaluationTimes Problem::evaluation_times() const {
+  std::lock_guard<std::mutex> lock(times_mutex_);
+  return times_;
+}
+
+void Problem::reset_evaluations() const {
+  evaluations_ = 0, linear_evaluations_ = 0;
+  std::lock_guard<std::mutex> lock(times_mutex_);
+  times_ = EvaluationTimes{};
 }
 
 PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitude) const {

@@ -49,6 +49,18 @@ void WriteAtomic(const std::filesystem::path& path, const std::string& text) {
   }
 }
 
+// Where a time-mode fit's evaluations spent their time (thread seconds, summed over threads).
+std::string TimeBreakdown(const FitResult& r) {
+  const EvaluationTimes& t = r.times;
+  const double other = std::max(0.0, t.mode_s - t.setup_s - t.search_s - t.settle_run_s - t.processing_s);
+  std::string s = fmt::format(
+      "time in evaluations (thread seconds): virtual tests {:.3g} s (set-up {:.3g}, periodic searches {:.3g}, settle "
+      "path {:.3g}, processing {:.3g}, the rest {:.3g})",
+      t.mode_s, t.setup_s, t.search_s, t.settle_run_s, t.processing_s, other);
+  if (r.linear_evaluations > 0) s += fmt::format("; linear model (Jacobian, surrogate steps) {:.3g} s", t.linear_s);
+  return s + "\n";
+}
+
 }  // namespace
 
 std::optional<std::string> ModelFileText(const CalibConfig& config) {
@@ -169,6 +181,18 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
   j["model_evaluations"] = r.evaluations;
   if (r.linear_evaluations > 0) j["linear_model_evaluations"] = r.linear_evaluations;  // time mode, jacobian: linear
   j["wall_time_s"] = r.wall_s;
+  {  // thread seconds of the point evaluations, by stage
+    const EvaluationTimes& t = r.times;
+    json times = {{"model", t.mode_s}};
+    if (problem.config().mode == EvalMode::Time) {
+      times["linear_model"] = t.linear_s;
+      times["virtual_test_setup"] = t.setup_s;
+      times["periodic_search"] = t.search_s;
+      times["settle_path"] = t.settle_run_s;
+      times["processing"] = t.processing_s;
+    }
+    j["evaluation_times_s"] = times;
+  }
   j["mode"] = problem.config().mode == EvalMode::Linear ? "linear" : "time";
   // which model's Jacobian the solve and the standard errors used
   const auto& sc = problem.config().solver;
@@ -232,6 +256,7 @@ std::string FormatSummary(const Problem& problem, const FitResult& r) {
                    r.rms_error_db, r.aic, r.bic, r.starts.size(), r.evaluations,
                    r.linear_evaluations > 0 ? fmt::format(" (+ {} linear, Jacobian)", r.linear_evaluations) : std::string(),
                    r.wall_s);
+  if (problem.config().mode == EvalMode::Time) s += TimeBreakdown(r);
   for (const auto& w : r.warnings) s += "warning: " + w + "\n";
   if (r.summary.first_failure) {
     s += fmt::format("{} model evaluation{} failed; the first: {}\n", r.summary.failed_evaluations,

@@ -204,6 +204,7 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
     fr.aic = fr.bic = std::numeric_limits<double>::quiet_NaN();
     fr.evaluations = p.evaluations();
     fr.linear_evaluations = p.linear_evaluations();
+    fr.times = p.evaluation_times();
     fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return fr;
   }
@@ -212,6 +213,7 @@ FitResult RunFit(const Problem& p, FitObserver* observer) {
   collect_failures();
   fr.evaluations = p.evaluations();
   fr.linear_evaluations = p.linear_evaluations();
+  fr.times = p.evaluation_times();
   fr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return fr;
 }

@@ -124,7 +124,12 @@ struct RecordOut {
   bool periodic = false;
   int periods = 0;
   std::string settle_reason;  // non-empty: the record settled, and why
+  double search_s = 0, settle_run_s = 0;  // PointInfo's stages for this record
 };
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 // The samples of one record: from its periodic state when there is one (the orbit over one
 // period, repeated), else after the settle time.
@@ -181,8 +186,10 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
       po.max_periods = std::max(static_cast<int>(job.atol.size()) + 4,
                                 static_cast<int>((settle + plan.record_s) / period->period_s));
     }
+    const auto t_search = std::chrono::steady_clock::now();
     PeriodicResult pr = FindPeriodicState(sim, u0, *period, plan.fs_Hz, names, std::move(x), job.atol,
                                           sim_options.rtol, job.neutral, po);
+    out.search_s = SecondsSince(t_search);
     out.periods = pr.periods;
     out.rhs += pr.rhs_evaluations;
     if (pr.converged) {
@@ -211,7 +218,9 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     sim.SetState(start, 0.0);
   }
   const auto u = [&exc, settle](double t) { return exc.Evaluate(t - settle); };
+  const auto t_run = std::chrono::steady_clock::now();
   models::SimulationResult r = sim.Run(times, names, u);
+  out.settle_run_s = SecondsSince(t_run);
   out.rhs += r.rhs_evaluations;
   return r;
 }
@@ -307,6 +316,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
   std::vector<PointInfo> info(which.size());
   std::vector<std::pair<std::size_t, std::size_t>> items;  // (job, record)
   for (std::size_t j = 0; j < which.size(); ++j) {
+    const auto t_setup = std::chrono::steady_clock::now();
     const std::size_t p = which[j];
     PointJob& job = jobs[j];
     job.plan_point = &plan.points[p];
@@ -328,6 +338,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       job.neutral = NeutralDirections(job.simulated());  // a clutch's slip angle among them: no force depends on it
     }
     for (std::size_t r = 0; r < job.records.size(); ++r) items.emplace_back(j, r);
+    info[j].setup_s = SecondsSince(t_setup);
   }
 
   std::vector<RecordOut> outs(items.size());
@@ -377,6 +388,8 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       if (rhs_total) *rhs_total += outs[i].rhs;
       PointInfo& pi = info[j];
       pi.periods += outs[i].periods;
+      pi.search_s += outs[i].search_s;
+      pi.settle_run_s += outs[i].settle_run_s;
       if (outs[i].periodic) {
         ++pi.periodic_records;
       } else {
@@ -385,7 +398,9 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       }
       m.records.push_back(std::move(outs[i].raw));
     }
+    const auto t_processing = std::chrono::steady_clock::now();
     data::ProcessRecords(m, plan.spectral);  // an open converter's SR measured from the mean speeds
+    info[j].processing_s = SecondsSince(t_processing);
     const signal::OperatingPoint& pp = *jobs[j].plan_point;
     if (!m.speed_ratio && pp.speed_ratio) {  // no speed channels: the plan's SR, as the lab would note it
       m.speed_ratio = pp.speed_ratio;
