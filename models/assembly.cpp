@@ -36,6 +36,7 @@ Assembly::Assembly(const Network& net, std::vector<double> params, const Operati
     }
   }
   ComputeTransform();
+  ComputeNodeMass();
   ComputeMeanMotion();
   // Mass at rest (configuration-dependent masses are evaluated at zero extra angles).
   Eigen::VectorXd zero = Eigen::VectorXd::Zero(nq());
@@ -94,6 +95,7 @@ Assembly Assembly::WithClutchesFree() const {
   f.clutches_free_ = true;
   f.holds_clutches_ = false;
   f.ComputeTransform();
+  f.ComputeNodeMass();
   // The mean speeds are per coordinate and stay those the held steady state solved (a
   // converter's pump side); only the q-space directions of the free speeds follow the new T.
   f.ComputeMeanMotion();
@@ -371,31 +373,37 @@ void Assembly::ComputeForces(double t, const double* q, const double* qd, const 
   fq.noalias() = T_.transpose() * fc;
 }
 
-void Assembly::ComputeMass(const double* q, Eigen::MatrixXd& Mq) const {
+void Assembly::ComputeNodeMass() {
   const int nc = net_->num_coords();
   Eigen::MatrixXd Mc = Eigen::MatrixXd::Zero(nc, nc);
   for (int i = 0; i < net_->num_nodes(); ++i) Mc(i, i) = params_[static_cast<size_t>(net_->nodes[static_cast<size_t>(i)].inertia)];
-  if (has_config_mass_) {
-    Eigen::VectorXd zero = Eigen::VectorXd::Zero(nq());
-    Eigen::VectorXd zz = Eigen::VectorXd::Zero(nz());
-    for (size_t e = 0; e < net_->elements.size(); ++e) {
-      const Element& el = *net_->elements[e];
-      if (!el.HasMass()) continue;
-      ElementState s;
-      Gather(static_cast<int>(e), 0.0, q, zero.data(), zz.data(), s);
-      LocalMatrix M = LocalMatrix::Zero(el.num_local(), el.num_local());
-      el.AddMass(s, M);
-      for (int i = 0; i < el.num_local(); ++i) {
-        const int ci = net_->LocalCoord(static_cast<int>(e), i);
-        if (ci == kGround) continue;
-        for (int j = 0; j < el.num_local(); ++j) {
-          const int cj = net_->LocalCoord(static_cast<int>(e), j);
-          if (cj != kGround) Mc(ci, cj) += M(i, j);
-        }
-      }
+  node_mass_.noalias() = T_.transpose() * Mc * T_;
+}
+
+void Assembly::ComputeMass(const double* q, Eigen::MatrixXd& Mq) const {
+  Mq = node_mass_;
+  if (!has_config_mass_) return;
+  // The configuration-dependent masses (a pendulum's, a flow's) on top of the constant node
+  // inertias: each element's local mass mapped through its own rows of T (a few coordinates;
+  // the simulator asks for this at every right-hand side).
+  thread_local Eigen::VectorXd zero, zz;
+  thread_local Eigen::MatrixXd Tl;
+  zero.setZero(nq());
+  zz.setZero(nz());
+  for (size_t e = 0; e < net_->elements.size(); ++e) {
+    const Element& el = *net_->elements[e];
+    if (!el.HasMass()) continue;
+    ElementState s;
+    Gather(static_cast<int>(e), 0.0, q, zero.data(), zz.data(), s);
+    LocalMatrix M = LocalMatrix::Zero(el.num_local(), el.num_local());
+    el.AddMass(s, M);
+    Tl.setZero(el.num_local(), nq());
+    for (int i = 0; i < el.num_local(); ++i) {
+      const int ci = net_->LocalCoord(static_cast<int>(e), i);
+      if (ci != kGround) Tl.row(i) = T_.row(ci);
     }
+    Mq.noalias() += Tl.transpose() * M * Tl;
   }
-  Mq.noalias() = T_.transpose() * Mc * T_;
 }
 
 Assembly::Tangent Assembly::ComputeTangent(double t, const double* q, const double* qd, const double* z, bool linearize,

@@ -95,6 +95,7 @@ class Assembly {
 
  private:
   void ComputeTransform();
+  void ComputeNodeMass();  // node_mass_ from T_ and the node inertias
   void ComputeMeanMotion();
   void ComputeSteadyState();
   // Throws ComputationError where a held clutch would carry more torque at the steady state than
@@ -111,6 +112,7 @@ class Assembly {
   Eigen::MatrixXd free_speeds_;  // q-space directions of the mean speeds the steady state finds
   Eigen::VectorXd q0_, z0_;
   Eigen::MatrixXd M0_;
+  Eigen::MatrixXd node_mass_;  // T^T diag(node inertias) T: the mass without configuration-dependent parts
   bool has_config_mass_ = false;
   bool clutches_free_ = false;   // HeldStickSlip constraints left out (WithClutchesFree)
   bool holds_clutches_ = false;  // one of them applied
