@@ -76,7 +76,10 @@ struct PeriodicResult {
 
 // Periodic states of earlier virtual tests, by (plan point, record): successive virtual tests of
 // a fit differ by small parameter steps, so the last periodic state of a record is a start that
-// leaves little transient to remove. Shared by the threads of a virtual test.
+// leaves little transient to remove. The virtual test stores each state as its offset from the
+// point's steady state (the static twist and controller states at the mean torque) and adds the
+// new steady state back: a stiffness step moves the static twist by far more than it moves the
+// vibration about it. Shared by the threads of a virtual test.
 class PeriodicWarmStarts {
  public:
   std::vector<double> Get(std::size_t point, std::size_t record) const {

@@ -155,6 +155,7 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     }
   }
   std::optional<RecordPeriod> period;
+  std::vector<double> steady;  // the steady state, once asked for (warm starts)
   if (why.empty()) {
     std::vector<double> tones = job.records[record].tones_Hz;
     tones.insert(tones.end(), job.own_frequencies_Hz.begin(), job.own_frequencies_Hz.end());
@@ -166,6 +167,11 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     // The search needs about n + 2 periods from a cold start (n states: the mixing's history
     // fills), a few from a warm one; when that is longer than the settle path, settle.
     x = options.warm_starts ? options.warm_starts->Get(point, plan_record) : std::vector<double>{};
+    if (x.size() == job.atol.size()) {  // stored as the offset from the steady state (PeriodicWarmStarts)
+      sim.ResetToSteadyState();
+      steady = sim.State();
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] += steady[i];
+    }
     const bool warm = x.size() == job.atol.size();
     const int n_states = static_cast<int>(job.atol.size());
     const double expected_s = (warm ? 6 : n_states + 2) * period->period_s;
@@ -180,6 +186,7 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     if (x.size() != job.atol.size()) {
       sim.ResetToSteadyState();
       x = sim.State();
+      steady = x;
     }
     PeriodicOptions po = options.periodic_options;
     if (po.max_periods <= 0) {
@@ -193,7 +200,15 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     out.periods = pr.periods;
     out.rhs += pr.rhs_evaluations;
     if (pr.converged) {
-      if (options.warm_starts) options.warm_starts->Put(point, plan_record, pr.x0);
+      if (options.warm_starts) {
+        if (steady.size() != pr.x0.size()) {
+          sim.ResetToSteadyState();
+          steady = sim.State();
+        }
+        std::vector<double> offset = pr.x0;
+        for (std::size_t i = 0; i < offset.size(); ++i) offset[i] -= steady[i];
+        options.warm_starts->Put(point, plan_record, std::move(offset));
+      }
       models::SimulationResult r;
       r.names = names;
       const double block = plan.fs_Hz / plan.spectral.df_Hz;  // samples of one 1/df block
