@@ -36,6 +36,22 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
   r.message = fmt::format("NO_CONVERGENCE: maximum number of surrogate steps reached ({})", sc.max_iterations);
   r.termination = Termination::kIterationLimit;
   int steps = 0;
+  // LM on the time-domain residuals (with the mode's Jacobian) for the remaining iterations: it
+  // decides convergence where the space mapping cannot.
+  const auto hand_over = [&](const std::string& why) {
+    const int left = sc.max_iterations - steps;
+    if (sc.progress) {
+      ctx.Line("fit: start {}/{}  surrogate step {:3d}  {}: LM for the remaining {} iterations", start, nstarts, steps + 1,
+               why, left);
+    }
+    LmRun run = ModeRun(p);
+    run.max_iterations = std::max(1, left);
+    StartResult lm = SolveLm(p, ctx, u, start, nstarts, run);
+    lm.start_si = r.start_si;
+    lm.iterations += steps;
+    lm.message = fmt::format("{} surrogate steps, then LM: {}", steps, lm.message);
+    return lm;
+  };
   for (; steps < sc.max_iterations; ++steps) {
     if (ctx.Stop()) break;
     if (!p.LinearResiduals(u.data(), rl.data())) {
@@ -85,19 +101,7 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
       // terms jump). LM on the time-domain residuals takes over for the remaining iterations
       // and decides convergence.
       const double predicted = (cost - inner.cost) / cost;
-      const int left = sc.max_iterations - steps;
-      if (sc.progress) {
-        ctx.Line("fit: start {}/{}  surrogate step {:3d}  stalled (step {:.2e}, predicted decrease {:.2e}): LM for the "
-                 "remaining {} iterations",
-                 start, nstarts, steps + 1, step, predicted, left);
-      }
-      LmRun run = ModeRun(p);
-      run.max_iterations = left;
-      StartResult lm = SolveLm(p, ctx, u, start, nstarts, run);
-      lm.start_si = r.start_si;
-      lm.iterations += steps;
-      lm.message = fmt::format("{} surrogate steps, then LM: {}", steps, lm.message);
-      return lm;
+      return hand_over(fmt::format("stalled (step {:.2e}, predicted decrease {:.2e})", step, predicted));
     }
     const double rel = (cost - *c) / cost;
     u = cand;
@@ -105,11 +109,17 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
     cost = *c;
     if (sc.progress) ctx.Line("fit: start {}/{}  surrogate step {:3d}  cost {:.6e}", start, nstarts, steps + 1, cost);
     if (rel < kTimeCostTolerance) {
-      r.message = fmt::format("CONVERGENCE: relative time-domain cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance);
-      r.converged = true;
-      r.termination = Termination::kConverged;
+      // A small decrease is where the space mapping ends, but it ends there also on a plateau
+      // of its own (the linear model's Jacobian is not the time model's: damper_cpa_locked's
+      // steps fell to 1e-5 at a cost 7000 times the optimum's), so LM confirms or goes on.
       ++steps;
-      break;
+      if (steps >= sc.max_iterations) {
+        r.message = fmt::format("CONVERGENCE: relative time-domain cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance);
+        r.converged = true;
+        r.termination = Termination::kConverged;
+        break;
+      }
+      return hand_over(fmt::format("cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance));
     }
   }
   if (ctx.stopped && !r.converged) {
