@@ -224,6 +224,9 @@ struct EvaluationTimes {
   // Mode time, the virtual tests' stages (estimation::PointInfo): set-up, periodic searches,
   // the settle path's integrations (settle + record), the lab's processing.
   double setup_s = 0, search_s = 0, settle_run_s = 0, processing_s = 0;
+  // ... and their counts: records started at their periodic state, the periods the searches
+  // integrated, records that took the settle path.
+  long periodic_records = 0, periods = 0, settled_records = 0;
   EvaluationTimes& operator+=(const EvaluationTimes& o);
 };
 

@@ -122,6 +122,9 @@ class TimeEvaluator final : public PointEvaluator {
       stages->search_s += info.search_s;
       stages->settle_run_s += info.settle_run_s;
       stages->processing_s += info.processing_s;
+      stages->periodic_records += info.periodic_records;
+      stages->periods += info.periods;
+      stages->settled_records += info.settled_records;
     }
     if (periodic_ && info.settled_records > 0) {
       std::lock_guard<std::mutex> lock(told_mu_);
@@ -720,6 +723,9 @@ EvaluationTimes& EvaluationTimes::operator+=(const EvaluationTimes& o) {
   search_s += o.search_s;
   settle_run_s += o.settle_run_s;
   processing_s += o.processing_s;
+  periodic_records += o.periodic_records;
+  periods += o.periods;
+  settled_records += o.settled_records;
   return *this;
 }
 
