@@ -51,7 +51,11 @@ std::vector<double> SamplePeriodic(const std::vector<double>& values, double per
   }
   // Fourier coefficients a_h = (1/m) sum_j y_j exp(-2 pi i h j / m), h < m / 2 (the Nyquist
   // term of an even grid is dropped: its phase is not defined between grid points).
-  Eigen::FFT<double> fft;
+  // One transform object per thread: it keeps its plans (twiddles) per size, which cost more
+  // than the transforms themselves when rebuilt for every record (the block's 1/df size).
+  // Real signals: half spectra (bins 0 .. size/2) both ways.
+  thread_local Eigen::FFT<double> fft;
+  fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
   std::vector<std::complex<double>> c;
   fft.fwd(c, values);
   const std::size_t h_max = (m - 1) / 2;
@@ -60,15 +64,13 @@ std::vector<double> SamplePeriodic(const std::vector<double>& values, double per
   if (g >= 1 && std::abs(g_real - static_cast<double>(g)) <= 1e-9 * g_real && h_max * g < (block_samples + 1) / 2) {
     // The signal also repeats over the block of block_samples samples (g periods): there its
     // spectrum holds bin h g = a_h, and one inverse FFT gives the block's samples exactly.
-    std::vector<std::complex<double>> spec(block_samples), block;
+    std::vector<std::complex<double>> spec(block_samples / 2 + 1);
+    std::vector<double> block(block_samples);
     const double scale = static_cast<double>(block_samples) / static_cast<double>(m);
     spec[0] = c[0] * scale;
-    for (std::size_t h = 1; h <= h_max; ++h) {
-      spec[h * g] = c[h] * scale;
-      spec[block_samples - h * g] = std::conj(c[h]) * scale;
-    }
-    fft.inv(block, spec);
-    for (std::size_t k = 0; k < n; ++k) out[k] = block[k % block_samples].real();
+    for (std::size_t h = 1; h <= h_max; ++h) spec[h * g] = c[h] * scale;
+    fft.inv(block.data(), spec.data(), static_cast<Eigen::Index>(block_samples));
+    for (std::size_t k = 0; k < n; ++k) out[k] = block[k % block_samples];
     return out;
   }
   // No whole block: the series evaluated at each sample time (harmonics under 1e-11 of the
