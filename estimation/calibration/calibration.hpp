@@ -211,25 +211,27 @@ struct PointData {
   std::vector<models::ToneRecord> records;
 };
 
-// Evaluation of one operating point for a parameter vector (SI, the model's full vector): the
-// model's TTFRF (magnitude, phase) at exactly point.frequency_Hz. Thread-safe. `from` (optional)
-// starts the evaluation from the state a nearby one solved, `solved` (optional) receives this
-// one's (the linear evaluator's multi-tone balances, models::MultiToneState; a finite-
-// difference column starts from its base point's); the time evaluator ignores both.
 // Where a fit's evaluation time went, in seconds of the threads that ran the point
-// evaluations, summed (FitResult::times; fit.json "evaluation_times_s").
+// evaluations (wall-clock time per thread, waits for a core included), summed
+// (FitResult::times; fit.json "evaluation_times_s" and "virtual_test_counts").
 struct EvaluationTimes {
   double mode_s = 0;    // the mode's evaluator (mode time: the virtual tests)
   double linear_s = 0;  // mode time: the linear model (its Jacobian, the surrogate's steps)
   // Mode time, the virtual tests' stages (estimation::PointInfo): set-up, periodic searches,
-  // the settle path's integrations (settle + record), the lab's processing.
-  double setup_s = 0, search_s = 0, settle_run_s = 0, processing_s = 0;
+  // the records read from their orbits, the settle path's integrations (settle + record), the
+  // lab's processing.
+  double setup_s = 0, search_s = 0, orbit_s = 0, settle_run_s = 0, processing_s = 0;
   // ... and their counts: records started at their periodic state, the periods the searches
   // integrated, records that took the settle path.
   long periodic_records = 0, periods = 0, settled_records = 0;
   EvaluationTimes& operator+=(const EvaluationTimes& o);
 };
 
+// Evaluation of one operating point for a parameter vector (SI, the model's full vector): the
+// model's TTFRF (magnitude, phase) at exactly point.frequency_Hz. Thread-safe. `from` (optional)
+// starts the evaluation from the state a nearby one solved, `solved` (optional) receives this
+// one's (the linear evaluator's multi-tone balances, models::MultiToneState; a finite-
+// difference column starts from its base point's); the time evaluator ignores both.
 class PointEvaluator {
  public:
   virtual ~PointEvaluator() = default;

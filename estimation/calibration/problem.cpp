@@ -120,6 +120,7 @@ class TimeEvaluator final : public PointEvaluator {
     if (stages) {
       stages->setup_s += info.setup_s;
       stages->search_s += info.search_s;
+      stages->orbit_s += info.orbit_s;
       stages->settle_run_s += info.settle_run_s;
       stages->processing_s += info.processing_s;
       stages->periodic_records += info.periodic_records;
@@ -721,6 +722,7 @@ EvaluationTimes& EvaluationTimes::operator+=(const EvaluationTimes& o) {
   linear_s += o.linear_s;
   setup_s += o.setup_s;
   search_s += o.search_s;
+  orbit_s += o.orbit_s;
   settle_run_s += o.settle_run_s;
   processing_s += o.processing_s;
   periodic_records += o.periodic_records;

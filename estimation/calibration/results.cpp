@@ -52,13 +52,13 @@ void WriteAtomic(const std::filesystem::path& path, const std::string& text) {
 // Where a time-mode fit's evaluations spent their time (thread seconds, summed over threads).
 std::string TimeBreakdown(const FitResult& r) {
   const EvaluationTimes& t = r.times;
-  const double other = std::max(0.0, t.mode_s - t.setup_s - t.search_s - t.settle_run_s - t.processing_s);
+  const double other = std::max(0.0, t.mode_s - t.setup_s - t.search_s - t.orbit_s - t.settle_run_s - t.processing_s);
   std::string s = fmt::format(
       "time in evaluations (thread seconds): virtual tests {:.3g} s (set-up {:.3g}; periodic searches {:.3g}: {} "
-      "periods, {} records started at their periodic state; settle path {:.3g}: {} records; processing {:.3g}; the "
-      "rest {:.3g})",
-      t.mode_s, t.setup_s, t.search_s, t.periods, t.periodic_records, t.settle_run_s, t.settled_records, t.processing_s,
-      other);
+      "periods, {} records started at their periodic state; records from their orbits {:.3g}; settle path {:.3g}: {} "
+      "records; processing {:.3g}; the rest {:.3g})",
+      t.mode_s, t.setup_s, t.search_s, t.periods, t.periodic_records, t.orbit_s, t.settle_run_s, t.settled_records,
+      t.processing_s, other);
   if (r.linear_evaluations > 0) s += fmt::format("; linear model (Jacobian, surrogate steps) {:.3g} s", t.linear_s);
   return s + "\n";
 }
@@ -190,11 +190,11 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
       times["linear_model"] = t.linear_s;
       times["virtual_test_setup"] = t.setup_s;
       times["periodic_search"] = t.search_s;
+      times["records_from_orbits"] = t.orbit_s;
       times["settle_path"] = t.settle_run_s;
       times["processing"] = t.processing_s;
-      times["periodic_records"] = t.periodic_records;
-      times["periods"] = t.periods;
-      times["settled_records"] = t.settled_records;
+      j["virtual_test_counts"] = {
+          {"periods", t.periods}, {"periodic_records", t.periodic_records}, {"settled_records", t.settled_records}};
     }
     j["evaluation_times_s"] = times;
   }

@@ -124,7 +124,7 @@ struct RecordOut {
   bool periodic = false;
   int periods = 0;
   std::string settle_reason;  // non-empty: the record settled, and why
-  double search_s = 0, settle_run_s = 0;  // PointInfo's stages for this record
+  double search_s = 0, orbit_s = 0, settle_run_s = 0;  // PointInfo's stages for this record
 };
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
@@ -214,7 +214,9 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
       const double block = plan.fs_Hz / plan.spectral.df_Hz;  // samples of one 1/df block
       const auto nb = static_cast<std::size_t>(std::llround(block));
       const std::size_t whole = std::abs(block - static_cast<double>(nb)) <= 1e-9 * block ? nb : 0;
+      const auto t_sample = std::chrono::steady_clock::now();
       for (const auto& v : pr.values) r.values.push_back(SamplePeriodic(v, period->period_s, plan.fs_Hz, n, whole));
+      out.orbit_s = SecondsSince(t_sample);
       out.periodic = true;
       return r;
     }
@@ -404,6 +406,7 @@ std::vector<data::MeasuredPoint> RunPoints(const models::Network& net, const std
       PointInfo& pi = info[j];
       pi.periods += outs[i].periods;
       pi.search_s += outs[i].search_s;
+      pi.orbit_s += outs[i].orbit_s;
       pi.settle_run_s += outs[i].settle_run_s;
       if (outs[i].periodic) {
         ++pi.periodic_records;

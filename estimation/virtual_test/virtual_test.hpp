@@ -97,8 +97,9 @@ struct PointInfo {
   std::string settle_reason;      // why the first record that settled did (empty if none)
   // Where the point's time went, in seconds of the threads that ran it (summed over records):
   // set-up (assemblies, the modal analysis behind the settle time), the periodic searches (also
-  // those that failed), the settle path's integrations (settle + record), the lab's processing.
-  double setup_s = 0, search_s = 0, settle_run_s = 0, processing_s = 0;
+  // those that failed), the records read from their orbits, the settle path's integrations
+  // (settle + record), the lab's processing.
+  double setup_s = 0, search_s = 0, orbit_s = 0, settle_run_s = 0, processing_s = 0;
 };
 
 struct VirtualTestResult {

@@ -88,18 +88,23 @@ TEST(CliFit, PolishRunsTheTimeDomainFitFromTheLinearOptimum) {
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_GT(j["linear_model_evaluations"].get<long>(), 0);
   // Where the time went: the virtual tests' stages are parts of the virtual tests' time, and
-  // a virtual test is mostly integration (the periodic search or the settle path).
+  // every point evaluation's records are counted (the plan records that play a tone of the
+  // polish's 18-26 Hz band, the same at every evaluation).
   const auto& t = j["evaluation_times_s"];
   const double vt = t["model"].get<double>();
   EXPECT_GT(vt, 0);
   EXPECT_GT(t["linear_model"].get<double>(), 0);
   double stages = 0;
-  for (const char* k : {"virtual_test_setup", "periodic_search", "settle_path", "processing"}) {
+  for (const char* k : {"virtual_test_setup", "periodic_search", "records_from_orbits", "settle_path", "processing"}) {
     EXPECT_GE(t[k].get<double>(), 0) << k;
     stages += t[k].get<double>();
   }
   EXPECT_LE(stages, vt);
-  EXPECT_GT(t["periodic_search"].get<double>() + t["settle_path"].get<double>(), 0.5 * vt);
+  const auto& n = j["virtual_test_counts"];
+  const long records = n["periodic_records"].get<long>() + n["settled_records"].get<long>();
+  EXPECT_GT(n["periodic_records"].get<long>(), 0);
+  EXPECT_GE(n["periods"].get<long>(), n["periodic_records"].get<long>());  // at least one period per search
+  EXPECT_EQ(records % j["model_evaluations"].get<long>(), 0) << "the same records in every point evaluation";
   const auto& lt = j["linear_fit"]["evaluation_times_s"];
   EXPECT_GT(lt["model"].get<double>(), 0);
   EXPECT_FALSE(lt.contains("periodic_search"));  // a linear fit has no virtual-test stages
