@@ -131,6 +131,9 @@ StartResult SolveLm(const Problem& p, RunContext& ctx, std::vector<double> u, in
   std::vector<char> held(static_cast<size_t>(k), 0), skip(static_cast<size_t>(k), 0);
   int iterations = 0;
   const auto cache = std::make_shared<ResidualCache>();
+  if (run.start_residuals && run.start_residuals->size() == static_cast<size_t>(p.num_residuals())) {
+    cache->Put(u.data(), run.start_residuals->data(), static_cast<size_t>(k), run.start_residuals->size());
+  }
   // KKT on the box from the gradient J^T r at u; false when the model cannot be evaluated.
   auto check_bounds = [&](bool& changed) {
     changed = false;

@@ -36,20 +36,22 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
   r.message = fmt::format("NO_CONVERGENCE: maximum number of surrogate steps reached ({})", sc.max_iterations);
   r.termination = Termination::kIterationLimit;
   int steps = 0;
-  // LM on the time-domain residuals (with the mode's Jacobian) for the remaining iterations: it
-  // decides convergence where the space mapping cannot.
-  const auto hand_over = [&](const std::string& why) {
-    const int left = sc.max_iterations - steps;
+  // LM on the time-domain residuals (with the mode's Jacobian) after `done` steps, from u and
+  // its residuals rt, for the remaining iterations: it decides convergence where the space
+  // mapping cannot. `step` numbers the step the message is about.
+  const auto hand_over = [&](int step, int done, const std::string& why) {
+    const int left = std::max(1, sc.max_iterations - done);
     if (sc.progress) {
-      ctx.Line("fit: start {}/{}  surrogate step {:3d}  {}: LM for the remaining {} iterations", start, nstarts, steps + 1,
-               why, left);
+      ctx.Line("fit: start {}/{}  surrogate step {:3d}  {}: LM for the remaining {} iterations", start, nstarts, step, why,
+               left);
     }
     LmRun run = ModeRun(p);
-    run.max_iterations = std::max(1, left);
+    run.max_iterations = left;
+    run.start_residuals = &rt;
     StartResult lm = SolveLm(p, ctx, u, start, nstarts, run);
     lm.start_si = r.start_si;
-    lm.iterations += steps;
-    lm.message = fmt::format("{} surrogate steps, then LM: {}", steps, lm.message);
+    lm.iterations += done;
+    lm.message = fmt::format("{} surrogate steps, then LM: {}", done, lm.message);
     return lm;
   };
   for (; steps < sc.max_iterations; ++steps) {
@@ -101,7 +103,7 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
       // terms jump). LM on the time-domain residuals takes over for the remaining iterations
       // and decides convergence.
       const double predicted = (cost - inner.cost) / cost;
-      return hand_over(fmt::format("stalled (step {:.2e}, predicted decrease {:.2e})", step, predicted));
+      return hand_over(steps + 1, steps, fmt::format("stalled (step {:.2e}, predicted decrease {:.2e})", step, predicted));
     }
     const double rel = (cost - *c) / cost;
     u = cand;
@@ -111,15 +113,9 @@ StartResult SolveSurrogate(const Problem& p, RunContext& ctx, std::vector<double
     if (rel < kTimeCostTolerance) {
       // A small decrease is where the space mapping ends, but it ends there also on a plateau
       // of its own (the linear model's Jacobian is not the time model's: damper_cpa_locked's
-      // steps fell to 1e-5 at a cost 7000 times the optimum's), so LM confirms or goes on.
-      ++steps;
-      if (steps >= sc.max_iterations) {
-        r.message = fmt::format("CONVERGENCE: relative time-domain cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance);
-        r.converged = true;
-        r.termination = Termination::kConverged;
-        break;
-      }
-      return hand_over(fmt::format("cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance));
+      // steps fell to 5e-7 at a cost 8000 times the optimum's), so LM confirms or goes on
+      // (with at least one iteration, also after the last step).
+      return hand_over(steps + 1, steps + 1, fmt::format("cost change {:.2e} <= {:.0e}", rel, kTimeCostTolerance));
     }
   }
   if (ctx.stopped && !r.converged) {

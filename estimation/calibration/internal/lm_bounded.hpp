@@ -20,6 +20,9 @@ struct LmRun {
   // towards the corrected linear model's steepest descent as the weight grows.
   const std::vector<double>* anchor = nullptr;
   double anchor_weight = 0;
+  // The residuals at the start, already computed (the surrogate's last virtual test): LM
+  // starts from them instead of evaluating the start again.
+  const std::vector<double>* start_residuals = nullptr;
 };
 
 // The mode's own run: SolverConfig's limits, kTimeCostTolerance in time mode.

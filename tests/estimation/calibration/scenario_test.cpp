@@ -232,10 +232,11 @@ points: [{speed: 0 rpm, mean_torque: 0 Nm, amplitude: 10 Nm, label: idle}]
   // method surrogate: the linear model corrected by the virtual test's residuals is fitted in
   // full; for a linear model the correction is the integration error only, so the first step
   // lands on the optimum up to how that error changes with the parameters, a second refines it
-  // and a third changes the cost by less than the 1e-5 stopping rule.
+  // by less than the 1e-5 stopping rule, and LM on the time-domain residuals confirms.
   c.solver.method = SolverMethod::Surrogate;
   const FitResult rs = time_fit();
   ASSERT_TRUE(rs.converged) << rs.termination;
+  EXPECT_NE(rs.termination.find("surrogate steps, then LM: CONVERGENCE"), std::string::npos) << rs.termination;
   expect_time_optimum(rs);
   EXPECT_LE(rs.starts[0].iterations, 3) << rs.termination;
   EXPECT_LE(rs.evaluations, rtl.evaluations);
