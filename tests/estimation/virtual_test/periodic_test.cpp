@@ -180,6 +180,36 @@ TEST(PeriodicState, VirtualTestEqualsTheLongSettleAndWarmStartsAgree) {
   EXPECT_LT(worst_warm, 1e-6);
 }
 
+// Warm starts across a parameter step, as a fit makes them: the states of the model before a
+// 2 % stiffness step start the virtual test after it (stored as offsets from the steady state:
+// the damper's static twist, 150 Nm / 17 Nm/deg = 8.8 deg, moves by 2 %). The TTFRF is the cold
+// search's, in fewer periods (measured: 48 against 55).
+TEST(PeriodicState, WarmStartsCarryAcrossAStiffnessStep) {
+  const models::Model model = models::LoadModel(CampaignTruth("one_stage_td_locked"));
+  models::Model stepped = model;
+  stepped.parameters.Set("damper.stiffness", 1.02 * model.parameters.Get("damper.stiffness"));
+  const signal::TestPlan plan = signal::ParseTestPlan(kPlan, "periodic_small.yaml");
+  VirtualTestOptions o;  // the records' defaults, as a fit runs them
+  VirtualTestOptions warm_o = o;
+  warm_o.warm_starts = std::make_shared<PeriodicWarmStarts>();
+  (void)RunVirtualTest(model, plan, warm_o);  // fills the warm starts before the step
+  const VirtualTestResult cold = RunVirtualTest(stepped, plan, o);
+  const VirtualTestResult warm = RunVirtualTest(stepped, plan, warm_o);
+  EXPECT_EQ(cold.points[0].periodic_records, 4) << cold.points[0].settle_reason;
+  EXPECT_EQ(warm.points[0].periodic_records, 4) << warm.points[0].settle_reason;
+  std::printf("[ periodic ] after a 2 %% stiffness step: periods cold %ld, warm %ld\n", cold.points[0].periods,
+              warm.points[0].periods);
+  EXPECT_LT(warm.points[0].periods, cold.points[0].periods);
+  const auto& c = cold.dataset.points[0];
+  const auto& w = warm.dataset.points[0];
+  ASSERT_EQ(w.frequency_Hz, c.frequency_Hz);
+  for (std::size_t i = 0; i < c.frequency_Hz.size(); ++i) {
+    const std::complex<double> hc = std::polar(c.ttfrf[i], c.phase_deg[i] * kPi / 180);
+    const std::complex<double> hw = std::polar(w.ttfrf[i], w.phase_deg[i] * kPi / 180);
+    EXPECT_LT(std::abs(hw / hc - 1.0), 1e-6) << c.frequency_Hz[i] << " Hz";
+  }
+}
+
 // An element's own time signal off the df grid (a speed source's 3.3 Hz tone against df =
 // 0.5 Hz) leaves the record without a period on the grid: it settles, and the point says why.
 // A record of one 12 Hz tone (df 0.5 Hz) on two inertias joined by a shaft, where `source`
