@@ -70,8 +70,14 @@ class Rig:
         for name, e in elements.items():
             where = f"{path}: elements.{name}"
             t = e["type"]
+            unsupported = {"spring": ("stiffening",), "pi_speed_controller": ("reference",)}.get(t, ())
+            for key in unsupported:
+                if key in e:
+                    raise SystemExit(f"scipy_rig: {where}: '{key}' is not written here")
             if t == "spring":
                 a, b = e["between"]
+                if isinstance(e["stiffness"], dict):
+                    raise SystemExit(f"scipy_rig: {where}: a stiffness table is not written here")
                 springs.append((name, idx[a], idx[b], quantity(e["stiffness"], where)))
             elif t == "damper":
                 a, b = e["between"]
@@ -173,15 +179,31 @@ def read_plan(path):
     return {
         "fs": quantity(s["fs"], "fs"), "settle": quantity(s["settle"], "settle"),
         "record": quantity(s["record"], "record"), "df": quantity(p["spectral"]["df"], "df"),
-        "overlap": float(p["spectral"]["overlap"]), "window": p["spectral"]["window"], "doc": p,
+        "overlap": float(p["spectral"]["overlap"]), "window": p["spectral"]["window"],
+        "symmetry": p["spectral"].get("symmetry", "symmetric"), "doc": p,
     }
 
 
-def process(x, y, fs, df, overlap, window, tones):
+def window(name, symmetry, nb):
+    """The plan's window (docs/plan_format.md): MATLAB's hann(N) / flattopwin(N), or periodic."""
+    period = nb - 1 if symmetry == "symmetric" else nb
+    a = 2 * np.pi * np.arange(nb) / period
+    if name in ("hann", "hanning"):
+        return 0.5 - 0.5 * np.cos(a)
+    if name == "flattop":
+        c = (0.21557895, 0.41663158, 0.277263158, 0.083578947, 0.006947368)
+        return c[0] - c[1] * np.cos(a) + c[2] * np.cos(2 * a) - c[3] * np.cos(3 * a) + c[4] * np.cos(4 * a)
+    if name == "uniform":
+        return np.ones(nb)
+    raise SystemExit(f"scipy_rig: window '{name}' is not written here")
+
+
+def process(x, y, plan, tones):
     """The lab's processing at the tones: TTFRF = sqrt(Gyy/Gxx), phase of H2 = Gyy/Gyx."""
+    fs, df = plan["fs"], plan["df"]
     nb = int(round(fs / df))
-    step = int(round(nb * (1 - overlap)))
-    w = np.hanning(nb) if window == "hann" else np.ones(nb)  # symmetric, as MATLAB hann(N)
+    step = int(round(nb * (1 - plan["overlap"])))
+    w = window(plan["window"], plan["symmetry"], nb)
     bins = [int(round(f / df)) for f in tones]
     gxx, gyy, gyx = np.zeros(len(bins)), np.zeros(len(bins)), np.zeros(len(bins), complex)
     for s0 in range(0, len(x) - nb + 1, step):
@@ -213,7 +235,7 @@ def scipy_record(rig, plan, point, tones, phases_deg, settle, rtol):
         raise SystemExit(f"scipy_rig: solve_ivp failed: {sol.message}")
     x = rig.spring_torque(sol.y, "T_in")
     yv = rig.spring_torque(sol.y, "T_out")
-    h, ph = process(x, yv, fs, plan["df"], plan["overlap"], plan["window"], tones)
+    h, ph = process(x, yv, plan, tones)
     return h, ph, elapsed, settle + t_rec[-1]
 
 
@@ -235,16 +257,25 @@ def run_ttfit(ttfit, truth, plan_doc, workdir, tag, steady_state="periodic", ext
         yaml.safe_dump(plan_doc, f, sort_keys=False)
     t0 = time.perf_counter()
     run = subprocess.run([ttfit, "simulate", truth, "--plan", plan_path, "--out", out, "--steady-state", steady_state, *extra],
-                         check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
+    if run.returncode != 0:
+        raise SystemExit(f"scipy_rig: {tag}: ttfit simulate failed (exit {run.returncode}):\n{run.stderr}")
     m = re.search(r"1 after a settle of ([0-9.eE+-]+) s", run.stderr)
     if steady_state == "settle":
         if not m:
             raise SystemExit(f"scipy_rig: {tag}: no settle reported by ttfit simulate:\n{run.stderr}")
-        return read_csv(out), wall, float(m.group(1)), None
-    if m:  # the search failed and the record settled from its best iterate: not from rest
+        settle = float(m.group(1))
+        if settle != plan_doc_settle(plan_doc):  # printed to 3 digits: only the plan's own settle is exact
+            return read_csv(out), wall, None, f"the virtual test lengthened the settle to {m.group(1)} s (printed rounded)"
+        return read_csv(out), wall, settle, None
+    if m:  # not started at the periodic state (a failed search, a tone on a lightly damped mode, ...)
         return read_csv(out), wall, None, run.stderr.strip().splitlines()[-1].strip()
     return read_csv(out), wall, None, None
+
+
+def plan_doc_settle(plan_doc):
+    return quantity(plan_doc["sampling"]["settle"], "settle")
 
 
 def read_csv(path):
@@ -267,7 +298,7 @@ def main():
                          "(30: a tri-tone record with slipping friction still moves by 7e-6 after 12 s)")
     ap.add_argument("--max-error", type=float, default=5e-4,
                     help="largest accepted TTFRF difference per tone (relative magnitude; phase in rad); "
-                         "5e-4 at the records' default tolerances, 1e-6 with both at rtol 1e-9")
+                         "5e-4 at the records' default tolerances, 1e-6 with both at rtol 1e-10")
     ap.add_argument("--ttfit-args", default="", help="more options of ttfit simulate (e.g. '--integrator bdf --rtol 1e-9')")
     args = ap.parse_args()
 
@@ -277,13 +308,13 @@ def main():
     cases = [
         ("one_stage_td_locked", 3, [10.0], [0.0], "periodic"),  # 2000 rpm, 4 Nm friction, at the damper mode
         ("tritone_td_locked", 3, [10.0, 30.0, 60.0], [12.0, 200.0, 45.0], "periodic"),  # 6 Nm, slipping for all three
-        ("tritone_td_locked", 3, [9.5, 31.0, 78.0], [12.0, 200.0, 45.0], "settle"),  # 78 Hz on the u-joint mode
+        ("tritone_td_locked", 3, [9.5, 31.0, 78.0], [12.0, 200.0, 45.0], "settle"),  # from rest, the plan's 3 s
     ]
     if not args.quick:
         cases += [
             ("one_stage_td_locked", 0, [3.0], [0.0], "periodic"),
             ("one_stage_td_locked", 0, [40.0], [0.0], "periodic"),
-            ("one_stage_td_locked", 2, [11.0], [0.0], "settle"),
+            ("tritone_td_locked", 2, [8.5, 27.0, 64.0], [100.0, 5.0, 300.0], "settle"),
             ("tritone_td_locked", 0, [8.0, 22.0, 98.0], [100.0, 5.0, 300.0], "periodic"),
         ]
     worst = 0.0
@@ -300,8 +331,7 @@ def main():
             rows, _, settle, why = run_ttfit(args.ttfit, truth, ttfit_plan(plan, point, [(tones, phases)]), work,
                                              f"case{c}", start, args.ttfit_args.split())
             if why:
-                print(f"{campaign:<22}{point['label']:>8}  not compared, ttfit's record did not start at its "
-                      f"periodic state: {why}")
+                print(f"{campaign:<22}{point['label']:>8}  not compared ({start}): {why}")
                 skipped += 1
                 continue
             h, ph, el, secs = scipy_record(rig, plan, point, tones, phases, args.settle if settle is None else settle,
@@ -309,12 +339,16 @@ def main():
             scipy_time += el
             scipy_seconds += secs
             for f, hs, ps in zip(tones, h, ph):
-                row = next(x for x in rows if abs(float(x["frequency_Hz"]) - f) < 1e-9)
+                row = next((x for x in rows if abs(float(x["frequency_Hz"]) - f) < 1e-9), None)
+                if row is None:
+                    raise SystemExit(f"scipy_rig: {campaign} {point['label']}: ttfit's dataset has no tone at {f} Hz")
                 ht, pt = float(row["ttfrf"]), math.radians(float(row["phase_deg"]))
                 rel = abs(hs - ht) / ht
                 dph = abs(math.remainder(ps - pt, 2 * math.pi))
-                worst = max(worst, rel, dph)
+                worst = max(worst, rel, dph) if math.isfinite(rel) and math.isfinite(dph) else math.inf
                 print(f"{campaign:<22}{point['label']:>8}{start:>9}{f:>9.2f}{hs:>14.8f}{ht:>14.8f}{rel:>11.2e}{dph:>16.2e}")
+        if scipy_seconds == 0:
+            raise SystemExit("scipy_rig: no case could be compared")
         per_s_scipy = scipy_time / scipy_seconds
         print(f"scipy LSODA (rtol {args.rtol:g}): {scipy_time:.2f} s for {scipy_seconds:.0f} simulated s "
               f"({per_s_scipy * 1e3:.1f} ms per simulated s)")
@@ -342,7 +376,7 @@ def main():
                   f"ttfit {one_wall:.3f} s (process start included): {scipy_one / one_wall:.0f}x")
     print(f"worst TTFRF difference {worst:.2e} (limit {args.max_error:g})"
           + (f"; {skipped} case(s) not compared" if skipped else ""))
-    return 0 if worst <= args.max_error and (not args.quick or not skipped) else 1
+    return 0 if worst <= args.max_error and not skipped else 1
 
 
 if __name__ == "__main__":

@@ -67,8 +67,13 @@ if(TTFIT_PYTHON)
   # records (benchmarks/scipy_rig.py, Debian's python3-scipy and python3-yaml): both at rtol
   # 1e-10, every tone's TTFRF within 1e-6 (measured: <= 2.8e-7; a weak tone at 1/30 of the
   # input amplifies the integrators' absolute error). About 35 s.
-  add_test(NAME scipy_cross_check COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/benchmarks/scipy_rig.py --quick
-    --ttfit ${CMAKE_BINARY_DIR}/ttfit --rtol 1e-10 --ttfit-args "--integrator bdf --rtol 1e-10" --max-error 1e-6)
-  set_tests_properties(scipy_cross_check PROPERTIES LABELS slow TIMEOUT ${TTFIT_TEST_TIMEOUT_S}
-    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import scipy, yaml" RESULT_VARIABLE ttfit_no_scipy OUTPUT_QUIET ERROR_QUIET)
+  if(ttfit_no_scipy)
+    message(WARNING "python3-scipy or python3-yaml missing (scripts/setup installs them): test scipy_cross_check left out")
+  else()
+    add_test(NAME scipy_cross_check COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/benchmarks/scipy_rig.py --quick
+      --ttfit ${CMAKE_BINARY_DIR}/ttfit --rtol 1e-10 --ttfit-args "--integrator bdf --rtol 1e-10" --max-error 1e-6)
+    set_tests_properties(scipy_cross_check PROPERTIES LABELS slow TIMEOUT ${TTFIT_TEST_TIMEOUT_S}
+      ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  endif()
 endif()
