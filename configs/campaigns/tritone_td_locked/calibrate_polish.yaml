@@ -5,7 +5,7 @@
 # friction, a lightly damped rig mode (74.7 Hz, zeta 5e-4) next to the 74 Hz tone (those records
 # settle from rest, 26-38 s, as the rig does), and a 2 s record period (gcd of the tones 0.5 Hz).
 #   ttfit fit configs/campaigns/tritone_td_locked/calibrate_polish.yaml --out out/tritone_polish
-# Measured on 2 cores: linear fit 6 s, polish 29-32 s (52-56 virtual tests; with
+# Measured on 2 cores: linear fit 6 s, polish 28-32 s (40-56 point evaluations; with
 # `polish: {steady_state: settle}` 83 s, the same optimum to 5 digits).
 description: tritone_td_locked, model with ATF damping and per-speed friction, linear multi-tone fit 3-16 Hz, then the time-domain polish
 model: model_effects.yaml
