@@ -155,7 +155,14 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     }
   }
   std::optional<RecordPeriod> period;
-  std::vector<double> steady;  // the steady state, once asked for (warm starts)
+  std::vector<double> steady;  // the steady state, once asked for (the cold start, warm starts' offsets)
+  const auto steady_state = [&]() -> const std::vector<double>& {
+    if (steady.empty()) {
+      sim.ResetToSteadyState();
+      steady = sim.State();
+    }
+    return steady;
+  };
   if (why.empty()) {
     std::vector<double> tones = job.records[record].tones_Hz;
     tones.insert(tones.end(), job.own_frequencies_Hz.begin(), job.own_frequencies_Hz.end());
@@ -168,9 +175,8 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     // fills), a few from a warm one; when that is longer than the settle path, settle.
     x = options.warm_starts ? options.warm_starts->Get(point, plan_record) : std::vector<double>{};
     if (x.size() == job.atol.size()) {  // stored as the offset from the steady state (PeriodicWarmStarts)
-      sim.ResetToSteadyState();
-      steady = sim.State();
-      for (std::size_t i = 0; i < x.size(); ++i) x[i] += steady[i];
+      const std::vector<double>& x_steady = steady_state();
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] += x_steady[i];
     }
     const bool warm = x.size() == job.atol.size();
     const int n_states = static_cast<int>(job.atol.size());
@@ -183,11 +189,7 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     }
   }
   if (period) {
-    if (x.size() != job.atol.size()) {
-      sim.ResetToSteadyState();
-      x = sim.State();
-      steady = x;
-    }
+    if (x.size() != job.atol.size()) x = steady_state();
     PeriodicOptions po = options.periodic_options;
     if (po.max_periods <= 0) {
       po.max_periods = std::max(static_cast<int>(job.atol.size()) + 4,
@@ -201,12 +203,9 @@ models::SimulationResult RecordResponse(RecordSimulator& sim, const signal::Test
     out.rhs += pr.rhs_evaluations;
     if (pr.converged) {
       if (options.warm_starts) {
-        if (steady.size() != pr.x0.size()) {
-          sim.ResetToSteadyState();
-          steady = sim.State();
-        }
         std::vector<double> offset = pr.x0;
-        for (std::size_t i = 0; i < offset.size(); ++i) offset[i] -= steady[i];
+        const std::vector<double>& x_steady = steady_state();
+        for (std::size_t i = 0; i < offset.size(); ++i) offset[i] -= x_steady[i];
         options.warm_starts->Put(point, plan_record, std::move(offset));
       }
       models::SimulationResult r;
