@@ -248,6 +248,17 @@ def ttfit_plan(plan, point, records):
     return doc
 
 
+def simulate(ttfit, truth, plan_path, out, tag, options=()):
+    """`ttfit simulate TRUTH --plan PLAN --out OUT`: (its stderr, wall seconds, process start included)."""
+    t0 = time.perf_counter()
+    run = subprocess.run([ttfit, "simulate", truth, "--plan", plan_path, "--out", out, *options],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wall = time.perf_counter() - t0
+    if run.returncode != 0:
+        raise SystemExit(f"scipy_rig: {tag}: ttfit simulate failed (exit {run.returncode}):\n{run.stderr}")
+    return run.stderr, wall
+
+
 def run_ttfit(ttfit, truth, plan_doc, workdir, tag, steady_state="periodic", extra=()):
     """(dataset rows, wall seconds, settle of the one record from rest or None when it started
     at its periodic state, why the record cannot be compared or None)."""
@@ -255,22 +266,17 @@ def run_ttfit(ttfit, truth, plan_doc, workdir, tag, steady_state="periodic", ext
     out = os.path.join(workdir, f"{tag}.csv")
     with open(plan_path, "w") as f:
         yaml.safe_dump(plan_doc, f, sort_keys=False)
-    t0 = time.perf_counter()
-    run = subprocess.run([ttfit, "simulate", truth, "--plan", plan_path, "--out", out, "--steady-state", steady_state, *extra],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wall = time.perf_counter() - t0
-    if run.returncode != 0:
-        raise SystemExit(f"scipy_rig: {tag}: ttfit simulate failed (exit {run.returncode}):\n{run.stderr}")
-    m = re.search(r"1 after a settle of ([0-9.eE+-]+) s", run.stderr)
+    stderr, wall = simulate(ttfit, truth, plan_path, out, tag, ("--steady-state", steady_state, *extra))
+    m = re.search(r"1 after a settle of ([0-9.eE+-]+) s", stderr)
     if steady_state == "settle":
         if not m:
-            raise SystemExit(f"scipy_rig: {tag}: no settle reported by ttfit simulate:\n{run.stderr}")
+            raise SystemExit(f"scipy_rig: {tag}: no settle reported by ttfit simulate:\n{stderr}")
         settle = float(m.group(1))
         if settle != plan_doc_settle(plan_doc):  # printed to 3 digits: only the plan's own settle is exact
             return read_csv(out), wall, None, f"the virtual test lengthened the settle to {m.group(1)} s (printed rounded)"
         return read_csv(out), wall, settle, None
     if m:  # not started at the periodic state (a failed search, a tone on a lightly damped mode, ...)
-        return read_csv(out), wall, None, run.stderr.strip().splitlines()[-1].strip()
+        return read_csv(out), wall, None, stderr.strip().splitlines()[-1].strip()
     return read_csv(out), wall, None, None
 
 
@@ -357,10 +363,7 @@ def main():
             truth = os.path.join(folder, "truth.yaml")
             plan = read_plan(os.path.join(folder, "plan.yaml"))
             out = os.path.join(work, "campaign.csv")
-            t0 = time.perf_counter()
-            subprocess.run([args.ttfit, "simulate", truth, "--plan", os.path.join(folder, "plan.yaml"), "--out", out],
-                           check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            campaign_wall = time.perf_counter() - t0
+            _, campaign_wall = simulate(args.ttfit, truth, os.path.join(folder, "plan.yaml"), out, "campaign")
             n_records = len({(r["point"], r["record"]) for r in read_csv(out)})
             rig_seconds = n_records * (plan["settle"] + plan["record"])
             per_s_ttfit = campaign_wall / rig_seconds
