@@ -36,6 +36,7 @@ int RunCompare(const CompareArgs& a) {
     std::vector<std::string> inputs = {a.first, a.dataset, a.model};
     if (a.dataset.empty()) {  // the CALIB form: its model, dataset, plan and initial_from too
       const calibration::CalibConfig calib = calibration::LoadCalibConfig(a.first);
+      calibration::RequireSingleBuild(calib, "ttfit compare");
       inputs.insert(inputs.end(), {calib.model_path, calib.dataset_path, calib.plan_path, calib.initial_from});
     }
     CheckOutputFolderHoldsNoInput("--out", a.out, inputs);

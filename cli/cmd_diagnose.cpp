@@ -117,6 +117,7 @@ int RunDiagnoseRounds(const DiagnoseArgs& a) {
     if (!known) throw std::invalid_argument(fmt::format("--effects: unknown effect '{}' (known: {})", e, names));
   }
   const calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
+  calibration::RequireSingleBuild(cfg, "ttfit diagnose");
   CheckOutputFolderHoldsNoInput("--out", a.out, {a.calib, cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from});
   const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   const InterruptGuard interrupt;

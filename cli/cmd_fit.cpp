@@ -52,13 +52,73 @@ class CliObserver final : public calibration::FitObserver {
   bool linear_published_ = false;
 };
 
+// Every input file of the CALIB (a joint one: every build's).
+std::vector<std::string> InputsOf(const calibration::CalibConfig& cfg) {
+  std::vector<std::string> v = {cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from};
+  for (const auto& b : cfg.builds) v.insert(v.end(), {b.model_path, b.dataset_path, b.plan_path});
+  return v;
+}
+
+// A joint calibration (CALIB builds:): one fit over every build, fit.json & co. for the whole,
+// and builds/NAME/ with each build's fitted model, compare.json and residuals.csv.
+int RunJointFit(const FitArgs& a, const calibration::CalibConfig& cfg) {
+  std::vector<calibration::BuildInput> builds = calibration::LoadBuilds(cfg);
+  if (a.check) {
+    const calibration::FitCheck c = calibration::CheckFit(cfg, std::move(builds));
+    std::fputs(fmt::format("{}: valid: joint calibration of {} builds, {} free parameter{}, {} point{}, {} residuals\n", a.calib,
+                           cfg.builds.size(), c.parameters, c.parameters == 1 ? "" : "s", c.points, c.points == 1 ? "" : "s",
+                           c.residuals)
+                   .c_str(),
+               stdout);
+    return kExitOk;
+  }
+  const InterruptGuard interrupt;
+  OutputFolder folder(a.out, "fit", a.force);
+  folder.AddInputs(InputsOf(cfg));
+  CliObserver observer(folder, a.out);
+  const calibration::FitOutcome out = calibration::Fit(cfg, std::move(builds), {}, &observer);
+  if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
+    folder.Discard();
+    std::fprintf(stderr, "ttfit fit: interrupted by %s; nothing written (%s left as it was)\n",
+                 InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request", a.out.c_str());
+    return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
+  }
+  std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
+  calibration::WriteFitOutputs(folder.Staging().string(), out);
+  // each build's fitted model against its own data, as `ttfit compare` of its fitted model
+  std::string compared = ", compare.json and residuals.csv";
+  for (int b = 0; b < out.problem->num_builds(); ++b) {
+    const calibration::CalibConfig& bc = out.problem->build_config(b);
+    const std::string name = cfg.builds[static_cast<size_t>(b)].name;
+    try {
+      const calibration::Problem one(bc, out.problem->build_model(b), data::ReadDataset(bc.dataset_path));
+      diagnosis::Comparison c =
+          diagnosis::Compare(one, out.problem->BuildParams(out.result.full_params_si, b), diagnosis::CompareOptionsFor(bc));
+      c.calib = cfg.source;
+      diagnosis::WriteCompareOutputs((folder.Staging() / "builds" / name).string(), c);
+    } catch (const std::exception& e) {  // the fit stands whatever the comparison's trouble
+      compared = " (compare.json missing where a warning says why)";
+      std::fprintf(stderr, "ttfit fit: warning: build '%s': no compare.json: %s\n", name.c_str(), EscapeControl(e.what()).c_str());
+    }
+  }
+  folder.Publish("complete");
+  std::fputs(fmt::format("results in {}/ (fit.json, fit.mat, parameters.csv, modal_errors.csv; per build in builds/NAME/: "
+                         "fitted_model.yaml{})\n",
+                         a.out, compared)
+                 .c_str(),
+             stdout);
+  return out.result.converged ? kExitOk : kExitFailure;
+}
+
 int RunFit(const FitArgs& a) {
   calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
   if (a.quiet) cfg.solver.progress = false;
   if (!a.check) {
-    CheckOutputFolderHoldsNoInput("--out", a.out,
-                                  {a.calib, cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from});
+    std::vector<std::string> inputs = InputsOf(cfg);
+    inputs.insert(inputs.begin(), a.calib);
+    CheckOutputFolderHoldsNoInput("--out", a.out, inputs);
   }
+  if (!cfg.builds.empty()) return RunJointFit(a, cfg);
   models::Model model = models::LoadModel(cfg.model_path);
   data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   if (a.check) {

@@ -128,6 +128,7 @@ JobFiles FilesOf(const JobSpec& job) {
   f.inputs.push_back(job.calib);
   try {
     calibration::CalibConfig c = calibration::LoadCalibConfig(job.calib);
+    calibration::RequireSingleBuild(c, "ttfit batch");
     if (!job.dataset.empty()) c.dataset_path = job.dataset;
     f.dataset = c.dataset_path;
     for (const std::string& p : {c.model_path, c.dataset_path, c.plan_path, c.initial_from}) {
@@ -159,6 +160,7 @@ JobOutcome RunJob(const BatchConfig& config, const JobSpec& spec, const std::str
     folder.AddInputs(files.inputs);
     try {
       calibration::CalibConfig cfg = calibration::LoadCalibConfig(spec.calib);
+      calibration::RequireSingleBuild(cfg, "ttfit batch");
       if (!spec.dataset.empty()) cfg.dataset_path = spec.dataset;
       if (!config.polish) cfg.polish.enabled = false;
       cfg.solver.threads = threads;

@@ -43,6 +43,10 @@ struct ParameterConfig {
   std::string lower, upper;           // quantity texts; required
   Scale scale = Scale::Linear;
   std::optional<std::string> prior_mean, prior_sigma;  // Gaussian penalty, quantity texts
+  // A CALIB with builds: (a joint fit): the builds that hold this parameter (empty: every
+  // build), and whether each of them has its own value ("path@build") instead of one shared.
+  std::vector<std::string> builds;
+  bool per_build = false;
   std::string where;                  // "calib.yaml:12: parameters[0]" for messages
 };
 
@@ -55,6 +59,8 @@ struct TableConfig {
   std::string at_most;                // prefix of another fitted table: penalise a knot above that
                                       // table's knot at the same speed ("" = no ordering)
   std::vector<std::string> fixed_knots;  // knot speeds (quantity texts) held at the model's value
+  std::vector<std::string> builds;    // joint fit: as ParameterConfig::builds
+  bool per_build = false;             // joint fit: as ParameterConfig::per_build
   std::string where;
 };
 
@@ -144,8 +150,29 @@ struct Targets {
   double zeta_pct = 20;
 };
 
+// One build of a joint calibration (CALIB `builds:`): a model and the dataset measured on that
+// hardware, with its own plan, points and bands. Builds share every free parameter they hold
+// unless it is `per_build`.
+struct BuildConfig {
+  std::string name;                   // letters, digits, '_' and '-'; prefixes its point ids ("D/600rpm")
+  std::string model_path, dataset_path, plan_path;  // resolved against the CALIB file's folder
+  std::vector<std::string> points;    // ids; empty = all
+  std::vector<modal::FrequencyBand> bands;  // empty = the CALIB's bands
+  std::optional<ObjectiveConfig> objective;  // nullopt = the CALIB's objective (a build whose
+                                             // TTFRF lacks a feature the others fit: its own)
+  std::string where;                  // "calib.yaml:4: builds[0]" for messages
+};
+
 struct CalibConfig {
   std::string source;                 // the CALIB file (messages)
+  // A joint calibration over several builds (model + dataset pairs; docs/calibration_format.md
+  // "Joint calibration across builds"): model_path, dataset_path, plan_path and points are then
+  // empty, and each build has its own. Empty: one model and one dataset.
+  std::vector<BuildConfig> builds;
+  // Set by the joint Problem on the configuration of each of its builds: the checks that only
+  // the builds together can pass (a knot with data in another build, enough residuals for the
+  // shared parameters) are left to the joint problem.
+  bool part_of_joint = false;
   std::string model_path, dataset_path;   // resolved against the CALIB file's folder
   std::string plan_path;              // the dataset's own test plan (required by mode: time)
   // The model file's text when the model did not come from model_path (a diagnosis candidate,
@@ -166,6 +193,12 @@ struct CalibConfig {
 };
 
 CalibConfig LoadCalibConfig(const std::string& path);
+// Throws std::invalid_argument when `config` is a joint calibration (builds:), which only `ttfit
+// fit` solves: `what` names the command ("ttfit compare").
+void RequireSingleBuild(const CalibConfig& config, const std::string& what);
+// The configuration of build b of a joint CALIB as a CALIB of its own: its model, dataset, plan,
+// points and bands, and the free parameters and tables it holds (by their model paths).
+CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b);
 // base_dir resolves relative model/dataset paths.
 CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& source, const std::string& base_dir);
 
@@ -173,8 +206,9 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
 void RejectTruthFile(const std::string& path, const std::string& where);
 
 struct FreeParameter {
-  std::string name;                   // model path
-  int index = 0;                      // in the model's ParameterSet
+  std::string name;                   // model path; in a joint fit "path@build" when per_build
+  int index = 0;                      // in the model's ParameterSet (joint: in the builds' concatenated vector)
+  std::vector<int> shared_indices;    // joint: the same parameter in the other builds that share it
   Scale scale = Scale::Linear;
   double initial_si = 0, lower_si = 0, upper_si = 0;
   double ref_si = 1;                  // linear scale: u = value / ref
@@ -187,7 +221,9 @@ struct FreeParameter {
 };
 
 struct PointData {
-  std::string id;
+  std::string id;                     // the dataset's id; in a joint fit "build/id"
+  std::string data_id;                // the dataset's id
+  int build = 0;                      // joint fit: index into CalibConfig::builds
   double speed_rpm = 0;
   models::OperatingPoint op;          // op.clutch_open: the dataset's clutch (also gates the low-pass features)
   std::vector<double> frequency_Hz;   // tones in band(s)
@@ -274,15 +310,41 @@ struct EvaluationFailure {
   std::string ToString() const;        // one line
 };
 
+// What one build of a joint calibration brings: its model and dataset (and a plan when not read
+// from the build's plan_path), in the order of CalibConfig::builds.
+struct BuildInput {
+  models::Model model;
+  data::Dataset dataset;
+  std::optional<signal::TestPlan> plan;
+};
+// Loads every build's model and dataset from their paths.
+std::vector<BuildInput> LoadBuilds(const CalibConfig& config);
+
 class Problem {
  public:
   // Validates everything against the model and the dataset; throws std::invalid_argument.
   // Time mode loads config.plan_path unless `plan` is given (tests pass an inline plan).
   Problem(const CalibConfig& config, models::Model model, data::Dataset dataset,
           std::optional<signal::TestPlan> plan = std::nullopt);
+  // A joint calibration (config.builds, one BuildInput each): every build is validated as a
+  // problem of its own (BuildCalibConfig), then joined: one free parameter per shared path (the
+  // first build that holds it gives its initial value and bounds), one per build and path for
+  // per_build ones ("path@build"), the points of all builds (ids "build/id") with their
+  // residuals in build order, the regularisation of a shared table once. The parameter vector
+  // (FullParams) is the builds' model vectors one after another (BuildParams takes one out).
+  Problem(const CalibConfig& config, std::vector<BuildInput> builds);
 
   const CalibConfig& config() const { return config_; }
-  const models::Model& model() const { return model_; }
+  // The model (single-build problems; a joint problem throws std::logic_error: use build_model).
+  const models::Model& model() const;
+  bool joint() const { return !builds_.empty(); }
+  int num_builds() const { return joint() ? static_cast<int>(builds_.size()) : 1; }
+  const models::Model& build_model(int b) const;
+  const CalibConfig& build_config(int b) const;  // BuildCalibConfig (single build: config())
+  // Build b's model vector out of a FullParams vector.
+  std::vector<double> BuildParams(const std::vector<double>& full_si, int b) const;
+  // Whether the free parameter fp is a parameter of build b's model.
+  bool BuildHolds(int b, const FreeParameter& fp) const;
   const std::vector<FreeParameter>& parameters() const { return params_; }
   const std::vector<PointData>& points() const { return points_; }
   int num_parameters() const { return static_cast<int>(params_.size()); }
@@ -342,15 +404,30 @@ class Problem {
   models::Model model_;
   std::vector<FreeParameter> params_;
   std::vector<PointData> points_;
-  std::vector<std::vector<int>> table_groups_;  // indices into params_ of each fitted table
-  std::vector<double> table_scale_;
+  struct TableGroup {                 // a fitted table's free knots and their regularisation
+    std::vector<int> knots;           // indices into params_
+    double scale = 1;                 // the table's largest knot
+    double smoothness = 0;
+    bool monotone = false;
+  };
+  std::vector<TableGroup> table_groups_;
   struct KnotOrder {                  // params_[lower_knot] <= params_[upper_knot] (at_most), penalised
     int lower_knot = 0, upper_knot = 0;
     double scale = 1;
   };
   std::vector<KnotOrder> knot_orders_;
   std::unique_ptr<PointEvaluator> evaluator_, linear_evaluator_;
+  struct Build {                      // joint: one build's model, evaluators and place in FullParams
+    CalibConfig config;
+    models::Model model;
+    std::unique_ptr<PointEvaluator> evaluator, linear_evaluator;
+    int offset = 0;                   // of its model vector in FullParams
+  };
+  std::vector<Build> builds_;
   int n_residuals_ = 0, n_data_residuals_ = 0;
+  void ApplyInitialValues();          // initial_from, then initial_si; then the scales
+  const ObjectiveConfig& ObjectiveOf(const PointData& pt) const;  // its build's (joint) or the CALIB's
+  void LayOutRegularization();        // n_residuals_ from n_data_residuals_ and the penalties
   std::vector<std::string> warnings_;
   mutable std::atomic<long> evaluations_{0}, linear_evaluations_{0};
   mutable std::mutex times_mutex_;
@@ -473,6 +550,10 @@ std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>
 // `base:` is rewritten to reach its base from there).
 std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_params_si,
                             const std::string& written_to = "");
+// The same for build b of a joint problem (full_params_si: the joint vector); for b = 0 of a
+// single-build problem the same as FittedModelYaml.
+std::string FittedBuildModelYaml(const Problem& problem, int b, const std::vector<double>& full_params_si,
+                                 const std::string& written_to = "");
 // The text fitted_model.yaml is made from: config.model_text, else the file model_path (nullopt
 // when it cannot be read).
 std::optional<std::string> ModelFileText(const CalibConfig& config);

@@ -183,41 +183,92 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
   const ConfigNode root = ConfigNode::LoadString(yaml_text, source);
   if (!root.IsMap()) root.Fail("a CALIB file is a mapping (model:, dataset:, parameters:, ...)");
   root.CheckKeys({"model", "dataset", "plan", "initial_from", "points", "bands", "parameters", "tables", "objective",
-                  "mode", "solver", "targets", "polish", "description"});
+                  "mode", "solver", "targets", "polish", "description", "builds"});
   CalibConfig c;
   c.source = source;
-  const ConfigNode model = root.Child("model");
-  c.model_path = Resolve(base_dir, model.Scalar());
-  RejectTruthFile(c.model_path, model.Where());
-  const ConfigNode dataset = root.Child("dataset");
-  c.dataset_path = Resolve(base_dir, dataset.Scalar());
-  RejectTruthFile(c.dataset_path, dataset.Where());
-  if (auto pl = root.Optional("plan")) {
-    c.plan_path = Resolve(base_dir, pl->Scalar());
-    RejectTruthFile(c.plan_path, pl->Where());
-  }
-  if (auto init = root.Optional("initial_from")) {
-    c.initial_from = Resolve(base_dir, init->Scalar());
-    RejectTruthFile(c.initial_from, init->Where());
-  }
-  if (auto p = root.Optional("points")) {
-    if (p->IsScalar()) {
-      if (p->Scalar() != "all") p->Fail(fmt::format("points must be 'all' or a list of point ids (got '{}')", p->Scalar()));
+  auto path_of = [&](const ConfigNode& n) {
+    std::string p = Resolve(base_dir, n.Scalar());
+    RejectTruthFile(p, n.Where());
+    return p;
+  };
+  auto points_of = [](const ConfigNode& p) {
+    std::vector<std::string> ids;
+    if (p.IsScalar()) {
+      if (p.Scalar() != "all") p.Fail(fmt::format("points must be 'all' or a list of point ids (got '{}')", p.Scalar()));
     } else {
-      for (const auto& it : p->Items()) c.points.push_back(it.Scalar());
+      for (const auto& it : p.Items()) ids.push_back(it.Scalar());
     }
-  }
-  if (auto b = root.Optional("bands")) {
-    const auto items = b->Items();
+    return ids;
+  };
+  auto bands_of = [](const ConfigNode& b) {
+    std::vector<modal::FrequencyBand> bands;
+    const auto items = b.Items();
     if (!items.empty() && items[0].IsScalar()) {
-      c.bands.push_back(ParseBand(*b));
+      bands.push_back(ParseBand(b));
     } else {
-      for (const auto& it : items) c.bands.push_back(ParseBand(it));
+      for (const auto& it : items) bands.push_back(ParseBand(it));
     }
+    return bands;
+  };
+  const auto builds = root.Optional("builds");
+  if (builds) {
+    // a joint calibration: each build has its own model, dataset, plan and points
+    for (const char* key : {"model", "dataset", "plan", "points"}) {
+      if (auto n = root.Optional(key)) {
+        n->Fail(fmt::format("a CALIB with 'builds:' gives '{}' per build, not at the top", key));
+      }
+    }
+    if (builds->IsScalar() || builds->Items().empty()) builds->Fail("builds is a list of {name, model, dataset, ...}");
+    for (const auto& it : builds->Items()) {
+      it.CheckKeys({"name", "model", "dataset", "plan", "points", "bands", "objective"});
+      BuildConfig bc;
+      bc.where = it.Where();
+      bc.name = it.String("name");
+      if (bc.name.empty() || !std::all_of(bc.name.begin(), bc.name.end(), [](unsigned char ch) {
+            return std::isalnum(ch) || ch == '_' || ch == '-';
+          })) {
+        it.Child("name").Fail(fmt::format("'{}' is no build name (letters, digits, '_' and '-' only)", EscapeControl(bc.name)));
+      }
+      for (const auto& other : c.builds) {
+        if (other.name == bc.name) it.Child("name").Fail(fmt::format("build '{}' is listed twice", bc.name));
+      }
+      bc.model_path = path_of(it.Child("model"));
+      bc.dataset_path = path_of(it.Child("dataset"));
+      if (auto pl = it.Optional("plan")) bc.plan_path = path_of(*pl);
+      if (auto p = it.Optional("points")) bc.points = points_of(*p);
+      if (auto b = it.Optional("bands")) bc.bands = bands_of(*b);
+      if (auto o = it.Optional("objective")) bc.objective = ParseObjective(*o);
+      c.builds.push_back(std::move(bc));
+    }
+  } else {
+    c.model_path = path_of(root.Child("model"));
+    c.dataset_path = path_of(root.Child("dataset"));
+    if (auto pl = root.Optional("plan")) c.plan_path = path_of(*pl);
+    if (auto p = root.Optional("points")) c.points = points_of(*p);
   }
+  // which builds hold a free parameter or table, and whether each has its own value
+  auto build_keys = [&](const ConfigNode& it, std::vector<std::string>& names, bool& per_build) {
+    if (auto n = it.Optional("builds")) {
+      if (!builds) n->Fail("'builds' names builds of a joint calibration (a CALIB with 'builds:')");
+      for (const auto& b : n->Items()) {
+        const std::string name = b.Scalar();
+        if (std::none_of(c.builds.begin(), c.builds.end(), [&](const BuildConfig& bc) { return bc.name == name; })) {
+          b.Fail(fmt::format("'{}' is not a build of this CALIB", EscapeControl(name)));
+        }
+        names.push_back(name);
+      }
+      if (names.empty()) n->Fail("builds is a non-empty list of build names");
+    }
+    if (auto n = it.Optional("per_build")) {
+      if (!builds) n->Fail("'per_build' is for a joint calibration (a CALIB with 'builds:')");
+      per_build = ParseBool(*n);
+    }
+  };
+  if (auto init = root.Optional("initial_from")) c.initial_from = path_of(*init);
+  if (auto b = root.Optional("bands")) c.bands = bands_of(*b);
   if (auto ps = root.Optional("parameters")) {
     for (const auto& it : ps->Items()) {
-      it.CheckKeys({"path", "initial", "lower", "upper", "scale", "prior"});
+      it.CheckKeys({"path", "initial", "lower", "upper", "scale", "prior", "builds", "per_build"});
       ParameterConfig pc;
       pc.where = it.Where();
       pc.path = it.String("path");
@@ -236,12 +287,14 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
           pc.prior_sigma = pr->String("sigma");
         }
       }
+      build_keys(it, pc.builds, pc.per_build);
       c.parameters.push_back(std::move(pc));
     }
   }
   if (auto ts = root.Optional("tables")) {
     for (const auto& it : ts->Items()) {
-      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone", "at_most", "fixed_knots"});
+      it.CheckKeys({"path", "lower", "upper", "scale", "smoothness", "monotone", "at_most", "fixed_knots", "builds",
+                    "per_build"});
       TableConfig tc;
       tc.where = it.Where();
       tc.prefix = it.String("path");
@@ -254,6 +307,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
       if (auto s = it.Optional("fixed_knots")) {
         for (const auto& k : s->Items()) tc.fixed_knots.push_back(k.Scalar());
       }
+      build_keys(it, tc.builds, tc.per_build);
       c.tables.push_back(std::move(tc));
     }
   }
@@ -268,8 +322,13 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     } else {
       m->Fail(fmt::format("mode must be 'linear' or 'time' (got '{}')", s));
     }
-    if (c.mode == EvalMode::Time && c.plan_path.empty()) {
+    if (c.mode == EvalMode::Time && c.plan_path.empty() && !builds) {
       m->Fail("mode 'time' needs 'plan:' (the dataset's own test plan, relative to this file)");
+    }
+    for (const auto& bc : c.builds) {
+      if (c.mode == EvalMode::Time && bc.plan_path.empty()) {
+        m->Fail(fmt::format("mode 'time' needs 'plan:' in every build ({} has none)", bc.where));
+      }
     }
   }
   if (auto s = root.Optional("solver")) {
@@ -322,6 +381,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     pn->CheckKeys({"mode", "bands", "jacobian", "method", "max_iterations", "hold", "objective", "steady_state"});
     auto& po = c.polish;
     po.enabled = true;
+    if (builds) pn->Fail("a joint calibration (builds:) has no polish yet: polish each build with its own CALIB, or fit in mode: time");
     if (c.mode != EvalMode::Linear) pn->Fail("a polish follows a linear fit (mode: linear)");
     if (c.plan_path.empty()) pn->Fail("a time-domain polish needs 'plan:' (the dataset's own test plan)");
     if (auto m = pn->Optional("mode")) {
@@ -372,6 +432,42 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     t->CheckKeys({"fn_pct", "zeta_pct"});
     if (auto n = t->Optional("fn_pct")) c.targets.fn_pct = ParseNumber(*n);
     if (auto n = t->Optional("zeta_pct")) c.targets.zeta_pct = ParseNumber(*n);
+  }
+  return c;
+}
+
+void RequireSingleBuild(const CalibConfig& config, const std::string& what) {
+  if (config.builds.empty()) return;
+  throw std::invalid_argument(fmt::format("{}: builds: {} takes a CALIB of one model and one dataset; a joint calibration "
+                                          "is run by ttfit fit (its builds/NAME/ folders hold each build's fitted model)",
+                                          config.source, what));
+}
+
+CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b) {
+  const BuildConfig& bc = joint.builds.at(b);
+  CalibConfig c = joint;
+  c.builds.clear();
+  c.part_of_joint = true;
+  c.source = fmt::format("{} (build '{}')", joint.source, bc.name);
+  c.model_path = bc.model_path;
+  c.dataset_path = bc.dataset_path;
+  c.plan_path = bc.plan_path;
+  c.points = bc.points;
+  if (!bc.bands.empty()) c.bands = bc.bands;
+  if (bc.objective) c.objective = *bc.objective;
+  c.model_text.reset();
+  c.initial_from.clear();  // the joint problem's names ("path@build"): applied there
+  c.initial_si.clear();
+  auto holds = [&](const std::vector<std::string>& names) {
+    return names.empty() || std::find(names.begin(), names.end(), bc.name) != names.end();
+  };
+  std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return !holds(pc.builds); });
+  std::erase_if(c.tables, [&](const TableConfig& tc) { return !holds(tc.builds); });
+  const std::string in_build = fmt::format(" (build '{}')", bc.name);  // messages of the build's own checks name it
+  for (auto& pc : c.parameters) pc.where += in_build;
+  for (auto& tc : c.tables) tc.where += in_build;
+  if (c.parameters.empty() && c.tables.empty()) {
+    throw std::invalid_argument(fmt::format("{}: {}: build '{}' holds no free parameter or table", joint.source, bc.where, bc.name));
   }
   return c;
 }

@@ -88,21 +88,24 @@ struct Prepared {
 // fit of minutes. The writer is run on the start values with every free value moved slightly
 // inside its bounds, so each of them must be written.
 void CheckFittedValuesCanBeWritten(const Problem& problem) {
-  const std::string& path = problem.config().model_path;
-  const std::optional<std::string> text = ModelFileText(problem.config());
-  if (!text) return;  // the model came from elsewhere (a test's text); nothing to write back into
   const std::vector<double> u0 = problem.InitialScaled();
   std::vector<double> values = problem.FullParams(u0.data());
   for (const auto& fp : problem.parameters()) {
-    double& v = values[static_cast<size_t>(fp.index)];
+    const double v = values[static_cast<size_t>(fp.index)];
     const double step = std::max(std::abs(v), std::abs(fp.upper_si - fp.lower_si)) * 1e-6;
-    v = v + step <= fp.upper_si ? v + step : v - step;
+    values[static_cast<size_t>(fp.index)] = v + step <= fp.upper_si ? v + step : v - step;
+    for (int k : fp.shared_indices) values[static_cast<size_t>(k)] = values[static_cast<size_t>(fp.index)];
   }
-  try {
-    (void)models::WriteParameterValues(*text, path, values);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(fmt::format("{}: a fitted value could not be written into fitted_model.yaml: {}",
-                                            problem.config().source, e.what()));
+  for (int b = 0; b < problem.num_builds(); ++b) {
+    const CalibConfig& cfg = problem.build_config(b);
+    const std::optional<std::string> text = ModelFileText(cfg);
+    if (!text) continue;  // the model came from elsewhere (a test's text); nothing to write back into
+    try {
+      (void)models::WriteParameterValues(*text, cfg.model_path, problem.BuildParams(values, b));
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument(fmt::format("{}: a fitted value could not be written into fitted_model.yaml: {}",
+                                              cfg.source, e.what()));
+    }
   }
 }
 
@@ -134,7 +137,35 @@ Prepared Prepare(const CalibConfig& config, models::Model model, data::Dataset d
   return p;
 }
 
+std::unique_ptr<const Problem> PrepareJoint(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options) {
+  if (!options.hold.empty()) {
+    throw std::invalid_argument(fmt::format("{}: fit options: hold: not available for a joint calibration (builds:)", config.source));
+  }
+  CalibConfig cfg = config;
+  for (const auto& nv : options.initial_si) cfg.initial_si.push_back(nv);
+  auto problem = std::make_unique<const Problem>(cfg, std::move(builds));
+  CheckFittedValuesCanBeWritten(*problem);
+  return problem;
+}
+
 }  // namespace
+
+FitCheck CheckFit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options) {
+  const auto problem = PrepareJoint(config, std::move(builds), options);
+  FitCheck c;
+  c.parameters = static_cast<int>(problem->parameters().size());
+  c.points = static_cast<int>(problem->points().size());
+  c.residuals = problem->num_residuals();
+  return c;
+}
+
+FitOutcome Fit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options, FitObserver* observer) {
+  FitOutcome out;
+  out.problem = PrepareJoint(config, std::move(builds), options);
+  out.result = RunFit(*out.problem, observer);
+  out.summary = out.result.summary;
+  return out;
+}
 
 FitCheck CheckFit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options) {
   const Prepared p = Prepare(config, std::move(model), std::move(dataset), options);

@@ -69,6 +69,13 @@ struct FitOutcome {
 FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options = {},
                FitObserver* observer = nullptr);
 
+// A joint calibration (config.builds; docs/calibration_format.md "Joint calibration across
+// builds"): one fit over the builds' models and datasets (BuildInput, in the order of
+// config.builds; LoadBuilds reads them), with the shared and per-build parameters of the CALIB.
+// `options.hold` is refused; a polish is refused by the CALIB's parser.
+FitOutcome Fit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options = {},
+               FitObserver* observer = nullptr);
+
 // What CheckFit found valid: the sizes of the problems Fit would solve.
 struct FitCheck {
   int parameters = 0;          // free parameters of the linear stage
@@ -82,6 +89,7 @@ struct FitCheck {
 // before solving (std::invalid_argument for bad input). For `ttfit fit --check`: a CALIB is
 // checked in a second, before a fit of minutes starts.
 FitCheck CheckFit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options = {});
+FitCheck CheckFit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options = {});
 
 // Writes outcome's files to `dir` (WriteFitOutputs of the final stage, with the linear stage
 // under fit.json "linear_fit" when polished). The linear stage's own files are the caller's

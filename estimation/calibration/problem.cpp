@@ -5,6 +5,7 @@
 #include "estimation/virtual_test/virtual_test.hpp"
 #include "models/assembly.hpp"
 #include "models/error.hpp"
+#include "models/model_loader.hpp"
 #include "models/units.hpp"
 
 #include <fmt/format.h>
@@ -102,8 +103,8 @@ class TimeEvaluator final : public PointEvaluator {
                           pt.id, g, rp.points[0].label, plan.source));
         }
       }
-      plans_.emplace(pt.id, std::move(rp));
-      warm_.emplace(pt.id, std::make_shared<estimation::PeriodicWarmStarts>());
+      plans_.emplace(pt.data_id, std::move(rp));
+      warm_.emplace(pt.data_id, std::make_shared<estimation::PeriodicWarmStarts>());
     }
   }
 
@@ -113,10 +114,10 @@ class TimeEvaluator final : public PointEvaluator {
     o.threads = 1;  // the Problem runs points (and finite-difference columns) in parallel
     // Successive evaluations differ by small parameter steps: each record's periodic search
     // starts from the state the last evaluation of the point found.
-    o.warm_starts = warm_.at(point.id);
+    o.warm_starts = warm_.at(point.data_id);
     o.periodic = periodic_;
     estimation::PointInfo info;
-    const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.id), 0, o, &info);
+    const data::MeasuredPoint m = estimation::SimulateDatasetPoint(model, params_si, plans_.at(point.data_id), 0, o, &info);
     if (stages) {
       stages->setup_s += info.setup_s;
       stages->search_s += info.search_s;
@@ -151,8 +152,6 @@ class TimeEvaluator final : public PointEvaluator {
     }
     return t;
   }
-
-  const signal::TestPlan& PlanOf(const std::string& id) const { return plans_.at(id); }
 
  private:
   bool periodic_ = true;
@@ -215,6 +214,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
                  std::optional<signal::TestPlan> plan)
     : config_(config), model_(std::move(model)) {
   const std::string& src = config_.source;
+  RequireSingleBuild(config_, "this problem");
   // The CALIB's plan, unless one was given: time mode needs it; linear mode reads its records
   // when the model has amplitude-dependent elements (below).
   auto load_plan = [&] {
@@ -336,8 +336,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       params_.push_back(std::move(fp));
     }
     if (group.empty()) Bad(fmt::format("{}: fixed_knots: every knot of '{}' is fixed; nothing to fit", tc.where, tc.prefix));
-    table_groups_.push_back(group);
-    table_scale_.push_back(vmax > 0 ? vmax : 1.0);
+    table_groups_.push_back({group, vmax > 0 ? vmax : 1.0, tc.smoothness, tc.monotone});
   }
   // knot ordering between tables (at_most): pairs of fitted knots at the same speed
   for (size_t t = 0; t < config_.tables.size(); ++t) {
@@ -348,17 +347,17 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     if (u == config_.tables.size() || u == t) {
       Bad(fmt::format("{}: at_most: '{}' is not another table under 'tables:'", tc.where, tc.at_most));
     }
-    if (params_[static_cast<size_t>(table_groups_[t].front())].quantity !=
-        params_[static_cast<size_t>(table_groups_[u].front())].quantity) {
+    if (params_[static_cast<size_t>(table_groups_[t].knots.front())].quantity !=
+        params_[static_cast<size_t>(table_groups_[u].knots.front())].quantity) {
       Bad(fmt::format("{}: at_most: '{}' and '{}' hold different quantities", tc.where, tc.prefix, tc.at_most));
     }
     const size_t before = knot_orders_.size();
-    for (int a : table_groups_[t]) {
-      for (int b : table_groups_[u]) {
+    for (int a : table_groups_[t].knots) {
+      for (int b : table_groups_[u].knots) {
         const auto& xa = params_[static_cast<size_t>(a)].table_x;
         const auto& xb = params_[static_cast<size_t>(b)].table_x;
         if (xa && xb && std::abs(*xa - *xb) <= 1e-9 * std::max(1.0, std::abs(*xa))) {
-          knot_orders_.push_back({a, b, std::max(table_scale_[t], table_scale_[u])});
+          knot_orders_.push_back({a, b, std::max(table_groups_[t].scale, table_groups_[u].scale)});
         }
       }
     }
@@ -366,46 +365,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       Bad(fmt::format("{}: at_most: '{}' and '{}' have no fitted knot at a common speed", tc.where, tc.prefix, tc.at_most));
     }
   }
-  if (!config_.initial_from.empty()) {
-    std::ifstream in(config_.initial_from);
-    if (!in) Bad(fmt::format("{}: initial_from: cannot open '{}'", src, config_.initial_from));
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-      Bad(fmt::format("{}: initial_from: '{}' is not a fit.json ({})", src, config_.initial_from, e.what()));
-    }
-    if (!j.contains("parameters") || !j["parameters"].is_object()) {
-      Bad(fmt::format("{}: initial_from: '{}' has no 'parameters' object (not a fit.json)", src, config_.initial_from));
-    }
-    for (auto& fp : params_) {
-      const auto& jp = j["parameters"];
-      if (!jp.contains(fp.name) || !jp[fp.name].contains("si") || !jp[fp.name]["si"]["value"].is_number()) continue;
-      const double v = jp[fp.name]["si"]["value"].get<double>();
-      if (!(v >= fp.lower_si && v <= fp.upper_si)) {
-        Bad(fmt::format("{}: initial_from: value {} of '{}' in '{}' is outside its bounds [{}, {}]", src,
-                        UserText(v, fp.user_unit, fp.quantity), fp.name, config_.initial_from,
-                        UserText(fp.lower_si, fp.user_unit, fp.quantity), UserText(fp.upper_si, fp.user_unit, fp.quantity)));
-      }
-      fp.initial_si = v;
-    }
-  }
-  for (const auto& initial : config_.initial_si) {
-    const std::string& name = initial.first;  // a plain reference: clang 14 cannot capture a structured binding
-    const double v = initial.second;
-    auto it = std::find_if(params_.begin(), params_.end(), [&](const FreeParameter& fp) { return fp.name == name; });
-    if (it == params_.end()) Bad(fmt::format("{}: initial value for '{}', which is not a free parameter", src, name));
-    if (!(v >= it->lower_si && v <= it->upper_si)) {
-      Bad(fmt::format("{}: initial value {} of '{}' is outside its bounds [{}, {}]", src,
-                      UserText(v, it->user_unit, it->quantity), name, UserText(it->lower_si, it->user_unit, it->quantity),
-                      UserText(it->upper_si, it->user_unit, it->quantity)));
-    }
-    it->initial_si = v;
-  }
-  for (auto& fp : params_) {
-    fp.ref_si = std::abs(fp.initial_si) > 0 ? std::abs(fp.initial_si) : std::max(std::abs(fp.lower_si), std::abs(fp.upper_si));
-    if (!(fp.ref_si > 0)) fp.ref_si = 1;
-  }
+  ApplyInitialValues();
   // ---- points
   std::vector<const data::MeasuredPoint*> chosen;
   if (config_.points.empty()) {
@@ -428,6 +388,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   for (const auto* mp : chosen) {
     PointData pd;
     pd.id = mp->id;
+    pd.data_id = mp->id;
     pd.speed_rpm = mp->output_speed_rpm;
     pd.op = models::OperatingPoint{mp->output_speed_rpm * models::kRpmToRadPerS, mp->mean_torque_Nm, mp->dynamic_torque_Nm,
                                    mp->clutch == "open"};
@@ -472,7 +433,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     load_plan();
     bool multi = false, phases_missing = false, grouping_known = plan.has_value();
     for (auto& pt : points_) {
-      const auto* mp = dataset.FindPoint(pt.id);
+      const auto* mp = dataset.FindPoint(pt.data_id);
       if (plan) {
         const int pp = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
         pt.records = estimation::PlanToneRecords(*plan, static_cast<size_t>(pp));
@@ -499,7 +460,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   // ---- evaluator (time mode: each data point mapped to its plan point)
   if (config_.mode == EvalMode::Time) {
     for (auto& pt : points_) {
-      const auto* mp = dataset.FindPoint(pt.id);
+      const auto* mp = dataset.FindPoint(pt.data_id);
       pt.plan_point = MatchPlanPoint(*plan, pt.id, pt.speed_rpm, mp->mean_torque_Nm, mp->dynamic_torque_Nm, src);
     }
     evaluator_ = MakeTimeEvaluator(*plan, points_, config_.polish.periodic, src + ": plan");
@@ -509,8 +470,9 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   }
   linear_evaluator_ = MakeLinearEvaluator();
   // ---- table knots need data near them; affected points per parameter
+  std::set<int> knots_without_data;  // a build of a joint problem: the joint checks them
   for (size_t t = 0; t < table_groups_.size(); ++t) {
-    for (int gi : table_groups_[t]) {
+    for (int gi : table_groups_[t].knots) {
       auto& fp = params_[static_cast<size_t>(gi)];
       if (!fp.table_x) continue;
       const double lo = fp.table_lo ? *fp.table_lo : -std::numeric_limits<double>::infinity();
@@ -519,7 +481,9 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
         const double sp = points_[p].op.speed_rad_s;
         if (sp > lo && sp < hi) fp.points.push_back(static_cast<int>(p));
       }
-      if (fp.points.empty()) {
+      if (fp.points.empty() && config_.part_of_joint) {
+        knots_without_data.insert(gi);
+      } else if (fp.points.empty()) {
         Bad(fmt::format("{}: tables: knot '{}' at {:g} rpm has no operating point between its neighbours ({:g}..{:g} rpm); "
                         "remove the knot, hold it with fixed_knots, or add data",
                         config_.tables[t].where, fp.name, *fp.table_x / models::kRpmToRadPerS,
@@ -528,8 +492,9 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
       }
     }
   }
-  for (auto& fp : params_) {
-    if (fp.points.empty()) {
+  for (size_t j = 0; j < params_.size(); ++j) {
+    auto& fp = params_[j];
+    if (fp.points.empty() && !knots_without_data.contains(static_cast<int>(j))) {
       fp.points.resize(points_.size());
       std::iota(fp.points.begin(), fp.points.end(), 0);
     }
@@ -620,14 +585,8 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     off += pt.count;
   }
   n_data_residuals_ = off;
-  for (const auto& fp : params_) off += fp.prior_mean_si ? 1 : 0;
-  for (size_t t = 0; t < table_groups_.size(); ++t) {
-    const int m = static_cast<int>(table_groups_[t].size()) - 1;
-    off += (config_.tables[t].smoothness > 0 ? m : 0) + (config_.tables[t].monotone ? m : 0);
-  }
-  off += static_cast<int>(knot_orders_.size());
-  n_residuals_ = off;
-  if (n_data_residuals_ < num_parameters()) {
+  LayOutRegularization();
+  if (n_data_residuals_ < num_parameters() && !config_.part_of_joint) {
     Bad(fmt::format("{}: {} residuals cannot determine {} parameters; widen the bands or add points", src,
                     n_data_residuals_, num_parameters()));
   }
@@ -663,6 +622,173 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
   }
 }
 
+std::vector<BuildInput> LoadBuilds(const CalibConfig& config) {
+  std::vector<BuildInput> v;
+  for (const auto& b : config.builds) v.push_back({models::LoadModel(b.model_path), data::ReadDataset(b.dataset_path), std::nullopt});
+  return v;
+}
+
+Problem::Problem(const CalibConfig& config, std::vector<BuildInput> inputs) : config_(config) {
+  const std::string& src = config_.source;
+  if (config_.builds.empty()) Bad(fmt::format("{}: builds: a joint calibration needs at least one build", src));
+  if (inputs.size() != config_.builds.size()) {
+    Bad(fmt::format("{}: builds: {} builds but {} models and datasets given", src, config_.builds.size(), inputs.size()));
+  }
+  // Is the free parameter `name` of a build (a path, or a knot "prefix[i]") one value per build?
+  auto per_build = [](const CalibConfig& c, const std::string& name) {
+    for (const auto& pc : c.parameters) {
+      if (pc.path == name) return pc.per_build;
+    }
+    const std::string prefix = name.substr(0, name.rfind('['));
+    for (const auto& tc : c.tables) {
+      if (tc.prefix == prefix) return tc.per_build;
+    }
+    return false;
+  };
+  std::map<std::string, int> by_name;  // joint parameter of each name
+  std::set<int> knots;                 // joint parameters that are table knots
+  std::vector<std::string> first_build;  // the build each joint parameter was first found in
+  int offset = 0;
+  for (size_t b = 0; b < config_.builds.size(); ++b) {
+    const BuildConfig& bc = config_.builds[b];
+    CalibConfig sc = BuildCalibConfig(config_, b);
+    Problem sub(sc, std::move(inputs[b].model), std::move(inputs[b].dataset), std::move(inputs[b].plan));
+    Build build;
+    build.config = std::move(sc);
+    build.model = sub.model_;
+    build.evaluator = std::move(sub.evaluator_);
+    build.linear_evaluator = std::move(sub.linear_evaluator_);
+    build.offset = offset;
+    offset += build.model.parameters.size();
+    const int point_base = static_cast<int>(points_.size());
+    // the build's parameters in the joint set
+    std::vector<int> to_joint;
+    std::set<int> sub_knots;
+    for (const auto& g : sub.table_groups_) sub_knots.insert(g.knots.begin(), g.knots.end());
+    for (size_t j = 0; j < sub.params_.size(); ++j) {
+      FreeParameter fp = sub.params_[j];
+      fp.index += build.offset;
+      for (int& p : fp.points) p += point_base;
+      if (per_build(build.config, fp.name)) fp.name += "@" + bc.name;
+      const auto it = by_name.find(fp.name);
+      if (it == by_name.end()) {
+        const int k = static_cast<int>(params_.size());
+        by_name.emplace(fp.name, k);
+        if (sub_knots.contains(static_cast<int>(j))) knots.insert(k);
+        first_build.push_back(bc.name);
+        to_joint.push_back(k);
+        params_.push_back(std::move(fp));
+        continue;
+      }
+      FreeParameter& jp = params_[static_cast<size_t>(it->second)];
+      const std::string& first = first_build[static_cast<size_t>(it->second)];
+      const bool same_x = jp.table_x.has_value() == fp.table_x.has_value() && (!jp.table_x || Near(*jp.table_x, *fp.table_x));
+      if (jp.quantity != fp.quantity || !same_x) {
+        Bad(fmt::format("{}: builds: '{}' is not the same parameter in builds '{}' and '{}' (different {}); share it only "
+                        "where it is (builds: [...]) or fit it per build (per_build: true)",
+                        src, fp.name, first, bc.name, jp.quantity != fp.quantity ? "quantity" : "knot speed"));
+      }
+      if (std::abs(jp.initial_si - fp.initial_si) > 1e-12 * std::max(std::abs(jp.initial_si), std::abs(fp.initial_si))) {
+        warnings_.push_back(fmt::format("'{}' is shared by builds '{}' and '{}', whose models differ ({} and {}): the fit starts "
+                                        "from build '{}''s value",
+                                        fp.name, first, bc.name, UserText(jp.initial_si, jp.user_unit, jp.quantity),
+                                        UserText(fp.initial_si, fp.user_unit, fp.quantity), first));
+      }
+      jp.shared_indices.push_back(fp.index);
+      jp.points.insert(jp.points.end(), fp.points.begin(), fp.points.end());
+      to_joint.push_back(it->second);
+    }
+    // a shared table's penalties count once
+    auto mapped = [&](std::vector<int> v) {
+      for (int& x : v) x = to_joint[static_cast<size_t>(x)];
+      return v;
+    };
+    for (const auto& g : sub.table_groups_) {
+      TableGroup jg = g;
+      jg.knots = mapped(g.knots);
+      const bool known = std::any_of(table_groups_.begin(), table_groups_.end(), [&](const TableGroup& t) { return t.knots == jg.knots; });
+      if (!known) table_groups_.push_back(std::move(jg));
+    }
+    for (const auto& o : sub.knot_orders_) {
+      const KnotOrder jo{to_joint[static_cast<size_t>(o.lower_knot)], to_joint[static_cast<size_t>(o.upper_knot)], o.scale};
+      const bool known = std::any_of(knot_orders_.begin(), knot_orders_.end(), [&](const KnotOrder& k) {
+        return k.lower_knot == jo.lower_knot && k.upper_knot == jo.upper_knot;
+      });
+      if (!known) knot_orders_.push_back(jo);
+    }
+    for (auto pt : sub.points_) {
+      pt.id = bc.name + "/" + pt.data_id;
+      pt.build = static_cast<int>(b);
+      pt.offset += n_data_residuals_;
+      points_.push_back(std::move(pt));
+    }
+    n_data_residuals_ += sub.n_data_residuals_;
+    for (const auto& w : sub.warnings_) warnings_.push_back(fmt::format("build '{}': {}", bc.name, w));
+    builds_.push_back(std::move(build));
+  }
+  for (int k : knots) {
+    const auto& fp = params_[static_cast<size_t>(k)];
+    if (!fp.points.empty()) continue;
+    Bad(fmt::format("{}: tables: knot '{}' at {:g} rpm has no operating point between its neighbours in any build; "
+                    "remove the knot, hold it with fixed_knots, or add data",
+                    src, fp.name, fp.table_x ? *fp.table_x / models::kRpmToRadPerS : 0.0));
+  }
+  for (auto& fp : params_) {
+    std::sort(fp.points.begin(), fp.points.end());
+    fp.points.erase(std::unique(fp.points.begin(), fp.points.end()), fp.points.end());
+  }
+  ApplyInitialValues();
+  LayOutRegularization();
+  if (n_data_residuals_ < num_parameters()) {
+    Bad(fmt::format("{}: {} residuals of all builds cannot determine {} parameters; widen the bands or add points", src,
+                    n_data_residuals_, num_parameters()));
+  }
+}
+
+void Problem::ApplyInitialValues() {
+  const std::string& src = config_.source;
+  if (!config_.initial_from.empty()) {
+    std::ifstream in(config_.initial_from);
+    if (!in) Bad(fmt::format("{}: initial_from: cannot open '{}'", src, config_.initial_from));
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      Bad(fmt::format("{}: initial_from: '{}' is not a fit.json ({})", src, config_.initial_from, e.what()));
+    }
+    if (!j.contains("parameters") || !j["parameters"].is_object()) {
+      Bad(fmt::format("{}: initial_from: '{}' has no 'parameters' object (not a fit.json)", src, config_.initial_from));
+    }
+    for (auto& fp : params_) {
+      const auto& jp = j["parameters"];
+      if (!jp.contains(fp.name) || !jp[fp.name].contains("si") || !jp[fp.name]["si"]["value"].is_number()) continue;
+      const double v = jp[fp.name]["si"]["value"].get<double>();
+      if (!(v >= fp.lower_si && v <= fp.upper_si)) {
+        Bad(fmt::format("{}: initial_from: value {} of '{}' in '{}' is outside its bounds [{}, {}]", src,
+                        UserText(v, fp.user_unit, fp.quantity), fp.name, config_.initial_from,
+                        UserText(fp.lower_si, fp.user_unit, fp.quantity), UserText(fp.upper_si, fp.user_unit, fp.quantity)));
+      }
+      fp.initial_si = v;
+    }
+  }
+  for (const auto& initial : config_.initial_si) {
+    const std::string& name = initial.first;  // a plain reference: clang 14 cannot capture a structured binding
+    const double v = initial.second;
+    auto it = std::find_if(params_.begin(), params_.end(), [&](const FreeParameter& fp) { return fp.name == name; });
+    if (it == params_.end()) Bad(fmt::format("{}: initial value for '{}', which is not a free parameter", src, name));
+    if (!(v >= it->lower_si && v <= it->upper_si)) {
+      Bad(fmt::format("{}: initial value {} of '{}' is outside its bounds [{}, {}]", src,
+                      UserText(v, it->user_unit, it->quantity), name, UserText(it->lower_si, it->user_unit, it->quantity),
+                      UserText(it->upper_si, it->user_unit, it->quantity)));
+    }
+    it->initial_si = v;
+  }
+  for (auto& fp : params_) {
+    fp.ref_si = std::abs(fp.initial_si) > 0 ? std::abs(fp.initial_si) : std::max(std::abs(fp.lower_si), std::abs(fp.upper_si));
+    if (!(fp.ref_si > 0)) fp.ref_si = 1;
+  }
+}
+
 double Problem::ToScaled(int j, double si) const {
   const auto& fp = params_[static_cast<size_t>(j)];
   return fp.scale == Scale::Log ? std::log(si) : si / fp.ref_si;
@@ -690,10 +816,54 @@ std::vector<double> Problem::UpperScaled() const {
   for (int j = 0; j < num_parameters(); ++j) u.push_back(ToScaled(j, params_[static_cast<size_t>(j)].upper_si));
   return u;
 }
+void Problem::LayOutRegularization() {
+  int off = n_data_residuals_;
+  for (const auto& fp : params_) off += fp.prior_mean_si ? 1 : 0;
+  for (const auto& g : table_groups_) {
+    const int m = static_cast<int>(g.knots.size()) - 1;
+    off += (g.smoothness > 0 ? m : 0) + (g.monotone ? m : 0);
+  }
+  off += static_cast<int>(knot_orders_.size());
+  n_residuals_ = off;
+}
+
 std::vector<double> Problem::FullParams(const double* u) const {
-  std::vector<double> full = model_.parameters.values();
-  for (int j = 0; j < num_parameters(); ++j) full[static_cast<size_t>(params_[static_cast<size_t>(j)].index)] = ToSi(j, u[j]);
+  std::vector<double> full;
+  if (joint()) {
+    for (const auto& b : builds_) {
+      const auto& v = b.model.parameters.values();
+      full.insert(full.end(), v.begin(), v.end());
+    }
+  } else {
+    full = model_.parameters.values();
+  }
+  for (int j = 0; j < num_parameters(); ++j) {
+    const auto& fp = params_[static_cast<size_t>(j)];
+    const double v = ToSi(j, u[j]);
+    full[static_cast<size_t>(fp.index)] = v;
+    for (int k : fp.shared_indices) full[static_cast<size_t>(k)] = v;
+  }
   return full;
+}
+
+const models::Model& Problem::model() const {
+  if (joint()) throw std::logic_error(fmt::format("{}: a joint calibration has one model per build", config_.source));
+  return model_;
+}
+const models::Model& Problem::build_model(int b) const { return joint() ? builds_.at(static_cast<size_t>(b)).model : model_; }
+const CalibConfig& Problem::build_config(int b) const { return joint() ? builds_.at(static_cast<size_t>(b)).config : config_; }
+bool Problem::BuildHolds(int b, const FreeParameter& fp) const {
+  if (!joint()) return true;
+  const Build& bl = builds_.at(static_cast<size_t>(b));
+  auto in = [&](int k) { return k >= bl.offset && k < bl.offset + bl.model.parameters.size(); };
+  return in(fp.index) || std::any_of(fp.shared_indices.begin(), fp.shared_indices.end(), in);
+}
+
+std::vector<double> Problem::BuildParams(const std::vector<double>& full_si, int b) const {
+  if (!joint()) return full_si;
+  const Build& bl = builds_.at(static_cast<size_t>(b));
+  const auto first = full_si.begin() + bl.offset;
+  return std::vector<double>(first, first + bl.model.parameters.size());
 }
 
 models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p, bool linear, const models::MultiToneState* from,
@@ -714,6 +884,11 @@ models::Ttfrf Problem::ModelTtfrf(const std::vector<double>& full_si, int p, boo
     }
   } add{*this, t, t0, use_linear};
   const PointData& point = points_[static_cast<size_t>(p)];
+  if (joint()) {
+    const Build& b = builds_[static_cast<size_t>(point.build)];
+    return (use_linear ? *b.linear_evaluator : *b.evaluator).Evaluate(b.model, BuildParams(full_si, point.build), point, from,
+                                                                       solved, &t);
+  }
   return (use_linear ? *linear_evaluator_ : *evaluator_).Evaluate(model_, full_si, point, from, solved, &t);
 }
 
@@ -742,8 +917,13 @@ void Problem::reset_evaluations() const {
   times_ = EvaluationTimes{};
 }
 
+const ObjectiveConfig& Problem::ObjectiveOf(const PointData& pt) const {
+  return joint() ? builds_[static_cast<size_t>(pt.build)].config.objective : config_.objective;
+}
+
 PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitude) const {
   PointModal m;
+  const ObjectiveConfig& ob = ObjectiveOf(pt);
   const modal::FrfView frf{pt.frequency_Hz, magnitude};
   if (pt.modal_band) {
     try {
@@ -755,10 +935,10 @@ PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitu
     } catch (const std::exception&) {
     }
   }
-  if (config_.objective.antiresonance_band) {
+  if (ob.antiresonance_band) {
     try {
       modal::AntiResonanceOptions o;
-      (config_.objective.antiresonance_in_orders ? o.order_band : o.band) = config_.objective.antiresonance_band;
+      (ob.antiresonance_in_orders ? o.order_band : o.band) = ob.antiresonance_band;
       const auto ar = modal::ComputeAntiResonance(frf, pt.speed_rpm, o);
       m.ar_order = pt.speed_rpm > 0 ? ar.tuning_order : ar.valley_Hz;
       m.ar_depth_db = 20 * std::log10(ar.valley_magnitude);
@@ -766,11 +946,11 @@ PointModal Problem::ModalOf(const PointData& pt, std::span<const double> magnitu
     } catch (const std::exception&) {
     }
   }
-  if (config_.objective.lowpass_gain_below_Hz && pt.op.clutch_open) {
+  if (ob.lowpass_gain_below_Hz && pt.op.clutch_open) {
     try {
       modal::CutoffOptions o;
       o.gain_mode = modal::LowFrequencyGainMode::ZeroHzExtrapolation;
-      o.gain_band_max_Hz = *config_.objective.lowpass_gain_below_Hz;
+      o.gain_band_max_Hz = *ob.lowpass_gain_below_Hz;
       const auto co = modal::ComputeCutoff(frf, o);
       if (co.low_frequency_gain > 0) m.lf_gain_db = 20 * std::log10(co.low_frequency_gain);
       m.cutoff_Hz = co.cutoff_Hz;
@@ -845,7 +1025,7 @@ bool Problem::PointResiduals(const std::vector<double>& full_si, int p, double* 
 
 bool Problem::PointResidualsFrom(const models::Ttfrf& t, int p, double* r) const {
   const auto& pt = points_[static_cast<size_t>(p)];
-  const auto& ob = config_.objective;
+  const ObjectiveConfig& ob = ObjectiveOf(pt);
   double* out = r + pt.offset;
   const size_t n = pt.frequency_Hz.size();
   for (size_t i = 0; i < n; ++i) {
@@ -895,14 +1075,14 @@ void Problem::RegularizationResiduals(const double* u, double* r) const {
     const auto& fp = params_[static_cast<size_t>(j)];
     if (fp.prior_mean_si) *out++ = (ToSi(j, u[j]) - *fp.prior_mean_si) / *fp.prior_sigma_si;
   }
-  for (size_t t = 0; t < table_groups_.size(); ++t) {
-    const auto& g = table_groups_[t];
-    const double s = table_scale_[t];
-    if (config_.tables[t].smoothness > 0) {
-      const double w = std::sqrt(config_.tables[t].smoothness);
+  for (const auto& tg : table_groups_) {
+    const auto& g = tg.knots;
+    const double s = tg.scale;
+    if (tg.smoothness > 0) {
+      const double w = std::sqrt(tg.smoothness);
       for (size_t i = 0; i + 1 < g.size(); ++i) *out++ = w * (ToSi(g[i + 1], u[g[i + 1]]) - ToSi(g[i], u[g[i]])) / s;
     }
-    if (config_.tables[t].monotone) {
+    if (tg.monotone) {
       for (size_t i = 0; i + 1 < g.size(); ++i) {
         *out++ = kOrderWeight * std::max(0.0, ToSi(g[i], u[g[i]]) - ToSi(g[i + 1], u[g[i + 1]])) / s;
       }

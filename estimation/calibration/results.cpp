@@ -74,15 +74,18 @@ std::optional<std::string> ModelFileText(const CalibConfig& config) {
   return ss.str();
 }
 
-std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si, const std::string& written_to) {
+namespace {
+
+std::string FittedYamlOf(const CalibConfig& config, const models::Model& model, const std::vector<double>& full_si,
+                         const std::string& written_to) {
   // The fitted values are spliced into the model file's own text at the places the loader
   // recorded (models::WriteParameterValues): comments and layout stay, nothing is guessed from
   // the YAML tree, and the result is reloaded and checked value by value.
-  const std::string& path = problem.config().model_path;
-  const std::optional<std::string> file_text = ModelFileText(problem.config());
+  const std::string& path = config.model_path;
+  const std::optional<std::string> file_text = ModelFileText(config);
   if (!file_text) throw std::runtime_error(fmt::format("{}: cannot read the model file to write the fitted model", path));
   const std::string& text = *file_text;
-  const auto& ps = problem.model().parameters;
+  const auto& ps = model.parameters;
   const std::vector<double>& values = full_si.empty() ? ps.values() : full_si;
   // The file must still describe the problem's model (same parameters in the same order).
   const models::Model file_model = models::LoadModelFromString(text, path);
@@ -93,8 +96,19 @@ std::string FittedModelYaml(const Problem& problem, const std::vector<double>& f
                                          "the fitted model cannot be written",
                                          path));
   }
-  const std::string header = fmt::format("# Fitted by ttfit fit from {} (calibration {})", path, problem.config().source);
+  const std::string header = fmt::format("# Fitted by ttfit fit from {} (calibration {})", path, config.source);
   return models::WriteParameterValues(text, path, values, header, written_to);
+}
+
+}  // namespace
+
+std::string FittedModelYaml(const Problem& problem, const std::vector<double>& full_si, const std::string& written_to) {
+  return FittedYamlOf(problem.config(), problem.model(), full_si, written_to);
+}
+
+std::string FittedBuildModelYaml(const Problem& problem, int b, const std::vector<double>& full_si, const std::string& written_to) {
+  return FittedYamlOf(problem.build_config(b), problem.build_model(b), full_si.empty() ? full_si : problem.BuildParams(full_si, b),
+                      written_to);
 }
 
 std::vector<std::string> ParameterFlags(double value, double std_error, double lower, double upper) {
@@ -139,6 +153,23 @@ std::string FitJson(const Problem& problem, const FitResult& r, const std::pair<
   json per_point = json::object();
   for (size_t i = 0; i < problem.points().size(); ++i) per_point[problem.points()[i].id] = Num(r.rms_error_db_per_point[i]);
   j["rms_error_db"] = {{"overall", Num(r.rms_error_db)}, {"per_point", per_point}};
+  if (problem.joint()) {  // what each build is and which free parameters it holds
+    json builds = json::array();
+    for (int b = 0; b < problem.num_builds(); ++b) {
+      const BuildConfig& bc = problem.config().builds[static_cast<size_t>(b)];
+      const CalibConfig& cfg = problem.build_config(b);
+      json held = json::array(), points = json::array();
+      for (const auto& fp : ps) {
+        if (problem.BuildHolds(b, fp)) held.push_back(fp.name);
+      }
+      for (const auto& pt : problem.points()) {
+        if (pt.build == b) points.push_back(pt.id);
+      }
+      builds.push_back({{"name", bc.name}, {"model", cfg.model_path}, {"dataset", cfg.dataset_path}, {"plan", cfg.plan_path},
+                        {"points", points}, {"parameters", held}, {"fitted_model", "builds/" + bc.name + "/fitted_model.yaml"}});
+    }
+    j["builds"] = builds;
+  }
   j["cost"] = r.cost;
   j["converged"] = r.converged;
   // FitSummary: the termination's name and one line saying why (r.termination, the best start's
@@ -240,19 +271,22 @@ std::string ModalErrorsCsv(const Problem& problem, const FitResult& r) {
 }
 
 std::string FormatSummary(const Problem& problem, const FitResult& r) {
-  std::string s = fmt::format("{:<32} {:>14} {:>12} {:>14}  {}\n", "parameter", "fitted", "std_error", "initial", "unit");
   const auto& ps = problem.parameters();
+  size_t wn = 32, wp = 12;  // a joint fit's names ("path@build", "build/point") are longer
+  for (const auto& fp : ps) wn = std::max(wn, fp.name.size());
+  for (const auto& m : r.modal) wp = std::max(wp, m.id.size());
+  std::string s = fmt::format("{:<{}} {:>14} {:>12} {:>14}  {}\n", "parameter", wn, "fitted", "std_error", "initial", "unit");
   for (size_t i = 0; i < ps.size(); ++i) {
     const auto& fp = ps[i];
-    s += fmt::format("{:<32} {:>14.6g} {:>12.3g} {:>14.6g}  {}\n", fp.name, User(r.value_si[i], fp),
+    s += fmt::format("{:<{}} {:>14.6g} {:>12.3g} {:>14.6g}  {}\n", fp.name, wn, User(r.value_si[i], fp),
                      User(r.std_error_si[i], fp), User(fp.initial_si, fp),
                      fp.user_unit.empty() ? models::SiUnit(fp.quantity) : fp.user_unit);
   }
-  s += fmt::format("\n{:<12} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>9}\n", "point", "speed_rpm", "fn_test",
+  s += fmt::format("\n{:<{}} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>9}\n", "point", wp, "speed_rpm", "fn_test",
                    "fn_model", "zeta_test", "zeta_model", "fn_err%", "zeta_err%", "rms_dB");
   for (size_t i = 0; i < r.modal.size(); ++i) {
     const auto& m = r.modal[i];
-    s += fmt::format("{:<12} {:>10g} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>9.3g}\n", m.id, m.speed_rpm,
+    s += fmt::format("{:<{}} {:>10g} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>9.3g}\n", m.id, wp, m.speed_rpm,
                      Csv(m.fn_test_Hz, "{:.4g}"), Csv(m.fn_model_Hz, "{:.4g}"), Csv(m.zeta_test, "{:.4g}"),
                      Csv(m.zeta_model, "{:.4g}"), Csv(m.fn_error_pct, "{:.2f}"), Csv(m.zeta_error_pct, "{:.2f}"),
                      r.rms_error_db_per_point[i]);
@@ -285,8 +319,13 @@ void WriteFitMat(const std::string& file, const Problem& problem, const FitResul
   const auto& model_ttfrf = r.model_ttfrf;
   data::MatWriter m(file, name);
   m.Text("calib_path", problem.config().source);
-  m.Text("model_path", problem.config().model_path);
-  m.Text("dataset_path", problem.config().dataset_path);
+  std::string models = problem.config().model_path, datasets = problem.config().dataset_path;
+  for (const auto& bc : problem.config().builds) {  // a joint fit: every build's, "; "-separated
+    models += (models.empty() ? "" : "; ") + bc.model_path;
+    datasets += (datasets.empty() ? "" : "; ") + bc.dataset_path;
+  }
+  m.Text("model_path", models);
+  m.Text("dataset_path", datasets);
   m.Text("fit_mode", problem.config().mode == EvalMode::Linear ? "linear" : "time");
   m.Scalar("converged", r.converged ? 1 : 0);
   m.Text("termination", TerminationName(r.summary.termination));
@@ -411,8 +450,16 @@ void WriteFitOutputs(const std::string& dir, const Problem& problem, const FitRe
     }
   }
   // last: a fitted value the model file has no place for throws (naming it) after the fit's
-  // numbers are safe in fit.json
-  WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si, (d / "fitted_model.yaml").string()));
+  // numbers are safe in fit.json. A joint fit: one fitted model per build, in builds/NAME/.
+  if (!problem.joint()) {
+    WriteAtomic(d / "fitted_model.yaml", FittedModelYaml(problem, result.full_params_si, (d / "fitted_model.yaml").string()));
+    return;
+  }
+  for (int b = 0; b < problem.num_builds(); ++b) {
+    const std::filesystem::path bd = d / "builds" / problem.config().builds[static_cast<size_t>(b)].name;
+    std::filesystem::create_directories(bd);
+    WriteAtomic(bd / "fitted_model.yaml", FittedBuildModelYaml(problem, b, result.full_params_si, (bd / "fitted_model.yaml").string()));
+  }
 }
 
 }  // namespace ttfit::calibration

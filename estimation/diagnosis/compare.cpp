@@ -999,6 +999,7 @@ Comparison CompareFiles(const std::string& first, const std::string& dataset, co
   calibration::CalibConfig cfg;
   if (dataset.empty()) {
     cfg = calibration::LoadCalibConfig(first);
+    calibration::RequireSingleBuild(cfg, "ttfit compare");
   } else {
     // MODEL DATA: every point, every tone, the most prominent peak of the lowest speed tracked
     cfg.source = dataset;

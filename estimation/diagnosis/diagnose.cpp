@@ -763,6 +763,7 @@ Stage LoadStage(const std::string& calib_path, const data::Dataset& dataset, con
   const std::string calib_text = ReadText(calib_path, "calibration setup");
   const CalibConfig cfg =
       calibration::ParseCalibConfig(calib_text, calib_path, fs::path(calib_path).parent_path().string());
+  calibration::RequireSingleBuild(cfg, "ttfit diagnose");
   const std::optional<std::string> model_text = calibration::ModelFileText(cfg);
   if (!model_text) throw std::invalid_argument(fmt::format("{}: cannot read the model file", cfg.model_path));
   // a variant is patched as the whole model it stands for (effects add elements to `elements:`)

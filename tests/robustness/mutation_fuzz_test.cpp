@@ -291,8 +291,9 @@ TEST_F(MutationFuzz, ShippedCalibsThroughFitCheck) {
   for (const auto& c : calibs) {
     const std::string dir = (fs::path(kSource) / c).parent_path().string();
     const auto absolute = [&dir](const std::string& text) {
-      static const std::regex file_key(R"((^|\n)(model|dataset|plan): *([^ #\n]+))");
-      return std::regex_replace(text, file_key, "$1$2: " + dir + "/$3");
+      // top-level keys, and a joint CALIB's per-build ones ("  - name: ...\n    model: ...")
+      static const std::regex file_key(R"((^|\n)([ -]*)(model|dataset|plan): *([^ #\n]+))");
+      return std::regex_replace(text, file_key, "$1$2$3: " + dir + "/$4");
     };
     Campaign(c, ".yaml", false, {"fit", "{IN}", "--check"}, "", 12, seed++, absolute);
   }

@@ -191,7 +191,9 @@ INSTANTIATE_TEST_SUITE_P(
         DiffCase{"open_tc_a", {}, {"flow"}},
         DiffCase{"open_tc_b", {}, {"flow"}},
         DiffCase{"open_tc_c", {}, {"flow"}},
-        DiffCase{"open_tc_d", {"converter.capacity_factor"}, {}}),
+        DiffCase{"open_tc_d", {"converter.capacity_factor"}, {}},
+        DiffCase{"cpa_unmodified", {"arc_spring.stiffness", "straight_spring.stiffness", "cpa.order", "cpa.damping"}, {}},
+        DiffCase{"cpa_pinned_cpa", {"arc_spring.stiffness", "straight_spring.stiffness", "cpa.order"}, {}}),  // CPA held
     [](const auto& info) { return info.param.campaign; });
 
 // The chapter-2 dyno: truth shaft mode in the measured 22-23 Hz (section 2.6), baseline at the

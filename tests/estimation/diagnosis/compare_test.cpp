@@ -524,6 +524,10 @@ TEST(CompareJson, RoundTripsEveryShippedCalib) {
       SCOPED_TRACE(path.string());
       ++n;
       const calibration::CalibConfig cfg = calibration::LoadCalibConfig(path.string());
+      if (!cfg.builds.empty()) {  // a joint calibration: each build's compare.json, joint_calibration_test.cpp
+        --n;
+        continue;
+      }
       const calibration::Problem p(cfg, models::LoadModel(cfg.model_path), data::ReadDataset(cfg.dataset_path));
       const Comparison c = Compare(p, Initial(p), CompareOptionsFor(cfg));
       EXPECT_EQ(c.averages, 3);  // every shipped plan: records of three half-overlapping blocks
