@@ -6,6 +6,7 @@
 #include "report/assets.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -1252,11 +1253,38 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
     subtitle = compare ? Escape(fmt::format("model {}, dataset {}, {} mode", FileName(Text(*compare, "model")),
                                             FileName(Text(*compare, "dataset")), Text(fit, "mode")))
                        : Escape(Text(fit, "mode") + " mode");
-    if (compare) {
-      const std::vector<Point> points = ComparePoints(*compare, compare_file);
+    // A joint calibration across builds: each build's compare.json in builds/NAME/, its points
+    // drawn as "NAME/point" (the ids of fit.json)
+    std::vector<Point> joint_points;
+    std::vector<ModalRow> joint_rows;
+    std::vector<std::string> build_names;
+    if (!compare && fit.contains("builds") && fit["builds"].is_array()) {
+      for (const auto& b : fit["builds"]) {
+        const std::string name = Text(b, "name");
+        build_names.push_back(name);
+        const fs::path f = dir / "builds" / name / "compare.json";
+        const std::optional<json> cj = ReadJson(f, false);
+        if (!cj) continue;
+        if (title == "ttfit fit: " + fs::path(label).filename().string()) title = "ttfit fit: " + FileName(Text(*cj, "calib"));
+        for (Point p : ComparePoints(*cj, f)) {
+          p.id = name + "/" + p.id;
+          joint_points.push_back(std::move(p));
+        }
+        for (ModalRow r : ModalFromCompare(*cj, f)) {
+          r.id = name + "/" + r.id;
+          joint_rows.push_back(std::move(r));
+        }
+      }
+      subtitle = Escape(fmt::format("joint calibration of {} builds ({}), {} mode", build_names.size(),
+                                    fmt::join(build_names, ", "), Text(fit, "mode")));
+    }
+    if (compare || !joint_points.empty()) {
+      const std::vector<Point> points = compare ? ComparePoints(*compare, compare_file) : joint_points;
       OverlaySection(page, points,
-                     "The fitted model against the measured TTFRF at every fitted tone (test: dots with ±1 standard "
-                     "deviation from the coherence; model: lines; dotted / dashed lines: the tracked mode of test / model).");
+                     std::string(compare ? "" : "Every build's fitted model against its own measurements (points "
+                                                "named build/point). ") +
+                         "The fitted model against the measured TTFRF at every fitted tone (test: dots with ±1 standard "
+                         "deviation from the coherence; model: lines; dotted / dashed lines: the tracked mode of test / model).");
       ResidualMapSection(page, points);
     } else {
       page.Html("<p class=\"note\">No compare.json in this folder (written by an older ttfit fit): no test-against-model "
@@ -1268,8 +1296,8 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
       zeta_t = Number(fit["targets"], "zeta_pct");
     }
     std::vector<ModalRow> rows = ModalFromFit(fit, fit_file);
-    if (compare) {  // the standard errors of the errors come from compare
-      const std::vector<ModalRow> c = ModalFromCompare(*compare, compare_file);
+    if (compare || !joint_rows.empty()) {  // the standard errors of the errors come from compare
+      const std::vector<ModalRow> c = compare ? ModalFromCompare(*compare, compare_file) : joint_rows;
       for (size_t i = 0; i < rows.size() && i < c.size(); ++i) {
         if (rows[i].id == c[i].id) rows[i].fn_err_se = c[i].fn_err_se, rows[i].zeta_err_se = c[i].zeta_err_se;
       }

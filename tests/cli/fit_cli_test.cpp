@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -152,6 +153,52 @@ TEST(CliFit, CheckValidatesWithoutSolvingOrWriting) {
   EXPECT_EQ(RunCommand(std::string(TTFIT_BINARY) + " fit " + bad.string() + " --check", &log), 2) << log;
   EXPECT_NE(log.find("polish: a time-domain polish needs 'plan:'"), std::string::npos) << log;
   fs::remove(bad);
+}
+
+// A joint calibration across builds (configs/campaigns/cpa_study_joint): --check gives its size,
+// the fit writes the joint files and builds/NAME/ with each build's fitted model (loadable),
+// compare.json and residuals.csv; `ttfit report` draws every build's points; the commands of one
+// model and one dataset refuse the joint CALIB with one line, exit 2, nothing written.
+TEST(CliFit, JointCalibrationAcrossBuilds) {
+  const fs::path root = TTFIT_SOURCE_DIR;
+  const std::string calib = (root / "configs/campaigns/cpa_study_joint/calibrate.yaml").string();
+  const std::string bin = TTFIT_BINARY;
+  const fs::path out = Temp("joint");
+  std::string log;
+  ASSERT_EQ(RunCommand(bin + " fit " + calib + " --check", &log), 0) << log;
+  EXPECT_EQ(log, calib + ": valid: joint calibration of 3 builds, 8 free parameters, 10 points, 422 residuals\n");
+  ASSERT_EQ(RunCommand(bin + " fit " + calib + " --quiet --out " + out.string(), &log), 0) << log;
+  EXPECT_NE(log.find("straight_spring.stiffness@pinned_cpa"), std::string::npos) << log;
+  for (const char* f : {"fit.json", "fit.mat", "parameters.csv", "modal_errors.csv", "manifest.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "fitted_model.yaml"));
+  for (const char* b : {"unmodified", "pinned_cpa", "pinned_damper"}) {
+    for (const char* f : {"fitted_model.yaml", "compare.json", "residuals.csv"}) {
+      EXPECT_TRUE(fs::exists(out / "builds" / b / f)) << b << "/" << f;
+    }
+    EXPECT_EQ(RunCommand(bin + " modes " + (out / "builds" / b / "fitted_model.yaml").string() + " --speed 1200", &log), 0) << b << log;
+    // each build's compare.json is what `ttfit compare` of that build gives
+    std::ifstream in(out / "builds" / b / "compare.json");
+    const auto c = nlohmann::json::parse(in);
+    EXPECT_EQ(c["format"], "ttfit-compare");
+    EXPECT_GT(c["points"].size(), 0u);
+  }
+  const fs::path html = Temp("joint_report.html");
+  ASSERT_EQ(RunCommand(bin + " report " + out.string() + " --out " + html.string(), &log), 0) << log;
+  const std::string page = ttfit::testing::ReadFile(html);
+  EXPECT_NE(page.find("joint calibration of 3 builds (unmodified, pinned_cpa, pinned_damper)"), std::string::npos);
+  EXPECT_NE(page.find("pinned_cpa/2100rpm"), std::string::npos);
+  EXPECT_NE(page.find("pinned_damper/600rpm"), std::string::npos);
+  // one model and one dataset only
+  const fs::path never = Temp("joint_never");
+  for (const std::string& cmd : {bin + " compare " + calib + " --out " + never.string(), bin + " diagnose " + calib + " --out " + never.string()}) {
+    EXPECT_EQ(RunCommand(cmd, &log), 2) << cmd << "\n" << log;
+    EXPECT_NE(log.find("takes a CALIB of one model and one dataset"), std::string::npos) << log;
+    EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+    EXPECT_FALSE(fs::exists(never));
+  }
+  fs::remove_all(out);
+  fs::remove(html);
+  fs::remove_all(Temp("joint_report_figures"));
 }
 
 }  // namespace
