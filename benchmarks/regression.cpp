@@ -85,27 +85,48 @@ json FitCase(const fs::path& calib, bool polished) {
   calibration::CalibConfig cfg = calibration::LoadCalibConfig(calib.string());
   if (!polished) cfg.polish.enabled = false;
   cfg.solver.progress = false;
-  const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+  const bool joint = !cfg.builds.empty();
   bench::Stopwatch sw;
-  const calibration::FitOutcome out = calibration::Fit(cfg, models::LoadModel(cfg.model_path), ds);
+  const calibration::FitOutcome out =
+      joint ? calibration::Fit(cfg, calibration::LoadBuilds(cfg))
+            : calibration::Fit(cfg, models::LoadModel(cfg.model_path), data::ReadDataset(cfg.dataset_path));
   const double seconds = sw.Seconds();
   const auto& p = *out.problem;
   const auto& r = out.result;
   json figures = json::object();
-  const fs::path truth_file = calib.parent_path() / "truth.yaml";
-  if (fs::exists(truth_file)) {
-    const models::Model truth = models::LoadModel(truth_file.string());
+  // the truth of each build: the campaign's truth.yaml, or for a joint CALIB the truth file
+  // named by the synth sidecar of each build's dataset (DATA.truth.yaml: "truth_file: PATH",
+  // relative to the project)
+  std::vector<std::optional<models::Model>> truths;
+  for (int b = 0; b < p.num_builds(); ++b) {
+    fs::path t = calib.parent_path() / "truth.yaml";
+    if (joint) {
+      t.clear();
+      std::ifstream in(fs::path(p.build_config(b).dataset_path).replace_extension(".truth.yaml"));
+      for (std::string line; std::getline(in, line);) {
+        if (line.rfind("truth_file: ", 0) == 0) t = kRoot / line.substr(12);
+      }
+    }
+    truths.push_back(!t.empty() && fs::exists(t) ? std::optional<models::Model>(models::LoadModel(t.string())) : std::nullopt);
+  }
+  {
     double worst = 0;
     bool any = false;
     for (size_t j = 0; j < p.parameters().size(); ++j) {
-      const auto& fp = p.parameters()[j];
+      calibration::FreeParameter fp = p.parameters()[j];
+      int b = 0;
+      while (b + 1 < p.num_builds() && !p.BuildHolds(b, fp)) ++b;
+      if (!truths[static_cast<size_t>(b)]) continue;
+      const models::Model& truth = *truths[static_cast<size_t>(b)];
+      const std::string name = fp.name;
+      fp.name = fp.name.substr(0, fp.name.find('@'));  // a per-build parameter's path
       const std::optional<double> t = TruthOf(truth, fp);
       if (!t) continue;
       double scale = std::abs(*t);
       if (fp.table_x) scale = TableScale(truth, fp.name.substr(0, fp.name.find('[')));
       if (!(scale > 0)) continue;
       const double err = 100 * (r.value_si[j] - *t) / scale;
-      figures[fp.name + "_error_pct"] = err;
+      figures[name + "_error_pct"] = err;
       worst = std::max(worst, std::abs(err));
       any = true;
     }

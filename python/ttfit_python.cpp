@@ -314,11 +314,17 @@ Dataset VirtualTest(const Model& m, const std::string& plan_path, int threads) {
 py::object Fit(const std::string& calib_path, const std::optional<std::string>& out, py::object progress, bool quiet) {
   calibration::CalibConfig cfg = calibration::LoadCalibConfig(calib_path);
   if (quiet) cfg.solver.progress = false;
-  models::Model model = models::LoadModel(cfg.model_path);
-  data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   LongCall call(std::move(progress));
   Observer obs(call);
-  calibration::FitOutcome o = call.Run([&] { return calibration::Fit(cfg, std::move(model), std::move(ds), {}, &obs); });
+  calibration::FitOutcome o;
+  if (!cfg.builds.empty()) {  // a joint calibration across builds
+    std::vector<calibration::BuildInput> builds = calibration::LoadBuilds(cfg);
+    o = call.Run([&] { return calibration::Fit(cfg, std::move(builds), {}, &obs); });
+  } else {
+    models::Model model = models::LoadModel(cfg.model_path);
+    data::Dataset ds = data::ReadDataset(cfg.dataset_path);
+    o = call.Run([&] { return calibration::Fit(cfg, std::move(model), std::move(ds), {}, &obs); });
+  }
   if (out) calibration::WriteFitOutputs(*out, o);
   return Json(o.linear_result ? calibration::FitJson(*o.problem, o.result, {o.linear_problem.get(), &*o.linear_result})
                               : calibration::FitJson(*o.problem, o.result));
@@ -327,6 +333,7 @@ py::object Fit(const std::string& calib_path, const std::optional<std::string>& 
 py::object Diagnose(const std::string& calib_path, int jobs, py::object progress) {
   if (jobs < 1) throw std::invalid_argument(fmt::format("diagnose: jobs must be >= 1 (got {})", jobs));
   const calibration::CalibConfig cfg = calibration::LoadCalibConfig(calib_path);
+  calibration::RequireSingleBuild(cfg, "ttfit.diagnose");
   const data::Dataset ds = data::ReadDataset(cfg.dataset_path);
   diagnosis::DiagnoseOptions opt;
   opt.jobs = jobs;

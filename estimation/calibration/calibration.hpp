@@ -426,6 +426,9 @@ class Problem {
   std::vector<Build> builds_;
   int n_residuals_ = 0, n_data_residuals_ = 0;
   void ApplyInitialValues();          // initial_from, then initial_si; then the scales
+  // The model must evaluate at the initial values (linear mode; time mode with jacobian: linear,
+  // its describing-function model); throws as the constructor documents.
+  void CheckInitialValuesEvaluate() const;
   const ObjectiveConfig& ObjectiveOf(const PointData& pt) const;  // its build's (joint) or the CALIB's
   void LayOutRegularization();        // n_residuals_ from n_data_residuals_ and the penalties
   std::vector<std::string> warnings_;

@@ -312,6 +312,45 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     }
   }
   if (c.parameters.empty() && c.tables.empty()) root.Fail("nothing to fit: give 'parameters:' and/or 'tables:'");
+  if (builds) {
+    // A path is one entry, shared by its builds; several entries for one path only as one value
+    // per build each (per_build) for builds no other entry names: else bounds, scale or prior
+    // would silently merge.
+    auto check_unique = [&](const std::string& path, const std::string& where, const std::vector<std::string>& names, bool per_build,
+                            const std::string& other_where, const std::vector<std::string>& other_names, bool other_per_build) {
+      const auto all = [&](const std::vector<std::string>& v) {
+        std::vector<std::string> out;
+        if (v.empty()) {
+          for (const auto& bc : c.builds) out.push_back(bc.name);
+        } else {
+          out = v;
+        }
+        return out;
+      };
+      const auto a = all(names), b = all(other_names);
+      const bool overlap = std::any_of(a.begin(), a.end(), [&](const std::string& n) { return std::find(b.begin(), b.end(), n) != b.end(); });
+      if (overlap || !per_build || !other_per_build) {
+        throw std::invalid_argument(fmt::format("{}: path: '{}' is also listed at {}; a shared parameter is one entry (several "
+                                                "entries for one path only with per_build: true and builds: naming different "
+                                                "builds)",
+                                                where, path, other_where));
+      }
+    };
+    for (size_t i = 0; i < c.parameters.size(); ++i) {
+      for (size_t k = 0; k < i; ++k) {
+        const auto& p = c.parameters[i];
+        const auto& q = c.parameters[k];
+        if (p.path == q.path) check_unique(p.path, p.where, p.builds, p.per_build, q.where, q.builds, q.per_build);
+      }
+    }
+    for (size_t i = 0; i < c.tables.size(); ++i) {
+      for (size_t k = 0; k < i; ++k) {
+        const auto& p = c.tables[i];
+        const auto& q = c.tables[k];
+        if (p.prefix == q.prefix) check_unique(p.prefix, p.where, p.builds, p.per_build, q.where, q.builds, q.per_build);
+      }
+    }
+  }
   if (auto o = root.Optional("objective")) c.objective = ParseObjective(*o);
   if (auto m = root.Optional("mode")) {
     const std::string s = m->Scalar();
@@ -467,7 +506,7 @@ CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b) {
   for (auto& pc : c.parameters) pc.where += in_build;
   for (auto& tc : c.tables) tc.where += in_build;
   if (c.parameters.empty() && c.tables.empty()) {
-    throw std::invalid_argument(fmt::format("{}: {}: build '{}' holds no free parameter or table", joint.source, bc.where, bc.name));
+    throw std::invalid_argument(fmt::format("{}: build '{}' holds no free parameter or table", bc.where, bc.name));
   }
   return c;
 }

@@ -590,36 +590,7 @@ Problem::Problem(const CalibConfig& config, models::Model model, data::Dataset d
     Bad(fmt::format("{}: {} residuals cannot determine {} parameters; widen the bands or add points", src,
                     n_data_residuals_, num_parameters()));
   }
-  // the model must evaluate at the initial values (linear mode; a time-mode evaluation costs a
-  // whole virtual test, so there only the plan is validated against the model)
-  if (config_.mode == EvalMode::Linear) {
-    const std::vector<double> u0 = InitialScaled();
-    const std::vector<double> full = FullParams(u0.data());
-    for (size_t p = 0; p < points_.size(); ++p) {
-      try {
-        (void)ModelTtfrf(full, static_cast<int>(p));
-      } catch (const std::invalid_argument&) {
-        throw;  // bad parameter values: the model's own one-line message
-      } catch (const std::exception& e) {
-        RecordFailure(static_cast<int>(p), full, e.what());
-        throw models::ComputationError(
-            fmt::format("{}: the model cannot be evaluated at the initial values: {}", src, first_failure()->ToString()));
-      }
-    }
-    clear_failures();
-  } else if (config_.solver.jacobian == JacobianKind::Linear) {
-    const std::vector<double> u0 = InitialScaled();
-    const std::vector<double> full = FullParams(u0.data());
-    for (size_t p = 0; p < points_.size(); ++p) {
-      try {
-        (void)ModelTtfrf(full, static_cast<int>(p), /*linear=*/true);
-      } catch (const std::exception& e) {
-        Bad(fmt::format("{}: solver.jacobian: 'linear' takes the Jacobian from the describing-function model, which "
-                        "cannot be evaluated at the initial values ({}); use jacobian: parallel",
-                        src, e.what()));
-      }
-    }
-  }
+  if (!config_.part_of_joint) CheckInitialValuesEvaluate();  // a joint problem checks its own start
 }
 
 std::vector<BuildInput> LoadBuilds(const CalibConfig& config) {
@@ -648,6 +619,7 @@ Problem::Problem(const CalibConfig& config, std::vector<BuildInput> inputs) : co
   std::map<std::string, int> by_name;  // joint parameter of each name
   std::set<int> knots;                 // joint parameters that are table knots
   std::vector<std::string> first_build;  // the build each joint parameter was first found in
+  std::vector<std::pair<int, std::string>> differing;  // shared parameters whose builds' models differ
   int offset = 0;
   for (size_t b = 0; b < config_.builds.size(); ++b) {
     const BuildConfig& bc = config_.builds[b];
@@ -689,10 +661,10 @@ Problem::Problem(const CalibConfig& config, std::vector<BuildInput> inputs) : co
                         src, fp.name, first, bc.name, jp.quantity != fp.quantity ? "quantity" : "knot speed"));
       }
       if (std::abs(jp.initial_si - fp.initial_si) > 1e-12 * std::max(std::abs(jp.initial_si), std::abs(fp.initial_si))) {
-        warnings_.push_back(fmt::format("'{}' is shared by builds '{}' and '{}', whose models differ ({} and {}): the fit starts "
-                                        "from build '{}''s value",
-                                        fp.name, first, bc.name, UserText(jp.initial_si, jp.user_unit, jp.quantity),
-                                        UserText(fp.initial_si, fp.user_unit, fp.quantity), first));
+        differing.push_back({it->second, fmt::format("'{}' is shared by builds '{}' and '{}', whose models differ ({} and {}): "
+                                                     "the fit starts from the value of build '{}'",
+                                                     fp.name, first, bc.name, UserText(jp.initial_si, jp.user_unit, jp.quantity),
+                                                     UserText(fp.initial_si, fp.user_unit, fp.quantity), first)});
       }
       jp.shared_indices.push_back(fp.index);
       jp.points.insert(jp.points.end(), fp.points.begin(), fp.points.end());
@@ -706,7 +678,19 @@ Problem::Problem(const CalibConfig& config, std::vector<BuildInput> inputs) : co
     for (const auto& g : sub.table_groups_) {
       TableGroup jg = g;
       jg.knots = mapped(g.knots);
-      const bool known = std::any_of(table_groups_.begin(), table_groups_.end(), [&](const TableGroup& t) { return t.knots == jg.knots; });
+      bool known = false;
+      for (const TableGroup& t : table_groups_) {
+        const bool overlap = std::any_of(jg.knots.begin(), jg.knots.end(), [&](int k) {
+          return std::find(t.knots.begin(), t.knots.end(), k) != t.knots.end();
+        });
+        if (overlap && t.knots != jg.knots) {  // a shared table must be the same table in every build
+          const auto& fp = params_[static_cast<size_t>(jg.knots.front())];
+          Bad(fmt::format("{}: builds: the table '{}' has other free knots in build '{}' than in build '{}'; share it only "
+                          "where the tables agree (builds: [...]) or fit it per build (per_build: true)",
+                          src, fp.name.substr(0, fp.name.rfind('[')), bc.name, first_build[static_cast<size_t>(jg.knots.front())]));
+        }
+        known = known || overlap;
+      }
       if (!known) table_groups_.push_back(std::move(jg));
     }
     for (const auto& o : sub.knot_orders_) {
@@ -737,11 +721,51 @@ Problem::Problem(const CalibConfig& config, std::vector<BuildInput> inputs) : co
     std::sort(fp.points.begin(), fp.points.end());
     fp.points.erase(std::unique(fp.points.begin(), fp.points.end()), fp.points.end());
   }
+  std::vector<double> first_initial;
+  for (const auto& fp : params_) first_initial.push_back(fp.initial_si);
   ApplyInitialValues();
+  for (const auto& [j, text] : differing) {  // unless initial_from or a start value replaced it
+    if (params_[static_cast<size_t>(j)].initial_si == first_initial[static_cast<size_t>(j)]) warnings_.push_back(text);
+  }
   LayOutRegularization();
   if (n_data_residuals_ < num_parameters()) {
     Bad(fmt::format("{}: {} residuals of all builds cannot determine {} parameters; widen the bands or add points", src,
                     n_data_residuals_, num_parameters()));
+  }
+  CheckInitialValuesEvaluate();
+}
+
+void Problem::CheckInitialValuesEvaluate() const {
+  const std::string& src = config_.source;
+  // the model must evaluate at the initial values (linear mode; a time-mode evaluation costs a
+  // whole virtual test, so there only the plan is validated against the model)
+  if (config_.mode == EvalMode::Linear) {
+    const std::vector<double> u0 = InitialScaled();
+    const std::vector<double> full = FullParams(u0.data());
+    for (size_t p = 0; p < points_.size(); ++p) {
+      try {
+        (void)ModelTtfrf(full, static_cast<int>(p));
+      } catch (const std::invalid_argument&) {
+        throw;  // bad parameter values: the model's own one-line message
+      } catch (const std::exception& e) {
+        RecordFailure(static_cast<int>(p), full, e.what());
+        throw models::ComputationError(
+            fmt::format("{}: the model cannot be evaluated at the initial values: {}", src, first_failure()->ToString()));
+      }
+    }
+    clear_failures();
+  } else if (config_.solver.jacobian == JacobianKind::Linear) {
+    const std::vector<double> u0 = InitialScaled();
+    const std::vector<double> full = FullParams(u0.data());
+    for (size_t p = 0; p < points_.size(); ++p) {
+      try {
+        (void)ModelTtfrf(full, static_cast<int>(p), /*linear=*/true);
+      } catch (const std::exception& e) {
+        Bad(fmt::format("{}: solver.jacobian: 'linear' takes the Jacobian from the describing-function model, which "
+                        "cannot be evaluated at the initial values ({}); use jacobian: parallel",
+                        src, e.what()));
+      }
+    }
   }
 }
 

@@ -166,12 +166,12 @@ TEST(CliFit, JointCalibrationAcrossBuilds) {
   const fs::path out = Temp("joint");
   std::string log;
   ASSERT_EQ(RunCommand(bin + " fit " + calib + " --check", &log), 0) << log;
-  EXPECT_EQ(log, calib + ": valid: joint calibration of 3 builds, 8 free parameters, 10 points, 422 residuals\n");
+  EXPECT_EQ(log, calib + ": valid: joint calibration of 4 builds, 8 free parameters, 14 points, 649 residuals\n");
   ASSERT_EQ(RunCommand(bin + " fit " + calib + " --quiet --out " + out.string(), &log), 0) << log;
   EXPECT_NE(log.find("straight_spring.stiffness@pinned_cpa"), std::string::npos) << log;
   for (const char* f : {"fit.json", "fit.mat", "parameters.csv", "modal_errors.csv", "manifest.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "fitted_model.yaml"));
-  for (const char* b : {"unmodified", "pinned_cpa", "pinned_damper"}) {
+  for (const char* b : {"unmodified", "pinned_cpa", "pinned_straight_spring", "pinned_damper"}) {
     for (const char* f : {"fitted_model.yaml", "compare.json", "residuals.csv"}) {
       EXPECT_TRUE(fs::exists(out / "builds" / b / f)) << b << "/" << f;
     }
@@ -185,7 +185,7 @@ TEST(CliFit, JointCalibrationAcrossBuilds) {
   const fs::path html = Temp("joint_report.html");
   ASSERT_EQ(RunCommand(bin + " report " + out.string() + " --out " + html.string(), &log), 0) << log;
   const std::string page = ttfit::testing::ReadFile(html);
-  EXPECT_NE(page.find("joint calibration of 3 builds (unmodified, pinned_cpa, pinned_damper)"), std::string::npos);
+  EXPECT_NE(page.find("joint calibration of 4 builds (unmodified, pinned_cpa, pinned_straight_spring, pinned_damper)"), std::string::npos);
   EXPECT_NE(page.find("pinned_cpa/2100rpm"), std::string::npos);
   EXPECT_NE(page.find("pinned_damper/600rpm"), std::string::npos);
   // one model and one dataset only

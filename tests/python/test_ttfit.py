@@ -152,6 +152,21 @@ def test_virtual_test_of_a_linear_model_measures_its_frf():
     np.testing.assert_allclose(p["ttfrf"], m.frf(p["frequency_Hz"])["magnitude"], rtol=1e-5)
 
 
+def test_joint_fit_equals_ttfit_fit_and_diagnose_refuses_it(tmp_path):
+    calib = os.path.join(SRC, "configs", "campaigns", "cpa_study_joint", "calibrate.yaml")
+    r = cli("fit", calib, "--out", str(tmp_path / "cli"), "--quiet")
+    assert r.returncode == 0, r.stderr
+    want = json.load(open(tmp_path / "cli" / "fit.json"))
+    got = ttfit.fit(calib, out=str(tmp_path / "py"), quiet=True)
+    assert [b["name"] for b in got["builds"]] == [b["name"] for b in want["builds"]]
+    assert "straight_spring.stiffness@pinned_cpa" in got["parameters"]
+    for name, p in want["parameters"].items():
+        assert got["parameters"][name]["value"] == pytest.approx(p["value"], rel=1e-9), name
+    assert os.path.exists(tmp_path / "py" / "builds" / "pinned_cpa" / "fitted_model.yaml")
+    with pytest.raises(ValueError, match="ttfit.diagnose takes a CALIB of one model and one dataset"):
+        ttfit.diagnose(calib)
+
+
 def test_fit_equals_ttfit_fit_and_reports_progress(tmp_path):
     calib = os.path.join(CAMPAIGN, "calibrate.yaml")
     r = cli("fit", calib, "--out", str(tmp_path / "cli"), "--quiet")

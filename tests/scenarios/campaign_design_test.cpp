@@ -193,6 +193,7 @@ INSTANTIATE_TEST_SUITE_P(
         DiffCase{"open_tc_c", {}, {"flow"}},
         DiffCase{"open_tc_d", {"converter.capacity_factor"}, {}},
         DiffCase{"cpa_unmodified", {"arc_spring.stiffness", "straight_spring.stiffness", "cpa.order", "cpa.damping"}, {}},
+        DiffCase{"cpa_pinned_straight_spring", {"arc_spring.stiffness", "cpa.order", "cpa.damping"}, {}},
         DiffCase{"cpa_pinned_cpa", {"arc_spring.stiffness", "straight_spring.stiffness", "cpa.order"}, {}}),  // CPA held
     [](const auto& info) { return info.param.campaign; });
 

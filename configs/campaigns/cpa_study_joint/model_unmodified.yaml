@@ -2,7 +2,8 @@
 # CPA as built, nominal values (Table 3.1: arc spring 43 Nm/deg, straight spring 55 Nm/deg with
 # 5 Nm friction, CPA design order 2) with the CPA's viscous damping as a table of speed (knots at
 # the test speeds, all started at the nominal 0.002 Nm s/rad). The other builds are variants of
-# this file: model_pinned_cpa.yaml (B) and model_pinned_damper.yaml (D).
+# this file: model_pinned_cpa.yaml (B), model_pinned_straight_spring.yaml (C) and
+# model_pinned_damper.yaml (D).
 model: cpa_study_unmodified
 description: CPA study build A (unmodified), CPA damping as a table of speed, nominal values
 nodes:

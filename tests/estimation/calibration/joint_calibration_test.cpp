@@ -77,14 +77,14 @@ std::string JointYaml(const std::string& params, const std::string& extra = "") 
 TEST(JointProblem, ResidualsAreEachBuildsOwnAtTheSameValues) {
   const CalibConfig c = Quiet(LoadCalibConfig(kJoint));
   const Problem joint(c, LoadBuilds(c));
-  ASSERT_EQ(joint.num_builds(), 3);
+  ASSERT_EQ(joint.num_builds(), 4);
   std::vector<double> u = joint.InitialScaled();
   const auto lo = joint.LowerScaled(), hi = joint.UpperScaled();
   for (size_t j = 0; j < u.size(); ++j) u[j] += 0.3 * (hi[j] - u[j]) * (j % 2 ? 1 : 0.5);  // off the start, inside
   std::vector<double> r(static_cast<size_t>(joint.num_residuals()));
   ASSERT_TRUE(joint.Residuals(u.data(), r.data()));
   int data = 0;
-  for (int b = 0; b < 3; ++b) {
+  for (int b = 0; b < joint.num_builds(); ++b) {
     const std::string name = c.builds[static_cast<size_t>(b)].name;
     CalibConfig bc = BuildCalibConfig(c, static_cast<size_t>(b));
     const Problem own(bc, models::LoadModel(bc.model_path), data::ReadDataset(bc.dataset_path));
@@ -114,17 +114,18 @@ TEST(JointProblem, ResidualsAreEachBuildsOwnAtTheSameValues) {
     data += own.num_data_residuals();
   }
   EXPECT_EQ(joint.num_data_residuals(), data);
-  // the CPA's order and damping knots are one parameter each for builds A and D; the arc spring
-  // one for A and B; the straight spring one per build
+  // the CPA's order and damping knots are one parameter each for builds A, C and D; the arc
+  // spring one for A, B and C; the straight spring one per build (A, B)
   std::vector<std::string> names;
   for (const auto& fp : joint.parameters()) names.push_back(fp.name);
   EXPECT_EQ(names, (std::vector<std::string>{"cpa.order", "arc_spring.stiffness", "straight_spring.stiffness@unmodified",
                                              "cpa.damping[0]", "cpa.damping[1]", "cpa.damping[2]", "cpa.damping[3]",
                                              "straight_spring.stiffness@pinned_cpa"}));
-  EXPECT_EQ(joint.parameters()[0].shared_indices.size(), 1u);     // order: A and D
+  EXPECT_EQ(joint.parameters()[0].shared_indices.size(), 2u);     // order: A, C and D
+  EXPECT_EQ(joint.parameters()[1].shared_indices.size(), 2u);     // arc spring: A, B and C
   EXPECT_EQ(joint.parameters()[2].shared_indices.size(), 0u);     // A's own straight spring
   EXPECT_TRUE(joint.BuildHolds(0, joint.parameters()[0]) && !joint.BuildHolds(1, joint.parameters()[0]) &&
-              joint.BuildHolds(2, joint.parameters()[0]));
+              joint.BuildHolds(2, joint.parameters()[0]) && joint.BuildHolds(3, joint.parameters()[0]));
 }
 
 // A joint CALIB of one build is the plain CALIB: the same fit, value for value.
@@ -149,14 +150,15 @@ TEST(JointProblem, OneBuildFitsAsThePlainCalib) {
   EXPECT_EQ(b.result.modal.front().id, "D/600rpm");
 }
 
-// The shipped campaign: builds A (unmodified), B (CPA pinned, its own straight spring) and D
-// (damper pinned) fitted together recover what the truths hide (configs/campaigns/cpa_unmodified,
-// cpa_pinned_cpa and cpa_pinned_damper truth.yaml): the CPA's order 1.95 and damping table
+// The shipped campaign: builds A (unmodified), B (CPA pinned, its own straight spring), C
+// (straight spring pinned) and D (damper pinned) fitted together recover what the truths hide
+// (configs/campaigns/cpa_unmodified, cpa_pinned_cpa, cpa_pinned_straight_spring and
+// cpa_pinned_damper truth.yaml): the CPA's order 1.95 and damping table
 // 0.001/0.003/0.002/0.003 Nm s/rad (the goal: 15 %), the shared arc spring 48 Nm/deg and
 // the straight springs 58 (A) and 70 (B) Nm/deg. The data come from the time-domain virtual test
 // with 5 Nm friction on the straight spring, which the linear fit sees through its describing
-// function: 2 % for the stiffnesses holds that bias (measured 0.2-0.5 %). With A's data beside
-// D's, every damping knot is known at least as well as from D alone.
+// function: 2 % for the stiffnesses holds that bias (measured 0.005-0.3 %). With A's and C's
+// data beside D's, every damping knot is known at least as well as from D alone.
 TEST(JointCampaign, RecoversTheSharedCpaDampingAndEachBuildsStraightSpring) {
   const CalibConfig c = Quiet(LoadCalibConfig(kJoint));
   const FitOutcome out = Fit(c, LoadBuilds(c));
@@ -185,6 +187,24 @@ TEST(JointCampaign, RecoversTheSharedCpaDampingAndEachBuildsStraightSpring) {
   }
   // the correlations of all eight, shared and per build, are reported
   EXPECT_EQ(out.result.correlation.rows(), 8);
+}
+
+// A joint fit.json is a joint CALIB's initial_from (names "path@build" included): the fit
+// starts at that optimum and stays there.
+TEST(JointCampaign, InitialFromAJointFit) {
+  const CalibConfig c = Quiet(LoadCalibConfig(kJoint));
+  const FitOutcome first = Fit(c, LoadBuilds(c));
+  const fs::path dir = fs::temp_directory_path() / ("ttfit_joint_initial_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  WriteFitOutputs(dir.string(), first);
+  CalibConfig again = c;
+  again.initial_from = (dir / "fit.json").string();
+  const Problem p(again, LoadBuilds(again));
+  ASSERT_EQ(p.parameters().size(), first.result.value_si.size());
+  for (size_t j = 0; j < p.parameters().size(); ++j) {
+    EXPECT_DOUBLE_EQ(p.parameters()[j].initial_si, first.result.value_si[j]) << p.parameters()[j].name;
+  }
+  fs::remove_all(dir);
 }
 
 // Every file a joint fit writes reads back: fit.json (with its builds), and each build's fitted
@@ -249,6 +269,31 @@ TEST(JointCalib, BadSetupsAreOneLineErrors) {
                         "  - {path: arc_spring.stiffness, lower: 30 Nm/deg, upper: 70 Nm/deg, builds: [unmodified]}\n"),
               "build 'pinned_damper' holds no free parameter");
   ExpectError(JointYaml(ok_params, "mode: time\n"), "mode 'time' needs 'plan:' in every build");
+  // one path, two entries: only as one value per build for different builds
+  ExpectError(JointYaml("parameters:\n  - {path: cpa.order, lower: 1.8, upper: 2.1, builds: [unmodified]}\n"
+                        "  - {path: cpa.order, lower: 1.9, upper: 2.0, builds: [pinned_damper]}\n"),
+              "path: 'cpa.order' is also listed at");
+  // a shared table must be the same table in each build (here build A's has three knots)
+  {
+    const fs::path dir = fs::temp_directory_path() / ("ttfit_joint_bad_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string src = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/cpa_study_joint/model_unmodified.yaml";
+    std::ifstream in(src);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string four = "speed: [600 rpm, 1200 rpm, 1800 rpm, 2100 rpm]", three = "speed: [600 rpm, 1200 rpm, 1800 rpm]";
+    ASSERT_NE(text.find(four), std::string::npos);
+    text.replace(text.find(four), four.size(), three);
+    const std::string d4 = "0.002 Nm s/rad, 0.002 Nm s/rad, 0.002 Nm s/rad, 0.002 Nm s/rad";
+    ASSERT_NE(text.find(d4), std::string::npos);
+    text.replace(text.find(d4), d4.size(), "0.002 Nm s/rad, 0.002 Nm s/rad, 0.002 Nm s/rad");
+    std::ofstream(dir / "three_knots.yaml") << text;
+    ExpectError("builds:\n  - {name: A3, model: " + (dir / "three_knots.yaml").string() +
+                    ", dataset: ../../../datasets/cpa_unmodified.h5}\n"
+                    "  - {name: pinned_damper, model: model_pinned_damper.yaml, dataset: ../../../datasets/cpa_pinned_damper.h5}\n"
+                    "tables:\n  - {path: cpa.damping, lower: 1e-5 Nm s/rad, upper: 0.05 Nm s/rad, scale: log, smoothness: 1}\n",
+                "the table 'cpa.damping' has other free knots in build 'pinned_damper' than in build 'A3'");
+    fs::remove_all(dir);
+  }
   try {  // per_build and builds belong to joint CALIBs
     (void)ParseCalibConfig("model: m.yaml\ndataset: d.h5\nparameters:\n  - {path: a, lower: 1, upper: 2, per_build: true}\n",
                            "one.yaml", ".");
