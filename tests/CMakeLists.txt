@@ -16,6 +16,11 @@ endforeach()
 list(REMOVE_DUPLICATES TTFIT_TEST_DIRS)
 foreach(d ${TTFIT_TEST_DIRS})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${d})
+  # The sanitized build runs only the suites not labelled `slow` (scripts/check): the slow ones
+  # are not compiled there at all, which saves their sanitized build time.
+  if(TTFIT_SANITIZE AND rel MATCHES "${TTFIT_SLOW_TEST_DIRS}")
+    continue()
+  endif()
   string(REPLACE "/" "_" name "${rel}")
   file(GLOB srcs CONFIGURE_DEPENDS ${d}/*_test.cpp ${d}/*_helpers.cpp)
   if(rel MATCHES "^(scenarios/diagnosis|estimation/diagnosis)$")  # measurements made from models
