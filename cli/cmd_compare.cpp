@@ -27,8 +27,45 @@ struct CompareArgs {
   bool force = false;
 };
 
+// A joint calibration (CALIB builds:): every build at the joint start values, each build's
+// summary, and with --out DIR/builds/NAME/compare.json and residuals.csv.
+int RunJointCompare(const CompareArgs& a, const calibration::CalibConfig& cfg) {
+  if (!a.model.empty()) {
+    throw std::invalid_argument(fmt::format("{}: --model: a joint calibration has one model per build; compare a fitted build "
+                                            "with its own CALIB and --model DIR/builds/NAME/fitted_model.yaml (a joint fit "
+                                            "writes each build's compare.json there already)",
+                                            cfg.source));
+  }
+  std::optional<OutputFolder> folder;
+  if (!a.out.empty()) {
+    std::vector<std::string> inputs = {a.first, cfg.initial_from};
+    for (const auto& b : cfg.builds) inputs.insert(inputs.end(), {b.model_path, b.dataset_path, b.plan_path});
+    CheckOutputFolderHoldsNoInput("--out", a.out, inputs);
+    folder.emplace(a.out, "compare", a.force);
+    folder->AddInputs(inputs);
+  }
+  const calibration::Problem joint(cfg, calibration::LoadBuilds(cfg));
+  const std::vector<double> u0 = joint.InitialScaled();
+  const std::vector<double> full = joint.FullParams(u0.data());
+  for (int b = 0; b < joint.num_builds(); ++b) {
+    const std::string& name = cfg.builds[static_cast<size_t>(b)].name;
+    const diagnosis::Comparison c = diagnosis::CompareBuild(joint, full, b);
+    if (!a.quiet) std::fputs(fmt::format("build {}:\n{}\n", name, diagnosis::FormatCompareSummary(c)).c_str(), stdout);
+    if (folder) diagnosis::WriteCompareOutputs((folder->Staging() / "builds" / name).string(), c);
+  }
+  if (folder) {
+    folder->Publish("complete");
+    std::fputs(fmt::format("results in {}/ (per build in builds/NAME/: compare.json, residuals.csv)\n", a.out).c_str(), stdout);
+  }
+  return kExitOk;
+}
+
 int RunCompare(const CompareArgs& a) {
   diagnosis::CheckCompareArguments(a.first, a.dataset, a.model);
+  if (a.dataset.empty()) {
+    const calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.first);
+    if (!cfg.builds.empty()) return RunJointCompare(a, cfg);
+  }
   // Refuses a busy or used DIR before any work; creates nothing yet.
   std::optional<OutputFolder> folder;
   if (!a.out.empty()) {
@@ -36,7 +73,6 @@ int RunCompare(const CompareArgs& a) {
     std::vector<std::string> inputs = {a.first, a.dataset, a.model};
     if (a.dataset.empty()) {  // the CALIB form: its model, dataset, plan and initial_from too
       const calibration::CalibConfig calib = calibration::LoadCalibConfig(a.first);
-      calibration::RequireSingleBuild(calib, "ttfit compare");
       inputs.insert(inputs.end(), {calib.model_path, calib.dataset_path, calib.plan_path, calib.initial_from});
     }
     CheckOutputFolderHoldsNoInput("--out", a.out, inputs);

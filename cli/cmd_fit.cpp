@@ -88,13 +88,9 @@ int RunJointFit(const FitArgs& a, const calibration::CalibConfig& cfg) {
   // each build's fitted model against its own data, as `ttfit compare` of its fitted model
   std::string compared = ", compare.json and residuals.csv";
   for (int b = 0; b < out.problem->num_builds(); ++b) {
-    const calibration::CalibConfig& bc = out.problem->build_config(b);
     const std::string name = cfg.builds[static_cast<size_t>(b)].name;
     try {
-      const calibration::Problem one(bc, out.problem->build_model(b), data::ReadDataset(bc.dataset_path));
-      diagnosis::Comparison c =
-          diagnosis::Compare(one, out.problem->BuildParams(out.result.full_params_si, b), diagnosis::CompareOptionsFor(bc));
-      c.calib = cfg.source;
+      const diagnosis::Comparison c = diagnosis::CompareBuild(*out.problem, out.result.full_params_si, b);
       diagnosis::WriteCompareOutputs((folder.Staging() / "builds" / name).string(), c);
     } catch (const std::exception& e) {  // the fit stands whatever the comparison's trouble
       compared = " (compare.json missing where a warning says why)";

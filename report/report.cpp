@@ -1223,6 +1223,40 @@ void TuneSections(Page& page, const json& tj, const fs::path& file) {
   }
 }
 
+// The compare.json of each build of a joint calibration (DIR/builds/NAME/compare.json, in the
+// order given), their points and modal rows with ids "NAME/point".
+struct JointCompares {
+  std::vector<Point> points;
+  std::vector<ModalRow> rows;
+  std::string calib;  // the CALIB the comparisons name
+  std::optional<double> fn_target, zeta_target;  // the CALIB's targets (the first build's compare.json)
+};
+
+JointCompares ReadJointCompares(const fs::path& dir, const std::vector<std::string>& names) {
+  JointCompares j;
+  for (const std::string& name : names) {
+    const fs::path f = dir / "builds" / name / "compare.json";
+    const std::optional<json> cj = ReadJson(f, false);
+    if (!cj) continue;
+    if (j.calib.empty()) {
+      j.calib = Text(*cj, "calib");
+      if (cj->contains("targets")) {
+        j.fn_target = Number((*cj)["targets"], "fn_pct");
+        j.zeta_target = Number((*cj)["targets"], "zeta_pct");
+      }
+    }
+    for (Point p : ComparePoints(*cj, f)) {
+      p.id = name + "/" + p.id;
+      j.points.push_back(std::move(p));
+    }
+    for (ModalRow r : ModalFromCompare(*cj, f)) {
+      r.id = name + "/" + r.id;
+      j.rows.push_back(std::move(r));
+    }
+  }
+  return j;
+}
+
 std::string BuildReportUnchecked(const std::string& dir_text, const ReportOptions& options) {
   if (ChartLibrary().empty()) {
     throw std::runtime_error("this ttfit was built without the charting library (third_party/plotly: run scripts/setup, "
@@ -1257,24 +1291,13 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
     // drawn as "NAME/point" (the ids of fit.json)
     std::vector<Point> joint_points;
     std::vector<ModalRow> joint_rows;
-    std::vector<std::string> build_names;
     if (!compare && fit.contains("builds") && fit["builds"].is_array()) {
-      for (const auto& b : fit["builds"]) {
-        const std::string name = Text(b, "name");
-        build_names.push_back(name);
-        const fs::path f = dir / "builds" / name / "compare.json";
-        const std::optional<json> cj = ReadJson(f, false);
-        if (!cj) continue;
-        if (title == "ttfit fit: " + fs::path(label).filename().string()) title = "ttfit fit: " + FileName(Text(*cj, "calib"));
-        for (Point p : ComparePoints(*cj, f)) {
-          p.id = name + "/" + p.id;
-          joint_points.push_back(std::move(p));
-        }
-        for (ModalRow r : ModalFromCompare(*cj, f)) {
-          r.id = name + "/" + r.id;
-          joint_rows.push_back(std::move(r));
-        }
-      }
+      std::vector<std::string> build_names;
+      for (const auto& b : fit["builds"]) build_names.push_back(Text(b, "name"));
+      const JointCompares j = ReadJointCompares(dir, build_names);
+      joint_points = j.points;
+      joint_rows = j.rows;
+      if (!j.calib.empty()) title = "ttfit fit: " + FileName(j.calib);
       subtitle = Escape(fmt::format("joint calibration of {} builds ({}), {} mode", build_names.size(),
                                     fmt::join(build_names, ", "), Text(fit, "mode")));
     }
@@ -1306,6 +1329,22 @@ std::string BuildReportUnchecked(const std::string& dir_text, const ReportOption
     ParameterSection(page, fit, fit_file);
     FitSummarySection(page, fit);
     if (compare) FindingsSection(page, *compare);
+  } else if (command == "compare" && !fs::exists(dir / "compare.json") && fs::is_directory(dir / "builds")) {
+    // `ttfit compare` of a joint CALIB: builds/NAME/compare.json, the builds in name order
+    std::vector<std::string> build_names;
+    for (const auto& e : fs::directory_iterator(dir / "builds")) {
+      if (fs::exists(e.path() / "compare.json")) build_names.push_back(e.path().filename().string());
+    }
+    std::sort(build_names.begin(), build_names.end());
+    const JointCompares j = ReadJointCompares(dir, build_names);
+    title = "ttfit compare: " + FileName(j.calib);
+    subtitle = Escape(fmt::format("joint calibration of {} builds ({})", build_names.size(), fmt::join(build_names, ", ")));
+    OverlaySection(page, j.points,
+                   "Every build's model against its own measurements (points named build/point), at the CALIB's start "
+                   "values (test: dots with ±1 standard deviation from the coherence; model: lines; dotted / dashed "
+                   "lines: the tracked mode of test / model).");
+    ResidualMapSection(page, j.points);
+    ModalSection(page, j.rows, j.fn_target, j.zeta_target);
   } else if (command == "compare") {
     const fs::path compare_file = dir / "compare.json";
     const json compare = *ReadJson(compare_file, true);

@@ -993,6 +993,14 @@ void CheckCompareArguments(const std::string& first, const std::string& dataset,
   if (!dataset.empty()) calibration::RejectTruthFile(first, "model");
 }
 
+Comparison CompareBuild(const calibration::Problem& joint, const std::vector<double>& full_params_si, int b) {
+  const calibration::CalibConfig& bc = joint.build_config(b);
+  const calibration::Problem one(bc, joint.build_model(b), data::ReadDataset(bc.dataset_path));
+  Comparison c = Compare(one, joint.BuildParams(full_params_si, b), CompareOptionsFor(bc));
+  c.calib = joint.config().source;
+  return c;
+}
+
 Comparison CompareFiles(const std::string& first, const std::string& dataset, const std::string& model,
                         calibration::CalibConfig* config) {
   CheckCompareArguments(first, dataset, model);

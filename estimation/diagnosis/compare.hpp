@@ -187,6 +187,12 @@ Trend FitTrend(const std::string& feature, const std::string& unit, const std::v
                const std::vector<double>& y, const std::vector<std::optional<double>>& y_std = {},
                TrendAxis axis = TrendAxis::Speed);
 
+// Build b of a joint calibration (CALIB builds:) at full_params_si, the joint problem's vector
+// (its start, or a fit's optimum): that build's own problem (its data, points, bands and
+// objective) compared at its slice of the vector, as `ttfit compare` of the build alone would.
+// `ttfit fit` and `ttfit compare` write it to DIR/builds/NAME/.
+Comparison CompareBuild(const calibration::Problem& joint, const std::vector<double>& full_params_si, int b);
+
 // The comparisons `ttfit compare` makes (docs/compare.md), from files:
 //   CompareFiles(CALIB)                the CALIB's model at its start values (nothing fitted);
 //   CompareFiles(CALIB, "", MODEL)     MODEL (e.g. a fit's fitted_model.yaml) against the

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -157,8 +159,9 @@ TEST(CliFit, CheckValidatesWithoutSolvingOrWriting) {
 
 // A joint calibration across builds (configs/campaigns/cpa_study_joint): --check gives its size,
 // the fit writes the joint files and builds/NAME/ with each build's fitted model (loadable),
-// compare.json and residuals.csv; `ttfit report` draws every build's points; the commands of one
-// model and one dataset refuse the joint CALIB with one line, exit 2, nothing written.
+// compare.json and residuals.csv; `ttfit report` draws every build's points; `ttfit compare`
+// compares every build at the start values (builds/NAME/), its report too; --model and
+// `diagnose` refuse the joint CALIB with one line, exit 2, nothing written.
 TEST(CliFit, JointCalibrationAcrossBuilds) {
   const fs::path root = TTFIT_SOURCE_DIR;
   const std::string calib = (root / "configs/campaigns/cpa_study_joint/calibrate.yaml").string();
@@ -188,14 +191,31 @@ TEST(CliFit, JointCalibrationAcrossBuilds) {
   EXPECT_NE(page.find("joint calibration of 4 builds (unmodified, pinned_cpa, pinned_straight_spring, pinned_damper)"), std::string::npos);
   EXPECT_NE(page.find("pinned_cpa/2100rpm"), std::string::npos);
   EXPECT_NE(page.find("pinned_damper/600rpm"), std::string::npos);
-  // one model and one dataset only
+  // compare: every build at the start, in builds/NAME/; the fitted model's compare.json has a
+  // smaller rms than the start's in every build
+  const fs::path cmp = Temp("joint_compare");
+  ASSERT_EQ(RunCommand(bin + " compare " + calib + " --out " + cmp.string(), &log), 0) << log;
+  for (const char* b : {"unmodified", "pinned_cpa", "pinned_straight_spring", "pinned_damper"}) {
+    EXPECT_NE(log.find(std::string("build ") + b + ":\n"), std::string::npos) << log;
+    std::ifstream s(cmp / "builds" / b / "compare.json"), f(out / "builds" / b / "compare.json");
+    const auto start = nlohmann::json::parse(s), fitted = nlohmann::json::parse(f);
+    EXPECT_EQ(start["points"].size(), fitted["points"].size()) << b;
+    EXPECT_LT(fitted["rms_db"].get<double>(), start["rms_db"].get<double>()) << b;
+  }
+  ASSERT_EQ(RunCommand(bin + " report " + cmp.string() + " --out " + html.string(), &log), 0) << log;
+  EXPECT_NE(ttfit::testing::ReadFile(html).find("pinned_straight_spring/600rpm"), std::string::npos);
+  // one model per build: --model; diagnose takes one model and one dataset
   const fs::path never = Temp("joint_never");
-  for (const std::string& cmd : {bin + " compare " + calib + " --out " + never.string(), bin + " diagnose " + calib + " --out " + never.string()}) {
+  const std::string model = (out / "builds/pinned_cpa/fitted_model.yaml").string();
+  for (const auto& [cmd, why] : std::vector<std::pair<std::string, std::string>>{
+           {bin + " compare " + calib + " --model " + model + " --out " + never.string(), "--model: a joint calibration has one model per build"},
+           {bin + " diagnose " + calib + " --out " + never.string(), "takes a CALIB of one model and one dataset"}}) {
     EXPECT_EQ(RunCommand(cmd, &log), 2) << cmd << "\n" << log;
-    EXPECT_NE(log.find("takes a CALIB of one model and one dataset"), std::string::npos) << log;
+    EXPECT_NE(log.find(why), std::string::npos) << log;
     EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
     EXPECT_FALSE(fs::exists(never));
   }
+  fs::remove_all(cmp);
   fs::remove_all(out);
   fs::remove(html);
   fs::remove_all(Temp("joint_report_figures"));
