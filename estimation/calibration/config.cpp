@@ -478,7 +478,7 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
 void RequireSingleBuild(const CalibConfig& config, const std::string& what) {
   if (config.builds.empty()) return;
   throw std::invalid_argument(fmt::format("{}: builds: {} takes a CALIB of one model and one dataset; a joint calibration "
-                                          "is run by ttfit fit (its builds/NAME/ folders hold each build's fitted model)",
+                                          "is fitted by ttfit fit and compared by ttfit compare (builds/NAME/ hold each build's results)",
                                           config.source, what));
 }
 
