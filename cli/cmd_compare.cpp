@@ -38,8 +38,8 @@ int RunJointCompare(const CompareArgs& a, const calibration::CalibConfig& cfg) {
   }
   std::optional<OutputFolder> folder;
   if (!a.out.empty()) {
-    std::vector<std::string> inputs = {a.first, cfg.initial_from};
-    for (const auto& b : cfg.builds) inputs.insert(inputs.end(), {b.model_path, b.dataset_path, b.plan_path});
+    std::vector<std::string> inputs = calibration::CalibInputFiles(cfg);
+    inputs.insert(inputs.begin(), a.first);
     CheckOutputFolderHoldsNoInput("--out", a.out, inputs);
     folder.emplace(a.out, "compare", a.force);
     folder->AddInputs(inputs);
@@ -72,8 +72,8 @@ int RunCompare(const CompareArgs& a) {
     // --force replaces DIR as a whole: never a folder that holds what is compared
     std::vector<std::string> inputs = {a.first, a.dataset, a.model};
     if (a.dataset.empty()) {  // the CALIB form: its model, dataset, plan and initial_from too
-      const calibration::CalibConfig calib = calibration::LoadCalibConfig(a.first);
-      inputs.insert(inputs.end(), {calib.model_path, calib.dataset_path, calib.plan_path, calib.initial_from});
+      const std::vector<std::string> files = calibration::CalibInputFiles(calibration::LoadCalibConfig(a.first));
+      inputs.insert(inputs.end(), files.begin(), files.end());
     }
     CheckOutputFolderHoldsNoInput("--out", a.out, inputs);
     folder.emplace(a.out, "compare", a.force);

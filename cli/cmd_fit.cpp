@@ -52,13 +52,6 @@ class CliObserver final : public calibration::FitObserver {
   bool linear_published_ = false;
 };
 
-// Every input file of the CALIB (a joint one: every build's).
-std::vector<std::string> InputsOf(const calibration::CalibConfig& cfg) {
-  std::vector<std::string> v = {cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from};
-  for (const auto& b : cfg.builds) v.insert(v.end(), {b.model_path, b.dataset_path, b.plan_path});
-  return v;
-}
-
 // A joint calibration (CALIB builds:): one fit over every build, fit.json & co. for the whole,
 // and builds/NAME/ with each build's fitted model, compare.json and residuals.csv.
 int RunJointFit(const FitArgs& a, const calibration::CalibConfig& cfg) {
@@ -74,7 +67,7 @@ int RunJointFit(const FitArgs& a, const calibration::CalibConfig& cfg) {
   }
   const InterruptGuard interrupt;
   OutputFolder folder(a.out, "fit", a.force);
-  folder.AddInputs(InputsOf(cfg));
+  folder.AddInputs(calibration::CalibInputFiles(cfg));
   CliObserver observer(folder, a.out);
   const calibration::FitOutcome out = calibration::Fit(cfg, std::move(builds), {}, &observer);
   if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
@@ -110,7 +103,7 @@ int RunFit(const FitArgs& a) {
   calibration::CalibConfig cfg = calibration::LoadCalibConfig(a.calib);
   if (a.quiet) cfg.solver.progress = false;
   if (!a.check) {
-    std::vector<std::string> inputs = InputsOf(cfg);
+    std::vector<std::string> inputs = calibration::CalibInputFiles(cfg);
     inputs.insert(inputs.begin(), a.calib);
     CheckOutputFolderHoldsNoInput("--out", a.out, inputs);
   }
@@ -133,7 +126,7 @@ int RunFit(const FitArgs& a) {
   // missing parent of DIR is made when the first version is staged, after Fit has checked the
   // CALIB, so a refused fit leaves no folder behind.
   OutputFolder folder(a.out, "fit", a.force);
-  folder.AddInputs({cfg.model_path, cfg.dataset_path, cfg.plan_path, cfg.initial_from});
+  folder.AddInputs(calibration::CalibInputFiles(cfg));
   CliObserver observer(folder, a.out);
   const calibration::FitOutcome out = calibration::Fit(cfg, std::move(model), std::move(ds), {}, &observer);
   if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {

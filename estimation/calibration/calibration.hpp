@@ -199,6 +199,9 @@ void RequireSingleBuild(const CalibConfig& config, const std::string& what);
 // The configuration of build b of a joint CALIB as a CALIB of its own: its model, dataset, plan,
 // points and bands, and the free parameters and tables it holds (by their model paths).
 CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b);
+// Every input file the CALIB names (model, dataset, plan, initial_from; a joint one's per build
+// too; "" where none): what an output folder must not hold, and its provenance.
+std::vector<std::string> CalibInputFiles(const CalibConfig& config);
 // base_dir resolves relative model/dataset paths.
 CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& source, const std::string& base_dir);
 

@@ -482,6 +482,12 @@ void RequireSingleBuild(const CalibConfig& config, const std::string& what) {
                                           config.source, what));
 }
 
+std::vector<std::string> CalibInputFiles(const CalibConfig& config) {
+  std::vector<std::string> v = {config.model_path, config.dataset_path, config.plan_path, config.initial_from};
+  for (const auto& b : config.builds) v.insert(v.end(), {b.model_path, b.dataset_path, b.plan_path});
+  return v;
+}
+
 CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b) {
   const BuildConfig& bc = joint.builds.at(b);
   CalibConfig c = joint;
