@@ -52,30 +52,47 @@ class CliObserver final : public calibration::FitObserver {
   bool linear_published_ = false;
 };
 
+// `ttfit fit --check`'s line: what was found valid ("joint calibration of 4 builds, " in front
+// for a joint CALIB).
+int PrintCheck(const FitArgs& a, const std::string& what, const calibration::FitCheck& c) {
+  std::fputs(fmt::format("{}: valid: {}{} free parameter{}, {} point{}, {} residuals{}\n", a.calib, what, c.parameters,
+                         c.parameters == 1 ? "" : "s", c.points, c.points == 1 ? "" : "s", c.residuals,
+                         c.polish ? fmt::format("; a time-domain polish of {} parameters follows", c.polish_parameters)
+                                  : std::string())
+                 .c_str(),
+             stdout);
+  return kExitOk;
+}
+
+// An interrupted fit: nothing of it published but a linear stage published before the polish.
+// Returns the exit code (128 + the signal).
+int Interrupted(OutputFolder& folder, const CliObserver& observer, const std::string& out) {
+  folder.Discard();
+  std::fprintf(stderr, "ttfit fit: interrupted by %s; %s\n", InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request",
+               observer.linear_published()
+                   ? fmt::format("{} holds the linear stage only (manifest.json status \"linear stage only\")", out).c_str()
+                   : fmt::format("nothing written ({} left as it was)", out).c_str());
+  return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
+}
+
+bool WasInterrupted(const calibration::FitOutcome& out) {
+  return InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt;
+}
+
 // A joint calibration (CALIB builds:): one fit over every build, fit.json & co. for the whole,
 // and builds/NAME/ with each build's fitted model, compare.json and residuals.csv.
 int RunJointFit(const FitArgs& a, const calibration::CalibConfig& cfg) {
   std::vector<calibration::BuildInput> builds = calibration::LoadBuilds(cfg);
   if (a.check) {
-    const calibration::FitCheck c = calibration::CheckFit(cfg, std::move(builds));
-    std::fputs(fmt::format("{}: valid: joint calibration of {} builds, {} free parameter{}, {} point{}, {} residuals\n", a.calib,
-                           cfg.builds.size(), c.parameters, c.parameters == 1 ? "" : "s", c.points, c.points == 1 ? "" : "s",
-                           c.residuals)
-                   .c_str(),
-               stdout);
-    return kExitOk;
+    return PrintCheck(a, fmt::format("joint calibration of {} builds, ", cfg.builds.size()),
+                      calibration::CheckFit(cfg, std::move(builds)));
   }
   const InterruptGuard interrupt;
   OutputFolder folder(a.out, "fit", a.force);
   folder.AddInputs(calibration::CalibInputFiles(cfg));
   CliObserver observer(folder, a.out);
   const calibration::FitOutcome out = calibration::Fit(cfg, std::move(builds), {}, &observer);
-  if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
-    folder.Discard();
-    std::fprintf(stderr, "ttfit fit: interrupted by %s; nothing written (%s left as it was)\n",
-                 InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request", a.out.c_str());
-    return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
-  }
+  if (WasInterrupted(out)) return Interrupted(folder, observer, a.out);
   std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
   calibration::WriteFitOutputs(folder.Staging().string(), out);
   // each build's fitted model against its own data, as `ttfit compare` of its fitted model
@@ -91,9 +108,9 @@ int RunJointFit(const FitArgs& a, const calibration::CalibConfig& cfg) {
     }
   }
   folder.Publish("complete");
-  std::fputs(fmt::format("results in {}/ (fit.json, fit.mat, parameters.csv, modal_errors.csv; per build in builds/NAME/: "
+  std::fputs(fmt::format("results in {}/ (fit.json{}, fit.mat, parameters.csv, modal_errors.csv; per build in builds/NAME/: "
                          "fitted_model.yaml{})\n",
-                         a.out, compared)
+                         a.out, out.polished() ? " with the linear fit under linear_fit" : "", compared)
                  .c_str(),
              stdout);
   return out.result.converged ? kExitOk : kExitFailure;
@@ -110,16 +127,7 @@ int RunFit(const FitArgs& a) {
   if (!cfg.builds.empty()) return RunJointFit(a, cfg);
   models::Model model = models::LoadModel(cfg.model_path);
   data::Dataset ds = data::ReadDataset(cfg.dataset_path);
-  if (a.check) {
-    const calibration::FitCheck c = calibration::CheckFit(cfg, std::move(model), std::move(ds));
-    std::fputs(fmt::format("{}: valid: {} free parameter{}, {} point{}, {} residuals{}\n", a.calib, c.parameters,
-                           c.parameters == 1 ? "" : "s", c.points, c.points == 1 ? "" : "s", c.residuals,
-                           c.polish ? fmt::format("; a time-domain polish of {} parameters follows", c.polish_parameters)
-                                    : std::string())
-                   .c_str(),
-               stdout);
-    return kExitOk;
-  }
+  if (a.check) return PrintCheck(a, "", calibration::CheckFit(cfg, std::move(model), std::move(ds)));
   const InterruptGuard interrupt;
   // Refuses a busy or used DIR before anything is solved (OutputFolderBusy: exit 1,
   // OutputFolderExists: exit 2, reported by main as one escaped line); creates nothing yet: a
@@ -129,14 +137,7 @@ int RunFit(const FitArgs& a) {
   folder.AddInputs(calibration::CalibInputFiles(cfg));
   CliObserver observer(folder, a.out);
   const calibration::FitOutcome out = calibration::Fit(cfg, std::move(model), std::move(ds), {}, &observer);
-  if (InterruptGuard::Requested() || out.summary.termination == calibration::Termination::kUserInterrupt) {
-    folder.Discard();
-    std::fprintf(stderr, "ttfit fit: interrupted by %s; %s\n", InterruptGuard::Requested() ? InterruptGuard::SignalName() : "request",
-                 observer.linear_published()
-                     ? fmt::format("{} holds the linear stage only (manifest.json status \"linear stage only\")", a.out).c_str()
-                     : fmt::format("nothing written ({} left as it was)", a.out).c_str());
-    return 128 + (InterruptGuard::Signal() ? InterruptGuard::Signal() : 2);
-  }
+  if (WasInterrupted(out)) return Interrupted(folder, observer, a.out);
   std::fputs(calibration::FormatSummary(*out.problem, out.result).c_str(), stdout);
   calibration::WriteFitOutputs(folder.Staging().string(), out);
   // The fitted model against the data tone by tone (what `ttfit compare` of fitted_model.yaml

@@ -199,6 +199,9 @@ void RequireSingleBuild(const CalibConfig& config, const std::string& what);
 // The configuration of build b of a joint CALIB as a CALIB of its own: its model, dataset, plan,
 // points and bands, and the free parameters and tables it holds (by their model paths).
 CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b);
+// Whether an entry with `builds:` list `builds` (ParameterConfig::builds, TableConfig::builds;
+// empty = every build) is held by build `build`.
+bool InBuild(const std::vector<std::string>& builds, const std::string& build);
 // Every input file the CALIB names (model, dataset, plan, initial_from; a joint one's per build
 // too; "" where none): what an output folder must not hold, and its provenance.
 std::vector<std::string> CalibInputFiles(const CalibConfig& config);
@@ -538,11 +541,13 @@ struct FitResult {
 // the fit. Prefer Fit() (fit.hpp), which also checks and runs a configured polish.
 FitResult RunFit(const Problem& problem, FitObserver* observer = nullptr);
 // The polish's configuration: `config` in mode time from `result`'s fitted values, with the
-// polish's bands, Jacobian and iterations, one LM start.
+// polish's bands, Jacobian and iterations, one LM start. In a joint calibration the polish's bands
+// and objective (when given) are every build's.
 CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, const FitResult& result);
 // The fitted problem's model with every parameter at `result`'s optimum (held parameters of a
-// polish keep the linear fit's values).
+// polish keep the linear fit's values). A joint problem has one per build: FittedBuildModel.
 models::Model FittedModel(const Problem& fitted, const FitResult& result);
+models::Model FittedBuildModel(const Problem& fitted, const FitResult& result, int b);
 
 // Deterministic Latin hypercube in [lo, hi]^d (n samples) from std::mt19937_64(seed).
 std::vector<std::vector<double>> LatinHypercube(int n, const std::vector<double>& lo, const std::vector<double>& hi,

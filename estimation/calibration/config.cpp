@@ -420,9 +420,11 @@ CalibConfig ParseCalibConfig(const std::string& yaml_text, const std::string& so
     pn->CheckKeys({"mode", "bands", "jacobian", "method", "max_iterations", "hold", "objective", "steady_state"});
     auto& po = c.polish;
     po.enabled = true;
-    if (builds) pn->Fail("a joint calibration (builds:) has no polish yet: polish each build with its own CALIB, or fit in mode: time");
     if (c.mode != EvalMode::Linear) pn->Fail("a polish follows a linear fit (mode: linear)");
-    if (c.plan_path.empty()) pn->Fail("a time-domain polish needs 'plan:' (the dataset's own test plan)");
+    if (c.plan_path.empty() && !builds) pn->Fail("a time-domain polish needs 'plan:' (the dataset's own test plan)");
+    for (const auto& bc : c.builds) {
+      if (bc.plan_path.empty()) pn->Fail(fmt::format("a time-domain polish needs 'plan:' in every build ({} has none)", bc.where));
+    }
     if (auto m = pn->Optional("mode")) {
       if (m->Scalar() != "time") m->Fail(fmt::format("polish mode must be 'time' (got '{}')", m->Scalar()));
     }
@@ -488,6 +490,10 @@ std::vector<std::string> CalibInputFiles(const CalibConfig& config) {
   return v;
 }
 
+bool InBuild(const std::vector<std::string>& builds, const std::string& build) {
+  return builds.empty() || std::find(builds.begin(), builds.end(), build) != builds.end();
+}
+
 CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b) {
   const BuildConfig& bc = joint.builds.at(b);
   CalibConfig c = joint;
@@ -503,11 +509,8 @@ CalibConfig BuildCalibConfig(const CalibConfig& joint, size_t b) {
   c.model_text.reset();
   c.initial_from.clear();  // the joint problem's names ("path@build"): applied there
   c.initial_si.clear();
-  auto holds = [&](const std::vector<std::string>& names) {
-    return names.empty() || std::find(names.begin(), names.end(), bc.name) != names.end();
-  };
-  std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return !holds(pc.builds); });
-  std::erase_if(c.tables, [&](const TableConfig& tc) { return !holds(tc.builds); });
+  std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return !InBuild(pc.builds, bc.name); });
+  std::erase_if(c.tables, [&](const TableConfig& tc) { return !InBuild(tc.builds, bc.name); });
   const std::string in_build = fmt::format(" (build '{}')", bc.name);  // messages of the build's own checks name it
   for (auto& pc : c.parameters) pc.where += in_build;
   for (auto& tc : c.tables) tc.where += in_build;

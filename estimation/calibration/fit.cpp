@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -28,16 +29,22 @@ void HoldInConfig(CalibConfig& config, const FreeParameter& fp) {
 
 namespace {
 
+// The starting point of `problem` as a FitResult: every free parameter at its start value.
+FitResult AtStart(const Problem& problem) {
+  FitResult r;
+  for (const auto& fp : problem.parameters()) r.value_si.push_back(fp.initial_si);
+  const std::vector<double> u0 = problem.InitialScaled();
+  r.full_params_si = problem.FullParams(u0.data());
+  return r;
+}
+
 // The configuration and model of `config` with `hold` removed from the free set: every free
 // parameter keeps its start value from `full` (the problem with everything free), held ones in
 // the model, the others as initial_si (so initial_from is resolved already).
 std::pair<CalibConfig, models::Model> HoldAtStart(const CalibConfig& config, const Problem& full,
                                                   const std::vector<std::string>& hold) {
   CalibConfig c = config;
-  FitResult at_start;
-  for (const auto& fp : full.parameters()) at_start.value_si.push_back(fp.initial_si);
-  const std::vector<double> u0 = full.InitialScaled();
-  at_start.full_params_si = full.FullParams(u0.data());
+  const FitResult at_start = AtStart(full);
   std::vector<std::string> free_names;
   for (const auto& fp : full.parameters()) free_names.push_back(fp.name);
   for (const auto& h : hold) {
@@ -126,45 +133,107 @@ Prepared Prepare(const CalibConfig& config, models::Model model, data::Dataset d
   CheckFittedValuesCanBeWritten(*p.problem);
   // the polish's problem is checked before the linear fit runs, too (from the start values)
   if (polish) {
-    FitResult at_initial;
-    for (const auto& fp : p.problem->parameters()) at_initial.value_si.push_back(fp.initial_si);
-    const std::vector<double> u0 = p.problem->InitialScaled();
-    at_initial.full_params_si = p.problem->FullParams(u0.data());
-    const Problem check(PolishCalibConfig(cfg, *p.problem, at_initial), FittedModel(*p.problem, at_initial), dataset);
+    const FitResult at_start = AtStart(*p.problem);
+    const Problem check(PolishCalibConfig(cfg, *p.problem, at_start), FittedModel(*p.problem, at_start), dataset);
     p.polish_parameters = static_cast<int>(check.parameters().size());
     p.polish_dataset = std::move(dataset);
   }
   return p;
 }
 
-std::unique_ptr<const Problem> PrepareJoint(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options) {
+// A joint calibration's linear problem, and, with a polish, what the polish needs later: each
+// build's dataset and plan (BuildInput without its model). The polish's problem is checked from
+// the start values before anything is solved, as for a single build.
+struct PreparedJoint {
+  std::unique_ptr<const Problem> problem;
+  std::vector<BuildInput> polish_inputs;
+  int polish_parameters = 0;
+};
+
+// Each build of the fitted joint `problem` at `result`'s values, with its dataset and plan from
+// `inputs` (copied: a polish's check and the polish itself each take them).
+std::vector<BuildInput> FittedBuilds(const Problem& problem, const FitResult& result, const std::vector<BuildInput>& inputs) {
+  std::vector<BuildInput> v;
+  for (int b = 0; b < problem.num_builds(); ++b) {
+    const BuildInput& in = inputs.at(static_cast<size_t>(b));
+    v.push_back({FittedBuildModel(problem, result, b), in.dataset, in.plan});
+  }
+  return v;
+}
+
+PreparedJoint PrepareJoint(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options) {
   if (!options.hold.empty()) {
     throw std::invalid_argument(fmt::format("{}: fit options: hold: not available for a joint calibration (builds:)", config.source));
   }
   CalibConfig cfg = config;
   for (const auto& nv : options.initial_si) cfg.initial_si.push_back(nv);
-  auto problem = std::make_unique<const Problem>(cfg, std::move(builds));
-  CheckFittedValuesCanBeWritten(*problem);
-  return problem;
+  PreparedJoint p;
+  if (cfg.polish.enabled) {
+    for (const auto& b : builds) p.polish_inputs.push_back({models::Model{}, b.dataset, b.plan});
+  }
+  p.problem = std::make_unique<const Problem>(cfg, std::move(builds));
+  CheckFittedValuesCanBeWritten(*p.problem);
+  if (cfg.polish.enabled) {
+    const FitResult at_start = AtStart(*p.problem);
+    const Problem check(PolishCalibConfig(cfg, *p.problem, at_start), FittedBuilds(*p.problem, at_start, p.polish_inputs));
+    p.polish_parameters = static_cast<int>(check.parameters().size());
+  }
+  return p;
+}
+
+// The linear stage, then (when `make_polish` is set and the linear stage was not interrupted)
+// the time-domain polish from its optimum, on the problem make_polish builds from it.
+FitOutcome RunStages(std::unique_ptr<const Problem> problem,
+                     const std::function<std::unique_ptr<const Problem>(const Problem&, const FitResult&)>& make_polish,
+                     FitObserver* observer) {
+  FitOutcome out;
+  FitResult r = RunFit(*problem, observer);
+  if (!make_polish || r.summary.termination == Termination::kUserInterrupt) {
+    out.summary = r.summary;
+    out.problem = std::move(problem);
+    out.result = std::move(r);
+    return out;
+  }
+  if (observer) observer->OnLinearStageDone(*problem, r);
+  std::unique_ptr<const Problem> tp = make_polish(*problem, r);
+  FitResult rt = RunFit(*tp, observer);
+  out.summary = rt.summary;
+  out.summary.message = "time-domain polish: " + rt.summary.message;
+  out.summary.failed_evaluations += r.summary.failed_evaluations;
+  if (!out.summary.first_failure) out.summary.first_failure = r.summary.first_failure;
+  if (out.summary.nlopt_result.empty()) {
+    out.summary.nlopt_result = r.summary.nlopt_result;
+    out.summary.nlopt_cost = r.summary.nlopt_cost;
+  }
+  out.linear_problem = std::move(problem);
+  out.linear_result = std::move(r);
+  out.problem = std::move(tp);
+  out.result = std::move(rt);
+  return out;
 }
 
 }  // namespace
 
 FitCheck CheckFit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options) {
-  const auto problem = PrepareJoint(config, std::move(builds), options);
+  const PreparedJoint p = PrepareJoint(config, std::move(builds), options);
   FitCheck c;
-  c.parameters = static_cast<int>(problem->parameters().size());
-  c.points = static_cast<int>(problem->points().size());
-  c.residuals = problem->num_residuals();
+  c.parameters = static_cast<int>(p.problem->parameters().size());
+  c.points = static_cast<int>(p.problem->points().size());
+  c.residuals = p.problem->num_residuals();
+  c.polish = config.polish.enabled;
+  c.polish_parameters = p.polish_parameters;
   return c;
 }
 
 FitOutcome Fit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options, FitObserver* observer) {
-  FitOutcome out;
-  out.problem = PrepareJoint(config, std::move(builds), options);
-  out.result = RunFit(*out.problem, observer);
-  out.summary = out.result.summary;
-  return out;
+  PreparedJoint p = PrepareJoint(config, std::move(builds), options);
+  std::function<std::unique_ptr<const Problem>(const Problem&, const FitResult&)> polish;
+  if (config.polish.enabled) {
+    polish = [&](const Problem& linear, const FitResult& r) {
+      return std::make_unique<const Problem>(PolishCalibConfig(linear.config(), linear, r), FittedBuilds(linear, r, p.polish_inputs));
+    };
+  }
+  return RunStages(std::move(p.problem), polish, observer);
 }
 
 FitCheck CheckFit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options) {
@@ -181,34 +250,14 @@ FitCheck CheckFit(const CalibConfig& config, models::Model model, data::Dataset 
 FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dataset, const FitOptions& options,
                FitObserver* observer) {
   Prepared prepared = Prepare(config, std::move(model), std::move(dataset), options);
-  const CalibConfig& cfg = prepared.cfg;
-  const bool polish = cfg.polish.enabled;
-  std::unique_ptr<const Problem> problem = std::move(prepared.problem);
-  data::Dataset dataset_polish = std::move(prepared.polish_dataset);
-  FitOutcome out;
-  FitResult r = RunFit(*problem, observer);
-  if (!polish || r.summary.termination == Termination::kUserInterrupt) {
-    out.summary = r.summary;
-    out.problem = std::move(problem);
-    out.result = std::move(r);
-    return out;
+  std::function<std::unique_ptr<const Problem>(const Problem&, const FitResult&)> polish;
+  if (prepared.cfg.polish.enabled) {
+    polish = [&](const Problem& linear, const FitResult& r) {
+      return std::make_unique<const Problem>(PolishCalibConfig(prepared.cfg, linear, r), FittedModel(linear, r),
+                                             std::move(prepared.polish_dataset));
+    };
   }
-  if (observer) observer->OnLinearStageDone(*problem, r);
-  auto tp = std::make_unique<const Problem>(PolishCalibConfig(cfg, *problem, r), FittedModel(*problem, r), std::move(dataset_polish));
-  FitResult rt = RunFit(*tp, observer);
-  out.summary = rt.summary;
-  out.summary.message = "time-domain polish: " + rt.summary.message;
-  out.summary.failed_evaluations += r.summary.failed_evaluations;
-  if (!out.summary.first_failure) out.summary.first_failure = r.summary.first_failure;
-  if (out.summary.nlopt_result.empty()) {
-    out.summary.nlopt_result = r.summary.nlopt_result;
-    out.summary.nlopt_cost = r.summary.nlopt_cost;
-  }
-  out.linear_problem = std::move(problem);
-  out.linear_result = std::move(r);
-  out.problem = std::move(tp);
-  out.result = std::move(rt);
-  return out;
+  return RunStages(std::move(prepared.problem), polish, observer);
 }
 
 void WriteFitOutputs(const std::string& dir, const FitOutcome& outcome) {

@@ -72,7 +72,8 @@ FitOutcome Fit(const CalibConfig& config, models::Model model, data::Dataset dat
 // A joint calibration (config.builds; docs/calibration_format.md "Joint calibration across
 // builds"): one fit over the builds' models and datasets (BuildInput, in the order of
 // config.builds; LoadBuilds reads them), with the shared and per-build parameters of the CALIB.
-// `options.hold` is refused; a polish is refused by the CALIB's parser.
+// `options.hold` is refused. With `polish:`, the time-domain polish runs on the joint problem of
+// the builds' fitted models (each build's own plan), as for one build.
 FitOutcome Fit(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options = {},
                FitObserver* observer = nullptr);
 

@@ -61,7 +61,10 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   c.mode = EvalMode::Time;
   c.polish = {};
   c.polish.periodic = config.polish.periodic;  // the time-mode evaluator reads it
-  if (!config.polish.bands.empty()) c.bands = config.polish.bands;
+  if (!config.polish.bands.empty()) {
+    c.bands = config.polish.bands;
+    for (auto& b : c.builds) b.bands = config.polish.bands;  // a joint polish's bands are every build's
+  }
   c.initial_from.clear();
   c.initial_si.clear();
   for (size_t j = 0; j < fitted.parameters().size(); ++j) c.initial_si.emplace_back(fitted.parameters()[j].name, result.value_si[j]);
@@ -76,9 +79,21 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   if (config.polish.objective) {
     c.objective = *config.polish.objective;
     if (c.objective.track.empty()) c.objective.track = config.objective.track;  // compare's modes, no fit term
+    for (auto& b : c.builds) {  // a joint polish's objective is every build's (tracked modes kept)
+      if (!b.objective) continue;
+      const auto track = b.objective->track;
+      b.objective = *config.polish.objective;
+      if (b.objective->track.empty()) b.objective->track = track;
+    }
   }
   // tracked modes outside the polish's bands have no tone there (the fit's Problem checked them)
-  std::erase_if(c.objective.track, [&](const ObjectiveConfig::TrackedBand& t) { return !modal::OverlapsAny(t.band, c.bands); });
+  auto drop_outside = [](ObjectiveConfig& o, const std::vector<modal::FrequencyBand>& bands) {
+    std::erase_if(o.track, [&](const ObjectiveConfig::TrackedBand& t) { return !modal::OverlapsAny(t.band, bands); });
+  };
+  drop_outside(c.objective, c.bands);
+  for (auto& b : c.builds) {
+    if (b.objective) drop_outside(*b.objective, b.bands.empty() ? c.bands : b.bands);
+  }
   // held parameters and tables leave the free set; the polish's model carries their fitted
   // values (FittedModel)
   auto held = [&](const std::string& path) {
@@ -87,18 +102,33 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return held(pc.path); });
   std::erase_if(c.tables, [&](const TableConfig& tc) { return held(tc.prefix); });
   std::erase_if(c.initial_si, [&](const auto& nv) {
-    return std::none_of(c.parameters.begin(), c.parameters.end(), [&](const ParameterConfig& pc) { return pc.path == nv.first; }) &&
-           std::none_of(c.tables.begin(), c.tables.end(), [&](const TableConfig& tc) { return nv.first.rfind(tc.prefix + "[", 0) == 0; });
+    const std::string name = nv.first.substr(0, nv.first.find('@'));  // a joint fit's per-build "path@build"
+    return std::none_of(c.parameters.begin(), c.parameters.end(), [&](const ParameterConfig& pc) { return pc.path == name; }) &&
+           std::none_of(c.tables.begin(), c.tables.end(), [&](const TableConfig& tc) { return name.rfind(tc.prefix + "[", 0) == 0; });
   });
   if (c.parameters.empty() && c.tables.empty()) {
     throw std::invalid_argument(config.source + ": polish: hold: every free parameter is held; nothing to polish");
+  }
+  for (const auto& b : c.builds) {  // a joint polish: each build keeps something free
+    if (std::none_of(c.parameters.begin(), c.parameters.end(), [&](const ParameterConfig& pc) { return InBuild(pc.builds, b.name); }) &&
+        std::none_of(c.tables.begin(), c.tables.end(), [&](const TableConfig& tc) { return InBuild(tc.builds, b.name); })) {
+      throw std::invalid_argument(fmt::format("{}: polish: hold: leaves build '{}' nothing free to polish; hold less, or "
+                                              "polish that build with a CALIB of its own",
+                                              config.source, b.name));
+    }
   }
   return c;
 }
 
 models::Model FittedModel(const Problem& fitted, const FitResult& result) {
-  models::Model m = fitted.model();
-  const std::vector<double>& v = result.full_params_si.empty() ? fitted.model().parameters.values() : result.full_params_si;
+  if (fitted.joint()) throw std::logic_error(fitted.config().source + ": FittedModel of a joint calibration: use FittedBuildModel");
+  return FittedBuildModel(fitted, result, 0);
+}
+
+models::Model FittedBuildModel(const Problem& fitted, const FitResult& result, int b) {
+  models::Model m = fitted.build_model(b);
+  if (result.full_params_si.empty()) return m;
+  const std::vector<double> v = fitted.BuildParams(result.full_params_si, b);
   for (int i = 0; i < m.parameters.size(); ++i) m.parameters.SetByIndex(i, v[static_cast<size_t>(i)]);
   return m;
 }

@@ -1,5 +1,6 @@
 // The CLI contract for `ttfit fit`: the result files of architecture.md, a fitted model that
 // loads again, and bad input refused with exit 2 before anything is written.
+#include "models/model_loader.hpp"
 #include "tests/cli/run_command.hpp"
 
 #include <gtest/gtest.h>
@@ -113,6 +114,73 @@ TEST(CliFit, PolishRunsTheTimeDomainFitFromTheLinearOptimum) {
   EXPECT_FALSE(lt.contains("periodic_search"));  // a linear fit has no virtual-test stages
   fs::remove_all(out);
   fs::remove(calib);
+}
+
+// A joint CALIB with a polish: two builds of the same hardware and data (dyno_2dof), the shaft's
+// stiffness shared and its damping one value per build. Both stages run on the joint problem;
+// the linear stage is published under linear_fit/ (with each build's fitted model) before the
+// polish starts, and every build's value is the one the plain polished fit finds (the model
+// being linear, the polish ends at the linear optimum within the virtual test's 1e-3).
+TEST(CliFit, JointPolishRunsOnEveryBuildFromTheJointLinearOptimum) {
+  const fs::path root = TTFIT_SOURCE_DIR;
+  const fs::path dir = root / "configs/campaigns/dyno_2dof";
+  const fs::path calib = Temp("joint_polish.yaml");
+  auto build = [&](const std::string& name) {
+    return "  - {name: " + name + ", model: " + (dir / "baseline.yaml").string() + ", dataset: " +
+           (root / "datasets/dyno_2dof.h5").string() + ", plan: " + (dir / "plan.yaml").string() + "}\n";
+  };
+  std::ofstream(calib) << "builds:\n" << build("first") << build("second")
+                       << "bands: [2, 50]\n"
+                       << "parameters:\n"
+                       << "  - {path: shaft.stiffness, lower: 600 Nm/rad, upper: 2500 Nm/rad}\n"
+                       << "  - {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 2 Nm s/rad, scale: log, per_build: true}\n"
+                       << "polish: {mode: time, bands: [18, 26], jacobian: linear, max_iterations: 5}\n";
+  const std::string bin = TTFIT_BINARY;
+  std::string log;
+  ASSERT_EQ(RunCommand(bin + " fit " + calib.string() + " --check", &log), 0) << log;
+  EXPECT_NE(log.find("valid: joint calibration of 2 builds, 3 free parameters, 2 points, "), std::string::npos) << log;
+  EXPECT_NE(log.find("; a time-domain polish of 3 parameters follows"), std::string::npos) << log;
+  const fs::path out = Temp("joint_polish");
+  ASSERT_EQ(RunCommand(bin + " fit " + calib.string() + " --out " + out.string() + " --quiet", &log), 0) << log;
+  EXPECT_NE(log.find("time-domain polish from the linear fit"), std::string::npos) << log;
+  EXPECT_NE(log.find("fit.json with the linear fit under linear_fit"), std::string::npos) << log;
+  for (const char* b : {"first", "second"}) {
+    EXPECT_TRUE(fs::exists(out / "linear_fit/builds" / b / "fitted_model.yaml")) << b;
+    for (const char* f : {"fitted_model.yaml", "compare.json", "residuals.csv"}) EXPECT_TRUE(fs::exists(out / "builds" / b / f)) << b << f;
+    std::ifstream in(out / "builds" / b / "compare.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["mode"], "time") << b;  // the polished models, compared as they were fitted
+  }
+  std::ifstream in(out / "fit.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["mode"], "time");
+  EXPECT_EQ(j["polish"], "time");
+  ASSERT_TRUE(j.contains("linear_fit"));
+  EXPECT_EQ(j["linear_fit"]["mode"], "linear");
+  EXPECT_TRUE(j["converged"].get<bool>());
+  const auto& p = j["parameters"];
+  EXPECT_DOUBLE_EQ(p["shaft.stiffness"]["initial"].get<double>(), j["linear_fit"]["parameters"]["shaft.stiffness"]["value"].get<double>());
+  // the plain polished fit of the same CALIB without builds
+  const fs::path plain = Temp("joint_polish_plain.yaml"), plain_out = Temp("joint_polish_plain");
+  std::ofstream(plain) << "model: " << (dir / "baseline.yaml").string() << "\ndataset: " << (root / "datasets/dyno_2dof.h5").string()
+                       << "\nplan: " << (dir / "plan.yaml").string() << "\nbands: [2, 50]\nparameters:\n"
+                       << "  - {path: shaft.stiffness, lower: 600 Nm/rad, upper: 2500 Nm/rad}\n"
+                       << "  - {path: shaft.damping, lower: 0.01 Nm s/rad, upper: 2 Nm s/rad, scale: log}\n"
+                       << "polish: {mode: time, bands: [18, 26], jacobian: linear, max_iterations: 5}\n";
+  ASSERT_EQ(RunCommand(bin + " fit " + plain.string() + " --out " + plain_out.string() + " --quiet", &log), 0) << log;
+  std::ifstream pin(plain_out / "fit.json");
+  const auto pj = nlohmann::json::parse(pin);
+  const double k = pj["parameters"]["shaft.stiffness"]["value"].get<double>(), c = pj["parameters"]["shaft.damping"]["value"].get<double>();
+  EXPECT_NEAR(p["shaft.stiffness"]["value"].get<double>() / k, 1, 1e-3);
+  EXPECT_NEAR(p["shaft.damping@first"]["value"].get<double>() / c, 1, 1e-3);
+  EXPECT_NEAR(p["shaft.damping@second"]["value"].get<double>() / c, 1, 1e-3);
+  // each build's fitted model file holds its polished values (fit.json's, in SI)
+  for (const char* b : {"first", "second"}) {
+    const ttfit::models::Model m = ttfit::models::LoadModel((out / "builds" / b / "fitted_model.yaml").string());
+    EXPECT_NEAR(m.parameters.Get("shaft.stiffness") / p["shaft.stiffness"]["si"]["value"].get<double>(), 1, 1e-9) << b;
+    EXPECT_NEAR(m.parameters.Get("shaft.damping") / p[std::string("shaft.damping@") + b]["si"]["value"].get<double>(), 1, 1e-9) << b;
+  }
+  for (const auto& f : {out, plain_out}) fs::remove_all(f);
+  for (const auto& f : {calib, plain}) fs::remove(f);
 }
 
 TEST(CliFit, BadSetupIsExitTwoAndWritesNothing) {

@@ -150,6 +150,49 @@ TEST(JointProblem, OneBuildFitsAsThePlainCalib) {
   EXPECT_EQ(b.result.modal.front().id, "D/600rpm");
 }
 
+// With a polish too: a joint CALIB of one build runs the same linear fit and then the same
+// time-domain polish from it (one_stage_td_locked's calibrate_effects.yaml: surrogate steps on
+// the virtual test of its plan). The linear stages agree to round-off; the polishes to 1e-6, the
+// level at which the virtual test's periodic searches, spread over two threads, differ from run
+// to run (3e-10 of a TTFRF measured).
+TEST(JointProblem, OneBuildPolishesAsThePlainCalib) {
+  const std::string dir = std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/one_stage_td_locked";
+  const std::string file = dir + "/calibrate_effects.yaml";
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string single = "model: model_effects.yaml\ndataset: ../../../datasets/one_stage_td_locked.h5\nplan: plan.yaml\npoints: all\n";
+  ASSERT_NE(text.find(single), std::string::npos);
+  text.replace(text.find(single), single.size(),
+               "builds:\n  - {name: td, model: model_effects.yaml, dataset: ../../../datasets/one_stage_td_locked.h5, "
+               "plan: plan.yaml}\n");
+  const CalibConfig plain = Quiet(LoadCalibConfig(file));
+  const CalibConfig joint = Quiet(ParseCalibConfig(text, "one_build_polish.yaml", dir));
+  ASSERT_TRUE(plain.polish.enabled && joint.polish.enabled);
+  const FitCheck check = CheckFit(joint, LoadBuilds(joint));
+  EXPECT_TRUE(check.polish);
+  EXPECT_EQ(check.polish_parameters, CheckFit(plain, models::LoadModel(plain.model_path), data::ReadDataset(plain.dataset_path)).polish_parameters);
+  const FitOutcome a = Fit(plain, models::LoadModel(plain.model_path), data::ReadDataset(plain.dataset_path));
+  const FitOutcome b = Fit(joint, LoadBuilds(joint));
+  ASSERT_TRUE(a.polished() && b.polished()) << b.summary.message;
+  ASSERT_TRUE(b.result.converged) << b.summary.message;
+  EXPECT_EQ(b.problem->config().mode, EvalMode::Time);
+  ASSERT_EQ(a.linear_result->value_si.size(), b.linear_result->value_si.size());
+  for (size_t j = 0; j < a.linear_result->value_si.size(); ++j) {
+    EXPECT_NEAR(a.linear_result->value_si[j], b.linear_result->value_si[j], 1e-12 * std::abs(a.linear_result->value_si[j])) << j;
+  }
+  ASSERT_EQ(a.result.value_si.size(), b.result.value_si.size());
+  for (size_t j = 0; j < a.result.value_si.size(); ++j) {
+    EXPECT_EQ(a.problem->parameters()[j].name, b.problem->parameters()[j].name);
+    EXPECT_NEAR(a.result.value_si[j], b.result.value_si[j], 1e-6 * std::abs(a.result.value_si[j])) << a.problem->parameters()[j].name;
+  }
+  EXPECT_NEAR(a.result.cost, b.result.cost, 1e-6 * a.result.cost);
+  // the polished build's fitted model holds the polished values
+  const models::Model fitted = FittedBuildModel(*b.problem, b.result, 0);
+  for (const auto& fp : b.problem->parameters()) {
+    EXPECT_DOUBLE_EQ(fitted.parameters.values()[static_cast<size_t>(fp.index)], b.result.full_params_si[static_cast<size_t>(fp.index)]);
+  }
+}
+
 // The shipped campaign: builds A (unmodified), B (CPA pinned, its own straight spring), C
 // (straight spring pinned) and D (damper pinned) fitted together recover what the truths hide
 // (configs/campaigns/cpa_unmodified, cpa_pinned_cpa, cpa_pinned_straight_spring and
@@ -214,6 +257,10 @@ TEST(JointCampaign, OutputsReadBack) {
     SCOPED_TRACE(calib);
     CalibConfig c = Quiet(LoadCalibConfig(calib));
     c.solver.max_iterations = 3;
+    // the linear stage only: a polish's files are the same writers' (a joint polish's read back in
+    // CliFit.JointPolishRunsOnEveryBuildFromTheJointLinearOptimum), and the shipped polish of
+    // four CPA builds takes minutes
+    c.polish.enabled = false;
     const FitOutcome out = Fit(c, LoadBuilds(c));
     const fs::path dir = fs::temp_directory_path() / ("ttfit_joint_outputs_" + std::to_string(::getpid()));
     fs::remove_all(dir);
@@ -259,7 +306,7 @@ TEST(JointCalib, BadSetupsAreOneLineErrors) {
               "'B' is not a build of this CALIB");
   ExpectError(JointYaml("parameters:\n  - {path: arc_spring.stiffness, lower: 30 Nm/deg, upper: 70 Nm/deg}\n"),
               "(build 'pinned_damper')");  // pinned in D: not a parameter to free there
-  ExpectError(JointYaml(ok_params, "polish: {mode: time}\n"), "a joint calibration (builds:) has no polish");
+  ExpectError(JointYaml(ok_params, "polish: {mode: time}\n"), "a time-domain polish needs 'plan:' in every build");
   ExpectError("builds:\n  - {name: a, model: model_unmodified.yaml, dataset: ../../../datasets/cpa_unmodified.h5}\n"
               "  - {name: a, model: model_pinned_damper.yaml, dataset: ../../../datasets/cpa_pinned_damper.h5}\n" + ok_params,
               "build 'a' is listed twice");
@@ -269,6 +316,23 @@ TEST(JointCalib, BadSetupsAreOneLineErrors) {
                         "  - {path: arc_spring.stiffness, lower: 30 Nm/deg, upper: 70 Nm/deg, builds: [unmodified]}\n"),
               "build 'pinned_damper' holds no free parameter");
   ExpectError(JointYaml(ok_params, "mode: time\n"), "mode 'time' needs 'plan:' in every build");
+  try {  // a joint polish that would leave a build nothing free is refused before the linear fit
+    const CalibConfig c = Quiet(ParseCalibConfig(
+        "builds:\n"
+        "  - {name: unmodified, model: model_unmodified.yaml, dataset: ../../../datasets/cpa_unmodified.h5, "
+        "plan: ../cpa_unmodified/plan.yaml}\n"
+        "  - {name: pinned_damper, model: model_pinned_damper.yaml, dataset: ../../../datasets/cpa_pinned_damper.h5, "
+        "plan: ../cpa_pinned_damper/plan.yaml}\n"
+        "parameters:\n  - {path: cpa.order, lower: 1.8, upper: 2.1}\n"
+        "  - {path: arc_spring.stiffness, lower: 30 Nm/deg, upper: 70 Nm/deg, builds: [unmodified]}\n"
+        "polish: {mode: time, hold: [cpa.order]}\n",
+        "joint.yaml", std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/cpa_study_joint"));
+    (void)CheckFit(c, LoadBuilds(c));
+    ADD_FAILURE() << "a polish holding the only parameter of build pinned_damper was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("polish: hold: leaves build 'pinned_damper' nothing free to polish"), std::string::npos)
+        << e.what();
+  }
   // one path, two entries: only as one value per build for different builds
   ExpectError(JointYaml("parameters:\n  - {path: cpa.order, lower: 1.8, upper: 2.1, builds: [unmodified]}\n"
                         "  - {path: cpa.order, lower: 1.9, upper: 2.0, builds: [pinned_damper]}\n"),
