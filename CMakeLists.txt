@@ -58,6 +58,37 @@ if(TTFIT_PYTHON)
 endif()
 
 
+# Precompiled headers (TTFIT_PCH): the standard and third-party headers nearly every source
+# includes are parsed once per kind of target instead of once per source. The libraries share
+# ttfit_common's (compiled alike: -fPIC where the Python module is built), the ttfit executable and
+# the benchmarks one (-fPIE), the test executables one with GoogleTest (tests/CMakeLists.txt).
+# Measured on 2 cores: about 10 % less compiler CPU time; the build is bound by template
+# instantiation and optimisation, not by parsing (a source compiles 0.7-1.6 s faster). Third-party
+# headers only: every source still includes what it uses, from the project and from those
+# libraries. A target that reuses a PCH links Eigen for its include path, so that a compiler which
+# rejects the PCH parses the headers instead.
+option(TTFIT_PCH "Precompiled headers for the standard and third-party headers" ON)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR TTFIT_FUZZ)
+  set(TTFIT_PCH OFF)  # GCC skips a PCH made with other macros; clang refuses the compile instead
+endif()
+set(TTFIT_PCH_HEADERS <algorithm> <array> <chrono> <cmath> <complex> <cstdio> <filesystem> <fstream> <functional>
+    <map> <memory> <optional> <set> <sstream> <stdexcept> <string> <utility> <vector>
+    <Eigen/Dense> <fmt/format.h> <yaml-cpp/yaml.h> <nlohmann/json.hpp>)
+# ttfit_pch(TARGET [REUSE_FROM OTHER] [HEADERS...]): TARGET's own PCH of TTFIT_PCH_HEADERS (and
+# HEADERS), or OTHER's.
+function(ttfit_pch target)
+  if(NOT TTFIT_PCH)
+    return()
+  endif()
+  cmake_parse_arguments(PCH "" "REUSE_FROM" "HEADERS" ${ARGN})
+  target_link_libraries(${target} PRIVATE Eigen3::Eigen)
+  if(PCH_REUSE_FROM)
+    target_precompile_headers(${target} REUSE_FROM ${PCH_REUSE_FROM})
+  else()
+    target_precompile_headers(${target} PRIVATE ${TTFIT_PCH_HEADERS} ${PCH_HEADERS})
+  endif()
+endfunction()
+
 # common: layer-neutral utilities (atomic file output, output folders, ParallelFor)
 file(GLOB TTFIT_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/common/*.cpp)
 # the git commit of the source tree, for provenance (common/provenance.hpp), refreshed every build
@@ -68,14 +99,18 @@ add_custom_target(ttfit_git_commit
   COMMENT "git commit for provenance" VERBATIM)
 add_library(ttfit_common ${TTFIT_COMMON_SOURCES} ${TTFIT_GIT_COMMIT_CPP})
 add_dependencies(ttfit_common ttfit_git_commit)
-target_compile_definitions(ttfit_common PRIVATE TTFIT_VERSION="${PROJECT_VERSION}")
+# on its one source, not the target: a precompiled header is used only where every macro defined
+# when it was made is defined (the libraries reuse ttfit_common's)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/common/provenance.cpp PROPERTIES COMPILE_DEFINITIONS TTFIT_VERSION="${PROJECT_VERSION}")
 target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_common PUBLIC Threads::Threads yaml-cpp fmt::fmt)  # parallel_for; yaml_patch
 target_link_libraries(ttfit_common PRIVATE nlohmann_json::nlohmann_json)  # output_folder reads a manifest
+ttfit_pch(ttfit_common)
 
 # models: physics only (network, elements, linearisation, time integration)
 file(GLOB_RECURSE TTFIT_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.cpp)
 add_library(ttfit_models ${TTFIT_MODELS_SOURCES})
+ttfit_pch(ttfit_models REUSE_FROM ttfit_common)
 add_library(ttfit::models ALIAS ttfit_models)
 target_include_directories(ttfit_models PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_models PUBLIC ttfit_common Eigen3::Eigen yaml-cpp fmt::fmt
@@ -85,6 +120,7 @@ target_link_libraries(ttfit_models PUBLIC ttfit_common Eigen3::Eigen yaml-cpp fm
 # estimation/signal: pure signal processing, depends on nothing in models
 file(GLOB_RECURSE TTFIT_SIGNAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/signal/*.cpp)
 add_library(ttfit_signal ${TTFIT_SIGNAL_SOURCES})
+ttfit_pch(ttfit_signal REUSE_FROM ttfit_common)
 add_library(ttfit::signal ALIAS ttfit_signal)
 target_include_directories(ttfit_signal PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_signal PUBLIC ttfit_common Eigen3::Eigen yaml-cpp fmt::fmt)
@@ -92,6 +128,7 @@ target_link_libraries(ttfit_signal PUBLIC ttfit_common Eigen3::Eigen yaml-cpp fm
 # estimation/data: the ttfit-dataset format (HDF5, CSV, MAT import), validation; uses signal
 file(GLOB_RECURSE TTFIT_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/data/*.cpp)
 add_library(ttfit_data ${TTFIT_DATA_SOURCES})
+ttfit_pch(ttfit_data REUSE_FROM ttfit_common)
 add_library(ttfit::data ALIAS ttfit_data)
 target_include_directories(ttfit_data PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(ttfit_data PUBLIC ttfit_signal ${HDF5_C_LIBRARIES})
@@ -99,6 +136,7 @@ target_link_libraries(ttfit_data PUBLIC ttfit_signal ${HDF5_C_LIBRARIES})
 # estimation/modal: fn, zeta, anti-resonance and cut-off metrics of FRFs; knows no models
 file(GLOB_RECURSE TTFIT_MODAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/modal/*.cpp)
 add_library(ttfit_modal ${TTFIT_MODAL_SOURCES})
+ttfit_pch(ttfit_modal REUSE_FROM ttfit_common)
 add_library(ttfit::modal ALIAS ttfit_modal)
 target_include_directories(ttfit_modal PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_modal PUBLIC Eigen3::Eigen fmt::fmt)
@@ -108,6 +146,7 @@ target_link_libraries(ttfit_modal PUBLIC Eigen3::Eigen fmt::fmt)
 file(GLOB_RECURSE TTFIT_ESTIMATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/estimation/*.cpp)
 list(FILTER TTFIT_ESTIMATION_SOURCES EXCLUDE REGEX "/estimation/(signal|data|modal)/")
 add_library(ttfit_estimation ${TTFIT_ESTIMATION_SOURCES})
+ttfit_pch(ttfit_estimation REUSE_FROM ttfit_common)
 add_library(ttfit::estimation ALIAS ttfit_estimation)
 target_include_directories(ttfit_estimation PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_estimation PUBLIC ttfit_models ttfit_signal ttfit_data ttfit_modal
@@ -131,6 +170,7 @@ add_library(ttfit_report ${CMAKE_SOURCE_DIR}/report/report.cpp ${CMAKE_SOURCE_DI
   ${CMAKE_SOURCE_DIR}/report/browser.cpp)
 target_include_directories(ttfit_report PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_report PUBLIC ttfit_common nlohmann_json::nlohmann_json fmt::fmt)
+ttfit_pch(ttfit_report REUSE_FROM ttfit_common)
 file(SHA256 ${CMAKE_SOURCE_DIR}/report/assets/report.js TTFIT_REPORT_JS_SHA)
 file(SHA256 ${CMAKE_SOURCE_DIR}/report/assets/report.css TTFIT_REPORT_CSS_SHA)
 set(TTFIT_REPORT_DEFS TTFIT_REPORT_JS="${CMAKE_SOURCE_DIR}/report/assets/report.js"
@@ -157,6 +197,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TTFIT_ASSET_FIL
 file(GLOB TTFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(ttfit ${TTFIT_CLI_SOURCES})
 target_link_libraries(ttfit PRIVATE ttfit_estimation ttfit_report CLI11::CLI11)
+ttfit_pch(ttfit)
 
 if(TTFIT_PYTHON)
   pybind11_add_module(ttfit_python ${CMAKE_SOURCE_DIR}/python/ttfit_python.cpp)

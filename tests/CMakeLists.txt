@@ -41,6 +41,14 @@ foreach(d ${TTFIT_TEST_DIRS})
     set(lib ttfit_estimation)
   endif()
   target_link_libraries(test_${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  # precompiled headers (TTFIT_PCH, ../CMakeLists.txt): the first test executable's, with
+  # GoogleTest's, reused by the others
+  if(NOT TTFIT_TEST_PCH_TARGET)
+    set(TTFIT_TEST_PCH_TARGET test_${name})
+    ttfit_pch(test_${name} HEADERS <gtest/gtest.h>)
+  else()
+    ttfit_pch(test_${name} REUSE_FROM ${TTFIT_TEST_PCH_TARGET})
+  endif()
   if(rel MATCHES "^(scenarios/diagnosis|report/shipped|cli)$")  # reports of folders these tests make
     target_link_libraries(test_${name} PRIVATE ttfit_report ttfit_estimation)
   endif()
