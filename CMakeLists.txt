@@ -66,11 +66,15 @@ endif()
 # instantiation and optimisation, not by parsing (a source compiles 0.7-1.6 s faster). Third-party
 # headers only: every source still includes what it uses, from the project and from those
 # libraries. A target that reuses a PCH links Eigen for its include path, so that a compiler which
-# rejects the PCH parses the headers instead.
+# rejects the PCH parses the headers instead (the others are in /usr/include). Reusing a PCH makes
+# the target wait for the one that makes it (each test executable for the first).
 option(TTFIT_PCH "Precompiled headers for the standard and third-party headers" ON)
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR TTFIT_FUZZ)
   set(TTFIT_PCH OFF)  # GCC skips a PCH made with other macros; clang refuses the compile instead
+elseif(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
+  set(TTFIT_PCH OFF)  # ccache does not cache a compile that uses a PCH (without sloppiness settings)
 endif()
+message(STATUS "ttfit: precompiled headers ${TTFIT_PCH}")
 set(TTFIT_PCH_HEADERS <algorithm> <array> <chrono> <cmath> <complex> <cstdio> <filesystem> <fstream> <functional>
     <map> <memory> <optional> <set> <sstream> <stdexcept> <string> <utility> <vector>
     <Eigen/Dense> <fmt/format.h> <yaml-cpp/yaml.h> <nlohmann/json.hpp>)
@@ -99,8 +103,8 @@ add_custom_target(ttfit_git_commit
   COMMENT "git commit for provenance" VERBATIM)
 add_library(ttfit_common ${TTFIT_COMMON_SOURCES} ${TTFIT_GIT_COMMIT_CPP})
 add_dependencies(ttfit_common ttfit_git_commit)
-# on its one source, not the target: a precompiled header is used only where every macro defined
-# when it was made is defined (the libraries reuse ttfit_common's)
+# on its one source, not the target: GCC uses a precompiled header only where every -D macro it
+# was made with is defined (the libraries reuse ttfit_common's)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/common/provenance.cpp PROPERTIES COMPILE_DEFINITIONS TTFIT_VERSION="${PROJECT_VERSION}")
 target_include_directories(ttfit_common PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ttfit_common PUBLIC Threads::Threads yaml-cpp fmt::fmt)  # parallel_for; yaml_patch

@@ -397,8 +397,11 @@ int main(int argc, char** argv) {
     }
   } else {
     for (const fs::path& c : ShippedCalibs()) {
+      const calibration::CalibConfig cfg = calibration::LoadCalibConfig(c.string());
+      // a joint polish (cpa_study_joint/calibrate_polish: four builds' virtual tests, about 40
+      // minutes) is measured in the README, not here; its linear stage is a case like any other
       fit(c, false);
-      if (calibration::LoadCalibConfig(c.string()).polish.enabled) fit(c, true);
+      if (cfg.polish.enabled && cfg.builds.empty()) fit(c, true);
     }
   }
   auto diagnose = [&](const std::string& campaign, const std::string& effect, const std::string& target) {

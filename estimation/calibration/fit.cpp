@@ -151,14 +151,10 @@ struct PreparedJoint {
 };
 
 // Each build of the fitted joint `problem` at `result`'s values, with its dataset and plan from
-// `inputs` (copied: a polish's check and the polish itself each take them).
-std::vector<BuildInput> FittedBuilds(const Problem& problem, const FitResult& result, const std::vector<BuildInput>& inputs) {
-  std::vector<BuildInput> v;
-  for (int b = 0; b < problem.num_builds(); ++b) {
-    const BuildInput& in = inputs.at(static_cast<size_t>(b));
-    v.push_back({FittedBuildModel(problem, result, b), in.dataset, in.plan});
-  }
-  return v;
+// `inputs` (one per build).
+std::vector<BuildInput> FittedBuilds(const Problem& problem, const FitResult& result, std::vector<BuildInput> inputs) {
+  for (int b = 0; b < problem.num_builds(); ++b) inputs.at(static_cast<size_t>(b)).model = FittedBuildModel(problem, result, b);
+  return inputs;
 }
 
 PreparedJoint PrepareJoint(const CalibConfig& config, std::vector<BuildInput> builds, const FitOptions& options) {
@@ -230,7 +226,8 @@ FitOutcome Fit(const CalibConfig& config, std::vector<BuildInput> builds, const 
   std::function<std::unique_ptr<const Problem>(const Problem&, const FitResult&)> polish;
   if (config.polish.enabled) {
     polish = [&](const Problem& linear, const FitResult& r) {
-      return std::make_unique<const Problem>(PolishCalibConfig(linear.config(), linear, r), FittedBuilds(linear, r, p.polish_inputs));
+      return std::make_unique<const Problem>(PolishCalibConfig(linear.config(), linear, r),
+                                             FittedBuilds(linear, r, std::move(p.polish_inputs)));  // called once
     };
   }
   return RunStages(std::move(p.problem), polish, observer);

@@ -90,10 +90,11 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   auto drop_outside = [](ObjectiveConfig& o, const std::vector<modal::FrequencyBand>& bands) {
     std::erase_if(o.track, [&](const ObjectiveConfig::TrackedBand& t) { return !modal::OverlapsAny(t.band, bands); });
   };
-  drop_outside(c.objective, c.bands);
-  for (auto& b : c.builds) {
+  for (auto& b : c.builds) {  // a build with bands of its own: the CALIB's objective, checked against them
+    if (!b.objective && !b.bands.empty()) b.objective = c.objective;
     if (b.objective) drop_outside(*b.objective, b.bands.empty() ? c.bands : b.bands);
   }
+  drop_outside(c.objective, c.bands);
   // held parameters and tables leave the free set; the polish's model carries their fitted
   // values (FittedModel)
   auto held = [&](const std::string& path) {
@@ -102,7 +103,7 @@ CalibConfig PolishCalibConfig(const CalibConfig& config, const Problem& fitted, 
   std::erase_if(c.parameters, [&](const ParameterConfig& pc) { return held(pc.path); });
   std::erase_if(c.tables, [&](const TableConfig& tc) { return held(tc.prefix); });
   std::erase_if(c.initial_si, [&](const auto& nv) {
-    const std::string name = nv.first.substr(0, nv.first.find('@'));  // a joint fit's per-build "path@build"
+    const std::string name = c.builds.empty() ? nv.first : nv.first.substr(0, nv.first.find('@'));  // joint: "path@build"
     return std::none_of(c.parameters.begin(), c.parameters.end(), [&](const ParameterConfig& pc) { return pc.path == name; }) &&
            std::none_of(c.tables.begin(), c.tables.end(), [&](const TableConfig& tc) { return name.rfind(tc.prefix + "[", 0) == 0; });
   });

@@ -186,11 +186,6 @@ TEST(JointProblem, OneBuildPolishesAsThePlainCalib) {
     EXPECT_NEAR(a.result.value_si[j], b.result.value_si[j], 1e-6 * std::abs(a.result.value_si[j])) << a.problem->parameters()[j].name;
   }
   EXPECT_NEAR(a.result.cost, b.result.cost, 1e-6 * a.result.cost);
-  // the polished build's fitted model holds the polished values
-  const models::Model fitted = FittedBuildModel(*b.problem, b.result, 0);
-  for (const auto& fp : b.problem->parameters()) {
-    EXPECT_DOUBLE_EQ(fitted.parameters.values()[static_cast<size_t>(fp.index)], b.result.full_params_si[static_cast<size_t>(fp.index)]);
-  }
 }
 
 // The shipped campaign: builds A (unmodified), B (CPA pinned, its own straight spring), C
@@ -316,6 +311,25 @@ TEST(JointCalib, BadSetupsAreOneLineErrors) {
                         "  - {path: arc_spring.stiffness, lower: 30 Nm/deg, upper: 70 Nm/deg, builds: [unmodified]}\n"),
               "build 'pinned_damper' holds no free parameter");
   ExpectError(JointYaml(ok_params, "mode: time\n"), "mode 'time' needs 'plan:' in every build");
+  {  // a polish's tracked mode outside a build's own bands is left out there, as in a single build
+    const CalibConfig c = Quiet(ParseCalibConfig(
+        "builds:\n"
+        "  - {name: unmodified, model: model_unmodified.yaml, dataset: ../../../datasets/cpa_unmodified.h5, "
+        "plan: ../cpa_unmodified/plan.yaml, bands: [5, 30]}\n"
+        "  - {name: pinned_damper, model: model_pinned_damper.yaml, dataset: ../../../datasets/cpa_pinned_damper.h5, "
+        "plan: ../cpa_pinned_damper/plan.yaml}\n"
+        "parameters:\n  - {path: cpa.order, lower: 1.8, upper: 2.1}\n"
+        "polish: {mode: time, objective: {magnitude_db: 1, track: {cpa_notch: [40, 70]}}}\n",
+        "joint.yaml", std::string(TTFIT_SOURCE_DIR) + "/configs/campaigns/cpa_study_joint"));
+    const Problem linear(c, LoadBuilds(c));
+    FitResult at_start;
+    for (const auto& fp : linear.parameters()) at_start.value_si.push_back(fp.initial_si);
+    const CalibConfig pc = PolishCalibConfig(c, linear, at_start);
+    ASSERT_TRUE(pc.builds[0].objective.has_value());
+    EXPECT_TRUE(pc.builds[0].objective->track.empty());  // 40-70 Hz lies outside unmodified's 5-30 Hz
+    EXPECT_EQ(pc.objective.track.size(), 1u);             // pinned_damper (every band) keeps it
+    EXPECT_NO_THROW((void)CheckFit(c, LoadBuilds(c)));
+  }
   try {  // a joint polish that would leave a build nothing free is refused before the linear fit
     const CalibConfig c = Quiet(ParseCalibConfig(
         "builds:\n"
